@@ -1,0 +1,242 @@
+//! The `spectone` command line: clap arguments (what was typed) turned into core options.
+//!
+//! `main.rs` only calls [`main`]; every subcommand lives in its own file and returns
+//! `anyhow::Result`, and the error is printed once, with its whole cause chain.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::str::FromStr;
+
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand};
+
+use crate::core::cmf::Observer;
+use crate::core::colorspace::Primaries;
+use crate::core::display::DisplaySettings;
+use crate::core::export::BitDepth;
+use crate::core::gamut::GamutStrategy;
+use crate::core::illuminant::Illuminant;
+use crate::core::image::XyzImage;
+use crate::core::pipeline::XyzOptions;
+use crate::core::scene::SeedScene;
+use crate::core::source::Source;
+use crate::core::tonemap::{auto_k, ToneK, DEFAULT_KEY};
+use crate::core::transfer::Transfer;
+
+mod render;
+mod table;
+
+const EXAMPLES: &str = "\
+Examples:
+  spectone                                   open the viewer on the built-in seed scene
+  spectone render --k 1 -o seed_k1.png       the seed scene at k = 1, clamped, like the original page
+  spectone render --k 0.01 --primaries srgb --transfer srgb -o seed.png
+  spectone table -o out/                     the original page's k-table (PNG + JPEG, index.html)";
+
+/// Spectral images to displayable colour: CIE XYZ, tone mapping, gamut handling, PNG/JPEG.
+#[derive(Debug, Parser)]
+#[command(name = "spectone", version, about, after_help = EXAMPLES, args_conflicts_with_subcommands = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    /// Image to open in the viewer (default: the built-in seed scene).
+    file: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Convert one image (default: the seed scene) to PNG or JPEG.
+    Render(render::RenderArgs),
+    /// The original page's k-table: one PNG and one JPEG per k, index.html and a contact sheet.
+    Table(table::TableArgs),
+}
+
+/// The input image: a file, or the seed scene when absent or `seed`.
+#[derive(Debug, Clone, Args)]
+pub struct InputArgs {
+    /// Input file (spectral .exr, .npy); omit or write `seed` for the built-in scene.
+    pub input: Option<PathBuf>,
+    /// Size of the seed scene, WIDTHxHEIGHT.
+    #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse_size)]
+    pub size: SeedScene,
+    /// Colour-matching functions: 1931 (2°), 1964 (10°) or 2015 (2°).
+    #[arg(long, default_value_t = Observer::Cie1931)]
+    pub observer: Observer,
+    /// Light for reflectance images: d65, a, e or a wavelength,value FILE.csv.
+    #[arg(long, default_value_t = Illuminant::D65)]
+    pub illuminant: Illuminant,
+}
+
+impl InputArgs {
+    /// A name for messages and metadata.
+    pub fn name(&self) -> String {
+        match &self.input {
+            Some(p) if !is_seed(p) => p.display().to_string(),
+            _ => format!("seed scene {}x{}", self.size.width, self.size.height),
+        }
+    }
+
+    /// Opens the input.
+    pub fn open(&self) -> Result<Source> {
+        match &self.input {
+            Some(p) if !is_seed(p) => Ok(Source::open(p)?),
+            _ => Ok(Source::Seed(self.size)),
+        }
+    }
+
+    /// The options that decide XYZ.
+    pub fn xyz_options(&self) -> XyzOptions {
+        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone() }
+    }
+}
+
+fn is_seed(p: &std::path::Path) -> bool {
+    p.as_os_str() == "seed"
+}
+
+/// The display stages' options (everything after XYZ except k).
+#[derive(Debug, Clone, Args)]
+pub struct LookArgs {
+    /// Gamut handling.
+    #[arg(long, default_value_t = GamutStrategy::Clamp)]
+    pub gamut: GamutStrategy,
+    /// RGB primaries: seed (the page's matrix, white E) or srgb (Rec.709, D65).
+    #[arg(long, default_value_t = Primaries::Seed)]
+    pub primaries: Primaries,
+    /// Encoding: linear (v·255, as the page did) or srgb (the sRGB curve).
+    #[arg(long, default_value_t = Transfer::Linear)]
+    pub transfer: Transfer,
+    /// Key for `--k auto` (Reinhard 2002): the grey the log-average luminance maps to.
+    #[arg(long, default_value_t = DEFAULT_KEY, value_parser = parse_positive)]
+    pub key: f64,
+    /// PNG bits per channel: 8 or 16.
+    #[arg(long, default_value = "8", value_parser = parse_bit_depth)]
+    pub bit_depth: BitDepth,
+    /// JPEG quality, 1–100.
+    #[arg(long, default_value_t = 95, value_parser = clap::value_parser!(u8).range(1..=100))]
+    pub quality: u8,
+    /// Overwrite existing output files.
+    #[arg(long)]
+    pub force: bool,
+}
+
+impl LookArgs {
+    /// Display settings for a resolved k.
+    pub fn settings(&self, k: ToneK) -> DisplaySettings {
+        DisplaySettings { k, primaries: self.primaries, gamut: self.gamut, transfer: self.transfer }
+    }
+}
+
+/// A `--k` value: a positive number, or `auto`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum KChoice {
+    /// A fixed k.
+    Fixed(ToneK),
+    /// key / log-average luminance of the image.
+    Auto,
+}
+
+impl KChoice {
+    /// Resolves `auto` against the image.
+    pub fn resolve(self, xyz: &XyzImage, key: f64) -> Result<ToneK> {
+        match self {
+            KChoice::Fixed(k) => Ok(k),
+            KChoice::Auto => Ok(auto_k(xyz, key)?),
+        }
+    }
+}
+
+impl FromStr for KChoice {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        if s == "auto" {
+            return Ok(KChoice::Auto);
+        }
+        let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number (or `auto`)"))?;
+        ToneK::new(v).map(KChoice::Fixed).map_err(|e| e.to_string())
+    }
+}
+
+fn parse_size(s: &str) -> Result<SeedScene, String> {
+    let bad = || format!("`{s}` is not a size like 512x512 (width and height 1–65535)");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let parse = |v: &str| v.trim().parse::<usize>().ok().filter(|v| (1..=65535).contains(v));
+    Ok(SeedScene { width: parse(w).ok_or_else(bad)?, height: parse(h).ok_or_else(bad)? })
+}
+
+fn parse_positive(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a positive finite number")),
+    }
+}
+
+fn parse_bit_depth(s: &str) -> Result<BitDepth, String> {
+    match s {
+        "8" => Ok(BitDepth::Eight),
+        "16" => Ok(BitDepth::Sixteen),
+        _ => Err(format!("bit depth must be 8 or 16, got `{s}`")),
+    }
+}
+
+/// A progress bar on a terminal, hidden otherwise.
+pub fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {elapsed}") {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(what.to_string());
+    bar
+}
+
+/// Human-readable byte count.
+pub fn human_size(bytes: u64) -> String {
+    if bytes >= 1 << 20 {
+        format!("{:.1} MiB", bytes as f64 / (1u64 << 20) as f64)
+    } else if bytes >= 1 << 10 {
+        format!("{:.1} KiB", bytes as f64 / 1024.0)
+    } else {
+        format!("{bytes} B")
+    }
+}
+
+/// Parses the command line, runs it, prints any error once. Exit code 1 for runtime errors
+/// (clap exits with 2 on usage errors itself).
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            if let Some(io) = e.downcast_ref::<std::io::Error>() {
+                if io.kind() == std::io::ErrorKind::BrokenPipe {
+                    return ExitCode::SUCCESS;
+                }
+            }
+            eprintln!("spectone: error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Some(Command::Render(args)) => render::run(&args),
+        Some(Command::Table(args)) => table::run(&args),
+        None => open_viewer(cli.file),
+    }
+}
+
+#[cfg(feature = "gui")]
+fn open_viewer(file: Option<PathBuf>) -> Result<()> {
+    let _ = file;
+    use clap::CommandFactory;
+    Cli::command().print_help().context("printing help")?;
+    Ok(())
+}
+
+#[cfg(not(feature = "gui"))]
+fn open_viewer(_file: Option<PathBuf>) -> Result<()> {
+    use clap::CommandFactory;
+    Cli::command().print_help().context("printing help")?;
+    anyhow::bail!("this build has no viewer (built without the `gui` feature); use a subcommand")
+}

@@ -1,0 +1,103 @@
+//! `spectone render`: one image to PNG or JPEG.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use clap::Args;
+
+use super::{human_size, InputArgs, KChoice, LookArgs};
+use crate::core::display::{DisplaySettings, DisplayStats};
+use crate::core::export::{export_image, BitDepth, ExportOptions};
+use crate::core::pipeline::{compute_xyz, render_timed};
+
+/// Arguments of `spectone render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    /// Tone-map parameter: a positive number, or `auto` (key / log-average luminance).
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
+    k: KChoice,
+    #[command(flatten)]
+    look: LookArgs,
+    /// Print which stages ran and how long each took.
+    #[arg(long)]
+    explain: bool,
+    /// Output file; .png or .jpg/.jpeg.
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+/// Runs `spectone render`.
+pub fn run(args: &RenderArgs) -> Result<()> {
+    let started = Instant::now();
+    let source = args.input.open()?;
+    let xyz = compute_xyz(&source, &args.input.xyz_options()).map_err(anyhow::Error::msg)?;
+    let k = args.k.resolve(&xyz.xyz, args.look.key)?;
+    if args.k == KChoice::Auto {
+        println!("k auto: {k} (key {} / log-average Y)", args.look.key);
+    }
+    let settings = args.look.settings(k);
+    let (image, stats, display_stage) = render_timed(&xyz.xyz, &settings);
+    let options = export_options(&args.look, &settings, &args.input.name());
+    let size = export_image(&image, &args.output, &options)?;
+    if args.explain {
+        for stage in xyz.stages.iter().chain(std::iter::once(&display_stage)) {
+            println!("stage: {} — {:.2} ms", stage.stage, stage.duration.as_secs_f64() * 1e3);
+        }
+    }
+    report_written(&args.output, size, started, &stats);
+    Ok(())
+}
+
+/// Export options with the settings recorded as PNG text chunks.
+pub fn export_options(look: &LookArgs, settings: &DisplaySettings, source: &str) -> ExportOptions {
+    ExportOptions {
+        bit_depth: look.bit_depth,
+        jpeg_quality: look.quality,
+        force: look.force,
+        metadata: settings_metadata(settings, source, look.bit_depth),
+    }
+}
+
+/// The tEXt chunks that let a PNG say how it was made.
+pub fn settings_metadata(settings: &DisplaySettings, source: &str, depth: BitDepth) -> Vec<(String, String)> {
+    let bits = match depth {
+        BitDepth::Eight => "8",
+        BitDepth::Sixteen => "16",
+    };
+    [
+        ("Software", format!("spectone {}", env!("CARGO_PKG_VERSION"))),
+        ("Source", source.to_string()),
+        ("k", settings.k.to_string()),
+        ("gamut", settings.gamut.to_string()),
+        ("primaries", settings.primaries.to_string()),
+        ("transfer", settings.transfer.to_string()),
+        ("bit depth", bits.to_string()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect()
+}
+
+/// One summary line per written file.
+pub fn report_written(path: &Path, size: u64, started: Instant, stats: &DisplayStats) {
+    let mut line = format!(
+        "wrote {} ({}, {:.0} ms, {:.1}% of pixels out of gamut",
+        path.display(),
+        human_size(size),
+        started.elapsed().as_secs_f64() * 1e3,
+        100.0 * stats.out_of_gamut_share()
+    );
+    if stats.nonfinite > 0 {
+        line.push_str(&format!(", {} non-finite pixels written black", stats.nonfinite));
+    }
+    line.push(')');
+    println!("{line}");
+}
+
+/// Makes sure `dir` exists, naming it in the error.
+pub fn ensure_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create output folder {}", dir.display()))
+}

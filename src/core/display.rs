@@ -1,0 +1,202 @@
+//! The display stages: tone map → XYZ→RGB matrix → gamut handling → transfer → code values.
+//!
+//! These are the stages a k or gamut change reruns; XYZ stays cached (see `pipeline`).
+//! A pixel whose XYZ is not finite stays NaN through every stage: exports write it black,
+//! the viewer paints it with a marker colour, and it is counted, never averaged in.
+
+use rayon::prelude::*;
+
+use super::colorspace::{mul, Primaries, RgbSpace};
+use super::gamut::{out_of_gamut, GamutStrategy};
+use super::image::XyzImage;
+use super::tonemap::{tone_map, ToneK};
+use super::transfer::Transfer;
+
+/// Everything the display stages need.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DisplaySettings {
+    /// Tone-map parameter.
+    pub k: ToneK,
+    /// RGB primaries and white.
+    pub primaries: Primaries,
+    /// Gamut handling.
+    pub gamut: GamutStrategy,
+    /// Encoding of the written values.
+    pub transfer: Transfer,
+}
+
+/// One pixel through every display stage, for the inspector and for tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PixelTrace {
+    /// Tone-mapped XYZ.
+    pub tone_mapped: [f64; 3],
+    /// Linear RGB before gamut handling.
+    pub rgb_linear: [f64; 3],
+    /// Linear RGB after gamut handling, in [0, 1].
+    pub rgb_mapped: [f64; 3],
+    /// Encoded values in [0, 1] (NaN for a non-finite pixel).
+    pub encoded: [f64; 3],
+}
+
+/// Runs one XYZ triple through the display stages.
+pub fn trace_pixel(xyz: [f64; 3], settings: &DisplaySettings, space: &RgbSpace) -> PixelTrace {
+    let tone_mapped = tone_map(xyz, settings.k);
+    let rgb_linear = mul(&space.rgb_from_xyz, tone_mapped);
+    if rgb_linear.iter().any(|c| !c.is_finite()) {
+        let nan = [f64::NAN; 3];
+        return PixelTrace { tone_mapped, rgb_linear, rgb_mapped: nan, encoded: nan };
+    }
+    let rgb_mapped = settings.gamut.map(rgb_linear, space);
+    let encoded = rgb_mapped.map(|c| settings.transfer.encode(c));
+    PixelTrace { tone_mapped, rgb_linear, rgb_mapped, encoded }
+}
+
+/// Counts gathered while rendering.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DisplayStats {
+    /// All pixels.
+    pub pixels: usize,
+    /// Finite pixels with a channel outside [0, 1] before gamut handling.
+    pub out_of_gamut: usize,
+    /// Pixels with non-finite XYZ.
+    pub nonfinite: usize,
+}
+
+impl DisplayStats {
+    /// Share of finite pixels that were out of gamut, 0–1.
+    pub fn out_of_gamut_share(&self) -> f64 {
+        let finite = self.pixels - self.nonfinite;
+        if finite == 0 {
+            0.0
+        } else {
+            self.out_of_gamut as f64 / finite as f64
+        }
+    }
+}
+
+/// Encoded RGB in [0, 1], row-major; NaN marks a non-finite pixel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DisplayImage {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// Encoded values.
+    pub rgb: Vec<[f32; 3]>,
+}
+
+/// Renders the whole image.
+pub fn render(xyz: &XyzImage, settings: &DisplaySettings) -> (DisplayImage, DisplayStats) {
+    let space = settings.primaries.space();
+    let width = xyz.width();
+    let rows: Vec<(Vec<[f32; 3]>, DisplayStats)> = xyz
+        .data()
+        .par_chunks(width)
+        .map(|row| {
+            let mut stats = DisplayStats { pixels: row.len(), ..DisplayStats::default() };
+            let out = row
+                .iter()
+                .map(|p| {
+                    let t = trace_pixel(p.map(f64::from), settings, &space);
+                    if t.encoded[0].is_nan() {
+                        stats.nonfinite += 1;
+                    } else if out_of_gamut(t.rgb_linear) {
+                        stats.out_of_gamut += 1;
+                    }
+                    t.encoded.map(|c| c as f32)
+                })
+                .collect();
+            (out, stats)
+        })
+        .collect();
+    let mut stats = DisplayStats::default();
+    let mut rgb = Vec::with_capacity(xyz.data().len());
+    for (row, s) in rows {
+        rgb.extend(row);
+        stats.pixels += s.pixels;
+        stats.out_of_gamut += s.out_of_gamut;
+        stats.nonfinite += s.nonfinite;
+    }
+    (DisplayImage { width, height: xyz.height(), rgb }, stats)
+}
+
+/// Marker for non-finite pixels in exports: black.
+pub const EXPORT_INVALID: [u8; 3] = [0, 0, 0];
+
+/// A value in [0, 1] to an 8-bit code: round(v·255), as the seed page wrote its images.
+pub fn to_u8(v: f32) -> u8 {
+    (v.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+/// A value in [0, 1] to a 16-bit code: round(v·65535).
+pub fn to_u16(v: f32) -> u16 {
+    (v.clamp(0.0, 1.0) * 65535.0).round() as u16
+}
+
+impl DisplayImage {
+    /// Interleaved 8-bit RGB; non-finite pixels become `invalid`.
+    pub fn to_rgb8(&self, invalid: [u8; 3]) -> Vec<u8> {
+        self.rgb.iter().flat_map(|p| if p[0].is_nan() { invalid } else { p.map(to_u8) }).collect()
+    }
+
+    /// Interleaved 8-bit RGBA (opaque); non-finite pixels become `invalid`. For textures.
+    pub fn to_rgba8(&self, invalid: [u8; 3]) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.rgb.len() * 4);
+        for p in &self.rgb {
+            let c = if p[0].is_nan() { invalid } else { p.map(to_u8) };
+            out.extend_from_slice(&[c[0], c[1], c[2], 255]);
+        }
+        out
+    }
+
+    /// Interleaved 16-bit RGB; non-finite pixels become black.
+    pub fn to_rgb16(&self) -> Vec<u16> {
+        self.rgb.iter().flat_map(|p| if p[0].is_nan() { [0; 3] } else { p.map(to_u16) }).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn settings(k: f64) -> DisplaySettings {
+        DisplaySettings {
+            k: ToneK::new(k).unwrap(),
+            primaries: Primaries::Seed,
+            gamut: GamutStrategy::Clamp,
+            transfer: Transfer::Linear,
+        }
+    }
+
+    #[test]
+    fn equal_energy_white_maps_to_grey() {
+        // k = 1, XYZ = (1,1,1): tone → (0.5, 0.5, 0.5); seed rows sum to 1 → RGB 0.5 → code 128.
+        let s = settings(1.0);
+        let t = trace_pixel([1.0; 3], &s, &s.primaries.space());
+        for c in t.encoded {
+            assert!((c - 0.5).abs() < 1e-12);
+        }
+        let img = XyzImage::new(1, 1, vec![[1.0; 3]]).unwrap();
+        let (d, stats) = render(&img, &s);
+        assert_eq!(d.to_rgb8(EXPORT_INVALID), [128, 128, 128]);
+        assert_eq!(stats.out_of_gamut, 0);
+    }
+
+    #[test]
+    fn nonfinite_pixels_are_marked_and_counted() {
+        let img = XyzImage::new(2, 1, vec![[f32::NAN; 3], [0.0, 5.0, 0.0]]).unwrap();
+        let (d, stats) = render(&img, &settings(1.0));
+        assert_eq!(stats.nonfinite, 1);
+        assert_eq!(stats.out_of_gamut, 1);
+        assert_eq!(&d.to_rgba8([255, 0, 255])[0..4], &[255, 0, 255, 255]);
+        assert_eq!(stats.out_of_gamut_share(), 1.0);
+    }
+
+    #[test]
+    fn code_values_round() {
+        assert_eq!(to_u8(0.5), 128);
+        assert_eq!(to_u8(1.5), 255);
+        assert_eq!(to_u8(-1.0), 0);
+        assert_eq!(to_u16(1.0), 65535);
+    }
+}

@@ -1,0 +1,93 @@
+//! Illuminants for reflective images: CIE D65, CIE A (from `data/`), equal-energy E, or a CSV file.
+
+use std::fmt;
+use std::path::PathBuf;
+use std::str::FromStr;
+
+use super::spectrum::PiecewiseLinear;
+use super::tabulated::parse_table;
+
+/// The light a reflectance image is seen under.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "gui", derive(serde::Serialize, serde::Deserialize))]
+pub enum Illuminant {
+    /// CIE standard illuminant D65 (ISO/CIE 11664-2), 300–780 nm at 5 nm. The default.
+    #[default]
+    D65,
+    /// CIE standard illuminant A (Planckian, ≈2856 K), 300–780 nm at 5 nm.
+    A,
+    /// Equal-energy illuminant E: 1 at every wavelength 360–830 nm.
+    E,
+    /// A `wavelength,value` CSV file.
+    File(PathBuf),
+}
+
+impl Illuminant {
+    /// The relative spectral power distribution, linear between samples, 0 outside.
+    pub fn spectrum(&self) -> Result<PiecewiseLinear, String> {
+        let from_csv = |name: &str, text: &str| -> Result<PiecewiseLinear, String> {
+            let table = parse_table(name, text).map_err(|e| e.to_string())?;
+            let column = table.columns.into_iter().next().ok_or_else(|| format!("{name}: no value column"))?;
+            PiecewiseLinear::new(table.lambda, column).map_err(|e| format!("{name}: {e}"))
+        };
+        match self {
+            Illuminant::D65 => from_csv("illuminant_d65.csv", include_str!("../../data/illuminant_d65.csv")),
+            Illuminant::A => from_csv("illuminant_a.csv", include_str!("../../data/illuminant_a.csv")),
+            Illuminant::E => PiecewiseLinear::constant(360.0, 830.0, 1.0).map_err(|e| e.to_string()),
+            Illuminant::File(path) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| format!("cannot read illuminant file {}: {e}", path.display()))?;
+                from_csv(&path.display().to_string(), &text)
+            }
+        }
+    }
+}
+
+impl fmt::Display for Illuminant {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Illuminant::D65 => f.write_str("d65"),
+            Illuminant::A => f.write_str("a"),
+            Illuminant::E => f.write_str("e"),
+            Illuminant::File(p) => write!(f, "{}", p.display()),
+        }
+    }
+}
+
+impl FromStr for Illuminant {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Ok(match s.to_ascii_lowercase().as_str() {
+            "d65" => Illuminant::D65,
+            "a" => Illuminant::A,
+            "e" => Illuminant::E,
+            _ if s.ends_with(".csv") => Illuminant::File(PathBuf::from(s)),
+            _ => return Err(format!("unknown illuminant `{s}`; expected d65, a, e or a FILE.csv")),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_tables_have_their_published_values() {
+        // data/SOURCES.md check values.
+        let d65 = Illuminant::D65.spectrum().unwrap();
+        assert_eq!(d65.eval(560.0), 100.0);
+        assert_eq!(d65.eval(555.0), 102.023);
+        let a = Illuminant::A.spectrum().unwrap();
+        assert_eq!(a.eval(700.0), 198.261);
+        assert_eq!(Illuminant::E.spectrum().unwrap().eval(555.5), 1.0);
+    }
+
+    #[test]
+    fn parses_names_and_files() {
+        assert_eq!("D65".parse::<Illuminant>(), Ok(Illuminant::D65));
+        assert_eq!("my.csv".parse::<Illuminant>(), Ok(Illuminant::File("my.csv".into())));
+        assert!("f2".parse::<Illuminant>().is_err());
+        let e = Illuminant::File("/nonexistent/x.csv".into()).spectrum().unwrap_err();
+        assert!(e.contains("/nonexistent/x.csv"), "{e}");
+    }
+}

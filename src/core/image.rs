@@ -1,0 +1,182 @@
+//! Image containers: a spectral cube, and the XYZ image every later stage works on.
+//!
+//! Both are flat `Vec`s in row-major order (row 0 at the top). The spectral cube is
+//! band-interleaved (all bands of a pixel are adjacent), so XYZ integration reads it once,
+//! front to back, with a 3×B dot product per pixel.
+
+use thiserror::Error;
+
+use super::bins::Bins;
+
+/// Why an image could not be built.
+#[derive(Debug, Error, PartialEq)]
+pub enum ImageError {
+    /// Width or height is 0.
+    #[error("image size {width}×{height} has no pixels")]
+    ZeroSize { width: usize, height: usize },
+    /// The buffer length does not match width × height × bands.
+    #[error("image data has {found} values, expected {width}×{height}×{bands} = {expected}")]
+    DataLength { width: usize, height: usize, bands: usize, expected: usize, found: usize },
+}
+
+/// What the band values of a spectral image measure; decides which stages run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// Spectral radiance density, W·m⁻²·sr⁻¹·nm⁻¹: integrate against the CMFs ×683.
+    Radiance,
+    /// Reflectance or transmittance (unitless): multiply by an illuminant first, normalised so a
+    /// perfect white reflector has Y = 1.
+    Reflectance,
+}
+
+/// An H×W image with B bands; each band is a bin `[lo, hi]` of a [`Bins`] list.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpectralImage {
+    width: usize,
+    height: usize,
+    bins: Bins,
+    quantity: Quantity,
+    /// `data[(row·width + col)·B + band]`, density per nm (already divided by bin width).
+    data: Vec<f32>,
+}
+
+impl SpectralImage {
+    /// Builds from per-nm *density* values (band-interleaved, row-major).
+    pub fn new(
+        width: usize,
+        height: usize,
+        bins: Bins,
+        quantity: Quantity,
+        data: Vec<f32>,
+    ) -> Result<Self, ImageError> {
+        if width == 0 || height == 0 {
+            return Err(ImageError::ZeroSize { width, height });
+        }
+        let bands = bins.len();
+        let expected = width.checked_mul(height).and_then(|p| p.checked_mul(bands)).unwrap_or(usize::MAX);
+        if data.len() != expected {
+            return Err(ImageError::DataLength { width, height, bands, expected, found: data.len() });
+        }
+        Ok(Self { width, height, bins, quantity, data })
+    }
+
+    /// Builds from band-*integrated* values ∫_lo^hi L dλ (the seed's ray-tracer output): each
+    /// value is divided by its bin width to give a density.
+    pub fn from_band_integrated(
+        width: usize,
+        height: usize,
+        bins: Bins,
+        quantity: Quantity,
+        mut data: Vec<f32>,
+    ) -> Result<Self, ImageError> {
+        let widths: Vec<f32> = bins.as_slice().iter().map(|b| b.width() as f32).collect();
+        for pixel in data.chunks_mut(widths.len()) {
+            for (v, w) in pixel.iter_mut().zip(&widths) {
+                *v /= w;
+            }
+        }
+        Self::new(width, height, bins, quantity, data)
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+    /// Height in pixels.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+    /// The bands' wavelength bins.
+    pub fn bins(&self) -> &Bins {
+        &self.bins
+    }
+    /// Radiance or reflectance.
+    pub fn quantity(&self) -> Quantity {
+        self.quantity
+    }
+    /// All samples, band-interleaved.
+    pub fn data(&self) -> &[f32] {
+        &self.data
+    }
+    /// The B density values of pixel (`col`, `row`), or `None` outside the image.
+    pub fn pixel(&self, col: usize, row: usize) -> Option<&[f32]> {
+        if col >= self.width || row >= self.height {
+            return None;
+        }
+        let b = self.bins.len();
+        let start = (row * self.width + col) * b;
+        self.data.get(start..start + b)
+    }
+}
+
+/// CIE XYZ per pixel (cd/m² for radiance input; Y = 1 is a white reflector for reflectance).
+#[derive(Debug, Clone, PartialEq)]
+pub struct XyzImage {
+    width: usize,
+    height: usize,
+    /// Row-major; a non-finite pixel is stored as NaN in all three channels.
+    data: Vec<[f32; 3]>,
+}
+
+impl XyzImage {
+    /// Builds from row-major XYZ triples.
+    pub fn new(width: usize, height: usize, data: Vec<[f32; 3]>) -> Result<Self, ImageError> {
+        if width == 0 || height == 0 {
+            return Err(ImageError::ZeroSize { width, height });
+        }
+        let expected = width.checked_mul(height).unwrap_or(usize::MAX);
+        if data.len() != expected {
+            return Err(ImageError::DataLength {
+                width,
+                height,
+                bands: 3,
+                expected: expected * 3,
+                found: data.len() * 3,
+            });
+        }
+        Ok(Self { width, height, data })
+    }
+    /// Width in pixels.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+    /// Height in pixels.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+    /// XYZ triples, row-major.
+    pub fn data(&self) -> &[[f32; 3]] {
+        &self.data
+    }
+    /// XYZ of pixel (`col`, `row`), or `None` outside the image.
+    pub fn pixel(&self, col: usize, row: usize) -> Option<[f32; 3]> {
+        (col < self.width && row < self.height).then(|| self.data[row * self.width + col])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::bins::Bin;
+
+    #[test]
+    fn band_integrated_values_become_densities() {
+        let bins = Bins::new(vec![Bin { lo: 400.0, hi: 410.0 }, Bin { lo: 410.0, hi: 412.0 }]).unwrap();
+        let img = SpectralImage::from_band_integrated(1, 1, bins, Quantity::Radiance, vec![5.0, 5.0]).unwrap();
+        assert_eq!(img.pixel(0, 0), Some(&[0.5, 2.5][..]));
+        assert_eq!(img.pixel(1, 0), None);
+    }
+
+    #[test]
+    fn sizes_are_checked() {
+        let bins = Bins::new(vec![Bin { lo: 400.0, hi: 410.0 }]).unwrap();
+        assert_eq!(
+            SpectralImage::new(0, 3, bins.clone(), Quantity::Radiance, vec![]),
+            Err(ImageError::ZeroSize { width: 0, height: 3 })
+        );
+        assert_eq!(
+            SpectralImage::new(2, 2, bins, Quantity::Radiance, vec![0.0; 3]).unwrap_err().to_string(),
+            "image data has 3 values, expected 2×2×1 = 4"
+        );
+    }
+}

@@ -1,0 +1,23 @@
+//! The GUI-free colour core: spectral image → CIE XYZ → tone map → RGB → gamut → code values.
+//!
+//! Data flow: [`source::Source`] (seed scene, spectral cube, or colour image) →
+//! [`pipeline::compute_xyz`] (closed form, or exact bin weights × bands) → [`display::render`]
+//! (tone map, matrix, gamut, transfer) → [`export`] (PNG/JPEG, atomically).
+
+pub mod bins;
+pub mod cmf;
+pub mod colorspace;
+pub mod display;
+pub mod export;
+pub mod gamut;
+pub mod illuminant;
+pub mod image;
+pub mod pipeline;
+pub mod scene;
+pub mod source;
+pub mod spectrum;
+pub mod tabulated;
+pub mod tonemap;
+pub mod transfer;
+pub mod units;
+pub mod xyz;
