@@ -24,8 +24,8 @@ pub struct TableArgs {
     #[command(flatten)]
     input: InputArgs,
     /// Comma-separated k values; file names use k as written (`k_0.005.png`). `auto` allowed.
-    #[arg(long, default_value = SEED_KS, value_delimiter = ',', allow_hyphen_values = true)]
-    k: Vec<String>,
+    #[arg(long, default_value = SEED_KS, value_delimiter = ',', allow_hyphen_values = true, value_parser = parse_labelled_k)]
+    k: Vec<(String, KChoice)>,
     #[command(flatten)]
     look: LookArgs,
     /// Output folder (created if missing).
@@ -35,20 +35,13 @@ pub struct TableArgs {
 
 /// Runs `spectone table`.
 pub fn run(args: &TableArgs) -> Result<()> {
-    let choices: Vec<(String, KChoice)> = args
-        .k
-        .iter()
-        .map(|s| {
-            let s = s.trim().to_string();
-            s.parse::<KChoice>().map(|k| (s.clone(), k)).map_err(|e| anyhow::anyhow!("--k {s}: {e}"))
-        })
-        .collect::<Result<_>>()?;
+    let choices = &args.k;
     ensure_dir(&args.output)?;
     let source = args.input.open()?;
     let xyz = compute_xyz(&source, &args.input.xyz_options()).map_err(anyhow::Error::msg)?;
     let bar = progress(choices.len() as u64, "k-table");
     let mut rendered = Vec::new();
-    for (label, choice) in &choices {
+    for (label, choice) in choices {
         let k = choice.resolve(&xyz.xyz, args.look.key)?;
         let settings = args.look.settings(k);
         let (image, stats, _) = render_timed(&xyz.xyz, &settings);
@@ -75,6 +68,12 @@ pub fn run(args: &TableArgs) -> Result<()> {
     export_rgb8_png(&sheet, size, &pixels, &[("Software".into(), "spectone".into())], args.look.force)?;
     println!("wrote {} ({}×{})", sheet.display(), size.0, size.1);
     Ok(())
+}
+
+/// One k of the list, with the text it was written as (for the file name).
+fn parse_labelled_k(s: &str) -> Result<(String, KChoice), String> {
+    let label = s.trim();
+    label.parse::<KChoice>().map(|k| (label.to_string(), k))
 }
 
 /// The page's table: one row per k with its JPEG and PNG, linked relatively.

@@ -174,10 +174,8 @@ mod tests {
         // IEC 61966-2-1:1999 eq. (F.8) inverse, 4 decimals as published.
         let published = [[3.2406, -1.5372, -0.4986], [-0.9689, 1.8758, 0.0415], [0.0557, -0.2040, 1.0570]];
         let m = Primaries::Srgb.space().rgb_from_xyz;
-        for r in 0..3 {
-            for c in 0..3 {
-                assert!((m[r][c] - published[r][c]).abs() < 6e-4, "[{r}][{c}] {} vs {}", m[r][c], published[r][c]);
-            }
+        for (got, want) in m.iter().flatten().zip(published.iter().flatten()) {
+            assert!((got - want).abs() < 6e-4, "{got} vs {want}");
         }
         // Forward matrix's Y row is the Rec.709 luma (0.2126, 0.7152, 0.0722).
         let y = Primaries::Srgb.space().xyz_from_rgb[1];
@@ -191,9 +189,9 @@ mod tests {
         let m = SEED_RGB_FROM_XYZ;
         let i = invert(&m).unwrap();
         let id = mat_mul(&m, &i);
-        for r in 0..3 {
-            for c in 0..3 {
-                assert!((id[r][c] - f64::from(u8::from(r == c))).abs() < 1e-12);
+        for (r, row) in id.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                assert!((v - f64::from(u8::from(r == c))).abs() < 1e-12);
             }
         }
         assert_eq!(invert(&[[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 0.0, 1.0]]), None);

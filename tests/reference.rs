@@ -1,0 +1,68 @@
+//! Published numbers the core must reproduce: CMF integrals, white points, and the binned seed
+//! scene converging to its closed form.
+
+use spectone::core::bins::Bins;
+use spectone::core::cmf::Observer;
+use spectone::core::scene::SeedScene;
+use spectone::core::xyz::{integrate, XyzWeights};
+
+fn rel(got: f64, want: f64) -> f64 {
+    (got - want).abs() / want.abs()
+}
+
+#[test]
+fn cmf_integrals_match_the_table_sums() {
+    // data/SOURCES.md: Σȳ over 360–830 nm at 1 nm = 106.85691710117203. The exact integral of the
+    // linear interpolant is that sum minus half of the two end samples (trapezoid rule).
+    let c = Observer::Cie1931.cmf();
+    let want = 106.85691710117203 - 0.5 * (3.917e-06 + 4.5181e-07);
+    assert!(rel(c.integral(360.0, 830.0)[1], want) < 1e-13);
+    // Issue #2 reference, independently computed: ∫_380^780 ȳ = 106.85639928288.
+    assert!(rel(c.integral(380.0, 780.0)[1], 106.85639928288) < 1e-12);
+    // CIE 2015 2°: the three 1 nm sums are equal by construction (equal-energy white at
+    // x = y = 1/3); sum = integral + half of the two end samples.
+    let c15 = Observer::Cie2015.cmf();
+    let [x, y, z] = c15.integral(390.0, 830.0);
+    let ends = |i: usize| 0.5 * (c15.at(390.0)[i] + c15.at(830.0)[i]);
+    let sums = [x + ends(0), y + ends(1), z + ends(2)];
+    for (got, want) in sums.iter().zip([113.04231843009397, 113.04231457233747, 113.04231489169997]) {
+        assert!(rel(*got, want) < 1e-12, "{got} vs {want}");
+    }
+    // CIE 1964 10°: Σȳ₁₀ over 360–830 = 116.661877102312 (minus half the end samples).
+    let y10 = Observer::Cie1964.cmf().integral(360.0, 830.0)[1];
+    assert!(rel(y10, 116.661877102312) < 1e-6, "{y10}");
+}
+
+/// Largest |ΔXYZ| of the binned seed scene against the closed form, relative to the largest Y.
+fn binned_seed_error(step: f64) -> f64 {
+    let scene = SeedScene { width: 512, height: 4 };
+    let cmf = Observer::Cie1931.cmf();
+    let exact = scene.closed_form_xyz(cmf);
+    let bins = Bins::uniform(380.0, 800.0, step).unwrap();
+    let spectral = scene.binned(&bins);
+    let (binned, _) = integrate(&spectral, &XyzWeights::emissive(&spectral, cmf));
+    let y_max = exact.data().iter().map(|p| f64::from(p[1])).fold(0.0, f64::max);
+    exact
+        .data()
+        .iter()
+        .zip(binned.data())
+        .flat_map(|(a, b)| (0..3).map(move |c| (f64::from(a[c]) - f64::from(b[c])).abs()))
+        .fold(0.0, f64::max)
+        / y_max
+}
+
+#[test]
+fn binned_seed_scene_converges_to_the_closed_form() {
+    // A delta inside a bin is replaced by the bin's CMF average, so the error is the difference
+    // between a point value and a local average: first order in the bin width h (the delta sits
+    // anywhere in its bin). Observed: the error halves when h halves.
+    let steps = [20.0, 10.0, 5.0, 2.0, 1.0, 0.5];
+    let errors: Vec<f64> = steps.iter().map(|&h| binned_seed_error(h)).collect();
+    for (pair, hs) in errors.windows(2).zip(steps.windows(2)) {
+        let order = (pair[0] / pair[1]).ln() / (hs[0] / hs[1]).ln();
+        assert!(order > 0.7, "order {order:.2} between h = {} and {} ({:?})", hs[0], hs[1], errors);
+    }
+    // At 1 nm the worst pixel (z̄'s steep flank near 430 nm, slope ≈ 0.06 /nm, half a bin off)
+    // is off by ≈ 0.5 nm × 0.06 relative to the peak Y.
+    assert!(errors[4] < 0.05, "1 nm bins: relative error {}", errors[4]);
+}
