@@ -5,13 +5,16 @@
 //! (tone map, matrix, gamut, transfer) → [`export`] (PNG/JPEG, atomically).
 
 pub mod bins;
+pub mod bispectral;
 pub mod cmf;
 pub mod colorspace;
 pub mod display;
 pub mod export;
+pub mod exr;
 pub mod gamut;
 pub mod illuminant;
 pub mod image;
+pub mod npy;
 pub mod pipeline;
 pub mod scene;
 pub mod source;

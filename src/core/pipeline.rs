@@ -3,10 +3,11 @@
 
 use std::time::{Duration, Instant};
 
+use super::bispectral::integrate_bispectral;
 use super::cmf::Observer;
 use super::display::{render, DisplayImage, DisplaySettings, DisplayStats};
 use super::illuminant::Illuminant;
-use super::image::{Quantity, XyzImage};
+use super::image::{Quantity, SpectralImage, XyzImage};
 use super::source::Source;
 use super::xyz::{integrate, SampleReport, XyzWeights};
 
@@ -38,12 +39,15 @@ pub struct XyzStage {
     pub report: SampleReport,
     /// The stages that ran, in order (skipped stages do not appear).
     pub stages: Vec<StageTime>,
+    /// Stages this input did not need, with the reason.
+    pub skipped: Vec<String>,
 }
 
 /// Computes XYZ, running only the stages this source needs.
 pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, String> {
     let cmf = options.observer.cmf();
     let mut stages = Vec::new();
+    let mut skipped = Vec::new();
     let (xyz, report) = match source {
         Source::Seed(scene) => {
             let t = Instant::now();
@@ -55,6 +59,11 @@ pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, St
             (xyz, SampleReport::default())
         }
         Source::Spectral(image) => {
+            check_bins_overlap_cmf(image, options)?;
+            match image.quantity() {
+                Quantity::Radiance => skipped.push("illuminant (emissive image: radiance is integrated as is)".into()),
+                Quantity::Reflectance => skipped.push("fluorescence (no off-diagonal bispectral terms)".into()),
+            }
             let t = Instant::now();
             let weights = match image.quantity() {
                 Quantity::Radiance => XyzWeights::emissive(image, cmf),
@@ -75,9 +84,46 @@ pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, St
             });
             (xyz, report)
         }
-        Source::Colour(xyz) => (xyz.clone(), SampleReport::default()),
+        Source::Bispectral(image) => {
+            check_bins_overlap_cmf(image.diagonal(), options)?;
+            let t = Instant::now();
+            let illuminant = options.illuminant.spectrum()?;
+            let (xyz, report, share) = integrate_bispectral(image, cmf, &illuminant);
+            stages.push(StageTime {
+                stage: format!(
+                    "reflectance × {} (white reflector Y = 1) + fluorescence ({} off-diagonal terms, {:.2}% of Y), {} bands ({})",
+                    options.illuminant,
+                    image.entries().len(),
+                    100.0 * share,
+                    image.diagonal().bins().len(),
+                    options.observer.label()
+                ),
+                duration: t.elapsed(),
+            });
+            (xyz, report)
+        }
+        Source::Colour(xyz) => {
+            skipped.push("spectral integration (the image is already colour)".into());
+            (xyz.clone(), SampleReport::default())
+        }
     };
-    Ok(XyzStage { xyz, report, stages })
+    Ok(XyzStage { xyz, report, stages, skipped })
+}
+
+/// Refuses an image whose bins all lie outside the observer's CMF table: it would be black.
+fn check_bins_overlap_cmf(image: &SpectralImage, options: &XyzOptions) -> Result<(), String> {
+    let (lo, hi) = options.observer.cmf().domain();
+    let bins = image.bins().as_slice();
+    if bins.iter().all(|b| b.hi <= lo || b.lo >= hi) {
+        let first = bins.first().map_or(0.0, |b| b.lo);
+        let last = bins.last().map_or(0.0, |b| b.hi);
+        return Err(format!(
+            "all {} bands ({first}–{last} nm) lie outside the {} colour-matching functions ({lo}–{hi} nm); the image would be black",
+            bins.len(),
+            options.observer.label()
+        ));
+    }
+    Ok(())
 }
 
 /// Runs the display stages on cached XYZ and times them.

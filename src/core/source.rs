@@ -5,7 +5,10 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use super::bispectral::BispectralImage;
+use super::exr::{read_exr, ExrContent, ExrError, ReadOptions};
 use super::image::{SpectralImage, XyzImage};
+use super::npy::{read_npy_cube, NpyError};
 use super::scene::SeedScene;
 
 /// Why an input could not be opened.
@@ -18,6 +21,21 @@ pub enum SourceError {
     /// The file exists but could not be read or understood.
     #[error("{path}: {message}")]
     Invalid { path: PathBuf, message: String },
+    /// An OpenEXR file could not be read.
+    #[error(transparent)]
+    Exr(#[from] ExrError),
+    /// A NumPy cube could not be read.
+    #[error(transparent)]
+    Npy(#[from] NpyError),
+}
+
+/// How to open a file.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct OpenOptions {
+    /// OpenEXR layer choice and memory limit.
+    pub exr: ReadOptions,
+    /// Band centres (nm) of a `.npy` cube, one per band.
+    pub wavelengths: Option<Vec<f64>>,
 }
 
 /// An input image.
@@ -27,14 +45,36 @@ pub enum Source {
     Seed(SeedScene),
     /// A binned spectral cube (emissive or reflective).
     Spectral(SpectralImage),
+    /// A reflectance image with fluorescent (off-diagonal) reradiation terms.
+    Bispectral(BispectralImage),
     /// An image that is already CIE XYZ (from an RGB or XYZ file).
     Colour(XyzImage),
 }
 
 impl Source {
-    /// Opens `path` by its extension.
+    /// Opens `path` by its extension with default options.
     pub fn open(path: &Path) -> Result<Source, SourceError> {
-        Err(SourceError::UnsupportedFormat(path.to_path_buf()))
+        Self::open_with(path, &OpenOptions::default())
+    }
+
+    /// Opens `path` by its extension: `.exr` (spectral or colour) or `.npy` (H×W×B cube).
+    pub fn open_with(path: &Path, options: &OpenOptions) -> Result<Source, SourceError> {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("exr") => Ok(match read_exr(path, &options.exr)?.content {
+                ExrContent::Emissive { s0, .. } => Source::Spectral(s0),
+                ExrContent::Reflective(image) => Source::Spectral(image),
+                ExrContent::Bispectral(image) => Source::Bispectral(image),
+                ExrContent::Colour(xyz) => Source::Colour(xyz),
+            }),
+            Some("npy") => {
+                let wavelengths = options.wavelengths.as_deref().ok_or_else(|| SourceError::Invalid {
+                    path: path.to_path_buf(),
+                    message: "a .npy cube needs its band wavelengths (--wavelengths 400:700:10 or a list)".into(),
+                })?;
+                Ok(Source::Spectral(read_npy_cube(path, wavelengths, options.exr.max_memory)?))
+            }
+            _ => Err(SourceError::UnsupportedFormat(path.to_path_buf())),
+        }
     }
 
     /// Width and height in pixels.
@@ -42,6 +82,7 @@ impl Source {
         match self {
             Source::Seed(s) => (s.width, s.height),
             Source::Spectral(s) => (s.width(), s.height()),
+            Source::Bispectral(b) => (b.diagonal().width(), b.diagonal().height()),
             Source::Colour(c) => (c.width(), c.height()),
         }
     }

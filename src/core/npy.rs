@@ -1,0 +1,135 @@
+//! NumPy `.npy` spectral cubes: shape H×W×B (C order), f32 or f64, values are spectral radiance
+//! densities per nm; the band wavelengths come from the user (`--wavelengths`).
+//!
+//! Format: NumPy Enhancement Proposal NEP 1, "A simple file format for NumPy arrays", read with
+//! the `npyz` crate.
+
+use std::fs::File;
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+use super::bins::Bins;
+use super::image::{Quantity, SpectralImage};
+
+/// Why a `.npy` cube could not be read.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum NpyError {
+    /// The file could not be opened or is not a valid `.npy` file.
+    #[error("{path}: cannot read the .npy file: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    /// The array is not H×W×B.
+    #[error("{path}: expected a 3-dimensional H×W×B array, found shape {shape:?}")]
+    Shape { path: PathBuf, shape: Vec<u64> },
+    /// Not f32/f64, or Fortran order.
+    #[error("{path}: unsupported array: {message}")]
+    Unsupported { path: PathBuf, message: String },
+    /// The wavelength list does not fit the cube.
+    #[error("{path}: {message}")]
+    Wavelengths { path: PathBuf, message: String },
+    /// The declared size would need more memory than allowed.
+    #[error("{path}: the cube would need {needed} bytes of memory, more than the limit of {limit} bytes (raise it with --max-memory)")]
+    TooLarge { path: PathBuf, needed: u64, limit: u64 },
+}
+
+/// Reads an H×W×B cube; `wavelengths` are the B band centres in nm (bins between midpoints).
+pub fn read_npy_cube(path: &Path, wavelengths: &[f64], max_memory: u64) -> Result<SpectralImage, NpyError> {
+    let p = || path.to_path_buf();
+    let file = File::open(path).map_err(|source| NpyError::Io { path: p(), source })?;
+    let npy = npyz::NpyFile::new(BufReader::new(file)).map_err(|source| NpyError::Io { path: p(), source })?;
+    let shape = npy.shape().to_vec();
+    let [h, w, b] = shape[..] else {
+        return Err(NpyError::Shape { path: p(), shape });
+    };
+    if npy.order() != npyz::Order::C {
+        return Err(NpyError::Unsupported { path: p(), message: "Fortran-order arrays are not supported".into() });
+    }
+    if b as usize != wavelengths.len() {
+        return Err(NpyError::Wavelengths {
+            path: p(),
+            message: format!("the cube has {b} bands but {} wavelengths were given", wavelengths.len()),
+        });
+    }
+    let elements = h.saturating_mul(w).saturating_mul(b);
+    let width = match npy.dtype() {
+        npyz::DType::Plain(t) if t.type_char() == npyz::TypeChar::Float => t.size_field(),
+        other => {
+            return Err(NpyError::Unsupported {
+                path: p(),
+                message: format!("dtype {} is not f32 or f64", other.descr()),
+            })
+        }
+    };
+    let needed = elements.saturating_mul(width.max(4) + 4);
+    if needed > max_memory {
+        return Err(NpyError::TooLarge { path: p(), needed, limit: max_memory });
+    }
+    let data: Vec<f32> = match width {
+        4 => npy.into_vec::<f32>().map_err(|source| NpyError::Io { path: p(), source })?,
+        8 => npy
+            .into_vec::<f64>()
+            .map_err(|source| NpyError::Io { path: p(), source })?
+            .into_iter()
+            .map(|v| v as f32)
+            .collect(),
+        _ => {
+            return Err(NpyError::Unsupported { path: p(), message: format!("{width}-byte floats are not f32 or f64") })
+        }
+    };
+    if let [only] = wavelengths {
+        return Err(NpyError::Wavelengths {
+            path: p(),
+            message: format!("only one band ({only} nm): a single band has no width to integrate over"),
+        });
+    }
+    if wavelengths.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(NpyError::Wavelengths { path: p(), message: "wavelengths must strictly increase".into() });
+    }
+    let bins = Bins::from_centres(wavelengths, None)
+        .map_err(|e| NpyError::Wavelengths { path: p(), message: e.to_string() })?;
+    SpectralImage::new(w as usize, h as usize, bins, Quantity::Radiance, data)
+        .map_err(|e| NpyError::Wavelengths { path: p(), message: e.to_string() })
+}
+
+/// Parses `--wavelengths`: `start:stop:step` (inclusive of stop when on the grid) or a comma list.
+///
+/// Example: `400:700:100` → [400, 500, 600, 700]; `450,550.5` → [450, 550.5].
+pub fn parse_wavelengths(s: &str) -> Result<Vec<f64>, String> {
+    let number = |t: &str| -> Result<f64, String> {
+        t.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("`{t}` is not a wavelength in nm"))
+    };
+    let parts: Vec<&str> = s.split(':').collect();
+    match parts[..] {
+        [a, b, c] => {
+            let (lo, hi, step) = (number(a)?, number(b)?, number(c)?);
+            if !(step > 0.0 && hi >= lo) {
+                return Err(format!("`{s}`: expected start:stop:step with stop ≥ start and step > 0"));
+            }
+            let n = ((hi - lo) / step + 1e-9).floor() as usize;
+            if n > 100_000 {
+                return Err(format!("`{s}` gives more than 100000 bands"));
+            }
+            Ok((0..=n).map(|i| lo + i as f64 * step).collect())
+        }
+        [_] => s.split(',').map(number).collect(),
+        _ => Err(format!("`{s}`: expected start:stop:step or a comma-separated list")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wavelength_lists() {
+        assert_eq!(parse_wavelengths("400:700:100"), Ok(vec![400.0, 500.0, 600.0, 700.0]));
+        assert_eq!(parse_wavelengths("450, 550.5"), Ok(vec![450.0, 550.5]));
+        assert_eq!(
+            parse_wavelengths("400:700:0").unwrap_err(),
+            "`400:700:0`: expected start:stop:step with stop ≥ start and step > 0"
+        );
+        assert_eq!(parse_wavelengths("4x0").unwrap_err(), "`4x0` is not a wavelength in nm");
+    }
+}
