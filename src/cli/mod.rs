@@ -23,8 +23,11 @@ use crate::core::source::Source;
 use crate::core::tonemap::{auto_k, ToneK, DEFAULT_KEY};
 use crate::core::transfer::Transfer;
 
+mod convert;
+mod info;
 mod render;
 mod table;
+mod xyz;
 
 const EXAMPLES: &str = "\
 Examples:
@@ -49,6 +52,12 @@ enum Command {
     Render(render::RenderArgs),
     /// The original page's k-table: one PNG and one JPEG per k, index.html and a contact sheet.
     Table(table::TableArgs),
+    /// Describe an image file: size, windows, layout, bands, attributes, statistics.
+    Info(info::InfoArgs),
+    /// Write an image's CIE XYZ (before tone mapping) as a float OpenEXR.
+    Xyz(xyz::XyzArgs),
+    /// Write an image (or the seed scene, binned) as a spectral OpenEXR.
+    Convert(convert::ConvertArgs),
 }
 
 /// The input image: a file, or the seed scene when absent or `seed`.
@@ -65,6 +74,8 @@ pub struct InputArgs {
     /// Light for reflectance images: d65, a, e or a wavelength,value FILE.csv.
     #[arg(long, default_value_t = Illuminant::D65)]
     pub illuminant: Illuminant,
+    #[command(flatten)]
+    pub file: info::FileArgs,
 }
 
 impl InputArgs {
@@ -79,7 +90,7 @@ impl InputArgs {
     /// Opens the input.
     pub fn open(&self) -> Result<Source> {
         match &self.input {
-            Some(p) if !is_seed(p) => Ok(Source::open(p)?),
+            Some(p) if !is_seed(p) => Ok(Source::open_with(p, &self.file.open_options())?),
             _ => Ok(Source::Seed(self.size)),
         }
     }
@@ -222,6 +233,9 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Some(Command::Render(args)) => render::run(&args),
         Some(Command::Table(args)) => table::run(&args),
+        Some(Command::Info(args)) => info::run(&args),
+        Some(Command::Xyz(args)) => xyz::run(&args),
+        Some(Command::Convert(args)) => convert::run(&args),
         None => open_viewer(cli.file),
     }
 }

@@ -46,6 +46,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         for stage in xyz.stages.iter().chain(std::iter::once(&display_stage)) {
             println!("stage: {} — {:.2} ms", stage.stage, stage.duration.as_secs_f64() * 1e3);
         }
+        for skipped in &xyz.skipped {
+            println!("skipped: {skipped}");
+        }
     }
     report_written(&args.output, size, started, &stats);
     Ok(())

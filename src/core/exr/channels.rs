@@ -91,28 +91,28 @@ fn looks_like_wavelength(token: &str) -> bool {
     token.starts_with(|c: char| c.is_ascii_digit() || c == ',') || token.ends_with('m') || token.ends_with("Hz")
 }
 
-/// SI prefixes and their factors (BIPM SI Brochure, 9th ed., Table 7); `da` first so it wins over `a`.
-const SI_PREFIXES: [(&str, f64); 20] = [
-    ("da", 1e1),
-    ("Y", 1e24),
-    ("Z", 1e21),
-    ("E", 1e18),
-    ("P", 1e15),
-    ("T", 1e12),
-    ("G", 1e9),
-    ("M", 1e6),
-    ("k", 1e3),
-    ("h", 1e2),
-    ("d", 1e-1),
-    ("c", 1e-2),
-    ("m", 1e-3),
-    ("u", 1e-6),
-    ("n", 1e-9),
-    ("p", 1e-12),
-    ("f", 1e-15),
-    ("a", 1e-18),
-    ("z", 1e-21),
-    ("y", 1e-24),
+/// SI prefixes and their powers of ten (BIPM SI Brochure, 9th ed., Table 7); `da` first so it wins over `a`.
+const SI_PREFIXES: [(&str, i32); 20] = [
+    ("da", 1),
+    ("Y", 24),
+    ("Z", 21),
+    ("E", 18),
+    ("P", 15),
+    ("T", 12),
+    ("G", 9),
+    ("M", 6),
+    ("k", 3),
+    ("h", 2),
+    ("d", -1),
+    ("c", -2),
+    ("m", -3),
+    ("u", -6),
+    ("n", -9),
+    ("p", -12),
+    ("f", -15),
+    ("a", -18),
+    ("z", -21),
+    ("y", -24),
 ];
 
 /// `<number><prefix><m|Hz>` → (nm, unit text). A frequency ν becomes λ = c/ν (Fichet et al. §3.1).
@@ -131,7 +131,7 @@ fn parse_wavelength(channel: &str, text: &str) -> Result<(f64, String), ChannelE
         .iter()
         .filter_map(|(p, f)| rest.strip_suffix(p).map(|num| (num, *f, *p)))
         .find(|(num, _, _)| is_number(num))
-        .unwrap_or((rest, 1.0, ""));
+        .unwrap_or((rest, 0, ""));
     if !number.chars().any(|c| c.is_ascii_digit()) {
         return Err(ChannelError::EmptyNumber { channel: channel.to_string(), text: err_text() });
     }
@@ -142,8 +142,8 @@ fn parse_wavelength(channel: &str, text: &str) -> Result<(f64, String), ChannelE
         .replace(',', ".")
         .parse()
         .map_err(|_| ChannelError::BadNumber { channel: channel.to_string(), text: number.to_string() })?;
-    let scaled = value * factor;
-    let nm = if is_hz { SPEED_OF_LIGHT / scaled * 1e9 } else { scaled * 1e9 };
+    // Powers of ten combined first, so `550nm` is exactly 550 (10^(−9+9) = 1).
+    let nm = if is_hz { SPEED_OF_LIGHT * 10f64.powi(9 - factor) / value } else { value * 10f64.powi(factor + 9) };
     if !(nm.is_finite() && nm > 0.0) {
         return Err(ChannelError::NotPositive { channel: channel.to_string(), text: err_text() });
     }

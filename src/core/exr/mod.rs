@@ -17,6 +17,7 @@
 //! writes); use `--k` / `--k auto` for exposure.
 
 pub mod channels;
+pub mod write;
 
 use std::collections::BTreeMap;
 use std::fs::File;

@@ -1,0 +1,55 @@
+//! `spectone convert`: write an input (spectral EXR, .npy cube, or the seed scene binned at
+//! `--bands`) as a spectral OpenEXR in the Fichet et al. (JCGT 2021) layout.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use clap::Args;
+
+use super::{human_size, InputArgs};
+use crate::core::bins::Bins;
+use crate::core::exr::write::{write_bispectral_exr, write_spectral_exr};
+use crate::core::source::Source;
+
+/// Arguments of `spectone convert`.
+#[derive(Debug, Args)]
+pub struct ConvertArgs {
+    #[command(flatten)]
+    input: InputArgs,
+    /// Output spectral .exr file.
+    output: PathBuf,
+    /// Bins for the seed scene: start:stop:step in nm (e.g. 380:800:1).
+    #[arg(long, value_parser = parse_bands, default_value = "380:800:5")]
+    bands: Bins,
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    force: bool,
+}
+
+fn parse_bands(s: &str) -> Result<Bins, String> {
+    let parts: Vec<f64> =
+        s.split(':').map(|t| t.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad(s))?;
+    let [lo, hi, step] = parts[..] else { return Err(bad(s)) };
+    if !(hi > lo && step > 0.0 && (hi - lo) / step <= 100_000.0) {
+        return Err(bad(s));
+    }
+    Bins::uniform(lo, hi, step).map_err(|e| format!("`{s}`: {e}"))
+}
+
+fn bad(s: &str) -> String {
+    format!("`{s}` is not start:stop:step in nm with stop > start, step > 0 (at most 100000 bands)")
+}
+
+/// Runs `spectone convert`.
+pub fn run(args: &ConvertArgs) -> Result<()> {
+    let size = match args.input.open()? {
+        Source::Seed(scene) => write_spectral_exr(&scene.binned(&args.bands), &args.output, args.force)?,
+        Source::Spectral(image) => write_spectral_exr(&image, &args.output, args.force)?,
+        Source::Bispectral(image) => write_bispectral_exr(&image, &args.output, args.force)?,
+        Source::Colour(_) => {
+            bail!("{} is a colour image; only spectral inputs convert to spectral EXR", args.input.name())
+        }
+    };
+    println!("wrote {} ({})", args.output.display(), human_size(size));
+    Ok(())
+}

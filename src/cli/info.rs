@@ -1,0 +1,233 @@
+//! `spectone info`: describe an input file (header, layout, bands, attributes, statistics), and
+//! the file-reading options every subcommand shares (`--layer`, `--max-memory`, `--wavelengths`).
+
+use anyhow::Result;
+use clap::Args;
+
+use super::{human_size, InputArgs};
+use crate::core::exr::{default_max_memory, read_exr, ExrContent, ExrImage, ReadOptions};
+use crate::core::image::SpectralImage;
+use crate::core::npy::parse_wavelengths;
+use crate::core::pipeline::compute_xyz;
+use crate::core::source::{OpenOptions, Source};
+
+/// How input files are read.
+#[derive(Debug, Clone, Args)]
+pub struct FileArgs {
+    /// Spectral layer (channel prefix or part name) of an EXR with several.
+    #[arg(long)]
+    pub layer: Option<String>,
+    /// Refuse inputs that would need more memory than this (bytes, or with K/M/G suffix);
+    /// default: half of the physical memory.
+    #[arg(long, value_parser = parse_memory)]
+    pub max_memory: Option<u64>,
+    /// Band centres of a .npy cube in nm: start:stop:step (e.g. 400:700:10) or a list 450,550,650.
+    #[arg(long, value_parser = parse_wavelengths)]
+    pub wavelengths: Option<Vec<f64>>,
+}
+
+impl FileArgs {
+    /// The core's options.
+    pub fn open_options(&self) -> OpenOptions {
+        OpenOptions {
+            exr: ReadOptions {
+                layer: self.layer.clone(),
+                max_memory: self.max_memory.unwrap_or_else(default_max_memory),
+            },
+            wavelengths: self.wavelengths.clone(),
+        }
+    }
+}
+
+/// `123`, `512K`, `2M`, `4G` (powers of 1024).
+fn parse_memory(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    let (digits, factor) = match t.char_indices().last() {
+        Some((i, 'k' | 'K')) => (&t[..i], 1u64 << 10),
+        Some((i, 'm' | 'M')) => (&t[..i], 1 << 20),
+        Some((i, 'g' | 'G')) => (&t[..i], 1 << 30),
+        _ => (t, 1),
+    };
+    digits
+        .parse::<u64>()
+        .ok()
+        .and_then(|v| v.checked_mul(factor))
+        .ok_or_else(|| format!("`{s}` is not a memory size like 4G, 512M or 1000000"))
+}
+
+/// Arguments of `spectone info`.
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    #[command(flatten)]
+    input: InputArgs,
+}
+
+/// Runs `spectone info`.
+pub fn run(args: &InfoArgs) -> Result<()> {
+    let source = match &args.input.input {
+        Some(path) if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) => {
+            let image = read_exr(path, &args.input.file.open_options().exr)?;
+            print_exr_header(&image);
+            source_of(image)
+        }
+        _ => args.input.open()?,
+    };
+    println!("input: {}", args.input.name());
+    match &source {
+        Source::Spectral(image) => print_bands(image, "bands"),
+        Source::Bispectral(image) => {
+            print_bands(image.diagonal(), "diagonal (reflectance)");
+            println!("fluorescence: {} off-diagonal (λi → λo) terms", image.entries().len());
+        }
+        Source::Colour(_) => println!("colour image: no spectral bands"),
+        Source::Seed(_) => println!("built-in seed scene (closed form, no bands)"),
+    }
+    let xyz = compute_xyz(&source, &args.input.xyz_options()).map_err(anyhow::Error::msg)?;
+    for stage in &xyz.stages {
+        println!("stage: {} — {:.2} ms", stage.stage, stage.duration.as_secs_f64() * 1e3);
+    }
+    for skipped in &xyz.skipped {
+        println!("skipped: {skipped}");
+    }
+    let ys: Vec<f32> = xyz.xyz.data().iter().map(|p| p[1]).collect();
+    println!("Y: {}", Stats::of(&ys));
+    if xyz.report.nonfinite_pixels > 0 || xyz.report.negative_samples > 0 {
+        println!(
+            "warning: {} pixels with NaN/Inf samples (shown black), {} negative samples (kept)",
+            xyz.report.nonfinite_pixels, xyz.report.negative_samples
+        );
+    }
+    Ok(())
+}
+
+fn source_of(image: ExrImage) -> Source {
+    match image.content {
+        ExrContent::Emissive { s0, stokes } => {
+            for (component, cube) in &stokes {
+                println!("Stokes S{component}: {}", Stats::of(cube.data()));
+            }
+            Source::Spectral(s0)
+        }
+        ExrContent::Reflective(r) => Source::Spectral(r),
+        ExrContent::Bispectral(b) => Source::Bispectral(b),
+        ExrContent::Colour(c) => Source::Colour(c),
+    }
+}
+
+fn print_exr_header(image: &ExrImage) {
+    let i = &image.info;
+    let size = std::fs::metadata(&i.path).map(|m| human_size(m.len())).unwrap_or_default();
+    println!("file: {} ({size})", i.path.display());
+    println!("display window: {}", i.display_window);
+    println!("data window: {}", i.data_window);
+    println!("parts: {}; {}; compression {}", i.parts, if i.tiled { "tiled" } else { "scanline" }, i.compression);
+    println!("layout: {}", i.kind);
+    if i.layers.len() > 1 || !i.layer.is_empty() {
+        println!(
+            "layer: `{}` (of {})",
+            i.layer,
+            i.layers.iter().map(|l| format!("`{l}`")).collect::<Vec<_>>().join(", ")
+        );
+    }
+    if !i.units.is_empty() {
+        println!("band units: {}", i.units.join(", "));
+    }
+    println!("pixel type: {}", i.pixel_types.join(", "));
+    if let Some(units) = &i.emissive_units {
+        println!("emissive units: {units}");
+    }
+    if let Some(ev) = i.ev {
+        println!("EV: {ev} (exposure of the file's RGB preview; not applied to the spectral data)");
+    }
+    println!("channels: {}", i.channels.len());
+    println!("attributes:");
+    for (name, value) in &i.attributes {
+        println!("  {name} = {value}");
+    }
+}
+
+fn print_bands(image: &SpectralImage, what: &str) {
+    let bins = image.bins().as_slice();
+    let (first, last) = (bins[0], bins[bins.len() - 1]);
+    let spacing =
+        if image.bins().is_uniform() { format!("uniform, {} nm", first.width()) } else { "not uniform".to_string() };
+    println!(
+        "{what}: {} from {} to {} nm (centres {}–{} nm), spacing {spacing}; {}",
+        bins.len(),
+        first.lo,
+        last.hi,
+        first.centre(),
+        last.centre(),
+        match image.quantity() {
+            crate::core::image::Quantity::Radiance => "radiance density per nm",
+            crate::core::image::Quantity::Reflectance => "reflectance",
+        }
+    );
+    let b = bins.len();
+    let mut all = Stats::default();
+    for (i, bin) in bins.iter().enumerate() {
+        let values: Vec<f32> = image.data().iter().skip(i).step_by(b).copied().collect();
+        let s = Stats::of(&values);
+        println!("  band {i:>3} [{:.2}, {:.2}] nm: {s}", bin.lo, bin.hi);
+        all.merge(&s);
+    }
+    println!("all samples: {all}");
+}
+
+/// Min, max, mean over the finite values, and counts of the others.
+#[derive(Debug, Default, Clone)]
+struct Stats {
+    min: f64,
+    max: f64,
+    sum: f64,
+    finite: usize,
+    nan: usize,
+    inf: usize,
+    negative: usize,
+}
+
+impl Stats {
+    fn of(values: &[f32]) -> Self {
+        let mut s = Stats { min: f64::INFINITY, max: f64::NEG_INFINITY, ..Default::default() };
+        for &v in values {
+            if v.is_nan() {
+                s.nan += 1;
+            } else if v.is_infinite() {
+                s.inf += 1;
+            } else {
+                let v = f64::from(v);
+                s.min = s.min.min(v);
+                s.max = s.max.max(v);
+                s.sum += v;
+                s.finite += 1;
+            }
+            s.negative += usize::from(v < 0.0);
+        }
+        s
+    }
+
+    fn merge(&mut self, o: &Stats) {
+        if self.finite == 0 && self.nan == 0 && self.inf == 0 {
+            *self = o.clone();
+            return;
+        }
+        self.min = self.min.min(o.min);
+        self.max = self.max.max(o.max);
+        self.sum += o.sum;
+        self.finite += o.finite;
+        self.nan += o.nan;
+        self.inf += o.inf;
+        self.negative += o.negative;
+    }
+}
+
+impl std::fmt::Display for Stats {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.finite == 0 {
+            write!(f, "no finite values")?;
+        } else {
+            write!(f, "min {:.6} max {:.6} mean {:.6}", self.min, self.max, self.sum / self.finite as f64)?;
+        }
+        write!(f, "; NaN {}, Inf {}, negative {}", self.nan, self.inf, self.negative)
+    }
+}

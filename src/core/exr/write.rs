@@ -1,0 +1,100 @@
+//! Writing OpenEXR files, atomically: spectral cubes in the Fichet et al. (JCGT 10(3), 2021)
+//! layout, and float XYZ images with the XYZ `chromaticities` of OpenEXR's `ImfChromaticities.h`
+//! convention (red (1, 0), green (0, 1), blue (0, 0), white (1/3, 1/3)).
+
+use std::path::Path;
+
+use exr::image::{AnyChannel, AnyChannels, Encoding, Image, Layer};
+use exr::math::Vec2;
+use exr::meta::attribute::{AttributeValue, Chromaticities, Text};
+use exr::meta::header::LayerAttributes;
+use exr::prelude::SmallVec;
+use exr::prelude::{FlatSamples, WritableImage};
+
+use crate::core::bispectral::BispectralImage;
+use crate::core::export::{write_atomically, ExportError};
+use crate::core::image::{Quantity, SpectralImage, XyzImage};
+
+/// A band name's wavelength: six decimals with a decimal comma, as ART writes (`550,000000nm`).
+///
+/// Example: 380.5 → `380,500000nm`.
+pub fn wavelength_text(lambda_nm: f64) -> String {
+    format!("{lambda_nm:.6}nm").replace('.', ",")
+}
+
+/// Writes `image` as a spectral EXR: `S0.<λ>` (radiance) or `T.<λ>` (reflectance) at the bin
+/// centres, FLOAT, ZIP. Readers rebuild bins from the centres, so contiguous uniform bins (and
+/// any contiguous bins whose edges are the centres' midpoints) round-trip exactly.
+pub fn write_spectral_exr(image: &SpectralImage, path: &Path, force: bool) -> Result<u64, ExportError> {
+    let prefix = match image.quantity() {
+        Quantity::Radiance => "S0",
+        Quantity::Reflectance => "T",
+    };
+    let b = image.bins().len();
+    let mut channels = Vec::with_capacity(b);
+    for (i, bin) in image.bins().as_slice().iter().enumerate() {
+        let values: Vec<f32> = image.data().iter().skip(i).step_by(b).copied().collect();
+        channels.push((format!("{prefix}.{}", wavelength_text(bin.centre())), values));
+    }
+    let emissive = image.quantity() == Quantity::Radiance;
+    write_float_exr(path, force, (image.width(), image.height()), channels, emissive, None)
+}
+
+/// Writes a bispectral image: `T.<λ>` diagonal channels plus `T.<λi>.<λo>` reradiation channels.
+pub fn write_bispectral_exr(image: &BispectralImage, path: &Path, force: bool) -> Result<u64, ExportError> {
+    let diag = image.diagonal();
+    let bins = diag.bins().as_slice();
+    let b = bins.len();
+    let mut channels: Vec<(String, Vec<f32>)> = bins
+        .iter()
+        .enumerate()
+        .map(|(i, bin)| {
+            (format!("T.{}", wavelength_text(bin.centre())), diag.data().iter().skip(i).step_by(b).copied().collect())
+        })
+        .collect();
+    let e = image.entries().len();
+    for (k, &(i, o)) in image.entries().iter().enumerate() {
+        let name = format!("T.{}.{}", wavelength_text(bins[i].centre()), wavelength_text(bins[o].centre()));
+        channels.push((name, image.values().iter().skip(k).step_by(e).copied().collect()));
+    }
+    write_float_exr(path, force, (diag.width(), diag.height()), channels, false, None)
+}
+
+/// Writes float `X`, `Y`, `Z` channels with the XYZ chromaticities.
+pub fn write_xyz_exr(xyz: &XyzImage, path: &Path, force: bool) -> Result<u64, ExportError> {
+    let channel = |c: usize| xyz.data().iter().map(|p| p[c]).collect::<Vec<f32>>();
+    let chromaticities = Chromaticities {
+        red: Vec2(1.0, 0.0),
+        green: Vec2(0.0, 1.0),
+        blue: Vec2(0.0, 0.0),
+        white: Vec2(1.0 / 3.0, 1.0 / 3.0),
+    };
+    let channels = vec![("X".to_string(), channel(0)), ("Y".to_string(), channel(1)), ("Z".to_string(), channel(2))];
+    write_float_exr(path, force, (xyz.width(), xyz.height()), channels, false, Some(chromaticities))
+}
+
+fn write_float_exr(
+    path: &Path,
+    force: bool,
+    (width, height): (usize, usize),
+    channels: Vec<(String, Vec<f32>)>,
+    emissive: bool,
+    chromaticities: Option<Chromaticities>,
+) -> Result<u64, ExportError> {
+    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = channels
+        .into_iter()
+        .map(|(name, values)| AnyChannel::new(Text::from(name.as_str()), FlatSamples::F32(values)))
+        .collect();
+    let mut attributes = LayerAttributes::default();
+    let spectral = chromaticities.is_none();
+    if spectral {
+        attributes.other.insert(Text::from("spectralLayoutVersion"), AttributeValue::Text(Text::from("1.0")));
+    }
+    if emissive {
+        attributes.other.insert(Text::from("emissiveUnits"), AttributeValue::Text(Text::from("W.m^-2.sr^-1")));
+    }
+    let layer = Layer::new((width, height), attributes, Encoding::SMALL_LOSSLESS, AnyChannels::sort(list));
+    let mut image = Image::from_layer(layer);
+    image.attributes.chromaticities = chromaticities;
+    write_atomically(path, force, |writer| image.write().to_buffered(writer).map_err(|e| e.to_string()))
+}

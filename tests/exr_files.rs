@@ -1,0 +1,614 @@
+//! Spectral OpenEXR reading: the real samples in `assets/samples/` (values cross-checked with the
+//! OpenEXR 3.5.3 Python bindings and numpy), synthetic files written here with the `exr` crate
+//! for every layout variant, every bad-input case with its exact error text, and a replay of
+//! deterministically mutated sample files that must never panic.
+
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+
+use exr::image::{AnyChannel, AnyChannels, Encoding, Image, Layer};
+use exr::math::Vec2;
+use exr::meta::attribute::{AttributeValue, IntegerBounds, Text};
+use exr::meta::header::{ImageAttributes, LayerAttributes};
+use exr::prelude::{f16, Blocks, Compression, FlatSamples, LineOrder, SmallVec, WritableImage};
+
+use spectone::core::cmf::Observer;
+use spectone::core::exr::{
+    read_exr, read_exr_bytes, read_exr_with_progress, ExrContent, ExrError, ExrImage, LayoutKind, ReadOptions,
+};
+use spectone::core::illuminant::Illuminant;
+use spectone::core::pipeline::{compute_xyz, XyzOptions};
+use spectone::core::source::{OpenOptions, Source};
+
+fn sample(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples").join(name)
+}
+
+fn read(path: &Path) -> ExrImage {
+    read_exr(path, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn xyz_of(source: &Source) -> Vec<[f32; 3]> {
+    compute_xyz(source, &XyzOptions::default()).unwrap().xyz.data().to_vec()
+}
+
+fn close(got: f64, want: f64, rel: f64, what: &str) {
+    assert!((got - want).abs() <= rel * want.abs().max(1e-12), "{what}: got {got}, want {want}");
+}
+
+/// Band `b` of pixel (x, y) of a cube.
+fn value(image: &spectone::core::image::SpectralImage, x: usize, y: usize, b: usize) -> f32 {
+    image.pixel(x, y).unwrap()[b]
+}
+
+// ---------------------------------------------------------------- real samples
+
+#[test]
+fn d65_sample_is_emissive_with_97_half_bands() {
+    let img = read(&sample("D65.exr"));
+    assert_eq!(img.info.kind, LayoutKind::Emissive { polarised: false });
+    assert_eq!(img.info.pixel_types, ["HALF"]);
+    assert_eq!(img.info.ev, Some(15.745606422424316));
+    assert_eq!(img.info.emissive_units.as_deref(), Some("W.m^-2.sr^-1"));
+    let ExrContent::Emissive { s0, stokes } = &img.content else { panic!("emissive") };
+    assert!(stokes.is_empty());
+    let bins = s0.bins().as_slice();
+    assert_eq!(bins.len(), 97);
+    assert_eq!((bins[0].centre(), bins[96].centre()), (300.0, 780.0));
+    // OpenEXR python: S0.300,0nm = 0.034088134765625, S0.555,0nm = 102.0, S0.780,0nm = 63.375.
+    assert_eq!(value(s0, 0, 0, 0), 0.034088134765625);
+    assert_eq!(value(s0, 0, 0, 51), 102.0);
+    assert_eq!(value(s0, 0, 0, 96), 63.375);
+    // numpy, exact bin integrals of the 1 nm CIE 1931 table × 683 (bins at the centres' midpoints).
+    let xyz = xyz_of(&Source::Spectral(s0.clone()))[0];
+    for (g, w) in xyz.iter().zip([6860138.554059981, 7217706.337532443, 7858965.169184467]) {
+        close(f64::from(*g), w, 1e-6, "D65 XYZ");
+    }
+    // README check value (plain sum): xy = (0.31271, 0.32901).
+    let sum: f32 = xyz.iter().sum();
+    close(f64::from(xyz[0] / sum), 0.31271, 1e-4, "x");
+    close(f64::from(xyz[1] / sum), 0.32901, 1e-4, "y");
+}
+
+#[test]
+fn ohta_sample_is_a_reflective_colour_checker() {
+    let img = read(&sample("Ohta1997.exr"));
+    assert_eq!(img.info.kind, LayoutKind::Reflective);
+    assert_eq!(img.info.emissive_units, None);
+    let ExrContent::Reflective(r) = &img.content else { panic!("reflective") };
+    assert_eq!((r.width(), r.height(), r.bins().len()), (6, 4, 16));
+    // OpenEXR python: T.400,0nm / T.560,0nm / T.700,0nm at (0,0), (5,3), (0,3).
+    for ((x, y), want) in [
+        ((0, 0), [0.06500244140625, 0.08697509765625, 0.281982421875]),
+        ((5, 3), [0.035003662109375, 0.032989501953125, 0.032012939453125]),
+        ((0, 3), [0.408935546875, 0.88720703125, 0.88818359375]),
+    ] {
+        assert_eq!([value(r, x, y, 0), value(r, x, y, 8), value(r, x, y, 15)], want, "pixel ({x},{y})");
+    }
+    // numpy: exact ∫ R·D65·c̄ / ∫ ȳ·D65 over bins [c−10, c+10]; the README's plain-sum check
+    // values agree to about 0.006.
+    let xyz = xyz_of(&Source::Spectral(r.clone()));
+    for ((x, y), want) in [
+        ((0, 0), [0.1095478400240347, 0.0971434680854618, 0.06056607124608456]),
+        ((1, 0), [0.38072404851584024, 0.3560436097667526, 0.25931155196174627]),
+        ((0, 3), [0.8407201399054196, 0.8873189209207738, 0.9521913875238701]),
+        ((3, 3), [0.19291891694507626, 0.20298320570830786, 0.22124541781797424]),
+        ((5, 3), [0.031768134368373765, 0.033453152337136194, 0.037940838551333414]),
+    ] {
+        for (g, w) in xyz[y * 6 + x].iter().zip(want) {
+            close(f64::from(*g), w, 1e-5, "Ohta XYZ");
+        }
+    }
+}
+
+#[test]
+fn polarised_sample_keeps_all_four_stokes_components() {
+    let img = read(&sample("Polarised.exr"));
+    assert_eq!(img.info.kind, LayoutKind::Emissive { polarised: true });
+    assert_eq!(img.info.pixel_types, ["FLOAT"]);
+    let ExrContent::Emissive { s0, stokes } = &img.content else { panic!("emissive") };
+    assert_eq!(stokes.iter().map(|(c, _)| *c).collect::<Vec<_>>(), [1, 2, 3]);
+    assert_eq!(s0.bins().len(), 8);
+    // OpenEXR python: S0.400 and S0.560 at (16,16) and (0,31), S1.560 at (16,16).
+    assert_eq!(value(s0, 16, 16, 0), 0.38581568002700806);
+    assert_eq!(value(s0, 16, 16, 4), 0.6806126236915588);
+    assert_eq!(value(s0, 0, 31, 0), 0.22292619943618774);
+    assert_eq!(value(&stokes[0].1, 16, 16, 4), -0.043530967086553574);
+    assert_eq!(value(&stokes[2].1, 16, 16, 7), 0.0);
+    let xyz = xyz_of(&Source::Spectral(s0.clone()))[16 * 32 + 16];
+    for (g, w) in xyz.iter().zip([53420.26355806741, 51557.00204367106, 43018.051416990485]) {
+        close(f64::from(*g), w, 1e-5, "Polarised XYZ");
+    }
+}
+
+#[test]
+fn cornell_box_matches_the_reference_xyz_per_pixel() {
+    let img = read(&sample("cornell_box_31.exr"));
+    let ExrContent::Emissive { s0, .. } = &img.content else { panic!("emissive") };
+    assert_eq!((s0.width(), s0.height(), s0.bins().len()), (256, 256, 31));
+    assert!(s0.bins().is_uniform());
+    // OpenEXR python: (x=128, y=128) and (x=10, y=250) at 400, 550, 700 nm.
+    assert_eq!(
+        [value(s0, 128, 128, 0), value(s0, 128, 128, 15), value(s0, 128, 128, 30)],
+        [0.020565403625369072, 0.0990297719836235, 0.12500306963920593]
+    );
+    assert_eq!(value(s0, 10, 250, 15), 0.08368436247110367);
+    // The reference used trapezoids on the 1 nm table over bins whose edges are on that grid,
+    // which is the exact integral of the piecewise-linear table: agreement to f32 rounding.
+    let file = std::fs::File::open(sample("cornell_box_31.xyz.npy")).unwrap();
+    let reference: Vec<f64> = npyz::NpyFile::new(std::io::BufReader::new(file)).unwrap().into_vec().unwrap();
+    let xyz = xyz_of(&Source::Spectral(s0.clone()));
+    assert_eq!(reference.len(), xyz.len() * 3);
+    let mut worst = 0.0f64;
+    for (p, r) in xyz.iter().zip(reference.chunks_exact(3)) {
+        for c in 0..3 {
+            let err = (f64::from(p[c]) - r[c]).abs() / (r[c].abs() + 1e-3);
+            worst = worst.max(err);
+        }
+    }
+    assert!(worst < 2e-6, "worst relative error {worst}");
+    let centre = xyz[128 * 256 + 128];
+    close(f64::from(centre[1]), 7141.06475696, 1e-6, "Y(128,128)");
+}
+
+#[test]
+fn rgb_preview_channels_are_ignored_when_spectral_bands_exist() {
+    // All samples have R,G,B previews; the spectral bands win.
+    for name in ["D65.exr", "Ohta1997.exr", "Polarised.exr"] {
+        let img = read(&sample(name));
+        assert!(!matches!(img.content, ExrContent::Colour(_)), "{name}");
+        assert!(img.info.channels.iter().any(|c| c.name == "R"));
+    }
+}
+
+#[test]
+fn progress_hook_reports_and_can_cancel() {
+    let mut seen = Vec::new();
+    read_exr_with_progress(&sample("cornell_box_31.exr"), &ReadOptions::default(), &mut |p| {
+        seen.push(p);
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    assert!(seen.len() > 2 && seen.windows(2).all(|w| w[1] >= w[0]), "{seen:?}");
+    let err =
+        read_exr_with_progress(&sample("cornell_box_31.exr"), &ReadOptions::default(), &mut |_| ControlFlow::Break(()))
+            .unwrap_err();
+    assert!(matches!(err, ExrError::Cancelled { .. }), "{err}");
+    assert!(err.to_string().ends_with("cornell_box_31.exr: reading was cancelled"), "{err}");
+}
+
+// ---------------------------------------------------------------- synthetic files
+
+fn channel(name: &str, values: Vec<f32>) -> AnyChannel<FlatSamples> {
+    AnyChannel::new(Text::from(name), FlatSamples::F32(values))
+}
+
+fn layer(size: (usize, usize), channels: Vec<AnyChannel<FlatSamples>>) -> Layer<AnyChannels<FlatSamples>> {
+    let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = channels.into_iter().collect();
+    Layer::new(size, LayerAttributes::default(), Encoding::SMALL_LOSSLESS, AnyChannels::sort(list))
+}
+
+fn write_one(dir: &Path, name: &str, layer: Layer<AnyChannels<FlatSamples>>) -> PathBuf {
+    let path = dir.join(name);
+    Image::from_layer(layer).write().to_file(&path).unwrap();
+    path
+}
+
+fn constant(name: &str, pixels: usize, v: f32) -> AnyChannel<FlatSamples> {
+    channel(name, vec![v; pixels])
+}
+
+fn open(path: &Path) -> Source {
+    Source::open(path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn err_text(path: &Path) -> String {
+    let e = read_exr(path, &ReadOptions::default()).unwrap_err();
+    e.to_string().replace(&format!("{}", path.display()), "FILE")
+}
+
+#[test]
+fn bispectral_without_off_diagonal_terms_is_plain_reflectance() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = write_one(
+        dir.path(),
+        "diag.exr",
+        layer((1, 1), vec![constant("T.500nm.500nm", 1, 0.5), constant("T.600nm", 1, 0.5)]),
+    );
+    let b = write_one(
+        dir.path(),
+        "refl.exr",
+        layer((1, 1), vec![constant("T.500nm", 1, 0.5), constant("T.600nm", 1, 0.5)]),
+    );
+    assert!(matches!(open(&a), Source::Spectral(_)));
+    let stage = compute_xyz(&open(&a), &XyzOptions::default()).unwrap();
+    assert!(stage.skipped.iter().any(|s| s.starts_with("fluorescence")), "{:?}", stage.skipped);
+    assert_eq!(xyz_of(&open(&a)), xyz_of(&open(&b)));
+}
+
+#[test]
+fn bispectral_fluorescence_adds_the_reradiated_light() {
+    // Bands 400 and 500 nm → bins [350, 450], [450, 550]; under E (1 per nm) input bin 0 gets
+    // energy 90 (E starts at 360 nm). T(400 → 500) = 0.5 puts density 0.5·90/100 = 0.45 into
+    // [450, 550]: ΔY = 0.45·∫_450^550 ȳ / ∫_360^830 ȳ; diagonal 0 everywhere.
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_one(
+        dir.path(),
+        "fluo.exr",
+        layer(
+            (1, 1),
+            vec![constant("T.400nm", 1, 0.0), constant("T.500nm", 1, 0.0), constant("T.400nm.500nm", 1, 0.5)],
+        ),
+    );
+    let img = read(&p);
+    assert_eq!(img.info.kind, LayoutKind::Bispectral);
+    let source = open(&p);
+    let options = XyzOptions { observer: Observer::Cie1931, illuminant: Illuminant::E };
+    let stage = compute_xyz(&source, &options).unwrap();
+    let cmf = Observer::Cie1931.cmf();
+    let want = 0.45 * cmf.integral(450.0, 550.0)[1] / cmf.integral(360.0, 830.0)[1];
+    close(f64::from(stage.xyz.data()[0][1]), want, 1e-6, "fluorescent Y");
+    assert!(stage.stages[0].stage.contains("1 off-diagonal terms, 100.00% of Y"), "{}", stage.stages[0].stage);
+}
+
+#[test]
+fn pixels_outside_the_data_window_are_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("window.exr");
+    let mut l = layer((2, 1), vec![constant("S0.500nm", 2, 3.0), constant("S0.600nm", 2, 4.0)]);
+    l.attributes.layer_position = Vec2(1, 1);
+    // Display window (-1, 0)–(2, 2): 4×3; the data window (1,1)–(2,1) maps to columns 2..3 of row 1.
+    let image = Image::from_layers(ImageAttributes::new(IntegerBounds::new((-1, 0), (4, 3))), vec![l]);
+    image.write().to_file(&path).unwrap();
+    let img = read(&path);
+    assert_eq!(img.info.display_window.to_string(), "(-1, 0)–(2, 2), 4×3");
+    assert_eq!(img.info.data_window.to_string(), "(1, 1)–(2, 1), 2×1");
+    let ExrContent::Emissive { s0, .. } = &img.content else { panic!() };
+    assert_eq!((s0.width(), s0.height()), (4, 3));
+    for row in 0..3 {
+        for col in 0..4 {
+            let want = if row == 1 && col >= 2 { [3.0, 4.0] } else { [0.0, 0.0] };
+            assert_eq!(s0.pixel(col, row).unwrap(), want, "({col},{row})");
+        }
+    }
+}
+
+#[test]
+fn frequency_units_become_wavelengths() {
+    // λ = c/ν: 599,584916 THz = 500 nm, 499,654096666667 THz = 600 nm (c = 299 792 458 m/s).
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_one(
+        dir.path(),
+        "hz.exr",
+        layer((1, 1), vec![constant("S0.599,584916THz", 1, 1.0), constant("S0.4,99654096666667E+14Hz", 1, 2.0)]),
+    );
+    let img = read(&p);
+    let ExrContent::Emissive { s0, .. } = &img.content else { panic!() };
+    let centres: Vec<f64> = s0.bins().as_slice().iter().map(|b| b.centre()).collect();
+    close(centres[0], 500.0, 1e-9, "500 nm");
+    close(centres[1], 600.0, 1e-9, "600 nm");
+    // Sorted by wavelength: the higher frequency is the shorter wavelength.
+    assert_eq!(s0.pixel(0, 0).unwrap(), [1.0, 2.0]);
+    let mut units = img.info.units.clone();
+    units.sort();
+    assert_eq!(units, ["Hz", "THz"]);
+}
+
+#[test]
+fn layer_prefixes_need_a_choice_when_there_are_several() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_one(
+        dir.path(),
+        "layers.exr",
+        layer(
+            (1, 1),
+            vec![
+                constant("diffuse.S0.500,0nm", 1, 1.0),
+                constant("diffuse.S0.600,0nm", 1, 1.0),
+                constant("specular.S0.500,0nm", 1, 7.0),
+                constant("specular.S0.600,0nm", 1, 8.0),
+            ],
+        ),
+    );
+    assert_eq!(err_text(&p), "FILE: several spectral layers: `diffuse`, `specular`; choose one with --layer");
+    let options = ReadOptions { layer: Some("specular".into()), ..ReadOptions::default() };
+    let img = read_exr(&p, &options).unwrap();
+    assert_eq!(img.info.layer, "specular");
+    let ExrContent::Emissive { s0, .. } = &img.content else { panic!() };
+    assert_eq!(s0.pixel(0, 0).unwrap(), [7.0, 8.0]);
+    let options = ReadOptions { layer: Some("glossy".into()), ..ReadOptions::default() };
+    let e = read_exr(&p, &options).unwrap_err().to_string();
+    assert!(e.ends_with("no spectral layer `glossy`; layers found: `diffuse`, `specular`"), "{e}");
+    let via_source = Source::open_with(
+        &p,
+        &OpenOptions { exr: ReadOptions { layer: Some("diffuse".into()), ..Default::default() }, wavelengths: None },
+    );
+    assert!(matches!(via_source, Ok(Source::Spectral(_))));
+}
+
+#[test]
+fn half_and_uint_samples_are_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let half = AnyChannel::new(Text::from("T.500nm"), FlatSamples::F16(vec![f16::from_f32(0.25); 4]));
+    let uint = AnyChannel::new(Text::from("T.600nm"), FlatSamples::U32(vec![3; 4]));
+    let p = write_one(dir.path(), "half.exr", layer((2, 2), vec![half, uint]));
+    let img = read(&p);
+    let mut types = img.info.pixel_types.clone();
+    types.sort();
+    assert_eq!(types, ["HALF", "UINT"]);
+    let ExrContent::Reflective(r) = &img.content else { panic!() };
+    assert_eq!(r.pixel(1, 1).unwrap(), [0.25, 3.0]);
+}
+
+#[test]
+fn tiled_files_with_other_compressions_are_read() {
+    let dir = tempfile::tempdir().unwrap();
+    for (i, compression) in
+        [Compression::PIZ, Compression::RLE, Compression::Uncompressed, Compression::ZIP1].into_iter().enumerate()
+    {
+        let values: Vec<f32> = (0..40 * 30).map(|v| v as f32).collect();
+        let mut l = layer((40, 30), vec![channel("S0.500nm", values.clone()), channel("S0.510nm", values)]);
+        l.encoding = Encoding { compression, blocks: Blocks::Tiles(Vec2(16, 16)), line_order: LineOrder::Increasing };
+        let p = write_one(dir.path(), &format!("tiled{i}.exr"), l);
+        let img = read(&p);
+        assert!(img.info.tiled);
+        let ExrContent::Emissive { s0, .. } = &img.content else { panic!() };
+        assert_eq!(s0.pixel(39, 29).unwrap(), [1199.0, 1199.0], "{compression:?}");
+        assert_eq!(s0.pixel(17, 2).unwrap(), [97.0, 97.0]);
+    }
+}
+
+#[test]
+fn several_parts_pick_the_spectral_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("parts.exr");
+    let mut rgb = layer((2, 1), vec![constant("R", 2, 1.0), constant("G", 2, 1.0), constant("B", 2, 1.0)]);
+    rgb.attributes.layer_name = Some(Text::from("preview"));
+    let mut spectral = layer((2, 1), vec![constant("S0.500nm", 2, 5.0), constant("S0.600nm", 2, 6.0)]);
+    spectral.attributes.layer_name = Some(Text::from("spectrum"));
+    Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions((2, 1))), vec![rgb, spectral])
+        .write()
+        .to_file(&path)
+        .unwrap();
+    let img = read(&path);
+    assert_eq!(img.info.parts, 2);
+    assert_eq!(img.info.layer, "spectrum");
+    let ExrContent::Emissive { s0, .. } = &img.content else { panic!() };
+    assert_eq!(s0.pixel(1, 0).unwrap(), [5.0, 6.0]);
+}
+
+#[test]
+fn rgb_and_xyz_files_open_as_colour() {
+    let dir = tempfile::tempdir().unwrap();
+    let rgb = write_one(
+        dir.path(),
+        "rgb.exr",
+        layer((1, 1), vec![constant("R", 1, 1.0), constant("G", 1, 1.0), constant("B", 1, 1.0)]),
+    );
+    // No chromaticities: Rec.709/D65, so RGB white is the D65 white with Y = 1:
+    // X = 0.3127/0.3290 = 0.950456, Z = (1 − 0.3127 − 0.3290)/0.3290 = 1.089058.
+    let Source::Colour(xyz) = open(&rgb) else { panic!("colour") };
+    let p = xyz.pixel(0, 0).unwrap();
+    close(f64::from(p[0]), 0.3127 / 0.3290, 1e-6, "X");
+    close(f64::from(p[1]), 1.0, 1e-6, "Y");
+    close(f64::from(p[2]), (1.0 - 0.3127 - 0.3290) / 0.3290, 1e-6, "Z");
+    let x = write_one(
+        dir.path(),
+        "xyz.exr",
+        layer((1, 1), vec![constant("X", 1, 0.2), constant("Y", 1, 0.3), constant("Z", 1, 0.4)]),
+    );
+    let Source::Colour(xyz) = open(&x) else { panic!("colour") };
+    assert_eq!(xyz.pixel(0, 0), Some([0.2, 0.3, 0.4]));
+    let stage = compute_xyz(&open(&x), &XyzOptions::default()).unwrap();
+    assert!(stage.stages.is_empty());
+    assert_eq!(stage.skipped, ["spectral integration (the image is already colour)"]);
+}
+
+// ---------------------------------------------------------------- bad input
+
+#[test]
+fn malformed_spectral_names_are_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, want) in [
+        ("S0.nm", "FILE: channel `S0.nm`: the wavelength `nm` has no digits"),
+        ("S0.,nm", "FILE: channel `S0.,nm`: the wavelength `,nm` has no digits"),
+        ("T.Hz", "FILE: channel `T.Hz`: the wavelength `Hz` has no digits"),
+        ("S0.55x0nm", "FILE: channel `S0.55x0nm`: `55x0n` is not a number (expected e.g. 550,0 or 5,5E+02)"),
+    ] {
+        let p =
+            write_one(dir.path(), "bad.exr", layer((1, 1), vec![constant(name, 1, 1.0), constant("S0.600nm", 1, 1.0)]));
+        assert_eq!(err_text(&p), want);
+        std::fs::remove_file(p).unwrap();
+    }
+}
+
+#[test]
+fn a_file_without_spectral_channels_lists_what_it_has() {
+    let dir = tempfile::tempdir().unwrap();
+    let p =
+        write_one(dir.path(), "none.exr", layer((1, 1), vec![constant("depth", 1, 1.0), constant("alpha", 1, 1.0)]));
+    assert_eq!(
+        err_text(&p),
+        "FILE: no spectral channels (S0.<λ>, T.<λ>, T.<λi>.<λo>) and no R,G,B or X,Y,Z; channels found: `alpha`, `depth`"
+    );
+}
+
+#[test]
+fn duplicate_wavelengths_and_single_bands_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_one(
+        dir.path(),
+        "dup.exr",
+        layer((1, 1), vec![constant("S0.550nm", 1, 1.0), constant("S0.0,55um", 1, 1.0)]),
+    );
+    assert_eq!(err_text(&p), "FILE: channels `S0.0,55um` and `S0.550nm` have the same wavelength 550 nm");
+    let p = write_one(dir.path(), "one.exr", layer((1, 1), vec![constant("S0.550nm", 1, 1.0)]));
+    assert_eq!(err_text(&p), "FILE: only one spectral band (550 nm): a single band has no width to integrate over");
+}
+
+#[test]
+fn bands_outside_the_cmf_range_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_one(
+        dir.path(),
+        "ir.exr",
+        layer((1, 1), vec![constant("S0.1000nm", 1, 1.0), constant("S0.1,1um", 1, 1.0)]),
+    );
+    let e = compute_xyz(&open(&p), &XyzOptions::default()).unwrap_err();
+    assert_eq!(
+        e,
+        "all 2 bands (950–1150 nm) lie outside the CIE 1931 2° colour-matching functions (360–830 nm); the image would be black"
+    );
+}
+
+#[test]
+fn nan_inf_and_negative_samples_are_counted() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_one(
+        dir.path(),
+        "nan.exr",
+        layer(
+            (4, 1),
+            vec![
+                channel("S0.500nm", vec![1.0, f32::NAN, -1.0, 1.0]),
+                channel("S0.600nm", vec![1.0, 1.0, -2.0, f32::INFINITY]),
+            ],
+        ),
+    );
+    let stage = compute_xyz(&open(&p), &XyzOptions::default()).unwrap();
+    assert_eq!((stage.report.nonfinite_pixels, stage.report.negative_samples), (2, 2));
+    assert!(stage.xyz.data()[0][1].is_finite() && stage.xyz.data()[1][1].is_nan() && stage.xyz.data()[3][1].is_nan());
+}
+
+#[test]
+fn oversized_files_are_refused_before_decoding() {
+    let options = ReadOptions { layer: None, max_memory: 1_000_000 };
+    // cornell: 256² px × 31 FLOAT channels decoded (8 126 464 B) + the 256²×31 f32 cube (8 126 464 B).
+    let e = read_exr(&sample("cornell_box_31.exr"), &options).unwrap_err();
+    assert!(matches!(e, ExrError::TooLarge { needed: 16_252_928, limit: 1_000_000, .. }), "{e}");
+    assert!(e.to_string().ends_with(
+        "cornell_box_31.exr: the image would need 16252928 bytes of memory, more than the limit of 1000000 bytes (raise it with --max-memory)"
+    ));
+}
+
+#[test]
+fn damaged_files_are_errors_not_panics() {
+    let name = Path::new("x.exr");
+    let opts = ReadOptions::default();
+    let msg = |bytes: &[u8]| read_exr_bytes(bytes, name, &opts).unwrap_err().to_string();
+    assert_eq!(msg(b""), "x.exr: not a valid OpenEXR file: reference to missing bytes");
+    assert_eq!(
+        msg(b"random bytes, not an exr file at all"),
+        "x.exr: not a valid OpenEXR file: file identifier missing"
+    );
+    let ohta = std::fs::read(sample("Ohta1997.exr")).unwrap();
+    let truncated = msg(&ohta[..ohta.len() - 300]);
+    assert!(truncated.starts_with("x.exr: not a valid OpenEXR file: "), "{truncated}");
+    let header_cut = msg(&ohta[..20_000]);
+    assert_eq!(header_cut, "x.exr: not a valid OpenEXR file: reference to missing bytes");
+    let missing = read_exr(Path::new("/nonexistent/file.exr"), &opts).unwrap_err();
+    assert!(matches!(missing, ExrError::Io { .. }));
+    assert!(missing.to_string().starts_with("/nonexistent/file.exr: cannot read the file: "), "{missing}");
+}
+
+#[test]
+fn zero_sized_images_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("empty.exr");
+    let l = layer((1, 1), vec![constant("S0.500nm", 1, 1.0), constant("S0.600nm", 1, 1.0)]);
+    Image::from_layers(ImageAttributes::new(IntegerBounds::new((0, 0), (0, 0))), vec![l]).write().to_file(&path).ok();
+    if path.exists() {
+        let e = err_text(&path);
+        assert!(e.starts_with("FILE: "), "{e}");
+        assert!(e.contains("no pixels") || e.contains("not a valid OpenEXR"), "{e}");
+    }
+}
+
+/// xorshift64*, deterministic across platforms.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+}
+
+#[test]
+fn mutated_samples_never_panic() {
+    // Byte flips, random bytes, truncations and zeroed runs of the three small samples: every
+    // case must return (Ok or Err) without panicking, with a memory limit so a corrupted size
+    // is refused instead of allocated.
+    let options = ReadOptions { layer: None, max_memory: 256 << 20 };
+    let mut rng = Rng(0x5eed_1234_abcd_ef01);
+    let mut cases = 0;
+    for name in ["D65.exr", "Ohta1997.exr", "Polarised.exr"] {
+        let original = std::fs::read(sample(name)).unwrap();
+        for case in 0..120 {
+            let mut bytes = original.clone();
+            match case % 4 {
+                0 => {
+                    for _ in 0..1 + rng.below(8) {
+                        let i = rng.below(bytes.len());
+                        bytes[i] ^= 1 << rng.below(8);
+                    }
+                }
+                1 => {
+                    // Damage the header or the offset table, where sizes and offsets live.
+                    let end = bytes.len().min(40_000);
+                    for _ in 0..1 + rng.below(4) {
+                        let i = rng.below(end);
+                        bytes[i] = rng.next() as u8;
+                    }
+                }
+                2 => bytes.truncate(rng.below(bytes.len())),
+                _ => {
+                    let start = rng.below(bytes.len());
+                    let len = rng.below(64).min(bytes.len() - start);
+                    bytes[start..start + len].fill(0);
+                }
+            }
+            let result = read_exr_bytes(&bytes, Path::new(name), &options);
+            if let Ok(image) = result {
+                // Whatever was read must also integrate without panicking.
+                let source = match image.content {
+                    ExrContent::Emissive { s0, .. } => Source::Spectral(s0),
+                    ExrContent::Reflective(r) => Source::Spectral(r),
+                    ExrContent::Bispectral(b) => Source::Bispectral(b),
+                    ExrContent::Colour(c) => Source::Colour(c),
+                };
+                let _ = compute_xyz(&source, &XyzOptions::default());
+            }
+            cases += 1;
+        }
+    }
+    assert_eq!(cases, 360);
+}
+
+#[test]
+fn convert_and_xyz_write_readable_files() {
+    use spectone::core::bins::Bins;
+    use spectone::core::exr::write::{write_spectral_exr, write_xyz_exr};
+    use spectone::core::scene::SeedScene;
+    let dir = tempfile::tempdir().unwrap();
+    let seed = SeedScene { width: 16, height: 8 };
+    let bins = Bins::uniform(380.0, 800.0, 1.0).unwrap();
+    let cube = seed.binned(&bins);
+    let path = dir.path().join("seed.exr");
+    write_spectral_exr(&cube, &path, false).unwrap();
+    let e = write_spectral_exr(&cube, &path, false).unwrap_err().to_string();
+    assert!(e.ends_with("seed.exr already exists (use --force to overwrite)"), "{e}");
+    let back = read(&path);
+    let ExrContent::Emissive { s0, .. } = back.content else { panic!() };
+    assert_eq!(s0.bins(), cube.bins());
+    assert_eq!(s0.data(), cube.data());
+    let xyz = compute_xyz(&Source::Spectral(s0), &XyzOptions::default()).unwrap().xyz;
+    let xyz_path = dir.path().join("xyz.exr");
+    write_xyz_exr(&xyz, &xyz_path, false).unwrap();
+    let Source::Colour(again) = open(&xyz_path) else { panic!("colour") };
+    assert_eq!(again.data(), xyz.data());
+}
