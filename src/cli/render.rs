@@ -84,11 +84,13 @@ pub fn settings_metadata(settings: &DisplaySettings, source: &str, depth: BitDep
 /// One summary line per written file.
 pub fn report_written(path: &Path, size: u64, started: Instant, stats: &DisplayStats) {
     let mut line = format!(
-        "wrote {} ({}, {:.0} ms, {:.1}% of pixels out of gamut",
+        "wrote {} ({}, {:.0} ms, {:.1}% of pixels out of gamut, ΔE2000 mean {:.2} max {:.2}",
         path.display(),
         human_size(size),
         started.elapsed().as_secs_f64() * 1e3,
-        100.0 * stats.out_of_gamut_share()
+        100.0 * stats.out_of_gamut_share(),
+        stats.delta_e.mean(),
+        stats.delta_e.max
     );
     if stats.nonfinite > 0 {
         line.push_str(&format!(", {} non-finite pixels written black", stats.nonfinite));

@@ -7,6 +7,7 @@
 use rayon::prelude::*;
 
 use super::colorspace::{mul, Primaries, RgbSpace};
+use super::delta_e::{mapping_delta_e, DeltaEStats};
 use super::gamut::{out_of_gamut, GamutStrategy};
 use super::image::XyzImage;
 use super::tonemap::{tone_map, ToneK};
@@ -60,6 +61,8 @@ pub struct DisplayStats {
     pub out_of_gamut: usize,
     /// Pixels with non-finite XYZ.
     pub nonfinite: usize,
+    /// ΔE2000 between unmapped and mapped colour over the finite pixels (mean, max).
+    pub delta_e: DeltaEStats,
 }
 
 impl DisplayStats {
@@ -100,8 +103,9 @@ pub fn render(xyz: &XyzImage, settings: &DisplaySettings) -> (DisplayImage, Disp
                     let t = trace_pixel(p.map(f64::from), settings, &space);
                     if t.encoded[0].is_nan() {
                         stats.nonfinite += 1;
-                    } else if out_of_gamut(t.rgb_linear) {
-                        stats.out_of_gamut += 1;
+                    } else {
+                        stats.out_of_gamut += usize::from(out_of_gamut(t.rgb_linear));
+                        stats.delta_e.add(mapping_delta_e(t.rgb_linear, t.rgb_mapped, &space));
                     }
                     t.encoded.map(|c| c as f32)
                 })
@@ -116,6 +120,7 @@ pub fn render(xyz: &XyzImage, settings: &DisplaySettings) -> (DisplayImage, Disp
         stats.pixels += s.pixels;
         stats.out_of_gamut += s.out_of_gamut;
         stats.nonfinite += s.nonfinite;
+        stats.delta_e.merge(&s.delta_e);
     }
     (DisplayImage { width, height: xyz.height(), rgb }, stats)
 }

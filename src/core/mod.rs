@@ -7,11 +7,13 @@
 pub mod bins;
 pub mod cmf;
 pub mod colorspace;
+pub mod delta_e;
 pub mod display;
 pub mod export;
 pub mod gamut;
 pub mod illuminant;
 pub mod image;
+pub mod oklab;
 pub mod pipeline;
 pub mod scene;
 pub mod source;

@@ -57,23 +57,61 @@ pub const TONE_CAP: f64 = 1e30;
 /// The denominator is 1 + k·|Y|: for Y ≥ 0 this is the seed formula; for negative Y (noise,
 /// negative radiance) it compresses symmetrically instead of dividing by 1 + kY ≤ 0, so a
 /// negative luminance never turns into a bright colour. When k·|Y| overflows, Y₀ → ±1 and
-/// X₀ = X/|Y|. Non-finite input gives non-finite output (the caller marks such pixels).
+/// X₀ = X/|Y|. A non-finite channel anywhere (NaN, ±∞ in X, Y or Z) gives NaN in all three,
+/// so the caller marks the pixel; the cap below never turns an infinite X or Z into a finite,
+/// displayable value.
 ///
 /// Example: k = 1, XYZ = (1, 1, 1) → (0.5, 0.5, 0.5).
 pub fn tone_map(xyz: [f64; 3], k: ToneK) -> [f64; 3] {
     let k = k.0;
+    if xyz.iter().any(|v| !v.is_finite()) {
+        return [f64::NAN; 3];
+    }
     let [x, y, z] = xyz;
     let t = k * y.abs();
     let out = if t.is_finite() {
         let s = k / (1.0 + t);
-        [x * s, y * s, z * s]
-    } else if y.is_finite() {
+        [x * s, y.signum() * saturate(t), z * s]
+    } else {
         let inv = 1.0 / y.abs();
         [x * inv, y.signum(), z * inv]
-    } else {
-        return [f64::NAN; 3];
     };
     out.map(|v| if v.is_nan() { v } else { v.clamp(-TONE_CAP, TONE_CAP) })
+}
+
+/// CIE chromaticity x = X/(X+Y+Z), y = Y/(X+Y+Z) (CIE 015:2018 eq. 7.4).
+///
+/// `None` where it is undefined: a non-finite channel, or X+Y+Z ≤ 0 (black, or noise with a
+/// negative sum), so a colourless pixel is never given a colour. The channels are divided by
+/// their largest magnitude first, so the sum neither overflows (f64::MAX) nor loses digits in
+/// subnormals; X+Y+Z ≈ 1e-12 (the 780 nm end of the seed scene) is an ordinary case.
+///
+/// Example: XYZ (0.3, 0.6, 0.1) → (0.3, 0.6).
+pub fn chromaticity(xyz: [f64; 3]) -> Option<[f64; 2]> {
+    if xyz.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let largest = xyz.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if largest == 0.0 {
+        return None;
+    }
+    let [x, y, z] = xyz.map(|v| v / largest);
+    let sum = x + y + z;
+    (sum > 0.0).then(|| [x / sum, y / sum])
+}
+
+/// t/(1 + t) for t ≥ 0, rounded so that it never decreases as t grows and never exceeds 1.
+///
+/// Computing Y₀ as Y·(k/(1+kY)) rounds twice and can land one ulp above 1 or below its
+/// neighbour (found by `tests/stability.rs`). Here t ≤ 1 uses t/(1+t) (full relative precision
+/// for tiny t) and t > 1 uses 1 − 1/(1+t), a chain of correctly rounded monotone operations.
+/// Both give 0.5 at t = 1. In f64 the result reaches exactly 1 once t > 2⁵³ ≈ 9e15.
+fn saturate(t: f64) -> f64 {
+    if t <= 1.0 {
+        t / (1.0 + t)
+    } else {
+        1.0 - 1.0 / (1.0 + t)
+    }
 }
 
 /// Reinhard's key value, the default `--key` for `--k auto`.
@@ -132,6 +170,25 @@ mod tests {
         let out = tone_map([1e30, 3.4e38, 1e30], k(1e300));
         assert_eq!(out[1], 1.0);
         assert!(out.iter().all(|v| v.is_finite()));
+    }
+
+    #[test]
+    fn a_non_finite_channel_is_never_capped_into_a_colour() {
+        for bad in [[f64::INFINITY, 1.0, 1.0], [1.0, 1.0, f64::NEG_INFINITY], [f64::NAN, 0.0, 0.0]] {
+            assert!(tone_map(bad, k(1.0)).iter().all(|v| v.is_nan()), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn chromaticity_rules() {
+        let [x, y] = chromaticity([0.3, 0.6, 0.1]).unwrap();
+        assert!((x - 0.3).abs() < 1e-15 && (y - 0.6).abs() < 1e-15);
+        assert_eq!(chromaticity([0.0; 3]), None);
+        assert_eq!(chromaticity([-1.0, -1.0, 0.5]), None);
+        assert_eq!(chromaticity([f64::NAN, 1.0, 1.0]), None);
+        assert_eq!(chromaticity([f64::MAX, f64::MAX, 0.0]), Some([0.5, 0.5]));
+        let sub = chromaticity([1e-310, 2e-310, 1e-310]).unwrap();
+        assert!((sub[0] - 0.25).abs() < 1e-12 && (sub[1] - 0.5).abs() < 1e-12);
     }
 
     #[test]

@@ -91,11 +91,21 @@ fn integrate_pixel(pixel: &[f32], weights: &[[f64; 3]], report: &mut SampleRepor
         acc[2] += w[2] * v;
     }
     if finite {
-        acc.map(|c| c as f32)
+        to_f32_keeping_chromaticity(acc)
     } else {
         report.nonfinite_pixels += 1;
         [f32::NAN; 3]
     }
+}
+
+/// Stores an f64 XYZ as f32. A finite sum beyond f32's range (e.g. samples near 3.4e38 times
+/// 683·∫c̄) would round to ±∞ and turn a valid pixel into a bad one; instead all three channels
+/// are scaled by one factor so the largest magnitude is `f32::MAX`, which keeps x, y.
+fn to_f32_keeping_chromaticity(xyz: [f64; 3]) -> [f32; 3] {
+    let largest = xyz.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    let limit = f64::from(f32::MAX);
+    let scale = if largest > limit { limit / largest } else { 1.0 };
+    xyz.map(|c| ((c * scale) as f32).clamp(-f32::MAX, f32::MAX))
 }
 
 #[cfg(test)]
@@ -127,6 +137,19 @@ mod tests {
         assert!(xyz.pixel(1, 0).unwrap()[1].is_finite());
         assert!(xyz.pixel(2, 0).unwrap()[1].is_nan());
         assert_eq!(report, SampleReport { nonfinite_pixels: 2, negative_samples: 1 });
+    }
+
+    #[test]
+    fn sums_beyond_f32_saturate_and_keep_chromaticity() {
+        // 3.4e38 in the 550–551 nm bin: Y = 683·0.99583045·3.4e38 ≈ 2.3e41 overflows f32.
+        let bins = Bins::new(vec![Bin { lo: 550.0, hi: 551.0 }]).unwrap();
+        let img = SpectralImage::new(1, 1, bins, Quantity::Radiance, vec![3.4e38]).unwrap();
+        let (xyz, report) = integrate(&img, &XyzWeights::emissive(&img, Observer::Cie1931.cmf()));
+        let p = xyz.pixel(0, 0).unwrap();
+        assert_eq!(report.nonfinite_pixels, 0);
+        assert_eq!(p[1], f32::MAX);
+        // x̄/ȳ over the bin is 0.4411226/0.99583045, kept to f32 precision.
+        assert!((f64::from(p[0]) / f64::from(p[1]) - 0.4411226 / 0.99583045).abs() < 1e-6);
     }
 
     #[test]
