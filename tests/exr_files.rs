@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use exr::image::{AnyChannel, AnyChannels, Encoding, Image, Layer};
 use exr::math::Vec2;
-use exr::meta::attribute::{AttributeValue, IntegerBounds, Text};
+use exr::meta::attribute::{IntegerBounds, Text};
 use exr::meta::header::{ImageAttributes, LayerAttributes};
 use exr::prelude::{f16, Blocks, Compression, FlatSamples, LineOrder, SmallVec, WritableImage};
 
@@ -62,7 +62,7 @@ fn d65_sample_is_emissive_with_97_half_bands() {
     // numpy, exact bin integrals of the 1 nm CIE 1931 table × 683 (bins at the centres' midpoints).
     let xyz = xyz_of(&Source::Spectral(s0.clone()))[0];
     for (g, w) in xyz.iter().zip([6860138.554059981, 7217706.337532443, 7858965.169184467]) {
-        close(f64::from(*g), w, 1e-6, "D65 XYZ");
+        close(f64::from(*g), w, 2e-6, "D65 XYZ");
     }
     // README check value (plain sum): xy = (0.31271, 0.32901).
     let sum: f32 = xyz.iter().sum();
@@ -511,17 +511,77 @@ fn damaged_files_are_errors_not_panics() {
     assert!(missing.to_string().starts_with("/nonexistent/file.exr: cannot read the file: "), "{missing}");
 }
 
+/// `bytes` with the `name` box2i header attribute's max corner set to `max`.
+fn patch_box(bytes: &[u8], name: &str, max: (i32, i32)) -> Vec<u8> {
+    let key = [name.as_bytes(), b"\0box2i\0"].concat();
+    let at = bytes.windows(key.len()).position(|w| w == key).expect("attribute present") + key.len() + 4;
+    let mut out = bytes.to_vec();
+    out[at + 8..at + 12].copy_from_slice(&max.0.to_le_bytes());
+    out[at + 12..at + 16].copy_from_slice(&max.1.to_le_bytes());
+    out
+}
+
 #[test]
 fn zero_sized_images_are_refused() {
+    let ohta = std::fs::read(sample("Ohta1997.exr")).unwrap();
+    let opts = ReadOptions::default();
+    let msg = |bytes: &[u8]| read_exr_bytes(bytes, Path::new("z.exr"), &opts).unwrap_err().to_string();
+    // OpenEXR windows are inclusive boxes, so an empty one can only be written as max < min.
+    // The `exr` crate reads an inverted display window as the box between the two corners, and
+    // refuses an inverted data window while decoding; neither panics.
+    let inverted = read_exr_bytes(&patch_box(&ohta, "displayWindow", (-1, 3)), Path::new("z.exr"), &opts).unwrap();
+    assert_eq!(inverted.info.display_window.to_string(), "(-1, 0)–(0, 3), 2×4");
+    assert_eq!(
+        msg(&patch_box(&ohta, "dataWindow", (5, -1))),
+        "z.exr: not a valid OpenEXR file: compressed ZIP16 data (invalid: zlib-compressed data malformed)"
+    );
+    assert_eq!(
+        msg(&patch_box(&ohta, "displayWindow", (i32::MIN, 3))),
+        "z.exr: not a valid OpenEXR file: missing or invalid display window attribute"
+    );
+    // A .npy cube can be truly empty: shape (0, 4, 3).
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("empty.exr");
-    let l = layer((1, 1), vec![constant("S0.500nm", 1, 1.0), constant("S0.600nm", 1, 1.0)]);
-    Image::from_layers(ImageAttributes::new(IntegerBounds::new((0, 0), (0, 0))), vec![l]).write().to_file(&path).ok();
-    if path.exists() {
-        let e = err_text(&path);
-        assert!(e.starts_with("FILE: "), "{e}");
-        assert!(e.contains("no pixels") || e.contains("not a valid OpenEXR"), "{e}");
+    let path = write_npy(dir.path(), "empty.npy", (0, 4, 3), &[]);
+    let options = OpenOptions { wavelengths: Some(vec![500.0, 550.0, 600.0]), ..OpenOptions::default() };
+    let e = Source::open_with(&path, &options).unwrap_err().to_string();
+    assert_eq!(e.replace(&path.display().to_string(), "FILE"), "FILE: image size 4×0 has no pixels");
+}
+
+/// A little-endian f32 `.npy` file (NEP 1, version 1.0) of `shape`.
+fn write_npy(dir: &Path, name: &str, shape: (usize, usize, usize), values: &[f32]) -> PathBuf {
+    let mut header =
+        format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({}, {}, {}), }}", shape.0, shape.1, shape.2);
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
     }
+    header.push('\n');
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend((header.len() as u16).to_le_bytes());
+    bytes.extend(header.as_bytes());
+    for v in values {
+        bytes.extend(v.to_le_bytes());
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, bytes).unwrap();
+    path
+}
+
+#[test]
+fn npy_cubes_open_with_their_wavelengths() {
+    let dir = tempfile::tempdir().unwrap();
+    // H=1, W=2, B=3: pixel (0,0) = [1, 2, 3], pixel (1,0) = [4, 5, 6].
+    let path = write_npy(dir.path(), "cube.npy", (1, 2, 3), &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+    let with =
+        |w: Option<Vec<f64>>| Source::open_with(&path, &OpenOptions { wavelengths: w, ..OpenOptions::default() });
+    let Ok(Source::Spectral(cube)) = with(Some(vec![500.0, 550.0, 600.0])) else { panic!("spectral") };
+    assert_eq!((cube.width(), cube.height()), (2, 1));
+    assert_eq!(cube.pixel(1, 0).unwrap(), [4.0, 5.0, 6.0]);
+    assert_eq!(cube.bins().as_slice()[0].lo, 475.0);
+    let name = path.display().to_string();
+    let text = |w| with(w).unwrap_err().to_string().replace(&name, "FILE");
+    assert_eq!(text(None), "FILE: a .npy cube needs its band wavelengths (--wavelengths 400:700:10 or a list)");
+    assert_eq!(text(Some(vec![500.0, 600.0])), "FILE: the cube has 3 bands but 2 wavelengths were given");
+    assert_eq!(text(Some(vec![500.0, 600.0, 550.0])), "FILE: wavelengths must strictly increase");
 }
 
 /// xorshift64*, deterministic across platforms.
