@@ -8,5 +8,7 @@
 //! [`core`] has no GUI dependency and is tested on its own (`cargo test --no-default-features`);
 //! `app` (feature `gui`) is the egui viewer, which runs the core on a worker thread.
 
+#[cfg(feature = "gui")]
+pub mod app;
 pub mod cli;
 pub mod core;

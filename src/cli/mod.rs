@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::str::FromStr;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 
 use crate::core::cmf::Observer;
@@ -23,7 +23,7 @@ use crate::core::source::Source;
 use crate::core::tonemap::{auto_k, ToneK, DEFAULT_KEY};
 use crate::core::transfer::Transfer;
 
-mod render;
+pub(crate) mod render;
 mod table;
 
 const EXAMPLES: &str = "\
@@ -228,14 +228,12 @@ fn run(cli: Cli) -> Result<()> {
 
 #[cfg(feature = "gui")]
 fn open_viewer(file: Option<PathBuf>) -> Result<()> {
-    let _ = file;
-    use clap::CommandFactory;
-    Cli::command().print_help().context("printing help")?;
-    Ok(())
+    crate::app::run(file)
 }
 
 #[cfg(not(feature = "gui"))]
 fn open_viewer(_file: Option<PathBuf>) -> Result<()> {
+    use anyhow::Context as _;
     use clap::CommandFactory;
     Cli::command().print_help().context("printing help")?;
     anyhow::bail!("this build has no viewer (built without the `gui` feature); use a subcommand")

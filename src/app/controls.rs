@@ -1,0 +1,205 @@
+//! The side panel: k (log slider, typed value, the seed's seven values, auto), the gamut toggle
+//! clamp ↔ mapping with the mapping strategy, primaries, transfer, observer, the illuminant for
+//! reflective images, and the open/export buttons. Edits [`ViewState`]; actions that do I/O are
+//! returned as [`Command`]s and run by the app after drawing.
+
+use super::state::{mapping_strategies, GamutMode, ViewState};
+use super::Command;
+use crate::core::cmf::Observer;
+use crate::core::colorspace::Primaries;
+use crate::core::export::BitDepth;
+use crate::core::illuminant::Illuminant;
+use crate::core::tonemap::ToneK;
+use crate::core::transfer::Transfer;
+
+/// The seed page's seven k values, in its order.
+pub const SEED_KS: [f64; 7] = [100.0, 10.0, 1.0, 0.1, 0.01, 0.005, 0.001];
+
+/// The slider's default range; it widens to include a file's auto k.
+pub const K_RANGE: (f64, f64) = (0.001, 100.0);
+
+/// Accessible label of the k slider (unique, so tests can find it).
+pub const K_SLIDER: &str = "k (log scale)";
+/// Accessible label of the typed k field.
+pub const K_FIELD: &str = "k value";
+
+/// The slider range for an image whose auto k is `auto`: [`K_RANGE`], widened by a factor 2
+/// beyond `auto` when it lies outside. Example: auto 1e-4 → (5e-5, 100).
+pub fn k_range(auto: Option<f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = K_RANGE;
+    if let Some(a) = auto.filter(|a| a.is_finite() && *a > 0.0) {
+        lo = lo.min(a / 2.0);
+        hi = hi.max(a * 2.0);
+    }
+    (lo, hi)
+}
+
+/// Transient text of the typed k field.
+#[derive(Debug, Default)]
+pub struct Controls {
+    k_text: String,
+    k_text_error: Option<String>,
+    /// The k the text was last synchronised with.
+    k_shown: Option<ToneK>,
+}
+
+/// What the panel needs to know about the current image.
+pub struct ImageFacts {
+    /// The image's auto k, when it has one.
+    pub auto_k: Option<f64>,
+    /// Whether the image is a reflectance cube (so the illuminant matters).
+    pub reflective: bool,
+    /// Whether there is an image to export.
+    pub exportable: bool,
+}
+
+impl Controls {
+    /// Draws the panel.
+    pub fn show(&mut self, ui: &mut egui::Ui, state: &mut ViewState, facts: &ImageFacts) -> Vec<Command> {
+        let mut commands = Vec::new();
+        ui.heading("Tone map");
+        let (lo, hi) = k_range(facts.auto_k);
+        let mut k = state.k.get();
+        let slider = egui::Slider::new(&mut k, lo..=hi).logarithmic(true).smallest_positive(lo).text("k");
+        let response = ui.add(slider);
+        response.widget_info(|| egui::WidgetInfo::slider(true, k, K_SLIDER));
+        if response.changed() {
+            set_k(state, k);
+        }
+        ui.horizontal_wrapped(|ui| {
+            for v in SEED_KS {
+                if ui.selectable_label(state.k.get() == v, format!("{v}")).clicked() {
+                    set_k(state, v);
+                }
+            }
+        });
+        ui.horizontal(|ui| {
+            if self.k_shown != Some(state.k) && !ui.memory(|m| m.has_focus(egui::Id::unique(K_FIELD))) {
+                self.k_text = format!("{}", state.k);
+                self.k_shown = Some(state.k);
+            }
+            let field = egui::TextEdit::singleline(&mut self.k_text).id(egui::Id::unique(K_FIELD)).desired_width(90.0);
+            let r = ui.add(field).labelled_by(ui.label(K_FIELD).id);
+            if r.lost_focus() {
+                match self.k_text.trim().parse::<f64>().map_err(|e| e.to_string()).and_then(|v| {
+                    ToneK::new(v).map_err(|e| e.to_string())
+                }) {
+                    Ok(k) => {
+                        state.k = k;
+                        self.k_text_error = None;
+                    }
+                    Err(e) => self.k_text_error = Some(format!("`{}`: {e}", self.k_text.trim())),
+                }
+            }
+            let auto = ui.add_enabled(facts.auto_k.is_some(), egui::Button::new("auto"));
+            let auto = match facts.auto_k {
+                Some(a) => auto.on_hover_text(format!("k = 0.18 / log-average luminance = {a:.4e} (Reinhard 2002)")),
+                None => auto.on_disabled_hover_text("this image has no positive luminance"),
+            };
+            if auto.clicked() {
+                commands.push(Command::AutoK);
+            }
+        });
+        if let Some(e) = &self.k_text_error {
+            ui.colored_label(ui.visuals().error_fg_color, e);
+        }
+
+        ui.separator();
+        ui.heading("Gamut");
+        let have_mapping = mapping_strategies().next().is_some();
+        ui.horizontal(|ui| {
+            ui.selectable_value(&mut state.gamut_mode, GamutMode::Clamp, "clamp");
+            ui.add_enabled_ui(have_mapping, |ui| {
+                ui.selectable_value(&mut state.gamut_mode, GamutMode::Map, "mapping")
+                    .on_disabled_hover_text("this build of the core offers no mapping strategy");
+            });
+        });
+        if have_mapping {
+            let current = state.mapping.map_or("—".to_string(), |m| m.to_string());
+            ui.add_enabled_ui(state.gamut_mode == GamutMode::Map, |ui| {
+                egui::ComboBox::from_label("strategy").selected_text(current).show_ui(ui, |ui| {
+                    for s in mapping_strategies() {
+                        ui.selectable_value(&mut state.mapping, Some(s), s.to_string());
+                    }
+                });
+            });
+        }
+
+        ui.separator();
+        ui.heading("Colour");
+        egui::ComboBox::from_label("primaries").selected_text(state.primaries.to_string()).show_ui(ui, |ui| {
+            for p in Primaries::ALL {
+                ui.selectable_value(&mut state.primaries, p, p.to_string());
+            }
+        });
+        egui::ComboBox::from_label("transfer").selected_text(state.transfer.to_string()).show_ui(ui, |ui| {
+            for t in Transfer::ALL {
+                ui.selectable_value(&mut state.transfer, t, t.to_string());
+            }
+        });
+        egui::ComboBox::from_label("observer").selected_text(state.observer.label()).show_ui(ui, |ui| {
+            for o in Observer::ALL {
+                ui.selectable_value(&mut state.observer, o, o.label());
+            }
+        });
+        ui.add_enabled_ui(facts.reflective, |ui| {
+            egui::ComboBox::from_label("illuminant")
+                .selected_text(state.illuminant.to_string())
+                .show_ui(ui, |ui| {
+                    for i in [Illuminant::D65, Illuminant::A, Illuminant::E] {
+                        let label = i.to_string();
+                        ui.selectable_value(&mut state.illuminant, i, label);
+                    }
+                })
+                .response
+                .on_disabled_hover_text("only reflectance images are lit by an illuminant");
+        });
+
+        ui.separator();
+        ui.heading("File");
+        ui.horizontal_wrapped(|ui| {
+            if ui.button("Open…").on_hover_text("Ctrl+O").clicked() {
+                commands.push(Command::OpenDialog);
+            }
+            if ui.button("Seed scene").clicked() {
+                commands.push(Command::OpenSeed);
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("PNG bits");
+            ui.selectable_value(&mut state.bit_depth, BitDepth::Eight, "8");
+            ui.selectable_value(&mut state.bit_depth, BitDepth::Sixteen, "16");
+        });
+        ui.add_enabled_ui(facts.exportable, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                if ui.button("Export PNG…").on_hover_text("Ctrl+S").clicked() {
+                    commands.push(Command::ExportDialog);
+                }
+                if ui.button("Export k-table…").on_hover_text("Ctrl+T").clicked() {
+                    commands.push(Command::ExportTableDialog);
+                }
+            });
+        });
+        commands
+    }
+}
+
+fn set_k(state: &mut ViewState, v: f64) {
+    if let Ok(k) = ToneK::new(v) {
+        state.k = k;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn slider_range_widens_to_cover_auto_k() {
+        assert_eq!(k_range(None), (0.001, 100.0));
+        assert_eq!(k_range(Some(0.5)), (0.001, 100.0));
+        assert_eq!(k_range(Some(1e-4)), (5e-5, 100.0));
+        assert_eq!(k_range(Some(1e3)), (0.001, 2e3));
+        assert_eq!(k_range(Some(f64::NAN)), (0.001, 100.0));
+    }
+}

@@ -1,0 +1,147 @@
+//! The pixel inspector: for the pixel under the cursor its coordinates, its spectrum (the bands,
+//! or the seed scene's single delta), XYZ, xy, tone-mapped XYZ, and RGB before and after gamut
+//! handling, all from the worker's cached XYZ through `core::display::trace_pixel`.
+
+use egui::Color32;
+use egui_plot::{Line, Plot, PlotPoints, Points};
+
+use super::chromaticity::xy_of;
+use crate::core::display::{trace_pixel, DisplaySettings, PixelTrace};
+use crate::core::image::{Quantity, XyzImage};
+use crate::core::source::Source;
+
+/// Everything shown about one pixel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PixelReport {
+    /// Column, row.
+    pub at: (usize, usize),
+    /// CIE XYZ from the cache.
+    pub xyz: [f64; 3],
+    /// Its chromaticity, when defined.
+    pub xy: Option<[f64; 2]>,
+    /// Every display stage.
+    pub trace: PixelTrace,
+}
+
+impl PixelReport {
+    /// Traces pixel `at` of `xyz` with `settings`; `None` outside the image.
+    pub fn new(xyz: &XyzImage, at: (usize, usize), settings: &DisplaySettings) -> Option<Self> {
+        let p = xyz.pixel(at.0, at.1)?.map(f64::from);
+        let trace = trace_pixel(p, settings, &settings.primaries.space());
+        Some(Self { at, xyz: p, xy: xy_of(p), trace })
+    }
+}
+
+/// The spectrum of pixel `at`: a polyline over band centres, or one spike for the seed's delta.
+enum Spectrum {
+    Bands { points: Vec<[f64; 2]>, unit: &'static str },
+    Delta { lambda: f64, energy: f64 },
+    None,
+}
+
+fn spectrum(source: &Source, (col, row): (usize, usize)) -> Spectrum {
+    match source {
+        Source::Spectral(image) => match image.pixel(col, row) {
+            Some(values) => Spectrum::Bands {
+                points: image.bins().as_slice().iter().zip(values).map(|(b, v)| [b.centre(), f64::from(*v)]).collect(),
+                unit: match image.quantity() {
+                    Quantity::Radiance => "radiance per nm",
+                    Quantity::Reflectance => "reflectance",
+                },
+            },
+            None => Spectrum::None,
+        },
+        Source::Seed(scene) if col < scene.width && row < scene.height => {
+            let d = scene.delta(col, row);
+            Spectrum::Delta { lambda: d.lambda, energy: d.energy }
+        }
+        Source::Seed(_) | Source::Colour(_) => Spectrum::None,
+    }
+}
+
+fn triple(v: [f64; 3]) -> String {
+    format!("{:.5}  {:.5}  {:.5}", v[0], v[1], v[2])
+}
+
+/// Draws the inspector for `report` (or a hint when nothing is hovered).
+pub fn show(ui: &mut egui::Ui, source: &Source, report: Option<&PixelReport>) {
+    let Some(r) = report else {
+        ui.weak("Hover the image to inspect a pixel.");
+        return;
+    };
+    egui::Grid::new("pixel values").num_columns(2).striped(true).show(ui, |ui| {
+        let mut row = |name: &str, value: String| {
+            ui.label(name);
+            ui.monospace(value);
+            ui.end_row();
+        };
+        row("pixel", format!("x {}  y {}", r.at.0, r.at.1));
+        row("XYZ", triple(r.xyz));
+        row("xy", r.xy.map_or("—".to_string(), |xy| format!("{:.4}  {:.4}", xy[0], xy[1])));
+        row("tone-mapped XYZ", triple(r.trace.tone_mapped));
+        row("RGB before gamut", triple(r.trace.rgb_linear));
+        row("RGB after gamut", triple(r.trace.rgb_mapped));
+        row("encoded", triple(r.trace.encoded));
+    });
+    match spectrum(source, r.at) {
+        Spectrum::Bands { points, unit } => {
+            ui.label(format!("spectrum ({} bands, {unit})", points.len()));
+            Plot::new("pixel spectrum").height(110.0).x_axis_label("nm").allow_scroll(false).show(ui, |plot| {
+                plot.line(Line::new("spectrum", PlotPoints::from(points.clone())).color(Color32::LIGHT_GREEN));
+                plot.points(Points::new("bands", PlotPoints::from(points)).radius(2.0).color(Color32::LIGHT_GREEN));
+            });
+        }
+        Spectrum::Delta { lambda, energy } => {
+            ui.label(format!("spectrum: a single line at {lambda:.1} nm, energy {energy:.4}"));
+            Plot::new("pixel spectrum")
+                .height(110.0)
+                .x_axis_label("nm")
+                .include_x(380.0)
+                .include_x(800.0)
+                .include_y(0.0)
+                .include_y(1.0)
+                .allow_scroll(false)
+                .show(ui, |plot| {
+                    plot.line(
+                        Line::new("delta", PlotPoints::from(vec![[lambda, 0.0], [lambda, energy]]))
+                            .color(Color32::LIGHT_GREEN)
+                            .width(2.0),
+                    );
+                });
+        }
+        Spectrum::None => {
+            ui.weak("no spectrum: this image is already colour");
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::colorspace::Primaries;
+    use crate::core::gamut::GamutStrategy;
+    use crate::core::tonemap::ToneK;
+    use crate::core::transfer::Transfer;
+
+    #[test]
+    fn report_traces_the_display_stages() {
+        // XYZ (1, 1, 1), k = 1: tone-mapped (0.5, 0.5, 0.5); the seed matrix's rows sum to 1, so
+        // RGB = 0.5 before and after clamping; xy = (1/3, 1/3).
+        let img = XyzImage::new(2, 1, vec![[0.0; 3], [1.0; 3]]).unwrap();
+        let settings = DisplaySettings {
+            k: ToneK::new(1.0).unwrap(),
+            primaries: Primaries::Seed,
+            gamut: GamutStrategy::Clamp,
+            transfer: Transfer::Linear,
+        };
+        let r = PixelReport::new(&img, (1, 0), &settings).unwrap();
+        assert_eq!(r.trace.tone_mapped, [0.5; 3]);
+        for c in r.trace.rgb_linear.iter().chain(&r.trace.rgb_mapped) {
+            assert!((c - 0.5).abs() < 1e-12);
+        }
+        let xy = r.xy.unwrap();
+        assert!((xy[0] - 1.0 / 3.0).abs() < 1e-12);
+        assert_eq!(PixelReport::new(&img, (2, 0), &settings), None);
+        assert_eq!(PixelReport::new(&img, (0, 0), &settings).unwrap().xy, None);
+    }
+}

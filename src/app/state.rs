@@ -1,0 +1,148 @@
+//! The viewer's persisted state: every choice a user makes, saved between runs by eframe.
+//!
+//! Panels edit a [`ViewState`]; the app compares it with the last request and sends the worker a
+//! new job when it changed. Reset is `ViewState::default()`.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::core::cmf::Observer;
+use crate::core::colorspace::Primaries;
+use crate::core::display::DisplaySettings;
+use crate::core::export::BitDepth;
+use crate::core::gamut::GamutStrategy;
+use crate::core::illuminant::Illuminant;
+use crate::core::pipeline::XyzOptions;
+use crate::core::tonemap::ToneK;
+use crate::core::transfer::Transfer;
+
+/// How many recent files the File menu lists.
+pub const RECENT_FILES: usize = 8;
+
+/// Clamp or map: the two positions of the gamut toggle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum GamutMode {
+    /// Per-channel clip, as the seed page did.
+    #[default]
+    Clamp,
+    /// The chosen mapping strategy.
+    Map,
+}
+
+/// Everything the user chose; persisted.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ViewState {
+    /// Tone-map parameter.
+    pub k: ToneK,
+    /// The gamut toggle.
+    pub gamut_mode: GamutMode,
+    /// The strategy used when the toggle is on "map" (any of `GamutStrategy::ALL` but clamp).
+    pub mapping: Option<GamutStrategy>,
+    /// RGB primaries and white.
+    pub primaries: Primaries,
+    /// Encoding of the displayed and exported values.
+    pub transfer: Transfer,
+    /// Colour-matching functions.
+    pub observer: Observer,
+    /// Light for reflectance images.
+    pub illuminant: Illuminant,
+    /// PNG bit depth for export.
+    pub bit_depth: BitDepth,
+    /// Most recent first, at most [`RECENT_FILES`].
+    pub recent: Vec<PathBuf>,
+    /// Folder of the last opened or exported file.
+    pub last_folder: Option<PathBuf>,
+}
+
+impl Default for ViewState {
+    fn default() -> Self {
+        Self {
+            k: ToneK::new(1.0).expect("1 is a positive finite k"),
+            gamut_mode: GamutMode::Clamp,
+            mapping: mapping_strategies().next(),
+            primaries: Primaries::Seed,
+            transfer: Transfer::Linear,
+            observer: Observer::Cie1931,
+            illuminant: Illuminant::D65,
+            bit_depth: BitDepth::Eight,
+            recent: Vec::new(),
+            last_folder: None,
+        }
+    }
+}
+
+/// The strategies the "map" side of the toggle offers: every strategy of the core but clamp.
+pub fn mapping_strategies() -> impl Iterator<Item = GamutStrategy> {
+    GamutStrategy::ALL.into_iter().filter(|g| *g != GamutStrategy::Clamp)
+}
+
+impl ViewState {
+    /// The strategy the toggle selects (clamp when no mapping strategy exists).
+    pub fn gamut(&self) -> GamutStrategy {
+        match (self.gamut_mode, self.mapping) {
+            (GamutMode::Map, Some(m)) => m,
+            _ => GamutStrategy::Clamp,
+        }
+    }
+
+    /// The display stages' settings.
+    pub fn display_settings(&self) -> DisplaySettings {
+        DisplaySettings { k: self.k, primaries: self.primaries, gamut: self.gamut(), transfer: self.transfer }
+    }
+
+    /// The options that decide XYZ.
+    pub fn xyz_options(&self) -> XyzOptions {
+        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone() }
+    }
+
+    /// Puts `path` first in the recent list and remembers its folder.
+    pub fn remember_file(&mut self, path: &Path) {
+        self.recent.retain(|p| p != path);
+        self.recent.insert(0, path.to_path_buf());
+        self.recent.truncate(RECENT_FILES);
+        self.remember_folder(path);
+    }
+
+    /// Remembers the folder holding `path`.
+    pub fn remember_folder(&mut self, path: &Path) {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            self.last_folder = Some(dir.to_path_buf());
+        }
+    }
+
+    /// Repairs values a stored state from another version may hold.
+    pub fn sanitised(mut self) -> Self {
+        if self.mapping.is_none_or(|m| !mapping_strategies().any(|s| s == m)) {
+            self.mapping = mapping_strategies().next();
+        }
+        self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recent_files_are_unique_most_recent_first_and_bounded() {
+        let mut s = ViewState::default();
+        for i in 0..10 {
+            s.remember_file(Path::new(&format!("/d/{i}.exr")));
+        }
+        s.remember_file(Path::new("/d/3.exr"));
+        assert_eq!(s.recent.len(), RECENT_FILES);
+        assert_eq!(s.recent[0], Path::new("/d/3.exr"));
+        assert_eq!(s.recent.iter().filter(|p| p.ends_with("3.exr")).count(), 1);
+        assert_eq!(s.last_folder.as_deref(), Some(Path::new("/d")));
+    }
+
+    #[test]
+    fn clamp_mode_always_clamps() {
+        let s = ViewState { gamut_mode: GamutMode::Clamp, ..ViewState::default() };
+        assert_eq!(s.gamut(), GamutStrategy::Clamp);
+        let mapped = ViewState { gamut_mode: GamutMode::Map, ..ViewState::default() };
+        assert_eq!(mapped.gamut(), mapping_strategies().next().unwrap_or(GamutStrategy::Clamp));
+    }
+}

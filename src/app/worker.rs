@@ -1,0 +1,355 @@
+//! The conversion worker: a named thread that takes [`Job`]s and sends back [`Reply`]s.
+//!
+//! Latest request wins: before working, the thread drains its queue and keeps only the newest
+//! job, so while the k slider is dragged stale requests are dropped, not queued. It caches the
+//! opened source and its XYZ per (image, observer, illuminant); a k, gamut, primaries or transfer
+//! change reruns only the display stages and the packing into texture bytes. Every reply wakes
+//! the UI with `request_repaint`. A panic in the pipeline is caught and reported as an error;
+//! the cache is then dropped so the next job starts clean.
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::{Arc, Mutex, PoisonError};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use super::chromaticity::ChromaHistogram;
+use crate::core::display::{DisplayImage, DisplaySettings, DisplayStats};
+use crate::core::pipeline::{compute_xyz, render_timed, XyzOptions, XyzStage};
+use crate::core::scene::SeedScene;
+use crate::core::source::Source;
+
+/// Colour of pixels whose XYZ is not finite (NaN/∞ input): magenta, never a plausible colour.
+pub const NONFINITE_MARKER: [u8; 3] = [255, 0, 255];
+
+/// Which image to show.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ImageRef {
+    /// The built-in scene.
+    Seed(SeedScene),
+    /// A file on disk.
+    File(PathBuf),
+}
+
+impl ImageRef {
+    /// A name for the window, messages and PNG metadata (same wording as the CLI).
+    pub fn name(&self) -> String {
+        match self {
+            ImageRef::Seed(s) => format!("seed scene {}x{}", s.width, s.height),
+            ImageRef::File(p) => p.display().to_string(),
+        }
+    }
+}
+
+/// One request: show `image` with these options.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Job {
+    /// Increasing id; replies carry it.
+    pub id: u64,
+    /// The image.
+    pub image: ImageRef,
+    /// Options that decide XYZ.
+    pub xyz: XyzOptions,
+    /// The display stages' settings.
+    pub settings: DisplaySettings,
+    /// When the UI asked (for the change-to-texture latency).
+    pub requested: Instant,
+}
+
+/// How long each stage of one frame took.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Timings {
+    /// Opening the file and computing XYZ; `None` when the cache was used.
+    pub integrate: Option<Duration>,
+    /// Tone map + matrix + gamut + transfer.
+    pub display: Duration,
+    /// Packing into RGBA texture bytes.
+    pub pack: Duration,
+}
+
+/// A converted image, ready to upload.
+#[derive(Debug, Clone)]
+pub struct Frame {
+    /// The job this answers.
+    pub job: Job,
+    /// Texture pixels.
+    pub texture: egui::ColorImage,
+    /// The encoded image, for export.
+    pub display: Arc<DisplayImage>,
+    /// Cached XYZ, for the inspector and auto k.
+    pub xyz: Arc<XyzStage>,
+    /// The opened source, for the inspector's spectrum.
+    pub source: Arc<Source>,
+    /// Chromaticities of the image against the current primaries.
+    pub chroma: Arc<ChromaHistogram>,
+    /// Counts from the display stages.
+    pub stats: DisplayStats,
+    /// Stage times.
+    pub timings: Timings,
+}
+
+/// What the worker sends back.
+#[derive(Debug)]
+pub enum Reply {
+    /// A finished frame.
+    Frame(Box<Frame>),
+    /// The job failed; the previous image stays.
+    Error {
+        /// The job that failed.
+        job: Job,
+        /// What went wrong, for the window.
+        message: String,
+    },
+    /// The job was cancelled by the user.
+    Cancelled(Job),
+}
+
+impl Reply {
+    /// The id of the job this answers.
+    pub fn id(&self) -> u64 {
+        match self {
+            Reply::Frame(f) => f.job.id,
+            Reply::Error { job, .. } | Reply::Cancelled(job) => job.id,
+        }
+    }
+}
+
+/// Shared between the UI and the worker thread.
+#[derive(Debug, Default)]
+struct Shared {
+    cancel: AtomicBool,
+    progress: Mutex<Option<String>>,
+}
+
+impl Shared {
+    fn set_progress(&self, what: Option<String>) {
+        *self.progress.lock().unwrap_or_else(PoisonError::into_inner) = what;
+    }
+}
+
+/// The UI's handle on the worker thread.
+pub struct Worker {
+    jobs: Option<Sender<Job>>,
+    replies: Receiver<Reply>,
+    shared: Arc<Shared>,
+    thread: Option<JoinHandle<()>>,
+    next_id: u64,
+    /// Id of the newest job sent whose reply has not arrived.
+    pending: Option<u64>,
+    pending_since: Option<Instant>,
+}
+
+impl Worker {
+    /// Starts the thread; `repaint` is called after every reply and progress change.
+    pub fn spawn(repaint: impl Fn() + Send + 'static) -> std::io::Result<Self> {
+        let (job_tx, job_rx) = mpsc::channel();
+        let (reply_tx, reply_rx) = mpsc::channel();
+        let shared = Arc::new(Shared::default());
+        let thread_shared = Arc::clone(&shared);
+        let thread = std::thread::Builder::new()
+            .name("spectone-worker".into())
+            .spawn(move || run(&job_rx, &reply_tx, &thread_shared, &repaint))?;
+        Ok(Self {
+            jobs: Some(job_tx),
+            replies: reply_rx,
+            shared,
+            thread: Some(thread),
+            next_id: 0,
+            pending: None,
+            pending_since: None,
+        })
+    }
+
+    /// Sends a request; any older request not yet started is dropped by the worker.
+    pub fn submit(&mut self, image: ImageRef, xyz: XyzOptions, settings: DisplaySettings) -> u64 {
+        self.next_id += 1;
+        let job = Job { id: self.next_id, image, xyz, settings, requested: Instant::now() };
+        self.shared.cancel.store(false, Ordering::SeqCst);
+        let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
+        if sent {
+            self.pending = Some(self.next_id);
+            self.pending_since.get_or_insert_with(Instant::now);
+        }
+        self.next_id
+    }
+
+    /// Replies that have arrived, without waiting.
+    pub fn poll(&mut self) -> Vec<Reply> {
+        let replies: Vec<Reply> = self.replies.try_iter().collect();
+        self.note_received(&replies);
+        replies
+    }
+
+    /// Waits (up to `timeout`) until the newest submitted job has been answered; returns every
+    /// reply received meanwhile. For tests and for shutdown; the UI itself only polls.
+    pub fn wait(&mut self, timeout: Duration) -> Vec<Reply> {
+        let deadline = Instant::now() + timeout;
+        let mut replies = Vec::new();
+        while self.pending.is_some() {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match self.replies.recv_timeout(left) {
+                Ok(reply) => {
+                    self.note_received(std::slice::from_ref(&reply));
+                    replies.push(reply);
+                }
+                Err(RecvTimeoutError::Timeout | RecvTimeoutError::Disconnected) => break,
+            }
+        }
+        replies
+    }
+
+    fn note_received(&mut self, replies: &[Reply]) {
+        if replies.iter().any(|r| Some(r.id()) == self.pending) {
+            self.pending = None;
+            self.pending_since = None;
+        }
+    }
+
+    /// Whether a request is outstanding, and since when.
+    pub fn busy_since(&self) -> Option<Instant> {
+        self.pending.and(self.pending_since)
+    }
+
+    /// The stage the worker is in, while busy.
+    pub fn progress(&self) -> Option<String> {
+        self.shared.progress.lock().unwrap_or_else(PoisonError::into_inner).clone()
+    }
+
+    /// Asks the worker to abandon the current job at the next stage boundary.
+    pub fn cancel(&self) {
+        self.shared.cancel.store(true, Ordering::SeqCst);
+    }
+
+    /// Whether the worker thread is still alive.
+    pub fn is_running(&self) -> bool {
+        self.thread.as_ref().is_some_and(|t| !t.is_finished())
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        self.cancel();
+        self.jobs = None; // closes the channel: the thread's loop ends
+        if let Some(thread) = self.thread.take() {
+            // A panic was already reported as an error reply; nothing left to do with it here.
+            let _ = thread.join();
+        }
+    }
+}
+
+/// The cache the thread keeps between jobs.
+#[derive(Default)]
+struct Cache {
+    source: Option<(ImageRef, Arc<Source>)>,
+    xyz: Option<(ImageRef, XyzOptions, Arc<XyzStage>)>,
+    chroma: Option<(ImageRef, XyzOptions, crate::core::colorspace::Primaries, Arc<ChromaHistogram>)>,
+}
+
+/// Stops a job when the user pressed cancel.
+struct Cancelled;
+
+fn run(jobs: &Receiver<Job>, replies: &Sender<Reply>, shared: &Shared, repaint: &dyn Fn()) {
+    let mut cache = Cache::default();
+    while let Ok(mut job) = jobs.recv() {
+        // Latest request wins: skip everything that queued up behind this one.
+        while let Ok(newer) = jobs.try_recv() {
+            job = newer;
+        }
+        let outcome = catch_unwind(AssertUnwindSafe(|| process(&job, &mut cache, shared, repaint)));
+        shared.set_progress(None);
+        let reply = match outcome {
+            Ok(Ok(frame)) => Reply::Frame(Box::new(frame)),
+            Ok(Err(JobError::Cancelled(Cancelled))) => Reply::Cancelled(job),
+            Ok(Err(JobError::Failed(message))) => Reply::Error { job, message },
+            Err(panic) => {
+                cache = Cache::default();
+                let what = panic
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| panic.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "unknown cause".to_string());
+                Reply::Error { job, message: format!("the conversion worker panicked: {what}") }
+            }
+        };
+        if replies.send(reply).is_err() {
+            return; // the UI is gone
+        }
+        repaint();
+    }
+}
+
+enum JobError {
+    Cancelled(Cancelled),
+    Failed(String),
+}
+
+fn process(job: &Job, cache: &mut Cache, shared: &Shared, repaint: &dyn Fn()) -> Result<Frame, JobError> {
+    let checkpoint = |what: Option<String>| {
+        if shared.cancel.load(Ordering::SeqCst) {
+            return Err(JobError::Cancelled(Cancelled));
+        }
+        if what.is_some() {
+            shared.set_progress(what);
+            repaint();
+        }
+        Ok(())
+    };
+    let mut integrate = None;
+    let source = match &cache.source {
+        Some((image, source)) if *image == job.image => Arc::clone(source),
+        _ => {
+            checkpoint(Some(format!("opening {}", job.image.name())))?;
+            let t = Instant::now();
+            let source = Arc::new(match &job.image {
+                ImageRef::Seed(scene) => Source::Seed(*scene),
+                ImageRef::File(path) => Source::open(path).map_err(|e| JobError::Failed(e.to_string()))?,
+            });
+            integrate = Some(t.elapsed());
+            cache.source = Some((job.image.clone(), Arc::clone(&source)));
+            source
+        }
+    };
+    let xyz = match &cache.xyz {
+        Some((image, options, xyz)) if *image == job.image && *options == job.xyz => Arc::clone(xyz),
+        _ => {
+            checkpoint(Some(format!("computing XYZ ({})", job.xyz.observer.label())))?;
+            let t = Instant::now();
+            let xyz = Arc::new(compute_xyz(&source, &job.xyz).map_err(JobError::Failed)?);
+            integrate = Some(integrate.unwrap_or_default() + t.elapsed());
+            cache.xyz = Some((job.image.clone(), job.xyz.clone(), Arc::clone(&xyz)));
+            xyz
+        }
+    };
+    checkpoint(None)?;
+    let (display, stats, stage) = render_timed(&xyz.xyz, &job.settings);
+    let t = Instant::now();
+    let texture = egui::ColorImage::from_rgba_unmultiplied(
+        [display.width, display.height],
+        &display.to_rgba8(NONFINITE_MARKER),
+    );
+    let pack = t.elapsed();
+    let chroma = match &cache.chroma {
+        Some((image, options, primaries, chroma))
+            if *image == job.image && *options == job.xyz && *primaries == job.settings.primaries =>
+        {
+            Arc::clone(chroma)
+        }
+        _ => {
+            let chroma = Arc::new(ChromaHistogram::compute(&xyz.xyz, &job.settings.primaries.space()));
+            cache.chroma = Some((job.image.clone(), job.xyz.clone(), job.settings.primaries, Arc::clone(&chroma)));
+            chroma
+        }
+    };
+    Ok(Frame {
+        job: job.clone(),
+        texture,
+        display: Arc::new(display),
+        xyz,
+        source,
+        chroma,
+        stats,
+        timings: Timings { integrate, display: stage.duration, pack },
+    })
+}

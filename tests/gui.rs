@@ -1,0 +1,303 @@
+//! The viewer under egui_kittest: interaction tests that look at the uploaded texture pixels and
+//! the rendered window (wgpu; lavapipe on machines without a GPU), and snapshots of the main
+//! window on the seed scene.
+//!
+//! Every step waits for the conversion worker (`SpectoneApp::wait_for_worker`), so the tests are
+//! deterministic although the app itself never waits.
+
+use std::path::{Path, PathBuf};
+
+use egui_kittest::kittest::Queryable;
+use egui_kittest::Harness;
+use spectone::app::controls::K_SLIDER;
+use spectone::app::state::{mapping_strategies, GamutMode, ViewState};
+use spectone::app::{Command, SpectoneApp};
+use spectone::core::colorspace::{Primaries, SEED_RGB_FROM_XYZ};
+use spectone::core::display::trace_pixel;
+use spectone::core::gamut::out_of_gamut;
+use spectone::core::tonemap::ToneK;
+use spectone::core::transfer::Transfer;
+
+const SIZE: [f32; 2] = [1280.0, 800.0];
+
+fn harness_with(state: ViewState) -> Harness<'static, SpectoneApp> {
+    let mut harness = Harness::builder()
+        .with_size(SIZE)
+        .with_accessibility_check(false)
+        .with_max_steps(64)
+        .wgpu()
+        .build_eframe(move |cc| SpectoneApp::with_state(&cc.egui_ctx, state, None).expect("worker thread starts"));
+    settle(&mut harness);
+    harness
+}
+
+/// Runs frames until the worker answered the newest request and the answer is on screen.
+fn settle(harness: &mut Harness<'_, SpectoneApp>) {
+    harness.run_steps(2);
+    harness.state_mut().wait_for_worker();
+    harness.run();
+}
+
+fn texture(harness: &Harness<'_, SpectoneApp>) -> egui::ColorImage {
+    harness.state().texture_pixels().expect("a frame is shown").clone()
+}
+
+fn k(v: f64) -> ToneK {
+    ToneK::new(v).unwrap()
+}
+
+/// Seed pixel (col 256, row 0) of 512×512: λ = 590 nm, brightness 511/512; CIE 1931 at 590 nm is
+/// (1.0263, 0.757, 0.0011). Tone map, seed matrix, clamp, round(v·255), computed here by hand.
+fn seed_590nm_code(k: f64) -> [u8; 3] {
+    let s = 683.0 * 511.0 / 512.0;
+    let xyz = [1.0263 * s, 0.757 * s, 0.0011 * s];
+    let d = 1.0 + k * xyz[1];
+    let t = xyz.map(|v| k * v / d);
+    SEED_RGB_FROM_XYZ.map(|row| {
+        let v: f64 = row[0] * t[0] + row[1] * t[1] + row[2] * t[2];
+        (v.clamp(0.0, 1.0) * 255.0).round() as u8
+    })
+}
+
+fn pixel(img: &egui::ColorImage, col: usize, row: usize) -> [u8; 3] {
+    let c = img.pixels[row * img.size[0] + col];
+    [c.r(), c.g(), c.b()]
+}
+
+/// Mean absolute difference of the rendered window inside the image view.
+fn rendered_view_difference(a: &image::RgbaImage, b: &image::RgbaImage, view: egui::Rect, ppp: f32) -> f64 {
+    let (x0, y0) = ((view.min.x * ppp) as u32, (view.min.y * ppp) as u32);
+    let (x1, y1) = ((view.max.x * ppp) as u32, (view.max.y * ppp) as u32);
+    let mut sum = 0.0;
+    let mut n = 0.0;
+    for y in y0..y1.min(a.height()) {
+        for x in x0..x1.min(a.width()) {
+            let (p, q) = (a.get_pixel(x, y), b.get_pixel(x, y));
+            sum += (0..3).map(|c| (f64::from(p[c]) - f64::from(q[c])).abs()).sum::<f64>();
+            n += 3.0;
+        }
+    }
+    sum / n
+}
+
+#[test]
+fn moving_the_k_slider_changes_the_displayed_image() {
+    let mut harness = harness_with(ViewState::default());
+    let before = texture(&harness);
+    assert_eq!(pixel(&before, 256, 0), seed_590nm_code(1.0), "k = 1 texture at 590 nm");
+    let rendered_before = harness.render().expect("wgpu renders");
+
+    let sliders: Vec<_> = harness.query_all_by_label(K_SLIDER).collect();
+    assert!(!sliders.is_empty(), "the k slider is labelled {K_SLIDER:?}");
+    sliders[0].set_value_accesskit(0.01);
+    settle(&mut harness);
+
+    assert!((harness.state().state.k.get() - 0.01).abs() < 1e-9, "slider set k = {}", harness.state().state.k);
+    let after = texture(&harness);
+    assert_eq!(pixel(&after, 256, 0), seed_590nm_code(0.01), "k = 0.01 texture at 590 nm");
+    assert_ne!(before.pixels, after.pixels);
+    let rendered_after = harness.render().expect("wgpu renders");
+    let view = harness.state().viewer.image_rect.expect("image drawn");
+    let diff = rendered_view_difference(&rendered_before, &rendered_after, view, 1.0);
+    assert!(diff > 5.0, "the window on screen changed (mean |Δ| = {diff:.2})");
+}
+
+#[test]
+fn the_seed_k_buttons_and_typed_k_set_k() {
+    let mut harness = harness_with(ViewState::default());
+    harness.get_by_label("0.005").click();
+    settle(&mut harness);
+    assert_eq!(harness.state().state.k, k(0.005));
+    assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.005));
+    let field = harness.get_by_label("k value");
+    field.focus();
+    harness.run();
+    harness.get_by_label("k value").type_text("0000"); // appended to "0.005" → 0.0050000
+    harness.key_press(egui::Key::Tab);
+    settle(&mut harness);
+    assert_eq!(harness.state().state.k, k(0.005));
+}
+
+#[test]
+fn the_gamut_toggle_changes_the_out_of_gamut_pixels() {
+    let strategies: Vec<_> = mapping_strategies().collect();
+    assert!(!strategies.is_empty(), "the core offers a gamut mapping strategy besides clamp");
+    let state = ViewState { k: k(0.01), primaries: Primaries::Srgb, ..ViewState::default() };
+    let mut harness = harness_with(state);
+    let clamped = texture(&harness);
+    let (xyz, settings) = {
+        let frame = harness.state().frame.as_ref().unwrap();
+        (frame.xyz.xyz.clone(), frame.job.settings)
+    };
+    let space = settings.primaries.space();
+    let outside: Vec<usize> = (0..xyz.data().len())
+        .filter(|&i| out_of_gamut(trace_pixel(xyz.data()[i].map(f64::from), &settings, &space).rgb_linear))
+        .collect();
+    assert!(outside.len() > 1000, "the seed scene at k = 0.01 has out-of-gamut pixels in sRGB");
+
+    for strategy in strategies {
+        harness.state_mut().state.mapping = Some(strategy);
+        harness.get_by_label("mapping").click();
+        settle(&mut harness);
+        assert_eq!(harness.state().state.gamut_mode, GamutMode::Map);
+        assert_eq!(harness.state().frame.as_ref().unwrap().job.settings.gamut, strategy);
+        let mapped = texture(&harness);
+        let changed = outside.iter().filter(|&&i| clamped.pixels[i] != mapped.pixels[i]).count();
+        assert!(changed * 2 > outside.len(), "{strategy}: {changed} of {} out-of-gamut pixels changed", outside.len());
+        harness.get_by_label("clamp").click();
+        settle(&mut harness);
+        assert_eq!(texture(&harness).pixels, clamped.pixels, "back to clamp gives the clamped image");
+    }
+}
+
+#[test]
+fn opening_a_bad_file_shows_the_error_and_keeps_the_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("broken.exr");
+    std::fs::write(&bad, b"this is not an OpenEXR file").unwrap();
+    let mut harness = harness_with(ViewState::default());
+    let before = texture(&harness);
+
+    // Through the typed-path window (what the user gets without an XDG portal).
+    harness.state_mut().files.native_disabled = Some("no native dialog in this test".into());
+    harness.get_by_label("Open…").click();
+    harness.run();
+    assert!(harness.query_by_label_contains("no native dialog in this test").is_some(), "the window says why");
+    let field = harness.get_by_label("path");
+    field.focus();
+    harness.run();
+    harness.get_by_label("path").type_text(&bad.display().to_string());
+    harness.run();
+    harness.get_by_label("Open").click();
+    settle(&mut harness);
+
+    let error = harness.state().error.clone().expect("an error is shown");
+    assert!(error.contains("broken.exr"), "error names the file: {error}");
+    assert!(harness.query_by_label_contains("broken.exr").is_some(), "error text is in the window");
+    assert_eq!(texture(&harness).pixels, before.pixels, "the previous image stays");
+    assert!(matches!(harness.state().shown_image(), Some(spectone::app::worker::ImageRef::Seed(_))));
+
+    // The viewer still works after the error.
+    harness.get_by_label("0.1").click();
+    settle(&mut harness);
+    assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.1));
+}
+
+#[test]
+fn a_dropped_file_is_opened() {
+    #[derive(Debug)]
+    struct Dropped(PathBuf);
+    impl egui::DroppedFile for Dropped {
+        fn path(&self) -> &Path {
+            &self.0
+        }
+        fn bytes(&self) -> Result<Vec<u8>, String> {
+            std::fs::read(&self.0).map_err(|e| e.to_string())
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("dropped.exr");
+    std::fs::write(&bad, b"not exr").unwrap();
+    let mut harness = harness_with(ViewState::default());
+    harness.input_mut().dropped_files.push(std::sync::Arc::new(Dropped(bad)));
+    settle(&mut harness);
+    let error = harness.state().error.clone().expect("the dropped file was opened and failed");
+    assert!(error.contains("dropped.exr"), "{error}");
+}
+
+fn decode_png(path: &Path) -> (png::OutputInfo, Vec<u8>, Vec<(String, String)>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let text = reader.info().uncompressed_latin1_text.iter().map(|t| (t.keyword.clone(), t.text.clone())).collect();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    (info, buf, text)
+}
+
+#[test]
+fn export_writes_the_same_png_as_spectone_render_and_asks_before_overwriting() {
+    let dir = tempfile::tempdir().unwrap();
+    let state = ViewState { k: k(0.01), primaries: Primaries::Srgb, transfer: Transfer::Srgb, ..ViewState::default() };
+    let mut harness = harness_with(state);
+    let exported = dir.path().join("viewer.png");
+    harness.state_mut().run_command(Command::Export(exported.clone()));
+    harness.state_mut().wait_for_export();
+    harness.run();
+    assert!(harness.state().error.is_none(), "{:?}", harness.state().error);
+
+    let reference = dir.path().join("cli.png");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_spectone"))
+        .args(["render", "--k", "0.01", "--primaries", "srgb", "--transfer", "srgb", "-o"])
+        .arg(&reference)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let (info_a, a, text_a) = decode_png(&exported);
+    let (info_b, b, text_b) = decode_png(&reference);
+    assert_eq!((info_a.width, info_a.height), (512, 512));
+    assert_eq!((info_a.width, info_a.height, info_a.bit_depth), (info_b.width, info_b.height, info_b.bit_depth));
+    assert!(a == b, "viewer export and `spectone render` differ in {} bytes", a.iter().zip(&b).filter(|(x, y)| x != y).count());
+    assert_eq!(text_a, text_b, "same settings recorded");
+    assert!(text_a.contains(&("k".to_string(), "0.01".to_string())));
+
+    // Exporting again to the same file asks first and leaves the file alone until confirmed.
+    let original = std::fs::read(&exported).unwrap();
+    harness.state_mut().state.k = k(1.0);
+    settle(&mut harness);
+    harness.state_mut().run_command(Command::Export(exported.clone()));
+    harness.run();
+    assert!(harness.state().confirm.is_some(), "overwrite needs confirmation");
+    assert!(harness.query_by_label("Replace existing files?").is_some());
+    harness.get_by_label("Cancel").click();
+    harness.run();
+    assert_eq!(std::fs::read(&exported).unwrap(), original, "cancel keeps the file");
+
+    harness.state_mut().run_command(Command::Export(exported.clone()));
+    harness.run();
+    harness.get_by_label("Replace").click();
+    harness.run();
+    harness.state_mut().wait_for_export();
+    let (_, replaced, text) = decode_png(&exported);
+    assert_ne!(replaced, a, "replaced with the k = 1 image");
+    assert!(text.contains(&("k".to_string(), "1".to_string())));
+}
+
+#[test]
+fn the_k_table_export_writes_one_png_per_seed_k() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut harness = harness_with(ViewState::default());
+    harness.state_mut().run_command(Command::ExportTable(dir.path().to_path_buf()));
+    harness.state_mut().wait_for_export();
+    let mut names: Vec<String> =
+        std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    names.sort();
+    assert_eq!(names, ["k_0.001.png", "k_0.005.png", "k_0.01.png", "k_0.1.png", "k_1.png", "k_10.png", "k_100.png"]);
+    let (_, k1, _) = decode_png(&dir.path().join("k_1.png"));
+    let code = seed_590nm_code(1.0);
+    assert_eq!(&k1[256 * 3..256 * 3 + 3], &code, "k_1.png at 590 nm");
+}
+
+fn snapshot(name: &str, state: ViewState) {
+    let mut harness = harness_with(state);
+    harness.remove_cursor();
+    harness.run();
+    if let Some(rect) = harness.state().status_rect {
+        harness.mask(rect); // timings differ from run to run
+    }
+    harness.snapshot(name);
+}
+
+#[test]
+fn snapshots_of_the_seed_scene_clamped() {
+    snapshot("seed_k1_clamp", ViewState::default());
+    snapshot("seed_k0.01_clamp", ViewState { k: k(0.01), ..ViewState::default() });
+}
+
+#[test]
+fn snapshots_of_the_seed_scene_mapped() {
+    assert!(mapping_strategies().next().is_some(), "the core offers a gamut mapping strategy besides clamp");
+    let mapped = ViewState { gamut_mode: GamutMode::Map, ..ViewState::default() };
+    snapshot("seed_k1_mapping", mapped.clone());
+    snapshot("seed_k0.01_mapping", ViewState { k: k(0.01), ..mapped });
+}
