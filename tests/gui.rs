@@ -289,15 +289,26 @@ fn snapshot(name: &str, state: ViewState) {
 }
 
 #[test]
-fn snapshots_of_the_seed_scene_clamped() {
+fn snapshot_seed_k1_clamp() {
     snapshot("seed_k1_clamp", ViewState::default());
-    snapshot("seed_k0.01_clamp", ViewState { k: k(0.01), ..ViewState::default() });
 }
 
 #[test]
-fn snapshots_of_the_seed_scene_mapped() {
+fn snapshot_seed_k0_01_clamp() {
+    snapshot("seed_k0.01_clamp", ViewState { k: k(0.01), ..ViewState::default() });
+}
+
+fn mapped(k_value: f64) -> ViewState {
     assert!(mapping_strategies().next().is_some(), "the core offers a gamut mapping strategy besides clamp");
-    let mapped = ViewState { gamut_mode: GamutMode::Map, ..ViewState::default() };
-    snapshot("seed_k1_mapping", mapped.clone());
-    snapshot("seed_k0.01_mapping", ViewState { k: k(0.01), ..mapped });
+    ViewState { k: k(k_value), gamut_mode: GamutMode::Map, ..ViewState::default() }
+}
+
+#[test]
+fn snapshot_seed_k1_mapping() {
+    snapshot("seed_k1_mapping", mapped(1.0));
+}
+
+#[test]
+fn snapshot_seed_k0_01_mapping() {
+    snapshot("seed_k0.01_mapping", mapped(0.01));
 }

@@ -130,18 +130,19 @@ pub fn show(
         .y_axis_label("y")
         .allow_scroll(false)
         .show(ui, |plot| {
-            if let Some((_, texture)) = histogram {
-                let centre = PlotPoint::new(X_MAX / 2.0, Y_MAX / 2.0);
-                plot.image(PlotImage::new("image pixels", texture, centre, [X_MAX as f32, Y_MAX as f32]));
-            }
             let points: Vec<[f64; 2]> = locus.iter().map(|(_, xy)| *xy).collect();
-            plot.line(Line::new("spectral locus", PlotPoints::from(points)).color(Color32::LIGHT_BLUE).width(1.5));
+            plot.line(Line::new("spectral locus", PlotPoints::from(points)).color(Color32::LIGHT_BLUE).width(1.0));
             if let (Some(first), Some(last)) = (locus.first(), locus.last()) {
                 plot.line(
                     Line::new("line of purples", PlotPoints::from(vec![first.1, last.1]))
                         .color(Color32::from_rgb(200, 120, 255))
                         .style(egui_plot::LineStyle::dashed_loose()),
                 );
+            }
+            // Over the locus: the seed scene's monochromatic pixels lie exactly on it.
+            if let Some((_, texture)) = histogram {
+                let centre = PlotPoint::new(X_MAX / 2.0, Y_MAX / 2.0);
+                plot.image(PlotImage::new("image pixels", texture, centre, [X_MAX as f32, Y_MAX as f32]));
             }
             let ticks: Vec<[f64; 2]> = locus.iter().filter(|(nm, _)| nm % 10 == 0).map(|(_, xy)| *xy).collect();
             plot.points(Points::new("10 nm ticks", PlotPoints::from(ticks)).radius(1.5).color(Color32::LIGHT_BLUE));
