@@ -40,22 +40,22 @@ enum Spectrum {
 }
 
 fn spectrum(source: &Source, (col, row): (usize, usize)) -> Spectrum {
-    match source {
-        Source::Spectral(image) => match image.pixel(col, row) {
-            Some(values) => Spectrum::Bands {
-                points: image.bins().as_slice().iter().zip(values).map(|(b, v)| [b.centre(), f64::from(*v)]).collect(),
-                unit: match image.quantity() {
-                    Quantity::Radiance => "radiance per nm",
-                    Quantity::Reflectance => "reflectance",
-                },
-            },
-            None => Spectrum::None,
-        },
+    let cube = match source {
+        Source::Spectral(image) => image,
+        Source::Bispectral(image) => image.diagonal(),
         Source::Seed(scene) if col < scene.width && row < scene.height => {
             let d = scene.delta(col, row);
-            Spectrum::Delta { lambda: d.lambda, energy: d.energy }
+            return Spectrum::Delta { lambda: d.lambda, energy: d.energy };
         }
-        Source::Seed(_) | Source::Colour(_) => Spectrum::None,
+        Source::Seed(_) | Source::Colour(_) => return Spectrum::None,
+    };
+    let Some(values) = cube.pixel(col, row) else { return Spectrum::None };
+    Spectrum::Bands {
+        points: cube.bins().as_slice().iter().zip(values).map(|(b, v)| [b.centre(), f64::from(*v)]).collect(),
+        unit: match cube.quantity() {
+            Quantity::Radiance => "radiance per nm",
+            Quantity::Reflectance => "reflectance",
+        },
     }
 }
 

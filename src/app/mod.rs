@@ -445,6 +445,7 @@ impl SpectoneApp {
             let (w, h) = frame.source.size();
             let bands = match &*frame.source {
                 Source::Spectral(s) => format!("{} bands", s.bins().len()),
+                Source::Bispectral(b) => format!("{} bands, bispectral", b.diagonal().bins().len()),
                 Source::Seed(_) => "closed form (deltas)".to_string(),
                 Source::Colour(_) => "colour".to_string(),
             };
@@ -595,7 +596,11 @@ impl eframe::App for SpectoneApp {
                     reflective: self
                         .frame
                         .as_ref()
-                        .is_some_and(|f| matches!(&*f.source, Source::Spectral(s) if s.quantity() == Quantity::Reflectance)),
+                        .is_some_and(|f| match &*f.source {
+                            Source::Spectral(s) => s.quantity() == Quantity::Reflectance,
+                            Source::Bispectral(_) => true,
+                            Source::Seed(_) | Source::Colour(_) => false,
+                        }),
                     exportable: self.frame.is_some(),
                 };
                 commands.extend(self.controls.show(ui, &mut self.state, &facts));
