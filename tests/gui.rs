@@ -283,7 +283,8 @@ fn snapshot(name: &str, state: ViewState) {
     harness.remove_cursor();
     harness.run();
     if let Some(rect) = harness.state().status_rect {
-        harness.mask(rect); // timings differ from run to run
+        // Timings differ from run to run, and so does the width of their text: mask the whole bar.
+        harness.mask(egui::Rect::from_min_max(egui::pos2(0.0, rect.min.y - 2.0), egui::pos2(SIZE[0], SIZE[1])));
     }
     harness.snapshot(name);
 }
