@@ -1,1 +1,99 @@
-fn main() {}
+//! Spectral → XYZ integration per megapixel (`cargo bench --bench xyz`).
+//!
+//! `integrate/*`: [`spectone::core::xyz::integrate_with`] on band-interleaved cubes of B = 16, 31
+//! and 81 bands at 512×512 and 3840×2160, f64 and f32 accumulation. `layout/*`: the same dot
+//! products on a band-sequential (planar) copy of the 512²×31 cube, tiled so the partial sums stay
+//! in cache — the measurement behind keeping the interleaved layout (see docs/performance.md).
+
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use rayon::prelude::*;
+use spectone::core::bins::Bins;
+use spectone::core::cmf::Observer;
+use spectone::core::image::{Quantity, SpectralImage};
+use spectone::core::xyz::{integrate_with, Accumulation, XyzWeights};
+
+/// A deterministic cube of positive densities (a cheap LCG; the values do not matter for speed,
+/// but must not be all zero or denormal).
+fn cube(width: usize, height: usize, bands: usize) -> SpectralImage {
+    let bins = Bins::uniform(400.0, 700.0, 300.0 / bands as f64).expect("valid bins");
+    let mut data = vec![0.0f32; width * height * bands];
+    data.par_chunks_mut(4096).enumerate().for_each(|(i, chunk)| {
+        let mut state = (i as u64).wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        for v in chunk {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            *v = ((state >> 40) as f32) / (1u64 << 24) as f32;
+        }
+    });
+    SpectralImage::new(width, height, bins, Quantity::Radiance, data).expect("sized buffer")
+}
+
+fn integrate(c: &mut Criterion) {
+    let cmf = Observer::Cie1931.cmf();
+    let mut group = c.benchmark_group("integrate");
+    for (width, height) in [(512, 512), (3840, 2160)] {
+        for bands in [16, 31, 81] {
+            let image = cube(width, height, bands);
+            let weights = XyzWeights::emissive(&image, cmf);
+            group.throughput(Throughput::Elements((width * height) as u64));
+            for (name, acc) in [("f64", Accumulation::F64), ("f32", Accumulation::F32)] {
+                group.bench_with_input(
+                    BenchmarkId::new(name, format!("{width}x{height}x{bands}")),
+                    &image,
+                    |b, image| b.iter(|| integrate_with(image, &weights, acc)),
+                );
+            }
+        }
+    }
+    group.finish();
+}
+
+/// Band-sequential kernel: for each tile of pixels, for each band, acc[p] += w[b]·plane_b[p].
+fn integrate_planar(planes: &[Vec<f32>], weights: &[[f64; 3]], out: &mut [[f32; 3]]) {
+    const TILE: usize = 1024;
+    out.par_chunks_mut(TILE).enumerate().for_each(|(t, out)| {
+        let start = t * TILE;
+        let mut acc = [[0.0f64; TILE]; 3];
+        for (plane, w) in planes.iter().zip(weights) {
+            let src = &plane[start..start + out.len()];
+            for (acc, &wc) in acc.iter_mut().zip(w) {
+                for (a, &v) in acc.iter_mut().zip(src) {
+                    *a += wc * f64::from(v);
+                }
+            }
+        }
+        for (p, o) in out.iter_mut().enumerate() {
+            *o = [acc[0][p] as f32, acc[1][p] as f32, acc[2][p] as f32];
+        }
+    });
+}
+
+fn layout(c: &mut Criterion) {
+    let cmf = Observer::Cie1931.cmf();
+    let (width, height, bands) = (512, 512, 31);
+    let image = cube(width, height, bands);
+    let weights = XyzWeights::emissive(&image, cmf);
+    let planes: Vec<Vec<f32>> =
+        (0..bands).map(|b| image.data().iter().skip(b).step_by(bands).copied().collect()).collect();
+    let mut out = vec![[0.0f32; 3]; width * height];
+    let mut group = c.benchmark_group("layout");
+    group.throughput(Throughput::Elements((width * height) as u64));
+    group.bench_function("interleaved-f64/512x512x31", |b| {
+        b.iter(|| integrate_with(&image, &weights, Accumulation::F64))
+    });
+    group.bench_function("planar-tiled-f64/512x512x31", |b| {
+        b.iter(|| integrate_planar(&planes, &weights.weights, &mut out))
+    });
+    group.finish();
+}
+
+fn config() -> Criterion {
+    Criterion::default()
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(2))
+}
+
+criterion_group! { name = benches; config = config(); targets = integrate, layout }
+criterion_main!(benches);

@@ -17,12 +17,14 @@ use crate::core::export::BitDepth;
 use crate::core::gamut::GamutStrategy;
 use crate::core::illuminant::Illuminant;
 use crate::core::image::XyzImage;
+use crate::core::method::IntegrationMethod;
 use crate::core::pipeline::XyzOptions;
 use crate::core::scene::SeedScene;
 use crate::core::source::Source;
 use crate::core::tonemap::{auto_k, ToneK, DEFAULT_KEY};
 use crate::core::transfer::Transfer;
 
+mod accuracy;
 mod render;
 mod table;
 
@@ -49,6 +51,8 @@ enum Command {
     Render(render::RenderArgs),
     /// The original page's k-table: one PNG and one JPEG per k, index.html and a contact sheet.
     Table(table::TableArgs),
+    /// Error and time of every XYZ integration method, and the seed scene's bin-width study.
+    Accuracy(accuracy::AccuracyArgs),
 }
 
 /// The input image: a file, or the seed scene when absent or `seed`.
@@ -65,6 +69,10 @@ pub struct InputArgs {
     /// Light for reflectance images: d65, a, e or a wavelength,value FILE.csv.
     #[arg(long, default_value_t = Illuminant::D65)]
     pub illuminant: Illuminant,
+    /// How spectral bins become XYZ: exact (reference), exact-f32, midpoint, riemann5, riemann10,
+    /// wyman-multi, wyman-single (see `spectone accuracy`).
+    #[arg(long, default_value_t = IntegrationMethod::Exact)]
+    pub method: IntegrationMethod,
 }
 
 impl InputArgs {
@@ -86,7 +94,7 @@ impl InputArgs {
 
     /// The options that decide XYZ.
     pub fn xyz_options(&self) -> XyzOptions {
-        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone() }
+        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method }
     }
 }
 
@@ -222,6 +230,7 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Some(Command::Render(args)) => render::run(&args),
         Some(Command::Table(args)) => table::run(&args),
+        Some(Command::Accuracy(args)) => accuracy::run(&args),
         None => open_viewer(cli.file),
     }
 }

@@ -7,8 +7,9 @@ use super::cmf::Observer;
 use super::display::{render, DisplayImage, DisplaySettings, DisplayStats};
 use super::illuminant::Illuminant;
 use super::image::{Quantity, XyzImage};
+use super::method::IntegrationMethod;
 use super::source::Source;
-use super::xyz::{integrate, SampleReport, XyzWeights};
+use super::xyz::{integrate_with, SampleReport};
 
 /// Choices that change XYZ (so invalidate the cache).
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Default)]
@@ -18,6 +19,9 @@ pub struct XyzOptions {
     pub observer: Observer,
     /// Light for reflectance images (ignored for emissive ones).
     pub illuminant: Illuminant,
+    /// How bin weights are computed and accumulated (spectral cubes only; the seed scene is
+    /// integrated in closed form).
+    pub method: IntegrationMethod,
 }
 
 /// How long one stage took.
@@ -56,9 +60,10 @@ pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, St
         }
         Source::Spectral(image) => {
             let t = Instant::now();
+            let method = options.method;
             let weights = match image.quantity() {
-                Quantity::Radiance => XyzWeights::emissive(image, cmf),
-                Quantity::Reflectance => XyzWeights::reflective(image, cmf, &options.illuminant.spectrum()?),
+                Quantity::Radiance => method.emissive(image, cmf),
+                Quantity::Reflectance => method.reflective(image, cmf, &options.illuminant.spectrum()?),
             };
             let what = match image.quantity() {
                 Quantity::Radiance => "K_m·∫c̄".to_string(),
@@ -66,9 +71,12 @@ pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, St
                     format!("∫c̄·{} / ∫ȳ·{}, white reflector Y = 1", options.illuminant, options.illuminant)
                 }
             };
-            stages.push(StageTime { stage: format!("bin weights, exact ({what})"), duration: t.elapsed() });
+            stages.push(StageTime {
+                stage: format!("bin weights, {} ({what})", options.method.label()),
+                duration: t.elapsed(),
+            });
             let t = Instant::now();
-            let (xyz, report) = integrate(image, &weights);
+            let (xyz, report) = integrate_with(image, &weights, options.method.accumulation());
             stages.push(StageTime {
                 stage: format!("integrate {} bands ({})", image.bins().len(), options.observer.label()),
                 duration: t.elapsed(),

@@ -53,49 +53,140 @@ impl XyzWeights {
     }
 }
 
+/// Precision of each pixel's running sum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Accumulation {
+    /// f64 sums (the default): no precision lost even over hundreds of 1 nm bands.
+    #[default]
+    F64,
+    /// f32 sums, as a GPU shader or a naive loop would; a finite pixel whose sum overflows f32
+    /// becomes non-finite and is counted as such.
+    F32,
+}
+
 /// Integrates every pixel: `XYZ = Σ_b weights[b]·L_b`, accumulated in f64.
 pub fn integrate(image: &SpectralImage, weights: &XyzWeights) -> (XyzImage, SampleReport) {
+    integrate_with(image, weights, Accumulation::F64)
+}
+
+/// Lanes per accumulator: the band loop is split into this many independent partial sums, so the
+/// compiler can keep them in SIMD registers (a strict left-to-right sum cannot be vectorised).
+const LANES: usize = 8;
+
+/// Integrates every pixel with the chosen accumulator precision.
+///
+/// Layout (chosen by `benches/xyz.rs`): the cube stays band-interleaved and each pixel's dot
+/// product runs over [`LANES`] partial sums per channel; rows are split across threads by rayon.
+/// A non-finite sample always makes the sum non-finite (NaN·w, ±∞·w and ±∞·0 = NaN propagate),
+/// so the finiteness of each pixel is checked once on its sum, not per sample.
+pub fn integrate_with(
+    image: &SpectralImage,
+    weights: &XyzWeights,
+    accumulation: Accumulation,
+) -> (XyzImage, SampleReport) {
     let bands = image.bins().len();
     assert_eq!(weights.weights.len(), bands, "weights were built for this image's bins");
-    let rows: Vec<(Vec<[f32; 3]>, SampleReport)> = image
-        .data()
-        .par_chunks(image.width() * bands)
-        .map(|row| {
+    let width = image.width();
+    let planar = PlanarWeights::new(&weights.weights);
+    let mut data = vec![[0.0f32; 3]; width * image.height()];
+    // About 64 k samples per task: enough work to amortise rayon, small enough to balance 2+ cores.
+    let rows_per_task = (65_536 / (width * bands).max(1)).max(1);
+    let report = data
+        .par_chunks_mut(width * rows_per_task)
+        .zip(image.data().par_chunks(width * bands * rows_per_task))
+        .map(|(out, input)| {
             let mut report = SampleReport::default();
-            let out =
-                row.chunks_exact(bands).map(|pixel| integrate_pixel(pixel, &weights.weights, &mut report)).collect();
-            (out, report)
+            for (o, pixel) in out.iter_mut().zip(input.chunks_exact(bands)) {
+                let (xyz, negative) = match accumulation {
+                    Accumulation::F64 => dot_f64(pixel, &planar),
+                    Accumulation::F32 => dot_f32(pixel, &planar),
+                };
+                report.negative_samples += negative;
+                *o = if xyz.iter().all(|c| c.is_finite()) {
+                    xyz
+                } else {
+                    report.nonfinite_pixels += 1;
+                    [f32::NAN; 3]
+                };
+            }
+            report
         })
-        .collect();
-    let mut report = SampleReport::default();
-    let mut data = Vec::with_capacity(image.width() * image.height());
-    for (row, r) in rows {
-        data.extend(row);
-        report.nonfinite_pixels += r.nonfinite_pixels;
-        report.negative_samples += r.negative_samples;
-    }
-    let xyz = XyzImage::new(image.width(), image.height(), data).expect("same size as the spectral image");
+        .reduce(SampleReport::default, |a, b| SampleReport {
+            nonfinite_pixels: a.nonfinite_pixels + b.nonfinite_pixels,
+            negative_samples: a.negative_samples + b.negative_samples,
+        });
+    let xyz = XyzImage::new(width, image.height(), data).expect("same size as the spectral image");
     (xyz, report)
 }
 
-/// One pixel's XYZ; NaN in all channels when a sample is not finite.
-fn integrate_pixel(pixel: &[f32], weights: &[[f64; 3]], report: &mut SampleReport) -> [f32; 3] {
-    let mut acc = [0.0f64; 3];
-    let mut finite = true;
-    for (&v, w) in pixel.iter().zip(weights) {
-        finite &= v.is_finite();
-        report.negative_samples += usize::from(v < 0.0);
-        let v = f64::from(v);
-        acc[0] += w[0] * v;
-        acc[1] += w[1] * v;
-        acc[2] += w[2] * v;
+/// The weights split into one contiguous row per channel, in f64 and f32.
+struct PlanarWeights {
+    f64s: [Vec<f64>; 3],
+    f32s: [Vec<f32>; 3],
+}
+
+impl PlanarWeights {
+    fn new(weights: &[[f64; 3]]) -> Self {
+        let f64s = [0, 1, 2].map(|c| weights.iter().map(|w| w[c]).collect::<Vec<f64>>());
+        let f32s = [0, 1, 2].map(|c| weights.iter().map(|w| w[c] as f32).collect::<Vec<f32>>());
+        Self { f64s, f32s }
     }
-    if finite {
-        acc.map(|c| c as f32)
-    } else {
-        report.nonfinite_pixels += 1;
-        [f32::NAN; 3]
+}
+
+/// One pixel's XYZ in f64 partial sums, and its count of negative samples.
+#[inline]
+fn dot_f64(pixel: &[f32], w: &PlanarWeights) -> ([f32; 3], usize) {
+    let [wx, wy, wz] = &w.f64s;
+    let mut acc = [[0.0f64; LANES]; 3];
+    let mut negative = [0u32; LANES];
+    let chunks = pixel.len() / LANES * LANES;
+    for b in (0..chunks).step_by(LANES) {
+        let v: &[f32; LANES] = pixel[b..b + LANES].try_into().expect("slice of LANES");
+        for l in 0..LANES {
+            let s = f64::from(v[l]);
+            negative[l] += u32::from(v[l] < 0.0);
+            acc[0][l] += wx[b + l] * s;
+            acc[1][l] += wy[b + l] * s;
+            acc[2][l] += wz[b + l] * s;
+        }
     }
+    let mut sum = acc.map(|a| a.iter().sum::<f64>());
+    let mut negative: usize = negative.iter().map(|&n| n as usize).sum();
+    for b in chunks..pixel.len() {
+        let s = f64::from(pixel[b]);
+        negative += usize::from(pixel[b] < 0.0);
+        sum[0] += wx[b] * s;
+        sum[1] += wy[b] * s;
+        sum[2] += wz[b] * s;
+    }
+    (sum.map(|c| c as f32), negative)
+}
+
+/// One pixel's XYZ in f32 partial sums, and its count of negative samples.
+#[inline]
+fn dot_f32(pixel: &[f32], w: &PlanarWeights) -> ([f32; 3], usize) {
+    let [wx, wy, wz] = &w.f32s;
+    let mut acc = [[0.0f32; LANES]; 3];
+    let mut negative = [0u32; LANES];
+    let chunks = pixel.len() / LANES * LANES;
+    for b in (0..chunks).step_by(LANES) {
+        let v: &[f32; LANES] = pixel[b..b + LANES].try_into().expect("slice of LANES");
+        for l in 0..LANES {
+            negative[l] += u32::from(v[l] < 0.0);
+            acc[0][l] += wx[b + l] * v[l];
+            acc[1][l] += wy[b + l] * v[l];
+            acc[2][l] += wz[b + l] * v[l];
+        }
+    }
+    let mut sum = acc.map(|a| a.iter().sum::<f32>());
+    let mut negative: usize = negative.iter().map(|&n| n as usize).sum();
+    for b in chunks..pixel.len() {
+        negative += usize::from(pixel[b] < 0.0);
+        sum[0] += wx[b] * pixel[b];
+        sum[1] += wy[b] * pixel[b];
+        sum[2] += wz[b] * pixel[b];
+    }
+    (sum, negative)
 }
 
 #[cfg(test)]
@@ -141,5 +232,31 @@ mod tests {
         // differs from the 5 nm sum in data/SOURCES.md in the 4th decimal.
         assert!((x - 0.95047).abs() < 1e-3, "{x}");
         assert!((z - 1.08883).abs() < 2e-3, "{z}");
+    }
+
+    #[test]
+    fn accumulations_agree_over_many_bands() {
+        // 471 one-nm bins over the whole table (471 = 58·8 + 7 exercises the remainder loop) at
+        // density 1: XYZ = 683·∫c̄, ∫ȳ = 106.85639928288 (the table's sum, see bins.rs).
+        let bins = Bins::uniform(360.0, 831.0, 1.0).unwrap();
+        let img = SpectralImage::new(2, 1, bins, Quantity::Radiance, vec![1.0; 2 * 471]).unwrap();
+        let weights = XyzWeights::emissive(&img, Observer::Cie1931.cmf());
+        for (acc, tol) in [(Accumulation::F64, 1e-7), (Accumulation::F32, 1e-5)] {
+            let (xyz, report) = integrate_with(&img, &weights, acc);
+            let y = f64::from(xyz.pixel(1, 0).unwrap()[1]);
+            assert!((y - 683.0 * 106.85639928288).abs() < tol * y, "{acc:?}: {y}");
+            assert_eq!(report, SampleReport::default());
+        }
+    }
+
+    #[test]
+    fn f32_accumulation_counts_like_f64() {
+        let bins = Bins::new(vec![Bin { lo: 500.0, hi: 510.0 }, Bin { lo: 510.0, hi: 520.0 }]).unwrap();
+        let data = vec![1.0, f32::NAN, 1.0, -1.0, f32::NEG_INFINITY, 0.0];
+        let img = SpectralImage::new(3, 1, bins, Quantity::Radiance, data).unwrap();
+        let (xyz, report) =
+            integrate_with(&img, &XyzWeights::emissive(&img, Observer::Cie1931.cmf()), Accumulation::F32);
+        assert!(xyz.pixel(0, 0).unwrap()[0].is_nan() && xyz.pixel(2, 0).unwrap()[2].is_nan());
+        assert_eq!(report, SampleReport { nonfinite_pixels: 2, negative_samples: 1 });
     }
 }

@@ -1,0 +1,720 @@
+//! `spectone accuracy`: what each way of getting XYZ costs in error and in time.
+//!
+//! For the seed scene (the default) the reference is its closed form, and the scene is binned at
+//! several widths, so the table answers the seed page's question — how fine must the bins be, and
+//! does matching them to the CMF table matter? For a spectral file the reference is the exact bin
+//! integral of the same cube. Every [`IntegrationMethod`] runs on every binning; the final images
+//! at k = 1 and k = 0.01 are compared by CIEDE2000 and by their 8-bit codes, XYZ by its luminance.
+//! Output: a markdown table on stdout, `accuracy.csv`, `accuracy.png` (error against time) and
+//! `bin_error.png` (midpoint against exact bin weights, per wavelength).
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+
+use super::render::ensure_dir;
+use super::{parse_size, progress};
+use crate::core::bins::Bins;
+use crate::core::cmf::{Cmf, Observer};
+use crate::core::colorspace::{mul, Primaries, RgbSpace};
+use crate::core::display::{render, DisplayImage, DisplaySettings, EXPORT_INVALID};
+use crate::core::export::{export_rgb8_png, write_atomically};
+use crate::core::gamut::GamutStrategy;
+use crate::core::illuminant::Illuminant;
+use crate::core::image::{Quantity, SpectralImage, XyzImage};
+use crate::core::method::IntegrationMethod;
+use crate::core::scene::SeedScene;
+use crate::core::source::Source;
+use crate::core::texture::render_rgba8;
+use crate::core::tonemap::ToneK;
+use crate::core::transfer::Transfer;
+use crate::core::units::{SEED_LAMBDA_MIN, SEED_LAMBDA_SPAN};
+use crate::core::xyz::integrate_with;
+
+/// The two k values the errors are reported at: the page's bright and dim ends.
+const KS: [f64; 2] = [1.0, 0.01];
+
+/// Arguments of `spectone accuracy`.
+#[derive(Debug, Args)]
+pub struct AccuracyArgs {
+    /// Spectral input file; omit or write `seed` for the seed scene's resolution study.
+    input: Option<PathBuf>,
+    /// Size of the seed scene, WIDTHxHEIGHT.
+    #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse_size)]
+    size: SeedScene,
+    /// Bin widths in nm for the seed scene (bins from 380 to 800 nm).
+    #[arg(long, value_delimiter = ',', default_value = "1,2,5,10,20,40")]
+    widths: Vec<f64>,
+    /// Colour-matching functions: 1931, 1964 or 2015.
+    #[arg(long, default_value_t = Observer::Cie1931)]
+    observer: Observer,
+    /// Light for reflectance images.
+    #[arg(long, default_value_t = Illuminant::D65)]
+    illuminant: Illuminant,
+    /// Primaries of the compared images (the seed page's matrix by default).
+    #[arg(long, default_value_t = Primaries::Seed)]
+    primaries: Primaries,
+    /// Timed runs per stage; the median is reported.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
+    repeats: u32,
+    /// Output folder for accuracy.csv, accuracy.png and bin_error.png (created if missing).
+    #[arg(short, long, default_value = "accuracy")]
+    output: PathBuf,
+    /// Overwrite existing output files.
+    #[arg(long)]
+    force: bool,
+}
+
+/// One method on one binning: its errors against the reference and its stage times.
+#[derive(Debug, Clone)]
+struct Row {
+    /// "10 nm" for the seed study, "31 bands" for a file.
+    binning: String,
+    bands: usize,
+    method: IntegrationMethod,
+    /// Median time to compute the weights (once per image), ms.
+    weights_ms: f64,
+    /// Median integration time per megapixel, ms.
+    integrate_ms_per_mp: f64,
+    /// Median display time (tone + matrix + clamp + RGBA8) per megapixel, ms.
+    display_ms_per_mp: f64,
+    /// max |Y − Y_ref| / Y_ref over pixels with Y_ref above 0.1 % of the image's peak.
+    y_max_rel: f64,
+    /// Per k in [`KS`]: ΔE2000 statistics of the final image, and the share of changed 8-bit pixels.
+    per_k: [KErrors; 2],
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct KErrors {
+    mean: f64,
+    p99: f64,
+    max: f64,
+    changed_8bit: f64,
+}
+
+/// What the methods are compared with.
+struct Reference {
+    xyz: XyzImage,
+    images: Vec<(DisplayImage, Vec<u8>)>,
+}
+
+/// Runs `spectone accuracy`.
+pub fn run(args: &AccuracyArgs) -> Result<()> {
+    let cmf = args.observer.cmf();
+    let settings = |k: f64| -> Result<DisplaySettings> {
+        Ok(DisplaySettings {
+            k: ToneK::new(k)?,
+            primaries: args.primaries,
+            gamut: GamutStrategy::Clamp,
+            transfer: Transfer::Linear,
+        })
+    };
+    let settings: Vec<DisplaySettings> = KS.iter().map(|&k| settings(k)).collect::<Result<_>>()?;
+    let source = match &args.input {
+        Some(p) if p.as_os_str() != "seed" => Source::open(p)?,
+        _ => Source::Seed(args.size),
+    };
+    ensure_dir(&args.output)?;
+    let (name, rows) = match &source {
+        Source::Seed(scene) => {
+            if let Some(w) = args.widths.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
+                bail!("--widths: {w} is not a positive bin width in nm");
+            }
+            let reference = reference(scene.closed_form_xyz(cmf), &settings);
+            let bar = progress((args.widths.len() * IntegrationMethod::ALL.len()) as u64, "methods");
+            let mut rows = Vec::new();
+            for &width in &args.widths {
+                let bins = Bins::uniform(SEED_LAMBDA_MIN, SEED_LAMBDA_MIN + SEED_LAMBDA_SPAN, width)?;
+                let image = scene.binned(&bins);
+                let binning = format!("{width} nm");
+                rows.extend(study(&image, &binning, cmf, args, &reference, &settings, &bar)?);
+            }
+            bar.finish_and_clear();
+            (format!("seed scene {}x{} vs its closed form", scene.width, scene.height), rows)
+        }
+        Source::Spectral(image) => {
+            let light = args.illuminant.spectrum().map_err(anyhow::Error::msg)?;
+            let weights = match image.quantity() {
+                Quantity::Radiance => IntegrationMethod::Exact.emissive(image, cmf),
+                Quantity::Reflectance => IntegrationMethod::Exact.reflective(image, cmf, &light),
+            };
+            let (xyz, _) = integrate_with(image, &weights, IntegrationMethod::Exact.accumulation());
+            let reference = reference(xyz, &settings);
+            let bar = progress(IntegrationMethod::ALL.len() as u64, "methods");
+            let binning = format!("{} bands", image.bins().len());
+            let rows = study(image, &binning, cmf, args, &reference, &settings, &bar)?;
+            bar.finish_and_clear();
+            let name = args.input.as_ref().map_or(String::new(), |p| p.display().to_string());
+            (format!("{name} vs its exact bin integral"), rows)
+        }
+        Source::Colour(_) => bail!("the input is already colour (XYZ/RGB): there is no spectrum to integrate"),
+    };
+
+    print!("{}", markdown(&name, args, &rows));
+    let csv = args.output.join("accuracy.csv");
+    let text = csv_text(&rows);
+    write_atomically(&csv, args.force, |f| f.write_all(text.as_bytes()).map_err(|e| e.to_string()))?;
+    println!("wrote {}", csv.display());
+    let png = args.output.join("accuracy.png");
+    let (size, pixels) = plot::error_vs_time(&rows, &name).context("drawing accuracy.png")?;
+    export_rgb8_png(&png, size, &pixels, &[("Software".into(), "spectone accuracy".into())], args.force)?;
+    println!("wrote {}", png.display());
+    let bin_png = args.output.join("bin_error.png");
+    let (size, pixels) = plot::bin_error(cmf, args.observer).context("drawing bin_error.png")?;
+    export_rgb8_png(&bin_png, size, &pixels, &[("Software".into(), "spectone accuracy".into())], args.force)?;
+    println!("wrote {}", bin_png.display());
+    Ok(())
+}
+
+/// The reference XYZ and its final images at each k.
+fn reference(xyz: XyzImage, settings: &[DisplaySettings]) -> Reference {
+    let images = settings
+        .iter()
+        .map(|s| {
+            let (image, _) = render(&xyz, s);
+            let rgba = image.to_rgba8(EXPORT_INVALID);
+            (image, rgba)
+        })
+        .collect();
+    Reference { xyz, images }
+}
+
+/// Every method on one spectral image.
+fn study(
+    image: &SpectralImage,
+    binning: &str,
+    cmf: &Cmf,
+    args: &AccuracyArgs,
+    reference: &Reference,
+    settings: &[DisplaySettings],
+    bar: &indicatif::ProgressBar,
+) -> Result<Vec<Row>> {
+    let light = match image.quantity() {
+        Quantity::Radiance => None,
+        Quantity::Reflectance => Some(args.illuminant.spectrum().map_err(anyhow::Error::msg)?),
+    };
+    let megapixels = (image.width() * image.height()) as f64 / 1e6;
+    let mut rows = Vec::new();
+    for method in IntegrationMethod::ALL {
+        let make_weights = || match &light {
+            None => method.emissive(image, cmf),
+            Some(l) => method.reflective(image, cmf, l),
+        };
+        let weights_ms = median_ms(args.repeats, || {
+            std::hint::black_box(make_weights());
+        });
+        let weights = make_weights();
+        let integrate_ms = median_ms(args.repeats, || {
+            std::hint::black_box(integrate_with(image, &weights, method.accumulation()));
+        });
+        let (xyz, _) = integrate_with(image, &weights, method.accumulation());
+        let display_ms = median_ms(args.repeats, || {
+            std::hint::black_box(render_rgba8(&xyz, &settings[0], EXPORT_INVALID));
+        });
+        let mut per_k = [KErrors::default(); 2];
+        for (i, s) in settings.iter().enumerate() {
+            let (got, _) = render(&xyz, s);
+            let (want, want8) = &reference.images[i];
+            per_k[i] = compare_images(&got, want, want8, &s.primaries.space(), s.transfer);
+        }
+        rows.push(Row {
+            binning: binning.to_string(),
+            bands: image.bins().len(),
+            method,
+            weights_ms,
+            integrate_ms_per_mp: integrate_ms / megapixels,
+            display_ms_per_mp: display_ms / megapixels,
+            y_max_rel: y_max_relative_error(&xyz, &reference.xyz),
+            per_k,
+        });
+        bar.inc(1);
+    }
+    Ok(rows)
+}
+
+/// Median wall time of `runs` calls of `f`, in ms.
+fn median_ms(runs: u32, mut f: impl FnMut()) -> f64 {
+    let mut times: Vec<Duration> = (0..runs)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed()
+        })
+        .collect();
+    times.sort();
+    times[times.len() / 2].as_secs_f64() * 1e3
+}
+
+/// max |Y − Y_ref| / Y_ref over finite pixels whose Y_ref exceeds 0.1 % of the reference's peak
+/// (the seed scene's bottom rows are black, where a relative error means nothing).
+fn y_max_relative_error(got: &XyzImage, want: &XyzImage) -> f64 {
+    let peak = want.data().iter().map(|p| p[1]).filter(|y| y.is_finite()).fold(0.0f32, f32::max);
+    let floor = 1e-3 * f64::from(peak);
+    got.data()
+        .iter()
+        .zip(want.data())
+        .filter(|(_, w)| f64::from(w[1]) > floor)
+        .map(|(g, w)| {
+            let (g, w) = (f64::from(g[1]), f64::from(w[1]));
+            if g.is_finite() {
+                (g - w).abs() / w
+            } else {
+                f64::INFINITY
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// ΔE2000 statistics between two final images and the share of pixels whose 8-bit code differs.
+///
+/// Each encoded RGB is decoded to linear, taken to XYZ by the space's `xyz_from_rgb`, and to
+/// CIELAB relative to the space's white (RGB = 1, 1, 1) — so ΔE measures what the viewer sees.
+fn compare_images(
+    got: &DisplayImage,
+    want: &DisplayImage,
+    want8: &[u8],
+    space: &RgbSpace,
+    transfer: Transfer,
+) -> KErrors {
+    let white = mul(&space.xyz_from_rgb, [1.0; 3]);
+    let lab = |p: &[f32; 3]| {
+        let linear = p.map(|c| match transfer {
+            Transfer::Linear => f64::from(c),
+            Transfer::Srgb => crate::core::transfer::srgb_decode(f64::from(c)),
+        });
+        colour_difference::lab_from_xyz(mul(&space.xyz_from_rgb, linear), white)
+    };
+    let mut de: Vec<f64> = got
+        .rgb
+        .iter()
+        .zip(&want.rgb)
+        .filter(|(g, w)| !g[0].is_nan() && !w[0].is_nan())
+        .map(|(g, w)| colour_difference::ciede2000(lab(g), lab(w)))
+        .collect();
+    de.sort_by(f64::total_cmp);
+    let got8 = got.to_rgba8(EXPORT_INVALID);
+    let changed = got8.chunks_exact(4).zip(want8.chunks_exact(4)).filter(|(a, b)| a != b).count();
+    let n = de.len().max(1);
+    KErrors {
+        mean: de.iter().sum::<f64>() / n as f64,
+        p99: de.get(((n as f64 * 0.99).ceil() as usize).saturating_sub(1).min(n - 1)).copied().unwrap_or(0.0),
+        max: de.last().copied().unwrap_or(0.0),
+        changed_8bit: changed as f64 / (got8.len() / 4).max(1) as f64,
+    }
+}
+
+/// The table printed on stdout.
+fn markdown(name: &str, args: &AccuracyArgs, rows: &[Row]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# Accuracy and cost: {name}\n");
+    let _ = writeln!(
+        s,
+        "Observer {}, primaries {}, clamp, linear transfer. ΔE = CIEDE2000 of the final image against the \
+         reference's; 8-bit = share of pixels whose RGB8 output differs; times are medians of {} runs, per megapixel.\n",
+        args.observer.label(),
+        args.primaries,
+        args.repeats
+    );
+    let _ = writeln!(
+        s,
+        "| bins | B | method | ΔE mean k=1 | ΔE p99 k=1 | ΔE max k=1 | 8-bit k=1 | ΔE mean k=0.01 | ΔE p99 k=0.01 | \
+         ΔE max k=0.01 | 8-bit k=0.01 | max rel. ΔY | weights ms | integrate ms/MP | display ms/MP |"
+    );
+    let _ = writeln!(s, "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    for r in rows {
+        let [a, b] = r.per_k;
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.1}% | {:.3} | {:.3} | {:.3} | {:.1}% | {:.2e} | {:.3} | {:.2} | {:.2} |",
+            r.binning,
+            r.bands,
+            r.method,
+            a.mean,
+            a.p99,
+            a.max,
+            100.0 * a.changed_8bit,
+            b.mean,
+            b.p99,
+            b.max,
+            100.0 * b.changed_8bit,
+            r.y_max_rel,
+            r.weights_ms,
+            r.integrate_ms_per_mp,
+            r.display_ms_per_mp
+        );
+    }
+    s
+}
+
+/// The same figures, one row per (binning, method).
+fn csv_text(rows: &[Row]) -> String {
+    let mut s = String::from(
+        "binning,bands,method,de_mean_k1,de_p99_k1,de_max_k1,changed_8bit_k1,de_mean_k0.01,de_p99_k0.01,\
+         de_max_k0.01,changed_8bit_k0.01,y_max_rel,weights_ms,integrate_ms_per_mp,display_ms_per_mp\n",
+    );
+    for r in rows {
+        let [a, b] = r.per_k;
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            r.binning,
+            r.bands,
+            r.method,
+            a.mean,
+            a.p99,
+            a.max,
+            a.changed_8bit,
+            b.mean,
+            b.p99,
+            b.max,
+            b.changed_8bit,
+            r.y_max_rel,
+            r.weights_ms,
+            r.integrate_ms_per_mp,
+            r.display_ms_per_mp
+        );
+    }
+    s
+}
+
+/// CIELAB and CIEDE2000, kept here until `core::delta_e` (branch `gamut`) is merged.
+mod colour_difference {
+    /// CIE 1976 L*a*b* of `xyz` relative to `white` (CIE 015:2018 eq. 8.1–8.3).
+    ///
+    /// Example: the white itself → (100, 0, 0); Y = 0.18·Y_n grey → L* = 49.496.
+    pub fn lab_from_xyz(xyz: [f64; 3], white: [f64; 3]) -> [f64; 3] {
+        const EPS: f64 = 216.0 / 24389.0;
+        const KAPPA: f64 = 24389.0 / 27.0;
+        let f = |t: f64| if t > EPS { t.cbrt() } else { (KAPPA * t + 16.0) / 116.0 };
+        let [fx, fy, fz] = [0, 1, 2].map(|i| f(xyz[i] / white[i]));
+        [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
+    }
+
+    /// CIEDE2000 colour difference with k_L = k_C = k_H = 1.
+    ///
+    /// Source: CIE 142-2001; implementation notes and test data from G. Sharma, W. Wu, E. N. Dalal,
+    /// "The CIEDE2000 color-difference formula", Color Res. Appl. 30(1), 2005, eq. 1–25.
+    /// Example (Sharma's pair 1): (50, 2.6772, −79.7751) vs (50, 0, −82.7485) → 2.0425.
+    pub fn ciede2000(lab1: [f64; 3], lab2: [f64; 3]) -> f64 {
+        use std::f64::consts::PI;
+        let [l1, a1, b1] = lab1;
+        let [l2, a2, b2] = lab2;
+        let c_bar = 0.5 * ((a1 * a1 + b1 * b1).sqrt() + (a2 * a2 + b2 * b2).sqrt());
+        let c7 = c_bar.powi(7);
+        let g = 0.5 * (1.0 - (c7 / (c7 + 25f64.powi(7))).sqrt());
+        let (a1p, a2p) = ((1.0 + g) * a1, (1.0 + g) * a2);
+        let (c1p, c2p) = ((a1p * a1p + b1 * b1).sqrt(), (a2p * a2p + b2 * b2).sqrt());
+        let hue = |b: f64, a: f64| {
+            if a == 0.0 && b == 0.0 {
+                0.0
+            } else {
+                let h = b.atan2(a);
+                if h < 0.0 {
+                    h + 2.0 * PI
+                } else {
+                    h
+                }
+            }
+        };
+        let (h1p, h2p) = (hue(b1, a1p), hue(b2, a2p));
+        let dl = l2 - l1;
+        let dc = c2p - c1p;
+        let dh = if c1p * c2p == 0.0 {
+            0.0
+        } else {
+            let d = h2p - h1p;
+            if d > PI {
+                d - 2.0 * PI
+            } else if d < -PI {
+                d + 2.0 * PI
+            } else {
+                d
+            }
+        };
+        let dhh = 2.0 * (c1p * c2p).sqrt() * (0.5 * dh).sin();
+        let l_bar = 0.5 * (l1 + l2);
+        let cp_bar = 0.5 * (c1p + c2p);
+        let h_bar = if c1p * c2p == 0.0 {
+            h1p + h2p
+        } else if (h1p - h2p).abs() <= PI {
+            0.5 * (h1p + h2p)
+        } else if h1p + h2p < 2.0 * PI {
+            0.5 * (h1p + h2p + 2.0 * PI)
+        } else {
+            0.5 * (h1p + h2p - 2.0 * PI)
+        };
+        let deg = PI / 180.0;
+        let t = 1.0 - 0.17 * (h_bar - 30.0 * deg).cos()
+            + 0.24 * (2.0 * h_bar).cos()
+            + 0.32 * (3.0 * h_bar + 6.0 * deg).cos()
+            - 0.20 * (4.0 * h_bar - 63.0 * deg).cos();
+        let d_theta = 30.0 * deg * (-((h_bar / deg - 275.0) / 25.0).powi(2)).exp();
+        let cp7 = cp_bar.powi(7);
+        let r_c = 2.0 * (cp7 / (cp7 + 25f64.powi(7))).sqrt();
+        let l50 = (l_bar - 50.0).powi(2);
+        let s_l = 1.0 + 0.015 * l50 / (20.0 + l50).sqrt();
+        let s_c = 1.0 + 0.045 * cp_bar;
+        let s_h = 1.0 + 0.015 * cp_bar * t;
+        let r_t = -(2.0 * d_theta).sin() * r_c;
+        let (x, y, z) = (dl / s_l, dc / s_c, dhh / s_h);
+        (x * x + y * y + z * z + r_t * y * z).sqrt()
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::*;
+
+        #[test]
+        fn sharma_2005_pairs() {
+            // Sharma, Wu & Dalal 2005, Table 1; confirmed with colour-science 0.4.7
+            // `delta_E(..., method="CIE 2000")` to the digits written here.
+            let pairs: [([f64; 3], [f64; 3], f64); 7] = [
+                ([50.0, 2.6772, -79.7751], [50.0, 0.0, -82.7485], 2.0424596801565764),
+                ([50.0, 0.0, 0.0], [50.0, -1.0, 2.0], 2.3668588191717523),
+                ([50.0, 2.49, -0.001], [50.0, -2.49, 0.0009], 7.179172011348979),
+                ([50.0, 2.5, 0.0], [73.0, 25.0, -18.0], 27.14923130074626),
+                ([50.0, 2.5, 0.0], [50.0, 3.1736, 0.5854], 1.0000263433702568),
+                ([60.2574, -34.0099, 36.2677], [60.4626, -34.1751, 39.4387], 1.2644200135991903),
+                ([2.0776, 0.0795, -1.135], [0.9033, -0.0636, -0.5514], 0.9082328396025249),
+            ];
+            for (a, b, want) in pairs {
+                let got = ciede2000(a, b);
+                assert!((got - want).abs() < 1e-9, "{a:?} {b:?}: {got} vs {want}");
+                assert!((ciede2000(b, a) - want).abs() < 1e-9, "symmetric");
+            }
+            assert_eq!(ciede2000([40.0, 10.0, -5.0], [40.0, 10.0, -5.0]), 0.0);
+        }
+
+        #[test]
+        fn lab_of_white_and_grey() {
+            let white = [0.95047, 1.0, 1.08883];
+            let lab = lab_from_xyz(white, white);
+            assert!((lab[0] - 100.0).abs() < 1e-12 && lab[1].abs() < 1e-12 && lab[2].abs() < 1e-12);
+            // L* = 116·0.18^(1/3) − 16 = 49.4961.
+            let grey = lab_from_xyz(white.map(|v| 0.18 * v), white);
+            assert!((grey[0] - 49.496_107_4).abs() < 1e-6, "{}", grey[0]);
+            // Below ε the linear segment: Y = 0.001 → L* = 903.296·0.001 = 0.9033.
+            assert!((lab_from_xyz([0.0, 0.001, 0.0], [1.0; 3])[0] - 0.903_296_3).abs() < 1e-6);
+        }
+    }
+}
+
+/// The two plots, drawn with plotters into RGB8 buffers.
+mod plot {
+    use anyhow::{anyhow, Result};
+    use plotters::prelude::*;
+
+    use super::Row;
+    use crate::core::bins::Bins;
+    use crate::core::cmf::{Cmf, Observer};
+    use crate::core::method::IntegrationMethod;
+
+    const SIZE: (u32, u32) = (1100, 760);
+
+    fn register_font() -> Result<()> {
+        static FONT: &[u8] = include_bytes!("../../assets/fonts/Hack-Regular.ttf");
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+            .map_err(|_| anyhow!("the embedded font could not be loaded"))
+    }
+
+    fn method_colour(m: IntegrationMethod) -> RGBColor {
+        match m {
+            IntegrationMethod::Exact => RGBColor(0, 0, 0),
+            IntegrationMethod::ExactF32 => RGBColor(120, 120, 120),
+            IntegrationMethod::Midpoint => RGBColor(214, 39, 40),
+            IntegrationMethod::Riemann5 => RGBColor(31, 119, 180),
+            IntegrationMethod::Riemann10 => RGBColor(23, 190, 207),
+            IntegrationMethod::WymanMulti => RGBColor(44, 160, 44),
+            IntegrationMethod::WymanSingle => RGBColor(255, 127, 14),
+        }
+    }
+
+    /// Smallest ΔE drawn: exact zeros (a method against itself) sit on this floor.
+    const FLOOR: f64 = 1e-4;
+
+    /// Mean ΔE2000 at k = 0.01 against integration time per megapixel, log–log; each method a
+    /// coloured line through its binnings, each point labelled with its binning.
+    pub fn error_vs_time(rows: &[Row], name: &str) -> Result<((usize, usize), Vec<u8>)> {
+        register_font()?;
+        let (w, h) = SIZE;
+        let mut buffer = vec![255u8; (w * h * 3) as usize];
+        let e = |e: &dyn std::fmt::Display| anyhow!("{e}");
+        {
+            let root = BitMapBackend::with_buffer(&mut buffer, SIZE).into_drawing_area();
+            let x = |r: &Row| r.integrate_ms_per_mp.max(1e-3);
+            let y = |r: &Row| r.per_k[1].mean.max(FLOOR);
+            let (x_lo, x_hi) = rows.iter().map(x).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+            let (y_lo, y_hi) = rows.iter().map(y).fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+            let mut chart = ChartBuilder::on(&root)
+                .caption(format!("Error against time: {name}"), ("sans-serif", 22))
+                .margin(16)
+                .x_label_area_size(50)
+                .y_label_area_size(80)
+                .build_cartesian_2d((x_lo / 1.5..x_hi * 1.5).log_scale(), (y_lo / 2.0..y_hi * 3.0).log_scale())
+                .map_err(|x| e(&x))?;
+            chart
+                .configure_mesh()
+                .x_desc("integration time per megapixel, ms (median)")
+                .y_desc("mean CIEDE2000 of the final image at k = 0.01")
+                .label_style(("sans-serif", 16))
+                .axis_desc_style(("sans-serif", 18))
+                .draw()
+                .map_err(|x| e(&x))?;
+            for method in IntegrationMethod::ALL {
+                let colour = method_colour(method);
+                let points: Vec<(f64, f64, &str)> =
+                    rows.iter().filter(|r| r.method == method).map(|r| (x(r), y(r), r.binning.as_str())).collect();
+                chart
+                    .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), colour.stroke_width(2)))
+                    .map_err(|x| e(&x))?
+                    .label(format!("{method}: {}", method.label()))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)));
+                chart
+                    .draw_series(points.iter().map(|p| Circle::new((p.0, p.1), 5, colour.filled())))
+                    .map_err(|x| e(&x))?;
+                // Label the binnings once, on the reference's points.
+                if method == IntegrationMethod::Exact || rows.iter().all(|r| r.binning == points[0].2) {
+                    chart
+                        .draw_series(points.iter().map(|p| {
+                            let label = if method == IntegrationMethod::Exact {
+                                p.2.to_string()
+                            } else {
+                                method.id().to_string()
+                            };
+                            Text::new(label, (p.0, p.1), ("sans-serif", 15).into_font().color(&colour))
+                        }))
+                        .map_err(|x| e(&x))?;
+                }
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .label_font(("sans-serif", 15))
+                .background_style(&WHITE.mix(0.85))
+                .border_style(&BLACK)
+                .draw()
+                .map_err(|x| e(&x))?;
+            root.present().map_err(|x| e(&x))?;
+        }
+        Ok(((w as usize, h as usize), buffer))
+    }
+
+    /// Midpoint minus exact bin weight, per channel, as a share of the channel's peak exact
+    /// weight, against bin centre — for 5, 10 and 20 nm bins over 380–780 nm.
+    pub fn bin_error(cmf: &Cmf, observer: Observer) -> Result<((usize, usize), Vec<u8>)> {
+        register_font()?;
+        let (w, h) = SIZE;
+        let mut buffer = vec![255u8; (w * h * 3) as usize];
+        let e = |e: &dyn std::fmt::Display| anyhow!("{e}");
+        let mut series = Vec::new();
+        let mut extent = 0.0f64;
+        for (width, style) in [(5.0, 1u32), (10.0, 2), (20.0, 3)] {
+            let bins = Bins::uniform(380.0, 780.0, width)?;
+            let exact = IntegrationMethod::Exact.bin_weights(&bins, cmf, None, 1.0);
+            let mid = IntegrationMethod::Midpoint.bin_weights(&bins, cmf, None, 1.0);
+            for ch in 0..3 {
+                let peak = exact.iter().map(|v| v[ch]).fold(0.0, f64::max);
+                let points: Vec<(f64, f64)> = bins
+                    .as_slice()
+                    .iter()
+                    .zip(exact.iter().zip(&mid))
+                    .map(|(b, (e, m))| (b.centre(), 100.0 * (m[ch] - e[ch]) / peak))
+                    .collect();
+                extent = points.iter().fold(extent, |a, p| a.max(p.1.abs()));
+                series.push((width, style, ch, points));
+            }
+        }
+        {
+            let root = BitMapBackend::with_buffer(&mut buffer, SIZE).into_drawing_area();
+            let mut chart = ChartBuilder::on(&root)
+                .caption(
+                    format!(
+                        "Midpoint rule minus exact bin integral ({}), % of the channel's peak bin",
+                        observer.label()
+                    ),
+                    ("sans-serif", 20),
+                )
+                .margin(16)
+                .x_label_area_size(50)
+                .y_label_area_size(70)
+                .build_cartesian_2d(380.0..780.0, -extent * 1.1..extent * 1.1)
+                .map_err(|x| e(&x))?;
+            chart
+                .configure_mesh()
+                .x_desc("bin centre, nm")
+                .y_desc("(midpoint − exact) / peak exact weight, %")
+                .label_style(("sans-serif", 16))
+                .axis_desc_style(("sans-serif", 18))
+                .draw()
+                .map_err(|x| e(&x))?;
+            let colours = [RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(31, 119, 180)];
+            for (width, style, ch, points) in series {
+                let colour = colours[ch];
+                chart
+                    .draw_series(LineSeries::new(points.clone(), colour.stroke_width(style)))
+                    .map_err(|x| e(&x))?
+                    .label(format!("{} bar, {width} nm bins", ["x", "y", "z"][ch]))
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(style + 1)));
+                chart
+                    .draw_series(points.iter().map(|p| Circle::new(*p, style + 1, colour.filled())))
+                    .map_err(|x| e(&x))?;
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .label_font(("sans-serif", 15))
+                .background_style(&WHITE.mix(0.85))
+                .border_style(&BLACK)
+                .draw()
+                .map_err(|x| e(&x))?;
+            root.present().map_err(|x| e(&x))?;
+        }
+        Ok(((w as usize, h as usize), buffer))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[derive(Parser)]
+    struct Wrapper {
+        #[command(flatten)]
+        args: AccuracyArgs,
+    }
+
+    #[test]
+    fn seed_study_writes_its_outputs_and_finer_bins_are_better() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("acc");
+        let argv = ["x", "--size", "128x16", "--widths", "1,10,40", "--repeats", "1", "-o", out.to_str().unwrap()];
+        let args = Wrapper::parse_from(argv).args;
+        run(&args).unwrap();
+        let csv = std::fs::read_to_string(out.join("accuracy.csv")).unwrap();
+        let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+        assert_eq!(rows.len(), 3 * IntegrationMethod::ALL.len());
+        let find = |bins: &str, method: &str, col: usize| -> f64 {
+            rows.iter().find(|r| r[0] == bins && r[2] == method).unwrap()[col].parse().unwrap()
+        };
+        // Column 7 = mean ΔE at k = 0.01, column 11 = max relative ΔY.
+        assert!(find("1 nm", "exact", 7) < find("10 nm", "exact", 7));
+        assert!(find("10 nm", "exact", 7) < find("40 nm", "exact", 7));
+        // ȳ changes by ~11 %/nm near 405 nm, so a delta up to ½ nm from its 1 nm bin's centre is
+        // off by up to ~6 % there; 40 nm bins are far worse.
+        assert!(find("1 nm", "exact", 11) < 0.1);
+        assert!(find("40 nm", "exact", 11) > 10.0 * find("1 nm", "exact", 11));
+        // A 5 nm table misses four of five 1 nm bins: their deltas vanish (relative error 1).
+        assert_eq!(find("1 nm", "riemann5", 11), 1.0);
+        for f in ["accuracy.png", "bin_error.png"] {
+            assert!(std::fs::metadata(out.join(f)).unwrap().len() > 10_000, "{f}");
+        }
+        // A second run without --force refuses to overwrite.
+        assert!(run(&args).unwrap_err().to_string().contains("already exists"));
+    }
+}
