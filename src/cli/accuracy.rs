@@ -709,8 +709,9 @@ mod tests {
         // off by up to ~6 % there; 40 nm bins are far worse.
         assert!(find("1 nm", "exact", 11) < 0.1);
         assert!(find("40 nm", "exact", 11) > 10.0 * find("1 nm", "exact", 11));
-        // A 5 nm table misses four of five 1 nm bins: their deltas vanish (relative error 1).
-        assert_eq!(find("1 nm", "riemann5", 11), 1.0);
+        // A 5 nm table misses four of five 1 nm bins (their deltas vanish) and counts the fifth
+        // as 5 nm wide: Y five times too large, a relative error of about 4.
+        assert!(find("1 nm", "riemann5", 11) > 3.0);
         for f in ["accuracy.png", "bin_error.png"] {
             assert!(std::fs::metadata(out.join(f)).unwrap().len() > 10_000, "{f}");
         }

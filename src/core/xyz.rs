@@ -236,10 +236,11 @@ mod tests {
 
     #[test]
     fn accumulations_agree_over_many_bands() {
-        // 471 one-nm bins over the whole table (471 = 58·8 + 7 exercises the remainder loop) at
-        // density 1: XYZ = 683·∫c̄, ∫ȳ = 106.85639928288 (the table's sum, see bins.rs).
-        let bins = Bins::uniform(360.0, 831.0, 1.0).unwrap();
-        let img = SpectralImage::new(2, 1, bins, Quantity::Radiance, vec![1.0; 2 * 471]).unwrap();
+        // 500 bins of 0.8 nm over 380–780 nm (500 = 62·8 + 4 exercises the remainder loop) at
+        // density 1: Y = 683·∫_380^780 ȳ = 683·106.85639928288 (the table's sum, see bins.rs).
+        let bins = Bins::uniform(380.0, 780.0, 0.8).unwrap();
+        assert_eq!(bins.len(), 500);
+        let img = SpectralImage::new(2, 1, bins, Quantity::Radiance, vec![1.0; 2 * 500]).unwrap();
         let weights = XyzWeights::emissive(&img, Observer::Cie1931.cmf());
         for (acc, tol) in [(Accumulation::F64, 1e-7), (Accumulation::F32, 1e-5)] {
             let (xyz, report) = integrate_with(&img, &weights, acc);
@@ -257,6 +258,6 @@ mod tests {
         let (xyz, report) =
             integrate_with(&img, &XyzWeights::emissive(&img, Observer::Cie1931.cmf()), Accumulation::F32);
         assert!(xyz.pixel(0, 0).unwrap()[0].is_nan() && xyz.pixel(2, 0).unwrap()[2].is_nan());
-        assert_eq!(report, SampleReport { nonfinite_pixels: 2, negative_samples: 1 });
+        assert_eq!(report, SampleReport { nonfinite_pixels: 2, negative_samples: 2 }, "−1 and −∞ are negative");
     }
 }
