@@ -243,7 +243,7 @@ fn bispectral_fluorescence_adds_the_reradiated_light() {
     let img = read(&p);
     assert_eq!(img.info.kind, LayoutKind::Bispectral);
     let source = open(&p);
-    let options = XyzOptions { observer: Observer::Cie1931, illuminant: Illuminant::E };
+    let options = XyzOptions { observer: Observer::Cie1931, illuminant: Illuminant::E, ..XyzOptions::default() };
     let stage = compute_xyz(&source, &options).unwrap();
     let cmf = Observer::Cie1931.cmf();
     let want = 0.45 * cmf.integral(450.0, 550.0)[1] / cmf.integral(360.0, 830.0)[1];

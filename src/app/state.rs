@@ -94,7 +94,7 @@ impl ViewState {
 
     /// The options that decide XYZ.
     pub fn xyz_options(&self) -> XyzOptions {
-        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone() }
+        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), ..XyzOptions::default() }
     }
 
     /// Puts `path` first in the recent list and remembers its folder.

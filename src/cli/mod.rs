@@ -17,12 +17,14 @@ use crate::core::export::BitDepth;
 use crate::core::gamut::GamutStrategy;
 use crate::core::illuminant::Illuminant;
 use crate::core::image::XyzImage;
+use crate::core::method::IntegrationMethod;
 use crate::core::pipeline::XyzOptions;
 use crate::core::scene::SeedScene;
 use crate::core::source::Source;
 use crate::core::tonemap::{auto_k, ToneK, DEFAULT_KEY};
 use crate::core::transfer::Transfer;
 
+mod accuracy;
 mod convert;
 mod info;
 pub(crate) mod render;
@@ -58,6 +60,8 @@ enum Command {
     Xyz(xyz::XyzArgs),
     /// Write an image (or the seed scene, binned) as a spectral OpenEXR.
     Convert(convert::ConvertArgs),
+    /// Error and time of every XYZ integration method, and the seed scene's bin-width study.
+    Accuracy(accuracy::AccuracyArgs),
 }
 
 /// The input image: a file, or the seed scene when absent or `seed`.
@@ -76,6 +80,10 @@ pub struct InputArgs {
     pub illuminant: Illuminant,
     #[command(flatten)]
     pub file: info::FileArgs,
+    /// How spectral bins become XYZ: exact (reference), exact-f32, midpoint, riemann5, riemann10,
+    /// wyman-multi, wyman-single (see `spectone accuracy`).
+    #[arg(long, default_value_t = IntegrationMethod::Exact)]
+    pub method: IntegrationMethod,
 }
 
 impl InputArgs {
@@ -97,7 +105,7 @@ impl InputArgs {
 
     /// The options that decide XYZ.
     pub fn xyz_options(&self) -> XyzOptions {
-        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone() }
+        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method }
     }
 }
 
@@ -236,6 +244,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Info(args)) => info::run(&args),
         Some(Command::Xyz(args)) => xyz::run(&args),
         Some(Command::Convert(args)) => convert::run(&args),
+        Some(Command::Accuracy(args)) => accuracy::run(&args),
         None => open_viewer(cli.file),
     }
 }
