@@ -209,6 +209,18 @@ fn one_bad_pixel_does_not_poison_image_statistics() {
     }
 }
 
+#[test]
+fn delta_e_statistics_of_a_known_image() {
+    // Pixel 1: XYZ (1, 1, 1), in gamut (ΔE 0). Pixel 2: XYZ (0, 5, 0) → tone (0, 5/6, 0) → seed
+    // RGB (−0.97175, 1.648167, −0.2135) → clamp (0, 1, 0). colour-science 0.4.7: CIELAB (white
+    // E) of both and delta_E(method="CIE 2000") = 25.727988705033393.
+    let img = XyzImage::new(2, 1, vec![[1.0, 1.0, 1.0], [0.0, 5.0, 0.0]]).expect("2×1");
+    let (_, stats) = render(&img, &settings(1.0, GamutStrategy::Clamp));
+    assert_eq!((stats.out_of_gamut, stats.delta_e.count), (1, 2));
+    assert!((stats.delta_e.max - 25.727988705033393).abs() < 1e-6, "{:?}", stats.delta_e);
+    assert!((stats.delta_e.mean() - 25.727988705033393 / 2.0).abs() < 1e-6, "{:?}", stats.delta_e);
+}
+
 // ---- bins ----
 
 /// XYZ of a one-pixel image of unit density in every band.

@@ -191,9 +191,9 @@ mod tests {
         let m = SEED_RGB_FROM_XYZ;
         let i = invert(&m).unwrap();
         let id = mat_mul(&m, &i);
-        for r in 0..3 {
-            for c in 0..3 {
-                assert!((id[r][c] - f64::from(u8::from(r == c))).abs() < 1e-12);
+        for (r, row) in id.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                assert!((v - f64::from(u8::from(r == c))).abs() < 1e-12);
             }
         }
         assert_eq!(invert(&[[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 0.0, 1.0]]), None);

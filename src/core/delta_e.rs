@@ -158,13 +158,16 @@ mod tests {
     use super::*;
     use crate::core::colorspace::{xyz_from_xy, Primaries, D65_WHITE_XY};
 
-    fn lab(v: (f64, f64, f64)) -> Lab {
+    /// (L*, a*, b*) as printed in the paper.
+    type LabRow = (f64, f64, f64);
+
+    fn lab(v: LabRow) -> Lab {
         Lab { l: v.0, a: v.1, b: v.2 }
     }
 
     /// Sharma, Wu, Dalal 2005, Table 1: all 34 pairs with their published ΔE00 (4 decimals).
     /// Also checked against colour-science 0.4.7 `delta_E(..., method="CIE 2000")`.
-    const SHARMA_2005: [((f64, f64, f64), (f64, f64, f64), f64); 34] = [
+    const SHARMA_2005: [(LabRow, LabRow, f64); 34] = [
         ((50.0000, 2.6772, -79.7751), (50.0000, 0.0000, -82.7485), 2.0425),
         ((50.0000, 3.1571, -77.2803), (50.0000, 0.0000, -82.7485), 2.8615),
         ((50.0000, 2.8361, -74.0200), (50.0000, 0.0000, -82.7485), 3.4412),

@@ -105,9 +105,9 @@ pub fn clamp(rgb: [f64; 3]) -> [f64; 3] {
 /// axis) is kept too. Only two cases cannot keep Y: Y ≥ 1 (brighter than the display white)
 /// gives white, and Y ≤ 0 (no light, or negative noise) gives black, so nothing is invented.
 /// The mapping of a constant-luminance line is continuous, which is why gradients stay smooth
-/// where clamp shows bands. Source: the issue's definition; the same construction is the
-/// "desaturate toward the achromatic axis" gamut mapping in Morovič, *Color Gamut Mapping*
-/// (Wiley 2008), §10.
+/// where clamp shows bands. Source: issue 3's definition of constant-luminance desaturation
+/// toward the achromatic axis (a classic gamut-clipping direction; Morovič, *Color Gamut
+/// Mapping*, Wiley 2008).
 ///
 /// Example (luminance row 0.25, 0.5, 0.25): (0.8, −0.2, 0.4) has Y = 0.2, s = 0.2/0.4 → (0.5, 0, 0.3).
 pub fn desaturate(rgb: [f64; 3], space: &RgbSpace) -> [f64; 3] {

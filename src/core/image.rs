@@ -124,7 +124,7 @@ impl XyzImage {
         if width == 0 || height == 0 {
             return Err(ImageError::ZeroSize { width, height });
         }
-        let expected = width.checked_mul(height).unwrap_or(usize::MAX);
+        let expected = width.saturating_mul(height);
         if data.len() != expected {
             return Err(ImageError::DataLength {
                 width,
