@@ -159,7 +159,8 @@ pub struct OklchMapping {
 /// 3. `in gamut` means every linear channel in [0, 1] exactly; clip is the per-channel clip.
 ///
 /// OKLab is taken from XYZ adapted to D65 with Bradford (see [`OklabSpace`]).
-/// Example (seed primaries): (1.2, 0.5, 0.5) keeps L within 0.02 and comes out in [0, 1]³.
+/// Example (seed primaries): (1.2, 0.5, −0.3) comes out in [0, 1]³ with L within 0.02 of the
+/// input and a hue within 0.1 rad (`oklch_keeps_lightness_and_hue`).
 pub fn oklch_css(rgb: [f64; 3], oklab: &OklabSpace) -> OklchMapping {
     let origin = oklab.oklab_from_rgb(rgb).to_lch();
     if !out_of_gamut(rgb) {
