@@ -585,17 +585,18 @@ mod plot {
                             } else {
                                 method.id().to_string()
                             };
-                            Text::new(label, (p.0, p.1), ("sans-serif", 15).into_font().color(&colour))
+                            let at = (p.0 * 1.04, p.1 * 1.08);
+                            Text::new(label, at, ("sans-serif", 15).into_font().color(&colour))
                         }))
                         .map_err(|x| e(&x))?;
                 }
             }
             chart
                 .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
+                .position(SeriesLabelPosition::LowerLeft)
                 .label_font(("sans-serif", 15))
-                .background_style(&WHITE.mix(0.85))
-                .border_style(&BLACK)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
                 .draw()
                 .map_err(|x| e(&x))?;
             root.present().map_err(|x| e(&x))?;
@@ -667,8 +668,8 @@ mod plot {
                 .configure_series_labels()
                 .position(SeriesLabelPosition::UpperRight)
                 .label_font(("sans-serif", 15))
-                .background_style(&WHITE.mix(0.85))
-                .border_style(&BLACK)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
                 .draw()
                 .map_err(|x| e(&x))?;
             root.present().map_err(|x| e(&x))?;
