@@ -93,6 +93,8 @@ fn config() -> Criterion {
         .sample_size(10)
         .warm_up_time(Duration::from_millis(300))
         .measurement_time(Duration::from_secs(2))
+        // Criterion's plots need a system font, which headless CI machines often lack.
+        .without_plots()
 }
 
 criterion_group! { name = benches; config = config(); targets = integrate, layout }
