@@ -30,18 +30,35 @@ pub fn render_rgba8(xyz: &XyzImage, settings: &DisplaySettings, invalid: [u8; 3]
 pub fn render_rgba8_into(xyz: &XyzImage, settings: &DisplaySettings, invalid: [u8; 3], out: &mut [u8]) -> DisplayStats {
     assert_eq!(out.len(), xyz.data().len() * 4, "the RGBA8 buffer holds 4 bytes per pixel");
     let space = settings.primaries.space();
-    let encode = Encoder::new(settings.transfer);
-    // 16 k pixels per task: large enough to amortise rayon, small enough to balance the cores.
+    // One monomorphised loop per transfer, so the per-channel encoding inlines (a shared closure
+    // behind an enum cost a call per channel: half the frame time, measured with perf).
+    match Encoder::new(settings.transfer) {
+        Encoder::Linear => fill(xyz, settings, &space, invalid, out, |v| round_code(v as f32)),
+        Encoder::Thresholds(t) => fill(xyz, settings, &space, invalid, out, |v| threshold_code(t, v)),
+    }
+}
+
+/// The per-pixel loop, split across threads in chunks of 16 k pixels (large enough to amortise
+/// rayon, small enough to balance the cores).
+#[inline(always)]
+fn fill(
+    xyz: &XyzImage,
+    settings: &DisplaySettings,
+    space: &RgbSpace,
+    invalid: [u8; 3],
+    out: &mut [u8],
+    encode: impl Fn(f64) -> u8 + Sync,
+) -> DisplayStats {
     const CHUNK: usize = 16_384;
     out.par_chunks_mut(CHUNK * 4)
         .zip(xyz.data().par_chunks(CHUNK))
         .map(|(out, pixels)| {
             let mut stats = DisplayStats { pixels: pixels.len(), ..DisplayStats::default() };
             for (o, p) in out.chunks_exact_mut(4).zip(pixels) {
-                let code = match pixel_rgb(*p, settings, &space) {
+                let code = match pixel_rgb(*p, settings, space) {
                     Some((linear, mapped)) => {
                         stats.out_of_gamut += usize::from(out_of_gamut(linear));
-                        mapped.map(|c| encode.code(c))
+                        [encode(mapped[0]), encode(mapped[1]), encode(mapped[2])]
                     }
                     None => {
                         stats.nonfinite += 1;
@@ -61,7 +78,7 @@ pub fn render_rgba8_into(xyz: &XyzImage, settings: &DisplaySettings, invalid: [u
 
 /// Linear RGB before and after gamut handling, as in [`crate::core::display::trace_pixel`];
 /// `None` for a pixel that is not finite after the matrix.
-#[inline]
+#[inline(always)]
 fn pixel_rgb(xyz: [f32; 3], settings: &DisplaySettings, space: &RgbSpace) -> Option<([f64; 3], [f64; 3])> {
     let linear = mul(&space.rgb_from_xyz, tone_map(xyz.map(f64::from), settings.k));
     linear.iter().all(|c| c.is_finite()).then(|| (linear, settings.gamut.map(linear, space)))
@@ -85,30 +102,26 @@ impl Encoder {
             }
         }
     }
+}
 
-    #[inline]
-    fn code(&self, v: f64) -> u8 {
-        match self {
-            Encoder::Linear => round_code(v as f32),
-            Encoder::Thresholds(t) => {
-                // Branch-free binary search: 8 steps over 256 slots (slot 0 = below t[0]).
-                let mut code = 0usize;
-                let mut step = 128;
-                while step > 0 {
-                    if code + step <= 255 && v >= t[code + step - 1] {
-                        code += step;
-                    }
-                    step /= 2;
-                }
-                code as u8
-            }
+/// The code of linear `v` from the thresholds: a branch-free binary search, 8 steps over 256 slots
+/// (slot 0 = below `t[0]`).
+#[inline(always)]
+fn threshold_code(t: &[f64; 255], v: f64) -> u8 {
+    let mut code = 0usize;
+    let mut step = 128;
+    while step > 0 {
+        if code + step <= 255 && v >= t[code + step - 1] {
+            code += step;
         }
+        step /= 2;
     }
+    code as u8
 }
 
 /// `to_u8` without a call to `roundf`: for s = clamp(v)·255 ∈ [0, 255] (f32, as `to_u8` computes
 /// it), `⌊s + ½⌋` in f64 (exact: f32 + ½ fits f64) equals `s.round()`, halves rounding up.
-#[inline]
+#[inline(always)]
 fn round_code(v: f32) -> u8 {
     let s = v.clamp(0.0, 1.0) * 255.0;
     (f64::from(s) + 0.5) as u8
