@@ -21,6 +21,7 @@ use super::{parse_size, progress};
 use crate::core::bins::Bins;
 use crate::core::cmf::{Cmf, Observer};
 use crate::core::colorspace::{mul, Primaries, RgbSpace};
+use crate::core::delta_e::{delta_e_2000, lab_from_xyz};
 use crate::core::display::{render, DisplayImage, DisplaySettings, EXPORT_INVALID};
 use crate::core::export::{export_rgb8_png, write_atomically};
 use crate::core::gamut::GamutStrategy;
@@ -289,14 +290,14 @@ fn compare_images(
             Transfer::Linear => f64::from(c),
             Transfer::Srgb => crate::core::transfer::srgb_decode(f64::from(c)),
         });
-        colour_difference::lab_from_xyz(mul(&space.xyz_from_rgb, linear), white)
+        lab_from_xyz(mul(&space.xyz_from_rgb, linear), white)
     };
     let mut de: Vec<f64> = got
         .rgb
         .iter()
         .zip(&want.rgb)
         .filter(|(g, w)| !g[0].is_nan() && !w[0].is_nan())
-        .map(|(g, w)| colour_difference::ciede2000(lab(g), lab(w)))
+        .map(|(g, w)| delta_e_2000(lab(g), lab(w)))
         .collect();
     de.sort_by(f64::total_cmp);
     let got8 = got.to_rgba8(EXPORT_INVALID);
@@ -382,128 +383,6 @@ fn csv_text(rows: &[Row]) -> String {
         );
     }
     s
-}
-
-/// CIELAB and CIEDE2000, kept here until `core::delta_e` (branch `gamut`) is merged.
-mod colour_difference {
-    /// CIE 1976 L*a*b* of `xyz` relative to `white` (CIE 015:2018 eq. 8.1–8.3).
-    ///
-    /// Example: the white itself → (100, 0, 0); Y = 0.18·Y_n grey → L* = 49.496.
-    pub fn lab_from_xyz(xyz: [f64; 3], white: [f64; 3]) -> [f64; 3] {
-        const EPS: f64 = 216.0 / 24389.0;
-        const KAPPA: f64 = 24389.0 / 27.0;
-        let f = |t: f64| if t > EPS { t.cbrt() } else { (KAPPA * t + 16.0) / 116.0 };
-        let [fx, fy, fz] = [0, 1, 2].map(|i| f(xyz[i] / white[i]));
-        [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
-    }
-
-    /// CIEDE2000 colour difference with k_L = k_C = k_H = 1.
-    ///
-    /// Source: CIE 142-2001; implementation notes and test data from G. Sharma, W. Wu, E. N. Dalal,
-    /// "The CIEDE2000 color-difference formula", Color Res. Appl. 30(1), 2005, eq. 1–25.
-    /// Example (Sharma's pair 1): (50, 2.6772, −79.7751) vs (50, 0, −82.7485) → 2.0425.
-    pub fn ciede2000(lab1: [f64; 3], lab2: [f64; 3]) -> f64 {
-        use std::f64::consts::PI;
-        let [l1, a1, b1] = lab1;
-        let [l2, a2, b2] = lab2;
-        let c_bar = 0.5 * ((a1 * a1 + b1 * b1).sqrt() + (a2 * a2 + b2 * b2).sqrt());
-        let c7 = c_bar.powi(7);
-        let g = 0.5 * (1.0 - (c7 / (c7 + 25f64.powi(7))).sqrt());
-        let (a1p, a2p) = ((1.0 + g) * a1, (1.0 + g) * a2);
-        let (c1p, c2p) = ((a1p * a1p + b1 * b1).sqrt(), (a2p * a2p + b2 * b2).sqrt());
-        let hue = |b: f64, a: f64| {
-            if a == 0.0 && b == 0.0 {
-                0.0
-            } else {
-                let h = b.atan2(a);
-                if h < 0.0 {
-                    h + 2.0 * PI
-                } else {
-                    h
-                }
-            }
-        };
-        let (h1p, h2p) = (hue(b1, a1p), hue(b2, a2p));
-        let dl = l2 - l1;
-        let dc = c2p - c1p;
-        let dh = if c1p * c2p == 0.0 {
-            0.0
-        } else {
-            let d = h2p - h1p;
-            if d > PI {
-                d - 2.0 * PI
-            } else if d < -PI {
-                d + 2.0 * PI
-            } else {
-                d
-            }
-        };
-        let dhh = 2.0 * (c1p * c2p).sqrt() * (0.5 * dh).sin();
-        let l_bar = 0.5 * (l1 + l2);
-        let cp_bar = 0.5 * (c1p + c2p);
-        let h_bar = if c1p * c2p == 0.0 {
-            h1p + h2p
-        } else if (h1p - h2p).abs() <= PI {
-            0.5 * (h1p + h2p)
-        } else if h1p + h2p < 2.0 * PI {
-            0.5 * (h1p + h2p + 2.0 * PI)
-        } else {
-            0.5 * (h1p + h2p - 2.0 * PI)
-        };
-        let deg = PI / 180.0;
-        let t = 1.0 - 0.17 * (h_bar - 30.0 * deg).cos()
-            + 0.24 * (2.0 * h_bar).cos()
-            + 0.32 * (3.0 * h_bar + 6.0 * deg).cos()
-            - 0.20 * (4.0 * h_bar - 63.0 * deg).cos();
-        let d_theta = 30.0 * deg * (-((h_bar / deg - 275.0) / 25.0).powi(2)).exp();
-        let cp7 = cp_bar.powi(7);
-        let r_c = 2.0 * (cp7 / (cp7 + 25f64.powi(7))).sqrt();
-        let l50 = (l_bar - 50.0).powi(2);
-        let s_l = 1.0 + 0.015 * l50 / (20.0 + l50).sqrt();
-        let s_c = 1.0 + 0.045 * cp_bar;
-        let s_h = 1.0 + 0.015 * cp_bar * t;
-        let r_t = -(2.0 * d_theta).sin() * r_c;
-        let (x, y, z) = (dl / s_l, dc / s_c, dhh / s_h);
-        (x * x + y * y + z * z + r_t * y * z).sqrt()
-    }
-
-    #[cfg(test)]
-    mod tests {
-        use super::*;
-
-        #[test]
-        fn sharma_2005_pairs() {
-            // Sharma, Wu & Dalal 2005, Table 1; confirmed with colour-science 0.4.7
-            // `delta_E(..., method="CIE 2000")` to the digits written here.
-            let pairs: [([f64; 3], [f64; 3], f64); 7] = [
-                ([50.0, 2.6772, -79.7751], [50.0, 0.0, -82.7485], 2.0424596801565764),
-                ([50.0, 0.0, 0.0], [50.0, -1.0, 2.0], 2.3668588191717523),
-                ([50.0, 2.49, -0.001], [50.0, -2.49, 0.0009], 7.179172011348979),
-                ([50.0, 2.5, 0.0], [73.0, 25.0, -18.0], 27.14923130074626),
-                ([50.0, 2.5, 0.0], [50.0, 3.1736, 0.5854], 1.0000263433702568),
-                ([60.2574, -34.0099, 36.2677], [60.4626, -34.1751, 39.4387], 1.2644200135991903),
-                ([2.0776, 0.0795, -1.135], [0.9033, -0.0636, -0.5514], 0.9082328396025249),
-            ];
-            for (a, b, want) in pairs {
-                let got = ciede2000(a, b);
-                assert!((got - want).abs() < 1e-9, "{a:?} {b:?}: {got} vs {want}");
-                assert!((ciede2000(b, a) - want).abs() < 1e-9, "symmetric");
-            }
-            assert_eq!(ciede2000([40.0, 10.0, -5.0], [40.0, 10.0, -5.0]), 0.0);
-        }
-
-        #[test]
-        fn lab_of_white_and_grey() {
-            let white = [0.95047, 1.0, 1.08883];
-            let lab = lab_from_xyz(white, white);
-            assert!((lab[0] - 100.0).abs() < 1e-12 && lab[1].abs() < 1e-12 && lab[2].abs() < 1e-12);
-            // L* = 116·0.18^(1/3) − 16 = 49.4961.
-            let grey = lab_from_xyz(white.map(|v| 0.18 * v), white);
-            assert!((grey[0] - 49.496_107_4).abs() < 1e-6, "{}", grey[0]);
-            // Below ε the linear segment: Y = 0.001 → L* = 903.296·0.001 = 0.9033.
-            assert!((lab_from_xyz([0.0, 0.001, 0.0], [1.0; 3])[0] - 0.903_296_3).abs() < 1e-6);
-        }
-    }
 }
 
 /// The two plots, drawn with plotters into RGB8 buffers.
