@@ -37,8 +37,9 @@ fn close(got: f64, want: f64, rel: f64, what: &str) {
 }
 
 /// Band `b` of pixel (x, y) of a cube.
-fn value(image: &spectone::core::image::SpectralImage, x: usize, y: usize, b: usize) -> f32 {
-    image.pixel(x, y).unwrap()[b]
+/// (As f64, so the f32 samples compare exactly with the Python bindings' printed values.)
+fn value(image: &spectone::core::image::SpectralImage, x: usize, y: usize, b: usize) -> f64 {
+    f64::from(image.pixel(x, y).unwrap()[b])
 }
 
 // ---------------------------------------------------------------- real samples
@@ -508,7 +509,9 @@ fn damaged_files_are_errors_not_panics() {
     assert_eq!(header_cut, "x.exr: not a valid OpenEXR file: reference to missing bytes");
     let missing = read_exr(Path::new("/nonexistent/file.exr"), &opts).unwrap_err();
     assert!(matches!(missing, ExrError::Io { .. }));
-    assert!(missing.to_string().starts_with("/nonexistent/file.exr: cannot read the file: "), "{missing}");
+    assert_eq!(missing.to_string(), "/nonexistent/file.exr: cannot read the file");
+    let cause = std::error::Error::source(&missing).map(|c| c.to_string()).unwrap_or_default();
+    assert!(cause.contains("No such file"), "{cause}");
 }
 
 /// `bytes` with the `name` box2i header attribute's max corner set to `max`.
@@ -671,4 +674,44 @@ fn convert_and_xyz_write_readable_files() {
     write_xyz_exr(&xyz, &xyz_path, false).unwrap();
     let Source::Colour(again) = open(&xyz_path) else { panic!("colour") };
     assert_eq!(again.data(), xyz.data());
+}
+
+#[test]
+fn info_xyz_and_convert_work_from_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| {
+        let out =
+            assert_cmd::Command::cargo_bin("spectone").unwrap().args(args).current_dir(dir.path()).output().unwrap();
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let ohta = sample("Ohta1997.exr");
+    let (code, info, _) = run(&["info", ohta.to_str().unwrap()]);
+    assert_eq!(code, Some(0));
+    for line in [
+        "display window: (0, 0)–(5, 3), 6×4",
+        "layout: reflective (T)",
+        "pixel type: HALF",
+        "bands: 16 from 390 to 710 nm (centres 400–700 nm), spacing uniform, 20 nm; reflectance",
+        "  spectralLayoutVersion = 1.0",
+        "skipped: fluorescence (no off-diagonal bispectral terms)",
+    ] {
+        assert!(info.lines().any(|l| l == line), "missing `{line}` in\n{info}");
+    }
+    let (code, out, _) = run(&["convert", "seed", "--size", "8x4", "--bands", "380:800:1", "seed.exr"]);
+    assert_eq!(code, Some(0), "{out}");
+    let (code, _, err) = run(&["convert", "seed", "--size", "8x4", "seed.exr"]);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("seed.exr already exists (use --force to overwrite)"), "{err}");
+    let (code, _, _) = run(&["xyz", "seed.exr", "-o", "xyz.exr"]);
+    assert_eq!(code, Some(0));
+    let (code, info, _) = run(&["info", "xyz.exr"]);
+    assert_eq!(code, Some(0));
+    assert!(info.contains("layout: XYZ colour"), "{info}");
+    let (code, _, err) = run(&["render", "missing.exr", "-o", "m.png"]);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("missing.exr: cannot read the file: No such file or directory"), "{err}");
 }

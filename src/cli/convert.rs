@@ -16,8 +16,8 @@ use crate::core::source::Source;
 pub struct ConvertArgs {
     #[command(flatten)]
     input: InputArgs,
-    /// Output spectral .exr file.
-    output: PathBuf,
+    /// Output spectral .exr file (after the input: `spectone convert IN OUT.exr`).
+    output: Option<PathBuf>,
     /// Bins for the seed scene: start:stop:step in nm (e.g. 380:800:1).
     #[arg(long, value_parser = parse_bands, default_value = "380:800:5")]
     bands: Bins,
@@ -42,14 +42,17 @@ fn bad(s: &str) -> String {
 
 /// Runs `spectone convert`.
 pub fn run(args: &ConvertArgs) -> Result<()> {
+    let Some(output) = &args.output else {
+        bail!("missing output file: spectone convert IN OUT.exr (IN may be `seed`)");
+    };
     let size = match args.input.open()? {
-        Source::Seed(scene) => write_spectral_exr(&scene.binned(&args.bands), &args.output, args.force)?,
-        Source::Spectral(image) => write_spectral_exr(&image, &args.output, args.force)?,
-        Source::Bispectral(image) => write_bispectral_exr(&image, &args.output, args.force)?,
+        Source::Seed(scene) => write_spectral_exr(&scene.binned(&args.bands), output, args.force)?,
+        Source::Spectral(image) => write_spectral_exr(&image, output, args.force)?,
+        Source::Bispectral(image) => write_bispectral_exr(&image, output, args.force)?,
         Source::Colour(_) => {
             bail!("{} is a colour image; only spectral inputs convert to spectral EXR", args.input.name())
         }
     };
-    println!("wrote {} ({})", args.output.display(), human_size(size));
+    println!("wrote {} ({})", output.display(), human_size(size));
     Ok(())
 }

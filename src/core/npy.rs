@@ -17,8 +17,8 @@ use super::image::{Quantity, SpectralImage};
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum NpyError {
-    /// The file could not be opened or is not a valid `.npy` file.
-    #[error("{path}: cannot read the .npy file: {source}")]
+    /// The file could not be opened or is not a valid `.npy` file (the cause is `source()`).
+    #[error("{path}: cannot read the .npy file")]
     Io { path: PathBuf, source: std::io::Error },
     /// The array is not H×W×B.
     #[error("{path}: expected a 3-dimensional H×W×B array, found shape {shape:?}")]

@@ -49,8 +49,8 @@ pub enum ExrError {
     /// Valid OpenEXR, but a feature spectone (or the `exr` crate) does not read.
     #[error("{path}: unsupported OpenEXR content: {message}")]
     Unsupported { path: PathBuf, message: String },
-    /// The file could not be opened or read.
-    #[error("{path}: cannot read the file: {source}")]
+    /// The file could not be opened or read (the cause is the error's `source()`).
+    #[error("{path}: cannot read the file")]
     Io { path: PathBuf, source: std::io::Error },
     /// The progress hook asked to stop.
     #[error("{path}: reading was cancelled")]
