@@ -371,11 +371,10 @@ fn read_exr_from<R: Read + Seek + Send>(
         None => layers.pop_first(),
     };
 
-    let spectral = match chosen {
-        Some((layer, chans)) => Some(plan_spectral(path, headers, layer, chans)?),
-        None => None,
+    let plan = match chosen {
+        Some((layer, chans)) => Plan::Spectral(plan_spectral(path, headers, layer, chans)?),
+        None => Plan::Colour(plan_colour(path, headers, &channels)?),
     };
-    let colour = if spectral.is_none() { Some(plan_colour(path, headers, &channels)?) } else { None };
 
     // Memory guard: decoded parts (native sample size) + the f32 cube in the display window.
     let decoded: u64 = headers
@@ -389,7 +388,10 @@ fn read_exr_from<R: Read + Seek + Send>(
                 .fold(0u64, u64::saturating_add)
         })
         .fold(0u64, u64::saturating_add);
-    let bands = spectral.as_ref().map_or(3, |s| s.values_per_pixel) as u64;
+    let bands = match &plan {
+        Plan::Spectral(s) => s.values_per_pixel as u64,
+        Plan::Colour(_) => 3,
+    };
     let cube = (display_window.size.0 as u64)
         .saturating_mul(display_window.size.1 as u64)
         .saturating_mul(bands)
@@ -422,18 +424,17 @@ fn read_exr_from<R: Read + Seek + Send>(
     if cancel.load(Ordering::Relaxed) {
         return Err(ExrError::Cancelled { path: path.to_path_buf() });
     }
-    let placer = Placer::new(&image, display_window);
+    let placer = Placer::new(&image, headers, display_window);
 
-    let (kind, content, part, units, layer) = match (spectral, colour) {
-        (Some(plan), _) => {
+    let (kind, content, part, units, layer) = match plan {
+        Plan::Spectral(plan) => {
             let content = plan.build(&placer, path)?;
             (plan.kind, content, plan.part, plan.units, plan.layer)
         }
-        (None, Some(plan)) => {
+        Plan::Colour(plan) => {
             let content = plan.build(&placer, headers, path)?;
             (plan.kind, content, plan.part, Vec::new(), String::new())
         }
-        (None, None) => unreachable!("plan_colour returns Ok only with a plan"),
     };
 
     let header = &headers[part];
@@ -496,6 +497,14 @@ fn list_layers(ids: &[String]) -> String {
         .map(|id| if id.is_empty() { "`` (no prefix)".to_string() } else { format!("`{id}`") })
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// What the header says to build.
+enum Plan {
+    /// Bands of the chosen spectral layer.
+    Spectral(SpectralPlan),
+    /// R,G,B or X,Y,Z channels.
+    Colour(ColourPlan),
 }
 
 /// Sorted bands of one kind: (wavelength, band).
@@ -598,6 +607,7 @@ fn plan_spectral(
 /// Copies decoded channels into display-window cubes.
 struct Placer<'a> {
     image: &'a DecodedImage,
+    headers: &'a [Header],
     display: Window,
 }
 
@@ -605,8 +615,8 @@ struct Placer<'a> {
 type DecodedImage = exr::image::Image<exr::image::Layers<exr::image::AnyChannels<FlatSamples>>>;
 
 impl<'a> Placer<'a> {
-    fn new(image: &'a DecodedImage, display: Window) -> Self {
-        Self { image, display }
+    fn new(image: &'a DecodedImage, headers: &'a [Header], display: Window) -> Self {
+        Self { image, headers, display }
     }
 
     /// Writes channel `channel` of `part` into `out[pixel·stride + offset]` (display window).
@@ -619,6 +629,11 @@ impl<'a> Placer<'a> {
         // The decoded channel list is the header's list (both sorted by name), so indices agree.
         let channel = layer.channel_data.list.get(band.channel).ok_or_else(missing)?;
         let name = channel.name.to_string();
+        let declared =
+            self.headers.get(band.part).and_then(|h| h.channels.list.get(band.channel)).map(|c| c.name.to_string());
+        if declared.as_deref() != Some(name.as_str()) {
+            return Err(missing());
+        }
         let (lw, lh) = (layer.size.x(), layer.size.y());
         let pos = layer.attributes.layer_position;
         let expected = lw * lh;
