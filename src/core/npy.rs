@@ -29,6 +29,9 @@ pub enum NpyError {
     /// The wavelength list does not fit the cube.
     #[error("{path}: {message}")]
     Wavelengths { path: PathBuf, message: String },
+    /// The array cannot be an image (e.g. zero pixels).
+    #[error("{path}: {message}")]
+    Invalid { path: PathBuf, message: String },
     /// The declared size would need more memory than allowed.
     #[error("{path}: the cube would need {needed} bytes of memory, more than the limit of {limit} bytes (raise it with --max-memory)")]
     TooLarge { path: PathBuf, needed: u64, limit: u64 },
@@ -90,7 +93,7 @@ pub fn read_npy_cube(path: &Path, wavelengths: &[f64], max_memory: u64) -> Resul
     let bins = Bins::from_centres(wavelengths, None)
         .map_err(|e| NpyError::Wavelengths { path: p(), message: e.to_string() })?;
     SpectralImage::new(w as usize, h as usize, bins, Quantity::Radiance, data)
-        .map_err(|e| NpyError::Wavelengths { path: p(), message: e.to_string() })
+        .map_err(|e| NpyError::Invalid { path: p(), message: e.to_string() })
 }
 
 /// Parses `--wavelengths`: `start:stop:step` (inclusive of stop when on the grid) or a comma list.
