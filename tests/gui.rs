@@ -237,7 +237,11 @@ fn export_writes_the_same_png_as_spectone_render_and_asks_before_overwriting() {
     let (info_b, b, text_b) = decode_png(&reference);
     assert_eq!((info_a.width, info_a.height), (512, 512));
     assert_eq!((info_a.width, info_a.height, info_a.bit_depth), (info_b.width, info_b.height, info_b.bit_depth));
-    assert!(a == b, "viewer export and `spectone render` differ in {} bytes", a.iter().zip(&b).filter(|(x, y)| x != y).count());
+    assert!(
+        a == b,
+        "viewer export and `spectone render` differ in {} bytes",
+        a.iter().zip(&b).filter(|(x, y)| x != y).count()
+    );
     assert_eq!(text_a, text_b, "same settings recorded");
     assert!(text_a.contains(&("k".to_string(), "0.01".to_string())));
 

@@ -81,9 +81,13 @@ impl Controls {
             let field = egui::TextEdit::singleline(&mut self.k_text).id(egui::Id::unique(K_FIELD)).desired_width(90.0);
             let r = ui.add(field).labelled_by(ui.label(K_FIELD).id);
             if r.lost_focus() {
-                match self.k_text.trim().parse::<f64>().map_err(|e| e.to_string()).and_then(|v| {
-                    ToneK::new(v).map_err(|e| e.to_string())
-                }) {
+                match self
+                    .k_text
+                    .trim()
+                    .parse::<f64>()
+                    .map_err(|e| e.to_string())
+                    .and_then(|v| ToneK::new(v).map_err(|e| e.to_string()))
+                {
                     Ok(k) => {
                         state.k = k;
                         self.k_text_error = None;

@@ -65,8 +65,8 @@ impl ExportJob {
     pub fn run(&self, force: bool) -> Result<String, String> {
         match self {
             ExportJob::Png { path, image, settings, source, depth } => {
-                let size = export_image(image, path, &options(settings, source, *depth, force))
-                    .map_err(|e| e.to_string())?;
+                let size =
+                    export_image(image, path, &options(settings, source, *depth, force)).map_err(|e| e.to_string())?;
                 Ok(format!("wrote {} ({} bytes, k = {})", path.display(), size, settings.k))
             }
             ExportJob::Table { folder, xyz, settings, source, depth } => {
@@ -90,7 +90,12 @@ pub fn table_file(folder: &Path, k: f64) -> PathBuf {
 }
 
 fn options(settings: &DisplaySettings, source: &str, depth: BitDepth, force: bool) -> ExportOptions {
-    ExportOptions { bit_depth: depth, force, metadata: settings_metadata(settings, source, depth), ..ExportOptions::default() }
+    ExportOptions {
+        bit_depth: depth,
+        force,
+        metadata: settings_metadata(settings, source, depth),
+        ..ExportOptions::default()
+    }
 }
 
 /// A running export.

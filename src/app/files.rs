@@ -102,8 +102,11 @@ impl FileDialogs {
         match spawned {
             Ok(_) => self.native = Some(Native { purpose, started: Instant::now(), answer: rx }),
             Err(e) => {
-                self.typed =
-                    Some(Typed { purpose, path: String::new(), note: Some(format!("cannot start the file dialog: {e}")) })
+                self.typed = Some(Typed {
+                    purpose,
+                    path: String::new(),
+                    note: Some(format!("cannot start the file dialog: {e}")),
+                })
             }
         }
     }
@@ -145,7 +148,8 @@ impl FileDialogs {
             if let Some(note) = &typed.note {
                 ui.label(note);
             }
-            let field = egui::TextEdit::singleline(&mut typed.path).id(egui::Id::unique("typed path")).desired_width(420.0);
+            let field =
+                egui::TextEdit::singleline(&mut typed.path).id(egui::Id::unique("typed path")).desired_width(420.0);
             let response = ui.add(field).labelled_by(ui.label("path").id);
             let enter = response.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
             if ui.button(typed.purpose.action()).clicked() || enter {

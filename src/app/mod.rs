@@ -475,9 +475,10 @@ impl SpectoneApp {
 
     fn right_panel(&mut self, ui: &mut egui::Ui) {
         let space = self.state.primaries.space();
-        let hovered_report = self.frame.as_ref().and_then(|f| {
-            self.hovered.and_then(|at| PixelReport::new(&f.xyz.xyz, at, &f.job.settings))
-        });
+        let hovered_report = self
+            .frame
+            .as_ref()
+            .and_then(|f| self.hovered.and_then(|at| PixelReport::new(&f.xyz.xyz, at, &f.job.settings)));
         ui.heading("Chromaticity (CIE 1931 xy)");
         if let Some(f) = &self.frame {
             let c = &f.chroma;
@@ -593,14 +594,11 @@ impl eframe::App for SpectoneApp {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 let facts = ImageFacts {
                     auto_k: self.auto_k(),
-                    reflective: self
-                        .frame
-                        .as_ref()
-                        .is_some_and(|f| match &*f.source {
-                            Source::Spectral(s) => s.quantity() == Quantity::Reflectance,
-                            Source::Bispectral(_) => true,
-                            Source::Seed(_) | Source::Colour(_) => false,
-                        }),
+                    reflective: self.frame.as_ref().is_some_and(|f| match &*f.source {
+                        Source::Spectral(s) => s.quantity() == Quantity::Reflectance,
+                        Source::Bispectral(_) => true,
+                        Source::Seed(_) | Source::Colour(_) => false,
+                    }),
                     exportable: self.frame.is_some(),
                 };
                 commands.extend(self.controls.show(ui, &mut self.state, &facts));

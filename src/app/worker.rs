@@ -325,10 +325,8 @@ fn process(job: &Job, cache: &mut Cache, shared: &Shared, repaint: &dyn Fn()) ->
     checkpoint(None)?;
     let (display, stats, stage) = render_timed(&xyz.xyz, &job.settings);
     let t = Instant::now();
-    let texture = egui::ColorImage::from_rgba_unmultiplied(
-        [display.width, display.height],
-        &display.to_rgba8(NONFINITE_MARKER),
-    );
+    let texture =
+        egui::ColorImage::from_rgba_unmultiplied([display.width, display.height], &display.to_rgba8(NONFINITE_MARKER));
     let pack = t.elapsed();
     let chroma = match &cache.chroma {
         Some((image, options, primaries, chroma))
