@@ -351,3 +351,71 @@ fn process(job: &Job, cache: &mut Cache, shared: &Shared, repaint: &dyn Fn()) ->
         timings: Timings { integrate, display: stage.duration, pack },
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::colorspace::Primaries;
+    use crate::core::gamut::GamutStrategy;
+    use crate::core::tonemap::ToneK;
+    use crate::core::transfer::Transfer;
+
+    fn settings(k: f64) -> DisplaySettings {
+        DisplaySettings {
+            k: ToneK::new(k).unwrap(),
+            primaries: Primaries::Seed,
+            gamut: GamutStrategy::Clamp,
+            transfer: Transfer::Linear,
+        }
+    }
+
+    fn seed(w: usize, h: usize) -> ImageRef {
+        ImageRef::Seed(SeedScene { width: w, height: h })
+    }
+
+    #[test]
+    fn latest_request_wins_and_xyz_is_cached() {
+        let mut worker = Worker::spawn(|| {}).unwrap();
+        let first = worker.submit(seed(256, 256), XyzOptions::default(), settings(1.0));
+        let replies = worker.wait(Duration::from_secs(60));
+        let Some(Reply::Frame(frame)) = replies.last() else { panic!("a frame") };
+        assert_eq!(frame.job.id, first);
+        assert!(frame.timings.integrate.is_some(), "first job computes XYZ");
+
+        let ids: Vec<u64> =
+            (1..=50).map(|i| worker.submit(seed(256, 256), XyzOptions::default(), settings(f64::from(i)))).collect();
+        let replies = worker.wait(Duration::from_secs(60));
+        assert!(replies.len() < ids.len(), "stale requests are dropped: {} replies for 50 jobs", replies.len());
+        let Some(Reply::Frame(last)) = replies.last() else { panic!("a frame") };
+        assert_eq!(last.job.id, *ids.last().unwrap());
+        assert_eq!(last.job.settings.k.get(), 50.0);
+        assert_eq!(last.timings.integrate, None, "a k change reuses the cached XYZ");
+        assert!(Arc::ptr_eq(&last.xyz, &frame.xyz));
+        assert_eq!(worker.busy_since(), None);
+    }
+
+    #[test]
+    fn a_panic_is_reported_and_the_worker_keeps_going() {
+        let mut worker = Worker::spawn(|| {}).unwrap();
+        // A 0×1 seed scene makes the core's `expect` fire: a real panic inside the pipeline.
+        worker.submit(seed(0, 1), XyzOptions::default(), settings(1.0));
+        let replies = worker.wait(Duration::from_secs(60));
+        match replies.last() {
+            Some(Reply::Error { message, .. }) => assert!(message.contains("panicked"), "{message}"),
+            other => panic!("expected an error reply, got {other:?}"),
+        }
+        worker.submit(seed(8, 8), XyzOptions::default(), settings(1.0));
+        assert!(matches!(worker.wait(Duration::from_secs(60)).last(), Some(Reply::Frame(_))));
+        assert!(worker.is_running());
+    }
+
+    #[test]
+    fn a_bad_file_is_an_error_naming_it() {
+        let mut worker = Worker::spawn(|| {}).unwrap();
+        worker.submit(ImageRef::File("/nonexistent/x.tiff".into()), XyzOptions::default(), settings(1.0));
+        match worker.wait(Duration::from_secs(60)).last() {
+            Some(Reply::Error { message, .. }) => assert!(message.contains("/nonexistent/x.tiff"), "{message}"),
+            other => panic!("expected an error reply, got {other:?}"),
+        }
+    }
+}
