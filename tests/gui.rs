@@ -112,10 +112,37 @@ fn the_seed_k_buttons_and_typed_k_set_k() {
     let field = harness.get_by_label("k value");
     field.focus();
     harness.run();
-    harness.get_by_label("k value").type_text("0000"); // appended to "0.005" → 0.0050000
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    harness.run();
+    harness.get_by_label("k value").type_text("0.2");
     harness.key_press(egui::Key::Tab);
     settle(&mut harness);
-    assert_eq!(harness.state().state.k, k(0.005));
+    assert_eq!(harness.state().state.k, k(0.2));
+    assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.2));
+}
+
+const CORNELL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/samples/cornell_box_31.exr");
+
+#[test]
+fn a_sample_exr_opens_from_the_command_line_and_auto_k_extends_the_slider() {
+    let mut harness =
+        Harness::builder().with_size(SIZE).with_accessibility_check(false).with_max_steps(64).wgpu().build_eframe(
+            |cc| {
+                SpectoneApp::with_state(&cc.egui_ctx, ViewState::default(), Some(CORNELL.into()))
+                    .expect("worker starts")
+            },
+        );
+    settle(&mut harness);
+    assert_eq!(harness.state().error, None);
+    assert_eq!(harness.state().shown_image(), Some(&spectone::app::worker::ImageRef::File(CORNELL.into())));
+    assert_eq!(texture(&harness).size, [256, 256], "assets/samples/README.md: 256×256, 31 bands");
+    assert!(harness.query_by_label_contains("31 bands").is_some(), "status bar shows the bands");
+    harness.get_by_label("auto").click();
+    settle(&mut harness);
+    let auto = harness.state().state.k.get();
+    assert!(auto < 0.001, "radiance ×683 needs a small k, got {auto}");
+    assert_eq!(spectone::app::controls::k_range(Some(auto)).0, auto / 2.0);
+    assert_eq!(harness.state().state.recent.first().map(PathBuf::as_path), Some(Path::new(CORNELL)));
 }
 
 #[test]
