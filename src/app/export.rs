@@ -10,10 +10,10 @@ use std::time::Duration;
 
 use super::controls::SEED_KS;
 use crate::cli::render::settings_metadata;
-use crate::core::display::{DisplayImage, DisplaySettings};
+use crate::core::display::DisplaySettings;
 use crate::core::export::{export_image, BitDepth, ExportOptions};
 use crate::core::image::XyzImage;
-use crate::core::pipeline::render_timed;
+use crate::core::pipeline::{render_timed, XyzStage};
 use crate::core::tonemap::ToneK;
 
 /// One export to run.
@@ -23,8 +23,8 @@ pub enum ExportJob {
     Png {
         /// Output file.
         path: PathBuf,
-        /// The encoded image as displayed.
-        image: Arc<DisplayImage>,
+        /// Cached XYZ of the displayed image (rendered in full at export time).
+        xyz: Arc<XyzStage>,
         /// The settings it was made with.
         settings: DisplaySettings,
         /// Name of the source, for metadata.
@@ -64,9 +64,10 @@ impl ExportJob {
     /// Writes the files; `force` replaces existing ones. Returns a summary line.
     pub fn run(&self, force: bool) -> Result<String, String> {
         match self {
-            ExportJob::Png { path, image, settings, source, depth } => {
+            ExportJob::Png { path, xyz, settings, source, depth } => {
+                let (image, _, _) = render_timed(&xyz.xyz, settings);
                 let size =
-                    export_image(image, path, &options(settings, source, *depth, force)).map_err(|e| e.to_string())?;
+                    export_image(&image, path, &options(settings, source, *depth, force)).map_err(|e| e.to_string())?;
                 Ok(format!("wrote {} ({} bytes, k = {})", path.display(), size, settings.k))
             }
             ExportJob::Table { folder, xyz, settings, source, depth } => {

@@ -287,7 +287,7 @@ impl SpectoneApp {
                 self.state.remember_folder(&path);
                 let job = ExportJob::Png {
                     path,
-                    image: std::sync::Arc::clone(&frame.display),
+                    xyz: std::sync::Arc::clone(&frame.xyz),
                     settings: frame.job.settings,
                     source: frame.job.image.name(),
                     depth: self.state.bit_depth,

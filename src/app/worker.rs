@@ -16,10 +16,11 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::chromaticity::ChromaHistogram;
-use crate::core::display::{DisplayImage, DisplaySettings, DisplayStats};
-use crate::core::pipeline::{compute_xyz, render_timed, XyzOptions, XyzStage};
+use crate::core::display::{DisplaySettings, DisplayStats};
+use crate::core::pipeline::{compute_xyz, XyzOptions, XyzStage};
 use crate::core::scene::SeedScene;
 use crate::core::source::Source;
+use crate::core::texture::render_rgba8;
 
 /// Colour of pixels whose XYZ is not finite (NaN/∞ input): magenta, never a plausible colour.
 pub const NONFINITE_MARKER: [u8; 3] = [255, 0, 255];
@@ -76,8 +77,6 @@ pub struct Frame {
     pub job: Job,
     /// Texture pixels.
     pub texture: egui::ColorImage,
-    /// The encoded image, for export.
-    pub display: Arc<DisplayImage>,
     /// Cached XYZ, for the inspector and auto k.
     pub xyz: Arc<XyzStage>,
     /// The opened source, for the inspector's spectrum.
@@ -323,10 +322,12 @@ fn process(job: &Job, cache: &mut Cache, shared: &Shared, repaint: &dyn Fn()) ->
         }
     };
     checkpoint(None)?;
-    let (display, stats, stage) = render_timed(&xyz.xyz, &job.settings);
+    // The fused slider path: cached XYZ straight to RGBA8 (byte-identical to the staged render).
     let t = Instant::now();
-    let texture =
-        egui::ColorImage::from_rgba_unmultiplied([display.width, display.height], &display.to_rgba8(NONFINITE_MARKER));
+    let (rgba, stats) = render_rgba8(&xyz.xyz, &job.settings, NONFINITE_MARKER);
+    let display = t.elapsed();
+    let t = Instant::now();
+    let texture = egui::ColorImage::from_rgba_unmultiplied([xyz.xyz.width(), xyz.xyz.height()], &rgba);
     let pack = t.elapsed();
     let chroma = match &cache.chroma {
         Some((image, options, primaries, chroma))
@@ -340,16 +341,7 @@ fn process(job: &Job, cache: &mut Cache, shared: &Shared, repaint: &dyn Fn()) ->
             chroma
         }
     };
-    Ok(Frame {
-        job: job.clone(),
-        texture,
-        display: Arc::new(display),
-        xyz,
-        source,
-        chroma,
-        stats,
-        timings: Timings { integrate, display: stage.duration, pack },
-    })
+    Ok(Frame { job: job.clone(), texture, xyz, source, chroma, stats, timings: Timings { integrate, display, pack } })
 }
 
 #[cfg(test)]
