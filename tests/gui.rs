@@ -344,3 +344,21 @@ fn snapshot_seed_k1_mapping() {
 fn snapshot_seed_k0_01_mapping() {
     snapshot("seed_k0.01_mapping", mapped(0.01));
 }
+
+#[test]
+fn keyboard_shortcuts_toggle_mapping_zoom_and_help() {
+    let mut harness = harness_with(ViewState::default());
+    harness.key_press(egui::Key::M);
+    settle(&mut harness);
+    assert_eq!(harness.state().state.gamut_mode, GamutMode::Map);
+    harness.key_press(egui::Key::Num1);
+    harness.run();
+    let rect = harness.state().viewer.image_rect.unwrap();
+    assert_eq!(rect.size(), egui::vec2(512.0, 512.0), "1: one image pixel per screen pixel (1 px/pt)");
+    harness.key_press(egui::Key::Num0);
+    harness.run();
+    assert_ne!(harness.state().viewer.image_rect.unwrap().size(), rect.size(), "0: back to fit");
+    harness.key_press(egui::Key::F1);
+    harness.run();
+    assert!(harness.query_by_label("Keyboard shortcuts").is_some(), "F1 opens the help overlay");
+}
