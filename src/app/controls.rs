@@ -9,6 +9,7 @@ use crate::core::cmf::Observer;
 use crate::core::colorspace::Primaries;
 use crate::core::export::BitDepth;
 use crate::core::illuminant::Illuminant;
+use crate::core::method::IntegrationMethod;
 use crate::core::tonemap::ToneK;
 use crate::core::transfer::Transfer;
 
@@ -49,6 +50,10 @@ pub struct ImageFacts {
     pub auto_k: Option<f64>,
     /// Whether the image is a reflectance cube (so the illuminant matters).
     pub reflective: bool,
+    /// Whether the image is a binned spectrum (so the integration method matters).
+    pub binned: bool,
+    /// Measured time of the current image's XYZ stages, in ms.
+    pub integrate_ms: Option<f64>,
     /// Whether there is an image to export.
     pub exportable: bool,
 }
@@ -146,6 +151,21 @@ impl Controls {
                 ui.selectable_value(&mut state.observer, o, o.label());
             }
         });
+        ui.add_enabled_ui(facts.binned, |ui| {
+            egui::ComboBox::from_label("method")
+                .selected_text(state.method.id())
+                .show_ui(ui, |ui| {
+                    for m in IntegrationMethod::ALL {
+                        ui.selectable_value(&mut state.method, m, m.label());
+                    }
+                })
+                .response
+                .on_hover_text(state.method.label())
+                .on_disabled_hover_text("the seed scene is integrated in closed form; colour images have no spectrum");
+        });
+        if let (true, Some(ms)) = (facts.binned, facts.integrate_ms) {
+            ui.label(format!("cost: {ms:.1} ms to integrate this image"));
+        }
         ui.add_enabled_ui(facts.reflective, |ui| {
             egui::ComboBox::from_label("illuminant")
                 .selected_text(state.illuminant.to_string())

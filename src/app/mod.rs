@@ -599,6 +599,14 @@ impl eframe::App for SpectoneApp {
                         Source::Bispectral(_) => true,
                         Source::Seed(_) | Source::Colour(_) => false,
                     }),
+                    binned: self
+                        .frame
+                        .as_ref()
+                        .is_some_and(|f| matches!(&*f.source, Source::Spectral(_) | Source::Bispectral(_))),
+                    integrate_ms: self
+                        .frame
+                        .as_ref()
+                        .map(|f| f.xyz.stages.iter().map(|s| s.duration.as_secs_f64() * 1e3).sum::<f64>()),
                     exportable: self.frame.is_some(),
                 };
                 commands.extend(self.controls.show(ui, &mut self.state, &facts));

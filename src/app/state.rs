@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::core::method::IntegrationMethod;
+
 use crate::core::cmf::Observer;
 use crate::core::colorspace::Primaries;
 use crate::core::display::DisplaySettings;
@@ -46,6 +48,8 @@ pub struct ViewState {
     pub transfer: Transfer,
     /// Colour-matching functions.
     pub observer: Observer,
+    /// How spectral bins become XYZ (the accuracy level).
+    pub method: IntegrationMethod,
     /// Light for reflectance images.
     pub illuminant: Illuminant,
     /// PNG bit depth for export.
@@ -65,6 +69,7 @@ impl Default for ViewState {
             primaries: Primaries::Seed,
             transfer: Transfer::Linear,
             observer: Observer::Cie1931,
+            method: IntegrationMethod::Exact,
             illuminant: Illuminant::D65,
             bit_depth: BitDepth::Eight,
             recent: Vec::new(),
@@ -94,7 +99,7 @@ impl ViewState {
 
     /// The options that decide XYZ.
     pub fn xyz_options(&self) -> XyzOptions {
-        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), ..XyzOptions::default() }
+        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method }
     }
 
     /// Puts `path` first in the recent list and remembers its folder.

@@ -23,8 +23,12 @@ pub struct FileArgs {
     pub max_memory: Option<u64>,
     /// Band centres of a .npy cube in nm: start:stop:step (e.g. 400:700:10) or a list 450,550,650.
     #[arg(long, value_parser = parse_wavelengths)]
-    pub wavelengths: Option<Vec<f64>>,
+    pub wavelengths: Option<BandCentres>,
 }
+
+/// Band centres in nm. A named alias, because clap's derive would read a literal `Vec<f64>` as
+/// "one f64 per occurrence" instead of one parsed list.
+pub type BandCentres = Vec<f64>;
 
 impl FileArgs {
     /// The core's options.

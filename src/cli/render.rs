@@ -33,15 +33,23 @@ pub struct RenderArgs {
 pub fn run(args: &RenderArgs) -> Result<()> {
     let started = Instant::now();
     let source = args.input.open()?;
+    let (width, height) = source.size();
+    // Long work on a terminal shows what is running (indicatif draws nothing off a terminal).
+    let spinner = (width * height >= LARGE_IMAGE_PIXELS).then(|| stage_spinner("computing XYZ"));
     let xyz = compute_xyz(&source, &args.input.xyz_options()).map_err(anyhow::Error::msg)?;
     let k = args.k.resolve(&xyz.xyz, args.look.key)?;
     if args.k == KChoice::Auto {
         println!("k auto: {k} (key {} / log-average Y)", args.look.key);
     }
     let settings = args.look.settings(k);
+    spinner.iter().for_each(|s| s.set_message("tone map, matrix, gamut"));
     let (image, stats, display_stage) = render_timed(&xyz.xyz, &settings);
+    spinner.iter().for_each(|s| s.set_message(format!("writing {}", args.output.display())));
     let options = export_options(&args.look, &settings, &args.input.name());
     let size = export_image(&image, &args.output, &options)?;
+    if let Some(s) = spinner {
+        s.finish_and_clear();
+    }
     if args.explain {
         for stage in xyz.stages.iter().chain(std::iter::once(&display_stage)) {
             println!("stage: {} — {:.2} ms", stage.stage, stage.duration.as_secs_f64() * 1e3);
@@ -52,6 +60,17 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
     report_written(&args.output, size, started, &stats);
     Ok(())
+}
+
+/// From this many pixels on, `render` shows a spinner with the running stage.
+const LARGE_IMAGE_PIXELS: usize = 4 << 20;
+
+/// A spinner naming the running stage, on a terminal only.
+fn stage_spinner(first: &str) -> indicatif::ProgressBar {
+    let spinner = indicatif::ProgressBar::new_spinner();
+    spinner.set_message(first.to_string());
+    spinner.enable_steady_tick(std::time::Duration::from_millis(120));
+    spinner
 }
 
 /// Export options with the settings recorded as PNG text chunks.
