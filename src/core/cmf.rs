@@ -3,10 +3,9 @@
 //! Tables are parsed once on first use and validated (1 nm grid, finite values). Between table
 //! samples each function is the linear interpolant; outside the table it is 0.
 
-use std::fmt;
-use std::str::FromStr;
 use std::sync::OnceLock;
 
+use super::choice::named_choice;
 use super::spectrum::PiecewiseLinear;
 use super::tabulated::parse_table;
 
@@ -61,21 +60,7 @@ impl Observer {
     }
 }
 
-impl fmt::Display for Observer {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.id())
-    }
-}
-
-impl FromStr for Observer {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Observer::ALL
-            .into_iter()
-            .find(|o| o.id() == s)
-            .ok_or_else(|| format!("unknown observer `{s}`; expected one of 1931, 1964, 2015"))
-    }
-}
+named_choice!(Observer, "observer");
 
 /// The three colour-matching functions of one observer, on a common 1 nm grid.
 #[derive(Debug, Clone)]

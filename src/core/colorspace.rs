@@ -1,7 +1,6 @@
 //! RGB colour spaces: primaries, white point, and the matrices `rgb_from_xyz` / `xyz_from_rgb`.
 
-use std::fmt;
-use std::str::FromStr;
+use super::choice::named_choice;
 
 /// A 3×3 matrix, row-major: `m[row][col]`.
 pub type Mat3 = [[f64; 3]; 3];
@@ -81,21 +80,7 @@ impl Primaries {
     }
 }
 
-impl fmt::Display for Primaries {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.id())
-    }
-}
-
-impl FromStr for Primaries {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Primaries::ALL
-            .into_iter()
-            .find(|p| p.id() == s)
-            .ok_or_else(|| format!("unknown primaries `{s}`; expected seed or srgb"))
-    }
-}
+named_choice!(Primaries, "primaries");
 
 /// A linear RGB space.
 #[derive(Debug, Clone, Copy, PartialEq)]

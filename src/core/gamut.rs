@@ -10,9 +10,7 @@
 //! distance from the achromatic axis exceeds its thresholds (see [`compress_aces`]), so it is
 //! neither the identity on the whole gamut nor idempotent.
 
-use std::fmt;
-use std::str::FromStr;
-
+use super::choice::named_choice;
 use super::colorspace::RgbSpace;
 use super::oklab::{OklabSpace, Oklch};
 
@@ -264,21 +262,7 @@ pub fn compress_aces(rgb: [f64; 3]) -> [f64; 3] {
     clamp(out)
 }
 
-impl fmt::Display for GamutStrategy {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.id())
-    }
-}
-
-impl FromStr for GamutStrategy {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        GamutStrategy::ALL.into_iter().find(|g| g.id() == s).ok_or_else(|| {
-            let names: Vec<&str> = GamutStrategy::ALL.iter().map(|g| g.id()).collect();
-            format!("unknown gamut strategy `{s}`; expected one of {}", names.join(", "))
-        })
-    }
-}
+named_choice!(GamutStrategy, "gamut strategy");
 
 #[cfg(test)]
 mod tests {

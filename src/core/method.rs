@@ -13,10 +13,8 @@
 //! | `riemann5`, `riemann10` | `Δλ·Σ c̄(λⱼ)` over the table rows λⱼ ∈ `[lo, hi)` on a 5 / 10 nm grid |
 //! | `wyman-multi`, `wyman-single` | `∫_lo^hi` of the Wyman–Sloan–Shirley 2013 analytic fit, via erf |
 
-use std::fmt;
-use std::str::FromStr;
-
 use super::bins::{bin_weights, Bins};
+use super::choice::named_choice;
 use super::cmf::Cmf;
 use super::image::SpectralImage;
 use super::spectrum::{integrate_product, PiecewiseLinear};
@@ -344,21 +342,7 @@ impl WymanFit {
     }
 }
 
-impl fmt::Display for IntegrationMethod {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.id())
-    }
-}
-
-impl FromStr for IntegrationMethod {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        IntegrationMethod::ALL.into_iter().find(|m| m.id() == s).ok_or_else(|| {
-            let names: Vec<&str> = IntegrationMethod::ALL.iter().map(|m| m.id()).collect();
-            format!("unknown integration method `{s}`; expected one of {}", names.join(", "))
-        })
-    }
-}
+named_choice!(IntegrationMethod, "integration method");
 
 #[cfg(test)]
 mod tests {

@@ -6,6 +6,7 @@
 
 pub mod bins;
 pub mod bispectral;
+mod choice;
 pub mod cmf;
 pub mod colorspace;
 pub mod delta_e;

@@ -1,7 +1,6 @@
 //! Transfer (encoding) functions from linear [0, 1] to display code values.
 
-use std::fmt;
-use std::str::FromStr;
+use super::choice::named_choice;
 
 /// How linear values become code values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -55,21 +54,7 @@ pub fn srgb_decode(v: f64) -> f64 {
     }
 }
 
-impl fmt::Display for Transfer {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.id())
-    }
-}
-
-impl FromStr for Transfer {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Transfer::ALL
-            .into_iter()
-            .find(|t| t.id() == s)
-            .ok_or_else(|| format!("unknown transfer `{s}`; expected linear or srgb"))
-    }
-}
+named_choice!(Transfer, "transfer");
 
 #[cfg(test)]
 mod tests {
