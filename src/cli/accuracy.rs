@@ -418,6 +418,21 @@ mod plot {
     /// Smallest ΔE drawn: exact zeros (a method against itself) sit on this floor.
     const FLOOR: f64 = 1e-4;
 
+    /// The series legend both plots use: boxed, on a translucent white background.
+    fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+        chart: &mut ChartContext<'a, DB, CT>,
+        position: SeriesLabelPosition,
+    ) -> Result<()> {
+        chart
+            .configure_series_labels()
+            .position(position)
+            .label_font(("sans-serif", 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|x| anyhow!("{x}"))
+    }
+
     /// Mean ΔE2000 at k = 0.01 against integration time per megapixel, log–log; each method a
     /// coloured line through its binnings, each point labelled with its binning.
     pub fn error_vs_time(rows: &[Row], name: &str) -> Result<((usize, usize), Vec<u8>)> {
@@ -473,14 +488,7 @@ mod plot {
                         .map_err(|x| e(&x))?;
                 }
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::LowerLeft)
-                .label_font(("sans-serif", 15))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .draw()
-                .map_err(|x| e(&x))?;
+            draw_legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
             root.present().map_err(|x| e(&x))?;
         }
         Ok(((w as usize, h as usize), buffer))
@@ -546,14 +554,7 @@ mod plot {
                     .draw_series(points.iter().map(|p| Circle::new(*p, style + 1, colour.filled())))
                     .map_err(|x| e(&x))?;
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .label_font(("sans-serif", 15))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .draw()
-                .map_err(|x| e(&x))?;
+            draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
             root.present().map_err(|x| e(&x))?;
         }
         Ok(((w as usize, h as usize), buffer))
