@@ -7,6 +7,7 @@
 //! the UI with `request_repaint`. A panic in the pipeline is caught and reported as an error;
 //! the cache is then dropped so the next job starts clean.
 
+use std::ops::ControlFlow;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -17,9 +18,10 @@ use std::time::{Duration, Instant};
 
 use super::chromaticity::ChromaHistogram;
 use crate::core::display::{DisplaySettings, DisplayStats};
+use crate::core::exr::ExrError;
 use crate::core::pipeline::{compute_xyz, XyzOptions, XyzStage};
 use crate::core::scene::SeedScene;
-use crate::core::source::Source;
+use crate::core::source::{OpenOptions, Source, SourceError};
 use crate::core::texture::render_rgba8;
 
 /// Colour of pixels whose XYZ is not finite (NaN/∞ input): magenta, never a plausible colour.
@@ -303,7 +305,23 @@ fn process(job: &Job, cache: &mut Cache, shared: &Shared, repaint: &dyn Fn()) ->
             let t = Instant::now();
             let source = Arc::new(match &job.image {
                 ImageRef::Seed(scene) => Source::Seed(*scene),
-                ImageRef::File(path) => Source::open(path).map_err(|e| JobError::Failed(e.to_string()))?,
+                ImageRef::File(path) => {
+                    // Progress and cancel inside the read, not only between stages.
+                    let mut on_progress = |fraction: f64| {
+                        let what = format!("reading {}: {:.0}%", job.image.name(), 100.0 * fraction);
+                        match checkpoint(Some(what)) {
+                            Ok(()) => ControlFlow::Continue(()),
+                            Err(_) => ControlFlow::Break(()),
+                        }
+                    };
+                    match Source::open_with_progress(path, &OpenOptions::default(), &mut on_progress) {
+                        Ok(source) => source,
+                        Err(SourceError::Exr(ExrError::Cancelled { .. })) => {
+                            return Err(JobError::Cancelled(Cancelled))
+                        }
+                        Err(e) => return Err(JobError::Failed(e.to_string())),
+                    }
+                }
             });
             integrate = Some(t.elapsed());
             cache.source = Some((job.image.clone(), Arc::clone(&source)));

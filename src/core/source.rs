@@ -1,12 +1,13 @@
 //! What an input is before colour: the built-in scene, a spectral cube, or an image that is
 //! already colour (XYZ). Opening a file decides which; later stages run only what it needs.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
 use super::bispectral::BispectralImage;
-use super::exr::{read_exr, ExrContent, ExrError, ReadOptions};
+use super::exr::{read_exr_with_progress, ExrContent, ExrError, ReadOptions};
 use super::image::{SpectralImage, XyzImage};
 use super::npy::{read_npy_cube, NpyError};
 use super::scene::SeedScene;
@@ -59,8 +60,18 @@ impl Source {
 
     /// Opens `path` by its extension: `.exr` (spectral or colour) or `.npy` (H×W×B cube).
     pub fn open_with(path: &Path, options: &OpenOptions) -> Result<Source, SourceError> {
+        Self::open_with_progress(path, options, &mut |_| ControlFlow::Continue(()))
+    }
+
+    /// As [`Source::open_with`], reporting the decoded fraction (0…1) of an EXR to `on_progress`,
+    /// which may return `Break` to cancel (the open then fails with [`ExrError::Cancelled`]).
+    pub fn open_with_progress(
+        path: &Path,
+        options: &OpenOptions,
+        on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    ) -> Result<Source, SourceError> {
         match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
-            Some("exr") => Ok(match read_exr(path, &options.exr)?.content {
+            Some("exr") => Ok(match read_exr_with_progress(path, &options.exr, on_progress)?.content {
                 ExrContent::Emissive { s0, .. } => Source::Spectral(s0),
                 ExrContent::Reflective(image) => Source::Spectral(image),
                 ExrContent::Bispectral(image) => Source::Bispectral(image),
