@@ -15,7 +15,7 @@ use crate::core::units::SPEED_OF_LIGHT;
 /// Why a channel name that looks spectral is not a valid one.
 #[derive(Debug, Error, PartialEq)]
 pub enum ChannelError {
-    /// The wavelength has a unit but no digits (`S0.nm`, `S0.,nm`).
+    /// The wavelength has no digits (`S0.nm`, `S0.,nm`, the empty λi of `T..550nm`).
     #[error("channel `{channel}`: the wavelength `{text}` has no digits")]
     EmptyNumber { channel: String, text: String },
     /// The number part is not a decimal-comma number.
@@ -58,8 +58,9 @@ pub struct SpectralName {
 pub fn parse_channel_name(name: &str) -> Result<Option<SpectralName>, ChannelError> {
     let tokens: Vec<&str> = name.split('.').collect();
     let n = tokens.len();
-    // Bispectral: …T.<λi>.<λo>
-    if n >= 3 && tokens[n - 3] == "T" && looks_like_wavelength(tokens[n - 2]) && looks_like_wavelength(tokens[n - 1]) {
+    // Bispectral: …T.<λi>.<λo>; an empty λi (`T..550nm`, `T..nm`) is a malformed bispectral name.
+    let input_token = |t: &str| t.is_empty() || looks_like_wavelength(t);
+    if n >= 3 && tokens[n - 3] == "T" && input_token(tokens[n - 2]) && looks_like_wavelength(tokens[n - 1]) {
         let (lambda_in, unit) = parse_wavelength(name, tokens[n - 2])?;
         let (lambda_out, _) = parse_wavelength(name, tokens[n - 1])?;
         let layer = tokens[..n - 3].join(".");
@@ -118,6 +119,9 @@ const SI_PREFIXES: [(&str, i32); 20] = [
 /// `<number><prefix><m|Hz>` → (nm, unit text). A frequency ν becomes λ = c/ν (Fichet et al. §3.1).
 fn parse_wavelength(channel: &str, text: &str) -> Result<(f64, String), ChannelError> {
     let err_text = || text.to_string();
+    if text.is_empty() {
+        return Err(ChannelError::EmptyNumber { channel: channel.to_string(), text: err_text() });
+    }
     let (rest, is_hz) = if let Some(r) = text.strip_suffix("Hz") {
         (r, true)
     } else if let Some(r) = text.strip_suffix('m') {
@@ -217,6 +221,8 @@ mod tests {
         assert_eq!(msg("S0.nm"), "channel `S0.nm`: the wavelength `nm` has no digits");
         assert_eq!(msg("S0.,nm"), "channel `S0.,nm`: the wavelength `,nm` has no digits");
         assert_eq!(msg("T.m"), "channel `T.m`: the wavelength `m` has no digits");
+        assert_eq!(msg("T..nm"), "channel `T..nm`: the wavelength `` has no digits");
+        assert_eq!(msg("T..550nm"), "channel `T..550nm`: the wavelength `` has no digits");
         assert_eq!(
             msg("S0.550"),
             "channel `S0.550`: the wavelength `550` has no unit (expected m or Hz with an SI prefix, e.g. nm)"
