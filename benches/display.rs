@@ -14,6 +14,7 @@ use rayon::prelude::*;
 use spectone::core::cmf::Observer;
 use spectone::core::colorspace::Primaries;
 use spectone::core::display::{render, DisplaySettings, EXPORT_INVALID};
+use spectone::core::exposure::Exposure;
 use spectone::core::gamut::GamutStrategy;
 use spectone::core::image::XyzImage;
 use spectone::core::scene::SeedScene;
@@ -28,7 +29,13 @@ fn xyz(width: usize, height: usize) -> XyzImage {
 }
 
 fn settings(gamut: GamutStrategy, transfer: Transfer) -> DisplaySettings {
-    DisplaySettings { k: ToneK::new(0.01).expect("positive"), primaries: Primaries::Seed, gamut, transfer }
+    DisplaySettings {
+        k: ToneK::new(0.01).expect("positive"),
+        exposure: Exposure::NONE,
+        primaries: Primaries::Seed,
+        gamut,
+        transfer,
+    }
 }
 
 fn stages(c: &mut Criterion) {

@@ -18,7 +18,7 @@ use spectone::core::exr::{
 };
 use spectone::core::illuminant::Illuminant;
 use spectone::core::pipeline::{compute_xyz, XyzOptions};
-use spectone::core::source::{OpenOptions, Source};
+use spectone::core::source::{OpenOptions, Opened, Source};
 
 fn sample(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples").join(name)
@@ -718,19 +718,19 @@ fn info_xyz_and_convert_work_from_the_command_line() {
 
 #[test]
 fn opening_a_source_reports_progress_and_can_be_cancelled() {
-    // The viewer opens files through `Source::open_with_progress`: the fractions reach 1 in order,
+    // The viewer opens files through `Opened::open`: the fractions reach 1 in order,
     // and a `Break` ends the open with the EXR reader's Cancelled error, naming the file.
     let path = sample("cornell_box_31.exr");
     let mut seen = Vec::new();
-    let source = Source::open_with_progress(&path, &OpenOptions::default(), &mut |p| {
+    let opened = Opened::open(&path, &OpenOptions::default(), &mut |p| {
         seen.push(p);
         ControlFlow::Continue(())
     })
     .unwrap();
-    assert_eq!(source.size(), (256, 256));
+    assert_eq!(opened.source.size(), (256, 256));
     assert!(seen.windows(2).all(|w| w[0] <= w[1]), "{seen:?}");
     assert_eq!(seen.last().copied(), Some(1.0));
-    let err = Source::open_with_progress(&path, &OpenOptions::default(), &mut |_| ControlFlow::Break(())).unwrap_err();
+    let err = Opened::open(&path, &OpenOptions::default(), &mut |_| ControlFlow::Break(())).unwrap_err();
     assert!(matches!(err, spectone::core::source::SourceError::Exr(ExrError::Cancelled { .. })), "{err}");
     assert!(err.to_string().contains("cornell_box_31.exr"), "{err}");
 }

@@ -11,6 +11,7 @@ use spectone::core::bins::{bin_weights, Bin, BinError, Bins};
 use spectone::core::cmf::Observer;
 use spectone::core::colorspace::{mul, Primaries};
 use spectone::core::display::{render, trace_pixel, DisplaySettings, DisplayStats};
+use spectone::core::exposure::Exposure;
 use spectone::core::gamut::{compress_aces, oklch_css, out_of_gamut, GamutStrategy, ACES_THRESHOLDS, OKLCH_JND};
 use spectone::core::image::{Quantity, SpectralImage, XyzImage};
 use spectone::core::oklab::OklabSpace;
@@ -25,7 +26,13 @@ fn k(v: f64) -> ToneK {
 }
 
 fn settings(kv: f64, gamut: GamutStrategy) -> DisplaySettings {
-    DisplaySettings { k: k(kv), primaries: Primaries::Seed, gamut, transfer: Transfer::Linear }
+    DisplaySettings {
+        k: k(kv),
+        exposure: Exposure::NONE,
+        primaries: Primaries::Seed,
+        gamut,
+        transfer: Transfer::Linear,
+    }
 }
 
 fn in_unit_cube(rgb: [f64; 3]) -> bool {

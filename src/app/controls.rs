@@ -8,6 +8,7 @@ use super::Command;
 use crate::core::cmf::Observer;
 use crate::core::colorspace::Primaries;
 use crate::core::export::BitDepth;
+use crate::core::exposure::{Exposure, MAX_STOPS};
 use crate::core::illuminant::Illuminant;
 use crate::core::method::IntegrationMethod;
 use crate::core::tonemap::ToneK;
@@ -23,6 +24,9 @@ pub const K_RANGE: (f64, f64) = (0.001, 100.0);
 pub const K_SLIDER: &str = "k (log scale)";
 /// Accessible label of the typed k field.
 pub const K_FIELD: &str = "k value";
+
+/// Label of the exposure field (unique, for tests and screen readers).
+pub const EXPOSURE_FIELD: &str = "exposure";
 
 /// The slider range for an image whose auto k is `auto`: [`K_RANGE`], widened by a factor 2
 /// beyond `auto` when it lies outside. Example: auto 1e-4 → (5e-5, 100).
@@ -56,6 +60,8 @@ pub struct ImageFacts {
     pub integrate_ms: Option<f64>,
     /// Whether there is an image to export.
     pub exportable: bool,
+    /// The shown file's `EV` attribute (0 without one).
+    pub file_exposure: Exposure,
 }
 
 impl Controls {
@@ -112,6 +118,7 @@ impl Controls {
         if let Some(e) = &self.k_text_error {
             ui.colored_label(ui.visuals().error_fg_color, e);
         }
+        exposure_row(ui, state, facts.file_exposure);
 
         ui.separator();
         ui.heading("Gamut");
@@ -206,6 +213,28 @@ impl Controls {
         });
         commands
     }
+}
+
+/// The exposure before the tone map: the file's `EV`, or a typed number of stops.
+fn exposure_row(ui: &mut egui::Ui, state: &mut ViewState, file: Exposure) {
+    ui.horizontal(|ui| {
+        let mut stops = if state.exposure_from_file { file.stops() } else { state.exposure.stops() };
+        let value = egui::DragValue::new(&mut stops).range(-MAX_STOPS..=MAX_STOPS).speed(0.05).suffix(" EV");
+        let label = ui.label(EXPOSURE_FIELD);
+        let r = ui.add_enabled(!state.exposure_from_file, value).labelled_by(label.id);
+        if r.changed() {
+            if let Ok(e) = Exposure::new(stops) {
+                state.exposure = e;
+            }
+        }
+        let from_file = ui.checkbox(&mut state.exposure_from_file, "from file");
+        if from_file.changed() && !state.exposure_from_file {
+            state.exposure = file; // start typing from what is on screen
+        }
+        from_file.on_hover_text(format!(
+            "the EV attribute of a spectral EXR (Fichet et al. 2021), here {file} EV: XYZ × 2^EV before the tone map"
+        ));
+    });
 }
 
 fn set_k(state: &mut ViewState, v: f64) {

@@ -119,6 +119,7 @@ pub fn show(ui: &mut egui::Ui, source: &Source, report: Option<&PixelReport>) {
 mod tests {
     use super::*;
     use crate::core::colorspace::Primaries;
+    use crate::core::exposure::Exposure;
     use crate::core::gamut::GamutStrategy;
     use crate::core::tonemap::ToneK;
     use crate::core::transfer::Transfer;
@@ -130,6 +131,7 @@ mod tests {
         let img = XyzImage::new(2, 1, vec![[0.0; 3], [1.0; 3]]).unwrap();
         let settings = DisplaySettings {
             k: ToneK::new(1.0).unwrap(),
+            exposure: Exposure::NONE,
             primaries: Primaries::Seed,
             gamut: GamutStrategy::Clamp,
             transfer: Transfer::Linear,

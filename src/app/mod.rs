@@ -25,10 +25,9 @@ use self::files::{FileDialogs, Purpose};
 use self::inspector::PixelReport;
 use self::state::{mapping_strategies, GamutMode, ViewState};
 use self::viewer::{Viewer, IMAGE_SAMPLING};
-use self::worker::{Frame, ImageRef, Reply, Worker};
-use crate::core::display::DisplaySettings;
+use self::worker::{Frame, ImageRef, Reply, Request, Worker};
+use crate::core::exposure::Exposure;
 use crate::core::image::Quantity;
-use crate::core::pipeline::XyzOptions;
 use crate::core::scene::SeedScene;
 use crate::core::source::Source;
 use crate::core::tonemap::{auto_k, DEFAULT_KEY};
@@ -75,16 +74,30 @@ pub enum Command {
     Cancel,
 }
 
-/// Measured times of the last update, for the status bar.
+/// Measured times of the UI thread, for the status bar (the worker's are in [`Frame::timings`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Measured {
-    /// `TextureHandle::set` of the last frame.
-    pub upload: Duration,
-    /// From the settings change to the texture being set.
-    pub latency: Duration,
-    /// CPU time of the last UI frame.
+    /// CPU time of the last UI frame (layout only; painting follows).
     pub frame: Duration,
+    /// Time from one frame's start to the next while frames follow each other: the paint
+    /// cadence, the most a new texture waits to be on screen.
+    pub interval: Option<Duration>,
+    /// Start of the last frame.
+    last_start: Option<Instant>,
 }
+
+impl Measured {
+    /// Notes the start of a frame.
+    fn frame_started(&mut self, now: Instant) {
+        if let Some(gap) = self.last_start.map(|t| now - t).filter(|gap| *gap < CONTINUOUS_FRAMES) {
+            self.interval = Some(gap);
+        }
+        self.last_start = Some(now);
+    }
+}
+
+/// Frames closer than this count as one stream of repaints (an idle gap is not a frame interval).
+const CONTINUOUS_FRAMES: Duration = Duration::from_millis(250);
 
 /// The viewer application.
 pub struct SpectoneApp {
@@ -92,8 +105,8 @@ pub struct SpectoneApp {
     pub state: ViewState,
     /// The conversion thread.
     pub worker: Worker,
-    /// The image texture, allocated once and updated in place.
-    pub texture: Option<TextureHandle>,
+    /// The image texture, allocated once and updated in place by the worker.
+    pub texture: TextureHandle,
     /// The chromaticity histogram texture.
     pub chroma_texture: Option<TextureHandle>,
     /// The frame on screen (texture pixels, cached XYZ, stats).
@@ -122,7 +135,7 @@ pub struct SpectoneApp {
     pub measured: Measured,
     /// Where the status bar was drawn (tests mask its changing numbers).
     pub status_rect: Option<egui::Rect>,
-    last_request: Option<(ImageRef, XyzOptions, DisplaySettings)>,
+    last_request: Option<Request>,
     ctx: egui::Context,
 }
 
@@ -141,12 +154,14 @@ impl SpectoneApp {
     pub fn with_state(ctx: &egui::Context, state: ViewState, file: Option<PathBuf>) -> std::io::Result<Self> {
         add_fallback_font(ctx);
         let repaint = ctx.clone();
-        let worker = Worker::spawn(move || repaint.request_repaint())?;
+        // Allocated once; the worker writes every frame into it (see `worker`).
+        let texture = ctx.load_texture("image", egui::ColorImage::filled([1, 1], egui::Color32::BLACK), IMAGE_SAMPLING);
+        let worker = Worker::spawn(move || repaint.request_repaint(), Some(texture.clone()))?;
         let image = file.map_or(ImageRef::Seed(SeedScene::default()), ImageRef::File);
         Ok(Self {
             state,
             worker,
-            texture: None,
+            texture,
             chroma_texture: None,
             frame: None,
             image,
@@ -184,7 +199,7 @@ impl SpectoneApp {
 
     /// The pixels last uploaded into the image texture.
     pub fn texture_pixels(&self) -> Option<&egui::ColorImage> {
-        self.frame.as_ref().map(|f| &f.texture)
+        self.frame.as_ref().map(|f| &*f.texture)
     }
 
     /// The image on screen.
@@ -193,9 +208,14 @@ impl SpectoneApp {
     }
 
     fn submit_if_changed(&mut self) {
-        let want = (self.image.clone(), self.state.xyz_options(), self.state.display_settings());
+        let want = Request {
+            image: self.image.clone(),
+            xyz: self.state.xyz_options(),
+            settings: self.state.display_settings(),
+            exposure_from_file: self.state.exposure_from_file,
+        };
         if self.last_request.as_ref() != Some(&want) {
-            self.worker.submit(want.0.clone(), want.1.clone(), want.2);
+            self.worker.submit(want.clone());
             self.last_request = Some(want);
         }
     }
@@ -227,13 +247,6 @@ impl SpectoneApp {
         if self.frame.as_ref().is_some_and(|f| f.job.id > frame.job.id) {
             return; // an older answer overtaken by a newer one
         }
-        let t = Instant::now();
-        match &mut self.texture {
-            Some(texture) => texture.set(frame.texture.clone(), IMAGE_SAMPLING),
-            None => self.texture = Some(self.ctx.load_texture("image", frame.texture.clone(), IMAGE_SAMPLING)),
-        }
-        self.measured.upload = t.elapsed();
-        self.measured.latency = frame.job.requested.elapsed();
         let new_histogram = self.frame.as_ref().is_none_or(|f| !std::sync::Arc::ptr_eq(&f.chroma, &frame.chroma));
         if new_histogram {
             chromaticity::upload(&self.ctx, &mut self.chroma_texture, &frame.chroma);
@@ -251,7 +264,8 @@ impl SpectoneApp {
 
     fn auto_k(&self) -> Option<f64> {
         let frame = self.frame.as_ref()?;
-        auto_k(&frame.xyz.xyz, DEFAULT_KEY).ok().map(|k| k.get())
+        // Chosen on the exposed image; the slider holds the k before exposure.
+        auto_k(&frame.xyz.xyz, DEFAULT_KEY).ok().map(|k| frame.job.settings.exposure.unscale_k(k).get())
     }
 
     fn image_name(&self) -> String {
@@ -306,11 +320,13 @@ impl SpectoneApp {
                 };
                 self.start_export(job);
             }
-            Command::AutoK => match self.frame.as_ref().map(|f| auto_k(&f.xyz.xyz, DEFAULT_KEY)) {
-                Some(Ok(k)) => self.state.k = k,
-                Some(Err(e)) => self.error = Some(e.to_string()),
-                None => {}
-            },
+            Command::AutoK => {
+                match self.frame.as_ref().map(|f| (auto_k(&f.xyz.xyz, DEFAULT_KEY), f.job.settings.exposure)) {
+                    Some((Ok(k), exposure)) => self.state.k = exposure.unscale_k(k),
+                    Some((Err(e), _)) => self.error = Some(e.to_string()),
+                    None => {}
+                }
+            }
             Command::Cancel => self.worker.cancel(),
         }
     }
@@ -457,18 +473,22 @@ impl SpectoneApp {
                 "integrate {integrate} · tone+matrix+gamut {:.1} ms · pack {:.1} ms · upload {:.1} ms",
                 ms(frame.timings.display),
                 ms(frame.timings.pack),
-                ms(self.measured.upload)
+                ms(frame.timings.upload)
             ));
             ui.separator();
-            ui.label(format!("change → texture {:.1} ms", ms(self.measured.latency)))
-                .on_hover_text("from the settings change to the new texture being set, measured");
+            ui.label(format!("change → texture {:.1} ms", ms(frame.timings.latency))).on_hover_text(
+                "from the settings change to the new texture being set by the worker, measured; \
+                 it is on screen with the next frame painted",
+            );
             ui.separator();
             ui.label(format!("out of gamut {:.1}%", 100.0 * frame.stats.out_of_gamut_share()));
             if frame.stats.nonfinite > 0 {
                 ui.label(format!("· {} non-finite pixels (magenta)", frame.stats.nonfinite));
             }
             ui.separator();
-            ui.label(format!("frame {:.1} ms", ms(self.measured.frame)));
+            let interval = self.measured.interval.map_or("–".to_string(), |d| format!("{:.1} ms", ms(d)));
+            ui.label(format!("frame {:.1} ms · interval {interval}", ms(self.measured.frame)))
+                .on_hover_text("UI layout time of the last frame · time between frames while repainting");
         });
         self.status_rect = Some(response.response.rect);
     }
@@ -573,6 +593,7 @@ fn path_command(purpose: Purpose, path: PathBuf) -> Command {
 impl eframe::App for SpectoneApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let started = Instant::now();
+        self.measured.frame_started(started);
         let ctx = ui.ctx().clone();
         let replies = self.worker.poll();
         self.apply(replies);
@@ -608,16 +629,19 @@ impl eframe::App for SpectoneApp {
                         .as_ref()
                         .map(|f| f.xyz.stages.iter().map(|s| s.duration.as_secs_f64() * 1e3).sum::<f64>()),
                     exportable: self.frame.is_some(),
+                    file_exposure: self.frame.as_ref().map_or(Exposure::NONE, |f| f.file_exposure),
                 };
                 commands.extend(self.controls.show(ui, &mut self.state, &facts));
                 self.messages(ui, &mut commands);
             });
         });
+        // A control changed: send the job now, not after laying out the rest of the window.
+        self.submit_if_changed();
         egui::Panel::right("inspector").resizable(true).default_size(340.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| self.right_panel(ui));
         });
         egui::CentralPanel::no_frame().show(ui, |ui| {
-            self.hovered = self.viewer.show(ui, self.texture.as_ref());
+            self.hovered = self.viewer.show(ui, self.frame.as_ref().map(|_| &self.texture));
         });
         commands.extend(self.overlays(&ctx));
 

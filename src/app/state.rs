@@ -13,6 +13,7 @@ use crate::core::cmf::Observer;
 use crate::core::colorspace::Primaries;
 use crate::core::display::DisplaySettings;
 use crate::core::export::BitDepth;
+use crate::core::exposure::Exposure;
 use crate::core::gamut::GamutStrategy;
 use crate::core::illuminant::Illuminant;
 use crate::core::pipeline::XyzOptions;
@@ -38,6 +39,10 @@ pub enum GamutMode {
 pub struct ViewState {
     /// Tone-map parameter.
     pub k: ToneK,
+    /// Show each file at the exposure its `EV` attribute asks for.
+    pub exposure_from_file: bool,
+    /// The exposure used when `exposure_from_file` is off.
+    pub exposure: Exposure,
     /// The gamut toggle.
     pub gamut_mode: GamutMode,
     /// The strategy used when the toggle is on "map" (any of `GamutStrategy::ALL` but clamp).
@@ -64,6 +69,8 @@ impl Default for ViewState {
     fn default() -> Self {
         Self {
             k: ToneK::new(1.0).expect("1 is a positive finite k"),
+            exposure_from_file: true,
+            exposure: Exposure::NONE,
             gamut_mode: GamutMode::Clamp,
             mapping: mapping_strategies().next(),
             primaries: Primaries::Seed,
@@ -92,9 +99,16 @@ impl ViewState {
         }
     }
 
-    /// The display stages' settings.
+    /// The display stages' settings; with `exposure_from_file` the worker replaces the exposure
+    /// by the file's.
     pub fn display_settings(&self) -> DisplaySettings {
-        DisplaySettings { k: self.k, primaries: self.primaries, gamut: self.gamut(), transfer: self.transfer }
+        DisplaySettings {
+            k: self.k,
+            exposure: self.exposure,
+            primaries: self.primaries,
+            gamut: self.gamut(),
+            transfer: self.transfer,
+        }
     }
 
     /// The options that decide XYZ.

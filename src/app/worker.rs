@@ -3,8 +3,10 @@
 //! Latest request wins: before working, the thread drains its queue and keeps only the newest
 //! job, so while the k slider is dragged stale requests are dropped, not queued. It caches the
 //! opened source and its XYZ per (image, observer, illuminant); a k, gamut, primaries or transfer
-//! change reruns only the display stages and the packing into texture bytes. Every reply wakes
-//! the UI with `request_repaint`. A panic in the pipeline is caught and reported as an error;
+//! change reruns only the display stages and the packing into texture bytes. The worker sets the
+//! image texture itself (`TextureHandle::set` is thread-safe; egui uploads the delta with the
+//! next frame it paints), so a slider change reaches the texture without waiting for the UI
+//! thread to finish painting the frame it is in. Every reply wakes the UI with `request_repaint`. A panic in the pipeline is caught and reported as an error;
 //! the cache is then dropped so the next job starts clean.
 
 use std::ops::ControlFlow;
@@ -16,12 +18,16 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use egui::TextureHandle;
+
 use super::chromaticity::ChromaHistogram;
+use super::viewer::IMAGE_SAMPLING;
 use crate::core::display::{DisplaySettings, DisplayStats};
+use crate::core::exposure::Exposure;
 use crate::core::exr::ExrError;
 use crate::core::pipeline::{compute_xyz, XyzOptions, XyzStage};
 use crate::core::scene::SeedScene;
-use crate::core::source::{OpenOptions, Source, SourceError};
+use crate::core::source::{OpenOptions, Opened, Source, SourceError};
 use crate::core::texture::render_rgba8;
 
 /// Colour of pixels whose XYZ is not finite (NaN/∞ input): magenta, never a plausible colour.
@@ -55,10 +61,25 @@ pub struct Job {
     pub image: ImageRef,
     /// Options that decide XYZ.
     pub xyz: XyzOptions,
-    /// The display stages' settings.
+    /// The display stages' settings (in a frame: the ones used, with the file's exposure).
     pub settings: DisplaySettings,
+    /// Replace `settings.exposure` by the file's `EV`.
+    pub exposure_from_file: bool,
     /// When the UI asked (for the change-to-texture latency).
     pub requested: Instant,
+}
+
+/// What the UI asks for; equal requests need no new job.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request {
+    /// The image.
+    pub image: ImageRef,
+    /// Options that decide XYZ.
+    pub xyz: XyzOptions,
+    /// The display stages' settings.
+    pub settings: DisplaySettings,
+    /// Replace `settings.exposure` by the file's `EV`.
+    pub exposure_from_file: bool,
 }
 
 /// How long each stage of one frame took.
@@ -70,6 +91,10 @@ pub struct Timings {
     pub display: Duration,
     /// Packing into RGBA texture bytes.
     pub pack: Duration,
+    /// `TextureHandle::set` (zero when the worker has no texture, as in tests).
+    pub upload: Duration,
+    /// From the request to the new texture being set.
+    pub latency: Duration,
 }
 
 /// A converted image, ready to upload.
@@ -77,12 +102,14 @@ pub struct Timings {
 pub struct Frame {
     /// The job this answers.
     pub job: Job,
-    /// Texture pixels.
-    pub texture: egui::ColorImage,
+    /// Texture pixels (shared with the texture itself).
+    pub texture: Arc<egui::ColorImage>,
     /// Cached XYZ, for the inspector and auto k.
     pub xyz: Arc<XyzStage>,
     /// The opened source, for the inspector's spectrum.
     pub source: Arc<Source>,
+    /// The file's `EV` attribute (0 without one).
+    pub file_exposure: Exposure,
     /// Chromaticities of the image against the current primaries.
     pub chroma: Arc<ChromaHistogram>,
     /// Counts from the display stages.
@@ -143,15 +170,16 @@ pub struct Worker {
 }
 
 impl Worker {
-    /// Starts the thread; `repaint` is called after every reply and progress change.
-    pub fn spawn(repaint: impl Fn() + Send + 'static) -> std::io::Result<Self> {
+    /// Starts the thread; `repaint` is called after every reply and progress change. Frames are
+    /// written into `texture` when given.
+    pub fn spawn(repaint: impl Fn() + Send + 'static, texture: Option<TextureHandle>) -> std::io::Result<Self> {
         let (job_tx, job_rx) = mpsc::channel();
         let (reply_tx, reply_rx) = mpsc::channel();
         let shared = Arc::new(Shared::default());
         let thread_shared = Arc::clone(&shared);
         let thread = std::thread::Builder::new()
             .name("spectone-worker".into())
-            .spawn(move || run(&job_rx, &reply_tx, &thread_shared, &repaint))?;
+            .spawn(move || run(&job_rx, &reply_tx, &thread_shared, &repaint, texture))?;
         Ok(Self {
             jobs: Some(job_tx),
             replies: reply_rx,
@@ -164,9 +192,10 @@ impl Worker {
     }
 
     /// Sends a request; any older request not yet started is dropped by the worker.
-    pub fn submit(&mut self, image: ImageRef, xyz: XyzOptions, settings: DisplaySettings) -> u64 {
+    pub fn submit(&mut self, request: Request) -> u64 {
         self.next_id += 1;
-        let job = Job { id: self.next_id, image, xyz, settings, requested: Instant::now() };
+        let Request { image, xyz, settings, exposure_from_file } = request;
+        let job = Job { id: self.next_id, image, xyz, settings, exposure_from_file, requested: Instant::now() };
         self.shared.cancel.store(false, Ordering::SeqCst);
         let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
         if sent {
@@ -243,7 +272,7 @@ impl Drop for Worker {
 /// The cache the thread keeps between jobs.
 #[derive(Default)]
 struct Cache {
-    source: Option<(ImageRef, Arc<Source>)>,
+    source: Option<(ImageRef, Arc<Source>, Exposure)>,
     xyz: Option<(ImageRef, XyzOptions, Arc<XyzStage>)>,
     chroma: Option<(ImageRef, XyzOptions, crate::core::colorspace::Primaries, Arc<ChromaHistogram>)>,
 }
@@ -251,14 +280,20 @@ struct Cache {
 /// Stops a job when the user pressed cancel.
 struct Cancelled;
 
-fn run(jobs: &Receiver<Job>, replies: &Sender<Reply>, shared: &Shared, repaint: &dyn Fn()) {
+fn run(
+    jobs: &Receiver<Job>,
+    replies: &Sender<Reply>,
+    shared: &Shared,
+    repaint: &dyn Fn(),
+    mut texture: Option<TextureHandle>,
+) {
     let mut cache = Cache::default();
     while let Ok(mut job) = jobs.recv() {
         // Latest request wins: skip everything that queued up behind this one.
         while let Ok(newer) = jobs.try_recv() {
             job = newer;
         }
-        let outcome = catch_unwind(AssertUnwindSafe(|| process(&job, &mut cache, shared, repaint)));
+        let outcome = catch_unwind(AssertUnwindSafe(|| process(&job, &mut cache, shared, repaint, texture.as_mut())));
         shared.set_progress(None);
         let reply = match outcome {
             Ok(Ok(frame)) => Reply::Frame(Box::new(frame)),
@@ -286,7 +321,13 @@ enum JobError {
     Failed(String),
 }
 
-fn process(job: &Job, cache: &mut Cache, shared: &Shared, repaint: &dyn Fn()) -> Result<Frame, JobError> {
+fn process(
+    job: &Job,
+    cache: &mut Cache,
+    shared: &Shared,
+    repaint: &dyn Fn(),
+    texture: Option<&mut TextureHandle>,
+) -> Result<Frame, JobError> {
     let checkpoint = |what: Option<String>| {
         if shared.cancel.load(Ordering::SeqCst) {
             return Err(JobError::Cancelled(Cancelled));
@@ -298,13 +339,13 @@ fn process(job: &Job, cache: &mut Cache, shared: &Shared, repaint: &dyn Fn()) ->
         Ok(())
     };
     let mut integrate = None;
-    let source = match &cache.source {
-        Some((image, source)) if *image == job.image => Arc::clone(source),
+    let (source, file_exposure) = match &cache.source {
+        Some((image, source, exposure)) if *image == job.image => (Arc::clone(source), *exposure),
         _ => {
             checkpoint(Some(format!("opening {}", job.image.name())))?;
             let t = Instant::now();
-            let source = Arc::new(match &job.image {
-                ImageRef::Seed(scene) => Source::Seed(*scene),
+            let opened = match &job.image {
+                ImageRef::Seed(scene) => Opened { source: Source::Seed(*scene), exposure: Exposure::NONE },
                 ImageRef::File(path) => {
                     // Progress and cancel inside the read, not only between stages.
                     let mut on_progress = |fraction: f64| {
@@ -314,20 +355,25 @@ fn process(job: &Job, cache: &mut Cache, shared: &Shared, repaint: &dyn Fn()) ->
                             Err(_) => ControlFlow::Break(()),
                         }
                     };
-                    match Source::open_with_progress(path, &OpenOptions::default(), &mut on_progress) {
-                        Ok(source) => source,
+                    match Opened::open(path, &OpenOptions::default(), &mut on_progress) {
+                        Ok(opened) => opened,
                         Err(SourceError::Exr(ExrError::Cancelled { .. })) => {
                             return Err(JobError::Cancelled(Cancelled))
                         }
                         Err(e) => return Err(JobError::Failed(e.to_string())),
                     }
                 }
-            });
+            };
             integrate = Some(t.elapsed());
-            cache.source = Some((job.image.clone(), Arc::clone(&source)));
-            source
+            let source = Arc::new(opened.source);
+            cache.source = Some((job.image.clone(), Arc::clone(&source), opened.exposure));
+            (source, opened.exposure)
         }
     };
+    let mut job = job.clone();
+    if job.exposure_from_file {
+        job.settings.exposure = file_exposure;
+    }
     let xyz = match &cache.xyz {
         Some((image, options, xyz)) if *image == job.image && *options == job.xyz => Arc::clone(xyz),
         _ => {
@@ -345,8 +391,14 @@ fn process(job: &Job, cache: &mut Cache, shared: &Shared, repaint: &dyn Fn()) ->
     let (rgba, stats) = render_rgba8(&xyz.xyz, &job.settings, NONFINITE_MARKER);
     let display = t.elapsed();
     let t = Instant::now();
-    let texture = egui::ColorImage::from_rgba_unmultiplied([xyz.xyz.width(), xyz.xyz.height()], &rgba);
+    let image = Arc::new(egui::ColorImage::from_rgba_unmultiplied([xyz.xyz.width(), xyz.xyz.height()], &rgba));
     let pack = t.elapsed();
+    let t = Instant::now();
+    if let Some(handle) = texture {
+        handle.set(Arc::clone(&image), IMAGE_SAMPLING);
+    }
+    let upload = t.elapsed();
+    let latency = job.requested.elapsed();
     let chroma = match &cache.chroma {
         Some((image, options, primaries, chroma))
             if *image == job.image && *options == job.xyz && *primaries == job.settings.primaries =>
@@ -359,13 +411,15 @@ fn process(job: &Job, cache: &mut Cache, shared: &Shared, repaint: &dyn Fn()) ->
             chroma
         }
     };
-    Ok(Frame { job: job.clone(), texture, xyz, source, chroma, stats, timings: Timings { integrate, display, pack } })
+    let timings = Timings { integrate, display, pack, upload, latency };
+    Ok(Frame { job, texture: image, xyz, source, file_exposure, chroma, stats, timings })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::core::colorspace::Primaries;
+    use crate::core::exposure::Exposure;
     use crate::core::gamut::GamutStrategy;
     use crate::core::tonemap::ToneK;
     use crate::core::transfer::Transfer;
@@ -373,10 +427,15 @@ mod tests {
     fn settings(k: f64) -> DisplaySettings {
         DisplaySettings {
             k: ToneK::new(k).unwrap(),
+            exposure: Exposure::NONE,
             primaries: Primaries::Seed,
             gamut: GamutStrategy::Clamp,
             transfer: Transfer::Linear,
         }
+    }
+
+    fn request(image: ImageRef, settings: DisplaySettings) -> Request {
+        Request { image, xyz: XyzOptions::default(), settings, exposure_from_file: true }
     }
 
     fn seed(w: usize, h: usize) -> ImageRef {
@@ -385,15 +444,14 @@ mod tests {
 
     #[test]
     fn latest_request_wins_and_xyz_is_cached() {
-        let mut worker = Worker::spawn(|| {}).unwrap();
-        let first = worker.submit(seed(256, 256), XyzOptions::default(), settings(1.0));
+        let mut worker = Worker::spawn(|| {}, None).unwrap();
+        let first = worker.submit(request(seed(256, 256), settings(1.0)));
         let replies = worker.wait(Duration::from_secs(60));
         let Some(Reply::Frame(frame)) = replies.last() else { panic!("a frame") };
         assert_eq!(frame.job.id, first);
         assert!(frame.timings.integrate.is_some(), "first job computes XYZ");
 
-        let ids: Vec<u64> =
-            (1..=50).map(|i| worker.submit(seed(256, 256), XyzOptions::default(), settings(f64::from(i)))).collect();
+        let ids: Vec<u64> = (1..=50).map(|i| worker.submit(request(seed(256, 256), settings(f64::from(i))))).collect();
         let replies = worker.wait(Duration::from_secs(60));
         assert!(replies.len() < ids.len(), "stale requests are dropped: {} replies for 50 jobs", replies.len());
         let Some(Reply::Frame(last)) = replies.last() else { panic!("a frame") };
@@ -406,23 +464,54 @@ mod tests {
 
     #[test]
     fn a_panic_is_reported_and_the_worker_keeps_going() {
-        let mut worker = Worker::spawn(|| {}).unwrap();
+        let mut worker = Worker::spawn(|| {}, None).unwrap();
         // A 0×1 seed scene makes the core's `expect` fire: a real panic inside the pipeline.
-        worker.submit(seed(0, 1), XyzOptions::default(), settings(1.0));
+        worker.submit(request(seed(0, 1), settings(1.0)));
         let replies = worker.wait(Duration::from_secs(60));
         match replies.last() {
             Some(Reply::Error { message, .. }) => assert!(message.contains("panicked"), "{message}"),
             other => panic!("expected an error reply, got {other:?}"),
         }
-        worker.submit(seed(8, 8), XyzOptions::default(), settings(1.0));
+        worker.submit(request(seed(8, 8), settings(1.0)));
         assert!(matches!(worker.wait(Duration::from_secs(60)).last(), Some(Reply::Frame(_))));
         assert!(worker.is_running());
     }
 
     #[test]
+    fn the_files_ev_is_used_unless_the_user_typed_an_exposure() {
+        use exr::prelude::*;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("ev.exr");
+        let band = |name: &str| AnyChannel::new(Text::from(name), FlatSamples::F32(vec![1e-3]));
+        let mut attributes = LayerAttributes::default();
+        attributes.other.insert(Text::from("EV"), AttributeValue::F32(3.0));
+        let layer = Layer::new(
+            (1, 1),
+            attributes,
+            Encoding::UNCOMPRESSED,
+            AnyChannels::sort(SmallVec::from_vec(vec![band("S0.540,0nm"), band("S0.560,0nm")])),
+        );
+        Image::from_layer(layer).write().to_file(&path).unwrap();
+
+        let mut worker = Worker::spawn(|| {}, None).unwrap();
+        let image = ImageRef::File(path);
+        let typed = DisplaySettings { exposure: Exposure::new(-1.0).unwrap(), ..settings(1e-3) };
+        worker.submit(request(image.clone(), typed));
+        let reply = worker.wait(Duration::from_secs(60)).pop();
+        let Some(Reply::Frame(from_file)) = reply else { panic!("a frame, got {reply:?}") };
+        assert_eq!(from_file.file_exposure.stops(), 3.0);
+        assert_eq!(from_file.job.settings.exposure.stops(), 3.0, "the file's EV replaces the typed one");
+        worker.submit(Request { exposure_from_file: false, ..request(image, typed) });
+        let Some(Reply::Frame(own)) = worker.wait(Duration::from_secs(60)).pop() else { panic!("a frame") };
+        assert_eq!(own.job.settings.exposure.stops(), -1.0);
+        // 16× less light on screen: the exposed pixel is darker.
+        assert!(own.texture.pixels[0].g() < from_file.texture.pixels[0].g());
+    }
+
+    #[test]
     fn a_bad_file_is_an_error_naming_it() {
-        let mut worker = Worker::spawn(|| {}).unwrap();
-        worker.submit(ImageRef::File("/nonexistent/x.tiff".into()), XyzOptions::default(), settings(1.0));
+        let mut worker = Worker::spawn(|| {}, None).unwrap();
+        worker.submit(request(ImageRef::File("/nonexistent/x.tiff".into()), settings(1.0)));
         match worker.wait(Duration::from_secs(60)).last() {
             Some(Reply::Error { message, .. }) => assert!(message.contains("/nonexistent/x.tiff"), "{message}"),
             other => panic!("expected an error reply, got {other:?}"),

@@ -24,6 +24,7 @@ use crate::core::colorspace::{mul, Primaries, RgbSpace};
 use crate::core::delta_e::{delta_e_2000, lab_from_xyz};
 use crate::core::display::{render, DisplayImage, DisplaySettings, EXPORT_INVALID};
 use crate::core::export::{export_rgb8_png, write_atomically};
+use crate::core::exposure::Exposure;
 use crate::core::gamut::GamutStrategy;
 use crate::core::illuminant::Illuminant;
 use crate::core::image::{Quantity, SpectralImage, XyzImage};
@@ -109,6 +110,7 @@ pub fn run(args: &AccuracyArgs) -> Result<()> {
     let settings = |k: f64| -> Result<DisplaySettings> {
         Ok(DisplaySettings {
             k: ToneK::new(k)?,
+            exposure: Exposure::NONE,
             primaries: args.primaries,
             gamut: GamutStrategy::Clamp,
             transfer: Transfer::Linear,

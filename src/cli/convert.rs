@@ -45,7 +45,7 @@ pub fn run(args: &ConvertArgs) -> Result<()> {
     let Some(output) = &args.output else {
         bail!("missing output file: spectone convert IN OUT.exr (IN may be `seed`)");
     };
-    let size = match args.input.open()? {
+    let size = match args.input.open()?.source {
         Source::Seed(scene) => write_spectral_exr(&scene.binned(&args.bands), output, args.force)?,
         Source::Spectral(image) => write_spectral_exr(&image, output, args.force)?,
         Source::Bispectral(image) => write_bispectral_exr(&image, output, args.force)?,

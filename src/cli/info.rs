@@ -74,7 +74,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
             print_exr_header(&image);
             source_of(image)
         }
-        _ => args.input.open()?,
+        _ => args.input.open()?.source,
     };
     println!("input: {}", args.input.name());
     match &source {
@@ -141,7 +141,9 @@ fn print_exr_header(image: &ExrImage) {
         println!("emissive units: {units}");
     }
     if let Some(ev) = i.ev {
-        println!("EV: {ev} (exposure of the file's RGB preview; not applied to the spectral data)");
+        println!(
+            "EV: {ev} (exposure: `render`, `table` and the viewer show XYZ × 2^EV; `xyz` writes the physical values)"
+        );
     }
     println!("channels: {}", i.channels.len());
     println!("attributes:");

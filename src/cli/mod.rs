@@ -14,13 +14,14 @@ use crate::core::cmf::Observer;
 use crate::core::colorspace::Primaries;
 use crate::core::display::DisplaySettings;
 use crate::core::export::BitDepth;
+use crate::core::exposure::Exposure;
 use crate::core::gamut::GamutStrategy;
 use crate::core::illuminant::Illuminant;
 use crate::core::image::XyzImage;
 use crate::core::method::IntegrationMethod;
 use crate::core::pipeline::XyzOptions;
 use crate::core::scene::SeedScene;
-use crate::core::source::Source;
+use crate::core::source::{Opened, Source};
 use crate::core::tonemap::{auto_k, ToneK, DEFAULT_KEY};
 use crate::core::transfer::Transfer;
 
@@ -95,11 +96,13 @@ impl InputArgs {
         }
     }
 
-    /// Opens the input.
-    pub fn open(&self) -> Result<Source> {
+    /// Opens the input, with the file's exposure (0 EV for the seed scene).
+    pub fn open(&self) -> Result<Opened> {
         match &self.input {
-            Some(p) if !is_seed(p) => Ok(Source::open_with(p, &self.file.open_options())?),
-            _ => Ok(Source::Seed(self.size)),
+            Some(p) if !is_seed(p) => {
+                Ok(Opened::open(p, &self.file.open_options(), &mut |_| std::ops::ControlFlow::Continue(()))?)
+            }
+            _ => Ok(Opened { source: Source::Seed(self.size), exposure: Exposure::NONE }),
         }
     }
 
@@ -125,6 +128,10 @@ pub struct LookArgs {
     /// Encoding: linear (v·255, as the page did) or srgb (the sRGB curve).
     #[arg(long, default_value_t = Transfer::Linear)]
     pub transfer: Transfer,
+    /// Exposure in stops before the tone map (XYZ × 2^EV); default: the file's `EV` attribute,
+    /// 0 when it has none. `--exposure 0` shows the file unexposed.
+    #[arg(long, value_name = "EV", allow_hyphen_values = true, value_parser = parse_exposure)]
+    pub exposure: Option<Exposure>,
     /// Key for `--k auto` (Reinhard 2002): the grey the log-average luminance maps to.
     #[arg(long, default_value_t = DEFAULT_KEY, value_parser = parse_positive)]
     pub key: f64,
@@ -140,10 +147,20 @@ pub struct LookArgs {
 }
 
 impl LookArgs {
-    /// Display settings for a resolved k.
-    pub fn settings(&self, k: ToneK) -> DisplaySettings {
-        DisplaySettings { k, primaries: self.primaries, gamut: self.gamut, transfer: self.transfer }
+    /// The exposure to show: `--exposure`, else the file's.
+    pub fn exposure(&self, file: Exposure) -> Exposure {
+        self.exposure.unwrap_or(file)
     }
+
+    /// Display settings for a resolved k and exposure.
+    pub fn settings(&self, k: ToneK, exposure: Exposure) -> DisplaySettings {
+        DisplaySettings { k, exposure, primaries: self.primaries, gamut: self.gamut, transfer: self.transfer }
+    }
+}
+
+fn parse_exposure(s: &str) -> Result<Exposure, String> {
+    let stops: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number of stops"))?;
+    Exposure::new(stops).map_err(|e| e.to_string())
 }
 
 /// A `--k` value: a positive number, or `auto`.
@@ -156,11 +173,12 @@ pub enum KChoice {
 }
 
 impl KChoice {
-    /// Resolves `auto` against the image.
-    pub fn resolve(self, xyz: &XyzImage, key: f64) -> Result<ToneK> {
+    /// Resolves `auto` against the image as exposed by `exposure`, so the log-average
+    /// luminance lands on the key whatever the EV.
+    pub fn resolve(self, xyz: &XyzImage, key: f64, exposure: Exposure) -> Result<ToneK> {
         match self {
             KChoice::Fixed(k) => Ok(k),
-            KChoice::Auto => Ok(auto_k(xyz, key)?),
+            KChoice::Auto => Ok(exposure.unscale_k(auto_k(xyz, key)?)),
         }
     }
 }

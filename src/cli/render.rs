@@ -9,6 +9,7 @@ use clap::Args;
 use super::{human_size, InputArgs, KChoice, LookArgs};
 use crate::core::display::{DisplaySettings, DisplayStats};
 use crate::core::export::{export_image, BitDepth, ExportOptions};
+use crate::core::exposure::Exposure;
 use crate::core::pipeline::{compute_xyz, render_timed};
 
 /// Arguments of `spectone render`.
@@ -32,16 +33,21 @@ pub struct RenderArgs {
 /// Runs `spectone render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
     let started = Instant::now();
-    let source = args.input.open()?;
+    let opened = args.input.open()?;
+    let source = opened.source;
+    let exposure = args.look.exposure(opened.exposure);
     let (width, height) = source.size();
     // Long work on a terminal shows what is running (indicatif draws nothing off a terminal).
     let spinner = (width * height >= LARGE_IMAGE_PIXELS).then(|| stage_spinner("computing XYZ"));
     let xyz = compute_xyz(&source, &args.input.xyz_options()).map_err(anyhow::Error::msg)?;
-    let k = args.k.resolve(&xyz.xyz, args.look.key)?;
-    if args.k == KChoice::Auto {
-        println!("k auto: {k} (key {} / log-average Y)", args.look.key);
+    if exposure != Exposure::NONE {
+        println!("{}", exposure_line(exposure, opened.exposure, args.look.exposure.is_some()));
     }
-    let settings = args.look.settings(k);
+    let k = args.k.resolve(&xyz.xyz, args.look.key, exposure)?;
+    if args.k == KChoice::Auto {
+        println!("k auto: {k} (key {} / log-average Y of the exposed image)", args.look.key);
+    }
+    let settings = args.look.settings(k, exposure);
     spinner.iter().for_each(|s| s.set_message("tone map, matrix, gamut"));
     let (image, stats, display_stage) = render_timed(&xyz.xyz, &settings);
     spinner.iter().for_each(|s| s.set_message(format!("writing {}", args.output.display())));
@@ -60,6 +66,16 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
     report_written(&args.output, size, started, &stats);
     Ok(())
+}
+
+/// Says which exposure is applied and where it came from.
+pub fn exposure_line(shown: Exposure, file: Exposure, typed: bool) -> String {
+    let from = if typed { "--exposure".to_string() } else { "the file's EV attribute".to_string() };
+    let mut line = format!("exposure {shown} EV from {from}: XYZ × {:.4} before the tone map", shown.factor());
+    if typed && file != Exposure::NONE {
+        line.push_str(&format!(" (the file asks for {file} EV)"));
+    }
+    line
 }
 
 /// From this many pixels on, `render` shows a spinner with the running stage.
@@ -93,6 +109,7 @@ pub fn settings_metadata(settings: &DisplaySettings, source: &str, depth: BitDep
         ("Software", format!("spectone {}", env!("CARGO_PKG_VERSION"))),
         ("Source", source.to_string()),
         ("k", settings.k.to_string()),
+        ("exposure EV", settings.exposure.to_string()),
         ("gamut", settings.gamut.to_string()),
         ("primaries", settings.primaries.to_string()),
         ("transfer", settings.transfer.to_string()),

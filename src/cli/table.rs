@@ -9,10 +9,11 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use super::render::{ensure_dir, export_options, report_written};
+use super::render::{ensure_dir, export_options, exposure_line, report_written};
 use super::{progress, InputArgs, KChoice, LookArgs};
 use crate::core::display::{DisplayImage, EXPORT_INVALID};
 use crate::core::export::{export_image, export_rgb8_png, write_atomically};
+use crate::core::exposure::Exposure;
 use crate::core::pipeline::{compute_xyz, render_timed};
 
 /// The seven k values of the original page, in its order.
@@ -37,13 +38,17 @@ pub struct TableArgs {
 pub fn run(args: &TableArgs) -> Result<()> {
     let choices = &args.k;
     ensure_dir(&args.output)?;
-    let source = args.input.open()?;
-    let xyz = compute_xyz(&source, &args.input.xyz_options()).map_err(anyhow::Error::msg)?;
+    let opened = args.input.open()?;
+    let exposure = args.look.exposure(opened.exposure);
+    if exposure != Exposure::NONE {
+        println!("{}", exposure_line(exposure, opened.exposure, args.look.exposure.is_some()));
+    }
+    let xyz = compute_xyz(&opened.source, &args.input.xyz_options()).map_err(anyhow::Error::msg)?;
     let bar = progress(choices.len() as u64, "k-table");
     let mut rendered = Vec::new();
     for (label, choice) in choices {
-        let k = choice.resolve(&xyz.xyz, args.look.key)?;
-        let settings = args.look.settings(k);
+        let k = choice.resolve(&xyz.xyz, args.look.key, exposure)?;
+        let settings = args.look.settings(k, exposure);
         let (image, stats, _) = render_timed(&xyz.xyz, &settings);
         let options = export_options(&args.look, &settings, &args.input.name());
         for ext in ["png", "jpg"] {

@@ -7,6 +7,7 @@ use anyhow::Result;
 use clap::Args;
 
 use super::{human_size, InputArgs};
+use crate::core::exposure::Exposure;
 use crate::core::exr::write::write_xyz_exr;
 use crate::core::pipeline::compute_xyz;
 
@@ -25,8 +26,8 @@ pub struct XyzArgs {
 
 /// Runs `spectone xyz`.
 pub fn run(args: &XyzArgs) -> Result<()> {
-    let source = args.input.open()?;
-    let xyz = compute_xyz(&source, &args.input.xyz_options()).map_err(anyhow::Error::msg)?;
+    let opened = args.input.open()?;
+    let xyz = compute_xyz(&opened.source, &args.input.xyz_options()).map_err(anyhow::Error::msg)?;
     let size = write_xyz_exr(&xyz.xyz, &args.output, args.force)?;
     println!(
         "wrote {} ({}, {}×{} float X,Y,Z, before tone mapping)",
@@ -35,5 +36,8 @@ pub fn run(args: &XyzArgs) -> Result<()> {
         xyz.xyz.width(),
         xyz.xyz.height()
     );
+    if opened.exposure != Exposure::NONE {
+        println!("the file's EV attribute ({} EV) is not applied: these are the physical values", opened.exposure);
+    }
     Ok(())
 }

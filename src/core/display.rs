@@ -8,6 +8,7 @@ use rayon::prelude::*;
 
 use super::colorspace::{mul, Primaries, RgbSpace};
 use super::delta_e::{mapping_delta_e, DeltaEStats};
+use super::exposure::Exposure;
 use super::gamut::{out_of_gamut, GamutStrategy};
 use super::image::XyzImage;
 use super::tonemap::{tone_map, ToneK};
@@ -16,14 +17,24 @@ use super::transfer::Transfer;
 /// Everything the display stages need.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DisplaySettings {
-    /// Tone-map parameter.
+    /// Tone-map parameter, applied to the exposed XYZ.
     pub k: ToneK,
+    /// Exposure before the tone map (a file's `EV`, or the user's).
+    pub exposure: Exposure,
     /// RGB primaries and white.
     pub primaries: Primaries,
     /// Gamut handling.
     pub gamut: GamutStrategy,
     /// Encoding of the written values.
     pub transfer: Transfer,
+}
+
+impl DisplaySettings {
+    /// The same settings with the exposure folded into k (k·2^EV, exposure 0): what the per-pixel
+    /// loops use, so 2^EV is computed once per image, not per pixel (see `exposure`).
+    pub fn exposure_in_k(&self) -> DisplaySettings {
+        DisplaySettings { k: self.exposure.scale_k(self.k), exposure: Exposure::NONE, ..*self }
+    }
 }
 
 /// One pixel through every display stage, for the inspector and for tests.
@@ -41,6 +52,11 @@ pub struct PixelTrace {
 
 /// Runs one XYZ triple through the display stages.
 pub fn trace_pixel(xyz: [f64; 3], settings: &DisplaySettings, space: &RgbSpace) -> PixelTrace {
+    trace_exposed(xyz, &settings.exposure_in_k(), space)
+}
+
+/// [`trace_pixel`] for settings whose exposure is already in k.
+fn trace_exposed(xyz: [f64; 3], settings: &DisplaySettings, space: &RgbSpace) -> PixelTrace {
     let tone_mapped = tone_map(xyz, settings.k);
     let rgb_linear = mul(&space.rgb_from_xyz, tone_mapped);
     if rgb_linear.iter().any(|c| !c.is_finite()) {
@@ -91,6 +107,7 @@ pub struct DisplayImage {
 /// Renders the whole image.
 pub fn render(xyz: &XyzImage, settings: &DisplaySettings) -> (DisplayImage, DisplayStats) {
     let space = settings.primaries.space();
+    let settings = &settings.exposure_in_k();
     let width = xyz.width();
     let rows: Vec<(Vec<[f32; 3]>, DisplayStats)> = xyz
         .data()
@@ -100,7 +117,7 @@ pub fn render(xyz: &XyzImage, settings: &DisplaySettings) -> (DisplayImage, Disp
             let out = row
                 .iter()
                 .map(|p| {
-                    let t = trace_pixel(p.map(f64::from), settings, &space);
+                    let t = trace_exposed(p.map(f64::from), settings, &space);
                     if t.encoded[0].is_nan() {
                         stats.nonfinite += 1;
                     } else {
@@ -167,6 +184,7 @@ mod tests {
     fn settings(k: f64) -> DisplaySettings {
         DisplaySettings {
             k: ToneK::new(k).unwrap(),
+            exposure: Exposure::NONE,
             primaries: Primaries::Seed,
             gamut: GamutStrategy::Clamp,
             transfer: Transfer::Linear,

@@ -12,6 +12,7 @@ pub mod colorspace;
 pub mod delta_e;
 pub mod display;
 pub mod export;
+pub mod exposure;
 pub mod exr;
 pub mod gamut;
 pub mod illuminant;

@@ -140,8 +140,8 @@ pub fn render_timed(xyz: &XyzImage, settings: &DisplaySettings) -> (DisplayImage
     let (image, stats) = render(xyz, settings);
     let stage = StageTime {
         stage: format!(
-            "tone (k = {}) + matrix ({}) + gamut ({}) + transfer ({})",
-            settings.k, settings.primaries, settings.gamut, settings.transfer
+            "exposure ({} EV) + tone (k = {}) + matrix ({}) + gamut ({}) + transfer ({})",
+            settings.exposure, settings.k, settings.primaries, settings.gamut, settings.transfer
         ),
         duration: t.elapsed(),
     };

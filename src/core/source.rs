@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use super::bispectral::BispectralImage;
+use super::exposure::Exposure;
 use super::exr::{read_exr_with_progress, ExrContent, ExrError, ReadOptions};
 use super::image::{SpectralImage, XyzImage};
 use super::npy::{read_npy_cube, NpyError};
@@ -52,40 +53,65 @@ pub enum Source {
     Colour(XyzImage),
 }
 
+/// An opened file: its image, and what its header asks for when showing it.
+#[derive(Debug, Clone)]
+pub struct Opened {
+    /// The image.
+    pub source: Source,
+    /// The file's `EV` attribute (0 when absent, and for `.npy` cubes).
+    pub exposure: Exposure,
+}
+
+impl Opened {
+    /// Opens `path` by its extension: `.exr` (spectral or colour) or `.npy` (H×W×B cube),
+    /// reporting the decoded fraction (0…1) of an EXR to `on_progress`, which may return `Break`
+    /// to cancel (the open then fails with [`ExrError::Cancelled`]).
+    pub fn open(
+        path: &Path,
+        options: &OpenOptions,
+        on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    ) -> Result<Opened, SourceError> {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("exr") => {
+                let exr = read_exr_with_progress(path, &options.exr, on_progress)?;
+                let exposure = match exr.info.ev {
+                    None => Exposure::NONE,
+                    Some(ev) => Exposure::new(ev).map_err(|e| SourceError::Invalid {
+                        path: path.to_path_buf(),
+                        message: format!("attribute `EV`: {e}"),
+                    })?,
+                };
+                let source = match exr.content {
+                    ExrContent::Emissive { s0, .. } => Source::Spectral(s0),
+                    ExrContent::Reflective(image) => Source::Spectral(image),
+                    ExrContent::Bispectral(image) => Source::Bispectral(image),
+                    ExrContent::Colour(xyz) => Source::Colour(xyz),
+                };
+                Ok(Opened { source, exposure })
+            }
+            Some("npy") => {
+                let wavelengths = options.wavelengths.as_deref().ok_or_else(|| SourceError::Invalid {
+                    path: path.to_path_buf(),
+                    message: "a .npy cube needs its band wavelengths (--wavelengths 400:700:10 or a list)".into(),
+                })?;
+                let source = Source::Spectral(read_npy_cube(path, wavelengths, options.exr.max_memory)?);
+                Ok(Opened { source, exposure: Exposure::NONE })
+            }
+            _ => Err(SourceError::UnsupportedFormat(path.to_path_buf())),
+        }
+    }
+}
+
 impl Source {
     /// Opens `path` by its extension with default options.
     pub fn open(path: &Path) -> Result<Source, SourceError> {
         Self::open_with(path, &OpenOptions::default())
     }
 
-    /// Opens `path` by its extension: `.exr` (spectral or colour) or `.npy` (H×W×B cube).
+    /// The image of [`Opened::open`], without progress; for callers that want the physical
+    /// values only (the file's `EV` is dropped: `spectone xyz`, `accuracy`, tests).
     pub fn open_with(path: &Path, options: &OpenOptions) -> Result<Source, SourceError> {
-        Self::open_with_progress(path, options, &mut |_| ControlFlow::Continue(()))
-    }
-
-    /// As [`Source::open_with`], reporting the decoded fraction (0…1) of an EXR to `on_progress`,
-    /// which may return `Break` to cancel (the open then fails with [`ExrError::Cancelled`]).
-    pub fn open_with_progress(
-        path: &Path,
-        options: &OpenOptions,
-        on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
-    ) -> Result<Source, SourceError> {
-        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
-            Some("exr") => Ok(match read_exr_with_progress(path, &options.exr, on_progress)?.content {
-                ExrContent::Emissive { s0, .. } => Source::Spectral(s0),
-                ExrContent::Reflective(image) => Source::Spectral(image),
-                ExrContent::Bispectral(image) => Source::Bispectral(image),
-                ExrContent::Colour(xyz) => Source::Colour(xyz),
-            }),
-            Some("npy") => {
-                let wavelengths = options.wavelengths.as_deref().ok_or_else(|| SourceError::Invalid {
-                    path: path.to_path_buf(),
-                    message: "a .npy cube needs its band wavelengths (--wavelengths 400:700:10 or a list)".into(),
-                })?;
-                Ok(Source::Spectral(read_npy_cube(path, wavelengths, options.exr.max_memory)?))
-            }
-            _ => Err(SourceError::UnsupportedFormat(path.to_path_buf())),
-        }
+        Ok(Opened::open(path, options, &mut |_| ControlFlow::Continue(()))?.source)
     }
 
     /// Width and height in pixels.

@@ -34,6 +34,7 @@ pub fn render_rgba8(xyz: &XyzImage, settings: &DisplaySettings, invalid: [u8; 3]
 pub fn render_rgba8_into(xyz: &XyzImage, settings: &DisplaySettings, invalid: [u8; 3], out: &mut [u8]) -> DisplayStats {
     assert_eq!(out.len(), xyz.data().len() * 4, "the RGBA8 buffer holds 4 bytes per pixel");
     let space = settings.primaries.space();
+    let settings = &settings.exposure_in_k();
     // One monomorphised loop per transfer, so the per-channel encoding inlines (a shared closure
     // behind an enum cost a call per channel: half the frame time, measured with perf).
     match Encoder::new(settings.transfer) {
@@ -158,6 +159,7 @@ mod tests {
     use super::*;
     use crate::core::colorspace::Primaries;
     use crate::core::display::{render, to_u8};
+    use crate::core::exposure::Exposure;
     use crate::core::gamut::GamutStrategy;
     use crate::core::tonemap::ToneK;
 
@@ -178,11 +180,16 @@ mod tests {
         for transfer in Transfer::ALL {
             for primaries in Primaries::ALL {
                 for gamut in GamutStrategy::ALL {
-                    for k in [1.0, 0.01, 100.0] {
-                        let s = DisplaySettings { k: ToneK::new(k).unwrap(), primaries, gamut, transfer };
+                    for (k, ev) in [(1.0, 0.0), (0.01, 0.0), (100.0, 0.0), (0.01, 1.5), (1.0, -2.0)] {
+                        let exposure = Exposure::new(ev).unwrap();
+                        let s = DisplaySettings { k: ToneK::new(k).unwrap(), exposure, primaries, gamut, transfer };
                         let (staged, staged_stats) = render(&img, &s);
                         let (fast, stats) = render_rgba8(&img, &s, [255, 0, 255]);
-                        assert_eq!(fast, staged.to_rgba8([255, 0, 255]), "{transfer} {primaries} {gamut} k={k}");
+                        assert_eq!(
+                            fast,
+                            staged.to_rgba8([255, 0, 255]),
+                            "{transfer} {primaries} {gamut} k={k} EV {ev}"
+                        );
                         // The fast path leaves ΔE out (see `render_rgba8`); every count must agree.
                         assert_eq!(stats, DisplayStats { delta_e: Default::default(), ..staged_stats });
                     }
