@@ -7,7 +7,7 @@
 //! parallel and a single-threaded copy of 8 bytes per pixel — the same 16 bytes of memory traffic
 //! per pixel as the slider update (12 read + 4 written), i.e. the machine's bandwidth limit.
 
-use std::time::Duration;
+mod common;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
@@ -116,14 +116,5 @@ fn memcpy(c: &mut Criterion) {
     group.finish();
 }
 
-fn config() -> Criterion {
-    Criterion::default()
-        .sample_size(10)
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(2))
-        // Criterion's plots need a system font, which headless CI machines often lack.
-        .without_plots()
-}
-
-criterion_group! { name = benches; config = config(); targets = stages, gamut, slider, memcpy }
+criterion_group! { name = benches; config = common::config(); targets = stages, gamut, slider, memcpy }
 criterion_main!(benches);

@@ -5,7 +5,7 @@
 //! products on a band-sequential (planar) copy of the 512²×31 cube, tiled so the partial sums stay
 //! in cache — the measurement behind keeping the interleaved layout (see docs/performance.md).
 
-use std::time::Duration;
+mod common;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
@@ -88,14 +88,5 @@ fn layout(c: &mut Criterion) {
     group.finish();
 }
 
-fn config() -> Criterion {
-    Criterion::default()
-        .sample_size(10)
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(2))
-        // Criterion's plots need a system font, which headless CI machines often lack.
-        .without_plots()
-}
-
-criterion_group! { name = benches; config = config(); targets = integrate, layout }
+criterion_group! { name = benches; config = common::config(); targets = integrate, layout }
 criterion_main!(benches);

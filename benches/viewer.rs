@@ -1,0 +1,64 @@
+//! The viewer's slider round trip (`cargo bench --bench viewer`), at 512×512 on the seed scene.
+//!
+//! A k change is submitted to the conversion [`Worker`] and timed until its frame is back, with
+//! the image texture set by the worker thread: the "change → texture" latency the status bar
+//! shows (the floor is one 60 Hz frame, 16 ms). The XYZ is cached before measuring, as after the
+//! first frame of an image. Each iteration also takes the texture delta, as a painted frame does,
+//! so the texture manager does not pile up uploads.
+
+mod common;
+
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use spectone::app::viewer::IMAGE_SAMPLING;
+use spectone::app::worker::{ImageRef, Reply, Request, Worker};
+use spectone::core::colorspace::Primaries;
+use spectone::core::display::DisplaySettings;
+use spectone::core::exposure::Exposure;
+use spectone::core::gamut::GamutStrategy;
+use spectone::core::pipeline::XyzOptions;
+use spectone::core::scene::SeedScene;
+use spectone::core::tonemap::ToneK;
+use spectone::core::transfer::Transfer;
+
+fn request(k: f64, transfer: Transfer) -> Request {
+    Request {
+        image: ImageRef::Seed(SeedScene { width: 512, height: 512 }),
+        xyz: XyzOptions::default(),
+        settings: DisplaySettings {
+            k: ToneK::new(k).expect("positive"),
+            exposure: Exposure::NONE,
+            primaries: Primaries::Seed,
+            gamut: GamutStrategy::Clamp,
+            transfer,
+        },
+        exposure_from_file: true,
+    }
+}
+
+fn round_trip(c: &mut Criterion) {
+    let ctx = egui::Context::default();
+    let texture = ctx.load_texture("image", egui::ColorImage::filled([1, 1], egui::Color32::BLACK), IMAGE_SAMPLING);
+    let mut worker = Worker::spawn(|| {}, Some(texture)).expect("worker thread");
+    worker.submit(request(1.0, Transfer::Linear));
+    assert!(matches!(worker.wait(Duration::from_secs(60)).pop(), Some(Reply::Frame(_))), "first frame");
+
+    let mut group = c.benchmark_group("viewer");
+    for transfer in Transfer::ALL {
+        let mut flip = false;
+        group.bench_function(format!("k change to texture, clamp+{transfer}, 512x512"), |b| {
+            b.iter(|| {
+                flip = !flip;
+                worker.submit(request(if flip { 0.1 } else { 1.0 }, transfer));
+                let reply = worker.wait(Duration::from_secs(10)).pop();
+                assert!(matches!(reply, Some(Reply::Frame(_))), "a frame");
+                ctx.tex_manager().write().take_delta()
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group! { name = benches; config = common::config(); targets = round_trip }
+criterion_main!(benches);
