@@ -9,11 +9,12 @@ use std::path::{Path, PathBuf};
 
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
-use spectone::app::controls::K_SLIDER;
+use spectone::app::controls::{EXPOSURE_FIELD, K_SLIDER};
 use spectone::app::state::{mapping_strategies, GamutMode, ViewState};
 use spectone::app::{Command, SpectoneApp};
 use spectone::core::colorspace::{Primaries, SEED_RGB_FROM_XYZ};
 use spectone::core::display::trace_pixel;
+use spectone::core::exposure::Exposure;
 use spectone::core::gamut::out_of_gamut;
 use spectone::core::tonemap::ToneK;
 use spectone::core::transfer::Transfer;
@@ -119,6 +120,21 @@ fn the_seed_k_buttons_and_typed_k_set_k() {
     settle(&mut harness);
     assert_eq!(harness.state().state.k, k(0.2));
     assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.2));
+}
+
+#[test]
+fn the_exposure_control_scales_the_image_like_k() {
+    let mut harness = harness_with(ViewState { k: k(0.01), ..ViewState::default() });
+    assert!(harness.query_by_label(EXPOSURE_FIELD).is_some(), "the exposure field is labelled");
+    assert!(harness.state().state.exposure_from_file, "the file's EV by default (0 for the seed)");
+    harness.get_by_label("from file").click();
+    settle(&mut harness);
+    assert!(!harness.state().state.exposure_from_file);
+    harness.state_mut().state.exposure = Exposure::new(1.0).unwrap();
+    settle(&mut harness);
+    // XYZ × 2 at k = 0.01 is the seed pixel at k = 0.02, computed by hand.
+    assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.02), "+1 EV");
+    assert_ne!(seed_590nm_code(0.02), seed_590nm_code(0.01));
 }
 
 const CORNELL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/samples/cornell_box_31.exr");
