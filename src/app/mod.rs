@@ -474,7 +474,11 @@ impl SpectoneApp {
                 ms(frame.timings.display),
                 ms(frame.timings.pack),
                 ms(frame.timings.upload)
-            ));
+            ))
+            .on_hover_text(
+                "tone map, matrix and gamut run as one fused pass per pixel (core::texture), so they \
+                 are timed together; pack = into the texture's pixel format; upload = TextureHandle::set",
+            );
             ui.separator();
             ui.label(format!("change → texture {:.1} ms", ms(frame.timings.latency))).on_hover_text(
                 "from the settings change to the new texture being set by the worker, measured; \
