@@ -114,7 +114,8 @@ fn render_applies_the_files_ev_before_the_tone_map() {
     let k = "1e-5";
 
     let shown = out("ev_file.png");
-    let stdout = ok(&["render", f, "--k", k, "-o", &shown]);
+    let stdout = ok(&["render", f, "--k", k, "--explain", "-o", &shown]);
+    assert!(stdout.contains("stage: exposure (+2 EV, folded into k) + tone (k = 1e-5)"), "{stdout}");
     assert!(
         stdout.contains("exposure +2 EV from the file's EV attribute: XYZ × 4.0000 before the tone map"),
         "{stdout}"
@@ -131,8 +132,9 @@ fn render_applies_the_files_ev_before_the_tone_map() {
 
     // --exposure overrides the file, and the difference is visible.
     let plain = out("plain.png");
-    let stdout = ok(&["render", f, "--exposure", "0", "--k", k, "-o", &plain]);
-    assert!(!stdout.contains("exposure"), "{stdout}");
+    let stdout = ok(&["render", f, "--exposure", "0", "--k", k, "--explain", "-o", &plain]);
+    assert!(stdout.contains("skipped: exposure (0 EV from --exposure)"), "{stdout}");
+    assert!(!stdout.contains("stage: exposure"), "{stdout}");
     assert_near(&pixels(Path::new(&plain))[..3], oracle(1.0, 0.0, 1e-5), "pixel 0 unexposed");
     assert_ne!(pixels(Path::new(&plain)), got);
     let minus = out("minus.png");

@@ -63,6 +63,10 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         for skipped in &xyz.skipped {
             println!("skipped: {skipped}");
         }
+        if exposure == Exposure::NONE {
+            let why = if args.look.exposure.is_some() { "from --exposure" } else { "— no EV attribute" };
+            println!("skipped: exposure (0 EV {why})");
+        }
     }
     report_written(&args.output, size, started, &stats);
     Ok(())

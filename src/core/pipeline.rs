@@ -6,6 +6,7 @@ use std::time::{Duration, Instant};
 use super::bispectral::integrate_bispectral;
 use super::cmf::Observer;
 use super::display::{render, DisplayImage, DisplaySettings, DisplayStats};
+use super::exposure::Exposure;
 use super::illuminant::Illuminant;
 use super::image::{Quantity, SpectralImage, XyzImage};
 use super::method::IntegrationMethod;
@@ -138,10 +139,15 @@ fn check_bins_overlap_cmf(image: &SpectralImage, options: &XyzOptions) -> Result
 pub fn render_timed(xyz: &XyzImage, settings: &DisplaySettings) -> (DisplayImage, DisplayStats, StageTime) {
     let t = Instant::now();
     let (image, stats) = render(xyz, settings);
+    let exposure = if settings.exposure == Exposure::NONE {
+        String::new()
+    } else {
+        format!("exposure ({} EV, folded into k) + ", settings.exposure)
+    };
     let stage = StageTime {
         stage: format!(
-            "exposure ({} EV) + tone (k = {}) + matrix ({}) + gamut ({}) + transfer ({})",
-            settings.exposure, settings.k, settings.primaries, settings.gamut, settings.transfer
+            "{exposure}tone (k = {}) + matrix ({}) + gamut ({}) + transfer ({})",
+            settings.k, settings.primaries, settings.gamut, settings.transfer
         ),
         duration: t.elapsed(),
     };

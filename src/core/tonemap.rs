@@ -43,8 +43,14 @@ impl ToneK {
 }
 
 impl fmt::Display for ToneK {
+    /// Plain decimals from 0.001 to 1e6 (`0.01`, as typed), scientific outside (`4.5e-13`, not
+    /// thirteen zeros); both parse back with `f64::from_str`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.0)
+        if (1e-3..1e6).contains(&self.0) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
     }
 }
 
@@ -155,6 +161,14 @@ mod tests {
         // The page's Z₀ = kY/(1+kY) would give 0.5 here.
         let out = tone_map([0.0, 1.0, 3.0], k(1.0));
         assert_eq!(out[2], 1.5);
+    }
+
+    #[test]
+    fn k_prints_short_and_parses_back() {
+        for (v, text) in [(0.01, "0.01"), (1.0, "1"), (0.001, "0.001"), (6.7296e-5, "6.7296e-5"), (2e6, "2e6")] {
+            assert_eq!(k(v).to_string(), text);
+            assert_eq!(text.parse::<f64>().unwrap(), v);
+        }
     }
 
     #[test]
