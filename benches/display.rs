@@ -12,9 +12,7 @@ mod common;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
 use spectone::core::cmf::Observer;
-use spectone::core::colorspace::Primaries;
 use spectone::core::display::{render, DisplaySettings, EXPORT_INVALID};
-use spectone::core::exposure::Exposure;
 use spectone::core::gamut::GamutStrategy;
 use spectone::core::image::XyzImage;
 use spectone::core::scene::SeedScene;
@@ -29,13 +27,7 @@ fn xyz(width: usize, height: usize) -> XyzImage {
 }
 
 fn settings(gamut: GamutStrategy, transfer: Transfer) -> DisplaySettings {
-    DisplaySettings {
-        k: ToneK::new(0.01).expect("positive"),
-        exposure: Exposure::NONE,
-        primaries: Primaries::Seed,
-        gamut,
-        transfer,
-    }
+    DisplaySettings { gamut, transfer, ..DisplaySettings::seed_page(ToneK::new(0.01).expect("positive")) }
 }
 
 fn stages(c: &mut Criterion) {

@@ -13,10 +13,7 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, Criterion};
 use spectone::app::viewer::IMAGE_SAMPLING;
 use spectone::app::worker::{ImageRef, Reply, Request, Worker};
-use spectone::core::colorspace::Primaries;
 use spectone::core::display::DisplaySettings;
-use spectone::core::exposure::Exposure;
-use spectone::core::gamut::GamutStrategy;
 use spectone::core::pipeline::XyzOptions;
 use spectone::core::scene::SeedScene;
 use spectone::core::tonemap::ToneK;
@@ -26,13 +23,7 @@ fn request(k: f64, transfer: Transfer) -> Request {
     Request {
         image: ImageRef::Seed(SeedScene { width: 512, height: 512 }),
         xyz: XyzOptions::default(),
-        settings: DisplaySettings {
-            k: ToneK::new(k).expect("positive"),
-            exposure: Exposure::NONE,
-            primaries: Primaries::Seed,
-            gamut: GamutStrategy::Clamp,
-            transfer,
-        },
+        settings: DisplaySettings { transfer, ..DisplaySettings::seed_page(ToneK::new(k).expect("positive")) },
         exposure_from_file: true,
     }
 }

@@ -638,13 +638,7 @@ fn mutated_samples_never_panic() {
             let result = read_exr_bytes(&bytes, Path::new(name), &options);
             if let Ok(image) = result {
                 // Whatever was read must also integrate without panicking.
-                let source = match image.content {
-                    ExrContent::Emissive { s0, .. } => Source::Spectral(s0),
-                    ExrContent::Reflective(r) => Source::Spectral(r),
-                    ExrContent::Bispectral(b) => Source::Bispectral(b),
-                    ExrContent::Colour(c) => Source::Colour(c),
-                };
-                let _ = compute_xyz(&source, &XyzOptions::default());
+                let _ = compute_xyz(&Source::from(image.content), &XyzOptions::default());
             }
             cases += 1;
         }

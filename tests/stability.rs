@@ -11,13 +11,11 @@ use spectone::core::bins::{bin_weights, Bin, BinError, Bins};
 use spectone::core::cmf::Observer;
 use spectone::core::colorspace::{mul, Primaries};
 use spectone::core::display::{render, trace_pixel, DisplaySettings, DisplayStats};
-use spectone::core::exposure::Exposure;
 use spectone::core::gamut::{compress_aces, oklch_css, out_of_gamut, GamutStrategy, ACES_THRESHOLDS, OKLCH_JND};
 use spectone::core::image::{Quantity, SpectralImage, XyzImage};
 use spectone::core::oklab::OklabSpace;
 use spectone::core::scene::SeedScene;
 use spectone::core::tonemap::{auto_k, chromaticity, tone_map, ToneK};
-use spectone::core::transfer::Transfer;
 use spectone::core::units::K_M;
 use spectone::core::xyz::{integrate, XyzWeights};
 
@@ -26,13 +24,7 @@ fn k(v: f64) -> ToneK {
 }
 
 fn settings(kv: f64, gamut: GamutStrategy) -> DisplaySettings {
-    DisplaySettings {
-        k: k(kv),
-        exposure: Exposure::NONE,
-        primaries: Primaries::Seed,
-        gamut,
-        transfer: Transfer::Linear,
-    }
+    DisplaySettings { gamut, ..DisplaySettings::seed_page(k(kv)) }
 }
 
 fn in_unit_cube(rgb: [f64; 3]) -> bool {

@@ -7,19 +7,13 @@
 use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;
-use spectone::core::exr::{read_exr_bytes, ExrContent, ReadOptions};
+use spectone::core::exr::{read_exr_bytes, ReadOptions};
 use spectone::core::pipeline::{compute_xyz, XyzOptions};
 use spectone::core::source::Source;
 
 fuzz_target!(|data: &[u8]| {
     let options = ReadOptions { layer: None, max_memory: 64 << 20 };
     if let Ok(image) = read_exr_bytes(data, Path::new("fuzz.exr"), &options) {
-        let source = match image.content {
-            ExrContent::Emissive { s0, .. } => Source::Spectral(s0),
-            ExrContent::Reflective(r) => Source::Spectral(r),
-            ExrContent::Bispectral(b) => Source::Bispectral(b),
-            ExrContent::Colour(c) => Source::Colour(c),
-        };
-        let _ = compute_xyz(&source, &XyzOptions::default());
+        let _ = compute_xyz(&Source::from(image.content), &XyzOptions::default());
     }
 });

@@ -118,24 +118,15 @@ pub fn show(ui: &mut egui::Ui, source: &Source, report: Option<&PixelReport>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::colorspace::Primaries;
-    use crate::core::exposure::Exposure;
-    use crate::core::gamut::GamutStrategy;
+
     use crate::core::tonemap::ToneK;
-    use crate::core::transfer::Transfer;
 
     #[test]
     fn report_traces_the_display_stages() {
         // XYZ (1, 1, 1), k = 1: tone-mapped (0.5, 0.5, 0.5); the seed matrix's rows sum to 1, so
         // RGB = 0.5 before and after clamping; xy = (1/3, 1/3).
         let img = XyzImage::new(2, 1, vec![[0.0; 3], [1.0; 3]]).unwrap();
-        let settings = DisplaySettings {
-            k: ToneK::new(1.0).unwrap(),
-            exposure: Exposure::NONE,
-            primaries: Primaries::Seed,
-            gamut: GamutStrategy::Clamp,
-            transfer: Transfer::Linear,
-        };
+        let settings = DisplaySettings::seed_page(ToneK::new(1.0).unwrap());
         let r = PixelReport::new(&img, (1, 0), &settings).unwrap();
         assert_eq!(r.trace.tone_mapped, [0.5; 3]);
         for c in r.trace.rgb_linear.iter().chain(&r.trace.rgb_mapped) {

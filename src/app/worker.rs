@@ -418,20 +418,13 @@ fn process(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::colorspace::Primaries;
+
     use crate::core::exposure::Exposure;
-    use crate::core::gamut::GamutStrategy;
+
     use crate::core::tonemap::ToneK;
-    use crate::core::transfer::Transfer;
 
     fn settings(k: f64) -> DisplaySettings {
-        DisplaySettings {
-            k: ToneK::new(k).unwrap(),
-            exposure: Exposure::NONE,
-            primaries: Primaries::Seed,
-            gamut: GamutStrategy::Clamp,
-            transfer: Transfer::Linear,
-        }
+        DisplaySettings::seed_page(ToneK::new(k).unwrap())
     }
 
     fn request(image: ImageRef, settings: DisplaySettings) -> Request {

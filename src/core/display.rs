@@ -30,6 +30,18 @@ pub struct DisplaySettings {
 }
 
 impl DisplaySettings {
+    /// The seed page's look at tone-map parameter `k`: its matrix, per-channel clamp, v·255, no
+    /// exposure (also the command line's defaults).
+    pub fn seed_page(k: ToneK) -> DisplaySettings {
+        DisplaySettings {
+            k,
+            exposure: Exposure::NONE,
+            primaries: Primaries::Seed,
+            gamut: GamutStrategy::Clamp,
+            transfer: Transfer::Linear,
+        }
+    }
+
     /// The same settings with the exposure folded into k (k·2^EV, exposure 0): what the per-pixel
     /// loops use, so 2^EV is computed once per image, not per pixel (see `exposure`).
     pub fn exposure_in_k(&self) -> DisplaySettings {
@@ -182,13 +194,7 @@ mod tests {
     use super::*;
 
     fn settings(k: f64) -> DisplaySettings {
-        DisplaySettings {
-            k: ToneK::new(k).unwrap(),
-            exposure: Exposure::NONE,
-            primaries: Primaries::Seed,
-            gamut: GamutStrategy::Clamp,
-            transfer: Transfer::Linear,
-        }
+        DisplaySettings::seed_page(ToneK::new(k).unwrap())
     }
 
     #[test]

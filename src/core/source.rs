@@ -81,13 +81,7 @@ impl Opened {
                         message: format!("attribute `EV`: {e}"),
                     })?,
                 };
-                let source = match exr.content {
-                    ExrContent::Emissive { s0, .. } => Source::Spectral(s0),
-                    ExrContent::Reflective(image) => Source::Spectral(image),
-                    ExrContent::Bispectral(image) => Source::Bispectral(image),
-                    ExrContent::Colour(xyz) => Source::Colour(xyz),
-                };
-                Ok(Opened { source, exposure })
+                Ok(Opened { source: exr.content.into(), exposure })
             }
             Some("npy") => {
                 let wavelengths = options.wavelengths.as_deref().ok_or_else(|| SourceError::Invalid {
@@ -98,6 +92,19 @@ impl Opened {
                 Ok(Opened { source, exposure: Exposure::NONE })
             }
             _ => Err(SourceError::UnsupportedFormat(path.to_path_buf())),
+        }
+    }
+}
+
+impl From<ExrContent> for Source {
+    /// What the colour stages need of a read EXR: S0 of an emissive file (S1–S3 are polarisation,
+    /// not colour), the reflectance cube, the bispectral matrix, or the colour image.
+    fn from(content: ExrContent) -> Source {
+        match content {
+            ExrContent::Emissive { s0, .. } => Source::Spectral(s0),
+            ExrContent::Reflective(image) => Source::Spectral(image),
+            ExrContent::Bispectral(image) => Source::Bispectral(image),
+            ExrContent::Colour(xyz) => Source::Colour(xyz),
         }
     }
 }
