@@ -325,64 +325,63 @@ fn markdown(name: &str, args: &AccuracyArgs, rows: &[Row]) -> String {
         args.primaries,
         args.repeats
     );
-    let _ = writeln!(
-        s,
-        "| bins | B | method | ΔE mean k=1 | ΔE p99 k=1 | ΔE max k=1 | 8-bit k=1 | ΔE mean k=0.01 | ΔE p99 k=0.01 | \
-         ΔE max k=0.01 | 8-bit k=0.01 | max rel. ΔY | weights ms | integrate ms/MP | display ms/MP |"
-    );
-    let _ = writeln!(s, "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let header: Vec<&str> = COLUMNS.iter().map(|(md, _)| *md).collect();
+    let _ = writeln!(s, "| {} |", header.join(" | "));
+    let rule: Vec<&str> =
+        COLUMNS.iter().enumerate().map(|(i, _)| if i == 0 || i == 2 { "---" } else { "---:" }).collect();
+    let _ = writeln!(s, "|{}|", rule.join("|"));
     for r in rows {
-        let [a, b] = r.per_k;
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.1}% | {:.3} | {:.3} | {:.3} | {:.1}% | {:.2e} | {:.3} | {:.2} | {:.2} |",
-            r.binning,
-            r.bands,
-            r.method,
-            a.mean,
-            a.p99,
-            a.max,
-            100.0 * a.changed_8bit,
-            b.mean,
-            b.p99,
-            b.max,
-            100.0 * b.changed_8bit,
-            r.y_max_rel,
-            r.weights_ms,
-            r.integrate_ms_per_mp,
-            r.display_ms_per_mp
-        );
+        let _ = writeln!(s, "| {} |", cells(r, Precision::Shown).join(" | "));
     }
     s
 }
 
+/// The report's columns: (markdown header, CSV header), in the order of [`cells`].
+const COLUMNS: [(&str, &str); 15] = [
+    ("bins", "binning"),
+    ("B", "bands"),
+    ("method", "method"),
+    ("ΔE mean k=1", "de_mean_k1"),
+    ("ΔE p99 k=1", "de_p99_k1"),
+    ("ΔE max k=1", "de_max_k1"),
+    ("8-bit k=1", "changed_8bit_k1"),
+    ("ΔE mean k=0.01", "de_mean_k0.01"),
+    ("ΔE p99 k=0.01", "de_p99_k0.01"),
+    ("ΔE max k=0.01", "de_max_k0.01"),
+    ("8-bit k=0.01", "changed_8bit_k0.01"),
+    ("max rel. ΔY", "y_max_rel"),
+    ("weights ms", "weights_ms"),
+    ("integrate ms/MP", "integrate_ms_per_mp"),
+    ("display ms/MP", "display_ms_per_mp"),
+];
+
+/// How a number is written: rounded for reading, or every digit for the CSV.
+#[derive(Clone, Copy, PartialEq)]
+enum Precision {
+    Shown,
+    Full,
+}
+
+/// One row's values, as [`COLUMNS`] lists them.
+fn cells(r: &Row, precision: Precision) -> Vec<String> {
+    let full = precision == Precision::Full;
+    let fixed = |v: f64, digits: usize| if full { v.to_string() } else { format!("{v:.digits$}") };
+    let share = |v: f64| if full { v.to_string() } else { format!("{:.1}%", 100.0 * v) };
+    let mut out = vec![r.binning.clone(), r.bands.to_string(), r.method.to_string()];
+    for k in &r.per_k {
+        out.extend([fixed(k.mean, 3), fixed(k.p99, 3), fixed(k.max, 3), share(k.changed_8bit)]);
+    }
+    out.push(if full { r.y_max_rel.to_string() } else { format!("{:.2e}", r.y_max_rel) });
+    out.extend([fixed(r.weights_ms, 3), fixed(r.integrate_ms_per_mp, 2), fixed(r.display_ms_per_mp, 2)]);
+    out
+}
+
 /// The same figures, one row per (binning, method).
 fn csv_text(rows: &[Row]) -> String {
-    let mut s = String::from(
-        "binning,bands,method,de_mean_k1,de_p99_k1,de_max_k1,changed_8bit_k1,de_mean_k0.01,de_p99_k0.01,\
-         de_max_k0.01,changed_8bit_k0.01,y_max_rel,weights_ms,integrate_ms_per_mp,display_ms_per_mp\n",
-    );
+    let header: Vec<&str> = COLUMNS.iter().map(|(_, csv)| *csv).collect();
+    let mut s = format!("{}\n", header.join(","));
     for r in rows {
-        let [a, b] = r.per_k;
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            r.binning,
-            r.bands,
-            r.method,
-            a.mean,
-            a.p99,
-            a.max,
-            a.changed_8bit,
-            b.mean,
-            b.p99,
-            b.max,
-            b.changed_8bit,
-            r.y_max_rel,
-            r.weights_ms,
-            r.integrate_ms_per_mp,
-            r.display_ms_per_mp
-        );
+        let _ = writeln!(s, "{}", cells(r, Precision::Full).join(","));
     }
     s
 }
