@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use super::colorspace::{mul, Primaries, RgbSpace};
 use super::delta_e::{mapping_delta_e, DeltaEStats};
 use super::exposure::Exposure;
-use super::gamut::{out_of_gamut, GamutStrategy};
+use super::gamut::{out_of_gamut, GamutMapper, GamutStrategy};
 use super::image::XyzImage;
 use super::tonemap::{tone_map, ToneK};
 use super::transfer::Transfer;
@@ -64,18 +64,19 @@ pub struct PixelTrace {
 
 /// Runs one XYZ triple through the display stages.
 pub fn trace_pixel(xyz: [f64; 3], settings: &DisplaySettings, space: &RgbSpace) -> PixelTrace {
-    trace_exposed(xyz, &settings.exposure_in_k(), space)
+    trace_exposed(xyz, &settings.exposure_in_k(), &settings.gamut.mapper(space))
 }
 
-/// [`trace_pixel`] for settings whose exposure is already in k.
-fn trace_exposed(xyz: [f64; 3], settings: &DisplaySettings, space: &RgbSpace) -> PixelTrace {
+/// [`trace_pixel`] for settings whose exposure is already in k, with the gamut strategy
+/// prepared for the space once per image.
+fn trace_exposed(xyz: [f64; 3], settings: &DisplaySettings, gamut: &GamutMapper<'_>) -> PixelTrace {
     let tone_mapped = tone_map(xyz, settings.k);
-    let rgb_linear = mul(&space.rgb_from_xyz, tone_mapped);
+    let rgb_linear = mul(&gamut.space().rgb_from_xyz, tone_mapped);
     if rgb_linear.iter().any(|c| !c.is_finite()) {
         let nan = [f64::NAN; 3];
         return PixelTrace { tone_mapped, rgb_linear, rgb_mapped: nan, encoded: nan };
     }
-    let rgb_mapped = settings.gamut.map(rgb_linear, space);
+    let rgb_mapped = gamut.map(rgb_linear);
     let encoded = rgb_mapped.map(|c| settings.transfer.encode(c));
     PixelTrace { tone_mapped, rgb_linear, rgb_mapped, encoded }
 }
@@ -120,6 +121,7 @@ pub struct DisplayImage {
 pub fn render(xyz: &XyzImage, settings: &DisplaySettings) -> (DisplayImage, DisplayStats) {
     let space = settings.primaries.space();
     let settings = &settings.exposure_in_k();
+    let gamut = settings.gamut.mapper(&space);
     let width = xyz.width();
     let rows: Vec<(Vec<[f32; 3]>, DisplayStats)> = xyz
         .data()
@@ -129,7 +131,7 @@ pub fn render(xyz: &XyzImage, settings: &DisplaySettings) -> (DisplayImage, Disp
             let out = row
                 .iter()
                 .map(|p| {
-                    let t = trace_exposed(p.map(f64::from), settings, &space);
+                    let t = trace_exposed(p.map(f64::from), settings, &gamut);
                     if t.encoded[0].is_nan() {
                         stats.nonfinite += 1;
                     } else {

@@ -59,14 +59,54 @@ impl GamutStrategy {
     /// * if a strategy's arithmetic overflows (channels beyond ~1e307) the result falls back to
     ///   [`clamp`]. Every result passes a final clip, which only removes rounding residue.
     pub fn map(self, rgb: [f64; 3], space: &RgbSpace) -> [f64; 3] {
-        if rgb.iter().any(|c| !c.is_finite()) || negative_luminance(rgb, space) {
+        self.mapper(space).map(rgb)
+    }
+
+    /// The strategy prepared for `space`, for per-pixel loops: the OKLab matrices `oklch` needs
+    /// (a Bradford adaptation and two 3×3 inversions) are built once, not for every pixel.
+    pub fn mapper(self, space: &RgbSpace) -> GamutMapper<'_> {
+        let prepared = match self {
+            GamutStrategy::Clamp => Prepared::Clamp,
+            GamutStrategy::Desaturate => Prepared::Desaturate,
+            GamutStrategy::Oklch => Prepared::Oklch(Box::new(OklabSpace::new(space))),
+            GamutStrategy::Compress => Prepared::Compress,
+        };
+        GamutMapper { space, prepared }
+    }
+}
+
+/// A [`GamutStrategy`] prepared for one RGB space ([`GamutStrategy::mapper`]).
+#[derive(Debug, Clone)]
+pub struct GamutMapper<'a> {
+    space: &'a RgbSpace,
+    prepared: Prepared,
+}
+
+/// A strategy with whatever it precomputes.
+#[derive(Debug, Clone)]
+enum Prepared {
+    Clamp,
+    Desaturate,
+    Oklch(Box<OklabSpace>),
+    Compress,
+}
+
+impl GamutMapper<'_> {
+    /// The RGB space it maps into.
+    pub fn space(&self) -> &RgbSpace {
+        self.space
+    }
+
+    /// Maps linear RGB into [0, 1]³, by the rules of [`GamutStrategy::map`].
+    pub fn map(&self, rgb: [f64; 3]) -> [f64; 3] {
+        if rgb.iter().any(|c| !c.is_finite()) || negative_luminance(rgb, self.space) {
             return [0.0; 3];
         }
-        let out = match self {
-            GamutStrategy::Clamp => clamp(rgb),
-            GamutStrategy::Desaturate => desaturate(rgb, space),
-            GamutStrategy::Oklch => oklch_css(rgb, &OklabSpace::new(space)).rgb,
-            GamutStrategy::Compress => compress_aces(rgb),
+        let out = match &self.prepared {
+            Prepared::Clamp => clamp(rgb),
+            Prepared::Desaturate => desaturate(rgb, self.space),
+            Prepared::Oklch(oklab) => oklch_css(rgb, oklab).rgb,
+            Prepared::Compress => compress_aces(rgb),
         };
         if out.iter().all(|c| c.is_finite()) {
             clamp(out)

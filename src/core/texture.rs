@@ -11,11 +11,11 @@ use std::sync::OnceLock;
 
 use rayon::prelude::*;
 
-use super::colorspace::{mul, RgbSpace};
+use super::colorspace::mul;
 use super::display::{DisplaySettings, DisplayStats};
-use super::gamut::out_of_gamut;
+use super::gamut::{out_of_gamut, GamutMapper};
 use super::image::XyzImage;
-use super::tonemap::tone_map;
+use super::tonemap::{tone_map, ToneK};
 use super::transfer::Transfer;
 
 /// Renders `xyz` with `settings` into opaque RGBA8 (row-major); non-finite pixels get `invalid`.
@@ -34,12 +34,13 @@ pub fn render_rgba8(xyz: &XyzImage, settings: &DisplaySettings, invalid: [u8; 3]
 pub fn render_rgba8_into(xyz: &XyzImage, settings: &DisplaySettings, invalid: [u8; 3], out: &mut [u8]) -> DisplayStats {
     assert_eq!(out.len(), xyz.data().len() * 4, "the RGBA8 buffer holds 4 bytes per pixel");
     let space = settings.primaries.space();
-    let settings = &settings.exposure_in_k();
+    let gamut = settings.gamut.mapper(&space);
+    let k = settings.exposure_in_k().k;
     // One monomorphised loop per transfer, so the per-channel encoding inlines (a shared closure
     // behind an enum cost a call per channel: half the frame time, measured with perf).
     match Encoder::new(settings.transfer) {
-        Encoder::Linear => fill(xyz, settings, &space, invalid, out, |v| round_code(v as f32)),
-        Encoder::Thresholds(t) => fill(xyz, settings, &space, invalid, out, |v| threshold_code(t, v)),
+        Encoder::Linear => fill(xyz, k, &gamut, invalid, out, |v| round_code(v as f32)),
+        Encoder::Thresholds(t) => fill(xyz, k, &gamut, invalid, out, |v| threshold_code(t, v)),
     }
 }
 
@@ -48,8 +49,8 @@ pub fn render_rgba8_into(xyz: &XyzImage, settings: &DisplaySettings, invalid: [u
 #[inline(always)]
 fn fill(
     xyz: &XyzImage,
-    settings: &DisplaySettings,
-    space: &RgbSpace,
+    k: ToneK,
+    gamut: &GamutMapper<'_>,
     invalid: [u8; 3],
     out: &mut [u8],
     encode: impl Fn(f64) -> u8 + Sync,
@@ -60,7 +61,7 @@ fn fill(
         .map(|(out, pixels)| {
             let mut stats = DisplayStats { pixels: pixels.len(), ..DisplayStats::default() };
             for (o, p) in out.chunks_exact_mut(4).zip(pixels) {
-                let code = match pixel_rgb(*p, settings, space) {
+                let code = match pixel_rgb(*p, k, gamut) {
                     Some((linear, mapped)) => {
                         stats.out_of_gamut += usize::from(out_of_gamut(linear));
                         [encode(mapped[0]), encode(mapped[1]), encode(mapped[2])]
@@ -85,9 +86,9 @@ fn fill(
 /// Linear RGB before and after gamut handling, as in [`crate::core::display::trace_pixel`];
 /// `None` for a pixel that is not finite after the matrix.
 #[inline(always)]
-fn pixel_rgb(xyz: [f32; 3], settings: &DisplaySettings, space: &RgbSpace) -> Option<([f64; 3], [f64; 3])> {
-    let linear = mul(&space.rgb_from_xyz, tone_map(xyz.map(f64::from), settings.k));
-    linear.iter().all(|c| c.is_finite()).then(|| (linear, settings.gamut.map(linear, space)))
+fn pixel_rgb(xyz: [f32; 3], k: ToneK, gamut: &GamutMapper<'_>) -> Option<([f64; 3], [f64; 3])> {
+    let linear = mul(&gamut.space().rgb_from_xyz, tone_map(xyz.map(f64::from), k));
+    linear.iter().all(|c| c.is_finite()).then(|| (linear, gamut.map(linear)))
 }
 
 /// Linear [0, 1] → 8-bit code, exactly as `to_u8(transfer.encode(v) as f32)`.
