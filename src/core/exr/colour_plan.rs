@@ -1,0 +1,83 @@
+//! Planning a colour image: which `R,G,B` or `X,Y,Z` channels to read, and their conversion to
+//! XYZ.
+
+use std::path::Path;
+
+use exr::meta::header::Header;
+
+use super::channels::SpectralKind;
+use super::error::ExrError;
+use super::info::{ChannelInfo, LayoutKind};
+use super::placer::{Band, Placer};
+use super::read::ExrContent;
+use crate::core::colorspace::{mul, RgbSpace, D65_WHITE_XY, SRGB_PRIMARIES_XY};
+use crate::core::image::XyzImage;
+
+/// What to build from R,G,B or X,Y,Z channels.
+pub(super) struct ColourPlan {
+    pub(super) kind: LayoutKind,
+    pub(super) part: usize,
+    bands: [Band; 3],
+}
+
+pub(super) fn plan_colour(path: &Path, headers: &[Header], channels: &[ChannelInfo]) -> Result<ColourPlan, ExrError> {
+    for (kind, names) in [(LayoutKind::Rgb, ["R", "G", "B"]), (LayoutKind::Xyz, ["X", "Y", "Z"])] {
+        for (part, header) in headers.iter().enumerate() {
+            let find = |n: &str| {
+                header
+                    .channels
+                    .list
+                    .iter()
+                    .position(|c| c.name.to_string() == n && c.sampling.x() == 1 && c.sampling.y() == 1)
+            };
+            if let [Some(a), Some(b), Some(c)] = names.map(find) {
+                let band = |channel| Band { part, channel, kind: SpectralKind::Reflective { lambda: 0.0 } };
+                return Ok(ColourPlan { kind, part, bands: [band(a), band(b), band(c)] });
+            }
+        }
+    }
+    let found = if channels.is_empty() {
+        "none".to_string()
+    } else {
+        channels.iter().map(|c| format!("`{}`", c.name)).collect::<Vec<_>>().join(", ")
+    };
+    Err(ExrError::NoSpectralChannels { path: path.to_path_buf(), found })
+}
+
+impl ColourPlan {
+    /// RGB is converted with the file's `chromaticities` (default Rec.709 primaries, D65 white,
+    /// OpenEXR `ImfChromaticities.h`) by the SMPTE RP 177 matrix, so RGB (1,1,1) has Y = 1.
+    pub(super) fn build(&self, placer: &Placer<'_>, headers: &[Header], path: &Path) -> Result<ExrContent, ExrError> {
+        let (w, h) = placer.display.size;
+        let mut data = vec![0.0f32; w * h * 3];
+        for (i, band) in self.bands.iter().enumerate() {
+            placer.place(path, band, &mut data, 3, i)?;
+        }
+        let matrix = match self.kind {
+            LayoutKind::Rgb => {
+                let (primaries, white) = match headers[self.part].shared_attributes.chromaticities {
+                    Some(c) => {
+                        let xy = |v: exr::math::Vec2<f32>| [f64::from(v.x()), f64::from(v.y())];
+                        ([xy(c.red), xy(c.green), xy(c.blue)], xy(c.white))
+                    }
+                    None => (SRGB_PRIMARIES_XY, D65_WHITE_XY),
+                };
+                Some(RgbSpace::from_chromaticities(primaries, white).xyz_from_rgb)
+            }
+            _ => None,
+        };
+        let xyz: Vec<[f32; 3]> = data
+            .chunks_exact(3)
+            .map(|p| {
+                let v = [f64::from(p[0]), f64::from(p[1]), f64::from(p[2])];
+                match &matrix {
+                    Some(m) => mul(m, v).map(|c| c as f32),
+                    None => [p[0], p[1], p[2]],
+                }
+            })
+            .collect();
+        let image = XyzImage::new(w, h, xyz)
+            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })?;
+        Ok(ExrContent::Colour(image))
+    }
+}

@@ -1,0 +1,39 @@
+//! Why an OpenEXR file could not be read: one variant per kind of failure, each naming the file.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+use super::channels::ChannelError;
+
+/// Why an OpenEXR file could not be read.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum ExrError {
+    /// The bytes are not a valid OpenEXR file (truncated, damaged, contradicting header).
+    #[error("{path}: not a valid OpenEXR file: {message}")]
+    Invalid { path: PathBuf, message: String },
+    /// Valid OpenEXR, but a feature spectone (or the `exr` crate) does not read.
+    #[error("{path}: unsupported OpenEXR content: {message}")]
+    Unsupported { path: PathBuf, message: String },
+    /// The file could not be opened or read (the cause is the error's `source()`).
+    #[error("{path}: cannot read the file")]
+    Io { path: PathBuf, source: std::io::Error },
+    /// The progress hook asked to stop.
+    #[error("{path}: reading was cancelled")]
+    Cancelled { path: PathBuf },
+    /// A channel name looks spectral but is malformed.
+    #[error("{path}: {source}")]
+    Channel { path: PathBuf, source: ChannelError },
+    /// Neither spectral nor colour channels.
+    #[error(
+        "{path}: no spectral channels (S0.<λ>, T.<λ>, T.<λi>.<λo>) and no R,G,B or X,Y,Z; channels found: {found}"
+    )]
+    NoSpectralChannels { path: PathBuf, found: String },
+    /// The declared size would need more memory than allowed.
+    #[error("{path}: the image would need {needed} bytes of memory, more than the limit of {limit} bytes (raise it with --max-memory)")]
+    TooLarge { path: PathBuf, needed: u64, limit: u64 },
+    /// The spectral layout is readable but cannot be turned into an image.
+    #[error("{path}: {message}")]
+    Layout { path: PathBuf, message: String },
+}

@@ -1,0 +1,144 @@
+//! What a read OpenEXR file declares: its layout, windows, channels and header attributes, as
+//! `spectone info` shows them.
+
+use std::path::PathBuf;
+
+use exr::meta::attribute::AttributeValue;
+use exr::meta::header::Header;
+
+/// What kind of content the chosen layer has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LayoutKind {
+    /// `S0` (and optionally `S1`–`S3`).
+    Emissive { polarised: bool },
+    /// `T.<λ>`.
+    Reflective,
+    /// `T.<λi>.<λo>` with off-diagonal terms.
+    Bispectral,
+    /// `R,G,B` channels.
+    Rgb,
+    /// `X,Y,Z` channels.
+    Xyz,
+}
+
+impl std::fmt::Display for LayoutKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            LayoutKind::Emissive { polarised: false } => "emissive (S0)",
+            LayoutKind::Emissive { polarised: true } => "emissive, polarised (S0–S3)",
+            LayoutKind::Reflective => "reflective (T)",
+            LayoutKind::Bispectral => "bispectral (T.λi.λo, with fluorescence)",
+            LayoutKind::Rgb => "RGB colour",
+            LayoutKind::Xyz => "XYZ colour",
+        })
+    }
+}
+
+/// An integer pixel rectangle, inclusive corners as OpenEXR prints them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Window {
+    /// Top-left pixel.
+    pub min: (i32, i32),
+    /// Width and height.
+    pub size: (usize, usize),
+}
+
+impl std::fmt::Display for Window {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let max = |m: i32, s: usize| i64::from(m) + s as i64 - 1;
+        write!(
+            f,
+            "({}, {})–({}, {}), {}×{}",
+            self.min.0,
+            self.min.1,
+            max(self.min.0, self.size.0),
+            max(self.min.1, self.size.1),
+            self.size.0,
+            self.size.1
+        )
+    }
+}
+
+/// A channel as the file declares it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelInfo {
+    /// Full name, prefix included.
+    pub name: String,
+    /// `HALF`, `FLOAT` or `UINT`.
+    pub pixel_type: &'static str,
+    /// Index of the part it belongs to.
+    pub part: usize,
+}
+
+/// Everything `spectone info` shows besides pixel statistics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExrInfo {
+    /// The file.
+    pub path: PathBuf,
+    /// Number of parts.
+    pub parts: usize,
+    /// The display window (the image's extent).
+    pub display_window: Window,
+    /// The data window of the chosen part.
+    pub data_window: Window,
+    /// Tiled (true) or scanline.
+    pub tiled: bool,
+    /// Compression of the chosen part.
+    pub compression: String,
+    /// Every channel of every part.
+    pub channels: Vec<ChannelInfo>,
+    /// Spectral layers found (`""` is the unprefixed one).
+    pub layers: Vec<String>,
+    /// The layer read.
+    pub layer: String,
+    /// What the layer holds.
+    pub kind: LayoutKind,
+    /// Units of the band names as written (`nm`, `THz`, …).
+    pub units: Vec<String>,
+    /// Pixel types of the channels read.
+    pub pixel_types: Vec<&'static str>,
+    /// Header attributes, name and value as text (long values shortened), sorted by name.
+    pub attributes: Vec<(String, String)>,
+    /// `EV` attribute (exposure of the RGB preview), if present.
+    pub ev: Option<f64>,
+    /// `emissiveUnits`, or the layout's default W·m⁻²·sr⁻¹·nm⁻¹ for emissive files.
+    pub emissive_units: Option<String>,
+}
+
+/// Header attributes as (name, text), long values shortened to 120 characters.
+pub(super) fn collect_attributes(header: &Header) -> Vec<(String, String)> {
+    let mut out: Vec<(String, String)> = Vec::new();
+    let shared = &header.shared_attributes;
+    if let Some(c) = shared.chromaticities {
+        out.push((
+            "chromaticities".into(),
+            format!(
+                "red ({}, {}), green ({}, {}), blue ({}, {}), white ({}, {})",
+                c.red.x(),
+                c.red.y(),
+                c.green.x(),
+                c.green.y(),
+                c.blue.x(),
+                c.blue.y(),
+                c.white.x(),
+                c.white.y()
+            ),
+        ));
+    }
+    for (name, value) in shared.other.iter().chain(header.own_attributes.other.iter()) {
+        let text = match value {
+            AttributeValue::Text(t) => t.to_string(),
+            AttributeValue::F32(v) => v.to_string(),
+            AttributeValue::F64(v) => v.to_string(),
+            AttributeValue::I32(v) => v.to_string(),
+            other => format!("{other:?}"),
+        };
+        let short = if text.chars().count() > 120 {
+            format!("{}… ({} characters)", text.chars().take(120).collect::<String>(), text.chars().count())
+        } else {
+            text
+        };
+        out.push((name.to_string(), short));
+    }
+    out
+}

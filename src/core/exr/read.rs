@@ -1,0 +1,323 @@
+//! The reader: header first (layers, plan, memory guard), then the pixels, decoded by the `exr`
+//! crate with a progress-and-cancel hook, placed into the display window.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufReader, Cursor, Read, Seek, SeekFrom};
+use std::ops::ControlFlow;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use exr::meta::attribute::{AttributeValue, SampleType};
+use exr::meta::MetaData;
+use exr::prelude::{ReadChannels, ReadLayers};
+
+use super::channels::parse_channel_name;
+use super::colour_plan::{plan_colour, ColourPlan};
+use super::error::ExrError;
+use super::info::{collect_attributes, ChannelInfo, ExrInfo, LayoutKind, Window};
+use super::options::ReadOptions;
+use super::placer::{Band, Placer};
+use super::spectral_plan::{plan_spectral, LayerChannels, SpectralPlan};
+use crate::core::bispectral::BispectralImage;
+use crate::core::image::{SpectralImage, XyzImage};
+
+/// A read OpenEXR image.
+#[derive(Debug, Clone)]
+pub struct ExrImage {
+    /// Header facts.
+    pub info: ExrInfo,
+    /// The pixels.
+    pub content: ExrContent,
+}
+
+/// The pixels of the chosen layer, in the display window.
+#[derive(Debug, Clone)]
+pub enum ExrContent {
+    /// S0 radiance, plus S1–S3 when present (same bins; shown by `info`, unused for colour).
+    Emissive { s0: SpectralImage, stokes: Vec<(u8, SpectralImage)> },
+    /// Reflectance.
+    Reflective(SpectralImage),
+    /// Reflectance with fluorescent off-diagonal terms.
+    Bispectral(BispectralImage),
+    /// An image that already is colour, converted to XYZ.
+    Colour(XyzImage),
+}
+
+/// Reads `path` with no progress reporting.
+pub fn read_exr(path: &Path, options: &ReadOptions) -> Result<ExrImage, ExrError> {
+    read_exr_with_progress(path, options, &mut |_| ControlFlow::Continue(()))
+}
+
+/// Reads `path`; `on_progress` gets the decoded fraction 0…1 and may return `Break` to cancel
+/// (the read then ends with [`ExrError::Cancelled`]).
+pub fn read_exr_with_progress(
+    path: &Path,
+    options: &ReadOptions,
+    on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<ExrImage, ExrError> {
+    let file = File::open(path).map_err(|source| ExrError::Io { path: path.to_path_buf(), source })?;
+    read_exr_from(BufReader::new(file), path, options, on_progress)
+}
+
+/// Reads an OpenEXR file held in memory (tests, fuzzing); `name` is used in messages.
+pub fn read_exr_bytes(bytes: &[u8], name: &Path, options: &ReadOptions) -> Result<ExrImage, ExrError> {
+    read_exr_from(Cursor::new(bytes), name, options, &mut |_| ControlFlow::Continue(()))
+}
+
+/// A reader that fails once `cancel` is set, so the `exr` crate stops mid-file.
+struct CancellableReader<R> {
+    inner: R,
+    cancel: Arc<AtomicBool>,
+}
+
+impl<R: Read> Read for CancellableReader<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        if self.cancel.load(Ordering::Relaxed) {
+            return Err(std::io::Error::other("cancelled"));
+        }
+        self.inner.read(buf)
+    }
+}
+
+impl<R: Seek> Seek for CancellableReader<R> {
+    fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
+        self.inner.seek(pos)
+    }
+}
+
+fn map_exr_error(path: &Path, error: exr::error::Error, cancelled: bool) -> ExrError {
+    let path = path.to_path_buf();
+    if cancelled {
+        return ExrError::Cancelled { path };
+    }
+    match error {
+        exr::error::Error::Aborted => ExrError::Cancelled { path },
+        exr::error::Error::NotSupported(m) => ExrError::Unsupported { path, message: m.to_string() },
+        exr::error::Error::Invalid(m) => ExrError::Invalid { path, message: m.to_string() },
+        exr::error::Error::Io(source) => ExrError::Io { path, source },
+    }
+}
+
+fn pixel_type_name(t: SampleType) -> &'static str {
+    match t {
+        SampleType::F16 => "HALF",
+        SampleType::F32 => "FLOAT",
+        SampleType::U32 => "UINT",
+    }
+}
+
+fn bytes_per_sample(t: SampleType) -> u64 {
+    match t {
+        SampleType::F16 => 2,
+        SampleType::F32 | SampleType::U32 => 4,
+    }
+}
+
+fn read_exr_from<R: Read + Seek + Send>(
+    mut reader: R,
+    path: &Path,
+    options: &ReadOptions,
+    on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<ExrImage, ExrError> {
+    let meta = MetaData::read_from_buffered(&mut reader, false).map_err(|e| map_exr_error(path, e, false))?;
+    reader.seek(SeekFrom::Start(0)).map_err(|source| ExrError::Io { path: path.to_path_buf(), source })?;
+    let headers = &meta.headers;
+    let first = headers.first().ok_or_else(|| ExrError::Invalid {
+        path: path.to_path_buf(),
+        message: "the file declares no parts".to_string(),
+    })?;
+    let display = first.shared_attributes.display_window;
+    let display_window =
+        Window { min: (display.position.x(), display.position.y()), size: (display.size.x(), display.size.y()) };
+
+    // Parse every channel name; group spectral ones by layer id.
+    let mut channels = Vec::new();
+    let mut layers: BTreeMap<String, LayerChannels> = BTreeMap::new();
+    for (part, header) in headers.iter().enumerate() {
+        let part_name = header.own_attributes.layer_name.as_ref().map(|t| t.to_string()).unwrap_or_default();
+        for (index, ch) in header.channels.list.iter().enumerate() {
+            let name = ch.name.to_string();
+            channels.push(ChannelInfo { name: name.clone(), pixel_type: pixel_type_name(ch.sample_type), part });
+            let parsed =
+                parse_channel_name(&name).map_err(|source| ExrError::Channel { path: path.to_path_buf(), source })?;
+            if let Some(parsed) = parsed {
+                if ch.sampling.x() != 1 || ch.sampling.y() != 1 {
+                    return Err(ExrError::Unsupported {
+                        path: path.to_path_buf(),
+                        message: format!("channel `{name}` is subsampled ({}×{})", ch.sampling.x(), ch.sampling.y()),
+                    });
+                }
+                let id = [part_name.as_str(), parsed.layer.as_str()]
+                    .iter()
+                    .filter(|s| !s.is_empty())
+                    .copied()
+                    .collect::<Vec<_>>()
+                    .join(".");
+                let entry = layers.entry(id).or_default();
+                entry.bands.push(Band { part, channel: index, kind: parsed.kind });
+                if !entry.units.contains(&parsed.unit) {
+                    entry.units.push(parsed.unit);
+                }
+            }
+        }
+    }
+    let layer_ids: Vec<String> = layers.keys().cloned().collect();
+
+    let chosen: Option<(String, LayerChannels)> = match &options.layer {
+        Some(wanted) => {
+            let key = layer_ids
+                .iter()
+                .find(|id| *id == wanted || id.rsplit('.').next() == Some(wanted.as_str()))
+                .cloned()
+                .ok_or_else(|| ExrError::Layout {
+                    path: path.to_path_buf(),
+                    message: format!("no spectral layer `{wanted}`; layers found: {}", list_layers(&layer_ids)),
+                })?;
+            layers.remove_entry(&key)
+        }
+        None if layers.len() > 1 => {
+            return Err(ExrError::Layout {
+                path: path.to_path_buf(),
+                message: format!("several spectral layers: {}; choose one with --layer", list_layers(&layer_ids)),
+            })
+        }
+        None => layers.pop_first(),
+    };
+
+    let plan = match chosen {
+        Some((layer, chans)) => Plan::Spectral(plan_spectral(path, headers, layer, chans)?),
+        None => Plan::Colour(plan_colour(path, headers, &channels)?),
+    };
+
+    // Memory guard: decoded parts (native sample size) + the f32 cube in the display window.
+    let decoded: u64 = headers
+        .iter()
+        .map(|h| {
+            let area = (h.layer_size.x() as u64).saturating_mul(h.layer_size.y() as u64);
+            h.channels
+                .list
+                .iter()
+                .map(|c| area.saturating_mul(bytes_per_sample(c.sample_type)))
+                .fold(0u64, u64::saturating_add)
+        })
+        .fold(0u64, u64::saturating_add);
+    let bands = match &plan {
+        Plan::Spectral(s) => s.values_per_pixel as u64,
+        Plan::Colour(_) => 3,
+    };
+    let cube = (display_window.size.0 as u64)
+        .saturating_mul(display_window.size.1 as u64)
+        .saturating_mul(bands)
+        .saturating_mul(4);
+    let needed = decoded.saturating_add(cube);
+    if needed > options.max_memory {
+        return Err(ExrError::TooLarge { path: path.to_path_buf(), needed, limit: options.max_memory });
+    }
+    if display_window.size.0 == 0 || display_window.size.1 == 0 {
+        return Err(ExrError::Invalid { path: path.to_path_buf(), message: "the display window has no pixels".into() });
+    }
+
+    // Decode.
+    let cancel = Arc::new(AtomicBool::new(false));
+    let reader = CancellableReader { inner: reader, cancel: Arc::clone(&cancel) };
+    let flag = Arc::clone(&cancel);
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .all_layers()
+        .all_attributes()
+        .on_progress(|p| {
+            if on_progress(p).is_break() {
+                flag.store(true, Ordering::Relaxed);
+            }
+        })
+        .from_buffered(reader)
+        .map_err(|e| map_exr_error(path, e, cancel.load(Ordering::Relaxed)))?;
+    if cancel.load(Ordering::Relaxed) {
+        return Err(ExrError::Cancelled { path: path.to_path_buf() });
+    }
+    let placer = Placer::new(&image, headers, display_window);
+
+    let (kind, content, part, units, layer) = match plan {
+        Plan::Spectral(plan) => {
+            let content = plan.build(&placer, path)?;
+            (plan.kind, content, plan.part, plan.units, plan.layer)
+        }
+        Plan::Colour(plan) => {
+            let content = plan.build(&placer, headers, path)?;
+            (plan.kind, content, plan.part, Vec::new(), String::new())
+        }
+    };
+
+    let header = &headers[part];
+    let dw = header.data_window();
+    let mut attributes = collect_attributes(header);
+    attributes.sort();
+    let attr = |name: &str| {
+        let key = exr::prelude::Text::from(name);
+        header.own_attributes.other.get(&key).or_else(|| header.shared_attributes.other.get(&key)).cloned()
+    };
+    let text_attr = |name: &str| {
+        attr(name).and_then(|v| match v {
+            AttributeValue::Text(t) => Some(t.to_string()),
+            _ => None,
+        })
+    };
+    let ev = attr("EV").and_then(|v| match v {
+        AttributeValue::F32(f) => Some(f64::from(f)),
+        AttributeValue::F64(f) => Some(f),
+        AttributeValue::Text(t) => t.to_string().trim().parse().ok(),
+        _ => None,
+    });
+    let emissive_units = match kind {
+        LayoutKind::Emissive { .. } => {
+            Some(text_attr("emissiveUnits").unwrap_or_else(|| "W.m^-2.sr^-1 (default)".into()))
+        }
+        _ => text_attr("emissiveUnits"),
+    };
+    let pixel_types = {
+        let mut t: Vec<&'static str> = Vec::new();
+        for c in channels.iter().filter(|c| c.part == part) {
+            if !t.contains(&c.pixel_type) {
+                t.push(c.pixel_type);
+            }
+        }
+        t
+    };
+    let info = ExrInfo {
+        path: path.to_path_buf(),
+        parts: headers.len(),
+        display_window,
+        data_window: Window { min: (dw.position.x(), dw.position.y()), size: (dw.size.x(), dw.size.y()) },
+        tiled: matches!(header.blocks, exr::meta::BlockDescription::Tiles(_)),
+        compression: format!("{:?}", header.compression),
+        channels,
+        layers: layer_ids,
+        layer,
+        kind,
+        units,
+        pixel_types,
+        attributes,
+        ev,
+        emissive_units,
+    };
+    Ok(ExrImage { info, content })
+}
+
+fn list_layers(ids: &[String]) -> String {
+    ids.iter()
+        .map(|id| if id.is_empty() { "`` (no prefix)".to_string() } else { format!("`{id}`") })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// What the header says to build.
+enum Plan {
+    /// Bands of the chosen spectral layer.
+    Spectral(SpectralPlan),
+    /// R,G,B or X,Y,Z channels.
+    Colour(ColourPlan),
+}

@@ -1,0 +1,219 @@
+//! Planning a spectral image: which channels of the chosen layer become which bands of an
+//! emissive, reflective or bispectral cube, and the bins those bands integrate over.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use exr::meta::header::Header;
+
+use super::channels::SpectralKind;
+use super::error::ExrError;
+use super::info::LayoutKind;
+use super::placer::{Band, Placer};
+use super::read::ExrContent;
+use crate::core::bins::Bins;
+use crate::core::bispectral::BispectralImage;
+use crate::core::image::{Quantity, SpectralImage};
+
+/// The channels of one candidate layer.
+#[derive(Debug, Default)]
+pub(super) struct LayerChannels {
+    pub(super) bands: Vec<Band>,
+    pub(super) units: Vec<String>,
+}
+
+/// Sorted bands of one kind: (wavelength, band).
+type SortedBands = Vec<(f64, Band)>;
+
+/// What to build from the chosen spectral layer.
+pub(super) struct SpectralPlan {
+    pub(super) layer: String,
+    pub(super) kind: LayoutKind,
+    pub(super) part: usize,
+    pub(super) units: Vec<String>,
+    /// Stokes component → bands sorted by λ (emissive), or the reflective diagonal in slot 0.
+    stokes: Vec<(u8, SortedBands)>,
+    reflective: SortedBands,
+    /// Off-diagonal bispectral terms: (λi, λo, band).
+    reradiation: Vec<(f64, f64, Band)>,
+    /// Floats per pixel the decoded cube needs.
+    pub(super) values_per_pixel: usize,
+}
+
+/// Two wavelengths closer than this are the same band (covers `550nm` vs `0,55um` rounding).
+const SAME_WAVELENGTH_NM: f64 = 1e-6;
+
+fn sort_bands(path: &Path, headers: &[Header], mut bands: SortedBands) -> Result<SortedBands, ExrError> {
+    bands.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for w in bands.windows(2) {
+        if (w[1].0 - w[0].0).abs() < SAME_WAVELENGTH_NM {
+            let name = |b: &Band| headers[b.part].channels.list[b.channel].name.to_string();
+            return Err(ExrError::Layout {
+                path: path.to_path_buf(),
+                message: format!(
+                    "channels `{}` and `{}` have the same wavelength {} nm",
+                    name(&w[0].1),
+                    name(&w[1].1),
+                    w[0].0
+                ),
+            });
+        }
+    }
+    Ok(bands)
+}
+
+pub(super) fn plan_spectral(
+    path: &Path,
+    headers: &[Header],
+    layer: String,
+    chans: LayerChannels,
+) -> Result<SpectralPlan, ExrError> {
+    let mut stokes: BTreeMap<u8, SortedBands> = BTreeMap::new();
+    let mut reflective = Vec::new();
+    let mut reradiation = Vec::new();
+    for band in &chans.bands {
+        match band.kind {
+            SpectralKind::Stokes { component, lambda } => stokes.entry(component).or_default().push((lambda, *band)),
+            SpectralKind::Reflective { lambda } => reflective.push((lambda, *band)),
+            SpectralKind::Bispectral { lambda_in, lambda_out } => {
+                if (lambda_in - lambda_out).abs() < SAME_WAVELENGTH_NM {
+                    reflective.push((lambda_in, *band));
+                } else {
+                    reradiation.push((lambda_in, lambda_out, *band));
+                }
+            }
+        }
+    }
+    let part = chans.bands.first().map_or(0, |b| b.part);
+    let mut stokes_sorted = Vec::new();
+    for (component, bands) in stokes {
+        stokes_sorted.push((component, sort_bands(path, headers, bands)?));
+    }
+    let reflective = sort_bands(path, headers, reflective)?;
+    let kind = if !stokes_sorted.is_empty() {
+        if !stokes_sorted.iter().any(|(c, _)| *c == 0) {
+            return Err(ExrError::Layout {
+                path: path.to_path_buf(),
+                message: "Stokes components S1–S3 without S0 (the intensity) cannot be shown".into(),
+            });
+        }
+        LayoutKind::Emissive { polarised: stokes_sorted.len() > 1 }
+    } else if !reradiation.is_empty() {
+        LayoutKind::Bispectral
+    } else {
+        LayoutKind::Reflective
+    };
+    let values_per_pixel = match kind {
+        LayoutKind::Emissive { .. } => stokes_sorted.iter().map(|(_, b)| b.len()).sum(),
+        _ => reflective.len() + reradiation.len(),
+    };
+    Ok(SpectralPlan {
+        layer,
+        kind,
+        part,
+        units: chans.units,
+        stokes: stokes_sorted,
+        reflective,
+        reradiation,
+        values_per_pixel,
+    })
+}
+
+impl SpectralPlan {
+    fn bins(path: &Path, centres: &[f64]) -> Result<Bins, ExrError> {
+        if let [only] = centres {
+            return Err(ExrError::Layout {
+                path: path.to_path_buf(),
+                message: format!("only one spectral band ({only} nm): a single band has no width to integrate over"),
+            });
+        }
+        Bins::from_centres(centres, None)
+            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })
+    }
+
+    /// A band-interleaved cube of `bands` in the display window.
+    fn cube(
+        placer: &Placer<'_>,
+        path: &Path,
+        bands: &SortedBands,
+        quantity: Quantity,
+    ) -> Result<SpectralImage, ExrError> {
+        let centres: Vec<f64> = bands.iter().map(|(l, _)| *l).collect();
+        let bins = Self::bins(path, &centres)?;
+        let (w, h) = placer.display.size;
+        let b = bands.len();
+        let mut data = vec![0.0f32; w * h * b];
+        for (i, (_, band)) in bands.iter().enumerate() {
+            placer.place(path, band, &mut data, b, i)?;
+        }
+        SpectralImage::new(w, h, bins, quantity, data)
+            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })
+    }
+
+    pub(super) fn build(&self, placer: &Placer<'_>, path: &Path) -> Result<ExrContent, ExrError> {
+        match self.kind {
+            LayoutKind::Emissive { .. } => {
+                let mut s0 = None;
+                let mut stokes = Vec::new();
+                for (component, bands) in &self.stokes {
+                    let cube = Self::cube(placer, path, bands, Quantity::Radiance)?;
+                    if *component == 0 {
+                        s0 = Some(cube);
+                    } else {
+                        stokes.push((*component, cube));
+                    }
+                }
+                let s0 =
+                    s0.ok_or_else(|| ExrError::Layout { path: path.to_path_buf(), message: "no S0 bands".into() })?;
+                Ok(ExrContent::Emissive { s0, stokes })
+            }
+            LayoutKind::Reflective => {
+                Ok(ExrContent::Reflective(Self::cube(placer, path, &self.reflective, Quantity::Reflectance)?))
+            }
+            _ => self.build_bispectral(placer, path),
+        }
+    }
+
+    /// Diagonal + off-diagonal terms; every wavelength named anywhere becomes a band, and a
+    /// diagonal entry the file omits is 0.
+    fn build_bispectral(&self, placer: &Placer<'_>, path: &Path) -> Result<ExrContent, ExrError> {
+        let mut lambdas: Vec<f64> = self.reflective.iter().map(|(l, _)| *l).collect();
+        for (li, lo, _) in &self.reradiation {
+            lambdas.extend([*li, *lo]);
+        }
+        lambdas.sort_by(f64::total_cmp);
+        lambdas.dedup_by(|a, b| (*a - *b).abs() < SAME_WAVELENGTH_NM);
+        let index =
+            |l: f64| lambdas.iter().position(|x| (x - l).abs() < SAME_WAVELENGTH_NM).expect("every λ was collected");
+        let bins = Self::bins(path, &lambdas)?;
+        let (w, h) = placer.display.size;
+        let b = lambdas.len();
+        let mut diagonal = vec![0.0f32; w * h * b];
+        for (lambda, band) in &self.reflective {
+            placer.place(path, band, &mut diagonal, b, index(*lambda))?;
+        }
+        let entries: Vec<(usize, usize)> =
+            self.reradiation.iter().map(|(li, lo, _)| (index(*li), index(*lo))).collect();
+        let e = entries.len();
+        let mut values = vec![0.0f32; w * h * e];
+        for (k, (_, _, band)) in self.reradiation.iter().enumerate() {
+            placer.place(path, band, &mut values, e, k)?;
+        }
+        let mut seen = entries.clone();
+        seen.sort_unstable();
+        if let Some(d) = seen.windows(2).find(|p| p[0] == p[1]) {
+            return Err(ExrError::Layout {
+                path: path.to_path_buf(),
+                message: format!(
+                    "two channels name the same reradiation {} nm → {} nm",
+                    lambdas[d[0].0], lambdas[d[0].1]
+                ),
+            });
+        }
+        let diagonal = SpectralImage::new(w, h, bins, Quantity::Reflectance, diagonal)
+            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })?;
+        let image = BispectralImage::new(diagonal, entries, values)
+            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })?;
+        Ok(ExrContent::Bispectral(image))
+    }
+}
