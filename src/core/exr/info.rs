@@ -99,7 +99,7 @@ pub struct ExrInfo {
     pub pixel_types: Vec<&'static str>,
     /// Header attributes, name and value as text (long values shortened), sorted by name.
     pub attributes: Vec<(String, String)>,
-    /// `EV` attribute (exposure of the RGB preview), if present.
+    /// `EV` attribute (exposure compensation in stops; the data stay absolute), if present.
     pub ev: Option<f64>,
     /// `emissiveUnits`, or the layout's default W·m⁻²·sr⁻¹·nm⁻¹ for emissive files.
     pub emissive_units: Option<String>,

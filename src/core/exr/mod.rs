@@ -10,11 +10,11 @@
 //! Attribute semantics (Fichet et al. §3.2 and colour-science 0.4.7 `fichet2021.py`):
 //! `spectralLayoutVersion` marks the layout, `emissiveUnits` the radiance unit (default
 //! W·m⁻²·sr⁻¹·nm⁻¹), `polarisationHandedness` the Stokes convention, `lensTransmission` and
-//! `cameraResponse` are spectra describing the capture. `EV` is the exposure of the file's RGB
-//! *preview*: colour-science writes `EV = log2(mean(RGB) / 0.18)` and divides the preview by
-//! 2^EV, leaving the spectral channels absolute. spectone therefore reports EV but does not
-//! scale the spectral data by it (doing so would change the physical XYZ that `spectone xyz`
-//! writes); use `--k` / `--k auto` for exposure.
+//! `cameraResponse` are spectra describing the capture. `EV` is an exposure compensation in
+//! stops: the layout authors' reference implementation (afichet/spectral-exr,
+//! `SpectralImage::getRGBImage`) multiplies the colour by 2^EV. This reader only reports it
+//! ([`ExrInfo::ev`]) and returns the spectral data absolute, as stored; the display stage
+//! applies 2^EV to XYZ before tone mapping, and `spectone xyz` writes the absolute XYZ.
 //!
 //! Files: [`channels`] parses band names, `read` decodes, `spectral_plan` and `colour_plan`
 //! decide which channels build which image, `placer` copies channels into the display window,
