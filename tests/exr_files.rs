@@ -703,6 +703,10 @@ fn info_xyz_and_convert_work_from_the_command_line() {
     }
     let (code, out, _) = run(&["convert", "seed", "--size", "8x4", "--bands", "380:800:1", "seed.exr"]);
     assert_eq!(code, Some(0), "{out}");
+    let (code, info, _) = run(&["info", "seed.exr"]);
+    assert_eq!(code, Some(0));
+    let line = "  spectoneBins = 420 bins (nm): 380-381;381-382;382-383;…;799-800";
+    assert!(info.lines().any(|l| l == line), "missing `{line}` in\n{info}");
     let (code, _, err) = run(&["convert", "seed", "--size", "8x4", "seed.exr"]);
     assert_eq!(code, Some(1));
     assert!(err.contains("seed.exr already exists (use --force to overwrite)"), "{err}");
@@ -733,4 +737,140 @@ fn opening_a_source_reports_progress_and_can_be_cancelled() {
     let err = Source::open_with_progress(&path, &OpenOptions::default(), &mut |_| ControlFlow::Break(())).unwrap_err();
     assert!(matches!(err, spectone::core::source::SourceError::Exr(ExrError::Cancelled { .. })), "{err}");
     assert!(err.to_string().contains("cornell_box_31.exr"), "{err}");
+}
+
+// ---------------------------------------------------------------- spectone's bin limits
+
+/// (λ, x̄, ȳ, z̄) rows of the CIE 1931 2° 1 nm table in `data/`.
+fn cie_1931_table() -> Vec<[f64; 4]> {
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("data/cie_1931_2deg_1nm.csv")).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+            [v[0], v[1], v[2], v[3]]
+        })
+        .collect()
+}
+
+/// 683·∫_lo^hi (x̄, ȳ, z̄) by the trapezoid rule on the 1 nm rows (`lo`, `hi` on the grid).
+fn trapezoid_xyz(table: &[[f64; 4]], lo: f64, hi: f64) -> [f64; 3] {
+    let mut sum = [0.0; 3];
+    for w in table.windows(2).filter(|w| w[0][0] >= lo && w[1][0] <= hi) {
+        for (c, s) in sum.iter_mut().enumerate() {
+            *s += 0.5 * (w[0][c + 1] + w[1][c + 1]) * (w[1][0] - w[0][0]);
+        }
+    }
+    sum.map(|s| 683.0 * s)
+}
+
+#[test]
+fn non_contiguous_bins_round_trip_exactly() {
+    use spectone::core::bins::{Bin, Bins};
+    use spectone::core::exr::write::write_spectral_exr;
+    use spectone::core::image::{Quantity, SpectralImage};
+    // Midpoint edges would make these [352.5, 457.5] and [457.5, 562.5]; the attribute keeps them.
+    let bins = Bins::new(vec![Bin { lo: 400.0, hi: 410.0 }, Bin { lo: 500.0, hi: 520.0 }]).unwrap();
+    // Pixel 0: 0 in [400, 410], 1 in [500, 520]; pixel 1: arbitrary values.
+    let image = SpectralImage::new(2, 1, bins.clone(), Quantity::Radiance, vec![0.0, 1.0, 2.5, 0.75]).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("gaps.exr");
+    write_spectral_exr(&image, &path, false).unwrap();
+    let back = read(&path);
+    assert!(back.info.attributes.contains(&("spectoneBins".into(), "2 bins (nm): 400-410;500-520".into())));
+    let ExrContent::Emissive { s0, .. } = back.content else { panic!("emissive") };
+    assert_eq!(s0.bins(), &bins);
+    assert_eq!(s0.data(), image.data());
+    let xyz = xyz_of(&Source::Spectral(s0));
+    assert_eq!(xyz, xyz_of(&Source::Spectral(image)));
+    // A constant 1 per nm over [500, 520] nm: X, Y, Z = 683·∫_500^520 (x̄, ȳ, z̄).
+    let want = trapezoid_xyz(&cie_1931_table(), 500.0, 520.0);
+    for (g, w) in xyz[0].iter().zip(want) {
+        close(f64::from(*g), w, 1e-6, "XYZ of 1 in [500, 520]");
+    }
+}
+
+#[test]
+fn uneven_reflective_and_bispectral_bins_round_trip_exactly() {
+    use spectone::core::bins::{Bin, Bins};
+    use spectone::core::bispectral::BispectralImage;
+    use spectone::core::exr::write::{write_bispectral_exr, write_spectral_exr};
+    use spectone::core::image::{Quantity, SpectralImage};
+    let dir = tempfile::tempdir().unwrap();
+    // Uniform 8 nm bins from 380 to 800 end with a 4 nm bin [796, 800] (midpoints: [795, 801]).
+    let bins = Bins::uniform(380.0, 800.0, 8.0).unwrap();
+    let seed = spectone::core::scene::SeedScene { width: 8, height: 4 }.binned(&bins);
+    let seed_path = dir.path().join("seed8.exr");
+    write_spectral_exr(&seed, &seed_path, false).unwrap();
+    let ExrContent::Emissive { s0, .. } = read(&seed_path).content else { panic!("emissive") };
+    assert_eq!(s0.bins(), seed.bins());
+    assert!(s0.data() == seed.data(), "pixel values differ");
+    // Reflectance with limits that need all 17 digits.
+    let odd = Bins::new(vec![Bin { lo: 400.1, hi: 400.1 + 1.0 / 3.0 }, Bin { lo: 612.7, hi: 700.0 }]).unwrap();
+    let reflectance = SpectralImage::new(1, 1, odd.clone(), Quantity::Reflectance, vec![0.25, 0.5]).unwrap();
+    let refl_path = dir.path().join("odd.exr");
+    write_spectral_exr(&reflectance, &refl_path, false).unwrap();
+    let ExrContent::Reflective(r) = read(&refl_path).content else { panic!("reflective") };
+    assert_eq!((r.bins(), r.data()), (&odd, reflectance.data()));
+    assert_eq!(xyz_of(&Source::Spectral(r)), xyz_of(&Source::Spectral(reflectance)));
+    // Bispectral: 400 → 600 nm reradiation over bins with a gap.
+    let gaps =
+        Bins::new(vec![Bin { lo: 390.0, hi: 410.0 }, Bin { lo: 500.0, hi: 505.0 }, Bin { lo: 600.0, hi: 640.0 }])
+            .unwrap();
+    let diagonal = SpectralImage::new(1, 1, gaps.clone(), Quantity::Reflectance, vec![0.1, 0.2, 0.3]).unwrap();
+    let image = BispectralImage::new(diagonal, vec![(0, 2)], vec![0.4]).unwrap();
+    let bi_path = dir.path().join("bi.exr");
+    write_bispectral_exr(&image, &bi_path, false).unwrap();
+    let ExrContent::Bispectral(b) = read(&bi_path).content else { panic!("bispectral") };
+    assert_eq!(b.diagonal().bins(), &gaps);
+    assert_eq!(
+        (b.diagonal().data(), b.entries(), b.values()),
+        (image.diagonal().data(), image.entries(), image.values())
+    );
+    assert_eq!(xyz_of(&Source::Bispectral(b)), xyz_of(&Source::Bispectral(image)));
+}
+
+#[test]
+fn a_bins_attribute_that_does_not_fit_the_channels_is_refused() {
+    use exr::meta::attribute::AttributeValue;
+    let dir = tempfile::tempdir().unwrap();
+    let with_bins = |name: &str, bins: AttributeValue, channels: &[&str]| {
+        let mut l = layer((1, 1), channels.iter().map(|c| constant(c, 1, 1.0)).collect());
+        l.attributes.other.insert(Text::from("spectoneBins"), bins);
+        write_one(dir.path(), name, l)
+    };
+    let text = |t: &str| AttributeValue::Text(Text::from(t));
+    let two = ["S0.405nm", "S0.510nm"];
+    for (name, bins, want) in [
+        (
+            "centre.exr",
+            text("400-410;500-522"),
+            "FILE: attribute `spectoneBins`: bin [500, 522] nm is centred on 511 nm, but channel `S0.510nm` is at 510 nm",
+        ),
+        (
+            "count.exr",
+            text("400-410"),
+            "FILE: attribute `spectoneBins`: the number of bins (1) differs from the number of bands (2)",
+        ),
+        ("item.exr", text("400-410;500"), "FILE: attribute `spectoneBins`: `500` is not a bin `lo-hi` in nm"),
+        (
+            "overlap.exr",
+            text("400-410;405-415"),
+            "FILE: attribute `spectoneBins`: bands [400, 410] nm and [405, 415] nm overlap",
+        ),
+        ("type.exr", AttributeValue::F32(1.0), "FILE: attribute `spectoneBins` must be text such as `400-410;500-520`"),
+    ] {
+        assert_eq!(err_text(&with_bins(name, bins, &two)), want, "{name}");
+    }
+    // Each Stokes component must fit: S1 has a band the bins do not.
+    let p = with_bins("stokes.exr", text("400-410;500-520"), &["S0.405nm", "S0.510nm", "S1.405nm", "S1.520nm"]);
+    assert_eq!(
+        err_text(&p),
+        "FILE: attribute `spectoneBins`: bin [500, 520] nm is centred on 510 nm, but channel `S1.520nm` is at 520 nm"
+    );
+    // A fitting attribute gives even a single band its width.
+    let p = with_bins("single.exr", text("500-520"), &["S0.510nm"]);
+    let ExrContent::Emissive { s0, .. } = read(&p).content else { panic!("emissive") };
+    assert_eq!(s0.bins().as_slice(), [spectone::core::bins::Bin { lo: 500.0, hi: 520.0 }]);
 }

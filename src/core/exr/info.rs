@@ -3,8 +3,10 @@
 
 use std::path::PathBuf;
 
-use exr::meta::attribute::AttributeValue;
+use exr::meta::attribute::{AttributeValue, Text};
 use exr::meta::header::Header;
+
+use super::bins_attribute::{bins_summary, BINS_ATTRIBUTE};
 
 /// What kind of content the chosen layer has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -105,7 +107,14 @@ pub struct ExrInfo {
     pub emissive_units: Option<String>,
 }
 
-/// Header attributes as (name, text), long values shortened to 120 characters.
+/// The attribute `name` of a part: its own, else the one all parts share.
+pub(super) fn header_attribute<'h>(header: &'h Header, name: &str) -> Option<&'h AttributeValue> {
+    let key = Text::from(name);
+    header.own_attributes.other.get(&key).or_else(|| header.shared_attributes.other.get(&key))
+}
+
+/// Header attributes as (name, text), long values shortened to 120 characters; `spectoneBins`
+/// is summarised (bin count, first and last bins) rather than cut mid-number.
 pub(super) fn collect_attributes(header: &Header) -> Vec<(String, String)> {
     let mut out: Vec<(String, String)> = Vec::new();
     let shared = &header.shared_attributes;
@@ -127,6 +136,9 @@ pub(super) fn collect_attributes(header: &Header) -> Vec<(String, String)> {
     }
     for (name, value) in shared.other.iter().chain(header.own_attributes.other.iter()) {
         let text = match value {
+            AttributeValue::Text(t) if *name == *BINS_ATTRIBUTE => {
+                bins_summary(&t.to_string()).unwrap_or_else(|| t.to_string())
+            }
             AttributeValue::Text(t) => t.to_string(),
             AttributeValue::F32(v) => v.to_string(),
             AttributeValue::F64(v) => v.to_string(),

@@ -18,8 +18,10 @@
 //!
 //! Files: [`channels`] parses band names, `read` decodes, `spectral_plan` and `colour_plan`
 //! decide which channels build which image, `placer` copies channels into the display window,
-//! `info` holds the header facts, [`write`] writes.
+//! `info` holds the header facts, [`write`] writes, and `bins_attribute` is the `spectoneBins`
+//! attribute by which spectone's own files keep their exact bin limits.
 
+mod bins_attribute;
 pub mod channels;
 mod colour_plan;
 mod error;

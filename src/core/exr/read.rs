@@ -16,7 +16,7 @@ use exr::prelude::{ReadChannels, ReadLayers};
 use super::channels::parse_channel_name;
 use super::colour_plan::{plan_colour, ColourPlan};
 use super::error::ExrError;
-use super::info::{collect_attributes, ChannelInfo, ExrInfo, LayoutKind, Window};
+use super::info::{collect_attributes, header_attribute, ChannelInfo, ExrInfo, LayoutKind, Window};
 use super::options::ReadOptions;
 use super::placer::{Band, Placer};
 use super::spectral_plan::{plan_spectral, LayerChannels, SpectralPlan};
@@ -256,10 +256,7 @@ fn read_exr_from<R: Read + Seek + Send>(
     let dw = header.data_window();
     let mut attributes = collect_attributes(header);
     attributes.sort();
-    let attr = |name: &str| {
-        let key = exr::prelude::Text::from(name);
-        header.own_attributes.other.get(&key).or_else(|| header.shared_attributes.other.get(&key)).cloned()
-    };
+    let attr = |name: &str| header_attribute(header, name).cloned();
     let text_attr = |name: &str| {
         attr(name).and_then(|v| match v {
             AttributeValue::Text(t) => Some(t.to_string()),

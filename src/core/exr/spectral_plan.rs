@@ -1,14 +1,18 @@
 //! Planning a spectral image: which channels of the chosen layer become which bands of an
-//! emissive, reflective or bispectral cube, and the bins those bands integrate over.
+//! emissive, reflective or bispectral cube, and the bins those bands integrate over: the
+//! `spectoneBins` attribute's when the file has one (checked against the bands before any pixel
+//! is decoded), else midpoint edges between the band centres.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use exr::meta::attribute::AttributeValue;
 use exr::meta::header::Header;
 
+use super::bins_attribute::{parse_bins_text, BINS_ATTRIBUTE};
 use super::channels::SpectralKind;
 use super::error::ExrError;
-use super::info::LayoutKind;
+use super::info::{header_attribute, LayoutKind};
 use super::placer::{Band, Placer};
 use super::read::ExrContent;
 use crate::core::bins::Bins;
@@ -38,6 +42,8 @@ pub(super) struct SpectralPlan {
     reradiation: Vec<(f64, f64, Band)>,
     /// Floats per pixel the decoded cube needs.
     pub(super) values_per_pixel: usize,
+    /// The bins of the `spectoneBins` attribute, which fit every cube's bands.
+    declared_bins: Option<Bins>,
 }
 
 /// Two wavelengths closer than this are the same band (covers `550nm` vs `0,55um` rounding).
@@ -107,6 +113,22 @@ pub(super) fn plan_spectral(
         LayoutKind::Emissive { .. } => stokes_sorted.iter().map(|(_, b)| b.len()).sum(),
         _ => reflective.len() + reradiation.len(),
     };
+    let declared_bins = match header_attribute(&headers[part], BINS_ATTRIBUTE) {
+        None => None,
+        Some(value) => {
+            let bins = parse_declared_bins(path, value)?;
+            match kind {
+                LayoutKind::Emissive { .. } => {
+                    for (_, bands) in &stokes_sorted {
+                        check_declared_bins(path, headers, &bins, bands)?;
+                    }
+                }
+                LayoutKind::Reflective => check_declared_bins(path, headers, &bins, &reflective)?,
+                _ => check_declared_bins(path, headers, &bins, &bispectral_wavelengths(&reflective, &reradiation))?,
+            }
+            Some(bins)
+        }
+    };
     Ok(SpectralPlan {
         layer,
         kind,
@@ -116,11 +138,60 @@ pub(super) fn plan_spectral(
         reflective,
         reradiation,
         values_per_pixel,
+        declared_bins,
     })
 }
 
+/// The bins of a `spectoneBins` attribute (see `bins_attribute`).
+fn parse_declared_bins(path: &Path, value: &AttributeValue) -> Result<Bins, ExrError> {
+    let layout = |message: String| ExrError::Layout { path: path.to_path_buf(), message };
+    let AttributeValue::Text(text) = value else {
+        return Err(layout(format!("attribute `{BINS_ATTRIBUTE}` must be text such as `400-410;500-520`")));
+    };
+    parse_bins_text(&text.to_string()).map_err(|e| layout(format!("attribute `{BINS_ATTRIBUTE}`: {e}")))
+}
+
+/// Declared bins stand for `bands` when there is one bin per band and each bin is centred on
+/// its band's wavelength, within the tolerance that tells bands apart.
+fn check_declared_bins(path: &Path, headers: &[Header], bins: &Bins, bands: &SortedBands) -> Result<(), ExrError> {
+    let layout = |message: String| ExrError::Layout { path: path.to_path_buf(), message };
+    if bins.len() != bands.len() {
+        return Err(layout(format!(
+            "attribute `{BINS_ATTRIBUTE}`: the number of bins ({}) differs from the number of bands ({})",
+            bins.len(),
+            bands.len()
+        )));
+    }
+    for (bin, (lambda, band)) in bins.as_slice().iter().zip(bands) {
+        if (bin.centre() - lambda).abs() >= SAME_WAVELENGTH_NM {
+            let name = headers[band.part].channels.list[band.channel].name.to_string();
+            let (lo, hi, centre) = (bin.lo, bin.hi, bin.centre());
+            let mismatch =
+                format!("bin [{lo}, {hi}] nm is centred on {centre} nm, but channel `{name}` is at {lambda} nm");
+            return Err(layout(format!("attribute `{BINS_ATTRIBUTE}`: {mismatch}")));
+        }
+    }
+    Ok(())
+}
+
+/// Every wavelength a bispectral layer names (diagonal, λi or λo), sorted, each with the first
+/// channel naming it: the bands of the diagonal cube.
+fn bispectral_wavelengths(reflective: &SortedBands, reradiation: &[(f64, f64, Band)]) -> SortedBands {
+    let mut lambdas = reflective.clone();
+    for (li, lo, band) in reradiation {
+        lambdas.extend([(*li, *band), (*lo, *band)]);
+    }
+    lambdas.sort_by(|a, b| a.0.total_cmp(&b.0));
+    lambdas.dedup_by(|a, b| (a.0 - b.0).abs() < SAME_WAVELENGTH_NM);
+    lambdas
+}
+
 impl SpectralPlan {
-    fn bins(path: &Path, centres: &[f64]) -> Result<Bins, ExrError> {
+    /// The declared bins (already checked against these centres), else bins with midpoint edges.
+    fn bins(&self, path: &Path, centres: &[f64]) -> Result<Bins, ExrError> {
+        if let Some(bins) = &self.declared_bins {
+            return Ok(bins.clone());
+        }
         if let [only] = centres {
             return Err(ExrError::Layout {
                 path: path.to_path_buf(),
@@ -133,13 +204,14 @@ impl SpectralPlan {
 
     /// A band-interleaved cube of `bands` in the display window.
     fn cube(
+        &self,
         placer: &Placer<'_>,
         path: &Path,
         bands: &SortedBands,
         quantity: Quantity,
     ) -> Result<SpectralImage, ExrError> {
         let centres: Vec<f64> = bands.iter().map(|(l, _)| *l).collect();
-        let bins = Self::bins(path, &centres)?;
+        let bins = self.bins(path, &centres)?;
         let (w, h) = placer.display.size;
         let b = bands.len();
         let mut data = vec![0.0f32; w * h * b];
@@ -156,7 +228,7 @@ impl SpectralPlan {
                 let mut s0 = None;
                 let mut stokes = Vec::new();
                 for (component, bands) in &self.stokes {
-                    let cube = Self::cube(placer, path, bands, Quantity::Radiance)?;
+                    let cube = self.cube(placer, path, bands, Quantity::Radiance)?;
                     if *component == 0 {
                         s0 = Some(cube);
                     } else {
@@ -168,7 +240,7 @@ impl SpectralPlan {
                 Ok(ExrContent::Emissive { s0, stokes })
             }
             LayoutKind::Reflective => {
-                Ok(ExrContent::Reflective(Self::cube(placer, path, &self.reflective, Quantity::Reflectance)?))
+                Ok(ExrContent::Reflective(self.cube(placer, path, &self.reflective, Quantity::Reflectance)?))
             }
             _ => self.build_bispectral(placer, path),
         }
@@ -177,15 +249,11 @@ impl SpectralPlan {
     /// Diagonal + off-diagonal terms; every wavelength named anywhere becomes a band, and a
     /// diagonal entry the file omits is 0.
     fn build_bispectral(&self, placer: &Placer<'_>, path: &Path) -> Result<ExrContent, ExrError> {
-        let mut lambdas: Vec<f64> = self.reflective.iter().map(|(l, _)| *l).collect();
-        for (li, lo, _) in &self.reradiation {
-            lambdas.extend([*li, *lo]);
-        }
-        lambdas.sort_by(f64::total_cmp);
-        lambdas.dedup_by(|a, b| (*a - *b).abs() < SAME_WAVELENGTH_NM);
+        let lambdas: Vec<f64> =
+            bispectral_wavelengths(&self.reflective, &self.reradiation).iter().map(|(l, _)| *l).collect();
         let index =
             |l: f64| lambdas.iter().position(|x| (x - l).abs() < SAME_WAVELENGTH_NM).expect("every λ was collected");
-        let bins = Self::bins(path, &lambdas)?;
+        let bins = self.bins(path, &lambdas)?;
         let (w, h) = placer.display.size;
         let b = lambdas.len();
         let mut diagonal = vec![0.0f32; w * h * b];

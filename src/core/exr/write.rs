@@ -1,6 +1,7 @@
 //! Writing OpenEXR files, atomically: spectral cubes in the Fichet et al. (JCGT 10(3), 2021)
-//! layout, and float XYZ images with the XYZ `chromaticities` of OpenEXR's `ImfChromaticities.h`
-//! convention (red (1, 0), green (0, 1), blue (0, 0), white (1/3, 1/3)).
+//! layout, with their exact bin limits in the `spectoneBins` attribute, and float XYZ images
+//! with the XYZ `chromaticities` of OpenEXR's `ImfChromaticities.h` convention (red (1, 0),
+//! green (0, 1), blue (0, 0), white (1/3, 1/3)).
 
 use std::path::Path;
 
@@ -11,6 +12,8 @@ use exr::meta::header::LayerAttributes;
 use exr::prelude::SmallVec;
 use exr::prelude::{FlatSamples, WritableImage};
 
+use super::bins_attribute::{bins_text, BINS_ATTRIBUTE};
+use crate::core::bins::Bins;
 use crate::core::bispectral::BispectralImage;
 use crate::core::export::{write_atomically, ExportError};
 use crate::core::image::{Quantity, SpectralImage, XyzImage};
@@ -23,8 +26,8 @@ pub fn wavelength_text(lambda_nm: f64) -> String {
 }
 
 /// Writes `image` as a spectral EXR: `S0.<λ>` (radiance) or `T.<λ>` (reflectance) at the bin
-/// centres, FLOAT, ZIP. Readers rebuild bins from the centres, so contiguous uniform bins (and
-/// any contiguous bins whose edges are the centres' midpoints) round-trip exactly.
+/// centres, FLOAT, ZIP, and the bin limits as `spectoneBins`, so that spectone reads back exactly
+/// these bins even when they have gaps or uneven widths (other readers see only the centres).
 pub fn write_spectral_exr(image: &SpectralImage, path: &Path, force: bool) -> Result<u64, ExportError> {
     let prefix = match image.quantity() {
         Quantity::Radiance => "S0",
@@ -37,10 +40,12 @@ pub fn write_spectral_exr(image: &SpectralImage, path: &Path, force: bool) -> Re
         channels.push((format!("{prefix}.{}", wavelength_text(bin.centre())), values));
     }
     let emissive = image.quantity() == Quantity::Radiance;
-    write_float_exr(path, force, (image.width(), image.height()), channels, emissive, None)
+    let layout = FileLayout::Spectral { emissive, bins: image.bins() };
+    write_float_exr(path, force, (image.width(), image.height()), channels, layout)
 }
 
-/// Writes a bispectral image: `T.<λ>` diagonal channels plus `T.<λi>.<λo>` reradiation channels.
+/// Writes a bispectral image: `T.<λ>` diagonal channels plus `T.<λi>.<λo>` reradiation channels,
+/// and the diagonal's bin limits as `spectoneBins`.
 pub fn write_bispectral_exr(image: &BispectralImage, path: &Path, force: bool) -> Result<u64, ExportError> {
     let diag = image.diagonal();
     let bins = diag.bins().as_slice();
@@ -57,7 +62,8 @@ pub fn write_bispectral_exr(image: &BispectralImage, path: &Path, force: bool) -
         let name = format!("T.{}.{}", wavelength_text(bins[i].centre()), wavelength_text(bins[o].centre()));
         channels.push((name, image.values().iter().skip(k).step_by(e).copied().collect()));
     }
-    write_float_exr(path, force, (diag.width(), diag.height()), channels, false, None)
+    let layout = FileLayout::Spectral { emissive: false, bins: diag.bins() };
+    write_float_exr(path, force, (diag.width(), diag.height()), channels, layout)
 }
 
 /// Writes float `X`, `Y`, `Z` channels with the XYZ chromaticities.
@@ -70,7 +76,15 @@ pub fn write_xyz_exr(xyz: &XyzImage, path: &Path, force: bool) -> Result<u64, Ex
         white: Vec2(1.0 / 3.0, 1.0 / 3.0),
     };
     let channels = vec![("X".to_string(), channel(0)), ("Y".to_string(), channel(1)), ("Z".to_string(), channel(2))];
-    write_float_exr(path, force, (xyz.width(), xyz.height()), channels, false, Some(chromaticities))
+    write_float_exr(path, force, (xyz.width(), xyz.height()), channels, FileLayout::Xyz(chromaticities))
+}
+
+/// What the header declares besides the channels.
+enum FileLayout<'a> {
+    /// Spectral layout: radiance (`emissiveUnits`) or reflectance, and the bins of the bands.
+    Spectral { emissive: bool, bins: &'a Bins },
+    /// Colour: X, Y, Z with these chromaticities.
+    Xyz(Chromaticities),
 }
 
 fn write_float_exr(
@@ -78,21 +92,27 @@ fn write_float_exr(
     force: bool,
     (width, height): (usize, usize),
     channels: Vec<(String, Vec<f32>)>,
-    emissive: bool,
-    chromaticities: Option<Chromaticities>,
+    layout: FileLayout<'_>,
 ) -> Result<u64, ExportError> {
     let list: SmallVec<[AnyChannel<FlatSamples>; 4]> = channels
         .into_iter()
         .map(|(name, values)| AnyChannel::new(Text::from(name.as_str()), FlatSamples::F32(values)))
         .collect();
     let mut attributes = LayerAttributes::default();
-    let spectral = chromaticities.is_none();
-    if spectral {
-        attributes.other.insert(Text::from("spectralLayoutVersion"), AttributeValue::Text(Text::from("1.0")));
-    }
-    if emissive {
-        attributes.other.insert(Text::from("emissiveUnits"), AttributeValue::Text(Text::from("W.m^-2.sr^-1")));
-    }
+    let mut text = |name: &str, value: &str| {
+        attributes.other.insert(Text::from(name), AttributeValue::Text(Text::from(value)));
+    };
+    let chromaticities = match layout {
+        FileLayout::Spectral { emissive, bins } => {
+            text("spectralLayoutVersion", "1.0");
+            if emissive {
+                text("emissiveUnits", "W.m^-2.sr^-1");
+            }
+            text(BINS_ATTRIBUTE, &bins_text(bins));
+            None
+        }
+        FileLayout::Xyz(chromaticities) => Some(chromaticities),
+    };
     let layer = Layer::new((width, height), attributes, Encoding::SMALL_LOSSLESS, AnyChannels::sort(list));
     let mut image = Image::from_layer(layer);
     image.attributes.chromaticities = chromaticities;
