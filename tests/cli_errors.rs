@@ -105,3 +105,25 @@ fn npy_cube_with_wavelengths_renders() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("`x` is not a wavelength in nm"), "{}", stderr(&o));
 }
+
+#[test]
+fn a_reader_that_stops_early_is_no_panic() {
+    // `spectone info FILE | head -1`: the pipe closes after one line; the rest of the listing
+    // must end the process quietly, not panic in `println!`.
+    use std::io::{BufRead, BufReader};
+    use std::process::Stdio;
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/samples/cornell_box_31.exr");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_spectone"))
+        .args(["info", file])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
+    assert!(first.starts_with("file: "), "{first}");
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.is_empty(), "{stderr}");
+}

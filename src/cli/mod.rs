@@ -240,6 +240,7 @@ pub fn human_size(bytes: u64) -> String {
 /// Parses the command line, runs it, prints any error once. Exit code 1 for runtime errors
 /// (clap exits with 2 on usage errors itself).
 pub fn main() -> ExitCode {
+    restore_default_sigpipe();
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
@@ -252,6 +253,18 @@ pub fn main() -> ExitCode {
             eprintln!("spectone: error: {e:#}");
             ExitCode::from(1)
         }
+    }
+}
+
+/// `spectone info FILE | head` closes the pipe early. Rust ignores SIGPIPE, so the next
+/// `println!` would panic on the broken pipe; with the default action the process ends quietly,
+/// as every Unix filter does. (Errors that *return* a broken pipe are also treated as success,
+/// in [`main`].)
+fn restore_default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called first thing in `main`, before any thread exists; SIG_DFL is a valid action.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 
