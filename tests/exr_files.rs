@@ -603,14 +603,25 @@ impl Rng {
 
 #[test]
 fn mutated_samples_never_panic() {
-    // Byte flips, random bytes, truncations and zeroed runs of the three small samples: every
-    // case must return (Ok or Err) without panicking, with a memory limit so a corrupted size
-    // is refused instead of allocated.
+    // Byte flips, random bytes, truncations and zeroed runs of the three small samples and of a
+    // file spectone wrote: every case must return (Ok or Err) without panicking, with a memory
+    // limit so a corrupted size is refused instead of allocated.
     let options = ReadOptions { layer: None, max_memory: 256 << 20 };
     let mut rng = Rng(0x5eed_1234_abcd_ef01);
     let mut cases = 0;
-    for name in ["D65.exr", "Ohta1997.exr", "Polarised.exr"] {
-        let original = std::fs::read(sample(name)).unwrap();
+    // Also a file as spectone writes it, with uneven bins in its `spectoneBins` text attribute.
+    let dir = tempfile::tempdir().unwrap();
+    let written = dir.path().join("uneven.exr");
+    {
+        use spectone::core::bins::Bins;
+        use spectone::core::image::{Quantity, SpectralImage};
+        let uneven = Bins::from_edges(&[400.0, 410.0, 435.5, 500.0]).unwrap();
+        let values = (0..12).map(|v| v as f32).collect();
+        let image = SpectralImage::new(2, 2, uneven, Quantity::Radiance, values).unwrap();
+        spectone::core::exr::write::write_spectral_exr(&image, &written, false).unwrap();
+    }
+    for name in ["D65.exr", "Ohta1997.exr", "Polarised.exr", "uneven.exr"] {
+        let original = std::fs::read(if name == "uneven.exr" { written.clone() } else { sample(name) }).unwrap();
         for case in 0..120 {
             let mut bytes = original.clone();
             match case % 4 {
@@ -643,7 +654,7 @@ fn mutated_samples_never_panic() {
             cases += 1;
         }
     }
-    assert_eq!(cases, 360);
+    assert_eq!(cases, 480);
 }
 
 #[test]
