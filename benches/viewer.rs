@@ -16,12 +16,14 @@ use spectone::app::worker::{ImageRef, Reply, Request, Worker};
 use spectone::core::display::DisplaySettings;
 use spectone::core::pipeline::XyzOptions;
 use spectone::core::scene::SeedScene;
+use spectone::core::source::OpenOptions;
 use spectone::core::tonemap::ToneK;
 use spectone::core::transfer::Transfer;
 
 fn request(k: f64, transfer: Transfer) -> Request {
     Request {
         image: ImageRef::Seed(SeedScene { width: 512, height: 512 }),
+        open: OpenOptions::default(),
         xyz: XyzOptions::default(),
         settings: DisplaySettings { transfer, ..DisplaySettings::seed_page(ToneK::new(k).expect("positive")) },
         exposure_from_file: true,

@@ -3,6 +3,8 @@
 //! for every layout variant, every bad-input case with its exact error text, and a replay of
 //! deterministically mutated sample files that must never panic.
 
+mod common;
+
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
@@ -544,36 +546,18 @@ fn zero_sized_images_are_refused() {
     );
     // A .npy cube can be truly empty: shape (0, 4, 3).
     let dir = tempfile::tempdir().unwrap();
-    let path = write_npy(dir.path(), "empty.npy", (0, 4, 3), &[]);
+    let path = common::write_npy(dir.path(), "empty.npy", (0, 4, 3), &[]);
     let options = OpenOptions { wavelengths: Some(vec![500.0, 550.0, 600.0]), ..OpenOptions::default() };
     let e = Source::open_with(&path, &options).unwrap_err().to_string();
     assert_eq!(e.replace(&path.display().to_string(), "FILE"), "FILE: image size 4×0 has no pixels");
 }
 
 /// A little-endian f32 `.npy` file (NEP 1, version 1.0) of `shape`.
-fn write_npy(dir: &Path, name: &str, shape: (usize, usize, usize), values: &[f32]) -> PathBuf {
-    let mut header =
-        format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({}, {}, {}), }}", shape.0, shape.1, shape.2);
-    while (10 + header.len() + 1) % 64 != 0 {
-        header.push(' ');
-    }
-    header.push('\n');
-    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
-    bytes.extend((header.len() as u16).to_le_bytes());
-    bytes.extend(header.as_bytes());
-    for v in values {
-        bytes.extend(v.to_le_bytes());
-    }
-    let path = dir.join(name);
-    std::fs::write(&path, bytes).unwrap();
-    path
-}
-
 #[test]
 fn npy_cubes_open_with_their_wavelengths() {
     let dir = tempfile::tempdir().unwrap();
     // H=1, W=2, B=3: pixel (0,0) = [1, 2, 3], pixel (1,0) = [4, 5, 6].
-    let path = write_npy(dir.path(), "cube.npy", (1, 2, 3), &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+    let path = common::write_npy(dir.path(), "cube.npy", (1, 2, 3), &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
     let with =
         |w: Option<Vec<f64>>| Source::open_with(&path, &OpenOptions { wavelengths: w, ..OpenOptions::default() });
     let Ok(Source::Spectral(cube)) = with(Some(vec![500.0, 550.0, 600.0])) else { panic!("spectral") };

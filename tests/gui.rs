@@ -5,6 +5,8 @@
 //! Every step waits for the conversion worker (`SpectoneApp::wait_for_worker`), so the tests are
 //! deterministic although the app itself never waits.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use egui_kittest::kittest::Queryable;
@@ -16,6 +18,7 @@ use spectone::core::colorspace::{Primaries, SEED_RGB_FROM_XYZ};
 use spectone::core::display::trace_pixel;
 use spectone::core::exposure::Exposure;
 use spectone::core::gamut::out_of_gamut;
+use spectone::core::source::OpenOptions;
 use spectone::core::tonemap::ToneK;
 use spectone::core::transfer::Transfer;
 
@@ -135,6 +138,29 @@ fn the_exposure_control_scales_the_image_like_k() {
     // XYZ × 2 at k = 0.01 is the seed pixel at k = 0.02, computed by hand.
     assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.02), "+1 EV");
     assert_ne!(seed_590nm_code(0.02), seed_590nm_code(0.01));
+}
+
+#[test]
+fn a_numpy_cube_opens_with_the_wavelengths_given_on_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    // 1×2 cube, 3 bands: pixel 0 emits 0.01 per nm in each, pixel 1 nothing.
+    let path = common::write_npy(dir.path(), "cube.npy", (1, 2, 3), &[0.01, 0.01, 0.01, 0.0, 0.0, 0.0]);
+    let mut harness = harness_with(ViewState::default());
+    harness.state_mut().run_command(Command::Open(path.clone()));
+    settle(&mut harness);
+    let error = harness.state().error.clone().expect("no wavelengths: an error");
+    assert!(error.contains("cube.npy: a .npy cube needs its band wavelengths (--wavelengths"), "{error}");
+    assert_eq!(texture(&harness).size, [512, 512], "the seed scene stays");
+
+    // `spectone cube.npy --wavelengths 500,550,600` sets these options.
+    harness.state_mut().open_options =
+        OpenOptions { wavelengths: Some(vec![500.0, 550.0, 600.0]), ..OpenOptions::default() };
+    harness.state_mut().run_command(Command::Open(path));
+    settle(&mut harness);
+    assert_eq!(harness.state().error, None);
+    let shown = texture(&harness);
+    assert_eq!(shown.size, [2, 1]);
+    assert!(pixel(&shown, 0, 0).iter().any(|&c| c > 0) && pixel(&shown, 1, 0) == [0, 0, 0], "{:?}", shown.pixels);
 }
 
 const CORNELL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/samples/cornell_box_31.exr");

@@ -29,7 +29,7 @@ use self::worker::{Frame, ImageRef, Reply, Request, Worker};
 use crate::core::exposure::Exposure;
 use crate::core::image::Quantity;
 use crate::core::scene::SeedScene;
-use crate::core::source::Source;
+use crate::core::source::{OpenOptions, Source};
 use crate::core::tonemap::{auto_k, DEFAULT_KEY};
 
 /// Key of the persisted [`ViewState`].
@@ -133,6 +133,8 @@ pub struct SpectoneApp {
     pub hovered: Option<(usize, usize)>,
     /// Times shown in the status bar.
     pub measured: Measured,
+    /// How files are opened: `--layer`, `--max-memory`, `--wavelengths` from the command line.
+    pub open_options: OpenOptions,
     /// Where the status bar was drawn (tests mask its changing numbers).
     pub status_rect: Option<egui::Rect>,
     last_request: Option<Request>,
@@ -175,6 +177,7 @@ impl SpectoneApp {
             help: false,
             hovered: None,
             measured: Measured::default(),
+            open_options: OpenOptions::default(),
             status_rect: None,
             last_request: None,
             ctx: ctx.clone(),
@@ -210,6 +213,7 @@ impl SpectoneApp {
     fn submit_if_changed(&mut self) {
         let want = Request {
             image: self.image.clone(),
+            open: self.open_options.clone(),
             xyz: self.state.xyz_options(),
             settings: self.state.display_settings(),
             exposure_from_file: self.state.exposure_from_file,
@@ -716,7 +720,7 @@ fn add_fallback_font(ctx: &egui::Context) {
 }
 
 /// Opens the viewer window on `file` (or the seed scene) and runs until it is closed.
-pub fn run(file: Option<PathBuf>) -> anyhow::Result<()> {
+pub fn run(file: Option<PathBuf>, open_options: OpenOptions) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("spectone")
@@ -730,7 +734,11 @@ pub fn run(file: Option<PathBuf>) -> anyhow::Result<()> {
     eframe::run_native(
         "spectone",
         options,
-        Box::new(move |cc| Ok(Box::new(SpectoneApp::new(cc, file)?) as Box<dyn eframe::App>)),
+        Box::new(move |cc| {
+            let mut app = SpectoneApp::new(cc, file)?;
+            app.open_options = open_options;
+            Ok(Box::new(app) as Box<dyn eframe::App>)
+        }),
     )
     .map_err(|e| anyhow::anyhow!("the viewer window failed: {e}"))
 }

@@ -59,6 +59,8 @@ pub struct Job {
     pub id: u64,
     /// The image.
     pub image: ImageRef,
+    /// How to open a file (layer, memory limit, `.npy` wavelengths).
+    pub open: OpenOptions,
     /// Options that decide XYZ.
     pub xyz: XyzOptions,
     /// The display stages' settings (in a frame: the ones used, with the file's exposure).
@@ -74,6 +76,8 @@ pub struct Job {
 pub struct Request {
     /// The image.
     pub image: ImageRef,
+    /// How to open a file (layer, memory limit, `.npy` wavelengths).
+    pub open: OpenOptions,
     /// Options that decide XYZ.
     pub xyz: XyzOptions,
     /// The display stages' settings.
@@ -194,8 +198,8 @@ impl Worker {
     /// Sends a request; any older request not yet started is dropped by the worker.
     pub fn submit(&mut self, request: Request) -> u64 {
         self.next_id += 1;
-        let Request { image, xyz, settings, exposure_from_file } = request;
-        let job = Job { id: self.next_id, image, xyz, settings, exposure_from_file, requested: Instant::now() };
+        let Request { image, open, xyz, settings, exposure_from_file } = request;
+        let job = Job { id: self.next_id, image, open, xyz, settings, exposure_from_file, requested: Instant::now() };
         self.shared.cancel.store(false, Ordering::SeqCst);
         let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
         if sent {
@@ -272,7 +276,7 @@ impl Drop for Worker {
 /// The cache the thread keeps between jobs.
 #[derive(Default)]
 struct Cache {
-    source: Option<(ImageRef, Arc<Source>, Exposure)>,
+    source: Option<(ImageRef, OpenOptions, Arc<Source>, Exposure)>,
     xyz: Option<(ImageRef, XyzOptions, Arc<XyzStage>)>,
     chroma: Option<(ImageRef, XyzOptions, crate::core::colorspace::Primaries, Arc<ChromaHistogram>)>,
 }
@@ -340,7 +344,9 @@ fn process(
     };
     let mut integrate = None;
     let (source, file_exposure) = match &cache.source {
-        Some((image, source, exposure)) if *image == job.image => (Arc::clone(source), *exposure),
+        Some((image, open, source, exposure)) if *image == job.image && *open == job.open => {
+            (Arc::clone(source), *exposure)
+        }
         _ => {
             checkpoint(Some(format!("opening {}", job.image.name())))?;
             let t = Instant::now();
@@ -355,7 +361,7 @@ fn process(
                             Err(_) => ControlFlow::Break(()),
                         }
                     };
-                    match Opened::open(path, &OpenOptions::default(), &mut on_progress) {
+                    match Opened::open(path, &job.open, &mut on_progress) {
                         Ok(opened) => opened,
                         Err(SourceError::Exr(ExrError::Cancelled { .. })) => {
                             return Err(JobError::Cancelled(Cancelled))
@@ -366,7 +372,7 @@ fn process(
             };
             integrate = Some(t.elapsed());
             let source = Arc::new(opened.source);
-            cache.source = Some((job.image.clone(), Arc::clone(&source), opened.exposure));
+            cache.source = Some((job.image.clone(), job.open.clone(), Arc::clone(&source), opened.exposure));
             (source, opened.exposure)
         }
     };
@@ -428,7 +434,7 @@ mod tests {
     }
 
     fn request(image: ImageRef, settings: DisplaySettings) -> Request {
-        Request { image, xyz: XyzOptions::default(), settings, exposure_from_file: true }
+        Request { image, open: OpenOptions::default(), xyz: XyzOptions::default(), settings, exposure_from_file: true }
     }
 
     fn seed(w: usize, h: usize) -> ImageRef {

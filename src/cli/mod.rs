@@ -35,6 +35,7 @@ mod xyz;
 const EXAMPLES: &str = "\
 Examples:
   spectone                                   open the viewer on the built-in seed scene
+  spectone cube.npy --wavelengths 400:700:10 open a NumPy cube in the viewer
   spectone render --k 1 -o seed_k1.png       the seed scene at k = 1, clamped, like the original page
   spectone render --k 0.01 --primaries srgb --transfer srgb -o seed.png
   spectone table -o out/                     the original page's k-table (PNG + JPEG, index.html)";
@@ -47,6 +48,9 @@ pub struct Cli {
     command: Option<Command>,
     /// Image to open in the viewer (default: the built-in seed scene).
     file: Option<PathBuf>,
+    /// How the viewer opens files (`spectone cube.npy --wavelengths 400:700:10`).
+    #[command(flatten)]
+    open: info::FileArgs,
 }
 
 #[derive(Debug, Subcommand)]
@@ -276,17 +280,17 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Xyz(args)) => xyz::run(&args),
         Some(Command::Convert(args)) => convert::run(&args),
         Some(Command::Accuracy(args)) => accuracy::run(&args),
-        None => open_viewer(cli.file),
+        None => open_viewer(cli.file, cli.open.open_options()),
     }
 }
 
 #[cfg(feature = "gui")]
-fn open_viewer(file: Option<PathBuf>) -> Result<()> {
-    crate::app::run(file)
+fn open_viewer(file: Option<PathBuf>, options: crate::core::source::OpenOptions) -> Result<()> {
+    crate::app::run(file, options)
 }
 
 #[cfg(not(feature = "gui"))]
-fn open_viewer(_file: Option<PathBuf>) -> Result<()> {
+fn open_viewer(_file: Option<PathBuf>, _options: crate::core::source::OpenOptions) -> Result<()> {
     use anyhow::Context as _;
     use clap::CommandFactory;
     Cli::command().print_help().context("printing help")?;
