@@ -2,6 +2,8 @@
 //! `--exposure` overrides it, `--k auto` is chosen on the exposed image, and `spectone xyz`
 //! stays physical. Checked on synthetic files against a hand-computed pixel.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -50,33 +52,11 @@ fn png_text(path: &Path, key: &str) -> Option<String> {
     info.uncompressed_latin1_text.iter().find(|t| t.keyword == key).map(|t| t.text.clone())
 }
 
-/// ∫_lo^hi of the CIE 1931 x̄, ȳ, z̄ from the 1 nm table: exact for the piecewise-linear
-/// table on whole-nm limits (the trapezoid rule on its own nodes).
-fn cmf_integral(lo: usize, hi: usize) -> [f64; 3] {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/data/cie_1931_2deg_1nm.csv")).unwrap();
-    let rows: Vec<[f64; 4]> = text
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
-            [v[0], v[1], v[2], v[3]]
-        })
-        .filter(|r| r[0] >= lo as f64 && r[0] <= hi as f64)
-        .collect();
-    let mut sum = [0.0; 3];
-    for w in rows.windows(2) {
-        for c in 0..3 {
-            sum[c] += 0.5 * (w[0][c + 1] + w[1][c + 1]) * (w[1][0] - w[0][0]);
-        }
-    }
-    sum
-}
-
 /// The page's formulas in plain f64: XYZ × 2^ev, tone map, seed matrix (column-major reading),
 /// clamp, ·255.
 fn oracle(radiance: f64, ev: f64, k: f64) -> [u8; 3] {
-    let bins = cmf_integral(450, 650);
-    let [x, y, z] = bins.map(|b| 683.0 * radiance * b * ev.exp2());
+    let xyz = common::trapezoid_xyz(&common::cie_1931_table(), 450.0, 650.0);
+    let [x, y, z] = xyz.map(|v| radiance * v * ev.exp2());
     let s = k / (1.0 + k * y);
     let t = [x * s, y * s, z * s];
     let m = [[2.5623, -1.1661, -0.3962], [-1.0215, 1.9778, 0.0437], [0.0752, -0.2562, 1.1810]];
@@ -178,7 +158,7 @@ fn xyz_writes_the_physical_values_whatever_the_ev() {
         channel.sample_data.values_as_f32().collect::<Vec<f32>>()
     };
     assert_eq!(y(&a), y(&b));
-    let want = 683.0 * cmf_integral(450, 650)[1];
+    let want = common::trapezoid_xyz(&common::cie_1931_table(), 450.0, 650.0)[1];
     assert!((f64::from(y(&a)[0]) / want - 1.0).abs() < 1e-6, "{} vs {want}", y(&a)[0]);
 }
 

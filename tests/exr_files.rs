@@ -730,30 +730,6 @@ fn opening_a_source_reports_progress_and_can_be_cancelled() {
 
 // ---------------------------------------------------------------- spectone's bin limits
 
-/// (λ, x̄, ȳ, z̄) rows of the CIE 1931 2° 1 nm table in `data/`.
-fn cie_1931_table() -> Vec<[f64; 4]> {
-    let text =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("data/cie_1931_2deg_1nm.csv")).unwrap();
-    text.lines()
-        .skip(1)
-        .map(|l| {
-            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
-            [v[0], v[1], v[2], v[3]]
-        })
-        .collect()
-}
-
-/// 683·∫_lo^hi (x̄, ȳ, z̄) by the trapezoid rule on the 1 nm rows (`lo`, `hi` on the grid).
-fn trapezoid_xyz(table: &[[f64; 4]], lo: f64, hi: f64) -> [f64; 3] {
-    let mut sum = [0.0; 3];
-    for w in table.windows(2).filter(|w| w[0][0] >= lo && w[1][0] <= hi) {
-        for (c, s) in sum.iter_mut().enumerate() {
-            *s += 0.5 * (w[0][c + 1] + w[1][c + 1]) * (w[1][0] - w[0][0]);
-        }
-    }
-    sum.map(|s| 683.0 * s)
-}
-
 #[test]
 fn non_contiguous_bins_round_trip_exactly() {
     use spectone::core::bins::{Bin, Bins};
@@ -774,7 +750,7 @@ fn non_contiguous_bins_round_trip_exactly() {
     let xyz = xyz_of(&Source::Spectral(s0));
     assert_eq!(xyz, xyz_of(&Source::Spectral(image)));
     // A constant 1 per nm over [500, 520] nm: X, Y, Z = 683·∫_500^520 (x̄, ȳ, z̄).
-    let want = trapezoid_xyz(&cie_1931_table(), 500.0, 520.0);
+    let want = common::trapezoid_xyz(&common::cie_1931_table(), 500.0, 520.0);
     for (g, w) in xyz[0].iter().zip(want) {
         close(f64::from(*g), w, 1e-6, "XYZ of 1 in [500, 520]");
     }

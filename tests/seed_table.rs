@@ -4,23 +4,13 @@
 //! The oracle below reads the CIE table itself and re-derives every step in plain f64; it shares
 //! no code with the library.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
 fn spectone() -> Command {
     Command::new(env!("CARGO_BIN_EXE_spectone"))
-}
-
-/// (λ, x̄, ȳ, z̄) rows of the CIE 1931 2° 1 nm table.
-fn cie_1931() -> Vec<[f64; 4]> {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/data/cie_1931_2deg_1nm.csv")).unwrap();
-    text.lines()
-        .skip(1)
-        .map(|l| {
-            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
-            [v[0], v[1], v[2], v[3]]
-        })
-        .collect()
 }
 
 /// Linear interpolation in the 1 nm table.
@@ -78,7 +68,7 @@ fn table_matches_the_f64_oracle_within_one_code_value() {
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert_eq!(stdout.lines().filter(|l| l.starts_with("wrote ")).count(), 16, "{stdout}");
 
-    let table = cie_1931();
+    let table = common::cie_1931_table();
     let ks = ["100", "10", "1", "0.1", "0.01", "0.005", "0.001"];
     for label in ks {
         let k: f64 = label.parse().unwrap();
@@ -140,7 +130,7 @@ fn other_sizes_follow_the_same_formulas() {
     assert!(status.success());
     let (w, h, px) = decode_png(&out);
     assert_eq!((w, h), (64, 32));
-    let table = cie_1931();
+    let table = common::cie_1931_table();
     // The seed formula uses n_x for λ and n_y for brightness separately.
     for (col, row) in [(0, 0), (20, 5), (63, 30)] {
         let lambda = 380.0 + 420.0 * col as f64 / 64.0;

@@ -1,4 +1,7 @@
 //! Test fixtures shared by several test files.
+//!
+//! Each test crate compiles this module and uses only some of it.
+#![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
 
@@ -19,4 +22,28 @@ pub fn write_npy(dir: &Path, name: &str, shape: (usize, usize, usize), values: &
     let path = dir.join(name);
     std::fs::write(&path, bytes).unwrap();
     path
+}
+
+/// (λ, x̄, ȳ, z̄) rows of the CIE 1931 2° 1 nm table in `data/`.
+pub fn cie_1931_table() -> Vec<[f64; 4]> {
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("data/cie_1931_2deg_1nm.csv")).unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+            [v[0], v[1], v[2], v[3]]
+        })
+        .collect()
+}
+
+/// 683·∫_lo^hi (x̄, ȳ, z̄) by the trapezoid rule on the 1 nm rows (`lo`, `hi` on the grid).
+pub fn trapezoid_xyz(table: &[[f64; 4]], lo: f64, hi: f64) -> [f64; 3] {
+    let mut sum = [0.0; 3];
+    for w in table.windows(2).filter(|w| w[0][0] >= lo && w[1][0] <= hi) {
+        for (c, s) in sum.iter_mut().enumerate() {
+            *s += 0.5 * (w[0][c + 1] + w[1][c + 1]) * (w[1][0] - w[0][0]);
+        }
+    }
+    sum.map(|s| 683.0 * s)
 }
