@@ -8,10 +8,11 @@
 
 mod common;
 
+use std::sync::Arc;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use spectone::app::viewer::IMAGE_SAMPLING;
+use spectone::app::image_texture::ImageTexture;
 use spectone::app::worker::{ImageRef, Reply, Request, Worker};
 use spectone::core::display::DisplaySettings;
 use spectone::core::pipeline::XyzOptions;
@@ -32,10 +33,12 @@ fn request(k: f64, transfer: Transfer) -> Request {
 
 fn round_trip(c: &mut Criterion) {
     let ctx = egui::Context::default();
-    let texture = ctx.load_texture("image", egui::ColorImage::filled([1, 1], egui::Color32::BLACK), IMAGE_SAMPLING);
-    let mut worker = Worker::spawn(|| {}, Some(texture)).expect("worker thread");
+    let texture = ImageTexture::new(&ctx);
+    let mut worker = Worker::spawn(|| {}, Some(Arc::clone(&texture))).expect("worker thread");
     worker.submit(request(1.0, Transfer::Linear));
-    assert!(matches!(worker.wait(Duration::from_secs(60)).pop(), Some(Reply::Frame(_))), "first frame");
+    // The first frame of an image is the UI's to set (with the view fit); later ones the worker's.
+    let Some(Reply::Frame(first)) = worker.wait(Duration::from_secs(60)).pop() else { panic!("first frame") };
+    texture.set_if_newer(first.job.id, &first.texture);
 
     let mut group = c.benchmark_group("viewer");
     for transfer in Transfer::ALL {
@@ -45,7 +48,8 @@ fn round_trip(c: &mut Criterion) {
                 flip = !flip;
                 worker.submit(request(if flip { 0.1 } else { 1.0 }, transfer));
                 let reply = worker.wait(Duration::from_secs(10)).pop();
-                assert!(matches!(reply, Some(Reply::Frame(_))), "a frame");
+                let Some(Reply::Frame(frame)) = reply else { panic!("a frame") };
+                assert!(frame.timings.upload.is_some(), "the worker set the texture");
                 ctx.tex_manager().write().take_delta()
             })
         });

@@ -9,12 +9,14 @@ pub mod chromaticity;
 pub mod controls;
 pub mod export;
 pub mod files;
+pub mod image_texture;
 pub mod inspector;
 pub mod state;
 pub mod viewer;
 pub mod worker;
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use egui::{Key, KeyboardShortcut, Modifiers, TextureHandle};
@@ -22,9 +24,10 @@ use egui::{Key, KeyboardShortcut, Modifiers, TextureHandle};
 use self::controls::{Controls, ImageFacts};
 use self::export::{ExportJob, RunningExport};
 use self::files::{FileDialogs, Purpose};
+use self::image_texture::ImageTexture;
 use self::inspector::PixelReport;
 use self::state::{mapping_strategies, GamutMode, ViewState};
-use self::viewer::{Viewer, IMAGE_SAMPLING};
+use self::viewer::Viewer;
 use self::worker::{Frame, ImageRef, Reply, Request, Worker};
 use crate::core::exposure::Exposure;
 use crate::core::image::Quantity;
@@ -77,6 +80,10 @@ pub enum Command {
 /// Measured times of the UI thread, for the status bar (the worker's are in [`Frame::timings`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Measured {
+    /// Setting the image texture for the last frame (by the worker, or here for a new image).
+    pub upload: Duration,
+    /// From the settings change to the new texture being set.
+    pub latency: Duration,
     /// CPU time of the last UI frame (layout only; painting follows).
     pub frame: Duration,
     /// Time from one frame's start to the next while frames follow each other: the paint
@@ -105,8 +112,8 @@ pub struct SpectoneApp {
     pub state: ViewState,
     /// The conversion thread.
     pub worker: Worker,
-    /// The image texture, allocated once and updated in place by the worker.
-    pub texture: TextureHandle,
+    /// The image texture, allocated once, updated in place by the worker and by `show_frame`.
+    pub texture: Arc<ImageTexture>,
     /// The chromaticity histogram texture.
     pub chroma_texture: Option<TextureHandle>,
     /// The frame on screen (texture pixels, cached XYZ, stats).
@@ -156,9 +163,8 @@ impl SpectoneApp {
     pub fn with_state(ctx: &egui::Context, state: ViewState, file: Option<PathBuf>) -> std::io::Result<Self> {
         add_fallback_font(ctx);
         let repaint = ctx.clone();
-        // Allocated once; the worker writes every frame into it (see `worker`).
-        let texture = ctx.load_texture("image", egui::ColorImage::filled([1, 1], egui::Color32::BLACK), IMAGE_SAMPLING);
-        let worker = Worker::spawn(move || repaint.request_repaint(), Some(texture.clone()))?;
+        let texture = ImageTexture::new(ctx);
+        let worker = Worker::spawn(move || repaint.request_repaint(), Some(Arc::clone(&texture)))?;
         let image = file.map_or(ImageRef::Seed(SeedScene::default()), ImageRef::File);
         Ok(Self {
             state,
@@ -251,7 +257,19 @@ impl SpectoneApp {
         if self.frame.as_ref().is_some_and(|f| f.job.id > frame.job.id) {
             return; // an older answer overtaken by a newer one
         }
-        let new_histogram = self.frame.as_ref().is_none_or(|f| !std::sync::Arc::ptr_eq(&f.chroma, &frame.chroma));
+        match frame.timings.upload {
+            Some(upload) => {
+                self.measured.upload = upload;
+                self.measured.latency = frame.timings.latency;
+            }
+            None => {
+                let t = Instant::now();
+                self.texture.set_if_newer(frame.job.id, &frame.texture);
+                self.measured.upload = t.elapsed();
+                self.measured.latency = frame.job.requested.elapsed();
+            }
+        }
+        let new_histogram = self.frame.as_ref().is_none_or(|f| !Arc::ptr_eq(&f.chroma, &frame.chroma));
         if new_histogram {
             chromaticity::upload(&self.ctx, &mut self.chroma_texture, &frame.chroma);
         }
@@ -305,7 +323,7 @@ impl SpectoneApp {
                 self.state.remember_folder(&path);
                 let job = ExportJob::Png {
                     path,
-                    xyz: std::sync::Arc::clone(&frame.xyz),
+                    xyz: Arc::clone(&frame.xyz),
                     settings: frame.job.settings,
                     source: frame.job.image.name(),
                     depth: self.state.bit_depth,
@@ -317,7 +335,7 @@ impl SpectoneApp {
                 self.state.last_folder = Some(folder.clone());
                 let job = ExportJob::Table {
                     folder,
-                    xyz: std::sync::Arc::new(frame.xyz.xyz.clone()),
+                    xyz: Arc::new(frame.xyz.xyz.clone()),
                     settings: frame.job.settings,
                     source: frame.job.image.name(),
                     depth: self.state.bit_depth,
@@ -477,16 +495,16 @@ impl SpectoneApp {
                 "integrate {integrate} · tone+matrix+gamut {:.1} ms · pack {:.1} ms · upload {:.1} ms",
                 ms(frame.timings.display),
                 ms(frame.timings.pack),
-                ms(frame.timings.upload)
+                ms(self.measured.upload)
             ))
             .on_hover_text(
                 "tone map, matrix and gamut run as one fused pass per pixel (core::texture), so they \
                  are timed together; pack = into the texture's pixel format; upload = TextureHandle::set",
             );
             ui.separator();
-            ui.label(format!("change → texture {:.1} ms", ms(frame.timings.latency))).on_hover_text(
-                "from the settings change to the new texture being set by the worker, measured; \
-                 it is on screen with the next frame painted",
+            ui.label(format!("change → texture {:.1} ms", ms(self.measured.latency))).on_hover_text(
+                "from the settings change to the new texture being set, measured (by the worker \
+                 thread for updates of the image on screen); it is on screen with the next frame painted",
             );
             ui.separator();
             ui.label(format!("out of gamut {:.1}%", 100.0 * frame.stats.out_of_gamut_share()));
@@ -649,7 +667,7 @@ impl eframe::App for SpectoneApp {
             egui::ScrollArea::vertical().show(ui, |ui| self.right_panel(ui));
         });
         egui::CentralPanel::no_frame().show(ui, |ui| {
-            self.hovered = self.viewer.show(ui, self.frame.as_ref().map(|_| &self.texture));
+            self.hovered = self.viewer.show(ui, self.frame.as_ref().map(|_| self.texture.handle()));
         });
         commands.extend(self.overlays(&ctx));
 

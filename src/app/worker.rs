@@ -3,10 +3,10 @@
 //! Latest request wins: before working, the thread drains its queue and keeps only the newest
 //! job, so while the k slider is dragged stale requests are dropped, not queued. It caches the
 //! opened source and its XYZ per (image, observer, illuminant); a k, gamut, primaries or transfer
-//! change reruns only the display stages and the packing into texture bytes. The worker sets the
-//! image texture itself (`TextureHandle::set` is thread-safe; egui uploads the delta with the
-//! next frame it paints), so a slider change reaches the texture without waiting for the UI
-//! thread to finish painting the frame it is in. Every reply wakes the UI with `request_repaint`. A panic in the pipeline is caught and reported as an error;
+//! change reruns only the display stages and the packing into texture bytes. Updates of the
+//! image on screen go straight into the image texture ([`ImageTexture`]; egui uploads the delta
+//! with the next frame it paints), so a slider change reaches the texture without waiting for
+//! the UI thread to finish painting the frame it is in. Every reply wakes the UI with `request_repaint`. A panic in the pipeline is caught and reported as an error;
 //! the cache is then dropped so the next job starts clean.
 
 use std::ops::ControlFlow;
@@ -18,10 +18,8 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use egui::TextureHandle;
-
 use super::chromaticity::ChromaHistogram;
-use super::viewer::IMAGE_SAMPLING;
+use super::image_texture::ImageTexture;
 use crate::core::display::{DisplaySettings, DisplayStats};
 use crate::core::exposure::Exposure;
 use crate::core::exr::ExrError;
@@ -95,9 +93,10 @@ pub struct Timings {
     pub display: Duration,
     /// Packing into RGBA texture bytes.
     pub pack: Duration,
-    /// `TextureHandle::set` (zero when the worker has no texture, as in tests).
-    pub upload: Duration,
-    /// From the request to the new texture being set.
+    /// Setting the texture, when the worker did (`None`: a new image's first frame, which the UI
+    /// sets while fitting the view, or a worker without a texture, as in tests).
+    pub upload: Option<Duration>,
+    /// From the request to the end of the job (the texture set, when `upload` is `Some`).
     pub latency: Duration,
 }
 
@@ -174,9 +173,9 @@ pub struct Worker {
 }
 
 impl Worker {
-    /// Starts the thread; `repaint` is called after every reply and progress change. Frames are
-    /// written into `texture` when given.
-    pub fn spawn(repaint: impl Fn() + Send + 'static, texture: Option<TextureHandle>) -> std::io::Result<Self> {
+    /// Starts the thread; `repaint` is called after every reply and progress change. Updates of
+    /// the image on screen are written into `texture` when given.
+    pub fn spawn(repaint: impl Fn() + Send + 'static, texture: Option<Arc<ImageTexture>>) -> std::io::Result<Self> {
         let (job_tx, job_rx) = mpsc::channel();
         let (reply_tx, reply_rx) = mpsc::channel();
         let shared = Arc::new(Shared::default());
@@ -279,6 +278,8 @@ struct Cache {
     source: Option<(ImageRef, OpenOptions, Arc<Source>, Exposure)>,
     xyz: Option<(ImageRef, XyzOptions, Arc<XyzStage>)>,
     chroma: Option<(ImageRef, XyzOptions, crate::core::colorspace::Primaries, Arc<ChromaHistogram>)>,
+    /// The image of the last frame made.
+    last_frame: Option<ImageRef>,
 }
 
 /// Stops a job when the user pressed cancel.
@@ -289,7 +290,7 @@ fn run(
     replies: &Sender<Reply>,
     shared: &Shared,
     repaint: &dyn Fn(),
-    mut texture: Option<TextureHandle>,
+    texture: Option<Arc<ImageTexture>>,
 ) {
     let mut cache = Cache::default();
     while let Ok(mut job) = jobs.recv() {
@@ -297,7 +298,7 @@ fn run(
         while let Ok(newer) = jobs.try_recv() {
             job = newer;
         }
-        let outcome = catch_unwind(AssertUnwindSafe(|| process(&job, &mut cache, shared, repaint, texture.as_mut())));
+        let outcome = catch_unwind(AssertUnwindSafe(|| process(&job, &mut cache, shared, repaint, texture.as_deref())));
         shared.set_progress(None);
         let reply = match outcome {
             Ok(Ok(frame)) => Reply::Frame(Box::new(frame)),
@@ -330,7 +331,7 @@ fn process(
     cache: &mut Cache,
     shared: &Shared,
     repaint: &dyn Fn(),
-    texture: Option<&mut TextureHandle>,
+    texture: Option<&ImageTexture>,
 ) -> Result<Frame, JobError> {
     let checkpoint = |what: Option<String>| {
         if shared.cancel.load(Ordering::SeqCst) {
@@ -399,12 +400,14 @@ fn process(
     let t = Instant::now();
     let image = Arc::new(egui::ColorImage::from_rgba_unmultiplied([xyz.xyz.width(), xyz.xyz.height()], &rgba));
     let pack = t.elapsed();
+    // An update of the image on screen goes straight into the texture; a new image's first frame
+    // is left to the UI, which fits the view to it in the same frame.
     let t = Instant::now();
-    if let Some(handle) = texture {
-        handle.set(Arc::clone(&image), IMAGE_SAMPLING);
-    }
-    let upload = t.elapsed();
+    let same_image = cache.last_frame.as_ref() == Some(&job.image);
+    let uploaded = same_image && texture.is_some_and(|texture| texture.set_if_newer(job.id, &image));
+    let upload = uploaded.then(|| t.elapsed());
     let latency = job.requested.elapsed();
+    cache.last_frame = Some(job.image.clone());
     let chroma = match &cache.chroma {
         Some((image, options, primaries, chroma))
             if *image == job.image && *options == job.xyz && *primaries == job.settings.primaries =>
