@@ -586,6 +586,45 @@ impl Rng {
 }
 
 #[test]
+fn mutated_npy_cubes_never_panic() {
+    // The same kinds of damage to a .npy cube, header included (its dict is Python literal text
+    // that npyz parses): every case is Ok or Err, never a panic.
+    let dir = tempfile::tempdir().unwrap();
+    let values: Vec<f32> = (0..60).map(|v| v as f32 * 0.1).collect();
+    let original = std::fs::read(common::write_npy(dir.path(), "cube.npy", (4, 3, 5), &values)).unwrap();
+    let options = OpenOptions {
+        wavelengths: Some(vec![400.0, 450.0, 500.0, 550.0, 600.0]),
+        exr: ReadOptions { layer: None, max_memory: 64 << 20 },
+    };
+    let mut rng = Rng(0x0bad_cafe_f00d_1234);
+    let path = dir.path().join("mutated.npy");
+    let mut opened = 0;
+    for case in 0..300 {
+        let mut bytes = original.clone();
+        match case % 3 {
+            // The 128-byte header: magic, version, length and the shape/dtype dict.
+            0 => {
+                for _ in 0..1 + rng.below(4) {
+                    let i = rng.below(128);
+                    bytes[i] = rng.next() as u8;
+                }
+            }
+            1 => bytes.truncate(rng.below(bytes.len())),
+            _ => {
+                let i = rng.below(bytes.len());
+                bytes[i] ^= 1 << rng.below(8);
+            }
+        }
+        std::fs::write(&path, &bytes).unwrap();
+        if let Ok(source) = Source::open_with(&path, &options) {
+            let _ = compute_xyz(&source, &XyzOptions::default());
+            opened += 1;
+        }
+    }
+    assert!(opened > 0 && opened < 300, "some damage is harmless, some is not: {opened} opened");
+}
+
+#[test]
 fn mutated_samples_never_panic() {
     // Byte flips, random bytes, truncations and zeroed runs of the three small samples and of a
     // file spectone wrote: every case must return (Ok or Err) without panicking, with a memory
