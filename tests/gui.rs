@@ -3,36 +3,57 @@
 //! window on the seed scene.
 //!
 //! Every step waits for the conversion worker (`SpectoneApp::wait_for_worker`), so the tests are
-//! deterministic although the app itself never waits.
+//! deterministic although the app itself never waits. The tests act and look through the window
+//! (accesskit queries: labels, values, toggles), the texture the worker delivered and the files
+//! written; the app's state is private, and only the persisted choices and the drawn rectangles
+//! are read through accessors.
 
 mod common;
 
 use std::path::{Path, PathBuf};
 
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::Harness;
-use spectone::app::controls::{EXPOSURE_FIELD, K_SLIDER};
+use spectone::app::controls::{EXPOSURE_FIELD, K_FIELD, K_SLIDER};
 use spectone::app::state::{mapping_strategies, GamutMode, ViewState};
 use spectone::app::{Command, SpectoneApp};
+use spectone::core::cmf::Observer;
 use spectone::core::colorspace::{Primaries, SEED_RGB_FROM_XYZ};
 use spectone::core::display::trace_pixel;
-use spectone::core::exposure::Exposure;
 use spectone::core::gamut::out_of_gamut;
+use spectone::core::scene::SeedScene;
 use spectone::core::source::OpenOptions;
 use spectone::core::tonemap::ToneK;
+use egui::accesskit::Toggled;
 use spectone::core::transfer::Transfer;
 
 const SIZE: [f32; 2] = [1280.0, 800.0];
 
 fn harness_with(state: ViewState) -> Harness<'static, SpectoneApp> {
+    harness_of(move |ctx| SpectoneApp::with_state(ctx, state, None).expect("worker thread starts"))
+}
+
+/// A harness around the app `make` builds, settled on its first image.
+fn harness_of(make: impl FnOnce(&egui::Context) -> SpectoneApp + 'static) -> Harness<'static, SpectoneApp> {
     let mut harness = Harness::builder()
         .with_size(SIZE)
         .with_accessibility_check(false)
         .with_max_steps(64)
         .wgpu()
-        .build_eframe(move |cc| SpectoneApp::with_state(&cc.egui_ctx, state, None).expect("worker thread starts"));
+        .build_eframe(move |cc| make(&cc.egui_ctx));
     settle(&mut harness);
     harness
+}
+
+/// The k the typed field shows.
+fn shown_k(harness: &Harness<'_, SpectoneApp>) -> f64 {
+    let text = harness.get_by_label(K_FIELD).value().expect("the k field has a value");
+    text.parse().unwrap_or_else(|e| panic!("k field `{text}`: {e}"))
+}
+
+/// The error message in the window, if any.
+fn shown_error(harness: &Harness<'_, SpectoneApp>) -> Option<String> {
+    harness.query_by_label_contains("Error: ").and_then(|n| n.value())
 }
 
 /// Runs frames until the worker answered the newest request and the answer is on screen.
@@ -96,12 +117,12 @@ fn moving_the_k_slider_changes_the_displayed_image() {
     sliders[0].set_value_accesskit(0.01);
     settle(&mut harness);
 
-    assert!((harness.state().state.k.get() - 0.01).abs() < 1e-9, "slider set k = {}", harness.state().state.k);
+    assert!((shown_k(&harness) - 0.01).abs() < 1e-9, "slider set k = {}", shown_k(&harness));
     let after = texture(&harness);
     assert_eq!(pixel(&after, 256, 0), seed_590nm_code(0.01), "k = 0.01 texture at 590 nm");
     assert_ne!(before.pixels, after.pixels);
     let rendered_after = harness.render().expect("wgpu renders");
-    let view = harness.state().viewer.image_rect.expect("image drawn");
+    let view = harness.state().image_rect().expect("image drawn");
     let diff = rendered_view_difference(&rendered_before, &rendered_after, view, 1.0);
     assert!(diff > 5.0, "the window on screen changed (mean |Δ| = {diff:.2})");
 }
@@ -111,17 +132,17 @@ fn the_seed_k_buttons_and_typed_k_set_k() {
     let mut harness = harness_with(ViewState::default());
     harness.get_by_label("0.005").click();
     settle(&mut harness);
-    assert_eq!(harness.state().state.k, k(0.005));
+    assert_eq!(shown_k(&harness), 0.005);
     assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.005));
-    let field = harness.get_by_label("k value");
+    let field = harness.get_by_label(K_FIELD);
     field.focus();
     harness.run();
     harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
     harness.run();
-    harness.get_by_label("k value").type_text("0.2");
+    harness.get_by_label(K_FIELD).type_text("0.2");
     harness.key_press(egui::Key::Tab);
     settle(&mut harness);
-    assert_eq!(harness.state().state.k, k(0.2));
+    assert_eq!(shown_k(&harness), 0.2);
     assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.2));
 }
 
@@ -129,12 +150,14 @@ fn the_seed_k_buttons_and_typed_k_set_k() {
 fn the_exposure_control_scales_the_image_like_k() {
     let mut harness = harness_with(ViewState { k: k(0.01), ..ViewState::default() });
     assert!(harness.query_by_label(EXPOSURE_FIELD).is_some(), "the exposure field is labelled");
-    assert!(harness.state().state.exposure_from_file, "the file's EV by default (0 for the seed)");
+    let from_file = |h: &Harness<'_, SpectoneApp>| h.get_by_label("from file").accesskit_node().toggled();
+    assert_eq!(from_file(&harness), Some(Toggled::True), "the file's EV by default (0 for the seed)");
     harness.get_by_label("from file").click();
     settle(&mut harness);
-    assert!(!harness.state().state.exposure_from_file);
-    harness.state_mut().state.exposure = Exposure::new(1.0).unwrap();
+    assert_eq!(from_file(&harness), Some(Toggled::False));
+    harness.get_by_label(EXPOSURE_FIELD).set_value_accesskit(1.0);
     settle(&mut harness);
+    assert_eq!(harness.get_by_label(EXPOSURE_FIELD).value().as_deref(), Some("1.00 EV"));
     // XYZ × 2 at k = 0.01 is the seed pixel at k = 0.02, computed by hand.
     assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.02), "+1 EV");
     assert_ne!(seed_590nm_code(0.02), seed_590nm_code(0.01));
@@ -148,16 +171,16 @@ fn a_numpy_cube_opens_with_the_wavelengths_given_on_the_command_line() {
     let mut harness = harness_with(ViewState::default());
     harness.state_mut().run_command(Command::Open(path.clone()));
     settle(&mut harness);
-    let error = harness.state().error.clone().expect("no wavelengths: an error");
+    let error = shown_error(&harness).expect("no wavelengths: an error");
     assert!(error.contains("cube.npy: a .npy cube needs its band wavelengths (--wavelengths"), "{error}");
     assert_eq!(texture(&harness).size, [512, 512], "the seed scene stays");
 
     // `spectone cube.npy --wavelengths 500,550,600` sets these options.
-    harness.state_mut().open_options =
-        OpenOptions { wavelengths: Some(vec![500.0, 550.0, 600.0]), ..OpenOptions::default() };
-    harness.state_mut().run_command(Command::Open(path));
-    settle(&mut harness);
-    assert_eq!(harness.state().error, None);
+    let options = OpenOptions { wavelengths: Some(vec![500.0, 550.0, 600.0]), ..OpenOptions::default() };
+    let harness = harness_of(move |ctx| {
+        SpectoneApp::with_state(ctx, ViewState::default(), Some(path)).expect("worker starts").with_open_options(options)
+    });
+    assert_eq!(shown_error(&harness), None);
     let shown = texture(&harness);
     assert_eq!(shown.size, [2, 1]);
     assert!(pixel(&shown, 0, 0).iter().any(|&c| c > 0) && pixel(&shown, 1, 0) == [0, 0, 0], "{:?}", shown.pixels);
@@ -167,24 +190,19 @@ const CORNELL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/samples/corne
 
 #[test]
 fn a_sample_exr_opens_from_the_command_line_and_auto_k_extends_the_slider() {
-    let mut harness =
-        Harness::builder().with_size(SIZE).with_accessibility_check(false).with_max_steps(64).wgpu().build_eframe(
-            |cc| {
-                SpectoneApp::with_state(&cc.egui_ctx, ViewState::default(), Some(CORNELL.into()))
-                    .expect("worker starts")
-            },
-        );
-    settle(&mut harness);
-    assert_eq!(harness.state().error, None);
-    assert_eq!(harness.state().shown_image(), Some(&spectone::app::worker::ImageRef::File(CORNELL.into())));
+    let mut harness = harness_of(|ctx| {
+        SpectoneApp::with_state(ctx, ViewState::default(), Some(CORNELL.into())).expect("worker starts")
+    });
+    assert_eq!(shown_error(&harness), None);
+    assert!(harness.query_by_label(CORNELL).is_some(), "the menu bar names the file on screen");
     assert_eq!(texture(&harness).size, [256, 256], "assets/samples/README.md: 256×256, 31 bands");
     assert!(harness.query_by_label_contains("31 bands").is_some(), "status bar shows the bands");
     harness.get_by_label("auto").click();
     settle(&mut harness);
-    let auto = harness.state().state.k.get();
+    let auto = shown_k(&harness);
     assert!(auto < 0.001, "radiance ×683 needs a small k, got {auto}");
     assert_eq!(spectone::app::controls::k_range(Some(auto)).0, auto / 2.0);
-    assert_eq!(harness.state().state.recent.first().map(PathBuf::as_path), Some(Path::new(CORNELL)));
+    assert_eq!(harness.state().view_state().recent.first().map(PathBuf::as_path), Some(Path::new(CORNELL)));
 }
 
 #[test]
@@ -192,12 +210,10 @@ fn the_gamut_toggle_changes_the_out_of_gamut_pixels() {
     let strategies: Vec<_> = mapping_strategies().collect();
     assert!(!strategies.is_empty(), "the core offers a gamut mapping strategy besides clamp");
     let state = ViewState { k: k(0.01), primaries: Primaries::Srgb, ..ViewState::default() };
+    let settings = state.display_settings();
     let mut harness = harness_with(state);
     let clamped = texture(&harness);
-    let (xyz, settings) = {
-        let frame = harness.state().frame.as_ref().unwrap();
-        (frame.xyz.xyz.clone(), frame.job.settings)
-    };
+    let xyz = SeedScene::default().closed_form_xyz(Observer::Cie1931.cmf());
     let space = settings.primaries.space();
     let outside: Vec<usize> = (0..xyz.data().len())
         .filter(|&i| out_of_gamut(trace_pixel(xyz.data()[i].map(f64::from), &settings, &space).rgb_linear))
@@ -205,11 +221,13 @@ fn the_gamut_toggle_changes_the_out_of_gamut_pixels() {
     assert!(outside.len() > 1000, "the seed scene at k = 0.01 has out-of-gamut pixels in sRGB");
 
     for strategy in strategies {
-        harness.state_mut().state.mapping = Some(strategy);
         harness.get_by_label("mapping").click();
         settle(&mut harness);
-        assert_eq!(harness.state().state.gamut_mode, GamutMode::Map);
-        assert_eq!(harness.state().frame.as_ref().unwrap().job.settings.gamut, strategy);
+        harness.get_by_label("strategy").click();
+        harness.run();
+        harness.get_by_label(&strategy.to_string()).click();
+        settle(&mut harness);
+        assert_eq!(harness.state().view_state().gamut(), strategy);
         let mapped = texture(&harness);
         let changed = outside.iter().filter(|&&i| clamped.pixels[i] != mapped.pixels[i]).count();
         assert!(changed * 2 > outside.len(), "{strategy}: {changed} of {} out-of-gamut pixels changed", outside.len());
@@ -224,11 +242,14 @@ fn opening_a_bad_file_shows_the_error_and_keeps_the_image() {
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("broken.exr");
     std::fs::write(&bad, b"this is not an OpenEXR file").unwrap();
-    let mut harness = harness_with(ViewState::default());
+    // Through the typed-path window (what the user gets without an XDG portal).
+    let mut harness = harness_of(|ctx| {
+        SpectoneApp::with_state(ctx, ViewState::default(), None)
+            .expect("worker starts")
+            .without_native_dialogs("no native dialog in this test".into())
+    });
     let before = texture(&harness);
 
-    // Through the typed-path window (what the user gets without an XDG portal).
-    harness.state_mut().files.native_disabled = Some("no native dialog in this test".into());
     harness.get_by_label("Open…").click();
     harness.run();
     assert!(harness.query_by_label_contains("no native dialog in this test").is_some(), "the window says why");
@@ -240,11 +261,10 @@ fn opening_a_bad_file_shows_the_error_and_keeps_the_image() {
     harness.get_by_label("Open").click();
     settle(&mut harness);
 
-    let error = harness.state().error.clone().expect("an error is shown");
+    let error = shown_error(&harness).expect("an error is shown");
     assert!(error.contains("broken.exr"), "error names the file: {error}");
-    assert!(harness.query_by_label_contains("broken.exr").is_some(), "error text is in the window");
     assert_eq!(texture(&harness).pixels, before.pixels, "the previous image stays");
-    assert!(matches!(harness.state().shown_image(), Some(spectone::app::worker::ImageRef::Seed(_))));
+    assert!(harness.query_by_label("seed scene 512x512").is_some(), "the menu bar still names the seed scene");
 
     // The viewer still works after the error.
     harness.get_by_label("0.1").click();
@@ -270,7 +290,7 @@ fn a_dropped_file_is_opened() {
     let mut harness = harness_with(ViewState::default());
     harness.input_mut().dropped_files.push(std::sync::Arc::new(Dropped(bad)));
     settle(&mut harness);
-    let error = harness.state().error.clone().expect("the dropped file was opened and failed");
+    let error = shown_error(&harness).expect("the dropped file was opened and failed");
     assert!(error.contains("dropped.exr"), "{error}");
 }
 
@@ -293,7 +313,7 @@ fn export_writes_the_same_png_as_spectone_render_and_asks_before_overwriting() {
     harness.state_mut().run_command(Command::Export(exported.clone()));
     harness.state_mut().wait_for_export();
     harness.run();
-    assert!(harness.state().error.is_none(), "{:?}", harness.state().error);
+    assert_eq!(shown_error(&harness), None);
 
     let reference = dir.path().join("cli.png");
     let status = std::process::Command::new(env!("CARGO_BIN_EXE_spectone"))
@@ -316,12 +336,12 @@ fn export_writes_the_same_png_as_spectone_render_and_asks_before_overwriting() {
 
     // Exporting again to the same file asks first and leaves the file alone until confirmed.
     let original = std::fs::read(&exported).unwrap();
-    harness.state_mut().state.k = k(1.0);
+    harness.get_by_label("1").click();
     settle(&mut harness);
     harness.state_mut().run_command(Command::Export(exported.clone()));
     harness.run();
-    assert!(harness.state().confirm.is_some(), "overwrite needs confirmation");
-    assert!(harness.query_by_label("Replace existing files?").is_some());
+    assert!(harness.query_by_label("Replace existing files?").is_some(), "overwrite needs confirmation");
+    assert!(harness.query_by_label(&exported.display().to_string()).is_some(), "the dialog lists the file");
     harness.get_by_label("Cancel").click();
     harness.run();
     assert_eq!(std::fs::read(&exported).unwrap(), original, "cancel keeps the file");
@@ -329,7 +349,7 @@ fn export_writes_the_same_png_as_spectone_render_and_asks_before_overwriting() {
     harness.state_mut().run_command(Command::Export(exported.clone()));
     harness.run();
     harness.get_by_label("Replace").click();
-    harness.run();
+    harness.run_steps(2); // not `run`: the export's spinner repaints until it is done
     harness.state_mut().wait_for_export();
     let (_, replaced, text) = decode_png(&exported);
     assert_ne!(replaced, a, "replaced with the k = 1 image");
@@ -355,7 +375,7 @@ fn snapshot(name: &str, state: ViewState) {
     let mut harness = harness_with(state);
     harness.remove_cursor();
     harness.run();
-    if let Some(rect) = harness.state().status_rect {
+    if let Some(rect) = harness.state().status_rect() {
         // Timings differ from run to run, and so does the width of their text: mask the whole bar.
         harness.mask(egui::Rect::from_min_max(egui::pos2(0.0, rect.min.y - 2.0), egui::pos2(SIZE[0], SIZE[1])));
     }
@@ -392,14 +412,14 @@ fn keyboard_shortcuts_toggle_mapping_zoom_and_help() {
     let mut harness = harness_with(ViewState::default());
     harness.key_press(egui::Key::M);
     settle(&mut harness);
-    assert_eq!(harness.state().state.gamut_mode, GamutMode::Map);
+    assert_eq!(harness.state().view_state().gamut_mode, GamutMode::Map);
     harness.key_press(egui::Key::Num1);
     harness.run();
-    let rect = harness.state().viewer.image_rect.unwrap();
+    let rect = harness.state().image_rect().unwrap();
     assert_eq!(rect.size(), egui::vec2(512.0, 512.0), "1: one image pixel per screen pixel (1 px/pt)");
     harness.key_press(egui::Key::Num0);
     harness.run();
-    assert_ne!(harness.state().viewer.image_rect.unwrap().size(), rect.size(), "0: back to fit");
+    assert_ne!(harness.state().image_rect().unwrap().size(), rect.size(), "0: back to fit");
     harness.key_press(egui::Key::F1);
     harness.run();
     assert!(harness.query_by_label("Keyboard shortcuts").is_some(), "F1 opens the help overlay");

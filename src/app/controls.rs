@@ -4,13 +4,16 @@
 //! returned as [`Command`]s and run by the app after drawing.
 
 use super::state::{mapping_strategies, GamutMode, ViewState};
-use super::Command;
+use super::commands::Command;
+use super::worker::Frame;
 use crate::core::cmf::Observer;
 use crate::core::colorspace::Primaries;
 use crate::core::export::BitDepth;
 use crate::core::exposure::{Exposure, MAX_STOPS};
 use crate::core::illuminant::Illuminant;
+use crate::core::image::Quantity;
 use crate::core::method::IntegrationMethod;
+use crate::core::source::Source;
 use crate::core::tonemap::ToneK;
 use crate::core::transfer::Transfer;
 
@@ -64,26 +67,50 @@ pub struct ImageFacts {
     pub file_exposure: Exposure,
 }
 
+impl ImageFacts {
+    /// The facts of the frame on screen; `auto_k` is its auto k before exposure.
+    pub fn of(frame: Option<&Frame>, auto_k: Option<f64>) -> Self {
+        let source = frame.map(|f| &*f.source);
+        Self {
+            auto_k,
+            reflective: source.is_some_and(|s| match s {
+                Source::Spectral(s) => s.quantity() == Quantity::Reflectance,
+                Source::Bispectral(_) => true,
+                Source::Seed(_) | Source::Colour(_) => false,
+            }),
+            binned: source.is_some_and(|s| matches!(s, Source::Spectral(_) | Source::Bispectral(_))),
+            integrate_ms: frame.map(|f| f.xyz.stages.iter().map(|s| s.duration.as_secs_f64() * 1e3).sum::<f64>()),
+            exportable: frame.is_some(),
+            file_exposure: frame.map_or(Exposure::NONE, |f| f.file_exposure),
+        }
+    }
+}
+
 impl Controls {
-    /// Draws the panel.
+    /// Draws the panel, one section after the other.
     pub fn show(&mut self, ui: &mut egui::Ui, state: &mut ViewState, facts: &ImageFacts) -> Vec<Command> {
         let mut commands = Vec::new();
         ui.heading("Tone map");
-        let (lo, hi) = k_range(facts.auto_k);
-        let mut k = state.k.get();
-        let slider = egui::Slider::new(&mut k, lo..=hi).logarithmic(true).smallest_positive(lo).text("k");
-        let response = ui.add(slider);
-        response.widget_info(|| egui::WidgetInfo::slider(true, k, K_SLIDER));
-        if response.changed() {
-            set_k(state, k);
-        }
-        ui.horizontal_wrapped(|ui| {
-            for v in SEED_KS {
-                if ui.selectable_label(state.k.get() == v, format!("{v}")).clicked() {
-                    set_k(state, v);
-                }
-            }
-        });
+        k_slider(ui, state, facts.auto_k);
+        seed_k_buttons(ui, state);
+        commands.extend(self.k_field_row(ui, state, facts.auto_k));
+        exposure_row(ui, state, facts.file_exposure);
+        ui.separator();
+        ui.heading("Gamut");
+        gamut_section(ui, state);
+        ui.separator();
+        ui.heading("Colour");
+        colour_section(ui, state);
+        spectral_section(ui, state, facts);
+        ui.separator();
+        ui.heading("File");
+        commands.extend(file_section(ui, state, facts.exportable));
+        commands
+    }
+
+    /// The typed k (applied when the field loses focus), its error, and the auto button.
+    fn k_field_row(&mut self, ui: &mut egui::Ui, state: &mut ViewState, auto_k: Option<f64>) -> Option<Command> {
+        let mut command = None;
         ui.horizontal(|ui| {
             if self.k_shown != Some(state.k) && !ui.memory(|m| m.has_focus(egui::Id::unique(K_FIELD))) {
                 self.k_text = format!("{}", state.k);
@@ -92,13 +119,7 @@ impl Controls {
             let field = egui::TextEdit::singleline(&mut self.k_text).id(egui::Id::unique(K_FIELD)).desired_width(90.0);
             let r = ui.add(field).labelled_by(ui.label(K_FIELD).id);
             if r.lost_focus() {
-                match self
-                    .k_text
-                    .trim()
-                    .parse::<f64>()
-                    .map_err(|e| e.to_string())
-                    .and_then(|v| ToneK::new(v).map_err(|e| e.to_string()))
-                {
+                match parse_k(&self.k_text) {
                     Ok(k) => {
                         state.k = k;
                         self.k_text_error = None;
@@ -106,113 +127,150 @@ impl Controls {
                     Err(e) => self.k_text_error = Some(format!("`{}`: {e}", self.k_text.trim())),
                 }
             }
-            let auto = ui.add_enabled(facts.auto_k.is_some(), egui::Button::new("auto"));
-            let auto = match facts.auto_k {
+            let auto = ui.add_enabled(auto_k.is_some(), egui::Button::new("auto"));
+            let auto = match auto_k {
                 Some(a) => auto.on_hover_text(format!("k = 0.18 / log-average luminance = {a:.4e} (Reinhard 2002)")),
                 None => auto.on_disabled_hover_text("this image has no positive luminance"),
             };
             if auto.clicked() {
-                commands.push(Command::AutoK);
+                command = Some(Command::AutoK);
             }
         });
         if let Some(e) = &self.k_text_error {
             ui.colored_label(ui.visuals().error_fg_color, e);
         }
-        exposure_row(ui, state, facts.file_exposure);
-
-        ui.separator();
-        ui.heading("Gamut");
-        let have_mapping = mapping_strategies().next().is_some();
-        ui.horizontal(|ui| {
-            ui.selectable_value(&mut state.gamut_mode, GamutMode::Clamp, "clamp");
-            ui.add_enabled_ui(have_mapping, |ui| {
-                ui.selectable_value(&mut state.gamut_mode, GamutMode::Map, "mapping")
-                    .on_disabled_hover_text("this build of the core offers no mapping strategy");
-            });
-        });
-        if have_mapping {
-            let current = state.mapping.map_or("—".to_string(), |m| m.to_string());
-            ui.add_enabled_ui(state.gamut_mode == GamutMode::Map, |ui| {
-                egui::ComboBox::from_label("strategy").selected_text(current).show_ui(ui, |ui| {
-                    for s in mapping_strategies() {
-                        ui.selectable_value(&mut state.mapping, Some(s), s.to_string());
-                    }
-                });
-            });
-        }
-
-        ui.separator();
-        ui.heading("Colour");
-        egui::ComboBox::from_label("primaries").selected_text(state.primaries.to_string()).show_ui(ui, |ui| {
-            for p in Primaries::ALL {
-                ui.selectable_value(&mut state.primaries, p, p.to_string());
-            }
-        });
-        egui::ComboBox::from_label("transfer").selected_text(state.transfer.to_string()).show_ui(ui, |ui| {
-            for t in Transfer::ALL {
-                ui.selectable_value(&mut state.transfer, t, t.to_string());
-            }
-        });
-        egui::ComboBox::from_label("observer").selected_text(state.observer.label()).show_ui(ui, |ui| {
-            for o in Observer::ALL {
-                ui.selectable_value(&mut state.observer, o, o.label());
-            }
-        });
-        ui.add_enabled_ui(facts.binned, |ui| {
-            egui::ComboBox::from_label("method")
-                .selected_text(state.method.id())
-                .show_ui(ui, |ui| {
-                    for m in IntegrationMethod::ALL {
-                        ui.selectable_value(&mut state.method, m, m.label());
-                    }
-                })
-                .response
-                .on_hover_text(state.method.label())
-                .on_disabled_hover_text("the seed scene is integrated in closed form; colour images have no spectrum");
-        });
-        if let (true, Some(ms)) = (facts.binned, facts.integrate_ms) {
-            ui.label(format!("cost: {ms:.1} ms to integrate this image"));
-        }
-        ui.add_enabled_ui(facts.reflective, |ui| {
-            egui::ComboBox::from_label("illuminant")
-                .selected_text(state.illuminant.to_string())
-                .show_ui(ui, |ui| {
-                    for i in [Illuminant::D65, Illuminant::A, Illuminant::E] {
-                        let label = i.to_string();
-                        ui.selectable_value(&mut state.illuminant, i, label);
-                    }
-                })
-                .response
-                .on_disabled_hover_text("only reflectance images are lit by an illuminant");
-        });
-
-        ui.separator();
-        ui.heading("File");
-        ui.horizontal_wrapped(|ui| {
-            if ui.button("Open…").on_hover_text("Ctrl+O").clicked() {
-                commands.push(Command::OpenDialog);
-            }
-            if ui.button("Seed scene").clicked() {
-                commands.push(Command::OpenSeed);
-            }
-        });
-        ui.horizontal(|ui| {
-            ui.label("PNG bits");
-            ui.selectable_value(&mut state.bit_depth, BitDepth::Eight, "8");
-            ui.selectable_value(&mut state.bit_depth, BitDepth::Sixteen, "16");
-        });
-        ui.add_enabled_ui(facts.exportable, |ui| {
-            ui.horizontal_wrapped(|ui| {
-                if ui.button("Export PNG…").on_hover_text("Ctrl+S").clicked() {
-                    commands.push(Command::ExportDialog);
-                }
-                if ui.button("Export k-table…").on_hover_text("Ctrl+T").clicked() {
-                    commands.push(Command::ExportTableDialog);
-                }
-            });
-        });
-        commands
+        command
     }
+}
+
+fn parse_k(text: &str) -> Result<ToneK, String> {
+    let v = text.trim().parse::<f64>().map_err(|e| e.to_string())?;
+    ToneK::new(v).map_err(|e| e.to_string())
+}
+
+/// The log slider over [`k_range`].
+fn k_slider(ui: &mut egui::Ui, state: &mut ViewState, auto_k: Option<f64>) {
+    let (lo, hi) = k_range(auto_k);
+    let mut k = state.k.get();
+    let slider = egui::Slider::new(&mut k, lo..=hi).logarithmic(true).smallest_positive(lo).text("k");
+    let response = ui.add(slider);
+    response.widget_info(|| egui::WidgetInfo::slider(true, k, K_SLIDER));
+    if response.changed() {
+        set_k(state, k);
+    }
+}
+
+/// One button per k of the seed page.
+fn seed_k_buttons(ui: &mut egui::Ui, state: &mut ViewState) {
+    ui.horizontal_wrapped(|ui| {
+        for v in SEED_KS {
+            if ui.selectable_label(state.k.get() == v, format!("{v}")).clicked() {
+                set_k(state, v);
+            }
+        }
+    });
+}
+
+/// The clamp ↔ mapping toggle and the mapping strategy.
+fn gamut_section(ui: &mut egui::Ui, state: &mut ViewState) {
+    let have_mapping = mapping_strategies().next().is_some();
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut state.gamut_mode, GamutMode::Clamp, "clamp");
+        ui.add_enabled_ui(have_mapping, |ui| {
+            ui.selectable_value(&mut state.gamut_mode, GamutMode::Map, "mapping")
+                .on_disabled_hover_text("this build of the core offers no mapping strategy");
+        });
+    });
+    if have_mapping {
+        let current = state.mapping.map_or("—".to_string(), |m| m.to_string());
+        ui.add_enabled_ui(state.gamut_mode == GamutMode::Map, |ui| {
+            egui::ComboBox::from_label("strategy").selected_text(current).show_ui(ui, |ui| {
+                for s in mapping_strategies() {
+                    ui.selectable_value(&mut state.mapping, Some(s), s.to_string());
+                }
+            });
+        });
+    }
+}
+
+/// Primaries, transfer and observer.
+fn colour_section(ui: &mut egui::Ui, state: &mut ViewState) {
+    egui::ComboBox::from_label("primaries").selected_text(state.primaries.to_string()).show_ui(ui, |ui| {
+        for p in Primaries::ALL {
+            ui.selectable_value(&mut state.primaries, p, p.to_string());
+        }
+    });
+    egui::ComboBox::from_label("transfer").selected_text(state.transfer.to_string()).show_ui(ui, |ui| {
+        for t in Transfer::ALL {
+            ui.selectable_value(&mut state.transfer, t, t.to_string());
+        }
+    });
+    egui::ComboBox::from_label("observer").selected_text(state.observer.label()).show_ui(ui, |ui| {
+        for o in Observer::ALL {
+            ui.selectable_value(&mut state.observer, o, o.label());
+        }
+    });
+}
+
+/// The integration method (binned spectra only) with its measured cost, and the illuminant
+/// (reflectance images only).
+fn spectral_section(ui: &mut egui::Ui, state: &mut ViewState, facts: &ImageFacts) {
+    ui.add_enabled_ui(facts.binned, |ui| {
+        egui::ComboBox::from_label("method")
+            .selected_text(state.method.id())
+            .show_ui(ui, |ui| {
+                for m in IntegrationMethod::ALL {
+                    ui.selectable_value(&mut state.method, m, m.label());
+                }
+            })
+            .response
+            .on_hover_text(state.method.label())
+            .on_disabled_hover_text("the seed scene is integrated in closed form; colour images have no spectrum");
+    });
+    if let (true, Some(ms)) = (facts.binned, facts.integrate_ms) {
+        ui.label(format!("cost: {ms:.1} ms to integrate this image"));
+    }
+    ui.add_enabled_ui(facts.reflective, |ui| {
+        egui::ComboBox::from_label("illuminant")
+            .selected_text(state.illuminant.to_string())
+            .show_ui(ui, |ui| {
+                for i in [Illuminant::D65, Illuminant::A, Illuminant::E] {
+                    let label = i.to_string();
+                    ui.selectable_value(&mut state.illuminant, i, label);
+                }
+            })
+            .response
+            .on_disabled_hover_text("only reflectance images are lit by an illuminant");
+    });
+}
+
+/// Open, seed scene, PNG bit depth and the exports.
+fn file_section(ui: &mut egui::Ui, state: &mut ViewState, exportable: bool) -> Vec<Command> {
+    let mut commands = Vec::new();
+    ui.horizontal_wrapped(|ui| {
+        if ui.button("Open…").on_hover_text("Ctrl+O").clicked() {
+            commands.push(Command::OpenDialog);
+        }
+        if ui.button("Seed scene").clicked() {
+            commands.push(Command::OpenSeed);
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.label("PNG bits");
+        ui.selectable_value(&mut state.bit_depth, BitDepth::Eight, "8");
+        ui.selectable_value(&mut state.bit_depth, BitDepth::Sixteen, "16");
+    });
+    ui.add_enabled_ui(exportable, |ui| {
+        ui.horizontal_wrapped(|ui| {
+            if ui.button("Export PNG…").on_hover_text("Ctrl+S").clicked() {
+                commands.push(Command::ExportDialog);
+            }
+            if ui.button("Export k-table…").on_hover_text("Ctrl+T").clicked() {
+                commands.push(Command::ExportTableDialog);
+            }
+        });
+    });
+    commands
 }
 
 /// The exposure before the tone map: the file's `EV`, or a typed number of stops.

@@ -1,0 +1,188 @@
+//! What panels, menus and shortcuts ask the app to do: a [`Command`] is returned while drawing and
+//! run afterwards by [`SpectoneApp::run_command`], so no panel does I/O or reaches into another
+//! panel's state mid-draw.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use super::export::{ExportJob, RunningExport};
+use super::files::Purpose;
+use super::overlays::ReplaceDialog;
+use super::state::{mapping_strategies, GamutMode, ViewState};
+use super::worker::ImageRef;
+use super::SpectoneApp;
+use crate::core::scene::SeedScene;
+
+/// An action a panel, menu or shortcut asks for; applied after drawing.
+#[derive(Debug, Clone, PartialEq)]
+#[must_use]
+pub enum Command {
+    /// Ask for a file to open.
+    OpenDialog,
+    /// Open this file.
+    Open(PathBuf),
+    /// Show the built-in scene.
+    OpenSeed,
+    /// Ask where to export the PNG.
+    ExportDialog,
+    /// Export the PNG here.
+    Export(PathBuf),
+    /// Ask for the k-table folder.
+    ExportTableDialog,
+    /// Export the k-table into this folder.
+    ExportTable(PathBuf),
+    /// Replace the existing files the open overwrite dialog lists.
+    ConfirmReplace,
+    /// Close the overwrite dialog; nothing is written.
+    CancelReplace,
+    /// k = key / log-average luminance.
+    AutoK,
+    /// Switch the gamut toggle between clamp and mapping.
+    ToggleGamutMode,
+    /// Every persisted choice back to its default (the recent files stay).
+    ResetSettings,
+    /// Fit the image to the view.
+    Fit,
+    /// One image pixel per screen pixel.
+    ActualSize,
+    /// Show or hide the shortcut overlay.
+    ToggleHelp,
+    /// Close the help overlay, the overwrite dialog and the typed-path window.
+    CloseDialogs,
+    /// Hide the error message.
+    DismissError,
+    /// Stop the running load.
+    Cancel,
+}
+
+impl SpectoneApp {
+    /// Runs one command.
+    pub fn run_command(&mut self, command: Command) {
+        match command {
+            Command::OpenDialog => {
+                self.ui.files.ask(Purpose::Open, self.state.last_folder.clone(), String::new());
+            }
+            Command::Open(path) => {
+                self.ui.notice = None;
+                self.image = ImageRef::File(path);
+            }
+            Command::OpenSeed => self.image = ImageRef::Seed(SeedScene::default()),
+            Command::ExportDialog => {
+                let name = self.suggested_png();
+                self.ui.files.ask(Purpose::ExportPng, self.state.last_folder.clone(), name);
+            }
+            Command::ExportTableDialog => {
+                self.ui.files.ask(Purpose::ExportTable, self.state.last_folder.clone(), "k-table".into());
+            }
+            Command::Export(path) => self.export_png(path),
+            Command::ExportTable(folder) => self.export_table(folder),
+            Command::ConfirmReplace => {
+                if let Some(dialog) = self.ui.replace.take() {
+                    self.launch_export(dialog.job, true);
+                }
+            }
+            Command::CancelReplace => self.ui.replace = None,
+            Command::AutoK => self.apply_auto_k(),
+            command => self.run_view_command(command),
+        }
+    }
+
+    /// The commands that only change what the window shows.
+    fn run_view_command(&mut self, command: Command) {
+        match command {
+            Command::ToggleGamutMode if mapping_strategies().next().is_some() => {
+                self.state.gamut_mode = match self.state.gamut_mode {
+                    GamutMode::Clamp => GamutMode::Map,
+                    GamutMode::Map => GamutMode::Clamp,
+                };
+            }
+            Command::ResetSettings => {
+                let recent = std::mem::take(&mut self.state.recent);
+                self.state = ViewState { recent, ..ViewState::default() };
+            }
+            Command::Fit => self.ui.viewer.fit(),
+            Command::ActualSize => {
+                if let (Some(view), Some(frame)) = (self.ui.viewer.view_rect, &self.frame) {
+                    self.ui.viewer.actual_size(view, frame.texture.size, self.ctx.pixels_per_point());
+                }
+            }
+            Command::ToggleHelp => self.ui.help = !self.ui.help,
+            Command::CloseDialogs => {
+                self.ui.help = false;
+                self.ui.replace = None;
+                self.ui.files.typed = None;
+            }
+            Command::DismissError => self.ui.error = None,
+            Command::Cancel => self.worker.cancel(),
+            _ => {}
+        }
+    }
+
+    fn apply_auto_k(&mut self) {
+        match (self.ui.auto_k.as_ref(), self.frame.as_ref()) {
+            (Some(Ok(k)), Some(frame)) => self.state.k = frame.job.settings.exposure.unscale_k(*k),
+            (Some(Err(e)), _) => self.ui.error = Some(e.clone()),
+            _ => {}
+        }
+    }
+
+    fn export_png(&mut self, path: PathBuf) {
+        let Some(frame) = &self.frame else { return };
+        self.state.remember_folder(&path);
+        let job = ExportJob::Png {
+            path,
+            xyz: Arc::clone(&frame.xyz),
+            settings: frame.job.settings,
+            source: frame.job.image.name(),
+            depth: self.state.bit_depth,
+        };
+        self.start_export(job);
+    }
+
+    fn export_table(&mut self, folder: PathBuf) {
+        let Some(frame) = &self.frame else { return };
+        self.state.last_folder = Some(folder.clone());
+        let job = ExportJob::Table {
+            folder,
+            xyz: Arc::new(frame.xyz.xyz.clone()),
+            settings: frame.job.settings,
+            source: frame.job.image.name(),
+            depth: self.state.bit_depth,
+        };
+        self.start_export(job);
+    }
+
+    /// Starts `job`, or first asks before replacing files; the disk is checked once, here.
+    fn start_export(&mut self, job: ExportJob) {
+        let existing = job.existing();
+        if existing.is_empty() {
+            self.launch_export(job, false);
+        } else {
+            self.ui.replace = Some(ReplaceDialog { job, existing });
+        }
+    }
+
+    fn launch_export(&mut self, job: ExportJob, force: bool) {
+        match RunningExport::start(job, force) {
+            Ok(running) => self.ui.export = Some(running),
+            Err(e) => self.ui.error = Some(e),
+        }
+    }
+
+    /// Shows how the export ended (`None`: it never reported back).
+    pub(super) fn finish_export(&mut self, result: Option<Result<String, String>>) {
+        match result {
+            Some(Ok(line)) => self.ui.notice = Some(line),
+            Some(Err(e)) => self.ui.error = Some(e),
+            None => self.ui.error = Some("the export did not finish".into()),
+        }
+    }
+
+    fn suggested_png(&self) -> String {
+        let stem = match self.shown_image() {
+            Some(ImageRef::File(p)) => p.file_stem().map_or("image".into(), |s| s.to_string_lossy().into_owned()),
+            _ => "seed".to_string(),
+        };
+        format!("{stem}_k{}_{}.png", self.state.k, self.state.gamut())
+    }
+}

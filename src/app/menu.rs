@@ -1,0 +1,54 @@
+//! The menu bar: File (open, seed scene, recent files, exports), View (fit, reset), Help, and the
+//! name of the image on screen. Every entry returns a [`Command`].
+
+use std::path::PathBuf;
+
+use super::commands::Command;
+
+/// Draws the menu bar; `exportable` when there is an image to export.
+pub fn show(ui: &mut egui::Ui, recent: &[PathBuf], exportable: bool, image_name: &str) -> Vec<Command> {
+    let mut commands = Vec::new();
+    egui::MenuBar::new().ui(ui, |ui| {
+        ui.menu_button("File", |ui| file_menu(ui, recent, exportable, &mut commands));
+        ui.menu_button("View", |ui| {
+            if ui.button("Fit  0").clicked() {
+                commands.push(Command::Fit);
+            }
+            if ui.button("Reset settings").clicked() {
+                commands.push(Command::ResetSettings);
+            }
+        });
+        if ui.button("Help").clicked() {
+            commands.push(Command::ToggleHelp);
+        }
+        ui.separator();
+        ui.label(image_name);
+    });
+    commands
+}
+
+fn file_menu(ui: &mut egui::Ui, recent: &[PathBuf], exportable: bool, commands: &mut Vec<Command>) {
+    if ui.button("Open…  Ctrl+O").clicked() {
+        commands.push(Command::OpenDialog);
+    }
+    if ui.button("Seed scene").clicked() {
+        commands.push(Command::OpenSeed);
+    }
+    ui.menu_button("Recent files", |ui| {
+        if recent.is_empty() {
+            ui.weak("none yet");
+        }
+        for p in recent {
+            if ui.button(p.display().to_string()).clicked() {
+                commands.push(Command::Open(p.clone()));
+            }
+        }
+    });
+    ui.separator();
+    if ui.add_enabled(exportable, egui::Button::new("Export PNG…  Ctrl+S")).clicked() {
+        commands.push(Command::ExportDialog);
+    }
+    if ui.add_enabled(exportable, egui::Button::new("Export k-table…  Ctrl+T")).clicked() {
+        commands.push(Command::ExportTableDialog);
+    }
+}

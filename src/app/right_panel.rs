@@ -1,0 +1,37 @@
+//! The right panel: the chromaticity plot of the image with the hovered pixel marked, and the
+//! pixel inspector below it.
+
+use egui::TextureHandle;
+
+use super::chromaticity;
+use super::inspector::{self, PixelReport};
+use super::worker::Frame;
+use crate::core::colorspace::RgbSpace;
+
+/// Draws the panel for the frame on screen, `space` being the chosen primaries.
+pub fn show(
+    ui: &mut egui::Ui,
+    frame: Option<&Frame>,
+    histogram_texture: Option<&TextureHandle>,
+    hovered: Option<(usize, usize)>,
+    space: &RgbSpace,
+) {
+    let report = frame.and_then(|f| hovered.and_then(|at| PixelReport::new(&f.xyz.xyz, at, &f.job.settings)));
+    ui.heading("Chromaticity (CIE 1931 xy)");
+    if let Some(f) = frame {
+        ui.label(format!(
+            "{:.1}% of pixels outside the {} triangle (red)",
+            100.0 * f.chroma.outside_share(),
+            f.job.settings.primaries
+        ));
+    }
+    let histogram = frame.zip(histogram_texture).map(|(f, t)| (&*f.chroma, t));
+    ui.allocate_ui(egui::vec2(ui.available_width(), ui.available_width() * 1.05), |ui| {
+        chromaticity::show(ui, space, histogram, report.as_ref().and_then(|r| r.xy));
+    });
+    ui.separator();
+    ui.heading("Pixel");
+    if let Some(f) = frame {
+        inspector::show(ui, &f.source, report.as_ref());
+    }
+}

@@ -1,0 +1,40 @@
+//! What the window holds only while it runs: messages, open dialogs, zoom, the hovered pixel and
+//! the measured times. Kept apart from the persisted [`ViewState`](super::state::ViewState), so a
+//! new run starts with a fitted view and no stale messages, and reset never touches either.
+
+use super::controls::Controls;
+use super::export::RunningExport;
+use super::files::FileDialogs;
+use super::overlays::ReplaceDialog;
+use super::status::Measured;
+use super::viewer::Viewer;
+use crate::core::tonemap::ToneK;
+
+/// Transient state of the window (never saved).
+#[derive(Default)]
+pub struct UiState {
+    /// Last error, shown until dismissed.
+    pub error: Option<String>,
+    /// Last notice (an export's summary, a cancelled load).
+    pub notice: Option<String>,
+    /// Zoom and pan.
+    pub viewer: Viewer,
+    /// The side panel's text fields.
+    pub controls: Controls,
+    /// Open and save dialogs.
+    pub files: FileDialogs,
+    /// An export waiting for the user to confirm replacing files.
+    pub replace: Option<ReplaceDialog>,
+    /// The export in progress.
+    pub export: Option<RunningExport>,
+    /// Whether the shortcut overlay is open.
+    pub help: bool,
+    /// The image pixel under the cursor.
+    pub hovered: Option<(usize, usize)>,
+    /// Times shown in the status bar.
+    pub measured: Measured,
+    /// Where the status bar was drawn.
+    pub status_rect: Option<egui::Rect>,
+    /// Auto k of the shown image's XYZ, or why it has none.
+    pub auto_k: Option<Result<ToneK, String>>,
+}
