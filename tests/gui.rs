@@ -12,6 +12,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use egui::accesskit::Toggled;
 use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::Harness;
 use spectone::app::controls::{EXPOSURE_FIELD, K_FIELD, K_SLIDER};
@@ -24,7 +25,6 @@ use spectone::core::gamut::out_of_gamut;
 use spectone::core::scene::SeedScene;
 use spectone::core::source::OpenOptions;
 use spectone::core::tonemap::ToneK;
-use egui::accesskit::Toggled;
 use spectone::core::transfer::Transfer;
 
 const SIZE: [f32; 2] = [1280.0, 800.0];
@@ -178,7 +178,9 @@ fn a_numpy_cube_opens_with_the_wavelengths_given_on_the_command_line() {
     // `spectone cube.npy --wavelengths 500,550,600` sets these options.
     let options = OpenOptions { wavelengths: Some(vec![500.0, 550.0, 600.0]), ..OpenOptions::default() };
     let harness = harness_of(move |ctx| {
-        SpectoneApp::with_state(ctx, ViewState::default(), Some(path)).expect("worker starts").with_open_options(options)
+        SpectoneApp::with_state(ctx, ViewState::default(), Some(path))
+            .expect("worker starts")
+            .with_open_options(options)
     });
     assert_eq!(shown_error(&harness), None);
     let shown = texture(&harness);

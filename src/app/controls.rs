@@ -3,8 +3,8 @@
 //! reflective images, and the open/export buttons. Edits [`ViewState`]; actions that do I/O are
 //! returned as [`Command`]s and run by the app after drawing.
 
-use super::state::{mapping_strategies, GamutMode, ViewState};
 use super::commands::Command;
+use super::state::{mapping_strategies, GamutMode, ViewState};
 use super::worker::Frame;
 use crate::core::cmf::Observer;
 use crate::core::colorspace::Primaries;

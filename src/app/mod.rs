@@ -294,13 +294,20 @@ impl eframe::App for SpectoneApp {
         egui::Panel::right("inspector").resizable(true).default_size(340.0).show(ui, |ui| {
             let space = self.state.primaries.space();
             let (frame, histogram) = (self.frame.as_deref(), self.chroma_texture.as_ref());
-            egui::ScrollArea::vertical().show(ui, |ui| right_panel::show(ui, frame, histogram, self.ui.hovered, &space));
+            egui::ScrollArea::vertical()
+                .show(ui, |ui| right_panel::show(ui, frame, histogram, self.ui.hovered, &space));
         });
         egui::CentralPanel::no_frame().show(ui, |ui| {
             self.ui.hovered = self.ui.viewer.show(ui, self.frame.as_ref().map(|_| self.texture.handle()));
         });
         let ui_state = &mut self.ui;
-        commands.extend(overlays::show(&ctx, ui_state.help, ui_state.replace.as_ref(), &mut ui_state.files, &self.state.recent));
+        commands.extend(overlays::show(
+            &ctx,
+            ui_state.help,
+            ui_state.replace.as_ref(),
+            &mut ui_state.files,
+            &self.state.recent,
+        ));
 
         for command in commands {
             self.run_command(command);
