@@ -11,6 +11,7 @@ pub mod cmf;
 pub mod colorspace;
 pub mod delta_e;
 pub mod display;
+pub mod envi;
 pub mod export;
 pub mod exposure;
 pub mod exr;

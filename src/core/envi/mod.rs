@@ -1,0 +1,127 @@
+//! ENVI Standard images: a text header (`.hdr`, [`header`]) beside a raw data file (`.img`,
+//! `.raw`, `.bin`, `.dat`, …), as NASA's EMIT and AVIRIS, Specim cameras, SPy and the EnMAP-Box
+//! write them. [`read::read_envi`] maps the data file into memory and reads it once into a
+//! [`SpectralImage`]; [`write::write_envi`] writes one.
+//!
+//! Source: "ENVI Header Files" and "ENVI Raster Data Formats", ENVI documentation
+//! (L3Harris Geospatial / NV5).
+
+pub mod header;
+pub mod read;
+pub mod units;
+pub mod write;
+
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+pub use header::EnviHeader;
+pub use read::{read_envi, EnviImage, EnviOptions, EnviReport};
+pub use write::write_envi;
+
+use super::image::SpectralImage;
+
+/// Extensions a data file beside a header may have (tried in this order, then none).
+pub const DATA_EXTENSIONS: [&str; 7] = ["img", "raw", "bin", "dat", "bsq", "bil", "bip"];
+
+/// Why an ENVI image could not be read or written.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum EnviError {
+    /// A file could not be opened, read or written (the cause is `source()`).
+    #[error("{path}: {action}")]
+    Io { path: PathBuf, action: &'static str, source: std::io::Error },
+    /// The header does not start with `ENVI`.
+    #[error("{path}: not an ENVI header (the first line is `{found}`, expected `ENVI`)")]
+    NotEnvi { path: PathBuf, found: String },
+    /// A header line is not `key = value`, or a brace is not closed.
+    #[error("{path}: line {line}: {message}")]
+    Syntax { path: PathBuf, line: usize, message: String },
+    /// A field is required and absent.
+    #[error("{path}: field `{field}` is missing")]
+    Missing { path: PathBuf, field: String },
+    /// A field's value is not allowed.
+    #[error("{path}: field `{field}`: {message}")]
+    Field { path: PathBuf, field: String, message: String },
+    /// No header beside a data file.
+    #[error("{path}: no ENVI header beside it (looked for {tried})")]
+    NoHeader { path: PathBuf, tried: String },
+    /// No data file beside a header.
+    #[error("{path}: no data file beside it (looked for {tried})")]
+    NoData { path: PathBuf, tried: String },
+    /// The data file's size differs from the header's samples × lines × bands × sample size.
+    #[error(
+        "{data}: the data file has {found} bytes, but its header {header} describes {expected} bytes \
+         ({detail})"
+    )]
+    Size { data: PathBuf, header: PathBuf, found: u64, expected: String, detail: String },
+    /// The image would take more memory than allowed.
+    #[error("{path}: the image would need {needed} bytes of memory, more than the limit of {limit} bytes")]
+    TooLarge { path: PathBuf, needed: u64, limit: u64 },
+    /// `data units` are not a radiance unit spectone knows, and no scale was given.
+    #[error(
+        "{path}: field `data units`: `{units}` is not a radiance unit spectone can convert to \
+         W·m⁻²·sr⁻¹·nm⁻¹ (give the factor to it)"
+    )]
+    UnknownUnits { path: PathBuf, units: String },
+    /// The bands could not become an image (no wavelengths, no band in the visible range, …).
+    #[error("{path}: {message}")]
+    Bands { path: PathBuf, message: String },
+    /// An output file exists and overwriting was not allowed.
+    #[error("{0} already exists")]
+    Exists(PathBuf),
+}
+
+/// A header and its data file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EnviPair {
+    /// The `.hdr` file.
+    pub header: PathBuf,
+    /// The raw data.
+    pub data: PathBuf,
+}
+
+impl EnviPair {
+    /// Finds the pair from either file: `x.hdr` pairs with `x` or `x.img` (and the other
+    /// [`DATA_EXTENSIONS`]); `x.img.hdr` with `x.img`; a data file `x.img` with `x.img.hdr` or
+    /// `x.hdr`.
+    pub fn find(path: &Path) -> Result<Self, EnviError> {
+        let tried = |c: &[PathBuf]| c.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ");
+        if is_header_name(path) {
+            let stem = path.with_extension("");
+            let mut candidates = vec![stem.clone()];
+            for ext in DATA_EXTENSIONS {
+                candidates.extend([stem.with_extension(ext), stem.with_extension(ext.to_uppercase())]);
+            }
+            let data = candidates.iter().find(|p| p.is_file()).cloned();
+            let data = data.ok_or_else(|| EnviError::NoData { path: path.to_path_buf(), tried: tried(&candidates) })?;
+            return Ok(Self { header: path.to_path_buf(), data });
+        }
+        let mut candidates = Vec::new();
+        for ext in ["hdr", "HDR"] {
+            let mut appended = path.as_os_str().to_owned();
+            appended.push(format!(".{ext}"));
+            candidates.extend([PathBuf::from(appended), path.with_extension(ext)]);
+        }
+        let header = candidates.iter().find(|p| p.is_file()).cloned();
+        let header =
+            header.ok_or_else(|| EnviError::NoHeader { path: path.to_path_buf(), tried: tried(&candidates) })?;
+        Ok(Self { header, data: path.to_path_buf() })
+    }
+}
+
+/// Whether `path` is named like an ENVI header (`.hdr`, any case).
+pub fn is_header_name(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("hdr"))
+}
+
+/// Whether `path` is an ENVI header, or a data file with a header beside it.
+pub fn is_envi(path: &Path) -> bool {
+    is_header_name(path) || EnviPair::find(path).is_ok()
+}
+
+impl From<EnviImage> for SpectralImage {
+    fn from(envi: EnviImage) -> SpectralImage {
+        envi.image
+    }
+}
