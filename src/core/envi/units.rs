@@ -77,13 +77,11 @@ pub struct RadianceUnits {
 /// One word of a units text.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Word {
-    /// Watts, in W.
-    Power(f64),
-    /// A length in m; `squared` when it carries an exponent 2.
-    Length {
-        metres: f64,
-        squared: bool,
-    },
+    /// Watts: the power of ten of the unit in W (µW: −6).
+    Power(i32),
+    /// A length: the power of ten of the unit in m (cm: −2); `squared` with an exponent 2.
+    Length { metres: i32, squared: bool },
+    /// Steradians.
     SolidAngle,
     /// `squared` or `square`: makes the length before (or after) it an area.
     Squared,
@@ -104,23 +102,28 @@ impl RadianceUnits {
             .filter(|t| !t.is_empty())
             .map(word)
             .collect::<Option<_>>()?;
-        let (mut power, mut area, mut wavelength, mut solid_angle) = (None, None, None, 0);
+        // Each dimension appears exactly once: a second power, area or wavelength is refused.
+        let (mut power, mut area, mut wavelength, mut solid_angle) = (Vec::new(), Vec::new(), Vec::new(), 0);
         for (i, w) in words.iter().enumerate() {
             match *w {
-                Word::Power(watts) => power = power.xor(Some(watts)).or(Some(f64::NAN)),
+                Word::Power(watts) => power.push(watts),
                 Word::Length { metres, squared } => {
                     let next_to_squared =
                         [i.wrapping_sub(1), i + 1].iter().any(|&j| words.get(j) == Some(&Word::Squared));
-                    let slot = if squared || next_to_squared { &mut area } else { &mut wavelength };
-                    *slot = slot.xor(Some(metres)).or(Some(f64::NAN));
+                    if squared || next_to_squared {
+                        area.push(metres)
+                    } else {
+                        wavelength.push(metres)
+                    }
                 }
                 Word::SolidAngle => solid_angle += 1,
                 Word::Squared | Word::Filler => {}
             }
         }
-        let (power, area, wavelength) = (power?, area?, wavelength?);
-        let to_si_nm = power / (area * area * wavelength / 1e-9);
-        (solid_angle == 1 && to_si_nm.is_finite()).then_some(Self { to_si_nm })
+        let (&[power], &[area], &[wavelength], 1) = (&power[..], &area[..], &wavelength[..], solid_angle) else {
+            return None;
+        };
+        Some(Self { to_si_nm: 10f64.powi(power - 2 * area - (wavelength + 9)) })
     }
 
     /// The factor from this unit to W·m⁻²·sr⁻¹·nm⁻¹.
@@ -134,13 +137,13 @@ fn word(token: &str) -> Option<Word> {
     let base = token.trim_end_matches(|c: char| c.is_ascii_digit() || "^-+²¹⁻".contains(c));
     let exponent = &token[base.len()..];
     let squared = exponent.contains('2') || exponent.contains('²');
-    let prefix = |p: &str| -> Option<f64> {
+    let prefix = |p: &str| -> Option<i32> {
         Some(match p {
-            "" => 1.0,
-            "c" | "centi" => 1e-2,
-            "m" | "milli" => 1e-3,
-            "u" | "µ" | "μ" | "micro" => 1e-6,
-            "n" | "nano" => 1e-9,
+            "" => 0,
+            "c" | "centi" => -2,
+            "m" | "milli" => -3,
+            "u" | "µ" | "μ" | "micro" => -6,
+            "n" | "nano" => -9,
             _ => return None,
         })
     };
@@ -149,7 +152,7 @@ fn word(token: &str) -> Option<Word> {
         "per" => return Some(Word::Filler),
         "squared" | "square" | "sq" => return Some(Word::Squared),
         "sr" | "steradian" | "steradians" | "str" => return Some(Word::SolidAngle),
-        "micron" | "microns" => return Some(Word::Length { metres: 1e-6, squared }),
+        "micron" | "microns" => return Some(Word::Length { metres: -6, squared }),
         _ => {}
     }
     if let Some(watts) = split(&["watts", "watt", "w"]) {
