@@ -12,7 +12,8 @@ use rayon::prelude::*;
 use spectone::core::bins::Bins;
 use spectone::core::cmf::Observer;
 use spectone::core::image::{Quantity, SpectralImage};
-use spectone::core::xyz::{integrate_with, Accumulation, XyzWeights};
+use spectone::core::method::{Accumulation, IntegrationMethod};
+use spectone::core::xyz::integrate_with;
 
 /// A deterministic cube of positive densities (a cheap LCG; the values do not matter for speed,
 /// but must not be all zero or denormal).
@@ -35,7 +36,7 @@ fn integrate(c: &mut Criterion) {
     for (width, height) in [(512, 512), (3840, 2160)] {
         for bands in [16, 31, 81] {
             let image = cube(width, height, bands);
-            let weights = XyzWeights::emissive(&image, cmf);
+            let weights = IntegrationMethod::Exact.weights(&image, cmf, None);
             group.throughput(Throughput::Elements((width * height) as u64));
             for (name, acc) in [("f64", Accumulation::F64), ("f32", Accumulation::F32)] {
                 group.bench_with_input(
@@ -73,7 +74,7 @@ fn layout(c: &mut Criterion) {
     let cmf = Observer::Cie1931.cmf();
     let (width, height, bands) = (512, 512, 31);
     let image = cube(width, height, bands);
-    let weights = XyzWeights::emissive(&image, cmf);
+    let weights = IntegrationMethod::Exact.weights(&image, cmf, None);
     let planes: Vec<Vec<f32>> =
         (0..bands).map(|b| image.data().iter().skip(b).step_by(bands).copied().collect()).collect();
     let mut out = vec![[0.0f32; 3]; width * height];

@@ -457,7 +457,7 @@ fn bands_outside_the_cmf_range_are_refused() {
         "ir.exr",
         layer((1, 1), vec![constant("S0.1000nm", 1, 1.0), constant("S0.1,1um", 1, 1.0)]),
     );
-    let e = compute_xyz(&open(&p), &XyzOptions::default()).unwrap_err();
+    let e = compute_xyz(&open(&p), &XyzOptions::default()).unwrap_err().to_string();
     assert_eq!(
         e,
         "all 2 bands (950–1150 nm) lie outside the CIE 1931 2° colour-matching functions (360–830 nm); the image would be black"

@@ -4,7 +4,8 @@
 use spectone::core::bins::Bins;
 use spectone::core::cmf::Observer;
 use spectone::core::scene::SeedScene;
-use spectone::core::xyz::{integrate, XyzWeights};
+use spectone::core::method::IntegrationMethod;
+use spectone::core::xyz::integrate;
 
 fn rel(got: f64, want: f64) -> f64 {
     (got - want).abs() / want.abs()
@@ -40,7 +41,7 @@ fn binned_seed_error(step: f64) -> f64 {
     let exact = scene.closed_form_xyz(cmf);
     let bins = Bins::uniform(380.0, 800.0, step).unwrap();
     let spectral = scene.binned(&bins);
-    let (binned, _) = integrate(&spectral, &XyzWeights::emissive(&spectral, cmf));
+    let (binned, _) = integrate(&spectral, &IntegrationMethod::Exact.weights(&spectral, cmf, None));
     let y_max = exact.data().iter().map(|p| f64::from(p[1])).fold(0.0, f64::max);
     exact
         .data()

@@ -17,7 +17,8 @@ use spectone::core::oklab::OklabSpace;
 use spectone::core::scene::SeedScene;
 use spectone::core::tonemap::{auto_k, chromaticity, tone_map, ToneK};
 use spectone::core::units::K_M;
-use spectone::core::xyz::{integrate, XyzWeights};
+use spectone::core::method::IntegrationMethod;
+use spectone::core::xyz::integrate;
 
 fn k(v: f64) -> ToneK {
     ToneK::new(v).expect("test k is positive and finite")
@@ -171,7 +172,7 @@ fn one_band_image(values: Vec<f32>) -> SpectralImage {
 #[test]
 fn negative_subnormal_nan_and_infinite_samples_follow_the_rules() {
     let img = one_band_image(vec![0.01, -0.01, 1e-45, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.0]);
-    let (xyz, report) = integrate(&img, &XyzWeights::emissive(&img, Observer::Cie1931.cmf()));
+    let (xyz, report) = integrate(&img, &IntegrationMethod::Exact.weights(&img, Observer::Cie1931.cmf(), None));
     assert_eq!(report.nonfinite_pixels, 3);
     assert_eq!(report.negative_samples, 2, "−0.01 and −∞");
     let p = |c| xyz.pixel(c, 0).expect("in range");
@@ -196,8 +197,8 @@ fn one_bad_pixel_does_not_poison_image_statistics() {
     data.push(f32::NAN);
     let bad = one_band_image(data);
     let cmf = Observer::Cie1931.cmf();
-    let (xyz_good, _) = integrate(&good, &XyzWeights::emissive(&good, cmf));
-    let (xyz_bad, _) = integrate(&bad, &XyzWeights::emissive(&bad, cmf));
+    let (xyz_good, _) = integrate(&good, &IntegrationMethod::Exact.weights(&good, cmf, None));
+    let (xyz_bad, _) = integrate(&bad, &IntegrationMethod::Exact.weights(&bad, cmf, None));
     assert_eq!(auto_k(&xyz_good, 0.18), auto_k(&xyz_bad, 0.18));
     for gamut in GamutStrategy::ALL {
         let (_, g): (_, DisplayStats) = render(&xyz_good, &settings(0.01, gamut));
@@ -226,7 +227,7 @@ fn delta_e_statistics_of_a_known_image() {
 fn unit_density_xyz(bins: Bins) -> [f64; 3] {
     let n = bins.len();
     let img = SpectralImage::new(1, 1, bins, Quantity::Radiance, vec![1.0; n]).expect("1×1×n");
-    let (xyz, _) = integrate(&img, &XyzWeights::emissive(&img, Observer::Cie1931.cmf()));
+    let (xyz, _) = integrate(&img, &IntegrationMethod::Exact.weights(&img, Observer::Cie1931.cmf(), None));
     xyz.pixel(0, 0).expect("one pixel").map(f64::from)
 }
 
@@ -293,7 +294,7 @@ fn unsorted_bins_are_sorted_with_their_data() {
     assert_eq!(order, [1, 2, 0]);
     let reordered: Vec<f32> = order.iter().map(|&i| values[i]).collect();
     let img = SpectralImage::new(1, 1, bins, Quantity::Radiance, reordered).expect("1×1×3");
-    let (xyz, _) = integrate(&img, &XyzWeights::emissive(&img, Observer::Cie1931.cmf()));
+    let (xyz, _) = integrate(&img, &IntegrationMethod::Exact.weights(&img, Observer::Cie1931.cmf(), None));
     let want = [
         0.5 * 22329.428211700004 + 2.0 * 2164.0299720999997 + 7187.129362200001,
         0.5 * 10572.8764722 + 2.0 * 330.21638922 + 4743.9722478,
@@ -332,7 +333,7 @@ fn binned_integration_error_is_within_the_stated_worst_case() {
             (0..3).map(|c| spectrum.iter().zip(&weights).map(|(l, w)| l * w[c]).sum::<f64>()).collect();
         let stored: Vec<f32> = spectrum.iter().map(|&v| v as f32).collect();
         let img = SpectralImage::new(1, 1, bins.clone(), Quantity::Radiance, stored).expect("1×1×n");
-        let (xyz, _) = integrate(&img, &XyzWeights::emissive(&img, Observer::Cie1931.cmf()));
+        let (xyz, _) = integrate(&img, &IntegrationMethod::Exact.weights(&img, Observer::Cie1931.cmf(), None));
         let got = xyz.pixel(0, 0).expect("one pixel");
         for c in 0..3 {
             worst = worst.max((f64::from(got[c]) - exact[c]).abs() / exact[c]);
@@ -355,7 +356,7 @@ fn binned_seed_scene_converges_to_the_closed_form_at_first_order() {
         .iter()
         .map(|&w| {
             let img = scene.binned(&Bins::uniform(380.0, 800.0, w).expect("uniform bins"));
-            let (xyz, _) = integrate(&img, &XyzWeights::emissive(&img, cmf));
+            let (xyz, _) = integrate(&img, &IntegrationMethod::Exact.weights(&img, cmf, None));
             let row = (0..scene.width).map(|c| {
                 let (a, b) = (xyz.pixel(c, 0).expect("in range"), exact.pixel(c, 0).expect("in range"));
                 (0..3).map(|i| (f64::from(a[i]) - f64::from(b[i])).powi(2)).sum::<f64>()

@@ -23,14 +23,15 @@ use crate::core::cmf::{Cmf, Observer};
 use crate::core::colorspace::{mul, Primaries, RgbSpace};
 use crate::core::delta_e::{delta_e_2000, lab_from_xyz};
 use crate::core::display::{render, DisplayImage, DisplaySettings, EXPORT_INVALID};
-use crate::core::export::{export_rgb8_png, write_atomically};
+use crate::core::export::{export_rgb8_png, write_atomically, EncodeError};
 use crate::core::exposure::Exposure;
 use crate::core::gamut::GamutStrategy;
 use crate::core::illuminant::Illuminant;
-use crate::core::image::{Quantity, SpectralImage, XyzImage};
+use crate::core::image::{SpectralImage, XyzImage};
 use crate::core::method::IntegrationMethod;
+use crate::core::pipeline::{light_for, Pipeline, XyzOptions};
 use crate::core::scene::SeedScene;
-use crate::core::source::Source;
+use crate::core::source::{OpenOptions, Source};
 use crate::core::texture::render_rgba8;
 use crate::core::tonemap::ToneK;
 use crate::core::transfer::Transfer;
@@ -117,12 +118,11 @@ pub fn run(args: &AccuracyArgs) -> Result<()> {
         })
     };
     let settings: Vec<DisplaySettings> = KS.iter().map(|&k| settings(k)).collect::<Result<_>>()?;
-    let source = match &args.input {
-        Some(p) if p.as_os_str() != "seed" => Source::open(p)?,
-        _ => Source::Seed(args.size),
-    };
+    let input = super::input(args.input.as_deref(), args.size, OpenOptions::default());
+    let mut pipeline = Pipeline::new();
+    let (source, _) = pipeline.source(&input)?;
     ensure_dir(&args.output)?;
-    let (name, rows) = match &source {
+    let (name, rows) = match &*source {
         Source::Seed(scene) => {
             if let Some(w) = args.widths.iter().find(|w| !(w.is_finite() && **w > 0.0)) {
                 bail!("--widths: {w} is not a positive bin width in nm");
@@ -140,19 +140,17 @@ pub fn run(args: &AccuracyArgs) -> Result<()> {
             (format!("seed scene {}x{} vs its closed form", scene.width, scene.height), rows)
         }
         Source::Spectral(image) => {
-            let light = args.illuminant.spectrum().map_err(anyhow::Error::msg)?;
-            let weights = match image.quantity() {
-                Quantity::Radiance => IntegrationMethod::Exact.emissive(image, cmf),
-                Quantity::Reflectance => IntegrationMethod::Exact.reflective(image, cmf, &light),
+            let exact = XyzOptions {
+                observer: args.observer,
+                illuminant: args.illuminant.clone(),
+                method: IntegrationMethod::Exact,
             };
-            let (xyz, _) = integrate_with(image, &weights, IntegrationMethod::Exact.accumulation());
-            let reference = reference(xyz, &settings);
+            let reference = reference(pipeline.xyz(&input, &exact)?.xyz.clone(), &settings);
             let bar = progress(IntegrationMethod::ALL.len() as u64, "methods");
             let binning = format!("{} bands", image.bins().len());
             let rows = study(image, &binning, cmf, args, &reference, &settings, &bar)?;
             bar.finish_and_clear();
-            let name = args.input.as_ref().map_or(String::new(), |p| p.display().to_string());
-            (format!("{name} vs its exact bin integral"), rows)
+            (format!("{input} vs its exact bin integral"), rows)
         }
         Source::Colour(_) => bail!("the input is already colour (XYZ/RGB): there is no spectrum to integrate"),
         Source::Bispectral(_) => {
@@ -163,7 +161,7 @@ pub fn run(args: &AccuracyArgs) -> Result<()> {
     print!("{}", markdown(&name, args, &rows));
     let csv = args.output.join("accuracy.csv");
     let text = csv_text(&rows);
-    write_atomically(&csv, args.force, |f| f.write_all(text.as_bytes()).map_err(|e| e.to_string()))?;
+    write_atomically(&csv, args.force, |f| f.write_all(text.as_bytes()).map_err(EncodeError::from))?;
     println!("wrote {}", csv.display());
     let png = args.output.join("accuracy.png");
     let (size, pixels) = plot::error_vs_time(&rows, &name).context("drawing accuracy.png")?;
@@ -199,17 +197,11 @@ fn study(
     settings: &[DisplaySettings],
     bar: &indicatif::ProgressBar,
 ) -> Result<Vec<Row>> {
-    let light = match image.quantity() {
-        Quantity::Radiance => None,
-        Quantity::Reflectance => Some(args.illuminant.spectrum().map_err(anyhow::Error::msg)?),
-    };
+    let light = light_for(image, &args.illuminant)?;
     let megapixels = (image.width() * image.height()) as f64 / 1e6;
     let mut rows = Vec::new();
     for method in IntegrationMethod::ALL {
-        let make_weights = || match &light {
-            None => method.emissive(image, cmf),
-            Some(l) => method.reflective(image, cmf, l),
-        };
+        let make_weights = || method.weights(image, cmf, light.as_ref());
         let weights_ms = median_ms(args.repeats, || {
             std::hint::black_box(make_weights());
         });

@@ -9,6 +9,7 @@ use clap::Args;
 use super::{human_size, InputArgs};
 use crate::core::bins::Bins;
 use crate::core::exr::write::{write_bispectral_exr, write_spectral_exr};
+use crate::core::pipeline::Pipeline;
 use crate::core::source::Source;
 
 /// Arguments of `spectone convert`.
@@ -45,13 +46,13 @@ pub fn run(args: &ConvertArgs) -> Result<()> {
     let Some(output) = &args.output else {
         bail!("missing output file: spectone convert IN OUT.exr (IN may be `seed`)");
     };
-    let size = match args.input.open()?.source {
+    let input = args.input.input();
+    let (source, _) = Pipeline::new().source(&input)?;
+    let size = match &*source {
         Source::Seed(scene) => write_spectral_exr(&scene.binned(&args.bands), output, args.force)?,
-        Source::Spectral(image) => write_spectral_exr(&image, output, args.force)?,
-        Source::Bispectral(image) => write_bispectral_exr(&image, output, args.force)?,
-        Source::Colour(_) => {
-            bail!("{} is a colour image; only spectral inputs convert to spectral EXR", args.input.name())
-        }
+        Source::Spectral(image) => write_spectral_exr(image, output, args.force)?,
+        Source::Bispectral(image) => write_bispectral_exr(image, output, args.force)?,
+        Source::Colour(_) => bail!("{input} is a colour image; only spectral inputs convert to spectral EXR"),
     };
     println!("wrote {} ({})", output.display(), human_size(size));
     Ok(())

@@ -7,9 +7,10 @@ use clap::Args;
 use super::{human_size, InputArgs};
 use crate::core::exr::{default_max_memory, read_exr, ExrContent, ExrImage, ReadOptions};
 use crate::core::image::SpectralImage;
+use crate::core::input::Input;
 use crate::core::npy::parse_wavelengths;
-use crate::core::pipeline::compute_xyz;
-use crate::core::source::{OpenOptions, Source};
+use crate::core::pipeline::Pipeline;
+use crate::core::source::{OpenOptions, Opened, Source};
 
 /// How input files are read.
 #[derive(Debug, Clone, Args)]
@@ -68,16 +69,21 @@ pub struct InfoArgs {
 
 /// Runs `spectone info`.
 pub fn run(args: &InfoArgs) -> Result<()> {
-    let source = match &args.input.input {
-        Some(path) if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) => {
-            let image = read_exr(path, &args.input.file.open_options().exr)?;
+    let input = args.input.input();
+    let mut pipeline = Pipeline::new();
+    let source = match &input {
+        // The header is printed from the same read that gives the image, so it is read once.
+        Input::File { path, options } if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) => {
+            let image = read_exr(path, &options.exr)?;
             print_exr_header(&image);
-            source_of(image)
+            print_stokes(&image.content);
+            pipeline.adopt(input.clone(), Opened::from_exr(path, image)?);
+            pipeline.source(&input)?.0
         }
-        _ => args.input.open()?.source,
+        _ => pipeline.source(&input)?.0,
     };
-    println!("input: {}", args.input.name());
-    match &source {
+    println!("input: {input}");
+    match &*source {
         Source::Spectral(image) => print_bands(image, "bands"),
         Source::Bispectral(image) => {
             print_bands(image.diagonal(), "diagonal (reflectance)");
@@ -86,7 +92,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         Source::Colour(_) => println!("colour image: no spectral bands"),
         Source::Seed(_) => println!("built-in seed scene (closed form, no bands)"),
     }
-    let xyz = compute_xyz(&source, &args.input.xyz_options()).map_err(anyhow::Error::msg)?;
+    let xyz = pipeline.xyz(&input, &args.input.xyz_options())?;
     for stage in &xyz.stages {
         println!("stage: {} — {:.2} ms", stage.stage, stage.duration.as_secs_f64() * 1e3);
     }
@@ -104,17 +110,12 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     Ok(())
 }
 
-fn source_of(image: ExrImage) -> Source {
-    match image.content {
-        ExrContent::Emissive { s0, stokes } => {
-            for (component, cube) in &stokes {
-                println!("Stokes S{component}: {}", Stats::of(cube.data()));
-            }
-            Source::Spectral(s0)
+/// The polarisation components of an emissive file, which the colour stages do not use.
+fn print_stokes(content: &ExrContent) {
+    if let ExrContent::Emissive { stokes, .. } = content {
+        for (component, cube) in stokes {
+            println!("Stokes S{component}: {}", Stats::of(cube.data()));
         }
-        ExrContent::Reflective(r) => Source::Spectral(r),
-        ExrContent::Bispectral(b) => Source::Bispectral(b),
-        ExrContent::Colour(c) => Source::Colour(c),
     }
 }
 

@@ -17,12 +17,12 @@ use crate::core::export::BitDepth;
 use crate::core::exposure::Exposure;
 use crate::core::gamut::GamutStrategy;
 use crate::core::illuminant::Illuminant;
-use crate::core::image::XyzImage;
+use crate::core::input::Input;
 use crate::core::method::IntegrationMethod;
-use crate::core::pipeline::XyzOptions;
+use crate::core::pipeline::{Pipeline, XyzOptions};
 use crate::core::scene::SeedScene;
-use crate::core::source::{Opened, Source};
-use crate::core::tonemap::{auto_k, ToneK, DEFAULT_KEY};
+use crate::core::source::OpenOptions;
+use crate::core::tonemap::{ToneK, DEFAULT_KEY};
 use crate::core::transfer::Transfer;
 
 mod accuracy;
@@ -92,22 +92,9 @@ pub struct InputArgs {
 }
 
 impl InputArgs {
-    /// A name for messages and metadata.
-    pub fn name(&self) -> String {
-        match &self.input {
-            Some(p) if !is_seed(p) => p.display().to_string(),
-            _ => format!("seed scene {}x{}", self.size.width, self.size.height),
-        }
-    }
-
-    /// Opens the input, with the file's exposure (0 EV for the seed scene).
-    pub fn open(&self) -> Result<Opened> {
-        match &self.input {
-            Some(p) if !is_seed(p) => {
-                Ok(Opened::open(p, &self.file.open_options(), &mut |_| std::ops::ControlFlow::Continue(()))?)
-            }
-            _ => Ok(Opened { source: Source::Seed(self.size), exposure: Exposure::NONE }),
-        }
+    /// The image to open.
+    pub fn input(&self) -> Input {
+        input(self.input.as_deref(), self.size, self.file.open_options())
     }
 
     /// The options that decide XYZ.
@@ -116,8 +103,13 @@ impl InputArgs {
     }
 }
 
-fn is_seed(p: &std::path::Path) -> bool {
-    p.as_os_str() == "seed"
+/// The input a command line names: the seed scene at `size` when absent or the word `seed` (the
+/// one place that word is read), else the file.
+pub fn input(path: Option<&std::path::Path>, size: SeedScene, options: OpenOptions) -> Input {
+    match path {
+        Some(p) if p.as_os_str() != "seed" => Input::File { path: p.to_path_buf(), options },
+        _ => Input::Seed { size },
+    }
 }
 
 /// The display stages' options (everything after XYZ except k).
@@ -179,10 +171,10 @@ pub enum KChoice {
 impl KChoice {
     /// Resolves `auto` against the image as exposed by `exposure`, so the log-average
     /// luminance lands on the key whatever the EV.
-    pub fn resolve(self, xyz: &XyzImage, key: f64, exposure: Exposure) -> Result<ToneK> {
+    pub fn resolve(self, pipeline: &mut Pipeline, args: &InputArgs, key: f64, exposure: Exposure) -> Result<ToneK> {
         match self {
             KChoice::Fixed(k) => Ok(k),
-            KChoice::Auto => Ok(exposure.unscale_k(auto_k(xyz, key)?)),
+            KChoice::Auto => Ok(pipeline.auto_k(&args.input(), &args.xyz_options(), key, exposure)?),
         }
     }
 }

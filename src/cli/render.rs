@@ -8,9 +8,9 @@ use clap::Args;
 
 use super::{human_size, InputArgs, KChoice, LookArgs};
 use crate::core::display::{DisplaySettings, DisplayStats};
-use crate::core::export::{export_image, BitDepth, ExportOptions};
+use crate::core::export::{export_image, settings_metadata, ExportOptions};
 use crate::core::exposure::Exposure;
-use crate::core::pipeline::{compute_xyz, render_timed};
+use crate::core::pipeline::{Pipeline, Request};
 
 /// Arguments of `spectone render`.
 #[derive(Debug, Args)]
@@ -33,34 +33,37 @@ pub struct RenderArgs {
 /// Runs `spectone render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
     let started = Instant::now();
-    let opened = args.input.open()?;
-    let source = opened.source;
-    let exposure = args.look.exposure(opened.exposure);
+    let input = args.input.input();
+    let mut pipeline = Pipeline::new();
+    let (source, file_exposure) = pipeline.source(&input)?;
+    let exposure = args.look.exposure(file_exposure);
     let (width, height) = source.size();
     // Long work on a terminal shows what is running (indicatif draws nothing off a terminal).
     let spinner = (width * height >= LARGE_IMAGE_PIXELS).then(|| stage_spinner("computing XYZ"));
-    let xyz = compute_xyz(&source, &args.input.xyz_options()).map_err(anyhow::Error::msg)?;
+    pipeline.xyz(&input, &args.input.xyz_options())?;
     if exposure != Exposure::NONE {
-        println!("{}", exposure_line(exposure, opened.exposure, args.look.exposure.is_some()));
+        println!("{}", exposure_line(exposure, file_exposure, args.look.exposure.is_some()));
     }
-    let k = args.k.resolve(&xyz.xyz, args.look.key, exposure)?;
+    let k = args.k.resolve(&mut pipeline, &args.input, args.look.key, exposure)?;
     if args.k == KChoice::Auto {
         println!("k auto: {k} (key {} / log-average Y of the exposed image)", args.look.key);
     }
     let settings = args.look.settings(k, exposure);
     spinner.iter().for_each(|s| s.set_message("tone map, matrix, gamut"));
-    let (image, stats, display_stage) = render_timed(&xyz.xyz, &settings);
+    let request = Request { input, xyz: args.input.xyz_options(), settings, exposure_from_file: false };
+    let frame = pipeline.display_image(&request)?;
     spinner.iter().for_each(|s| s.set_message(format!("writing {}", args.output.display())));
-    let options = export_options(&args.look, &settings, &args.input.name());
-    let size = export_image(&image, &args.output, &options)?;
+    let options = export_options(&args.look, &settings, &request.input.name());
+    let size = export_image(&frame.image, &args.output, &options)?;
     if let Some(s) = spinner {
         s.finish_and_clear();
     }
     if args.explain {
-        for stage in xyz.stages.iter().chain(std::iter::once(&display_stage)) {
+        // The stages that made this image, whether this call or an earlier one ran them.
+        for stage in frame.xyz.stages.iter().chain(std::iter::once(&frame.display)) {
             println!("stage: {} — {:.2} ms", stage.stage, stage.duration.as_secs_f64() * 1e3);
         }
-        for skipped in &xyz.skipped {
+        for skipped in &frame.xyz.skipped {
             println!("skipped: {skipped}");
         }
         if exposure == Exposure::NONE {
@@ -68,7 +71,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             println!("skipped: exposure (0 EV {why})");
         }
     }
-    report_written(&args.output, size, started, &stats);
+    report_written(&args.output, size, started, &frame.stats);
     Ok(())
 }
 
@@ -101,27 +104,6 @@ pub fn export_options(look: &LookArgs, settings: &DisplaySettings, source: &str)
         force: look.force,
         metadata: settings_metadata(settings, source, look.bit_depth),
     }
-}
-
-/// The tEXt chunks that let a PNG say how it was made.
-pub fn settings_metadata(settings: &DisplaySettings, source: &str, depth: BitDepth) -> Vec<(String, String)> {
-    let bits = match depth {
-        BitDepth::Eight => "8",
-        BitDepth::Sixteen => "16",
-    };
-    [
-        ("Software", format!("spectone {}", env!("CARGO_PKG_VERSION"))),
-        ("Source", source.to_string()),
-        ("k", settings.k.to_string()),
-        ("exposure EV", settings.exposure.to_string()),
-        ("gamut", settings.gamut.to_string()),
-        ("primaries", settings.primaries.to_string()),
-        ("transfer", settings.transfer.to_string()),
-        ("bit depth", bits.to_string()),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_string(), v))
-    .collect()
 }
 
 /// One summary line per written file.

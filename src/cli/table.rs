@@ -4,6 +4,7 @@
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::PathBuf;
+use std::sync::LazyLock;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -12,12 +13,13 @@ use clap::Args;
 use super::render::{ensure_dir, export_options, exposure_line, report_written};
 use super::{progress, InputArgs, KChoice, LookArgs};
 use crate::core::display::{DisplayImage, EXPORT_INVALID};
-use crate::core::export::{export_image, export_rgb8_png, write_atomically};
+use crate::core::export::{export_image, export_rgb8_png, k_table_file, write_atomically, EncodeError, SEED_KS};
 use crate::core::exposure::Exposure;
-use crate::core::pipeline::{compute_xyz, render_timed};
+use crate::core::pipeline::{Pipeline, Request};
 
-/// The seven k values of the original page, in its order.
-pub const SEED_KS: &str = "100,10,1,0.1,0.01,0.005,0.001";
+/// The seven k values of the original page as a `--k` list.
+static SEED_K_LIST: LazyLock<String> =
+    LazyLock::new(|| SEED_KS.iter().map(f64::to_string).collect::<Vec<_>>().join(","));
 
 /// Arguments of `spectone table`.
 #[derive(Debug, Args)]
@@ -25,7 +27,7 @@ pub struct TableArgs {
     #[command(flatten)]
     input: InputArgs,
     /// Comma-separated k values; file names use k as written (`k_0.005.png`). `auto` allowed.
-    #[arg(long, default_value = SEED_KS, value_delimiter = ',', allow_hyphen_values = true, value_parser = parse_labelled_k)]
+    #[arg(long, default_value = SEED_K_LIST.as_str(), value_delimiter = ',', allow_hyphen_values = true, value_parser = parse_labelled_k)]
     k: Vec<(String, KChoice)>,
     #[command(flatten)]
     look: LookArgs,
@@ -36,36 +38,39 @@ pub struct TableArgs {
 
 /// Runs `spectone table`.
 pub fn run(args: &TableArgs) -> Result<()> {
-    let choices = &args.k;
     ensure_dir(&args.output)?;
-    let opened = args.input.open()?;
-    let exposure = args.look.exposure(opened.exposure);
+    let input = args.input.input();
+    let mut pipeline = Pipeline::new();
+    let (_, file_exposure) = pipeline.source(&input)?;
+    let exposure = args.look.exposure(file_exposure);
     if exposure != Exposure::NONE {
-        println!("{}", exposure_line(exposure, opened.exposure, args.look.exposure.is_some()));
+        println!("{}", exposure_line(exposure, file_exposure, args.look.exposure.is_some()));
     }
-    let xyz = compute_xyz(&opened.source, &args.input.xyz_options()).map_err(anyhow::Error::msg)?;
-    let bar = progress(choices.len() as u64, "k-table");
+    pipeline.xyz(&input, &args.input.xyz_options())?;
+    let bar = progress(args.k.len() as u64, "k-table");
     let mut rendered = Vec::new();
-    for (label, choice) in choices {
-        let k = choice.resolve(&xyz.xyz, args.look.key, exposure)?;
+    for (label, choice) in &args.k {
+        let k = choice.resolve(&mut pipeline, &args.input, args.look.key, exposure)?;
         let settings = args.look.settings(k, exposure);
-        let (image, stats, _) = render_timed(&xyz.xyz, &settings);
-        let options = export_options(&args.look, &settings, &args.input.name());
+        let request =
+            Request { input: input.clone(), xyz: args.input.xyz_options(), settings, exposure_from_file: false };
+        let frame = pipeline.display_image(&request)?;
+        let options = export_options(&args.look, &settings, &input.name());
         for ext in ["png", "jpg"] {
             let started = Instant::now();
-            let path = args.output.join(format!("k_{label}.{ext}"));
-            let size = export_image(&image, &path, &options)?;
-            bar.suspend(|| report_written(&path, size, started, &stats));
+            let path = k_table_file(&args.output, label, ext);
+            let size = export_image(&frame.image, &path, &options)?;
+            bar.suspend(|| report_written(&path, size, started, &frame.stats));
         }
-        rendered.push((label.clone(), image));
+        rendered.push((label.clone(), frame.image));
         bar.inc(1);
     }
     bar.finish_and_clear();
 
     let index = args.output.join("index.html");
     let labels: Vec<&str> = rendered.iter().map(|(l, _)| l.as_str()).collect();
-    let html = index_html(&args.input.name(), &labels);
-    write_atomically(&index, args.look.force, |f| f.write_all(html.as_bytes()).map_err(|e| e.to_string()))?;
+    let html = index_html(&input.name(), &labels);
+    write_atomically(&index, args.look.force, |f| f.write_all(html.as_bytes()).map_err(EncodeError::from))?;
     println!("wrote {}", index.display());
 
     let sheet = args.output.join("contact_sheet.png");

@@ -9,7 +9,7 @@ use clap::Args;
 use super::{human_size, InputArgs};
 use crate::core::exposure::Exposure;
 use crate::core::exr::write::write_xyz_exr;
-use crate::core::pipeline::compute_xyz;
+use crate::core::pipeline::Pipeline;
 
 /// Arguments of `spectone xyz`.
 #[derive(Debug, Args)]
@@ -26,8 +26,10 @@ pub struct XyzArgs {
 
 /// Runs `spectone xyz`.
 pub fn run(args: &XyzArgs) -> Result<()> {
-    let opened = args.input.open()?;
-    let xyz = compute_xyz(&opened.source, &args.input.xyz_options()).map_err(anyhow::Error::msg)?;
+    let input = args.input.input();
+    let mut pipeline = Pipeline::new();
+    let (_, file_exposure) = pipeline.source(&input)?;
+    let xyz = pipeline.xyz(&input, &args.input.xyz_options())?;
     let size = write_xyz_exr(&xyz.xyz, &args.output, args.force)?;
     println!(
         "wrote {} ({}, {}×{} float X,Y,Z, before tone mapping)",
@@ -36,8 +38,8 @@ pub fn run(args: &XyzArgs) -> Result<()> {
         xyz.xyz.width(),
         xyz.xyz.height()
     );
-    if opened.exposure != Exposure::NONE {
-        println!("the file's EV attribute ({} EV) is not applied: these are the physical values", opened.exposure);
+    if file_exposure != Exposure::NONE {
+        println!("the file's EV attribute ({file_exposure} EV) is not applied: these are the physical values");
     }
     Ok(())
 }

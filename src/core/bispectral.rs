@@ -3,7 +3,7 @@
 //! Light absorbed at λi is re-emitted at λo. Under an illuminant I the reflected spectrum is
 //! o(λo) = Σᵢ T(λi, λo)·I(λi) (Fichet, Pacanowski, Wilkie, JCGT 10(3) 2021, §3.3; Hullin et al.,
 //! "Fluorescent immersion range scanning", SIGGRAPH 2008, eq. 1). The diagonal T(λ, λ) is ordinary
-//! reflectance and goes through the exact reflective weights of [`XyzWeights::reflective`]; only
+//! reflectance and goes through the exact reflective weights of [`IntegrationMethod::weights`]; only
 //! the off-diagonal (fluorescent) terms are added here, so an image without them costs nothing.
 //!
 //! With bins, input bin i delivers the energy Eᵢ = ∫_bin i I dλ; the share T(i, o) of it leaves
@@ -15,7 +15,8 @@ use thiserror::Error;
 use super::cmf::Cmf;
 use super::image::{Quantity, SpectralImage, XyzImage};
 use super::spectrum::{integrate_product, PiecewiseLinear};
-use super::xyz::{integrate, SampleReport, XyzWeights};
+use super::method::IntegrationMethod;
+use super::xyz::{integrate, SampleReport};
 
 /// Why a bispectral image was refused.
 #[derive(Debug, Error, PartialEq)]
@@ -88,7 +89,7 @@ pub fn integrate_bispectral(
     illuminant: &PiecewiseLinear,
 ) -> (XyzImage, SampleReport, f64) {
     let diag = &image.diagonal;
-    let (mut xyz, mut report) = integrate(diag, &XyzWeights::reflective(diag, cmf, illuminant));
+    let (mut xyz, mut report) = integrate(diag, &IntegrationMethod::Exact.weights(diag, cmf, Some(illuminant)));
     let weights = fluorescence_weights(image, cmf, illuminant);
     let e = image.entries.len();
     let mut total_y = 0.0f64;

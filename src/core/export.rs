@@ -10,7 +10,37 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use super::display::{DisplayImage, EXPORT_INVALID};
+use super::display::{DisplayImage, DisplaySettings, EXPORT_INVALID};
+
+/// The seven k values of the original page's table, in its order.
+pub const SEED_KS: [f64; 7] = [100.0, 10.0, 1.0, 0.1, 0.01, 0.005, 0.001];
+
+/// The file of one k-table entry: `folder/k_<label>.<extension>`, with k as written
+/// (`k_0.005.png`; a seed k's label is its `Display`, e.g. `0.005`).
+pub fn k_table_file(folder: &Path, label: &str, extension: &str) -> PathBuf {
+    folder.join(format!("k_{label}.{extension}"))
+}
+
+/// The tEXt chunks that let a PNG say how it was made: program, source, and every setting.
+pub fn settings_metadata(settings: &DisplaySettings, source: &str, depth: BitDepth) -> Vec<(String, String)> {
+    let bits = match depth {
+        BitDepth::Eight => "8",
+        BitDepth::Sixteen => "16",
+    };
+    [
+        ("Software", format!("spectone {}", env!("CARGO_PKG_VERSION"))),
+        ("Source", source.to_string()),
+        ("k", settings.k.to_string()),
+        ("exposure EV", settings.exposure.to_string()),
+        ("gamut", settings.gamut.to_string()),
+        ("primaries", settings.primaries.to_string()),
+        ("transfer", settings.transfer.to_string()),
+        ("bit depth", bits.to_string()),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect()
+}
 
 /// Why a file could not be written.
 #[derive(Debug, Error)]
@@ -26,8 +56,29 @@ pub enum ExportError {
     #[error("cannot write {path}: {source}")]
     Io { path: PathBuf, source: std::io::Error },
     /// The encoder refused the data.
-    #[error("cannot encode {path}: {message}")]
-    Encode { path: PathBuf, message: String },
+    #[error("cannot encode {path}: {source}")]
+    Encode { path: PathBuf, source: EncodeError },
+}
+
+/// Why the bytes of a file could not be produced (the path is added by [`ExportError::Encode`]).
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum EncodeError {
+    /// The PNG encoder failed.
+    #[error(transparent)]
+    Png(#[from] png::EncodingError),
+    /// The JPEG encoder failed.
+    #[error(transparent)]
+    Jpeg(#[from] image::ImageError),
+    /// Writing the bytes failed.
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    /// A side is longer than the format can store.
+    #[error("image dimension {0} is too large for the format")]
+    TooLarge(usize),
+    /// The OpenEXR encoder failed.
+    #[error(transparent)]
+    Exr(#[from] exr::error::Error),
 }
 
 /// Output image formats.
@@ -96,7 +147,7 @@ pub fn export_image(image: &DisplayImage, path: &Path, options: &ExportOptions) 
 pub fn write_atomically(
     path: &Path,
     force: bool,
-    write: impl FnOnce(&mut BufWriter<File>) -> Result<(), String>,
+    write: impl FnOnce(&mut BufWriter<File>) -> Result<(), EncodeError>,
 ) -> Result<u64, ExportError> {
     let io = |source| ExportError::Io { path: path.to_path_buf(), source };
     if !force && path.exists() {
@@ -109,7 +160,7 @@ pub fn write_atomically(
     let temp = tempfile::Builder::new().prefix(".spectone-").suffix(".tmp").tempfile_in(&dir).map_err(io)?;
     let (file, temp_path) = temp.into_parts();
     let mut writer = BufWriter::new(file);
-    write(&mut writer).map_err(|message| ExportError::Encode { path: path.to_path_buf(), message })?;
+    write(&mut writer).map_err(|source| ExportError::Encode { path: path.to_path_buf(), source })?;
     writer.flush().map_err(io)?;
     let file = writer.into_inner().map_err(|e| io(e.into_error()))?;
     file.sync_all().map_err(io)?;
@@ -140,7 +191,7 @@ pub fn export_rgb8_png(
     write_atomically(path, force, |out| encode_png(out, (width, height), png::BitDepth::Eight, rgb8, metadata))
 }
 
-fn write_png(image: &DisplayImage, options: &ExportOptions, out: &mut BufWriter<File>) -> Result<(), String> {
+fn write_png(image: &DisplayImage, options: &ExportOptions, out: &mut BufWriter<File>) -> Result<(), EncodeError> {
     let size = (image.width, image.height);
     match options.bit_depth {
         BitDepth::Eight => {
@@ -159,27 +210,27 @@ fn encode_png(
     depth: png::BitDepth,
     data: &[u8],
     metadata: &[(String, String)],
-) -> Result<(), String> {
+) -> Result<(), EncodeError> {
     let mut encoder = png::Encoder::new(out, dim(width)?, dim(height)?);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(depth);
     for (key, value) in metadata {
-        encoder.add_text_chunk(key.clone(), value.clone()).map_err(|e| e.to_string())?;
+        encoder.add_text_chunk(key.clone(), value.clone())?;
     }
-    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-    writer.write_image_data(data).map_err(|e| e.to_string())?;
-    writer.finish().map_err(|e| e.to_string())
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(data)?;
+    Ok(writer.finish()?)
 }
 
-fn write_jpeg(image: &DisplayImage, quality: u8, out: &mut BufWriter<File>) -> Result<(), String> {
+fn write_jpeg(image: &DisplayImage, quality: u8, out: &mut BufWriter<File>) -> Result<(), EncodeError> {
     let (w, h) = (dim(image.width)?, dim(image.height)?);
     let encoder = image::codecs::jpeg::JpegEncoder::new_with_quality(out, quality.clamp(1, 100));
     let data = image.to_rgb8(EXPORT_INVALID);
-    image::ImageEncoder::write_image(encoder, &data, w, h, image::ExtendedColorType::Rgb8).map_err(|e| e.to_string())
+    Ok(image::ImageEncoder::write_image(encoder, &data, w, h, image::ExtendedColorType::Rgb8)?)
 }
 
-fn dim(v: usize) -> Result<u32, String> {
-    u32::try_from(v).map_err(|_| format!("image dimension {v} is too large for the format"))
+fn dim(v: usize) -> Result<u32, EncodeError> {
+    u32::try_from(v).map_err(|_| EncodeError::TooLarge(v))
 }
 
 #[cfg(test)]
@@ -214,9 +265,17 @@ mod tests {
     fn failed_write_leaves_nothing() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("b.png");
-        let result = write_atomically(&path, false, |_| Err("boom".to_string()));
-        assert_eq!(result.unwrap_err().to_string(), format!("cannot encode {}: boom", path.display()));
+        let result = write_atomically(&path, false, |_| Err(EncodeError::TooLarge(1 << 40)));
+        assert_eq!(result.unwrap_err().to_string(), format!("cannot encode {}: image dimension 1099511627776 is too large for the format", path.display()));
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn seed_ks_are_named_as_the_page_wrote_them() {
+        let names: Vec<String> =
+            SEED_KS.iter().map(|k| k_table_file(Path::new("t"), &k.to_string(), "png").display().to_string()).collect();
+        let page = ["100", "10", "1", "0.1", "0.01", "0.005", "0.001"].map(|k| format!("t/k_{k}.png"));
+        assert_eq!(names, page);
     }
 
     #[test]

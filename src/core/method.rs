@@ -19,7 +19,6 @@ use super::cmf::Cmf;
 use super::image::SpectralImage;
 use super::spectrum::{integrate_product, PiecewiseLinear};
 use super::units::K_M;
-use super::xyz::{Accumulation, XyzWeights};
 
 /// How the XYZ weights of a binned spectrum are computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -132,20 +131,43 @@ impl IntegrationMethod {
         }
     }
 
-    /// Weights for an emissive image by this method: `K_M·≈∫_bin c̄ dλ` (as [`XyzWeights::emissive`]).
-    pub fn emissive(self, image: &SpectralImage, cmf: &Cmf) -> XyzWeights {
-        XyzWeights { weights: self.bin_weights(image.bins(), cmf, None, K_M) }
+    /// The weights of `image` by this method: `≈∫_bin c̄·I dλ` scaled by `K_M` for radiance
+    /// (`light` is `None`), or by `1/∫ȳ·I` of the exact table for reflectance under `light`, so
+    /// that a perfect white reflector has Y = 1 (CIE 015:2018 eq. 7.3 with k = 1/∫ȳI) and every
+    /// method is compared on the same scale.
+    pub fn weights(self, image: &SpectralImage, cmf: &Cmf, light: Option<&PiecewiseLinear>) -> XyzWeights {
+        let scale = match light {
+            None => K_M,
+            Some(light) => {
+                let (lo, hi) = cmf.domain();
+                let white_y = integrate_product(&cmf.xyz[1], Some(light), lo, hi);
+                if white_y > 0.0 {
+                    1.0 / white_y
+                } else {
+                    0.0
+                }
+            }
+        };
+        XyzWeights { weights: self.bin_weights(image.bins(), cmf, light, scale) }
     }
+}
 
-    /// Weights for a reflectance image under `illuminant`, scaled by `1/∫ȳ·I` of the exact table
-    /// (as [`XyzWeights::reflective`]), so every method is compared on the same scale and only
-    /// its bin weights differ.
-    pub fn reflective(self, image: &SpectralImage, cmf: &Cmf, illuminant: &PiecewiseLinear) -> XyzWeights {
-        let (lo, hi) = cmf.domain();
-        let white_y = integrate_product(&cmf.xyz[1], Some(illuminant), lo, hi);
-        let scale = if white_y > 0.0 { 1.0 / white_y } else { 0.0 };
-        XyzWeights { weights: self.bin_weights(image.bins(), cmf, Some(illuminant), scale) }
-    }
+/// The 3×B matrix that turns one pixel's band densities into XYZ.
+#[derive(Debug, Clone, PartialEq)]
+pub struct XyzWeights {
+    /// `weights[b] = [w_X, w_Y, w_Z]` for band `b`.
+    pub weights: Vec<[f64; 3]>,
+}
+
+/// Precision of each pixel's running sum.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Accumulation {
+    /// f64 sums (the default): no precision lost even over hundreds of 1 nm bands.
+    #[default]
+    F64,
+    /// f32 sums, as a GPU shader or a naive loop would; a finite pixel whose sum overflows f32
+    /// becomes non-finite and is counted as such.
+    F32,
 }
 
 /// Riemann sum on a coarse copy of the table: the rows λⱼ = first multiple of `step` in the table,

@@ -6,6 +6,7 @@
 
 pub mod bins;
 pub mod bispectral;
+pub mod chromaticity;
 mod choice;
 pub mod cmf;
 pub mod colorspace;
@@ -18,6 +19,7 @@ pub mod exr;
 pub mod gamut;
 pub mod illuminant;
 pub mod image;
+pub mod input;
 pub mod method;
 pub mod npy;
 pub mod oklab;

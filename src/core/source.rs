@@ -8,7 +8,7 @@ use thiserror::Error;
 
 use super::bispectral::BispectralImage;
 use super::exposure::Exposure;
-use super::exr::{read_exr_with_progress, ExrContent, ExrError, ReadOptions};
+use super::exr::{read_exr_with_progress, ExrContent, ExrError, ExrImage, ReadOptions};
 use super::image::{SpectralImage, XyzImage};
 use super::npy::{read_npy_cube, NpyError};
 use super::scene::SeedScene;
@@ -72,17 +72,7 @@ impl Opened {
         on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<Opened, SourceError> {
         match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
-            Some("exr") => {
-                let exr = read_exr_with_progress(path, &options.exr, on_progress)?;
-                let exposure = match exr.info.ev {
-                    None => Exposure::NONE,
-                    Some(ev) => Exposure::new(ev).map_err(|e| SourceError::Invalid {
-                        path: path.to_path_buf(),
-                        message: format!("attribute `EV`: {e}"),
-                    })?,
-                };
-                Ok(Opened { source: exr.content.into(), exposure })
-            }
+            Some("exr") => Self::from_exr(path, read_exr_with_progress(path, &options.exr, on_progress)?),
             Some("npy") => {
                 let wavelengths = options.wavelengths.as_deref().ok_or_else(|| SourceError::Invalid {
                     path: path.to_path_buf(),
@@ -93,6 +83,20 @@ impl Opened {
             }
             _ => Err(SourceError::UnsupportedFormat(path.to_path_buf())),
         }
+    }
+}
+
+impl Opened {
+    /// The image of a read EXR, with its `EV` attribute checked.
+    pub fn from_exr(path: &Path, exr: ExrImage) -> Result<Opened, SourceError> {
+        let exposure = match exr.info.ev {
+            None => Exposure::NONE,
+            Some(ev) => Exposure::new(ev).map_err(|e| SourceError::Invalid {
+                path: path.to_path_buf(),
+                message: format!("attribute `EV`: {e}"),
+            })?,
+        };
+        Ok(Opened { source: exr.content.into(), exposure })
     }
 }
 

@@ -18,6 +18,17 @@ use super::image::XyzImage;
 use super::tonemap::{tone_map, ToneK};
 use super::transfer::Transfer;
 
+/// An 8-bit RGBA image, row-major, 4 bytes per pixel, alpha 255: what a texture is made of.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Rgba8Image {
+    /// Pixels per row.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// `4 × width × height` bytes.
+    pub bytes: Vec<u8>,
+}
+
 /// Renders `xyz` with `settings` into opaque RGBA8 (row-major); non-finite pixels get `invalid`.
 ///
 /// The returned statistics count pixels, out-of-gamut and non-finite pixels; the ΔE2000 of the

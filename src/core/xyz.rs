@@ -6,11 +6,8 @@
 
 use rayon::prelude::*;
 
-use super::bins::bin_weights;
-use super::cmf::Cmf;
-use super::image::{Quantity, SpectralImage, XyzImage};
-use super::spectrum::PiecewiseLinear;
-use super::units::K_M;
+use super::image::{SpectralImage, XyzImage};
+use super::method::{Accumulation, XyzWeights};
 
 /// Counts of unusual input samples found while integrating.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -19,49 +16,6 @@ pub struct SampleReport {
     pub nonfinite_pixels: usize,
     /// Samples below zero (kept: negative radiance is noise the user may want to see).
     pub negative_samples: usize,
-}
-
-/// The 3×B matrix that turns one pixel's band densities into XYZ.
-#[derive(Debug, Clone, PartialEq)]
-pub struct XyzWeights {
-    /// `weights[b] = [w_X, w_Y, w_Z]` for band `b`.
-    pub weights: Vec<[f64; 3]>,
-}
-
-impl XyzWeights {
-    /// Exact-integration weights for an emissive image: `K_M·∫_bin c̄ dλ`.
-    pub fn emissive(image: &SpectralImage, cmf: &Cmf) -> Self {
-        Self { weights: bin_weights(image.bins(), cmf, None, K_M) }
-    }
-
-    /// Exact weights for a reflectance image under `illuminant`, normalised so that a perfect
-    /// white reflector (reflectance 1 at every wavelength of the CMF) has Y = 1:
-    /// `w = ∫_bin c̄·I dλ / ∫ ȳ·I dλ` (CIE 015:2018 eq. 7.3 with k = 1/∫ȳI).
-    pub fn reflective(image: &SpectralImage, cmf: &Cmf, illuminant: &PiecewiseLinear) -> Self {
-        let (lo, hi) = cmf.domain();
-        let white_y = super::spectrum::integrate_product(&cmf.xyz[1], Some(illuminant), lo, hi);
-        let scale = if white_y > 0.0 { 1.0 / white_y } else { 0.0 };
-        Self { weights: bin_weights(image.bins(), cmf, Some(illuminant), scale) }
-    }
-
-    /// The weights that apply to `image`: emissive or reflective by its quantity.
-    pub fn for_image(image: &SpectralImage, cmf: &Cmf, illuminant: &PiecewiseLinear) -> Self {
-        match image.quantity() {
-            Quantity::Radiance => Self::emissive(image, cmf),
-            Quantity::Reflectance => Self::reflective(image, cmf, illuminant),
-        }
-    }
-}
-
-/// Precision of each pixel's running sum.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub enum Accumulation {
-    /// f64 sums (the default): no precision lost even over hundreds of 1 nm bands.
-    #[default]
-    F64,
-    /// f32 sums, as a GPU shader or a naive loop would; a finite pixel whose sum overflows f32
-    /// becomes non-finite and is counted as such.
-    F32,
 }
 
 /// Integrates every pixel: `XYZ = Σ_b weights[b]·L_b`, accumulated in f64.
@@ -204,13 +158,18 @@ mod tests {
     use super::*;
     use crate::core::bins::{Bin, Bins};
     use crate::core::cmf::Observer;
+    use crate::core::image::Quantity;
+    use crate::core::method::IntegrationMethod;
+
+    fn exact(img: &SpectralImage) -> XyzWeights {
+        IntegrationMethod::Exact.weights(img, Observer::Cie1931.cmf(), None)
+    }
 
     #[test]
     fn one_bin_of_unit_density_gives_683_times_the_integral() {
         let bins = Bins::new(vec![Bin { lo: 550.0, hi: 551.0 }]).unwrap();
         let img = SpectralImage::new(1, 1, bins, Quantity::Radiance, vec![2.0]).unwrap();
-        let cmf = Observer::Cie1931.cmf();
-        let (xyz, report) = integrate(&img, &XyzWeights::emissive(&img, cmf));
+        let (xyz, report) = integrate(&img, &exact(&img));
         let want = [0.4411226, 0.99583045, 0.0083925995].map(|v| 2.0 * 683.0 * v);
         for (g, w) in xyz.pixel(0, 0).unwrap().iter().zip(want) {
             assert!((f64::from(*g) - w).abs() < 1e-6 * w, "{g} vs {w}");
@@ -223,7 +182,7 @@ mod tests {
         let bins = Bins::new(vec![Bin { lo: 500.0, hi: 510.0 }, Bin { lo: 510.0, hi: 520.0 }]).unwrap();
         let data = vec![1.0, f32::NAN, 1.0, -1.0, f32::INFINITY, 0.0];
         let img = SpectralImage::new(3, 1, bins, Quantity::Radiance, data).unwrap();
-        let (xyz, report) = integrate(&img, &XyzWeights::emissive(&img, Observer::Cie1931.cmf()));
+        let (xyz, report) = integrate(&img, &exact(&img));
         assert!(xyz.pixel(0, 0).unwrap()[1].is_nan());
         assert!(xyz.pixel(1, 0).unwrap()[1].is_finite());
         assert!(xyz.pixel(2, 0).unwrap()[1].is_nan());
@@ -235,7 +194,7 @@ mod tests {
         // 3.4e38 in the 550–551 nm bin: Y = 683·0.99583045·3.4e38 ≈ 2.3e41 overflows f32.
         let bins = Bins::new(vec![Bin { lo: 550.0, hi: 551.0 }]).unwrap();
         let img = SpectralImage::new(1, 1, bins, Quantity::Radiance, vec![3.4e38]).unwrap();
-        let (xyz, report) = integrate(&img, &XyzWeights::emissive(&img, Observer::Cie1931.cmf()));
+        let (xyz, report) = integrate(&img, &exact(&img));
         let p = xyz.pixel(0, 0).unwrap();
         assert_eq!(report.nonfinite_pixels, 0);
         assert_eq!(p[1], f32::MAX);
@@ -248,7 +207,7 @@ mod tests {
         let bins = Bins::from_edges(&[360.0, 500.0, 830.0]).unwrap();
         let img = SpectralImage::new(1, 1, bins, Quantity::Reflectance, vec![1.0, 1.0]).unwrap();
         let d65 = crate::core::illuminant::Illuminant::D65.spectrum().unwrap();
-        let (xyz, _) = integrate(&img, &XyzWeights::reflective(&img, Observer::Cie1931.cmf(), &d65));
+        let (xyz, _) = integrate(&img, &IntegrationMethod::Exact.weights(&img, Observer::Cie1931.cmf(), Some(&d65)));
         let [x, y, z] = xyz.pixel(0, 0).unwrap();
         assert!((y - 1.0).abs() < 1e-6);
         // D65 white point, textbook (0.95047, 1, 1.08883); our exact integration of the 5 nm table
@@ -264,7 +223,7 @@ mod tests {
         let bins = Bins::uniform(380.0, 780.0, 0.8).unwrap();
         assert_eq!(bins.len(), 500);
         let img = SpectralImage::new(2, 1, bins, Quantity::Radiance, vec![1.0; 2 * 500]).unwrap();
-        let weights = XyzWeights::emissive(&img, Observer::Cie1931.cmf());
+        let weights = exact(&img);
         for (acc, tol) in [(Accumulation::F64, 1e-7), (Accumulation::F32, 1e-5)] {
             let (xyz, report) = integrate_with(&img, &weights, acc);
             let y = f64::from(xyz.pixel(1, 0).unwrap()[1]);
@@ -279,7 +238,7 @@ mod tests {
         let data = vec![1.0, f32::NAN, 1.0, -1.0, f32::NEG_INFINITY, 0.0];
         let img = SpectralImage::new(3, 1, bins, Quantity::Radiance, data).unwrap();
         let (xyz, report) =
-            integrate_with(&img, &XyzWeights::emissive(&img, Observer::Cie1931.cmf()), Accumulation::F32);
+            integrate_with(&img, &exact(&img), Accumulation::F32);
         assert!(xyz.pixel(0, 0).unwrap()[0].is_nan() && xyz.pixel(2, 0).unwrap()[2].is_nan());
         assert_eq!(report, SampleReport { nonfinite_pixels: 2, negative_samples: 2 }, "−1 and −∞ are negative");
     }

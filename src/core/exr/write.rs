@@ -15,7 +15,7 @@ use exr::prelude::{FlatSamples, WritableImage};
 use super::bins_attribute::{bins_text, BINS_ATTRIBUTE};
 use crate::core::bins::Bins;
 use crate::core::bispectral::BispectralImage;
-use crate::core::export::{write_atomically, ExportError};
+use crate::core::export::{write_atomically, EncodeError, ExportError};
 use crate::core::image::{Quantity, SpectralImage, XyzImage};
 
 /// A band name's wavelength: six decimals with a decimal comma, as ART writes (`550,000000nm`).
@@ -116,5 +116,5 @@ fn write_float_exr(
     let layer = Layer::new((width, height), attributes, Encoding::SMALL_LOSSLESS, AnyChannels::sort(list));
     let mut image = Image::from_layer(layer);
     image.attributes.chromaticities = chromaticities;
-    write_atomically(path, force, |writer| image.write().to_buffered(writer).map_err(|e| e.to_string()))
+    write_atomically(path, force, |writer| image.write().to_buffered(writer).map_err(EncodeError::from))
 }

@@ -1,17 +1,48 @@
-//! The whole conversion with its stage cache: XYZ is computed once per (image, observer,
-//! illuminant); a new k, gamut strategy, primaries or transfer reruns only the display stages.
+//! The stages themselves, without a cache: XYZ of a source (closed form, bin weights × bands,
+//! bispectral, or already colour), and the display stages on XYZ, each timed.
 
 use std::time::{Duration, Instant};
 
-use super::bispectral::integrate_bispectral;
-use super::cmf::Observer;
-use super::display::{render, DisplayImage, DisplaySettings, DisplayStats};
-use super::exposure::Exposure;
-use super::illuminant::Illuminant;
-use super::image::{Quantity, SpectralImage, XyzImage};
-use super::method::IntegrationMethod;
-use super::source::Source;
-use super::xyz::{integrate_with, SampleReport};
+use thiserror::Error;
+
+use crate::core::bispectral::integrate_bispectral;
+use crate::core::cmf::Observer;
+use crate::core::display::{render, DisplayImage, DisplaySettings, DisplayStats};
+use crate::core::exposure::Exposure;
+use crate::core::illuminant::Illuminant;
+use crate::core::image::{Quantity, SpectralImage, XyzImage};
+use crate::core::method::IntegrationMethod;
+use crate::core::source::Source;
+use crate::core::spectrum::PiecewiseLinear;
+use crate::core::xyz::{integrate_with, SampleReport};
+
+/// Why XYZ could not be computed.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum XyzError {
+    /// Every band lies outside the colour-matching functions: the image would be black.
+    #[error(
+        "all {bands} bands ({first}–{last} nm) lie outside the {observer} colour-matching functions \
+         ({lo}–{hi} nm); the image would be black"
+    )]
+    BandsOutsideCmf {
+        /// Number of bands.
+        bands: usize,
+        /// Lower edge of the first band, nm.
+        first: f64,
+        /// Upper edge of the last band, nm.
+        last: f64,
+        /// The observer's label.
+        observer: &'static str,
+        /// The CMF table's range, nm.
+        lo: f64,
+        /// Upper end of that range, nm.
+        hi: f64,
+    },
+    /// The illuminant's spectrum could not be loaded (the message names the file).
+    #[error("{0}")]
+    Illuminant(String),
+}
 
 /// Choices that change XYZ (so invalidate the cache).
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Default)]
@@ -49,7 +80,7 @@ pub struct XyzStage {
 }
 
 /// Computes XYZ, running only the stages this source needs.
-pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, String> {
+pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, XyzError> {
     let cmf = options.observer.cmf();
     let mut stages = Vec::new();
     let mut skipped = Vec::new();
@@ -71,10 +102,7 @@ pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, St
             }
             let t = Instant::now();
             let method = options.method;
-            let weights = match image.quantity() {
-                Quantity::Radiance => method.emissive(image, cmf),
-                Quantity::Reflectance => method.reflective(image, cmf, &options.illuminant.spectrum()?),
-            };
+            let weights = method.weights(image, cmf, light_for(image, &options.illuminant)?.as_ref());
             let what = match image.quantity() {
                 Quantity::Radiance => "K_m·∫c̄".to_string(),
                 Quantity::Reflectance => {
@@ -96,7 +124,7 @@ pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, St
         Source::Bispectral(image) => {
             check_bins_overlap_cmf(image.diagonal(), options)?;
             let t = Instant::now();
-            let illuminant = options.illuminant.spectrum()?;
+            let illuminant = spectrum_of(&options.illuminant)?;
             let (xyz, report, share) = integrate_bispectral(image, cmf, &illuminant);
             stages.push(StageTime {
                 stage: format!(
@@ -120,36 +148,53 @@ pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, St
 }
 
 /// Refuses an image whose bins all lie outside the observer's CMF table: it would be black.
-fn check_bins_overlap_cmf(image: &SpectralImage, options: &XyzOptions) -> Result<(), String> {
+fn check_bins_overlap_cmf(image: &SpectralImage, options: &XyzOptions) -> Result<(), XyzError> {
     let (lo, hi) = options.observer.cmf().domain();
     let bins = image.bins().as_slice();
     if bins.iter().all(|b| b.hi <= lo || b.lo >= hi) {
         let first = bins.first().map_or(0.0, |b| b.lo);
         let last = bins.last().map_or(0.0, |b| b.hi);
-        return Err(format!(
-            "all {} bands ({first}–{last} nm) lie outside the {} colour-matching functions ({lo}–{hi} nm); the image would be black",
-            bins.len(),
-            options.observer.label()
-        ));
+        return Err(XyzError::BandsOutsideCmf {
+            bands: bins.len(),
+            first,
+            last,
+            observer: options.observer.label(),
+            lo,
+            hi,
+        });
     }
     Ok(())
+}
+
+/// The light a spectral image is integrated under: none for radiance, the illuminant's spectrum
+/// for reflectance (the one place that choice is made; see [`IntegrationMethod::weights`]).
+pub fn light_for(image: &SpectralImage, illuminant: &Illuminant) -> Result<Option<PiecewiseLinear>, XyzError> {
+    match image.quantity() {
+        Quantity::Radiance => Ok(None),
+        Quantity::Reflectance => spectrum_of(illuminant).map(Some),
+    }
+}
+
+fn spectrum_of(illuminant: &Illuminant) -> Result<PiecewiseLinear, XyzError> {
+    illuminant.spectrum().map_err(XyzError::Illuminant)
 }
 
 /// Runs the display stages on cached XYZ and times them.
 pub fn render_timed(xyz: &XyzImage, settings: &DisplaySettings) -> (DisplayImage, DisplayStats, StageTime) {
     let t = Instant::now();
     let (image, stats) = render(xyz, settings);
+    (image, stats, StageTime { stage: display_stage_name(settings), duration: t.elapsed() })
+}
+
+/// What the display stages do with `settings`, e.g. "tone (k = 1) + matrix (seed) + …".
+pub(super) fn display_stage_name(settings: &DisplaySettings) -> String {
     let exposure = if settings.exposure == Exposure::NONE {
         String::new()
     } else {
         format!("exposure ({} EV, folded into k) + ", settings.exposure)
     };
-    let stage = StageTime {
-        stage: format!(
-            "{exposure}tone (k = {}) + matrix ({}) + gamut ({}) + transfer ({})",
-            settings.k, settings.primaries, settings.gamut, settings.transfer
-        ),
-        duration: t.elapsed(),
-    };
-    (image, stats, stage)
+    format!(
+        "{exposure}tone (k = {}) + matrix ({}) + gamut ({}) + transfer ({})",
+        settings.k, settings.primaries, settings.gamut, settings.transfer
+    )
 }

@@ -1,0 +1,339 @@
+//! The whole conversion with its stage cache, for the command line and the viewer alike.
+//!
+//! ```text
+//! Input ──open──▶ Source ──XYZ stage──▶ XyzImage ──display stages──▶ Rgba8Image (texture)
+//!  (cached per input     (cached per observer,   (tone, matrix, gamut,   or DisplayImage (export)
+//!   and open options)     illuminant, method)     transfer: never cached)
+//!                                  └──▶ chromaticity histogram (per primaries), auto k (per key)
+//! ```
+//!
+//! Each cached value is kept for its own key: a new k, gamut strategy, primaries or transfer
+//! reruns only the display stages; a new observer, illuminant or method re-integrates; a new input
+//! (or new open options) drops everything — but only once it opened, so a failed open keeps the
+//! previous image. [`Pipeline::stats`] counts the work done, so tests (and curious callers) can
+//! see what ran.
+
+mod stages;
+
+use std::ops::ControlFlow;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use thiserror::Error;
+
+pub use self::stages::{compute_xyz, light_for, render_timed, StageTime, XyzError, XyzOptions, XyzStage};
+use super::chromaticity::ChromaHistogram;
+use super::colorspace::Primaries;
+use super::display::{DisplayImage, DisplaySettings, DisplayStats};
+use super::exposure::Exposure;
+use super::exr::ExrError;
+use super::input::Input;
+use super::source::{Opened, Source, SourceError};
+use super::texture::{render_rgba8, Rgba8Image};
+use super::tonemap::{auto_k, ToneError, ToneK};
+
+/// What to show: the image, what decides its XYZ, and the display stages' settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request {
+    /// The image.
+    pub input: Input,
+    /// Observer, illuminant and method.
+    pub xyz: XyzOptions,
+    /// The display stages' settings.
+    pub settings: DisplaySettings,
+    /// Replace `settings.exposure` by the file's `EV` attribute (0 EV without one).
+    pub exposure_from_file: bool,
+}
+
+/// Where the pipeline is, reported to the progress callback (which may cancel).
+#[derive(Debug, Clone, Copy)]
+pub enum Progress<'a> {
+    /// Opening `input` starts.
+    Opening(&'a Input),
+    /// This fraction (0…1) of the file is decoded.
+    Reading(&'a Input, f64),
+    /// XYZ is being computed with these options.
+    Integrating(&'a XyzOptions),
+    /// The display stages are about to run.
+    Displaying,
+}
+
+/// Called at every [`Progress`] point; `Break` cancels the call ([`PipelineError::Cancelled`]).
+pub type ProgressFn = Box<dyn FnMut(Progress<'_>) -> ControlFlow<()> + Send>;
+
+/// Why the pipeline produced no result.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum PipelineError {
+    /// The input could not be opened (the previous image stays cached).
+    #[error(transparent)]
+    Source(#[from] SourceError),
+    /// XYZ could not be computed.
+    #[error(transparent)]
+    Xyz(#[from] XyzError),
+    /// Auto k found no luminance to key on.
+    #[error(transparent)]
+    Tone(#[from] ToneError),
+    /// The progress callback asked to stop.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+/// How often each cached stage really ran (cache hits do not count).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PipelineStats {
+    /// Inputs opened (successfully or not).
+    pub opens: u64,
+    /// XYZ computations (closed form or integration).
+    pub integrations: u64,
+    /// Chromaticity histograms computed.
+    pub histograms: u64,
+    /// Auto k computations.
+    pub auto_ks: u64,
+    /// Display-stage runs (every frame).
+    pub renders: u64,
+}
+
+/// One converted image and how it was made.
+#[derive(Debug, Clone)]
+pub struct Frame<P> {
+    /// The pixels: [`Rgba8Image`] for a texture, [`DisplayImage`] for an export.
+    pub image: P,
+    /// The display settings used (with the file's exposure when the request asked for it).
+    pub settings: DisplaySettings,
+    /// The opened input (for the inspector's spectrum).
+    pub source: Arc<Source>,
+    /// The file's `EV` attribute (0 EV without one).
+    pub file_exposure: Exposure,
+    /// The cached XYZ with its sample report and the stages that computed it.
+    pub xyz: Arc<XyzStage>,
+    /// Counts from the display stages.
+    pub stats: DisplayStats,
+    /// Stages before display that ran for this frame (open, XYZ); empty when all were cached.
+    pub stages: Vec<StageTime>,
+    /// The display stages' run.
+    pub display: StageTime,
+    /// Stages this frame did not run, with the reason (not needed by the input, or cached).
+    pub skipped: Vec<String>,
+}
+
+impl<P> Frame<P> {
+    /// Time spent opening and computing XYZ for this frame; `None` when both were cached.
+    pub fn before_display(&self) -> Option<Duration> {
+        (!self.stages.is_empty()).then(|| self.stages.iter().map(|s| s.duration).sum())
+    }
+}
+
+/// The opened input and its key.
+struct CachedSource {
+    input: Input,
+    source: Arc<Source>,
+    exposure: Exposure,
+}
+
+/// The stage cache. See the module documentation.
+#[derive(Default)]
+pub struct Pipeline {
+    progress: Option<ProgressFn>,
+    source: Option<CachedSource>,
+    xyz: Option<(XyzOptions, Arc<XyzStage>)>,
+    chroma: Option<(Primaries, Arc<ChromaHistogram>)>,
+    /// Auto k of the cached XYZ, before exposure, per key (as bits, so it can be compared).
+    auto_k: Option<(u64, ToneK)>,
+    stats: PipelineStats,
+}
+
+impl std::fmt::Debug for Pipeline {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Pipeline")
+            .field("input", &self.source.as_ref().map(|s| &s.input))
+            .field("xyz", &self.xyz.as_ref().map(|(o, _)| o))
+            .field("stats", &self.stats)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Pipeline {
+    /// An empty cache without progress reports.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// An empty cache that reports progress to `progress`, which may cancel.
+    pub fn with_progress(progress: ProgressFn) -> Self {
+        Self { progress: Some(progress), ..Self::default() }
+    }
+
+    /// How often each stage ran so far.
+    pub fn stats(&self) -> PipelineStats {
+        self.stats
+    }
+
+    /// The input whose source is cached.
+    pub fn input(&self) -> Option<&Input> {
+        self.source.as_ref().map(|s| &s.input)
+    }
+
+    /// The opened `input` and its file exposure, opening it unless it is the cached one.
+    pub fn source(&mut self, input: &Input) -> Result<(Arc<Source>, Exposure), PipelineError> {
+        self.ensure_source(input, &mut Vec::new())?;
+        let cached = self.source.as_ref().expect("ensure_source caches the source");
+        Ok((Arc::clone(&cached.source), cached.exposure))
+    }
+
+    /// Caches `opened` as the source of `input`, dropping everything else: for a caller that read
+    /// the file itself (`spectone info` prints the EXR header of the same read).
+    pub fn adopt(&mut self, input: Input, opened: Opened) {
+        self.stats.opens += 1;
+        self.source = Some(CachedSource { input, source: Arc::new(opened.source), exposure: opened.exposure });
+        self.xyz = None;
+        self.chroma = None;
+        self.auto_k = None;
+    }
+
+    /// XYZ of `input` with `options`, integrating unless it is cached.
+    pub fn xyz(&mut self, input: &Input, options: &XyzOptions) -> Result<Arc<XyzStage>, PipelineError> {
+        self.ensure_source(input, &mut Vec::new())?;
+        self.ensure_xyz(options, &mut Vec::new())
+    }
+
+    /// k = key / log-average luminance of the image as exposed by `exposure` (Reinhard 2002, see
+    /// [`auto_k`]), so the log-average lands on `key` whatever the EV; cached per key.
+    pub fn auto_k(
+        &mut self,
+        input: &Input,
+        options: &XyzOptions,
+        key: f64,
+        exposure: Exposure,
+    ) -> Result<ToneK, PipelineError> {
+        let xyz = self.xyz(input, options)?;
+        let k = match self.auto_k {
+            Some((bits, k)) if bits == key.to_bits() => k,
+            _ => {
+                self.stats.auto_ks += 1;
+                let k = auto_k(&xyz.xyz, key)?;
+                self.auto_k = Some((key.to_bits(), k));
+                k
+            }
+        };
+        Ok(exposure.unscale_k(k))
+    }
+
+    /// The chromaticity histogram of the image against `primaries`; cached per primaries.
+    pub fn chromaticity(
+        &mut self,
+        input: &Input,
+        options: &XyzOptions,
+        primaries: Primaries,
+    ) -> Result<Arc<ChromaHistogram>, PipelineError> {
+        let xyz = self.xyz(input, options)?;
+        match &self.chroma {
+            Some((p, histogram)) if *p == primaries => Ok(Arc::clone(histogram)),
+            _ => {
+                self.stats.histograms += 1;
+                let histogram = Arc::new(ChromaHistogram::compute(&xyz.xyz, &primaries.space()));
+                self.chroma = Some((primaries, Arc::clone(&histogram)));
+                Ok(histogram)
+            }
+        }
+    }
+
+    /// The 8-bit texture of `request` (the fused slider path, byte-identical to
+    /// `render(..).to_rgba8(invalid)`); non-finite pixels get `invalid`.
+    pub fn texture(&mut self, request: &Request, invalid: [u8; 3]) -> Result<Frame<Rgba8Image>, PipelineError> {
+        self.frame(request, |xyz, settings| {
+            let (bytes, stats) = render_rgba8(&xyz.xyz, settings, invalid);
+            (Rgba8Image { width: xyz.xyz.width(), height: xyz.xyz.height(), bytes }, stats)
+        })
+    }
+
+    /// The full display image of `request` with every stage's values and ΔE statistics (for
+    /// exports at 8 or 16 bits).
+    pub fn display_image(&mut self, request: &Request) -> Result<Frame<DisplayImage>, PipelineError> {
+        self.frame(request, |xyz, settings| crate::core::display::render(&xyz.xyz, settings))
+    }
+
+    /// Opens and integrates as needed, then runs `display` and times it.
+    fn frame<P>(
+        &mut self,
+        request: &Request,
+        display: impl FnOnce(&XyzStage, &DisplaySettings) -> (P, DisplayStats),
+    ) -> Result<Frame<P>, PipelineError> {
+        let mut stages = Vec::new();
+        let mut skipped = Vec::new();
+        if !self.ensure_source(&request.input, &mut stages)? {
+            skipped.push("open (cached)".to_string());
+        }
+        let integrated = self.stats.integrations;
+        let xyz = self.ensure_xyz(&request.xyz, &mut stages)?;
+        if self.stats.integrations == integrated {
+            skipped.push(format!("XYZ (cached for {})", request.xyz.observer.label()));
+        }
+        skipped.extend(xyz.skipped.iter().cloned());
+        self.report(Progress::Displaying)?;
+        let cached = self.source.as_ref().expect("ensure_source caches the source");
+        let (source, file_exposure) = (Arc::clone(&cached.source), cached.exposure);
+        let mut settings = request.settings;
+        if request.exposure_from_file {
+            settings.exposure = file_exposure;
+        }
+        let started = Instant::now();
+        let (image, stats) = display(&xyz, &settings);
+        let display = StageTime { stage: stages::display_stage_name(&settings), duration: started.elapsed() };
+        self.stats.renders += 1;
+        Ok(Frame { image, settings, source, file_exposure, xyz, stats, stages, display, skipped })
+    }
+
+    /// Makes `input` the cached source; says whether it had to open it. On failure the cache is
+    /// left as it was.
+    fn ensure_source(&mut self, input: &Input, stages: &mut Vec<StageTime>) -> Result<bool, PipelineError> {
+        if self.source.as_ref().is_some_and(|s| s.input == *input) {
+            return Ok(false);
+        }
+        self.report(Progress::Opening(input))?;
+        self.stats.opens += 1;
+        let started = Instant::now();
+        let progress = &mut self.progress;
+        let mut on_progress = |fraction: f64| match progress.as_mut() {
+            Some(report) => report(Progress::Reading(input, fraction)),
+            None => ControlFlow::Continue(()),
+        };
+        let opened = match input.open(&mut on_progress) {
+            Ok(opened) => opened,
+            Err(SourceError::Exr(ExrError::Cancelled { .. })) => return Err(PipelineError::Cancelled),
+            Err(e) => return Err(e.into()),
+        };
+        stages.push(StageTime { stage: format!("open {input}"), duration: started.elapsed() });
+        self.stats.opens -= 1; // counted above, before the open that may fail
+        self.adopt(input.clone(), opened);
+        Ok(true)
+    }
+
+    /// XYZ of the cached source with `options`, integrating unless cached.
+    fn ensure_xyz(&mut self, options: &XyzOptions, stages: &mut Vec<StageTime>) -> Result<Arc<XyzStage>, PipelineError> {
+        if let Some((cached, xyz)) = &self.xyz {
+            if cached == options {
+                return Ok(Arc::clone(xyz));
+            }
+        }
+        self.report(Progress::Integrating(options))?;
+        let source = &self.source.as_ref().expect("a source is opened before XYZ").source;
+        let xyz = Arc::new(compute_xyz(source, options)?);
+        self.stats.integrations += 1;
+        stages.extend(xyz.stages.iter().cloned());
+        self.xyz = Some((options.clone(), Arc::clone(&xyz)));
+        self.chroma = None;
+        self.auto_k = None;
+        Ok(xyz)
+    }
+
+    fn report(&mut self, progress: Progress<'_>) -> Result<(), PipelineError> {
+        match self.progress.as_mut().map(|report| report(progress)) {
+            Some(ControlFlow::Break(())) => Err(PipelineError::Cancelled),
+            _ => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,197 @@
+//! The cache's behaviour, counted by [`PipelineStats`]: what reruns for which change.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::*;
+use crate::core::cmf::Observer;
+use crate::core::display::EXPORT_INVALID;
+use crate::core::scene::SeedScene;
+
+const MAGENTA: [u8; 3] = [255, 0, 255];
+
+fn seed(width: usize, height: usize) -> Input {
+    Input::Seed { size: SeedScene { width, height } }
+}
+
+fn request(input: Input, k: f64) -> Request {
+    Request {
+        input,
+        xyz: XyzOptions::default(),
+        settings: DisplaySettings::seed_page(ToneK::new(k).unwrap()),
+        exposure_from_file: true,
+    }
+}
+
+/// A 1×1 emissive EXR with S0 = 1e-3 W·m⁻²·sr⁻¹·nm⁻¹ at 540 and 560 nm and `EV` = 3.
+fn write_exr(path: &Path) {
+    use exr::prelude::*;
+    let band = |name: &str| AnyChannel::new(Text::from(name), FlatSamples::F32(vec![1e-3]));
+    let mut attributes = LayerAttributes::default();
+    attributes.other.insert(Text::from("EV"), AttributeValue::F32(3.0));
+    let channels = AnyChannels::sort(SmallVec::from_vec(vec![band("S0.540,0nm"), band("S0.560,0nm")]));
+    let layer = Layer::new((1, 1), attributes, Encoding::UNCOMPRESSED, channels);
+    Image::from_layer(layer).write().to_file(path).unwrap();
+}
+
+#[test]
+fn a_new_k_does_not_reintegrate() {
+    let mut pipeline = Pipeline::new();
+    let first = pipeline.texture(&request(seed(64, 32), 1.0), MAGENTA).unwrap();
+    assert_eq!(pipeline.stats().integrations, 1);
+    assert!(first.before_display().is_some(), "the first frame opens and integrates");
+    let dim = pipeline.texture(&request(seed(64, 32), 0.01), MAGENTA).unwrap();
+    assert_eq!(pipeline.stats(), PipelineStats { opens: 1, integrations: 1, renders: 2, ..PipelineStats::default() });
+    assert!(dim.stages.is_empty() && dim.before_display().is_none(), "{:?}", dim.stages);
+    assert!(Arc::ptr_eq(&first.xyz, &dim.xyz));
+    assert!(dim.skipped.iter().any(|s| s.starts_with("XYZ (cached")), "{:?}", dim.skipped);
+    assert_ne!(first.image.bytes, dim.image.bytes, "k = 0.01 is darker");
+    // The cached path gives what a fresh pipeline gives.
+    let fresh = Pipeline::new().texture(&request(seed(64, 32), 0.01), MAGENTA).unwrap();
+    assert_eq!(fresh.image, dim.image);
+}
+
+#[test]
+fn a_new_observer_reintegrates() {
+    let mut pipeline = Pipeline::new();
+    let cie1931 = pipeline.texture(&request(seed(64, 32), 1.0), MAGENTA).unwrap();
+    let mut later = request(seed(64, 32), 1.0);
+    later.xyz.observer = Observer::Cie1964;
+    let cie1964 = pipeline.texture(&later, MAGENTA).unwrap();
+    assert_eq!(pipeline.stats().opens, 1, "the source is reused");
+    assert_eq!(pipeline.stats().integrations, 2);
+    assert!(!Arc::ptr_eq(&cie1931.xyz, &cie1964.xyz));
+    assert_ne!(cie1931.xyz.xyz.data(), cie1964.xyz.xyz.data());
+    assert!(cie1964.stages.iter().any(|s| s.stage.contains("CIE 1964")), "{:?}", cie1964.stages);
+    // Back to 1931: integrated again (one XYZ is cached, not one per observer).
+    pipeline.texture(&request(seed(64, 32), 1.0), MAGENTA).unwrap();
+    assert_eq!(pipeline.stats().integrations, 3);
+}
+
+#[test]
+fn a_new_file_drops_everything() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ev.exr");
+    write_exr(&path);
+    let options = XyzOptions::default();
+    let mut pipeline = Pipeline::new();
+    pipeline.texture(&request(seed(16, 16), 1.0), MAGENTA).unwrap();
+    pipeline.chromaticity(&seed(16, 16), &options, Primaries::Srgb).unwrap();
+    pipeline.auto_k(&seed(16, 16), &options, 0.18, Exposure::NONE).unwrap();
+    let before = pipeline.stats();
+    assert_eq!((before.opens, before.integrations, before.histograms, before.auto_ks), (1, 1, 1, 1));
+
+    let file = Input::file(&path);
+    let frame = pipeline.texture(&request(file.clone(), 1.0), MAGENTA).unwrap();
+    assert_eq!(pipeline.input(), Some(&file));
+    assert_eq!((frame.image.width, frame.image.height), (1, 1));
+    assert_eq!(frame.file_exposure.stops(), 3.0);
+    assert_eq!(frame.settings.exposure.stops(), 3.0, "the request asked for the file's EV");
+    pipeline.chromaticity(&file, &options, Primaries::Srgb).unwrap();
+    pipeline.auto_k(&file, &options, 0.18, Exposure::NONE).unwrap();
+    let after = pipeline.stats();
+    assert_eq!((after.opens, after.integrations, after.histograms, after.auto_ks), (2, 2, 2, 2));
+    // The seed is no longer cached either.
+    pipeline.texture(&request(seed(16, 16), 1.0), MAGENTA).unwrap();
+    assert_eq!(pipeline.stats().opens, 3);
+}
+
+#[test]
+fn new_open_options_reopen_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ev.exr");
+    write_exr(&path);
+    let mut pipeline = Pipeline::new();
+    pipeline.xyz(&Input::file(&path), &XyzOptions::default()).unwrap();
+    let mut options = crate::core::source::OpenOptions::default();
+    options.exr.max_memory = 1 << 30;
+    pipeline.xyz(&Input::File { path, options }, &XyzOptions::default()).unwrap();
+    assert_eq!((pipeline.stats().opens, pipeline.stats().integrations), (2, 2));
+}
+
+#[test]
+fn a_failed_open_keeps_the_previous_image() {
+    let mut pipeline = Pipeline::new();
+    let shown = pipeline.texture(&request(seed(16, 8), 1.0), MAGENTA).unwrap();
+    let missing = Input::file("/nonexistent/x.exr");
+    let e = pipeline.texture(&request(missing, 1.0), MAGENTA).unwrap_err();
+    assert!(matches!(e, PipelineError::Source(_)), "{e:?}");
+    assert!(e.to_string().contains("/nonexistent/x.exr"), "{e}");
+    assert_eq!(pipeline.input(), Some(&seed(16, 8)));
+    let again = pipeline.texture(&request(seed(16, 8), 0.1), MAGENTA).unwrap();
+    assert_eq!(pipeline.stats().opens, 2, "one good and one failed open, no third");
+    assert_eq!(pipeline.stats().integrations, 1);
+    assert!(Arc::ptr_eq(&shown.xyz, &again.xyz));
+}
+
+#[test]
+fn histogram_and_auto_k_are_cached_per_key() {
+    let input = seed(32, 16);
+    let options = XyzOptions::default();
+    let mut pipeline = Pipeline::new();
+    let srgb = pipeline.chromaticity(&input, &options, Primaries::Srgb).unwrap();
+    assert!(Arc::ptr_eq(&srgb, &pipeline.chromaticity(&input, &options, Primaries::Srgb).unwrap()));
+    pipeline.chromaticity(&input, &options, Primaries::Seed).unwrap();
+    assert_eq!(pipeline.stats().histograms, 2);
+
+    let k = pipeline.auto_k(&input, &options, 0.18, Exposure::NONE).unwrap();
+    // +1 EV doubles the light, so the k that keys the exposed image is half (no recomputation).
+    let k_exposed = pipeline.auto_k(&input, &options, 0.18, Exposure::new(1.0).unwrap()).unwrap();
+    assert!((k_exposed.get() - k.get() / 2.0).abs() < 1e-12 * k.get(), "{k} vs {k_exposed}");
+    assert_eq!(pipeline.stats().auto_ks, 1);
+    // Twice the key, twice the k.
+    let k_bright = pipeline.auto_k(&input, &options, 0.36, Exposure::NONE).unwrap();
+    assert!((k_bright.get() - 2.0 * k.get()).abs() < 1e-12 * k.get());
+    assert_eq!(pipeline.stats().auto_ks, 2);
+    assert_eq!(pipeline.stats().integrations, 1);
+}
+
+#[test]
+fn the_export_image_matches_the_texture() {
+    let mut pipeline = Pipeline::new();
+    let r = request(seed(40, 20), 0.01);
+    let texture = pipeline.texture(&r, EXPORT_INVALID).unwrap();
+    let export = pipeline.display_image(&r).unwrap();
+    assert_eq!(export.image.to_rgba8(EXPORT_INVALID), texture.image.bytes);
+    assert_eq!(pipeline.stats().integrations, 1);
+    assert!(export.stats.delta_e.count > 0, "the export path measures ΔE");
+}
+
+#[test]
+fn cancelling_keeps_the_cache() {
+    static CANCEL: AtomicBool = AtomicBool::new(false);
+    let mut pipeline = Pipeline::with_progress(Box::new(|_| {
+        if CANCEL.load(Ordering::SeqCst) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    }));
+    pipeline.texture(&request(seed(8, 8), 1.0), MAGENTA).unwrap();
+    CANCEL.store(true, Ordering::SeqCst);
+    let e = pipeline.texture(&request(seed(9, 9), 1.0), MAGENTA).unwrap_err();
+    assert!(matches!(e, PipelineError::Cancelled), "{e:?}");
+    CANCEL.store(false, Ordering::SeqCst);
+    assert_eq!(pipeline.input(), Some(&seed(8, 8)));
+    pipeline.texture(&request(seed(8, 8), 0.5), MAGENTA).unwrap();
+    assert_eq!(pipeline.stats().integrations, 1);
+}
+
+#[test]
+fn progress_names_each_stage_in_order() {
+    let seen = Arc::new(std::sync::Mutex::new(Vec::new()));
+    let log = Arc::clone(&seen);
+    let mut pipeline = Pipeline::with_progress(Box::new(move |p| {
+        log.lock().unwrap().push(match p {
+            Progress::Opening(input) => format!("open {input}"),
+            Progress::Reading(_, f) => format!("read {f}"),
+            Progress::Integrating(o) => format!("xyz {}", o.observer.label()),
+            Progress::Displaying => "display".into(),
+        });
+        ControlFlow::Continue(())
+    }));
+    pipeline.texture(&request(seed(4, 2), 1.0), MAGENTA).unwrap();
+    pipeline.texture(&request(seed(4, 2), 2.0), MAGENTA).unwrap();
+    let seen = seen.lock().unwrap().clone();
+    assert_eq!(seen, ["open seed scene 4x2", "xyz CIE 1931 2°", "display", "display"]);
+}
