@@ -13,18 +13,17 @@ use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use spectone::app::image_texture::ImageTexture;
-use spectone::app::worker::{ImageRef, Reply, Request, Worker};
+use spectone::app::worker::{Reply, Worker};
 use spectone::core::display::DisplaySettings;
-use spectone::core::pipeline::XyzOptions;
+use spectone::core::input::Input;
+use spectone::core::pipeline::{Request, XyzOptions};
 use spectone::core::scene::SeedScene;
-use spectone::core::source::OpenOptions;
 use spectone::core::tonemap::ToneK;
 use spectone::core::transfer::Transfer;
 
 fn request(k: f64, transfer: Transfer) -> Request {
     Request {
-        image: ImageRef::Seed(SeedScene { width: 512, height: 512 }),
-        open: OpenOptions::default(),
+        input: Input::Seed { size: SeedScene { width: 512, height: 512 } },
         xyz: XyzOptions::default(),
         settings: DisplaySettings { transfer, ..DisplaySettings::seed_page(ToneK::new(k).expect("positive")) },
         exposure_from_file: true,

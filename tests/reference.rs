@@ -3,8 +3,8 @@
 
 use spectone::core::bins::Bins;
 use spectone::core::cmf::Observer;
-use spectone::core::scene::SeedScene;
 use spectone::core::method::IntegrationMethod;
+use spectone::core::scene::SeedScene;
 use spectone::core::xyz::integrate;
 
 fn rel(got: f64, want: f64) -> f64 {

@@ -13,11 +13,11 @@ use spectone::core::colorspace::{mul, Primaries};
 use spectone::core::display::{render, trace_pixel, DisplaySettings, DisplayStats};
 use spectone::core::gamut::{compress_aces, oklch_css, out_of_gamut, GamutStrategy, ACES_THRESHOLDS, OKLCH_JND};
 use spectone::core::image::{Quantity, SpectralImage, XyzImage};
+use spectone::core::method::IntegrationMethod;
 use spectone::core::oklab::OklabSpace;
 use spectone::core::scene::SeedScene;
 use spectone::core::tonemap::{auto_k, chromaticity, tone_map, ToneK};
 use spectone::core::units::K_M;
-use spectone::core::method::IntegrationMethod;
 use spectone::core::xyz::integrate;
 
 fn k(v: f64) -> ToneK {

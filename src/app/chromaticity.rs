@@ -1,115 +1,49 @@
 //! The chromaticity plot: CIE 1931 xy spectral locus with wavelength ticks, the line of purples,
 //! the gamut triangle and white point of the current primaries, and the image's chromaticities
-//! as a 2-D histogram in log density — pixels outside the triangle in red.
-//!
-//! x = X/(X+Y+Z), y = Y/(X+Y+Z) (CIE 015:2018 eq. 7.3). The tone map divides X, Y, Z by the same
-//! 1 + kY, so a pixel's xy does not depend on k: the histogram is recomputed only when the image,
-//! observer or primaries change.
+//! ([`ChromaHistogram`], computed by the worker's pipeline) in log density — pixels outside the
+//! triangle in red.
 
 use egui::{Color32, ColorImage, TextureHandle, TextureOptions};
 use egui_plot::{Line, MarkerShape, Plot, PlotImage, PlotPoint, PlotPoints, Points, Polygon, Text};
 
+use crate::core::chromaticity::{ChromaHistogram, CELLS, X_MAX, Y_MAX};
 use crate::core::cmf::Observer;
 use crate::core::colorspace::RgbSpace;
-use crate::core::image::XyzImage;
-
-/// Histogram cells per axis.
-pub const CELLS: usize = 160;
-/// The plotted x range [0, X_MAX].
-pub const X_MAX: f64 = 0.8;
-/// The plotted y range [0, Y_MAX].
-pub const Y_MAX: f64 = 0.9;
+use crate::core::tonemap::chromaticity;
 
 /// Shortest and longest wavelength of the drawn locus, nm.
 const LOCUS_NM: (u32, u32) = (380, 780);
 /// Wavelengths labelled on the locus, nm.
 const LABELLED_NM: [u32; 11] = [380, 460, 480, 490, 500, 520, 540, 560, 580, 600, 700];
 
-/// xy of XYZ, or `None` when X+Y+Z is not positive and finite.
-///
-/// Example: equal-energy XYZ (1, 1, 1) has x = y = 1/3.
-pub fn xy_of(xyz: [f64; 3]) -> Option<[f64; 2]> {
-    let s = xyz[0] + xyz[1] + xyz[2];
-    (s.is_finite() && s > 0.0 && xyz.iter().all(|v| v.is_finite())).then(|| [xyz[0] / s, xyz[1] / s])
-}
-
-/// Whether `p` lies inside (or on) the triangle `t`, by the signs of the three edge cross products.
-pub fn inside_triangle(p: [f64; 2], t: &[[f64; 2]; 3]) -> bool {
-    let cross = |a: [f64; 2], b: [f64; 2]| (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
-    let d = [cross(t[0], t[1]), cross(t[1], t[2]), cross(t[2], t[0])];
-    d.iter().all(|v| *v >= 0.0) || d.iter().all(|v| *v <= 0.0)
-}
-
-/// The image's chromaticities binned on a [`CELLS`]² grid over [0, X_MAX] × [0, Y_MAX].
-#[derive(Debug, Clone)]
-pub struct ChromaHistogram {
-    /// `counts[row·CELLS + col]`, row 0 at y = Y_MAX (top, as textures are stored).
-    pub counts: Vec<u32>,
-    /// Whether a cell's pixels lie outside the primaries' triangle.
-    pub outside: Vec<bool>,
-    /// Pixels with a chromaticity (X+Y+Z > 0 and finite).
-    pub with_chromaticity: usize,
-    /// Of those, pixels outside the triangle.
-    pub outside_triangle: usize,
-    /// The histogram as an image: grey for inside, red for outside, brightness ∝ log(1 + n).
-    pub image: ColorImage,
-}
-
-impl ChromaHistogram {
-    /// Bins every pixel of `xyz` and classifies it against `space`'s triangle.
-    pub fn compute(xyz: &XyzImage, space: &RgbSpace) -> Self {
-        let mut counts = vec![0u32; CELLS * CELLS];
-        let mut outside = vec![false; CELLS * CELLS];
-        let (mut with_chromaticity, mut outside_triangle) = (0, 0);
-        for p in xyz.data() {
-            let Some(xy) = xy_of(p.map(f64::from)) else { continue };
-            with_chromaticity += 1;
-            let out = !inside_triangle(xy, &space.primaries_xy);
-            outside_triangle += usize::from(out);
-            let col = (xy[0] / X_MAX * CELLS as f64).floor();
-            let row = ((1.0 - xy[1] / Y_MAX) * CELLS as f64).floor();
-            if (0.0..CELLS as f64).contains(&col) && (0.0..CELLS as f64).contains(&row) {
-                let i = row as usize * CELLS + col as usize;
-                counts[i] = counts[i].saturating_add(1);
-                outside[i] |= out;
+/// The histogram as an image: grey for inside, red for outside, brightness ∝ log(1 + n).
+pub fn histogram_image(histogram: &ChromaHistogram) -> ColorImage {
+    let max = histogram.counts.iter().copied().max().unwrap_or(0);
+    let scale = if max > 0 { 1.0 / f64::from(max).ln_1p() } else { 0.0 };
+    let pixels = histogram
+        .counts
+        .iter()
+        .zip(&histogram.outside)
+        .map(|(&n, &out)| {
+            if n == 0 {
+                return Color32::TRANSPARENT;
             }
-        }
-        let max = counts.iter().copied().max().unwrap_or(0);
-        let scale = if max > 0 { 1.0 / f64::from(max).ln_1p() } else { 0.0 };
-        let pixels = counts
-            .iter()
-            .zip(&outside)
-            .map(|(&n, &out)| {
-                if n == 0 {
-                    return Color32::TRANSPARENT;
-                }
-                let v = 0.35 + 0.65 * f64::from(n).ln_1p() * scale;
-                let c = (v * 255.0).round() as u8;
-                if out {
-                    Color32::from_rgb(255, (c / 4).max(20), (c / 4).max(20))
-                } else {
-                    Color32::from_gray(c)
-                }
-            })
-            .collect();
-        let image = ColorImage::new([CELLS, CELLS], pixels);
-        Self { counts, outside, with_chromaticity, outside_triangle, image }
-    }
-
-    /// Share of pixels (with a chromaticity) outside the triangle, 0–1.
-    pub fn outside_share(&self) -> f64 {
-        if self.with_chromaticity == 0 {
-            0.0
-        } else {
-            self.outside_triangle as f64 / self.with_chromaticity as f64
-        }
-    }
+            let v = 0.35 + 0.65 * f64::from(n).ln_1p() * scale;
+            let c = (v * 255.0).round() as u8;
+            if out {
+                Color32::from_rgb(255, (c / 4).max(20), (c / 4).max(20))
+            } else {
+                Color32::from_gray(c)
+            }
+        })
+        .collect();
+    ColorImage::new([CELLS, CELLS], pixels)
 }
 
 /// The spectral locus of the CIE 1931 observer, `LOCUS_NM` at 1 nm: (λ, xy).
 pub fn spectral_locus() -> Vec<(u32, [f64; 2])> {
     let cmf = Observer::Cie1931.cmf();
-    (LOCUS_NM.0..=LOCUS_NM.1).filter_map(|nm| xy_of(cmf.at(f64::from(nm))).map(|xy| (nm, xy))).collect()
+    (LOCUS_NM.0..=LOCUS_NM.1).filter_map(|nm| chromaticity(cmf.at(f64::from(nm))).map(|xy| (nm, xy))).collect()
 }
 
 /// Draws the plot. `hovered` is the xy of the pixel under the cursor in the image view.
@@ -187,9 +121,10 @@ fn label_offset(xy: [f64; 2]) -> (f64, f64) {
 /// Uploads (or updates) the histogram texture.
 pub fn upload(ctx: &egui::Context, texture: &mut Option<TextureHandle>, histogram: &ChromaHistogram) {
     let options = TextureOptions::NEAREST;
+    let image = histogram_image(histogram);
     match texture {
-        Some(t) => t.set(histogram.image.clone(), options),
-        None => *texture = Some(ctx.load_texture("chromaticity histogram", histogram.image.clone(), options)),
+        Some(t) => t.set(image, options),
+        None => *texture = Some(ctx.load_texture("chromaticity histogram", image, options)),
     }
 }
 
@@ -197,26 +132,7 @@ pub fn upload(ctx: &egui::Context, texture: &mut Option<TextureHandle>, histogra
 mod tests {
     use super::*;
     use crate::core::colorspace::Primaries;
-
-    #[test]
-    fn chromaticity_of_reference_whites() {
-        // Equal-energy white E: x = y = 1/3. D65 XYZ (0.95047, 1, 1.08883): x = 0.3127, y = 0.3290.
-        let e = xy_of([1.0, 1.0, 1.0]).unwrap();
-        assert!((e[0] - 1.0 / 3.0).abs() < 1e-12 && (e[1] - 1.0 / 3.0).abs() < 1e-12);
-        let d65 = xy_of([0.95047, 1.0, 1.08883]).unwrap();
-        assert!((d65[0] - 0.3127).abs() < 1e-4 && (d65[1] - 0.3290).abs() < 1e-4, "{d65:?}");
-        assert_eq!(xy_of([0.0; 3]), None);
-        assert_eq!(xy_of([f64::NAN, 1.0, 1.0]), None);
-    }
-
-    #[test]
-    fn triangle_membership() {
-        let srgb = Primaries::Srgb.space();
-        assert!(inside_triangle([0.3127, 0.3290], &srgb.primaries_xy));
-        // 520 nm on the 1931 locus is (0.0743, 0.8338): far outside sRGB.
-        assert!(!inside_triangle([0.0743, 0.8338], &srgb.primaries_xy));
-        assert!(inside_triangle([0.64, 0.33], &srgb.primaries_xy), "a vertex counts as inside");
-    }
+    use crate::core::image::XyzImage;
 
     #[test]
     fn locus_passes_through_published_points() {
@@ -229,21 +145,15 @@ mod tests {
     }
 
     #[test]
-    fn histogram_counts_and_marks_pixels_outside() {
-        // One white pixel (inside sRGB), two 520 nm-like pixels (outside), one black (no xy).
+    fn cells_outside_the_triangle_are_red() {
+        // Two 520 nm-like pixels (outside sRGB) and one white pixel (inside).
         let green = [0.0743f32 / 0.8338, 1.0, (1.0 - 0.0743 - 0.8338) / 0.8338];
-        let img = XyzImage::new(4, 1, vec![[1.0; 3], green, green, [0.0; 3]]).unwrap();
-        let h = ChromaHistogram::compute(&img, &Primaries::Srgb.space());
-        assert_eq!(h.with_chromaticity, 3);
-        assert_eq!(h.outside_triangle, 2);
-        assert!((h.outside_share() - 2.0 / 3.0).abs() < 1e-12);
-        assert_eq!(h.counts.iter().sum::<u32>(), 3);
-        let cell = |x: f64, y: f64| {
-            ((1.0 - y / Y_MAX) * CELLS as f64).floor() as usize * CELLS + (x / X_MAX * CELLS as f64).floor() as usize
-        };
-        assert_eq!(h.counts[cell(0.0743, 0.8338)], 2);
-        assert!(h.outside[cell(0.0743, 0.8338)]);
-        assert!(!h.outside[cell(1.0 / 3.0, 1.0 / 3.0)]);
-        assert_eq!(h.image.pixels[cell(0.0743, 0.8338)].r(), 255);
+        let img = XyzImage::new(3, 1, vec![[1.0; 3], green, green]).unwrap();
+        let image = histogram_image(&ChromaHistogram::compute(&img, &Primaries::Srgb.space()));
+        // The fullest cell (n = 2) has v = 0.35 + 0.65 = 1 → red 255, green and blue ⌊255/4⌋ = 63.
+        assert_eq!(image.pixels[11 * CELLS + 14], Color32::from_rgb(255, 63, 63));
+        // n = 1 of max 2: v = 0.35 + 0.65·ln 2/ln 3 = 0.7601 → grey round(193.8) = 194.
+        assert_eq!(image.pixels[100 * CELLS + 66], Color32::from_gray(194));
+        assert_eq!(image.pixels[0], Color32::TRANSPARENT);
     }
 }

@@ -5,13 +5,12 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use super::export::{ExportJob, RunningExport};
+use super::export::{ExportJob, RunningExport, ViewerExportError};
 use super::files::Purpose;
 use super::overlays::ReplaceDialog;
 use super::state::{mapping_strategies, GamutMode, ViewState};
-use super::worker::ImageRef;
 use super::SpectoneApp;
-use crate::core::scene::SeedScene;
+use crate::core::input::Input;
 
 /// An action a panel, menu or shortcut asks for; applied after drawing.
 #[derive(Debug, Clone, PartialEq)]
@@ -64,9 +63,9 @@ impl SpectoneApp {
             }
             Command::Open(path) => {
                 self.ui.notice = None;
-                self.image = ImageRef::File(path);
+                self.image = Input::file(path);
             }
-            Command::OpenSeed => self.image = ImageRef::Seed(SeedScene::default()),
+            Command::OpenSeed => self.image = Input::default(),
             Command::ExportDialog => {
                 let name = self.suggested_png();
                 self.ui.files.ask(Purpose::ExportPng, self.state.last_folder.clone(), name);
@@ -119,10 +118,10 @@ impl SpectoneApp {
     }
 
     fn apply_auto_k(&mut self) {
-        match (self.ui.auto_k.as_ref(), self.frame.as_ref()) {
-            (Some(Ok(k)), Some(frame)) => self.state.k = frame.job.settings.exposure.unscale_k(*k),
-            (Some(Err(e)), _) => self.ui.error = Some(e.clone()),
-            _ => {}
+        match self.frame.as_ref().map(|f| &f.auto_k) {
+            Some(Ok(k)) => self.state.k = *k,
+            Some(Err(e)) => self.ui.error = Some(e.to_string()),
+            None => {}
         }
     }
 
@@ -132,8 +131,8 @@ impl SpectoneApp {
         let job = ExportJob::Png {
             path,
             xyz: Arc::clone(&frame.xyz),
-            settings: frame.job.settings,
-            source: frame.job.image.name(),
+            settings: frame.settings,
+            source: frame.input().name(),
             depth: self.state.bit_depth,
         };
         self.start_export(job);
@@ -145,8 +144,8 @@ impl SpectoneApp {
         let job = ExportJob::Table {
             folder,
             xyz: Arc::new(frame.xyz.xyz.clone()),
-            settings: frame.job.settings,
-            source: frame.job.image.name(),
+            settings: frame.settings,
+            source: frame.input().name(),
             depth: self.state.bit_depth,
         };
         self.start_export(job);
@@ -165,22 +164,24 @@ impl SpectoneApp {
     fn launch_export(&mut self, job: ExportJob, force: bool) {
         match RunningExport::start(job, force) {
             Ok(running) => self.ui.export = Some(running),
-            Err(e) => self.ui.error = Some(e),
+            Err(e) => self.ui.error = Some(e.to_string()),
         }
     }
 
     /// Shows how the export ended (`None`: it never reported back).
-    pub(super) fn finish_export(&mut self, result: Option<Result<String, String>>) {
+    pub(super) fn finish_export(&mut self, result: Option<Result<String, ViewerExportError>>) {
         match result {
             Some(Ok(line)) => self.ui.notice = Some(line),
-            Some(Err(e)) => self.ui.error = Some(e),
+            Some(Err(e)) => self.ui.error = Some(e.to_string()),
             None => self.ui.error = Some("the export did not finish".into()),
         }
     }
 
     fn suggested_png(&self) -> String {
         let stem = match self.shown_image() {
-            Some(ImageRef::File(p)) => p.file_stem().map_or("image".into(), |s| s.to_string_lossy().into_owned()),
+            Some(Input::File { path: p, .. }) => {
+                p.file_stem().map_or("image".into(), |s| s.to_string_lossy().into_owned())
+            }
             _ => "seed".to_string(),
         };
         format!("{stem}_k{}_{}.png", self.state.k, self.state.gamut())

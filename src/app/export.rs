@@ -8,13 +8,29 @@ use std::sync::mpsc::{self, Receiver};
 use std::sync::Arc;
 use std::time::Duration;
 
-use super::controls::SEED_KS;
-use crate::cli::render::settings_metadata;
-use crate::core::display::DisplaySettings;
-use crate::core::export::{export_image, BitDepth, ExportOptions};
+use thiserror::Error;
+
+use crate::core::display::{render, DisplaySettings};
+use crate::core::export::{
+    export_image, k_table_file, settings_metadata, BitDepth, ExportError, ExportOptions, SEED_KS,
+};
 use crate::core::image::XyzImage;
-use crate::core::pipeline::{render_timed, XyzStage};
-use crate::core::tonemap::ToneK;
+use crate::core::pipeline::XyzStage;
+use crate::core::tonemap::{ToneError, ToneK};
+
+/// Why an export from the viewer failed.
+#[derive(Debug, Error)]
+pub enum ViewerExportError {
+    /// Writing a file failed.
+    #[error(transparent)]
+    Write(#[from] ExportError),
+    /// A k of the table was refused.
+    #[error(transparent)]
+    K(#[from] ToneError),
+    /// The export thread could not start.
+    #[error("cannot start the export: {0}")]
+    Thread(std::io::Error),
+}
 
 /// One export to run.
 #[derive(Debug, Clone)]
@@ -62,22 +78,19 @@ impl ExportJob {
     }
 
     /// Writes the files; `force` replaces existing ones. Returns a summary line.
-    pub fn run(&self, force: bool) -> Result<String, String> {
+    pub fn run(&self, force: bool) -> Result<String, ViewerExportError> {
         match self {
             ExportJob::Png { path, xyz, settings, source, depth } => {
-                let (image, _, _) = render_timed(&xyz.xyz, settings);
-                let size =
-                    export_image(&image, path, &options(settings, source, *depth, force)).map_err(|e| e.to_string())?;
+                let (image, _) = render(&xyz.xyz, settings);
+                let size = export_image(&image, path, &options(settings, source, *depth, force))?;
                 Ok(format!("wrote {} ({} bytes, k = {})", path.display(), size, settings.k))
             }
             ExportJob::Table { folder, xyz, settings, source, depth } => {
-                std::fs::create_dir_all(folder)
-                    .map_err(|e| format!("cannot create output folder {}: {e}", folder.display()))?;
+                std::fs::create_dir_all(folder).map_err(|source| ExportError::Io { path: folder.clone(), source })?;
                 for k in SEED_KS {
-                    let settings = DisplaySettings { k: ToneK::new(k).map_err(|e| e.to_string())?, ..*settings };
-                    let (image, _, _) = render_timed(xyz, &settings);
-                    export_image(&image, &table_file(folder, k), &options(&settings, source, *depth, force))
-                        .map_err(|e| e.to_string())?;
+                    let settings = DisplaySettings { k: ToneK::new(k)?, ..*settings };
+                    let (image, _) = render(xyz, &settings);
+                    export_image(&image, &table_file(folder, k), &options(&settings, source, *depth, force))?;
                 }
                 Ok(format!("wrote {} k-table PNGs to {}", SEED_KS.len(), folder.display()))
             }
@@ -85,9 +98,9 @@ impl ExportJob {
     }
 }
 
-/// `folder/k_<k>.png`, k written as the CLI's table does (`k_0.005.png`).
+/// `folder/k_<k>.png`, named as `spectone table` names it.
 pub fn table_file(folder: &Path, k: f64) -> PathBuf {
-    folder.join(format!("k_{k}.png"))
+    k_table_file(folder, &k.to_string(), "png")
 }
 
 fn options(settings: &DisplaySettings, source: &str, depth: BitDepth, force: bool) -> ExportOptions {
@@ -101,12 +114,12 @@ fn options(settings: &DisplaySettings, source: &str, depth: BitDepth, force: boo
 
 /// A running export.
 pub struct RunningExport {
-    result: Receiver<Result<String, String>>,
+    result: Receiver<Result<String, ViewerExportError>>,
 }
 
 impl RunningExport {
     /// Starts `job` on its own thread.
-    pub fn start(job: ExportJob, force: bool) -> Result<Self, String> {
+    pub fn start(job: ExportJob, force: bool) -> Result<Self, ViewerExportError> {
         let (tx, rx) = mpsc::channel();
         std::thread::Builder::new()
             .name("spectone-export".into())
@@ -114,17 +127,17 @@ impl RunningExport {
                 // The UI may have closed; then nobody reads the result.
                 let _ = tx.send(job.run(force));
             })
-            .map_err(|e| format!("cannot start the export: {e}"))?;
+            .map_err(ViewerExportError::Thread)?;
         Ok(Self { result: rx })
     }
 
     /// The result, once finished.
-    pub fn poll(&self) -> Option<Result<String, String>> {
+    pub fn poll(&self) -> Option<Result<String, ViewerExportError>> {
         self.result.try_recv().ok()
     }
 
     /// Waits up to `timeout` for the result (tests).
-    pub fn wait(&self, timeout: Duration) -> Option<Result<String, String>> {
+    pub fn wait(&self, timeout: Duration) -> Option<Result<String, ViewerExportError>> {
         self.result.recv_timeout(timeout).ok()
     }
 }

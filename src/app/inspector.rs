@@ -5,7 +5,6 @@
 use egui::Color32;
 use egui_plot::{Line, Plot, PlotPoints, Points};
 
-use super::chromaticity::xy_of;
 use crate::core::display::{trace_pixel, DisplaySettings, PixelTrace};
 use crate::core::image::{Quantity, XyzImage};
 use crate::core::source::Source;
@@ -28,7 +27,7 @@ impl PixelReport {
     pub fn new(xyz: &XyzImage, at: (usize, usize), settings: &DisplaySettings) -> Option<Self> {
         let p = xyz.pixel(at.0, at.1)?.map(f64::from);
         let trace = trace_pixel(p, settings, &settings.primaries.space());
-        Some(Self { at, xyz: p, xy: xy_of(p), trace })
+        Some(Self { at, xyz: p, xy: crate::core::tonemap::chromaticity(p), trace })
     }
 }
 

@@ -39,10 +39,10 @@ use self::image_texture::ImageTexture;
 use self::messages::Messages;
 use self::state::ViewState;
 use self::ui_state::UiState;
-use self::worker::{Frame, ImageRef, Reply, Request, Worker};
-use crate::core::scene::SeedScene;
+use self::worker::{Frame, Reply, Worker};
+use crate::core::input::Input;
+use crate::core::pipeline::Request;
 use crate::core::source::OpenOptions;
-use crate::core::tonemap::{auto_k, DEFAULT_KEY};
 
 /// Key of the persisted [`ViewState`].
 const STATE_KEY: &str = "spectone view state";
@@ -62,7 +62,7 @@ pub struct SpectoneApp {
     /// The frame on screen (texture pixels, cached XYZ, stats).
     frame: Option<Box<Frame>>,
     /// The image requested (becomes the shown image when its frame arrives).
-    image: ImageRef,
+    image: Input,
     /// How files are opened: `--layer`, `--max-memory`, `--wavelengths` from the command line.
     open_options: OpenOptions,
     last_request: Option<Request>,
@@ -86,7 +86,7 @@ impl SpectoneApp {
         let repaint = ctx.clone();
         let texture = ImageTexture::new(ctx);
         let worker = Worker::spawn(move || repaint.request_repaint(), Some(Arc::clone(&texture)))?;
-        let image = file.map_or(ImageRef::Seed(SeedScene::default()), ImageRef::File);
+        let image = file.map_or_else(Input::default, Input::file);
         Ok(Self {
             state,
             ui: UiState::default(),
@@ -151,14 +151,16 @@ impl SpectoneApp {
         self.ui.status_rect
     }
 
-    fn shown_image(&self) -> Option<&ImageRef> {
-        self.frame.as_ref().map(|f| &f.job.image)
+    fn shown_image(&self) -> Option<&Input> {
+        self.frame.as_ref().map(|f| f.input())
     }
 
     fn submit_if_changed(&mut self) {
+        if let Input::File { options, .. } = &mut self.image {
+            options.clone_from(&self.open_options);
+        }
         let want = Request {
-            image: self.image.clone(),
-            open: self.open_options.clone(),
+            input: self.image.clone(),
             xyz: self.state.xyz_options(),
             settings: self.state.display_settings(),
             exposure_from_file: self.state.exposure_from_file,
@@ -175,20 +177,20 @@ impl SpectoneApp {
                 Reply::Frame(frame) => self.show_frame(frame),
                 Reply::Error { job, message } => {
                     self.ui.error = Some(message);
-                    self.revert_image(&job.image);
+                    self.revert_image(&job.request.input);
                 }
                 Reply::Cancelled(job) => {
-                    self.ui.notice = Some(format!("cancelled loading {}", job.image.name()));
-                    self.revert_image(&job.image);
+                    self.ui.notice = Some(format!("cancelled loading {}", job.request.input));
+                    self.revert_image(&job.request.input);
                 }
             }
         }
     }
 
     /// After a failed or cancelled open, go back to the image on screen (the seed if none).
-    fn revert_image(&mut self, failed: &ImageRef) {
+    fn revert_image(&mut self, failed: &Input) {
         if *failed == self.image {
-            self.image = self.shown_image().cloned().unwrap_or(ImageRef::Seed(SeedScene::default()));
+            self.image = self.shown_image().cloned().unwrap_or_default();
         }
     }
 
@@ -213,14 +215,9 @@ impl SpectoneApp {
         if new_histogram {
             chromaticity::upload(&self.ctx, &mut self.chroma_texture, &frame.chroma);
         }
-        let new_xyz = self.frame.as_ref().is_none_or(|f| !Arc::ptr_eq(&f.xyz, &frame.xyz));
-        if new_xyz {
-            // Once per XYZ, not per frame.
-            self.ui.auto_k = Some(auto_k(&frame.xyz.xyz, DEFAULT_KEY).map_err(|e| e.to_string()));
-        }
-        if self.shown_image() != Some(&frame.job.image) {
+        if self.shown_image() != Some(frame.input()) {
             self.ui.viewer.fit();
-            if let ImageRef::File(path) = &frame.job.image {
+            if let Input::File { path, .. } = frame.input() {
                 self.state.remember_file(path);
             }
             self.ui.error = None;
@@ -230,14 +227,11 @@ impl SpectoneApp {
 
     /// Auto k of the image on screen, as the slider holds it (before exposure).
     fn auto_k(&self) -> Option<f64> {
-        let frame = self.frame.as_ref()?;
-        let k = self.ui.auto_k.as_ref()?.as_ref().ok()?;
-        // Chosen on the exposed image; the slider holds the k before exposure.
-        Some(frame.job.settings.exposure.unscale_k(*k).get())
+        self.frame.as_ref()?.auto_k.as_ref().ok().map(|k| k.get())
     }
 
     fn image_name(&self) -> String {
-        self.shown_image().map_or_else(|| self.image.name(), ImageRef::name)
+        self.shown_image().map_or_else(|| self.image.name(), Input::name)
     }
 
     /// Commands from the input of this frame: keys, a dropped file, a native dialog's answer.

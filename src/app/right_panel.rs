@@ -16,13 +16,13 @@ pub fn show(
     hovered: Option<(usize, usize)>,
     space: &RgbSpace,
 ) {
-    let report = frame.and_then(|f| hovered.and_then(|at| PixelReport::new(&f.xyz.xyz, at, &f.job.settings)));
+    let report = frame.and_then(|f| hovered.and_then(|at| PixelReport::new(&f.xyz.xyz, at, &f.settings)));
     ui.heading("Chromaticity (CIE 1931 xy)");
     if let Some(f) = frame {
         ui.label(format!(
             "{:.1}% of pixels outside the {} triangle (red)",
             100.0 * f.chroma.outside_share(),
-            f.job.settings.primaries
+            f.settings.primaries
         ));
     }
     let histogram = frame.zip(histogram_texture).map(|(f, t)| (&*f.chroma, t));

@@ -8,7 +8,6 @@ use super::files::FileDialogs;
 use super::overlays::ReplaceDialog;
 use super::status::Measured;
 use super::viewer::Viewer;
-use crate::core::tonemap::ToneK;
 
 /// Transient state of the window (never saved).
 #[derive(Default)]
@@ -35,6 +34,4 @@ pub struct UiState {
     pub measured: Measured,
     /// Where the status bar was drawn.
     pub status_rect: Option<egui::Rect>,
-    /// Auto k of the shown image's XYZ, or why it has none.
-    pub auto_k: Option<Result<ToneK, String>>,
 }

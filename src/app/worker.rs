@@ -1,87 +1,45 @@
-//! The conversion worker: a named thread that takes [`Job`]s and sends back [`Reply`]s.
+//! The conversion worker: a named thread around a [`Pipeline`] that takes [`Job`]s and sends
+//! back [`Reply`]s.
 //!
 //! Latest request wins: before working, the thread drains its queue and keeps only the newest
-//! job, so while the k slider is dragged stale requests are dropped, not queued. It caches the
-//! opened source and its XYZ per (image, observer, illuminant); a k, gamut, primaries or transfer
-//! change reruns only the display stages and the packing into texture bytes. Updates of the
-//! image on screen go straight into the image texture ([`ImageTexture`]; egui uploads the delta
-//! with the next frame it paints), so a slider change reaches the texture without waiting for
-//! the UI thread to finish painting the frame it is in. Every reply wakes the UI with `request_repaint`. A panic in the pipeline is caught and reported as an error;
-//! the cache is then dropped so the next job starts clean.
+//! job, so while the k slider is dragged stale requests are dropped, not queued. The pipeline
+//! keeps the stage cache (a k, gamut, primaries or transfer change reruns only the display
+//! stages); the worker adds what a window needs: texture pixels, the chromaticity histogram, auto
+//! k, progress text and cancellation. Updates of the image on screen go straight into the image
+//! texture ([`ImageTexture`]; egui uploads the delta with the next frame it paints), so a slider
+//! change reaches the texture without waiting for the UI thread to finish painting the frame it
+//! is in. Every reply wakes the UI with `request_repaint`. A panic in the pipeline is caught and
+//! reported as an error; the pipeline is then replaced so the next job starts clean.
 
 use std::ops::ControlFlow;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use super::chromaticity::ChromaHistogram;
 use super::image_texture::ImageTexture;
+use crate::core::chromaticity::ChromaHistogram;
 use crate::core::display::{DisplaySettings, DisplayStats};
 use crate::core::exposure::Exposure;
-use crate::core::exr::ExrError;
-use crate::core::pipeline::{compute_xyz, XyzOptions, XyzStage};
-use crate::core::scene::SeedScene;
-use crate::core::source::{OpenOptions, Opened, Source, SourceError};
-use crate::core::texture::render_rgba8;
+use crate::core::input::Input;
+use crate::core::pipeline::{Pipeline, PipelineError, Progress, Request, XyzStage};
+use crate::core::source::Source;
+use crate::core::tonemap::{ToneError, ToneK, DEFAULT_KEY};
 
 /// Colour of pixels whose XYZ is not finite (NaN/∞ input): magenta, never a plausible colour.
 pub const NONFINITE_MARKER: [u8; 3] = [255, 0, 255];
 
-/// Which image to show.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum ImageRef {
-    /// The built-in scene.
-    Seed(SeedScene),
-    /// A file on disk.
-    File(PathBuf),
-}
-
-impl ImageRef {
-    /// A name for the window, messages and PNG metadata (same wording as the CLI).
-    pub fn name(&self) -> String {
-        match self {
-            ImageRef::Seed(s) => format!("seed scene {}x{}", s.width, s.height),
-            ImageRef::File(p) => p.display().to_string(),
-        }
-    }
-}
-
-/// One request: show `image` with these options.
+/// One request, numbered.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Job {
     /// Increasing id; replies carry it.
     pub id: u64,
-    /// The image.
-    pub image: ImageRef,
-    /// How to open a file (layer, memory limit, `.npy` wavelengths).
-    pub open: OpenOptions,
-    /// Options that decide XYZ.
-    pub xyz: XyzOptions,
-    /// The display stages' settings (in a frame: the ones used, with the file's exposure).
-    pub settings: DisplaySettings,
-    /// Replace `settings.exposure` by the file's `EV`.
-    pub exposure_from_file: bool,
+    /// What the UI asked for.
+    pub request: Request,
     /// When the UI asked (for the change-to-texture latency).
     pub requested: Instant,
-}
-
-/// What the UI asks for; equal requests need no new job.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Request {
-    /// The image.
-    pub image: ImageRef,
-    /// How to open a file (layer, memory limit, `.npy` wavelengths).
-    pub open: OpenOptions,
-    /// Options that decide XYZ.
-    pub xyz: XyzOptions,
-    /// The display stages' settings.
-    pub settings: DisplaySettings,
-    /// Replace `settings.exposure` by the file's `EV`.
-    pub exposure_from_file: bool,
 }
 
 /// How long each stage of one frame took.
@@ -91,7 +49,7 @@ pub struct Timings {
     pub integrate: Option<Duration>,
     /// Tone map + matrix + gamut + transfer.
     pub display: Duration,
-    /// Packing into RGBA texture bytes.
+    /// Packing into the texture's pixel type.
     pub pack: Duration,
     /// Setting the texture, when the worker did (`None`: a new image's first frame, which the UI
     /// sets while fitting the view, or a worker without a texture, as in tests).
@@ -100,14 +58,16 @@ pub struct Timings {
     pub latency: Duration,
 }
 
-/// A converted image, ready to upload.
+/// A converted image, ready to upload, with the whole-image facts the panels show.
 #[derive(Debug, Clone)]
 pub struct Frame {
     /// The job this answers.
     pub job: Job,
+    /// The display settings used (with the file's exposure when the request asked for it).
+    pub settings: DisplaySettings,
     /// Texture pixels (shared with the texture itself).
     pub texture: Arc<egui::ColorImage>,
-    /// Cached XYZ, for the inspector and auto k.
+    /// Cached XYZ, for the inspector.
     pub xyz: Arc<XyzStage>,
     /// The opened source, for the inspector's spectrum.
     pub source: Arc<Source>,
@@ -115,10 +75,20 @@ pub struct Frame {
     pub file_exposure: Exposure,
     /// Chromaticities of the image against the current primaries.
     pub chroma: Arc<ChromaHistogram>,
+    /// k that maps the log-average luminance of the exposed image to the default key (as the
+    /// slider holds it, before exposure), or why the image has none.
+    pub auto_k: Result<ToneK, ToneError>,
     /// Counts from the display stages.
     pub stats: DisplayStats,
     /// Stage times.
     pub timings: Timings,
+}
+
+impl Frame {
+    /// The image shown.
+    pub fn input(&self) -> &Input {
+        &self.job.request.input
+    }
 }
 
 /// What the worker sends back.
@@ -175,14 +145,17 @@ pub struct Worker {
 impl Worker {
     /// Starts the thread; `repaint` is called after every reply and progress change. Updates of
     /// the image on screen are written into `texture` when given.
-    pub fn spawn(repaint: impl Fn() + Send + 'static, texture: Option<Arc<ImageTexture>>) -> std::io::Result<Self> {
+    pub fn spawn(
+        repaint: impl Fn() + Send + Sync + 'static,
+        texture: Option<Arc<ImageTexture>>,
+    ) -> std::io::Result<Self> {
         let (job_tx, job_rx) = mpsc::channel();
         let (reply_tx, reply_rx) = mpsc::channel();
         let shared = Arc::new(Shared::default());
         let thread_shared = Arc::clone(&shared);
         let thread = std::thread::Builder::new()
             .name("spectone-worker".into())
-            .spawn(move || run(&job_rx, &reply_tx, &thread_shared, &repaint, texture))?;
+            .spawn(move || run(&job_rx, &reply_tx, thread_shared, Arc::new(repaint), texture))?;
         Ok(Self {
             jobs: Some(job_tx),
             replies: reply_rx,
@@ -197,8 +170,7 @@ impl Worker {
     /// Sends a request; any older request not yet started is dropped by the worker.
     pub fn submit(&mut self, request: Request) -> u64 {
         self.next_id += 1;
-        let Request { image, open, xyz, settings, exposure_from_file } = request;
-        let job = Job { id: self.next_id, image, open, xyz, settings, exposure_from_file, requested: Instant::now() };
+        let job = Job { id: self.next_id, request, requested: Instant::now() };
         self.shared.cancel.store(false, Ordering::SeqCst);
         let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
         if sent {
@@ -272,40 +244,30 @@ impl Drop for Worker {
     }
 }
 
-/// The cache the thread keeps between jobs.
-#[derive(Default)]
-struct Cache {
-    source: Option<(ImageRef, OpenOptions, Arc<Source>, Exposure)>,
-    xyz: Option<(ImageRef, XyzOptions, Arc<XyzStage>)>,
-    chroma: Option<(ImageRef, XyzOptions, crate::core::colorspace::Primaries, Arc<ChromaHistogram>)>,
-    /// The image of the last frame made.
-    last_frame: Option<ImageRef>,
-}
-
-/// Stops a job when the user pressed cancel.
-struct Cancelled;
-
+/// The worker thread's loop: newest job first, one reply per job.
 fn run(
     jobs: &Receiver<Job>,
     replies: &Sender<Reply>,
-    shared: &Shared,
-    repaint: &dyn Fn(),
+    shared: Arc<Shared>,
+    repaint: Arc<dyn Fn() + Send + Sync>,
     texture: Option<Arc<ImageTexture>>,
 ) {
-    let mut cache = Cache::default();
+    let mut pipeline = new_pipeline(&shared, &repaint);
+    let mut on_screen: Option<Input> = None;
     while let Ok(mut job) = jobs.recv() {
         // Latest request wins: skip everything that queued up behind this one.
         while let Ok(newer) = jobs.try_recv() {
             job = newer;
         }
-        let outcome = catch_unwind(AssertUnwindSafe(|| process(&job, &mut cache, shared, repaint, texture.as_deref())));
+        let outcome =
+            catch_unwind(AssertUnwindSafe(|| process(&job, &mut pipeline, texture.as_deref(), &mut on_screen)));
         shared.set_progress(None);
         let reply = match outcome {
             Ok(Ok(frame)) => Reply::Frame(Box::new(frame)),
-            Ok(Err(JobError::Cancelled(Cancelled))) => Reply::Cancelled(job),
-            Ok(Err(JobError::Failed(message))) => Reply::Error { job, message },
+            Ok(Err(PipelineError::Cancelled)) => Reply::Cancelled(job),
+            Ok(Err(e)) => Reply::Error { job, message: e.to_string() },
             Err(panic) => {
-                cache = Cache::default();
+                pipeline = new_pipeline(&shared, &repaint);
                 let what = panic
                     .downcast_ref::<&str>()
                     .map(|s| s.to_string())
@@ -321,127 +283,85 @@ fn run(
     }
 }
 
-enum JobError {
-    Cancelled(Cancelled),
-    Failed(String),
+/// A pipeline that shows its stage as progress text and stops when the user cancels.
+fn new_pipeline(shared: &Arc<Shared>, repaint: &Arc<dyn Fn() + Send + Sync>) -> Pipeline {
+    let (shared, repaint) = (Arc::clone(shared), Arc::clone(repaint));
+    Pipeline::with_progress(Box::new(move |progress| {
+        if shared.cancel.load(Ordering::SeqCst) {
+            return ControlFlow::Break(());
+        }
+        let what = match progress {
+            Progress::Opening(input) => format!("opening {input}"),
+            Progress::Reading(input, fraction) => format!("reading {input}: {:.0}%", 100.0 * fraction),
+            Progress::Integrating(options) => format!("computing XYZ ({})", options.observer.label()),
+            Progress::Displaying => return ControlFlow::Continue(()),
+        };
+        shared.set_progress(Some(what));
+        repaint();
+        ControlFlow::Continue(())
+    }))
 }
 
+/// Runs one job: the texture first (straight into the texture for an image already on screen),
+/// then the histogram and auto k, both cached by the pipeline.
 fn process(
     job: &Job,
-    cache: &mut Cache,
-    shared: &Shared,
-    repaint: &dyn Fn(),
+    pipeline: &mut Pipeline,
     texture: Option<&ImageTexture>,
-) -> Result<Frame, JobError> {
-    let checkpoint = |what: Option<String>| {
-        if shared.cancel.load(Ordering::SeqCst) {
-            return Err(JobError::Cancelled(Cancelled));
-        }
-        if what.is_some() {
-            shared.set_progress(what);
-            repaint();
-        }
-        Ok(())
-    };
-    let mut integrate = None;
-    let (source, file_exposure) = match &cache.source {
-        Some((image, open, source, exposure)) if *image == job.image && *open == job.open => {
-            (Arc::clone(source), *exposure)
-        }
-        _ => {
-            checkpoint(Some(format!("opening {}", job.image.name())))?;
-            let t = Instant::now();
-            let opened = match &job.image {
-                ImageRef::Seed(scene) => Opened { source: Source::Seed(*scene), exposure: Exposure::NONE },
-                ImageRef::File(path) => {
-                    // Progress and cancel inside the read, not only between stages.
-                    let mut on_progress = |fraction: f64| {
-                        let what = format!("reading {}: {:.0}%", job.image.name(), 100.0 * fraction);
-                        match checkpoint(Some(what)) {
-                            Ok(()) => ControlFlow::Continue(()),
-                            Err(_) => ControlFlow::Break(()),
-                        }
-                    };
-                    match Opened::open(path, &job.open, &mut on_progress) {
-                        Ok(opened) => opened,
-                        Err(SourceError::Exr(ExrError::Cancelled { .. })) => {
-                            return Err(JobError::Cancelled(Cancelled))
-                        }
-                        Err(e) => return Err(JobError::Failed(e.to_string())),
-                    }
-                }
-            };
-            integrate = Some(t.elapsed());
-            let source = Arc::new(opened.source);
-            cache.source = Some((job.image.clone(), job.open.clone(), Arc::clone(&source), opened.exposure));
-            (source, opened.exposure)
-        }
-    };
-    let mut job = job.clone();
-    if job.exposure_from_file {
-        job.settings.exposure = file_exposure;
-    }
-    let xyz = match &cache.xyz {
-        Some((image, options, xyz)) if *image == job.image && *options == job.xyz => Arc::clone(xyz),
-        _ => {
-            checkpoint(Some(format!("computing XYZ ({})", job.xyz.observer.label())))?;
-            let t = Instant::now();
-            let xyz = Arc::new(compute_xyz(&source, &job.xyz).map_err(JobError::Failed)?);
-            integrate = Some(integrate.unwrap_or_default() + t.elapsed());
-            cache.xyz = Some((job.image.clone(), job.xyz.clone(), Arc::clone(&xyz)));
-            xyz
-        }
-    };
-    checkpoint(None)?;
-    // The fused slider path: cached XYZ straight to RGBA8 (byte-identical to the staged render).
+    on_screen: &mut Option<Input>,
+) -> Result<Frame, PipelineError> {
+    let request = &job.request;
+    let frame = pipeline.texture(request, NONFINITE_MARKER)?;
     let t = Instant::now();
-    let (rgba, stats) = render_rgba8(&xyz.xyz, &job.settings, NONFINITE_MARKER);
-    let display = t.elapsed();
-    let t = Instant::now();
-    let image = Arc::new(egui::ColorImage::from_rgba_unmultiplied([xyz.xyz.width(), xyz.xyz.height()], &rgba));
+    let rgba = &frame.image;
+    let image = Arc::new(egui::ColorImage::from_rgba_unmultiplied([rgba.width, rgba.height], &rgba.bytes));
     let pack = t.elapsed();
     // An update of the image on screen goes straight into the texture; a new image's first frame
     // is left to the UI, which fits the view to it in the same frame.
     let t = Instant::now();
-    let same_image = cache.last_frame.as_ref() == Some(&job.image);
+    let same_image = on_screen.as_ref() == Some(&request.input);
     let uploaded = same_image && texture.is_some_and(|texture| texture.set_if_newer(job.id, &image));
     let upload = uploaded.then(|| t.elapsed());
     let latency = job.requested.elapsed();
-    cache.last_frame = Some(job.image.clone());
-    let chroma = match &cache.chroma {
-        Some((image, options, primaries, chroma))
-            if *image == job.image && *options == job.xyz && *primaries == job.settings.primaries =>
-        {
-            Arc::clone(chroma)
-        }
-        _ => {
-            let chroma = Arc::new(ChromaHistogram::compute(&xyz.xyz, &job.settings.primaries.space()));
-            cache.chroma = Some((job.image.clone(), job.xyz.clone(), job.settings.primaries, Arc::clone(&chroma)));
-            chroma
-        }
+    *on_screen = Some(request.input.clone());
+    let chroma = pipeline.chromaticity(&request.input, &request.xyz, frame.settings.primaries)?;
+    let auto_k = match pipeline.auto_k(&request.input, &request.xyz, DEFAULT_KEY, frame.settings.exposure) {
+        Ok(k) => Ok(k),
+        Err(PipelineError::Tone(e)) => Err(e),
+        Err(e) => return Err(e),
     };
-    let timings = Timings { integrate, display, pack, upload, latency };
-    Ok(Frame { job, texture: image, xyz, source, file_exposure, chroma, stats, timings })
+    let timings = Timings { integrate: frame.before_display(), display: frame.display.duration, pack, upload, latency };
+    Ok(Frame {
+        job: job.clone(),
+        settings: frame.settings,
+        texture: image,
+        xyz: frame.xyz,
+        source: frame.source,
+        file_exposure: frame.file_exposure,
+        chroma,
+        auto_k,
+        stats: frame.stats,
+        timings,
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    use crate::core::exposure::Exposure;
-
-    use crate::core::tonemap::ToneK;
+    use crate::core::pipeline::XyzOptions;
+    use crate::core::scene::SeedScene;
 
     fn settings(k: f64) -> DisplaySettings {
         DisplaySettings::seed_page(ToneK::new(k).unwrap())
     }
 
-    fn request(image: ImageRef, settings: DisplaySettings) -> Request {
-        Request { image, open: OpenOptions::default(), xyz: XyzOptions::default(), settings, exposure_from_file: true }
+    fn request(input: Input, settings: DisplaySettings) -> Request {
+        Request { input, xyz: XyzOptions::default(), settings, exposure_from_file: true }
     }
 
-    fn seed(w: usize, h: usize) -> ImageRef {
-        ImageRef::Seed(SeedScene { width: w, height: h })
+    fn seed(width: usize, height: usize) -> Input {
+        Input::Seed { size: SeedScene { width, height } }
     }
 
     #[test]
@@ -458,7 +378,7 @@ mod tests {
         assert!(replies.len() < ids.len(), "stale requests are dropped: {} replies for 50 jobs", replies.len());
         let Some(Reply::Frame(last)) = replies.last() else { panic!("a frame") };
         assert_eq!(last.job.id, *ids.last().unwrap());
-        assert_eq!(last.job.settings.k.get(), 50.0);
+        assert_eq!(last.settings.k.get(), 50.0);
         assert_eq!(last.timings.integrate, None, "a k change reuses the cached XYZ");
         assert!(Arc::ptr_eq(&last.xyz, &frame.xyz));
         assert_eq!(worker.busy_since(), None);
@@ -496,16 +416,16 @@ mod tests {
         Image::from_layer(layer).write().to_file(&path).unwrap();
 
         let mut worker = Worker::spawn(|| {}, None).unwrap();
-        let image = ImageRef::File(path);
+        let image = Input::file(path);
         let typed = DisplaySettings { exposure: Exposure::new(-1.0).unwrap(), ..settings(1e-3) };
         worker.submit(request(image.clone(), typed));
         let reply = worker.wait(Duration::from_secs(60)).pop();
         let Some(Reply::Frame(from_file)) = reply else { panic!("a frame, got {reply:?}") };
         assert_eq!(from_file.file_exposure.stops(), 3.0);
-        assert_eq!(from_file.job.settings.exposure.stops(), 3.0, "the file's EV replaces the typed one");
+        assert_eq!(from_file.settings.exposure.stops(), 3.0, "the file's EV replaces the typed one");
         worker.submit(Request { exposure_from_file: false, ..request(image, typed) });
         let Some(Reply::Frame(own)) = worker.wait(Duration::from_secs(60)).pop() else { panic!("a frame") };
-        assert_eq!(own.job.settings.exposure.stops(), -1.0);
+        assert_eq!(own.settings.exposure.stops(), -1.0);
         // 16× less light on screen: the exposed pixel is darker.
         assert!(own.texture.pixels[0].g() < from_file.texture.pixels[0].g());
     }
@@ -513,7 +433,7 @@ mod tests {
     #[test]
     fn a_bad_file_is_an_error_naming_it() {
         let mut worker = Worker::spawn(|| {}, None).unwrap();
-        worker.submit(request(ImageRef::File("/nonexistent/x.tiff".into()), settings(1.0)));
+        worker.submit(request(Input::file("/nonexistent/x.tiff"), settings(1.0)));
         match worker.wait(Duration::from_secs(60)).last() {
             Some(Reply::Error { message, .. }) => assert!(message.contains("/nonexistent/x.tiff"), "{message}"),
             other => panic!("expected an error reply, got {other:?}"),

@@ -14,8 +14,8 @@ use thiserror::Error;
 
 use super::cmf::Cmf;
 use super::image::{Quantity, SpectralImage, XyzImage};
-use super::spectrum::{integrate_product, PiecewiseLinear};
 use super::method::IntegrationMethod;
+use super::spectrum::{integrate_product, PiecewiseLinear};
 use super::xyz::{integrate, SampleReport};
 
 /// Why a bispectral image was refused.

@@ -266,7 +266,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("b.png");
         let result = write_atomically(&path, false, |_| Err(EncodeError::TooLarge(1 << 40)));
-        assert_eq!(result.unwrap_err().to_string(), format!("cannot encode {}: image dimension 1099511627776 is too large for the format", path.display()));
+        assert_eq!(
+            result.unwrap_err().to_string(),
+            format!("cannot encode {}: image dimension 1099511627776 is too large for the format", path.display())
+        );
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     }
 

@@ -6,8 +6,8 @@
 
 pub mod bins;
 pub mod bispectral;
-pub mod chromaticity;
 mod choice;
+pub mod chromaticity;
 pub mod cmf;
 pub mod colorspace;
 pub mod delta_e;

@@ -11,7 +11,7 @@ use thiserror::Error;
 use super::image::XyzImage;
 
 /// Why a k value was refused.
-#[derive(Debug, Error, PartialEq)]
+#[derive(Debug, Clone, Error, PartialEq)]
 pub enum ToneError {
     /// k must be a positive, finite number.
     #[error("k must be a positive finite number, got {0}")]

@@ -237,8 +237,7 @@ mod tests {
         let bins = Bins::new(vec![Bin { lo: 500.0, hi: 510.0 }, Bin { lo: 510.0, hi: 520.0 }]).unwrap();
         let data = vec![1.0, f32::NAN, 1.0, -1.0, f32::NEG_INFINITY, 0.0];
         let img = SpectralImage::new(3, 1, bins, Quantity::Radiance, data).unwrap();
-        let (xyz, report) =
-            integrate_with(&img, &exact(&img), Accumulation::F32);
+        let (xyz, report) = integrate_with(&img, &exact(&img), Accumulation::F32);
         assert!(xyz.pixel(0, 0).unwrap()[0].is_nan() && xyz.pixel(2, 0).unwrap()[2].is_nan());
         assert_eq!(report, SampleReport { nonfinite_pixels: 2, negative_samples: 2 }, "−1 and −∞ are negative");
     }

@@ -21,7 +21,7 @@ use std::time::{Duration, Instant};
 
 use thiserror::Error;
 
-pub use self::stages::{compute_xyz, light_for, render_timed, StageTime, XyzError, XyzOptions, XyzStage};
+pub use self::stages::{compute_xyz, light_for, StageTime, XyzError, XyzOptions, XyzStage};
 use super::chromaticity::ChromaHistogram;
 use super::colorspace::Primaries;
 use super::display::{DisplayImage, DisplaySettings, DisplayStats};
@@ -310,7 +310,11 @@ impl Pipeline {
     }
 
     /// XYZ of the cached source with `options`, integrating unless cached.
-    fn ensure_xyz(&mut self, options: &XyzOptions, stages: &mut Vec<StageTime>) -> Result<Arc<XyzStage>, PipelineError> {
+    fn ensure_xyz(
+        &mut self,
+        options: &XyzOptions,
+        stages: &mut Vec<StageTime>,
+    ) -> Result<Arc<XyzStage>, PipelineError> {
         if let Some((cached, xyz)) = &self.xyz {
             if cached == options {
                 return Ok(Arc::clone(xyz));

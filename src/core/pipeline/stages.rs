@@ -7,7 +7,7 @@ use thiserror::Error;
 
 use crate::core::bispectral::integrate_bispectral;
 use crate::core::cmf::Observer;
-use crate::core::display::{render, DisplayImage, DisplaySettings, DisplayStats};
+use crate::core::display::DisplaySettings;
 use crate::core::exposure::Exposure;
 use crate::core::illuminant::Illuminant;
 use crate::core::image::{Quantity, SpectralImage, XyzImage};
@@ -177,13 +177,6 @@ pub fn light_for(image: &SpectralImage, illuminant: &Illuminant) -> Result<Optio
 
 fn spectrum_of(illuminant: &Illuminant) -> Result<PiecewiseLinear, XyzError> {
     illuminant.spectrum().map_err(XyzError::Illuminant)
-}
-
-/// Runs the display stages on cached XYZ and times them.
-pub fn render_timed(xyz: &XyzImage, settings: &DisplaySettings) -> (DisplayImage, DisplayStats, StageTime) {
-    let t = Instant::now();
-    let (image, stats) = render(xyz, settings);
-    (image, stats, StageTime { stage: display_stage_name(settings), duration: t.elapsed() })
 }
 
 /// What the display stages do with `settings`, e.g. "tone (k = 1) + matrix (seed) + …".
