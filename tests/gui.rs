@@ -15,9 +15,9 @@ use std::path::{Path, PathBuf};
 use egui::accesskit::Toggled;
 use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::Harness;
-use spectone::app::controls::{EXPOSURE_FIELD, K_FIELD, K_SLIDER};
+use spectone::app::controls::{AUTO_K_FOR_FILES, EXPOSURE_FIELD, K_AUTO_TEXT, K_FIELD, K_SLIDER};
 use spectone::app::state::{mapping_strategies, GamutMode, ViewState};
-use spectone::app::{Command, SpectoneApp};
+use spectone::app::{Command, SpectoneApp, STATE_KEY};
 use spectone::core::cmf::Observer;
 use spectone::core::colorspace::{Primaries, SEED_RGB_FROM_XYZ};
 use spectone::core::display::trace_pixel;
@@ -190,21 +190,84 @@ fn a_numpy_cube_opens_with_the_wavelengths_given_on_the_command_line() {
 
 const CORNELL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/samples/cornell_box_31.exr");
 
+/// Mean of the R, G and B code values of a texture.
+fn mean_code(img: &egui::ColorImage) -> f64 {
+    let sum: f64 = img.pixels.iter().map(|c| f64::from(c.r()) + f64::from(c.g()) + f64::from(c.b())).sum();
+    sum / (3.0 * img.pixels.len() as f64)
+}
+
+fn open_cornell(state: ViewState) -> Harness<'static, SpectoneApp> {
+    harness_of(|ctx| SpectoneApp::with_state(ctx, state, Some(CORNELL.into())).expect("worker starts"))
+}
+
 #[test]
-fn a_sample_exr_opens_from_the_command_line_and_auto_k_extends_the_slider() {
-    let mut harness = harness_of(|ctx| {
-        SpectoneApp::with_state(ctx, ViewState::default(), Some(CORNELL.into())).expect("worker starts")
-    });
+fn a_sample_exr_opens_at_auto_k_and_the_slider_fixes_k() {
+    let mut harness = open_cornell(ViewState::default());
     assert_eq!(shown_error(&harness), None);
     assert!(harness.query_by_label(CORNELL).is_some(), "the menu bar names the file on screen");
     assert_eq!(texture(&harness).size, [256, 256], "assets/samples/README.md: 256×256, 31 bands");
     assert!(harness.query_by_label_contains("31 bands").is_some(), "status bar shows the bands");
-    harness.get_by_label("auto").click();
-    settle(&mut harness);
-    let auto = shown_k(&harness);
+
+    // Opened at auto k: the field says so, the k picked is shown, and the image is neither
+    // washed out (k = 1 on Y ≈ 1e4 puts nearly every code at 255) nor black.
+    assert_eq!(harness.get_by_label(K_FIELD).value().as_deref(), Some(K_AUTO_TEXT));
+    let picked = harness.query_by_label_contains("auto picked k = ").expect("the auto k is shown");
+    let auto: f64 = picked.value().unwrap().trim_start_matches("auto picked k = ").parse().unwrap();
     assert!(auto < 0.001, "radiance ×683 needs a small k, got {auto}");
+    let mean = mean_code(&texture(&harness));
+    assert!((40.0..215.0).contains(&mean), "mean code value {mean:.1} at auto k");
     assert_eq!(spectone::app::controls::k_range(Some(auto)).0, auto / 2.0);
     assert_eq!(harness.state().view_state().recent.first().map(PathBuf::as_path), Some(Path::new(CORNELL)));
+
+    // The slider fixes k.
+    harness.get_by_label(K_SLIDER).set_value_accesskit(0.01);
+    settle(&mut harness);
+    assert_eq!(shown_k(&harness), 0.01);
+    assert!(harness.query_by_label_contains("auto picked k = ").is_none(), "fixed k: no auto k shown");
+    assert!(mean_code(&texture(&harness)) > mean, "a larger k is brighter");
+
+    // The auto button goes back to it; the seed scene opens at the page's k = 1.
+    harness.get_by_label("auto").click();
+    settle(&mut harness);
+    assert_eq!(harness.get_by_label(K_FIELD).value().as_deref(), Some(K_AUTO_TEXT));
+    assert_eq!(mean_code(&texture(&harness)), mean, "the same auto k again");
+    harness.get_by_label("Seed scene").click();
+    settle(&mut harness);
+    assert_eq!(shown_k(&harness), 1.0);
+    assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(1.0));
+}
+
+#[test]
+fn the_preference_for_auto_k_is_saved_and_fixed_k_opens_files_at_the_current_k() {
+    let mut harness = harness_with(ViewState { k: k(0.1), ..ViewState::default() });
+    assert_eq!(shown_k(&harness), 0.1, "the seed scene starts at the saved k, not at auto");
+    harness.get_by_label(AUTO_K_FOR_FILES).click();
+    harness.run();
+    let mut storage = MemoryStorage::default();
+    eframe::App::save(harness.state_mut(), &mut storage);
+    let saved: ViewState = eframe::get_value(&storage, STATE_KEY).expect("the state is saved");
+    assert!(!saved.auto_k_for_files, "the preference is persisted");
+
+    let harness = open_cornell(saved);
+    assert_eq!(shown_k(&harness), 0.1, "fixed: the file opens at the current k");
+    assert!(harness.query_by_label_contains("auto picked k = ").is_none());
+}
+
+/// eframe's storage in memory (eframe keeps its own behind the `persistence` feature's file).
+#[derive(Default)]
+struct MemoryStorage(std::collections::HashMap<String, String>);
+
+impl eframe::Storage for MemoryStorage {
+    fn get_string(&self, key: &str) -> Option<String> {
+        self.0.get(key).cloned()
+    }
+    fn set_string(&mut self, key: &str, value: String) {
+        self.0.insert(key.to_string(), value);
+    }
+    fn remove_string(&mut self, key: &str) {
+        self.0.remove(key);
+    }
+    fn flush(&mut self) {}
 }
 
 #[test]

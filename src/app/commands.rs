@@ -8,7 +8,7 @@ use std::sync::Arc;
 use super::export::{ExportJob, RunningExport, ViewerExportError};
 use super::files::Purpose;
 use super::overlays::ReplaceDialog;
-use super::state::{mapping_strategies, GamutMode, ViewState};
+use super::state::{mapping_strategies, seed_scene_k, GamutMode, ViewState};
 use super::SpectoneApp;
 use crate::core::input::Input;
 
@@ -63,9 +63,15 @@ impl SpectoneApp {
             }
             Command::Open(path) => {
                 self.ui.notice = None;
+                self.ui.open_at_auto = self.state.auto_k_for_files;
                 self.image = Input::file(path);
             }
-            Command::OpenSeed => self.image = Input::default(),
+            Command::OpenSeed => {
+                self.ui.k_auto = false;
+                self.ui.open_at_auto = false;
+                self.state.k = seed_scene_k();
+                self.image = Input::default();
+            }
             Command::ExportDialog => {
                 let name = self.suggested_png();
                 self.ui.files.ask(Purpose::ExportPng, self.state.last_folder.clone(), name);
@@ -98,6 +104,7 @@ impl SpectoneApp {
             Command::ResetSettings => {
                 let recent = std::mem::take(&mut self.state.recent);
                 self.state = ViewState { recent, ..ViewState::default() };
+                self.ui.k_auto = false;
             }
             Command::Fit => self.ui.viewer.fit(),
             Command::ActualSize => {
@@ -117,9 +124,13 @@ impl SpectoneApp {
         }
     }
 
+    /// k follows the image's auto k from now on (until the user fixes one).
     fn apply_auto_k(&mut self) {
         match self.frame.as_ref().map(|f| &f.auto_k) {
-            Some(Ok(k)) => self.state.k = *k,
+            Some(Ok(k)) => {
+                self.state.k = *k;
+                self.ui.k_auto = true;
+            }
             Some(Err(e)) => self.ui.error = Some(e.to_string()),
             None => {}
         }

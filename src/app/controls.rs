@@ -28,6 +28,11 @@ pub const K_SLIDER: &str = "k (log scale)";
 /// Accessible label of the typed k field.
 pub const K_FIELD: &str = "k value";
 
+/// What the typed k field says while k follows the image's auto k (typing it picks auto k).
+pub const K_AUTO_TEXT: &str = "auto";
+/// Accessible label of the checkbox that makes newly opened files start at auto k.
+pub const AUTO_K_FOR_FILES: &str = "open files at auto k";
+
 /// Label of the exposure field (unique, for tests and screen readers).
 pub const EXPOSURE_FIELD: &str = "exposure";
 
@@ -47,14 +52,16 @@ pub fn k_range(auto: Option<f64>) -> (f64, f64) {
 pub struct Controls {
     k_text: String,
     k_text_error: Option<String>,
-    /// The k the text was last synchronised with.
-    k_shown: Option<ToneK>,
+    /// The k (and whether it was auto) the text was last synchronised with.
+    k_shown: Option<(ToneK, bool)>,
 }
 
 /// What the panel needs to know about the current image.
 pub struct ImageFacts {
     /// The image's auto k, when it has one.
     pub auto_k: Option<f64>,
+    /// Whether k follows the auto k (else the user fixed it).
+    pub k_auto: bool,
     /// Whether the image is a reflectance cube (so the illuminant matters).
     pub reflective: bool,
     /// Whether the image is a binned spectrum (so the integration method matters).
@@ -69,10 +76,11 @@ pub struct ImageFacts {
 
 impl ImageFacts {
     /// The facts of the frame on screen; `auto_k` is its auto k before exposure.
-    pub fn of(frame: Option<&Frame>, auto_k: Option<f64>) -> Self {
+    pub fn of(frame: Option<&Frame>, auto_k: Option<f64>, k_auto: bool) -> Self {
         let source = frame.map(|f| &*f.source);
         Self {
             auto_k,
+            k_auto,
             reflective: source.is_some_and(|s| match s {
                 Source::Spectral(s) => s.quantity() == Quantity::Reflectance,
                 Source::Bispectral(_) => true,
@@ -93,7 +101,9 @@ impl Controls {
         ui.heading("Tone map");
         k_slider(ui, state, facts.auto_k);
         seed_k_buttons(ui, state);
-        commands.extend(self.k_field_row(ui, state, facts.auto_k));
+        commands.extend(self.k_field_row(ui, state, facts));
+        ui.checkbox(&mut state.auto_k_for_files, AUTO_K_FOR_FILES)
+            .on_hover_text("a newly opened file starts at its auto k; the seed scene always opens at k = 1");
         exposure_row(ui, state, facts.file_exposure);
         ui.separator();
         ui.heading("Gamut");
@@ -108,27 +118,33 @@ impl Controls {
         commands
     }
 
-    /// The typed k (applied when the field loses focus), its error, and the auto button.
-    fn k_field_row(&mut self, ui: &mut egui::Ui, state: &mut ViewState, auto_k: Option<f64>) -> Option<Command> {
+    /// The typed k (applied when the field loses focus; `auto` picks auto k), its error, the auto
+    /// button, and, while k follows auto, the k it picked.
+    fn k_field_row(&mut self, ui: &mut egui::Ui, state: &mut ViewState, facts: &ImageFacts) -> Option<Command> {
         let mut command = None;
         ui.horizontal(|ui| {
-            if self.k_shown != Some(state.k) && !ui.memory(|m| m.has_focus(egui::Id::unique(K_FIELD))) {
-                self.k_text = format!("{}", state.k);
-                self.k_shown = Some(state.k);
+            let shown = (state.k, facts.k_auto);
+            if self.k_shown != Some(shown) && !ui.memory(|m| m.has_focus(egui::Id::unique(K_FIELD))) {
+                self.k_text = if facts.k_auto { K_AUTO_TEXT.to_string() } else { format!("{}", state.k) };
+                self.k_shown = Some(shown);
             }
             let field = egui::TextEdit::singleline(&mut self.k_text).id(egui::Id::unique(K_FIELD)).desired_width(90.0);
             let r = ui.add(field).labelled_by(ui.label(K_FIELD).id);
             if r.lost_focus() {
                 match parse_k(&self.k_text) {
-                    Ok(k) => {
+                    Ok(Some(k)) => {
                         state.k = k;
+                        self.k_text_error = None;
+                    }
+                    Ok(None) => {
+                        command = Some(Command::AutoK);
                         self.k_text_error = None;
                     }
                     Err(e) => self.k_text_error = Some(format!("`{}`: {e}", self.k_text.trim())),
                 }
             }
-            let auto = ui.add_enabled(auto_k.is_some(), egui::Button::new("auto"));
-            let auto = match auto_k {
+            let auto = ui.add_enabled(facts.auto_k.is_some(), egui::Button::new("auto").selected(facts.k_auto));
+            let auto = match facts.auto_k {
                 Some(a) => auto.on_hover_text(format!("k = 0.18 / log-average luminance = {a:.4e} (Reinhard 2002)")),
                 None => auto.on_disabled_hover_text("this image has no positive luminance"),
             };
@@ -136,6 +152,9 @@ impl Controls {
                 command = Some(Command::AutoK);
             }
         });
+        if let (true, Some(a)) = (facts.k_auto, facts.auto_k) {
+            ui.label(format!("auto picked k = {}", ToneK::new(a).map_or(format!("{a:e}"), |k| k.to_string())));
+        }
         if let Some(e) = &self.k_text_error {
             ui.colored_label(ui.visuals().error_fg_color, e);
         }
@@ -143,9 +162,14 @@ impl Controls {
     }
 }
 
-fn parse_k(text: &str) -> Result<ToneK, String> {
-    let v = text.trim().parse::<f64>().map_err(|e| e.to_string())?;
-    ToneK::new(v).map_err(|e| e.to_string())
+/// A typed k: `Some(k)`, or `None` for `auto`.
+fn parse_k(text: &str) -> Result<Option<ToneK>, String> {
+    let text = text.trim();
+    if text.eq_ignore_ascii_case(K_AUTO_TEXT) {
+        return Ok(None);
+    }
+    let v = text.parse::<f64>().map_err(|e| e.to_string())?;
+    ToneK::new(v).map(Some).map_err(|e| e.to_string())
 }
 
 /// The log slider over [`k_range`].

@@ -45,7 +45,7 @@ use crate::core::pipeline::Request;
 use crate::core::source::OpenOptions;
 
 /// Key of the persisted [`ViewState`].
-const STATE_KEY: &str = "spectone view state";
+pub const STATE_KEY: &str = "spectone view state";
 
 /// The viewer application.
 pub struct SpectoneApp {
@@ -86,10 +86,11 @@ impl SpectoneApp {
         let repaint = ctx.clone();
         let texture = ImageTexture::new(ctx);
         let worker = Worker::spawn(move || repaint.request_repaint(), Some(Arc::clone(&texture)))?;
+        let ui = UiState { open_at_auto: file.is_some() && state.auto_k_for_files, ..UiState::default() };
         let image = file.map_or_else(Input::default, Input::file);
         Ok(Self {
             state,
-            ui: UiState::default(),
+            ui,
             worker,
             texture,
             chroma_texture: None,
@@ -115,12 +116,18 @@ impl SpectoneApp {
         self
     }
 
-    /// Blocks until the worker answered the newest request and applies the answer (tests: makes
-    /// every step deterministic). The running app never calls this.
+    /// Blocks until the worker answered the newest request and applies the answer, again while
+    /// an answer asks for another frame (a file opened at auto k) (tests: makes every step
+    /// deterministic). The running app never calls this.
     pub fn wait_for_worker(&mut self) {
-        self.submit_if_changed();
-        let replies = self.worker.wait(Duration::from_secs(120));
-        self.apply(replies);
+        for _ in 0..8 {
+            self.submit_if_changed();
+            let replies = self.worker.wait(Duration::from_secs(120));
+            self.apply(replies);
+            if self.last_request.as_ref() == Some(&self.wanted_request()) {
+                return;
+            }
+        }
     }
 
     /// Blocks until the running export finished (tests).
@@ -155,16 +162,21 @@ impl SpectoneApp {
         self.frame.as_ref().map(|f| f.input())
     }
 
-    fn submit_if_changed(&mut self) {
-        if let Input::File { options, .. } = &mut self.image {
-            options.clone_from(&self.open_options);
-        }
-        let want = Request {
+    /// What the window should show now.
+    fn wanted_request(&self) -> Request {
+        Request {
             input: self.image.clone(),
             xyz: self.state.xyz_options(),
             settings: self.state.display_settings(),
             exposure_from_file: self.state.exposure_from_file,
-        };
+        }
+    }
+
+    fn submit_if_changed(&mut self) {
+        if let Input::File { options, .. } = &mut self.image {
+            options.clone_from(&self.open_options);
+        }
+        let want = self.wanted_request();
         if self.last_request.as_ref() != Some(&want) {
             self.worker.submit(want.clone());
             self.last_request = Some(want);
@@ -190,6 +202,7 @@ impl SpectoneApp {
     /// After a failed or cancelled open, go back to the image on screen (the seed if none).
     fn revert_image(&mut self, failed: &Input) {
         if *failed == self.image {
+            self.ui.open_at_auto = false;
             self.image = self.shown_image().cloned().unwrap_or_default();
         }
     }
@@ -198,6 +211,30 @@ impl SpectoneApp {
         if self.frame.as_ref().is_some_and(|f| f.job.id > frame.job.id) {
             return; // an older answer overtaken by a newer one
         }
+        let new_image = self.shown_image() != Some(frame.input());
+        if new_image && std::mem::take(&mut self.ui.open_at_auto) {
+            self.ui.k_auto = true;
+        }
+        if self.follow_auto_k(&frame) && new_image {
+            return; // a new file at the wrong k: the old image stays until the one at auto k is back
+        }
+        self.set_texture(&frame);
+        let new_histogram = self.frame.as_ref().is_none_or(|f| !Arc::ptr_eq(&f.chroma, &frame.chroma));
+        if new_histogram {
+            chromaticity::upload(&self.ctx, &mut self.chroma_texture, &frame.chroma);
+        }
+        if new_image {
+            self.ui.viewer.fit();
+            if let Input::File { path, .. } = frame.input() {
+                self.state.remember_file(path);
+            }
+            self.ui.error = None;
+        }
+        self.frame = Some(frame);
+    }
+
+    /// Sets the image texture unless the worker did, and notes the times.
+    fn set_texture(&mut self, frame: &Frame) {
         let measured = &mut self.ui.measured;
         match frame.timings.upload {
             Some(upload) => {
@@ -211,23 +248,32 @@ impl SpectoneApp {
                 measured.latency = frame.job.requested.elapsed();
             }
         }
-        let new_histogram = self.frame.as_ref().is_none_or(|f| !Arc::ptr_eq(&f.chroma, &frame.chroma));
-        if new_histogram {
-            chromaticity::upload(&self.ctx, &mut self.chroma_texture, &frame.chroma);
-        }
-        if self.shown_image() != Some(frame.input()) {
-            self.ui.viewer.fit();
-            if let Input::File { path, .. } = frame.input() {
-                self.state.remember_file(path);
-            }
-            self.ui.error = None;
-        }
-        self.frame = Some(frame);
+        let t = frame.timings;
+        let compute = t.integrate.unwrap_or_default() + t.display + t.pack;
+        measured.texture_set(frame.job.requested + measured.latency, compute);
     }
 
-    /// Auto k of the image on screen, as the slider holds it (before exposure).
+    /// Auto k of the image on screen (computed by the worker), as the slider holds it.
     fn auto_k(&self) -> Option<f64> {
         self.frame.as_ref()?.auto_k.as_ref().ok().map(|k| k.get())
+    }
+
+    /// While k follows auto, takes `frame`'s auto k; true when that asks for a new frame.
+    fn follow_auto_k(&mut self, frame: &Frame) -> bool {
+        if !self.ui.k_auto {
+            return false;
+        }
+        match frame.auto_k {
+            Ok(k) if k != frame.settings.k => {
+                self.state.k = k;
+                true
+            }
+            Ok(_) => false,
+            Err(_) => {
+                self.ui.k_auto = false; // no luminance: nothing to follow
+                false
+            }
+        }
     }
 
     fn image_name(&self) -> String {
@@ -246,8 +292,12 @@ impl SpectoneApp {
 
     /// The left panel: the controls, then the messages.
     fn side_panel(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
-        let facts = ImageFacts::of(self.frame.as_deref(), self.auto_k());
+        let facts = ImageFacts::of(self.frame.as_deref(), self.auto_k(), self.ui.k_auto);
+        let k_before = self.state.k;
         let mut commands = self.ui.controls.show(ui, &mut self.state, &facts);
+        if self.state.k != k_before {
+            self.ui.k_auto = false; // the slider, a seed k or a typed number fixes k
+        }
         let messages = Messages {
             loading: self.worker.busy_since().map(|since| (since, self.worker.progress())),
             dialog_open: self.ui.files.native_open(),
@@ -307,7 +357,7 @@ impl eframe::App for SpectoneApp {
             self.run_command(command);
         }
         self.submit_if_changed();
-        self.ui.measured.frame = started.elapsed();
+        self.ui.measured.frame_ended(Instant::now());
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

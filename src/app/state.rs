@@ -37,8 +37,10 @@ pub enum GamutMode {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct ViewState {
-    /// Tone-map parameter.
+    /// Tone-map parameter (the last one used: a fixed k, or the auto k it followed).
     pub k: ToneK,
+    /// Newly opened files start at their auto k (else at the current k).
+    pub auto_k_for_files: bool,
     /// Show each file at the exposure its `EV` attribute asks for.
     pub exposure_from_file: bool,
     /// The exposure used when `exposure_from_file` is off.
@@ -68,7 +70,8 @@ pub struct ViewState {
 impl Default for ViewState {
     fn default() -> Self {
         Self {
-            k: ToneK::new(1.0).expect("1 is a positive finite k"),
+            k: seed_scene_k(),
+            auto_k_for_files: true,
             exposure_from_file: true,
             exposure: Exposure::NONE,
             gamut_mode: GamutMode::Clamp,
@@ -83,6 +86,11 @@ impl Default for ViewState {
             last_folder: None,
         }
     }
+}
+
+/// k = 1, the seed page's k, at which the seed scene opens.
+pub fn seed_scene_k() -> ToneK {
+    ToneK::new(1.0).expect("1 is a positive finite k")
 }
 
 /// The strategies the "map" side of the toggle offers: every strategy of the core but clamp.

@@ -1,6 +1,10 @@
 //! The status bar: the image's size and bands, where the time of the last change went (the
 //! worker's stages from [`Frame::timings`], the upload and the UI frame measured here), the
 //! out-of-gamut share and the non-finite pixels.
+//!
+//! The latency of a change is shown as its parts: compute (the worker's stages), upload (setting
+//! the texture), and the wait for the frame that paints it, measured from the texture being set
+//! to the end of that frame's layout (egui paints right after).
 
 use std::time::{Duration, Instant};
 
@@ -14,6 +18,14 @@ pub struct Measured {
     pub upload: Duration,
     /// From the settings change to the new texture being set.
     pub latency: Duration,
+    /// The worker's stages for the last frame (open + XYZ when they ran, display, pack).
+    pub compute: Duration,
+    /// From the texture being set to the end of the layout of the frame that paints it.
+    pub wait: Option<Duration>,
+    /// When the newest texture was set, until a frame has painted it.
+    texture_set: Option<Instant>,
+    /// End of the last frame's layout.
+    last_end: Option<Instant>,
     /// CPU time of the last UI frame (layout only; painting follows).
     pub frame: Duration,
     /// Time from one frame's start to the next while frames follow each other: the paint
@@ -30,6 +42,25 @@ impl Measured {
             self.interval = Some(gap);
         }
         self.last_start = Some(now);
+    }
+}
+
+impl Measured {
+    /// Notes a new texture, set at `at` by the worker or the UI, and the worker's compute time.
+    pub fn texture_set(&mut self, at: Instant, compute: Duration) {
+        self.texture_set = Some(at);
+        self.compute = compute;
+    }
+
+    /// Notes the end of a frame's layout (`now`): a texture set before the previous frame ended
+    /// was painted by that one, a later one is painted by this one.
+    pub fn frame_ended(&mut self, now: Instant) {
+        if let Some(set) = self.texture_set.take() {
+            let painted_by = self.last_end.filter(|end| set <= *end).unwrap_or(now);
+            self.wait = Some(painted_by.saturating_duration_since(set));
+        }
+        self.last_end = Some(now);
+        self.frame = self.last_start.map_or(Duration::ZERO, |start| now - start);
     }
 }
 
@@ -90,8 +121,45 @@ fn timings(ui: &mut egui::Ui, frame: &Frame, measured: &Measured) {
          are timed together; pack = into the texture's pixel format; upload = TextureHandle::set",
     );
     ui.separator();
-    ui.label(format!("change → texture {:.1} ms", ms(measured.latency))).on_hover_text(
-        "from the settings change to the new texture being set, measured (by the worker \
-         thread for updates of the image on screen); it is on screen with the next frame painted",
+    let wait = measured.wait.map_or("–".to_string(), |d| format!("{:.1} ms", ms(d)));
+    ui.label(format!(
+        "change → texture {:.1} ms (compute {:.1} ms · upload {:.1} ms) · wait for frame {wait}",
+        ms(measured.latency),
+        ms(measured.compute),
+        ms(measured.upload),
+    ))
+    .on_hover_text(
+        "from the settings change to the new texture being set (by the worker thread for updates \
+         of the image on screen): the worker's compute, the texture upload, and queueing; then \
+         the wait until the frame that paints it has been laid out",
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_wait_runs_to_the_end_of_the_frame_that_paints_the_texture() {
+        let t0 = Instant::now();
+        let at = |ms: u64| t0 + Duration::from_millis(ms);
+        let mut m = Measured::default();
+        m.frame_started(at(0));
+        m.frame_ended(at(4)); // frame A laid out 0–4 ms
+                              // Set by the worker at 10 ms, between frames: painted by frame B, which ends at 20 ms.
+        m.texture_set(at(10), Duration::from_millis(3));
+        m.frame_started(at(16));
+        m.frame_ended(at(20));
+        assert_eq!(m.wait, Some(Duration::from_millis(10)));
+        assert_eq!(m.frame, Duration::from_millis(4));
+        // Set at 22 ms while frame C (21–30 ms) is laid out, noticed only in frame D (33–40 ms):
+        // frame C ended after it and painted it, so the wait is 8 ms, not 18.
+        m.frame_started(at(21));
+        m.frame_ended(at(30));
+        m.texture_set(at(22), Duration::from_millis(3));
+        m.frame_started(at(33));
+        m.frame_ended(at(40));
+        assert_eq!(m.wait, Some(Duration::from_millis(8)));
+        assert_eq!(m.compute, Duration::from_millis(3));
+    }
 }

@@ -34,4 +34,10 @@ pub struct UiState {
     pub measured: Measured,
     /// Where the status bar was drawn.
     pub status_rect: Option<egui::Rect>,
+    /// k follows the image's auto k (a file just opened at auto, or the auto button); moving the
+    /// slider, a seed k or a typed number fix it.
+    pub k_auto: bool,
+    /// The file being opened starts at auto k (set on open, used when its first frame arrives,
+    /// dropped when the open fails).
+    pub open_at_auto: bool,
 }
