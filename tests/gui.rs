@@ -489,3 +489,48 @@ fn keyboard_shortcuts_toggle_mapping_zoom_and_help() {
     harness.run();
     assert!(harness.query_by_label("Keyboard shortcuts").is_some(), "F1 opens the help overlay");
 }
+
+/// The screen point at the centre of image pixel (`col`, `row`).
+fn screen_point(harness: &Harness<'_, SpectoneApp>, (col, row): (usize, usize)) -> egui::Pos2 {
+    let rect = harness.state().image_rect().expect("image drawn");
+    let size = texture(harness).size;
+    let scale = rect.width() / size[0] as f32;
+    rect.min + egui::vec2(col as f32 + 0.5, row as f32 + 0.5) * scale
+}
+
+/// Presses and releases the primary button at `pos` with `modifiers`.
+fn click_at(harness: &mut Harness<'_, SpectoneApp>, pos: egui::Pos2) {
+    let button = |pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: egui::Modifiers::NONE,
+    };
+    harness.input_mut().events.push(egui::Event::PointerMoved(pos));
+    harness.run();
+    harness.input_mut().events.push(button(true));
+    harness.step();
+    harness.input_mut().events.push(button(false));
+    harness.run();
+}
+
+#[test]
+fn clicked_pixels_are_pinned_with_their_spectra_and_a_second_click_unpins() {
+    let mut harness = harness_with(ViewState::default());
+    assert!(harness.query_by_label(spectone::app::pins::PINS_HEADING).is_some());
+    // Seed pixel (col, row) of 512²: λ = 380 + 420·col/512 nm, energy (511 − row)/512.
+    for at in [(256, 0), (128, 300)] {
+        let pos = screen_point(&harness, at);
+        click_at(&mut harness, pos);
+    }
+    let listed: Vec<String> = harness.query_all_by_label_contains("● x").filter_map(|n| n.value()).collect();
+    assert!(listed.contains(&"● x 256 y 0: a line at 590.0 nm, energy 0.9980".to_string()), "{listed:?}");
+    assert!(listed.contains(&"● x 128 y 300: a line at 485.0 nm, energy 0.4121".to_string()), "{listed:?}");
+    let pos = screen_point(&harness, (256, 0));
+    click_at(&mut harness, pos);
+    assert!(harness.query_by_label_contains("● x 256 y 0").is_none(), "a second click unpins");
+    assert!(harness.query_by_label_contains("● x 128 y 300").is_some());
+    harness.get_by_label("clear pins").click_accesskit();
+    harness.run();
+    assert!(harness.query_by_label_contains("● x 128 y 300").is_none(), "clear pins");
+}

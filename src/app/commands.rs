@@ -52,6 +52,10 @@ pub enum Command {
     DismissError,
     /// Stop the running load.
     Cancel,
+    /// Pin this pixel, or unpin it when pinned.
+    TogglePin((usize, usize)),
+    /// Unpin every pixel.
+    ClearPins,
 }
 
 impl SpectoneApp {
@@ -120,6 +124,8 @@ impl SpectoneApp {
             }
             Command::DismissError => self.ui.error = None,
             Command::Cancel => self.worker.cancel(),
+            Command::TogglePin(at) => self.ui.pins.toggle(at),
+            Command::ClearPins => self.ui.pins.clear(),
             _ => {}
         }
     }

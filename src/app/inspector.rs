@@ -32,13 +32,27 @@ impl PixelReport {
 }
 
 /// The spectrum of pixel `at`: a polyline over band centres, or one spike for the seed's delta.
-enum Spectrum {
-    Bands { points: Vec<[f64; 2]>, unit: &'static str },
-    Delta { lambda: f64, energy: f64 },
+pub enum Spectrum {
+    /// (band centre in nm, value as stored) per band.
+    Bands {
+        /// The points.
+        points: Vec<[f64; 2]>,
+        /// What the values are.
+        unit: &'static str,
+    },
+    /// The seed scene's single line.
+    Delta {
+        /// Its wavelength, nm.
+        lambda: f64,
+        /// Its energy.
+        energy: f64,
+    },
+    /// A colour image: no spectrum.
     None,
 }
 
-fn spectrum(source: &Source, (col, row): (usize, usize)) -> Spectrum {
+/// The spectrum of pixel (`col`, `row`) of `source`.
+pub fn spectrum(source: &Source, (col, row): (usize, usize)) -> Spectrum {
     let cube = match source {
         Source::Spectral(image) => image,
         Source::Bispectral(image) => image.diagonal(),

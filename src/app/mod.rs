@@ -18,6 +18,7 @@ pub mod inspector;
 pub mod menu;
 pub mod messages;
 pub mod overlays;
+pub mod pins;
 pub mod right_panel;
 pub mod shortcuts;
 pub mod state;
@@ -37,8 +38,10 @@ use self::controls::ImageFacts;
 use self::export::RunningExport;
 use self::image_texture::ImageTexture;
 use self::messages::Messages;
+use self::right_panel::Pointed;
 use self::state::ViewState;
 use self::ui_state::UiState;
+use self::viewer::Marks;
 use self::worker::{Frame, Reply, Worker};
 use crate::core::input::Input;
 use crate::core::pipeline::Request;
@@ -225,6 +228,7 @@ impl SpectoneApp {
         }
         if new_image {
             self.ui.viewer.fit();
+            self.ui.pins.clear();
             if let Input::File { path, .. } = frame.input() {
                 self.state.remember_file(path);
             }
@@ -290,6 +294,15 @@ impl SpectoneApp {
         commands
     }
 
+    /// The image with the pins over it; a click pins or unpins a pixel.
+    fn image_view(&mut self, ui: &mut egui::Ui) -> Option<Command> {
+        let pins: Vec<_> = self.ui.pins.coloured().collect();
+        let marks = Marks { pins: &pins, region: None };
+        let events = self.ui.viewer.show(ui, self.frame.as_ref().map(|_| self.texture.handle()), &marks);
+        self.ui.hovered = events.hovered;
+        events.clicked.map(Command::TogglePin)
+    }
+
     /// The left panel: the controls, then the messages.
     fn side_panel(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         let facts = ImageFacts::of(self.frame.as_deref(), self.auto_k(), self.ui.k_auto);
@@ -335,15 +348,15 @@ impl eframe::App for SpectoneApp {
         });
         // A control changed: send the job now, not after laying out the rest of the window.
         self.submit_if_changed();
-        egui::Panel::right("inspector").resizable(true).default_size(340.0).show(ui, |ui| {
+        // Fixed width: hovering or pinning must not widen the panel and move the image.
+        egui::Panel::right("inspector").resizable(false).exact_size(340.0).show(ui, |ui| {
             let space = self.state.primaries.space();
             let (frame, histogram) = (self.frame.as_deref(), self.chroma_texture.as_ref());
-            egui::ScrollArea::vertical()
-                .show(ui, |ui| right_panel::show(ui, frame, histogram, self.ui.hovered, &space));
+            let pointed = Pointed { hovered: self.ui.hovered, pins: &self.ui.pins };
+            egui::ScrollArea::both()
+                .show(ui, |ui| commands.extend(right_panel::show(ui, frame, histogram, &space, &pointed)));
         });
-        egui::CentralPanel::no_frame().show(ui, |ui| {
-            self.ui.hovered = self.ui.viewer.show(ui, self.frame.as_ref().map(|_| self.texture.handle()));
-        });
+        egui::CentralPanel::no_frame().show(ui, |ui| commands.extend(self.image_view(ui)));
         let ui_state = &mut self.ui;
         commands.extend(overlays::show(
             &ctx,

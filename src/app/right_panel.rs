@@ -1,21 +1,33 @@
-//! The right panel: the chromaticity plot of the image with the hovered pixel marked, and the
-//! pixel inspector below it.
+//! The right panel: the chromaticity plot of the image with the hovered pixel marked, the pixel
+//! inspector below it, then the pinned pixels' spectra.
 
 use egui::TextureHandle;
 
 use super::chromaticity;
+use super::commands::Command;
 use super::inspector::{self, PixelReport};
+use super::pins::{self, Pins};
 use super::worker::Frame;
 use crate::core::colorspace::RgbSpace;
+
+/// What the user points at in the image.
+pub struct Pointed<'a> {
+    /// The pixel under the cursor.
+    pub hovered: Option<(usize, usize)>,
+    /// The pinned pixels.
+    pub pins: &'a Pins,
+}
 
 /// Draws the panel for the frame on screen, `space` being the chosen primaries.
 pub fn show(
     ui: &mut egui::Ui,
     frame: Option<&Frame>,
     histogram_texture: Option<&TextureHandle>,
-    hovered: Option<(usize, usize)>,
     space: &RgbSpace,
-) {
+    pointed: &Pointed<'_>,
+) -> Vec<Command> {
+    let mut commands = Vec::new();
+    let hovered = pointed.hovered;
     let report = frame.and_then(|f| hovered.and_then(|at| PixelReport::new(&f.xyz.xyz, at, &f.settings)));
     ui.heading("Chromaticity (CIE 1931 xy)");
     if let Some(f) = frame {
@@ -33,5 +45,10 @@ pub fn show(
     ui.heading("Pixel");
     if let Some(f) = frame {
         inspector::show(ui, &f.source, report.as_ref());
+        ui.separator();
+        if pins::show(ui, &f.source, pointed.pins) {
+            commands.push(Command::ClearPins);
+        }
     }
+    commands
 }

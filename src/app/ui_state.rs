@@ -6,6 +6,7 @@ use super::controls::Controls;
 use super::export::RunningExport;
 use super::files::FileDialogs;
 use super::overlays::ReplaceDialog;
+use super::pins::Pins;
 use super::status::Measured;
 use super::viewer::Viewer;
 
@@ -30,6 +31,8 @@ pub struct UiState {
     pub help: bool,
     /// The image pixel under the cursor.
     pub hovered: Option<(usize, usize)>,
+    /// Pixels clicked to compare their spectra.
+    pub pins: Pins,
     /// Times shown in the status bar.
     pub measured: Measured,
     /// Where the status bar was drawn.

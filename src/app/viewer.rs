@@ -1,8 +1,10 @@
 //! The central image view: fit to the window by default, wheel zoom around the cursor, drag to
 //! pan, `0` fit and `1` one image pixel per screen pixel. The texture magnifies with nearest-
-//! neighbour sampling, so pixels stay visible when zoomed in, and minifies linearly.
+//! neighbour sampling, so pixels stay visible when zoomed in, and minifies linearly. A click
+//! reports the pixel (to pin it) and a shift-drag a rectangle of pixels (a region); pins and the
+//! region are drawn over the image.
 
-use egui::{Color32, Pos2, Rect, Sense, TextureHandle, TextureOptions, Vec2};
+use egui::{Color32, Pos2, Rect, Sense, Stroke, TextureHandle, TextureOptions, Vec2};
 
 /// Sampling of the image texture: nearest when zoomed in, linear when zoomed out.
 pub const IMAGE_SAMPLING: TextureOptions = TextureOptions {
@@ -39,6 +41,8 @@ pub struct Viewer {
     pub image_rect: Option<Rect>,
     /// The view area last frame, in screen points.
     pub view_rect: Option<Rect>,
+    /// Where a shift-drag (region selection) started.
+    region_start: Option<Pos2>,
 }
 
 impl Viewer {
@@ -95,19 +99,31 @@ impl Viewer {
         Some((col, row))
     }
 
-    /// Draws the image and handles zoom and pan; returns the hovered pixel.
-    pub fn show(&mut self, ui: &mut egui::Ui, texture: Option<&TextureHandle>) -> Option<(usize, usize)> {
+    /// Draws the image with `marks` on it and handles zoom, pan, clicks and shift-drags.
+    pub fn show(&mut self, ui: &mut egui::Ui, texture: Option<&TextureHandle>, marks: &Marks<'_>) -> ViewEvents {
         let (view, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
         self.view_rect = Some(view);
         let painter = ui.painter_at(view);
         painter.rect_filled(view, 0.0, Color32::from_gray(24));
         let Some(texture) = texture else {
             self.image_rect = None;
-            return None;
+            return ViewEvents::default();
         };
         let image = texture.size();
-        if response.dragged() {
-            self.pan(view, image, response.drag_delta());
+        let mut events = ViewEvents::default();
+        let shift = ui.input(|i| i.modifiers.shift);
+        if response.drag_started() && shift {
+            self.region_start = response.interact_pointer_pos();
+        }
+        match self.region_start {
+            Some(start) if response.drag_stopped() => {
+                let end = response.interact_pointer_pos().unwrap_or(start);
+                events.region = self.pixel_rect(view, image, start, end);
+                self.region_start = None;
+            }
+            Some(_) => {}
+            None if response.dragged() => self.pan(view, image, response.drag_delta()),
+            None => {}
         }
         if response.double_clicked() {
             self.fit();
@@ -121,11 +137,77 @@ impl Viewer {
                 self.zoom_around(view, image, anchor, factor);
             }
         }
+        if response.clicked() {
+            events.clicked = response.interact_pointer_pos().and_then(|p| self.pixel_at(view, image, p));
+        }
         let rect = self.placement(view, image);
         painter.image(texture.id(), rect, Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)), Color32::WHITE);
         self.image_rect = Some(rect);
-        hover.and_then(|p| self.pixel_at(view, image, p))
+        self.paint_marks(&painter, image, marks, response.interact_pointer_pos());
+        events.hovered = hover.and_then(|p| self.pixel_at(view, image, p));
+        events
     }
+
+    /// The pixels (corners included) of the rectangle dragged from `a` to `b`, clamped to the image.
+    fn pixel_rect(&self, view: Rect, image: [usize; 2], a: Pos2, b: Pos2) -> Option<PixelRect> {
+        let rect = self.placement(view, image);
+        let clamp = |p: Pos2| p.clamp(rect.min, rect.max - Vec2::splat(1e-3));
+        let (a, b) = (self.pixel_at(view, image, clamp(a))?, self.pixel_at(view, image, clamp(b))?);
+        Some(PixelRect { start: (a.0.min(b.0), a.1.min(b.1)), end: (a.0.max(b.0), a.1.max(b.1)) })
+    }
+
+    /// The screen rectangle of image pixels `start..=end`.
+    fn screen_rect(&self, image: [usize; 2], start: (usize, usize), end: (usize, usize)) -> Option<Rect> {
+        let rect = self.image_rect?;
+        let scale = rect.width() / image[0] as f32;
+        let at = |(c, r): (usize, usize)| rect.min + Vec2::new(c as f32, r as f32) * scale;
+        Some(Rect::from_min_max(at(start), at((end.0 + 1, end.1 + 1))))
+    }
+
+    /// Pins as rings, the region as a rectangle, and the rectangle being dragged.
+    fn paint_marks(&self, painter: &egui::Painter, image: [usize; 2], marks: &Marks<'_>, pointer: Option<Pos2>) {
+        for (at, colour) in marks.pins {
+            if let Some(r) = self.screen_rect(image, *at, *at) {
+                painter.circle_stroke(r.center(), (r.width() / 2.0).max(5.0), Stroke::new(2.0, *colour));
+            }
+        }
+        if let Some(region) = marks.region.and_then(|g| self.screen_rect(image, g.start, g.end)) {
+            painter.rect_stroke(region, 0.0, Stroke::new(1.5, Color32::WHITE), egui::StrokeKind::Outside);
+        }
+        if let (Some(start), Some(now)) = (self.region_start, pointer) {
+            let dragging = Rect::from_two_pos(start, now);
+            painter.rect_stroke(dragging, 0.0, Stroke::new(1.0, Color32::YELLOW), egui::StrokeKind::Middle);
+        }
+    }
+}
+
+/// A rectangle of image pixels, corners included.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PixelRect {
+    /// Top-left (column, row).
+    pub start: (usize, usize),
+    /// Bottom-right (column, row), included.
+    pub end: (usize, usize),
+}
+
+/// What is drawn over the image.
+#[derive(Debug, Default)]
+pub struct Marks<'a> {
+    /// Pinned pixels and their colours.
+    pub pins: &'a [((usize, usize), Color32)],
+    /// The selected region.
+    pub region: Option<PixelRect>,
+}
+
+/// What the user did in the image this frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ViewEvents {
+    /// The pixel under the cursor.
+    pub hovered: Option<(usize, usize)>,
+    /// The pixel clicked (pin or unpin it).
+    pub clicked: Option<(usize, usize)>,
+    /// A rectangle shift-dragged and released.
+    pub region: Option<PixelRect>,
 }
 
 #[cfg(test)]
