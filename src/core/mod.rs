@@ -27,6 +27,7 @@ pub mod method;
 pub mod npy;
 pub mod oklab;
 pub mod pipeline;
+pub mod region;
 pub mod scene;
 pub mod source;
 pub mod spectrum;
