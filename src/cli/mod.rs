@@ -26,9 +26,11 @@ use crate::core::tonemap::{ToneK, DEFAULT_KEY};
 use crate::core::transfer::Transfer;
 
 mod accuracy;
+mod compare;
 mod convert;
 mod info;
 pub(crate) mod render;
+mod spectrum;
 mod table;
 mod xyz;
 
@@ -67,6 +69,10 @@ enum Command {
     Convert(convert::ConvertArgs),
     /// Error and time of every XYZ integration method, and the seed scene's bin-width study.
     Accuracy(accuracy::AccuracyArgs),
+    /// Per-pixel error between two images (ΔE2000, FLIP, XYZ, spectral): figures and a heat map.
+    Compare(compare::CompareArgs),
+    /// The stored spectrum of a pixel, or the mean and σ of a region, as CSV.
+    Spectrum(spectrum::SpectrumArgs),
 }
 
 /// The input image: a file, or the seed scene when absent or `seed`.
@@ -272,6 +278,8 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Xyz(args)) => xyz::run(&args),
         Some(Command::Convert(args)) => convert::run(&args),
         Some(Command::Accuracy(args)) => accuracy::run(&args),
+        Some(Command::Compare(args)) => compare::run(&args),
+        Some(Command::Spectrum(args)) => spectrum::run(&args),
         None => open_viewer(cli.file, cli.open.open_options()),
     }
 }

@@ -15,6 +15,8 @@ use super::colorspace::{mul, RgbSpace};
 use super::delta_e::{delta_e_2000, lab_from_xyz};
 use super::display::{DisplayImage, EXPORT_INVALID};
 use super::image::{Quantity, SpectralImage, XyzImage};
+use super::pipeline::Frame;
+use super::source::Source;
 use super::transfer::{srgb_decode, Transfer};
 
 /// Why two images cannot be compared.
@@ -126,6 +128,44 @@ impl ErrorMap {
     pub fn values(&self) -> &[f32] {
         &self.values
     }
+}
+
+/// FLIP's default viewing condition: 67 pixels per degree (a 0.7 m view of a 24" 4K monitor).
+pub const FLIP_PIXELS_PER_DEGREE: f32 = nv_flip::DEFAULT_PIXELS_PER_DEGREE;
+
+/// The error map of `metric` between two frames of the same pipeline settings, `a` the reference:
+/// the displayed colours for ΔE2000 and FLIP (with `a`'s transfer and primaries), XYZ for the
+/// relative error, the opened cubes for the spectral metrics.
+pub fn compare_frames(
+    metric: Metric,
+    a: &Frame<DisplayImage>,
+    b: &Frame<DisplayImage>,
+) -> Result<ErrorMap, CompareError> {
+    check_sizes(a.source.size(), b.source.size())?;
+    match metric {
+        Metric::De2000 => delta_e_2000_map(&a.image, &b.image, a.settings.transfer, &a.settings.primaries.space()),
+        Metric::Flip => flip_map(&a.image, &b.image, FLIP_PIXELS_PER_DEGREE),
+        Metric::XyzRel => xyz_relative_map(&a.xyz.xyz, &b.xyz.xyz),
+        Metric::SpectralRmse | Metric::Sam => {
+            let (ca, cb) = (cube(metric, &a.source, "A")?, cube(metric, &b.source, "B")?);
+            if metric == Metric::Sam {
+                spectral_angle_map(ca, cb)
+            } else {
+                spectral_rmse_map(ca, cb)
+            }
+        }
+    }
+}
+
+/// The spectral cube of a source, or why a spectral metric cannot read it.
+fn cube<'s>(metric: Metric, source: &'s Source, which: &'static str) -> Result<&'s SpectralImage, CompareError> {
+    let what = match source {
+        Source::Spectral(image) => return Ok(image),
+        Source::Seed(_) => "the seed scene (a closed form with no stored bands)",
+        Source::Bispectral(_) => "a bispectral image (its fluorescence has no single spectrum per pixel)",
+        Source::Colour(_) => "a colour image (RGB or XYZ, no bands)",
+    };
+    Err(CompareError::NotSpectral { metric, which, what })
 }
 
 /// Refuses two images of different sizes, naming both.

@@ -1,0 +1,323 @@
+//! `spectone compare A B`: a per-pixel error between two images run through one pipeline with the
+//! same settings, as one line (or JSON) of statistics and a heat map PNG.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+
+use super::info::FileArgs;
+use super::{input, parse_positive, parse_size, KChoice};
+use crate::core::cmf::Observer;
+use crate::core::colorspace::Primaries;
+use crate::core::compare::{compare_frames, ErrorMap, Metric, FLIP_PIXELS_PER_DEGREE};
+use crate::core::display::{DisplayImage, DisplaySettings};
+use crate::core::error_stats::{error_stats, ErrorStats};
+use crate::core::export::{export_rgb8_png, settings_metadata, BitDepth};
+use crate::core::exposure::Exposure;
+use crate::core::gamut::GamutStrategy;
+use crate::core::heatmap::{draw_heat_map, HeatScale};
+use crate::core::illuminant::Illuminant;
+use crate::core::input::Input;
+use crate::core::method::IntegrationMethod;
+use crate::core::pipeline::{Frame, Pipeline, Request, XyzOptions};
+use crate::core::scene::SeedScene;
+use crate::core::tonemap::DEFAULT_KEY;
+use crate::core::transfer::Transfer;
+
+/// Arguments of `spectone compare`.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  spectone compare ref.exr test.exr -o diff.png                   ΔE2000 of the displayed colours
+  spectone compare ref.exr test.exr --metric spectral-rmse --json  figures for a script
+  spectone compare ref.exr test.exr --k auto --fail-above 0.5      exit 1 when the mean ΔE2000 > 0.5")]
+pub struct CompareArgs {
+    /// The reference image A (spectral .exr, .npy, colour .exr, or `seed`).
+    a: PathBuf,
+    /// The image B compared with A.
+    b: PathBuf,
+    /// Heat map to write (.png); without it only the figures are printed.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// de2000 (displayed colours), flip (NVIDIA FLIP on the displayed images), xyz-rel (relative
+    /// XYZ), spectral-rmse, sam (spectral angle, radians).
+    #[arg(long, default_value_t = Metric::De2000)]
+    metric: Metric,
+    /// Tone-map parameter for both images: a positive number, or `auto` (taken from A).
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
+    k: KChoice,
+    /// Key for `--k auto` (Reinhard 2002).
+    #[arg(long, default_value_t = DEFAULT_KEY, value_parser = parse_positive)]
+    key: f64,
+    /// Exposure in stops for both images; default: A's `EV` attribute (0 without one).
+    #[arg(long, value_name = "EV", allow_hyphen_values = true, value_parser = super::parse_exposure)]
+    exposure: Option<Exposure>,
+    /// Gamut handling.
+    #[arg(long, default_value_t = GamutStrategy::Clamp)]
+    gamut: GamutStrategy,
+    /// RGB primaries: seed or srgb.
+    #[arg(long, default_value_t = Primaries::Seed)]
+    primaries: Primaries,
+    /// Encoding of the displayed colours: linear or srgb.
+    #[arg(long, default_value_t = Transfer::Linear)]
+    transfer: Transfer,
+    /// Colour-matching functions: 1931, 1964 or 2015.
+    #[arg(long, default_value_t = Observer::Cie1931)]
+    observer: Observer,
+    /// Light for reflectance images: d65, a, e or a wavelength,value FILE.csv.
+    #[arg(long, default_value_t = Illuminant::D65)]
+    illuminant: Illuminant,
+    /// How spectral bins become XYZ (see `spectone accuracy`).
+    #[arg(long, default_value_t = IntegrationMethod::Exact)]
+    method: IntegrationMethod,
+    /// Size of the seed scene when A or B is `seed`, WIDTHxHEIGHT.
+    #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse_size)]
+    size: SeedScene,
+    #[command(flatten)]
+    file: FileArgs,
+    /// Count pixels above this value as noticeable; default: the metric's published JND
+    /// (ΔE2000 1, relative XYZ 0.01; none for the others).
+    #[arg(long, value_parser = parse_positive)]
+    jnd: Option<f64>,
+    /// Value at the top of the heat map's colour scale; default: the largest error.
+    #[arg(long, value_parser = parse_positive)]
+    scale_max: Option<f64>,
+    /// Print the figures as one JSON object instead of a line.
+    #[arg(long)]
+    json: bool,
+    /// Exit with status 1 when the mean error is above this value (after printing and writing).
+    #[arg(long, value_name = "X", allow_hyphen_values = true)]
+    fail_above: Option<f64>,
+    /// Overwrite an existing heat map.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Runs `spectone compare`.
+pub fn run(args: &CompareArgs) -> Result<()> {
+    if let Some(path) = &args.output {
+        if path.exists() && !args.force {
+            bail!("{} already exists (use --force to overwrite)", path.display());
+        }
+    }
+    let (a, b) = (args.input(&args.a), args.input(&args.b));
+    let (frame_a, frame_b) = frames(args, &a, &b)?;
+    let map = compare_frames(args.metric, &frame_a, &frame_b).with_context(|| format!("comparing {a} with {b}"))?;
+    let threshold = args.jnd.or(args.metric.published_jnd());
+    let stats = error_stats(&map, threshold);
+    if let Some(path) = &args.output {
+        write_heat_map(args, &map, &stats, &frame_a.settings, path)?;
+    }
+    if args.json {
+        println!("{}", json(args, &frame_a.settings, &stats));
+    } else {
+        println!("{}", summary_line(args.metric, &stats));
+    }
+    if let Some(limit) = args.fail_above {
+        if stats.mean > limit {
+            bail!("mean {} {} is above --fail-above {limit}", args.metric, stats.mean);
+        }
+    }
+    Ok(())
+}
+
+impl CompareArgs {
+    fn input(&self, path: &Path) -> Input {
+        input(Some(path), self.size, self.file.open_options())
+    }
+
+    fn xyz_options(&self) -> XyzOptions {
+        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method }
+    }
+}
+
+/// Both images through one set of settings: the exposure and an automatic k come from A.
+fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImage>, Frame<DisplayImage>)> {
+    let (mut pipeline_a, mut pipeline_b) = (Pipeline::new(), Pipeline::new());
+    let (source_a, exposure_a) = pipeline_a.source(a)?;
+    let (source_b, _) = pipeline_b.source(b)?;
+    crate::core::compare::check_sizes(source_a.size(), source_b.size())
+        .with_context(|| format!("comparing {a} with {b}"))?;
+    let exposure = args.exposure.unwrap_or(exposure_a);
+    let options = args.xyz_options();
+    let k = match args.k {
+        KChoice::Fixed(k) => k,
+        KChoice::Auto => pipeline_a.auto_k(a, &options, args.key, exposure).with_context(|| format!("auto k of {a}"))?,
+    };
+    let settings =
+        DisplaySettings { k, exposure, primaries: args.primaries, gamut: args.gamut, transfer: args.transfer };
+    let request = |input: &Input| Request {
+        input: input.clone(),
+        xyz: options.clone(),
+        settings,
+        exposure_from_file: false,
+    };
+    let frame_a = pipeline_a.display_image(&request(a))?;
+    let frame_b = pipeline_b.display_image(&request(b))?;
+    Ok((frame_a, frame_b))
+}
+
+/// The heat map with its legend, and every figure and setting in its text chunks.
+fn write_heat_map(
+    args: &CompareArgs,
+    map: &ErrorMap,
+    stats: &ErrorStats,
+    settings: &DisplaySettings,
+    path: &Path,
+) -> Result<()> {
+    let top = args.scale_max.unwrap_or(if stats.max > 0.0 { stats.max } else { 1.0 });
+    let scale = HeatScale::new(top)?;
+    let picture = draw_heat_map(map, scale, args.metric.label())?;
+    let mut metadata = settings_metadata(settings, &format!("{} vs {}", args.a.display(), args.b.display()), BitDepth::Eight);
+    metadata.extend(figures(args, stats));
+    metadata.push(("scale".into(), format!("0 to {top} (viridis), values above it at the top colour")));
+    metadata.push(("heat map".into(), format!("{}x{} at the top left; legend below", map.width(), map.height())));
+    export_rgb8_png(path, (picture.width, picture.height), &picture.rgb8, &metadata, args.force)?;
+    Ok(())
+}
+
+/// (name, value) of the settings that decide XYZ, the metric and the statistics.
+fn figures(args: &CompareArgs, stats: &ErrorStats) -> Vec<(String, String)> {
+    let mut out = vec![
+        ("reference".to_string(), args.a.display().to_string()),
+        ("compared".to_string(), args.b.display().to_string()),
+        ("observer".to_string(), args.observer.to_string()),
+        ("illuminant".to_string(), args.illuminant.to_string()),
+        ("method".to_string(), args.method.to_string()),
+        ("metric".to_string(), args.metric.to_string()),
+    ];
+    if args.metric == Metric::Flip {
+        out.push(("FLIP pixels per degree".to_string(), FLIP_PIXELS_PER_DEGREE.to_string()));
+    }
+    let number = |v: f64| format!("{v:?}");
+    out.extend([
+        ("pixels".to_string(), stats.pixels.to_string()),
+        ("not compared".to_string(), stats.invalid.to_string()),
+        ("mean".to_string(), number(stats.mean)),
+        ("median".to_string(), number(stats.median)),
+        ("p95".to_string(), number(stats.p95)),
+        ("p99".to_string(), number(stats.p99)),
+        ("max".to_string(), number(stats.max)),
+    ]);
+    if let Some((threshold, share)) = stats.above {
+        out.push(("threshold".to_string(), number(threshold)));
+        out.push(("share above threshold".to_string(), number(share)));
+    }
+    out
+}
+
+/// One line: the metric, the five figures, the share above the threshold, pixels not compared.
+pub fn summary_line(metric: Metric, s: &ErrorStats) -> String {
+    let mut line = format!(
+        "{}: mean {}, median {}, p95 {}, p99 {}, max {}",
+        metric.label(),
+        short(s.mean),
+        short(s.median),
+        short(s.p95),
+        short(s.p99),
+        short(s.max)
+    );
+    match s.above {
+        Some((t, share)) => {
+            let _ = write!(line, "; {:.2}% of {} pixels above {}", 100.0 * share, s.compared(), short(t));
+        }
+        None => {
+            let _ = write!(line, "; {} pixels (no published JND for {metric}: give --jnd for a share above it)", s.compared());
+        }
+    }
+    if s.invalid > 0 {
+        let _ = write!(line, "; {} not compared (NaN or infinite)", s.invalid);
+    }
+    line
+}
+
+/// Four significant digits, scientific notation for very small or large values.
+fn short(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        let text = format!("{v:.4}");
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+/// The figures as one JSON object (numbers in full precision; `null` where there is none).
+fn json(args: &CompareArgs, settings: &DisplaySettings, s: &ErrorStats) -> String {
+    let number = |v: f64| format!("{v:?}");
+    let (threshold, share) = match s.above {
+        Some((t, share)) => (number(t), number(share)),
+        None => ("null".to_string(), "null".to_string()),
+    };
+    let output = args.output.as_ref().map_or("null".to_string(), |p| json_string(&p.display().to_string()));
+    format!(
+        "{{\"metric\":{},\"a\":{},\"b\":{},\"pixels\":{},\"compared\":{},\"not_compared\":{},\
+         \"mean\":{},\"median\":{},\"p95\":{},\"p99\":{},\"max\":{},\"threshold\":{threshold},\
+         \"share_above\":{share},\"k\":{},\"exposure_ev\":{},\"gamut\":{},\"primaries\":{},\
+         \"transfer\":{},\"observer\":{},\"illuminant\":{},\"method\":{},\"output\":{output}}}",
+        json_string(args.metric.id()),
+        json_string(&args.a.display().to_string()),
+        json_string(&args.b.display().to_string()),
+        s.pixels,
+        s.compared(),
+        s.invalid,
+        number(s.mean),
+        number(s.median),
+        number(s.p95),
+        number(s.p99),
+        number(s.max),
+        number(settings.k.get()),
+        number(settings.exposure.stops()),
+        json_string(&settings.gamut.to_string()),
+        json_string(&settings.primaries.to_string()),
+        json_string(&settings.transfer.to_string()),
+        json_string(&args.observer.to_string()),
+        json_string(&args.illuminant.to_string()),
+        json_string(&args.method.to_string()),
+    )
+}
+
+/// A JSON string literal (RFC 8259 §7: quote, backslash and control characters escaped).
+fn json_string(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if u32::from(c) < 0x20 => {
+                let _ = write!(out, "\\u{:04x}", u32::from(c));
+            }
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn json_strings_are_escaped() {
+        assert_eq!(json_string("a\"b\\c\nd\u{1}é"), "\"a\\\"b\\\\c\\nd\\u0001é\"");
+    }
+
+    #[test]
+    fn figures_read_well() {
+        assert_eq!(short(0.0), "0");
+        assert_eq!(short(2.04250), "2.0425");
+        assert_eq!(short(12.5), "12.5");
+        assert_eq!(short(3.0e-5), "3.000e-5");
+        let stats = ErrorStats { pixels: 4, invalid: 1, mean: 1.5, median: 1.0, p95: 2.9, p99: 2.98, max: 3.0, above: Some((1.0, 1.0 / 3.0)) };
+        assert_eq!(
+            summary_line(Metric::De2000, &stats),
+            "ΔE2000 of the displayed colours: mean 1.5, median 1, p95 2.9, p99 2.98, max 3; \
+             33.33% of 3 pixels above 1; 1 not compared (NaN or infinite)"
+        );
+    }
+}

@@ -1,0 +1,156 @@
+//! `spectone spectrum FILE --at X,Y | --region X0,Y0,X1,Y1`: the stored spectrum of a pixel, or
+//! the mean and σ of a rectangle, as CSV with the bands' edges and centres and the unit.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+
+use super::info::FileArgs;
+use crate::core::export::{write_atomically, EncodeError};
+use crate::core::exr::read_exr;
+use crate::core::image::{Quantity, SpectralImage};
+use crate::core::input::Input;
+use crate::core::pipeline::Pipeline;
+use crate::core::region::{region_spectrum, Region, RegionSpectrum};
+use crate::core::source::{Opened, Source};
+
+/// Arguments of `spectone spectrum`.
+#[derive(Debug, Args)]
+#[command(after_help = "Examples:
+  spectone spectrum cornell_box_31.exr --at 120,200              one pixel's bands to stdout
+  spectone spectrum cornell_box_31.exr --region 10,10,40,30 -o wall.csv")]
+pub struct SpectrumArgs {
+    /// Spectral image (.exr or .npy).
+    file: PathBuf,
+    /// The pixel: column, row (0, 0 is the top left).
+    #[arg(long, value_name = "X,Y", value_parser = parse_point, conflicts_with = "region", required_unless_present = "region")]
+    at: Option<(usize, usize)>,
+    /// A rectangle, corners included: X0,Y0,X1,Y1 (columns X0–X1, rows Y0–Y1).
+    #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_region)]
+    region: Option<((usize, usize), (usize, usize))>,
+    #[command(flatten)]
+    open: FileArgs,
+    /// Write the CSV here instead of standard output.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Runs `spectone spectrum`.
+pub fn run(args: &SpectrumArgs) -> Result<()> {
+    let input = Input::File { path: args.file.clone(), options: args.open.open_options() };
+    let (source, unit) = open_with_unit(&input)?;
+    let image = cube(&source).with_context(|| format!("{}", args.file.display()))?;
+    let size = (image.width(), image.height());
+    let (region, what) = match (args.at, args.region) {
+        (Some(point), _) => (Region::pixel(point, size)?, format!("pixel ({}, {})", point.0, point.1)),
+        (None, Some((start, end))) => {
+            (Region::new(start, end, size)?, format!("region ({}, {})–({}, {})", start.0, start.1, end.0, end.1))
+        }
+        (None, None) => bail!("give --at X,Y or --region X0,Y0,X1,Y1"),
+    };
+    let spectrum = region_spectrum(image, &region);
+    let csv = csv(image, &spectrum, &format!("{} {what}", args.file.display()), &unit, args.at.is_some());
+    match &args.output {
+        Some(path) => {
+            write_atomically(path, args.force, |f| f.write_all(csv.as_bytes()).map_err(EncodeError::from))?;
+            println!("wrote {} ({} bands, {} pixels)", path.display(), image.bins().len(), spectrum.pixels);
+        }
+        None => print!("{csv}"),
+    }
+    Ok(())
+}
+
+/// The opened image and the unit of its band values: an EXR's `emissiveUnits` (or the layout's
+/// default), "reflectance (unitless)", or, for a `.npy` cube, none recorded.
+fn open_with_unit(input: &Input) -> Result<(Arc<Source>, String)> {
+    let mut pipeline = Pipeline::new();
+    let Input::File { path, options } = input else { bail!("the seed scene has no stored bands") };
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
+        // One read gives both the header (for the unit) and the image.
+        let image = read_exr(path, &options.exr)?;
+        let units = image.info.emissive_units.clone();
+        pipeline.adopt(input.clone(), Opened::from_exr(path, image)?);
+        let source = pipeline.source(input)?.0;
+        let unit = match (&*source, units) {
+            (Source::Spectral(s), _) if s.quantity() == Quantity::Reflectance => "reflectance (unitless)".to_string(),
+            (_, Some(u)) => u,
+            (_, None) => "not given in the file".to_string(),
+        };
+        Ok((source, unit))
+    } else {
+        let source = pipeline.source(input)?.0;
+        Ok((source, "as stored (a .npy cube records no unit)".to_string()))
+    }
+}
+
+/// The cube a spectrum is read from, or why there is none.
+fn cube(source: &Source) -> Result<&SpectralImage> {
+    match source {
+        Source::Spectral(image) => Ok(image),
+        Source::Bispectral(image) => Ok(image.diagonal()),
+        Source::Colour(_) => bail!("a colour image (RGB or XYZ) has no spectral bands"),
+        Source::Seed(_) => bail!("the seed scene has no stored bands"),
+    }
+}
+
+/// `#` comment lines (what, unit, pixel count), then one row per band: index, edges, centre, and
+/// the value (one pixel) or the mean and σ (a region).
+fn csv(image: &SpectralImage, s: &RegionSpectrum, what: &str, unit: &str, one_pixel: bool) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "# spectone spectrum of {what}");
+    let _ = writeln!(out, "# unit: {unit}");
+    let _ = writeln!(out, "# pixels: {} ({} left out for NaN or infinite bands)", s.pixels, s.nonfinite);
+    if one_pixel {
+        out.push_str("band,lo_nm,centre_nm,hi_nm,value\n");
+    } else {
+        out.push_str("band,lo_nm,centre_nm,hi_nm,mean,sigma\n");
+    }
+    for (i, bin) in image.bins().as_slice().iter().enumerate() {
+        let _ = write!(out, "{i},{},{},{},{}", bin.lo, bin.centre(), bin.hi, s.mean[i]);
+        if !one_pixel {
+            let _ = write!(out, ",{}", s.sigma[i]);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// `X,Y`.
+fn parse_point(s: &str) -> Result<(usize, usize), String> {
+    match numbers(s).as_deref() {
+        Some([x, y]) => Ok((*x, *y)),
+        _ => Err(format!("`{s}` is not a pixel like 120,200 (column, row)")),
+    }
+}
+
+/// `X0,Y0,X1,Y1`.
+fn parse_region(s: &str) -> Result<((usize, usize), (usize, usize)), String> {
+    match numbers(s).as_deref() {
+        Some([x0, y0, x1, y1]) => Ok(((*x0, *y0), (*x1, *y1))),
+        _ => Err(format!("`{s}` is not a region like 10,10,40,30 (X0,Y0,X1,Y1)")),
+    }
+}
+
+fn numbers(s: &str) -> Option<Vec<usize>> {
+    s.split(',').map(|v| v.trim().parse().ok()).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn points_and_regions_parse() {
+        assert_eq!(parse_point("3, 4"), Ok((3, 4)));
+        assert_eq!(parse_point("3"), Err("`3` is not a pixel like 120,200 (column, row)".into()));
+        assert_eq!(parse_region("1,2,3,4"), Ok(((1, 2), (3, 4))));
+        assert!(parse_region("1,2,3,-4").is_err());
+    }
+}
