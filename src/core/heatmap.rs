@@ -125,7 +125,7 @@ fn draw_legend(
             .map_err(|e| draw(&e))?;
         let (w, _) = root.estimate_text_size(&label, &style).map_err(|e| draw(&e))?;
         let left = (x as i32 - w as i32 / 2).clamp(0, (width - w as usize) as i32);
-        root.draw_text(&label, &style, (left, tick_top + 4 * zoom as i32)).map_err(|e| draw(&e))?;
+        root.draw_text(&label, &style, (left, tick_top + 6 * zoom as i32)).map_err(|e| draw(&e))?;
     }
     root.draw_text(title, &style, (bar_left as i32, (bar_top + bar_height + 22 * zoom) as i32))
         .map_err(|e| draw(&e))?;
