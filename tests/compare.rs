@@ -65,7 +65,10 @@ fn chunk<'t>(text: &'t [(String, String)], key: &str) -> &'t str {
 
 /// The RGB8 of the heat map's top-left `size` pixels.
 fn map_pixels(picture_width: usize, rgb: &[u8], (w, h): (usize, usize)) -> Vec<[u8; 3]> {
-    (0..h).flat_map(|r| (0..w).map(move |c| (r * picture_width + c) * 3)).map(|i| [rgb[i], rgb[i + 1], rgb[i + 2]]).collect()
+    (0..h)
+        .flat_map(|r| (0..w).map(move |c| (r * picture_width + c) * 3))
+        .map(|i| [rgb[i], rgb[i + 1], rgb[i + 2]])
+        .collect()
 }
 
 /// matplotlib's viridis ends (matplotlib/_cm_listed.py, `_viridis_data`).
@@ -202,7 +205,17 @@ fn the_heat_map_of_a_constant_pair_is_one_colour_with_the_figures_in_its_text() 
     // With a fixed scale of twice the error, the pixels sit at viridis' middle (entry 127/128).
     let out2 = dir.path().join("half.png");
     let top = format!("{}", 2.0 * want);
-    run_ok(&["compare", a.to_str().unwrap(), b.to_str().unwrap(), "--primaries", "srgb", "--scale-max", &top, "-o", out2.to_str().unwrap()]);
+    run_ok(&[
+        "compare",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--primaries",
+        "srgb",
+        "--scale-max",
+        &top,
+        "-o",
+        out2.to_str().unwrap(),
+    ]);
     let ((width, _), rgb, _) = decode_png(&out2);
     let mid = map_pixels(width, &rgb, (1, 1))[0];
     for (got, want) in mid.iter().zip([0x21u8, 0x91, 0x8c]) {
@@ -234,7 +247,18 @@ fn spectral_rmse_and_angle_of_a_cube_against_one_band_scaled() {
     let mut rmse: Vec<f64> = (0..6).map(|p| 0.5 * f64::from(a_values[p * 5 + 2]) / 5f64.sqrt()).collect();
     let out = dir.path().join("rmse.png");
     let (a, b) = (a.to_str().unwrap(), b.to_str().unwrap());
-    let json = run_ok(&["compare", a, b, "--wavelengths", CENTRES, "--metric", "spectral-rmse", "--json", "-o", out.to_str().unwrap()]);
+    let json = run_ok(&[
+        "compare",
+        a,
+        b,
+        "--wavelengths",
+        CENTRES,
+        "--metric",
+        "spectral-rmse",
+        "--json",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     let mean = rmse.iter().sum::<f64>() / 6.0;
     rmse.sort_by(f64::total_cmp);
     // Six sorted values: the median is the mean of the 3rd and 4th; p95 interpolates at 4.75.
@@ -274,7 +298,18 @@ fn an_image_against_itself_is_zero_everywhere_for_every_metric() {
     let dir = tempfile::tempdir().unwrap();
     for metric in ["de2000", "flip", "xyz-rel", "spectral-rmse", "sam"] {
         let out = dir.path().join(format!("{metric}.png"));
-        let json = run_ok(&["compare", sample, sample, "--k", "auto", "--metric", metric, "--json", "-o", out.to_str().unwrap()]);
+        let json = run_ok(&[
+            "compare",
+            sample,
+            sample,
+            "--k",
+            "auto",
+            "--metric",
+            metric,
+            "--json",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
         for key in ["mean", "median", "p95", "p99", "max"] {
             assert_eq!(json_number(&json, key), Some(0.0), "{metric} {key}: {json}");
         }
@@ -339,7 +374,17 @@ fn mismatched_inputs_are_refused_naming_both_sides() {
     // Other bins: a spectral EXR with bands at 410, 430, …, 490 nm.
     let other_dir = tempfile::tempdir().unwrap();
     let b_exr = spectral_exr(other_dir.path(), (3, 2), &[410.0, 430.0, 450.0, 470.0, 490.0]);
-    let o = spectone(&["compare", three, b_exr.to_str().unwrap(), "--wavelengths", CENTRES, "--metric", "sam", "-o", o_path]);
+    let o = spectone(&[
+        "compare",
+        three,
+        b_exr.to_str().unwrap(),
+        "--wavelengths",
+        CENTRES,
+        "--metric",
+        "sam",
+        "-o",
+        o_path,
+    ]);
     assert_eq!(o.status.code(), Some(1));
     assert!(
         stderr(&o).contains(

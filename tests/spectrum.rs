@@ -105,7 +105,8 @@ fn csv_files_are_written_once_unless_forced() {
     let dir = tempfile::tempdir().unwrap();
     let cube = cube(dir.path());
     let out = dir.path().join("pixel.csv");
-    let args = ["spectrum", cube.to_str().unwrap(), "--wavelengths", "500,600", "--at", "2,0", "-o", out.to_str().unwrap()];
+    let args =
+        ["spectrum", cube.to_str().unwrap(), "--wavelengths", "500,600", "--at", "2,0", "-o", out.to_str().unwrap()];
     let line = run_ok(&args);
     assert!(line.starts_with(&format!("wrote {} (2 bands, 1 pixels)", out.display())), "{line}");
     let (_, _, rows) = parse_csv(&std::fs::read_to_string(&out).unwrap());

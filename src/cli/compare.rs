@@ -143,16 +143,14 @@ fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImag
     let options = args.xyz_options();
     let k = match args.k {
         KChoice::Fixed(k) => k,
-        KChoice::Auto => pipeline_a.auto_k(a, &options, args.key, exposure).with_context(|| format!("auto k of {a}"))?,
+        KChoice::Auto => {
+            pipeline_a.auto_k(a, &options, args.key, exposure).with_context(|| format!("auto k of {a}"))?
+        }
     };
     let settings =
         DisplaySettings { k, exposure, primaries: args.primaries, gamut: args.gamut, transfer: args.transfer };
-    let request = |input: &Input| Request {
-        input: input.clone(),
-        xyz: options.clone(),
-        settings,
-        exposure_from_file: false,
-    };
+    let request =
+        |input: &Input| Request { input: input.clone(), xyz: options.clone(), settings, exposure_from_file: false };
     let frame_a = pipeline_a.display_image(&request(a))?;
     let frame_b = pipeline_b.display_image(&request(b))?;
     Ok((frame_a, frame_b))
@@ -169,7 +167,8 @@ fn write_heat_map(
     let top = args.scale_max.unwrap_or(if stats.max > 0.0 { stats.max } else { 1.0 });
     let scale = HeatScale::new(top)?;
     let picture = draw_heat_map(map, scale, args.metric.label())?;
-    let mut metadata = settings_metadata(settings, &format!("{} vs {}", args.a.display(), args.b.display()), BitDepth::Eight);
+    let mut metadata =
+        settings_metadata(settings, &format!("{} vs {}", args.a.display(), args.b.display()), BitDepth::Eight);
     metadata.extend(figures(args, stats));
     metadata.push(("scale".into(), format!("0 to {top} (viridis), values above it at the top colour")));
     metadata.push(("heat map".into(), format!("{}x{} at the top left; legend below", map.width(), map.height())));
@@ -223,7 +222,11 @@ pub fn summary_line(metric: Metric, s: &ErrorStats) -> String {
             let _ = write!(line, "; {:.2}% of {} pixels above {}", 100.0 * share, s.compared(), short(t));
         }
         None => {
-            let _ = write!(line, "; {} pixels (no published JND for {metric}: give --jnd for a share above it)", s.compared());
+            let _ = write!(
+                line,
+                "; {} pixels (no published JND for {metric}: give --jnd for a share above it)",
+                s.compared()
+            );
         }
     }
     if s.invalid > 0 {
@@ -313,7 +316,16 @@ mod tests {
         assert_eq!(short(2.04250), "2.0425");
         assert_eq!(short(12.5), "12.5");
         assert_eq!(short(3.0e-5), "3.000e-5");
-        let stats = ErrorStats { pixels: 4, invalid: 1, mean: 1.5, median: 1.0, p95: 2.9, p99: 2.98, max: 3.0, above: Some((1.0, 1.0 / 3.0)) };
+        let stats = ErrorStats {
+            pixels: 4,
+            invalid: 1,
+            mean: 1.5,
+            median: 1.0,
+            p95: 2.9,
+            p99: 2.98,
+            max: 3.0,
+            above: Some((1.0, 1.0 / 3.0)),
+        };
         assert_eq!(
             summary_line(Metric::De2000, &stats),
             "ΔE2000 of the displayed colours: mean 1.5, median 1, p95 2.9, p99 2.98, max 3; \

@@ -113,8 +113,11 @@ pub struct ErrorMap {
 impl ErrorMap {
     /// Builds from row-major values; `None` unless there are `width × height` of them.
     pub fn new(width: usize, height: usize, values: Vec<f32>) -> Option<Self> {
-        (width.checked_mul(height) == Some(values.len()) && !values.is_empty())
-            .then_some(Self { width, height, values })
+        (width.checked_mul(height) == Some(values.len()) && !values.is_empty()).then_some(Self {
+            width,
+            height,
+            values,
+        })
     }
     /// Width in pixels.
     pub fn width(&self) -> usize {
@@ -240,7 +243,8 @@ pub fn flip_map(a: &DisplayImage, b: &DisplayImage, pixels_per_degree: f32) -> R
 pub fn xyz_relative_map(a: &XyzImage, b: &XyzImage) -> Result<ErrorMap, CompareError> {
     check_sizes((a.width(), a.height()), (b.width(), b.height()))?;
     let finite = |p: &[f32; 3]| p.iter().all(|c| c.is_finite());
-    let (sum, count) = a.data().iter().filter(|p| finite(p)).fold((0.0, 0usize), |(s, n), p| (s + f64::from(p[1]), n + 1));
+    let (sum, count) =
+        a.data().iter().filter(|p| finite(p)).fold((0.0, 0usize), |(s, n), p| (s + f64::from(p[1]), n + 1));
     let epsilon = if count == 0 { 0.0 } else { 0.01 * (sum / count as f64).max(0.0) };
     let values = a
         .data()
@@ -326,8 +330,12 @@ pub fn spectral_angle_map(a: &SpectralImage, b: &SpectralImage) -> Result<ErrorM
             (true, true) => 0.0,
             (true, false) | (false, true) => f64::NAN,
             (false, false) => {
-                let chord: f64 =
-                    sa.iter().zip(sb).map(|(x, y)| (f64::from(*x) / na - f64::from(*y) / nb).powi(2)).sum::<f64>().sqrt();
+                let chord: f64 = sa
+                    .iter()
+                    .zip(sb)
+                    .map(|(x, y)| (f64::from(*x) / na - f64::from(*y) / nb).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
                 2.0 * (0.5 * chord).min(1.0).asin()
             }
         }
@@ -346,13 +354,7 @@ fn per_spectrum(
         .data()
         .par_chunks(bands)
         .zip(b.data().par_chunks(bands))
-        .map(|(sa, sb)| {
-            if sa.iter().chain(sb).any(|v| !v.is_finite()) {
-                f32::NAN
-            } else {
-                metric(sa, sb) as f32
-            }
-        })
+        .map(|(sa, sb)| if sa.iter().chain(sb).any(|v| !v.is_finite()) { f32::NAN } else { metric(sa, sb) as f32 })
         .collect();
     Ok(ErrorMap { width: a.width(), height: a.height(), values })
 }
@@ -419,8 +421,7 @@ mod tests {
             spectral_angle_map(&a, &wide).unwrap_err().to_string(),
             "the images differ in size: A is 1×1, B is 3×1"
         );
-        let reflectance =
-            SpectralImage::new(1, 1, a.bins().clone(), Quantity::Reflectance, vec![1.0; 3]).unwrap();
+        let reflectance = SpectralImage::new(1, 1, a.bins().clone(), Quantity::Reflectance, vec![1.0; 3]).unwrap();
         assert_eq!(
             check_spectral_match(&a, &reflectance).unwrap_err().to_string(),
             "the cubes measure different things: A is radiance (emissive), B is reflectance"
@@ -430,7 +431,10 @@ mod tests {
     #[test]
     fn long_bin_lists_are_shortened() {
         let bins = Bins::uniform(400.0, 500.0, 10.0).unwrap();
-        assert_eq!(describe_bins(&bins), "10 bands [400, 410], [410, 420], [420, 430], …, [470, 480], [480, 490], [490, 500] nm");
+        assert_eq!(
+            describe_bins(&bins),
+            "10 bands [400, 410], [410, 420], [420, 430], …, [470, 480], [480, 490], [490, 500] nm"
+        );
     }
 
     #[test]

@@ -89,7 +89,14 @@ pub fn draw_heat_map(map: &ErrorMap, scale: HeatScale, title: &str) -> Result<He
         }
     }
     let not_compared = map.values().iter().filter(|v| !v.is_finite()).count();
-    draw_legend(&mut rgb8, (width, height), map.height(), zoom, scale, &format!("{title}; not compared (white): {not_compared} px"))?;
+    draw_legend(
+        &mut rgb8,
+        (width, height),
+        map.height(),
+        zoom,
+        scale,
+        &format!("{title}; not compared (white): {not_compared} px"),
+    )?;
     Ok(HeatMapPicture { width, height, rgb8 })
 }
 
@@ -197,7 +204,10 @@ mod tests {
     #[test]
     fn scale_must_be_positive() {
         assert!(HeatScale::new(0.0).is_err());
-        assert_eq!(HeatScale::new(f64::NAN).unwrap_err().to_string(), "the heat map's scale must end at a positive finite value, got NaN");
+        assert_eq!(
+            HeatScale::new(f64::NAN).unwrap_err().to_string(),
+            "the heat map's scale must end at a positive finite value, got NaN"
+        );
     }
 
     #[test]

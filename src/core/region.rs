@@ -29,7 +29,11 @@ pub struct Region {
 
 impl Region {
     /// Checks the corners against an image of `width` × `height`.
-    pub fn new((x0, y0): (usize, usize), (x1, y1): (usize, usize), (width, height): (usize, usize)) -> Result<Self, RegionError> {
+    pub fn new(
+        (x0, y0): (usize, usize),
+        (x1, y1): (usize, usize),
+        (width, height): (usize, usize),
+    ) -> Result<Self, RegionError> {
         if x1 < x0 || y1 < y0 {
             return Err(RegionError::Reversed { x0, y0, x1, y1 });
         }
