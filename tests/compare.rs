@@ -48,27 +48,37 @@ fn xyz_exr(dir: &Path, name: &str, size: (usize, usize), xyz: [f64; 3]) -> PathB
     path
 }
 
-/// The heat map's pixels (RGB8) and text chunks.
-fn decode_png(path: &Path) -> ((usize, usize), Vec<u8>, Vec<(String, String)>) {
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let text = reader.info().uncompressed_latin1_text.iter().map(|t| (t.keyword.clone(), t.text.clone())).collect();
-    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-    let frame = reader.next_frame(&mut buf).unwrap();
-    assert_eq!(frame.color_type, png::ColorType::Rgb);
-    ((frame.width as usize, frame.height as usize), buf, text)
+/// A decoded heat map PNG.
+struct HeatMapPng {
+    width: usize,
+    height: usize,
+    rgb: Vec<u8>,
+    text: Vec<(String, String)>,
 }
 
-fn chunk<'t>(text: &'t [(String, String)], key: &str) -> &'t str {
-    &text.iter().find(|(k, _)| k == key).unwrap_or_else(|| panic!("no text chunk {key}")).1
-}
+impl HeatMapPng {
+    fn decode(path: &Path) -> Self {
+        let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+        let mut reader = decoder.read_info().unwrap();
+        let text = reader.info().uncompressed_latin1_text.iter().map(|t| (t.keyword.clone(), t.text.clone())).collect();
+        let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
+        let frame = reader.next_frame(&mut rgb).unwrap();
+        assert_eq!(frame.color_type, png::ColorType::Rgb);
+        Self { width: frame.width as usize, height: frame.height as usize, rgb, text }
+    }
 
-/// The RGB8 of the heat map's top-left `size` pixels.
-fn map_pixels(picture_width: usize, rgb: &[u8], (w, h): (usize, usize)) -> Vec<[u8; 3]> {
-    (0..h)
-        .flat_map(|r| (0..w).map(move |c| (r * picture_width + c) * 3))
-        .map(|i| [rgb[i], rgb[i + 1], rgb[i + 2]])
-        .collect()
+    /// The text chunk `key`.
+    fn chunk(&self, key: &str) -> &str {
+        &self.text.iter().find(|(k, _)| k == key).unwrap_or_else(|| panic!("no text chunk {key}")).1
+    }
+
+    /// The RGB8 of the top-left `w` × `h` pixels (where the map is), row-major.
+    fn map_pixels(&self, (w, h): (usize, usize)) -> Vec<[u8; 3]> {
+        (0..h)
+            .flat_map(|r| (0..w).map(move |c| (r * self.width + c) * 3))
+            .map(|i| [self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]])
+            .collect()
+    }
 }
 
 /// matplotlib's viridis ends (matplotlib/_cm_listed.py, `_viridis_data`).
@@ -191,17 +201,17 @@ fn the_heat_map_of_a_constant_pair_is_one_colour_with_the_figures_in_its_text() 
     ]);
     assert!(line.starts_with("ΔE2000 of the displayed colours: mean 27.149"), "{line}");
     assert!(line.contains("100.00% of 12 pixels above 1"), "{line}");
-    let ((width, height), rgb, text) = decode_png(&out);
-    assert!(width >= 4 && height > 3, "legend below the map: {width}×{height}");
+    let png = HeatMapPng::decode(&out);
+    assert!(png.width >= 4 && png.height > 3, "legend below the map: {}×{}", png.width, png.height);
     // Scale 0 … max = the constant error: every pixel is viridis' top.
-    assert!(map_pixels(width, &rgb, (4, 3)).iter().all(|p| *p == VIRIDIS_LAST));
-    assert!((chunk(&text, "mean").parse::<f64>().unwrap() - want).abs() < 5e-4);
-    assert_eq!(chunk(&text, "metric"), "de2000");
-    assert_eq!(chunk(&text, "primaries"), "srgb");
-    assert_eq!(chunk(&text, "k"), "1");
-    assert_eq!(chunk(&text, "pixels"), "12");
-    assert_eq!(chunk(&text, "not compared"), "0");
-    assert_eq!(chunk(&text, "threshold"), "1.0");
+    assert!(png.map_pixels((4, 3)).iter().all(|p| *p == VIRIDIS_LAST));
+    assert!((png.chunk("mean").parse::<f64>().unwrap() - want).abs() < 5e-4);
+    assert_eq!(png.chunk("metric"), "de2000");
+    assert_eq!(png.chunk("primaries"), "srgb");
+    assert_eq!(png.chunk("k"), "1");
+    assert_eq!(png.chunk("pixels"), "12");
+    assert_eq!(png.chunk("not compared"), "0");
+    assert_eq!(png.chunk("threshold"), "1.0");
     // With a fixed scale of twice the error, the pixels sit at viridis' middle (entry 127/128).
     let out2 = dir.path().join("half.png");
     let top = format!("{}", 2.0 * want);
@@ -216,8 +226,7 @@ fn the_heat_map_of_a_constant_pair_is_one_colour_with_the_figures_in_its_text() 
         "-o",
         out2.to_str().unwrap(),
     ]);
-    let ((width, _), rgb, _) = decode_png(&out2);
-    let mid = map_pixels(width, &rgb, (1, 1))[0];
+    let mid = HeatMapPng::decode(&out2).map_pixels((1, 1))[0];
     for (got, want) in mid.iter().zip([0x21u8, 0x91, 0x8c]) {
         assert!(got.abs_diff(want) <= 2, "{mid:?}");
     }
@@ -270,10 +279,10 @@ fn spectral_rmse_and_angle_of_a_cube_against_one_band_scaled() {
     }
     assert_eq!(json_number(&json, "threshold"), None, "no published JND for spectral RMSE");
     // Pixel 5 has the largest error (top colour), pixel 4 none (bottom colour).
-    let ((width, _), rgb, text) = decode_png(&out);
-    let pixels = map_pixels(width, &rgb, (3, 2));
+    let png = HeatMapPng::decode(&out);
+    let pixels = png.map_pixels((3, 2));
     assert_eq!((pixels[5], pixels[4]), (VIRIDIS_LAST, VIRIDIS_FIRST));
-    assert_eq!(chunk(&text, "metric"), "spectral-rmse");
+    assert_eq!(png.chunk("metric"), "spectral-rmse");
 
     // Spectral angle by hand: acos(a·b / (|a||b|)) per pixel, in f64.
     let json = run_ok(&["compare", a, b, "--wavelengths", CENTRES, "--metric", "sam", "--json"]);
@@ -315,9 +324,9 @@ fn an_image_against_itself_is_zero_everywhere_for_every_metric() {
         }
         assert_eq!(json_number(&json, "not_compared"), Some(0.0));
         assert_eq!(json_number(&json, "pixels"), Some(256.0 * 256.0));
-        let ((width, _), rgb, text) = decode_png(&out);
-        assert!(map_pixels(width, &rgb, (256, 256)).iter().all(|p| *p == VIRIDIS_FIRST), "{metric}");
-        assert_eq!(chunk(&text, "max"), "0.0");
+        let png = HeatMapPng::decode(&out);
+        assert!(png.map_pixels((256, 256)).iter().all(|p| *p == VIRIDIS_FIRST), "{metric}");
+        assert_eq!(png.chunk("max"), "0.0");
     }
 }
 
@@ -338,8 +347,7 @@ fn nan_pixels_are_counted_apart_and_never_in_a_figure() {
     let json = run_ok(&["compare", a, b, "--wavelengths", CENTRES, "--metric", "spectral-rmse", "--json"]);
     assert_eq!((json_number(&json, "compared"), json_number(&json, "not_compared")), (Some(5.0), Some(1.0)));
     assert!((json_number(&json, "mean").unwrap() - 1.0 / 5f64.sqrt() / 5.0).abs() < 1e-6);
-    let ((width, _), rgb, _) = decode_png(&out);
-    assert_eq!(map_pixels(width, &rgb, (1, 1))[0], [255, 255, 255], "not compared: white");
+    assert_eq!(HeatMapPng::decode(&out).map_pixels((1, 1))[0], [255, 255, 255], "not compared: white");
     // ΔE2000 too: B's NaN pixel is not compared.
     let json = run_ok(&["compare", a, b, "--wavelengths", CENTRES, "--json"]);
     assert_eq!(json_number(&json, "not_compared"), Some(1.0));

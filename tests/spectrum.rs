@@ -40,7 +40,7 @@ fn exr_sample(path: &Path, name: &str, (col, row): (usize, usize)) -> f64 {
     let image = read_all_flat_layers_from_file(path).unwrap();
     let layer = &image.layer_data[0];
     let width = layer.size.width();
-    let channel = layer.channel_data.list.iter().find(|c| c.name == Text::from(name)).unwrap();
+    let channel = layer.channel_data.list.iter().find(|c| c.name == *name).unwrap();
     match &channel.sample_data {
         FlatSamples::F32(v) => f64::from(v[row * width + col]),
         FlatSamples::F16(v) => f64::from(v[row * width + col].to_f32()),

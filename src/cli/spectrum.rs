@@ -18,6 +18,9 @@ use crate::core::pipeline::Pipeline;
 use crate::core::region::{region_spectrum, Region, RegionSpectrum};
 use crate::core::source::{Opened, Source};
 
+/// The first and last pixel of a region, (column, row) each.
+type Corners = ((usize, usize), (usize, usize));
+
 /// Arguments of `spectone spectrum`.
 #[derive(Debug, Args)]
 #[command(after_help = "Examples:
@@ -31,7 +34,7 @@ pub struct SpectrumArgs {
     at: Option<(usize, usize)>,
     /// A rectangle, corners included: X0,Y0,X1,Y1 (columns X0–X1, rows Y0–Y1).
     #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_region)]
-    region: Option<((usize, usize), (usize, usize))>,
+    region: Option<Corners>,
     #[command(flatten)]
     open: FileArgs,
     /// Write the CSV here instead of standard output.
@@ -131,7 +134,7 @@ fn parse_point(s: &str) -> Result<(usize, usize), String> {
 }
 
 /// `X0,Y0,X1,Y1`.
-fn parse_region(s: &str) -> Result<((usize, usize), (usize, usize)), String> {
+fn parse_region(s: &str) -> Result<Corners, String> {
     match numbers(s).as_deref() {
         Some([x0, y0, x1, y1]) => Ok(((*x0, *y0), (*x1, *y1))),
         _ => Err(format!("`{s}` is not a region like 10,10,40,30 (X0,Y0,X1,Y1)")),
