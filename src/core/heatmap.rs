@@ -27,7 +27,7 @@ pub enum HeatMapError {
 pub const NOT_COMPARED: [u8; 3] = [255, 255, 255];
 
 /// The legend strip's height in pixels (scaled up with wide images).
-const LEGEND_HEIGHT: usize = 64;
+const LEGEND_HEIGHT: usize = 72;
 /// The narrowest picture: room for the legend's text.
 const MIN_WIDTH: usize = 480;
 /// Margin left and right of the colour bar.
@@ -132,9 +132,9 @@ fn draw_legend(
             .map_err(|e| draw(&e))?;
         let (w, _) = root.estimate_text_size(&label, &style).map_err(|e| draw(&e))?;
         let left = (x as i32 - w as i32 / 2).clamp(0, (width - w as usize) as i32);
-        root.draw_text(&label, &style, (left, tick_top + 6 * zoom as i32)).map_err(|e| draw(&e))?;
+        root.draw_text(&label, &style, (left, tick_top + 9 * zoom as i32)).map_err(|e| draw(&e))?;
     }
-    root.draw_text(title, &style, (bar_left as i32, (bar_top + bar_height + 22 * zoom) as i32))
+    root.draw_text(title, &style, (bar_left as i32, (bar_top + bar_height + 30 * zoom) as i32))
         .map_err(|e| draw(&e))?;
     root.present().map_err(|e| draw(&e))
 }
