@@ -201,6 +201,7 @@ fn the_heat_map_of_a_constant_pair_is_one_colour_with_the_figures_in_its_text() 
     ]);
     assert!(line.starts_with("ΔE2000 of the displayed colours: mean 27.149"), "{line}");
     assert!(line.contains("100.00% of 12 pixels above 1"), "{line}");
+    assert!(line.contains(&format!("\nwrote {} (", out.display())), "{line}");
     let png = HeatMapPng::decode(&out);
     assert!(png.width >= 4 && png.height > 3, "legend below the map: {}×{}", png.width, png.height);
     // Scale 0 … max = the constant error: every pixel is viridis' top.

@@ -8,7 +8,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use super::info::FileArgs;
-use super::{input, parse_positive, parse_size, KChoice};
+use super::{human_size, input, parse_positive, parse_size, KChoice};
 use crate::core::cmf::Observer;
 use crate::core::colorspace::Primaries;
 use crate::core::compare::{compare_frames, ErrorMap, Metric, FLIP_PIXELS_PER_DEGREE};
@@ -106,13 +106,17 @@ pub fn run(args: &CompareArgs) -> Result<()> {
     let map = compare_frames(args.metric, &frame_a, &frame_b).with_context(|| format!("comparing {a} with {b}"))?;
     let threshold = args.jnd.or(args.metric.published_jnd());
     let stats = error_stats(&map, threshold);
-    if let Some(path) = &args.output {
-        write_heat_map(args, &map, &stats, &frame_a.settings, path)?;
-    }
+    let written = match &args.output {
+        Some(path) => Some(write_heat_map(args, &map, &stats, &frame_a.settings, path)?),
+        None => None,
+    };
     if args.json {
         println!("{}", json(args, &frame_a.settings, &stats));
     } else {
         println!("{}", summary_line(args.metric, &stats));
+        if let (Some(path), Some(size)) = (&args.output, written) {
+            println!("wrote {} ({})", path.display(), human_size(size));
+        }
     }
     if let Some(limit) = args.fail_above {
         if stats.mean > limit {
@@ -156,14 +160,14 @@ fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImag
     Ok((frame_a, frame_b))
 }
 
-/// The heat map with its legend, and every figure and setting in its text chunks.
+/// The heat map with its legend, and every figure and setting in its text chunks; returns its size.
 fn write_heat_map(
     args: &CompareArgs,
     map: &ErrorMap,
     stats: &ErrorStats,
     settings: &DisplaySettings,
     path: &Path,
-) -> Result<()> {
+) -> Result<u64> {
     let top = args.scale_max.unwrap_or(if stats.max > 0.0 { stats.max } else { 1.0 });
     let scale = HeatScale::new(top)?;
     let picture = draw_heat_map(map, scale, args.metric.label())?;
@@ -172,8 +176,7 @@ fn write_heat_map(
     metadata.extend(figures(args, stats));
     metadata.push(("scale".into(), format!("0 to {top} (viridis), values above it at the top colour")));
     metadata.push(("heat map".into(), format!("{}x{} at the top left; legend below", map.width(), map.height())));
-    export_rgb8_png(path, (picture.width, picture.height), &picture.rgb8, &metadata, args.force)?;
-    Ok(())
+    Ok(export_rgb8_png(path, (picture.width, picture.height), &picture.rgb8, &metadata, args.force)?)
 }
 
 /// (name, value) of the settings that decide XYZ, the metric and the statistics.
