@@ -77,8 +77,8 @@ pub struct CompareArgs {
     #[command(flatten)]
     file: FileArgs,
     /// Count pixels above this value as noticeable; default: the metric's published JND
-    /// (ΔE2000 1, relative XYZ 0.01; none for the others).
-    #[arg(long, value_parser = parse_positive)]
+    /// (ΔE2000 1, relative XYZ 0.01; none for the others). 0 counts every pixel that differs.
+    #[arg(long, value_parser = parse_non_negative)]
     jnd: Option<f64>,
     /// Value at the top of the heat map's colour scale; default: the largest error.
     #[arg(long, value_parser = parse_positive)]
@@ -87,7 +87,7 @@ pub struct CompareArgs {
     #[arg(long)]
     json: bool,
     /// Exit with status 1 when the mean error is above this value (after printing and writing).
-    #[arg(long, value_name = "X", allow_hyphen_values = true)]
+    #[arg(long, value_name = "X", value_parser = parse_non_negative)]
     fail_above: Option<f64>,
     /// Overwrite an existing heat map.
     #[arg(long)]
@@ -209,6 +209,14 @@ fn figures(args: &CompareArgs, stats: &ErrorStats) -> Vec<(String, String)> {
     out
 }
 
+/// A finite number ≥ 0 (errors are never negative).
+fn parse_non_negative(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a finite number ≥ 0")),
+    }
+}
+
 /// One line: the metric, the five figures, the share above the threshold, pixels not compared.
 pub fn summary_line(metric: Metric, s: &ErrorStats) -> String {
     let mut line = format!(
@@ -307,6 +315,15 @@ fn json_string(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn thresholds_are_finite_and_not_negative() {
+        assert_eq!(parse_non_negative("0"), Ok(0.0));
+        assert_eq!(parse_non_negative(" 2.5"), Ok(2.5));
+        for bad in ["-1", "nan", "inf", "x"] {
+            assert_eq!(parse_non_negative(bad), Err(format!("`{bad}` is not a finite number ≥ 0")));
+        }
+    }
 
     #[test]
     fn json_strings_are_escaped() {
