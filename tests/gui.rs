@@ -534,3 +534,32 @@ fn clicked_pixels_are_pinned_with_their_spectra_and_a_second_click_unpins() {
     harness.run();
     assert!(harness.query_by_label_contains("● x 128 y 300").is_none(), "clear pins");
 }
+
+#[test]
+fn the_zebra_marks_exactly_the_pixels_the_gamut_step_changes() {
+    let state = ViewState { k: k(0.01), primaries: Primaries::Srgb, ..ViewState::default() };
+    let settings = state.display_settings();
+    let mut harness = harness_with(state);
+    assert!(harness.state().overlay_pixels().is_none(), "off by default");
+    let before = harness.render().expect("wgpu renders");
+    harness.get_by_label(spectone::app::gamut_overlay::GAMUT_OVERLAY).click();
+    settle(&mut harness);
+    let zebra = harness.state().overlay_pixels().expect("the zebra is drawn").clone();
+
+    // Out of gamut, computed here: tone map and sRGB matrix of the seed's closed-form XYZ.
+    let xyz = SeedScene::default().closed_form_xyz(Observer::Cie1931.cmf());
+    let space = settings.primaries.space();
+    let outside: Vec<bool> =
+        xyz.data().iter().map(|p| out_of_gamut(trace_pixel(p.map(f64::from), &settings, &space).rgb_linear)).collect();
+    let striped: Vec<bool> = zebra.pixels.iter().map(|c| c.a() > 0).collect();
+    assert_eq!(zebra.size, [512, 512]);
+    assert!(striped.iter().zip(&outside).all(|(s, o)| !s || *o), "stripes only on out-of-gamut pixels");
+    let (n_striped, n_outside) = (striped.iter().filter(|s| **s).count(), outside.iter().filter(|o| **o).count());
+    assert!(
+        n_outside > 1000 && n_striped * 5 > n_outside * 2,
+        "stripes over half the pixels: {n_striped} of {n_outside}"
+    );
+    let after = harness.render().expect("wgpu renders");
+    let view = harness.state().image_rect().expect("image drawn");
+    assert!(rendered_view_difference(&before, &after, view, 1.0) > 1.0, "the stripes are on screen");
+}

@@ -4,6 +4,7 @@
 //! returned as [`Command`]s and run by the app after drawing.
 
 use super::commands::Command;
+use super::gamut_overlay::GAMUT_OVERLAY;
 use super::state::{mapping_strategies, GamutMode, ViewState};
 use super::worker::Frame;
 use crate::core::cmf::Observer;
@@ -205,6 +206,8 @@ fn gamut_section(ui: &mut egui::Ui, state: &mut ViewState) {
                 .on_disabled_hover_text("this build of the core offers no mapping strategy");
         });
     });
+    ui.checkbox(&mut state.gamut_overlay, GAMUT_OVERLAY)
+        .on_hover_text("stripes where the linear RGB before gamut handling is outside [0, 1]");
     if have_mapping {
         let current = state.mapping.map_or("—".to_string(), |m| m.to_string());
         ui.add_enabled_ui(state.gamut_mode == GamutMode::Map, |ui| {

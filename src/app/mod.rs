@@ -11,8 +11,10 @@
 pub mod chromaticity;
 pub mod commands;
 pub mod controls;
+pub mod derived;
 pub mod export;
 pub mod files;
+pub mod gamut_overlay;
 pub mod image_texture;
 pub mod inspector;
 pub mod menu;
@@ -31,18 +33,20 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use egui::TextureHandle;
+use egui::{ColorImage, TextureHandle};
 
 pub use self::commands::Command;
 use self::controls::ImageFacts;
+use self::derived::Derived;
 use self::export::RunningExport;
 use self::image_texture::ImageTexture;
 use self::messages::Messages;
 use self::right_panel::Pointed;
 use self::state::ViewState;
 use self::ui_state::UiState;
-use self::viewer::Marks;
+use self::viewer::{Marks, IMAGE_SAMPLING};
 use self::worker::{Frame, Reply, Worker};
+use crate::core::display::DisplaySettings;
 use crate::core::input::Input;
 use crate::core::pipeline::Request;
 use crate::core::source::OpenOptions;
@@ -69,6 +73,10 @@ pub struct SpectoneApp {
     /// How files are opened: `--layer`, `--max-memory`, `--wavelengths` from the command line.
     open_options: OpenOptions,
     last_request: Option<Request>,
+    /// The out-of-gamut zebra of the frame on screen, per (XYZ, display settings).
+    zebra: Derived<(usize, DisplaySettings), ColorImage>,
+    /// Its texture, set when a new zebra arrives.
+    zebra_texture: Option<TextureHandle>,
     ctx: egui::Context,
 }
 
@@ -101,6 +109,8 @@ impl SpectoneApp {
             image,
             open_options: OpenOptions::default(),
             last_request: None,
+            zebra: Derived::new(ctx.clone()),
+            zebra_texture: None,
             ctx: ctx.clone(),
         })
     }
@@ -128,9 +138,55 @@ impl SpectoneApp {
             let replies = self.worker.wait(Duration::from_secs(120));
             self.apply(replies);
             if self.last_request.as_ref() == Some(&self.wanted_request()) {
-                return;
+                break;
             }
         }
+        self.want_overlays();
+        if self.zebra.wait(Duration::from_secs(120)) {
+            self.upload_overlays();
+        }
+    }
+
+    /// Takes what the worker, the export and the overlay threads sent.
+    fn poll_threads(&mut self) {
+        let replies = self.worker.poll();
+        self.apply(replies);
+        if let Some(result) = self.ui.export.as_ref().and_then(RunningExport::poll) {
+            self.ui.export = None;
+            self.finish_export(Some(result));
+        }
+        self.want_overlays();
+        if self.zebra.poll() {
+            self.upload_overlays();
+        }
+    }
+
+    /// The zebra overlay when it is switched on (each key computed once, off the UI thread).
+    fn want_overlays(&mut self) {
+        match (&self.frame, self.state.gamut_overlay) {
+            (Some(frame), true) => {
+                let (xyz, settings) = (Arc::clone(&frame.xyz), frame.settings);
+                let key = (Arc::as_ptr(&xyz) as usize, settings);
+                self.zebra.want(key, move || gamut_overlay::zebra(&xyz.xyz, &settings));
+            }
+            _ => self.zebra.clear(),
+        }
+    }
+
+    /// Uploads a new zebra into its texture.
+    fn upload_overlays(&mut self) {
+        if let Some(image) = self.zebra.value() {
+            match &mut self.zebra_texture {
+                Some(t) => t.set(image.clone(), IMAGE_SAMPLING),
+                None => self.zebra_texture = Some(self.ctx.load_texture("zebra", image.clone(), IMAGE_SAMPLING)),
+            }
+        }
+    }
+
+    /// The zebra texture, when the overlay is on and its mask is the current one.
+    fn zebra_overlay(&self) -> Option<egui::TextureId> {
+        let current = self.frame.as_ref().is_some_and(|f| self.zebra.value().is_some_and(|z| z.size == f.texture.size));
+        (self.state.gamut_overlay && current).then(|| self.zebra_texture.as_ref().map(TextureHandle::id)).flatten()
     }
 
     /// Blocks until the running export finished (tests).
@@ -144,6 +200,11 @@ impl SpectoneApp {
     /// The pixels last uploaded into the image texture.
     pub fn texture_pixels(&self) -> Option<&egui::ColorImage> {
         self.frame.as_ref().map(|f| &*f.texture)
+    }
+
+    /// The out-of-gamut zebra drawn over the image, when switched on.
+    pub fn overlay_pixels(&self) -> Option<&egui::ColorImage> {
+        self.zebra_overlay().and(self.zebra.value())
     }
 
     /// The persisted choices, as [`eframe::App::save`] stores them.
@@ -297,7 +358,7 @@ impl SpectoneApp {
     /// The image with the pins over it; a click pins or unpins a pixel.
     fn image_view(&mut self, ui: &mut egui::Ui) -> Option<Command> {
         let pins: Vec<_> = self.ui.pins.coloured().collect();
-        let marks = Marks { pins: &pins, region: None };
+        let marks = Marks { pins: &pins, region: None, overlay: self.zebra_overlay() };
         let events = self.ui.viewer.show(ui, self.frame.as_ref().map(|_| self.texture.handle()), &marks);
         self.ui.hovered = events.hovered;
         events.clicked.map(Command::TogglePin)
@@ -329,12 +390,7 @@ impl eframe::App for SpectoneApp {
         let started = Instant::now();
         self.ui.measured.frame_started(started);
         let ctx = ui.ctx().clone();
-        let replies = self.worker.poll();
-        self.apply(replies);
-        if let Some(result) = self.ui.export.as_ref().and_then(RunningExport::poll) {
-            self.ui.export = None;
-            self.finish_export(Some(result));
-        }
+        self.poll_threads();
         let mut commands = self.input_commands(&ctx);
 
         egui::Panel::top("menu").show(ui, |ui| {

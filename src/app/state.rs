@@ -59,6 +59,8 @@ pub struct ViewState {
     pub method: IntegrationMethod,
     /// Light for reflectance images.
     pub illuminant: Illuminant,
+    /// Zebra stripes over the pixels the gamut step changed.
+    pub gamut_overlay: bool,
     /// PNG bit depth for export.
     pub bit_depth: BitDepth,
     /// Most recent first, at most [`RECENT_FILES`].
@@ -81,6 +83,7 @@ impl Default for ViewState {
             observer: Observer::Cie1931,
             method: IntegrationMethod::Exact,
             illuminant: Illuminant::D65,
+            gamut_overlay: false,
             bit_depth: BitDepth::Eight,
             recent: Vec::new(),
             last_folder: None,

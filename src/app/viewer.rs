@@ -143,6 +143,9 @@ impl Viewer {
         let rect = self.placement(view, image);
         painter.image(texture.id(), rect, Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)), Color32::WHITE);
         self.image_rect = Some(rect);
+        if let Some(overlay) = marks.overlay {
+            painter.image(overlay, rect, Rect::from_min_max(Pos2::ZERO, Pos2::new(1.0, 1.0)), Color32::WHITE);
+        }
         self.paint_marks(&painter, image, marks, response.interact_pointer_pos());
         events.hovered = hover.and_then(|p| self.pixel_at(view, image, p));
         events
@@ -197,6 +200,8 @@ pub struct Marks<'a> {
     pub pins: &'a [((usize, usize), Color32)],
     /// The selected region.
     pub region: Option<PixelRect>,
+    /// A texture of the image's size drawn over it (the out-of-gamut zebra).
+    pub overlay: Option<egui::TextureId>,
 }
 
 /// What the user did in the image this frame.
