@@ -563,3 +563,56 @@ fn the_zebra_marks_exactly_the_pixels_the_gamut_step_changes() {
     let view = harness.state().image_rect().expect("image drawn");
     assert!(rendered_view_difference(&before, &after, view, 1.0) > 1.0, "the stripes are on screen");
 }
+
+/// Drags with the primary button from `from` to `to` holding shift.
+fn shift_drag(harness: &mut Harness<'_, SpectoneApp>, from: egui::Pos2, to: egui::Pos2) {
+    let shift = egui::Modifiers::SHIFT;
+    let button = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers: shift,
+    };
+    harness.input_mut().events.push(egui::Event::ModifiersChanged(shift));
+    harness.input_mut().events.push(egui::Event::PointerMoved(from));
+    harness.step();
+    harness.input_mut().events.push(button(from, true));
+    harness.step();
+    for t in [0.25, 0.5, 0.75, 1.0] {
+        harness.input_mut().events.push(egui::Event::PointerMoved(from + (to - from) * t));
+        harness.step();
+    }
+    harness.input_mut().events.push(button(to, false));
+    harness.step();
+    harness.input_mut().events.push(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+    harness.state_mut().wait_for_worker();
+    harness.run();
+}
+
+#[test]
+fn a_shift_dragged_region_shows_its_mean_spectrum_and_spread() {
+    let dir = tempfile::tempdir().unwrap();
+    // 4×4 cube, bands at 500 and 600 nm: pixel (c, r) holds (c + 4r, 1).
+    let values: Vec<f32> = (0..16).flat_map(|i| [i as f32, 1.0]).collect();
+    let path = common::write_npy(dir.path(), "ramp.npy", (4, 4, 2), &values);
+    let options = OpenOptions { wavelengths: Some(vec![500.0, 600.0]), ..OpenOptions::default() };
+    let mut harness = harness_of(move |ctx| {
+        SpectoneApp::with_state(ctx, ViewState::default(), Some(path))
+            .expect("worker starts")
+            .with_open_options(options)
+    });
+    assert!(harness.query_by_label(spectone::app::region::REGION_HEADING).is_some());
+    let (from, to) = (screen_point(&harness, (1, 1)), screen_point(&harness, (2, 2)));
+    shift_drag(&mut harness, from, to);
+
+    // Pixels (1..=2, 1..=2) hold 5, 6, 9, 10 in the first band: mean 7.5, population
+    // σ = √((2.5² + 1.5² + 1.5² + 2.5²) / 4) = √4.25 = 2.0616; the second band is 1 ± 0.
+    assert!(harness.query_by_label("x 1–2, y 1–2: 4 pixels").is_some(), "the region's extent and count");
+    assert!(harness.query_by_label("500.0 nm: 7.5000 ± 2.0616").is_some());
+    assert!(harness.query_by_label("600.0 nm: 1.0000 ± 0.0000").is_some());
+    assert!(harness.query_by_label_contains("mean xy ").is_some());
+    assert_eq!(texture(&harness).size, [4, 4], "a shift-drag selects, it does not pan");
+    harness.get_by_label("clear region").click_accesskit();
+    harness.run();
+    assert!(harness.query_by_label_contains("4 pixels").is_none(), "clear region");
+}

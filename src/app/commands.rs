@@ -9,6 +9,7 @@ use super::export::{ExportJob, RunningExport, ViewerExportError};
 use super::files::Purpose;
 use super::overlays::ReplaceDialog;
 use super::state::{mapping_strategies, seed_scene_k, GamutMode, ViewState};
+use super::viewer::PixelRect;
 use super::SpectoneApp;
 use crate::core::input::Input;
 
@@ -56,6 +57,10 @@ pub enum Command {
     TogglePin((usize, usize)),
     /// Unpin every pixel.
     ClearPins,
+    /// Show the mean spectrum of this rectangle.
+    SelectRegion(PixelRect),
+    /// Forget the region.
+    ClearRegion,
 }
 
 impl SpectoneApp {
@@ -126,6 +131,8 @@ impl SpectoneApp {
             Command::Cancel => self.worker.cancel(),
             Command::TogglePin(at) => self.ui.pins.toggle(at),
             Command::ClearPins => self.ui.pins.clear(),
+            Command::SelectRegion(rect) => self.ui.region = Some(rect),
+            Command::ClearRegion => self.ui.region = None,
             _ => {}
         }
     }

@@ -21,6 +21,7 @@ pub mod menu;
 pub mod messages;
 pub mod overlays;
 pub mod pins;
+pub mod region;
 pub mod right_panel;
 pub mod shortcuts;
 pub mod state;
@@ -41,10 +42,11 @@ use self::derived::Derived;
 use self::export::RunningExport;
 use self::image_texture::ImageTexture;
 use self::messages::Messages;
+use self::region::RegionReport;
 use self::right_panel::Pointed;
 use self::state::ViewState;
 use self::ui_state::UiState;
-use self::viewer::{Marks, IMAGE_SAMPLING};
+use self::viewer::{Marks, PixelRect, IMAGE_SAMPLING};
 use self::worker::{Frame, Reply, Worker};
 use crate::core::display::DisplaySettings;
 use crate::core::input::Input;
@@ -77,6 +79,8 @@ pub struct SpectoneApp {
     zebra: Derived<(usize, DisplaySettings), ColorImage>,
     /// Its texture, set when a new zebra arrives.
     zebra_texture: Option<TextureHandle>,
+    /// The region's figures, per (XYZ, rectangle).
+    region: Derived<(usize, PixelRect), Option<RegionReport>>,
     ctx: egui::Context,
 }
 
@@ -111,6 +115,7 @@ impl SpectoneApp {
             last_request: None,
             zebra: Derived::new(ctx.clone()),
             zebra_texture: None,
+            region: Derived::new(ctx.clone()),
             ctx: ctx.clone(),
         })
     }
@@ -145,6 +150,7 @@ impl SpectoneApp {
         if self.zebra.wait(Duration::from_secs(120)) {
             self.upload_overlays();
         }
+        self.region.wait(Duration::from_secs(120));
     }
 
     /// Takes what the worker, the export and the overlay threads sent.
@@ -159,9 +165,11 @@ impl SpectoneApp {
         if self.zebra.poll() {
             self.upload_overlays();
         }
+        self.region.poll();
     }
 
-    /// The zebra overlay when it is switched on (each key computed once, off the UI thread).
+    /// The zebra overlay when it is switched on, and the region's figures when one is selected
+    /// (each key computed once, off the UI thread).
     fn want_overlays(&mut self) {
         match (&self.frame, self.state.gamut_overlay) {
             (Some(frame), true) => {
@@ -170,6 +178,14 @@ impl SpectoneApp {
                 self.zebra.want(key, move || gamut_overlay::zebra(&xyz.xyz, &settings));
             }
             _ => self.zebra.clear(),
+        }
+        match (&self.frame, self.ui.region) {
+            (Some(frame), Some(rect)) => {
+                let (source, xyz) = (Arc::clone(&frame.source), Arc::clone(&frame.xyz));
+                let key = (Arc::as_ptr(&xyz) as usize, rect);
+                self.region.want(key, move || RegionReport::compute(&source, &xyz.xyz, rect));
+            }
+            _ => self.region.clear(),
         }
     }
 
@@ -290,6 +306,7 @@ impl SpectoneApp {
         if new_image {
             self.ui.viewer.fit();
             self.ui.pins.clear();
+            self.ui.region = None;
             if let Input::File { path, .. } = frame.input() {
                 self.state.remember_file(path);
             }
@@ -355,13 +372,15 @@ impl SpectoneApp {
         commands
     }
 
-    /// The image with the pins over it; a click pins or unpins a pixel.
-    fn image_view(&mut self, ui: &mut egui::Ui) -> Option<Command> {
+    /// The image with the pins and region over it; a click pins or unpins a pixel, a shift-drag
+    /// selects a region.
+    fn image_view(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         let pins: Vec<_> = self.ui.pins.coloured().collect();
-        let marks = Marks { pins: &pins, region: None, overlay: self.zebra_overlay() };
+        let marks = Marks { pins: &pins, region: self.ui.region, overlay: self.zebra_overlay() };
         let events = self.ui.viewer.show(ui, self.frame.as_ref().map(|_| self.texture.handle()), &marks);
         self.ui.hovered = events.hovered;
-        events.clicked.map(Command::TogglePin)
+        let pin = events.clicked.map(Command::TogglePin);
+        pin.into_iter().chain(events.region.map(Command::SelectRegion)).collect()
     }
 
     /// The left panel: the controls, then the messages.
@@ -408,7 +427,8 @@ impl eframe::App for SpectoneApp {
         egui::Panel::right("inspector").resizable(false).exact_size(340.0).show(ui, |ui| {
             let space = self.state.primaries.space();
             let (frame, histogram) = (self.frame.as_deref(), self.chroma_texture.as_ref());
-            let pointed = Pointed { hovered: self.ui.hovered, pins: &self.ui.pins };
+            let region = self.ui.region.and(self.region.value()).and_then(Option::as_ref);
+            let pointed = Pointed { hovered: self.ui.hovered, pins: &self.ui.pins, region };
             egui::ScrollArea::both()
                 .show(ui, |ui| commands.extend(right_panel::show(ui, frame, histogram, &space, &pointed)));
         });

@@ -1,5 +1,5 @@
 //! The right panel: the chromaticity plot of the image with the hovered pixel marked, the pixel
-//! inspector below it, then the pinned pixels' spectra.
+//! inspector below it, then the pinned pixels' spectra and the region's mean spectrum.
 
 use egui::TextureHandle;
 
@@ -7,6 +7,7 @@ use super::chromaticity;
 use super::commands::Command;
 use super::inspector::{self, PixelReport};
 use super::pins::{self, Pins};
+use super::region::{self, RegionReport};
 use super::worker::Frame;
 use crate::core::colorspace::RgbSpace;
 
@@ -16,6 +17,8 @@ pub struct Pointed<'a> {
     pub hovered: Option<(usize, usize)>,
     /// The pinned pixels.
     pub pins: &'a Pins,
+    /// The shift-dragged region's figures, once computed.
+    pub region: Option<&'a RegionReport>,
 }
 
 /// Draws the panel for the frame on screen, `space` being the chosen primaries.
@@ -48,6 +51,10 @@ pub fn show(
         ui.separator();
         if pins::show(ui, &f.source, pointed.pins) {
             commands.push(Command::ClearPins);
+        }
+        ui.separator();
+        if region::show(ui, pointed.region) {
+            commands.push(Command::ClearRegion);
         }
     }
     commands

@@ -8,7 +8,7 @@ use super::files::FileDialogs;
 use super::overlays::ReplaceDialog;
 use super::pins::Pins;
 use super::status::Measured;
-use super::viewer::Viewer;
+use super::viewer::{PixelRect, Viewer};
 
 /// Transient state of the window (never saved).
 #[derive(Default)]
@@ -33,6 +33,8 @@ pub struct UiState {
     pub hovered: Option<(usize, usize)>,
     /// Pixels clicked to compare their spectra.
     pub pins: Pins,
+    /// The rectangle shift-dragged over the image.
+    pub region: Option<PixelRect>,
     /// Times shown in the status bar.
     pub measured: Measured,
     /// Where the status bar was drawn.
