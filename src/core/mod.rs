@@ -4,6 +4,8 @@
 //! [`pipeline::compute_xyz`] (closed form, or exact bin weights × bands) → [`display::render`]
 //! (tone map, matrix, gamut, transfer) → [`export`] (PNG/JPEG, atomically).
 
+pub mod band_folder;
+pub mod band_stack;
 pub mod bins;
 pub mod bispectral;
 mod choice;
@@ -24,6 +26,7 @@ pub mod illuminant;
 pub mod image;
 pub mod input;
 pub mod method;
+pub mod multiband_tiff;
 pub mod npy;
 pub mod oklab;
 pub mod pipeline;

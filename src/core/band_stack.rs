@@ -1,0 +1,155 @@
+//! Spectral images stored as ordinary greyscale rasters, one per band: a multi-band TIFF (one
+//! page per band, or one page with a sample per band) or a folder of PNG/TIFF band images
+//! (`*_01.png … *_31.png`, as the CAVE multispectral dataset ships). Neither format records
+//! wavelengths, so they come from the caller or from a `wavelengths.txt` sidecar.
+//!
+//! Integer samples are scaled to 0…1 by the type's maximum (255, 65535, 2³²−1), as image
+//! formats mean them; float samples are used as they are.
+
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+use super::bins::Bins;
+use super::image::{Quantity, SpectralImage};
+
+/// Why a TIFF or band folder could not be read.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum BandStackError {
+    /// A file or folder could not be read (the cause is `source()`).
+    #[error("{path}: {action}")]
+    Io { path: PathBuf, action: &'static str, source: std::io::Error },
+    /// A raster could not be decoded.
+    #[error("{path}: {message}")]
+    Decode { path: PathBuf, message: String },
+    /// The rasters do not form one cube (sizes differ, not greyscale, …).
+    #[error("{path}: {message}")]
+    Layout { path: PathBuf, message: String },
+    /// The wavelengths are missing or do not fit the bands.
+    #[error("{path}: {message}")]
+    Wavelengths { path: PathBuf, message: String },
+    /// The image would take more memory than allowed.
+    #[error("{path}: the image would need {needed} bytes of memory, more than the limit of {limit} bytes")]
+    TooLarge { path: PathBuf, needed: u64, limit: u64 },
+}
+
+/// Choices for reading band rasters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandStackOptions {
+    /// Band centres in nm; without them, a `wavelengths.txt` sidecar is read.
+    pub wavelengths: Option<Vec<f64>>,
+    /// Radiance (default) or reflectance.
+    pub quantity: Quantity,
+    /// Refuse images whose decoded size would exceed this many bytes.
+    pub max_memory: u64,
+}
+
+/// One band's samples as 0…1 (integers) or as stored (floats), row-major.
+pub type Plane = Vec<f32>;
+
+/// Band planes of equal size into a band-interleaved [`SpectralImage`], with bins between the
+/// midpoints of the band centres.
+pub fn stack(
+    path: &Path,
+    (width, height): (usize, usize),
+    planes: &[Plane],
+    wavelengths: &[f64],
+    quantity: Quantity,
+) -> Result<SpectralImage, BandStackError> {
+    let wavelengths_error = |message: String| BandStackError::Wavelengths { path: path.to_path_buf(), message };
+    if wavelengths.len() != planes.len() {
+        return Err(wavelengths_error(format!("{} wavelengths for {} bands", wavelengths.len(), planes.len())));
+    }
+    if wavelengths.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(wavelengths_error("wavelengths must strictly increase".into()));
+    }
+    let bins = Bins::from_centres(wavelengths, None).map_err(|e| wavelengths_error(e.to_string()))?;
+    let bands = planes.len();
+    let mut data = vec![0.0f32; width * height * bands];
+    for (b, plane) in planes.iter().enumerate() {
+        for (pixel, &v) in data.chunks_exact_mut(bands).zip(plane) {
+            pixel[b] = v;
+        }
+    }
+    SpectralImage::new(width, height, bins, quantity, data)
+        .map_err(|e| BandStackError::Layout { path: path.to_path_buf(), message: e.to_string() })
+}
+
+/// The wavelengths to use: `given`, else the first sidecar of `sidecars` that exists.
+///
+/// A sidecar holds numbers in nm separated by commas, spaces or new lines (`#` starts a
+/// comment), or one `start:stop:step` range.
+pub fn wavelengths_for(path: &Path, given: Option<&[f64]>, sidecars: &[PathBuf]) -> Result<Vec<f64>, BandStackError> {
+    if let Some(given) = given {
+        return Ok(given.to_vec());
+    }
+    let Some(sidecar) = sidecars.iter().find(|p| p.is_file()) else {
+        let tried = sidecars.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ");
+        return Err(BandStackError::Wavelengths {
+            path: path.to_path_buf(),
+            message: format!("the band wavelengths are needed: none were given and there is no {tried}"),
+        });
+    };
+    let text = std::fs::read_to_string(sidecar).map_err(|source| BandStackError::Io {
+        path: sidecar.clone(),
+        action: "cannot read the wavelength list",
+        source,
+    })?;
+    parse_wavelength_list(&text).map_err(|message| BandStackError::Wavelengths { path: sidecar.clone(), message })
+}
+
+/// Parses a sidecar's text (see [`wavelengths_for`]).
+///
+/// Example: "400\n410 # second\n420" → [400, 410, 420]; "400:420:10" → the same.
+pub fn parse_wavelength_list(text: &str) -> Result<Vec<f64>, String> {
+    let tokens: Vec<&str> = text
+        .lines()
+        .map(|l| l.split('#').next().unwrap_or(""))
+        .flat_map(|l| l.split(|c: char| c == ',' || c.is_whitespace()))
+        .filter(|t| !t.is_empty())
+        .collect();
+    if let [range] = tokens[..] {
+        if range.contains(':') {
+            return super::npy::parse_wavelengths(range);
+        }
+    }
+    if tokens.is_empty() {
+        return Err("no wavelengths in the file".into());
+    }
+    tokens
+        .iter()
+        .map(|t| {
+            t.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("`{t}` is not a wavelength in nm"))
+        })
+        .collect()
+}
+
+/// Refuses `width`×`height`×`bands` f32 samples (plus the XYZ image) beyond `limit` bytes.
+pub fn check_memory(
+    path: &Path,
+    (width, height): (usize, usize),
+    bands: usize,
+    limit: u64,
+) -> Result<(), BandStackError> {
+    let pixels = (width as u64).saturating_mul(height as u64);
+    // The planes and the stacked cube both exist while stacking.
+    let needed = pixels.saturating_mul(bands as u64).saturating_mul(8).saturating_add(pixels.saturating_mul(12));
+    if needed > limit {
+        return Err(BandStackError::TooLarge { path: path.to_path_buf(), needed, limit });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sidecar_lists() {
+        assert_eq!(parse_wavelength_list("400\n410 # second\n420\n"), Ok(vec![400.0, 410.0, 420.0]));
+        assert_eq!(parse_wavelength_list("400:420:10"), Ok(vec![400.0, 410.0, 420.0]));
+        assert_eq!(parse_wavelength_list("400, 4x0"), Err("`4x0` is not a wavelength in nm".to_string()));
+        assert_eq!(parse_wavelength_list("# none\n"), Err("no wavelengths in the file".to_string()));
+    }
+}
