@@ -319,3 +319,13 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn overlapping_fwhm_bins_share_the_midpoint_of_their_centres() {
+    let (_dir, path) = pair(&format!("{HEADER}fwhm = {{120, 120, 120}}\n"), 72);
+    let envi = read(&path);
+    assert_eq!(envi.report.overlapping_bands, 2);
+    let edges: Vec<(f64, f64)> = envi.image.bins().as_slice().iter().map(|b| (b.lo, b.hi)).collect();
+    assert_eq!(edges, [(390.0, 500.0), (500.0, 600.0), (600.0, 710.0)]);
+    assert_eq!(read(&fixture("emit_like.hdr")).report.overlapping_bands, 0, "edges that meet up to rounding");
+}

@@ -324,7 +324,10 @@ fn layer_prefixes_need_a_choice_when_there_are_several() {
     assert!(e.ends_with("no spectral layer `glossy`; layers found: `diffuse`, `specular`"), "{e}");
     let via_source = Source::open_with(
         &p,
-        &OpenOptions { exr: ReadOptions { layer: Some("diffuse".into()), ..Default::default() }, wavelengths: None },
+        &OpenOptions {
+            exr: ReadOptions { layer: Some("diffuse".into()), ..Default::default() },
+            ..OpenOptions::default()
+        },
     );
     assert!(matches!(via_source, Ok(Source::Spectral(_))));
 }
@@ -595,6 +598,7 @@ fn mutated_npy_cubes_never_panic() {
     let options = OpenOptions {
         wavelengths: Some(vec![400.0, 450.0, 500.0, 550.0, 600.0]),
         exr: ReadOptions { layer: None, max_memory: 64 << 20 },
+        ..OpenOptions::default()
     };
     let mut rng = Rng(0x0bad_cafe_f00d_1234);
     let path = dir.path().join("mutated.npy");

@@ -92,7 +92,9 @@ impl FileDialogs {
                 dialog = dialog.set_directory(f);
             }
             let answer = match purpose {
-                Purpose::Open => dialog.add_filter("spectral image", &["exr", "npy"]).pick_file(),
+                Purpose::Open => dialog
+                    .add_filter("spectral image", &["exr", "npy", "hdr", "img", "raw", "bin", "dat", "tif", "tiff"])
+                    .pick_file(),
                 Purpose::ExportPng => dialog.add_filter("PNG", &["png"]).set_file_name(suggested).save_file(),
                 Purpose::ExportTable => dialog.pick_folder(),
             };

@@ -1,5 +1,5 @@
-//! `spectone convert`: write an input (spectral EXR, .npy cube, or the seed scene binned at
-//! `--bands`) as a spectral OpenEXR in the Fichet et al. (JCGT 2021) layout.
+//! `spectone convert`: write an input (any spectral input, or the seed scene binned at
+//! `--bands`) as a spectral OpenEXR in the Fichet et al. (JCGT 2021) layout, or as ENVI.
 
 use std::path::PathBuf;
 
@@ -8,6 +8,7 @@ use clap::Args;
 
 use super::{human_size, InputArgs};
 use crate::core::bins::Bins;
+use crate::core::envi::{write_envi, DATA_EXTENSIONS};
 use crate::core::exr::write::{write_bispectral_exr, write_spectral_exr};
 use crate::core::pipeline::Pipeline;
 use crate::core::source::Source;
@@ -17,7 +18,8 @@ use crate::core::source::Source;
 pub struct ConvertArgs {
     #[command(flatten)]
     input: InputArgs,
-    /// Output spectral .exr file (after the input: `spectone convert IN OUT.exr`).
+    /// Output file (after the input): a spectral .exr, or ENVI (`OUT.hdr` or `OUT.img`, written as
+    /// the pair OUT.hdr + OUT.img).
     output: Option<PathBuf>,
     /// Bins for the seed scene: start:stop:step in nm (e.g. 380:800:1).
     #[arg(long, value_parser = parse_bands, default_value = "380:800:5")]
@@ -48,7 +50,14 @@ pub fn run(args: &ConvertArgs) -> Result<()> {
     };
     let input = args.input.input();
     let (source, _) = Pipeline::new().source(&input)?;
+    let envi = output
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("hdr") || DATA_EXTENSIONS.iter().any(|d| d.eq_ignore_ascii_case(e)));
     let size = match &*source {
+        Source::Seed(scene) if envi => write_envi(&scene.binned(&args.bands), output, args.force)?,
+        Source::Spectral(image) if envi => write_envi(image, output, args.force)?,
+        Source::Bispectral(_) if envi => bail!("{input}: bispectral images convert to spectral EXR only"),
         Source::Seed(scene) => write_spectral_exr(&scene.binned(&args.bands), output, args.force)?,
         Source::Spectral(image) => write_spectral_exr(image, output, args.force)?,
         Source::Bispectral(image) => write_bispectral_exr(image, output, args.force)?,

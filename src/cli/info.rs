@@ -4,9 +4,9 @@
 use anyhow::Result;
 use clap::Args;
 
-use super::{human_size, InputArgs};
+use super::{band_formats, human_size, InputArgs};
 use crate::core::exr::{default_max_memory, read_exr, ExrContent, ExrImage, ReadOptions};
-use crate::core::image::SpectralImage;
+use crate::core::image::{Quantity, SpectralImage};
 use crate::core::input::Input;
 use crate::core::npy::parse_wavelengths;
 use crate::core::pipeline::Pipeline;
@@ -22,9 +22,18 @@ pub struct FileArgs {
     /// default: half of the physical memory.
     #[arg(long, value_parser = parse_memory)]
     pub max_memory: Option<u64>,
-    /// Band centres of a .npy cube in nm: start:stop:step (e.g. 400:700:10) or a list 450,550,650.
+    /// Band centres in nm of a .npy cube, TIFF or band folder (overrides an ENVI header's):
+    /// start:stop:step (e.g. 400:700:10) or a list 450,550,650.
     #[arg(long, value_parser = parse_wavelengths)]
     pub wavelengths: Option<BandCentres>,
+    /// What ENVI, TIFF and band-folder values are: radiance or reflectance (default: the ENVI
+    /// header's, else radiance).
+    #[arg(long, value_parser = parse_quantity)]
+    pub quantity: Option<Quantity>,
+    /// Factor from an ENVI image's values to W·m⁻²·sr⁻¹·nm⁻¹, for `data units` spectone does not
+    /// know (or to override them).
+    #[arg(long, value_name = "F", value_parser = parse_units_scale)]
+    pub units_scale: Option<f64>,
 }
 
 /// Band centres in nm. A named alias, because clap's derive would read a literal `Vec<f64>` as
@@ -40,8 +49,26 @@ impl FileArgs {
                 max_memory: self.max_memory.unwrap_or_else(default_max_memory),
             },
             wavelengths: self.wavelengths.clone(),
+            quantity: self.quantity,
+            units_scale: self.units_scale,
         }
     }
+}
+
+fn parse_quantity(s: &str) -> Result<Quantity, String> {
+    match s {
+        "radiance" => Ok(Quantity::Radiance),
+        "reflectance" => Ok(Quantity::Reflectance),
+        _ => Err(format!("`{s}` is not radiance or reflectance")),
+    }
+}
+
+fn parse_units_scale(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .ok_or_else(|| format!("`{s}` is not a positive factor"))
 }
 
 /// `123`, `512K`, `2M`, `4G` (powers of 1024).
@@ -78,6 +105,10 @@ pub fn run(args: &InfoArgs) -> Result<()> {
             print_exr_header(&image);
             print_stokes(&image.content);
             pipeline.adopt(input.clone(), Opened::from_exr(path, image)?);
+            pipeline.source(&input)?.0
+        }
+        Input::File { path, options } if band_formats::describes(path) => {
+            pipeline.adopt(input.clone(), band_formats::describe(path, options)?);
             pipeline.source(&input)?.0
         }
         _ => pipeline.source(&input)?.0,

@@ -26,6 +26,7 @@ use crate::core::tonemap::{ToneK, DEFAULT_KEY};
 use crate::core::transfer::Transfer;
 
 mod accuracy;
+mod band_formats;
 mod compare;
 mod convert;
 mod info;
@@ -78,7 +79,8 @@ enum Command {
 /// The input image: a file, or the seed scene when absent or `seed`.
 #[derive(Debug, Clone, Args)]
 pub struct InputArgs {
-    /// Input file (spectral .exr, .npy); omit or write `seed` for the built-in scene.
+    /// Input file (spectral .exr, .npy, ENVI .hdr or data file, multi-band .tif, or a folder of
+    /// band images); omit or write `seed` for the built-in scene.
     pub input: Option<PathBuf>,
     /// Size of the seed scene, WIDTHxHEIGHT.
     #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse_size)]
@@ -98,8 +100,11 @@ pub struct InputArgs {
 }
 
 impl InputArgs {
-    /// The image to open.
+    /// The image to open (a folder's band order is printed on stderr).
     pub fn input(&self) -> Input {
+        if let Some(path) = &self.input {
+            band_formats::note_folder_order(path);
+        }
         input(self.input.as_deref(), self.size, self.file.open_options())
     }
 
@@ -252,7 +257,7 @@ pub fn main() -> ExitCode {
                     return ExitCode::SUCCESS;
                 }
             }
-            eprintln!("spectone: error: {e:#}");
+            eprintln!("spectone: error: {e:#}{}", band_formats::flag_hint(&e));
             ExitCode::from(1)
         }
     }

@@ -6,10 +6,14 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use super::band_folder::read_band_folder;
+use super::band_stack::{BandStackError, BandStackOptions};
 use super::bispectral::BispectralImage;
+use super::envi::{is_envi, read_envi, EnviError, EnviOptions};
 use super::exposure::Exposure;
 use super::exr::{read_exr_with_progress, ExrContent, ExrError, ExrImage, ReadOptions};
-use super::image::{SpectralImage, XyzImage};
+use super::image::{Quantity, SpectralImage, XyzImage};
+use super::multiband_tiff::{is_tiff_name, read_multiband_tiff};
 use super::npy::{read_npy_cube, NpyError};
 use super::scene::SeedScene;
 
@@ -18,7 +22,10 @@ use super::scene::SeedScene;
 #[non_exhaustive]
 pub enum SourceError {
     /// No reader handles this file name.
-    #[error("{0}: unsupported input format (expected a spectral .exr or a .npy cube)")]
+    #[error(
+        "{0}: unsupported input format (expected a spectral .exr, a .npy cube, an ENVI .hdr or its data file, \
+         a multi-band .tif, or a folder of band images)"
+    )]
     UnsupportedFormat(PathBuf),
     /// The file exists but could not be read or understood.
     #[error("{path}: {message}")]
@@ -29,6 +36,12 @@ pub enum SourceError {
     /// A NumPy cube could not be read.
     #[error(transparent)]
     Npy(#[from] NpyError),
+    /// An ENVI image could not be read.
+    #[error(transparent)]
+    Envi(#[from] EnviError),
+    /// A multi-band TIFF or a folder of band images could not be read.
+    #[error(transparent)]
+    BandStack(#[from] BandStackError),
 }
 
 /// How to open a file.
@@ -36,8 +49,34 @@ pub enum SourceError {
 pub struct OpenOptions {
     /// OpenEXR layer choice and memory limit.
     pub exr: ReadOptions,
-    /// Band centres (nm) of a `.npy` cube, one per band.
+    /// Band centres (nm) of a `.npy` cube, TIFF or band folder (and of an ENVI image, overriding
+    /// its header), one per band.
     pub wavelengths: Option<Vec<f64>>,
+    /// Radiance or reflectance for ENVI, TIFF and band folders, overriding what the file says.
+    pub quantity: Option<Quantity>,
+    /// Factor from an ENVI image's values to W·m⁻²·sr⁻¹·nm⁻¹, overriding its `data units`.
+    pub units_scale: Option<f64>,
+}
+
+impl OpenOptions {
+    /// The ENVI reader's share of these options.
+    pub fn envi(&self) -> EnviOptions {
+        EnviOptions {
+            max_memory: self.exr.max_memory,
+            quantity: self.quantity,
+            units_scale: self.units_scale,
+            wavelengths: self.wavelengths.clone(),
+        }
+    }
+
+    /// The TIFF and band-folder readers' share of these options.
+    pub fn band_stack(&self) -> BandStackOptions {
+        BandStackOptions {
+            wavelengths: self.wavelengths.clone(),
+            quantity: self.quantity.unwrap_or(Quantity::Radiance),
+            max_memory: self.exr.max_memory,
+        }
+    }
 }
 
 /// An input image.
@@ -63,8 +102,8 @@ pub struct Opened {
 }
 
 impl Opened {
-    /// Opens `path` by its extension: `.exr` (spectral or colour) or `.npy` (H×W×B cube),
-    /// reporting the decoded fraction (0…1) of an EXR to `on_progress`, which may return `Break`
+    /// Opens `path` by its extension: `.exr` (spectral or colour), `.npy` (H×W×B cube), an ENVI
+    /// header or data file, a multi-band `.tif`, or a folder of band images, reporting the decoded fraction (0…1) of an EXR to `on_progress`, which may return `Break`
     /// to cancel (the open then fails with [`ExrError::Cancelled`]).
     pub fn open(
         path: &Path,
@@ -81,7 +120,7 @@ impl Opened {
                 let source = Source::Spectral(read_npy_cube(path, wavelengths, options.exr.max_memory)?);
                 Ok(Opened { source, exposure: Exposure::NONE })
             }
-            _ => Err(SourceError::UnsupportedFormat(path.to_path_buf())),
+            _ => Self::open_band_image(path, options),
         }
     }
 }
@@ -97,6 +136,21 @@ impl Opened {
             })?,
         };
         Ok(Opened { source: exr.content.into(), exposure })
+    }
+
+    /// The formats without an EXR-style exposure: ENVI (by its header, or a data file with a
+    /// header beside it), multi-band TIFF, and folders of band images.
+    fn open_band_image(path: &Path, options: &OpenOptions) -> Result<Opened, SourceError> {
+        let image = if path.is_dir() {
+            read_band_folder(path, &options.band_stack())?.image
+        } else if is_tiff_name(path) {
+            read_multiband_tiff(path, &options.band_stack())?
+        } else if is_envi(path) {
+            read_envi(path, &options.envi())?.image
+        } else {
+            return Err(SourceError::UnsupportedFormat(path.to_path_buf()));
+        };
+        Ok(Opened { source: Source::Spectral(image), exposure: Exposure::NONE })
     }
 }
 

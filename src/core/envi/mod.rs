@@ -115,9 +115,14 @@ pub fn is_header_name(path: &Path) -> bool {
     path.extension().is_some_and(|e| e.eq_ignore_ascii_case("hdr"))
 }
 
-/// Whether `path` is an ENVI header, or a data file with a header beside it.
+/// Whether `path` is named like an ENVI header or data file ([`DATA_EXTENSIONS`]), or has a
+/// header beside it.
 pub fn is_envi(path: &Path) -> bool {
-    is_header_name(path) || EnviPair::find(path).is_ok()
+    let data_name = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| DATA_EXTENSIONS.iter().any(|d| d.eq_ignore_ascii_case(e)));
+    is_header_name(path) || data_name || EnviPair::find(path).is_ok()
 }
 
 impl From<EnviImage> for SpectralImage {

@@ -194,7 +194,8 @@ fn plan_bands(path: &Path, header: &EnviHeader, options: &EnviOptions) -> Result
         if next.lo < prev.hi {
             let edge = 0.5 * (prev.centre() + next.centre());
             (bins[i - 1].0.hi, bins[i].0.lo) = (edge, edge);
-            overlapping += 1;
+            // Edges that meet up to rounding (0.5 + 0.025 vs 0.55 − 0.025 µm) are not an overlap.
+            overlapping += usize::from(prev.hi - next.lo > 1e-6);
         }
     }
     let (visible, invisible): (Vec<_>, Vec<_>) =

@@ -1,0 +1,93 @@
+//! The command line's side of ENVI images and band folders: `info`'s description of them (the
+//! header's fields, what reading ignored or converted, the band order), the printed band order,
+//! and the flag hints added to the core's errors.
+
+use std::path::Path;
+
+use anyhow::Result;
+
+use super::human_size;
+use crate::core::band_folder::{band_files, read_band_folder};
+use crate::core::band_stack::BandStackError;
+use crate::core::envi::{is_envi, read_envi, EnviError, EnviReport};
+use crate::core::exposure::Exposure;
+use crate::core::source::{OpenOptions, Opened, Source};
+
+/// Whether `info` describes `path` here: a folder of band images or an ENVI file.
+pub fn describes(path: &Path) -> bool {
+    path.is_dir() || is_envi(path)
+}
+
+/// Prints what `info` knows of `path` beyond its bands, and returns its image (read once).
+pub fn describe(path: &Path, options: &OpenOptions) -> Result<Opened> {
+    let opened = |image| Opened { source: Source::Spectral(image), exposure: Exposure::NONE };
+    if path.is_dir() {
+        let folder = read_band_folder(path, &options.band_stack())?;
+        println!("{}", order_line(&folder.order));
+        return Ok(opened(folder.image));
+    }
+    let envi = read_envi(path, &options.envi())?;
+    let size = std::fs::metadata(&envi.pair.data).map(|m| human_size(m.len())).unwrap_or_default();
+    println!("ENVI header: {}", envi.pair.header.display());
+    println!("data file: {} ({size})", envi.pair.data.display());
+    for (field, value) in envi.header.summary() {
+        println!("  {field}: {value}");
+    }
+    print_report(&envi.report);
+    Ok(opened(envi.image))
+}
+
+fn print_report(report: &EnviReport) {
+    println!("values: {}", report.scaling);
+    if report.ignored_pixels > 0 {
+        println!("ignored pixels: {} (equal to `data ignore value`; not integrated)", report.ignored_pixels);
+    }
+    if let (Some(first), Some(last)) = (report.invisible_bands.first(), report.invisible_bands.last()) {
+        println!(
+            "bands outside 360–830 nm: {} ({:.1}–{:.1} nm), ignored for colour",
+            report.invisible_bands.len(),
+            first.lo,
+            last.hi
+        );
+    }
+    if report.overlapping_bands > 0 {
+        println!(
+            "overlapping bands: {} neighbouring pairs overlapped at ± fwhm/2; their shared edge is the midpoint of their centres",
+            report.overlapping_bands
+        );
+    }
+}
+
+/// `band order: a_1.png, a_2.png, a_10.png` (file names only).
+pub fn order_line(order: &[std::path::PathBuf]) -> String {
+    let names: Vec<String> = order
+        .iter()
+        .map(|p| p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned()))
+        .collect();
+    format!("band order: {}", names.join(", "))
+}
+
+/// Prints the band order of a folder input to stderr (the data goes to stdout or a file).
+pub fn note_folder_order(path: &Path) {
+    if path.is_dir() {
+        if let Ok(order) = band_files(path) {
+            eprintln!("{}", order_line(&order));
+        }
+    }
+}
+
+/// The flag that fixes an ENVI or band-image error anywhere in `error`'s chain, as text to
+/// append to its message ("" when there is none): the core's messages name no flags.
+pub fn flag_hint(error: &anyhow::Error) -> &'static str {
+    for cause in error.chain() {
+        match cause.downcast_ref::<EnviError>() {
+            Some(EnviError::UnknownUnits { .. }) => return " with --units-scale F",
+            Some(EnviError::TooLarge { .. }) => return " (raise it with --max-memory)",
+            _ => {}
+        }
+        if let Some(BandStackError::TooLarge { .. }) = cause.downcast_ref::<BandStackError>() {
+            return " (raise it with --max-memory)";
+        }
+    }
+    ""
+}
