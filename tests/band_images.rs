@@ -138,3 +138,30 @@ fn bad_folders_and_tiffs_are_named() {
     let err = read_multiband_tiff(&bogus, &options(Some(vec![500.0]))).unwrap_err().to_string();
     assert!(err.starts_with(&format!("{}: ", bogus.display())), "{err}");
 }
+
+#[test]
+fn truncated_and_corrupted_tiffs_never_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("pages.tif");
+    let mut encoder = TiffEncoder::new(std::fs::File::create(&path).unwrap()).unwrap();
+    for b in 0..3 {
+        encoder.write_image::<colortype::Gray16>(W, H, &band::<u16>(b)).unwrap();
+    }
+    drop(encoder);
+    let original = std::fs::read(&path).unwrap();
+    let bad = dir.path().join("bad.tif");
+    let opts = options(Some(vec![400.0, 500.0, 600.0]));
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    for n in 0..original.len() {
+        std::fs::write(&bad, &original[..n]).unwrap();
+        assert!(read_multiband_tiff(&bad, &opts).is_err(), "truncated at {n}");
+        // One xorshift-chosen byte flipped: an error or an image, never a panic.
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let mut flipped = original.clone();
+        flipped[(state as usize) % original.len()] ^= (state >> 32) as u8 | 1;
+        std::fs::write(&bad, &flipped).unwrap();
+        let _ = read_multiband_tiff(&bad, &opts);
+    }
+}
