@@ -189,10 +189,11 @@ fn plan_bands(path: &Path, header: &EnviHeader, options: &EnviOptions) -> Result
         bins.reverse();
     }
     let mut overlapping = 0;
+    let centres: Vec<f64> = bins.iter().map(|(b, _)| b.centre()).collect();
     for i in 1..bins.len() {
         let (prev, next) = (bins[i - 1].0, bins[i].0);
         if next.lo < prev.hi {
-            let edge = 0.5 * (prev.centre() + next.centre());
+            let edge = 0.5 * (centres[i - 1] + centres[i]);
             (bins[i - 1].0.hi, bins[i].0.lo) = (edge, edge);
             // Edges that meet up to rounding (0.5 + 0.025 vs 0.55 − 0.025 µm) are not an overlap.
             overlapping += usize::from(prev.hi - next.lo > 1e-6);
