@@ -616,3 +616,29 @@ fn a_shift_dragged_region_shows_its_mean_spectrum_and_spread() {
     harness.run();
     assert!(harness.query_by_label_contains("4 pixels").is_none(), "clear region");
 }
+
+#[test]
+fn envi_tiff_and_band_folders_open_in_the_viewer() {
+    let dir = tempfile::tempdir().unwrap();
+    let folder = dir.path().join("bands");
+    std::fs::create_dir(&folder).unwrap();
+    for (b, name) in ["x_1.png", "x_2.png", "x_3.png"].iter().enumerate() {
+        let img = image::ImageBuffer::<image::Luma<u16>, _>::from_raw(3, 2, vec![20_000 * b as u16; 6]).unwrap();
+        img.save(folder.join(name)).unwrap();
+    }
+    std::fs::write(folder.join("wavelengths.txt"), "450 550 650").unwrap();
+    let tif = dir.path().join("bands.tif");
+    let mut encoder = tiff::encoder::TiffEncoder::new(std::fs::File::create(&tif).unwrap()).unwrap();
+    encoder.write_image::<tiff::encoder::colortype::Gray16>(4, 1, &[30_000; 4]).unwrap();
+    encoder.write_image::<tiff::encoder::colortype::Gray16>(4, 1, &[30_000; 4]).unwrap();
+    drop(encoder);
+    std::fs::write(dir.path().join("bands.wavelengths.txt"), "500, 600").unwrap();
+    let envi = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/envi/emit_like.hdr");
+    let mut harness = harness_with(ViewState::default());
+    for (path, size) in [(envi, [3, 2]), (tif, [4, 1]), (folder, [3, 2])] {
+        harness.state_mut().run_command(Command::Open(path.clone()));
+        settle(&mut harness);
+        assert_eq!(shown_error(&harness), None, "{}", path.display());
+        assert_eq!(texture(&harness).size, size, "{}", path.display());
+    }
+}
