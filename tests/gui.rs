@@ -642,3 +642,41 @@ fn envi_tiff_and_band_folders_open_in_the_viewer() {
         assert_eq!(texture(&harness).size, size, "{}", path.display());
     }
 }
+
+#[test]
+fn the_band_view_shows_one_band_in_grey_or_viridis_with_its_range() {
+    let dir = tempfile::tempdir().unwrap();
+    // 4×4 cube, bands at 500 and 600 nm: pixel (c, r) holds (c + 4r, 15 − c − 4r).
+    let values: Vec<f32> = (0..16).flat_map(|i| [i as f32, 15.0 - i as f32]).collect();
+    let path = common::write_npy(dir.path(), "ramp.npy", (4, 4, 2), &values);
+    let options = OpenOptions { wavelengths: Some(vec![500.0, 600.0]), ..OpenOptions::default() };
+    let mut harness = harness_of(move |ctx| {
+        SpectoneApp::with_state(ctx, ViewState::default(), Some(path))
+            .expect("worker starts")
+            .with_open_options(options)
+    });
+    use spectone::app::band_view::{BAND_SLIDER, BAND_VIEW, FALSE_COLOUR};
+    harness.get_by_label(BAND_VIEW).click();
+    settle(&mut harness);
+    // Band 1 runs 0…15: grey round(255·v/15), so pixel (1, 0) = 17 and (3, 3) = 255.
+    let band = harness.state().band_pixels().expect("the band is shown").clone();
+    assert_eq!(band.pixels[1], egui::Color32::from_gray(17));
+    assert_eq!(band.pixels[15], egui::Color32::from_gray(255));
+    assert!(harness.query_by_label("band 1 of 2: 500.0 nm").is_some(), "the legend names the band");
+    assert!(harness.query_by_label("0 … 15 radiance per nm").is_some(), "the legend gives the range");
+
+    // Band 2 is the reverse ramp; in viridis its lowest value (pixel (3, 3)) is #440154 and its
+    // highest (pixel (0, 0)) #fde725, matplotlib's ends.
+    harness.get_by_label(BAND_SLIDER).set_value_accesskit(1.0);
+    harness.run();
+    harness.get_by_label(FALSE_COLOUR).click();
+    settle(&mut harness);
+    let band = harness.state().band_pixels().expect("the band is shown").clone();
+    assert_eq!(band.pixels[15], egui::Color32::from_rgb(0x44, 0x01, 0x54));
+    assert_eq!(band.pixels[0], egui::Color32::from_rgb(0xfd, 0xe7, 0x25));
+    assert!(harness.query_by_label("band 2 of 2: 600.0 nm").is_some());
+
+    harness.get_by_label(BAND_VIEW).click();
+    settle(&mut harness);
+    assert!(harness.state().band_pixels().is_none(), "back to colour");
+}

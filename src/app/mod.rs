@@ -8,6 +8,7 @@
 //! into the one texture with `TextureHandle::set`. Panels return [`Command`]s, run after drawing.
 //! The UI thread never converts, opens or writes.
 
+pub mod band_view;
 pub mod chromaticity;
 pub mod commands;
 pub mod controls;
@@ -36,6 +37,7 @@ use std::time::{Duration, Instant};
 
 use egui::{ColorImage, TextureHandle};
 
+use self::band_view::{BandImage, BandView};
 pub use self::commands::Command;
 use self::controls::ImageFacts;
 use self::derived::Derived;
@@ -49,9 +51,10 @@ use self::ui_state::UiState;
 use self::viewer::{Marks, PixelRect, IMAGE_SAMPLING};
 use self::worker::{Frame, Reply, Worker};
 use crate::core::display::DisplaySettings;
+use crate::core::image::SpectralImage;
 use crate::core::input::Input;
 use crate::core::pipeline::Request;
-use crate::core::source::OpenOptions;
+use crate::core::source::{OpenOptions, Source};
 
 /// Key of the persisted [`ViewState`].
 pub const STATE_KEY: &str = "spectone view state";
@@ -79,6 +82,10 @@ pub struct SpectoneApp {
     zebra: Derived<(usize, DisplaySettings), ColorImage>,
     /// Its texture, set when a new zebra arrives.
     zebra_texture: Option<TextureHandle>,
+    /// The band view's picture, per (source, band view).
+    band: Derived<(usize, BandView), Option<BandImage>>,
+    /// Its texture, set when a new picture arrives.
+    band_texture: Option<TextureHandle>,
     /// The region's figures, per (XYZ, rectangle).
     region: Derived<(usize, PixelRect), Option<RegionReport>>,
     ctx: egui::Context,
@@ -116,6 +123,8 @@ impl SpectoneApp {
             zebra: Derived::new(ctx.clone()),
             zebra_texture: None,
             region: Derived::new(ctx.clone()),
+            band: Derived::new(ctx.clone()),
+            band_texture: None,
             ctx: ctx.clone(),
         })
     }
@@ -151,6 +160,9 @@ impl SpectoneApp {
             self.upload_overlays();
         }
         self.region.wait(Duration::from_secs(120));
+        if self.band.wait(Duration::from_secs(120)) {
+            self.upload_overlays();
+        }
     }
 
     /// Takes what the worker, the export and the overlay threads sent.
@@ -166,6 +178,9 @@ impl SpectoneApp {
             self.upload_overlays();
         }
         self.region.poll();
+        if self.band.poll() {
+            self.upload_overlays();
+        }
     }
 
     /// The zebra overlay when it is switched on, and the region's figures when one is selected
@@ -187,16 +202,40 @@ impl SpectoneApp {
             }
             _ => self.region.clear(),
         }
+        let view = self.ui.band_view;
+        match self.frame.as_ref().and_then(|f| cube_of(&f.source).map(|_| Arc::clone(&f.source))) {
+            Some(source) if view.on => {
+                let key = (Arc::as_ptr(&source) as usize, view);
+                self.band.want(key, move || cube_of(&source).and_then(|c| band_view::render(c, view)));
+            }
+            _ => self.band.clear(),
+        }
     }
 
-    /// Uploads a new zebra into its texture.
+    /// Uploads a new zebra or band picture into its texture.
     fn upload_overlays(&mut self) {
-        if let Some(image) = self.zebra.value() {
-            match &mut self.zebra_texture {
+        let set =
+            |ctx: &egui::Context, texture: &mut Option<TextureHandle>, name: &str, image: &ColorImage| match texture {
                 Some(t) => t.set(image.clone(), IMAGE_SAMPLING),
-                None => self.zebra_texture = Some(self.ctx.load_texture("zebra", image.clone(), IMAGE_SAMPLING)),
-            }
+                None => *texture = Some(ctx.load_texture(name, image.clone(), IMAGE_SAMPLING)),
+            };
+        if let Some(image) = self.zebra.value() {
+            set(&self.ctx, &mut self.zebra_texture, "zebra", image);
         }
+        if let Some(Some(band)) = self.band.value() {
+            set(&self.ctx, &mut self.band_texture, "band", &band.image);
+        }
+    }
+
+    /// The band picture on screen, when the band view is on and its picture has arrived.
+    fn shown_band(&self) -> Option<&BandImage> {
+        let band = self.band.value()?.as_ref()?;
+        (self.ui.band_view.on && band.band.0 == self.ui.band_view.band).then_some(band)
+    }
+
+    /// The band view's picture (tests).
+    pub fn band_pixels(&self) -> Option<&egui::ColorImage> {
+        self.shown_band().map(|b| &b.image)
     }
 
     /// The zebra texture, when the overlay is on and its mask is the current one.
@@ -307,6 +346,7 @@ impl SpectoneApp {
             self.ui.viewer.fit();
             self.ui.pins.clear();
             self.ui.region = None;
+            self.ui.band_view = BandView::default();
             if let Input::File { path, .. } = frame.input() {
                 self.state.remember_file(path);
             }
@@ -376,8 +416,14 @@ impl SpectoneApp {
     /// selects a region.
     fn image_view(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         let pins: Vec<_> = self.ui.pins.coloured().collect();
-        let marks = Marks { pins: &pins, region: self.ui.region, overlay: self.zebra_overlay() };
-        let events = self.ui.viewer.show(ui, self.frame.as_ref().map(|_| self.texture.handle()), &marks);
+        let band = self.shown_band().and(self.band_texture.as_ref());
+        let overlay = if band.is_some() { None } else { self.zebra_overlay() };
+        let marks = Marks { pins: &pins, region: self.ui.region, overlay };
+        let texture = self.frame.as_ref().map(|_| band.unwrap_or_else(|| self.texture.handle()));
+        let events = self.ui.viewer.show(ui, texture, &marks);
+        if let (Some(band), Some(view)) = (self.shown_band(), self.ui.viewer.view_rect) {
+            band_view::legend(ui.ctx(), view, band);
+        }
         self.ui.hovered = events.hovered;
         let pin = events.clicked.map(Command::TogglePin);
         pin.into_iter().chain(events.region.map(Command::SelectRegion)).collect()
@@ -390,6 +436,12 @@ impl SpectoneApp {
         let mut commands = self.ui.controls.show(ui, &mut self.state, &facts);
         if self.state.k != k_before {
             self.ui.k_auto = false; // the slider, a seed k or a typed number fixes k
+        }
+        if let Some(cube) = self.frame.as_ref().and_then(|f| cube_of(&f.source)) {
+            let centres: Vec<f64> = cube.bins().as_slice().iter().map(|b| b.centre()).collect();
+            ui.separator();
+            ui.heading("View");
+            band_view::controls(ui, &mut self.ui.band_view, &centres);
         }
         let messages = Messages {
             loading: self.worker.busy_since().map(|since| (since, self.worker.progress())),
@@ -451,6 +503,15 @@ impl eframe::App for SpectoneApp {
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, STATE_KEY, &self.state);
+    }
+}
+
+/// The spectral cube of `source` (a bispectral image's diagonal), if it has one.
+fn cube_of(source: &Source) -> Option<&SpectralImage> {
+    match source {
+        Source::Spectral(image) => Some(image),
+        Source::Bispectral(image) => Some(image.diagonal()),
+        Source::Seed(_) | Source::Colour(_) => None,
     }
 }
 

@@ -48,12 +48,7 @@ impl RegionReport {
             }
         }
         let mean_xyz = sum.map(|s| s / n as f64);
-        let cube = match source {
-            Source::Spectral(image) => Some(image),
-            Source::Bispectral(image) => Some(image.diagonal()),
-            Source::Seed(_) | Source::Colour(_) => None,
-        };
-        let spectrum = cube.map(|c| {
+        let spectrum = super::cube_of(source).map(|c| {
             let unit = match c.quantity() {
                 Quantity::Radiance => "radiance per nm",
                 Quantity::Reflectance => "reflectance",

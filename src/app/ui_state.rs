@@ -2,6 +2,7 @@
 //! the measured times. Kept apart from the persisted [`ViewState`](super::state::ViewState), so a
 //! new run starts with a fitted view and no stale messages, and reset never touches either.
 
+use super::band_view::BandView;
 use super::controls::Controls;
 use super::export::RunningExport;
 use super::files::FileDialogs;
@@ -35,6 +36,8 @@ pub struct UiState {
     pub pins: Pins,
     /// The rectangle shift-dragged over the image.
     pub region: Option<PixelRect>,
+    /// One band instead of the colour image.
+    pub band_view: BandView,
     /// Times shown in the status bar.
     pub measured: Measured,
     /// Where the status bar was drawn.
