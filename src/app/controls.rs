@@ -154,7 +154,7 @@ impl Controls {
             }
         });
         if let (true, Some(a)) = (facts.k_auto, facts.auto_k) {
-            ui.label(format!("auto picked k = {}", ToneK::new(a).map_or(format!("{a:e}"), |k| k.to_string())));
+            ui.label(format!("auto picked k = {a:.4e}"));
         }
         if let Some(e) = &self.k_text_error {
             ui.colored_label(ui.visuals().error_fg_color, e);

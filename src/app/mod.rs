@@ -6,7 +6,9 @@
 //! Every frame the app compares what the panels chose with the last request and, when it changed,
 //! sends the worker a job; replies arrive on a channel with a repaint request and are uploaded
 //! into the one texture with `TextureHandle::set`. Panels return [`Command`]s, run after drawing.
-//! The UI thread never converts, opens or writes.
+//! What else is derived from the frame (the out-of-gamut zebra, a region's mean spectrum, one
+//! band as a picture) comes from [`frame_views`], each on its own thread. The UI thread never
+//! converts, opens, writes or walks a whole image.
 
 pub mod band_view;
 pub mod chromaticity;
@@ -15,6 +17,7 @@ pub mod controls;
 pub mod derived;
 pub mod export;
 pub mod files;
+pub mod frame_views;
 pub mod gamut_overlay;
 pub mod image_texture;
 pub mod inspector;
@@ -35,26 +38,23 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use egui::{ColorImage, TextureHandle};
+use egui::TextureHandle;
 
-use self::band_view::{BandImage, BandView};
+use self::band_view::BandView;
 pub use self::commands::Command;
 use self::controls::ImageFacts;
-use self::derived::Derived;
 use self::export::RunningExport;
+use self::frame_views::{FrameViews, Wanted};
 use self::image_texture::ImageTexture;
 use self::messages::Messages;
-use self::region::RegionReport;
 use self::right_panel::Pointed;
 use self::state::ViewState;
 use self::ui_state::UiState;
-use self::viewer::{Marks, PixelRect, IMAGE_SAMPLING};
+use self::viewer::Marks;
 use self::worker::{Frame, Reply, Worker};
-use crate::core::display::DisplaySettings;
-use crate::core::image::SpectralImage;
 use crate::core::input::Input;
 use crate::core::pipeline::Request;
-use crate::core::source::{OpenOptions, Source};
+use crate::core::source::OpenOptions;
 
 /// Key of the persisted [`ViewState`].
 pub const STATE_KEY: &str = "spectone view state";
@@ -78,16 +78,8 @@ pub struct SpectoneApp {
     /// How files are opened: `--layer`, `--max-memory`, `--wavelengths` from the command line.
     open_options: OpenOptions,
     last_request: Option<Request>,
-    /// The out-of-gamut zebra of the frame on screen, per (XYZ, display settings).
-    zebra: Derived<(usize, DisplaySettings), ColorImage>,
-    /// Its texture, set when a new zebra arrives.
-    zebra_texture: Option<TextureHandle>,
-    /// The band view's picture, per (source, band view).
-    band: Derived<(usize, BandView), Option<BandImage>>,
-    /// Its texture, set when a new picture arrives.
-    band_texture: Option<TextureHandle>,
-    /// The region's figures, per (XYZ, rectangle).
-    region: Derived<(usize, PixelRect), Option<RegionReport>>,
+    /// The zebra, region figures and band picture of the frame on screen.
+    views: FrameViews,
     ctx: egui::Context,
 }
 
@@ -120,11 +112,7 @@ impl SpectoneApp {
             image,
             open_options: OpenOptions::default(),
             last_request: None,
-            zebra: Derived::new(ctx.clone()),
-            zebra_texture: None,
-            region: Derived::new(ctx.clone()),
-            band: Derived::new(ctx.clone()),
-            band_texture: None,
+            views: FrameViews::new(ctx),
             ctx: ctx.clone(),
         })
     }
@@ -155,14 +143,8 @@ impl SpectoneApp {
                 break;
             }
         }
-        self.want_overlays();
-        if self.zebra.wait(Duration::from_secs(120)) {
-            self.upload_overlays();
-        }
-        self.region.wait(Duration::from_secs(120));
-        if self.band.wait(Duration::from_secs(120)) {
-            self.upload_overlays();
-        }
+        self.want_views();
+        self.views.wait(Duration::from_secs(120));
     }
 
     /// Takes what the worker, the export and the overlay threads sent.
@@ -173,75 +155,19 @@ impl SpectoneApp {
             self.ui.export = None;
             self.finish_export(Some(result));
         }
-        self.want_overlays();
-        if self.zebra.poll() {
-            self.upload_overlays();
-        }
-        self.region.poll();
-        if self.band.poll() {
-            self.upload_overlays();
-        }
+        self.want_views();
+        self.views.poll();
     }
 
-    /// The zebra overlay when it is switched on, and the region's figures when one is selected
-    /// (each key computed once, off the UI thread).
-    fn want_overlays(&mut self) {
-        match (&self.frame, self.state.gamut_overlay) {
-            (Some(frame), true) => {
-                let (xyz, settings) = (Arc::clone(&frame.xyz), frame.settings);
-                let key = (Arc::as_ptr(&xyz) as usize, settings);
-                self.zebra.want(key, move || gamut_overlay::zebra(&xyz.xyz, &settings));
-            }
-            _ => self.zebra.clear(),
-        }
-        match (&self.frame, self.ui.region) {
-            (Some(frame), Some(rect)) => {
-                let (source, xyz) = (Arc::clone(&frame.source), Arc::clone(&frame.xyz));
-                let key = (Arc::as_ptr(&xyz) as usize, rect);
-                self.region.want(key, move || RegionReport::compute(&source, &xyz.xyz, rect));
-            }
-            _ => self.region.clear(),
-        }
-        let view = self.ui.band_view;
-        match self.frame.as_ref().and_then(|f| cube_of(&f.source).map(|_| Arc::clone(&f.source))) {
-            Some(source) if view.on => {
-                let key = (Arc::as_ptr(&source) as usize, view);
-                self.band.want(key, move || cube_of(&source).and_then(|c| band_view::render(c, view)));
-            }
-            _ => self.band.clear(),
-        }
-    }
-
-    /// Uploads a new zebra or band picture into its texture.
-    fn upload_overlays(&mut self) {
-        let set =
-            |ctx: &egui::Context, texture: &mut Option<TextureHandle>, name: &str, image: &ColorImage| match texture {
-                Some(t) => t.set(image.clone(), IMAGE_SAMPLING),
-                None => *texture = Some(ctx.load_texture(name, image.clone(), IMAGE_SAMPLING)),
-            };
-        if let Some(image) = self.zebra.value() {
-            set(&self.ctx, &mut self.zebra_texture, "zebra", image);
-        }
-        if let Some(Some(band)) = self.band.value() {
-            set(&self.ctx, &mut self.band_texture, "band", &band.image);
-        }
-    }
-
-    /// The band picture on screen, when the band view is on and its picture has arrived.
-    fn shown_band(&self) -> Option<&BandImage> {
-        let band = self.band.value()?.as_ref()?;
-        (self.ui.band_view.on && band.band.0 == self.ui.band_view.band).then_some(band)
+    /// The zebra, region figures and band picture the user switched on.
+    fn want_views(&mut self) {
+        let wanted = Wanted { zebra: self.state.gamut_overlay, region: self.ui.region, band: self.ui.band_view };
+        self.views.want(self.frame.as_deref(), wanted);
     }
 
     /// The band view's picture (tests).
     pub fn band_pixels(&self) -> Option<&egui::ColorImage> {
-        self.shown_band().map(|b| &b.image)
-    }
-
-    /// The zebra texture, when the overlay is on and its mask is the current one.
-    fn zebra_overlay(&self) -> Option<egui::TextureId> {
-        let current = self.frame.as_ref().is_some_and(|f| self.zebra.value().is_some_and(|z| z.size == f.texture.size));
-        (self.state.gamut_overlay && current).then(|| self.zebra_texture.as_ref().map(TextureHandle::id)).flatten()
+        self.views.band().map(|(_, b)| &b.image)
     }
 
     /// Blocks until the running export finished (tests).
@@ -259,7 +185,7 @@ impl SpectoneApp {
 
     /// The out-of-gamut zebra drawn over the image, when switched on.
     pub fn overlay_pixels(&self) -> Option<&egui::ColorImage> {
-        self.zebra_overlay().and(self.zebra.value())
+        self.views.zebra(self.frame.as_deref()).map(|(_, mask)| mask)
     }
 
     /// The persisted choices, as [`eframe::App::save`] stores them.
@@ -416,12 +342,13 @@ impl SpectoneApp {
     /// selects a region.
     fn image_view(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         let pins: Vec<_> = self.ui.pins.coloured().collect();
-        let band = self.shown_band().and(self.band_texture.as_ref());
-        let overlay = if band.is_some() { None } else { self.zebra_overlay() };
+        let band = self.views.band();
+        let zebra = self.views.zebra(self.frame.as_deref()).map(|(t, _)| t.id());
+        let overlay = if band.is_some() { None } else { zebra };
         let marks = Marks { pins: &pins, region: self.ui.region, overlay };
-        let texture = self.frame.as_ref().map(|_| band.unwrap_or_else(|| self.texture.handle()));
+        let texture = self.frame.as_ref().map(|_| band.map_or_else(|| self.texture.handle(), |(t, _)| t));
         let events = self.ui.viewer.show(ui, texture, &marks);
-        if let (Some(band), Some(view)) = (self.shown_band(), self.ui.viewer.view_rect) {
+        if let (Some((_, band)), Some(view)) = (self.views.band(), self.ui.viewer.view_rect) {
             band_view::legend(ui.ctx(), view, band);
         }
         self.ui.hovered = events.hovered;
@@ -437,7 +364,7 @@ impl SpectoneApp {
         if self.state.k != k_before {
             self.ui.k_auto = false; // the slider, a seed k or a typed number fixes k
         }
-        if let Some(cube) = self.frame.as_ref().and_then(|f| cube_of(&f.source)) {
+        if let Some(cube) = self.frame.as_ref().and_then(|f| frame_views::cube_of(&f.source)) {
             let centres: Vec<f64> = cube.bins().as_slice().iter().map(|b| b.centre()).collect();
             ui.separator();
             ui.heading("View");
@@ -479,7 +406,7 @@ impl eframe::App for SpectoneApp {
         egui::Panel::right("inspector").resizable(false).exact_size(340.0).show(ui, |ui| {
             let space = self.state.primaries.space();
             let (frame, histogram) = (self.frame.as_deref(), self.chroma_texture.as_ref());
-            let region = self.ui.region.and(self.region.value()).and_then(Option::as_ref);
+            let region = self.views.region();
             let pointed = Pointed { hovered: self.ui.hovered, pins: &self.ui.pins, region };
             egui::ScrollArea::both()
                 .show(ui, |ui| commands.extend(right_panel::show(ui, frame, histogram, &space, &pointed)));
@@ -503,15 +430,6 @@ impl eframe::App for SpectoneApp {
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         eframe::set_value(storage, STATE_KEY, &self.state);
-    }
-}
-
-/// The spectral cube of `source` (a bispectral image's diagonal), if it has one.
-fn cube_of(source: &Source) -> Option<&SpectralImage> {
-    match source {
-        Source::Spectral(image) => Some(image),
-        Source::Bispectral(image) => Some(image.diagonal()),
-        Source::Seed(_) | Source::Colour(_) => None,
     }
 }
 
