@@ -23,7 +23,7 @@ use spectone::core::transfer::Transfer;
 const SIZES: [(usize, usize); 2] = [(512, 512), (3840, 2160)];
 
 fn xyz(width: usize, height: usize) -> XyzImage {
-    SeedScene { width, height }.closed_form_xyz(Observer::Cie1931.cmf())
+    SeedScene::new(width, height).expect("a bench size").closed_form_xyz(Observer::Cie1931.cmf())
 }
 
 fn settings(gamut: GamutStrategy, transfer: Transfer) -> DisplaySettings {

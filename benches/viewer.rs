@@ -23,7 +23,7 @@ use spectone::core::transfer::Transfer;
 
 fn request(k: f64, transfer: Transfer) -> Request {
     Request {
-        input: Input::Seed { size: SeedScene { width: 512, height: 512 } },
+        input: Input::Seed { size: SeedScene::default() },
         xyz: XyzOptions::default(),
         settings: DisplaySettings { transfer, ..DisplaySettings::seed_page(ToneK::new(k).expect("positive")) },
         exposure_from_file: true,

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use exr::image::{AnyChannel, AnyChannels, Encoding, Image, Layer};
 use exr::math::Vec2;
-use exr::meta::attribute::{IntegerBounds, Text};
+use exr::meta::attribute::{Chromaticities, IntegerBounds, Text};
 use exr::meta::header::{ImageAttributes, LayerAttributes};
 use exr::prelude::{f16, Blocks, Compression, FlatSamples, LineOrder, SmallVec, WritableImage};
 
@@ -313,7 +313,7 @@ fn layer_prefixes_need_a_choice_when_there_are_several() {
             ],
         ),
     );
-    assert_eq!(err_text(&p), "FILE: several spectral layers: `diffuse`, `specular`; choose one with --layer");
+    assert_eq!(err_text(&p), "FILE: several spectral layers: `diffuse`, `specular`; choose one by name");
     let options = ReadOptions { layer: Some("specular".into()), ..ReadOptions::default() };
     let img = read_exr(&p, &options).unwrap();
     assert_eq!(img.info.layer, "specular");
@@ -428,6 +428,68 @@ fn malformed_spectral_names_are_refused_by_name() {
     }
 }
 
+/// An RGB file (1×1, white) whose `chromaticities` attribute is `c`.
+fn rgb_with_chromaticities(dir: &Path, name: &str, c: [f32; 8]) -> PathBuf {
+    let mut image =
+        Image::from_layer(layer((1, 1), vec![constant("R", 1, 1.0), constant("G", 1, 1.0), constant("B", 1, 1.0)]));
+    let v = |i: usize| Vec2(c[i], c[i + 1]);
+    image.attributes.chromaticities = Some(Chromaticities { red: v(0), green: v(2), blue: v(4), white: v(6) });
+    let path = dir.join(name);
+    image.write().to_file(&path).unwrap();
+    path
+}
+
+#[test]
+fn degenerate_chromaticities_are_refused_by_file_attribute_and_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let d65 = [0.3127, 0.329];
+    for (name, c, want) in [
+        (
+            "collinear.exr",
+            [0.1, 0.1, 0.2, 0.2, 0.3, 0.3, d65[0], d65[1]],
+            "FILE: attribute `chromaticities`: the primaries red (0.1, 0.1), green (0.2, 0.2), blue (0.3, 0.3) lie on one line, so they make no colour space",
+        ),
+        (
+            "red_y0.exr",
+            [0.64, 0.0, 0.3, 0.6, 0.15, 0.06, d65[0], d65[1]],
+            "FILE: attribute `chromaticities`: red (0.64, 0) is not a chromaticity: x and y must be finite and y must not be 0",
+        ),
+        (
+            "nan.exr",
+            [f32::NAN, 0.33, 0.3, 0.6, 0.15, 0.06, d65[0], d65[1]],
+            "FILE: attribute `chromaticities`: red (NaN, 0.33) is not a chromaticity: x and y must be finite and y must not be 0",
+        ),
+        (
+            "white_y0.exr",
+            [0.64, 0.33, 0.3, 0.6, 0.15, 0.06, 0.3127, 0.0],
+            "FILE: attribute `chromaticities`: white (0.3127, 0) is not a chromaticity: x and y must be finite and y must not be 0",
+        ),
+        (
+            "white_on_an_edge.exr",
+            [0.64, 0.33, 0.3, 0.6, 0.15, 0.06, 0.225, 0.33],
+            "FILE: attribute `chromaticities`: the white (0.225, 0.33) lies on the line through two primaries, so RGB (1, 1, 1) cannot be it",
+        ),
+    ] {
+        let path = rgb_with_chromaticities(dir.path(), name, c);
+        assert_eq!(err_text(&path), want, "{name}");
+        // The command line: exit 1 with the same message, never the old panic (exit 101).
+        let out_png = dir.path().join("out.png");
+        for args in [vec!["info", path.to_str().unwrap()], vec!["render", path.to_str().unwrap(), "-o", out_png.to_str().unwrap()]] {
+            let out = assert_cmd::Command::cargo_bin("spectone").unwrap().args(&args).output().unwrap();
+            let stderr = String::from_utf8_lossy(&out.stderr).replace(&path.display().to_string(), "FILE");
+            assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+            assert!(stderr.contains(want), "{args:?}: {stderr}");
+            assert!(!out_png.exists());
+        }
+    }
+    // Valid but unusual: ACES AP0 (its blue has y < 0) opens.
+    let ap0 =
+        rgb_with_chromaticities(dir.path(), "ap0.exr", [0.7347, 0.2653, 0.0, 1.0, 0.0001, -0.077, 0.32168, 0.33767]);
+    let Source::Colour(xyz) = open(&ap0) else { panic!("colour") };
+    // RGB (1, 1, 1) is the white with Y = 1: X = 0.32168/0.33767.
+    close(f64::from(xyz.pixel(0, 0).unwrap()[0]), 0.32168 / 0.33767, 1e-6, "AP0 white X");
+}
+
 #[test]
 fn a_file_without_spectral_channels_lists_what_it_has() {
     let dir = tempfile::tempdir().unwrap();
@@ -492,9 +554,9 @@ fn oversized_files_are_refused_before_decoding() {
     // cornell: 256² px × 31 FLOAT channels decoded (8 126 464 B) + the 256²×31 f32 cube (8 126 464 B).
     let e = read_exr(&sample("cornell_box_31.exr"), &options).unwrap_err();
     assert!(matches!(e, ExrError::TooLarge { needed: 16_252_928, limit: 1_000_000, .. }), "{e}");
-    assert!(e.to_string().ends_with(
-        "cornell_box_31.exr: the image would need 16252928 bytes of memory, more than the limit of 1000000 bytes (raise it with --max-memory)"
-    ));
+    assert!(e
+        .to_string()
+        .ends_with("cornell_box_31.exr: the image would need 15.5 MiB of memory, more than the limit of 976.6 KiB"));
 }
 
 #[test]
@@ -690,7 +752,7 @@ fn convert_and_xyz_write_readable_files() {
     use spectone::core::exr::write::{write_spectral_exr, write_xyz_exr};
     use spectone::core::scene::SeedScene;
     let dir = tempfile::tempdir().unwrap();
-    let seed = SeedScene { width: 16, height: 8 };
+    let seed = SeedScene::new(16, 8).unwrap();
     let bins = Bins::uniform(380.0, 800.0, 1.0).unwrap();
     let cube = seed.binned(&bins);
     let path = dir.path().join("seed.exr");
@@ -808,7 +870,7 @@ fn uneven_reflective_and_bispectral_bins_round_trip_exactly() {
     let dir = tempfile::tempdir().unwrap();
     // Uniform 8 nm bins from 380 to 800 end with a 4 nm bin [796, 800] (midpoints: [795, 801]).
     let bins = Bins::uniform(380.0, 800.0, 8.0).unwrap();
-    let seed = spectone::core::scene::SeedScene { width: 8, height: 4 }.binned(&bins);
+    let seed = spectone::core::scene::SeedScene::new(8, 4).unwrap().binned(&bins);
     let seed_path = dir.path().join("seed8.exr");
     write_spectral_exr(&seed, &seed_path, false).unwrap();
     let ExrContent::Emissive { s0, .. } = read(&seed_path).content else { panic!("emissive") };

@@ -36,7 +36,7 @@ fn cmf_integrals_match_the_table_sums() {
 
 /// Largest |ΔXYZ| of the binned seed scene against the closed form, relative to the largest Y.
 fn binned_seed_error(step: f64) -> f64 {
-    let scene = SeedScene { width: 512, height: 4 };
+    let scene = SeedScene::new(512, 4).unwrap();
     let cmf = Observer::Cie1931.cmf();
     let exact = scene.closed_form_xyz(cmf);
     let bins = Bins::uniform(380.0, 800.0, step).unwrap();

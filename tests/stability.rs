@@ -48,7 +48,7 @@ fn assert_maps_cleanly(xyz: [f64; 3], kv: f64) {
 
 #[test]
 fn k_extremes_render_the_seed_scene_finitely() {
-    let xyz = SeedScene { width: 64, height: 16 }.closed_form_xyz(Observer::Cie1931.cmf());
+    let xyz = SeedScene::new(64, 16).unwrap().closed_form_xyz(Observer::Cie1931.cmf());
     for kv in [1e-6, 0.001, 100.0, 1e6, 3.7e-9, 4.2e11] {
         for gamut in GamutStrategy::ALL {
             let (img, stats) = render(&xyz, &settings(kv, gamut));
@@ -348,7 +348,7 @@ fn binned_integration_error_is_within_the_stated_worst_case() {
 /// c̄′·(centre − λ) = O(w); it is second order only for deltas at bin centres).
 #[test]
 fn binned_seed_scene_converges_to_the_closed_form_at_first_order() {
-    let scene = SeedScene { width: 512, height: 2 };
+    let scene = SeedScene::new(512, 2).unwrap();
     let cmf = Observer::Cie1931.cmf();
     let exact = scene.closed_form_xyz(cmf);
     let widths = [8.0, 4.0, 2.0, 1.0, 0.5, 0.25];
@@ -357,11 +357,11 @@ fn binned_seed_scene_converges_to_the_closed_form_at_first_order() {
         .map(|&w| {
             let img = scene.binned(&Bins::uniform(380.0, 800.0, w).expect("uniform bins"));
             let (xyz, _) = integrate(&img, &IntegrationMethod::Exact.weights(&img, cmf, None));
-            let row = (0..scene.width).map(|c| {
+            let row = (0..scene.width()).map(|c| {
                 let (a, b) = (xyz.pixel(c, 0).expect("in range"), exact.pixel(c, 0).expect("in range"));
                 (0..3).map(|i| (f64::from(a[i]) - f64::from(b[i])).powi(2)).sum::<f64>()
             });
-            (row.sum::<f64>() / scene.width as f64).sqrt()
+            (row.sum::<f64>() / scene.width() as f64).sqrt()
         })
         .collect();
     let orders: Vec<f64> = errors.windows(2).map(|e| (e[0] / e[1]).log2()).collect();
@@ -524,7 +524,7 @@ fn greys_stay_grey_in_every_strategy() {
     let space = Primaries::Seed.space();
     for g in GamutStrategy::ALL {
         for v in [0.0, 0.25, 0.5, 1.0] {
-            let rgb = mul(&space.rgb_from_xyz, [v; 3]);
+            let rgb = mul(space.rgb_from_xyz(), [v; 3]);
             let out = g.map(rgb, &space);
             assert!(out.iter().all(|c| (c - v).abs() < 1e-9), "{g}: {out:?}");
         }

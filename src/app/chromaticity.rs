@@ -87,14 +87,14 @@ pub fn show(
                         .color(Color32::GRAY),
                 );
             }
-            let t = space.primaries_xy;
+            let t = space.primaries_xy();
             plot.polygon(
                 Polygon::new("gamut", PlotPoints::from(vec![t[0], t[1], t[2]]))
                     .stroke(egui::Stroke::new(1.5, Color32::WHITE))
                     .fill_color(Color32::TRANSPARENT),
             );
             plot.points(
-                Points::new("white point", PlotPoints::from(vec![space.white_xy]))
+                Points::new("white point", PlotPoints::from(vec![space.white_xy()]))
                     .shape(MarkerShape::Plus)
                     .radius(5.0)
                     .color(Color32::WHITE),

@@ -56,7 +56,7 @@ pub fn spectrum(source: &Source, (col, row): (usize, usize)) -> Spectrum {
     let cube = match source {
         Source::Spectral(image) => image,
         Source::Bispectral(image) => image.diagonal(),
-        Source::Seed(scene) if col < scene.width && row < scene.height => {
+        Source::Seed(scene) if col < scene.width() && row < scene.height() => {
             let d = scene.delta(col, row);
             return Spectrum::Delta { lambda: d.lambda, energy: d.energy };
         }

@@ -361,7 +361,7 @@ mod tests {
     }
 
     fn seed(width: usize, height: usize) -> Input {
-        Input::Seed { size: SeedScene { width, height } }
+        Input::Seed { size: SeedScene::new(width, height).unwrap() }
     }
 
     #[test]
@@ -386,12 +386,15 @@ mod tests {
 
     #[test]
     fn a_panic_is_reported_and_the_worker_keeps_going() {
-        let mut worker = Worker::spawn(|| {}, None).unwrap();
-        // A 0×1 seed scene makes the core's `expect` fire: a real panic inside the pipeline.
-        worker.submit(request(seed(0, 1), settings(1.0)));
+        // The core's inputs are all checked now, so the panic is injected: the first progress
+        // repaint, which runs inside the job, panics.
+        let fired = std::sync::atomic::AtomicBool::new(false);
+        let repaint = move || assert!(fired.swap(true, Ordering::SeqCst), "injected panic");
+        let mut worker = Worker::spawn(repaint, None).unwrap();
+        worker.submit(request(seed(8, 8), settings(1.0)));
         let replies = worker.wait(Duration::from_secs(60));
         match replies.last() {
-            Some(Reply::Error { message, .. }) => assert!(message.contains("panicked"), "{message}"),
+            Some(Reply::Error { message, .. }) => assert!(message.contains("panicked: injected panic"), "{message}"),
             other => panic!("expected an error reply, got {other:?}"),
         }
         worker.submit(request(seed(8, 8), settings(1.0)));

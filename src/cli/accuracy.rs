@@ -137,7 +137,7 @@ pub fn run(args: &AccuracyArgs) -> Result<()> {
                 rows.extend(study(&image, &binning, cmf, args, &reference, &settings, &bar)?);
             }
             bar.finish_and_clear();
-            (format!("seed scene {}x{} vs its closed form", scene.width, scene.height), rows)
+            (format!("seed scene {}x{} vs its closed form", scene.width(), scene.height()), rows)
         }
         Source::Spectral(image) => {
             let exact = XyzOptions {
@@ -278,13 +278,13 @@ fn compare_images(
     space: &RgbSpace,
     transfer: Transfer,
 ) -> KErrors {
-    let white = mul(&space.xyz_from_rgb, [1.0; 3]);
+    let white = mul(space.xyz_from_rgb(), [1.0; 3]);
     let lab = |p: &[f32; 3]| {
         let linear = p.map(|c| match transfer {
             Transfer::Linear => f64::from(c),
             Transfer::Srgb => crate::core::transfer::srgb_decode(f64::from(c)),
         });
-        lab_from_xyz(mul(&space.xyz_from_rgb, linear), white)
+        lab_from_xyz(mul(space.xyz_from_rgb(), linear), white)
     };
     let mut de: Vec<f64> = got
         .rgb

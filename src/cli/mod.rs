@@ -204,8 +204,8 @@ impl FromStr for KChoice {
 fn parse_size(s: &str) -> Result<SeedScene, String> {
     let bad = || format!("`{s}` is not a size like 512x512 (width and height 1–65535)");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let parse = |v: &str| v.trim().parse::<usize>().ok().filter(|v| (1..=65535).contains(v));
-    Ok(SeedScene { width: parse(w).ok_or_else(bad)?, height: parse(h).ok_or_else(bad)? })
+    let parse = |v: &str| v.trim().parse::<usize>().ok();
+    SeedScene::new(parse(w).ok_or_else(bad)?, parse(h).ok_or_else(bad)?).map_err(|_| bad())
 }
 
 fn parse_positive(s: &str) -> Result<f64, String> {

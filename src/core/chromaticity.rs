@@ -45,7 +45,7 @@ impl ChromaHistogram {
         for p in xyz.data() {
             let Some(xy) = chromaticity(p.map(f64::from)) else { continue };
             with_chromaticity += 1;
-            let out = !inside_triangle(xy, &space.primaries_xy);
+            let out = !inside_triangle(xy, &space.primaries_xy());
             outside_triangle += usize::from(out);
             if let Some(i) = cell(xy) {
                 counts[i] = counts[i].saturating_add(1);
@@ -81,10 +81,10 @@ mod tests {
     #[test]
     fn triangle_membership() {
         let srgb = Primaries::Srgb.space();
-        assert!(inside_triangle([0.3127, 0.3290], &srgb.primaries_xy));
+        assert!(inside_triangle([0.3127, 0.3290], &srgb.primaries_xy()));
         // 520 nm on the 1931 locus is (0.0743, 0.8338): far outside sRGB.
-        assert!(!inside_triangle([0.0743, 0.8338], &srgb.primaries_xy));
-        assert!(inside_triangle([0.64, 0.33], &srgb.primaries_xy), "a vertex counts as inside");
+        assert!(!inside_triangle([0.0743, 0.8338], &srgb.primaries_xy()));
+        assert!(inside_triangle([0.64, 0.33], &srgb.primaries_xy()), "a vertex counts as inside");
     }
 
     #[test]

@@ -1,5 +1,7 @@
 //! RGB colour spaces: primaries, white point, and the matrices `rgb_from_xyz` / `xyz_from_rgb`.
 
+use thiserror::Error;
+
 use super::choice::named_choice;
 
 /// A 3×3 matrix, row-major: `m[row][col]`.
@@ -73,52 +75,112 @@ impl Primaries {
 
     /// The colour space with its matrices.
     pub fn space(self) -> RgbSpace {
-        match self {
+        let space = match self {
             Primaries::Seed => RgbSpace::from_rgb_from_xyz(SEED_RGB_FROM_XYZ),
             Primaries::Srgb => RgbSpace::from_chromaticities(SRGB_PRIMARIES_XY, D65_WHITE_XY),
-        }
+        };
+        space.expect("both built-in spaces are valid (tested in `built_in_spaces_are_valid`)")
     }
 }
 
 named_choice!(Primaries, "primaries");
 
-/// A linear RGB space.
+/// Why primaries and a white point (or a matrix) make no RGB space.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum ColourSpaceError {
+    /// A chromaticity is not finite, or has y = 0 (XYZ = (x/y, 1, (1 − x − y)/y) is undefined).
+    #[error("{which} ({x}, {y}) is not a chromaticity: x and y must be finite and y must not be 0")]
+    BadChromaticity { which: &'static str, x: f64, y: f64 },
+    /// The three primaries lie on one line (or coincide), so they cannot span XYZ.
+    #[error("the primaries red ({}, {}), green ({}, {}), blue ({}, {}) lie on one line, so they make no colour space", .primaries[0][0], .primaries[0][1], .primaries[1][0], .primaries[1][1], .primaries[2][0], .primaries[2][1])]
+    CollinearPrimaries { primaries: [[f64; 2]; 3] },
+    /// The white lies on the line through two primaries: the third primary would get weight 0.
+    #[error("the white ({}, {}) lies on the line through two primaries, so RGB (1, 1, 1) cannot be it", .white[0], .white[1])]
+    DegenerateWhite { white: [f64; 2] },
+    /// The XYZ→RGB matrix is singular or not finite.
+    #[error("the XYZ→RGB matrix {0:?} is singular or not finite")]
+    SingularMatrix(Mat3),
+}
+
+/// Below this |sin| of the angle at a primary, or |barycentric weight| of the white, a
+/// triangle counts as degenerate: f32 header values carry ~1e-7 relative rounding, so a
+/// collinear triple read from a file is within ~1e-7 of collinear, and real gamuts (even ACES
+/// AP0, whose blue has y < 0) are far above it.
+const DEGENERATE: f64 = 1e-6;
+
+/// A linear RGB space: `rgb_from_xyz` and `xyz_from_rgb` are each other's inverse, and the
+/// primaries and white are the ones the matrices were built from or derived from. Fields are
+/// private so that the two matrices cannot disagree.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RgbSpace {
-    /// XYZ → linear RGB.
-    pub rgb_from_xyz: Mat3,
-    /// Linear RGB → XYZ.
-    pub xyz_from_rgb: Mat3,
-    /// xy chromaticities of the R, G, B primaries.
-    pub primaries_xy: [[f64; 2]; 3],
-    /// xy chromaticity of RGB = (1, 1, 1).
-    pub white_xy: [f64; 2],
+    rgb_from_xyz: Mat3,
+    xyz_from_rgb: Mat3,
+    primaries_xy: [[f64; 2]; 3],
+    white_xy: [f64; 2],
 }
 
 impl RgbSpace {
     /// Builds a space from primaries and white (SMPTE RP 177-1993 §3.3): the columns of
     /// `xyz_from_rgb` are the primaries' XYZ, scaled so that RGB (1,1,1) is the white with Y = 1.
-    pub fn from_chromaticities(primaries_xy: [[f64; 2]; 3], white_xy: [f64; 2]) -> Self {
+    ///
+    /// Refuses a non-finite chromaticity or one with y = 0, collinear primaries, and a white on
+    /// the line through two primaries. Example: Rec.709 primaries with D65 white give the sRGB
+    /// matrix whose Y row is (0.2126, 0.7152, 0.0722).
+    pub fn from_chromaticities(primaries_xy: [[f64; 2]; 3], white_xy: [f64; 2]) -> Result<Self, ColourSpaceError> {
+        for (which, [x, y]) in
+            ["red", "green", "blue", "white"].into_iter().zip(primaries_xy.iter().chain([&white_xy]).copied())
+        {
+            if !(x.is_finite() && y.is_finite()) || y == 0.0 {
+                return Err(ColourSpaceError::BadChromaticity { which, x, y });
+            }
+        }
+        let weights = barycentric(primaries_xy, white_xy)
+            .ok_or(ColourSpaceError::CollinearPrimaries { primaries: primaries_xy })?;
+        if weights.iter().any(|w| w.abs() < DEGENERATE) {
+            return Err(ColourSpaceError::DegenerateWhite { white: white_xy });
+        }
         let p = primaries_xy.map(xyz_from_xy);
         let columns: Mat3 = [[p[0][0], p[1][0], p[2][0]], [p[0][1], p[1][1], p[2][1]], [p[0][2], p[1][2], p[2][2]]];
-        let inverse = invert(&columns).expect("distinct primaries span XYZ");
+        let inverse = invert(&columns).ok_or(ColourSpaceError::CollinearPrimaries { primaries: primaries_xy })?;
         let s = mul(&inverse, xyz_from_xy(white_xy));
         let xyz_from_rgb = columns.map(|row| [row[0] * s[0], row[1] * s[1], row[2] * s[2]]);
-        let rgb_from_xyz = invert(&xyz_from_rgb).expect("scaled primaries span XYZ");
-        Self { rgb_from_xyz, xyz_from_rgb, primaries_xy, white_xy }
+        let rgb_from_xyz = checked_inverse(&xyz_from_rgb)?;
+        Ok(Self { rgb_from_xyz, xyz_from_rgb, primaries_xy, white_xy })
     }
 
     /// Builds a space from a given XYZ→RGB matrix, deriving primaries and white from its inverse.
-    pub fn from_rgb_from_xyz(rgb_from_xyz: Mat3) -> Self {
-        let xyz_from_rgb = invert(&rgb_from_xyz).expect("the seed matrix is invertible");
-        let xy = |v: [f64; 3]| {
-            let s = v[0] + v[1] + v[2];
-            [v[0] / s, v[1] / s]
-        };
+    pub fn from_rgb_from_xyz(rgb_from_xyz: Mat3) -> Result<Self, ColourSpaceError> {
+        Self::from_xyz_from_rgb(checked_inverse(&rgb_from_xyz)?)
+    }
+
+    /// Builds a space from a given RGB→XYZ matrix, deriving primaries and white from it.
+    pub fn from_xyz_from_rgb(xyz_from_rgb: Mat3) -> Result<Self, ColourSpaceError> {
+        let rgb_from_xyz = checked_inverse(&xyz_from_rgb)?;
         let column = |c: usize| [xyz_from_rgb[0][c], xyz_from_rgb[1][c], xyz_from_rgb[2][c]];
-        let primaries_xy = [xy(column(0)), xy(column(1)), xy(column(2))];
-        let white_xy = xy(mul(&xyz_from_rgb, [1.0; 3]));
-        Self { rgb_from_xyz, xyz_from_rgb, primaries_xy, white_xy }
+        let primaries_xy = [xy_from_xyz(column(0)), xy_from_xyz(column(1)), xy_from_xyz(column(2))];
+        let white_xy = xy_from_xyz(mul(&xyz_from_rgb, [1.0; 3]));
+        Ok(Self { rgb_from_xyz, xyz_from_rgb, primaries_xy, white_xy })
+    }
+
+    /// XYZ → linear RGB.
+    pub fn rgb_from_xyz(&self) -> &Mat3 {
+        &self.rgb_from_xyz
+    }
+
+    /// Linear RGB → XYZ.
+    pub fn xyz_from_rgb(&self) -> &Mat3 {
+        &self.xyz_from_rgb
+    }
+
+    /// xy chromaticities of the R, G, B primaries.
+    pub fn primaries_xy(&self) -> [[f64; 2]; 3] {
+        self.primaries_xy
+    }
+
+    /// xy chromaticity of RGB = (1, 1, 1).
+    pub fn white_xy(&self) -> [f64; 2] {
+        self.white_xy
     }
 
     /// Relative luminance of linear RGB: the Y row of `xyz_from_rgb`.
@@ -126,6 +188,37 @@ impl RgbSpace {
         let y = self.xyz_from_rgb[1];
         y[0] * rgb[0] + y[1] * rgb[1] + y[2] * rgb[2]
     }
+}
+
+/// xy chromaticity of XYZ: x = X/(X+Y+Z), y = Y/(X+Y+Z) (CIE 15:2004 §7.3).
+fn xy_from_xyz(v: [f64; 3]) -> [f64; 2] {
+    let s = v[0] + v[1] + v[2];
+    [v[0] / s, v[1] / s]
+}
+
+/// The inverse of `m`, refused when singular or not finite.
+fn checked_inverse(m: &Mat3) -> Result<Mat3, ColourSpaceError> {
+    let finite = |m: &Mat3| m.iter().flatten().all(|v| v.is_finite());
+    match invert(m) {
+        Some(inverse) if finite(m) && finite(&inverse) => Ok(inverse),
+        _ => Err(ColourSpaceError::SingularMatrix(*m)),
+    }
+}
+
+/// Barycentric weights of `point` in the xy triangle `t`; `None` when the triangle is degenerate
+/// (|sin| of its angle at the first vertex below [`DEGENERATE`], or an edge of length 0).
+fn barycentric(t: [[f64; 2]; 3], point: [f64; 2]) -> Option<[f64; 3]> {
+    let sub = |a: [f64; 2], b: [f64; 2]| [a[0] - b[0], a[1] - b[1]];
+    let cross = |a: [f64; 2], b: [f64; 2]| a[0] * b[1] - a[1] * b[0];
+    let (e1, e2) = (sub(t[1], t[0]), sub(t[2], t[0]));
+    let area = cross(e1, e2);
+    let lengths = e1[0].hypot(e1[1]) * e2[0].hypot(e2[1]);
+    if !(lengths > 0.0 && area.is_finite()) || (area / lengths).abs() < DEGENERATE {
+        return None;
+    }
+    let q = sub(point, t[0]);
+    let (w1, w2) = (cross(q, e2) / area, cross(e1, q) / area);
+    Some([1.0 - w1 - w2, w1, w2])
 }
 
 #[cfg(test)]
@@ -146,10 +239,11 @@ mod tests {
     #[test]
     fn seed_space_has_white_e_and_ebu_like_primaries() {
         let s = Primaries::Seed.space();
-        assert!((s.white_xy[0] - 1.0 / 3.0).abs() < 1e-4 && (s.white_xy[1] - 1.0 / 3.0).abs() < 1e-4);
+        let white = s.white_xy();
+        assert!((white[0] - 1.0 / 3.0).abs() < 1e-4 && (white[1] - 1.0 / 3.0).abs() < 1e-4);
         // EBU Tech 3213: R (0.64, 0.33), G (0.29, 0.60), B (0.15, 0.06); the seed matrix is close.
         let ebu = [[0.64, 0.33], [0.29, 0.60], [0.15, 0.06]];
-        for (p, e) in s.primaries_xy.iter().zip(ebu) {
+        for (p, e) in s.primaries_xy().iter().zip(ebu) {
             assert!((p[0] - e[0]).abs() < 0.01 && (p[1] - e[1]).abs() < 0.01, "{p:?} vs {e:?}");
         }
     }
@@ -158,12 +252,12 @@ mod tests {
     fn srgb_matrix_matches_the_published_one() {
         // IEC 61966-2-1:1999 eq. (F.8) inverse, 4 decimals as published.
         let published = [[3.2406, -1.5372, -0.4986], [-0.9689, 1.8758, 0.0415], [0.0557, -0.2040, 1.0570]];
-        let m = Primaries::Srgb.space().rgb_from_xyz;
+        let m = *Primaries::Srgb.space().rgb_from_xyz();
         for (got, want) in m.iter().flatten().zip(published.iter().flatten()) {
             assert!((got - want).abs() < 6e-4, "{got} vs {want}");
         }
         // Forward matrix's Y row is the Rec.709 luma (0.2126, 0.7152, 0.0722).
-        let y = Primaries::Srgb.space().xyz_from_rgb[1];
+        let y = Primaries::Srgb.space().xyz_from_rgb()[1];
         for (g, w) in y.iter().zip([0.2126, 0.7152, 0.0722]) {
             assert!((g - w).abs() < 1e-4);
         }
@@ -180,5 +274,80 @@ mod tests {
             }
         }
         assert_eq!(invert(&[[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 0.0, 1.0]]), None);
+    }
+
+    #[test]
+    fn built_in_spaces_are_valid() {
+        for p in Primaries::ALL {
+            let seed = match p {
+                Primaries::Seed => RgbSpace::from_rgb_from_xyz(SEED_RGB_FROM_XYZ),
+                Primaries::Srgb => RgbSpace::from_chromaticities(SRGB_PRIMARIES_XY, D65_WHITE_XY),
+            };
+            assert!(seed.is_ok(), "{p}");
+        }
+    }
+
+    #[test]
+    fn the_two_matrices_are_inverses() {
+        for space in [Primaries::Seed.space(), Primaries::Srgb.space()] {
+            let id = mat_mul(space.rgb_from_xyz(), space.xyz_from_rgb());
+            for (r, row) in id.iter().enumerate() {
+                for (c, v) in row.iter().enumerate() {
+                    assert!((v - f64::from(u8::from(r == c))).abs() < 1e-12);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn aces_ap0_with_a_negative_blue_y_is_a_space() {
+        // SMPTE ST 2065-1:2012: AP0 red (0.7347, 0.2653), green (0, 1), blue (0.0001, −0.0770),
+        // white (0.32168, 0.33767). Its published XYZ→AP0 matrix has first row
+        // (1.0498110175, 0, −0.0000974845).
+        let ap0 = [[0.7347, 0.2653], [0.0, 1.0], [0.0001, -0.0770]];
+        let space = RgbSpace::from_chromaticities(ap0, [0.32168, 0.33767]).unwrap();
+        let row = space.rgb_from_xyz()[0];
+        for (g, w) in row.iter().zip([1.0498110175, 0.0, -0.0000974845]) {
+            assert!((g - w).abs() < 1e-6, "{row:?}");
+        }
+    }
+
+    #[test]
+    fn degenerate_chromaticities_are_refused_by_kind() {
+        let white = D65_WHITE_XY;
+        let srgb = SRGB_PRIMARIES_XY;
+        let on_a_line = [[0.1, 0.1], [0.2, 0.2], [0.3, 0.3]];
+        assert_eq!(
+            RgbSpace::from_chromaticities(on_a_line, white),
+            Err(ColourSpaceError::CollinearPrimaries { primaries: on_a_line })
+        );
+        let same = [[0.64, 0.33], [0.64, 0.33], [0.15, 0.06]];
+        assert!(matches!(RgbSpace::from_chromaticities(same, white), Err(ColourSpaceError::CollinearPrimaries { .. })));
+        let y0 = [[0.64, 0.0], [0.30, 0.60], [0.15, 0.06]];
+        assert_eq!(
+            RgbSpace::from_chromaticities(y0, white),
+            Err(ColourSpaceError::BadChromaticity { which: "red", x: 0.64, y: 0.0 })
+        );
+        let nan = [[0.64, 0.33], [f64::NAN, 0.60], [0.15, 0.06]];
+        assert!(matches!(
+            RgbSpace::from_chromaticities(nan, white),
+            Err(ColourSpaceError::BadChromaticity { which: "green", .. })
+        ));
+        assert!(matches!(
+            RgbSpace::from_chromaticities(srgb, [0.3127, f64::INFINITY]),
+            Err(ColourSpaceError::BadChromaticity { which: "white", .. })
+        ));
+        // The midpoint of green and blue: red's weight is 0.
+        let edge = [(0.30 + 0.15) / 2.0, (0.60 + 0.06) / 2.0];
+        assert_eq!(RgbSpace::from_chromaticities(srgb, edge), Err(ColourSpaceError::DegenerateWhite { white: edge }));
+        assert_eq!(
+            RgbSpace::from_chromaticities(on_a_line, white).unwrap_err().to_string(),
+            "the primaries red (0.1, 0.1), green (0.2, 0.2), blue (0.3, 0.3) lie on one line, so they make no colour space"
+        );
+        assert!(matches!(
+            RgbSpace::from_rgb_from_xyz([[1.0, 2.0, 3.0], [2.0, 4.0, 6.0], [0.0, 0.0, 1.0]]),
+            Err(ColourSpaceError::SingularMatrix(_))
+        ));
+        assert!(matches!(RgbSpace::from_xyz_from_rgb([[f64::NAN; 3]; 3]), Err(ColourSpaceError::SingularMatrix(_))));
     }
 }

@@ -190,13 +190,13 @@ pub fn delta_e_2000_map(
     space: &RgbSpace,
 ) -> Result<ErrorMap, CompareError> {
     check_sizes((a.width, a.height), (b.width, b.height))?;
-    let white = mul(&space.xyz_from_rgb, [1.0; 3]);
+    let white = mul(space.xyz_from_rgb(), [1.0; 3]);
     let lab = |encoded: [f32; 3]| {
         let linear = encoded.map(|c| match transfer {
             Transfer::Linear => f64::from(c),
             Transfer::Srgb => srgb_decode(f64::from(c)),
         });
-        lab_from_xyz(mul(&space.xyz_from_rgb, linear), white)
+        lab_from_xyz(mul(space.xyz_from_rgb(), linear), white)
     };
     let values = a
         .rgb

@@ -108,8 +108,8 @@ pub fn mapping_delta_e(unmapped: [f64; 3], mapped: [f64; 3], space: &RgbSpace) -
     if unmapped == mapped {
         return 0.0;
     }
-    let white = mul(&space.xyz_from_rgb, [1.0; 3]);
-    let lab = |rgb: [f64; 3]| lab_from_xyz(mul(&space.xyz_from_rgb, rgb), white);
+    let white = mul(space.xyz_from_rgb(), [1.0; 3]);
+    let lab = |rgb: [f64; 3]| lab_from_xyz(mul(space.xyz_from_rgb(), rgb), white);
     delta_e_2000(lab(unmapped), lab(mapped))
 }
 

@@ -71,7 +71,7 @@ pub fn trace_pixel(xyz: [f64; 3], settings: &DisplaySettings, space: &RgbSpace) 
 /// prepared for the space once per image.
 fn trace_exposed(xyz: [f64; 3], settings: &DisplaySettings, gamut: &GamutMapper<'_>) -> PixelTrace {
     let tone_mapped = tone_map(xyz, settings.k);
-    let rgb_linear = mul(&gamut.space().rgb_from_xyz, tone_mapped);
+    let rgb_linear = mul(gamut.space().rgb_from_xyz(), tone_mapped);
     if rgb_linear.iter().any(|c| !c.is_finite()) {
         let nan = [f64::NAN; 3];
         return PixelTrace { tone_mapped, rgb_linear, rgb_mapped: nan, encoded: nan };

@@ -14,6 +14,7 @@ use std::fmt;
 
 use thiserror::Error;
 
+use super::readable::Readable;
 use super::tonemap::ToneK;
 
 /// Largest |EV| accepted: 2^64 ≈ 1.8e19 already spans any real exposure range.
@@ -21,13 +22,28 @@ pub const MAX_STOPS: f64 = 64.0;
 
 /// Why an exposure was refused.
 #[derive(Debug, Error, PartialEq)]
-#[error("exposure {0} EV is not a finite number of stops within ±{MAX_STOPS}")]
+#[error("exposure {} EV is not a finite number of stops within ±{MAX_STOPS}", Readable(*.0))]
 pub struct ExposureError(pub f64);
 
 /// An exposure in stops (EV); 0 leaves the image as it is.
 #[derive(Debug, Clone, Copy, PartialEq, PartialOrd, Default)]
 #[cfg_attr(feature = "gui", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "gui", serde(try_from = "f64", into = "f64"))]
 pub struct Exposure(f64);
+
+/// Persisted settings pass the same check as typed ones.
+impl TryFrom<f64> for Exposure {
+    type Error = ExposureError;
+    fn try_from(stops: f64) -> Result<Self, ExposureError> {
+        Self::new(stops)
+    }
+}
+
+impl From<Exposure> for f64 {
+    fn from(exposure: Exposure) -> f64 {
+        exposure.0
+    }
+}
 
 impl Exposure {
     /// No change (0 EV).
@@ -136,6 +152,10 @@ mod tests {
         assert_eq!(
             Exposure::new(f64::NAN).unwrap_err().to_string(),
             "exposure NaN EV is not a finite number of stops within ±64"
+        );
+        assert_eq!(
+            Exposure::new(f64::from(1e30_f32)).unwrap_err().to_string(),
+            "exposure 1e30 EV is not a finite number of stops within ±64"
         );
     }
 }

@@ -331,8 +331,8 @@ mod tests {
     fn desaturate_keeps_luminance_worked_example() {
         // A space whose luminance row is (0.25, 0.5, 0.25): (1.2, 0.5, 0.5) has Y = 0.675.
         // Red > 1: s = (1 − 0.675)/(1.2 − 0.675) = 0.325/0.525; red′ = 1 exactly.
-        let mut space = Primaries::Seed.space();
-        space.xyz_from_rgb[1] = [0.25, 0.5, 0.25];
+        let xyz_from_rgb = [[0.5, 0.3, 0.2], [0.25, 0.5, 0.25], [0.02, 0.1, 0.9]];
+        let space = RgbSpace::from_xyz_from_rgb(xyz_from_rgb).unwrap();
         let out = desaturate([1.2, 0.5, 0.5], &space);
         let s = 0.325 / 0.525;
         let want = [1.0, 0.675 + s * (0.5 - 0.675), 0.675 + s * (0.5 - 0.675)];

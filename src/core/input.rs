@@ -59,7 +59,7 @@ impl Input {
 impl fmt::Display for Input {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Input::Seed { size } => write!(f, "seed scene {}x{}", size.width, size.height),
+            Input::Seed { size } => write!(f, "seed scene {}x{}", size.width(), size.height()),
             Input::File { path, .. } => write!(f, "{}", path.display()),
         }
     }
@@ -72,13 +72,13 @@ mod tests {
     #[test]
     fn names() {
         assert_eq!(Input::default().name(), "seed scene 512x512");
-        assert_eq!(Input::Seed { size: SeedScene { width: 8, height: 4 } }.name(), "seed scene 8x4");
+        assert_eq!(Input::Seed { size: SeedScene::new(8, 4).unwrap() }.name(), "seed scene 8x4");
         assert_eq!(Input::file("a/b.exr").name(), "a/b.exr");
     }
 
     #[test]
     fn the_seed_opens_at_zero_ev() {
-        let size = SeedScene { width: 3, height: 2 };
+        let size = SeedScene::new(3, 2).unwrap();
         let opened = Input::Seed { size }.open(&mut |_| ControlFlow::Continue(())).unwrap();
         assert!(matches!(opened.source, Source::Seed(s) if s == size));
         assert_eq!(opened.exposure, Exposure::NONE);

@@ -30,6 +30,7 @@ pub mod multiband_tiff;
 pub mod npy;
 pub mod oklab;
 pub mod pipeline;
+pub mod readable;
 pub mod region;
 pub mod scene;
 pub mod source;

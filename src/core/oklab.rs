@@ -100,9 +100,9 @@ impl OklabSpace {
     /// Builds the matrices for `space`. Its white is `xyz_from_rgb · (1, 1, 1)`; when that is
     /// already D65 (sRGB) the Bradford step is the identity to rounding.
     pub fn new(space: &RgbSpace) -> Self {
-        let white = mul(&space.xyz_from_rgb, [1.0; 3]);
+        let white = mul(space.xyz_from_rgb(), [1.0; 3]);
         let adapt = bradford_adaptation(white, xyz_from_xy(D65_WHITE_XY));
-        let lms_from_rgb = mat_mul(&LMS_FROM_XYZ, &mat_mul(&adapt, &space.xyz_from_rgb));
+        let lms_from_rgb = mat_mul(&LMS_FROM_XYZ, &mat_mul(&adapt, space.xyz_from_rgb()));
         Self {
             lms_from_rgb,
             rgb_from_lms: invert(&lms_from_rgb).expect("a product of invertible matrices is invertible"),

@@ -5,6 +5,7 @@
 //! so row 0 (top) is the brightest and the bottom row is black.
 
 use rayon::prelude::*;
+use thiserror::Error;
 
 use super::bins::Bins;
 use super::cmf::Cmf;
@@ -12,14 +13,28 @@ use super::image::{Quantity, SpectralImage, XyzImage};
 use super::spectrum::Delta;
 use super::units::{K_M, SEED_LAMBDA_MIN, SEED_LAMBDA_SPAN};
 
-/// The seed scene at a chosen size (512×512 on the original page).
+/// The largest width or height of the seed scene: 65535² pixels of XYZ (51 GB) is already far
+/// beyond any use, and the bound keeps width × height × bands from overflowing.
+pub const MAX_SEED_SIDE: usize = 65_535;
+
+/// Why a seed-scene size was refused.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+#[error("the seed scene cannot be {width}×{height}: width and height must be 1–{MAX_SEED_SIDE}")]
+pub struct SeedSizeError {
+    /// The width asked for.
+    pub width: usize,
+    /// The height asked for.
+    pub height: usize,
+}
+
+/// The seed scene at a chosen size (512×512 on the original page): width and height are
+/// 1–[`MAX_SEED_SIDE`], so λ(x) and y/n_y are always defined.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[cfg_attr(feature = "gui", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "gui", serde(try_from = "(usize, usize)", into = "(usize, usize)"))]
 pub struct SeedScene {
-    /// n_x, columns.
-    pub width: usize,
-    /// n_y, rows.
-    pub height: usize,
+    width: usize,
+    height: usize,
 }
 
 impl Default for SeedScene {
@@ -28,7 +43,40 @@ impl Default for SeedScene {
     }
 }
 
+impl TryFrom<(usize, usize)> for SeedScene {
+    type Error = SeedSizeError;
+    fn try_from((width, height): (usize, usize)) -> Result<Self, SeedSizeError> {
+        Self::new(width, height)
+    }
+}
+
+impl From<SeedScene> for (usize, usize) {
+    fn from(scene: SeedScene) -> Self {
+        (scene.width, scene.height)
+    }
+}
+
 impl SeedScene {
+    /// The scene at `width` × `height` pixels.
+    pub fn new(width: usize, height: usize) -> Result<Self, SeedSizeError> {
+        let side = 1..=MAX_SEED_SIDE;
+        if side.contains(&width) && side.contains(&height) {
+            Ok(Self { width, height })
+        } else {
+            Err(SeedSizeError { width, height })
+        }
+    }
+
+    /// n_x, columns.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// n_y, rows.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
     /// λ(x) = 380 + 420·x/n_x nm. Example: column 256 of 512 is 590 nm.
     pub fn lambda(&self, col: usize) -> f64 {
         SEED_LAMBDA_MIN + SEED_LAMBDA_SPAN * col as f64 / self.width as f64
@@ -101,12 +149,24 @@ mod tests {
 
     #[test]
     fn binned_scene_keeps_each_deltas_energy() {
-        let s = SeedScene { width: 8, height: 4 };
+        let s = SeedScene::new(8, 4).unwrap();
         let bins = Bins::uniform(380.0, 800.0, 10.0).unwrap();
         let img = s.binned(&bins);
         // Column 1: λ = 432.5 nm, bin [430, 440); row 0 energy 3/4 → density 0.075.
         let p = img.pixel(1, 0).unwrap();
         assert_eq!(p.iter().filter(|v| **v != 0.0).count(), 1);
         assert!((p[5] - 0.075).abs() < 1e-7);
+    }
+
+    #[test]
+    fn sizes_outside_one_to_65535_are_refused() {
+        assert_eq!(SeedScene::new(0, 4), Err(SeedSizeError { width: 0, height: 4 }));
+        assert_eq!(SeedScene::new(4, 65_536), Err(SeedSizeError { width: 4, height: 65_536 }));
+        assert_eq!(
+            SeedScene::new(0, 4).unwrap_err().to_string(),
+            "the seed scene cannot be 0×4: width and height must be 1–65535"
+        );
+        let big = SeedScene::new(65_535, 1).unwrap();
+        assert_eq!((big.width(), big.height()), (65_535, 1));
     }
 }

@@ -182,7 +182,7 @@ impl Source {
     /// Width and height in pixels.
     pub fn size(&self) -> (usize, usize) {
         match self {
-            Source::Seed(s) => (s.width, s.height),
+            Source::Seed(s) => (s.width(), s.height()),
             Source::Spectral(s) => (s.width(), s.height()),
             Source::Bispectral(b) => (b.diagonal().width(), b.diagonal().height()),
             Source::Colour(c) => (c.width(), c.height()),

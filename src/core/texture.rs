@@ -98,7 +98,7 @@ fn fill(
 /// `None` for a pixel that is not finite after the matrix.
 #[inline(always)]
 fn pixel_rgb(xyz: [f32; 3], k: ToneK, gamut: &GamutMapper<'_>) -> Option<([f64; 3], [f64; 3])> {
-    let linear = mul(&gamut.space().rgb_from_xyz, tone_map(xyz.map(f64::from), k));
+    let linear = mul(gamut.space().rgb_from_xyz(), tone_map(xyz.map(f64::from), k));
     linear.iter().all(|c| c.is_finite()).then(|| (linear, gamut.map(linear)))
 }
 

@@ -10,7 +10,7 @@ use super::error::ExrError;
 use super::info::{ChannelInfo, LayoutKind};
 use super::placer::{Band, Placer};
 use super::read::ExrContent;
-use crate::core::colorspace::{mul, RgbSpace, D65_WHITE_XY, SRGB_PRIMARIES_XY};
+use crate::core::colorspace::{mul, Mat3, RgbSpace, D65_WHITE_XY, SRGB_PRIMARIES_XY};
 use crate::core::image::XyzImage;
 
 /// What to build from R,G,B or X,Y,Z channels.
@@ -18,6 +18,8 @@ pub(super) struct ColourPlan {
     pub(super) kind: LayoutKind,
     pub(super) part: usize,
     bands: [Band; 3],
+    /// RGB → XYZ for R,G,B channels; `None` for X,Y,Z.
+    xyz_from_rgb: Option<Mat3>,
 }
 
 pub(super) fn plan_colour(path: &Path, headers: &[Header], channels: &[ChannelInfo]) -> Result<ColourPlan, ExrError> {
@@ -32,7 +34,11 @@ pub(super) fn plan_colour(path: &Path, headers: &[Header], channels: &[ChannelIn
             };
             if let [Some(a), Some(b), Some(c)] = names.map(find) {
                 let band = |channel| Band { part, channel, kind: SpectralKind::Reflective { lambda: 0.0 } };
-                return Ok(ColourPlan { kind, part, bands: [band(a), band(b), band(c)] });
+                let xyz_from_rgb = match kind {
+                    LayoutKind::Rgb => Some(file_xyz_from_rgb(path, header)?),
+                    _ => None,
+                };
+                return Ok(ColourPlan { kind, part, bands: [band(a), band(b), band(c)], xyz_from_rgb });
             }
         }
     }
@@ -44,28 +50,32 @@ pub(super) fn plan_colour(path: &Path, headers: &[Header], channels: &[ChannelIn
     Err(ExrError::NoSpectralChannels { path: path.to_path_buf(), found })
 }
 
+/// RGB → XYZ by the part's `chromaticities` (default Rec.709 primaries, D65 white, OpenEXR
+/// `ImfChromaticities.h`) and the SMPTE RP 177 matrix, so RGB (1,1,1) has Y = 1. Each f32 of the
+/// attribute is taken at its shortest decimal form (0.64, not 0.6399999856948853), as written.
+fn file_xyz_from_rgb(path: &Path, header: &Header) -> Result<Mat3, ExrError> {
+    let (primaries, white) = match header.shared_attributes.chromaticities {
+        Some(c) => {
+            let widen = |v: f32| v.to_string().parse::<f64>().unwrap_or(f64::from(v));
+            let xy = |v: exr::math::Vec2<f32>| [widen(v.x()), widen(v.y())];
+            ([xy(c.red), xy(c.green), xy(c.blue)], xy(c.white))
+        }
+        None => (SRGB_PRIMARIES_XY, D65_WHITE_XY),
+    };
+    RgbSpace::from_chromaticities(primaries, white)
+        .map(|space| *space.xyz_from_rgb())
+        .map_err(|reason| ExrError::Chromaticities { path: path.to_path_buf(), reason })
+}
+
 impl ColourPlan {
-    /// RGB is converted with the file's `chromaticities` (default Rec.709 primaries, D65 white,
-    /// OpenEXR `ImfChromaticities.h`) by the SMPTE RP 177 matrix, so RGB (1,1,1) has Y = 1.
-    pub(super) fn build(&self, placer: &Placer<'_>, headers: &[Header], path: &Path) -> Result<ExrContent, ExrError> {
+    /// The XYZ image of the three channels.
+    pub(super) fn build(&self, placer: &Placer<'_>, path: &Path) -> Result<ExrContent, ExrError> {
         let (w, h) = placer.display.size;
         let mut data = vec![0.0f32; w * h * 3];
         for (i, band) in self.bands.iter().enumerate() {
             placer.place(path, band, &mut data, 3, i)?;
         }
-        let matrix = match self.kind {
-            LayoutKind::Rgb => {
-                let (primaries, white) = match headers[self.part].shared_attributes.chromaticities {
-                    Some(c) => {
-                        let xy = |v: exr::math::Vec2<f32>| [f64::from(v.x()), f64::from(v.y())];
-                        ([xy(c.red), xy(c.green), xy(c.blue)], xy(c.white))
-                    }
-                    None => (SRGB_PRIMARIES_XY, D65_WHITE_XY),
-                };
-                Some(RgbSpace::from_chromaticities(primaries, white).xyz_from_rgb)
-            }
-            _ => None,
-        };
+        let matrix = self.xyz_from_rgb;
         let xyz: Vec<[f32; 3]> = data
             .chunks_exact(3)
             .map(|p| {

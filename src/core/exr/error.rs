@@ -5,6 +5,8 @@ use std::path::PathBuf;
 use thiserror::Error;
 
 use super::channels::ChannelError;
+use crate::core::colorspace::ColourSpaceError;
+use crate::core::readable::Bytes;
 
 /// Why an OpenEXR file could not be read.
 #[derive(Debug, Error)]
@@ -23,16 +25,19 @@ pub enum ExrError {
     #[error("{path}: reading was cancelled")]
     Cancelled { path: PathBuf },
     /// A channel name looks spectral but is malformed.
-    #[error("{path}: {source}")]
-    Channel { path: PathBuf, source: ChannelError },
+    #[error("{path}: {reason}")]
+    Channel { path: PathBuf, reason: ChannelError },
     /// Neither spectral nor colour channels.
     #[error(
         "{path}: no spectral channels (S0.<λ>, T.<λ>, T.<λi>.<λo>) and no R,G,B or X,Y,Z; channels found: {found}"
     )]
     NoSpectralChannels { path: PathBuf, found: String },
     /// The declared size would need more memory than allowed.
-    #[error("{path}: the image would need {needed} bytes of memory, more than the limit of {limit} bytes (raise it with --max-memory)")]
+    #[error("{path}: the image would need {} of memory, more than the limit of {}", Bytes(*.needed), Bytes(*.limit))]
     TooLarge { path: PathBuf, needed: u64, limit: u64 },
+    /// The `chromaticities` attribute of an RGB file makes no colour space.
+    #[error("{path}: attribute `chromaticities`: {reason}")]
+    Chromaticities { path: PathBuf, reason: ColourSpaceError },
     /// The spectral layout is readable but cannot be turned into an image.
     #[error("{path}: {message}")]
     Layout { path: PathBuf, message: String },

@@ -141,7 +141,7 @@ fn read_exr_from<R: Read + Seek + Send>(
             let name = ch.name.to_string();
             channels.push(ChannelInfo { name: name.clone(), pixel_type: pixel_type_name(ch.sample_type), part });
             let parsed =
-                parse_channel_name(&name).map_err(|source| ExrError::Channel { path: path.to_path_buf(), source })?;
+                parse_channel_name(&name).map_err(|reason| ExrError::Channel { path: path.to_path_buf(), reason })?;
             if let Some(parsed) = parsed {
                 if ch.sampling.x() != 1 || ch.sampling.y() != 1 {
                     return Err(ExrError::Unsupported {
@@ -180,7 +180,7 @@ fn read_exr_from<R: Read + Seek + Send>(
         None if layers.len() > 1 => {
             return Err(ExrError::Layout {
                 path: path.to_path_buf(),
-                message: format!("several spectral layers: {}; choose one with --layer", list_layers(&layer_ids)),
+                message: format!("several spectral layers: {}; choose one by name", list_layers(&layer_ids)),
             })
         }
         None => layers.pop_first(),
@@ -247,7 +247,7 @@ fn read_exr_from<R: Read + Seek + Send>(
             (plan.kind, content, plan.part, plan.units, plan.layer)
         }
         Plan::Colour(plan) => {
-            let content = plan.build(&placer, headers, path)?;
+            let content = plan.build(&placer, path)?;
             (plan.kind, content, plan.part, Vec::new(), String::new())
         }
     };

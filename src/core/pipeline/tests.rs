@@ -11,7 +11,7 @@ use crate::core::scene::SeedScene;
 const MAGENTA: [u8; 3] = [255, 0, 255];
 
 fn seed(width: usize, height: usize) -> Input {
-    Input::Seed { size: SeedScene { width, height } }
+    Input::Seed { size: SeedScene::new(width, height).unwrap() }
 }
 
 fn request(input: Input, k: f64) -> Request {
