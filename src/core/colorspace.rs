@@ -149,18 +149,24 @@ impl RgbSpace {
         Ok(Self { rgb_from_xyz, xyz_from_rgb, primaries_xy, white_xy })
     }
 
-    /// Builds a space from a given XYZ→RGB matrix, deriving primaries and white from its inverse.
+    /// Builds a space from a given XYZ→RGB matrix (kept exactly as given, so the seed table's
+    /// bytes do not move), deriving primaries and white from its inverse.
     pub fn from_rgb_from_xyz(rgb_from_xyz: Mat3) -> Result<Self, ColourSpaceError> {
-        Self::from_xyz_from_rgb(checked_inverse(&rgb_from_xyz)?)
+        Ok(Self::from_matrices(rgb_from_xyz, checked_inverse(&rgb_from_xyz)?))
     }
 
-    /// Builds a space from a given RGB→XYZ matrix, deriving primaries and white from it.
+    /// Builds a space from a given RGB→XYZ matrix (kept exactly as given), deriving primaries and
+    /// white from it.
     pub fn from_xyz_from_rgb(xyz_from_rgb: Mat3) -> Result<Self, ColourSpaceError> {
-        let rgb_from_xyz = checked_inverse(&xyz_from_rgb)?;
+        Ok(Self::from_matrices(checked_inverse(&xyz_from_rgb)?, xyz_from_rgb))
+    }
+
+    /// The space of two matrices already known to be each other's inverse.
+    fn from_matrices(rgb_from_xyz: Mat3, xyz_from_rgb: Mat3) -> Self {
         let column = |c: usize| [xyz_from_rgb[0][c], xyz_from_rgb[1][c], xyz_from_rgb[2][c]];
         let primaries_xy = [xy_from_xyz(column(0)), xy_from_xyz(column(1)), xy_from_xyz(column(2))];
         let white_xy = xy_from_xyz(mul(&xyz_from_rgb, [1.0; 3]));
-        Ok(Self { rgb_from_xyz, xyz_from_rgb, primaries_xy, white_xy })
+        Self { rgb_from_xyz, xyz_from_rgb, primaries_xy, white_xy }
     }
 
     /// XYZ → linear RGB.
@@ -285,6 +291,11 @@ mod tests {
             };
             assert!(seed.is_ok(), "{p}");
         }
+    }
+
+    #[test]
+    fn the_seed_matrix_is_kept_bit_for_bit() {
+        assert_eq!(*Primaries::Seed.space().rgb_from_xyz(), SEED_RGB_FROM_XYZ);
     }
 
     #[test]
