@@ -1,0 +1,48 @@
+"""spectone: spectral images to displayable colour, from Python.
+
+Exact CIE XYZ integration of binned spectra, the tone map, gamut mapping and transfer curves
+of the spectone command line, through its Rust core (no formula is copied here)::
+
+    import spectone
+    img = spectone.open("render.exr")          # any input spectone reads
+    xyz = img.xyz(observer="1931")              # float32 (H, W, 3)
+    rgb = spectone.display(xyz, k="auto", gamut="oklch", primaries="srgb", transfer="srgb")
+"""
+from __future__ import annotations
+
+from typing import Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _spectone
+from ._spectone import Image
+
+__all__ = ["Image", "open", "display", "xyz_from_cube"]
+
+
+def open(path, wavelengths: Optional[Sequence[float]] = None, quantity: Optional[str] = None,
+         units_scale: Optional[float] = None, layer: Optional[str] = None,
+         max_memory: Optional[int] = None) -> Image:
+    """Opens a spectral EXR, .npy cube, ENVI image, multi-band TIFF, band folder, or "seed"."""
+    wl = None if wavelengths is None else [float(w) for w in wavelengths]
+    return _spectone.open(str(path), wl, quantity, units_scale, layer, max_memory)
+
+
+def display(xyz, k: Union[str, float] = "auto", gamut: str = "clamp", primaries: str = "seed",
+            transfer: str = "linear", exposure: float = 0.0, key: float = 0.18) -> np.ndarray:
+    """8-bit display RGB (H, W, 3) of XYZ (H, W, 3), byte for byte what `spectone render` writes."""
+    if isinstance(k, str):
+        if k != "auto":
+            raise ValueError(f"`{k}` is not a number (or `auto`)")
+        k = None
+    array = np.ascontiguousarray(xyz, dtype=np.float32)
+    return _spectone.display(array, None if k is None else float(k), gamut, primaries, transfer,
+                             float(exposure), float(key))
+
+
+def xyz_from_cube(cube, bins: Sequence[Tuple[float, float]], quantity: str = "radiance",
+                  observer: str = "1931", illuminant: str = "d65", method: str = "exact") -> np.ndarray:
+    """XYZ float32 (H, W, 3) of an (H, W, B) cube of band densities in the bins (lo, hi) nm."""
+    array = np.ascontiguousarray(cube, dtype=np.float32)
+    pairs = [(float(lo), float(hi)) for lo, hi in bins]
+    return _spectone.xyz_from_cube(array, pairs, quantity, observer, illuminant, method)

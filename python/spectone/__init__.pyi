@@ -1,0 +1,42 @@
+from os import PathLike
+from typing import List, Literal, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+Quantity = Literal["radiance", "reflectance"]
+
+class Image:
+    @property
+    def shape(self) -> Tuple[int, int, int]: ...
+    @property
+    def bins(self) -> List[Tuple[float, float]]: ...
+    @property
+    def quantity(self) -> Literal["radiance", "reflectance", "bispectral", "colour", "seed"]: ...
+    def xyz(self, observer: str = "1931", illuminant: str = "d65", method: str = "exact") -> npt.NDArray[np.float32]: ...
+
+def open(
+    path: Union[str, PathLike[str]],
+    wavelengths: Optional[Sequence[float]] = None,
+    quantity: Optional[Quantity] = None,
+    units_scale: Optional[float] = None,
+    layer: Optional[str] = None,
+    max_memory: Optional[int] = None,
+) -> Image: ...
+def display(
+    xyz: npt.ArrayLike,
+    k: Union[Literal["auto"], float] = "auto",
+    gamut: str = "clamp",
+    primaries: str = "seed",
+    transfer: str = "linear",
+    exposure: float = 0.0,
+    key: float = 0.18,
+) -> npt.NDArray[np.uint8]: ...
+def xyz_from_cube(
+    cube: npt.ArrayLike,
+    bins: Sequence[Tuple[float, float]],
+    quantity: Quantity = "radiance",
+    observer: str = "1931",
+    illuminant: str = "d65",
+    method: str = "exact",
+) -> npt.NDArray[np.float32]: ...

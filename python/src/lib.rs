@@ -1,0 +1,222 @@
+//! The `spectone` Python module's native part (`spectone._spectone`): thin PyO3 wrappers around
+//! the root crate's core, so every formula (bin weights, tone map, gamut, transfer) is the one
+//! the command line uses. Long work runs with the GIL released; errors carry the command line's
+//! messages, as `OSError` when a file could not be read and `ValueError` otherwise.
+
+use std::error::Error as StdError;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+
+use spectone::core::bins::{Bin, Bins};
+use spectone::core::display::{render, DisplaySettings, EXPORT_INVALID};
+use spectone::core::exposure::Exposure;
+use spectone::core::exr::default_max_memory;
+use spectone::core::image::{Quantity, SpectralImage, XyzImage};
+use spectone::core::input::Input;
+use spectone::core::pipeline::{compute_xyz, Pipeline, XyzOptions};
+use spectone::core::source::{OpenOptions, Source};
+use spectone::core::tonemap::{auto_k, ToneK};
+
+/// The message of `error` and its causes, joined by ": " as the command line prints them, raised
+/// as `OSError` if any cause is an I/O error and `ValueError` otherwise.
+fn py_error(error: &(dyn StdError + 'static)) -> PyErr {
+    let mut message = error.to_string();
+    let mut io = error.downcast_ref::<std::io::Error>().is_some();
+    let mut cause = error.source();
+    while let Some(c) = cause {
+        let text = c.to_string();
+        if !message.ends_with(&text) {
+            message = format!("{message}: {text}");
+        }
+        io |= c.downcast_ref::<std::io::Error>().is_some();
+        cause = c.source();
+    }
+    if io {
+        PyOSError::new_err(message)
+    } else {
+        PyValueError::new_err(message)
+    }
+}
+
+fn value_error(message: impl Into<String>) -> PyErr {
+    PyValueError::new_err(message.into())
+}
+
+fn quantity(text: &str) -> PyResult<Quantity> {
+    match text {
+        "radiance" => Ok(Quantity::Radiance),
+        "reflectance" => Ok(Quantity::Reflectance),
+        _ => Err(value_error(format!("`{text}` is not radiance or reflectance"))),
+    }
+}
+
+fn xyz_options(observer: &str, illuminant: &str, method: &str) -> PyResult<XyzOptions> {
+    Ok(XyzOptions {
+        observer: observer.parse().map_err(value_error)?,
+        illuminant: illuminant.parse().map_err(value_error)?,
+        method: method.parse().map_err(value_error)?,
+    })
+}
+
+/// An (H, W, 3) float32 array of `xyz`.
+fn xyz_array<'py>(py: Python<'py>, xyz: &XyzImage) -> PyResult<Bound<'py, PyArray3<f32>>> {
+    let flat: Vec<f32> = xyz.data().iter().flatten().copied().collect();
+    PyArray1::from_vec(py, flat).reshape([xyz.height(), xyz.width(), 3])
+}
+
+/// An opened image: a spectral cube, a colour image, or the seed scene.
+#[pyclass(frozen, module = "spectone")]
+struct Image {
+    source: Arc<Source>,
+}
+
+#[pymethods]
+impl Image {
+    /// (height, width, bands); bands is 0 for a colour image or the seed scene.
+    #[getter]
+    fn shape(&self) -> (usize, usize, usize) {
+        let (w, h) = self.source.size();
+        let bands = match &*self.source {
+            Source::Spectral(s) => s.bins().len(),
+            Source::Bispectral(b) => b.diagonal().bins().len(),
+            _ => 0,
+        };
+        (h, w, bands)
+    }
+
+    /// The bands' bins as (lo, hi) nm, shortest first (empty when not spectral).
+    #[getter]
+    fn bins(&self) -> Vec<(f64, f64)> {
+        let bins = match &*self.source {
+            Source::Spectral(s) => s.bins().as_slice(),
+            Source::Bispectral(b) => b.diagonal().bins().as_slice(),
+            _ => &[],
+        };
+        bins.iter().map(|b| (b.lo, b.hi)).collect()
+    }
+
+    /// "radiance", "reflectance", "bispectral", "colour" or "seed".
+    #[getter]
+    fn quantity(&self) -> &'static str {
+        match &*self.source {
+            Source::Spectral(s) if s.quantity() == Quantity::Radiance => "radiance",
+            Source::Spectral(_) => "reflectance",
+            Source::Bispectral(_) => "bispectral",
+            Source::Colour(_) => "colour",
+            Source::Seed(_) => "seed",
+        }
+    }
+
+    /// CIE XYZ as float32 (H, W, 3), by exact bin integration unless `method` says otherwise.
+    #[pyo3(signature = (observer = "1931", illuminant = "d65", method = "exact"))]
+    fn xyz<'py>(
+        &self,
+        py: Python<'py>,
+        observer: &str,
+        illuminant: &str,
+        method: &str,
+    ) -> PyResult<Bound<'py, PyArray3<f32>>> {
+        let options = xyz_options(observer, illuminant, method)?;
+        let source = Arc::clone(&self.source);
+        let stage = py.detach(move || compute_xyz(&source, &options)).map_err(|e| py_error(&e))?;
+        xyz_array(py, &stage.xyz)
+    }
+}
+
+/// Opens any input spectone reads (`"seed"` is the built-in scene).
+#[pyfunction]
+#[pyo3(signature = (path, wavelengths = None, quantity = None, units_scale = None, layer = None, max_memory = None))]
+fn open(
+    py: Python<'_>,
+    path: PathBuf,
+    wavelengths: Option<Vec<f64>>,
+    quantity: Option<&str>,
+    units_scale: Option<f64>,
+    layer: Option<String>,
+    max_memory: Option<u64>,
+) -> PyResult<Image> {
+    let input = if path.as_os_str() == "seed" {
+        Input::default()
+    } else {
+        let mut options = OpenOptions { wavelengths, units_scale, ..OpenOptions::default() };
+        options.quantity = quantity.map(self::quantity).transpose()?;
+        options.exr.layer = layer;
+        options.exr.max_memory = max_memory.unwrap_or_else(default_max_memory);
+        Input::File { path, options }
+    };
+    let (source, _) = py.detach(move || Pipeline::new().source(&input)).map_err(|e| py_error(&e))?;
+    Ok(Image { source })
+}
+
+/// XYZ of a NumPy cube: float32 (H, W, B) band densities and B (lo, hi) bins in nm.
+#[pyfunction]
+#[pyo3(signature = (cube, bins, quantity = "radiance", observer = "1931", illuminant = "d65", method = "exact"))]
+fn xyz_from_cube<'py>(
+    py: Python<'py>,
+    cube: PyReadonlyArray3<'py, f32>,
+    bins: Vec<(f64, f64)>,
+    quantity: &str,
+    observer: &str,
+    illuminant: &str,
+    method: &str,
+) -> PyResult<Bound<'py, PyArray3<f32>>> {
+    let [h, w, _] = <[usize; 3]>::try_from(cube.shape()).map_err(|_| value_error("cube must be (H, W, B)"))?;
+    let data = cube.as_slice().map_err(|_| value_error("cube must be C-contiguous"))?.to_vec();
+    let bins = Bins::new(bins.into_iter().map(|(lo, hi)| Bin { lo, hi }).collect()).map_err(|e| py_error(&e))?;
+    let image = SpectralImage::new(w, h, bins, self::quantity(quantity)?, data).map_err(|e| py_error(&e))?;
+    let options = xyz_options(observer, illuminant, method)?;
+    let stage = py.detach(move || compute_xyz(&Source::Spectral(image), &options)).map_err(|e| py_error(&e))?;
+    xyz_array(py, &stage.xyz)
+}
+
+/// 8-bit display RGB (H, W, 3) of float32 XYZ (H, W, 3), as `spectone render` writes it.
+#[pyfunction]
+#[expect(clippy::too_many_arguments, reason = "one Rust argument per Python keyword argument")]
+#[pyo3(signature = (xyz, k = None, gamut = "clamp", primaries = "seed", transfer = "linear", exposure = 0.0, key = 0.18))]
+fn display<'py>(
+    py: Python<'py>,
+    xyz: PyReadonlyArray3<'py, f32>,
+    k: Option<f64>,
+    gamut: &str,
+    primaries: &str,
+    transfer: &str,
+    exposure: f64,
+    key: f64,
+) -> PyResult<Bound<'py, PyArray3<u8>>> {
+    let [h, w, c] = <[usize; 3]>::try_from(xyz.shape()).map_err(|_| value_error("xyz must be (H, W, 3)"))?;
+    if c != 3 {
+        return Err(value_error(format!("xyz must be (H, W, 3), got {c} channels")));
+    }
+    let flat = xyz.as_slice().map_err(|_| value_error("xyz must be C-contiguous"))?;
+    let image = XyzImage::new(w, h, flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect())
+        .map_err(|e| py_error(&e))?;
+    let exposure = Exposure::new(exposure).map_err(|e| py_error(&e))?;
+    let (gamut, primaries, transfer) = (
+        gamut.parse().map_err(value_error)?,
+        primaries.parse().map_err(value_error)?,
+        transfer.parse().map_err(value_error)?,
+    );
+    let codes = py.detach(move || -> PyResult<Vec<u8>> {
+        let k = match k {
+            Some(k) => ToneK::new(k).map_err(|e| py_error(&e))?,
+            None => exposure.unscale_k(auto_k(&image, key).map_err(|e| py_error(&e))?),
+        };
+        let settings = DisplaySettings { k, exposure, primaries, gamut, transfer };
+        let (shown, _) = render(&image, &settings);
+        Ok(shown.to_rgb8(EXPORT_INVALID))
+    })?;
+    PyArray1::from_vec(py, codes).reshape([h, w, 3])
+}
+
+#[pymodule]
+fn _spectone(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Image>()?;
+    m.add_function(wrap_pyfunction!(open, m)?)?;
+    m.add_function(wrap_pyfunction!(xyz_from_cube, m)?)?;
+    m.add_function(wrap_pyfunction!(display, m)?)?;
+    Ok(())
+}
