@@ -192,8 +192,8 @@ fn display<'py>(
         return Err(value_error(format!("xyz must be (H, W, 3), got {c} channels")));
     }
     let flat = xyz.as_slice().map_err(|_| value_error("xyz must be C-contiguous"))?;
-    let image = XyzImage::new(w, h, flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect())
-        .map_err(|e| py_error(&e))?;
+    let image =
+        XyzImage::new(w, h, flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()).map_err(|e| py_error(&e))?;
     let exposure = Exposure::new(exposure).map_err(|e| py_error(&e))?;
     let (gamut, primaries, transfer) = (
         gamut.parse().map_err(value_error)?,
