@@ -680,3 +680,15 @@ fn the_band_view_shows_one_band_in_grey_or_viridis_with_its_range() {
     settle(&mut harness);
     assert!(harness.state().band_pixels().is_none(), "back to colour");
 }
+
+#[test]
+fn a_control_change_is_sent_to_the_worker_in_the_same_frame() {
+    let mut harness = harness_with(ViewState::default());
+    assert!(!harness.state().converting());
+    harness.get_by_label(K_SLIDER).set_value_accesskit(0.01);
+    harness.step(); // one frame: its layout sees the change; nothing has been painted after it
+    assert!((harness.state().view_state().k.get() - 0.01).abs() < 1e-9);
+    assert!(harness.state().converting(), "the job left during the frame that changed k");
+    settle(&mut harness);
+    assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.01));
+}

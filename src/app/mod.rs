@@ -188,6 +188,11 @@ impl SpectoneApp {
         self.views.zebra(self.frame.as_deref()).map(|(_, mask)| mask)
     }
 
+    /// Whether a job was sent to the worker whose answer has not been taken yet.
+    pub fn converting(&self) -> bool {
+        self.worker.busy_since().is_some()
+    }
+
     /// The persisted choices, as [`eframe::App::save`] stores them.
     pub fn view_state(&self) -> &ViewState {
         &self.state
