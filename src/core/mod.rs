@@ -40,4 +40,5 @@ pub mod texture;
 pub mod tonemap;
 pub mod transfer;
 pub mod units;
+pub mod watch;
 pub mod xyz;
