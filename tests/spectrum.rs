@@ -87,7 +87,7 @@ fn a_region_gives_mean_and_sigma_per_band_over_its_finite_pixels() {
     let (comments, header, rows) = parse_csv(&csv);
     assert_eq!(header, "band,lo_nm,centre_nm,hi_nm,mean,sigma");
     assert!(comments.contains(&"# pixels: 5 (1 left out for NaN or infinite bands)".to_string()), "{comments:?}");
-    assert!(comments.iter().any(|c| c.contains("no unit")), "{comments:?}");
+    assert!(comments.contains(&"# unit: as stored (the file records no unit)".to_string()), "{comments:?}");
     // Pixels 0–4: band 0 = 0, 1, 2, 3, 4 → mean 2, σ = √2; band 1 = 10, 11, 14, 19, 26 → mean 16,
     // σ = √((36 + 25 + 4 + 9 + 100)/5) = √34.8.
     assert_eq!(rows[0][..5], [0.0, 450.0, 500.0, 550.0, 2.0]);
@@ -154,4 +154,19 @@ fn bad_requests_are_refused_by_name() {
     let o = spectone(&["spectrum", missing.to_str().unwrap(), "--wavelengths", "500,600", "--at", "0,0"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("missing.npy"), "{}", stderr(&o));
+}
+
+#[test]
+fn an_envi_pixel_is_its_closed_form_with_the_converted_unit() {
+    // scripts/make_envi_fixtures.py wrote band b of pixel (c, r) as (1 + b + 5c + 20r) × 0.25
+    // for data type 4 (float32), at 400, 450, …, 600 nm.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/envi/dt4_bsq_le.hdr");
+    let csv = run_ok(&["spectrum", path.to_str().unwrap(), "--at", "2,1"]);
+    let (comments, _, rows) = parse_csv(&csv);
+    assert!(comments[1].starts_with("# unit: W·m⁻²·sr⁻¹·nm⁻¹ (read from the ENVI file: "), "{comments:?}");
+    assert_eq!(rows.len(), 5);
+    for (b, row) in rows.iter().enumerate() {
+        let centre = 400.0 + 50.0 * b as f64;
+        assert_eq!(row[..], [b as f64, centre - 25.0, centre, centre + 25.0, (31 + b) as f64 * 0.25], "band {b}");
+    }
 }

@@ -10,7 +10,9 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use super::info::FileArgs;
+use crate::core::envi::{is_envi, read_envi};
 use crate::core::export::{write_atomically, EncodeError};
+use crate::core::exposure::Exposure;
 use crate::core::exr::read_exr;
 use crate::core::image::{Quantity, SpectralImage};
 use crate::core::input::Input;
@@ -71,25 +73,36 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
 }
 
 /// The opened image and the unit of its band values: an EXR's `emissiveUnits` (or the layout's
-/// default), "reflectance (unitless)", or, for a `.npy` cube, none recorded.
+/// default), ENVI's radiance as converted on reading, "reflectance (unitless)", or, for formats
+/// that record none (`.npy`, TIFF, band folders), the values as stored.
 fn open_with_unit(input: &Input) -> Result<(Arc<Source>, String)> {
     let mut pipeline = Pipeline::new();
     let Input::File { path, options } = input else { bail!("the seed scene has no stored bands") };
-    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
-        // One read gives both the header (for the unit) and the image.
+    // The header (for the unit) and the image come from one read, adopted by the pipeline.
+    let (opened, unit) = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
         let image = read_exr(path, &options.exr)?;
         let units = image.info.emissive_units.clone();
-        pipeline.adopt(input.clone(), Opened::from_exr(path, image)?);
-        let source = pipeline.source(input)?.0;
-        let unit = match (&*source, units) {
-            (Source::Spectral(s), _) if s.quantity() == Quantity::Reflectance => "reflectance (unitless)".to_string(),
-            (_, Some(u)) => u,
-            (_, None) => "not given in the file".to_string(),
-        };
-        Ok((source, unit))
+        (Opened::from_exr(path, image)?, units)
+    } else if is_envi(path) {
+        let envi = read_envi(path, &options.envi())?;
+        let unit = format!("W·m⁻²·sr⁻¹·nm⁻¹ (read from the ENVI file: {})", envi.report.scaling);
+        (Opened { source: Source::Spectral(envi.image), exposure: Exposure::NONE }, Some(unit))
     } else {
         let source = pipeline.source(input)?.0;
-        Ok((source, "as stored (a .npy cube records no unit)".to_string()))
+        return Ok((Arc::clone(&source), unit_of(&source, Some("as stored (the file records no unit)".into()))));
+    };
+    pipeline.adopt(input.clone(), opened);
+    let source = pipeline.source(input)?.0;
+    let unit = unit_of(&source, unit);
+    Ok((source, unit))
+}
+
+/// "reflectance (unitless)" for a reflectance cube, else the file's unit.
+fn unit_of(source: &Source, file_unit: Option<String>) -> String {
+    match (source, file_unit) {
+        (Source::Spectral(s), _) if s.quantity() == Quantity::Reflectance => "reflectance (unitless)".to_string(),
+        (_, Some(u)) => u,
+        (_, None) => "not given in the file".to_string(),
     }
 }
 
