@@ -631,7 +631,7 @@ fn npy_cubes_open_with_their_wavelengths() {
     assert_eq!(cube.bins().as_slice()[0].lo, 475.0);
     let name = path.display().to_string();
     let text = |w| with(w).unwrap_err().to_string().replace(&name, "FILE");
-    assert_eq!(text(None), "FILE: a .npy cube needs its band wavelengths (--wavelengths 400:700:10 or a list)");
+    assert_eq!(text(None), "FILE: a .npy cube needs its band wavelengths");
     assert_eq!(text(Some(vec![500.0, 600.0])), "FILE: the cube has 3 bands but 2 wavelengths were given");
     assert_eq!(text(Some(vec![500.0, 600.0, 550.0])), "FILE: wavelengths must strictly increase");
 }
@@ -758,7 +758,7 @@ fn convert_and_xyz_write_readable_files() {
     let path = dir.path().join("seed.exr");
     write_spectral_exr(&cube, &path, false).unwrap();
     let e = write_spectral_exr(&cube, &path, false).unwrap_err().to_string();
-    assert!(e.ends_with("seed.exr already exists (use --force to overwrite)"), "{e}");
+    assert!(e.ends_with("seed.exr already exists"), "{e}");
     let back = read(&path);
     let ExrContent::Emissive { s0, .. } = back.content else { panic!() };
     assert_eq!(s0.bins(), cube.bins());

@@ -172,7 +172,10 @@ fn a_numpy_cube_opens_with_the_wavelengths_given_on_the_command_line() {
     harness.state_mut().run_command(Command::Open(path.clone()));
     settle(&mut harness);
     let error = shown_error(&harness).expect("no wavelengths: an error");
-    assert!(error.contains("cube.npy: a .npy cube needs its band wavelengths (--wavelengths"), "{error}");
+    assert!(
+        error.contains("cube.npy: a .npy cube needs its band wavelengths (start spectone with --wavelengths"),
+        "{error}"
+    );
     assert_eq!(texture(&harness).size, [512, 512], "the seed scene stays");
 
     // `spectone cube.npy --wavelengths 500,550,600` sets these options.

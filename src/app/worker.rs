@@ -23,9 +23,11 @@ use super::image_texture::ImageTexture;
 use crate::core::chromaticity::ChromaHistogram;
 use crate::core::display::{DisplaySettings, DisplayStats};
 use crate::core::exposure::Exposure;
+use crate::core::exr::ExrError;
 use crate::core::input::Input;
+use crate::core::npy::NpyError;
 use crate::core::pipeline::{Pipeline, PipelineError, Progress, Request, XyzStage};
-use crate::core::source::Source;
+use crate::core::source::{Source, SourceError};
 use crate::core::tonemap::{ToneError, ToneK, DEFAULT_KEY};
 
 /// Colour of pixels whose XYZ is not finite (NaN/∞ input): magenta, never a plausible colour.
@@ -265,7 +267,7 @@ fn run(
         let reply = match outcome {
             Ok(Ok(frame)) => Reply::Frame(Box::new(frame)),
             Ok(Err(PipelineError::Cancelled)) => Reply::Cancelled(job),
-            Ok(Err(e)) => Reply::Error { job, message: e.to_string() },
+            Ok(Err(e)) => Reply::Error { job, message: in_viewer_words(&e) },
             Err(panic) => {
                 pipeline = new_pipeline(&shared, &repaint);
                 let what = panic
@@ -280,6 +282,24 @@ fn run(
             return; // the UI is gone
         }
         repaint();
+    }
+}
+
+/// The error as the window says it: the core's message, and for what only a start option can
+/// change, that option (the viewer has no field for it).
+fn in_viewer_words(e: &PipelineError) -> String {
+    let option = match e {
+        PipelineError::Source(SourceError::MissingWavelengths(_)) => "--wavelengths 400:700:10 or a list",
+        PipelineError::Source(
+            SourceError::Exr(ExrError::TooLarge { .. }) | SourceError::Npy(NpyError::TooLarge { .. }),
+        ) => "--max-memory",
+        _ => return e.to_string(),
+    };
+    let text = e.to_string();
+    if text.contains(option.split(' ').next().unwrap_or(option)) {
+        text
+    } else {
+        format!("{text} (start spectone with {option})")
     }
 }
 

@@ -1,7 +1,9 @@
 //! The `spectone` command line: clap arguments (what was typed) turned into core options.
 //!
-//! `main.rs` only calls [`main`]; every subcommand lives in its own file and returns
-//! `anyhow::Result`, and the error is printed once, with its whole cause chain.
+//! `main.rs` parses ([`Cli::parse_args`]) and either runs a subcommand here ([`run`]) or starts the
+//! viewer; this module never starts it. Every subcommand lives in its own file and returns
+//! `anyhow::Result`; the error is printed once, with its whole cause chain and the flag that fixes
+//! it ([`hints`]).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -29,6 +31,7 @@ mod accuracy;
 mod band_formats;
 mod compare;
 mod convert;
+mod hints;
 mod info;
 pub(crate) mod render;
 mod spectrum;
@@ -56,8 +59,9 @@ pub struct Cli {
     open: info::FileArgs,
 }
 
+/// The subcommands.
 #[derive(Debug, Subcommand)]
-enum Command {
+pub enum Command {
     /// Convert one image (default: the seed scene) to PNG or JPEG.
     Render(render::RenderArgs),
     /// The original page's k-table: one PNG and one JPEG per k, index.html and a contact sheet.
@@ -244,12 +248,60 @@ pub fn human_size(bytes: u64) -> String {
     }
 }
 
-/// Parses the command line, runs it, prints any error once. Exit code 1 for runtime errors
-/// (clap exits with 2 on usage errors itself).
-pub fn main() -> ExitCode {
-    restore_default_sigpipe();
-    let cli = Cli::parse();
-    match run(cli) {
+impl Cli {
+    /// Parses the process's arguments (clap exits with 2 on a usage error). Restores the default
+    /// SIGPIPE action first, so `spectone info FILE | head` ends quietly.
+    pub fn parse_args() -> Self {
+        restore_default_sigpipe();
+        Self::parse()
+    }
+
+    /// What to run: a subcommand, or the viewer when none was given.
+    pub fn into_action(self) -> Action {
+        match self.command {
+            Some(command) => Action::Subcommand(command),
+            None => Action::Viewer(Viewer { file: self.file, open: self.open.open_options() }),
+        }
+    }
+}
+
+/// What the command line asks for.
+#[derive(Debug)]
+pub enum Action {
+    /// Run this subcommand ([`run`]).
+    Subcommand(Command),
+    /// Open the viewer.
+    Viewer(Viewer),
+}
+
+/// What the viewer was asked to open, when no subcommand was given.
+#[derive(Debug, Clone)]
+pub struct Viewer {
+    /// The file to open (the seed scene without one).
+    pub file: Option<PathBuf>,
+    /// How to open files: `--layer`, `--max-memory`, `--wavelengths`.
+    pub open: OpenOptions,
+}
+
+/// Runs a subcommand and prints any error once, with its whole cause chain and the flag that fixes
+/// it. Exit code 1 for runtime errors.
+pub fn run(command: Command) -> ExitCode {
+    exit_code(match command {
+        Command::Render(args) => render::run(&args),
+        Command::Table(args) => table::run(&args),
+        Command::Info(args) => info::run(&args),
+        Command::Xyz(args) => xyz::run(&args),
+        Command::Convert(args) => convert::run(&args),
+        Command::Accuracy(args) => accuracy::run(&args),
+        Command::Compare(args) => compare::run(&args),
+        Command::Spectrum(args) => spectrum::run(&args),
+    })
+}
+
+/// Success, or the error printed once (`spectone: error: …`) and exit code 1. A broken pipe is
+/// success: the reader of the output went away, as with `| head`.
+pub fn exit_code(result: Result<()>) -> ExitCode {
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             if let Some(io) = e.downcast_ref::<std::io::Error>() {
@@ -257,7 +309,7 @@ pub fn main() -> ExitCode {
                     return ExitCode::SUCCESS;
                 }
             }
-            eprintln!("spectone: error: {e:#}{}", band_formats::flag_hint(&e));
+            eprintln!("spectone: error: {}{}", hints::describe(&e), band_formats::flag_hint(&e));
             ExitCode::from(1)
         }
     }
@@ -266,38 +318,11 @@ pub fn main() -> ExitCode {
 /// `spectone info FILE | head` closes the pipe early. Rust ignores SIGPIPE, so the next
 /// `println!` would panic on the broken pipe; with the default action the process ends quietly,
 /// as every Unix filter does. (Errors that *return* a broken pipe are also treated as success,
-/// in [`main`].)
+/// in [`exit_code`].)
 fn restore_default_sigpipe() {
     #[cfg(unix)]
     // SAFETY: called first thing in `main`, before any thread exists; SIG_DFL is a valid action.
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-}
-
-fn run(cli: Cli) -> Result<()> {
-    match cli.command {
-        Some(Command::Render(args)) => render::run(&args),
-        Some(Command::Table(args)) => table::run(&args),
-        Some(Command::Info(args)) => info::run(&args),
-        Some(Command::Xyz(args)) => xyz::run(&args),
-        Some(Command::Convert(args)) => convert::run(&args),
-        Some(Command::Accuracy(args)) => accuracy::run(&args),
-        Some(Command::Compare(args)) => compare::run(&args),
-        Some(Command::Spectrum(args)) => spectrum::run(&args),
-        None => open_viewer(cli.file, cli.open.open_options()),
-    }
-}
-
-#[cfg(feature = "gui")]
-fn open_viewer(file: Option<PathBuf>, options: crate::core::source::OpenOptions) -> Result<()> {
-    crate::app::run(file, options)
-}
-
-#[cfg(not(feature = "gui"))]
-fn open_viewer(_file: Option<PathBuf>, _options: crate::core::source::OpenOptions) -> Result<()> {
-    use anyhow::Context as _;
-    use clap::CommandFactory;
-    Cli::command().print_help().context("printing help")?;
-    anyhow::bail!("this build has no viewer (built without the `gui` feature); use a subcommand")
 }

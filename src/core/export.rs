@@ -2,7 +2,7 @@
 //!
 //! Every file is written to a temporary file in the target folder and renamed into place, so an
 //! error or an interrupted run never leaves a partial file, and an existing file is replaced only
-//! when the caller asks for it (`--force`).
+//! when the caller allows it.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -47,7 +47,7 @@ pub fn settings_metadata(settings: &DisplaySettings, source: &str, depth: BitDep
 #[non_exhaustive]
 pub enum ExportError {
     /// The target exists and overwriting was not allowed.
-    #[error("{0} already exists (use --force to overwrite)")]
+    #[error("{0} already exists")]
     Exists(PathBuf),
     /// The extension names no format we write.
     #[error("{0}: unknown image format; use a .png, .jpg or .jpeg file name")]

@@ -1,8 +1,9 @@
 //! The GUI-free colour core: spectral image → CIE XYZ → tone map → RGB → gamut → code values.
 //!
-//! Data flow: [`source::Source`] (seed scene, spectral cube, or colour image) →
-//! [`pipeline::compute_xyz`] (closed form, or exact bin weights × bands) → [`display::render`]
-//! (tone map, matrix, gamut, transfer) → [`export`] (PNG/JPEG, atomically).
+//! Data flow: [`input::Input`] → [`source::Source`] (seed scene, spectral cube, or colour image)
+//! → XYZ (closed form, or bin weights × bands) → display stages (tone map, matrix, gamut,
+//! transfer) → texture bytes or [`export`] (PNG/JPEG, atomically). [`pipeline::Pipeline`] runs
+//! them and caches each stage for its own key; see docs/architecture.md.
 
 pub mod band_folder;
 pub mod band_stack;

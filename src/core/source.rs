@@ -10,7 +10,7 @@ use super::band_folder::read_band_folder;
 use super::band_stack::{BandStackError, BandStackOptions};
 use super::bispectral::BispectralImage;
 use super::envi::{is_envi, read_envi, EnviError, EnviOptions};
-use super::exposure::Exposure;
+use super::exposure::{Exposure, ExposureError};
 use super::exr::{read_exr_with_progress, ExrContent, ExrError, ExrImage, ReadOptions};
 use super::image::{Quantity, SpectralImage, XyzImage};
 use super::multiband_tiff::{is_tiff_name, read_multiband_tiff};
@@ -27,9 +27,12 @@ pub enum SourceError {
          a multi-band .tif, or a folder of band images)"
     )]
     UnsupportedFormat(PathBuf),
-    /// The file exists but could not be read or understood.
-    #[error("{path}: {message}")]
-    Invalid { path: PathBuf, message: String },
+    /// The file's `EV` attribute is not a usable exposure.
+    #[error("{path}: attribute `EV`: {source}")]
+    Exposure { path: PathBuf, source: ExposureError },
+    /// A `.npy` cube was opened without the wavelengths of its bands.
+    #[error("{0}: a .npy cube needs its band wavelengths")]
+    MissingWavelengths(PathBuf),
     /// An OpenEXR file could not be read.
     #[error(transparent)]
     Exr(#[from] ExrError),
@@ -113,10 +116,10 @@ impl Opened {
         match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
             Some("exr") => Self::from_exr(path, read_exr_with_progress(path, &options.exr, on_progress)?),
             Some("npy") => {
-                let wavelengths = options.wavelengths.as_deref().ok_or_else(|| SourceError::Invalid {
-                    path: path.to_path_buf(),
-                    message: "a .npy cube needs its band wavelengths (--wavelengths 400:700:10 or a list)".into(),
-                })?;
+                let wavelengths = options
+                    .wavelengths
+                    .as_deref()
+                    .ok_or_else(|| SourceError::MissingWavelengths(path.to_path_buf()))?;
                 let source = Source::Spectral(read_npy_cube(path, wavelengths, options.exr.max_memory)?);
                 Ok(Opened { source, exposure: Exposure::NONE })
             }
@@ -130,10 +133,9 @@ impl Opened {
     pub fn from_exr(path: &Path, exr: ExrImage) -> Result<Opened, SourceError> {
         let exposure = match exr.info.ev {
             None => Exposure::NONE,
-            Some(ev) => Exposure::new(ev).map_err(|e| SourceError::Invalid {
-                path: path.to_path_buf(),
-                message: format!("attribute `EV`: {e}"),
-            })?,
+            Some(ev) => {
+                Exposure::new(ev).map_err(|source| SourceError::Exposure { path: path.to_path_buf(), source })?
+            }
         };
         Ok(Opened { source: exr.content.into(), exposure })
     }

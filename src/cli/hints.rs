@@ -1,0 +1,90 @@
+//! How to fix an error from the command line. The core says what went wrong and where, in words
+//! that fit any caller; the command line adds the flag that fixes it.
+
+use std::error::Error;
+
+use crate::core::export::ExportError;
+use crate::core::exr::ExrError;
+use crate::core::npy::NpyError;
+use crate::core::pipeline::PipelineError;
+use crate::core::source::SourceError;
+
+/// A flag and the hint that names it.
+type Hint = (&'static str, &'static str);
+
+const FORCE: Hint = ("--force", "use --force to overwrite");
+const MAX_MEMORY: Hint = ("--max-memory", "raise it with --max-memory");
+const WAVELENGTHS: Hint = ("--wavelengths", "--wavelengths 400:700:10 or a list");
+
+/// The error with its whole cause chain, and the flag hint in brackets when one applies (and the
+/// message does not name the flag already).
+pub fn describe(e: &anyhow::Error) -> String {
+    let text = format!("{e:#}");
+    match e.chain().find_map(hint) {
+        Some((flag, hint)) if !text.contains(flag) => format!("{text} ({hint})"),
+        _ => text,
+    }
+}
+
+/// The hint for one error of the chain. Transparent wrappers do not appear in the chain on their
+/// own, so each wrapper is looked into.
+fn hint(cause: &(dyn Error + 'static)) -> Option<Hint> {
+    if let Some(e) = cause.downcast_ref::<PipelineError>() {
+        return match e {
+            PipelineError::Source(e) => source_hint(e),
+            _ => None,
+        };
+    }
+    if let Some(e) = cause.downcast_ref::<SourceError>() {
+        return source_hint(e);
+    }
+    if let Some(e) = cause.downcast_ref::<ExrError>() {
+        return exr_hint(e);
+    }
+    if let Some(e) = cause.downcast_ref::<NpyError>() {
+        return npy_hint(e);
+    }
+    match cause.downcast_ref::<ExportError>() {
+        Some(ExportError::Exists(_)) => Some(FORCE),
+        _ => None,
+    }
+}
+
+fn source_hint(e: &SourceError) -> Option<Hint> {
+    match e {
+        SourceError::MissingWavelengths(_) => Some(WAVELENGTHS),
+        SourceError::Exr(e) => exr_hint(e),
+        SourceError::Npy(e) => npy_hint(e),
+        _ => None,
+    }
+}
+
+fn exr_hint(e: &ExrError) -> Option<Hint> {
+    matches!(e, ExrError::TooLarge { .. }).then_some(MAX_MEMORY)
+}
+
+fn npy_hint(e: &NpyError) -> Option<Hint> {
+    matches!(e, NpyError::TooLarge { .. }).then_some(MAX_MEMORY)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::PathBuf;
+
+    #[test]
+    fn hints_are_added_once() {
+        let exists = anyhow::Error::from(ExportError::Exists(PathBuf::from("a.png")));
+        assert_eq!(describe(&exists), "a.png already exists (use --force to overwrite)");
+        let missing = anyhow::Error::from(PipelineError::Source(SourceError::MissingWavelengths("c.npy".into())));
+        assert_eq!(
+            describe(&missing.context("opening")),
+            "opening: c.npy: a .npy cube needs its band wavelengths (--wavelengths 400:700:10 or a list)"
+        );
+        let npy = NpyError::TooLarge { path: "c.npy".into(), needed: 10, limit: 5 };
+        let text = describe(&anyhow::Error::from(SourceError::Npy(npy)));
+        assert_eq!(text.matches("--max-memory").count(), 1, "{text}");
+        let other = anyhow::anyhow!("no flag helps here");
+        assert_eq!(describe(&other), "no flag helps here");
+    }
+}
