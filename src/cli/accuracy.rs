@@ -16,8 +16,8 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
+use super::progress;
 use super::render::ensure_dir;
-use super::{parse_size, progress};
 use crate::core::bins::Bins;
 use crate::core::cmf::{Cmf, Observer};
 use crate::core::colorspace::{mul, Primaries, RgbSpace};
@@ -47,7 +47,7 @@ pub struct AccuracyArgs {
     /// Spectral input file; omit or write `seed` for the seed scene's resolution study.
     input: Option<PathBuf>,
     /// Size of the seed scene, WIDTHxHEIGHT.
-    #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse_size)]
+    #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = super::parse::size)]
     size: SeedScene,
     /// Bin widths in nm for the seed scene (bins from 380 to 800 nm).
     #[arg(long, value_delimiter = ',', default_value = "1,2,5,10,20,40")]

@@ -22,25 +22,11 @@ pub struct ConvertArgs {
     /// the pair OUT.hdr + OUT.img).
     output: Option<PathBuf>,
     /// Bins for the seed scene: start:stop:step in nm (e.g. 380:800:1).
-    #[arg(long, value_parser = parse_bands, default_value = "380:800:5")]
+    #[arg(long, value_parser = super::parse::bands, default_value = "380:800:5")]
     bands: Bins,
     /// Overwrite an existing output file.
     #[arg(long)]
     force: bool,
-}
-
-fn parse_bands(s: &str) -> Result<Bins, String> {
-    let parts: Vec<f64> =
-        s.split(':').map(|t| t.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad(s))?;
-    let [lo, hi, step] = parts[..] else { return Err(bad(s)) };
-    if !(hi > lo && step > 0.0 && (hi - lo) / step <= 100_000.0) {
-        return Err(bad(s));
-    }
-    Bins::uniform(lo, hi, step).map_err(|e| format!("`{s}`: {e}"))
-}
-
-fn bad(s: &str) -> String {
-    format!("`{s}` is not start:stop:step in nm with stop > start, step > 0 (at most 100000 bands)")
 }
 
 /// Runs `spectone convert`.

@@ -20,7 +20,7 @@ pub struct FileArgs {
     pub layer: Option<String>,
     /// Refuse inputs that would need more memory than this (bytes, or with K/M/G suffix);
     /// default: half of the physical memory.
-    #[arg(long, value_parser = parse_memory)]
+    #[arg(long, value_parser = super::parse::memory)]
     pub max_memory: Option<u64>,
     /// Band centres in nm of a .npy cube, TIFF or band folder (overrides an ENVI header's):
     /// start:stop:step (e.g. 400:700:10) or a list 450,550,650.
@@ -69,22 +69,6 @@ fn parse_units_scale(s: &str) -> Result<f64, String> {
         .ok()
         .filter(|v| v.is_finite() && *v > 0.0)
         .ok_or_else(|| format!("`{s}` is not a positive factor"))
-}
-
-/// `123`, `512K`, `2M`, `4G` (powers of 1024).
-fn parse_memory(s: &str) -> Result<u64, String> {
-    let t = s.trim();
-    let (digits, factor) = match t.char_indices().last() {
-        Some((i, 'k' | 'K')) => (&t[..i], 1u64 << 10),
-        Some((i, 'm' | 'M')) => (&t[..i], 1 << 20),
-        Some((i, 'g' | 'G')) => (&t[..i], 1 << 30),
-        _ => (t, 1),
-    };
-    digits
-        .parse::<u64>()
-        .ok()
-        .and_then(|v| v.checked_mul(factor))
-        .ok_or_else(|| format!("`{s}` is not a memory size like 4G, 512M or 1000000"))
 }
 
 /// Arguments of `spectone info`.

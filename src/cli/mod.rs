@@ -7,7 +7,6 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::str::FromStr;
 
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
@@ -33,6 +32,7 @@ mod compare;
 mod convert;
 mod hints;
 mod info;
+mod parse;
 pub(crate) mod render;
 mod spectrum;
 mod table;
@@ -87,7 +87,7 @@ pub struct InputArgs {
     /// band images); omit or write `seed` for the built-in scene.
     pub input: Option<PathBuf>,
     /// Size of the seed scene, WIDTHxHEIGHT.
-    #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse_size)]
+    #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse::size)]
     pub size: SeedScene,
     /// Colour-matching functions: 1931 (2°), 1964 (10°) or 2015 (2°).
     #[arg(long, default_value_t = Observer::Cie1931)]
@@ -141,13 +141,13 @@ pub struct LookArgs {
     pub transfer: Transfer,
     /// Exposure in stops before the tone map (XYZ × 2^EV); default: the file's `EV` attribute,
     /// 0 when it has none. `--exposure 0` shows the file unexposed.
-    #[arg(long, value_name = "EV", allow_hyphen_values = true, value_parser = parse_exposure)]
+    #[arg(long, value_name = "EV", allow_hyphen_values = true, value_parser = parse::exposure)]
     pub exposure: Option<Exposure>,
     /// Key for `--k auto` (Reinhard 2002): the grey the log-average luminance maps to.
-    #[arg(long, default_value_t = DEFAULT_KEY, value_parser = parse_positive)]
+    #[arg(long, default_value_t = DEFAULT_KEY, value_parser = parse::positive)]
     pub key: f64,
     /// PNG bits per channel: 8 or 16.
-    #[arg(long, default_value = "8", value_parser = parse_bit_depth)]
+    #[arg(long, default_value = "8", value_parser = parse::bit_depth)]
     pub bit_depth: BitDepth,
     /// JPEG quality, 1–100.
     #[arg(long, default_value_t = 95, value_parser = clap::value_parser!(u8).range(1..=100))]
@@ -169,11 +169,6 @@ impl LookArgs {
     }
 }
 
-fn parse_exposure(s: &str) -> Result<Exposure, String> {
-    let stops: f64 = s.trim().parse().map_err(|_| format!("`{s}` is not a number of stops"))?;
-    Exposure::new(stops).map_err(|e| e.to_string())
-}
-
 /// A `--k` value: a positive number, or `auto`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum KChoice {
@@ -191,39 +186,6 @@ impl KChoice {
             KChoice::Fixed(k) => Ok(k),
             KChoice::Auto => Ok(pipeline.auto_k(&args.input(), &args.xyz_options(), key, exposure)?),
         }
-    }
-}
-
-impl FromStr for KChoice {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        if s == "auto" {
-            return Ok(KChoice::Auto);
-        }
-        let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number (or `auto`)"))?;
-        ToneK::new(v).map(KChoice::Fixed).map_err(|e| e.to_string())
-    }
-}
-
-fn parse_size(s: &str) -> Result<SeedScene, String> {
-    let bad = || format!("`{s}` is not a size like 512x512 (width and height 1–65535)");
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let parse = |v: &str| v.trim().parse::<usize>().ok();
-    SeedScene::new(parse(w).ok_or_else(bad)?, parse(h).ok_or_else(bad)?).map_err(|_| bad())
-}
-
-fn parse_positive(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("`{s}` is not a positive finite number")),
-    }
-}
-
-fn parse_bit_depth(s: &str) -> Result<BitDepth, String> {
-    match s {
-        "8" => Ok(BitDepth::Eight),
-        "16" => Ok(BitDepth::Sixteen),
-        _ => Err(format!("bit depth must be 8 or 16, got `{s}`")),
     }
 }
 

@@ -27,7 +27,7 @@ pub struct TableArgs {
     #[command(flatten)]
     input: InputArgs,
     /// Comma-separated k values; file names use k as written (`k_0.005.png`). `auto` allowed.
-    #[arg(long, default_value = SEED_K_LIST.as_str(), value_delimiter = ',', allow_hyphen_values = true, value_parser = parse_labelled_k)]
+    #[arg(long, default_value = SEED_K_LIST.as_str(), value_delimiter = ',', allow_hyphen_values = true, value_parser = super::parse::labelled_k)]
     k: Vec<(String, KChoice)>,
     #[command(flatten)]
     look: LookArgs,
@@ -78,12 +78,6 @@ pub fn run(args: &TableArgs) -> Result<()> {
     export_rgb8_png(&sheet, size, &pixels, &[("Software".into(), "spectone".into())], args.look.force)?;
     println!("wrote {} ({}×{})", sheet.display(), size.0, size.1);
     Ok(())
-}
-
-/// One k of the list, with the text it was written as (for the file name).
-fn parse_labelled_k(s: &str) -> Result<(String, KChoice), String> {
-    let label = s.trim();
-    label.parse::<KChoice>().map(|k| (label.to_string(), k))
 }
 
 /// The page's table: one row per k with its JPEG and PNG, linked relatively.
