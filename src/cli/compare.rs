@@ -8,7 +8,8 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use super::info::FileArgs;
-use super::{human_size, input, parse_positive, parse_size, KChoice};
+use super::parse::{positive, size};
+use super::{human_size, input, KChoice};
 use crate::core::cmf::Observer;
 use crate::core::colorspace::Primaries;
 use crate::core::compare::{compare_frames, ErrorMap, Metric, FLIP_PIXELS_PER_DEGREE};
@@ -48,10 +49,10 @@ pub struct CompareArgs {
     #[arg(long, default_value = "1", allow_hyphen_values = true)]
     k: KChoice,
     /// Key for `--k auto` (Reinhard 2002).
-    #[arg(long, default_value_t = DEFAULT_KEY, value_parser = parse_positive)]
+    #[arg(long, default_value_t = DEFAULT_KEY, value_parser = positive)]
     key: f64,
     /// Exposure in stops for both images; default: A's `EV` attribute (0 without one).
-    #[arg(long, value_name = "EV", allow_hyphen_values = true, value_parser = super::parse_exposure)]
+    #[arg(long, value_name = "EV", allow_hyphen_values = true, value_parser = super::parse::exposure)]
     exposure: Option<Exposure>,
     /// Gamut handling.
     #[arg(long, default_value_t = GamutStrategy::Clamp)]
@@ -72,7 +73,7 @@ pub struct CompareArgs {
     #[arg(long, default_value_t = IntegrationMethod::Exact)]
     method: IntegrationMethod,
     /// Size of the seed scene when A or B is `seed`, WIDTHxHEIGHT.
-    #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse_size)]
+    #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = size)]
     size: SeedScene,
     #[command(flatten)]
     file: FileArgs,
@@ -81,7 +82,7 @@ pub struct CompareArgs {
     #[arg(long, value_parser = parse_non_negative)]
     jnd: Option<f64>,
     /// Value at the top of the heat map's colour scale; default: the largest error.
-    #[arg(long, value_parser = parse_positive)]
+    #[arg(long, value_parser = positive)]
     scale_max: Option<f64>,
     /// Print the figures as one JSON object instead of a line.
     #[arg(long)]
