@@ -2,6 +2,20 @@
 //! text form: `Display` writes the command-line `id()`, `FromStr` accepts exactly one of the ids
 //! in `ALL` and otherwise lists them all.
 
+use thiserror::Error;
+
+/// A name that is none of a choice's ids.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+#[error("unknown {what} `{given}`; expected one of {}", .expected.join(", "))]
+pub struct UnknownChoice {
+    /// What is being chosen (`gamut strategy`, `observer`, …).
+    pub what: &'static str,
+    /// The name given.
+    pub given: String,
+    /// Every valid id, in menu order.
+    pub expected: Vec<&'static str>,
+}
+
 /// Implements `Display` and `FromStr` for an enum with `const ALL: [Self; N]` and
 /// `fn id(self) -> &'static str`; `$what` names the choice in the error message.
 macro_rules! named_choice {
@@ -13,11 +27,12 @@ macro_rules! named_choice {
         }
 
         impl std::str::FromStr for $ty {
-            type Err = String;
+            type Err = $crate::core::choice::UnknownChoice;
             fn from_str(s: &str) -> Result<Self, Self::Err> {
-                <$ty>::ALL.into_iter().find(|v| v.id() == s).ok_or_else(|| {
-                    let names: Vec<&str> = <$ty>::ALL.iter().map(|v| v.id()).collect();
-                    format!("unknown {} `{s}`; expected one of {}", $what, names.join(", "))
+                <$ty>::ALL.into_iter().find(|v| v.id() == s).ok_or_else(|| $crate::core::choice::UnknownChoice {
+                    what: $what,
+                    given: s.to_string(),
+                    expected: <$ty>::ALL.iter().map(|v| v.id()).collect(),
                 })
             }
         }

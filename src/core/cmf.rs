@@ -5,9 +5,29 @@
 
 use std::sync::OnceLock;
 
+use thiserror::Error;
+
 use super::choice::named_choice;
-use super::spectrum::PiecewiseLinear;
-use super::tabulated::parse_table;
+use super::spectrum::{PiecewiseLinear, SpectrumError};
+use super::tabulated::{parse_table, TableError};
+
+/// Why a table is not a set of colour-matching functions.
+#[derive(Debug, Error, PartialEq)]
+#[non_exhaustive]
+pub enum CmfError {
+    /// The CSV itself is malformed (the message names the table and line).
+    #[error(transparent)]
+    Table(#[from] TableError),
+    /// Not exactly x̄, ȳ, z̄.
+    #[error("{name}: expected 3 value columns, found {found}")]
+    Columns { name: String, found: usize },
+    /// Samples are not 1 nm apart.
+    #[error("{name}: not a 1 nm grid at {from} → {to} nm")]
+    Grid { name: String, from: f64, to: f64 },
+    /// A column is not a spectrum.
+    #[error("{name}: {reason}")]
+    Spectrum { name: String, reason: SpectrumError },
+}
 
 /// A CIE standard observer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -71,16 +91,18 @@ pub struct Cmf {
 
 impl Cmf {
     /// Parses a `wavelength,xbar,ybar,zbar` table and checks the 1 nm grid.
-    pub fn from_csv(name: &str, text: &str) -> Result<Self, String> {
-        let table = parse_table(name, text).map_err(|e| e.to_string())?;
-        if table.columns.len() != 3 {
-            return Err(format!("{name}: expected 3 value columns, found {}", table.columns.len()));
-        }
+    pub fn from_csv(name: &str, text: &str) -> Result<Self, CmfError> {
+        let table = parse_table(name, text)?;
+        let found = table.columns.len();
         if let Some(w) = table.lambda.windows(2).find(|w| w[1] - w[0] != 1.0) {
-            return Err(format!("{name}: not a 1 nm grid at {} → {} nm", w[0], w[1]));
+            return Err(CmfError::Grid { name: name.to_string(), from: w[0], to: w[1] });
         }
-        let [x, y, z]: [Vec<f64>; 3] = table.columns.try_into().map_err(|_| format!("{name}: expected 3 columns"))?;
-        let make = |v| PiecewiseLinear::new(table.lambda.clone(), v).map_err(|e| format!("{name}: {e}"));
+        let [x, y, z]: [Vec<f64>; 3] =
+            table.columns.try_into().map_err(|_| CmfError::Columns { name: name.to_string(), found })?;
+        let make = |v| {
+            PiecewiseLinear::new(table.lambda.clone(), v)
+                .map_err(|reason| CmfError::Spectrum { name: name.to_string(), reason })
+        };
         Ok(Self { xyz: [make(x)?, make(y)?, make(z)?] })
     }
 
@@ -133,6 +155,18 @@ mod tests {
     #[test]
     fn observer_parses_from_its_id() {
         assert_eq!("1964".parse::<Observer>(), Ok(Observer::Cie1964));
-        assert!("1932".parse::<Observer>().unwrap_err().contains("1931, 1964, 2015"));
+        assert!("1932".parse::<Observer>().unwrap_err().to_string().contains("1931, 1964, 2015"));
+    }
+
+    #[test]
+    fn malformed_tables_are_refused_by_kind() {
+        let two = "nm,x,y\n400,1,2\n401,1,2\n";
+        assert_eq!(Cmf::from_csv("t", two).unwrap_err(), CmfError::Columns { name: "t".into(), found: 2 });
+        let gap = "nm,x,y,z\n400,1,2,3\n402,1,2,3\n";
+        assert_eq!(
+            Cmf::from_csv("t", gap).unwrap_err().to_string(),
+            "t: not a 1 nm grid at 400 → 402 nm"
+        );
+        assert!(matches!(Cmf::from_csv("t", ""), Err(CmfError::Table(_))));
     }
 }

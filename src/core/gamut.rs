@@ -322,7 +322,7 @@ mod tests {
             assert_eq!(g.id().parse::<GamutStrategy>(), Ok(g));
         }
         assert_eq!(
-            "clip".parse::<GamutStrategy>().unwrap_err(),
+            "clip".parse::<GamutStrategy>().unwrap_err().to_string(),
             "unknown gamut strategy `clip`; expected one of clamp, desaturate, oklch, compress"
         );
     }

@@ -4,8 +4,33 @@ use std::fmt;
 use std::path::PathBuf;
 use std::str::FromStr;
 
-use super::spectrum::PiecewiseLinear;
-use super::tabulated::parse_table;
+use thiserror::Error;
+
+use super::spectrum::{PiecewiseLinear, SpectrumError};
+use super::tabulated::{parse_table, TableError};
+
+/// Why an illuminant's spectrum could not be had.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum IlluminantError {
+    /// The CSV file could not be read.
+    #[error("cannot read illuminant file {path}: {reason}")]
+    Read { path: PathBuf, reason: std::io::Error },
+    /// The CSV is malformed (the message names the table and line).
+    #[error(transparent)]
+    Table(#[from] TableError),
+    /// The table has a wavelength column only.
+    #[error("{name}: no value column")]
+    NoValueColumn { name: String },
+    /// The values are not a spectrum.
+    #[error("{name}: {reason}")]
+    Spectrum { name: String, reason: SpectrumError },
+}
+
+/// A name that is no illuminant.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+#[error("unknown illuminant `{0}`; expected d65, a, e or a FILE.csv")]
+pub struct UnknownIlluminant(pub String);
 
 /// The light a reflectance image is seen under.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Default)]
@@ -24,19 +49,25 @@ pub enum Illuminant {
 
 impl Illuminant {
     /// The relative spectral power distribution, linear between samples, 0 outside.
-    pub fn spectrum(&self) -> Result<PiecewiseLinear, String> {
-        let from_csv = |name: &str, text: &str| -> Result<PiecewiseLinear, String> {
-            let table = parse_table(name, text).map_err(|e| e.to_string())?;
-            let column = table.columns.into_iter().next().ok_or_else(|| format!("{name}: no value column"))?;
-            PiecewiseLinear::new(table.lambda, column).map_err(|e| format!("{name}: {e}"))
+    pub fn spectrum(&self) -> Result<PiecewiseLinear, IlluminantError> {
+        let from_csv = |name: &str, text: &str| -> Result<PiecewiseLinear, IlluminantError> {
+            let table = parse_table(name, text)?;
+            let column = table
+                .columns
+                .into_iter()
+                .next()
+                .ok_or_else(|| IlluminantError::NoValueColumn { name: name.to_string() })?;
+            PiecewiseLinear::new(table.lambda, column)
+                .map_err(|reason| IlluminantError::Spectrum { name: name.to_string(), reason })
         };
         match self {
             Illuminant::D65 => from_csv("illuminant_d65.csv", include_str!("../../data/illuminant_d65.csv")),
             Illuminant::A => from_csv("illuminant_a.csv", include_str!("../../data/illuminant_a.csv")),
-            Illuminant::E => PiecewiseLinear::constant(360.0, 830.0, 1.0).map_err(|e| e.to_string()),
+            Illuminant::E => PiecewiseLinear::constant(360.0, 830.0, 1.0)
+                .map_err(|reason| IlluminantError::Spectrum { name: "E".to_string(), reason }),
             Illuminant::File(path) => {
                 let text = std::fs::read_to_string(path)
-                    .map_err(|e| format!("cannot read illuminant file {}: {e}", path.display()))?;
+                    .map_err(|reason| IlluminantError::Read { path: path.clone(), reason })?;
                 from_csv(&path.display().to_string(), &text)
             }
         }
@@ -55,14 +86,14 @@ impl fmt::Display for Illuminant {
 }
 
 impl FromStr for Illuminant {
-    type Err = String;
+    type Err = UnknownIlluminant;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         Ok(match s.to_ascii_lowercase().as_str() {
             "d65" => Illuminant::D65,
             "a" => Illuminant::A,
             "e" => Illuminant::E,
             _ if s.ends_with(".csv") => Illuminant::File(PathBuf::from(s)),
-            _ => return Err(format!("unknown illuminant `{s}`; expected d65, a, e or a FILE.csv")),
+            _ => return Err(UnknownIlluminant(s.to_string())),
         })
     }
 }
@@ -88,6 +119,7 @@ mod tests {
         assert_eq!("my.csv".parse::<Illuminant>(), Ok(Illuminant::File("my.csv".into())));
         assert!("f2".parse::<Illuminant>().is_err());
         let e = Illuminant::File("/nonexistent/x.csv".into()).spectrum().unwrap_err();
-        assert!(e.contains("/nonexistent/x.csv"), "{e}");
+        assert!(matches!(&e, IlluminantError::Read { path, .. } if path.as_os_str() == "/nonexistent/x.csv"), "{e}");
+        assert!(e.to_string().starts_with("cannot read illuminant file /nonexistent/x.csv: "), "{e}");
     }
 }

@@ -474,6 +474,6 @@ mod tests {
         for m in IntegrationMethod::ALL {
             assert_eq!(m.id().parse::<IntegrationMethod>(), Ok(m));
         }
-        assert!("simpson".parse::<IntegrationMethod>().unwrap_err().contains("wyman-single"));
+        assert!("simpson".parse::<IntegrationMethod>().unwrap_err().to_string().contains("wyman-single"));
     }
 }

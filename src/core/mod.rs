@@ -9,7 +9,7 @@ pub mod band_folder;
 pub mod band_stack;
 pub mod bins;
 pub mod bispectral;
-mod choice;
+pub mod choice;
 pub mod chromaticity;
 pub mod cmf;
 pub mod colorspace;

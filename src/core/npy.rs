@@ -12,6 +12,28 @@ use thiserror::Error;
 
 use super::bins::Bins;
 use super::image::{Quantity, SpectralImage};
+use super::readable::Bytes;
+
+/// Why a wavelength list (`start:stop:step` or `a,b,c`) was refused.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum WavelengthsError {
+    /// An item is not a finite number.
+    #[error("`{0}` is not a wavelength in nm")]
+    NotANumber(String),
+    /// A range whose stop is below its start or whose step is not positive.
+    #[error("`{0}`: expected start:stop:step with stop ≥ start and step > 0")]
+    BadRange(String),
+    /// A range of more than [`MAX_LISTED_BANDS`] bands.
+    #[error("`{0}` gives more than {MAX_LISTED_BANDS} bands")]
+    TooMany(String),
+    /// Two or more than three `:`-separated parts.
+    #[error("`{0}`: expected start:stop:step or a comma-separated list")]
+    Form(String),
+}
+
+/// The most bands a `start:stop:step` range may give.
+pub const MAX_LISTED_BANDS: usize = 100_000;
 
 /// Why a `.npy` cube could not be read.
 #[derive(Debug, Error)]
@@ -33,7 +55,7 @@ pub enum NpyError {
     #[error("{path}: {message}")]
     Invalid { path: PathBuf, message: String },
     /// The declared size would need more memory than allowed.
-    #[error("{path}: the cube would need {needed} bytes of memory, more than the limit of {limit} bytes (raise it with --max-memory)")]
+    #[error("{path}: the cube would need {} of memory, more than the limit of {}", Bytes(*.needed), Bytes(*.limit))]
     TooLarge { path: PathBuf, needed: u64, limit: u64 },
 }
 
@@ -99,25 +121,25 @@ pub fn read_npy_cube(path: &Path, wavelengths: &[f64], max_memory: u64) -> Resul
 /// Parses `--wavelengths`: `start:stop:step` (inclusive of stop when on the grid) or a comma list.
 ///
 /// Example: `400:700:100` → [400, 500, 600, 700]; `450,550.5` → [450, 550.5].
-pub fn parse_wavelengths(s: &str) -> Result<Vec<f64>, String> {
-    let number = |t: &str| -> Result<f64, String> {
-        t.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("`{t}` is not a wavelength in nm"))
+pub fn parse_wavelengths(s: &str) -> Result<Vec<f64>, WavelengthsError> {
+    let number = |t: &str| -> Result<f64, WavelengthsError> {
+        t.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| WavelengthsError::NotANumber(t.to_string()))
     };
     let parts: Vec<&str> = s.split(':').collect();
     match parts[..] {
         [a, b, c] => {
             let (lo, hi, step) = (number(a)?, number(b)?, number(c)?);
             if !(step > 0.0 && hi >= lo) {
-                return Err(format!("`{s}`: expected start:stop:step with stop ≥ start and step > 0"));
+                return Err(WavelengthsError::BadRange(s.to_string()));
             }
             let n = ((hi - lo) / step + 1e-9).floor() as usize;
-            if n > 100_000 {
-                return Err(format!("`{s}` gives more than 100000 bands"));
+            if n > MAX_LISTED_BANDS {
+                return Err(WavelengthsError::TooMany(s.to_string()));
             }
             Ok((0..=n).map(|i| lo + i as f64 * step).collect())
         }
         [_] => s.split(',').map(number).collect(),
-        _ => Err(format!("`{s}`: expected start:stop:step or a comma-separated list")),
+        _ => Err(WavelengthsError::Form(s.to_string())),
     }
 }
 
@@ -130,9 +152,10 @@ mod tests {
         assert_eq!(parse_wavelengths("400:700:100"), Ok(vec![400.0, 500.0, 600.0, 700.0]));
         assert_eq!(parse_wavelengths("450, 550.5"), Ok(vec![450.0, 550.5]));
         assert_eq!(
-            parse_wavelengths("400:700:0").unwrap_err(),
+            parse_wavelengths("400:700:0").unwrap_err().to_string(),
             "`400:700:0`: expected start:stop:step with stop ≥ start and step > 0"
         );
-        assert_eq!(parse_wavelengths("4x0").unwrap_err(), "`4x0` is not a wavelength in nm");
+        assert_eq!(parse_wavelengths("4x0").unwrap_err().to_string(), "`4x0` is not a wavelength in nm");
+        assert_eq!(parse_wavelengths("400:1e9:0.001"), Err(WavelengthsError::TooMany("400:1e9:0.001".into())));
     }
 }

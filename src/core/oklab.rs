@@ -85,15 +85,16 @@ pub fn bradford_adaptation(source_white: [f64; 3], target_white: [f64; 3]) -> Ma
     mat_mul(&inverse, &mat_mul(&scale, &BRADFORD))
 }
 
-/// OKLab ↔ linear RGB for one RGB space, with the white adapted to D65 (Bradford).
+/// OKLab ↔ linear RGB for one RGB space, with the white adapted to D65 (Bradford). The fields
+/// are private so that each matrix stays the inverse of its partner.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OklabSpace {
     /// Linear RGB → LMS: M₁ · adapt(white → D65) · `xyz_from_rgb`.
-    pub lms_from_rgb: Mat3,
+    lms_from_rgb: Mat3,
     /// Its inverse.
-    pub rgb_from_lms: Mat3,
+    rgb_from_lms: Mat3,
     /// The inverse of M₂.
-    pub lms_prime_from_oklab: Mat3,
+    lms_prime_from_oklab: Mat3,
 }
 
 impl OklabSpace {

@@ -7,7 +7,20 @@
 //! each number in Rust's shortest round-trip decimal form (`{}`, never an exponent), so the f64
 //! limits read back bit for bit: `400-410;500-520`, `380.5-381.25;381.25-382`.
 
-use crate::core::bins::{Bin, Bins};
+use thiserror::Error;
+
+use crate::core::bins::{Bin, BinError, Bins};
+
+/// Why a `spectoneBins` text declares no bins.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub(super) enum BinsTextError {
+    /// An item is not `lo-hi` with two numbers.
+    #[error("`{0}` is not a bin `lo-hi` in nm")]
+    NotABin(String),
+    /// The limits are not valid bins (reversed, overlapping, not finite).
+    #[error(transparent)]
+    Bins(#[from] BinError),
+}
 
 /// The attribute's name.
 pub(super) const BINS_ATTRIBUTE: &str = "spectoneBins";
@@ -20,16 +33,16 @@ pub(super) fn bins_text(bins: &Bins) -> String {
 }
 
 /// The bins an attribute text declares; the message says which part is wrong.
-pub(super) fn parse_bins_text(text: &str) -> Result<Bins, String> {
-    let bins = text.split(';').map(parse_bin).collect::<Result<Vec<Bin>, String>>()?;
-    Bins::new(bins).map_err(|e| e.to_string())
+pub(super) fn parse_bins_text(text: &str) -> Result<Bins, BinsTextError> {
+    let bins = text.split(';').map(parse_bin).collect::<Result<Vec<Bin>, BinsTextError>>()?;
+    Ok(Bins::new(bins)?)
 }
 
 /// `lo-hi`; the separator is the first `-` after the first character, so negative limits
 /// (`-5-15`, `-15--5`) parse too.
-fn parse_bin(item: &str) -> Result<Bin, String> {
+fn parse_bin(item: &str) -> Result<Bin, BinsTextError> {
     let item = item.trim();
-    let bad = || format!("`{item}` is not a bin `lo-hi` in nm");
+    let bad = || BinsTextError::NotABin(item.to_string());
     let split = item.char_indices().skip(1).find(|&(_, c)| c == '-').map(|(i, _)| i).ok_or_else(bad)?;
     let number = |s: &str| s.trim().parse::<f64>().map_err(|_| bad());
     Ok(Bin { lo: number(&item[..split])?, hi: number(&item[split + 1..])? })
@@ -85,7 +98,7 @@ mod tests {
             ("400-410;405-420", "bands [400, 410] nm and [405, 420] nm overlap"),
             ("400-inf", "band 0: wavelength inf is not a finite number"),
         ] {
-            assert_eq!(parse_bins_text(text).unwrap_err(), want, "{text}");
+            assert_eq!(parse_bins_text(text).unwrap_err().to_string(), want, "{text}");
         }
     }
 

@@ -5,11 +5,10 @@ use std::path::Path;
 
 use exr::meta::header::Header;
 
-use super::channels::SpectralKind;
 use super::error::ExrError;
 use super::info::{ChannelInfo, LayoutKind};
-use super::placer::{Band, Placer};
-use super::read::ExrContent;
+use super::placer::Placer;
+use super::{ChannelRef, ExrContent};
 use crate::core::colorspace::{mul, Mat3, RgbSpace, D65_WHITE_XY, SRGB_PRIMARIES_XY};
 use crate::core::image::XyzImage;
 
@@ -17,7 +16,7 @@ use crate::core::image::XyzImage;
 pub(super) struct ColourPlan {
     pub(super) kind: LayoutKind,
     pub(super) part: usize,
-    bands: [Band; 3],
+    bands: [ChannelRef; 3],
     /// RGB → XYZ for R,G,B channels; `None` for X,Y,Z.
     xyz_from_rgb: Option<Mat3>,
 }
@@ -33,12 +32,12 @@ pub(super) fn plan_colour(path: &Path, headers: &[Header], channels: &[ChannelIn
                     .position(|c| c.name.to_string() == n && c.sampling.x() == 1 && c.sampling.y() == 1)
             };
             if let [Some(a), Some(b), Some(c)] = names.map(find) {
-                let band = |channel| Band { part, channel, kind: SpectralKind::Reflective { lambda: 0.0 } };
+                let at = |channel| ChannelRef { part, channel };
                 let xyz_from_rgb = match kind {
                     LayoutKind::Rgb => Some(file_xyz_from_rgb(path, header)?),
                     _ => None,
                 };
-                return Ok(ColourPlan { kind, part, bands: [band(a), band(b), band(c)], xyz_from_rgb });
+                return Ok(ColourPlan { kind, part, bands: [at(a), at(b), at(c)], xyz_from_rgb });
             }
         }
     }

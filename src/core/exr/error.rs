@@ -38,6 +38,9 @@ pub enum ExrError {
     /// The `chromaticities` attribute of an RGB file makes no colour space.
     #[error("{path}: attribute `chromaticities`: {reason}")]
     Chromaticities { path: PathBuf, reason: ColourSpaceError },
+    /// A header attribute the reader interprets has an unusable type or value.
+    #[error("{path}: attribute `{name}`: {problem}")]
+    Attribute { path: PathBuf, name: &'static str, problem: String },
     /// The spectral layout is readable but cannot be turned into an image.
     #[error("{path}: {message}")]
     Layout { path: PathBuf, message: String },

@@ -1,12 +1,13 @@
 //! What a read OpenEXR file declares: its layout, windows, channels and header attributes, as
 //! `spectone info` shows them.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use exr::meta::attribute::{AttributeValue, Text};
 use exr::meta::header::Header;
 
 use super::bins_attribute::{bins_summary, BINS_ATTRIBUTE};
+use super::error::ExrError;
 
 /// What kind of content the chosen layer has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -105,6 +106,97 @@ pub struct ExrInfo {
     pub ev: Option<f64>,
     /// `emissiveUnits`, or the layout's default W·m⁻²·sr⁻¹·nm⁻¹ for emissive files.
     pub emissive_units: Option<String>,
+}
+
+/// What the plan chose to read.
+pub(super) struct ChosenLayer {
+    pub(super) kind: LayoutKind,
+    pub(super) part: usize,
+    pub(super) units: Vec<String>,
+    pub(super) layer: String,
+}
+
+impl ExrInfo {
+    /// The header facts of the chosen part. The attributes the reader interprets must have a
+    /// usable type: `EV` a number (float, integer, or text such as afichet/spectral-exr writes),
+    /// `emissiveUnits` and `spectralLayoutVersion` text.
+    pub(super) fn gather(
+        path: &Path,
+        headers: &[Header],
+        display_window: Window,
+        channels: Vec<ChannelInfo>,
+        layers: Vec<String>,
+        chosen: ChosenLayer,
+    ) -> Result<ExrInfo, ExrError> {
+        let header = &headers[chosen.part];
+        let dw = header.data_window();
+        let mut attributes = collect_attributes(header);
+        attributes.sort();
+        let ev = header_attribute(header, "EV").map(|v| ev_stops(path, v)).transpose()?;
+        let units = text_attribute(path, header, "emissiveUnits")?;
+        text_attribute(path, header, "spectralLayoutVersion")?;
+        let emissive_units = match chosen.kind {
+            LayoutKind::Emissive { .. } => Some(units.unwrap_or_else(|| "W.m^-2.sr^-1 (default)".into())),
+            _ => units,
+        };
+        let mut pixel_types: Vec<&'static str> = Vec::new();
+        for c in channels.iter().filter(|c| c.part == chosen.part) {
+            if !pixel_types.contains(&c.pixel_type) {
+                pixel_types.push(c.pixel_type);
+            }
+        }
+        Ok(ExrInfo {
+            path: path.to_path_buf(),
+            parts: headers.len(),
+            display_window,
+            data_window: Window { min: (dw.position.x(), dw.position.y()), size: (dw.size.x(), dw.size.y()) },
+            tiled: matches!(header.blocks, exr::meta::BlockDescription::Tiles(_)),
+            compression: format!("{:?}", header.compression),
+            channels,
+            layers,
+            layer: chosen.layer,
+            kind: chosen.kind,
+            units: chosen.units,
+            pixel_types,
+            attributes,
+            ev,
+            emissive_units,
+        })
+    }
+}
+
+/// The stops of an `EV` attribute; its range is checked where it becomes an exposure.
+fn ev_stops(path: &Path, value: &AttributeValue) -> Result<f64, ExrError> {
+    let bad = |problem: String| ExrError::Attribute { path: path.to_path_buf(), name: "EV", problem };
+    match value {
+        AttributeValue::F32(f) => Ok(f64::from(*f)),
+        AttributeValue::F64(f) => Ok(*f),
+        AttributeValue::I32(i) => Ok(f64::from(*i)),
+        AttributeValue::Text(t) => {
+            let text = t.to_string();
+            text.trim().parse().map_err(|_| bad(format!("`{text}` is not a number of stops")))
+        }
+        other => Err(bad(format!("must be a number of stops, not {}", attribute_type(other)))),
+    }
+}
+
+/// A text attribute, or `None` when absent; another type is refused.
+fn text_attribute(path: &Path, header: &Header, name: &'static str) -> Result<Option<String>, ExrError> {
+    match header_attribute(header, name) {
+        None => Ok(None),
+        Some(AttributeValue::Text(t)) => Ok(Some(t.to_string())),
+        Some(other) => Err(ExrError::Attribute {
+            path: path.to_path_buf(),
+            name,
+            problem: format!("must be text, not {}", attribute_type(other)),
+        }),
+    }
+}
+
+/// The OpenEXR type name of an attribute value, for messages.
+fn attribute_type(value: &AttributeValue) -> String {
+    let debug = format!("{value:?}");
+    debug.split(['(', ' ', '{']).next().unwrap_or("another type").to_string()
 }
 
 /// The attribute `name` of a part: its own, else the one all parts share.

@@ -16,9 +16,11 @@
 //! ([`ExrInfo::ev`]) and returns the spectral data absolute, as stored; the display stage
 //! applies 2^EV to XYZ before tone mapping, and `spectone xyz` writes the absolute XYZ.
 //!
-//! Files: [`channels`] parses band names, `read` decodes, `spectral_plan` and `colour_plan`
-//! decide which channels build which image, `placer` copies channels into the display window,
-//! `info` holds the header facts, [`write`] writes, and `bins_attribute` is the `spectoneBins`
+//! Files: this one holds the types the others share ([`ExrImage`], [`ExrContent`], `ChannelRef`);
+//! [`channels`] parses band names (what a channel means), `read` runs the steps (group layers,
+//! choose the layer, check memory, decode, gather info), `spectral_plan` and `colour_plan` decide
+//! which channels build which image, `placer` copies channels into the display window, `info`
+//! holds the header facts, [`write`] writes, and `bins_attribute` is the `spectoneBins`
 //! attribute by which spectone's own files keep their exact bin limits.
 
 mod bins_attribute;
@@ -35,4 +37,50 @@ pub mod write;
 pub use error::ExrError;
 pub use info::{ChannelInfo, ExrInfo, LayoutKind, Window};
 pub use options::{default_max_memory, ReadOptions};
-pub use read::{read_exr, read_exr_bytes, read_exr_with_progress, ExrContent, ExrImage};
+pub use read::{read_exr, read_exr_bytes, read_exr_with_progress};
+
+use exr::meta::header::Header;
+
+use crate::core::bispectral::BispectralImage;
+use crate::core::image::{SpectralImage, XyzImage};
+
+/// A read OpenEXR image.
+#[derive(Debug, Clone)]
+pub struct ExrImage {
+    /// Header facts.
+    pub info: ExrInfo,
+    /// The pixels.
+    pub content: ExrContent,
+}
+
+/// The pixels of the chosen layer, in the display window.
+#[derive(Debug, Clone)]
+pub enum ExrContent {
+    /// S0 radiance, plus S1–S3 when present (same bins; shown by `info`, unused for colour).
+    Emissive { s0: SpectralImage, stokes: Vec<(u8, SpectralImage)> },
+    /// Reflectance.
+    Reflective(SpectralImage),
+    /// Reflectance with fluorescent off-diagonal terms.
+    Bispectral(BispectralImage),
+    /// An image that already is colour, converted to XYZ.
+    Colour(XyzImage),
+}
+
+/// Where a channel is: its part, and its index in that part's channel list (sorted by name, in
+/// the header and in the decoded image alike). What it means is told apart, by
+/// [`channels::SpectralKind`] for spectral bands and by the plan for R,G,B or X,Y,Z.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct ChannelRef {
+    part: usize,
+    channel: usize,
+}
+
+impl ChannelRef {
+    /// The channel's name as the header declares it (for messages).
+    fn name(&self, headers: &[Header]) -> String {
+        headers
+            .get(self.part)
+            .and_then(|h| h.channels.list.get(self.channel))
+            .map_or_else(|| format!("{} of part {}", self.channel, self.part), |c| c.name.to_string())
+    }
+}

@@ -6,17 +6,9 @@ use std::path::Path;
 use exr::meta::header::Header;
 use exr::prelude::FlatSamples;
 
-use super::channels::SpectralKind;
 use super::error::ExrError;
 use super::info::Window;
-
-/// A channel chosen for the image: where it is and what it is.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Band {
-    pub(super) part: usize,
-    pub(super) channel: usize,
-    pub(super) kind: SpectralKind,
-}
+use super::ChannelRef;
 
 /// Copies decoded channels into display-window cubes.
 pub(super) struct Placer<'a> {
@@ -26,18 +18,18 @@ pub(super) struct Placer<'a> {
 }
 
 /// What the `exr` crate decodes: every part, every channel, flat samples.
-type DecodedImage = exr::image::Image<exr::image::Layers<exr::image::AnyChannels<FlatSamples>>>;
+pub(super) type DecodedImage = exr::image::Image<exr::image::Layers<exr::image::AnyChannels<FlatSamples>>>;
 
 impl<'a> Placer<'a> {
     pub(super) fn new(image: &'a DecodedImage, headers: &'a [Header], display: Window) -> Self {
         Self { image, headers, display }
     }
 
-    /// Writes channel `channel` of `part` into `out[pixel·stride + offset]` (display window).
+    /// Writes the channel at `band` into `out[pixel·stride + offset]` (display window).
     pub(super) fn place(
         &self,
         path: &Path,
-        band: &Band,
+        band: &ChannelRef,
         out: &mut [f32],
         stride: usize,
         offset: usize,

@@ -1,5 +1,6 @@
-//! The reader: header first (layers, plan, memory guard), then the pixels, decoded by the `exr`
-//! crate with a progress-and-cancel hook, placed into the display window.
+//! The reader: header first (group layers, choose the layer, plan, check memory), then the
+//! pixels, decoded by the `exr` crate with a progress-and-cancel hook and placed into the display
+//! window, then the header facts.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -9,41 +10,19 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use exr::meta::attribute::{AttributeValue, SampleType};
+use exr::meta::attribute::SampleType;
+use exr::meta::header::Header;
 use exr::meta::MetaData;
 use exr::prelude::{ReadChannels, ReadLayers};
 
 use super::channels::parse_channel_name;
 use super::colour_plan::{plan_colour, ColourPlan};
 use super::error::ExrError;
-use super::info::{collect_attributes, header_attribute, ChannelInfo, ExrInfo, LayoutKind, Window};
+use super::info::{ChannelInfo, ChosenLayer, ExrInfo, Window};
 use super::options::ReadOptions;
-use super::placer::{Band, Placer};
+use super::placer::{DecodedImage, Placer};
 use super::spectral_plan::{plan_spectral, LayerChannels, SpectralPlan};
-use crate::core::bispectral::BispectralImage;
-use crate::core::image::{SpectralImage, XyzImage};
-
-/// A read OpenEXR image.
-#[derive(Debug, Clone)]
-pub struct ExrImage {
-    /// Header facts.
-    pub info: ExrInfo,
-    /// The pixels.
-    pub content: ExrContent,
-}
-
-/// The pixels of the chosen layer, in the display window.
-#[derive(Debug, Clone)]
-pub enum ExrContent {
-    /// S0 radiance, plus S1–S3 when present (same bins; shown by `info`, unused for colour).
-    Emissive { s0: SpectralImage, stokes: Vec<(u8, SpectralImage)> },
-    /// Reflectance.
-    Reflective(SpectralImage),
-    /// Reflectance with fluorescent off-diagonal terms.
-    Bispectral(BispectralImage),
-    /// An image that already is colour, converted to XYZ.
-    Colour(XyzImage),
-}
+use super::{ChannelRef, ExrImage};
 
 /// Reads `path` with no progress reporting.
 pub fn read_exr(path: &Path, options: &ReadOptions) -> Result<ExrImage, ExrError> {
@@ -115,6 +94,8 @@ fn bytes_per_sample(t: SampleType) -> u64 {
     }
 }
 
+/// The steps, in order: headers, group layers, choose the layer, plan, check memory, decode,
+/// build the image, gather the header facts.
 fn read_exr_from<R: Read + Seek + Send>(
     mut reader: R,
     path: &Path,
@@ -124,15 +105,52 @@ fn read_exr_from<R: Read + Seek + Send>(
     let meta = MetaData::read_from_buffered(&mut reader, false).map_err(|e| map_exr_error(path, e, false))?;
     reader.seek(SeekFrom::Start(0)).map_err(|source| ExrError::Io { path: path.to_path_buf(), source })?;
     let headers = &meta.headers;
+    let display_window = display_window(path, headers)?;
+    let Grouped { channels, mut layers } = group_layers(path, headers)?;
+    let layer_ids: Vec<String> = layers.keys().cloned().collect();
+    let plan = match choose_layer(path, options, &mut layers, &layer_ids)? {
+        Some((layer, chans)) => Plan::Spectral(plan_spectral(path, headers, layer, chans)?),
+        None => Plan::Colour(plan_colour(path, headers, &channels)?),
+    };
+    check_memory(path, headers, display_window, &plan, options.max_memory)?;
+    let decoded = decode(reader, path, on_progress)?;
+    let placer = Placer::new(&decoded, headers, display_window);
+    let (content, chosen) = match plan {
+        Plan::Spectral(plan) => {
+            let content = plan.build(&placer, path)?;
+            (content, ChosenLayer { kind: plan.kind, part: plan.part, units: plan.units, layer: plan.layer })
+        }
+        Plan::Colour(plan) => {
+            let content = plan.build(&placer, path)?;
+            (content, ChosenLayer { kind: plan.kind, part: plan.part, units: Vec::new(), layer: String::new() })
+        }
+    };
+    let info = ExrInfo::gather(path, headers, display_window, channels, layer_ids, chosen)?;
+    Ok(ExrImage { info, content })
+}
+
+/// The first part's display window, which is the image's extent; refused when it has no pixels.
+fn display_window(path: &Path, headers: &[Header]) -> Result<Window, ExrError> {
     let first = headers.first().ok_or_else(|| ExrError::Invalid {
         path: path.to_path_buf(),
         message: "the file declares no parts".to_string(),
     })?;
     let display = first.shared_attributes.display_window;
-    let display_window =
-        Window { min: (display.position.x(), display.position.y()), size: (display.size.x(), display.size.y()) };
+    let window = Window { min: (display.position.x(), display.position.y()), size: (display.size.x(), display.size.y()) };
+    if window.size.0 == 0 || window.size.1 == 0 {
+        return Err(ExrError::Invalid { path: path.to_path_buf(), message: "the display window has no pixels".into() });
+    }
+    Ok(window)
+}
 
-    // Parse every channel name; group spectral ones by layer id.
+/// Every channel of every part, and the spectral ones grouped by layer id (part name and
+/// channel prefix joined by `.`).
+struct Grouped {
+    channels: Vec<ChannelInfo>,
+    layers: BTreeMap<String, LayerChannels>,
+}
+
+fn group_layers(path: &Path, headers: &[Header]) -> Result<Grouped, ExrError> {
     let mut channels = Vec::new();
     let mut layers: BTreeMap<String, LayerChannels> = BTreeMap::new();
     for (part, header) in headers.iter().enumerate() {
@@ -142,56 +160,59 @@ fn read_exr_from<R: Read + Seek + Send>(
             channels.push(ChannelInfo { name: name.clone(), pixel_type: pixel_type_name(ch.sample_type), part });
             let parsed =
                 parse_channel_name(&name).map_err(|reason| ExrError::Channel { path: path.to_path_buf(), reason })?;
-            if let Some(parsed) = parsed {
-                if ch.sampling.x() != 1 || ch.sampling.y() != 1 {
-                    return Err(ExrError::Unsupported {
-                        path: path.to_path_buf(),
-                        message: format!("channel `{name}` is subsampled ({}×{})", ch.sampling.x(), ch.sampling.y()),
-                    });
-                }
-                let id = [part_name.as_str(), parsed.layer.as_str()]
-                    .iter()
-                    .filter(|s| !s.is_empty())
-                    .copied()
-                    .collect::<Vec<_>>()
-                    .join(".");
-                let entry = layers.entry(id).or_default();
-                entry.bands.push(Band { part, channel: index, kind: parsed.kind });
-                if !entry.units.contains(&parsed.unit) {
-                    entry.units.push(parsed.unit);
-                }
+            let Some(parsed) = parsed else { continue };
+            if ch.sampling.x() != 1 || ch.sampling.y() != 1 {
+                return Err(ExrError::Unsupported {
+                    path: path.to_path_buf(),
+                    message: format!("channel `{name}` is subsampled ({}×{})", ch.sampling.x(), ch.sampling.y()),
+                });
+            }
+            let id = [part_name.as_str(), parsed.layer.as_str()]
+                .iter()
+                .filter(|s| !s.is_empty())
+                .copied()
+                .collect::<Vec<_>>()
+                .join(".");
+            let entry = layers.entry(id).or_default();
+            entry.bands.push((ChannelRef { part, channel: index }, parsed.kind));
+            if !entry.units.contains(&parsed.unit) {
+                entry.units.push(parsed.unit);
             }
         }
     }
-    let layer_ids: Vec<String> = layers.keys().cloned().collect();
+    Ok(Grouped { channels, layers })
+}
 
-    let chosen: Option<(String, LayerChannels)> = match &options.layer {
+/// The spectral layer to read: the one named in the options (full id or last component), the
+/// only one, or none (then the file is read as colour).
+fn choose_layer(
+    path: &Path,
+    options: &ReadOptions,
+    layers: &mut BTreeMap<String, LayerChannels>,
+    layer_ids: &[String],
+) -> Result<Option<(String, LayerChannels)>, ExrError> {
+    match &options.layer {
         Some(wanted) => {
             let key = layer_ids
                 .iter()
                 .find(|id| *id == wanted || id.rsplit('.').next() == Some(wanted.as_str()))
-                .cloned()
                 .ok_or_else(|| ExrError::Layout {
                     path: path.to_path_buf(),
-                    message: format!("no spectral layer `{wanted}`; layers found: {}", list_layers(&layer_ids)),
+                    message: format!("no spectral layer `{wanted}`; layers found: {}", list_layers(layer_ids)),
                 })?;
-            layers.remove_entry(&key)
+            Ok(layers.remove_entry(key))
         }
-        None if layers.len() > 1 => {
-            return Err(ExrError::Layout {
-                path: path.to_path_buf(),
-                message: format!("several spectral layers: {}; choose one by name", list_layers(&layer_ids)),
-            })
-        }
-        None => layers.pop_first(),
-    };
+        None if layers.len() > 1 => Err(ExrError::Layout {
+            path: path.to_path_buf(),
+            message: format!("several spectral layers: {}; choose one by name", list_layers(layer_ids)),
+        }),
+        None => Ok(layers.pop_first()),
+    }
+}
 
-    let plan = match chosen {
-        Some((layer, chans)) => Plan::Spectral(plan_spectral(path, headers, layer, chans)?),
-        None => Plan::Colour(plan_colour(path, headers, &channels)?),
-    };
-
-    // Memory guard: decoded parts (native sample size) + the f32 cube in the display window.
+/// Refuses, before any pixel buffer exists, a file whose decoded parts (native sample size) and
+/// f32 cube in the display window would need more than `limit` bytes.
+fn check_memory(path: &Path, headers: &[Header], display: Window, plan: &Plan, limit: u64) -> Result<(), ExrError> {
     let decoded: u64 = headers
         .iter()
         .map(|h| {
@@ -203,23 +224,25 @@ fn read_exr_from<R: Read + Seek + Send>(
                 .fold(0u64, u64::saturating_add)
         })
         .fold(0u64, u64::saturating_add);
-    let bands = match &plan {
+    let bands = match plan {
         Plan::Spectral(s) => s.values_per_pixel as u64,
         Plan::Colour(_) => 3,
     };
-    let cube = (display_window.size.0 as u64)
-        .saturating_mul(display_window.size.1 as u64)
-        .saturating_mul(bands)
-        .saturating_mul(4);
+    let cube = (display.size.0 as u64).saturating_mul(display.size.1 as u64).saturating_mul(bands).saturating_mul(4);
     let needed = decoded.saturating_add(cube);
-    if needed > options.max_memory {
-        return Err(ExrError::TooLarge { path: path.to_path_buf(), needed, limit: options.max_memory });
+    if needed > limit {
+        return Err(ExrError::TooLarge { path: path.to_path_buf(), needed, limit });
     }
-    if display_window.size.0 == 0 || display_window.size.1 == 0 {
-        return Err(ExrError::Invalid { path: path.to_path_buf(), message: "the display window has no pixels".into() });
-    }
+    Ok(())
+}
 
-    // Decode.
+/// Decodes every part and channel with the `exr` crate, reporting progress; a `Break` from
+/// `on_progress` stops the reader at its next read.
+fn decode<R: Read + Seek + Send>(
+    reader: R,
+    path: &Path,
+    on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<DecodedImage, ExrError> {
     let cancel = Arc::new(AtomicBool::new(false));
     let reader = CancellableReader { inner: reader, cancel: Arc::clone(&cancel) };
     let flag = Arc::clone(&cancel);
@@ -239,69 +262,7 @@ fn read_exr_from<R: Read + Seek + Send>(
     if cancel.load(Ordering::Relaxed) {
         return Err(ExrError::Cancelled { path: path.to_path_buf() });
     }
-    let placer = Placer::new(&image, headers, display_window);
-
-    let (kind, content, part, units, layer) = match plan {
-        Plan::Spectral(plan) => {
-            let content = plan.build(&placer, path)?;
-            (plan.kind, content, plan.part, plan.units, plan.layer)
-        }
-        Plan::Colour(plan) => {
-            let content = plan.build(&placer, path)?;
-            (plan.kind, content, plan.part, Vec::new(), String::new())
-        }
-    };
-
-    let header = &headers[part];
-    let dw = header.data_window();
-    let mut attributes = collect_attributes(header);
-    attributes.sort();
-    let attr = |name: &str| header_attribute(header, name).cloned();
-    let text_attr = |name: &str| {
-        attr(name).and_then(|v| match v {
-            AttributeValue::Text(t) => Some(t.to_string()),
-            _ => None,
-        })
-    };
-    let ev = attr("EV").and_then(|v| match v {
-        AttributeValue::F32(f) => Some(f64::from(f)),
-        AttributeValue::F64(f) => Some(f),
-        AttributeValue::Text(t) => t.to_string().trim().parse().ok(),
-        _ => None,
-    });
-    let emissive_units = match kind {
-        LayoutKind::Emissive { .. } => {
-            Some(text_attr("emissiveUnits").unwrap_or_else(|| "W.m^-2.sr^-1 (default)".into()))
-        }
-        _ => text_attr("emissiveUnits"),
-    };
-    let pixel_types = {
-        let mut t: Vec<&'static str> = Vec::new();
-        for c in channels.iter().filter(|c| c.part == part) {
-            if !t.contains(&c.pixel_type) {
-                t.push(c.pixel_type);
-            }
-        }
-        t
-    };
-    let info = ExrInfo {
-        path: path.to_path_buf(),
-        parts: headers.len(),
-        display_window,
-        data_window: Window { min: (dw.position.x(), dw.position.y()), size: (dw.size.x(), dw.size.y()) },
-        tiled: matches!(header.blocks, exr::meta::BlockDescription::Tiles(_)),
-        compression: format!("{:?}", header.compression),
-        channels,
-        layers: layer_ids,
-        layer,
-        kind,
-        units,
-        pixel_types,
-        attributes,
-        ev,
-        emissive_units,
-    };
-    Ok(ExrImage { info, content })
+    Ok(image)
 }
 
 fn list_layers(ids: &[String]) -> String {

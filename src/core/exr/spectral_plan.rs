@@ -13,21 +13,21 @@ use super::bins_attribute::{parse_bins_text, BINS_ATTRIBUTE};
 use super::channels::SpectralKind;
 use super::error::ExrError;
 use super::info::{header_attribute, LayoutKind};
-use super::placer::{Band, Placer};
-use super::read::ExrContent;
+use super::placer::Placer;
+use super::{ChannelRef, ExrContent};
 use crate::core::bins::Bins;
 use crate::core::bispectral::BispectralImage;
 use crate::core::image::{Quantity, SpectralImage};
 
-/// The channels of one candidate layer.
+/// The channels of one candidate layer: where each is and what it holds.
 #[derive(Debug, Default)]
 pub(super) struct LayerChannels {
-    pub(super) bands: Vec<Band>,
+    pub(super) bands: Vec<(ChannelRef, SpectralKind)>,
     pub(super) units: Vec<String>,
 }
 
-/// Sorted bands of one kind: (wavelength, band).
-type SortedBands = Vec<(f64, Band)>;
+/// Sorted bands of one kind: (wavelength, channel).
+type SortedBands = Vec<(f64, ChannelRef)>;
 
 /// What to build from the chosen spectral layer.
 pub(super) struct SpectralPlan {
@@ -35,11 +35,12 @@ pub(super) struct SpectralPlan {
     pub(super) kind: LayoutKind,
     pub(super) part: usize,
     pub(super) units: Vec<String>,
-    /// Stokes component → bands sorted by λ (emissive), or the reflective diagonal in slot 0.
+    /// Stokes component → bands sorted by λ (emissive).
     stokes: Vec<(u8, SortedBands)>,
+    /// The reflectance bands, or the bispectral diagonal.
     reflective: SortedBands,
-    /// Off-diagonal bispectral terms: (λi, λo, band).
-    reradiation: Vec<(f64, f64, Band)>,
+    /// Off-diagonal bispectral terms: (λi, λo, channel).
+    reradiation: Vec<(f64, f64, ChannelRef)>,
     /// Floats per pixel the decoded cube needs.
     pub(super) values_per_pixel: usize,
     /// The bins of the `spectoneBins` attribute, which fit every cube's bands.
@@ -53,13 +54,12 @@ fn sort_bands(path: &Path, headers: &[Header], mut bands: SortedBands) -> Result
     bands.sort_by(|a, b| a.0.total_cmp(&b.0));
     for w in bands.windows(2) {
         if (w[1].0 - w[0].0).abs() < SAME_WAVELENGTH_NM {
-            let name = |b: &Band| headers[b.part].channels.list[b.channel].name.to_string();
             return Err(ExrError::Layout {
                 path: path.to_path_buf(),
                 message: format!(
                     "channels `{}` and `{}` have the same wavelength {} nm",
-                    name(&w[0].1),
-                    name(&w[1].1),
+                    w[0].1.name(headers),
+                    w[1].1.name(headers),
                     w[0].0
                 ),
             });
@@ -68,78 +68,72 @@ fn sort_bands(path: &Path, headers: &[Header], mut bands: SortedBands) -> Result
     Ok(bands)
 }
 
+/// A layer's bands split by what they hold, each group sorted by wavelength.
+struct BandsByKind {
+    stokes: Vec<(u8, SortedBands)>,
+    reflective: SortedBands,
+    reradiation: Vec<(f64, f64, ChannelRef)>,
+}
+
+fn split_by_kind(path: &Path, headers: &[Header], bands: &[(ChannelRef, SpectralKind)]) -> Result<BandsByKind, ExrError> {
+    let mut stokes: BTreeMap<u8, SortedBands> = BTreeMap::new();
+    let mut reflective = Vec::new();
+    let mut reradiation = Vec::new();
+    for &(at, kind) in bands {
+        match kind {
+            SpectralKind::Stokes { component, lambda } => stokes.entry(component).or_default().push((lambda, at)),
+            SpectralKind::Reflective { lambda } => reflective.push((lambda, at)),
+            SpectralKind::Bispectral { lambda_in, lambda_out } if (lambda_in - lambda_out).abs() < SAME_WAVELENGTH_NM => {
+                reflective.push((lambda_in, at));
+            }
+            SpectralKind::Bispectral { lambda_in, lambda_out } => reradiation.push((lambda_in, lambda_out, at)),
+        }
+    }
+    let stokes = stokes
+        .into_iter()
+        .map(|(component, bands)| Ok((component, sort_bands(path, headers, bands)?)))
+        .collect::<Result<Vec<_>, ExrError>>()?;
+    Ok(BandsByKind { stokes, reflective: sort_bands(path, headers, reflective)?, reradiation })
+}
+
 pub(super) fn plan_spectral(
     path: &Path,
     headers: &[Header],
     layer: String,
     chans: LayerChannels,
 ) -> Result<SpectralPlan, ExrError> {
-    let mut stokes: BTreeMap<u8, SortedBands> = BTreeMap::new();
-    let mut reflective = Vec::new();
-    let mut reradiation = Vec::new();
-    for band in &chans.bands {
-        match band.kind {
-            SpectralKind::Stokes { component, lambda } => stokes.entry(component).or_default().push((lambda, *band)),
-            SpectralKind::Reflective { lambda } => reflective.push((lambda, *band)),
-            SpectralKind::Bispectral { lambda_in, lambda_out } => {
-                if (lambda_in - lambda_out).abs() < SAME_WAVELENGTH_NM {
-                    reflective.push((lambda_in, *band));
-                } else {
-                    reradiation.push((lambda_in, lambda_out, *band));
-                }
-            }
-        }
-    }
-    let part = chans.bands.first().map_or(0, |b| b.part);
-    let mut stokes_sorted = Vec::new();
-    for (component, bands) in stokes {
-        stokes_sorted.push((component, sort_bands(path, headers, bands)?));
-    }
-    let reflective = sort_bands(path, headers, reflective)?;
-    let kind = if !stokes_sorted.is_empty() {
-        if !stokes_sorted.iter().any(|(c, _)| *c == 0) {
+    let part = chans.bands.first().map_or(0, |(at, _)| at.part);
+    let BandsByKind { stokes, reflective, reradiation } = split_by_kind(path, headers, &chans.bands)?;
+    let kind = if !stokes.is_empty() {
+        if !stokes.iter().any(|(c, _)| *c == 0) {
             return Err(ExrError::Layout {
                 path: path.to_path_buf(),
                 message: "Stokes components S1–S3 without S0 (the intensity) cannot be shown".into(),
             });
         }
-        LayoutKind::Emissive { polarised: stokes_sorted.len() > 1 }
+        LayoutKind::Emissive { polarised: stokes.len() > 1 }
     } else if !reradiation.is_empty() {
         LayoutKind::Bispectral
     } else {
         LayoutKind::Reflective
     };
     let values_per_pixel = match kind {
-        LayoutKind::Emissive { .. } => stokes_sorted.iter().map(|(_, b)| b.len()).sum(),
+        LayoutKind::Emissive { .. } => stokes.iter().map(|(_, b)| b.len()).sum(),
         _ => reflective.len() + reradiation.len(),
     };
-    let declared_bins = match header_attribute(&headers[part], BINS_ATTRIBUTE) {
-        None => None,
-        Some(value) => {
-            let bins = parse_declared_bins(path, value)?;
-            match kind {
-                LayoutKind::Emissive { .. } => {
-                    for (_, bands) in &stokes_sorted {
-                        check_declared_bins(path, headers, &bins, bands)?;
-                    }
-                }
-                LayoutKind::Reflective => check_declared_bins(path, headers, &bins, &reflective)?,
-                _ => check_declared_bins(path, headers, &bins, &bispectral_wavelengths(&reflective, &reradiation))?,
-            }
-            Some(bins)
-        }
-    };
-    Ok(SpectralPlan {
+    let mut plan = SpectralPlan {
         layer,
         kind,
         part,
         units: chans.units,
-        stokes: stokes_sorted,
+        stokes,
         reflective,
         reradiation,
         values_per_pixel,
-        declared_bins,
-    })
+        declared_bins: None,
+    };
+    plan.declared_bins = plan.declared_bins(path, headers)?;
+    Ok(plan)
 }
 
 /// The bins of a `spectoneBins` attribute (see `bins_attribute`).
@@ -149,6 +143,32 @@ fn parse_declared_bins(path: &Path, value: &AttributeValue) -> Result<Bins, ExrE
         return Err(layout(format!("attribute `{BINS_ATTRIBUTE}` must be text such as `400-410;500-520`")));
     };
     parse_bins_text(&text.to_string()).map_err(|e| layout(format!("attribute `{BINS_ATTRIBUTE}`: {e}")))
+}
+
+impl SpectralPlan {
+    /// The part's `spectoneBins` attribute, checked against every cube's bands before any pixel
+    /// is decoded.
+    fn declared_bins(&self, path: &Path, headers: &[Header]) -> Result<Option<Bins>, ExrError> {
+        let Some(value) = header_attribute(&headers[self.part], BINS_ATTRIBUTE) else {
+            return Ok(None);
+        };
+        let bins = parse_declared_bins(path, value)?;
+        match self.kind {
+            LayoutKind::Emissive { .. } => {
+                for (_, bands) in &self.stokes {
+                    check_declared_bins(path, headers, &bins, bands)?;
+                }
+            }
+            LayoutKind::Reflective => check_declared_bins(path, headers, &bins, &self.reflective)?,
+            _ => check_declared_bins(
+                path,
+                headers,
+                &bins,
+                &bispectral_wavelengths(&self.reflective, &self.reradiation),
+            )?,
+        }
+        Ok(Some(bins))
+    }
 }
 
 /// Declared bins stand for `bands` when there is one bin per band and each bin is centred on
@@ -164,7 +184,7 @@ fn check_declared_bins(path: &Path, headers: &[Header], bins: &Bins, bands: &Sor
     }
     for (bin, (lambda, band)) in bins.as_slice().iter().zip(bands) {
         if (bin.centre() - lambda).abs() >= SAME_WAVELENGTH_NM {
-            let name = headers[band.part].channels.list[band.channel].name.to_string();
+            let name = band.name(headers);
             let (lo, hi, centre) = (bin.lo, bin.hi, bin.centre());
             let mismatch =
                 format!("bin [{lo}, {hi}] nm is centred on {centre} nm, but channel `{name}` is at {lambda} nm");
@@ -176,7 +196,7 @@ fn check_declared_bins(path: &Path, headers: &[Header], bins: &Bins, bands: &Sor
 
 /// Every wavelength a bispectral layer names (diagonal, λi or λo), sorted, each with the first
 /// channel naming it: the bands of the diagonal cube.
-fn bispectral_wavelengths(reflective: &SortedBands, reradiation: &[(f64, f64, Band)]) -> SortedBands {
+fn bispectral_wavelengths(reflective: &SortedBands, reradiation: &[(f64, f64, ChannelRef)]) -> SortedBands {
     let mut lambdas = reflective.clone();
     for (li, lo, band) in reradiation {
         lambdas.extend([(*li, *band), (*lo, *band)]);

@@ -9,7 +9,7 @@ use crate::core::bispectral::integrate_bispectral;
 use crate::core::cmf::Observer;
 use crate::core::display::DisplaySettings;
 use crate::core::exposure::Exposure;
-use crate::core::illuminant::Illuminant;
+use crate::core::illuminant::{Illuminant, IlluminantError};
 use crate::core::image::{Quantity, SpectralImage, XyzImage};
 use crate::core::method::IntegrationMethod;
 use crate::core::source::Source;
@@ -41,7 +41,7 @@ pub enum XyzError {
     },
     /// The illuminant's spectrum could not be loaded (the message names the file).
     #[error("{0}")]
-    Illuminant(String),
+    Illuminant(IlluminantError),
 }
 
 /// Choices that change XYZ (so invalidate the cache).
