@@ -557,6 +557,21 @@ fn oversized_files_are_refused_before_decoding() {
     assert!(e
         .to_string()
         .ends_with("cornell_box_31.exr: the image would need 15.5 MiB of memory, more than the limit of 976.6 KiB"));
+    // The core states the figures; the command line adds the flag that changes the limit.
+    let path = sample("cornell_box_31.exr");
+    let out = assert_cmd::Command::cargo_bin("spectone")
+        .unwrap()
+        .args(["info", path.to_str().unwrap(), "--max-memory", "1000000"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.trim_end().ends_with(
+            "the image would need 15.5 MiB of memory, more than the limit of 976.6 KiB (raise it with --max-memory)"
+        ),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -230,7 +230,7 @@ fn check(case: &Case) -> Result<(), TestCaseError> {
             prop_assert!(message.starts_with(&file), "the error does not name the file: {message}");
             if let Some(rest) = message.split("attribute `").nth(1) {
                 let named = rest.split('`').next().unwrap_or("");
-                prop_assert!(attributes_set(case).contains(&named), "names `{named}`, which the case did not set: {message}");
+                prop_assert!(attributes_set(case).iter().any(|n| *n == named), "names `{named}`, which the case did not set: {message}");
             }
         }
     }

@@ -14,6 +14,7 @@ type Hint = (&'static str, &'static str);
 
 const FORCE: Hint = ("--force", "use --force to overwrite");
 const MAX_MEMORY: Hint = ("--max-memory", "raise it with --max-memory");
+const LAYER: Hint = ("--layer", "with --layer NAME");
 const WAVELENGTHS: Hint = ("--wavelengths", "--wavelengths 400:700:10 or a list");
 
 /// The error with its whole cause chain, and the flag hint in brackets when one applies (and the
@@ -60,7 +61,11 @@ fn source_hint(e: &SourceError) -> Option<Hint> {
 }
 
 fn exr_hint(e: &ExrError) -> Option<Hint> {
-    matches!(e, ExrError::TooLarge { .. }).then_some(MAX_MEMORY)
+    match e {
+        ExrError::TooLarge { .. } => Some(MAX_MEMORY),
+        ExrError::SeveralLayers { .. } => Some(LAYER),
+        _ => None,
+    }
 }
 
 fn npy_hint(e: &NpyError) -> Option<Hint> {

@@ -41,6 +41,9 @@ pub enum ExrError {
     /// A header attribute the reader interprets has an unusable type or value.
     #[error("{path}: attribute `{name}`: {problem}")]
     Attribute { path: PathBuf, name: &'static str, problem: String },
+    /// Several spectral layers and no choice among them.
+    #[error("{path}: several spectral layers: {layers}; choose one by name")]
+    SeveralLayers { path: PathBuf, layers: String },
     /// The spectral layout is readable but cannot be turned into an image.
     #[error("{path}: {message}")]
     Layout { path: PathBuf, message: String },

@@ -202,10 +202,9 @@ fn choose_layer(
                 })?;
             Ok(layers.remove_entry(key))
         }
-        None if layers.len() > 1 => Err(ExrError::Layout {
-            path: path.to_path_buf(),
-            message: format!("several spectral layers: {}; choose one by name", list_layers(layer_ids)),
-        }),
+        None if layers.len() > 1 => {
+            Err(ExrError::SeveralLayers { path: path.to_path_buf(), layers: list_layers(layer_ids) })
+        }
         None => Ok(layers.pop_first()),
     }
 }
