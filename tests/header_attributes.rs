@@ -175,8 +175,14 @@ fn write(case: &Case, path: &Path) -> Option<()> {
     let names: &[&str] = if case.rgb { &["B", "G", "R"] } else { &["S0.500nm", "S0.600nm"] };
     let channels: SmallVec<[AnyChannel<FlatSamples>; 4]> =
         names.iter().map(|n| AnyChannel::new(Text::from(*n), FlatSamples::F32(vec![0.5; pixels]))).collect();
-    let mut layer_attributes = LayerAttributes { layer_position: Vec2(case.data_position.0, case.data_position.1), ..Default::default() };
-    for (name, value) in [("EV", &case.ev), ("emissiveUnits", &case.units), ("spectralLayoutVersion", &case.version), ("spectoneBins", &case.bins)] {
+    let mut layer_attributes =
+        LayerAttributes { layer_position: Vec2(case.data_position.0, case.data_position.1), ..Default::default() };
+    for (name, value) in [
+        ("EV", &case.ev),
+        ("emissiveUnits", &case.units),
+        ("spectralLayoutVersion", &case.version),
+        ("spectoneBins", &case.bins),
+    ] {
         if let Some(value) = value {
             layer_attributes.other.insert(Text::from(name), value.clone());
         }
@@ -221,7 +227,10 @@ fn check(case: &Case) -> Result<(), TestCaseError> {
         return Ok(());
     }
     let file = path.display().to_string();
-    let options = OpenOptions { exr: spectone::core::exr::ReadOptions { max_memory: 64 << 20, ..Default::default() }, ..Default::default() };
+    let options = OpenOptions {
+        exr: spectone::core::exr::ReadOptions { max_memory: 64 << 20, ..Default::default() },
+        ..Default::default()
+    };
     match Opened::open(&path, &options, &mut |_| std::ops::ControlFlow::Continue(())) {
         Ok(_) => {}
         Err(e) => {
@@ -230,7 +239,10 @@ fn check(case: &Case) -> Result<(), TestCaseError> {
             prop_assert!(message.starts_with(&file), "the error does not name the file: {message}");
             if let Some(rest) = message.split("attribute `").nth(1) {
                 let named = rest.split('`').next().unwrap_or("");
-                prop_assert!(attributes_set(case).iter().any(|n| *n == named), "names `{named}`, which the case did not set: {message}");
+                prop_assert!(
+                    attributes_set(case).contains(&named),
+                    "names `{named}`, which the case did not set: {message}"
+                );
             }
         }
     }
@@ -247,16 +259,25 @@ fn cases() -> u32 {
     std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(48)
 }
 
-proptest! {
-    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
-
-    #[test]
-    fn hostile_header_attributes_never_panic(case in hostile_case()) {
-        check(&case)?;
+/// Runs `strategy`'s cases through [`check`] on a thread with a 64 MiB stack: the nested
+/// strategies of a debug build need more than a test thread's 2 MiB.
+fn run_cases<S: Strategy<Value = Case> + Send + 'static>(strategy: S) {
+    let config = ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() };
+    let runner = std::thread::Builder::new()
+        .stack_size(64 << 20)
+        .spawn(move || proptest::test_runner::TestRunner::new(config).run(&strategy, |case| check(&case)));
+    let outcome = runner.expect("a test thread starts").join().expect("the runner reports failures, never panics");
+    if let Err(failure) = outcome {
+        panic!("{failure}");
     }
+}
 
-    #[test]
-    fn well_formed_header_attributes_open(case in good_case()) {
-        check(&case)?;
-    }
+#[test]
+fn hostile_header_attributes_never_panic() {
+    run_cases(hostile_case());
+}
+
+#[test]
+fn well_formed_header_attributes_open() {
+    run_cases(good_case());
 }

@@ -111,7 +111,7 @@ pub fn parse_wavelength_list(text: &str) -> Result<Vec<f64>, String> {
         .collect();
     if let [range] = tokens[..] {
         if range.contains(':') {
-            return super::npy::parse_wavelengths(range);
+            return super::npy::parse_wavelengths(range).map_err(|e| e.to_string());
         }
     }
     if tokens.is_empty() {

@@ -163,10 +163,7 @@ mod tests {
         let two = "nm,x,y\n400,1,2\n401,1,2\n";
         assert_eq!(Cmf::from_csv("t", two).unwrap_err(), CmfError::Columns { name: "t".into(), found: 2 });
         let gap = "nm,x,y,z\n400,1,2,3\n402,1,2,3\n";
-        assert_eq!(
-            Cmf::from_csv("t", gap).unwrap_err().to_string(),
-            "t: not a 1 nm grid at 400 → 402 nm"
-        );
+        assert_eq!(Cmf::from_csv("t", gap).unwrap_err().to_string(), "t: not a 1 nm grid at 400 → 402 nm");
         assert!(matches!(Cmf::from_csv("t", ""), Err(CmfError::Table(_))));
     }
 }

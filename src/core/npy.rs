@@ -123,7 +123,11 @@ pub fn read_npy_cube(path: &Path, wavelengths: &[f64], max_memory: u64) -> Resul
 /// Example: `400:700:100` → [400, 500, 600, 700]; `450,550.5` → [450, 550.5].
 pub fn parse_wavelengths(s: &str) -> Result<Vec<f64>, WavelengthsError> {
     let number = |t: &str| -> Result<f64, WavelengthsError> {
-        t.trim().parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| WavelengthsError::NotANumber(t.to_string()))
+        t.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| WavelengthsError::NotANumber(t.to_string()))
     };
     let parts: Vec<&str> = s.split(':').collect();
     match parts[..] {

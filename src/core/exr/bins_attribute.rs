@@ -12,7 +12,7 @@ use thiserror::Error;
 use crate::core::bins::{Bin, BinError, Bins};
 
 /// Why a `spectoneBins` text declares no bins.
-#[derive(Debug, Error, Clone, PartialEq)]
+#[derive(Debug, Error, PartialEq)]
 pub(super) enum BinsTextError {
     /// An item is not `lo-hi` with two numbers.
     #[error("`{0}` is not a bin `lo-hi` in nm")]

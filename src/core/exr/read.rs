@@ -136,7 +136,8 @@ fn display_window(path: &Path, headers: &[Header]) -> Result<Window, ExrError> {
         message: "the file declares no parts".to_string(),
     })?;
     let display = first.shared_attributes.display_window;
-    let window = Window { min: (display.position.x(), display.position.y()), size: (display.size.x(), display.size.y()) };
+    let window =
+        Window { min: (display.position.x(), display.position.y()), size: (display.size.x(), display.size.y()) };
     if window.size.0 == 0 || window.size.1 == 0 {
         return Err(ExrError::Invalid { path: path.to_path_buf(), message: "the display window has no pixels".into() });
     }

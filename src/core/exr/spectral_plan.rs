@@ -75,7 +75,11 @@ struct BandsByKind {
     reradiation: Vec<(f64, f64, ChannelRef)>,
 }
 
-fn split_by_kind(path: &Path, headers: &[Header], bands: &[(ChannelRef, SpectralKind)]) -> Result<BandsByKind, ExrError> {
+fn split_by_kind(
+    path: &Path,
+    headers: &[Header],
+    bands: &[(ChannelRef, SpectralKind)],
+) -> Result<BandsByKind, ExrError> {
     let mut stokes: BTreeMap<u8, SortedBands> = BTreeMap::new();
     let mut reflective = Vec::new();
     let mut reradiation = Vec::new();
@@ -83,7 +87,9 @@ fn split_by_kind(path: &Path, headers: &[Header], bands: &[(ChannelRef, Spectral
         match kind {
             SpectralKind::Stokes { component, lambda } => stokes.entry(component).or_default().push((lambda, at)),
             SpectralKind::Reflective { lambda } => reflective.push((lambda, at)),
-            SpectralKind::Bispectral { lambda_in, lambda_out } if (lambda_in - lambda_out).abs() < SAME_WAVELENGTH_NM => {
+            SpectralKind::Bispectral { lambda_in, lambda_out }
+                if (lambda_in - lambda_out).abs() < SAME_WAVELENGTH_NM =>
+            {
                 reflective.push((lambda_in, at));
             }
             SpectralKind::Bispectral { lambda_in, lambda_out } => reradiation.push((lambda_in, lambda_out, at)),
@@ -160,12 +166,9 @@ impl SpectralPlan {
                 }
             }
             LayoutKind::Reflective => check_declared_bins(path, headers, &bins, &self.reflective)?,
-            _ => check_declared_bins(
-                path,
-                headers,
-                &bins,
-                &bispectral_wavelengths(&self.reflective, &self.reradiation),
-            )?,
+            _ => {
+                check_declared_bins(path, headers, &bins, &bispectral_wavelengths(&self.reflective, &self.reradiation))?
+            }
         }
         Ok(Some(bins))
     }
