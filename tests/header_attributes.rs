@@ -263,9 +263,9 @@ fn cases() -> u32 {
 /// strategies of a debug build need more than a test thread's 2 MiB.
 fn run_cases<S: Strategy<Value = Case> + Send + 'static>(strategy: S) {
     let config = ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() };
-    let runner = std::thread::Builder::new()
-        .stack_size(64 << 20)
-        .spawn(move || proptest::test_runner::TestRunner::new(config).run(&strategy, |case| check(&case)));
+    let runner = std::thread::Builder::new().stack_size(64 << 20).spawn(move || {
+        proptest::test_runner::TestRunner::new(config).run(&strategy, |case| check(&case)).map_err(|e| e.to_string())
+    });
     let outcome = runner.expect("a test thread starts").join().expect("the runner reports failures, never panics");
     if let Err(failure) = outcome {
         panic!("{failure}");
