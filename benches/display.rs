@@ -2,20 +2,25 @@
 //!
 //! `stages/*`: the staged [`render`] (tone + matrix + clamp + transfer into an f32 image), RGBA8
 //! packing of that image, and PNG encoding (into memory, default compression). `gamut/*`: the
-//! fused path with each strategy of `GamutStrategy::ALL`. `slider/*`: the whole slider update,
-//! cached XYZ → RGBA8 texture ([`render_rgba8_into`]), linear and sRGB transfer. `memcpy/*`: a
-//! parallel and a single-threaded copy of 8 bytes per pixel — the same 16 bytes of memory traffic
-//! per pixel as the slider update (12 read + 4 written), i.e. the machine's bandwidth limit.
-
+//! exact fused path (`texture::render_rgba8_into`, f64) with each strategy of
+//! `GamutStrategy::ALL`. `slider/<strategy>/*`: a slider move on the seed scene at k = 0.01,
+//! from the per-image cache to the RGBA8 texture ([`SliderImage`], f32; linear transfer, and
+//! clamp with sRGB). `memcpy/*`: parallel and single-threaded copies of 8 and 16 bytes per pixel;
+//! the slider reads 16 (M·XYZ and Y in f32) and writes 4. Any run whose filter names `slider`
+//! also measures `memcpy/16 B/px parallel/3840x2160`, the reference of the 4K floor, so
+//! `cargo bench --bench display -- slider` gives every figure of issue 12 in one run.
 mod common;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
 use spectone::core::cmf::Observer;
+use spectone::core::colorspace::Primaries;
 use spectone::core::display::{render, DisplaySettings, EXPORT_INVALID};
 use spectone::core::gamut::GamutStrategy;
 use spectone::core::image::XyzImage;
 use spectone::core::scene::SeedScene;
+use spectone::core::slider::SliderImage;
 use spectone::core::texture::render_rgba8_into;
 use spectone::core::tonemap::ToneK;
 use spectone::core::transfer::Transfer;
@@ -79,34 +84,67 @@ fn slider(c: &mut Criterion) {
     let mut group = c.benchmark_group("slider");
     for (w, h) in SIZES {
         let image = xyz(w, h);
+        let cache = SliderImage::new(&image, Primaries::Seed);
         let mut texture = vec![0u8; w * h * 4];
         group.throughput(Throughput::Elements((w * h) as u64));
-        for transfer in Transfer::ALL {
-            let s = settings(GamutStrategy::Clamp, transfer);
-            group.bench_function(BenchmarkId::new(format!("clamp+{transfer}"), format!("{w}x{h}")), |b| {
-                b.iter(|| render_rgba8_into(&image, &s, EXPORT_INVALID, &mut texture))
+        let mut cases: Vec<(String, DisplaySettings)> =
+            GamutStrategy::ALL.iter().map(|&g| (g.id().to_string(), settings(g, Transfer::Linear))).collect();
+        cases.push(("clamp+srgb".into(), settings(GamutStrategy::Clamp, Transfer::Srgb)));
+        for (name, s) in cases {
+            // The first frame builds the strategy's cache (compressed colours, OKLab planes, the
+            // oklch table); the slider moves that follow are what is measured.
+            cache.render_rgba8_into(&image, &s, EXPORT_INVALID, &mut texture);
+            group.bench_function(BenchmarkId::new(name, format!("{w}x{h}")), |b| {
+                b.iter(|| cache.render_rgba8_into(&image, &s, EXPORT_INVALID, &mut texture))
             });
         }
     }
     group.finish();
 }
 
+/// A parallel copy of `bytes_per_pixel` bytes per pixel (as many read as written).
+fn parallel_copy(group: &mut BenchmarkGroup<'_, WallTime>, bytes_per_pixel: usize, (w, h): (usize, usize)) {
+    let bytes = w * h * bytes_per_pixel;
+    let src = vec![1u8; bytes];
+    let mut dst = vec![0u8; bytes];
+    group.throughput(Throughput::Elements((w * h) as u64));
+    group.bench_function(BenchmarkId::new(format!("{bytes_per_pixel} B/px parallel"), format!("{w}x{h}")), |b| {
+        b.iter(|| dst.par_chunks_mut(1 << 20).zip(src.par_chunks(1 << 20)).for_each(|(d, s)| d.copy_from_slice(s)))
+    });
+}
+
 fn memcpy(c: &mut Criterion) {
     let mut group = c.benchmark_group("memcpy");
     for (w, h) in SIZES {
+        parallel_copy(&mut group, 8, (w, h));
         let bytes = w * h * 8;
         let src = vec![1u8; bytes];
         let mut dst = vec![0u8; bytes];
-        group.throughput(Throughput::Elements((w * h) as u64));
-        group.bench_function(BenchmarkId::new("8 B/px parallel", format!("{w}x{h}")), |b| {
-            b.iter(|| dst.par_chunks_mut(1 << 20).zip(src.par_chunks(1 << 20)).for_each(|(d, s)| d.copy_from_slice(s)))
-        });
         group.bench_function(BenchmarkId::new("8 B/px single thread", format!("{w}x{h}")), |b| {
             b.iter(|| dst.copy_from_slice(&src))
         });
+        parallel_copy(&mut group, 16, (w, h));
     }
     group.finish();
 }
 
-criterion_group! { name = benches; config = common::config(); targets = stages, gamut, slider, memcpy }
-criterion_main!(benches);
+/// The slider floor is 3× this copy at 4K: 16 B/px, the slider's cached planes (M·XYZ and Y in
+/// f32), measured in every run that measures the slider, whatever the filter.
+fn slider_memory_reference(c: &mut Criterion) {
+    let mut group = c.benchmark_group("memcpy");
+    parallel_copy(&mut group, 16, (3840, 2160));
+    group.finish();
+}
+
+fn main() {
+    let mut criterion = common::config().configure_from_args();
+    for bench in [stages, gamut, slider, memcpy] {
+        bench(&mut criterion);
+    }
+    criterion.final_summary();
+    if std::env::args().skip(1).any(|a| a.contains("slider")) {
+        let mut reference = common::config().configure_from_args().with_filter("^memcpy/16 B/px parallel/3840x2160$");
+        slider_memory_reference(&mut reference);
+        reference.final_summary();
+    }
+}

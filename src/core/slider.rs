@@ -1,0 +1,469 @@
+//! The slider's display path: per-pixel quantities cached once per image and primaries, so a move
+//! of k costs a division, a few multiplies, the gamut step and the encoding per pixel.
+//!
+//! The tone map keeps chromaticity: X₀Y₀Z₀ = s·XYZ with s = k/(1 + k|Y|) (see `tonemap`), so
+//! linear RGB(k) = s·(M·XYZ). [`SliderImage`] keeps M·XYZ and Y as planar f32, and each strategy
+//! uses that the rest of its work is also independent of k:
+//!
+//! * desaturate: the luminance of s·M·XYZ is s·Y; only its ratios to the channels are computed;
+//! * compress (ACES): each distance d = (a − c)/a is unchanged by scaling, so the compressed colour
+//!   C is cached; the display colour is s·C / max(1, s·max C);
+//! * oklch: OKLab(s·XYZ) = ∛s·OKLab(XYZ), so hue and C/L are fixed and only L moves. L₀, C₀ and
+//!   the hue are cached, and the chroma where the CSS Color 4 search stops is read from a table
+//!   per primaries ([`StoppingChroma`]) instead of bisecting.
+//!
+//! Accuracy (tested in `tests/slider.rs`): clamp, desaturate and compress give the codes of the
+//! staged f64 render within 1 on every pixel; oklch is within ΔEOK 0.002 of the CSS bisection. The
+//! staged `render` stays the reference for exports. Frames whose k would overflow f32 or reach the
+//! tone map's cap (`tonemap::TONE_CAP`) go through the exact fused path in `texture` instead.
+
+use std::sync::OnceLock;
+
+use rayon::prelude::*;
+
+use super::colorspace::{mul, Mat3, Primaries, RgbSpace};
+use super::display::{to_u8, DisplaySettings, DisplayStats};
+use super::gamut::{
+    aces_compress_distance, compress_aces, GamutStrategy, ACES_LIMITS, ACES_POWER, ACES_THRESHOLDS, OKLCH_EPSILON,
+    OKLCH_JND,
+};
+use super::gamut_boundary::StoppingChroma;
+use super::image::XyzImage;
+use super::oklab::{OklabSpace, OKLAB_FROM_LMS_PRIME};
+use super::texture::render_rgba8_into;
+use super::transfer::Transfer;
+
+/// Pixels per parallel task: large enough to amortise rayon, small enough to balance two cores.
+const CHUNK: usize = 16_384;
+/// Largest |k|·|value| the f32 path takes: far below f32's 3.4e38 and the tone map's cap.
+const F32_SAFE: f64 = 1e29;
+
+/// The cached per-pixel quantities of one XYZ image for one set of primaries.
+#[derive(Debug)]
+pub struct SliderImage {
+    primaries: Primaries,
+    /// M·XYZ, one plane per channel; 0 for non-finite and negative-luminance pixels.
+    rgb: [Vec<f32>; 3],
+    /// Y, the luminance of M·XYZ; 0 where `rgb` is.
+    y: Vec<f32>,
+    /// Indices of pixels with non-finite XYZ (painted with the caller's marker).
+    nonfinite: Vec<usize>,
+    /// Pixels of negative luminance: black and out of gamut at every k (`gamut::map`'s rule).
+    negative: usize,
+    /// The largest |X|, |Y|, |Z| or |RGB| of a finite pixel, for the f32 range check.
+    largest: f64,
+    compress: OnceLock<[Vec<f32>; 3]>,
+    oklch: OnceLock<OklchPlanes>,
+}
+
+/// What oklch caches per pixel: OKLab of M·XYZ in polar form, hue as a table coordinate.
+#[derive(Debug)]
+struct OklchPlanes {
+    /// L₀ in f64: CSS maps L ≥ 1 to white, a jump, so L near 1 is decided as the f64 render does.
+    l: Vec<f64>,
+    c: Vec<f32>,
+    cos: Vec<f32>,
+    sin: Vec<f32>,
+    hue: Vec<f32>,
+}
+
+impl SliderImage {
+    /// Caches M·XYZ and Y of `xyz` for `primaries` (one pass, f64 arithmetic rounded to f32).
+    pub fn new(xyz: &XyzImage, primaries: Primaries) -> Self {
+        let space = primaries.space();
+        let n = xyz.data().len();
+        let (mut r, mut g, mut b, mut y) = (vec![0f32; n], vec![0f32; n], vec![0f32; n], vec![0f32; n]);
+        let chunks: Vec<(Vec<usize>, usize, f64)> =
+            (r.par_chunks_mut(CHUNK), g.par_chunks_mut(CHUNK), b.par_chunks_mut(CHUNK))
+                .into_par_iter()
+                .zip(y.par_chunks_mut(CHUNK))
+                .zip(xyz.data().par_chunks(CHUNK))
+                .enumerate()
+                .map(|(chunk, (((r, g, b), y), pixels))| {
+                    let (mut nonfinite, mut negative, mut largest) = (Vec::new(), 0, 0f64);
+                    for (i, p) in pixels.iter().enumerate() {
+                        let xyz = p.map(f64::from);
+                        // Finite f32 XYZ times a 3×3 matrix cannot overflow f64.
+                        if xyz.iter().any(|v| !v.is_finite()) {
+                            nonfinite.push(chunk * CHUNK + i);
+                            continue;
+                        }
+                        let rgb = mul(&space.rgb_from_xyz, xyz);
+                        let widest = rgb.iter().fold(0f64, |m, c| m.max(c.abs()));
+                        if space.luminance(rgb) < -1e-12 * widest {
+                            negative += 1;
+                            continue;
+                        }
+                        largest = xyz.iter().fold(largest.max(widest), |m, c| m.max(c.abs()));
+                        (r[i], g[i], b[i], y[i]) = (rgb[0] as f32, rgb[1] as f32, rgb[2] as f32, xyz[1] as f32);
+                    }
+                    (nonfinite, negative, largest)
+                })
+                .collect();
+        let negative = chunks.iter().map(|c| c.1).sum();
+        let largest = chunks.iter().fold(0f64, |m, c| m.max(c.2));
+        let nonfinite = chunks.into_iter().flat_map(|c| c.0).collect();
+        Self {
+            primaries,
+            rgb: [r, g, b],
+            y,
+            nonfinite,
+            negative,
+            largest,
+            compress: OnceLock::new(),
+            oklch: OnceLock::new(),
+        }
+    }
+
+    /// The primaries it was built for.
+    pub fn primaries(&self) -> Primaries {
+        self.primaries
+    }
+
+    /// Renders into `out` (4 bytes per pixel, opaque RGBA8) what
+    /// `render(xyz, settings).0.to_rgba8(invalid)` gives, within 1 code value (oklch: within
+    /// ΔEOK 0.002 of it). `xyz` must be the image this was built from; the statistics count
+    /// pixels, out-of-gamut and non-finite ones (ΔE left empty, as `texture::render_rgba8`).
+    ///
+    /// A k at which f32 could overflow, or other primaries than the cached ones, take the exact
+    /// fused path instead (`texture::render_rgba8_into`).
+    pub fn render_rgba8_into(
+        &self,
+        xyz: &XyzImage,
+        settings: &DisplaySettings,
+        invalid: [u8; 3],
+        out: &mut [u8],
+    ) -> DisplayStats {
+        assert_eq!(out.len(), self.y.len() * 4, "the RGBA8 buffer holds 4 bytes per pixel");
+        let k = settings.exposure_in_k().k.get();
+        if !self.f32_safe(k) || settings.primaries != self.primaries || xyz.data().len() != self.y.len() {
+            return render_rgba8_into(xyz, settings, invalid, out);
+        }
+        let out_of_gamut = match settings.transfer {
+            Transfer::Linear => self.with_gamut(settings.gamut, k, LinearCode, out),
+            Transfer::Srgb => self.with_gamut(settings.gamut, k, SrgbCode(srgb_codes()), out),
+        };
+        for &i in &self.nonfinite {
+            out[4 * i..4 * i + 3].copy_from_slice(&invalid);
+        }
+        let pixels = self.y.len();
+        DisplayStats {
+            pixels,
+            out_of_gamut: out_of_gamut + self.negative,
+            nonfinite: self.nonfinite.len(),
+            ..Default::default()
+        }
+    }
+
+    /// Whether every s·M·XYZ at this k stays far inside f32 and below the tone map's cap.
+    fn f32_safe(&self, k: f64) -> bool {
+        (1e-30..=1e30).contains(&k) && self.largest <= F32_SAFE && k * self.largest <= F32_SAFE
+    }
+
+    /// The per-pixel loop for `strategy`, with its cached planes.
+    fn with_gamut(&self, strategy: GamutStrategy, k64: f64, encode: impl Encode, out: &mut [u8]) -> usize {
+        let [r, g, b] = &self.rgb;
+        let k = k64 as f32;
+        match strategy {
+            GamutStrategy::Clamp => self.fill([r, g, b], k, Clamp, encode, out),
+            GamutStrategy::Desaturate => self.fill([r, g, b], k, Desaturate, encode, out),
+            GamutStrategy::Compress => {
+                let [r, g, b] = self.compress.get_or_init(|| compressed_planes(&self.rgb));
+                self.fill([r, g, b], k, Compress::new(), encode, out)
+            }
+            GamutStrategy::Oklch => {
+                let planes = self.oklch.get_or_init(|| oklch_planes(&self.rgb, &self.primaries.space()));
+                let mapper = Oklch::new(planes, &self.y, k64, self.primaries);
+                self.fill([r, g, b], k, mapper, encode, out)
+            }
+        }
+    }
+
+    /// Splits the image into chunks over the cores; returns the out-of-gamut count.
+    fn fill<G: Gamut, E: Encode>(&self, planes: [&Vec<f32>; 3], k: f32, gamut: G, encode: E, out: &mut [u8]) -> usize {
+        out.par_chunks_mut(CHUNK * 4)
+            .enumerate()
+            .map(|(chunk, out)| {
+                let start = chunk * CHUNK;
+                let range = start..start + out.len() / 4;
+                let (r, g, b) = (&planes[0][range.clone()], &planes[1][range.clone()], &planes[2][range.clone()]);
+                let y = &self.y[range];
+                let mut outside = 0;
+                for (i, o) in out.chunks_exact_mut(4).enumerate() {
+                    let s = k / (1.0 + k * y[i].abs());
+                    let (mapped, out_of_gamut) = gamut.map(start + i, [s * r[i], s * g[i], s * b[i]], s, s * y[i]);
+                    outside += usize::from(out_of_gamut);
+                    o.copy_from_slice(&[encode.code(mapped[0]), encode.code(mapped[1]), encode.code(mapped[2]), 255]);
+                }
+                outside
+            })
+            .sum()
+    }
+}
+
+/// One gamut strategy on the cached planes scaled by s: the mapped colour (any range; the
+/// encoding clips) and whether the unmapped colour was out of gamut.
+trait Gamut: Sync {
+    fn map(&self, i: usize, rgb: [f32; 3], s: f32, y0: f32) -> ([f32; 3], bool);
+}
+
+#[inline(always)]
+fn outside(rgb: [f32; 3]) -> bool {
+    rgb.iter().any(|&c| !(0.0..=1.0).contains(&c))
+}
+
+struct Clamp;
+
+impl Gamut for Clamp {
+    #[inline(always)]
+    fn map(&self, _: usize, rgb: [f32; 3], _: f32, _: f32) -> ([f32; 3], bool) {
+        (rgb, outside(rgb))
+    }
+}
+
+/// `gamut::desaturate` with the luminance y₀ = s·Y, branch-free so the loop vectorises.
+struct Desaturate;
+
+impl Gamut for Desaturate {
+    #[inline(always)]
+    fn map(&self, _: usize, rgb: [f32; 3], _: f32, y: f32) -> ([f32; 3], bool) {
+        let mut t: f32 = 1.0;
+        for c in rgb {
+            let below = if c < 0.0 { y / (y - c) } else { 1.0 };
+            let above = if c > 1.0 { (1.0 - y) / (c - y) } else { 1.0 };
+            t = t.min(below).min(above);
+        }
+        let mapped = rgb.map(|c| {
+            if y >= 1.0 {
+                1.0
+            } else if y <= 0.0 {
+                0.0
+            } else {
+                y + t * (c - y)
+            }
+        });
+        let out = outside(rgb);
+        (if out { mapped } else { rgb }, out)
+    }
+}
+
+/// ACES compression on the cached compressed colour C: s·C / max(1, s·max C). The original was
+/// out of gamut when its largest channel exceeds 1 or a channel was negative, i.e. its distance
+/// exceeded 1, i.e. the compressed distance exceeds the compression of 1 (the curve increases).
+struct Compress {
+    /// 1 − compress(1) per channel: C_c/a below this means the original channel was negative.
+    negative_below: [f32; 3],
+}
+
+impl Compress {
+    fn new() -> Self {
+        let one = |ch: usize| 1.0 - aces_compress_distance(1.0, ACES_LIMITS[ch], ACES_THRESHOLDS[ch], ACES_POWER);
+        Self { negative_below: [one(0) as f32, one(1) as f32, one(2) as f32] }
+    }
+}
+
+impl Gamut for Compress {
+    #[inline(always)]
+    fn map(&self, _: usize, c: [f32; 3], _: f32, _: f32) -> ([f32; 3], bool) {
+        let a = c[0].max(c[1]).max(c[2]);
+        let negative = (0..3).any(|ch| c[ch] < self.negative_below[ch] * a);
+        let scale = if a > 1.0 { 1.0 / a } else { 1.0 };
+        (c.map(|v| v * scale), a > 1.0 || negative)
+    }
+}
+
+/// The compressed colour of every cached pixel (ACES is scale-invariant; see [`Compress`]).
+fn compressed_planes(rgb: &[Vec<f32>; 3]) -> [Vec<f32>; 3] {
+    let compressed: Vec<[f32; 3]> = (0..rgb[0].len())
+        .into_par_iter()
+        .map(|i| {
+            let c = [rgb[0][i], rgb[1][i], rgb[2][i]].map(f64::from);
+            let a = c[0].max(c[1]).max(c[2]);
+            // compress_aces divides by a when a > 1; undo it, so C keeps the scale of M·XYZ.
+            let out = compress_aces(c).map(|v| if a > 1.0 { v * a } else { v });
+            out.map(|v| v as f32)
+        })
+        .collect();
+    [0, 1, 2].map(|ch| compressed.iter().map(|p| p[ch]).collect())
+}
+
+/// CSS Color 4 oklch through the stopping-chroma table; see [`StoppingChroma`].
+struct Oklch<'a> {
+    planes: &'a OklchPlanes,
+    /// Y of every pixel and k, to recompute L in f64 where it is within rounding of 1.
+    y: &'a [f32],
+    k: f64,
+    table: &'static StoppingChroma,
+    lms_prime_from_oklab: [[f32; 3]; 3],
+    rgb_from_lms: [[f32; 3]; 3],
+    lms_from_rgb: [[f32; 3]; 3],
+    oklab_from_lms_prime: [[f32; 3]; 3],
+}
+
+impl<'a> Oklch<'a> {
+    fn new(planes: &'a OklchPlanes, y: &'a [f32], k: f64, primaries: Primaries) -> Self {
+        let oklab = OklabSpace::new(&primaries.space());
+        let f32s = |m: Mat3| m.map(|row| row.map(|v| v as f32));
+        Self {
+            planes,
+            y,
+            k,
+            table: stopping_chroma(primaries),
+            lms_prime_from_oklab: f32s(oklab.lms_prime_from_oklab),
+            rgb_from_lms: f32s(oklab.rgb_from_lms),
+            lms_from_rgb: f32s(oklab.lms_from_rgb),
+            oklab_from_lms_prime: f32s(OKLAB_FROM_LMS_PRIME),
+        }
+    }
+
+    /// L of pixel `i` in f64: ∛s·L₀ with s = k/(1 + k|Y|), as the tone map computes it.
+    fn lightness_f64(&self, i: usize) -> f64 {
+        let y = f64::from(self.y[i]).abs();
+        (self.k / (1.0 + self.k * y)).cbrt() * self.planes.l[i]
+    }
+
+    /// Linear RGB of OKLab (L, c·cos h, c·sin h).
+    #[inline(always)]
+    fn rgb_at(&self, l: f32, c: f32, cos: f32, sin: f32) -> [f32; 3] {
+        let lms = mul_f32(&self.lms_prime_from_oklab, [l, c * cos, c * sin]).map(|v| v * v * v);
+        mul_f32(&self.rgb_from_lms, lms)
+    }
+
+    /// Whether the clip of (L, c, h) is within the JND of it (`gamut::oklch_css`'s test).
+    fn clip_within_jnd(&self, l: f32, c: f32, cos: f32, sin: f32) -> bool {
+        let clipped = self.rgb_at(l, c, cos, sin).map(|v| v.clamp(0.0, 1.0));
+        let lab = mul_f32(&self.oklab_from_lms_prime, mul_f32(&self.lms_from_rgb, clipped).map(f32::cbrt));
+        let (dl, da, db) = (lab[0] - l, lab[1] - c * cos, lab[2] - c * sin);
+        dl * dl + da * da + db * db < (OKLCH_JND * OKLCH_JND) as f32
+    }
+
+    /// The stopping chroma at (L, h): the table's, searched again (bisection down to the
+    /// reference's ε) in the cells where the table is uncertain.
+    #[inline(always)]
+    fn stopping(&self, l: f32, i: usize) -> f32 {
+        let p = self.planes;
+        let table = self.table.at(l, p.hue[i]);
+        if table.uncertainty == 0.0 {
+            return table.chroma;
+        }
+        let (mut lo, mut hi) = ((table.chroma - table.uncertainty).max(0.0), table.chroma + table.uncertainty);
+        while hi - lo > OKLCH_EPSILON as f32 {
+            let mid = 0.5 * (lo + hi);
+            if self.clip_within_jnd(l, mid, p.cos[i], p.sin[i]) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+}
+
+impl Gamut for Oklch<'_> {
+    #[inline(always)]
+    fn map(&self, i: usize, rgb: [f32; 3], s: f32, _: f32) -> ([f32; 3], bool) {
+        if !outside(rgb) {
+            return (rgb, false);
+        }
+        let p = self.planes;
+        let u = s.cbrt();
+        let l = u * p.l[i] as f32;
+        if l >= 1.0 - 1e-5 && self.lightness_f64(i) >= 1.0 {
+            return ([1.0; 3], true);
+        }
+        let l = l.min(1.0 - f32::EPSILON);
+        if l <= 0.0 {
+            return ([0.0; 3], true);
+        }
+        let stop = self.stopping(l, i);
+        if u * p.c[i] <= stop {
+            return (rgb, true);
+        }
+        (self.rgb_at(l, stop, p.cos[i], p.sin[i]), true)
+    }
+}
+
+#[inline(always)]
+fn mul_f32(m: &[[f32; 3]; 3], v: [f32; 3]) -> [f32; 3] {
+    m.map(|row| row[0] * v[0] + row[1] * v[1] + row[2] * v[2])
+}
+
+/// OKLab of every cached M·XYZ (f64, rounded to f32), in polar form.
+fn oklch_planes(rgb: &[Vec<f32>; 3], space: &RgbSpace) -> OklchPlanes {
+    let oklab = OklabSpace::new(space);
+    let lch: Vec<(f64, [f32; 4])> = (0..rgb[0].len())
+        .into_par_iter()
+        .map(|i| {
+            let lab = oklab.oklab_from_rgb([rgb[0][i], rgb[1][i], rgb[2][i]].map(f64::from));
+            let c = lab.a.hypot(lab.b);
+            let (cos, sin) = if c > 0.0 { (lab.a / c, lab.b / c) } else { (1.0, 0.0) };
+            (lab.l, [c as f32, cos as f32, sin as f32, StoppingChroma::hue_coordinate(lab.a, lab.b)])
+        })
+        .collect();
+    let plane = |j: usize| lch.iter().map(|p| p.1[j]).collect();
+    OklchPlanes { l: lch.iter().map(|p| p.0).collect(), c: plane(0), cos: plane(1), sin: plane(2), hue: plane(3) }
+}
+
+/// The stopping-chroma table of `primaries`, built on first use.
+fn stopping_chroma(primaries: Primaries) -> &'static StoppingChroma {
+    static SEED: OnceLock<StoppingChroma> = OnceLock::new();
+    static SRGB: OnceLock<StoppingChroma> = OnceLock::new();
+    let cell = match primaries {
+        Primaries::Seed => &SEED,
+        Primaries::Srgb => &SRGB,
+    };
+    cell.get_or_init(|| StoppingChroma::new(&primaries.space()))
+}
+
+/// Linear [0, 1] (clipped here) → 8-bit code.
+trait Encode: Copy + Sync {
+    fn code(self, v: f32) -> u8;
+}
+
+/// round(v·255), as `display::to_u8`.
+#[derive(Clone, Copy)]
+struct LinearCode;
+
+impl Encode for LinearCode {
+    #[inline(always)]
+    fn code(self, v: f32) -> u8 {
+        (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+    }
+}
+
+/// The sRGB code from a table indexed by the top bits of the f32 (exponent and 7 mantissa bits):
+/// within one bucket v varies by 2⁻⁷ of itself, which moves the sRGB code by at most 0.42, so the
+/// code of the bucket's middle is within 1 of the exact one. Below 2⁻¹⁴ every code is 0.
+#[derive(Clone, Copy)]
+struct SrgbCode(&'static [u8; SRGB_BUCKETS]);
+
+/// f32 bits of 2⁻¹⁴ and of 1.0, shifted right by 16.
+const SRGB_FIRST: u32 = 0x3880;
+const SRGB_LAST: u32 = 0x3f80;
+const SRGB_BUCKETS: usize = (SRGB_LAST - SRGB_FIRST + 1) as usize;
+
+impl Encode for SrgbCode {
+    #[inline(always)]
+    fn code(self, v: f32) -> u8 {
+        let bits = v.clamp(0.0, 1.0).to_bits() >> 16;
+        let i = bits.saturating_sub(SRGB_FIRST) as usize;
+        self.0[i.min(SRGB_BUCKETS - 1)]
+    }
+}
+
+/// The sRGB code table, built on first use.
+fn srgb_codes() -> &'static [u8; SRGB_BUCKETS] {
+    static CODES: OnceLock<[u8; SRGB_BUCKETS]> = OnceLock::new();
+    CODES.get_or_init(|| {
+        let mut t = [0u8; SRGB_BUCKETS];
+        for (i, code) in t.iter_mut().enumerate() {
+            let bits = (SRGB_FIRST + i as u32) << 16;
+            let middle = if i == SRGB_BUCKETS - 1 { 1.0 } else { f32::from_bits(bits | 0x8000) };
+            *code = to_u8(Transfer::Srgb.encode(f64::from(middle)) as f32);
+        }
+        t
+    })
+}
+
+#[cfg(test)]
+mod tests;
