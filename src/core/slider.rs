@@ -189,16 +189,54 @@ impl SliderImage {
                 let (r, g, b) = (&planes[0][range.clone()], &planes[1][range.clone()], &planes[2][range.clone()]);
                 let y = &self.y[range];
                 let mut outside = 0;
-                for (i, o) in out.chunks_exact_mut(4).enumerate() {
-                    let s = k / (1.0 + k * y[i].abs());
-                    let (mapped, out_of_gamut) = gamut.map(start + i, [s * r[i], s * g[i], s * b[i]], s, s * y[i]);
-                    outside += usize::from(out_of_gamut);
-                    o.copy_from_slice(&[encode.code(mapped[0]), encode.code(mapped[1]), encode.code(mapped[2]), 255]);
+                for (block, o) in out.chunks_mut(4 * LANES).enumerate() {
+                    let at = block * LANES;
+                    let lanes = [lanes(r, at), lanes(g, at), lanes(b, at), lanes(y, at)];
+                    let (codes, count) = block_codes(&gamut, encode, start + at, k, lanes);
+                    outside += count as usize;
+                    for (o, code) in o.chunks_exact_mut(4).zip(codes) {
+                        o.copy_from_slice(&code.to_le_bytes());
+                    }
                 }
                 outside
             })
             .sum()
     }
+}
+
+/// Pixels per block of the inner loop: straight-line code over fixed-size arrays, which the
+/// compiler turns into SIMD (SSE2: two 4-lane registers per plane).
+const LANES: usize = 8;
+
+/// `plane[at..at + LANES]`, padded with 0 (an in-gamut black) past the end.
+#[inline(always)]
+fn lanes(plane: &[f32], at: usize) -> [f32; LANES] {
+    let mut v = [0.0; LANES];
+    let end = plane.len().min(at + LANES);
+    v[..end - at].copy_from_slice(&plane[at..end]);
+    v
+}
+
+/// One block: tone scale, gamut step and encoding; packed RGBA8 codes and the out-of-gamut count
+/// (padding lanes are black, in gamut, so they count 0).
+#[inline(always)]
+fn block_codes<G: Gamut, E: Encode>(
+    gamut: &G,
+    encode: E,
+    first: usize,
+    k: f32,
+    [r, g, b, y]: [[f32; LANES]; 4],
+) -> ([u32; LANES], u32) {
+    let mut codes = [0u32; LANES];
+    let mut count = 0;
+    for l in 0..LANES {
+        let s = k / (1.0 + k * y[l].abs());
+        let (mapped, outside) = gamut.map(first + l, [s * r[l], s * g[l], s * b[l]], s, s * y[l]);
+        count += u32::from(outside);
+        let [cr, cg, cb] = mapped.map(|v| u32::from(encode.code(v)));
+        codes[l] = cr | cg << 8 | cb << 16 | 0xff00_0000;
+    }
+    (codes, count)
 }
 
 /// One gamut strategy on the cached planes scaled by s: the mapped colour (any range; the
@@ -207,9 +245,11 @@ trait Gamut: Sync {
     fn map(&self, i: usize, rgb: [f32; 3], s: f32, y0: f32) -> ([f32; 3], bool);
 }
 
+/// Whether a channel lies outside [0, 1] (no short circuit, so it vectorises).
 #[inline(always)]
 fn outside(rgb: [f32; 3]) -> bool {
-    rgb.iter().any(|&c| !(0.0..=1.0).contains(&c))
+    let [r, g, b] = rgb.map(|c| (c < 0.0) | (c > 1.0));
+    r | g | b
 }
 
 struct Clamp;
@@ -266,7 +306,8 @@ impl Gamut for Compress {
     #[inline(always)]
     fn map(&self, _: usize, c: [f32; 3], _: f32, _: f32) -> ([f32; 3], bool) {
         let a = c[0].max(c[1]).max(c[2]);
-        let negative = (0..3).any(|ch| c[ch] < self.negative_below[ch] * a);
+        let [r, g, b] = [0, 1, 2].map(|ch| c[ch] < self.negative_below[ch] * a);
+        let negative = r | g | b;
         let scale = if a > 1.0 { 1.0 / a } else { 1.0 };
         (c.map(|v| v * scale), a > 1.0 || negative)
     }
@@ -420,14 +461,15 @@ trait Encode: Copy + Sync {
     fn code(self, v: f32) -> u8;
 }
 
-/// round(v·255), as `display::to_u8`.
+/// round(v·255), as `display::to_u8` (halves to even, not up: at most 1 code apart). Adding 2²³
+/// to x ∈ [0, 255] leaves round(x) in the low mantissa bits, with no float-to-int conversion.
 #[derive(Clone, Copy)]
 struct LinearCode;
 
 impl Encode for LinearCode {
     #[inline(always)]
     fn code(self, v: f32) -> u8 {
-        (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
+        ((v.clamp(0.0, 1.0) * 255.0 + 8_388_608.0).to_bits() & 0xff) as u8
     }
 }
 
