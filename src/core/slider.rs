@@ -211,9 +211,14 @@ const LANES: usize = 8;
 /// `plane[at..at + LANES]`, padded with 0 (an in-gamut black) past the end.
 #[inline(always)]
 fn lanes(plane: &[f32], at: usize) -> [f32; LANES] {
+    if let Some(full) = plane.get(at..at + LANES) {
+        // A constant-length copy: registers, not a call to memmove (18% of the time in perf).
+        let mut v = [0.0; LANES];
+        v.copy_from_slice(full);
+        return v;
+    }
     let mut v = [0.0; LANES];
-    let end = plane.len().min(at + LANES);
-    v[..end - at].copy_from_slice(&plane[at..end]);
+    v[..plane.len() - at].copy_from_slice(&plane[at..]);
     v
 }
 
@@ -248,7 +253,7 @@ trait Gamut: Sync {
 /// Whether a channel lies outside [0, 1] (no short circuit, so it vectorises).
 #[inline(always)]
 fn outside(rgb: [f32; 3]) -> bool {
-    let [r, g, b] = rgb.map(|c| (c < 0.0) | (c > 1.0));
+    let [r, g, b] = rgb.map(|c| !(0.0..=1.0).contains(&c));
     r | g | b
 }
 
