@@ -88,7 +88,7 @@ impl SliderImage {
                             nonfinite.push(chunk * CHUNK + i);
                             continue;
                         }
-                        let rgb = mul(&space.rgb_from_xyz, xyz);
+                        let rgb = mul(space.rgb_from_xyz(), xyz);
                         let widest = rgb.iter().fold(0f64, |m, c| m.max(c.abs()));
                         if space.luminance(rgb) < -1e-12 * widest {
                             negative += 1;

@@ -101,7 +101,7 @@ fn assert_agrees(xyz: &XyzImage, k: f64, what: &str) {
 #[test]
 fn seed_scene_at_the_seven_k() {
     // Every one of the 512 wavelengths of the seed page, at 64 of its brightness rows.
-    let xyz = SeedScene { width: 512, height: 64 }.closed_form_xyz(Observer::Cie1931.cmf());
+    let xyz = SeedScene::new(512, 64).unwrap().closed_form_xyz(Observer::Cie1931.cmf());
     for k in SEED_KS {
         assert_agrees(&xyz, k, "seed scene");
     }
