@@ -111,6 +111,21 @@ impl OklabSpace {
         }
     }
 
+    /// Linear RGB → LMS (for the slider's f32 kernels, `core::slider`).
+    pub fn lms_from_rgb(&self) -> &Mat3 {
+        &self.lms_from_rgb
+    }
+
+    /// LMS → linear RGB.
+    pub fn rgb_from_lms(&self) -> &Mat3 {
+        &self.rgb_from_lms
+    }
+
+    /// OKLab → cube-rooted LMS (the inverse of Ottosson's M₂).
+    pub fn lms_prime_from_oklab(&self) -> &Mat3 {
+        &self.lms_prime_from_oklab
+    }
+
     /// Linear RGB → OKLab (the cube root keeps the sign of negative LMS, as Ottosson's code).
     pub fn oklab_from_rgb(&self, rgb: [f64; 3]) -> Oklab {
         let lms = mul(&self.lms_from_rgb, rgb).map(f64::cbrt);

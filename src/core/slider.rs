@@ -355,9 +355,9 @@ impl<'a> Oklch<'a> {
             y,
             k,
             table: stopping_chroma(primaries),
-            lms_prime_from_oklab: f32s(oklab.lms_prime_from_oklab),
-            rgb_from_lms: f32s(oklab.rgb_from_lms),
-            lms_from_rgb: f32s(oklab.lms_from_rgb),
+            lms_prime_from_oklab: f32s(*oklab.lms_prime_from_oklab()),
+            rgb_from_lms: f32s(*oklab.rgb_from_lms()),
+            lms_from_rgb: f32s(*oklab.lms_from_rgb()),
             oklab_from_lms_prime: f32s(OKLAB_FROM_LMS_PRIME),
         }
     }
