@@ -9,7 +9,7 @@ use super::state::{mapping_strategies, GamutMode, ViewState};
 use super::worker::Frame;
 use crate::core::cmf::Observer;
 use crate::core::colorspace::Primaries;
-use crate::core::export::BitDepth;
+use crate::core::export::{BitDepth, SEED_KS};
 use crate::core::exposure::{Exposure, MAX_STOPS};
 use crate::core::illuminant::Illuminant;
 use crate::core::image::Quantity;
@@ -17,9 +17,6 @@ use crate::core::method::IntegrationMethod;
 use crate::core::source::Source;
 use crate::core::tonemap::ToneK;
 use crate::core::transfer::Transfer;
-
-/// The seed page's seven k values, in its order.
-pub const SEED_KS: [f64; 7] = [100.0, 10.0, 1.0, 0.1, 0.01, 0.005, 0.001];
 
 /// The slider's default range; it widens to include a file's auto k.
 pub const K_RANGE: (f64, f64) = (0.001, 100.0);

@@ -132,6 +132,11 @@ impl Shared {
     }
 }
 
+/// The worker's stack: the 2 MiB default of spawned threads overflowed while decoding hostile EXR
+/// headers in a debug build (tests/header_attributes.rs runs on 64 MiB for the same reason); the
+/// memory is reserved, not committed, so the size costs nothing until used.
+const WORKER_STACK_BYTES: usize = 64 * 1024 * 1024;
+
 /// The UI's handle on the worker thread.
 pub struct Worker {
     jobs: Option<Sender<Job>>,
@@ -157,6 +162,7 @@ impl Worker {
         let thread_shared = Arc::clone(&shared);
         let thread = std::thread::Builder::new()
             .name("spectone-worker".into())
+            .stack_size(WORKER_STACK_BYTES)
             .spawn(move || run(&job_rx, &reply_tx, thread_shared, Arc::new(repaint), texture))?;
         Ok(Self {
             jobs: Some(job_tx),

@@ -8,7 +8,7 @@
 use std::path::Path;
 
 use super::units::{RadianceUnits, WavelengthUnit};
-use super::EnviError;
+use super::{EnviError, ValueError};
 
 /// How the samples of one pixel and one band are laid out in the data file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -66,7 +66,7 @@ pub enum DataType {
 
 impl DataType {
     /// The type of code `code`; complex (6, 9) and unknown codes are refused.
-    fn from_code(code: &str) -> Result<Self, String> {
+    fn from_code(code: &str) -> Result<Self, ValueError> {
         Ok(match code {
             "1" => DataType::U8,
             "2" => DataType::I16,
@@ -77,10 +77,8 @@ impl DataType {
             "13" => DataType::U32,
             "14" => DataType::I64,
             "15" => DataType::U64,
-            "6" | "9" => {
-                return Err(format!("`{code}` is a complex type, which has no colour; only real types are read"))
-            }
-            _ => return Err(format!("`{code}` is not an ENVI data type (1, 2, 3, 4, 5, 12, 13, 14 or 15)")),
+            "6" | "9" => return Err(ValueError::ComplexType(code.to_string())),
+            _ => return Err(ValueError::UnknownDataType(code.to_string())),
         })
     }
 
@@ -173,7 +171,8 @@ impl EnviHeader {
         let samples = f.positive("samples")?;
         let lines = f.positive("lines")?;
         let bands = f.positive("bands")?;
-        let data_type = DataType::from_code(f.required("data type")?).map_err(|m| f.error("data type", m))?;
+        let data_type =
+            DataType::from_code(f.required("data type")?).map_err(|e| f.error("data type", e.to_string()))?;
         let interleave = match f.required("interleave")?.to_ascii_lowercase().as_str() {
             "bsq" => Interleave::Bsq,
             "bil" => Interleave::Bil,
@@ -197,7 +196,7 @@ impl EnviHeader {
             None => None,
             Some(values) => {
                 let unit = f.get("wavelength units").ok_or_else(|| f.missing("wavelength units"))?;
-                let unit = WavelengthUnit::parse(unit).map_err(|m| f.error("wavelength units", m))?;
+                let unit = WavelengthUnit::parse(unit).map_err(|e| f.error("wavelength units", e.to_string()))?;
                 Some((values, unit))
             }
         };
@@ -418,7 +417,7 @@ impl<'a> Fields<'a> {
     }
 
     fn number(&self, key: &str) -> Result<Option<f64>, EnviError> {
-        self.get(key).map(|v| parse_number(v).map_err(|m| self.error(key, m))).transpose()
+        self.get(key).map(|v| parse_number(v).map_err(|e| self.error(key, e.to_string()))).transpose()
     }
 
     /// A scale factor: finite and non-zero, since values are divided by it.
@@ -436,8 +435,8 @@ impl<'a> Fields<'a> {
             .enumerate()
             .map(|(i, t)| {
                 parse_number(t)
-                    .and_then(|v| if v.is_finite() { Ok(v) } else { Err(format!("`{t}` is not finite")) })
-                    .map_err(|m| self.error(key, format!("value {}: {m}", i + 1)))
+                    .and_then(|v| if v.is_finite() { Ok(v) } else { Err(ValueError::NotFinite(t.to_string())) })
+                    .map_err(|e| self.error(key, format!("value {}: {e}", i + 1)))
             })
             .collect::<Result<Vec<f64>, _>>()?;
         self.count(key, values.len(), bands)?;
@@ -477,16 +476,16 @@ fn split_list(text: &str) -> impl Iterator<Item = &str> {
     text.split(',').map(str::trim).filter(|t| !t.is_empty())
 }
 
-fn parse_number(text: &str) -> Result<f64, String> {
-    text.trim().parse::<f64>().map_err(|_| format!("`{text}` is not a number"))
+fn parse_number(text: &str) -> Result<f64, ValueError> {
+    text.trim().parse::<f64>().map_err(|_| ValueError::NotANumber(text.to_string()))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn parse(text: &str) -> Result<EnviHeader, String> {
-        EnviHeader::parse(Path::new("x.hdr"), text).map_err(|e| e.to_string())
+    fn parse(text: &str) -> Result<EnviHeader, EnviError> {
+        EnviHeader::parse(Path::new("x.hdr"), text)
     }
 
     const MINIMAL: &str = "ENVI\nsamples = 3\nlines = 2\nbands = 2\ndata type = 4\ninterleave = bsq\nbyte order = 0\n";
@@ -527,7 +526,7 @@ mod tests {
             ),
         ];
         for (from, to, want) in cases {
-            assert_eq!(parse(&MINIMAL.replace(from, to)).unwrap_err(), want);
+            assert_eq!(parse(&MINIMAL.replace(from, to)).unwrap_err().to_string(), want);
         }
     }
 
@@ -543,14 +542,14 @@ mod tests {
             ("reflectance scale factor = 0", "x.hdr: field `reflectance scale factor`: 0 cannot scale values"),
         ];
         for (line, want) in cases {
-            assert_eq!(parse(&format!("{MINIMAL}{units}{line}\n")).unwrap_err(), want, "{line}");
+            assert_eq!(parse(&format!("{MINIMAL}{units}{line}\n")).unwrap_err().to_string(), want, "{line}");
         }
         assert_eq!(
-            parse(&format!("{MINIMAL}wavelength = {{400, 500}}\n")).unwrap_err(),
+            parse(&format!("{MINIMAL}wavelength = {{400, 500}}\n")).unwrap_err().to_string(),
             "x.hdr: field `wavelength units` is missing"
         );
         assert_eq!(
-            parse(&format!("{MINIMAL}wavelength units = Index\nwavelength = {{1, 2}}\n")).unwrap_err(),
+            parse(&format!("{MINIMAL}wavelength units = Index\nwavelength = {{1, 2}}\n")).unwrap_err().to_string(),
             "x.hdr: field `wavelength units`: `Index` is not a wavelength unit (nanometers, micrometers, millimeters, \
              centimeters, meters or wavenumber)"
         );
@@ -558,10 +557,16 @@ mod tests {
 
     #[test]
     fn syntax_errors_give_the_line() {
-        assert_eq!(parse("ENV\n").unwrap_err(), "x.hdr: not an ENVI header (the first line is `ENV`, expected `ENVI`)");
-        assert_eq!(parse("ENVI\nsamples 3\n").unwrap_err(), "x.hdr: line 2: `samples 3` is not `key = value`");
         assert_eq!(
-            parse("ENVI\nwavelength = { 1,\n2\n").unwrap_err(),
+            parse("ENV\n").unwrap_err().to_string(),
+            "x.hdr: not an ENVI header (the first line is `ENV`, expected `ENVI`)"
+        );
+        assert_eq!(
+            parse("ENVI\nsamples 3\n").unwrap_err().to_string(),
+            "x.hdr: line 2: `samples 3` is not `key = value`"
+        );
+        assert_eq!(
+            parse("ENVI\nwavelength = { 1,\n2\n").unwrap_err().to_string(),
             "x.hdr: line 2: the `{` of `wavelength` is never closed"
         );
     }

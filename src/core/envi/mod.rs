@@ -72,6 +72,29 @@ pub enum EnviError {
     Exists(PathBuf),
 }
 
+/// Why one header value was refused; [`EnviError::Field`] adds the file and the field.
+#[derive(Debug, Error, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ValueError {
+    /// Data type 6 or 9.
+    #[error("`{0}` is a complex type, which has no colour; only real types are read")]
+    ComplexType(String),
+    /// A data type code ENVI does not define.
+    #[error("`{0}` is not an ENVI data type (1, 2, 3, 4, 5, 12, 13, 14 or 15)")]
+    UnknownDataType(String),
+    /// A `wavelength units` word that is not a length or wavenumber.
+    #[error(
+        "`{0}` is not a wavelength unit (nanometers, micrometers, millimeters, centimeters, meters or wavenumber)"
+    )]
+    UnknownWavelengthUnit(String),
+    /// Not a number.
+    #[error("`{0}` is not a number")]
+    NotANumber(String),
+    /// A number that is NaN or infinite.
+    #[error("`{0}` is not finite")]
+    NotFinite(String),
+}
+
 /// A header and its data file.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct EnviPair {

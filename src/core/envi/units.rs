@@ -5,6 +5,8 @@
 //! files of NASA's imaging spectrometers (EMIT L1B: "microWatts per (steradian nanometer
 //! [centimeter squared])"; AVIRIS-NG: "uW/(cm^2 sr nm)").
 
+use super::ValueError;
+
 /// The unit of the `wavelength` and `fwhm` lists.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum WavelengthUnit {
@@ -23,7 +25,7 @@ pub enum WavelengthUnit {
 
 impl WavelengthUnit {
     /// Reads the header word (case-insensitive); `Index`, `Unknown`, GHz and MHz are refused.
-    pub fn parse(word: &str) -> Result<Self, String> {
+    pub fn parse(word: &str) -> Result<Self, ValueError> {
         let length = |name, nm| Ok(WavelengthUnit::Length { name, nm });
         match word.trim().to_lowercase().as_str() {
             "nanometers" | "nanometer" | "nanometres" | "nm" => Ok(WavelengthUnit::Nanometres),
@@ -34,10 +36,7 @@ impl WavelengthUnit {
             "centimeters" | "centimeter" | "centimetres" | "cm" => length("centimeters", 1e7),
             "meters" | "meter" | "metres" | "m" => length("meters", 1e9),
             "wavenumber" | "wavenumbers" | "cm-1" | "1/cm" => Ok(WavelengthUnit::Wavenumber),
-            _ => Err(format!(
-                "`{}` is not a wavelength unit (nanometers, micrometers, millimeters, centimeters, meters or wavenumber)",
-                word.trim()
-            )),
+            _ => Err(ValueError::UnknownWavelengthUnit(word.trim().to_string())),
         }
     }
 
