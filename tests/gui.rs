@@ -695,3 +695,60 @@ fn a_control_change_is_sent_to_the_worker_in_the_same_frame() {
     settle(&mut harness);
     assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.01));
 }
+
+/// Runs frames (the watch's reports arrive on their own thread) until `done`, for at most 20 s.
+fn step_until(harness: &mut Harness<'_, SpectoneApp>, what: &str, done: impl Fn(&Harness<'_, SpectoneApp>) -> bool) {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while !done(harness) {
+        assert!(std::time::Instant::now() < deadline, "gave up waiting for {what}");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        harness.run_steps(1);
+        harness.state_mut().wait_for_worker();
+        harness.run_steps(1);
+    }
+}
+
+#[test]
+fn a_watched_file_is_reloaded_and_a_half_written_one_keeps_the_last_good_image() {
+    use spectone::app::watching::WAITING_TEXT;
+    use spectone::core::watch::WatchTarget;
+    let dir = tempfile::tempdir().unwrap();
+    // 2×1 cube, bands 500, 550, 600 nm: the lit pixel emits 0.01 per nm in each, the other nothing.
+    let lit_left = [0.01, 0.01, 0.01, 0.0, 0.0, 0.0];
+    let lit_right = [0.0, 0.0, 0.0, 0.01, 0.01, 0.01];
+    let path = common::write_npy(dir.path(), "render.npy", (1, 2, 3), &lit_left);
+    let options = OpenOptions { wavelengths: Some(vec![500.0, 550.0, 600.0]), ..OpenOptions::default() };
+    let watched = path.clone();
+    let mut harness = harness_of(move |ctx| {
+        SpectoneApp::with_state(ctx, ViewState::default(), Some(watched.clone()))
+            .expect("worker starts")
+            .with_open_options(options)
+            .with_watch(WatchTarget::File(watched))
+    });
+    let first = texture(&harness);
+    let lit = pixel(&first, 0, 0);
+    assert!(lit.iter().any(|&c| c > 0) && pixel(&first, 1, 0) == [0, 0, 0], "{:?}", first.pixels);
+    let (k_before, rect_before) = (shown_k(&harness), harness.state().image_rect());
+
+    // The renderer writes the next frame: the same spectrum in the other pixel. At the kept k the
+    // two code values trade places.
+    common::write_npy(dir.path(), "render.npy", (1, 2, 3), &lit_right);
+    step_until(&mut harness, "the rewritten file", |h| pixel(&texture(h), 1, 0) == lit);
+    assert_eq!(pixel(&texture(&harness), 0, 0), [0, 0, 0]);
+    assert_eq!(shown_k(&harness), k_before, "k is kept");
+    assert_eq!(harness.state().image_rect(), rect_before, "the view is kept");
+    assert!(harness.query_by_label_contains("reloaded at ").is_some(), "the status bar says when");
+
+    // Caught half-written: the first 100 bytes of a file. The last good image stays, no error.
+    let whole = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &whole[..100]).unwrap();
+    step_until(&mut harness, "the waiting status", |h| h.query_by_label_contains(WAITING_TEXT).is_some());
+    assert_eq!(shown_error(&harness), None, "a half-written file is no error");
+    assert_eq!(pixel(&texture(&harness), 1, 0), lit, "the last good image stays");
+    assert_eq!(pixel(&texture(&harness), 0, 0), [0, 0, 0]);
+
+    // The writer finishes: the retry shows it.
+    common::write_npy(dir.path(), "render.npy", (1, 2, 3), &lit_left);
+    step_until(&mut harness, "the completed file", |h| pixel(&texture(h), 0, 0) == lit);
+    assert!(harness.query_by_label_contains(WAITING_TEXT).is_none());
+}

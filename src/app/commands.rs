@@ -61,6 +61,8 @@ pub enum Command {
     SelectRegion(PixelRect),
     /// Forget the region.
     ClearRegion,
+    /// Watch the open file and reload it when it changes, or stop watching.
+    ToggleWatch,
 }
 
 impl SpectoneApp {
@@ -97,6 +99,7 @@ impl SpectoneApp {
             }
             Command::CancelReplace => self.ui.replace = None,
             Command::AutoK => self.apply_auto_k(),
+            Command::ToggleWatch => self.toggle_watch(),
             command => self.run_view_command(command),
         }
     }

@@ -1,12 +1,30 @@
-//! The menu bar: File (open, seed scene, recent files, exports), View (fit, reset), Help, and the
-//! name of the image on screen. Every entry returns a [`Command`].
+//! The menu bar: File (open, seed scene, recent files, exports), View (fit, reset, watch), Help,
+//! and the name of the image on screen. Every entry returns a [`Command`].
 
 use std::path::PathBuf;
 
 use super::commands::Command;
 
+/// The label of the View menu's watch toggle.
+pub const WATCH_ITEM: &str = "Watch file for changes";
+
+/// The state of the View menu's watch toggle.
+#[derive(Debug, Clone, Copy)]
+pub struct WatchItem {
+    /// A watch runs (ticked; clicking stops it).
+    pub watching: bool,
+    /// A file is on screen that could be watched.
+    pub can_watch: bool,
+}
+
 /// Draws the menu bar; `exportable` when there is an image to export.
-pub fn show(ui: &mut egui::Ui, recent: &[PathBuf], exportable: bool, image_name: &str) -> Vec<Command> {
+pub fn show(
+    ui: &mut egui::Ui,
+    recent: &[PathBuf],
+    exportable: bool,
+    watch: WatchItem,
+    image_name: &str,
+) -> Vec<Command> {
     let mut commands = Vec::new();
     egui::MenuBar::new().ui(ui, |ui| {
         ui.menu_button("File", |ui| file_menu(ui, recent, exportable, &mut commands));
@@ -16,6 +34,11 @@ pub fn show(ui: &mut egui::Ui, recent: &[PathBuf], exportable: bool, image_name:
             }
             if ui.button("Reset settings").clicked() {
                 commands.push(Command::ResetSettings);
+            }
+            let mut ticked = watch.watching;
+            let enabled = watch.watching || watch.can_watch;
+            if ui.add_enabled(enabled, egui::Checkbox::new(&mut ticked, WATCH_ITEM)).clicked() {
+                commands.push(Command::ToggleWatch);
             }
         });
         if ui.button("Help").clicked() {

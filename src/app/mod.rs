@@ -32,6 +32,7 @@ pub mod state;
 pub mod status;
 pub mod ui_state;
 pub mod viewer;
+pub mod watching;
 pub mod worker;
 
 use std::path::{Path, PathBuf};
@@ -51,10 +52,12 @@ use self::right_panel::Pointed;
 use self::state::ViewState;
 use self::ui_state::UiState;
 use self::viewer::Marks;
+use self::watching::Watching;
 use self::worker::{Frame, Reply, Worker};
 use crate::core::input::Input;
 use crate::core::pipeline::Request;
 use crate::core::source::OpenOptions;
+use crate::core::watch::{newest_spectral_file, WatchTarget};
 
 /// Key of the persisted [`ViewState`].
 pub const STATE_KEY: &str = "spectone view state";
@@ -124,6 +127,49 @@ impl SpectoneApp {
         self
     }
 
+    /// Watches `target` and reloads it when it changes; a folder shows its newest spectral file.
+    #[must_use]
+    pub fn with_watch(mut self, target: WatchTarget) -> Self {
+        if let WatchTarget::Folder(folder) = &target {
+            if let Ok(Some(newest)) = newest_spectral_file(folder) {
+                self.ui.open_at_auto = self.state.auto_k_for_files;
+                self.image = Input::file(newest);
+            }
+        }
+        self.watch(Some(target));
+        self
+    }
+
+    /// Starts watching `target`, or stops watching (`None`); a watch that fails to start is an
+    /// error message.
+    fn watch(&mut self, target: Option<WatchTarget>) {
+        self.ui.watching = None;
+        match target.map(|t| Watching::start(t, &self.ctx)).transpose() {
+            Ok(watching) => self.ui.watching = watching,
+            Err(e) => self.ui.error = Some(e.to_string()),
+        }
+    }
+
+    /// The watched file or folder, when watching.
+    pub fn watched(&self) -> Option<&WatchTarget> {
+        self.ui.watching.as_ref().map(Watching::target)
+    }
+
+    /// Asks the worker to read the watched file again when it changed or a retry is due; view,
+    /// zoom and settings stay, and k stays fixed (auto k does not jump with every frame).
+    fn reload_if_due(&mut self) {
+        let Some(path) = self.ui.watching.as_mut().and_then(|w| w.take_due(&self.ctx)) else { return };
+        if self.showing_file() {
+            self.ui.k_auto = false;
+        } else {
+            self.ui.open_at_auto = self.state.auto_k_for_files;
+        }
+        self.image = Input::File { path, options: self.open_options.clone() };
+        let want = self.wanted_request();
+        self.worker.submit_reload(want.clone());
+        self.last_request = Some(want);
+    }
+
     /// Never tries the native file dialog; the typed-path window says `why` instead.
     #[must_use]
     pub fn without_native_dialogs(mut self, why: String) -> Self {
@@ -151,6 +197,7 @@ impl SpectoneApp {
     fn poll_threads(&mut self) {
         let replies = self.worker.poll();
         self.apply(replies);
+        self.reload_if_due();
         if let Some(result) = self.ui.export.as_ref().and_then(RunningExport::poll) {
             self.ui.export = None;
             self.finish_export(Some(result));
@@ -208,6 +255,11 @@ impl SpectoneApp {
         self.ui.status_rect
     }
 
+    /// Whether a file (not the seed scene) is on screen.
+    fn showing_file(&self) -> bool {
+        matches!(self.shown_image(), Some(Input::File { .. }))
+    }
+
     fn shown_image(&self) -> Option<&Input> {
         self.frame.as_ref().map(|f| f.input())
     }
@@ -238,7 +290,11 @@ impl SpectoneApp {
             match reply {
                 Reply::Frame(frame) => self.show_frame(frame),
                 Reply::Error { job, message } => {
-                    self.ui.error = Some(message);
+                    match (&mut self.ui.watching, &job.request.input) {
+                        // Half-written, most likely: wait for the writer to finish.
+                        (Some(w), Input::File { path, .. }) if w.covers(path) => w.open_failed(),
+                        _ => self.ui.error = Some(message),
+                    }
                     self.revert_image(&job.request.input);
                 }
                 Reply::Cancelled(job) => {
@@ -261,7 +317,13 @@ impl SpectoneApp {
         if self.frame.as_ref().is_some_and(|f| f.job.id > frame.job.id) {
             return; // an older answer overtaken by a newer one
         }
-        let new_image = self.shown_image() != Some(frame.input());
+        // A new frame of the watched image is no new image: the view, pins and region stay.
+        let watched_frame = frame.job.reload && self.showing_file();
+        let new_image = !watched_frame && self.shown_image() != Some(frame.input());
+        if let Some(watching) = self.ui.watching.as_mut().filter(|_| frame.job.reload) {
+            watching.reloaded();
+            self.ui.error = None;
+        }
         if new_image && std::mem::take(&mut self.ui.open_at_auto) {
             self.ui.k_auto = true;
         }
@@ -304,6 +366,15 @@ impl SpectoneApp {
         let t = frame.timings;
         let compute = t.integrate.unwrap_or_default() + t.display + t.pack;
         measured.texture_set(frame.job.requested + measured.latency, compute);
+    }
+
+    /// File ▸ Watch this file: starts watching the file on screen, or stops any watch.
+    fn toggle_watch(&mut self) {
+        let file = match self.shown_image() {
+            Some(Input::File { path, .. }) if self.ui.watching.is_none() => Some(path.clone()),
+            _ => None,
+        };
+        self.watch(file.map(WatchTarget::File));
     }
 
     /// Auto k of the image on screen (computed by the worker), as the slider holds it.
@@ -397,10 +468,13 @@ impl eframe::App for SpectoneApp {
         let mut commands = self.input_commands(&ctx);
 
         egui::Panel::top("menu").show(ui, |ui| {
-            commands.extend(menu::show(ui, &self.state.recent, self.frame.is_some(), &self.image_name()));
+            let watch = menu::WatchItem { watching: self.ui.watching.is_some(), can_watch: self.showing_file() };
+            commands.extend(menu::show(ui, &self.state.recent, self.frame.is_some(), watch, &self.image_name()));
         });
         egui::Panel::bottom("status").show(ui, |ui| {
-            self.ui.status_rect = Some(status::show(ui, self.frame.as_deref(), &self.ui.measured));
+            let watch = self.ui.watching.as_ref().map(Watching::status);
+            let frame = self.frame.as_deref();
+            self.ui.status_rect = Some(status::show(ui, frame, &self.ui.measured, watch.as_deref()));
         });
         egui::Panel::left("controls").resizable(false).exact_size(270.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| commands.extend(self.side_panel(ui)));
@@ -449,8 +523,9 @@ fn add_fallback_font(ctx: &egui::Context) {
     ctx.add_font(FontInsert::new("Hack", data, families));
 }
 
-/// Opens the viewer window on `file` (or the seed scene) and runs until it is closed.
-pub fn run(file: Option<PathBuf>, open_options: OpenOptions) -> anyhow::Result<()> {
+/// Opens the viewer window on `file` (or the seed scene), or on the `watch`ed file or folder, and
+/// runs until it is closed.
+pub fn run(file: Option<PathBuf>, open_options: OpenOptions, watch: Option<WatchTarget>) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("spectone")
@@ -460,12 +535,22 @@ pub fn run(file: Option<PathBuf>, open_options: OpenOptions) -> anyhow::Result<(
         renderer: eframe::Renderer::Wgpu,
         ..eframe::NativeOptions::default()
     };
-    let file = file.map(|f| absolute(&f));
+    let watch = watch.map(|target| match target {
+        WatchTarget::File(f) => WatchTarget::File(absolute(&f)),
+        WatchTarget::Folder(f) => WatchTarget::Folder(absolute(&f)),
+    });
+    let file = match &watch {
+        Some(WatchTarget::File(f)) => Some(f.clone()),
+        _ => file.map(|f| absolute(&f)),
+    };
     eframe::run_native(
         "spectone",
         options,
         Box::new(move |cc| {
-            let app = SpectoneApp::new(cc, file)?.with_open_options(open_options);
+            let mut app = SpectoneApp::new(cc, file)?.with_open_options(open_options);
+            if let Some(target) = watch {
+                app = app.with_watch(target);
+            }
             Ok(Box::new(app) as Box<dyn eframe::App>)
         }),
     )

@@ -71,9 +71,14 @@ fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
-/// Draws the bar for the frame on screen; returns where it was drawn.
-pub fn show(ui: &mut egui::Ui, frame: Option<&Frame>, measured: &Measured) -> egui::Rect {
+/// Draws the bar for the frame on screen, after what a running watch says; returns where it was
+/// drawn.
+pub fn show(ui: &mut egui::Ui, frame: Option<&Frame>, measured: &Measured, watch: Option<&str>) -> egui::Rect {
     ui.horizontal_wrapped(|ui| {
+        if let Some(watch) = watch {
+            ui.label(watch);
+            ui.separator();
+        }
         let Some(frame) = frame else {
             ui.label("no image yet");
             return;

@@ -10,6 +10,7 @@ use super::overlays::ReplaceDialog;
 use super::pins::Pins;
 use super::status::Measured;
 use super::viewer::{PixelRect, Viewer};
+use super::watching::Watching;
 
 /// Transient state of the window (never saved).
 #[derive(Default)]
@@ -48,4 +49,6 @@ pub struct UiState {
     /// The file being opened starts at auto k (set on open, used when its first frame arrives,
     /// dropped when the open fails).
     pub open_at_auto: bool,
+    /// The file or folder reloaded when it changes on disk.
+    pub watching: Option<Watching>,
 }

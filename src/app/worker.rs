@@ -42,6 +42,8 @@ pub struct Job {
     pub request: Request,
     /// When the UI asked (for the change-to-texture latency).
     pub requested: Instant,
+    /// Open the file again although the pipeline has it cached: it changed on disk (a watch).
+    pub reload: bool,
 }
 
 /// How long each stage of one frame took.
@@ -177,8 +179,17 @@ impl Worker {
 
     /// Sends a request; any older request not yet started is dropped by the worker.
     pub fn submit(&mut self, request: Request) -> u64 {
+        self.send(request, false)
+    }
+
+    /// Sends a request whose file is read again from disk; on failure the cached image stays.
+    pub fn submit_reload(&mut self, request: Request) -> u64 {
+        self.send(request, true)
+    }
+
+    fn send(&mut self, request: Request, reload: bool) -> u64 {
         self.next_id += 1;
-        let job = Job { id: self.next_id, request, requested: Instant::now() };
+        let job = Job { id: self.next_id, request, requested: Instant::now(), reload };
         self.shared.cancel.store(false, Ordering::SeqCst);
         let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
         if sent {
@@ -264,8 +275,10 @@ fn run(
     let mut on_screen: Option<Input> = None;
     while let Ok(mut job) = jobs.recv() {
         // Latest request wins: skip everything that queued up behind this one.
+        // A dropped reload is kept as the newer job's.
         while let Ok(newer) = jobs.try_recv() {
-            job = newer;
+            let reload = job.reload || newer.reload;
+            job = Job { reload, ..newer };
         }
         let outcome =
             catch_unwind(AssertUnwindSafe(|| process(&job, &mut pipeline, texture.as_deref(), &mut on_screen)));
@@ -337,6 +350,11 @@ fn process(
     on_screen: &mut Option<Input>,
 ) -> Result<Frame, PipelineError> {
     let request = &job.request;
+    if job.reload {
+        // Read before dropping the cache, so a half-written file leaves the last good image.
+        let opened = request.input.open(&mut |_| ControlFlow::Continue(()))?;
+        pipeline.adopt(request.input.clone(), opened);
+    }
     let frame = pipeline.texture(request, NONFINITE_MARKER)?;
     let t = Instant::now();
     let rgba = &frame.image;

@@ -25,6 +25,7 @@ use crate::core::scene::SeedScene;
 use crate::core::source::OpenOptions;
 use crate::core::tonemap::{ToneK, DEFAULT_KEY};
 use crate::core::transfer::Transfer;
+use crate::core::watch::WatchTarget;
 
 mod accuracy;
 mod band_formats;
@@ -54,6 +55,10 @@ pub struct Cli {
     command: Option<Command>,
     /// Image to open in the viewer (default: the built-in seed scene).
     file: Option<PathBuf>,
+    /// Show FILE and reload it whenever it changes on disk; for a folder, show its newest
+    /// spectral file (as a renderer writes frame after frame).
+    #[arg(long, value_name = "FILE|DIR", conflicts_with = "file")]
+    watch: Option<PathBuf>,
     /// How the viewer opens files (`spectone cube.npy --wavelengths 400:700:10`).
     #[command(flatten)]
     open: info::FileArgs,
@@ -222,7 +227,11 @@ impl Cli {
     pub fn into_action(self) -> Action {
         match self.command {
             Some(command) => Action::Subcommand(command),
-            None => Action::Viewer(Viewer { file: self.file, open: self.open.open_options() }),
+            None => Action::Viewer(Viewer {
+                file: self.file,
+                open: self.open.open_options(),
+                watch: self.watch.map(watch_target),
+            }),
         }
     }
 }
@@ -243,6 +252,8 @@ pub struct Viewer {
     pub file: Option<PathBuf>,
     /// How to open files: `--layer`, `--max-memory`, `--wavelengths`.
     pub open: OpenOptions,
+    /// `--watch`: reload this file, or a folder's newest spectral file, when it changes.
+    pub watch: Option<WatchTarget>,
 }
 
 /// Runs a subcommand and prints any error once, with its whole cause chain and the flag that fixes
@@ -286,5 +297,14 @@ fn restore_default_sigpipe() {
     // SAFETY: called first thing in `main`, before any thread exists; SIG_DFL is a valid action.
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+/// `--watch PATH`: a folder is watched for its newest spectral file, anything else as a file.
+fn watch_target(path: PathBuf) -> WatchTarget {
+    if path.is_dir() {
+        WatchTarget::Folder(path)
+    } else {
+        WatchTarget::File(path)
     }
 }
