@@ -720,10 +720,14 @@ fn a_watched_file_is_reloaded_and_a_half_written_one_keeps_the_last_good_image()
     let options = OpenOptions { wavelengths: Some(vec![500.0, 550.0, 600.0]), ..OpenOptions::default() };
     let watched = path.clone();
     let mut harness = harness_of(move |ctx| {
-        SpectoneApp::with_state(ctx, ViewState::default(), Some(watched.clone()))
-            .expect("worker starts")
-            .with_open_options(options)
-            .with_watch(WatchTarget::File(watched))
+        SpectoneApp::with_state(
+            ctx,
+            ViewState { auto_k_for_files: false, ..ViewState::default() },
+            Some(watched.clone()),
+        )
+        .expect("worker starts")
+        .with_open_options(options)
+        .with_watch(WatchTarget::File(watched))
     });
     let first = texture(&harness);
     let lit = pixel(&first, 0, 0);
