@@ -42,8 +42,8 @@ fn py_error(error: &(dyn StdError + 'static)) -> PyErr {
     }
 }
 
-fn value_error(message: impl Into<String>) -> PyErr {
-    PyValueError::new_err(message.into())
+fn value_error(message: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(message.to_string())
 }
 
 fn quantity(text: &str) -> PyResult<Quantity> {
