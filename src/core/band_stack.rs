@@ -12,6 +12,7 @@ use thiserror::Error;
 
 use super::bins::Bins;
 use super::image::{Quantity, SpectralImage};
+use super::npy::{parse_wavelengths, WavelengthsError};
 
 /// Why a TIFF or band folder could not be read.
 #[derive(Debug, Error)]
@@ -32,6 +33,21 @@ pub enum BandStackError {
     /// The image would take more memory than allowed.
     #[error("{path}: the image would need {needed} bytes of memory, more than the limit of {limit} bytes")]
     TooLarge { path: PathBuf, needed: u64, limit: u64 },
+}
+
+/// Why a wavelength sidecar's text was refused.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum WavelengthListError {
+    /// Only comments and blank lines.
+    #[error("no wavelengths in the file")]
+    Empty,
+    /// A token that is not a finite number.
+    #[error("`{0}` is not a wavelength in nm")]
+    NotAWavelength(String),
+    /// A single `start:stop:step` range that was refused.
+    #[error(transparent)]
+    Range(#[from] WavelengthsError),
 }
 
 /// Choices for reading band rasters.
@@ -96,13 +112,14 @@ pub fn wavelengths_for(path: &Path, given: Option<&[f64]>, sidecars: &[PathBuf])
         action: "cannot read the wavelength list",
         source,
     })?;
-    parse_wavelength_list(&text).map_err(|message| BandStackError::Wavelengths { path: sidecar.clone(), message })
+    parse_wavelength_list(&text)
+        .map_err(|e| BandStackError::Wavelengths { path: sidecar.clone(), message: e.to_string() })
 }
 
 /// Parses a sidecar's text (see [`wavelengths_for`]).
 ///
 /// Example: "400\n410 # second\n420" → [400, 410, 420]; "400:420:10" → the same.
-pub fn parse_wavelength_list(text: &str) -> Result<Vec<f64>, String> {
+pub fn parse_wavelength_list(text: &str) -> Result<Vec<f64>, WavelengthListError> {
     let tokens: Vec<&str> = text
         .lines()
         .map(|l| l.split('#').next().unwrap_or(""))
@@ -111,16 +128,19 @@ pub fn parse_wavelength_list(text: &str) -> Result<Vec<f64>, String> {
         .collect();
     if let [range] = tokens[..] {
         if range.contains(':') {
-            return super::npy::parse_wavelengths(range).map_err(|e| e.to_string());
+            return Ok(parse_wavelengths(range)?);
         }
     }
     if tokens.is_empty() {
-        return Err("no wavelengths in the file".into());
+        return Err(WavelengthListError::Empty);
     }
     tokens
         .iter()
         .map(|t| {
-            t.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("`{t}` is not a wavelength in nm"))
+            t.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| WavelengthListError::NotAWavelength(t.to_string()))
         })
         .collect()
 }
@@ -149,7 +169,7 @@ mod tests {
     fn sidecar_lists() {
         assert_eq!(parse_wavelength_list("400\n410 # second\n420\n"), Ok(vec![400.0, 410.0, 420.0]));
         assert_eq!(parse_wavelength_list("400:420:10"), Ok(vec![400.0, 410.0, 420.0]));
-        assert_eq!(parse_wavelength_list("400, 4x0"), Err("`4x0` is not a wavelength in nm".to_string()));
-        assert_eq!(parse_wavelength_list("# none\n"), Err("no wavelengths in the file".to_string()));
+        assert_eq!(parse_wavelength_list("400, 4x0"), Err(WavelengthListError::NotAWavelength("4x0".to_string())));
+        assert_eq!(parse_wavelength_list("# none\n"), Err(WavelengthListError::Empty));
     }
 }
