@@ -8,8 +8,8 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use super::info::FileArgs;
-use super::parse::{positive, size};
-use super::{human_size, input, KChoice};
+use super::parse::{positive, size, KChoice};
+use super::{human_size, input};
 use crate::core::cmf::Observer;
 use crate::core::colorspace::Primaries;
 use crate::core::compare::{compare_frames, ErrorMap, Metric, FLIP_PIXELS_PER_DEGREE};
@@ -146,12 +146,7 @@ fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImag
         .with_context(|| format!("comparing {a} with {b}"))?;
     let exposure = args.exposure.unwrap_or(exposure_a);
     let options = args.xyz_options();
-    let k = match args.k {
-        KChoice::Fixed(k) => k,
-        KChoice::Auto => {
-            pipeline_a.auto_k(a, &options, args.key, exposure).with_context(|| format!("auto k of {a}"))?
-        }
-    };
+    let k = args.k.resolve(&mut pipeline_a, a, &options, args.key, exposure).with_context(|| format!("auto k of {a}"))?;
     let settings =
         DisplaySettings { k, exposure, primaries: args.primaries, gamut: args.gamut, transfer: args.transfer };
     let request =

@@ -20,7 +20,7 @@ use crate::core::gamut::GamutStrategy;
 use crate::core::illuminant::Illuminant;
 use crate::core::input::Input;
 use crate::core::method::IntegrationMethod;
-use crate::core::pipeline::{Pipeline, XyzOptions};
+use crate::core::pipeline::XyzOptions;
 use crate::core::scene::SeedScene;
 use crate::core::source::OpenOptions;
 use crate::core::tonemap::{ToneK, DEFAULT_KEY};
@@ -174,26 +174,6 @@ impl LookArgs {
     }
 }
 
-/// A `--k` value: a positive number, or `auto`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum KChoice {
-    /// A fixed k.
-    Fixed(ToneK),
-    /// key / log-average luminance of the image.
-    Auto,
-}
-
-impl KChoice {
-    /// Resolves `auto` against the image as exposed by `exposure`, so the log-average
-    /// luminance lands on the key whatever the EV.
-    pub fn resolve(self, pipeline: &mut Pipeline, args: &InputArgs, key: f64, exposure: Exposure) -> Result<ToneK> {
-        match self {
-            KChoice::Fixed(k) => Ok(k),
-            KChoice::Auto => Ok(pipeline.auto_k(&args.input(), &args.xyz_options(), key, exposure)?),
-        }
-    }
-}
-
 /// A progress bar on a terminal, hidden otherwise.
 pub fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(len);
@@ -282,7 +262,7 @@ pub fn exit_code(result: Result<()>) -> ExitCode {
                     return ExitCode::SUCCESS;
                 }
             }
-            eprintln!("spectone: error: {}{}", hints::describe(&e), band_formats::flag_hint(&e));
+            eprintln!("spectone: error: {}", hints::describe(&e));
             ExitCode::from(1)
         }
     }

@@ -4,10 +4,11 @@ use std::str::FromStr;
 
 use thiserror::Error;
 
-use super::KChoice;
 use crate::core::bins::{BinError, Bins};
 use crate::core::export::BitDepth;
 use crate::core::exposure::{Exposure, ExposureError};
+use crate::core::input::Input;
+use crate::core::pipeline::{Pipeline, PipelineError, XyzOptions};
 use crate::core::scene::SeedScene;
 use crate::core::tonemap::{ToneError, ToneK};
 
@@ -55,6 +56,33 @@ pub enum ArgError {
 pub fn exposure(s: &str) -> Result<Exposure, ArgError> {
     let stops: f64 = s.trim().parse().map_err(|_| ArgError::Stops(s.to_string()))?;
     Ok(Exposure::new(stops)?)
+}
+
+/// A `--k` value: a positive number, or `auto`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum KChoice {
+    /// A fixed k.
+    Fixed(ToneK),
+    /// key / log-average luminance of the image.
+    Auto,
+}
+
+impl KChoice {
+    /// Resolves `auto` against `input` as exposed by `exposure`, so the log-average luminance
+    /// lands on the key whatever the EV.
+    pub fn resolve(
+        self,
+        pipeline: &mut Pipeline,
+        input: &Input,
+        options: &XyzOptions,
+        key: f64,
+        exposure: Exposure,
+    ) -> Result<ToneK, PipelineError> {
+        match self {
+            KChoice::Fixed(k) => Ok(k),
+            KChoice::Auto => pipeline.auto_k(input, options, key, exposure),
+        }
+    }
 }
 
 impl FromStr for KChoice {

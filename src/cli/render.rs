@@ -6,7 +6,8 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use super::{human_size, InputArgs, KChoice, LookArgs};
+use super::parse::KChoice;
+use super::{human_size, InputArgs, LookArgs};
 use crate::core::display::{DisplaySettings, DisplayStats};
 use crate::core::export::{export_image, settings_metadata, ExportOptions};
 use crate::core::exposure::Exposure;
@@ -44,7 +45,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     if exposure != Exposure::NONE {
         println!("{}", exposure_line(exposure, file_exposure, args.look.exposure.is_some()));
     }
-    let k = args.k.resolve(&mut pipeline, &args.input, args.look.key, exposure)?;
+    let k = args.k.resolve(&mut pipeline, &input, &args.input.xyz_options(), args.look.key, exposure)?;
     if args.k == KChoice::Auto {
         println!("k auto: {k} (key {} / log-average Y of the exposed image)", args.look.key);
     }

@@ -11,7 +11,8 @@ use anyhow::{Context, Result};
 use clap::Args;
 
 use super::render::{ensure_dir, export_options, exposure_line, report_written};
-use super::{progress, InputArgs, KChoice, LookArgs};
+use super::parse::KChoice;
+use super::{progress, InputArgs, LookArgs};
 use crate::core::display::{DisplayImage, EXPORT_INVALID};
 use crate::core::export::{export_image, export_rgb8_png, k_table_file, write_atomically, EncodeError, SEED_KS};
 use crate::core::exposure::Exposure;
@@ -50,7 +51,7 @@ pub fn run(args: &TableArgs) -> Result<()> {
     let bar = progress(args.k.len() as u64, "k-table");
     let mut rendered = Vec::new();
     for (label, choice) in &args.k {
-        let k = choice.resolve(&mut pipeline, &args.input, args.look.key, exposure)?;
+        let k = choice.resolve(&mut pipeline, &input, &args.input.xyz_options(), args.look.key, exposure)?;
         let settings = args.look.settings(k, exposure);
         let request =
             Request { input: input.clone(), xyz: args.input.xyz_options(), settings, exposure_from_file: false };
