@@ -1,6 +1,6 @@
 //! The command line's side of ENVI images and band folders: `info`'s description of them (the
-//! header's fields, what reading ignored or converted, the band order), the printed band order,
-//! and the flag hints added to the core's errors.
+//! header's fields, what reading ignored or converted, the band order), and the printed band
+//! order.
 
 use std::path::Path;
 
@@ -8,8 +8,7 @@ use anyhow::Result;
 
 use super::human_size;
 use crate::core::band_folder::{band_files, read_band_folder};
-use crate::core::band_stack::BandStackError;
-use crate::core::envi::{is_envi, read_envi, EnviError, EnviReport};
+use crate::core::envi::{is_envi, read_envi, EnviReport};
 use crate::core::exposure::Exposure;
 use crate::core::source::{OpenOptions, Opened, Source};
 
@@ -74,20 +73,4 @@ pub fn note_folder_order(path: &Path) {
             eprintln!("{}", order_line(&order));
         }
     }
-}
-
-/// The flag that fixes an ENVI or band-image error anywhere in `error`'s chain, as text to
-/// append to its message ("" when there is none): the core's messages name no flags.
-pub fn flag_hint(error: &anyhow::Error) -> &'static str {
-    for cause in error.chain() {
-        match cause.downcast_ref::<EnviError>() {
-            Some(EnviError::UnknownUnits { .. }) => return " with --units-scale F",
-            Some(EnviError::TooLarge { .. }) => return " (raise it with --max-memory)",
-            _ => {}
-        }
-        if let Some(BandStackError::TooLarge { .. }) = cause.downcast_ref::<BandStackError>() {
-            return " (raise it with --max-memory)";
-        }
-    }
-    ""
 }

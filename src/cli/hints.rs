@@ -1,28 +1,33 @@
 //! How to fix an error from the command line. The core says what went wrong and where, in words
-//! that fit any caller; the command line adds the flag that fixes it.
+//! that fit any caller; the command line adds the flag that fixes it. This is the one place that
+//! does.
 
 use std::error::Error;
 
+use crate::core::band_stack::BandStackError;
+use crate::core::envi::EnviError;
 use crate::core::export::ExportError;
 use crate::core::exr::ExrError;
 use crate::core::npy::NpyError;
 use crate::core::pipeline::PipelineError;
 use crate::core::source::SourceError;
 
-/// A flag and the hint that names it.
+/// A flag and the text that names it, appended to the message as it stands.
 type Hint = (&'static str, &'static str);
 
-const FORCE: Hint = ("--force", "use --force to overwrite");
-const MAX_MEMORY: Hint = ("--max-memory", "raise it with --max-memory");
-const LAYER: Hint = ("--layer", "with --layer NAME");
-const WAVELENGTHS: Hint = ("--wavelengths", "--wavelengths 400:700:10 or a list");
+const FORCE: Hint = ("--force", " (use --force to overwrite)");
+const MAX_MEMORY: Hint = ("--max-memory", " (raise it with --max-memory)");
+const LAYER: Hint = ("--layer", " (with --layer NAME)");
+const WAVELENGTHS: Hint = ("--wavelengths", " (--wavelengths 400:700:10 or a list)");
+/// Ends the core's "(give the factor to it)".
+const UNITS_SCALE: Hint = ("--units-scale", " with --units-scale F");
 
-/// The error with its whole cause chain, and the flag hint in brackets when one applies (and the
-/// message does not name the flag already).
+/// The error with its whole cause chain, and the flag hint when one applies (and the message does
+/// not name the flag already).
 pub fn describe(e: &anyhow::Error) -> String {
     let text = format!("{e:#}");
     match e.chain().find_map(hint) {
-        Some((flag, hint)) if !text.contains(flag) => format!("{text} ({hint})"),
+        Some((flag, hint)) if !text.contains(flag) => format!("{text}{hint}"),
         _ => text,
     }
 }
@@ -45,6 +50,12 @@ fn hint(cause: &(dyn Error + 'static)) -> Option<Hint> {
     if let Some(e) = cause.downcast_ref::<NpyError>() {
         return npy_hint(e);
     }
+    if let Some(e) = cause.downcast_ref::<EnviError>() {
+        return envi_hint(e);
+    }
+    if let Some(e) = cause.downcast_ref::<BandStackError>() {
+        return band_stack_hint(e);
+    }
     match cause.downcast_ref::<ExportError>() {
         Some(ExportError::Exists(_)) => Some(FORCE),
         _ => None,
@@ -56,6 +67,8 @@ fn source_hint(e: &SourceError) -> Option<Hint> {
         SourceError::MissingWavelengths(_) => Some(WAVELENGTHS),
         SourceError::Exr(e) => exr_hint(e),
         SourceError::Npy(e) => npy_hint(e),
+        SourceError::Envi(e) => envi_hint(e),
+        SourceError::BandStack(e) => band_stack_hint(e),
         _ => None,
     }
 }
@@ -70,6 +83,18 @@ fn exr_hint(e: &ExrError) -> Option<Hint> {
 
 fn npy_hint(e: &NpyError) -> Option<Hint> {
     matches!(e, NpyError::TooLarge { .. }).then_some(MAX_MEMORY)
+}
+
+fn envi_hint(e: &EnviError) -> Option<Hint> {
+    match e {
+        EnviError::UnknownUnits { .. } => Some(UNITS_SCALE),
+        EnviError::TooLarge { .. } => Some(MAX_MEMORY),
+        _ => None,
+    }
+}
+
+fn band_stack_hint(e: &BandStackError) -> Option<Hint> {
+    matches!(e, BandStackError::TooLarge { .. }).then_some(MAX_MEMORY)
 }
 
 #[cfg(test)]
@@ -89,6 +114,11 @@ mod tests {
         let npy = NpyError::TooLarge { path: "c.npy".into(), needed: 10, limit: 5 };
         let text = describe(&anyhow::Error::from(SourceError::Npy(npy)));
         assert_eq!(text.matches("--max-memory").count(), 1, "{text}");
+        let units = EnviError::UnknownUnits { path: "P".into(), units: "DN".into() };
+        assert!(describe(&anyhow::Error::from(units)).ends_with("(give the factor to it) with --units-scale F"));
+        let stack = BandStackError::TooLarge { path: "t.tif".into(), needed: 10, limit: 5 };
+        let text = describe(&PipelineError::Source(SourceError::BandStack(stack)).into());
+        assert!(text.ends_with(" bytes (raise it with --max-memory)"), "{text}");
         let other = anyhow::anyhow!("no flag helps here");
         assert_eq!(describe(&other), "no flag helps here");
     }
