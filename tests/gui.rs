@@ -45,6 +45,16 @@ fn harness_of(make: impl FnOnce(&egui::Context) -> SpectoneApp + 'static) -> Har
     harness
 }
 
+/// The viewer started as `spectone PATH --wavelengths …`, settled on the file.
+fn open_with_wavelengths(path: PathBuf, wavelengths: &[f64]) -> Harness<'static, SpectoneApp> {
+    let options = OpenOptions { wavelengths: Some(wavelengths.to_vec()), ..OpenOptions::default() };
+    harness_of(move |ctx| {
+        SpectoneApp::with_state(ctx, ViewState::default(), Some(path))
+            .expect("worker starts")
+            .with_open_options(options)
+    })
+}
+
 /// The k the typed field shows.
 fn shown_k(harness: &Harness<'_, SpectoneApp>) -> f64 {
     let text = harness.get_by_label(K_FIELD).value().expect("the k field has a value");
@@ -82,6 +92,13 @@ fn seed_590nm_code(k: f64) -> [u8; 3] {
         let v: f64 = row[0] * t[0] + row[1] * t[1] + row[2] * t[2];
         (v.clamp(0.0, 1.0) * 255.0).round() as u8
     })
+}
+
+/// Waits for the worker, then checks that the k field and the seed's 590 nm pixel both show `k`.
+fn assert_seed_at_k(harness: &mut Harness<'_, SpectoneApp>, k: f64) {
+    settle(harness);
+    assert_eq!(shown_k(harness), k);
+    assert_eq!(pixel(&texture(harness), 256, 0), seed_590nm_code(k));
 }
 
 fn pixel(img: &egui::ColorImage, col: usize, row: usize) -> [u8; 3] {
@@ -131,9 +148,7 @@ fn moving_the_k_slider_changes_the_displayed_image() {
 fn the_seed_k_buttons_and_typed_k_set_k() {
     let mut harness = harness_with(ViewState::default());
     harness.get_by_label("0.005").click();
-    settle(&mut harness);
-    assert_eq!(shown_k(&harness), 0.005);
-    assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.005));
+    assert_seed_at_k(&mut harness, 0.005);
     let field = harness.get_by_label(K_FIELD);
     field.focus();
     harness.run();
@@ -141,9 +156,7 @@ fn the_seed_k_buttons_and_typed_k_set_k() {
     harness.run();
     harness.get_by_label(K_FIELD).type_text("0.2");
     harness.key_press(egui::Key::Tab);
-    settle(&mut harness);
-    assert_eq!(shown_k(&harness), 0.2);
-    assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.2));
+    assert_seed_at_k(&mut harness, 0.2);
 }
 
 #[test]
@@ -178,13 +191,8 @@ fn a_numpy_cube_opens_with_the_wavelengths_given_on_the_command_line() {
     );
     assert_eq!(texture(&harness).size, [512, 512], "the seed scene stays");
 
-    // `spectone cube.npy --wavelengths 500,550,600` sets these options.
-    let options = OpenOptions { wavelengths: Some(vec![500.0, 550.0, 600.0]), ..OpenOptions::default() };
-    let harness = harness_of(move |ctx| {
-        SpectoneApp::with_state(ctx, ViewState::default(), Some(path))
-            .expect("worker starts")
-            .with_open_options(options)
-    });
+    // As `spectone cube.npy --wavelengths 500,550,600` opens it.
+    let harness = open_with_wavelengths(path, &[500.0, 550.0, 600.0]);
     assert_eq!(shown_error(&harness), None);
     let shown = texture(&harness);
     assert_eq!(shown.size, [2, 1]);
@@ -235,9 +243,7 @@ fn a_sample_exr_opens_at_auto_k_and_the_slider_fixes_k() {
     assert_eq!(harness.get_by_label(K_FIELD).value().as_deref(), Some(K_AUTO_TEXT));
     assert_eq!(mean_code(&texture(&harness)), mean, "the same auto k again");
     harness.get_by_label("Seed scene").click();
-    settle(&mut harness);
-    assert_eq!(shown_k(&harness), 1.0);
-    assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(1.0));
+    assert_seed_at_k(&mut harness, 1.0);
 }
 
 #[test]
@@ -598,12 +604,7 @@ fn a_shift_dragged_region_shows_its_mean_spectrum_and_spread() {
     // 4×4 cube, bands at 500 and 600 nm: pixel (c, r) holds (c + 4r, 1).
     let values: Vec<f32> = (0..16).flat_map(|i| [i as f32, 1.0]).collect();
     let path = common::write_npy(dir.path(), "ramp.npy", (4, 4, 2), &values);
-    let options = OpenOptions { wavelengths: Some(vec![500.0, 600.0]), ..OpenOptions::default() };
-    let mut harness = harness_of(move |ctx| {
-        SpectoneApp::with_state(ctx, ViewState::default(), Some(path))
-            .expect("worker starts")
-            .with_open_options(options)
-    });
+    let mut harness = open_with_wavelengths(path, &[500.0, 600.0]);
     assert!(harness.query_by_label(spectone::app::region::REGION_HEADING).is_some());
     let (from, to) = (screen_point(&harness, (1, 1)), screen_point(&harness, (2, 2)));
     shift_drag(&mut harness, from, to);
@@ -652,12 +653,7 @@ fn the_band_view_shows_one_band_in_grey_or_viridis_with_its_range() {
     // 4×4 cube, bands at 500 and 600 nm: pixel (c, r) holds (c + 4r, 15 − c − 4r).
     let values: Vec<f32> = (0..16).flat_map(|i| [i as f32, 15.0 - i as f32]).collect();
     let path = common::write_npy(dir.path(), "ramp.npy", (4, 4, 2), &values);
-    let options = OpenOptions { wavelengths: Some(vec![500.0, 600.0]), ..OpenOptions::default() };
-    let mut harness = harness_of(move |ctx| {
-        SpectoneApp::with_state(ctx, ViewState::default(), Some(path))
-            .expect("worker starts")
-            .with_open_options(options)
-    });
+    let mut harness = open_with_wavelengths(path, &[500.0, 600.0]);
     use spectone::app::band_view::{BAND_SLIDER, BAND_VIEW, FALSE_COLOUR};
     harness.get_by_label(BAND_VIEW).click();
     settle(&mut harness);
