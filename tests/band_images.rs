@@ -85,7 +85,7 @@ fn samples_per_pixel_are_bands_with_a_sidecar() {
     std::fs::write(dir.path().join("wavelengths.txt"), "# CAVE-like\n400\n450\n500\n550\n600\n").unwrap();
     let image = read_multiband_tiff(&path, &options(None)).unwrap();
     check(&image, 5, 65535.0);
-    let edges: Vec<f64> = image.bins().as_slice().iter().map(|b| b.lo).collect();
+    let edges: Vec<f64> = image.bins().as_slice().iter().map(|b| b.lo()).collect();
     assert_eq!(edges, [375.0, 425.0, 475.0, 525.0, 575.0]);
 }
 

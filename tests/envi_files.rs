@@ -46,7 +46,7 @@ fn every_data_type_interleave_and_byte_order_reads() {
                 let image = &envi.image;
                 assert_eq!((image.width(), image.height(), image.bins().len()), (4, 3, 5), "{name}");
                 assert_eq!(image.quantity(), Quantity::Radiance);
-                let edges: Vec<(f64, f64)> = image.bins().as_slice().iter().map(|b| (b.lo, b.hi)).collect();
+                let edges: Vec<(f64, f64)> = image.bins().as_slice().iter().map(|b| (b.lo(), b.hi())).collect();
                 assert_eq!(edges, [(375.0, 425.0), (425.0, 475.0), (475.0, 525.0), (525.0, 575.0), (575.0, 625.0)]);
                 for r in 0..3 {
                     for c in 0..4 {
@@ -180,8 +180,8 @@ fn written_envi_reads_back_exactly() {
             assert!(a == b || (a.is_nan() && b.is_nan()), "{name}: {a} vs {b}");
         }
         for (a, b) in back.bins().as_slice().iter().zip(original.bins().as_slice()) {
-            close(a.lo, b.lo, 1e-12, "lo");
-            close(a.hi, b.hi, 1e-12, "hi");
+            close(a.lo(), b.lo(), 1e-12, "lo");
+            close(a.hi(), b.hi(), 1e-12, "hi");
         }
         let again = write_envi(&original, &out, false).unwrap_err().to_string();
         assert_eq!(again, format!("{} already exists", out.display()));
@@ -325,7 +325,7 @@ fn overlapping_fwhm_bins_share_the_midpoint_of_their_centres() {
     let (_dir, path) = pair(&format!("{HEADER}fwhm = {{120, 120, 120}}\n"), 72);
     let envi = read(&path);
     assert_eq!(envi.report.overlapping_bands, 2);
-    let edges: Vec<(f64, f64)> = envi.image.bins().as_slice().iter().map(|b| (b.lo, b.hi)).collect();
+    let edges: Vec<(f64, f64)> = envi.image.bins().as_slice().iter().map(|b| (b.lo(), b.hi())).collect();
     assert_eq!(edges, [(390.0, 500.0), (500.0, 600.0), (600.0, 710.0)]);
     assert_eq!(read(&fixture("emit_like.hdr")).report.overlapping_bands, 0, "edges that meet up to rounding");
 }

@@ -643,7 +643,7 @@ fn npy_cubes_open_with_their_wavelengths() {
     let Ok(Source::Spectral(cube)) = with(Some(vec![500.0, 550.0, 600.0])) else { panic!("spectral") };
     assert_eq!((cube.width(), cube.height()), (2, 1));
     assert_eq!(cube.pixel(1, 0).unwrap(), [4.0, 5.0, 6.0]);
-    assert_eq!(cube.bins().as_slice()[0].lo, 475.0);
+    assert_eq!(cube.bins().as_slice()[0].lo(), 475.0);
     let name = path.display().to_string();
     let text = |w| with(w).unwrap_err().to_string().replace(&name, "FILE");
     assert_eq!(text(None), "FILE: a .npy cube needs its band wavelengths");
@@ -852,11 +852,11 @@ fn opening_a_source_reports_progress_and_can_be_cancelled() {
 
 #[test]
 fn non_contiguous_bins_round_trip_exactly() {
-    use spectone::core::bins::{Bin, Bins};
+    use spectone::core::bins::Bins;
     use spectone::core::exr::write::write_spectral_exr;
     use spectone::core::image::{Quantity, SpectralImage};
     // Midpoint edges would make these [352.5, 457.5] and [457.5, 562.5]; the attribute keeps them.
-    let bins = Bins::new(vec![Bin { lo: 400.0, hi: 410.0 }, Bin { lo: 500.0, hi: 520.0 }]).unwrap();
+    let bins = Bins::from_limits([(400.0, 410.0), (500.0, 520.0)]).unwrap();
     // Pixel 0: 0 in [400, 410], 1 in [500, 520]; pixel 1: arbitrary values.
     let image = SpectralImage::new(2, 1, bins.clone(), Quantity::Radiance, vec![0.0, 1.0, 2.5, 0.75]).unwrap();
     let dir = tempfile::tempdir().unwrap();
@@ -878,7 +878,7 @@ fn non_contiguous_bins_round_trip_exactly() {
 
 #[test]
 fn uneven_reflective_and_bispectral_bins_round_trip_exactly() {
-    use spectone::core::bins::{Bin, Bins};
+    use spectone::core::bins::Bins;
     use spectone::core::bispectral::BispectralImage;
     use spectone::core::exr::write::{write_bispectral_exr, write_spectral_exr};
     use spectone::core::image::{Quantity, SpectralImage};
@@ -892,7 +892,7 @@ fn uneven_reflective_and_bispectral_bins_round_trip_exactly() {
     assert_eq!(s0.bins(), seed.bins());
     assert!(s0.data() == seed.data(), "pixel values differ");
     // Reflectance with limits that need all 17 digits.
-    let odd = Bins::new(vec![Bin { lo: 400.1, hi: 400.1 + 1.0 / 3.0 }, Bin { lo: 612.7, hi: 700.0 }]).unwrap();
+    let odd = Bins::from_limits([(400.1, 400.1 + 1.0 / 3.0), (612.7, 700.0)]).unwrap();
     let reflectance = SpectralImage::new(1, 1, odd.clone(), Quantity::Reflectance, vec![0.25, 0.5]).unwrap();
     let refl_path = dir.path().join("odd.exr");
     write_spectral_exr(&reflectance, &refl_path, false).unwrap();
@@ -900,9 +900,7 @@ fn uneven_reflective_and_bispectral_bins_round_trip_exactly() {
     assert_eq!((r.bins(), r.data()), (&odd, reflectance.data()));
     assert_eq!(xyz_of(&Source::Spectral(r)), xyz_of(&Source::Spectral(reflectance)));
     // Bispectral: 400 → 600 nm reradiation over bins with a gap.
-    let gaps =
-        Bins::new(vec![Bin { lo: 390.0, hi: 410.0 }, Bin { lo: 500.0, hi: 505.0 }, Bin { lo: 600.0, hi: 640.0 }])
-            .unwrap();
+    let gaps = Bins::from_limits([(390.0, 410.0), (500.0, 505.0), (600.0, 640.0)]).unwrap();
     let diagonal = SpectralImage::new(1, 1, gaps.clone(), Quantity::Reflectance, vec![0.1, 0.2, 0.3]).unwrap();
     let image = BispectralImage::new(diagonal, vec![(0, 2)], vec![0.4]).unwrap();
     let bi_path = dir.path().join("bi.exr");
@@ -957,5 +955,5 @@ fn a_bins_attribute_that_does_not_fit_the_channels_is_refused() {
     // A fitting attribute gives even a single band its width.
     let p = with_bins("single.exr", text("500-520"), &["S0.510nm"]);
     let ExrContent::Emissive { s0, .. } = read(&p).content else { panic!("emissive") };
-    assert_eq!(s0.bins().as_slice(), [spectone::core::bins::Bin { lo: 500.0, hi: 520.0 }]);
+    assert_eq!(s0.bins().as_slice(), [spectone::core::bins::Bin::new(500.0, 520.0).unwrap()]);
 }

@@ -7,7 +7,7 @@
 
 use proptest::prelude::*;
 
-use spectone::core::bins::{bin_weights, Bin, BinError, Bins};
+use spectone::core::bins::{bin_weights, checked, BinError, Bins};
 use spectone::core::cmf::Observer;
 use spectone::core::colorspace::{mul, Primaries};
 use spectone::core::display::{render, trace_pixel, DisplaySettings, DisplayStats};
@@ -52,7 +52,7 @@ fn k_extremes_render_the_seed_scene_finitely() {
     for kv in [1e-6, 0.001, 100.0, 1e6, 3.7e-9, 4.2e11] {
         for gamut in GamutStrategy::ALL {
             let (img, stats) = render(&xyz, &settings(kv, gamut));
-            assert!(img.rgb.iter().flatten().all(|v| v.is_finite() && (0.0..=1.0).contains(v)), "{gamut} k {kv}");
+            assert!(img.rgb().iter().flatten().all(|v| v.is_finite() && (0.0..=1.0).contains(v)), "{gamut} k {kv}");
             assert_eq!(stats.nonfinite, 0);
             assert!(stats.delta_e.mean().is_finite() && stats.delta_e.max.is_finite(), "{gamut} k {kv}");
         }
@@ -129,7 +129,7 @@ fn huge_y_saturates_to_one_without_nan() {
     for gamut in GamutStrategy::ALL {
         let (d, stats) = render(&img, &settings(1e6, gamut));
         assert_eq!(stats.nonfinite, 0);
-        assert!(d.rgb.iter().flatten().all(|v| (0.0..=1.0).contains(v)), "{gamut}: {:?}", d.rgb);
+        assert!(d.rgb().iter().flatten().all(|v| (0.0..=1.0).contains(v)), "{gamut}: {:?}", d.rgb());
     }
 }
 
@@ -164,7 +164,7 @@ fn negative_y_with_one_plus_ky_at_most_zero_stays_dark() {
 // ---- bad input samples ----
 
 fn one_band_image(values: Vec<f32>) -> SpectralImage {
-    let bins = Bins::new(vec![Bin { lo: 550.0, hi: 560.0 }]).expect("one bin");
+    let bins = Bins::from_limits([(550.0, 560.0)]).expect("one bin");
     let n = values.len();
     SpectralImage::new(n, 1, bins, Quantity::Radiance, values).expect("n×1×1")
 }
@@ -246,7 +246,7 @@ fn bins_narrower_than_one_nanometre() {
         (500.0, 500.001, [0.0033463165545003786, 0.22061425981193303, 0.18577149803525725]),
     ];
     for (lo, hi, want) in cases {
-        assert_rel(unit_density_xyz(Bins::new(vec![Bin { lo, hi }]).expect("valid bin")), want, 1e-6);
+        assert_rel(unit_density_xyz(Bins::from_limits([(lo, hi)]).expect("valid bin")), want, 1e-6);
     }
 }
 
@@ -259,15 +259,15 @@ fn a_single_band() {
 
 #[test]
 fn bins_outside_360_to_830_nm() {
-    assert_eq!(unit_density_xyz(Bins::new(vec![Bin { lo: 200.0, hi: 300.0 }]).expect("valid")), [0.0; 3]);
-    assert_eq!(unit_density_xyz(Bins::new(vec![Bin { lo: 900.0, hi: 1000.0 }]).expect("valid")), [0.0; 3]);
+    assert_eq!(unit_density_xyz(Bins::from_limits([(200.0, 300.0)]).expect("valid")), [0.0; 3]);
+    assert_eq!(unit_density_xyz(Bins::from_limits([(900.0, 1000.0)]).expect("valid")), [0.0; 3]);
     // Partly inside: only the part inside the table counts.
     let partial = [
         (300.0, 365.0, [0.601957269, 0.018102618578, 2.81305844]),
         (820.0, 900.0, [0.012388620088000001, 0.004473757231, 0.0]),
     ];
     for (lo, hi, want) in partial {
-        assert_rel(unit_density_xyz(Bins::new(vec![Bin { lo, hi }]).expect("valid")), want, 1e-6);
+        assert_rel(unit_density_xyz(Bins::from_limits([(lo, hi)]).expect("valid")), want, 1e-6);
     }
 }
 
@@ -275,7 +275,7 @@ fn bins_outside_360_to_830_nm() {
 fn non_uniform_and_non_contiguous_bins() {
     // 10 nm, gap 460–590, 10 nm, 40 nm: the gap contributes nothing.
     let bins = Bins::from_edges(&[450.0, 460.0]).expect("one bin").as_slice().to_vec();
-    let bins = Bins::new([bins, vec![Bin { lo: 590.0, hi: 600.0 }, Bin { lo: 600.0, hi: 640.0 }]].concat())
+    let bins = Bins::new([bins, checked([(590.0, 600.0), (600.0, 640.0)]).expect("valid")].concat())
         .expect("sorted, non-overlapping");
     assert!(!bins.is_uniform());
     let want = [
@@ -288,7 +288,7 @@ fn non_uniform_and_non_contiguous_bins() {
 
 #[test]
 fn unsorted_bins_are_sorted_with_their_data() {
-    let unsorted = vec![Bin { lo: 600.0, hi: 640.0 }, Bin { lo: 450.0, hi: 460.0 }, Bin { lo: 590.0, hi: 600.0 }];
+    let unsorted = checked([(600.0, 640.0), (450.0, 460.0), (590.0, 600.0)]).expect("valid bins");
     let values = [0.5f32, 2.0, 1.0];
     let (bins, order) = Bins::sorted(unsorted.clone()).expect("sortable");
     assert_eq!(order, [1, 2, 0]);

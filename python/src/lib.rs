@@ -96,7 +96,7 @@ impl Image {
             Source::Bispectral(b) => b.diagonal().bins().as_slice(),
             _ => &[],
         };
-        bins.iter().map(|b| (b.lo, b.hi)).collect()
+        bins.iter().map(|b| (b.lo(), b.hi())).collect()
     }
 
     /// "radiance", "reflectance", "bispectral", "colour" or "seed".
@@ -166,7 +166,7 @@ fn xyz_from_cube<'py>(
 ) -> PyResult<Bound<'py, PyArray3<f32>>> {
     let [h, w, _] = <[usize; 3]>::try_from(cube.shape()).map_err(|_| value_error("cube must be (H, W, B)"))?;
     let data = cube.as_slice().map_err(|_| value_error("cube must be C-contiguous"))?.to_vec();
-    let bins = Bins::new(bins.into_iter().map(|(lo, hi)| Bin { lo, hi }).collect()).map_err(|e| py_error(&e))?;
+    let bins = Bins::from_limits(bins).map_err(|e| py_error(&e))?;
     let image = SpectralImage::new(w, h, bins, self::quantity(quantity)?, data).map_err(|e| py_error(&e))?;
     let options = xyz_options(observer, illuminant, method)?;
     let stage = py.detach(move || compute_xyz(&Source::Spectral(image), &options)).map_err(|e| py_error(&e))?;

@@ -287,9 +287,9 @@ fn compare_images(
         lab_from_xyz(mul(space.xyz_from_rgb(), linear), white)
     };
     let mut de: Vec<f64> = got
-        .rgb
+        .rgb()
         .iter()
-        .zip(&want.rgb)
+        .zip(want.rgb())
         .filter(|(g, w)| !g[0].is_nan() && !w[0].is_nan())
         .map(|(g, w)| delta_e_2000(lab(g), lab(w)))
         .collect();

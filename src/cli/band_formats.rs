@@ -45,8 +45,8 @@ fn print_report(report: &EnviReport) {
         println!(
             "bands outside 360–830 nm: {} ({:.1}–{:.1} nm), ignored for colour",
             report.invisible_bands.len(),
-            first.lo,
-            last.hi
+            first.lo(),
+            last.hi()
         );
     }
     if report.overlapping_bands > 0 {

@@ -176,8 +176,8 @@ fn print_bands(image: &SpectralImage, what: &str) {
     println!(
         "{what}: {} from {} to {} nm (centres {}–{} nm), spacing {spacing}; {}",
         bins.len(),
-        first.lo,
-        last.hi,
+        first.lo(),
+        last.hi(),
         first.centre(),
         last.centre(),
         match image.quantity() {
@@ -190,7 +190,7 @@ fn print_bands(image: &SpectralImage, what: &str) {
     for (i, bin) in bins.iter().enumerate() {
         let values: Vec<f32> = image.data().iter().skip(i).step_by(b).copied().collect();
         let s = Stats::of(&values);
-        println!("  band {i:>3} [{:.2}, {:.2}] nm: {s}", bin.lo, bin.hi);
+        println!("  band {i:>3} [{:.2}, {:.2}] nm: {s}", bin.lo(), bin.hi());
         all.merge(&s);
     }
     println!("all samples: {all}");

@@ -129,7 +129,7 @@ fn csv(image: &SpectralImage, s: &RegionSpectrum, what: &str, unit: &str, one_pi
         out.push_str("band,lo_nm,centre_nm,hi_nm,mean,sigma\n");
     }
     for (i, bin) in image.bins().as_slice().iter().enumerate() {
-        let _ = write!(out, "{i},{},{},{},{}", bin.lo, bin.centre(), bin.hi, s.mean[i]);
+        let _ = write!(out, "{i},{},{},{},{}", bin.lo(), bin.centre(), bin.hi(), s.mean[i]);
         if !one_pixel {
             let _ = write!(out, ",{}", s.sigma[i]);
         }

@@ -10,8 +10,8 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use super::render::{ensure_dir, export_options, exposure_line, report_written};
 use super::parse::KChoice;
+use super::render::{ensure_dir, export_options, exposure_line, report_written};
 use super::{progress, InputArgs, LookArgs};
 use crate::core::display::{DisplayImage, EXPORT_INVALID};
 use crate::core::export::{export_image, export_rgb8_png, k_table_file, write_atomically, EncodeError, SEED_KS};
@@ -111,8 +111,8 @@ fn contact_sheet(images: &[(String, DisplayImage)]) -> Result<((usize, usize), V
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
         .map_err(|_| anyhow::anyhow!("the embedded font could not be loaded"))?;
     let tile = |img: &DisplayImage| {
-        let scale = (img.width.max(img.height) as f64 / TILE as f64).max(1.0);
-        ((img.width as f64 / scale) as usize, (img.height as f64 / scale) as usize, scale)
+        let scale = (img.width().max(img.height()) as f64 / TILE as f64).max(1.0);
+        ((img.width() as f64 / scale) as usize, (img.height() as f64 / scale) as usize, scale)
     };
     let tile_h = images.iter().map(|(_, i)| tile(i).1).max().unwrap_or(1);
     let width: usize = images.iter().map(|(_, i)| tile(i).0 + 8).sum::<usize>() + 8;
@@ -128,7 +128,7 @@ fn contact_sheet(images: &[(String, DisplayImage)]) -> Result<((usize, usize), V
             for r in 0..th {
                 for c in 0..tw {
                     let (sr, sc) = ((r as f64 * scale) as usize, (c as f64 * scale) as usize);
-                    let i = (sr.min(img.height - 1) * img.width + sc.min(img.width - 1)) * 3;
+                    let i = (sr.min(img.height() - 1) * img.width() + sc.min(img.width() - 1)) * 3;
                     pixels.extend_from_slice(&rgb[i..i + 3]);
                 }
             }

@@ -5,7 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
-use super::band_stack::{check_memory, stack, wavelengths_for, BandStackError, BandStackOptions, Plane};
+use super::band_stack::{
+    check_memory, stack, wavelengths_for, BandStackError, BandStackOptions, BandWavelengthError, LayoutError, Plane,
+};
 use super::image::SpectralImage;
 use super::multiband_tiff::{is_tiff_name, read_planes};
 
@@ -29,21 +31,17 @@ pub fn band_files(dir: &Path) -> Result<Vec<PathBuf>, BandStackError> {
             continue;
         }
         let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("").to_string();
-        let number = last_number(&name).ok_or_else(|| BandStackError::Layout {
-            path: path.clone(),
-            message: "a band image's name must hold its band number (like name_01.png)".into(),
-        })?;
+        let number = last_number(&name)
+            .ok_or_else(|| BandStackError::Layout { path: path.clone(), reason: LayoutError::Unnumbered })?;
         numbered.push((number, path));
     }
     numbered.sort();
     if let Some(w) = numbered.windows(2).find(|w| w[0].0 == w[1].0) {
-        return Err(BandStackError::Layout {
-            path: dir.to_path_buf(),
-            message: format!("{} and {} have the same band number {}", w[0].1.display(), w[1].1.display(), w[0].0),
-        });
+        let reason = LayoutError::SameNumber { first: w[0].1.clone(), second: w[1].1.clone(), number: w[0].0 };
+        return Err(BandStackError::Layout { path: dir.to_path_buf(), reason });
     }
     if numbered.is_empty() {
-        return Err(BandStackError::Layout { path: dir.to_path_buf(), message: "no PNG or TIFF band images".into() });
+        return Err(BandStackError::Layout { path: dir.to_path_buf(), reason: LayoutError::NoBandImages });
     }
     Ok(numbered.into_iter().map(|(_, p)| p).collect())
 }
@@ -60,10 +58,8 @@ pub fn read_band_folder(dir: &Path, options: &BandStackOptions) -> Result<BandFo
     let order = band_files(dir)?;
     let wavelengths = wavelengths_for(dir, options.wavelengths.as_deref(), &[dir.join("wavelengths.txt")])?;
     if wavelengths.len() != order.len() {
-        return Err(BandStackError::Wavelengths {
-            path: dir.to_path_buf(),
-            message: format!("{} wavelengths for {} band images", wavelengths.len(), order.len()),
-        });
+        let reason = BandWavelengthError::ImageCount { given: wavelengths.len(), images: order.len() };
+        return Err(BandStackError::Wavelengths { path: dir.to_path_buf(), reason });
     }
     let mut planes: Vec<Plane> = Vec::with_capacity(order.len());
     let mut size = None;
@@ -71,17 +67,8 @@ pub fn read_band_folder(dir: &Path, options: &BandStackOptions) -> Result<BandFo
         let (file_size, plane) = read_grey(file, options.max_memory)?;
         let first = *size.get_or_insert(file_size);
         if file_size != first {
-            return Err(BandStackError::Layout {
-                path: file.clone(),
-                message: format!(
-                    "it is {}×{}, but {} is {}×{}",
-                    file_size.0,
-                    file_size.1,
-                    order[0].display(),
-                    first.0,
-                    first.1
-                ),
-            });
+            let reason = LayoutError::SizeDiffers { size: file_size, first: order[0].clone(), first_size: first };
+            return Err(BandStackError::Layout { path: file.clone(), reason });
         }
         check_memory(dir, first, order.len(), options.max_memory)?;
         planes.push(plane);
@@ -92,11 +79,11 @@ pub fn read_band_folder(dir: &Path, options: &BandStackOptions) -> Result<BandFo
 
 /// One greyscale band image as 0…1 samples.
 fn read_grey(path: &Path, max_memory: u64) -> Result<((usize, usize), Plane), BandStackError> {
-    let layout = |message: String| BandStackError::Layout { path: path.to_path_buf(), message };
+    let layout = |reason| BandStackError::Layout { path: path.to_path_buf(), reason };
     if is_tiff_name(path) {
         let (size, mut planes) = read_planes(path, max_memory)?;
         if planes.len() != 1 {
-            return Err(layout(format!("{} samples or pages; a band image must be greyscale", planes.len())));
+            return Err(layout(LayoutError::NotOneBand(planes.len())));
         }
         return Ok((size, planes.remove(0)));
     }
@@ -112,7 +99,7 @@ fn read_grey(path: &Path, max_memory: u64) -> Result<((usize, usize), Plane), Ba
     let plane = match decoded {
         image::DynamicImage::ImageLuma8(g) => g.into_raw().into_iter().map(|v| f32::from(v) / 255.0).collect(),
         image::DynamicImage::ImageLuma16(g) => g.into_raw().into_iter().map(|v| f32::from(v) / 65535.0).collect(),
-        other => return Err(layout(format!("a band image must be 8- or 16-bit greyscale, not {:?}", other.color()))),
+        other => return Err(layout(LayoutError::NotGrey(other.color()))),
     };
     Ok((size, plane))
 }

@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use super::bins::Bins;
-use super::image::{Quantity, SpectralImage};
+use super::bins::{BinError, Bins};
+use super::image::{ImageError, Quantity, SpectralImage};
 use super::npy::{parse_wavelengths, WavelengthsError};
 
 /// Why a TIFF or band folder could not be read.
@@ -25,14 +25,77 @@ pub enum BandStackError {
     #[error("{path}: {message}")]
     Decode { path: PathBuf, message: String },
     /// The rasters do not form one cube (sizes differ, not greyscale, …).
-    #[error("{path}: {message}")]
-    Layout { path: PathBuf, message: String },
+    #[error("{path}: {reason}")]
+    Layout { path: PathBuf, reason: LayoutError },
     /// The wavelengths are missing or do not fit the bands.
-    #[error("{path}: {message}")]
-    Wavelengths { path: PathBuf, message: String },
+    #[error("{path}: {reason}")]
+    Wavelengths { path: PathBuf, reason: BandWavelengthError },
     /// The image would take more memory than allowed.
     #[error("{path}: the image would need {needed} bytes of memory, more than the limit of {limit} bytes")]
     TooLarge { path: PathBuf, needed: u64, limit: u64 },
+}
+
+/// Why band rasters do not form one cube; [`BandStackError::Layout`] adds the file.
+#[derive(Debug, Error, PartialEq)]
+#[non_exhaustive]
+pub enum LayoutError {
+    /// A band image's file name holds no number to order it by.
+    #[error("a band image's name must hold its band number (like name_01.png)")]
+    Unnumbered,
+    /// Two band images carry the same number.
+    #[error("{} and {} have the same band number {number}", .first.display(), .second.display())]
+    SameNumber { first: PathBuf, second: PathBuf, number: u64 },
+    /// A folder without band images.
+    #[error("no PNG or TIFF band images")]
+    NoBandImages,
+    /// A band image whose size differs from the first one's.
+    #[error("it is {}×{}, but {} is {}×{}", .size.0, .size.1, .first.display(), .first_size.0, .first_size.1)]
+    SizeDiffers { size: (usize, usize), first: PathBuf, first_size: (usize, usize) },
+    /// A band TIFF with several samples or pages.
+    #[error("{0} samples or pages; a band image must be greyscale")]
+    NotOneBand(usize),
+    /// A band PNG in colour or at another bit depth.
+    #[error("a band image must be 8- or 16-bit greyscale, not {0:?}")]
+    NotGrey(image::ColorType),
+    /// A palette page: indices, not samples.
+    #[error("page {0} is a palette image, not band samples")]
+    Palette(usize),
+    /// A page whose size differs from page 1's.
+    #[error("page {page} is {}×{}, but page 1 is {}×{}", .size.0, .size.1, .first_size.0, .first_size.1)]
+    PageSize { page: usize, size: (u32, u32), first_size: (usize, usize) },
+    /// Several pages, one of which holds several samples.
+    #[error("page {page} has {samples} samples per pixel; several pages must each hold one band")]
+    SamplesPerPage { page: usize, samples: usize },
+    /// Planar samples the decoder could not hold within the memory limit.
+    #[error("page {0}: the planes do not fit the memory limit")]
+    PlanesTooLarge(usize),
+    /// The stacked samples do not fit the image's size.
+    #[error(transparent)]
+    Image(#[from] ImageError),
+}
+
+/// Why the wavelengths do not fit the bands; [`BandStackError::Wavelengths`] adds the file.
+#[derive(Debug, Error, PartialEq)]
+#[non_exhaustive]
+pub enum BandWavelengthError {
+    /// None given and no sidecar found (the sidecars tried, joined).
+    #[error("the band wavelengths are needed: none were given and there is no {0}")]
+    Missing(String),
+    /// Not one wavelength per band.
+    #[error("{given} wavelengths for {bands} bands")]
+    Count { given: usize, bands: usize },
+    /// Not one wavelength per band image of a folder.
+    #[error("{given} wavelengths for {images} band images")]
+    ImageCount { given: usize, images: usize },
+    /// The centres do not strictly increase.
+    #[error("wavelengths must strictly increase")]
+    NotIncreasing,
+    /// The centres do not make valid bins.
+    #[error(transparent)]
+    Bins(#[from] BinError),
+    /// The sidecar's text was refused.
+    #[error(transparent)]
+    List(#[from] WavelengthListError),
 }
 
 /// Why a wavelength sidecar's text was refused.
@@ -73,14 +136,14 @@ pub fn stack(
     wavelengths: &[f64],
     quantity: Quantity,
 ) -> Result<SpectralImage, BandStackError> {
-    let wavelengths_error = |message: String| BandStackError::Wavelengths { path: path.to_path_buf(), message };
+    let wavelengths_error = |reason| BandStackError::Wavelengths { path: path.to_path_buf(), reason };
     if wavelengths.len() != planes.len() {
-        return Err(wavelengths_error(format!("{} wavelengths for {} bands", wavelengths.len(), planes.len())));
+        return Err(wavelengths_error(BandWavelengthError::Count { given: wavelengths.len(), bands: planes.len() }));
     }
     if wavelengths.windows(2).any(|w| w[1] <= w[0]) {
-        return Err(wavelengths_error("wavelengths must strictly increase".into()));
+        return Err(wavelengths_error(BandWavelengthError::NotIncreasing));
     }
-    let bins = Bins::from_centres(wavelengths, None).map_err(|e| wavelengths_error(e.to_string()))?;
+    let bins = Bins::from_centres(wavelengths, None).map_err(|e| wavelengths_error(e.into()))?;
     let bands = planes.len();
     let mut data = vec![0.0f32; width * height * bands];
     for (b, plane) in planes.iter().enumerate() {
@@ -89,7 +152,7 @@ pub fn stack(
         }
     }
     SpectralImage::new(width, height, bins, quantity, data)
-        .map_err(|e| BandStackError::Layout { path: path.to_path_buf(), message: e.to_string() })
+        .map_err(|e| BandStackError::Layout { path: path.to_path_buf(), reason: e.into() })
 }
 
 /// The wavelengths to use: `given`, else the first sidecar of `sidecars` that exists.
@@ -104,7 +167,7 @@ pub fn wavelengths_for(path: &Path, given: Option<&[f64]>, sidecars: &[PathBuf])
         let tried = sidecars.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ");
         return Err(BandStackError::Wavelengths {
             path: path.to_path_buf(),
-            message: format!("the band wavelengths are needed: none were given and there is no {tried}"),
+            reason: BandWavelengthError::Missing(tried),
         });
     };
     let text = std::fs::read_to_string(sidecar).map_err(|source| BandStackError::Io {
@@ -112,8 +175,7 @@ pub fn wavelengths_for(path: &Path, given: Option<&[f64]>, sidecars: &[PathBuf])
         action: "cannot read the wavelength list",
         source,
     })?;
-    parse_wavelength_list(&text)
-        .map_err(|e| BandStackError::Wavelengths { path: sidecar.clone(), message: e.to_string() })
+    parse_wavelength_list(&text).map_err(|e| BandStackError::Wavelengths { path: sidecar.clone(), reason: e.into() })
 }
 
 /// Parses a sidecar's text (see [`wavelengths_for`]).

@@ -7,6 +7,7 @@
 use thiserror::Error;
 
 use super::cmf::Cmf;
+use super::readable::Readable;
 use super::spectrum::{integrate_product, PiecewiseLinear};
 
 /// Why a bin list was refused.
@@ -15,33 +16,63 @@ pub enum BinError {
     /// No bins at all.
     #[error("no spectral bands given")]
     Empty,
-    /// An edge or centre is NaN or infinite.
-    #[error("band {index}: wavelength {value} is not a finite number")]
-    NotFinite { index: usize, value: f64 },
-    /// `hi ≤ lo`.
-    #[error("band {index}: [{lo}, {hi}] nm is empty or reversed")]
-    Reversed { index: usize, lo: f64, hi: f64 },
+    /// One bin's edges were refused (`index` counts from 0, in the order given).
+    #[error("band {index}: {edges}")]
+    Band { index: usize, edges: EdgeError },
     /// Two bins overlap (after sorting).
-    #[error("bands [{a_lo}, {a_hi}] nm and [{b_lo}, {b_hi}] nm overlap")]
-    Overlap { a_lo: f64, a_hi: f64, b_lo: f64, b_hi: f64 },
+    #[error(
+        "bands [{}, {}] nm and [{}, {}] nm overlap",
+        Readable(.a.lo), Readable(.a.hi), Readable(.b.lo), Readable(.b.hi)
+    )]
+    Overlap { a: Bin, b: Bin },
     /// Two centres are the same wavelength.
-    #[error("duplicate band wavelength {lambda} nm")]
+    #[error("duplicate band wavelength {} nm", Readable(*.lambda))]
     Duplicate { lambda: f64 },
     /// A single centre was given with no width to make a bin from.
-    #[error("a single band at {lambda} nm needs an explicit width")]
+    #[error("a single band at {} nm needs an explicit width", Readable(*.lambda))]
     SingleWithoutWidth { lambda: f64 },
 }
 
-/// One bin `[lo, hi]` in nm, `lo < hi`.
+/// Why the edges of one bin were refused.
+#[derive(Debug, Error, Clone, Copy, PartialEq)]
+pub enum EdgeError {
+    /// An edge or centre is NaN or infinite.
+    #[error("wavelength {value} is not a finite number")]
+    NotFinite { value: f64 },
+    /// `hi ≤ lo`.
+    #[error("[{}, {}] nm is empty or reversed", Readable(*.lo), Readable(*.hi))]
+    Reversed { lo: f64, hi: f64 },
+}
+
+/// One bin `[lo, hi]` in nm: finite, `lo < hi` (checked by [`Bin::new`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bin {
-    /// Lower edge, nm.
-    pub lo: f64,
-    /// Upper edge, nm.
-    pub hi: f64,
+    lo: f64,
+    hi: f64,
 }
 
 impl Bin {
+    /// The bin from `lo` to `hi` nm; both finite and `lo < hi`.
+    pub fn new(lo: f64, hi: f64) -> Result<Self, EdgeError> {
+        if let Some(value) = [lo, hi].into_iter().find(|v| !v.is_finite()) {
+            return Err(EdgeError::NotFinite { value });
+        }
+        if hi <= lo {
+            return Err(EdgeError::Reversed { lo, hi });
+        }
+        Ok(Self { lo, hi })
+    }
+
+    /// Lower edge, nm.
+    pub fn lo(&self) -> f64 {
+        self.lo
+    }
+
+    /// Upper edge, nm.
+    pub fn hi(&self) -> f64 {
+        self.hi
+    }
+
     /// `hi − lo`, nm.
     pub fn width(&self) -> f64 {
         self.hi - self.lo
@@ -65,28 +96,21 @@ pub struct Bins {
 }
 
 impl Bins {
-    /// Validates `bins` in the order given: each must be non-empty, and they must be sorted and
-    /// non-overlapping. Use [`Bins::sorted`] for input in arbitrary order.
+    /// Validates `bins` in the order given: they must be sorted and non-overlapping. Use
+    /// [`Bins::sorted`] for input in arbitrary order.
     pub fn new(bins: Vec<Bin>) -> Result<Self, BinError> {
         if bins.is_empty() {
             return Err(BinError::Empty);
         }
-        for (index, b) in bins.iter().enumerate() {
-            for value in [b.lo, b.hi] {
-                if !value.is_finite() {
-                    return Err(BinError::NotFinite { index, value });
-                }
-            }
-            if b.hi <= b.lo {
-                return Err(BinError::Reversed { index, lo: b.lo, hi: b.hi });
-            }
-        }
-        for w in bins.windows(2) {
-            if w[1].lo < w[0].hi {
-                return Err(BinError::Overlap { a_lo: w[0].lo, a_hi: w[0].hi, b_lo: w[1].lo, b_hi: w[1].hi });
-            }
+        if let Some(w) = bins.windows(2).find(|w| w[1].lo < w[0].hi) {
+            return Err(BinError::Overlap { a: w[0], b: w[1] });
         }
         Ok(Self { bins })
+    }
+
+    /// Bins from `(lo, hi)` limits in nm, in the order given; a refusal names the band's index.
+    pub fn from_limits(limits: impl IntoIterator<Item = (f64, f64)>) -> Result<Self, BinError> {
+        Self::new(checked(limits)?)
     }
 
     /// Sorts by lower edge, then validates. Returns the bins and, for each sorted bin, the index
@@ -103,7 +127,7 @@ impl Bins {
         if edges.len() < 2 {
             return Err(BinError::Empty);
         }
-        Self::new(edges.windows(2).map(|w| Bin { lo: w[0], hi: w[1] }).collect())
+        Self::from_limits(edges.windows(2).map(|w| (w[0], w[1])))
     }
 
     /// Bins around sorted band centres: edges are midpoints between neighbours, and the outer bins
@@ -111,16 +135,14 @@ impl Bins {
     ///
     /// Example: centres 400, 410, 430 → [395, 405], [405, 420], [420, 440].
     pub fn from_centres(centres: &[f64], single_width: Option<f64>) -> Result<Self, BinError> {
-        for (index, &value) in centres.iter().enumerate() {
-            if !value.is_finite() {
-                return Err(BinError::NotFinite { index, value });
-            }
+        if let Some((index, &value)) = centres.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(BinError::Band { index, edges: EdgeError::NotFinite { value } });
         }
         match centres {
             [] => Err(BinError::Empty),
             [c] => {
                 let w = single_width.ok_or(BinError::SingleWithoutWidth { lambda: *c })?;
-                Self::new(vec![Bin { lo: c - 0.5 * w, hi: c + 0.5 * w }])
+                Self::from_limits([(c - 0.5 * w, c + 0.5 * w)])
             }
             _ => {
                 if let Some(w) = centres.windows(2).find(|w| w[1] == w[0]) {
@@ -139,7 +161,7 @@ impl Bins {
     /// Uniform contiguous bins of width `step` from `lo` to `hi` (the last bin may be narrower).
     pub fn uniform(lo: f64, hi: f64, step: f64) -> Result<Self, BinError> {
         if !(step > 0.0 && step.is_finite()) {
-            return Err(BinError::Reversed { index: 0, lo, hi: lo + step });
+            return Err(BinError::Band { index: 0, edges: EdgeError::Reversed { lo, hi: lo + step } });
         }
         let count = ((hi - lo) / step - 1e-9).ceil().max(0.0) as usize;
         let edges: Vec<f64> = (0..=count).map(|i| (lo + i as f64 * step).min(hi)).collect();
@@ -175,6 +197,15 @@ impl Bins {
     }
 }
 
+/// Checked bins from `(lo, hi)` limits, in the order given; a refusal names the band's index.
+pub fn checked(limits: impl IntoIterator<Item = (f64, f64)>) -> Result<Vec<Bin>, BinError> {
+    limits
+        .into_iter()
+        .enumerate()
+        .map(|(index, (lo, hi))| Bin::new(lo, hi).map_err(|edges| BinError::Band { index, edges }))
+        .collect()
+}
+
 /// The 3×B weight matrix: `w[b][c] = scale · ∫_{bin b} c̄(λ)·I(λ) dλ` (I = 1 when `None`).
 ///
 /// Integrated exactly over the piecewise-linear CMF (and illuminant), partial 1 nm intervals
@@ -183,7 +214,7 @@ impl Bins {
 pub fn bin_weights(bins: &Bins, cmf: &Cmf, illuminant: Option<&PiecewiseLinear>, scale: f64) -> Vec<[f64; 3]> {
     bins.as_slice()
         .iter()
-        .map(|b| cmf.xyz.each_ref().map(|f| scale * integrate_product(f, illuminant, b.lo, b.hi)))
+        .map(|b| cmf.functions().each_ref().map(|f| scale * integrate_product(f, illuminant, b.lo, b.hi)))
         .collect()
 }
 
@@ -206,7 +237,7 @@ mod tests {
             (700.0, 780.0, [0.16479765733, 0.05951144937, 0.0]),
         ];
         for (lo, hi, want) in cases {
-            let got = bin_weights(&Bins::new(vec![Bin { lo, hi }]).unwrap(), c, None, 1.0)[0];
+            let got = bin_weights(&Bins::from_limits([(lo, hi)]).unwrap(), c, None, 1.0)[0];
             for ch in 0..3 {
                 close(got[ch], want[ch], 1e-8);
             }
@@ -242,10 +273,10 @@ mod tests {
     #[test]
     fn centres_make_midpoint_edges() {
         let b = Bins::from_centres(&[400.0, 410.0, 430.0], None).unwrap();
-        let edges: Vec<(f64, f64)> = b.as_slice().iter().map(|b| (b.lo, b.hi)).collect();
+        let edges: Vec<(f64, f64)> = b.as_slice().iter().map(|b| (b.lo(), b.hi())).collect();
         assert_eq!(edges, [(395.0, 405.0), (405.0, 420.0), (420.0, 440.0)]);
         assert_eq!(Bins::from_centres(&[550.0], None), Err(BinError::SingleWithoutWidth { lambda: 550.0 }));
-        assert_eq!(Bins::from_centres(&[550.0], Some(2.0)).unwrap().as_slice()[0], Bin { lo: 549.0, hi: 551.0 });
+        assert_eq!(Bins::from_centres(&[550.0], Some(2.0)).unwrap().as_slice()[0], Bin::new(549.0, 551.0).unwrap());
         assert_eq!(Bins::from_centres(&[500.0, 500.0], None), Err(BinError::Duplicate { lambda: 500.0 }));
     }
 
@@ -253,21 +284,38 @@ mod tests {
     fn invalid_bins_are_refused_with_their_index() {
         assert_eq!(Bins::new(vec![]), Err(BinError::Empty));
         assert_eq!(
-            Bins::new(vec![Bin { lo: 400.0, hi: 410.0 }, Bin { lo: 420.0, hi: 415.0 }]).unwrap_err().to_string(),
+            Bins::from_limits([(400.0, 410.0), (420.0, 415.0)]).unwrap_err().to_string(),
             "band 1: [420, 415] nm is empty or reversed"
         );
-        assert!(matches!(Bins::new(vec![Bin { lo: f64::NAN, hi: 1.0 }]), Err(BinError::NotFinite { .. })));
-        assert!(matches!(
-            Bins::new(vec![Bin { lo: 400.0, hi: 410.0 }, Bin { lo: 405.0, hi: 415.0 }]),
-            Err(BinError::Overlap { .. })
-        ));
+        assert_eq!(
+            Bins::from_limits([(400.0, 410.0), (500.0, f64::INFINITY)]).unwrap_err().to_string(),
+            "band 1: wavelength inf is not a finite number"
+        );
+        assert_eq!(
+            Bins::from_limits([(400.0, 410.0), (405.0, 415.0)]).unwrap_err().to_string(),
+            "bands [400, 410] nm and [405, 415] nm overlap"
+        );
+        assert_eq!(
+            Bins::from_centres(&[1e-30, 1e-30], None).unwrap_err().to_string(),
+            "duplicate band wavelength 1e-30 nm"
+        );
+    }
+
+    #[test]
+    fn a_bin_is_finite_and_not_empty() {
+        assert!(matches!(Bin::new(f64::NAN, 1.0), Err(EdgeError::NotFinite { .. })));
+        assert_eq!(Bin::new(1.0, f64::NEG_INFINITY), Err(EdgeError::NotFinite { value: f64::NEG_INFINITY }));
+        assert_eq!(Bin::new(500.0, 500.0), Err(EdgeError::Reversed { lo: 500.0, hi: 500.0 }));
+        assert_eq!(Bin::new(510.0, 500.0), Err(EdgeError::Reversed { lo: 510.0, hi: 500.0 }));
+        let b = Bin::new(500.0, 510.0).unwrap();
+        assert_eq!((b.lo(), b.hi(), b.width(), b.centre()), (500.0, 510.0, 10.0, 505.0));
     }
 
     #[test]
     fn sorted_reports_the_permutation() {
-        let (b, order) = Bins::sorted(vec![Bin { lo: 500.0, hi: 510.0 }, Bin { lo: 400.0, hi: 410.0 }]).unwrap();
+        let (b, order) = Bins::sorted(checked([(500.0, 510.0), (400.0, 410.0)]).unwrap()).unwrap();
         assert_eq!(order, [1, 0]);
-        assert_eq!(b.as_slice()[0].lo, 400.0);
+        assert_eq!(b.as_slice()[0].lo(), 400.0);
         assert_eq!(b.find(505.0), Some(1));
         assert_eq!(b.find(450.0), None);
     }
@@ -276,7 +324,7 @@ mod tests {
     fn uniform_bins_cover_the_range() {
         let b = Bins::uniform(380.0, 800.0, 40.0).unwrap();
         assert_eq!(b.len(), 11);
-        assert_eq!(b.as_slice()[10], Bin { lo: 780.0, hi: 800.0 });
+        assert_eq!(b.as_slice()[10], Bin::new(780.0, 800.0).unwrap());
         assert!(Bins::uniform(380.0, 800.0, 1.0).unwrap().is_uniform());
     }
 }

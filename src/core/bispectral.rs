@@ -130,15 +130,15 @@ pub fn integrate_bispectral(
 fn fluorescence_weights(image: &BispectralImage, cmf: &Cmf, illuminant: &PiecewiseLinear) -> Vec<[f64; 3]> {
     let bins = image.diagonal.bins().as_slice();
     let (lo, hi) = cmf.domain();
-    let white_y = integrate_product(&cmf.xyz[1], Some(illuminant), lo, hi);
+    let white_y = integrate_product(&cmf.functions()[1], Some(illuminant), lo, hi);
     let scale = if white_y > 0.0 { 1.0 / white_y } else { 0.0 };
     image
         .entries
         .iter()
         .map(|&(i, o)| {
-            let energy = illuminant.integral(bins[i].lo, bins[i].hi);
+            let energy = illuminant.integral(bins[i].lo(), bins[i].hi());
             let out = &bins[o];
-            cmf.xyz.each_ref().map(|f| scale * energy * f.integral(out.lo, out.hi) / out.width())
+            cmf.functions().each_ref().map(|f| scale * energy * f.integral(out.lo(), out.hi()) / out.width())
         })
         .collect()
 }

@@ -82,25 +82,30 @@ impl Observer {
 
 named_choice!(Observer, "observer");
 
-/// The three colour-matching functions of one observer, on a common 1 nm grid.
+/// The three colour-matching functions of one observer, on a common 1 nm grid (checked by
+/// [`Cmf::from_csv`], the one way to make one).
 #[derive(Debug, Clone)]
 pub struct Cmf {
-    /// x̄, ȳ, z̄ in that order.
-    pub xyz: [PiecewiseLinear; 3],
+    xyz: [PiecewiseLinear; 3],
 }
 
 impl Cmf {
+    /// x̄, ȳ, z̄ in that order.
+    pub fn functions(&self) -> &[PiecewiseLinear; 3] {
+        &self.xyz
+    }
+
     /// Parses a `wavelength,xbar,ybar,zbar` table and checks the 1 nm grid.
     pub fn from_csv(name: &str, text: &str) -> Result<Self, CmfError> {
-        let table = parse_table(name, text)?;
-        let found = table.columns.len();
-        if let Some(w) = table.lambda.windows(2).find(|w| w[1] - w[0] != 1.0) {
+        let (lambda, columns) = parse_table(name, text)?.into_parts();
+        let found = columns.len();
+        if let Some(w) = lambda.windows(2).find(|w| w[1] - w[0] != 1.0) {
             return Err(CmfError::Grid { name: name.to_string(), from: w[0], to: w[1] });
         }
         let [x, y, z]: [Vec<f64>; 3] =
-            table.columns.try_into().map_err(|_| CmfError::Columns { name: name.to_string(), found })?;
+            columns.try_into().map_err(|_| CmfError::Columns { name: name.to_string(), found })?;
         let make = |v| {
-            PiecewiseLinear::new(table.lambda.clone(), v)
+            PiecewiseLinear::new(lambda.clone(), v)
                 .map_err(|reason| CmfError::Spectrum { name: name.to_string(), reason })
         };
         Ok(Self { xyz: [make(x)?, make(y)?, make(z)?] })

@@ -189,7 +189,7 @@ pub fn delta_e_2000_map(
     transfer: Transfer,
     space: &RgbSpace,
 ) -> Result<ErrorMap, CompareError> {
-    check_sizes((a.width, a.height), (b.width, b.height))?;
+    check_sizes((a.width(), a.height()), (b.width(), b.height()))?;
     let white = mul(space.xyz_from_rgb(), [1.0; 3]);
     let lab = |encoded: [f32; 3]| {
         let linear = encoded.map(|c| match transfer {
@@ -199,9 +199,9 @@ pub fn delta_e_2000_map(
         lab_from_xyz(mul(space.xyz_from_rgb(), linear), white)
     };
     let values = a
-        .rgb
+        .rgb()
         .par_iter()
-        .zip(&b.rgb)
+        .zip(b.rgb())
         .map(|(pa, pb)| {
             if pa.iter().chain(pb).any(|c| !c.is_finite()) {
                 f32::NAN
@@ -210,7 +210,7 @@ pub fn delta_e_2000_map(
             }
         })
         .collect();
-    Ok(ErrorMap { width: a.width, height: a.height, values })
+    Ok(ErrorMap { width: a.width(), height: a.height(), values })
 }
 
 /// FLIP (Andersson et al., "FLIP: A Difference Evaluator for Alternating Images", Proc. ACM
@@ -221,18 +221,19 @@ pub fn delta_e_2000_map(
 /// FLIP reads the codes as sRGB, as a monitor shows them. It filters spatially, so a non-finite
 /// pixel (written black, as in exports) also colours its neighbours' errors; it is itself NaN.
 pub fn flip_map(a: &DisplayImage, b: &DisplayImage, pixels_per_degree: f32) -> Result<ErrorMap, CompareError> {
-    check_sizes((a.width, a.height), (b.width, b.height))?;
-    let too_large = || CompareError::TooLargeForFlip { width: a.width, height: a.height };
-    let (w, h) = (u32::try_from(a.width).map_err(|_| too_large())?, u32::try_from(a.height).map_err(|_| too_large())?);
+    check_sizes((a.width(), a.height()), (b.width(), b.height()))?;
+    let too_large = || CompareError::TooLargeForFlip { width: a.width(), height: a.height() };
+    let (w, h) =
+        (u32::try_from(a.width()).map_err(|_| too_large())?, u32::try_from(a.height()).map_err(|_| too_large())?);
     let reference = nv_flip::FlipImageRgb8::with_data(w, h, &a.to_rgb8(EXPORT_INVALID));
     let test = nv_flip::FlipImageRgb8::with_data(w, h, &b.to_rgb8(EXPORT_INVALID));
     let mut values = nv_flip::flip(reference, test, pixels_per_degree).to_vec();
-    for ((v, pa), pb) in values.iter_mut().zip(&a.rgb).zip(&b.rgb) {
+    for ((v, pa), pb) in values.iter_mut().zip(a.rgb()).zip(b.rgb()) {
         if pa.iter().chain(pb).any(|c| !c.is_finite()) {
             *v = f32::NAN;
         }
     }
-    Ok(ErrorMap { width: a.width, height: a.height, values })
+    Ok(ErrorMap { width: a.width(), height: a.height(), values })
 }
 
 /// Relative XYZ error ‖XYZ_B − XYZ_A‖₂ / (‖XYZ_A‖₂ + ε), with ε = 1 % of A's mean Y over its
@@ -292,7 +293,7 @@ fn quantity_name(q: Quantity) -> &'static str {
 
 /// "3 bands [400, 410], [410, 420], [420, 430] nm"; long lists show their first and last three.
 pub fn describe_bins(bins: &Bins) -> String {
-    let text = |b: &super::bins::Bin| format!("[{}, {}]", b.lo, b.hi);
+    let text = |b: &super::bins::Bin| format!("[{}, {}]", b.lo(), b.hi());
     let all = bins.as_slice();
     let list = if all.len() <= 8 {
         all.iter().map(text).collect::<Vec<_>>().join(", ")
@@ -362,11 +363,10 @@ fn per_spectrum(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::bins::Bin;
     use crate::core::colorspace::Primaries;
 
     fn cube(width: usize, bins: &[(f64, f64)], data: Vec<f32>) -> SpectralImage {
-        let bins = Bins::new(bins.iter().map(|&(lo, hi)| Bin { lo, hi }).collect()).unwrap();
+        let bins = Bins::from_limits(bins.iter().copied()).unwrap();
         let height = data.len() / width / bins.len();
         SpectralImage::new(width, height, bins, Quantity::Radiance, data).unwrap()
     }
@@ -450,7 +450,7 @@ mod tests {
     }
 
     fn display(rgb: Vec<[f32; 3]>) -> DisplayImage {
-        DisplayImage { width: rgb.len(), height: 1, rgb }
+        DisplayImage::new(rgb.len(), 1, rgb).unwrap()
     }
 
     #[test]
@@ -472,17 +472,17 @@ mod tests {
 
     #[test]
     fn flip_of_equal_images_is_zero_and_grows_with_the_difference() {
-        let grey = display(vec![[0.5; 3]; 64]);
-        let a = DisplayImage { width: 8, height: 8, rgb: grey.rgb.clone() };
+        let a = DisplayImage::new(8, 8, vec![[0.5; 3]; 64]).unwrap();
         let map = flip_map(&a, &a, 67.0).unwrap();
         assert!(map.values().iter().all(|v| *v == 0.0));
-        let mut b = a.clone();
-        b.rgb[27] = [1.0, 0.0, 0.0];
+        let mut changed = a.rgb().to_vec();
+        changed[27] = [1.0, 0.0, 0.0];
+        let b = DisplayImage::new(8, 8, changed).unwrap();
         let map = flip_map(&a, &b, 67.0).unwrap();
         let worst = map.values().iter().copied().fold(0.0f32, f32::max);
         assert!(worst > 0.1 && worst <= 1.0, "{worst}");
         assert!(map.values()[27] == worst, "the changed pixel has the largest error");
-        let small = DisplayImage { width: 2, height: 1, rgb: vec![[0.0; 3]; 2] };
+        let small = display(vec![[0.0; 3]; 2]);
         assert!(matches!(flip_map(&a, &small, 67.0), Err(CompareError::SizeMismatch { .. })));
     }
 }

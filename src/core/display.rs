@@ -10,7 +10,7 @@ use super::colorspace::{mul, Primaries, RgbSpace};
 use super::delta_e::{mapping_delta_e, DeltaEStats};
 use super::exposure::Exposure;
 use super::gamut::{out_of_gamut, GamutMapper, GamutStrategy};
-use super::image::XyzImage;
+use super::image::{ImageError, XyzImage};
 use super::tonemap::{tone_map, ToneK};
 use super::transfer::Transfer;
 
@@ -106,15 +106,62 @@ impl DisplayStats {
     }
 }
 
-/// Encoded RGB in [0, 1], row-major; NaN marks a non-finite pixel.
+/// Encoded RGB in [0, 1], row-major; NaN marks a non-finite pixel. One pixel per width × height
+/// (checked by [`DisplayImage::new`]), so the encoders get the bytes their header promises.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DisplayImage {
+    width: usize,
+    height: usize,
+    rgb: Vec<[f32; 3]>,
+}
+
+impl DisplayImage {
+    /// The image of `width` × `height` pixels `rgb`, row-major.
+    pub fn new(width: usize, height: usize, rgb: Vec<[f32; 3]>) -> Result<Self, ImageError> {
+        if width == 0 || height == 0 {
+            return Err(ImageError::ZeroSize { width, height });
+        }
+        if width.checked_mul(height) != Some(rgb.len()) {
+            let expected = width.saturating_mul(height);
+            return Err(ImageError::DataLength { width, height, bands: 1, expected, found: rgb.len() });
+        }
+        Ok(Self { width, height, rgb })
+    }
+
     /// Width in pixels.
-    pub width: usize,
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
     /// Height in pixels.
-    pub height: usize,
-    /// Encoded values.
-    pub rgb: Vec<[f32; 3]>,
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The encoded values, row-major.
+    pub fn rgb(&self) -> &[[f32; 3]] {
+        &self.rgb
+    }
+
+    /// Interleaved 8-bit RGB; non-finite pixels become `invalid`.
+    pub fn to_rgb8(&self, invalid: [u8; 3]) -> Vec<u8> {
+        self.rgb.iter().flat_map(|p| if p[0].is_nan() { invalid } else { p.map(to_u8) }).collect()
+    }
+
+    /// Interleaved 8-bit RGBA (opaque); non-finite pixels become `invalid`. For textures.
+    pub fn to_rgba8(&self, invalid: [u8; 3]) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.rgb.len() * 4);
+        for p in &self.rgb {
+            let c = if p[0].is_nan() { invalid } else { p.map(to_u8) };
+            out.extend_from_slice(&[c[0], c[1], c[2], 255]);
+        }
+        out
+    }
+
+    /// Interleaved 16-bit RGB; non-finite pixels become black.
+    pub fn to_rgb16(&self) -> Vec<u16> {
+        self.rgb.iter().flat_map(|p| if p[0].is_nan() { [0; 3] } else { p.map(to_u16) }).collect()
+    }
 }
 
 /// Renders the whole image.
@@ -153,6 +200,7 @@ pub fn render(xyz: &XyzImage, settings: &DisplaySettings) -> (DisplayImage, Disp
         stats.nonfinite += s.nonfinite;
         stats.delta_e.merge(&s.delta_e);
     }
+    // XYZ images are never empty and the rows hold every pixel, so the size always fits.
     (DisplayImage { width, height: xyz.height(), rgb }, stats)
 }
 
@@ -169,34 +217,21 @@ pub fn to_u16(v: f32) -> u16 {
     (v.clamp(0.0, 1.0) * 65535.0).round() as u16
 }
 
-impl DisplayImage {
-    /// Interleaved 8-bit RGB; non-finite pixels become `invalid`.
-    pub fn to_rgb8(&self, invalid: [u8; 3]) -> Vec<u8> {
-        self.rgb.iter().flat_map(|p| if p[0].is_nan() { invalid } else { p.map(to_u8) }).collect()
-    }
-
-    /// Interleaved 8-bit RGBA (opaque); non-finite pixels become `invalid`. For textures.
-    pub fn to_rgba8(&self, invalid: [u8; 3]) -> Vec<u8> {
-        let mut out = Vec::with_capacity(self.rgb.len() * 4);
-        for p in &self.rgb {
-            let c = if p[0].is_nan() { invalid } else { p.map(to_u8) };
-            out.extend_from_slice(&[c[0], c[1], c[2], 255]);
-        }
-        out
-    }
-
-    /// Interleaved 16-bit RGB; non-finite pixels become black.
-    pub fn to_rgb16(&self) -> Vec<u16> {
-        self.rgb.iter().flat_map(|p| if p[0].is_nan() { [0; 3] } else { p.map(to_u16) }).collect()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn settings(k: f64) -> DisplaySettings {
         DisplaySettings::seed_page(ToneK::new(k).unwrap())
+    }
+
+    #[test]
+    fn a_display_image_has_one_pixel_per_place() {
+        let short = DisplayImage::new(2, 2, vec![[0.0; 3]; 3]);
+        assert!(matches!(short, Err(ImageError::DataLength { expected: 4, found: 3, .. })), "{short:?}");
+        assert!(matches!(DisplayImage::new(0, 2, vec![]), Err(ImageError::ZeroSize { .. })));
+        assert!(matches!(DisplayImage::new(usize::MAX, 2, vec![]), Err(ImageError::DataLength { .. })));
+        assert_eq!(DisplayImage::new(2, 1, vec![[0.5; 3]; 2]).unwrap().to_rgb8([9; 3]), [128; 6]);
     }
 
     #[test]

@@ -192,7 +192,7 @@ pub fn export_rgb8_png(
 }
 
 fn write_png(image: &DisplayImage, options: &ExportOptions, out: &mut BufWriter<File>) -> Result<(), EncodeError> {
-    let size = (image.width, image.height);
+    let size = (image.width(), image.height());
     match options.bit_depth {
         BitDepth::Eight => {
             encode_png(out, size, png::BitDepth::Eight, &image.to_rgb8(EXPORT_INVALID), &options.metadata)
@@ -223,7 +223,7 @@ fn encode_png(
 }
 
 fn write_jpeg(image: &DisplayImage, quality: u8, out: &mut BufWriter<File>) -> Result<(), EncodeError> {
-    let (w, h) = (dim(image.width)?, dim(image.height)?);
+    let (w, h) = (dim(image.width())?, dim(image.height())?);
     let encoder = image::codecs::jpeg::JpegEncoder::new_with_quality(out, quality.clamp(1, 100));
     let data = image.to_rgb8(EXPORT_INVALID);
     Ok(image::ImageEncoder::write_image(encoder, &data, w, h, image::ExtendedColorType::Rgb8)?)
@@ -238,7 +238,7 @@ mod tests {
     use super::*;
 
     fn tiny() -> DisplayImage {
-        DisplayImage { width: 2, height: 1, rgb: vec![[1.0, 0.5, 0.0], [f32::NAN; 3]] }
+        DisplayImage::new(2, 1, vec![[1.0, 0.5, 0.0], [f32::NAN; 3]]).unwrap()
     }
 
     #[test]

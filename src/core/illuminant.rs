@@ -51,13 +51,10 @@ impl Illuminant {
     /// The relative spectral power distribution, linear between samples, 0 outside.
     pub fn spectrum(&self) -> Result<PiecewiseLinear, IlluminantError> {
         let from_csv = |name: &str, text: &str| -> Result<PiecewiseLinear, IlluminantError> {
-            let table = parse_table(name, text)?;
-            let column = table
-                .columns
-                .into_iter()
-                .next()
-                .ok_or_else(|| IlluminantError::NoValueColumn { name: name.to_string() })?;
-            PiecewiseLinear::new(table.lambda, column)
+            let (lambda, columns) = parse_table(name, text)?.into_parts();
+            let column =
+                columns.into_iter().next().ok_or_else(|| IlluminantError::NoValueColumn { name: name.to_string() })?;
+            PiecewiseLinear::new(lambda, column)
                 .map_err(|reason| IlluminantError::Spectrum { name: name.to_string(), reason })
         };
         match self {

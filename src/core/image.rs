@@ -157,11 +157,10 @@ impl XyzImage {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::bins::Bin;
 
     #[test]
     fn band_integrated_values_become_densities() {
-        let bins = Bins::new(vec![Bin { lo: 400.0, hi: 410.0 }, Bin { lo: 410.0, hi: 412.0 }]).unwrap();
+        let bins = Bins::from_limits([(400.0, 410.0), (410.0, 412.0)]).unwrap();
         let img = SpectralImage::from_band_integrated(1, 1, bins, Quantity::Radiance, vec![5.0, 5.0]).unwrap();
         assert_eq!(img.pixel(0, 0), Some(&[0.5, 2.5][..]));
         assert_eq!(img.pixel(1, 0), None);
@@ -169,7 +168,7 @@ mod tests {
 
     #[test]
     fn sizes_are_checked() {
-        let bins = Bins::new(vec![Bin { lo: 400.0, hi: 410.0 }]).unwrap();
+        let bins = Bins::from_limits([(400.0, 410.0)]).unwrap();
         assert_eq!(
             SpectralImage::new(0, 3, bins.clone(), Quantity::Radiance, vec![]),
             Err(ImageError::ZeroSize { width: 0, height: 3 })

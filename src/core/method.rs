@@ -121,8 +121,8 @@ impl IntegrationMethod {
                     .iter()
                     .map(|b| {
                         let w = match illuminant {
-                            None => fit.integral(b.lo, b.hi),
-                            Some(i) => fit.integral_with(i, b.lo, b.hi),
+                            None => fit.integral(b.lo(), b.hi()),
+                            Some(i) => fit.integral_with(i, b.lo(), b.hi()),
                         };
                         w.map(|v| scale * v)
                     })
@@ -140,7 +140,7 @@ impl IntegrationMethod {
             None => K_M,
             Some(light) => {
                 let (lo, hi) = cmf.domain();
-                let white_y = integrate_product(&cmf.xyz[1], Some(light), lo, hi);
+                let white_y = integrate_product(&cmf.functions()[1], Some(light), lo, hi);
                 if white_y > 0.0 {
                     1.0 / white_y
                 } else {
@@ -369,7 +369,6 @@ named_choice!(IntegrationMethod, "integration method");
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::bins::Bin;
     use crate::core::cmf::Observer;
 
     fn close(got: f64, want: f64, tol: f64) {
@@ -377,7 +376,7 @@ mod tests {
     }
 
     fn one_bin(lo: f64, hi: f64) -> Bins {
-        Bins::new(vec![Bin { lo, hi }]).unwrap()
+        Bins::from_limits([(lo, hi)]).unwrap()
     }
 
     fn weights(m: IntegrationMethod, lo: f64, hi: f64) -> [f64; 3] {

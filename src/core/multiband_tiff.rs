@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use ::tiff::decoder::{Decoder, DecodingResult, Limits};
 
-use super::band_stack::{check_memory, stack, wavelengths_for, BandStackError, BandStackOptions, Plane};
+use super::band_stack::{check_memory, stack, wavelengths_for, BandStackError, BandStackOptions, LayoutError, Plane};
 use super::image::SpectralImage;
 
 /// Whether `path` is named like a TIFF.
@@ -53,18 +53,15 @@ pub fn read_planes(path: &Path, max_memory: u64) -> Result<((usize, usize), Vec<
         let colour = decoder.colortype().map_err(decode)?;
         let samples = usize::from(colour.num_samples());
         if matches!(colour, ::tiff::ColorType::Palette(_)) {
-            return Err(layout(path, format!("page {page} is a palette image, not band samples")));
+            return Err(layout(path, LayoutError::Palette(page)));
         }
         match size {
             None => size = Some(page_size),
             Some(first) if first != page_size => {
-                return Err(layout(path, format!("page {page} is {w}×{h}, but page 1 is {}×{}", first.0, first.1)));
+                return Err(layout(path, LayoutError::PageSize { page, size: (w, h), first_size: first }));
             }
             Some(_) if samples > 1 => {
-                return Err(layout(
-                    path,
-                    format!("page {page} has {samples} samples per pixel; several pages must each hold one band"),
-                ));
+                return Err(layout(path, LayoutError::SamplesPerPage { page, samples }));
             }
             Some(_) => {}
         }
@@ -72,7 +69,7 @@ pub fn read_planes(path: &Path, max_memory: u64) -> Result<((usize, usize), Vec<
         let mut result = DecodingResult::U8(Vec::new());
         let buffer = decoder.read_image_to_buffer(&mut result).map_err(decode)?;
         if buffer.planes > 1 && result.as_buffer(0).as_bytes().len() < buffer.complete_len {
-            return Err(layout(path, format!("page {page}: the planes do not fit the memory limit")));
+            return Err(layout(path, LayoutError::PlanesTooLarge(page)));
         }
         let values = as_unit_floats(result);
         planes.extend(split_samples(&values, page_size.0 * page_size.1, samples, buffer.planes > 1));
@@ -84,8 +81,8 @@ pub fn read_planes(path: &Path, max_memory: u64) -> Result<((usize, usize), Vec<
     Ok((size.unwrap_or((0, 0)), planes))
 }
 
-fn layout(path: &Path, message: String) -> BandStackError {
-    BandStackError::Layout { path: path.to_path_buf(), message }
+fn layout(path: &Path, reason: LayoutError) -> BandStackError {
+    BandStackError::Layout { path: path.to_path_buf(), reason }
 }
 
 /// Samples as f32: unsigned integers ÷ their maximum, signed ÷ their positive maximum, floats

@@ -22,15 +22,36 @@ pub enum TableError {
     NotIncreasing { source_name: String, line: usize, lambda: f64, previous: f64 },
 }
 
-/// A parsed table: the wavelength column and one or more value columns.
+/// A parsed table: the wavelength column and one or more value columns. Only [`parse_table`]
+/// makes one, so the wavelengths strictly increase, there are at least two, every value is
+/// finite, and each column has one value per wavelength.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
+    names: Vec<String>,
+    lambda: Vec<f64>,
+    columns: Vec<Vec<f64>>,
+}
+
+impl Table {
     /// Column names after the wavelength column, from the header.
-    pub names: Vec<String>,
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
     /// Wavelengths in nm, strictly increasing.
-    pub lambda: Vec<f64>,
-    /// `columns[c][i]` is column `c` at `lambda[i]`.
-    pub columns: Vec<Vec<f64>>,
+    pub fn lambda(&self) -> &[f64] {
+        &self.lambda
+    }
+
+    /// `columns()[c][i]` is column `c` at `lambda()[i]`.
+    pub fn columns(&self) -> &[Vec<f64>] {
+        &self.columns
+    }
+
+    /// The wavelengths and the columns, taken apart.
+    pub fn into_parts(self) -> (Vec<f64>, Vec<Vec<f64>>) {
+        (self.lambda, self.columns)
+    }
 }
 
 /// Parses `text` (header line, then `lambda,v1,v2,…` rows). `source_name` appears in errors.
@@ -97,9 +118,9 @@ mod tests {
     #[test]
     fn parses_header_and_rows() {
         let t = parse_table("t", "wavelength,a,b\n400,1,2\n401,3.5,4e-1\n").unwrap();
-        assert_eq!(t.names, ["a", "b"]);
-        assert_eq!(t.lambda, [400.0, 401.0]);
-        assert_eq!(t.columns, [vec![1.0, 3.5], vec![2.0, 0.4]]);
+        assert_eq!(t.names(), ["a", "b"]);
+        assert_eq!(t.lambda(), [400.0, 401.0]);
+        assert_eq!(t.columns(), [vec![1.0, 3.5], vec![2.0, 0.4]]);
     }
 
     #[test]

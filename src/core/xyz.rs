@@ -156,7 +156,7 @@ fn to_f32_keeping_chromaticity(xyz: [f64; 3]) -> [f32; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::bins::{Bin, Bins};
+    use crate::core::bins::Bins;
     use crate::core::cmf::Observer;
     use crate::core::image::Quantity;
     use crate::core::method::IntegrationMethod;
@@ -167,7 +167,7 @@ mod tests {
 
     #[test]
     fn one_bin_of_unit_density_gives_683_times_the_integral() {
-        let bins = Bins::new(vec![Bin { lo: 550.0, hi: 551.0 }]).unwrap();
+        let bins = Bins::from_limits([(550.0, 551.0)]).unwrap();
         let img = SpectralImage::new(1, 1, bins, Quantity::Radiance, vec![2.0]).unwrap();
         let (xyz, report) = integrate(&img, &exact(&img));
         let want = [0.4411226, 0.99583045, 0.0083925995].map(|v| 2.0 * 683.0 * v);
@@ -179,7 +179,7 @@ mod tests {
 
     #[test]
     fn bad_samples_are_counted_not_spread() {
-        let bins = Bins::new(vec![Bin { lo: 500.0, hi: 510.0 }, Bin { lo: 510.0, hi: 520.0 }]).unwrap();
+        let bins = Bins::from_limits([(500.0, 510.0), (510.0, 520.0)]).unwrap();
         let data = vec![1.0, f32::NAN, 1.0, -1.0, f32::INFINITY, 0.0];
         let img = SpectralImage::new(3, 1, bins, Quantity::Radiance, data).unwrap();
         let (xyz, report) = integrate(&img, &exact(&img));
@@ -192,7 +192,7 @@ mod tests {
     #[test]
     fn sums_beyond_f32_saturate_and_keep_chromaticity() {
         // 3.4e38 in the 550–551 nm bin: Y = 683·0.99583045·3.4e38 ≈ 2.3e41 overflows f32.
-        let bins = Bins::new(vec![Bin { lo: 550.0, hi: 551.0 }]).unwrap();
+        let bins = Bins::from_limits([(550.0, 551.0)]).unwrap();
         let img = SpectralImage::new(1, 1, bins, Quantity::Radiance, vec![3.4e38]).unwrap();
         let (xyz, report) = integrate(&img, &exact(&img));
         let p = xyz.pixel(0, 0).unwrap();
@@ -234,7 +234,7 @@ mod tests {
 
     #[test]
     fn f32_accumulation_counts_like_f64() {
-        let bins = Bins::new(vec![Bin { lo: 500.0, hi: 510.0 }, Bin { lo: 510.0, hi: 520.0 }]).unwrap();
+        let bins = Bins::from_limits([(500.0, 510.0), (510.0, 520.0)]).unwrap();
         let data = vec![1.0, f32::NAN, 1.0, -1.0, f32::NEG_INFINITY, 0.0];
         let img = SpectralImage::new(3, 1, bins, Quantity::Radiance, data).unwrap();
         let (xyz, report) = integrate_with(&img, &exact(&img), Accumulation::F32);

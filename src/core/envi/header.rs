@@ -8,7 +8,7 @@
 use std::path::Path;
 
 use super::units::{RadianceUnits, WavelengthUnit};
-use super::{EnviError, ValueError};
+use super::{EnviError, SyntaxError, ValueError};
 
 /// How the samples of one pixel and one band are laid out in the data file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -171,48 +171,43 @@ impl EnviHeader {
         let samples = f.positive("samples")?;
         let lines = f.positive("lines")?;
         let bands = f.positive("bands")?;
-        let data_type =
-            DataType::from_code(f.required("data type")?).map_err(|e| f.error("data type", e.to_string()))?;
+        let data_type = DataType::from_code(f.required("data type")?).map_err(|e| f.error("data type", e))?;
         let interleave = match f.required("interleave")?.to_ascii_lowercase().as_str() {
             "bsq" => Interleave::Bsq,
             "bil" => Interleave::Bil,
             "bip" => Interleave::Bip,
-            other => return Err(f.error("interleave", format!("`{other}` is not bsq, bil or bip"))),
+            other => return Err(f.error("interleave", ValueError::UnknownInterleave(other.to_string()))),
         };
         let byte_order = match f.get("byte order") {
             Some("0") => ByteOrder::Little,
             Some("1") => ByteOrder::Big,
             None if data_type.size() == 1 => ByteOrder::Little,
             None => return Err(f.missing("byte order")),
-            Some(other) => {
-                return Err(f.error("byte order", format!("`{other}` is not 0 (little-endian) or 1 (big-endian)")))
-            }
+            Some(other) => return Err(f.error("byte order", ValueError::UnknownByteOrder(other.to_string()))),
         };
         let header_offset = match f.get("header offset") {
             None => 0,
-            Some(v) => v.parse::<u64>().map_err(|_| f.error("header offset", format!("`{v}` is not a byte count")))?,
+            Some(v) => {
+                v.parse::<u64>().map_err(|_| f.error("header offset", ValueError::NotByteCount(v.to_string())))?
+            }
         };
         let wavelengths = match f.numbers("wavelength", bands)? {
             None => None,
             Some(values) => {
                 let unit = f.get("wavelength units").ok_or_else(|| f.missing("wavelength units"))?;
-                let unit = WavelengthUnit::parse(unit).map_err(|e| f.error("wavelength units", e.to_string()))?;
+                let unit = WavelengthUnit::parse(unit).map_err(|e| f.error("wavelength units", e))?;
                 Some((values, unit))
             }
         };
         if let Some((values, _)) = &wavelengths {
             if let Some(i) = (1..values.len()).find(|&i| values[i] <= values[i - 1]) {
-                let message =
-                    format!("values must increase, but band {} is {} after {}", i + 1, values[i], values[i - 1]);
-                return Err(f.error("wavelength", message));
+                let reason = ValueError::NotIncreasing { band: i + 1, value: values[i], previous: values[i - 1] };
+                return Err(f.error("wavelength", reason));
             }
         }
         let fwhm = f.numbers("fwhm", bands)?;
-        if let Some(i) = fwhm.as_ref().and_then(|w| w.iter().position(|&v| v <= 0.0)) {
-            return Err(f.error(
-                "fwhm",
-                format!("band {} has width {}, not positive", i + 1, fwhm.as_ref().map_or(0.0, |w| w[i])),
-            ));
+        if let Some((i, &width)) = fwhm.iter().flatten().enumerate().find(|(_, &v)| v <= 0.0) {
+            return Err(f.error("fwhm", ValueError::NotPositiveWidth { band: i + 1, width }));
         }
         let header = Self {
             samples,
@@ -366,23 +361,22 @@ impl<'a> Fields<'a> {
             if line.is_empty() || line.starts_with(';') {
                 continue;
             }
-            let syntax = |message: String| EnviError::Syntax { path: path.to_path_buf(), line: number + 1, message };
-            let (key, value) = line.split_once('=').ok_or_else(|| {
-                syntax(format!("`{}` is not `key = value`", line.chars().take(40).collect::<String>()))
-            })?;
+            let syntax = |reason: SyntaxError| EnviError::Syntax { path: path.to_path_buf(), line: number + 1, reason };
+            let (key, value) = line
+                .split_once('=')
+                .ok_or_else(|| syntax(SyntaxError::NotKeyValue(line.chars().take(40).collect())))?;
             let key = key.split_whitespace().collect::<Vec<_>>().join(" ").to_ascii_lowercase();
             let mut value = value.trim().to_string();
             if let Some(open) = value.strip_prefix('{') {
                 let mut list = open.to_string();
                 while !list.contains('}') {
-                    let (_, more) =
-                        lines.next().ok_or_else(|| syntax(format!("the `{{` of `{key}` is never closed")))?;
+                    let (_, more) = lines.next().ok_or_else(|| syntax(SyntaxError::Unclosed(key.clone())))?;
                     list.push('\n');
                     list.push_str(more);
                 }
                 let (inside, after) = list.split_once('}').unwrap_or((&list, ""));
                 if !after.trim().is_empty() {
-                    return Err(syntax(format!("text after the `}}` of `{key}`")));
+                    return Err(syntax(SyntaxError::AfterBrace(key)));
                 }
                 value = inside.trim().to_string();
             }
@@ -396,8 +390,8 @@ impl<'a> Fields<'a> {
         self.pairs.iter().rev().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
     }
 
-    fn error(&self, field: &str, message: String) -> EnviError {
-        EnviError::Field { path: self.path.to_path_buf(), field: field.to_string(), message }
+    fn error(&self, field: &str, reason: ValueError) -> EnviError {
+        EnviError::Field { path: self.path.to_path_buf(), field: field.to_string(), reason }
     }
 
     fn missing(&self, field: &str) -> EnviError {
@@ -413,17 +407,17 @@ impl<'a> Fields<'a> {
         v.parse::<usize>()
             .ok()
             .filter(|&n| n > 0)
-            .ok_or_else(|| self.error(key, format!("`{v}` is not a positive whole number")))
+            .ok_or_else(|| self.error(key, ValueError::NotPositiveWhole(v.to_string())))
     }
 
     fn number(&self, key: &str) -> Result<Option<f64>, EnviError> {
-        self.get(key).map(|v| parse_number(v).map_err(|e| self.error(key, e.to_string()))).transpose()
+        self.get(key).map(|v| parse_number(v).map_err(|e| self.error(key, e))).transpose()
     }
 
     /// A scale factor: finite and non-zero, since values are divided by it.
     fn scale(&self, key: &str) -> Result<Option<f64>, EnviError> {
         match self.number(key)? {
-            Some(v) if !(v.is_finite() && v != 0.0) => Err(self.error(key, format!("{v} cannot scale values"))),
+            Some(v) if !(v.is_finite() && v != 0.0) => Err(self.error(key, ValueError::CannotScale(v))),
             other => Ok(other),
         }
     }
@@ -436,7 +430,7 @@ impl<'a> Fields<'a> {
             .map(|(i, t)| {
                 parse_number(t)
                     .and_then(|v| if v.is_finite() { Ok(v) } else { Err(ValueError::NotFinite(t.to_string())) })
-                    .map_err(|e| self.error(key, format!("value {}: {e}", i + 1)))
+                    .map_err(|e| self.error(key, ValueError::Item { number: i + 1, reason: Box::new(e) }))
             })
             .collect::<Result<Vec<f64>, _>>()?;
         self.count(key, values.len(), bands)?;
@@ -454,7 +448,7 @@ impl<'a> Fields<'a> {
         if found == bands {
             return Ok(());
         }
-        Err(self.error(key, format!("{found} values for {bands} bands")))
+        Err(self.error(key, ValueError::Count { found, bands }))
     }
 
     /// `default bands`: one (grey) or three (RGB) band numbers, counted from 1.
@@ -463,9 +457,9 @@ impl<'a> Fields<'a> {
         let numbers: Vec<usize> = split_list(text)
             .map(|t| t.parse::<usize>().ok().filter(|n| (1..=bands).contains(n)))
             .collect::<Option<_>>()
-            .ok_or_else(|| self.error("default bands", format!("`{text}` is not band numbers 1–{bands}")))?;
+            .ok_or_else(|| self.error("default bands", ValueError::NotBandNumbers { text: text.to_string(), bands }))?;
         if !matches!(numbers.len(), 1 | 3) {
-            return Err(self.error("default bands", format!("{} band numbers (expected 1 or 3)", numbers.len())));
+            return Err(self.error("default bands", ValueError::BandNumberCount(numbers.len())));
         }
         Ok(Some(numbers))
     }

@@ -19,7 +19,10 @@ pub use header::EnviHeader;
 pub use read::{read_envi, EnviImage, EnviOptions, EnviReport};
 pub use write::write_envi;
 
-use super::image::SpectralImage;
+use super::bins::BinError;
+use super::image::{ImageError, SpectralImage};
+use super::readable::Readable;
+use read::VISIBLE_NM;
 
 /// Extensions a data file beside a header may have (tried in this order, then none).
 pub const DATA_EXTENSIONS: [&str; 7] = ["img", "raw", "bin", "dat", "bsq", "bil", "bip"];
@@ -35,14 +38,14 @@ pub enum EnviError {
     #[error("{path}: not an ENVI header (the first line is `{found}`, expected `ENVI`)")]
     NotEnvi { path: PathBuf, found: String },
     /// A header line is not `key = value`, or a brace is not closed.
-    #[error("{path}: line {line}: {message}")]
-    Syntax { path: PathBuf, line: usize, message: String },
+    #[error("{path}: line {line}: {reason}")]
+    Syntax { path: PathBuf, line: usize, reason: SyntaxError },
     /// A field is required and absent.
     #[error("{path}: field `{field}` is missing")]
     Missing { path: PathBuf, field: String },
     /// A field's value is not allowed.
-    #[error("{path}: field `{field}`: {message}")]
-    Field { path: PathBuf, field: String, message: String },
+    #[error("{path}: field `{field}`: {reason}")]
+    Field { path: PathBuf, field: String, reason: ValueError },
     /// No header beside a data file.
     #[error("{path}: no ENVI header beside it (looked for {tried})")]
     NoHeader { path: PathBuf, tried: String },
@@ -65,15 +68,30 @@ pub enum EnviError {
     )]
     UnknownUnits { path: PathBuf, units: String },
     /// The bands could not become an image (no wavelengths, no band in the visible range, …).
-    #[error("{path}: {message}")]
-    Bands { path: PathBuf, message: String },
+    #[error("{path}: {reason}")]
+    Bands { path: PathBuf, reason: BandsError },
     /// An output file exists and overwriting was not allowed.
     #[error("{0} already exists")]
     Exists(PathBuf),
 }
 
-/// Why one header value was refused; [`EnviError::Field`] adds the file and the field.
+/// Why a header line could not be read; [`EnviError::Syntax`] adds the file and the line.
 #[derive(Debug, Error, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum SyntaxError {
+    /// A line without `=` (its first 40 characters).
+    #[error("`{0}` is not `key = value`")]
+    NotKeyValue(String),
+    /// The `{` of this key's list is never closed.
+    #[error("the `{{` of `{0}` is never closed")]
+    Unclosed(String),
+    /// Text after the `}` that closes this key's list.
+    #[error("text after the `}}` of `{0}`")]
+    AfterBrace(String),
+}
+
+/// Why one header value was refused; [`EnviError::Field`] adds the file and the field.
+#[derive(Debug, Error, PartialEq)]
 #[non_exhaustive]
 pub enum ValueError {
     /// Data type 6 or 9.
@@ -93,6 +111,66 @@ pub enum ValueError {
     /// A number that is NaN or infinite.
     #[error("`{0}` is not finite")]
     NotFinite(String),
+    /// Not a whole number above 0.
+    #[error("`{0}` is not a positive whole number")]
+    NotPositiveWhole(String),
+    /// Not a count of bytes.
+    #[error("`{0}` is not a byte count")]
+    NotByteCount(String),
+    /// An `interleave` other than the three ENVI defines.
+    #[error("`{0}` is not bsq, bil or bip")]
+    UnknownInterleave(String),
+    /// A `byte order` other than 0 or 1.
+    #[error("`{0}` is not 0 (little-endian) or 1 (big-endian)")]
+    UnknownByteOrder(String),
+    /// A scale factor of 0 or one that is not finite: values are divided by it.
+    #[error("{} cannot scale values", Readable(*.0))]
+    CannotScale(f64),
+    /// One item of a list (`number` counts from 1).
+    #[error("value {number}: {reason}")]
+    Item { number: usize, reason: Box<ValueError> },
+    /// A per-band list whose length is not the band count.
+    #[error("{found} values for {bands} bands")]
+    Count { found: usize, bands: usize },
+    /// Band centres that do not increase (`band` counts from 1).
+    #[error("values must increase, but band {band} is {} after {}", Readable(*.value), Readable(*.previous))]
+    NotIncreasing { band: usize, value: f64, previous: f64 },
+    /// A band width of 0 or less (`band` counts from 1).
+    #[error("band {band} has width {}, not positive", Readable(*.width))]
+    NotPositiveWidth { band: usize, width: f64 },
+    /// `default bands` that are not band numbers.
+    #[error("`{text}` is not band numbers 1–{bands}")]
+    NotBandNumbers { text: String, bands: usize },
+    /// `default bands` with neither one nor three numbers.
+    #[error("{0} band numbers (expected 1 or 3)")]
+    BandNumberCount(usize),
+}
+
+/// Why the header's bands could not become the image's bins; [`EnviError::Bands`] adds the file.
+#[derive(Debug, Error, PartialEq)]
+#[non_exhaustive]
+pub enum BandsError {
+    /// `--wavelengths` (or the caller's list) does not have one centre per band.
+    #[error("{given} wavelengths were given for {bands} bands")]
+    GivenCount { given: usize, bands: usize },
+    /// The given centres do not strictly increase.
+    #[error("the given wavelengths must strictly increase")]
+    GivenNotIncreasing,
+    /// Neither the header nor the caller gave band centres.
+    #[error("field `wavelength` is missing: the band centres are needed")]
+    NoWavelengths,
+    /// The centres and widths do not make valid bins.
+    #[error(transparent)]
+    Bins(#[from] BinError),
+    /// Every band lies outside the visible range, `lo`–`hi` nm.
+    #[error(
+        "no band lies in {}–{} nm, where colour is defined (the bands span {lo:.1}–{hi:.1} nm)",
+        VISIBLE_NM.0, VISIBLE_NM.1
+    )]
+    NoneVisible { lo: f64, hi: f64 },
+    /// The decoded bands do not fit the image's size.
+    #[error(transparent)]
+    Image(#[from] ImageError),
 }
 
 /// A header and its data file.

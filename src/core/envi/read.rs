@@ -9,8 +9,8 @@ use rayon::prelude::*;
 
 use super::header::{ByteOrder, DataType, EnviHeader, Interleave};
 use super::units::{RadianceUnits, WavelengthUnit};
-use super::{EnviError, EnviPair};
-use crate::core::bins::{Bin, Bins};
+use super::{BandsError, EnviError, EnviPair};
+use crate::core::bins::{checked, Bin, BinError, Bins};
 use crate::core::exr::default_max_memory;
 use crate::core::image::{Quantity, SpectralImage};
 
@@ -116,7 +116,7 @@ pub fn read_envi(path: &Path, options: &EnviOptions) -> Result<EnviImage, EnviEr
     let samples = &mmap[header.header_offset() as usize..];
     let (data, ignored_pixels) = decode(samples, &header, &plan.file_bands, &map);
     let image = SpectralImage::new(width, height, plan.bins, quantity, data)
-        .map_err(|e| EnviError::Bands { path: pair.data.clone(), message: e.to_string() })?;
+        .map_err(|e| EnviError::Bands { path: pair.data.clone(), reason: e.into() })?;
     let report =
         EnviReport { ignored_pixels, invisible_bands: plan.invisible, overlapping_bands: plan.overlapping, scaling };
     Ok(EnviImage { pair, header, image, report })
@@ -166,25 +166,21 @@ fn check_size(pair: &EnviPair, header: &EnviHeader, found: u64) -> Result<(), En
 
 /// Band centres and widths in the file's unit, made into sorted bins in nm; the visible ones kept.
 fn plan_bands(path: &Path, header: &EnviHeader, options: &EnviOptions) -> Result<BandPlan, EnviError> {
-    let bands_error = |message: String| EnviError::Bands { path: path.to_path_buf(), message };
+    let bands_error = |reason: BandsError| EnviError::Bands { path: path.to_path_buf(), reason };
     let (centres, fwhm, unit) = match (&options.wavelengths, header.wavelengths()) {
         (Some(given), _) => {
             if given.len() != header.bands() {
-                return Err(bands_error(format!(
-                    "{} wavelengths were given for {} bands",
-                    given.len(),
-                    header.bands()
-                )));
+                return Err(bands_error(BandsError::GivenCount { given: given.len(), bands: header.bands() }));
             }
             if given.windows(2).any(|w| w[1] <= w[0]) {
-                return Err(bands_error("the given wavelengths must strictly increase".into()));
+                return Err(bands_error(BandsError::GivenNotIncreasing));
             }
             (given.as_slice(), None, WavelengthUnit::Nanometres)
         }
         (None, Some((values, unit))) => (values, header.fwhm(), unit),
-        (None, None) => return Err(bands_error("field `wavelength` is missing: the band centres are needed".into())),
+        (None, None) => return Err(bands_error(BandsError::NoWavelengths)),
     };
-    let mut bins = band_bins(centres, fwhm, unit).map_err(|e| bands_error(e.to_string()))?;
+    let mut bins = band_bins(centres, fwhm, unit).map_err(|e| bands_error(e.into()))?;
     if !unit.increases_with_wavelength() {
         bins.reverse();
     }
@@ -192,27 +188,23 @@ fn plan_bands(path: &Path, header: &EnviHeader, options: &EnviOptions) -> Result
     let centres: Vec<f64> = bins.iter().map(|(b, _)| b.centre()).collect();
     for i in 1..bins.len() {
         let (prev, next) = (bins[i - 1].0, bins[i].0);
-        if next.lo < prev.hi {
+        if next.lo() < prev.hi() {
             let edge = 0.5 * (centres[i - 1] + centres[i]);
-            (bins[i - 1].0.hi, bins[i].0.lo) = (edge, edge);
+            let meet = |index, lo, hi| Bin::new(lo, hi).map_err(|edges| BinError::Band { index, edges });
+            bins[i - 1].0 = meet(i - 1, prev.lo(), edge).map_err(|e| bands_error(e.into()))?;
+            bins[i].0 = meet(i, edge, next.hi()).map_err(|e| bands_error(e.into()))?;
             // Edges that meet up to rounding (0.5 + 0.025 vs 0.55 − 0.025 µm) are not an overlap.
-            overlapping += usize::from(prev.hi - next.lo > 1e-6);
+            overlapping += usize::from(prev.hi() - next.lo() > 1e-6);
         }
     }
     let (visible, invisible): (Vec<_>, Vec<_>) =
-        bins.into_iter().partition(|(b, _)| b.hi > VISIBLE_NM.0 && b.lo < VISIBLE_NM.1);
-    if visible.is_empty() {
-        let span = invisible.first().zip(invisible.last()).map(|(a, b)| format!("{:.1}–{:.1}", a.0.lo, b.0.hi));
-        return Err(bands_error(format!(
-            "no band lies in {}–{} nm, where colour is defined (the bands span {} nm)",
-            VISIBLE_NM.0,
-            VISIBLE_NM.1,
-            span.unwrap_or_default()
-        )));
+        bins.into_iter().partition(|(b, _)| b.hi() > VISIBLE_NM.0 && b.lo() < VISIBLE_NM.1);
+    if let ([], Some(first), Some(last)) = (visible.as_slice(), invisible.first(), invisible.last()) {
+        return Err(bands_error(BandsError::NoneVisible { lo: first.0.lo(), hi: last.0.hi() }));
     }
     let (bins, file_bands): (Vec<Bin>, Vec<usize>) = visible.into_iter().unzip();
     Ok(BandPlan {
-        bins: Bins::new(bins).map_err(|e| bands_error(e.to_string()))?,
+        bins: Bins::new(bins).map_err(|e| bands_error(e.into()))?,
         file_bands,
         invisible: invisible.into_iter().map(|(b, _)| b).collect(),
         overlapping,
@@ -221,17 +213,13 @@ fn plan_bands(path: &Path, header: &EnviHeader, options: &EnviOptions) -> Result
 
 /// Each band's bin in nm with its file index, in file order: centre ± fwhm/2 when the widths are
 /// known, else between the midpoints of neighbouring centres (as for EXR band centres).
-fn band_bins(
-    centres: &[f64],
-    fwhm: Option<&[f64]>,
-    unit: WavelengthUnit,
-) -> Result<Vec<(Bin, usize)>, crate::core::bins::BinError> {
-    let to_bin = |a: f64, b: f64| {
+fn band_bins(centres: &[f64], fwhm: Option<&[f64]>, unit: WavelengthUnit) -> Result<Vec<(Bin, usize)>, BinError> {
+    let limits = |a: f64, b: f64| {
         let (a, b) = (unit.to_nm(a), unit.to_nm(b));
-        Bin { lo: a.min(b), hi: a.max(b) }
+        (a.min(b), a.max(b))
     };
     let bins: Vec<Bin> = match fwhm {
-        Some(widths) => centres.iter().zip(widths).map(|(&c, &w)| to_bin(c - 0.5 * w, c + 0.5 * w)).collect(),
+        Some(widths) => checked(centres.iter().zip(widths).map(|(&c, &w)| limits(c - 0.5 * w, c + 0.5 * w)))?,
         None => {
             let mut nm: Vec<f64> = centres.iter().map(|&c| unit.to_nm(c)).collect();
             let reversed = !unit.increases_with_wavelength();
@@ -245,11 +233,6 @@ fn band_bins(
             bins
         }
     };
-    for (index, b) in bins.iter().enumerate() {
-        if !(b.lo.is_finite() && b.hi.is_finite() && b.lo < b.hi) {
-            return Err(crate::core::bins::BinError::Reversed { index, lo: b.lo, hi: b.hi });
-        }
-    }
     Ok(bins.into_iter().zip(0..).collect())
 }
 

@@ -9,7 +9,7 @@
 
 use thiserror::Error;
 
-use crate::core::bins::{Bin, BinError, Bins};
+use crate::core::bins::{BinError, Bins};
 
 /// Why a `spectoneBins` text declares no bins.
 #[derive(Debug, Error, PartialEq)]
@@ -29,23 +29,23 @@ pub(super) const BINS_ATTRIBUTE: &str = "spectoneBins";
 ///
 /// Example: [400, 410], [500, 520.5] → `400-410;500-520.5`.
 pub(super) fn bins_text(bins: &Bins) -> String {
-    bins.as_slice().iter().map(|b| format!("{}-{}", b.lo, b.hi)).collect::<Vec<_>>().join(";")
+    bins.as_slice().iter().map(|b| format!("{}-{}", b.lo(), b.hi())).collect::<Vec<_>>().join(";")
 }
 
 /// The bins an attribute text declares; the message says which part is wrong.
 pub(super) fn parse_bins_text(text: &str) -> Result<Bins, BinsTextError> {
-    let bins = text.split(';').map(parse_bin).collect::<Result<Vec<Bin>, BinsTextError>>()?;
-    Ok(Bins::new(bins)?)
+    let limits = text.split(';').map(parse_bin).collect::<Result<Vec<_>, BinsTextError>>()?;
+    Ok(Bins::from_limits(limits)?)
 }
 
 /// `lo-hi`; the separator is the first `-` after the first character, so negative limits
 /// (`-5-15`, `-15--5`) parse too.
-fn parse_bin(item: &str) -> Result<Bin, BinsTextError> {
+fn parse_bin(item: &str) -> Result<(f64, f64), BinsTextError> {
     let item = item.trim();
     let bad = || BinsTextError::NotABin(item.to_string());
     let split = item.char_indices().skip(1).find(|&(_, c)| c == '-').map(|(i, _)| i).ok_or_else(bad)?;
     let number = |s: &str| s.trim().parse::<f64>().map_err(|_| bad());
-    Ok(Bin { lo: number(&item[..split])?, hi: number(&item[split + 1..])? })
+    Ok((number(&item[..split])?, number(&item[split + 1..])?))
 }
 
 /// A short, readable form for `spectone info`: the bin count, then the first three and the last
@@ -69,7 +69,7 @@ mod tests {
     use super::*;
 
     fn bins(limits: &[(f64, f64)]) -> Bins {
-        Bins::new(limits.iter().map(|&(lo, hi)| Bin { lo, hi }).collect()).unwrap()
+        Bins::from_limits(limits.iter().copied()).unwrap()
     }
 
     #[test]

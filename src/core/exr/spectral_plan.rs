@@ -188,7 +188,7 @@ fn check_declared_bins(path: &Path, headers: &[Header], bins: &Bins, bands: &Sor
     for (bin, (lambda, band)) in bins.as_slice().iter().zip(bands) {
         if (bin.centre() - lambda).abs() >= SAME_WAVELENGTH_NM {
             let name = band.name(headers);
-            let (lo, hi, centre) = (bin.lo, bin.hi, bin.centre());
+            let (lo, hi, centre) = (bin.lo(), bin.hi(), bin.centre());
             let mismatch =
                 format!("bin [{lo}, {hi}] nm is centred on {centre} nm, but channel `{name}` is at {lambda} nm");
             return Err(layout(format!("attribute `{BINS_ATTRIBUTE}`: {mismatch}")));

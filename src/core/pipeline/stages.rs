@@ -151,9 +151,9 @@ pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, Xy
 fn check_bins_overlap_cmf(image: &SpectralImage, options: &XyzOptions) -> Result<(), XyzError> {
     let (lo, hi) = options.observer.cmf().domain();
     let bins = image.bins().as_slice();
-    if bins.iter().all(|b| b.hi <= lo || b.lo >= hi) {
-        let first = bins.first().map_or(0.0, |b| b.lo);
-        let last = bins.last().map_or(0.0, |b| b.hi);
+    if bins.iter().all(|b| b.hi() <= lo || b.lo() >= hi) {
+        let first = bins.first().map_or(0.0, |b| b.lo());
+        let last = bins.last().map_or(0.0, |b| b.hi());
         return Err(XyzError::BandsOutsideCmf {
             bands: bins.len(),
             first,
