@@ -3,11 +3,9 @@
 //! panel's state mid-draw.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 
-use super::export::{ExportJob, RunningExport, ViewerExportError};
+use super::export::{ExportJob, ReplaceDialog, RunningExport, Shown, ViewerExportError};
 use super::files::Purpose;
-use super::overlays::ReplaceDialog;
 use super::state::{mapping_strategies, seed_scene_k, GamutMode, ViewState};
 use super::viewer::PixelRect;
 use super::SpectoneApp;
@@ -155,26 +153,14 @@ impl SpectoneApp {
     fn export_png(&mut self, path: PathBuf) {
         let Some(frame) = &self.frame else { return };
         self.state.remember_folder(&path);
-        let job = ExportJob::Png {
-            path,
-            xyz: Arc::clone(&frame.xyz),
-            settings: frame.settings,
-            source: frame.input().name(),
-            depth: self.state.bit_depth,
-        };
+        let job = ExportJob::Png { path, shown: Shown::of(frame), depth: self.state.bit_depth };
         self.start_export(job);
     }
 
     fn export_table(&mut self, folder: PathBuf) {
         let Some(frame) = &self.frame else { return };
         self.state.last_folder = Some(folder.clone());
-        let job = ExportJob::Table {
-            folder,
-            xyz: Arc::new(frame.xyz.xyz.clone()),
-            settings: frame.settings,
-            source: frame.input().name(),
-            depth: self.state.bit_depth,
-        };
+        let job = ExportJob::Table { folder, shown: Shown::of(frame), depth: self.state.bit_depth };
         self.start_export(job);
     }
 

@@ -1,6 +1,7 @@
 //! Export from the viewer: the displayed image at full resolution as PNG (8 or 16 bit, settings
 //! in text chunks like `spectone render`), and the k-table of the current image (one PNG per seed
-//! k). Both run on a thread, write through `core::export` (atomic, never a partial file) and
+//! k). Both run on a thread, render through a `Pipeline` holding the worker's cached stages (the
+//! path `spectone render` takes), write through `core::export` (atomic, never a partial file) and
 //! overwrite only after the user confirmed.
 
 use std::path::{Path, PathBuf};
@@ -10,12 +11,14 @@ use std::time::Duration;
 
 use thiserror::Error;
 
-use crate::core::display::{render, DisplaySettings};
+use super::worker::Frame;
+use crate::core::display::DisplaySettings;
 use crate::core::export::{
     export_image, k_table_file, settings_metadata, BitDepth, ExportError, ExportOptions, SEED_KS,
 };
-use crate::core::image::XyzImage;
-use crate::core::pipeline::XyzStage;
+use crate::core::exposure::Exposure;
+use crate::core::pipeline::{Pipeline, PipelineError, Request, XyzStage};
+use crate::core::source::Source;
 use crate::core::tonemap::{ToneError, ToneK};
 
 /// Why an export from the viewer failed.
@@ -27,9 +30,50 @@ pub enum ViewerExportError {
     /// A k of the table was refused.
     #[error(transparent)]
     K(#[from] ToneError),
+    /// The display stages did not run.
+    #[error(transparent)]
+    Render(#[from] PipelineError),
     /// The export thread could not start.
     #[error("cannot start the export: {0}")]
     Thread(std::io::Error),
+}
+
+/// What a frame showed, to render again at full resolution through a [`Pipeline`] holding the
+/// stages the worker cached for it (so an export is what `spectone render` writes).
+#[derive(Debug, Clone)]
+pub struct Shown {
+    /// The frame's request, with the settings it was shown with.
+    request: Request,
+    source: Arc<Source>,
+    file_exposure: Exposure,
+    xyz: Arc<XyzStage>,
+}
+
+impl Shown {
+    /// What `frame` shows.
+    pub fn of(frame: &Frame) -> Self {
+        let request = Request { settings: frame.settings, exposure_from_file: false, ..frame.job.request.clone() };
+        Self {
+            request,
+            source: Arc::clone(&frame.source),
+            file_exposure: frame.file_exposure,
+            xyz: Arc::clone(&frame.xyz),
+        }
+    }
+
+    fn pipeline(&self) -> Pipeline {
+        Pipeline::with_stages(
+            self.request.input.clone(),
+            Arc::clone(&self.source),
+            self.file_exposure,
+            self.request.xyz.clone(),
+            Arc::clone(&self.xyz),
+        )
+    }
+
+    fn settings(&self) -> DisplaySettings {
+        self.request.settings
+    }
 }
 
 /// One export to run.
@@ -39,12 +83,8 @@ pub enum ExportJob {
     Png {
         /// Output file.
         path: PathBuf,
-        /// Cached XYZ of the displayed image (rendered in full at export time).
-        xyz: Arc<XyzStage>,
-        /// The settings it was made with.
-        settings: DisplaySettings,
-        /// Name of the source, for metadata.
-        source: String,
+        /// The frame to render again.
+        shown: Shown,
         /// PNG bit depth.
         depth: BitDepth,
     },
@@ -52,12 +92,8 @@ pub enum ExportJob {
     Table {
         /// Output folder.
         folder: PathBuf,
-        /// Cached XYZ of the image.
-        xyz: Arc<XyzImage>,
-        /// Settings other than k.
-        settings: DisplaySettings,
-        /// Name of the source, for metadata.
-        source: String,
+        /// The frame whose settings other than k are used.
+        shown: Shown,
         /// PNG bit depth.
         depth: BitDepth,
     },
@@ -80,17 +116,19 @@ impl ExportJob {
     /// Writes the files; `force` replaces existing ones. Returns a summary line.
     pub fn run(&self, force: bool) -> Result<String, ViewerExportError> {
         match self {
-            ExportJob::Png { path, xyz, settings, source, depth } => {
-                let (image, _) = render(&xyz.xyz, settings);
-                let size = export_image(&image, path, &options(settings, source, *depth, force))?;
-                Ok(format!("wrote {} ({} bytes, k = {})", path.display(), size, settings.k))
+            ExportJob::Png { path, shown, depth } => {
+                let frame = shown.pipeline().display_image(&shown.request)?;
+                let size = export_image(&frame.image, path, &options(shown, &frame.settings, *depth, force))?;
+                Ok(format!("wrote {} ({} bytes, k = {})", path.display(), size, frame.settings.k))
             }
-            ExportJob::Table { folder, xyz, settings, source, depth } => {
+            ExportJob::Table { folder, shown, depth } => {
                 std::fs::create_dir_all(folder).map_err(|source| ExportError::Io { path: folder.clone(), source })?;
+                let mut pipeline = shown.pipeline();
                 for k in SEED_KS {
-                    let settings = DisplaySettings { k: ToneK::new(k)?, ..*settings };
-                    let (image, _) = render(xyz, &settings);
-                    export_image(&image, &table_file(folder, k), &options(&settings, source, *depth, force))?;
+                    let settings = DisplaySettings { k: ToneK::new(k)?, ..shown.settings() };
+                    let frame = pipeline.display_image(&Request { settings, ..shown.request.clone() })?;
+                    let options = options(shown, &frame.settings, *depth, force);
+                    export_image(&frame.image, &table_file(folder, k), &options)?;
                 }
                 Ok(format!("wrote {} k-table PNGs to {}", SEED_KS.len(), folder.display()))
             }
@@ -103,13 +141,22 @@ pub fn table_file(folder: &Path, k: f64) -> PathBuf {
     k_table_file(folder, &k.to_string(), "png")
 }
 
-fn options(settings: &DisplaySettings, source: &str, depth: BitDepth, force: bool) -> ExportOptions {
+fn options(shown: &Shown, settings: &DisplaySettings, depth: BitDepth, force: bool) -> ExportOptions {
     ExportOptions {
         bit_depth: depth,
         force,
-        metadata: settings_metadata(settings, source, depth),
+        metadata: settings_metadata(settings, &shown.request.input.name(), depth),
         ..ExportOptions::default()
     }
+}
+
+/// An export waiting for the user to confirm replacing `existing`, the targets found on disk when
+/// the dialog opened (checked once, not every frame).
+pub struct ReplaceDialog {
+    /// The export to run once confirmed.
+    pub job: ExportJob,
+    /// Its targets that already exist.
+    pub existing: Vec<PathBuf>,
 }
 
 /// A running export.

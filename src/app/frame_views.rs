@@ -15,8 +15,6 @@ use super::region::RegionReport;
 use super::viewer::{PixelRect, IMAGE_SAMPLING};
 use super::worker::Frame;
 use crate::core::display::DisplaySettings;
-use crate::core::image::SpectralImage;
-use crate::core::source::Source;
 
 /// What the user asked to see derived from the frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -77,11 +75,11 @@ impl FrameViews {
             _ => self.region.clear(),
         }
         let view = wanted.band;
-        match frame.filter(|f| view.on && cube_of(&f.source).is_some()) {
+        match frame.filter(|f| view.on && f.source.cube().is_some()) {
             Some(f) => {
                 let source = Arc::clone(&f.source);
                 let key = (Arc::as_ptr(&source) as usize, view);
-                self.band.want(key, move || cube_of(&source).and_then(|c| band_view::render(c, view)));
+                self.band.want(key, move || source.cube().and_then(|c| band_view::render(c, view)));
             }
             None => self.band.clear(),
         }
@@ -135,14 +133,5 @@ impl FrameViews {
     pub fn region(&self) -> Option<&RegionReport> {
         self.wanted?.region?;
         self.region.value()?.as_ref()
-    }
-}
-
-/// The spectral cube of `source` (a bispectral image's diagonal), if it has one.
-pub fn cube_of(source: &Source) -> Option<&SpectralImage> {
-    match source {
-        Source::Spectral(image) => Some(image),
-        Source::Bispectral(image) => Some(image.diagonal()),
-        Source::Seed(_) | Source::Colour(_) => None,
     }
 }

@@ -440,7 +440,7 @@ impl SpectoneApp {
         if self.state.k != k_before {
             self.ui.k_auto = false; // the slider, a seed k or a typed number fixes k
         }
-        if let Some(cube) = self.frame.as_ref().and_then(|f| frame_views::cube_of(&f.source)) {
+        if let Some(cube) = self.frame.as_ref().and_then(|f| f.source.cube()) {
             let centres: Vec<f64> = cube.bins().as_slice().iter().map(|b| b.centre()).collect();
             ui.separator();
             ui.heading("View");

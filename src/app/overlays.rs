@@ -5,18 +5,9 @@
 use std::path::PathBuf;
 
 use super::commands::Command;
-use super::export::ExportJob;
+use super::export::ReplaceDialog;
 use super::files::{FileDialogs, Purpose};
 use super::shortcuts::SHORTCUTS;
-
-/// An export waiting for the user to confirm replacing `existing`, the targets found on disk when
-/// the dialog opened (checked once, not every frame).
-pub struct ReplaceDialog {
-    /// The export to run once confirmed.
-    pub job: ExportJob,
-    /// Its targets that already exist.
-    pub existing: Vec<PathBuf>,
-}
 
 /// How many existing files the dialog lists.
 const LISTED_FILES: usize = 8;

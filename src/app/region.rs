@@ -48,7 +48,7 @@ impl RegionReport {
             }
         }
         let mean_xyz = sum.map(|s| s / n as f64);
-        let spectrum = super::frame_views::cube_of(source).map(|c| {
+        let spectrum = source.cube().map(|c| {
             let unit = match c.quantity() {
                 Quantity::Radiance => "radiance per nm",
                 Quantity::Reflectance => "reflectance",

@@ -4,9 +4,8 @@
 
 use super::band_view::BandView;
 use super::controls::Controls;
-use super::export::RunningExport;
+use super::export::{ReplaceDialog, RunningExport};
 use super::files::FileDialogs;
-use super::overlays::ReplaceDialog;
 use super::pins::Pins;
 use super::status::Measured;
 use super::viewer::{PixelRect, Viewer};

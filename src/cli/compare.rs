@@ -146,7 +146,8 @@ fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImag
         .with_context(|| format!("comparing {a} with {b}"))?;
     let exposure = args.exposure.unwrap_or(exposure_a);
     let options = args.xyz_options();
-    let k = args.k.resolve(&mut pipeline_a, a, &options, args.key, exposure).with_context(|| format!("auto k of {a}"))?;
+    let k =
+        args.k.resolve(&mut pipeline_a, a, &options, args.key, exposure).with_context(|| format!("auto k of {a}"))?;
     let settings =
         DisplaySettings { k, exposure, primaries: args.primaries, gamut: args.gamut, transfer: args.transfer };
     let request =

@@ -181,6 +181,15 @@ impl Source {
         Ok(Opened::open(path, options, &mut |_| ControlFlow::Continue(()))?.source)
     }
 
+    /// The stored spectral cube (a bispectral image's reflective diagonal), if there is one.
+    pub fn cube(&self) -> Option<&SpectralImage> {
+        match self {
+            Source::Spectral(image) => Some(image),
+            Source::Bispectral(image) => Some(image.diagonal()),
+            Source::Seed(_) | Source::Colour(_) => None,
+        }
+    }
+
     /// Width and height in pixels.
     pub fn size(&self) -> (usize, usize) {
         match self {

@@ -164,6 +164,19 @@ impl Pipeline {
         Self { progress: Some(progress), ..Self::default() }
     }
 
+    /// A cache already holding `input`'s opened `source` (with its file `exposure`) and its `xyz`
+    /// for `options`, as another pipeline computed them: for a thread that renders again what a
+    /// frame showed (the viewer's exports) without opening or integrating. Nothing counts as run.
+    pub fn with_stages(
+        input: Input,
+        source: Arc<Source>,
+        exposure: Exposure,
+        options: XyzOptions,
+        xyz: Arc<XyzStage>,
+    ) -> Self {
+        Self { source: Some(CachedSource { input, source, exposure }), xyz: Some((options, xyz)), ..Self::default() }
+    }
+
     /// How often each stage ran so far.
     pub fn stats(&self) -> PipelineStats {
         self.stats

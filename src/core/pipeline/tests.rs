@@ -195,3 +195,21 @@ fn progress_names_each_stage_in_order() {
     let seen = seen.lock().unwrap().clone();
     assert_eq!(seen, ["open seed scene 4x2", "xyz CIE 1931 2°", "display", "display"]);
 }
+
+#[test]
+fn a_pipeline_with_another_ones_stages_renders_without_opening_or_integrating() {
+    let mut pipeline = Pipeline::new();
+    let shown = request(seed(64, 32), 0.5);
+    let frame = pipeline.display_image(&shown).unwrap();
+    let (source, exposure) = pipeline.source(&shown.input).unwrap();
+    let mut again = Pipeline::with_stages(shown.input.clone(), source, exposure, shown.xyz.clone(), frame.xyz);
+    let other_k = request(seed(64, 32), 0.01);
+    let rendered = again.display_image(&other_k).unwrap();
+    assert_eq!(again.stats(), PipelineStats { renders: 1, ..PipelineStats::default() });
+    assert!(rendered.stages.is_empty(), "{:?}", rendered.stages);
+    let fresh = Pipeline::new().display_image(&other_k).unwrap();
+    assert_eq!(rendered.image.to_rgba8(MAGENTA), fresh.image.to_rgba8(MAGENTA));
+    // Another input is opened as usual.
+    again.display_image(&request(seed(8, 8), 0.01)).unwrap();
+    assert_eq!(again.stats().opens, 1);
+}
