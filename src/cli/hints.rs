@@ -22,10 +22,16 @@ const WAVELENGTHS: Hint = ("--wavelengths", " (--wavelengths 400:700:10 or a lis
 /// Ends the core's "(give the factor to it)".
 const UNITS_SCALE: Hint = ("--units-scale", " with --units-scale F");
 
-/// The error with its whole cause chain, and the flag hint when one applies (and the message does
-/// not name the flag already).
+/// The error with its whole cause chain, each cause once (a message that already says its
+/// source's text is not followed by it again), and the flag hint when one applies (and the message
+/// does not name the flag already).
 pub fn describe(e: &anyhow::Error) -> String {
-    let text = format!("{e:#}");
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1).map(|c| c.to_string()) {
+        if !text.contains(&cause) {
+            text = format!("{text}: {cause}");
+        }
+    }
     match e.chain().find_map(hint) {
         Some((flag, hint)) if !text.contains(flag) => format!("{text}{hint}"),
         _ => text,
@@ -100,6 +106,7 @@ fn band_stack_hint(e: &BandStackError) -> Option<Hint> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::core::exposure::ExposureError;
     use std::path::PathBuf;
 
     #[test]
@@ -119,6 +126,9 @@ mod tests {
         let stack = BandStackError::TooLarge { path: "t.tif".into(), needed: 10, limit: 5 };
         let text = describe(&PipelineError::Source(SourceError::BandStack(stack)).into());
         assert!(text.ends_with(" bytes (raise it with --max-memory)"), "{text}");
+        let ev = SourceError::Exposure { path: "e.exr".into(), source: ExposureError(f64::NAN) };
+        let text = describe(&anyhow::Error::from(ev).context("opening"));
+        assert_eq!(text, "opening: e.exr: attribute `EV`: exposure NaN EV is not a finite number of stops within ±64");
         let other = anyhow::anyhow!("no flag helps here");
         assert_eq!(describe(&other), "no flag helps here");
     }
