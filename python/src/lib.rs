@@ -11,7 +11,7 @@ use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray3, PyUntypedArray
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 
-use spectone::core::bins::{Bin, Bins};
+use spectone::core::bins::Bins;
 use spectone::core::display::{render, DisplaySettings, EXPORT_INVALID};
 use spectone::core::exposure::Exposure;
 use spectone::core::exr::default_max_memory;
