@@ -4,6 +4,10 @@
 //! and 81 bands at 512×512 and 3840×2160, f64 and f32 accumulation. `layout/*`: the same dot
 //! products on a band-sequential (planar) copy of the 512²×31 cube, tiled so the partial sums stay
 //! in cache — the measurement behind keeping the interleaved layout (see docs/performance.md).
+//! `streaming/*`: the whole `spectone xyz` job (the release binary, uncompressed in and out) on a
+//! 1024×1024×31 FLOAT file next to `cat FILE > /dev/null` and the Python job of
+//! `benches/compare_python.py` (when numpy, colour-science and OpenEXR are installed); and, on a
+//! ZIP copy, integrating while decoding next to the `exr` crate's bare parallel decode.
 
 mod common;
 
@@ -11,8 +15,13 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use rayon::prelude::*;
 use spectone::core::bins::Bins;
 use spectone::core::cmf::Observer;
+use spectone::core::exr::compression::OutputCompression;
+use spectone::core::exr::write::{write_spectral_exr, WriteOptions};
 use spectone::core::image::{Quantity, SpectralImage};
+use spectone::core::input::Input;
 use spectone::core::method::{Accumulation, IntegrationMethod};
+use spectone::core::pipeline::{Pipeline, XyzOptions};
+use spectone::core::source::OpenOptions;
 use spectone::core::xyz::integrate_with;
 
 /// A deterministic cube of positive densities (a cheap LCG; the values do not matter for speed,
@@ -89,5 +98,74 @@ fn layout(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group! { name = benches; config = common::config(); targets = integrate, layout }
+/// The bench's 1024×1024×31 FLOAT input, uncompressed or ZIP, written once into `dir`.
+fn streaming_input(dir: &std::path::Path, compression: OutputCompression) -> std::path::PathBuf {
+    let path = dir.join(format!("cube-{compression}.exr"));
+    write_spectral_exr(&cube(1024, 1024, 31), &path, WriteOptions { force: true, compression }).expect("written");
+    path
+}
+
+/// Runs `program` with `args`, output to /dev/null, and checks it succeeded.
+fn run(program: &str, args: &[&std::ffi::OsStr]) {
+    let status =
+        std::process::Command::new(program).args(args).stdout(std::process::Stdio::null()).status().expect("started");
+    assert!(status.success(), "{program} failed");
+}
+
+/// Whether the Python job can run here.
+fn python_job_available() -> bool {
+    std::process::Command::new("python3")
+        .args(["-c", "import numpy, colour, OpenEXR"])
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// Reads every chunk of `path` and decompresses it on the `exr` crate's thread pool, dropping
+/// the blocks: the floor for any reader of the file.
+fn bare_parallel_decode(path: &std::path::Path) -> usize {
+    use exr::block::reader::ChunksReader;
+    let file = std::io::BufReader::new(std::fs::File::open(path).expect("opened"));
+    let chunks = exr::block::read(file, false).expect("header").all_chunks(false).expect("chunks");
+    let blocks = chunks.parallel_decompressor(false).unwrap_or_else(|_| panic!("a ZIP file decodes in parallel"));
+    blocks.map(|block| block.expect("decoded").data.len()).sum()
+}
+
+fn streaming(c: &mut Criterion) {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let plain = streaming_input(dir.path(), OutputCompression::None);
+    let zip = streaming_input(dir.path(), OutputCompression::Zip);
+    let out = dir.path().join("xyz.exr");
+    let spectone = env!("CARGO_BIN_EXE_spectone");
+    let mut group = c.benchmark_group("streaming");
+    group.throughput(Throughput::Elements(1024 * 1024));
+    group.bench_function("cat-to-dev-null/1024x1024x31", |b| b.iter(|| run("cat", &[plain.as_os_str()])));
+    let xyz_args: [&std::ffi::OsStr; 7] = [
+        "xyz".as_ref(),
+        plain.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+        "--force".as_ref(),
+        "--compression".as_ref(),
+        "none".as_ref(),
+    ];
+    group.bench_function("spectone-xyz-job/1024x1024x31", |b| b.iter(|| run(spectone, &xyz_args)));
+    if python_job_available() {
+        let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/compare_python.py");
+        let python_out = dir.path().join("python-xyz.exr");
+        group.bench_function("python-job/1024x1024x31", |b| {
+            b.iter(|| run("python3", &[script.as_ref(), "job".as_ref(), plain.as_os_str(), python_out.as_os_str()]))
+        });
+    } else {
+        eprintln!("streaming/python-job skipped: python3 with numpy, colour-science and OpenEXR not found");
+    }
+    group.bench_function("exr-bare-parallel-decode/zip/1024x1024x31", |b| b.iter(|| bare_parallel_decode(&zip)));
+    let streamed = Input::File { path: zip.clone(), options: OpenOptions::default() }.streamed();
+    group.bench_function("integrate-while-decoding/zip/1024x1024x31", |b| {
+        b.iter(|| Pipeline::new().xyz(&streamed, &XyzOptions::default()).expect("integrated"))
+    });
+    group.finish();
+}
+
+criterion_group! { name = benches; config = common::config(); targets = integrate, layout, streaming }
 criterion_main!(benches);

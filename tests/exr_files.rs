@@ -722,7 +722,12 @@ fn mutated_samples_never_panic() {
         let uneven = Bins::from_edges(&[400.0, 410.0, 435.5, 500.0]).unwrap();
         let values = (0..12).map(|v| v as f32).collect();
         let image = SpectralImage::new(2, 2, uneven, Quantity::Radiance, values).unwrap();
-        spectone::core::exr::write::write_spectral_exr(&image, &written, false).unwrap();
+        spectone::core::exr::write::write_spectral_exr(
+            &image,
+            &written,
+            spectone::core::exr::write::WriteOptions::default(),
+        )
+        .unwrap();
     }
     for name in ["D65.exr", "Ohta1997.exr", "Polarised.exr", "uneven.exr"] {
         let original = std::fs::read(if name == "uneven.exr" { written.clone() } else { sample(name) }).unwrap();
@@ -764,15 +769,15 @@ fn mutated_samples_never_panic() {
 #[test]
 fn convert_and_xyz_write_readable_files() {
     use spectone::core::bins::Bins;
-    use spectone::core::exr::write::{write_spectral_exr, write_xyz_exr};
+    use spectone::core::exr::write::{write_spectral_exr, write_xyz_exr, WriteOptions};
     use spectone::core::scene::SeedScene;
     let dir = tempfile::tempdir().unwrap();
     let seed = SeedScene::new(16, 8).unwrap();
     let bins = Bins::uniform(380.0, 800.0, 1.0).unwrap();
     let cube = seed.binned(&bins);
     let path = dir.path().join("seed.exr");
-    write_spectral_exr(&cube, &path, false).unwrap();
-    let e = write_spectral_exr(&cube, &path, false).unwrap_err().to_string();
+    write_spectral_exr(&cube, &path, WriteOptions::default()).unwrap();
+    let e = write_spectral_exr(&cube, &path, WriteOptions::default()).unwrap_err().to_string();
     assert!(e.ends_with("seed.exr already exists"), "{e}");
     let back = read(&path);
     let ExrContent::Emissive { s0, .. } = back.content else { panic!() };
@@ -780,7 +785,7 @@ fn convert_and_xyz_write_readable_files() {
     assert_eq!(s0.data(), cube.data());
     let xyz = compute_xyz(&Source::Spectral(s0), &XyzOptions::default()).unwrap().xyz;
     let xyz_path = dir.path().join("xyz.exr");
-    write_xyz_exr(&xyz, &xyz_path, false).unwrap();
+    write_xyz_exr(&xyz, &xyz_path, WriteOptions::default()).unwrap();
     let Source::Colour(again) = open(&xyz_path) else { panic!("colour") };
     assert_eq!(again.data(), xyz.data());
 }
@@ -853,7 +858,7 @@ fn opening_a_source_reports_progress_and_can_be_cancelled() {
 #[test]
 fn non_contiguous_bins_round_trip_exactly() {
     use spectone::core::bins::Bins;
-    use spectone::core::exr::write::write_spectral_exr;
+    use spectone::core::exr::write::{write_spectral_exr, WriteOptions};
     use spectone::core::image::{Quantity, SpectralImage};
     // Midpoint edges would make these [352.5, 457.5] and [457.5, 562.5]; the attribute keeps them.
     let bins = Bins::from_limits([(400.0, 410.0), (500.0, 520.0)]).unwrap();
@@ -861,7 +866,7 @@ fn non_contiguous_bins_round_trip_exactly() {
     let image = SpectralImage::new(2, 1, bins.clone(), Quantity::Radiance, vec![0.0, 1.0, 2.5, 0.75]).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("gaps.exr");
-    write_spectral_exr(&image, &path, false).unwrap();
+    write_spectral_exr(&image, &path, WriteOptions::default()).unwrap();
     let back = read(&path);
     assert!(back.info.attributes.contains(&("spectoneBins".into(), "2 bins (nm): 400-410;500-520".into())));
     let ExrContent::Emissive { s0, .. } = back.content else { panic!("emissive") };
@@ -880,14 +885,14 @@ fn non_contiguous_bins_round_trip_exactly() {
 fn uneven_reflective_and_bispectral_bins_round_trip_exactly() {
     use spectone::core::bins::Bins;
     use spectone::core::bispectral::BispectralImage;
-    use spectone::core::exr::write::{write_bispectral_exr, write_spectral_exr};
+    use spectone::core::exr::write::{write_bispectral_exr, write_spectral_exr, WriteOptions};
     use spectone::core::image::{Quantity, SpectralImage};
     let dir = tempfile::tempdir().unwrap();
     // Uniform 8 nm bins from 380 to 800 end with a 4 nm bin [796, 800] (midpoints: [795, 801]).
     let bins = Bins::uniform(380.0, 800.0, 8.0).unwrap();
     let seed = spectone::core::scene::SeedScene::new(8, 4).unwrap().binned(&bins);
     let seed_path = dir.path().join("seed8.exr");
-    write_spectral_exr(&seed, &seed_path, false).unwrap();
+    write_spectral_exr(&seed, &seed_path, WriteOptions::default()).unwrap();
     let ExrContent::Emissive { s0, .. } = read(&seed_path).content else { panic!("emissive") };
     assert_eq!(s0.bins(), seed.bins());
     assert!(s0.data() == seed.data(), "pixel values differ");
@@ -895,7 +900,7 @@ fn uneven_reflective_and_bispectral_bins_round_trip_exactly() {
     let odd = Bins::from_limits([(400.1, 400.1 + 1.0 / 3.0), (612.7, 700.0)]).unwrap();
     let reflectance = SpectralImage::new(1, 1, odd.clone(), Quantity::Reflectance, vec![0.25, 0.5]).unwrap();
     let refl_path = dir.path().join("odd.exr");
-    write_spectral_exr(&reflectance, &refl_path, false).unwrap();
+    write_spectral_exr(&reflectance, &refl_path, WriteOptions::default()).unwrap();
     let ExrContent::Reflective(r) = read(&refl_path).content else { panic!("reflective") };
     assert_eq!((r.bins(), r.data()), (&odd, reflectance.data()));
     assert_eq!(xyz_of(&Source::Spectral(r)), xyz_of(&Source::Spectral(reflectance)));
@@ -904,7 +909,7 @@ fn uneven_reflective_and_bispectral_bins_round_trip_exactly() {
     let diagonal = SpectralImage::new(1, 1, gaps.clone(), Quantity::Reflectance, vec![0.1, 0.2, 0.3]).unwrap();
     let image = BispectralImage::new(diagonal, vec![(0, 2)], vec![0.4]).unwrap();
     let bi_path = dir.path().join("bi.exr");
-    write_bispectral_exr(&image, &bi_path, false).unwrap();
+    write_bispectral_exr(&image, &bi_path, WriteOptions::default()).unwrap();
     let ExrContent::Bispectral(b) = read(&bi_path).content else { panic!("bispectral") };
     assert_eq!(b.diagonal().bins(), &gaps);
     assert_eq!(

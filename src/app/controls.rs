@@ -82,9 +82,11 @@ impl ImageFacts {
             reflective: source.is_some_and(|s| match s {
                 Source::Spectral(s) => s.quantity() == Quantity::Reflectance,
                 Source::Bispectral(_) => true,
+                Source::Streamed(s) => s.quantity() == Quantity::Reflectance,
                 Source::Seed(_) | Source::Colour(_) => false,
             }),
-            binned: source.is_some_and(|s| matches!(s, Source::Spectral(_) | Source::Bispectral(_))),
+            binned: source
+                .is_some_and(|s| matches!(s, Source::Spectral(_) | Source::Bispectral(_) | Source::Streamed(_))),
             integrate_ms: frame.map(|f| f.xyz.stages.iter().map(|s| s.duration.as_secs_f64() * 1e3).sum::<f64>()),
             exportable: frame.is_some(),
             file_exposure: frame.map_or(Exposure::NONE, |f| f.file_exposure),

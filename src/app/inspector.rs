@@ -53,19 +53,26 @@ pub enum Spectrum {
 
 /// The spectrum of pixel (`col`, `row`) of `source`.
 pub fn spectrum(source: &Source, (col, row): (usize, usize)) -> Spectrum {
-    let cube = match source {
-        Source::Spectral(image) => image,
-        Source::Bispectral(image) => image.diagonal(),
+    let read;
+    let (bins, quantity, values) = match source {
+        Source::Spectral(image) => (image.bins(), image.quantity(), image.pixel(col, row)),
+        Source::Bispectral(image) => {
+            (image.diagonal().bins(), image.diagonal().quantity(), image.diagonal().pixel(col, row))
+        }
+        Source::Streamed(cube) => {
+            read = cube.pixel(col, row).ok();
+            (cube.bins(), cube.quantity(), read.as_deref())
+        }
         Source::Seed(scene) if col < scene.width() && row < scene.height() => {
             let d = scene.delta(col, row);
             return Spectrum::Delta { lambda: d.lambda, energy: d.energy };
         }
         Source::Seed(_) | Source::Colour(_) => return Spectrum::None,
     };
-    let Some(values) = cube.pixel(col, row) else { return Spectrum::None };
+    let Some(values) = values else { return Spectrum::None };
     Spectrum::Bands {
-        points: cube.bins().as_slice().iter().zip(values).map(|(b, v)| [b.centre(), f64::from(*v)]).collect(),
-        unit: match cube.quantity() {
+        points: bins.as_slice().iter().zip(values).map(|(b, v)| [b.centre(), f64::from(*v)]).collect(),
+        unit: match quantity {
             Quantity::Radiance => "radiance per nm",
             Quantity::Reflectance => "reflectance",
         },
@@ -96,6 +103,7 @@ pub fn show(ui: &mut egui::Ui, source: &Source, report: Option<&PixelReport>) {
         row("RGB after gamut", triple(r.trace.rgb_mapped));
         row("encoded", triple(r.trace.encoded));
     });
+    source.spectra_origin().into_iter().for_each(|origin| _ = ui.weak(origin));
     match spectrum(source, r.at) {
         Spectrum::Bands { points, unit } => {
             ui.label(format!("spectrum ({} bands, {unit})", points.len()));

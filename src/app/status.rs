@@ -108,6 +108,7 @@ fn describe(source: &Source) -> String {
         Source::Bispectral(b) => format!("{} bands, bispectral", b.diagonal().bins().len()),
         Source::Seed(_) => "closed form (deltas)".to_string(),
         Source::Colour(_) => "colour".to_string(),
+        Source::Streamed(s) => format!("{} bands, streamed from the file", s.bins().len()),
     };
     format!("{w}×{h}, {bands}")
 }

@@ -156,6 +156,7 @@ pub fn run(args: &AccuracyArgs) -> Result<()> {
         Source::Bispectral(_) => {
             bail!("the accuracy study covers emissive and reflective spectra; this file is bispectral")
         }
+        Source::Streamed(cube) => return Err(cube.needs_whole_cube("the accuracy study").into()),
     };
 
     print!("{}", markdown(&name, args, &rows));

@@ -9,7 +9,8 @@ use clap::Args;
 use super::{human_size, InputArgs};
 use crate::core::bins::Bins;
 use crate::core::envi::{write_envi, DATA_EXTENSIONS};
-use crate::core::exr::write::{write_bispectral_exr, write_spectral_exr};
+use crate::core::exr::compression::OutputCompression;
+use crate::core::exr::write::{write_bispectral_exr, write_spectral_exr, WriteOptions};
 use crate::core::pipeline::Pipeline;
 use crate::core::source::Source;
 
@@ -27,6 +28,10 @@ pub struct ConvertArgs {
     /// Overwrite an existing output file.
     #[arg(long)]
     force: bool,
+    /// Compression of a written .exr: none, rle, zips, zip, piz, pxr24 (24-bit FLOAT, lossy) or
+    /// b44 (stores FLOAT as is).
+    #[arg(long, default_value_t = OutputCompression::Zip)]
+    compression: OutputCompression,
 }
 
 /// Runs `spectone convert`.
@@ -40,14 +45,16 @@ pub fn run(args: &ConvertArgs) -> Result<()> {
         .extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("hdr") || DATA_EXTENSIONS.iter().any(|d| d.eq_ignore_ascii_case(e)));
+    let exr = WriteOptions { force: args.force, compression: args.compression };
     let size = match &*source {
         Source::Seed(scene) if envi => write_envi(&scene.binned(&args.bands), output, args.force)?,
         Source::Spectral(image) if envi => write_envi(image, output, args.force)?,
         Source::Bispectral(_) if envi => bail!("{input}: bispectral images convert to spectral EXR only"),
-        Source::Seed(scene) => write_spectral_exr(&scene.binned(&args.bands), output, args.force)?,
-        Source::Spectral(image) => write_spectral_exr(image, output, args.force)?,
-        Source::Bispectral(image) => write_bispectral_exr(image, output, args.force)?,
+        Source::Seed(scene) => write_spectral_exr(&scene.binned(&args.bands), output, exr)?,
+        Source::Spectral(image) => write_spectral_exr(image, output, exr)?,
+        Source::Bispectral(image) => write_bispectral_exr(image, output, exr)?,
         Source::Colour(_) => bail!("{input} is a colour image; only spectral inputs convert to spectral EXR"),
+        Source::Streamed(cube) => return Err(cube.needs_whole_cube("convert").into()),
     };
     println!("wrote {} ({})", output.display(), human_size(size));
     Ok(())

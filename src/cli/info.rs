@@ -10,7 +10,7 @@ use crate::core::image::{Quantity, SpectralImage};
 use crate::core::input::Input;
 use crate::core::npy::parse_wavelengths;
 use crate::core::pipeline::Pipeline;
-use crate::core::source::{OpenOptions, Opened, Source};
+use crate::core::source::{CubeHolding, OpenOptions, Opened, Source};
 
 /// How input files are read.
 #[derive(Debug, Clone, Args)]
@@ -51,6 +51,7 @@ impl FileArgs {
             wavelengths: self.wavelengths.clone(),
             quantity: self.quantity,
             units_scale: self.units_scale,
+            holding: CubeHolding::Whole,
         }
     }
 }
@@ -106,6 +107,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         }
         Source::Colour(_) => println!("colour image: no spectral bands"),
         Source::Seed(_) => println!("built-in seed scene (closed form, no bands)"),
+        Source::Streamed(cube) => println!("{} bands, left in the file (streamed)", cube.bins().len()),
     }
     let xyz = pipeline.xyz(&input, &args.input.xyz_options())?;
     for stage in &xyz.stages {

@@ -22,7 +22,7 @@ use crate::core::input::Input;
 use crate::core::method::IntegrationMethod;
 use crate::core::pipeline::XyzOptions;
 use crate::core::scene::SeedScene;
-use crate::core::source::OpenOptions;
+use crate::core::source::{CubeHolding, OpenOptions};
 use crate::core::tonemap::{ToneK, DEFAULT_KEY};
 use crate::core::transfer::Transfer;
 use crate::core::watch::WatchTarget;
@@ -209,7 +209,7 @@ impl Cli {
             Some(command) => Action::Subcommand(command),
             None => Action::Viewer(Viewer {
                 file: self.file,
-                open: self.open.open_options(),
+                open: OpenOptions { holding: CubeHolding::WholeIfItFits, ..self.open.open_options() },
                 watch: self.watch.map(watch_target),
             }),
         }

@@ -34,7 +34,7 @@ pub struct RenderArgs {
 /// Runs `spectone render`.
 pub fn run(args: &RenderArgs) -> Result<()> {
     let started = Instant::now();
-    let input = args.input.input();
+    let input = args.input.input().streamed();
     let mut pipeline = Pipeline::new();
     let (source, file_exposure) = pipeline.source(&input)?;
     let exposure = args.look.exposure(file_exposure);

@@ -113,6 +113,7 @@ fn cube(source: &Source) -> Result<&SpectralImage> {
         Source::Bispectral(image) => Ok(image.diagonal()),
         Source::Colour(_) => bail!("a colour image (RGB or XYZ) has no spectral bands"),
         Source::Seed(_) => bail!("the seed scene has no stored bands"),
+        Source::Streamed(cube) => Err(cube.needs_whole_cube("reading spectra").into()),
     }
 }
 

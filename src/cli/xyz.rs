@@ -8,7 +8,8 @@ use clap::Args;
 
 use super::{human_size, InputArgs};
 use crate::core::exposure::Exposure;
-use crate::core::exr::write::write_xyz_exr;
+use crate::core::exr::compression::OutputCompression;
+use crate::core::exr::write::{write_xyz_exr, WriteOptions};
 use crate::core::pipeline::Pipeline;
 
 /// Arguments of `spectone xyz`.
@@ -22,15 +23,20 @@ pub struct XyzArgs {
     /// Overwrite an existing output file.
     #[arg(long)]
     force: bool,
+    /// Compression of the written file: none, rle, zips, zip, piz, pxr24 (24-bit FLOAT, lossy) or
+    /// b44 (stores FLOAT as is).
+    #[arg(long, default_value_t = OutputCompression::Zip)]
+    compression: OutputCompression,
 }
 
 /// Runs `spectone xyz`.
 pub fn run(args: &XyzArgs) -> Result<()> {
-    let input = args.input.input();
+    let input = args.input.input().streamed();
     let mut pipeline = Pipeline::new();
     let (_, file_exposure) = pipeline.source(&input)?;
     let xyz = pipeline.xyz(&input, &args.input.xyz_options())?;
-    let size = write_xyz_exr(&xyz.xyz, &args.output, args.force)?;
+    let size =
+        write_xyz_exr(&xyz.xyz, &args.output, WriteOptions { force: args.force, compression: args.compression })?;
     println!(
         "wrote {} ({}, {}×{} float X,Y,Z, before tone mapping)",
         args.output.display(),

@@ -12,11 +12,12 @@
 
 use thiserror::Error;
 
+use super::bins::Bins;
 use super::cmf::Cmf;
 use super::image::{Quantity, SpectralImage, XyzImage};
-use super::method::IntegrationMethod;
+use super::method::{Accumulation, IntegrationMethod};
 use super::spectrum::{integrate_product, PiecewiseLinear};
-use super::xyz::{integrate, SampleReport};
+use super::xyz::{integrate, PixelIntegrator, RowKernel, SampleReport};
 
 /// Why a bispectral image was refused.
 #[derive(Debug, Error, PartialEq)]
@@ -89,51 +90,130 @@ pub fn integrate_bispectral(
     illuminant: &PiecewiseLinear,
 ) -> (XyzImage, SampleReport, f64) {
     let diag = &image.diagonal;
-    let (mut xyz, mut report) = integrate(diag, &IntegrationMethod::Exact.weights(diag, cmf, Some(illuminant)));
-    let weights = fluorescence_weights(image, cmf, illuminant);
+    let (xyz, mut report) = integrate(diag, &IntegrationMethod::Exact.weights(diag, cmf, Some(illuminant)));
+    let weights = fluorescence_weights(diag.bins(), &image.entries, cmf, illuminant);
     let e = image.entries.len();
-    let mut total_y = 0.0f64;
-    let mut fluorescent_y = 0.0f64;
+    let mut y = FluorescentY::default();
     let mut data: Vec<[f32; 3]> = xyz.data().to_vec();
     for (pixel, out) in data.iter_mut().enumerate() {
-        let terms = &image.values[pixel * e..(pixel + 1) * e];
-        let mut acc = [0.0f64; 3];
-        let mut finite = true;
-        for (&t, w) in terms.iter().zip(&weights) {
-            finite &= t.is_finite();
-            report.negative_samples += usize::from(t < 0.0);
-            for c in 0..3 {
-                acc[c] += f64::from(t) * w[c];
-            }
-        }
-        if !finite {
-            if out[1].is_finite() {
-                report.nonfinite_pixels += 1;
-            }
-            *out = [f32::NAN; 3];
-            continue;
-        }
-        if out[1].is_finite() {
-            total_y += f64::from(out[1]) + acc[1];
-            fluorescent_y += acc[1];
-            for c in 0..3 {
-                out[c] = (f64::from(out[c]) + acc[c]) as f32;
-            }
-        }
+        add_fluorescence(out, &image.values[pixel * e..(pixel + 1) * e], &weights, &mut report, &mut y);
     }
-    xyz = XyzImage::new(xyz.width(), xyz.height(), data).expect("same size as before");
-    let share = if total_y != 0.0 { fluorescent_y / total_y } else { 0.0 };
-    (xyz, report, share)
+    let xyz = XyzImage::new(xyz.width(), xyz.height(), data).expect("same size as before");
+    (xyz, report, y.share())
 }
 
-/// Per off-diagonal term: Eᵢ·∫_bin o c̄ dλ / (wₒ·∫ȳI dλ) (module doc).
-fn fluorescence_weights(image: &BispectralImage, cmf: &Cmf, illuminant: &PiecewiseLinear) -> Vec<[f64; 3]> {
-    let bins = image.diagonal.bins().as_slice();
+/// The total Y of finite pixels and fluorescence's part of it, summed while integrating.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FluorescentY {
+    /// Σ Y (reflected + reradiated).
+    pub total: f64,
+    /// Σ Y of the reradiated light.
+    pub fluorescent: f64,
+}
+
+impl FluorescentY {
+    /// The share of the total that fluorescence contributes (0 when the total is 0).
+    pub fn share(self) -> f64 {
+        if self.total != 0.0 {
+            self.fluorescent / self.total
+        } else {
+            0.0
+        }
+    }
+
+    /// The sums of two parts of an image together.
+    pub fn merge(self, other: FluorescentY) -> FluorescentY {
+        FluorescentY { total: self.total + other.total, fluorescent: self.fluorescent + other.fluorescent }
+    }
+}
+
+/// Adds one pixel's reradiated light (its off-diagonal `terms`) to its reflected XYZ `out`: the
+/// one per-pixel step of the whole-image path above and of a bispectral file integrated while
+/// it is decoded. A non-finite term makes the pixel NaN.
+pub fn add_fluorescence(
+    out: &mut [f32; 3],
+    terms: &[f32],
+    weights: &[[f64; 3]],
+    report: &mut SampleReport,
+    y: &mut FluorescentY,
+) {
+    let mut acc = [0.0f64; 3];
+    let mut finite = true;
+    for (&t, w) in terms.iter().zip(weights) {
+        finite &= t.is_finite();
+        report.negative_samples += usize::from(t < 0.0);
+        for c in 0..3 {
+            acc[c] += f64::from(t) * w[c];
+        }
+    }
+    if !finite {
+        if out[1].is_finite() {
+            report.nonfinite_pixels += 1;
+        }
+        *out = [f32::NAN; 3];
+        return;
+    }
+    if out[1].is_finite() {
+        y.total += f64::from(out[1]) + acc[1];
+        y.fluorescent += acc[1];
+        for c in 0..3 {
+            out[c] = (f64::from(out[c]) + acc[c]) as f32;
+        }
+    }
+}
+
+/// The per-row step of a bispectral file integrated while it is decoded: each pixel holds its
+/// diagonal bands, then its off-diagonal terms; the diagonal goes through the exact reflective
+/// weights and the terms through [`add_fluorescence`], as in [`integrate_bispectral`].
+#[derive(Debug, Clone)]
+pub struct BispectralKernel {
+    diagonal: PixelIntegrator,
+    weights: Vec<[f64; 3]>,
+}
+
+impl BispectralKernel {
+    /// The kernel for a diagonal of `bins` with off-diagonal `entries` under `illuminant`.
+    pub fn new(bins: &Bins, entries: &[(usize, usize)], cmf: &Cmf, illuminant: &PiecewiseLinear) -> Self {
+        let weights = IntegrationMethod::Exact.weights_for_bins(bins, cmf, Some(illuminant));
+        let diagonal = PixelIntegrator::new(&weights, Accumulation::F64);
+        Self { diagonal, weights: fluorescence_weights(bins, entries, cmf, illuminant) }
+    }
+}
+
+impl RowKernel for BispectralKernel {
+    type Totals = (SampleReport, FluorescentY);
+
+    fn values_per_pixel(&self) -> usize {
+        self.diagonal.bands() + self.weights.len()
+    }
+
+    fn integrate_row(&self, pixels: &[f32], out: &mut [[f32; 3]]) -> (SampleReport, FluorescentY) {
+        let (bands, stride) = (self.diagonal.bands(), self.values_per_pixel());
+        let mut report = self.diagonal.integrate_pixels(pixels, stride, out);
+        let mut y = FluorescentY::default();
+        for (o, pixel) in out.iter_mut().zip(pixels.chunks_exact(stride)) {
+            add_fluorescence(o, &pixel[bands..], &self.weights, &mut report, &mut y);
+        }
+        (report, y)
+    }
+
+    fn merge(a: Self::Totals, b: Self::Totals) -> Self::Totals {
+        (a.0.merge(b.0), a.1.merge(b.1))
+    }
+}
+
+/// Per off-diagonal term `(i, o)` of `entries`: Eᵢ·∫_bin o c̄ dλ / (wₒ·∫ȳI dλ) (module doc).
+pub fn fluorescence_weights(
+    bins: &Bins,
+    entries: &[(usize, usize)],
+    cmf: &Cmf,
+    illuminant: &PiecewiseLinear,
+) -> Vec<[f64; 3]> {
+    let bins = bins.as_slice();
     let (lo, hi) = cmf.domain();
     let white_y = integrate_product(&cmf.functions()[1], Some(illuminant), lo, hi);
     let scale = if white_y > 0.0 { 1.0 / white_y } else { 0.0 };
-    image
-        .entries
+    entries
         .iter()
         .map(|&(i, o)| {
             let energy = illuminant.integral(bins[i].lo(), bins[i].hi());

@@ -167,6 +167,7 @@ fn cube<'s>(metric: Metric, source: &'s Source, which: &'static str) -> Result<&
         Source::Seed(_) => "the seed scene (a closed form with no stored bands)",
         Source::Bispectral(_) => "a bispectral image (its fluorescence has no single spectrum per pixel)",
         Source::Colour(_) => "a colour image (RGB or XYZ, no bands)",
+        Source::Streamed(_) => "a cube left in its file (open it whole to compare spectra)",
     };
     Err(CompareError::NotSpectral { metric, which, what })
 }

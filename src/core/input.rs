@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use super::exposure::Exposure;
 use super::scene::SeedScene;
-use super::source::{OpenOptions, Opened, Source, SourceError};
+use super::source::{CubeHolding, OpenOptions, Opened, Source, SourceError};
 
 /// An image to open.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,6 +39,17 @@ impl Input {
     /// A file opened with default options.
     pub fn file(path: impl Into<PathBuf>) -> Self {
         Input::File { path: path.into(), options: OpenOptions::default() }
+    }
+
+    /// The same input, its cube left in the file whenever the format allows
+    /// ([`CubeHolding::Streamed`]): for jobs that need only XYZ.
+    pub fn streamed(self) -> Self {
+        match self {
+            Input::File { path, options } => {
+                Input::File { path, options: OpenOptions { holding: CubeHolding::Streamed, ..options } }
+            }
+            seed => seed,
+        }
     }
 
     /// The name for windows, messages and PNG metadata: the path, or "seed scene 512x512".

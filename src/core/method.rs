@@ -136,6 +136,11 @@ impl IntegrationMethod {
     /// that a perfect white reflector has Y = 1 (CIE 015:2018 eq. 7.3 with k = 1/∫ȳI) and every
     /// method is compared on the same scale.
     pub fn weights(self, image: &SpectralImage, cmf: &Cmf, light: Option<&PiecewiseLinear>) -> XyzWeights {
+        self.weights_for_bins(image.bins(), cmf, light)
+    }
+
+    /// [`Self::weights`] for bins alone, for a cube that is streamed from its file and never held.
+    pub fn weights_for_bins(self, bins: &Bins, cmf: &Cmf, light: Option<&PiecewiseLinear>) -> XyzWeights {
         let scale = match light {
             None => K_M,
             Some(light) => {
@@ -148,7 +153,7 @@ impl IntegrationMethod {
                 }
             }
         };
-        XyzWeights { weights: self.bin_weights(image.bins(), cmf, light, scale) }
+        XyzWeights { weights: self.bin_weights(bins, cmf, light, scale) }
     }
 }
 

@@ -57,41 +57,23 @@ pub enum NpyError {
     /// The declared size would need more memory than allowed.
     #[error("{path}: the cube would need {} of memory, more than the limit of {}", Bytes(*.needed), Bytes(*.limit))]
     TooLarge { path: PathBuf, needed: u64, limit: u64 },
+    /// The file ends before the samples its header declares (found before any row is read).
+    #[error("{path}: the file ends at byte {length}, in row {row} of {rows}; the header declares {needed} bytes")]
+    Truncated { path: PathBuf, length: u64, needed: u64, row: usize, rows: usize },
+    /// Rows could not be read while streaming (the cause is `source()`).
+    #[error("{path}: cannot read rows {first}–{last}")]
+    Rows { path: PathBuf, first: usize, last: usize, source: std::io::Error },
 }
 
 /// Reads an H×W×B cube; `wavelengths` are the B band centres in nm (bins between midpoints).
 pub fn read_npy_cube(path: &Path, wavelengths: &[f64], max_memory: u64) -> Result<SpectralImage, NpyError> {
     let p = || path.to_path_buf();
-    let file = File::open(path).map_err(|source| NpyError::Io { path: p(), source })?;
-    let npy = npyz::NpyFile::new(BufReader::new(file)).map_err(|source| NpyError::Io { path: p(), source })?;
-    let shape = npy.shape().to_vec();
-    let [h, w, b] = shape[..] else {
-        return Err(NpyError::Shape { path: p(), shape });
-    };
-    if npy.order() != npyz::Order::C {
-        return Err(NpyError::Unsupported { path: p(), message: "Fortran-order arrays are not supported".into() });
-    }
-    if b as usize != wavelengths.len() {
-        return Err(NpyError::Wavelengths {
-            path: p(),
-            message: format!("the cube has {b} bands but {} wavelengths were given", wavelengths.len()),
-        });
-    }
-    let elements = h.saturating_mul(w).saturating_mul(b);
-    let width = match npy.dtype() {
-        npyz::DType::Plain(t) if t.type_char() == npyz::TypeChar::Float => t.size_field(),
-        other => {
-            return Err(NpyError::Unsupported {
-                path: p(),
-                message: format!("dtype {} is not f32 or f64", other.descr()),
-            })
-        }
-    };
-    let needed = elements.saturating_mul(width.max(4) + 4);
+    let (npy, header) = NpyHeader::read(path, wavelengths)?;
+    let needed = header.whole_read_bytes();
     if needed > max_memory {
         return Err(NpyError::TooLarge { path: p(), needed, limit: max_memory });
     }
-    let data: Vec<f32> = match width {
+    let data: Vec<f32> = match header.sample_bytes {
         4 => npy.into_vec::<f32>().map_err(|source| NpyError::Io { path: p(), source })?,
         8 => npy
             .into_vec::<f64>()
@@ -99,23 +81,94 @@ pub fn read_npy_cube(path: &Path, wavelengths: &[f64], max_memory: u64) -> Resul
             .into_iter()
             .map(|v| v as f32)
             .collect(),
-        _ => {
+        width => {
             return Err(NpyError::Unsupported { path: p(), message: format!("{width}-byte floats are not f32 or f64") })
         }
     };
-    if let [only] = wavelengths {
-        return Err(NpyError::Wavelengths {
-            path: p(),
-            message: format!("only one band ({only} nm): a single band has no width to integrate over"),
-        });
-    }
-    if wavelengths.windows(2).any(|w| w[1] <= w[0]) {
-        return Err(NpyError::Wavelengths { path: p(), message: "wavelengths must strictly increase".into() });
-    }
-    let bins = Bins::from_centres(wavelengths, None)
-        .map_err(|e| NpyError::Wavelengths { path: p(), message: e.to_string() })?;
-    SpectralImage::new(w as usize, h as usize, bins, Quantity::Radiance, data)
+    let bins = header.bins(path, wavelengths)?;
+    SpectralImage::new(header.width, header.height, bins, Quantity::Radiance, data)
         .map_err(|e| NpyError::Invalid { path: p(), message: e.to_string() })
+}
+
+/// What a `.npy` header declares, checked against the wavelengths.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct NpyHeader {
+    pub(crate) height: usize,
+    pub(crate) width: usize,
+    pub(crate) bands: usize,
+    /// Bytes per sample (4 or 8 for the floats spectone reads).
+    pub(crate) sample_bytes: u64,
+    pub(crate) big_endian: bool,
+}
+
+impl NpyHeader {
+    /// Opens `path` and checks its header: H×W×B, C order, a float dtype, B = the wavelengths.
+    pub(crate) fn read(
+        path: &Path,
+        wavelengths: &[f64],
+    ) -> Result<(npyz::NpyFile<BufReader<File>>, NpyHeader), NpyError> {
+        let p = || path.to_path_buf();
+        let file = File::open(path).map_err(|source| NpyError::Io { path: p(), source })?;
+        let npy = npyz::NpyFile::new(BufReader::new(file)).map_err(|source| NpyError::Io { path: p(), source })?;
+        let shape = npy.shape().to_vec();
+        let [h, w, b] = shape[..] else {
+            return Err(NpyError::Shape { path: p(), shape });
+        };
+        if npy.order() != npyz::Order::C {
+            return Err(NpyError::Unsupported { path: p(), message: "Fortran-order arrays are not supported".into() });
+        }
+        if b as usize != wavelengths.len() {
+            return Err(NpyError::Wavelengths {
+                path: p(),
+                message: format!("the cube has {b} bands but {} wavelengths were given", wavelengths.len()),
+            });
+        }
+        let (sample_bytes, big_endian) = match npy.dtype() {
+            npyz::DType::Plain(t) if t.type_char() == npyz::TypeChar::Float => {
+                (t.size_field(), t.endianness() == npyz::Endianness::Big)
+            }
+            other => {
+                return Err(NpyError::Unsupported {
+                    path: p(),
+                    message: format!("dtype {} is not f32 or f64", other.descr()),
+                })
+            }
+        };
+        let too_large = |_| NpyError::Invalid { path: p(), message: format!("shape {shape:?} is too large") };
+        let header = NpyHeader {
+            height: usize::try_from(h).map_err(too_large)?,
+            width: usize::try_from(w).map_err(too_large)?,
+            bands: b as usize,
+            sample_bytes,
+            big_endian,
+        };
+        Ok((npy, header))
+    }
+
+    fn elements(&self) -> u64 {
+        (self.height as u64).saturating_mul(self.width as u64).saturating_mul(self.bands as u64)
+    }
+
+    /// Bytes the whole read holds: the samples as stored and as f32.
+    pub(crate) fn whole_read_bytes(&self) -> u64 {
+        self.elements().saturating_mul(self.sample_bytes.max(4) + 4)
+    }
+
+    /// Bins between the midpoints of the band centres; one band, or centres that do not
+    /// increase, are refused.
+    pub(crate) fn bins(&self, path: &Path, wavelengths: &[f64]) -> Result<Bins, NpyError> {
+        let p = || path.to_path_buf();
+        if let [only] = wavelengths {
+            return Err(NpyError::Wavelengths {
+                path: p(),
+                message: format!("only one band ({only} nm): a single band has no width to integrate over"),
+            });
+        }
+        if wavelengths.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(NpyError::Wavelengths { path: p(), message: "wavelengths must strictly increase".into() });
+        }
+        Bins::from_centres(wavelengths, None).map_err(|e| NpyError::Wavelengths { path: p(), message: e.to_string() })
+    }
 }
 
 /// Parses `--wavelengths`: `start:stop:step` (inclusive of stop when on the grid) or a comma list.

@@ -11,11 +11,13 @@ use super::band_stack::{BandStackError, BandStackOptions};
 use super::bispectral::BispectralImage;
 use super::envi::{is_envi, read_envi, EnviError, EnviOptions};
 use super::exposure::{Exposure, ExposureError};
-use super::exr::{read_exr_with_progress, ExrContent, ExrError, ExrImage, ReadOptions};
+use super::exr::{open_exr_stream, read_exr_with_progress, ExrContent, ExrError, ExrImage, ReadOptions};
 use super::image::{Quantity, SpectralImage, XyzImage};
 use super::multiband_tiff::{is_tiff_name, read_multiband_tiff};
 use super::npy::{read_npy_cube, NpyError};
+use super::npy_stream::open_npy_stream;
 use super::scene::SeedScene;
+use super::streamed::{StreamError, StreamedCube};
 
 /// Why an input could not be opened.
 #[derive(Debug, Error)]
@@ -45,6 +47,25 @@ pub enum SourceError {
     /// A multi-band TIFF or a folder of band images could not be read.
     #[error(transparent)]
     BandStack(#[from] BandStackError),
+    /// A cube left in its file could not be read, or cannot do what was asked.
+    #[error(transparent)]
+    Stream(#[from] StreamError),
+}
+
+/// Whether opening a spectral file reads its whole cube into memory, or leaves it in the file
+/// (OpenEXR spectral layers whose channels share one part, and `.npy` cubes; other formats and
+/// colour images are always read whole).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CubeHolding {
+    /// Read the whole cube (what `convert`, `accuracy` and `spectrum` need); refused when it
+    /// needs more than `max_memory`.
+    #[default]
+    Whole,
+    /// Read the whole cube when it fits `max_memory`, else leave it in the file (the viewer).
+    WholeIfItFits,
+    /// Leave the cube in the file whenever the format allows (`xyz`, `render`); refused when
+    /// the XYZ image and the blocks in flight need more than `max_memory`.
+    Streamed,
 }
 
 /// How to open a file.
@@ -59,6 +80,8 @@ pub struct OpenOptions {
     pub quantity: Option<Quantity>,
     /// Factor from an ENVI image's values to W·m⁻²·sr⁻¹·nm⁻¹, overriding its `data units`.
     pub units_scale: Option<f64>,
+    /// Whether the cube is read whole or left in its file.
+    pub holding: CubeHolding,
 }
 
 impl OpenOptions {
@@ -93,6 +116,9 @@ pub enum Source {
     Bispectral(BispectralImage),
     /// An image that is already CIE XYZ (from an RGB or XYZ file).
     Colour(XyzImage),
+    /// A spectral (or bispectral) cube left in its file: integrated while it is read, its
+    /// spectra read on demand.
+    Streamed(StreamedCube),
 }
 
 /// An opened file: its image, and what its header asks for when showing it.
@@ -114,13 +140,29 @@ impl Opened {
         on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<Opened, SourceError> {
         match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
-            Some("exr") => Self::from_exr(path, read_exr_with_progress(path, &options.exr, on_progress)?),
+            Some("exr") => Self::open_exr(path, options, on_progress),
             Some("npy") => {
                 let wavelengths = options
                     .wavelengths
                     .as_deref()
                     .ok_or_else(|| SourceError::MissingWavelengths(path.to_path_buf()))?;
-                let source = Source::Spectral(read_npy_cube(path, wavelengths, options.exr.max_memory)?);
+                let limit = options.exr.max_memory;
+                let source = match options.holding {
+                    CubeHolding::Whole => Source::Spectral(read_npy_cube(path, wavelengths, limit)?),
+                    holding => {
+                        let stream = open_npy_stream(path, wavelengths)?;
+                        let (whole, streaming) = (stream.whole_read_bytes(), stream.streaming_bytes());
+                        if holding == CubeHolding::WholeIfItFits && whole <= limit {
+                            Source::Spectral(read_npy_cube(path, wavelengths, limit)?)
+                        } else if streaming > limit {
+                            return Err(
+                                NpyError::TooLarge { path: path.to_path_buf(), needed: streaming, limit }.into()
+                            );
+                        } else {
+                            Source::Streamed(StreamedCube::npy(stream, limit))
+                        }
+                    }
+                };
                 Ok(Opened { source, exposure: Exposure::NONE })
             }
             _ => Self::open_band_image(path, options),
@@ -129,14 +171,35 @@ impl Opened {
 }
 
 impl Opened {
+    /// An OpenEXR file: read whole, or left in the file as [`OpenOptions::holding`] asks (a
+    /// colour image, or spectral channels spread over several parts, are always read whole).
+    fn open_exr(
+        path: &Path,
+        options: &OpenOptions,
+        on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    ) -> Result<Opened, SourceError> {
+        let read_whole = |on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>| {
+            Self::from_exr(path, read_exr_with_progress(path, &options.exr, on_progress)?)
+        };
+        if options.holding == CubeHolding::Whole {
+            return read_whole(on_progress);
+        }
+        let Some(stream) = open_exr_stream(path, &options.exr)? else { return read_whole(on_progress) };
+        let limit = options.exr.max_memory;
+        if options.holding == CubeHolding::WholeIfItFits && stream.whole_read_bytes() <= limit {
+            return read_whole(on_progress);
+        }
+        let needed = stream.streaming_bytes();
+        if needed > limit {
+            return Err(ExrError::TooLarge { path: path.to_path_buf(), needed, limit }.into());
+        }
+        let exposure = file_exposure(path, stream.info().ev)?;
+        Ok(Opened { source: Source::Streamed(StreamedCube::exr(stream, limit)), exposure })
+    }
+
     /// The image of a read EXR, with its `EV` attribute checked.
     pub fn from_exr(path: &Path, exr: ExrImage) -> Result<Opened, SourceError> {
-        let exposure = match exr.info.ev {
-            None => Exposure::NONE,
-            Some(ev) => {
-                Exposure::new(ev).map_err(|source| SourceError::Exposure { path: path.to_path_buf(), source })?
-            }
-        };
+        let exposure = file_exposure(path, exr.info.ev)?;
         Ok(Opened { source: exr.content.into(), exposure })
     }
 
@@ -153,6 +216,14 @@ impl Opened {
             return Err(SourceError::UnsupportedFormat(path.to_path_buf()));
         };
         Ok(Opened { source: Source::Spectral(image), exposure: Exposure::NONE })
+    }
+}
+
+/// A file's `EV` attribute as an exposure (0 EV without one).
+fn file_exposure(path: &Path, ev: Option<f64>) -> Result<Exposure, SourceError> {
+    match ev {
+        None => Ok(Exposure::NONE),
+        Some(ev) => Exposure::new(ev).map_err(|source| SourceError::Exposure { path: path.to_path_buf(), source }),
     }
 }
 
@@ -181,11 +252,22 @@ impl Source {
         Ok(Opened::open(path, options, &mut |_| ControlFlow::Continue(()))?.source)
     }
 
-    /// The stored spectral cube (a bispectral image's reflective diagonal), if there is one.
+    /// The stored spectral cube (a bispectral image's reflective diagonal), if there is one in
+    /// memory (a streamed cube stays in its file).
     pub fn cube(&self) -> Option<&SpectralImage> {
         match self {
             Source::Spectral(image) => Some(image),
             Source::Bispectral(image) => Some(image.diagonal()),
+            Source::Seed(_) | Source::Colour(_) | Source::Streamed(_) => None,
+        }
+    }
+
+    /// Where a pixel's spectrum comes from, for the inspector: the cube in memory, or the file
+    /// (read on demand); `None` without stored bands (the seed scene, a colour image).
+    pub fn spectra_origin(&self) -> Option<&'static str> {
+        match self {
+            Source::Spectral(_) | Source::Bispectral(_) => Some("spectra from the cube in memory"),
+            Source::Streamed(_) => Some("spectra read from the file on demand (the cube is not held in memory)"),
             Source::Seed(_) | Source::Colour(_) => None,
         }
     }
@@ -197,6 +279,7 @@ impl Source {
             Source::Spectral(s) => (s.width(), s.height()),
             Source::Bispectral(b) => (b.diagonal().width(), b.diagonal().height()),
             Source::Colour(c) => (c.width(), c.height()),
+            Source::Streamed(s) => s.size(),
         }
     }
 }

@@ -31,8 +31,6 @@ const LANES: usize = 8;
 ///
 /// Layout (chosen by `benches/xyz.rs`): the cube stays band-interleaved and each pixel's dot
 /// product runs over [`LANES`] partial sums per channel; rows are split across threads by rayon.
-/// A non-finite sample always makes the sum non-finite (NaN·w, ±∞·w and ±∞·0 = NaN propagate),
-/// so the finiteness of each pixel is checked once on its sum, not per sample.
 pub fn integrate_with(
     image: &SpectralImage,
     weights: &XyzWeights,
@@ -41,39 +39,108 @@ pub fn integrate_with(
     let bands = image.bins().len();
     assert_eq!(weights.weights.len(), bands, "weights were built for this image's bins");
     let width = image.width();
-    let planar = PlanarWeights::new(&weights.weights);
+    let integrator = PixelIntegrator::new(weights, accumulation);
     let mut data = vec![[0.0f32; 3]; width * image.height()];
     // About 64 k samples per task: enough work to amortise rayon, small enough to balance 2+ cores.
     let rows_per_task = (65_536 / (width * bands).max(1)).max(1);
     let report = data
         .par_chunks_mut(width * rows_per_task)
         .zip(image.data().par_chunks(width * bands * rows_per_task))
-        .map(|(out, input)| {
-            let mut report = SampleReport::default();
-            for (o, pixel) in out.iter_mut().zip(input.chunks_exact(bands)) {
-                let (xyz, negative) = match accumulation {
-                    Accumulation::F64 => dot_f64(pixel, &planar),
-                    Accumulation::F32 => dot_f32(pixel, &planar),
-                };
-                report.negative_samples += negative;
-                *o = if xyz.iter().all(|c| c.is_finite()) {
-                    xyz
-                } else {
-                    report.nonfinite_pixels += 1;
-                    [f32::NAN; 3]
-                };
-            }
-            report
-        })
-        .reduce(SampleReport::default, |a, b| SampleReport {
-            nonfinite_pixels: a.nonfinite_pixels + b.nonfinite_pixels,
-            negative_samples: a.negative_samples + b.negative_samples,
-        });
+        .map(|(out, input)| integrator.integrate_pixels(input, bands, out))
+        .reduce(SampleReport::default, SampleReport::merge);
     let xyz = XyzImage::new(width, image.height(), data).expect("same size as the spectral image");
     (xyz, report)
 }
 
+impl SampleReport {
+    /// The counts of two parts of an image together.
+    pub fn merge(self, other: SampleReport) -> SampleReport {
+        SampleReport {
+            nonfinite_pixels: self.nonfinite_pixels + other.nonfinite_pixels,
+            negative_samples: self.negative_samples + other.negative_samples,
+        }
+    }
+}
+
+/// The one per-pixel kernel `XYZ = Σ_b weights[b]·L_b`, shared by the whole-cube path above and
+/// the paths that integrate a file's blocks while they are decoded, so both give the same bits.
+///
+/// A non-finite sample always makes the sum non-finite (NaN·w, ±∞·w and ±∞·0 = NaN propagate),
+/// so the finiteness of each pixel is checked once on its sum, not per sample.
+#[derive(Debug, Clone)]
+pub struct PixelIntegrator {
+    planar: PlanarWeights,
+    accumulation: Accumulation,
+}
+
+impl PixelIntegrator {
+    /// The kernel for these weights and accumulator precision.
+    pub fn new(weights: &XyzWeights, accumulation: Accumulation) -> Self {
+        Self { planar: PlanarWeights::new(&weights.weights), accumulation }
+    }
+
+    /// How many bands each pixel has.
+    pub fn bands(&self) -> usize {
+        self.planar.f64s[0].len()
+    }
+
+    /// Writes the XYZ of `out.len()` pixels; pixel `i` is `pixels[i·stride..]`, whose first
+    /// [`Self::bands`] values are its bands (the rest, e.g. bispectral terms, are skipped).
+    pub fn integrate_pixels(&self, pixels: &[f32], stride: usize, out: &mut [[f32; 3]]) -> SampleReport {
+        let bands = self.bands();
+        let mut report = SampleReport::default();
+        for (o, pixel) in out.iter_mut().zip(pixels.chunks_exact(stride)) {
+            let pixel = &pixel[..bands];
+            let (xyz, negative) = match self.accumulation {
+                Accumulation::F64 => dot_f64(pixel, &self.planar),
+                Accumulation::F32 => dot_f32(pixel, &self.planar),
+            };
+            report.negative_samples += negative;
+            *o = if xyz.iter().all(|c| c.is_finite()) {
+                xyz
+            } else {
+                report.nonfinite_pixels += 1;
+                [f32::NAN; 3]
+            };
+        }
+        report
+    }
+}
+
+/// What turns one row of decoded pixels into XYZ, for a reader that integrates blocks while it
+/// decodes them on several threads: the per-row step and how its totals add up.
+pub trait RowKernel: Sync {
+    /// What the rows count (sample reports, sums), added up over the image.
+    type Totals: Default + Send;
+
+    /// Values per pixel the rows hold.
+    fn values_per_pixel(&self) -> usize;
+
+    /// Writes the XYZ of `out.len()` pixels of [`Self::values_per_pixel`] values each.
+    fn integrate_row(&self, pixels: &[f32], out: &mut [[f32; 3]]) -> Self::Totals;
+
+    /// The totals of two parts of the image together.
+    fn merge(a: Self::Totals, b: Self::Totals) -> Self::Totals;
+}
+
+impl RowKernel for PixelIntegrator {
+    type Totals = SampleReport;
+
+    fn values_per_pixel(&self) -> usize {
+        self.bands()
+    }
+
+    fn integrate_row(&self, pixels: &[f32], out: &mut [[f32; 3]]) -> SampleReport {
+        self.integrate_pixels(pixels, self.bands(), out)
+    }
+
+    fn merge(a: SampleReport, b: SampleReport) -> SampleReport {
+        a.merge(b)
+    }
+}
+
 /// The weights split into one contiguous row per channel, in f64 and f32.
+#[derive(Debug, Clone)]
 struct PlanarWeights {
     f64s: [Vec<f64>; 3],
     f32s: [Vec<f32>; 3],

@@ -44,6 +44,10 @@ pub enum ExrError {
     /// Several spectral layers and no choice among them.
     #[error("{path}: several spectral layers: {layers}; choose one by name")]
     SeveralLayers { path: PathBuf, layers: String },
+    /// A block of pixels could not be read or decoded while streaming (the file ends early, or
+    /// the block is damaged).
+    #[error("{path}: {block}: {message}")]
+    Block { path: PathBuf, block: String, message: String },
     /// The spectral layout is readable but cannot be turned into an image.
     #[error("{path}: {message}")]
     Layout { path: PathBuf, message: String },

@@ -19,25 +19,29 @@
 //! Files: this one holds the types the others share ([`ExrImage`], [`ExrContent`], `ChannelRef`);
 //! [`channels`] parses band names (what a channel means), `read` runs the steps (group layers,
 //! choose the layer, check memory, decode, gather info), `spectral_plan` and `colour_plan` decide
-//! which channels build which image, `placer` copies channels into the display window, `info`
-//! holds the header facts, [`write`] writes, and `bins_attribute` is the `spectoneBins`
+//! which channels build which image, `placer` copies channels into the display window, `stream` integrates a file block by block
+//! (and reads a region on demand) without holding its cube, `info`
+//! holds the header facts, [`write`] writes (with a [`compression::OutputCompression`]), and `bins_attribute` is the `spectoneBins`
 //! attribute by which spectone's own files keep their exact bin limits.
 
 mod bins_attribute;
 pub mod channels;
 mod colour_plan;
+pub mod compression;
 mod error;
 mod info;
 mod options;
 mod placer;
 mod read;
 mod spectral_plan;
+mod stream;
 pub mod write;
 
 pub use error::ExrError;
 pub use info::{ChannelInfo, ExrInfo, LayoutKind, Window};
 pub use options::{default_max_memory, ReadOptions};
 pub use read::{read_exr, read_exr_bytes, read_exr_with_progress};
+pub use stream::{open_exr_stream, ExrStream};
 
 use exr::meta::header::Header;
 

@@ -66,7 +66,7 @@ impl<R: Seek> Seek for CancellableReader<R> {
     }
 }
 
-fn map_exr_error(path: &Path, error: exr::error::Error, cancelled: bool) -> ExrError {
+pub(super) fn map_exr_error(path: &Path, error: exr::error::Error, cancelled: bool) -> ExrError {
     let path = path.to_path_buf();
     if cancelled {
         return ExrError::Cancelled { path };
@@ -94,39 +94,97 @@ fn bytes_per_sample(t: SampleType) -> u64 {
     }
 }
 
-/// The steps, in order: headers, group layers, choose the layer, plan, check memory, decode,
-/// build the image, gather the header facts.
+/// What the header says to read, before any pixel: the parts, the image's extent, every
+/// channel, the spectral layers, and the plan for the chosen one.
+pub(super) struct HeaderPlan {
+    pub(super) meta: MetaData,
+    pub(super) display: Window,
+    pub(super) channels: Vec<ChannelInfo>,
+    pub(super) layer_ids: Vec<String>,
+    pub(super) plan: Plan,
+}
+
+impl HeaderPlan {
+    /// Reads the headers (the reader is left at the start) and plans: group layers, choose the
+    /// layer, plan its image.
+    pub(super) fn read<R: Read + Seek>(reader: &mut R, path: &Path, options: &ReadOptions) -> Result<Self, ExrError> {
+        let meta = MetaData::read_from_buffered(&mut *reader, false).map_err(|e| map_exr_error(path, e, false))?;
+        reader.seek(SeekFrom::Start(0)).map_err(|source| ExrError::Io { path: path.to_path_buf(), source })?;
+        let headers = &meta.headers;
+        let display = display_window(path, headers)?;
+        let Grouped { channels, mut layers } = group_layers(path, headers)?;
+        let layer_ids: Vec<String> = layers.keys().cloned().collect();
+        let plan = match choose_layer(path, options, &mut layers, &layer_ids)? {
+            Some((layer, chans)) => Plan::Spectral(plan_spectral(path, headers, layer, chans)?),
+            None => Plan::Colour(plan_colour(path, headers, &channels)?),
+        };
+        Ok(Self { meta, display, channels, layer_ids, plan })
+    }
+
+    /// What the plan chose, for [`ExrInfo::gather`].
+    pub(super) fn chosen(&self) -> ChosenLayer {
+        match &self.plan {
+            Plan::Spectral(plan) => {
+                ChosenLayer { kind: plan.kind, part: plan.part, units: plan.units.clone(), layer: plan.layer.clone() }
+            }
+            Plan::Colour(plan) => {
+                ChosenLayer { kind: plan.kind, part: plan.part, units: Vec::new(), layer: String::new() }
+            }
+        }
+    }
+
+    /// The header facts of the chosen layer.
+    pub(super) fn info(&self, path: &Path) -> Result<ExrInfo, ExrError> {
+        let (channels, layer_ids) = (self.channels.clone(), self.layer_ids.clone());
+        ExrInfo::gather(path, &self.meta.headers, self.display, channels, layer_ids, self.chosen())
+    }
+
+    /// Bytes the whole read holds: every decoded part at its native sample size, and the f32
+    /// cube (or colour image) in the display window.
+    pub(super) fn whole_read_bytes(&self) -> u64 {
+        let decoded: u64 = self
+            .meta
+            .headers
+            .iter()
+            .map(|h| {
+                let area = (h.layer_size.x() as u64).saturating_mul(h.layer_size.y() as u64);
+                h.channels
+                    .list
+                    .iter()
+                    .map(|c| area.saturating_mul(bytes_per_sample(c.sample_type)))
+                    .fold(0u64, u64::saturating_add)
+            })
+            .fold(0u64, u64::saturating_add);
+        let bands = match &self.plan {
+            Plan::Spectral(s) => s.values_per_pixel as u64,
+            Plan::Colour(_) => 3,
+        };
+        let (w, h) = self.display.size;
+        let cube = (w as u64).saturating_mul(h as u64).saturating_mul(bands).saturating_mul(4);
+        decoded.saturating_add(cube)
+    }
+}
+
+/// The steps, in order: headers and plan, check memory, decode, build the image, gather the
+/// header facts.
 fn read_exr_from<R: Read + Seek + Send>(
     mut reader: R,
     path: &Path,
     options: &ReadOptions,
     on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<ExrImage, ExrError> {
-    let meta = MetaData::read_from_buffered(&mut reader, false).map_err(|e| map_exr_error(path, e, false))?;
-    reader.seek(SeekFrom::Start(0)).map_err(|source| ExrError::Io { path: path.to_path_buf(), source })?;
-    let headers = &meta.headers;
-    let display_window = display_window(path, headers)?;
-    let Grouped { channels, mut layers } = group_layers(path, headers)?;
-    let layer_ids: Vec<String> = layers.keys().cloned().collect();
-    let plan = match choose_layer(path, options, &mut layers, &layer_ids)? {
-        Some((layer, chans)) => Plan::Spectral(plan_spectral(path, headers, layer, chans)?),
-        None => Plan::Colour(plan_colour(path, headers, &channels)?),
-    };
-    check_memory(path, headers, display_window, &plan, options.max_memory)?;
+    let header = HeaderPlan::read(&mut reader, path, options)?;
+    let needed = header.whole_read_bytes();
+    if needed > options.max_memory {
+        return Err(ExrError::TooLarge { path: path.to_path_buf(), needed, limit: options.max_memory });
+    }
     let decoded = decode(reader, path, on_progress)?;
-    let placer = Placer::new(&decoded, headers, display_window);
-    let (content, chosen) = match plan {
-        Plan::Spectral(plan) => {
-            let content = plan.build(&placer, path)?;
-            (content, ChosenLayer { kind: plan.kind, part: plan.part, units: plan.units, layer: plan.layer })
-        }
-        Plan::Colour(plan) => {
-            let content = plan.build(&placer, path)?;
-            (content, ChosenLayer { kind: plan.kind, part: plan.part, units: Vec::new(), layer: String::new() })
-        }
+    let placer = Placer::new(&decoded, &header.meta.headers, header.display);
+    let content = match &header.plan {
+        Plan::Spectral(plan) => plan.build(&placer, path)?,
+        Plan::Colour(plan) => plan.build(&placer, path)?,
     };
-    let info = ExrInfo::gather(path, headers, display_window, channels, layer_ids, chosen)?;
-    Ok(ExrImage { info, content })
+    Ok(ExrImage { info: header.info(path)?, content })
 }
 
 /// The first part's display window, which is the image's extent; refused when it has no pixels.
@@ -210,32 +268,6 @@ fn choose_layer(
     }
 }
 
-/// Refuses, before any pixel buffer exists, a file whose decoded parts (native sample size) and
-/// f32 cube in the display window would need more than `limit` bytes.
-fn check_memory(path: &Path, headers: &[Header], display: Window, plan: &Plan, limit: u64) -> Result<(), ExrError> {
-    let decoded: u64 = headers
-        .iter()
-        .map(|h| {
-            let area = (h.layer_size.x() as u64).saturating_mul(h.layer_size.y() as u64);
-            h.channels
-                .list
-                .iter()
-                .map(|c| area.saturating_mul(bytes_per_sample(c.sample_type)))
-                .fold(0u64, u64::saturating_add)
-        })
-        .fold(0u64, u64::saturating_add);
-    let bands = match plan {
-        Plan::Spectral(s) => s.values_per_pixel as u64,
-        Plan::Colour(_) => 3,
-    };
-    let cube = (display.size.0 as u64).saturating_mul(display.size.1 as u64).saturating_mul(bands).saturating_mul(4);
-    let needed = decoded.saturating_add(cube);
-    if needed > limit {
-        return Err(ExrError::TooLarge { path: path.to_path_buf(), needed, limit });
-    }
-    Ok(())
-}
-
 /// Decodes every part and channel with the `exr` crate, reporting progress; a `Break` from
 /// `on_progress` stops the reader at its next read.
 fn decode<R: Read + Seek + Send>(
@@ -273,7 +305,7 @@ fn list_layers(ids: &[String]) -> String {
 }
 
 /// What the header says to build.
-enum Plan {
+pub(super) enum Plan {
     /// Bands of the chosen spectral layer.
     Spectral(SpectralPlan),
     /// R,G,B or X,Y,Z channels.

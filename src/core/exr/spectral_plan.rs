@@ -272,24 +272,35 @@ impl SpectralPlan {
     /// Diagonal + off-diagonal terms; every wavelength named anywhere becomes a band, and a
     /// diagonal entry the file omits is 0.
     fn build_bispectral(&self, placer: &Placer<'_>, path: &Path) -> Result<ExrContent, ExrError> {
-        let lambdas: Vec<f64> =
-            bispectral_wavelengths(&self.reflective, &self.reradiation).iter().map(|(l, _)| *l).collect();
-        let index =
-            |l: f64| lambdas.iter().position(|x| (x - l).abs() < SAME_WAVELENGTH_NM).expect("every λ was collected");
-        let bins = self.bins(path, &lambdas)?;
+        let BispectralBands { lambdas, bins, entries } = self.bispectral_bands(path)?;
+        let index = |l: f64| band_index(&lambdas, l);
         let (w, h) = placer.display.size;
         let b = lambdas.len();
         let mut diagonal = vec![0.0f32; w * h * b];
         for (lambda, band) in &self.reflective {
             placer.place(path, band, &mut diagonal, b, index(*lambda))?;
         }
-        let entries: Vec<(usize, usize)> =
-            self.reradiation.iter().map(|(li, lo, _)| (index(*li), index(*lo))).collect();
         let e = entries.len();
         let mut values = vec![0.0f32; w * h * e];
         for (k, (_, _, band)) in self.reradiation.iter().enumerate() {
             placer.place(path, band, &mut values, e, k)?;
         }
+        let diagonal = SpectralImage::new(w, h, bins, Quantity::Reflectance, diagonal)
+            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })?;
+        let image = BispectralImage::new(diagonal, entries, values)
+            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })?;
+        Ok(ExrContent::Bispectral(image))
+    }
+
+    /// The bands of the diagonal cube (every wavelength named anywhere), their bins, and the
+    /// (λi, λo) band indices of each reradiation channel; two channels naming the same
+    /// reradiation are refused.
+    fn bispectral_bands(&self, path: &Path) -> Result<BispectralBands, ExrError> {
+        let lambdas: Vec<f64> =
+            bispectral_wavelengths(&self.reflective, &self.reradiation).iter().map(|(l, _)| *l).collect();
+        let bins = self.bins(path, &lambdas)?;
+        let entries: Vec<(usize, usize)> =
+            self.reradiation.iter().map(|(li, lo, _)| (band_index(&lambdas, *li), band_index(&lambdas, *lo))).collect();
         let mut seen = entries.clone();
         seen.sort_unstable();
         if let Some(d) = seen.windows(2).find(|p| p[0] == p[1]) {
@@ -301,10 +312,73 @@ impl SpectralPlan {
                 ),
             });
         }
-        let diagonal = SpectralImage::new(w, h, bins, Quantity::Reflectance, diagonal)
-            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })?;
-        let image = BispectralImage::new(diagonal, entries, values)
-            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })?;
-        Ok(ExrContent::Bispectral(image))
+        Ok(BispectralBands { lambdas, bins, entries })
     }
+
+    /// Where each channel of the chosen part goes in one pixel's values, for reading the file
+    /// block by block: the same image [`Self::build`] makes (S0 only: S1–S3 are not colour).
+    /// `None` when the layer's channels lie in several parts, so no block holds a whole pixel.
+    pub(super) fn pixel_layout(&self, path: &Path, headers: &[Header]) -> Result<Option<PixelLayout>, ExrError> {
+        let channels = headers.get(self.part).map_or(0, |h| h.channels.list.len());
+        let mut slots = vec![None; channels];
+        let mut place = |band: &ChannelRef, slot: usize| match slots.get_mut(band.channel) {
+            Some(s) if band.part == self.part => {
+                *s = Some(slot);
+                true
+            }
+            _ => false,
+        };
+        let (bins, quantity, entries, values_per_pixel, all_in_part) = match self.kind {
+            LayoutKind::Emissive { .. } => {
+                let s0 = self.stokes.iter().find(|(c, _)| *c == 0).map(|(_, b)| b.clone()).unwrap_or_default();
+                let centres: Vec<f64> = s0.iter().map(|(l, _)| *l).collect();
+                let placed = s0.iter().enumerate().all(|(i, (_, band))| place(band, i));
+                (self.bins(path, &centres)?, Quantity::Radiance, None, s0.len(), placed)
+            }
+            LayoutKind::Reflective => {
+                let centres: Vec<f64> = self.reflective.iter().map(|(l, _)| *l).collect();
+                let placed = self.reflective.iter().enumerate().all(|(i, (_, band))| place(band, i));
+                (self.bins(path, &centres)?, Quantity::Reflectance, None, centres.len(), placed)
+            }
+            _ => {
+                let BispectralBands { lambdas, bins, entries } = self.bispectral_bands(path)?;
+                let b = lambdas.len();
+                let diagonal = self.reflective.iter().all(|(l, band)| place(band, band_index(&lambdas, *l)));
+                let terms = self.reradiation.iter().enumerate().all(|(k, (_, _, band))| place(band, b + k));
+                let e = entries.len();
+                (bins, Quantity::Reflectance, Some(entries), b + e, diagonal && terms)
+            }
+        };
+        Ok(all_in_part.then_some(PixelLayout { part: self.part, slots, values_per_pixel, bins, quantity, entries }))
+    }
+}
+
+/// The index of wavelength `l` among `lambdas` (every λ of the layer was collected there).
+fn band_index(lambdas: &[f64], l: f64) -> usize {
+    lambdas.iter().position(|x| (x - l).abs() < SAME_WAVELENGTH_NM).expect("every λ was collected")
+}
+
+/// The diagonal bands of a bispectral layer and where its reradiation terms go.
+struct BispectralBands {
+    lambdas: Vec<f64>,
+    bins: Bins,
+    entries: Vec<(usize, usize)>,
+}
+
+/// Where each channel of one part goes in a pixel's values: the bands in order, then (for a
+/// bispectral layer) the off-diagonal terms; values no channel fills are 0, as in the cube.
+#[derive(Debug, Clone)]
+pub(super) struct PixelLayout {
+    /// The part that holds every channel.
+    pub(super) part: usize,
+    /// Per channel of the part, in header order: its slot, when the image uses it.
+    pub(super) slots: Vec<Option<usize>>,
+    /// Values per pixel.
+    pub(super) values_per_pixel: usize,
+    /// The bins of the bands (of the diagonal, for a bispectral layer).
+    pub(super) bins: Bins,
+    /// Radiance or reflectance.
+    pub(super) quantity: Quantity,
+    /// (λi, λo) band indices of the off-diagonal terms, for a bispectral layer.
+    pub(super) entries: Option<Vec<(usize, usize)>>,
 }

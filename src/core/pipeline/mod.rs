@@ -21,7 +21,7 @@ use std::time::{Duration, Instant};
 
 use thiserror::Error;
 
-pub use self::stages::{compute_xyz, light_for, StageTime, XyzError, XyzOptions, XyzStage};
+pub use self::stages::{compute_xyz, compute_xyz_with_progress, light_for, StageTime, XyzError, XyzOptions, XyzStage};
 use super::chromaticity::ChromaHistogram;
 use super::colorspace::Primaries;
 use super::display::{DisplayImage, DisplaySettings, DisplayStats};
@@ -29,6 +29,7 @@ use super::exposure::Exposure;
 use super::exr::ExrError;
 use super::input::Input;
 use super::source::{Opened, Source, SourceError};
+use super::streamed::StreamError;
 use super::texture::{render_rgba8, Rgba8Image};
 use super::tonemap::{auto_k, ToneError, ToneK};
 
@@ -313,7 +314,9 @@ impl Pipeline {
         };
         let opened = match input.open(&mut on_progress) {
             Ok(opened) => opened,
-            Err(SourceError::Exr(ExrError::Cancelled { .. })) => return Err(PipelineError::Cancelled),
+            Err(SourceError::Exr(ExrError::Cancelled { .. }) | SourceError::Stream(StreamError::Cancelled(_))) => {
+                return Err(PipelineError::Cancelled)
+            }
             Err(e) => return Err(e.into()),
         };
         stages.push(StageTime { stage: format!("open {input}"), duration: started.elapsed() });
@@ -334,8 +337,18 @@ impl Pipeline {
             }
         }
         self.report(Progress::Integrating(options))?;
-        let source = &self.source.as_ref().expect("a source is opened before XYZ").source;
-        let xyz = Arc::new(compute_xyz(source, options)?);
+        let cached = self.source.as_ref().expect("a source is opened before XYZ");
+        // A cube left in its file is read now: its progress is the file's.
+        let progress = &mut self.progress;
+        let mut on_progress = |fraction: f64| match progress.as_mut() {
+            Some(report) => report(Progress::Reading(&cached.input, fraction)),
+            None => ControlFlow::Continue(()),
+        };
+        let xyz = match compute_xyz_with_progress(&cached.source, options, &mut on_progress) {
+            Ok(xyz) => Arc::new(xyz),
+            Err(XyzError::Stream(StreamError::Cancelled(_))) => return Err(PipelineError::Cancelled),
+            Err(e) => return Err(e.into()),
+        };
         self.stats.integrations += 1;
         stages.extend(xyz.stages.iter().cloned());
         self.xyz = Some((options.clone(), Arc::clone(&xyz)));

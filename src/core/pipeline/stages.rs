@@ -1,20 +1,23 @@
 //! The stages themselves, without a cache: XYZ of a source (closed form, bin weights × bands,
 //! bispectral, or already colour), and the display stages on XYZ, each timed.
 
+use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
 use thiserror::Error;
 
-use crate::core::bispectral::integrate_bispectral;
+use crate::core::bins::Bins;
+use crate::core::bispectral::{integrate_bispectral, BispectralKernel};
 use crate::core::cmf::Observer;
 use crate::core::display::DisplaySettings;
 use crate::core::exposure::Exposure;
 use crate::core::illuminant::{Illuminant, IlluminantError};
 use crate::core::image::{Quantity, SpectralImage, XyzImage};
-use crate::core::method::IntegrationMethod;
+use crate::core::method::{IntegrationMethod, XyzWeights};
 use crate::core::source::Source;
 use crate::core::spectrum::PiecewiseLinear;
-use crate::core::xyz::{integrate_with, SampleReport};
+use crate::core::streamed::{StreamError, StreamedCube};
+use crate::core::xyz::{integrate_with, PixelIntegrator, SampleReport};
 
 /// Why XYZ could not be computed.
 #[derive(Debug, Error)]
@@ -42,6 +45,10 @@ pub enum XyzError {
     /// The illuminant's spectrum could not be loaded (the message names the file).
     #[error("{0}")]
     Illuminant(IlluminantError),
+    /// A cube left in its file could not be read while integrating (the message names the file
+    /// and the block).
+    #[error(transparent)]
+    Stream(StreamError),
 }
 
 /// Choices that change XYZ (so invalidate the cache).
@@ -81,76 +88,137 @@ pub struct XyzStage {
 
 /// Computes XYZ, running only the stages this source needs.
 pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, XyzError> {
+    compute_xyz_with_progress(source, options, &mut |_| ControlFlow::Continue(()))
+}
+
+/// [`compute_xyz`], reporting the fraction of a streamed file read to `on_progress`, which may
+/// cancel ([`StreamError::Cancelled`]).
+pub fn compute_xyz_with_progress(
+    source: &Source,
+    options: &XyzOptions,
+    on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<XyzStage, XyzError> {
     let cmf = options.observer.cmf();
-    let mut stages = Vec::new();
-    let mut skipped = Vec::new();
-    let (xyz, report) = match source {
+    let mut stage = XyzStage {
+        xyz: XyzImage::new(1, 1, vec![[0.0; 3]]).expect("one pixel"),
+        report: SampleReport::default(),
+        stages: Vec::new(),
+        skipped: Vec::new(),
+    };
+    match source {
         Source::Seed(scene) => {
             let t = Instant::now();
-            let xyz = scene.closed_form_xyz(cmf);
-            stages.push(StageTime {
-                stage: format!("closed-form XYZ of the seed scene ({})", options.observer.label()),
-                duration: t.elapsed(),
-            });
-            (xyz, SampleReport::default())
+            stage.xyz = scene.closed_form_xyz(cmf);
+            let what = format!("closed-form XYZ of the seed scene ({})", options.observer.label());
+            stage.stages.push(StageTime { stage: what, duration: t.elapsed() });
         }
         Source::Spectral(image) => {
-            check_bins_overlap_cmf(image, options)?;
-            match image.quantity() {
-                Quantity::Radiance => skipped.push("illuminant (emissive image: radiance is integrated as is)".into()),
-                Quantity::Reflectance => skipped.push("fluorescence (no off-diagonal bispectral terms)".into()),
-            }
+            let weights = spectral_weights(image.bins(), image.quantity(), options, &mut stage)?;
             let t = Instant::now();
-            let method = options.method;
-            let weights = method.weights(image, cmf, light_for(image, &options.illuminant)?.as_ref());
-            let what = match image.quantity() {
-                Quantity::Radiance => "K_m·∫c̄".to_string(),
-                Quantity::Reflectance => {
-                    format!("∫c̄·{} / ∫ȳ·{}, white reflector Y = 1", options.illuminant, options.illuminant)
-                }
-            };
-            stages.push(StageTime {
-                stage: format!("bin weights, {} ({what})", options.method.label()),
-                duration: t.elapsed(),
-            });
-            let t = Instant::now();
-            let (xyz, report) = integrate_with(image, &weights, options.method.accumulation());
-            stages.push(StageTime {
-                stage: format!("integrate {} bands ({})", image.bins().len(), options.observer.label()),
-                duration: t.elapsed(),
-            });
-            (xyz, report)
+            (stage.xyz, stage.report) = integrate_with(image, &weights, options.method.accumulation());
+            stage.stages.push(integrate_stage(image.bins().len(), options, "", t));
         }
         Source::Bispectral(image) => {
-            check_bins_overlap_cmf(image.diagonal(), options)?;
+            check_bins_overlap_cmf(image.diagonal().bins(), options)?;
             let t = Instant::now();
             let illuminant = spectrum_of(&options.illuminant)?;
             let (xyz, report, share) = integrate_bispectral(image, cmf, &illuminant);
-            stages.push(StageTime {
-                stage: format!(
-                    "reflectance × {} (white reflector Y = 1) + fluorescence ({} off-diagonal terms, {:.2}% of Y), {} bands ({})",
-                    options.illuminant,
-                    image.entries().len(),
-                    100.0 * share,
-                    image.diagonal().bins().len(),
-                    options.observer.label()
-                ),
-                duration: t.elapsed(),
-            });
-            (xyz, report)
+            (stage.xyz, stage.report) = (xyz, report);
+            let (bands, terms) = (image.diagonal().bins().len(), image.entries().len());
+            stage.stages.push(bispectral_stage(bands, terms, share, options, "", t));
         }
         Source::Colour(xyz) => {
-            skipped.push("spectral integration (the image is already colour)".into());
-            (xyz.clone(), SampleReport::default())
+            stage.skipped.push("spectral integration (the image is already colour)".into());
+            stage.xyz = xyz.clone();
+        }
+        Source::Streamed(cube) => streamed_xyz(cube, options, &mut stage, on_progress)?,
+    }
+    Ok(stage)
+}
+
+/// XYZ of a cube left in its file, integrated while it is read (no cube is ever held).
+fn streamed_xyz(
+    cube: &StreamedCube,
+    options: &XyzOptions,
+    stage: &mut XyzStage,
+    on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<(), XyzError> {
+    let bands = cube.bins().len();
+    let streamed = " while reading the file";
+    match cube.entries() {
+        None => {
+            let weights = spectral_weights(cube.bins(), cube.quantity(), options, stage)?;
+            let t = Instant::now();
+            let kernel = PixelIntegrator::new(&weights, options.method.accumulation());
+            (stage.xyz, stage.report) = cube.integrate(&kernel, on_progress).map_err(XyzError::Stream)?;
+            stage.stages.push(integrate_stage(bands, options, streamed, t));
+        }
+        Some(entries) => {
+            check_bins_overlap_cmf(cube.bins(), options)?;
+            let t = Instant::now();
+            let illuminant = spectrum_of(&options.illuminant)?;
+            let kernel = BispectralKernel::new(cube.bins(), entries, options.observer.cmf(), &illuminant);
+            let (xyz, (report, y)) = cube.integrate(&kernel, on_progress).map_err(XyzError::Stream)?;
+            (stage.xyz, stage.report) = (xyz, report);
+            stage.stages.push(bispectral_stage(bands, entries.len(), y.share(), options, streamed, t));
+        }
+    }
+    Ok(())
+}
+
+/// The bin weights of a spectral cube (emissive: as is; reflective: under the illuminant), with
+/// their stage and what the cube skips.
+fn spectral_weights(
+    bins: &Bins,
+    quantity: Quantity,
+    options: &XyzOptions,
+    stage: &mut XyzStage,
+) -> Result<XyzWeights, XyzError> {
+    check_bins_overlap_cmf(bins, options)?;
+    match quantity {
+        Quantity::Radiance => stage.skipped.push("illuminant (emissive image: radiance is integrated as is)".into()),
+        Quantity::Reflectance => stage.skipped.push("fluorescence (no off-diagonal bispectral terms)".into()),
+    }
+    let t = Instant::now();
+    let weights = options.method.weights_for_bins(
+        bins,
+        options.observer.cmf(),
+        light_of(quantity, &options.illuminant)?.as_ref(),
+    );
+    let what = match quantity {
+        Quantity::Radiance => "K_m·∫c̄".to_string(),
+        Quantity::Reflectance => {
+            format!("∫c̄·{} / ∫ȳ·{}, white reflector Y = 1", options.illuminant, options.illuminant)
         }
     };
-    Ok(XyzStage { xyz, report, stages, skipped })
+    stage
+        .stages
+        .push(StageTime { stage: format!("bin weights, {} ({what})", options.method.label()), duration: t.elapsed() });
+    Ok(weights)
+}
+
+/// The integration stage of `bands` bands since `t`; `how` tells a streamed file apart.
+fn integrate_stage(bands: usize, options: &XyzOptions, how: &str, t: Instant) -> StageTime {
+    StageTime { stage: format!("integrate {bands} bands ({}){how}", options.observer.label()), duration: t.elapsed() }
+}
+
+/// The bispectral stage since `t`: reflectance plus fluorescence and its share of Y.
+fn bispectral_stage(bands: usize, terms: usize, share: f64, options: &XyzOptions, how: &str, t: Instant) -> StageTime {
+    StageTime {
+        stage: format!(
+            "reflectance × {} (white reflector Y = 1) + fluorescence ({terms} off-diagonal terms, {:.2}% of Y), {bands} bands ({}){how}",
+            options.illuminant,
+            100.0 * share,
+            options.observer.label()
+        ),
+        duration: t.elapsed(),
+    }
 }
 
 /// Refuses an image whose bins all lie outside the observer's CMF table: it would be black.
-fn check_bins_overlap_cmf(image: &SpectralImage, options: &XyzOptions) -> Result<(), XyzError> {
+fn check_bins_overlap_cmf(bins: &Bins, options: &XyzOptions) -> Result<(), XyzError> {
     let (lo, hi) = options.observer.cmf().domain();
-    let bins = image.bins().as_slice();
+    let bins = bins.as_slice();
     if bins.iter().all(|b| b.hi() <= lo || b.lo() >= hi) {
         let first = bins.first().map_or(0.0, |b| b.lo());
         let last = bins.last().map_or(0.0, |b| b.hi());
@@ -169,7 +237,12 @@ fn check_bins_overlap_cmf(image: &SpectralImage, options: &XyzOptions) -> Result
 /// The light a spectral image is integrated under: none for radiance, the illuminant's spectrum
 /// for reflectance (the one place that choice is made; see [`IntegrationMethod::weights`]).
 pub fn light_for(image: &SpectralImage, illuminant: &Illuminant) -> Result<Option<PiecewiseLinear>, XyzError> {
-    match image.quantity() {
+    light_of(image.quantity(), illuminant)
+}
+
+/// [`light_for`] by the quantity alone.
+fn light_of(quantity: Quantity, illuminant: &Illuminant) -> Result<Option<PiecewiseLinear>, XyzError> {
+    match quantity {
         Quantity::Radiance => Ok(None),
         Quantity::Reflectance => spectrum_of(illuminant).map(Some),
     }

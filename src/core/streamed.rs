@@ -1,0 +1,176 @@
+//! A spectral cube that stays in its file: XYZ is integrated while the file is decoded, and a
+//! pixel's or a region's spectrum is read on demand, so a file larger than memory can be shown.
+//! Opened instead of the whole cube when the open options ask for it (`spectone xyz` and
+//! `render` always; the viewer when the cube would not fit its memory budget).
+
+use std::ops::{ControlFlow, Range};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use thiserror::Error;
+
+use super::bins::Bins;
+use super::exr::{ExrError, ExrStream};
+use super::image::{Quantity, SpectralImage, XyzImage};
+use super::npy::NpyError;
+use super::npy_stream::NpyStream;
+use super::readable::Bytes;
+use super::xyz::RowKernel;
+
+/// Why a streamed cube could not be read, or cannot do what was asked.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum StreamError {
+    /// Reading the OpenEXR file failed (the message names the block).
+    #[error(transparent)]
+    Exr(ExrError),
+    /// Reading the `.npy` file failed (the message names the rows).
+    #[error(transparent)]
+    Npy(#[from] NpyError),
+    /// The progress callback asked to stop.
+    #[error("{0}: reading was cancelled")]
+    Cancelled(PathBuf),
+    /// The cube was left in its file because it does not fit, and this needs all of it.
+    #[error(
+        "{path}: {what} needs the whole cube in memory ({}), more than the limit of {}",
+        Bytes(*.needed),
+        Bytes(*.limit)
+    )]
+    NeedsWholeCube { path: PathBuf, what: &'static str, needed: u64, limit: u64 },
+}
+
+impl From<ExrError> for StreamError {
+    fn from(error: ExrError) -> Self {
+        match error {
+            ExrError::Cancelled { path } => StreamError::Cancelled(path),
+            other => StreamError::Exr(other),
+        }
+    }
+}
+
+/// A cube left in its file. Cloning shares the opened header.
+#[derive(Debug, Clone)]
+pub struct StreamedCube {
+    file: Arc<StreamedFile>,
+    /// The memory budget it was opened under (for [`StreamError::NeedsWholeCube`]).
+    limit: u64,
+}
+
+/// The formats that stream.
+#[derive(Debug)]
+enum StreamedFile {
+    Exr(Box<ExrStream>),
+    Npy(NpyStream),
+}
+
+impl StreamedCube {
+    /// A spectral OpenEXR left in its file, opened under the memory budget `limit`.
+    pub fn exr(stream: ExrStream, limit: u64) -> Self {
+        Self { file: Arc::new(StreamedFile::Exr(Box::new(stream))), limit }
+    }
+
+    /// A `.npy` cube left in its file, opened under the memory budget `limit`.
+    pub fn npy(stream: NpyStream, limit: u64) -> Self {
+        Self { file: Arc::new(StreamedFile::Npy(stream)), limit }
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        match &*self.file {
+            StreamedFile::Exr(s) => s.path(),
+            StreamedFile::Npy(s) => s.path(),
+        }
+    }
+
+    /// Width and height.
+    pub fn size(&self) -> (usize, usize) {
+        match &*self.file {
+            StreamedFile::Exr(s) => s.size(),
+            StreamedFile::Npy(s) => s.size(),
+        }
+    }
+
+    /// The bins of the bands (of the diagonal, for a bispectral image).
+    pub fn bins(&self) -> &Bins {
+        match &*self.file {
+            StreamedFile::Exr(s) => s.bins(),
+            StreamedFile::Npy(s) => s.bins(),
+        }
+    }
+
+    /// Radiance or reflectance (a `.npy` cube is radiance).
+    pub fn quantity(&self) -> Quantity {
+        match &*self.file {
+            StreamedFile::Exr(s) => s.quantity(),
+            StreamedFile::Npy(_) => Quantity::Radiance,
+        }
+    }
+
+    /// The (λi, λo) band indices of a bispectral image's off-diagonal terms; `None` otherwise.
+    pub fn entries(&self) -> Option<&[(usize, usize)]> {
+        match &*self.file {
+            StreamedFile::Exr(s) => s.entries(),
+            StreamedFile::Npy(_) => None,
+        }
+    }
+
+    /// Bytes streaming holds: the XYZ image and the blocks in flight.
+    pub fn streaming_bytes(&self) -> u64 {
+        match &*self.file {
+            StreamedFile::Exr(s) => s.streaming_bytes(),
+            StreamedFile::Npy(s) => s.streaming_bytes(),
+        }
+    }
+
+    /// Bytes reading the whole cube would hold.
+    pub fn whole_read_bytes(&self) -> u64 {
+        match &*self.file {
+            StreamedFile::Exr(s) => s.whole_read_bytes(),
+            StreamedFile::Npy(s) => s.whole_read_bytes(),
+        }
+    }
+
+    /// The error for a use that needs the whole cube (`what`, e.g. "the band view").
+    pub fn needs_whole_cube(&self, what: &'static str) -> StreamError {
+        StreamError::NeedsWholeCube {
+            path: self.path().to_path_buf(),
+            what,
+            needed: self.whole_read_bytes(),
+            limit: self.limit,
+        }
+    }
+
+    /// XYZ of every pixel by `kernel`, reading the file once; `on_progress` gets the fraction
+    /// read and may cancel.
+    pub fn integrate<K: RowKernel>(
+        &self,
+        kernel: &K,
+        on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    ) -> Result<(XyzImage, K::Totals), StreamError> {
+        match &*self.file {
+            StreamedFile::Exr(s) => Ok(s.integrate(kernel, on_progress)?),
+            StreamedFile::Npy(s) => {
+                s.integrate(kernel, on_progress)?.ok_or_else(|| StreamError::Cancelled(s.path().to_path_buf()))
+            }
+        }
+    }
+
+    /// The bands (the diagonal, for a bispectral image) of the pixels in `cols` × `rows`, read
+    /// from the file: the region as a small cube of the same bins.
+    pub fn region(&self, cols: Range<usize>, rows: Range<usize>) -> Result<SpectralImage, StreamError> {
+        let (w, h) = (cols.len(), rows.len());
+        let (values, stride) = match &*self.file {
+            StreamedFile::Exr(s) => (s.read_region(cols, rows)?, s.values_per_pixel()),
+            StreamedFile::Npy(s) => (s.read_region(cols, rows)?, s.bins().len()),
+        };
+        let bands = self.bins().len();
+        let data: Vec<f32> = values.chunks_exact(stride).flat_map(|p| p[..bands].iter().copied()).collect();
+        SpectralImage::new(w, h, self.bins().clone(), self.quantity(), data)
+            .map_err(|e| StreamError::Exr(ExrError::Layout { path: self.path().to_path_buf(), message: e.to_string() }))
+    }
+
+    /// The bands of pixel (`col`, `row`), read from the file.
+    pub fn pixel(&self, col: usize, row: usize) -> Result<Vec<f32>, StreamError> {
+        Ok(self.region(col..col + 1, row..row + 1)?.data().to_vec())
+    }
+}

@@ -1,0 +1,107 @@
+//! Peak memory of `spectone xyz` and `render` on a cube far larger than its XYZ image: the job
+//! holds the XYZ image plus blocks in flight (≤ XYZ + 64 MiB, issue 11 §2), never the cube, and
+//! `--max-memory` is compared with that. Peak RSS is the child's `ru_maxrss` from `wait4`.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use spectone::core::bins::Bins;
+use spectone::core::exr::compression::OutputCompression;
+use spectone::core::exr::write::{write_spectral_exr, WriteOptions};
+use spectone::core::image::{Quantity, SpectralImage};
+
+const MIB: u64 = 1 << 20;
+
+/// A `width`×`height`×`bands` FLOAT spectral EXR of smooth positive values.
+fn generated(
+    dir: &Path,
+    name: &str,
+    (width, height, bands): (usize, usize, usize),
+    compression: OutputCompression,
+) -> PathBuf {
+    let bins = Bins::uniform(380.0, 780.0, 400.0 / bands as f64).unwrap();
+    let data: Vec<f32> = (0..width * height * bands).map(|i| ((i % 4093) as f32).mul_add(1e-3, 0.1)).collect();
+    let image = SpectralImage::new(width, height, bins, Quantity::Radiance, data).unwrap();
+    let path = dir.join(name);
+    write_spectral_exr(&image, &path, WriteOptions { force: false, compression }).unwrap();
+    path
+}
+
+/// Runs spectone with `args`; its exit status, stderr and peak resident memory in bytes.
+// The child is reaped by `wait4` (which also returns its rusage), not by `Child::wait`.
+#[allow(clippy::zombie_processes)]
+fn run_measured(args: &[&std::ffi::OsStr]) -> (bool, String, u64) {
+    let child = Command::new(env!("CARGO_BIN_EXE_spectone"))
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let pid = child.id() as libc::pid_t;
+    let mut stderr = child.stderr.unwrap();
+    let mut text = String::new();
+    std::io::Read::read_to_string(&mut stderr, &mut text).unwrap();
+    let mut status = 0;
+    // SAFETY: `rusage` is plain data the call fills; `pid` is our child, reaped exactly once here.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let reaped = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    assert_eq!(reaped, pid);
+    // ru_maxrss is in KiB on Linux.
+    (libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, text, usage.ru_maxrss as u64 * 1024)
+}
+
+fn os(s: &str) -> &std::ffi::OsStr {
+    std::ffi::OsStr::new(s)
+}
+
+#[test]
+fn xyz_and_render_hold_the_xyz_image_not_the_cube() {
+    let dir = tempfile::tempdir().unwrap();
+    // 1024×512×64 FLOAT: a 128 MiB cube whose XYZ image is 6 MiB.
+    let (w, h, b) = (1024, 512, 64);
+    let cube = (w * h * b * 4) as u64;
+    let xyz = (w * h * 12) as u64;
+    for compression in [OutputCompression::None, OutputCompression::Zip] {
+        let input = generated(dir.path(), &format!("cube-{compression}.exr"), (w, h, b), compression);
+        let out = dir.path().join(format!("xyz-{compression}.exr"));
+        let (ok, err, peak) = run_measured(&[os("xyz"), input.as_os_str(), os("-o"), out.as_os_str()]);
+        assert!(ok, "{err}");
+        assert!(peak <= xyz + 64 * MIB, "xyz on {compression}: peak RSS {} MiB", peak / MIB);
+        assert!(peak < cube, "the cube is {} MiB", cube / MIB);
+        let png = dir.path().join(format!("render-{compression}.png"));
+        let (ok, err, peak) =
+            run_measured(&[os("render"), input.as_os_str(), os("--k"), os("auto"), os("-o"), png.as_os_str()]);
+        assert!(ok, "{err}");
+        assert!(peak <= xyz + 64 * MIB, "render on {compression}: peak RSS {} MiB", peak / MIB);
+    }
+}
+
+#[test]
+fn max_memory_is_compared_with_what_the_job_holds() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = generated(dir.path(), "cube.exr", (512, 256, 64), OutputCompression::None);
+    // A 32 MiB cube: streaming holds its 1.5 MiB XYZ image and some lines, so 8 MiB is enough…
+    let out = dir.path().join("xyz.exr");
+    let (ok, err, _) =
+        run_measured(&[os("xyz"), input.as_os_str(), os("-o"), out.as_os_str(), os("--max-memory"), os("8M")]);
+    assert!(ok, "{err}");
+    assert!(out.exists());
+    // …while convert needs the whole cube and is refused up front with the figure.
+    let converted = dir.path().join("copy.exr");
+    let args = [os("convert"), input.as_os_str(), converted.as_os_str(), os("--max-memory"), os("8M")];
+    let (ok, err, _) = run_measured(&args);
+    assert!(!ok && !converted.exists());
+    assert!(err.contains("the image would need 64 MiB of memory, more than the limit of 8 MiB"), "{err}");
+    // A streaming job whose XYZ image alone exceeds the budget is refused with its own figure.
+    let (ok, err, _) = run_measured(&[
+        os("xyz"),
+        input.as_os_str(),
+        os("-o"),
+        out.as_os_str(),
+        os("--force"),
+        os("--max-memory"),
+        os("1M"),
+    ]);
+    assert!(!ok);
+    assert!(err.contains("the image would need 1.") && err.contains("more than the limit of 1 MiB"), "{err}");
+}
