@@ -5,25 +5,17 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use spectone::core::bins::Bins;
-use spectone::core::exr::compression::OutputCompression;
-use spectone::core::exr::write::{write_spectral_exr, WriteOptions};
-use spectone::core::image::{Quantity, SpectralImage};
-
 const MIB: u64 = 1 << 20;
 
-/// A `width`×`height`×`bands` FLOAT spectral EXR of smooth positive values.
-fn generated(
-    dir: &Path,
-    name: &str,
-    (width, height, bands): (usize, usize, usize),
-    compression: OutputCompression,
-) -> PathBuf {
-    let bins = Bins::uniform(380.0, 780.0, 400.0 / bands as f64).unwrap();
-    let data: Vec<f32> = (0..width * height * bands).map(|i| ((i % 4093) as f32).mul_add(1e-3, 0.1)).collect();
-    let image = SpectralImage::new(width, height, bins, Quantity::Radiance, data).unwrap();
+/// A `width`×`height` FLOAT spectral EXR of the seed scene in 64 bins of 6.25 nm, written by
+/// `spectone convert` in a child: were this process to hold the cube, every child it starts
+/// would report it, as Linux keeps the peak from before `exec` in `ru_maxrss`.
+fn generated(dir: &Path, name: &str, (width, height): (usize, usize), compression: &str) -> PathBuf {
     let path = dir.join(name);
-    write_spectral_exr(&image, &path, WriteOptions { force: false, compression }).unwrap();
+    let size = format!("{width}x{height}");
+    let args = ["convert", "seed", "--size", &size, "--bands", "380:780:6.25", "--compression", compression];
+    let (ok, err, _) = run_measured(&args.iter().map(|a| os(a)).chain([path.as_os_str()]).collect::<Vec<_>>());
+    assert!(ok, "{err}");
     path
 }
 
@@ -61,8 +53,8 @@ fn xyz_and_render_hold_the_xyz_image_not_the_cube() {
     let (w, h, b) = (1024, 512, 64);
     let cube = (w * h * b * 4) as u64;
     let xyz = (w * h * 12) as u64;
-    for compression in [OutputCompression::None, OutputCompression::Zip] {
-        let input = generated(dir.path(), &format!("cube-{compression}.exr"), (w, h, b), compression);
+    for compression in ["none", "zip"] {
+        let input = generated(dir.path(), &format!("cube-{compression}.exr"), (w, h), compression);
         let out = dir.path().join(format!("xyz-{compression}.exr"));
         let (ok, err, peak) = run_measured(&[os("xyz"), input.as_os_str(), os("-o"), out.as_os_str()]);
         assert!(ok, "{err}");
@@ -79,7 +71,7 @@ fn xyz_and_render_hold_the_xyz_image_not_the_cube() {
 #[test]
 fn max_memory_is_compared_with_what_the_job_holds() {
     let dir = tempfile::tempdir().unwrap();
-    let input = generated(dir.path(), "cube.exr", (512, 256, 64), OutputCompression::None);
+    let input = generated(dir.path(), "cube.exr", (512, 256), "none");
     // A 32 MiB cube: streaming holds its 1.5 MiB XYZ image and some lines, so 8 MiB is enough…
     let out = dir.path().join("xyz.exr");
     let (ok, err, _) =
@@ -103,5 +95,6 @@ fn max_memory_is_compared_with_what_the_job_holds() {
         os("1M"),
     ]);
     assert!(!ok);
-    assert!(err.contains("the image would need 1.") && err.contains("more than the limit of 1 MiB"), "{err}");
+    // (1.5 MiB of XYZ, plus lines in flight.)
+    assert!(err.contains("the image would need 2.") && err.contains("more than the limit of 1 MiB"), "{err}");
 }

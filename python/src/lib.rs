@@ -83,6 +83,7 @@ impl Image {
         let bands = match &*self.source {
             Source::Spectral(s) => s.bins().len(),
             Source::Bispectral(b) => b.diagonal().bins().len(),
+            Source::Streamed(s) => s.bins().len(),
             _ => 0,
         };
         (h, w, bands)
@@ -94,6 +95,7 @@ impl Image {
         let bins = match &*self.source {
             Source::Spectral(s) => s.bins().as_slice(),
             Source::Bispectral(b) => b.diagonal().bins().as_slice(),
+            Source::Streamed(s) => s.bins().as_slice(),
             _ => &[],
         };
         bins.iter().map(|b| (b.lo(), b.hi())).collect()
@@ -108,6 +110,9 @@ impl Image {
             Source::Bispectral(_) => "bispectral",
             Source::Colour(_) => "colour",
             Source::Seed(_) => "seed",
+            Source::Streamed(s) if s.entries().is_some() => "bispectral",
+            Source::Streamed(s) if s.quantity() == Quantity::Radiance => "radiance",
+            Source::Streamed(_) => "reflectance",
         }
     }
 

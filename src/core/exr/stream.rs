@@ -320,11 +320,18 @@ impl ExrStream {
     }
 
     fn block_error(&self, k: usize, total: usize, at: &str, error: exr::error::Error) -> ExrError {
+        // The `exr` crate reports a read past the end as "reference to missing bytes".
         let message = match error {
+            exr::error::Error::Invalid(m) if m == "reference to missing bytes" => {
+                "the file ends before this block does".to_string()
+            }
             exr::error::Error::Io(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => {
                 "the file ends before this block does".to_string()
             }
-            other => map_exr_error(&self.path, other, false).to_string(),
+            exr::error::Error::Invalid(m) => format!("damaged: {m}"),
+            exr::error::Error::NotSupported(m) => format!("unsupported: {m}"),
+            exr::error::Error::Io(e) => format!("cannot be read: {e}"),
+            exr::error::Error::Aborted => "cancelled".to_string(),
         };
         let at = if at.is_empty() { String::new() } else { format!(" ({at})") };
         ExrError::Block { path: self.path.clone(), block: format!("block {} of {total}{at}", k + 1), message }
