@@ -32,12 +32,12 @@ fn request(k: f64, transfer: Transfer) -> Request {
 
 fn round_trip(c: &mut Criterion) {
     let ctx = egui::Context::default();
-    let texture = ImageTexture::new(&ctx);
+    let texture = ImageTexture::new(&ctx, "image", 2048);
     let mut worker = Worker::spawn(|| {}, Some(Arc::clone(&texture))).expect("worker thread");
     worker.submit(request(1.0, Transfer::Linear));
     // The first frame of an image is the UI's to set (with the view fit); later ones the worker's.
     let Some(Reply::Frame(first)) = worker.wait(Duration::from_secs(60)).pop() else { panic!("first frame") };
-    texture.set_if_newer(first.job.id, &first.texture);
+    texture.set_if_newer(first.job.id, first.pyramid.clone().expect("a 512² image"));
 
     let mut group = c.benchmark_group("viewer");
     for transfer in Transfer::ALL {

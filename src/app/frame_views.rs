@@ -1,18 +1,20 @@
 //! What the window derives from the frame on screen besides its texture: the out-of-gamut
 //! zebra, the region's figures and the band picture. Each is a [`Derived`] slot (whole-image
-//! work, computed off the UI thread, each key once) and, for pictures, a texture set when a new
-//! one arrives.
+//! work, computed off the UI thread, each key once) and, for pictures, a tiled texture (any
+//! size) set when a new one arrives; the picture's halvings are made on the same thread.
 
 use std::sync::Arc;
 use std::time::Duration;
 
-use egui::{ColorImage, TextureHandle};
+use egui::ColorImage;
 
 use super::band_view::{self, BandImage, BandView};
 use super::derived::Derived;
 use super::gamut_overlay;
+use super::image_texture::ImageTexture;
 use super::region::RegionReport;
-use super::viewer::{PixelRect, IMAGE_SAMPLING};
+use super::tile_source::{ImagePyramid, TileSource};
+use super::viewer::PixelRect;
 use super::worker::Frame;
 use crate::core::display::DisplaySettings;
 
@@ -27,31 +29,32 @@ pub struct Wanted {
     pub band: BandView,
 }
 
+/// A band view's legend facts and its picture (moved out of the facts' `image`).
+type BandPicture = (BandImage, Arc<ImagePyramid>);
+
 /// The derived slots and their textures.
 pub struct FrameViews {
-    /// Per (XYZ, display settings).
-    zebra: Derived<(usize, DisplaySettings), ColorImage>,
-    zebra_texture: Option<TextureHandle>,
+    /// Per (XYZ, display settings); `None` for an empty image.
+    zebra: Derived<(usize, DisplaySettings), Option<Arc<ImagePyramid>>>,
+    zebra_texture: Arc<ImageTexture>,
     /// Per (XYZ, rectangle).
     region: Derived<(usize, PixelRect), Option<RegionReport>>,
     /// Per (source, band view).
-    band: Derived<(usize, BandView), Option<BandImage>>,
-    band_texture: Option<TextureHandle>,
+    band: Derived<(usize, BandView), Option<BandPicture>>,
+    band_texture: Arc<ImageTexture>,
     wanted: Option<Wanted>,
-    ctx: egui::Context,
 }
 
 impl FrameViews {
-    /// Nothing asked yet.
-    pub fn new(ctx: &egui::Context) -> Self {
+    /// Nothing asked yet; pictures in tiles of at most `max_texture_side`.
+    pub fn new(ctx: &egui::Context, max_texture_side: usize) -> Self {
         Self {
             zebra: Derived::new(ctx.clone()),
-            zebra_texture: None,
+            zebra_texture: ImageTexture::new(ctx, "zebra", max_texture_side),
             region: Derived::new(ctx.clone()),
             band: Derived::new(ctx.clone()),
-            band_texture: None,
+            band_texture: ImageTexture::new(ctx, "band", max_texture_side),
             wanted: None,
-            ctx: ctx.clone(),
         }
     }
 
@@ -62,9 +65,13 @@ impl FrameViews {
             Some(f) => {
                 let (xyz, settings) = (Arc::clone(&f.xyz), f.settings);
                 let key = (Arc::as_ptr(&xyz) as usize, settings);
-                self.zebra.want(key, move || gamut_overlay::zebra(&xyz.xyz, &settings));
+                let side = self.zebra_texture.tile_side();
+                self.zebra.want(key, move || pyramid(gamut_overlay::zebra(&xyz.xyz, &settings), side));
             }
-            None => self.zebra.clear(),
+            None => {
+                self.zebra.clear();
+                self.zebra_texture.clear(); // switched off: its textures go too
+            }
         }
         match (frame, wanted.region) {
             (Some(f), Some(rect)) => {
@@ -79,9 +86,17 @@ impl FrameViews {
             Some(f) => {
                 let source = Arc::clone(&f.source);
                 let key = (Arc::as_ptr(&source) as usize, view);
-                self.band.want(key, move || source.cube().and_then(|c| band_view::render(c, view)));
+                let side = self.band_texture.tile_side();
+                self.band.want(key, move || {
+                    let mut band = source.cube().and_then(|c| band_view::render(c, view))?;
+                    let picture = pyramid(std::mem::take(&mut band.image), side)?;
+                    Some((band, picture))
+                });
             }
-            None => self.band.clear(),
+            None => {
+                self.band.clear();
+                self.band_texture.clear();
+            }
         }
     }
 
@@ -102,31 +117,36 @@ impl FrameViews {
     }
 
     fn upload(&mut self, zebra: bool, band: bool) {
-        let set =
-            |ctx: &egui::Context, texture: &mut Option<TextureHandle>, name: &str, image: &ColorImage| match texture {
-                Some(t) => t.set(image.clone(), IMAGE_SAMPLING),
-                None => *texture = Some(ctx.load_texture(name, image.clone(), IMAGE_SAMPLING)),
-            };
-        if let (true, Some(image)) = (zebra, self.zebra.value()) {
-            set(&self.ctx, &mut self.zebra_texture, "zebra", image);
+        if let (true, Some(picture)) = (zebra, self.zebra.value()) {
+            match picture {
+                Some(p) => self.zebra_texture.set(Arc::clone(p) as Arc<dyn TileSource>),
+                None => self.zebra_texture.clear(),
+            }
         }
-        if let (true, Some(Some(picture))) = (band, self.band.value()) {
-            set(&self.ctx, &mut self.band_texture, "band", &picture.image);
+        if let (true, Some(Some((_, picture)))) = (band, self.band.value()) {
+            self.band_texture.set(Arc::clone(picture) as Arc<dyn TileSource>);
         }
     }
 
-    /// The zebra over `frame`, when switched on and its mask fits the frame.
-    pub fn zebra(&self, frame: Option<&Frame>) -> Option<(&TextureHandle, &ColorImage)> {
-        let mask = self.zebra.value().filter(|z| frame.is_some_and(|f| z.size == f.texture.size))?;
+    /// Texture memory of the zebra and the band picture, in bytes.
+    pub fn texture_bytes(&self) -> usize {
+        self.zebra_texture.texture_bytes() + self.band_texture.texture_bytes()
+    }
+
+    /// The zebra over `frame` and its pixels, when switched on and its mask fits the frame.
+    pub fn zebra(&self, frame: Option<&Frame>) -> Option<(&ImageTexture, &ColorImage)> {
+        let mask: &ColorImage = self.zebra.value()?.as_ref()?.level(0);
+        frame.filter(|f| mask.size == f.texture.size)?;
         self.wanted.filter(|w| w.zebra)?;
-        Some((self.zebra_texture.as_ref()?, mask))
+        Some((&self.zebra_texture, mask))
     }
 
-    /// The band picture, when the band view is on and the picture of its band has arrived.
-    pub fn band(&self) -> Option<(&TextureHandle, &BandImage)> {
+    /// The band picture and its facts, when the band view is on and its band has arrived.
+    pub fn band(&self) -> Option<(&ImageTexture, &BandImage, &ColorImage)> {
         let view = self.wanted?.band;
-        let picture = self.band.value()?.as_ref().filter(|p| view.on && p.band.0 == view.band)?;
-        Some((self.band_texture.as_ref()?, picture))
+        let (facts, picture) = self.band.value()?.as_ref().filter(|(b, _)| view.on && b.band.0 == view.band)?;
+        let pixels: &ColorImage = picture.level(0);
+        Some((&self.band_texture, facts, pixels))
     }
 
     /// The region's figures, when a region is selected and they have arrived.
@@ -134,4 +154,9 @@ impl FrameViews {
         self.wanted?.region?;
         self.region.value()?.as_ref()
     }
+}
+
+/// `image` and its halvings in tiles of `side`; `None` for an empty image.
+fn pyramid(image: ColorImage, side: usize) -> Option<Arc<ImagePyramid>> {
+    ImagePyramid::build(Arc::new(image), side).map(Arc::new)
 }

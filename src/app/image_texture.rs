@@ -1,62 +1,243 @@
-//! The image texture, written from two threads: by the conversion worker for every update of an
-//! image already on screen (a slider move reaches the texture without waiting for the UI thread
-//! to finish painting its current frame), and by the UI thread for the first frame of a new
-//! image, together with fitting the view to it. Each write carries its job id and an older frame
-//! never replaces a newer one, so whoever writes last, the texture holds the newest frame.
+//! An image texture of any size: the pixels come from a [`TileSource`] (the image and its
+//! halvings), and only the tiles a view draws are uploaded, each no larger than the GPU allows
+//! (see `core::tiling`). An image that fits one tile is one texture, as before tiling.
+//!
+//! Written from two threads: by the conversion worker for every update of an image already on
+//! screen (a slider move reaches the texture without waiting for the UI thread to finish
+//! painting its current frame), and by the UI thread for the first frame of a new image,
+//! together with fitting the view to it. Each write carries its job id and an older frame never
+//! replaces a newer one, so whoever writes last, the texture holds the newest frame. A write
+//! uploads again the tiles the last frame drew (so the next frame shows the new pixels
+//! everywhere at once), and an image of one tile at once; it frees the others. Drawing uploads
+//! what is missing, a few tiles a frame, showing the coarsest level in their place meanwhile.
 
+use std::collections::HashMap;
 use std::sync::{Arc, Mutex, PoisonError};
 
-use egui::{ColorImage, TextureHandle};
+use egui::{Color32, Pos2, Rect, TextureHandle};
 
+use super::tile_source::TileSource;
 use super::viewer::IMAGE_SAMPLING;
+use crate::core::tiling::grid::{TileId, MAX_TILE_SIDE};
+use crate::core::tiling::placement::{Placement, ScreenRect};
+use crate::core::tiling::plan::{self, Resident, TileDraw};
 
-/// The texture and the id of the job whose pixels it holds.
+/// Texture memory kept for tiles off screen (recently drawn ones, for panning back): what is on
+/// screen stays whatever its size, the rest is freed least recently drawn first above this.
+pub const TEXTURE_BUDGET_BYTES: usize = 256 << 20;
+
+/// New tiles uploaded per painted frame at most (16 MiB each at most): a zoom into a huge image
+/// refines over a few frames instead of stalling one.
+const UPLOADS_PER_FRAME: usize = 4;
+
+/// A tiled texture and the id of the job whose pixels it holds.
 pub struct ImageTexture {
-    /// For drawing: a handle reads the current size and id from egui's texture manager.
+    ctx: egui::Context,
+    name: &'static str,
+    tile_side: usize,
+    state: Mutex<State>,
+}
+
+/// What the lock guards.
+#[derive(Default)]
+struct State {
+    /// The job whose pixels `source` holds (0: none yet).
+    id: u64,
+    source: Option<Arc<dyn TileSource>>,
+    resident: HashMap<TileId, Tile>,
+    /// Painted frames so far.
+    frame: u64,
+    /// The tiles the last painted frame drew.
+    drawn: Vec<TileId>,
+}
+
+/// An uploaded tile.
+struct Tile {
     handle: TextureHandle,
-    /// For writing: `TextureHandle::set` needs `&mut`, and the id check must be atomic with it.
-    writer: Mutex<(TextureHandle, u64)>,
+    used: u64,
+    bytes: usize,
 }
 
 impl ImageTexture {
-    /// A 1×1 black texture that no job has written yet.
-    pub fn new(ctx: &egui::Context) -> Arc<Self> {
-        let handle = ctx.load_texture("image", ColorImage::filled([1, 1], egui::Color32::BLACK), IMAGE_SAMPLING);
-        Arc::new(Self { writer: Mutex::new((handle.clone(), 0)), handle })
+    /// An empty texture named `name` whose tiles are at most `max_side` texels a side (the GPU's
+    /// limit) and at most [`MAX_TILE_SIDE`].
+    pub fn new(ctx: &egui::Context, name: &'static str, max_side: usize) -> Arc<Self> {
+        let tile_side = max_side.clamp(1, MAX_TILE_SIDE);
+        Arc::new(Self { ctx: ctx.clone(), name, tile_side, state: Mutex::default() })
     }
 
-    /// The handle to draw with.
-    pub fn handle(&self) -> &TextureHandle {
-        &self.handle
+    /// The side of the tiles, for building a source of this texture.
+    pub fn tile_side(&self) -> usize {
+        self.tile_side
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, State> {
+        self.state.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// The full-resolution size of the image held, if any.
+    pub fn size(&self) -> Option<[usize; 2]> {
+        self.lock().source.as_ref().map(|s| s.grid().size())
     }
 
     /// Sets the pixels of job `id` unless a newer job's are already there; says whether it did.
-    pub fn set_if_newer(&self, id: u64, image: &Arc<ColorImage>) -> bool {
-        let mut writer = self.writer.lock().unwrap_or_else(PoisonError::into_inner);
-        if id <= writer.1 {
+    /// A source whose tile side is not this texture's is refused (it could not be drawn).
+    pub fn set_if_newer(&self, id: u64, source: Arc<dyn TileSource>) -> bool {
+        if source.grid().side() != self.tile_side {
             return false;
         }
-        writer.0.set(Arc::clone(image), IMAGE_SAMPLING);
-        writer.1 = id;
+        let mut state = self.lock();
+        if id <= state.id {
+            return false;
+        }
+        let same_grid = state.source.as_ref().is_some_and(|s| s.grid() == source.grid());
+        let State { resident, drawn, .. } = &mut *state;
+        if same_grid {
+            // The tiles on screen get the new pixels now; the rest are freed, not refreshed.
+            resident.retain(|id, _| drawn.contains(id));
+            for (id, tile) in resident.iter_mut() {
+                tile.handle.set(source.tile(*id), IMAGE_SAMPLING);
+            }
+        } else {
+            resident.clear();
+            drawn.clear();
+        }
+        // An image of one tile is uploaded now, by whoever sets it, as before tiling.
+        let only = TileId { level: 0, col: 0, row: 0 };
+        if source.grid().levels() == 1 {
+            self.upload(&mut state, &*source, only);
+        }
+        state.source = Some(source);
+        state.id = id;
         true
     }
+
+    /// Sets new pixels whatever job they belong to (for overlays, which have no job id).
+    pub fn set(&self, source: Arc<dyn TileSource>) {
+        let next = self.lock().id + 1;
+        self.set_if_newer(next, source);
+    }
+
+    /// Forgets the image and frees its textures.
+    pub fn clear(&self) {
+        let mut state = self.lock();
+        state.source = None;
+        state.resident.clear();
+        state.drawn.clear();
+    }
+
+    /// Texture memory held now, in bytes.
+    pub fn texture_bytes(&self) -> usize {
+        self.lock().resident.values().map(|t| t.bytes).sum()
+    }
+
+    /// Draws the image placed at `placement` into `painter`'s clip rectangle, tinted by `tint`.
+    pub fn paint(&self, painter: &egui::Painter, placement: &Placement, tint: Color32) {
+        let mut state = self.lock();
+        let Some(source) = state.source.clone() else { return };
+        let grid = *source.grid();
+        state.frame += 1;
+        let now = state.frame;
+        let clip = painter.clip_rect();
+        let view =
+            ScreenRect { min: [clip.min.x, clip.min.y].map(f64::from), max: [clip.max.x, clip.max.y].map(f64::from) };
+        let level = plan::level_for(&grid, placement.scale * f64::from(painter.pixels_per_point()));
+        let seen = placement.visible(view).map(|v| plan::visible_tiles(&grid, level, v)).unwrap_or_default();
+        let mut uploads = UPLOADS_PER_FRAME;
+        let mut waiting = false;
+        let mut draws = Vec::new();
+        for &id in &seen {
+            let resident = state.resident.contains_key(&id);
+            if resident || uploads > 0 {
+                if !resident {
+                    uploads -= 1;
+                    self.upload(&mut state, &*source, id);
+                }
+                draws.extend(plan::draw(&grid, placement, id, view));
+            } else {
+                waiting = true;
+                for coarse in grid.all_tiles(grid.coarsest()) {
+                    self.upload(&mut state, &*source, coarse); // no-op once resident
+                }
+                draws.extend(plan::fallback(&grid, placement, id, view));
+            }
+        }
+        for d in &draws {
+            if let Some(tile) = state.resident.get_mut(&d.tile) {
+                tile.used = now;
+                painter.image(tile.handle.id(), rect(d), uv(d), tint);
+            }
+        }
+        state.drawn = draws.iter().map(|d| d.tile).collect();
+        self.evict(&mut state, now);
+        if waiting {
+            self.ctx.request_repaint();
+        }
+    }
+
+    /// Uploads tile `id` unless it is resident.
+    fn upload(&self, state: &mut State, source: &dyn TileSource, id: TileId) {
+        if state.resident.contains_key(&id) {
+            return;
+        }
+        let bytes = source.grid().tile_bytes(id);
+        let name = format!("{} tile {}/{},{}", self.name, id.level, id.col, id.row);
+        let handle = self.ctx.load_texture(name, source.tile(id), IMAGE_SAMPLING);
+        state.resident.insert(id, Tile { handle, used: 0, bytes });
+    }
+
+    /// Frees tiles off screen while over [`TEXTURE_BUDGET_BYTES`].
+    fn evict(&self, state: &mut State, now: u64) {
+        let resident: Vec<Resident> =
+            state.resident.iter().map(|(id, t)| Resident { tile: *id, used: t.used, bytes: t.bytes }).collect();
+        for id in plan::evictions(&resident, now, TEXTURE_BUDGET_BYTES) {
+            state.resident.remove(&id);
+        }
+    }
+}
+
+impl std::fmt::Debug for ImageTexture {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ImageTexture")
+            .field("name", &self.name)
+            .field("tile_side", &self.tile_side)
+            .finish_non_exhaustive()
+    }
+}
+
+fn rect(d: &TileDraw) -> Rect {
+    Rect::from_min_max(pos(d.screen.min), pos(d.screen.max))
+}
+
+fn uv(d: &TileDraw) -> Rect {
+    Rect::from_min_max(pos(d.uv.min), pos(d.uv.max))
+}
+
+fn pos(p: [f64; 2]) -> Pos2 {
+    Pos2::new(p[0] as f32, p[1] as f32)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::app::tile_source::ImagePyramid;
+    use egui::ColorImage;
+
+    fn pyramid(w: usize, side: usize) -> Arc<dyn TileSource> {
+        Arc::new(ImagePyramid::build(Arc::new(ColorImage::filled([w, 1], Color32::WHITE)), side).unwrap())
+    }
 
     #[test]
     fn an_older_frame_never_replaces_a_newer_one() {
         let ctx = egui::Context::default();
-        let texture = ImageTexture::new(&ctx);
-        let image = |w: usize| Arc::new(ColorImage::filled([w, 1], egui::Color32::WHITE));
-        assert!(texture.set_if_newer(2, &image(2)));
-        assert_eq!(texture.handle().size(), [2, 1]);
-        assert!(!texture.set_if_newer(1, &image(1)), "job 1 arrives late");
-        assert!(!texture.set_if_newer(2, &image(3)), "the same job twice");
-        assert_eq!(texture.handle().size(), [2, 1]);
-        assert!(texture.set_if_newer(3, &image(4)));
-        assert_eq!(texture.handle().size(), [4, 1]);
+        let texture = ImageTexture::new(&ctx, "image", 2048);
+        assert!(texture.set_if_newer(2, pyramid(2, 2048)));
+        assert_eq!(texture.size(), Some([2, 1]));
+        assert!(!texture.set_if_newer(1, pyramid(1, 2048)), "job 1 arrives late");
+        assert!(!texture.set_if_newer(2, pyramid(3, 2048)), "the same job twice");
+        assert_eq!(texture.size(), Some([2, 1]));
+        assert!(texture.set_if_newer(3, pyramid(4, 2048)));
+        assert_eq!(texture.size(), Some([4, 1]));
+        assert!(!texture.set_if_newer(4, pyramid(4, 1024)), "tiles of another side");
     }
 }

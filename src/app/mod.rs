@@ -30,6 +30,7 @@ pub mod right_panel;
 pub mod shortcuts;
 pub mod state;
 pub mod status;
+pub mod tile_source;
 pub mod ui_state;
 pub mod viewer;
 pub mod watching;
@@ -50,6 +51,7 @@ use self::image_texture::ImageTexture;
 use self::messages::Messages;
 use self::right_panel::Pointed;
 use self::state::ViewState;
+use self::tile_source::TileSource;
 use self::ui_state::UiState;
 use self::viewer::Marks;
 use self::watching::Watching;
@@ -88,20 +90,36 @@ pub struct SpectoneApp {
 
 impl SpectoneApp {
     /// Creates the app: restores the saved state, starts the worker, opens `file` (or the seed).
+    /// Image tiles stay within the GPU's largest texture side (wgpu's limit when eframe runs on
+    /// wgpu; egui's conservative 2048 otherwise).
     pub fn new(cc: &eframe::CreationContext<'_>, file: Option<PathBuf>) -> std::io::Result<Self> {
         let state = cc
             .storage
             .and_then(|s| eframe::get_value::<ViewState>(s, STATE_KEY))
             .map(ViewState::sanitised)
             .unwrap_or_default();
-        Self::with_state(&cc.egui_ctx, state, file)
+        let gpu_limit = cc.wgpu_render_state.as_ref().map(|rs| rs.device.limits().max_texture_dimension_2d as usize);
+        let max_side = gpu_limit.unwrap_or_else(|| cc.egui_ctx.input(|i| i.max_texture_side));
+        Self::with_texture_limit(&cc.egui_ctx, state, file, max_side)
     }
 
-    /// Creates the app with a given state (tests start from defaults).
+    /// Creates the app with a given state (tests start from defaults), with egui's idea of the
+    /// largest texture side (2048 until a renderer says otherwise).
     pub fn with_state(ctx: &egui::Context, state: ViewState, file: Option<PathBuf>) -> std::io::Result<Self> {
+        let max_side = ctx.input(|i| i.max_texture_side);
+        Self::with_texture_limit(ctx, state, file, max_side)
+    }
+
+    /// Creates the app with image tiles of at most `max_texture_side` texels a side.
+    pub fn with_texture_limit(
+        ctx: &egui::Context,
+        state: ViewState,
+        file: Option<PathBuf>,
+        max_texture_side: usize,
+    ) -> std::io::Result<Self> {
         add_fallback_font(ctx);
         let repaint = ctx.clone();
-        let texture = ImageTexture::new(ctx);
+        let texture = ImageTexture::new(ctx, "image", max_texture_side);
         let worker = Worker::spawn(move || repaint.request_repaint(), Some(Arc::clone(&texture)))?;
         let ui = UiState { open_at_auto: file.is_some() && state.auto_k_for_files, ..UiState::default() };
         let image = file.map_or_else(Input::default, Input::file);
@@ -115,7 +133,7 @@ impl SpectoneApp {
             image,
             open_options: OpenOptions::default(),
             last_request: None,
-            views: FrameViews::new(ctx),
+            views: FrameViews::new(ctx, max_texture_side),
             ctx: ctx.clone(),
         })
     }
@@ -214,7 +232,7 @@ impl SpectoneApp {
 
     /// The band view's picture (tests).
     pub fn band_pixels(&self) -> Option<&egui::ColorImage> {
-        self.views.band().map(|(_, b)| &b.image)
+        self.views.band().map(|(_, _, picture)| picture)
     }
 
     /// Blocks until the running export finished (tests).
@@ -228,6 +246,12 @@ impl SpectoneApp {
     /// The pixels last uploaded into the image texture.
     pub fn texture_pixels(&self) -> Option<&egui::ColorImage> {
         self.frame.as_ref().map(|f| &*f.texture)
+    }
+
+    /// Texture memory the image, the zebra and the band picture hold now, in bytes (tests: it
+    /// follows the window, not the image).
+    pub fn texture_bytes(&self) -> usize {
+        self.texture.texture_bytes() + self.views.texture_bytes()
     }
 
     /// The out-of-gamut zebra drawn over the image, when switched on.
@@ -248,6 +272,11 @@ impl SpectoneApp {
     /// Where the image was drawn in the last frame, in screen points.
     pub fn image_rect(&self) -> Option<egui::Rect> {
         self.ui.viewer.image_rect
+    }
+
+    /// The image view's area in the last frame, in screen points.
+    pub fn view_rect(&self) -> Option<egui::Rect> {
+        self.ui.viewer.view_rect
     }
 
     /// Where the status bar was drawn in the last frame (tests mask its changing numbers).
@@ -358,7 +387,11 @@ impl SpectoneApp {
             }
             None => {
                 let t = Instant::now();
-                self.texture.set_if_newer(frame.job.id, &frame.texture);
+                if let Some(pyramid) = &frame.pyramid {
+                    self.texture.set_if_newer(frame.job.id, Arc::clone(pyramid) as Arc<dyn TileSource>);
+                } else {
+                    self.texture.clear(); // an empty image: nothing to draw
+                }
                 measured.upload = t.elapsed();
                 measured.latency = frame.job.requested.elapsed();
             }
@@ -419,12 +452,12 @@ impl SpectoneApp {
     fn image_view(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         let pins: Vec<_> = self.ui.pins.coloured().collect();
         let band = self.views.band();
-        let zebra = self.views.zebra(self.frame.as_deref()).map(|(t, _)| t.id());
+        let zebra = self.views.zebra(self.frame.as_deref()).map(|(t, _)| t);
         let overlay = if band.is_some() { None } else { zebra };
         let marks = Marks { pins: &pins, region: self.ui.region, overlay };
-        let texture = self.frame.as_ref().map(|_| band.map_or_else(|| self.texture.handle(), |(t, _)| t));
+        let texture = self.frame.as_ref().map(|_| band.map_or_else(|| &*self.texture, |(t, _, _)| t));
         let events = self.ui.viewer.show(ui, texture, &marks);
-        if let (Some((_, band)), Some(view)) = (self.views.band(), self.ui.viewer.view_rect) {
+        if let (Some((_, band, _)), Some(view)) = (self.views.band(), self.ui.viewer.view_rect) {
             band_view::legend(ui.ctx(), view, band);
         }
         self.ui.hovered = events.hovered;

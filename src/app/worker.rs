@@ -20,6 +20,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::image_texture::ImageTexture;
+use super::tile_source::{ImagePyramid, TileSource};
 use crate::core::chromaticity::ChromaHistogram;
 use crate::core::display::{DisplaySettings, DisplayStats};
 use crate::core::exposure::Exposure;
@@ -28,6 +29,7 @@ use crate::core::input::Input;
 use crate::core::npy::NpyError;
 use crate::core::pipeline::{Pipeline, PipelineError, Progress, Request, XyzStage};
 use crate::core::source::{Source, SourceError};
+use crate::core::tiling::grid::MAX_TILE_SIDE;
 use crate::core::tonemap::{ToneError, ToneK, DEFAULT_KEY};
 
 /// Colour of pixels whose XYZ is not finite (NaN/∞ input): magenta, never a plausible colour.
@@ -71,6 +73,8 @@ pub struct Frame {
     pub settings: DisplaySettings,
     /// Texture pixels (shared with the texture itself).
     pub texture: Arc<egui::ColorImage>,
+    /// The same pixels and their halvings, cut into the texture's tiles (`None`: an empty image).
+    pub pyramid: Option<Arc<ImagePyramid>>,
     /// Cached XYZ, for the inspector.
     pub xyz: Arc<XyzStage>,
     /// The opened source, for the inspector's spectrum.
@@ -359,12 +363,17 @@ fn process(
     let t = Instant::now();
     let rgba = &frame.image;
     let image = Arc::new(egui::ColorImage::from_rgba_unmultiplied([rgba.width, rgba.height], &rgba.bytes));
+    let tile_side = texture.map_or(MAX_TILE_SIDE, ImageTexture::tile_side);
+    let pyramid = ImagePyramid::build(Arc::clone(&image), tile_side).map(Arc::new);
     let pack = t.elapsed();
     // An update of the image on screen goes straight into the texture; a new image's first frame
     // is left to the UI, which fits the view to it in the same frame.
     let t = Instant::now();
     let same_image = on_screen.as_ref() == Some(&request.input);
-    let uploaded = same_image && texture.is_some_and(|texture| texture.set_if_newer(job.id, &image));
+    let uploaded = same_image
+        && texture
+            .zip(pyramid.as_ref())
+            .is_some_and(|(texture, p)| texture.set_if_newer(job.id, Arc::clone(p) as Arc<dyn TileSource>));
     let upload = uploaded.then(|| t.elapsed());
     let latency = job.requested.elapsed();
     *on_screen = Some(request.input.clone());
@@ -379,6 +388,7 @@ fn process(
         job: job.clone(),
         settings: frame.settings,
         texture: image,
+        pyramid,
         xyz: frame.xyz,
         source: frame.source,
         file_exposure: frame.file_exposure,

@@ -42,6 +42,7 @@ pub mod spectrum;
 pub mod streamed;
 pub mod tabulated;
 pub mod texture;
+pub mod tiling;
 pub mod tonemap;
 pub mod transfer;
 pub mod units;
