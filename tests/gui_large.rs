@@ -73,14 +73,24 @@ fn settle(harness: &mut Harness<'_, SpectoneApp>) {
 /// of the screen pixel that holds the image pixel's centre (inside the image pixel when a pixel
 /// spans more than one point; one point per pixel here).
 fn sample_point(rect: Rect, size: [usize; 2], col: usize, row: usize) -> Pos2 {
-    let scale = f64::from(rect.width()) / size[0] as f64;
+    let scale = scale_of(rect, size);
     let at = |min: f32, i: usize| ((f64::from(min) + (i as f64 + 0.5) * scale).floor() + 0.5) as f32;
     Pos2::new(at(rect.min.x, col), at(rect.min.y, row))
 }
 
+/// Points per pixel of an image drawn at `rect`, from its long side (a 1-pixel-wide strip's
+/// width is a difference of two close f32s).
+fn scale_of(rect: Rect, size: [usize; 2]) -> f64 {
+    if size[0] >= size[1] {
+        f64::from(rect.width()) / size[0] as f64
+    } else {
+        f64::from(rect.height()) / size[1] as f64
+    }
+}
+
 /// The screen point at the centre of pixel (`col`, `row`), from where the image was drawn.
 fn centre(rect: Rect, size: [usize; 2], col: usize, row: usize) -> Pos2 {
-    let scale = f64::from(rect.width()) / size[0] as f64;
+    let scale = scale_of(rect, size);
     let at = |min: f32, i: usize| (f64::from(min) + (i as f64 + 0.5) * scale) as f32;
     Pos2::new(at(rect.min.x, col), at(rect.min.y, row))
 }
@@ -176,7 +186,7 @@ fn wide_or_tall(width: usize, height: usize) {
     assert!((rect.width() - width as f32).abs() < 0.5, "1:1: {rect:?}");
 
     // Zoom in around the border (e^(400·0.0025) = 2.7×): the pixel under the cursor stays.
-    let anchor = sample_point(rect, size, after.0, after.1);
+    let anchor = centre(rect, size, after.0, after.1);
     assert!(inspector_shows(&mut harness, anchor, &named(after.0, after.1)), "1:1 at {anchor:?}");
     zoom_at(&mut harness, anchor, 400.0);
     let zoomed = harness.state().image_rect().unwrap();
@@ -237,8 +247,10 @@ fn snapshot_wide_17000_by_600() {
     harness.remove_cursor();
     harness.run();
     if let Some(rect) = harness.state().status_rect() {
+        // Timings differ from run to run: mask the status bar; and the title, a temporary path.
         harness.mask(Rect::from_min_max(egui::pos2(0.0, rect.min.y - 2.0), egui::pos2(SIZE[0], SIZE[1])));
     }
+    harness.mask(Rect::from_min_max(egui::pos2(120.0, 0.0), egui::pos2(SIZE[0], 24.0)));
     harness.snapshot("wide_17000x600");
 }
 
@@ -303,6 +315,8 @@ fn check_huge_pixel(harness: &mut Harness<'_, Huge>, col: usize, row: usize) {
     harness.hover_at(pos);
     harness.run();
     assert_eq!(harness.state().hovered, Some((col, row)), "hovered at {pos:?}");
+    harness.remove_cursor(); // the harness draws the pointer
+    harness.run();
     let shot = harness.render().expect("wgpu renders");
     let drawn = shot.get_pixel(pos.x as u32, pos.y as u32);
     let want = Synthetic::colour(col, row).to_array();

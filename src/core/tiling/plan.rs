@@ -180,13 +180,14 @@ mod tests {
 
     #[test]
     fn an_odd_coarse_level_shows_only_the_image_part_of_its_last_texel() {
-        // 5×1 image, level 2 is 2 texels for pixels 0-3 and 4-7; only pixel 4 exists, so the
-        // texture is drawn up to u = 5/8 over the image's 5 points.
+        // 5×1 image, level 2 is 2×1 texels for pixels 0-3 and 4-7 across, rows 0-3 down; only
+        // column 4 and row 0 exist, so the texture is drawn up to u = 5/8, v = 1/4 over the
+        // image's 5×1 points.
         let g = TileGrid::new([5, 1], 2).unwrap();
         let p = Placement { min: [0.0, 0.0], scale: 1.0, size: [5, 1] };
         let big = ScreenRect { min: [-1e9, -1e9], max: [1e9, 1e9] };
         let d = draw(&g, &p, TileId { level: 2, col: 0, row: 0 }, big).unwrap();
-        assert_eq!((d.screen.max, d.uv.max), ([5.0, 1.0], [5.0 / 8.0, 1.0]));
+        assert_eq!((d.screen.max, d.uv.max), ([5.0, 1.0], [5.0 / 8.0, 0.25]));
     }
 
     #[test]
