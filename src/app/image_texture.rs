@@ -14,13 +14,21 @@
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, PoisonError};
 
-use egui::{Color32, Pos2, Rect, TextureHandle};
+use egui::{Color32, Pos2, Rect, TextureHandle, TextureOptions};
 
 use super::tile_source::TileSource;
-use super::viewer::IMAGE_SAMPLING;
 use crate::core::tiling::grid::{TileId, MAX_TILE_SIDE};
 use crate::core::tiling::placement::{Placement, ScreenRect};
 use crate::core::tiling::plan::{self, Resident, TileDraw};
+
+/// Sampling of the image's tiles: nearest when zoomed in (pixels stay visible), linear when
+/// zoomed out (the level drawn has 1 to 2 texels a screen pixel).
+pub const IMAGE_SAMPLING: TextureOptions = TextureOptions {
+    magnification: egui::TextureFilter::Nearest,
+    minification: egui::TextureFilter::Linear,
+    wrap_mode: egui::TextureWrapMode::ClampToEdge,
+    mipmap_mode: None,
+};
 
 /// Texture memory kept for tiles off screen (recently drawn ones, for panning back): what is on
 /// screen stays whatever its size, the rest is freed least recently drawn first above this.

@@ -4,18 +4,10 @@
 //! reports the pixel (to pin it) and a shift-drag a rectangle of pixels (a region); pins and the
 //! region are drawn over the image.
 
-use egui::{Color32, Pos2, Rect, Sense, Stroke, TextureOptions, Vec2};
+use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
 
 use super::image_texture::ImageTexture;
 use crate::core::tiling::placement::{Placement, ScreenRect};
-
-/// Sampling of the image texture: nearest when zoomed in, linear when zoomed out.
-pub const IMAGE_SAMPLING: TextureOptions = TextureOptions {
-    magnification: egui::TextureFilter::Nearest,
-    minification: egui::TextureFilter::Linear,
-    wrap_mode: egui::TextureWrapMode::ClampToEdge,
-    mipmap_mode: None,
-};
 
 /// Zoom limits, screen points per image pixel (zooming out stops at 1/64 or at fit, whichever
 /// is smaller, so a 100000-pixel strip can still be seen whole).
