@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 use clap::Args;
 
+use super::batch::{say, BatchArgs};
 use super::{human_size, InputArgs};
 use crate::core::bins::Bins;
 use crate::core::envi::{write_envi, DATA_EXTENSIONS};
@@ -15,36 +16,47 @@ use crate::core::pipeline::Pipeline;
 use crate::core::source::Source;
 
 /// Arguments of `spectone convert`.
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct ConvertArgs {
     #[command(flatten)]
-    input: InputArgs,
+    pub(super) input: InputArgs,
     /// Output file (after the input): a spectral .exr, or ENVI (`OUT.hdr` or `OUT.img`, written as
-    /// the pair OUT.hdr + OUT.img).
-    output: Option<PathBuf>,
+    /// the pair OUT.hdr + OUT.img). With -o, this is one more input.
+    pub(super) output: Option<PathBuf>,
+    /// Output for every input, a template: {stem}, {index} (e.g. -o 'out/{stem}.exr'); then every
+    /// path given is an input.
+    #[arg(short = 'o', long = "output", value_name = "TEMPLATE")]
+    pub(super) output_template: Option<PathBuf>,
     /// Bins for the seed scene: start:stop:step in nm (e.g. 380:800:1).
     #[arg(long, value_parser = super::parse::bands, default_value = "380:800:5")]
     bands: Bins,
     /// Overwrite an existing output file.
     #[arg(long)]
-    force: bool,
+    pub(super) force: bool,
     /// Compression of a written .exr: none, rle, zips, zip, piz, pxr24 (24-bit FLOAT, lossy) or
     /// b44 (stores FLOAT as is).
     #[arg(long, default_value_t = OutputCompression::Zip)]
     compression: OutputCompression,
+    #[command(flatten)]
+    pub(super) batch: BatchArgs,
 }
 
-/// Runs `spectone convert`.
+/// Whether `output` names ENVI (`.hdr` or a data extension) rather than EXR.
+pub fn is_envi_output(output: &std::path::Path) -> bool {
+    output
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("hdr") || DATA_EXTENSIONS.iter().any(|d| d.eq_ignore_ascii_case(e)))
+}
+
+/// Runs `spectone convert` on one input (a batch runs this per input: [`super::batch`]).
 pub fn run(args: &ConvertArgs) -> Result<()> {
     let Some(output) = &args.output else {
         bail!("missing output file: spectone convert IN OUT.exr (IN may be `seed`)");
     };
     let input = args.input.input();
     let (source, _) = Pipeline::new().source(&input)?;
-    let envi = output
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("hdr") || DATA_EXTENSIONS.iter().any(|d| d.eq_ignore_ascii_case(e)));
+    let envi = is_envi_output(output);
     let exr = WriteOptions { force: args.force, compression: args.compression };
     let size = match &*source {
         Source::Seed(scene) if envi => write_envi(&scene.binned(&args.bands), output, args.force)?,
@@ -56,6 +68,6 @@ pub fn run(args: &ConvertArgs) -> Result<()> {
         Source::Colour(_) => bail!("{input} is a colour image; only spectral inputs convert to spectral EXR"),
         Source::Streamed(cube) => return Err(cube.needs_whole_cube("convert").into()),
     };
-    println!("wrote {} ({})", output.display(), human_size(size));
+    say(format!("wrote {} ({})", output.display(), human_size(size)));
     Ok(())
 }

@@ -29,6 +29,8 @@ use crate::core::watch::WatchTarget;
 
 mod accuracy;
 mod band_formats;
+mod batch;
+mod batch_commands;
 mod compare;
 mod convert;
 mod hints;
@@ -67,7 +69,7 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Convert one image (default: the seed scene) to PNG or JPEG.
+    /// Convert one image (default: the seed scene), or many (-o TEMPLATE), to PNG or JPEG.
     Render(render::RenderArgs),
     /// The original page's k-table: one PNG and one JPEG per k, index.html and a contact sheet.
     Table(table::TableArgs),
@@ -240,11 +242,11 @@ pub struct Viewer {
 /// it. Exit code 1 for runtime errors.
 pub fn run(command: Command) -> ExitCode {
     exit_code(match command {
-        Command::Render(args) => render::run(&args),
+        Command::Render(args) => batch::run(&args),
         Command::Table(args) => table::run(&args),
         Command::Info(args) => info::run(&args),
-        Command::Xyz(args) => xyz::run(&args),
-        Command::Convert(args) => convert::run(&args),
+        Command::Xyz(args) => batch::run(&args),
+        Command::Convert(args) => batch::run(&args),
         Command::Accuracy(args) => accuracy::run(&args),
         Command::Compare(args) => compare::run(&args),
         Command::Spectrum(args) => spectrum::run(&args),

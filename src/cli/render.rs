@@ -1,11 +1,13 @@
-//! `spectone render`: one image to PNG or JPEG.
+//! `spectone render`: one image to PNG or JPEG (many: [`super::batch`]).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
+use indicatif::ProgressBar;
 
+use super::batch::{say, BatchArgs};
 use super::parse::KChoice;
 use super::{human_size, InputArgs, LookArgs};
 use crate::core::display::{DisplaySettings, DisplayStats};
@@ -17,62 +19,67 @@ use crate::core::pipeline::{Pipeline, Request};
 #[derive(Debug, Args)]
 pub struct RenderArgs {
     #[command(flatten)]
-    input: InputArgs,
+    pub(super) input: InputArgs,
     /// Tone-map parameter: a positive number, or `auto` (key / log-average luminance).
     #[arg(long, default_value = "1", allow_hyphen_values = true)]
-    k: KChoice,
+    pub(super) k: KChoice,
     #[command(flatten)]
-    look: LookArgs,
+    pub(super) look: LookArgs,
     /// Print which stages ran and how long each took.
     #[arg(long)]
     explain: bool,
-    /// Output file; .png or .jpg/.jpeg.
+    /// Output file; .png or .jpg/.jpeg. With several inputs a template: {stem}, {k}, {index}.
     #[arg(short, long)]
-    output: PathBuf,
+    pub(super) output: PathBuf,
+    #[command(flatten)]
+    pub(super) batch: BatchArgs,
 }
 
-/// Runs `spectone render`.
-pub fn run(args: &RenderArgs) -> Result<()> {
+/// Renders the input of `input` to `output` with `args`' settings. `bar` is the file's bar in a
+/// batch, which shows the running stage; alone, a large image gets its own spinner.
+pub fn render_file(args: &RenderArgs, input_args: &InputArgs, output: &Path, bar: Option<&ProgressBar>) -> Result<()> {
     let started = Instant::now();
-    let input = args.input.input().streamed();
+    let input = input_args.input().streamed();
     let mut pipeline = Pipeline::new();
     let (source, file_exposure) = pipeline.source(&input)?;
     let exposure = args.look.exposure(file_exposure);
     let (width, height) = source.size();
     // Long work on a terminal shows what is running (indicatif draws nothing off a terminal).
-    let spinner = (width * height >= LARGE_IMAGE_PIXELS).then(|| stage_spinner("computing XYZ"));
-    pipeline.xyz(&input, &args.input.xyz_options())?;
+    let own = (bar.is_none() && width * height >= LARGE_IMAGE_PIXELS).then(stage_spinner);
+    let spinner = bar.or(own.as_ref());
+    spinner.iter().for_each(|s| s.set_message("computing XYZ"));
+    pipeline.xyz(&input, &input_args.xyz_options())?;
     if exposure != Exposure::NONE {
-        println!("{}", exposure_line(exposure, file_exposure, args.look.exposure.is_some()));
+        say(exposure_line(exposure, file_exposure, args.look.exposure.is_some()));
     }
-    let k = args.k.resolve(&mut pipeline, &input, &args.input.xyz_options(), args.look.key, exposure)?;
+    let k = args.k.resolve(&mut pipeline, &input, &input_args.xyz_options(), args.look.key, exposure)?;
     if args.k == KChoice::Auto {
-        println!("k auto: {k} (key {} / log-average Y of the exposed image)", args.look.key);
+        say(format!("k auto: {k} (key {} / log-average Y of the exposed image)", args.look.key));
     }
     let settings = args.look.settings(k, exposure);
     spinner.iter().for_each(|s| s.set_message("tone map, matrix, gamut"));
-    let request = Request { input, xyz: args.input.xyz_options(), settings, exposure_from_file: false };
+    let request = Request { input, xyz: input_args.xyz_options(), settings, exposure_from_file: false };
     let frame = pipeline.display_image(&request)?;
-    spinner.iter().for_each(|s| s.set_message(format!("writing {}", args.output.display())));
+    spinner.iter().for_each(|s| s.set_message(format!("writing {}", output.display())));
     let options = export_options(&args.look, &settings, &request.input.name());
-    let size = export_image(&frame.image, &args.output, &options)?;
-    if let Some(s) = spinner {
+    let size = export_image(&frame.image, output, &options)?;
+    if let Some(s) = own {
         s.finish_and_clear();
     }
     if args.explain {
         // The stages that made this image, whether this call or an earlier one ran them.
         for stage in frame.xyz.stages.iter().chain(std::iter::once(&frame.display)) {
-            println!("stage: {} — {:.2} ms", stage.stage, stage.duration.as_secs_f64() * 1e3);
+            say(format!("stage: {} — {:.2} ms", stage.stage, stage.duration.as_secs_f64() * 1e3));
         }
         for skipped in &frame.xyz.skipped {
-            println!("skipped: {skipped}");
+            say(format!("skipped: {skipped}"));
         }
         if exposure == Exposure::NONE {
             let why = if args.look.exposure.is_some() { "from --exposure" } else { "— no EV attribute" };
-            println!("skipped: exposure (0 EV {why})");
+            say(format!("skipped: exposure (0 EV {why})"));
         }
     }
-    report_written(&args.output, size, started, &frame.stats);
+    report_written(output, size, started, &frame.stats);
     Ok(())
 }
 
@@ -90,9 +97,8 @@ pub fn exposure_line(shown: Exposure, file: Exposure, typed: bool) -> String {
 const LARGE_IMAGE_PIXELS: usize = 4 << 20;
 
 /// A spinner naming the running stage, on a terminal only.
-fn stage_spinner(first: &str) -> indicatif::ProgressBar {
-    let spinner = indicatif::ProgressBar::new_spinner();
-    spinner.set_message(first.to_string());
+fn stage_spinner() -> ProgressBar {
+    let spinner = ProgressBar::new_spinner();
     spinner.enable_steady_tick(std::time::Duration::from_millis(120));
     spinner
 }
@@ -122,7 +128,7 @@ pub fn report_written(path: &Path, size: u64, started: Instant, stats: &DisplayS
         line.push_str(&format!(", {} non-finite pixels written black", stats.nonfinite));
     }
     line.push(')');
-    println!("{line}");
+    say(line);
 }
 
 /// Makes sure `dir` exists, naming it in the error.

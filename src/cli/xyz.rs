@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 
+use super::batch::{say, BatchArgs};
 use super::{human_size, InputArgs};
 use crate::core::exposure::Exposure;
 use crate::core::exr::compression::OutputCompression;
@@ -13,23 +14,25 @@ use crate::core::exr::write::{write_xyz_exr, WriteOptions};
 use crate::core::pipeline::Pipeline;
 
 /// Arguments of `spectone xyz`.
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct XyzArgs {
     #[command(flatten)]
-    input: InputArgs,
-    /// Output .exr file.
+    pub(super) input: InputArgs,
+    /// Output .exr file. With several inputs a template: {stem}, {index}.
     #[arg(short, long)]
-    output: PathBuf,
+    pub(super) output: PathBuf,
     /// Overwrite an existing output file.
     #[arg(long)]
-    force: bool,
+    pub(super) force: bool,
     /// Compression of the written file: none, rle, zips, zip, piz, pxr24 (24-bit FLOAT, lossy) or
     /// b44 (stores FLOAT as is).
     #[arg(long, default_value_t = OutputCompression::Zip)]
     compression: OutputCompression,
+    #[command(flatten)]
+    pub(super) batch: BatchArgs,
 }
 
-/// Runs `spectone xyz`.
+/// Runs `spectone xyz` on one input (a batch runs this per input: [`super::batch`]).
 pub fn run(args: &XyzArgs) -> Result<()> {
     let input = args.input.input().streamed();
     let mut pipeline = Pipeline::new();
@@ -37,15 +40,15 @@ pub fn run(args: &XyzArgs) -> Result<()> {
     let xyz = pipeline.xyz(&input, &args.input.xyz_options())?;
     let size =
         write_xyz_exr(&xyz.xyz, &args.output, WriteOptions { force: args.force, compression: args.compression })?;
-    println!(
+    say(format!(
         "wrote {} ({}, {}×{} float X,Y,Z, before tone mapping)",
         args.output.display(),
         human_size(size),
         xyz.xyz.width(),
         xyz.xyz.height()
-    );
+    ));
     if file_exposure != Exposure::NONE {
-        println!("the file's EV attribute ({file_exposure} EV) is not applied: these are the physical values");
+        say(format!("the file's EV attribute ({file_exposure} EV) is not applied: these are the physical values"));
     }
     Ok(())
 }

@@ -1,0 +1,131 @@
+//! How many files a batch works on at once: `--jobs N`, or as many as the cores and the memory
+//! budget allow, and how many threads each job's inner (rayon) work gets so that the jobs
+//! together use the cores once, not once each.
+
+use std::num::NonZeroUsize;
+use std::path::Path;
+
+use crate::core::scene::SeedScene;
+
+/// Bytes per pixel a job holds besides the decoded file: XYZ (3 × f32), the display image
+/// (3 × f32) and the encoder's 8- or 16-bit rows, rounded up.
+const PER_PIXEL_OUTPUT: u64 = 40;
+
+/// What every job holds whatever its input: buffers, the encoder, the thread stacks.
+const PER_JOB_OVERHEAD: u64 = 32 << 20;
+
+/// The number of jobs and why.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct JobCount {
+    /// Files worked on at once.
+    pub jobs: usize,
+    /// Threads of each job's own pool (1 when `jobs` ≥ cores).
+    pub threads_per_job: usize,
+}
+
+/// The jobs for `files` inputs: `asked` (at most one per file), else min(cores, files,
+/// budget / the largest job).
+/// `largest_job` is the estimate of the input that needs most ([`job_memory`]).
+pub fn job_count(asked: Option<NonZeroUsize>, files: usize, cores: usize, budget: u64, largest_job: u64) -> JobCount {
+    let cores = cores.max(1);
+    let jobs = match asked {
+        Some(n) => n.get().min(files.max(1)),
+        None => {
+            let by_memory = usize::try_from(budget / largest_job.max(1)).unwrap_or(usize::MAX);
+            cores.min(by_memory).min(files).max(1)
+        }
+    };
+    JobCount { jobs, threads_per_job: (cores / jobs).max(1) }
+}
+
+/// `--jobs N`: a whole number, at least 1.
+pub fn parse_jobs(s: &str) -> Result<NonZeroUsize, String> {
+    s.trim()
+        .parse::<usize>()
+        .ok()
+        .and_then(NonZeroUsize::new)
+        .ok_or_else(|| format!("`{s}` is not a number of files to work on at once (1 or more)"))
+}
+
+/// The cores this process may use.
+pub fn available_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, NonZeroUsize::get)
+}
+
+/// An upper bound of the memory one job on `input` holds: the decoded samples and their f32
+/// cube, as the whole-cube reader keeps them, plus the XYZ and display images. An EXR's size
+/// comes from its header (cheap: no pixels are read); any other file counts twice its size on
+/// disk (a folder the sum of its files), the seed scene its pixels. An unreadable input counts
+/// only the overhead: its job will fail on its own.
+pub fn job_memory(input: &Path, seed: SeedScene) -> u64 {
+    let bytes = if input.as_os_str() == "seed" {
+        pixels(seed.width(), seed.height()).saturating_mul(PER_PIXEL_OUTPUT)
+    } else if input.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
+        exr_memory(input).unwrap_or_else(|| disk_size(input).saturating_mul(2))
+    } else {
+        disk_size(input).saturating_mul(2)
+    };
+    bytes.saturating_add(PER_JOB_OVERHEAD)
+}
+
+fn pixels(width: usize, height: usize) -> u64 {
+    (width as u64).saturating_mul(height as u64)
+}
+
+/// Decoded samples + f32 cube + outputs, from the header of every part.
+fn exr_memory(path: &Path) -> Option<u64> {
+    let meta = exr::meta::MetaData::read_from_file(path, false).ok()?;
+    let mut total = 0u64;
+    for header in meta.headers.iter() {
+        let area = pixels(header.layer_size.x(), header.layer_size.y());
+        let decoded: u64 = header.channels.list.iter().map(|c| c.sample_type.bytes_per_sample() as u64).sum();
+        let cube = 4 * header.channels.list.len() as u64;
+        total = total.saturating_add(area.saturating_mul(decoded + cube + PER_PIXEL_OUTPUT));
+    }
+    Some(total)
+}
+
+/// A file's length, or the sum of a folder's files (one level: band folders are flat).
+fn disk_size(path: &Path) -> u64 {
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => std::fs::read_dir(path)
+            .map(|entries| entries.flatten().filter_map(|e| e.metadata().ok()).map(|m| m.len()).sum())
+            .unwrap_or(0),
+        Ok(m) => m.len(),
+        Err(_) => 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MIB: u64 = 1 << 20;
+
+    #[test]
+    fn jobs_follow_cores_memory_and_files() {
+        let n = |v| NonZeroUsize::new(v);
+        // Enough memory: one job per core, and the cores shared out.
+        assert_eq!(job_count(None, 100, 8, 64 << 30, 100 * MIB), JobCount { jobs: 8, threads_per_job: 1 });
+        // 1 GiB budget, 300 MiB jobs: 3 fit.
+        assert_eq!(job_count(None, 100, 8, 1 << 30, 300 * MIB), JobCount { jobs: 3, threads_per_job: 2 });
+        // A job larger than the budget still runs alone (and refuses itself with the figure).
+        assert_eq!(job_count(None, 100, 8, 100 * MIB, 300 * MIB), JobCount { jobs: 1, threads_per_job: 8 });
+        // No more jobs than files.
+        assert_eq!(job_count(None, 2, 8, 64 << 30, MIB), JobCount { jobs: 2, threads_per_job: 4 });
+        // --jobs wins, even above the cores.
+        assert_eq!(job_count(n(3), 100, 2, 1, u64::MAX), JobCount { jobs: 3, threads_per_job: 1 });
+        assert_eq!(job_count(n(1), 100, 2, 1, 1), JobCount { jobs: 1, threads_per_job: 2 });
+        assert_eq!(job_count(n(8), 2, 8, 1, 1), JobCount { jobs: 2, threads_per_job: 4 });
+    }
+
+    #[test]
+    fn an_exr_counts_its_header_sizes() {
+        // cornell: 256 × 256, 31 FLOAT channels: (31·4 decoded + 31·4 cube + 40) B per pixel.
+        let cornell = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples/cornell_box_31.exr");
+        let seed = SeedScene::new(512, 512).unwrap();
+        assert_eq!(job_memory(&cornell, seed), 256 * 256 * (31 * 4 + 31 * 4 + 40) + PER_JOB_OVERHEAD);
+        assert_eq!(job_memory(Path::new("seed"), seed), 512 * 512 * 40 + PER_JOB_OVERHEAD);
+        assert_eq!(job_memory(Path::new("/no/such.npy"), seed), PER_JOB_OVERHEAD);
+    }
+}
