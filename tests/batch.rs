@@ -192,6 +192,8 @@ fn a_bad_file_fails_alone_is_listed_and_the_others_are_complete() {
     for bad in [&truncated, &missing] {
         let line = stderr.lines().find(|l| l.starts_with(&format!("  {}: ", bad.display())));
         assert!(line.is_some(), "no failure line for {} in\n{stderr}", bad.display());
+        // The input is named once: the reason does not repeat the path.
+        assert_eq!(line.unwrap().matches(&bad.display().to_string()).count(), 1, "{stderr}");
     }
     assert!(stdout.contains("xyz: 2 written, 0 skipped, 2 failed"), "{stdout}");
     // Only the good outputs exist: nothing partial, no temporary files.

@@ -226,7 +226,9 @@ fn run_item(command: &impl BatchCommand, p: &Planned, bar: &ProgressBar) -> Outc
         std::fs::create_dir_all(f).with_context(|| format!("cannot create output folder {}", f.display()))
     });
     made.and_then(|()| command.run_one(&p.input.path, &p.output, Some(bar))).map_err(|e| {
-        let why = super::hints::describe(&e);
+        // Most errors name their file already; the item's name (with its list line) replaces it.
+        let text = super::hints::describe(&e);
+        let why = text.strip_prefix(&format!("{}: ", p.input.path.display())).map_or(text.clone(), str::to_string);
         warn(format!("failed: {}: {why}", p.input));
         why
     })
