@@ -98,7 +98,13 @@ fn seed_590nm_code(k: f64) -> [u8; 3] {
 fn assert_seed_at_k(harness: &mut Harness<'_, SpectoneApp>, k: f64) {
     settle(harness);
     assert_eq!(shown_k(harness), k);
-    assert_eq!(pixel(&texture(harness), 256, 0), seed_590nm_code(k));
+    assert_near_code(pixel(&texture(harness), 256, 0), seed_590nm_code(k), "texture at 590 nm");
+}
+
+/// The texture takes the slider's f32 path (`core::slider`), within 1 code value of the exact
+/// f64 computation: an equality with a hand-computed code holds within 1.
+fn assert_near_code(got: [u8; 3], want: [u8; 3], what: &str) {
+    assert!(got.iter().zip(want).all(|(g, w)| g.abs_diff(w) <= 1), "{what}: {got:?}, want {want:?} within 1 code");
 }
 
 fn pixel(img: &egui::ColorImage, col: usize, row: usize) -> [u8; 3] {
@@ -126,7 +132,7 @@ fn rendered_view_difference(a: &image::RgbaImage, b: &image::RgbaImage, view: eg
 fn moving_the_k_slider_changes_the_displayed_image() {
     let mut harness = harness_with(ViewState::default());
     let before = texture(&harness);
-    assert_eq!(pixel(&before, 256, 0), seed_590nm_code(1.0), "k = 1 texture at 590 nm");
+    assert_near_code(pixel(&before, 256, 0), seed_590nm_code(1.0), "k = 1 texture at 590 nm");
     let rendered_before = harness.render().expect("wgpu renders");
 
     let sliders: Vec<_> = harness.query_all_by_label(K_SLIDER).collect();
@@ -136,7 +142,7 @@ fn moving_the_k_slider_changes_the_displayed_image() {
 
     assert!((shown_k(&harness) - 0.01).abs() < 1e-9, "slider set k = {}", shown_k(&harness));
     let after = texture(&harness);
-    assert_eq!(pixel(&after, 256, 0), seed_590nm_code(0.01), "k = 0.01 texture at 590 nm");
+    assert_near_code(pixel(&after, 256, 0), seed_590nm_code(0.01), "k = 0.01 texture at 590 nm");
     assert_ne!(before.pixels, after.pixels);
     let rendered_after = harness.render().expect("wgpu renders");
     let view = harness.state().image_rect().expect("image drawn");
@@ -172,7 +178,7 @@ fn the_exposure_control_scales_the_image_like_k() {
     settle(&mut harness);
     assert_eq!(harness.get_by_label(EXPOSURE_FIELD).value().as_deref(), Some("1.00 EV"));
     // XYZ × 2 at k = 0.01 is the seed pixel at k = 0.02, computed by hand.
-    assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.02), "+1 EV");
+    assert_near_code(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.02), "+1 EV");
     assert_ne!(seed_590nm_code(0.02), seed_590nm_code(0.01));
 }
 
@@ -343,7 +349,7 @@ fn opening_a_bad_file_shows_the_error_and_keeps_the_image() {
     // The viewer still works after the error.
     harness.get_by_label("0.1").click();
     settle(&mut harness);
-    assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.1));
+    assert_near_code(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.1), "texture at 590 nm");
 }
 
 #[test]
@@ -689,7 +695,7 @@ fn a_control_change_is_sent_to_the_worker_in_the_same_frame() {
     assert!((harness.state().view_state().k.get() - 0.01).abs() < 1e-9);
     assert!(harness.state().converting(), "the job left during the frame that changed k");
     settle(&mut harness);
-    assert_eq!(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.01));
+    assert_near_code(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.01), "texture at 590 nm");
 }
 
 /// Runs frames (the watch's reports arrive on their own thread) until `done`, for at most 20 s.

@@ -12,7 +12,7 @@
 //!   the hue are cached, and the chroma where the CSS Color 4 search stops is read from a table
 //!   per primaries ([`StoppingChroma`]) instead of bisecting.
 //!
-//! Accuracy (tested in `tests/slider.rs`): clamp, desaturate and compress give the codes of the
+//! Accuracy (tested in `slider/tests.rs`): clamp, desaturate and compress give the codes of the
 //! staged f64 render within 1 on every pixel; oklch is within ΔEOK 0.002 of the CSS bisection. The
 //! staged `render` stays the reference for exports. Frames whose k would overflow f32 or reach the
 //! tone map's cap (`tonemap::TONE_CAP`) go through the exact fused path in `texture` instead.
@@ -135,10 +135,10 @@ impl SliderImage {
         out: &mut [u8],
     ) -> DisplayStats {
         assert_eq!(out.len(), self.y.len() * 4, "the RGBA8 buffer holds 4 bytes per pixel");
-        let k = settings.exposure_in_k().k.get();
-        if !self.f32_safe(k) || settings.primaries != self.primaries || xyz.data().len() != self.y.len() {
+        if !self.takes_f32_path(settings) || xyz.data().len() != self.y.len() {
             return render_rgba8_into(xyz, settings, invalid, out);
         }
+        let k = settings.exposure_in_k().k.get();
         let out_of_gamut = match settings.transfer {
             Transfer::Linear => self.with_gamut(settings.gamut, k, LinearCode, out),
             Transfer::Srgb => self.with_gamut(settings.gamut, k, SrgbCode(srgb_codes()), out),
@@ -153,6 +153,12 @@ impl SliderImage {
             nonfinite: self.nonfinite.len(),
             ..Default::default()
         }
+    }
+
+    /// Whether [`Self::render_rgba8_into`] takes the f32 path for `settings` (the cached
+    /// primaries, and a k, exposure folded in, at which f32 is safe), not the exact fused one.
+    pub fn takes_f32_path(&self, settings: &DisplaySettings) -> bool {
+        settings.primaries == self.primaries && self.f32_safe(settings.exposure_in_k().k.get())
     }
 
     /// Whether every s·M·XYZ at this k stays far inside f32 and below the tone map's cap.

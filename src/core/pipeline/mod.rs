@@ -28,9 +28,10 @@ use super::display::{DisplayImage, DisplaySettings, DisplayStats};
 use super::exposure::Exposure;
 use super::exr::ExrError;
 use super::input::Input;
+use super::slider::SliderImage;
 use super::source::{Opened, Source, SourceError};
 use super::streamed::StreamError;
-use super::texture::{render_rgba8, Rgba8Image};
+use super::texture::Rgba8Image;
 use super::tonemap::{auto_k, ToneError, ToneK};
 
 /// What to show: the image, what decides its XYZ, and the display stages' settings.
@@ -93,6 +94,8 @@ pub struct PipelineStats {
     pub auto_ks: u64,
     /// Display-stage runs (every frame).
     pub renders: u64,
+    /// Slider caches built (M·XYZ and Y per pixel, once per XYZ and primaries).
+    pub slider_caches: u64,
 }
 
 /// One converted image and how it was made.
@@ -125,6 +128,15 @@ impl<P> Frame<P> {
     }
 }
 
+/// Which display computation a frame runs.
+#[derive(Debug, Clone, Copy)]
+enum DisplayPath {
+    /// The staged f64 render (exports).
+    Staged,
+    /// The slider's cached f32 path (the viewer's texture).
+    Slider,
+}
+
 /// The opened input and its key.
 struct CachedSource {
     input: Input,
@@ -141,6 +153,8 @@ pub struct Pipeline {
     chroma: Option<(Primaries, Arc<ChromaHistogram>)>,
     /// Auto k of the cached XYZ, before exposure, per key (as bits, so it can be compared).
     auto_k: Option<(u64, ToneK)>,
+    /// The texture's per-pixel cache of the cached XYZ (identity) for one set of primaries.
+    slider: Option<(Arc<XyzStage>, SliderImage)>,
     stats: PipelineStats,
 }
 
@@ -203,6 +217,7 @@ impl Pipeline {
         self.xyz = None;
         self.chroma = None;
         self.auto_k = None;
+        self.slider = None;
     }
 
     /// XYZ of `input` with `options`, integrating unless it is cached.
@@ -252,26 +267,49 @@ impl Pipeline {
         }
     }
 
-    /// The 8-bit texture of `request` (the fused slider path, byte-identical to
-    /// `render(..).to_rgba8(invalid)`); non-finite pixels get `invalid`.
+    /// The 8-bit texture of `request` through the slider's f32 path ([`SliderImage`], cached per
+    /// XYZ and primaries): within 1 code value of `display_image(..).to_rgba8(invalid)` (oklch:
+    /// within ΔEOK 0.002 of it), or exactly it where the slider takes the exact fused path (a k
+    /// beyond f32's range or the tone map's cap). Non-finite pixels get `invalid`.
     pub fn texture(&mut self, request: &Request, invalid: [u8; 3]) -> Result<Frame<Rgba8Image>, PipelineError> {
-        self.frame(request, |xyz, settings| {
-            let (bytes, stats) = render_rgba8(&xyz.xyz, settings, invalid);
+        self.frame(request, DisplayPath::Slider, |xyz, slider, settings| {
+            let slider = slider.expect("the slider path builds its cache");
+            let mut bytes = vec![0u8; xyz.xyz.data().len() * 4];
+            let stats = slider.render_rgba8_into(&xyz.xyz, settings, invalid, &mut bytes);
             (Rgba8Image { width: xyz.xyz.width(), height: xyz.xyz.height(), bytes }, stats)
         })
     }
 
     /// The full display image of `request` with every stage's values and ΔE statistics (for
-    /// exports at 8 or 16 bits).
+    /// exports at 8 or 16 bits): the staged f64 reference.
     pub fn display_image(&mut self, request: &Request) -> Result<Frame<DisplayImage>, PipelineError> {
-        self.frame(request, |xyz, settings| crate::core::display::render(&xyz.xyz, settings))
+        self.frame(request, DisplayPath::Staged, |xyz, _, settings| crate::core::display::render(&xyz.xyz, settings))
     }
 
-    /// Opens and integrates as needed, then runs `display` and times it.
+    /// The slider cache of `xyz` for `primaries`, built unless cached (and timed into `stages`).
+    fn ensure_slider(&mut self, xyz: &Arc<XyzStage>, primaries: Primaries, stages: &mut Vec<StageTime>) -> &SliderImage {
+        let cached = self.slider.as_ref().is_some_and(|(x, s)| Arc::ptr_eq(x, xyz) && s.primaries() == primaries);
+        if !cached {
+            self.slider = None; // the old cache's memory goes before the new one is built
+            let started = Instant::now();
+            let image = SliderImage::new(&xyz.xyz, primaries);
+            stages.push(StageTime {
+                stage: format!("slider cache (M·XYZ and Y for {primaries})"),
+                duration: started.elapsed(),
+            });
+            self.stats.slider_caches += 1;
+            self.slider = Some((Arc::clone(xyz), image));
+        }
+        &self.slider.as_ref().expect("cached above").1
+    }
+
+    /// Opens and integrates as needed (and builds the slider cache for [`DisplayPath::Slider`]),
+    /// then runs `display` and times it.
     fn frame<P>(
         &mut self,
         request: &Request,
-        display: impl FnOnce(&XyzStage, &DisplaySettings) -> (P, DisplayStats),
+        path: DisplayPath,
+        display: impl FnOnce(&XyzStage, Option<&SliderImage>, &DisplaySettings) -> (P, DisplayStats),
     ) -> Result<Frame<P>, PipelineError> {
         let mut stages = Vec::new();
         let mut skipped = Vec::new();
@@ -291,9 +329,17 @@ impl Pipeline {
         if request.exposure_from_file {
             settings.exposure = file_exposure;
         }
+        let slider = match path {
+            DisplayPath::Slider => Some(self.ensure_slider(&xyz, settings.primaries, &mut stages)),
+            DisplayPath::Staged => None,
+        };
+        let mut name = stages::display_stage_name(&settings);
+        if slider.is_some_and(|s| s.takes_f32_path(&settings)) {
+            name.push_str(" (f32 slider path)");
+        }
         let started = Instant::now();
-        let (image, stats) = display(&xyz, &settings);
-        let display = StageTime { stage: stages::display_stage_name(&settings), duration: started.elapsed() };
+        let (image, stats) = display(&xyz, slider, &settings);
+        let display = StageTime { stage: name, duration: started.elapsed() };
         self.stats.renders += 1;
         Ok(Frame { image, settings, source, file_exposure, xyz, stats, stages, display, skipped })
     }
@@ -354,6 +400,7 @@ impl Pipeline {
         self.xyz = Some((options.clone(), Arc::clone(&xyz)));
         self.chroma = None;
         self.auto_k = None;
+        self.slider = None;
         Ok(xyz)
     }
 

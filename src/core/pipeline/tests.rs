@@ -6,7 +6,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use super::*;
 use crate::core::cmf::Observer;
 use crate::core::display::EXPORT_INVALID;
+use crate::core::gamut::GamutStrategy;
 use crate::core::scene::SeedScene;
+use crate::core::transfer::Transfer;
 
 const MAGENTA: [u8; 3] = [255, 0, 255];
 
@@ -41,7 +43,8 @@ fn a_new_k_does_not_reintegrate() {
     assert_eq!(pipeline.stats().integrations, 1);
     assert!(first.before_display().is_some(), "the first frame opens and integrates");
     let dim = pipeline.texture(&request(seed(64, 32), 0.01), MAGENTA).unwrap();
-    assert_eq!(pipeline.stats(), PipelineStats { opens: 1, integrations: 1, renders: 2, ..PipelineStats::default() });
+    let expected = PipelineStats { opens: 1, integrations: 1, renders: 2, slider_caches: 1, ..PipelineStats::default() };
+    assert_eq!(pipeline.stats(), expected);
     assert!(dim.stages.is_empty() && dim.before_display().is_none(), "{:?}", dim.stages);
     assert!(Arc::ptr_eq(&first.xyz, &dim.xyz));
     assert!(dim.skipped.iter().any(|s| s.starts_with("XYZ (cached")), "{:?}", dim.skipped);
@@ -146,15 +149,72 @@ fn histogram_and_auto_k_are_cached_per_key() {
     assert_eq!(pipeline.stats().integrations, 1);
 }
 
+/// The largest difference between two RGBA8 buffers' codes.
+fn largest_code_difference(a: &[u8], b: &[u8]) -> u8 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0)
+}
+
 #[test]
-fn the_export_image_matches_the_texture() {
+fn the_texture_is_within_one_code_of_the_export() {
+    // The texture takes the slider's f32 path, the export the staged f64 render (the reference):
+    // every strategy but oklch agrees within 1 code (oklch's ΔEOK bound is tested in core::slider).
     let mut pipeline = Pipeline::new();
-    let r = request(seed(40, 20), 0.01);
+    for gamut in [GamutStrategy::Clamp, GamutStrategy::Desaturate, GamutStrategy::Compress] {
+        for transfer in Transfer::ALL {
+            let mut r = request(seed(40, 20), 0.01);
+            r.settings.gamut = gamut;
+            r.settings.transfer = transfer;
+            let texture = pipeline.texture(&r, EXPORT_INVALID).unwrap();
+            assert!(texture.display.stage.ends_with("(f32 slider path)"), "{}", texture.display.stage);
+            let export = pipeline.display_image(&r).unwrap();
+            let diff = largest_code_difference(&export.image.to_rgba8(EXPORT_INVALID), &texture.image.bytes);
+            assert!(diff <= 1, "{gamut} {transfer}: {diff} codes apart");
+            assert!(export.stats.delta_e.count > 0, "the export path measures ΔE");
+            assert_eq!(texture.stats.out_of_gamut.abs_diff(export.stats.out_of_gamut), 0, "{gamut} {transfer}");
+        }
+    }
+    assert_eq!((pipeline.stats().integrations, pipeline.stats().slider_caches), (1, 1));
+}
+
+#[test]
+fn a_k_beyond_f32_takes_the_exact_path() {
+    // k·Y beyond 1e29 is not safe in f32: the texture is then the fused f64 path's, byte for byte.
+    let mut pipeline = Pipeline::new();
+    let r = request(seed(40, 20), 1e35);
     let texture = pipeline.texture(&r, EXPORT_INVALID).unwrap();
+    assert!(!texture.display.stage.contains("f32"), "{}", texture.display.stage);
     let export = pipeline.display_image(&r).unwrap();
     assert_eq!(export.image.to_rgba8(EXPORT_INVALID), texture.image.bytes);
-    assert_eq!(pipeline.stats().integrations, 1);
-    assert!(export.stats.delta_e.count > 0, "the export path measures ΔE");
+}
+
+#[test]
+fn the_slider_cache_is_kept_for_k_and_rebuilt_for_new_primaries_or_xyz() {
+    let mut pipeline = Pipeline::new();
+    let first = pipeline.texture(&request(seed(32, 16), 1.0), MAGENTA).unwrap();
+    assert!(first.stages.iter().any(|s| s.stage.starts_with("slider cache")), "{:?}", first.stages);
+    assert_eq!(pipeline.stats().slider_caches, 1);
+    // A k move and a new gamut strategy or transfer reuse it; an export does not need it.
+    let mut r = request(seed(32, 16), 0.01);
+    let moved = pipeline.texture(&r, MAGENTA).unwrap();
+    assert!(moved.stages.is_empty(), "{:?}", moved.stages);
+    r.settings.gamut = GamutStrategy::Oklch;
+    r.settings.transfer = Transfer::Srgb;
+    pipeline.texture(&r, MAGENTA).unwrap();
+    pipeline.display_image(&r).unwrap();
+    assert_eq!(pipeline.stats().slider_caches, 1);
+    // New primaries rebuild it; going back rebuilds it again (one cache is kept, not one per set).
+    r.settings.primaries = Primaries::Srgb;
+    let srgb = pipeline.texture(&r, MAGENTA).unwrap();
+    assert!(srgb.stages.iter().any(|s| s.stage.contains(&format!("for {}", Primaries::Srgb))), "{:?}", srgb.stages);
+    r.settings.primaries = Primaries::Seed;
+    pipeline.texture(&r, MAGENTA).unwrap();
+    assert_eq!(pipeline.stats().slider_caches, 3);
+    // A new XYZ drops it with the XYZ.
+    r.xyz.observer = Observer::Cie1964;
+    pipeline.texture(&r, MAGENTA).unwrap();
+    assert_eq!((pipeline.stats().integrations, pipeline.stats().slider_caches), (2, 4));
+    assert_eq!(pipeline.stats().renders, 7);
 }
 
 #[test]
