@@ -123,8 +123,10 @@ fn timings(ui: &mut egui::Ui, frame: &Frame, measured: &Measured) {
         ms(measured.upload)
     ))
     .on_hover_text(
-        "tone map, matrix and gamut run as one fused pass per pixel (core::texture), so they \
-         are timed together; pack = into the texture's pixel format; upload = TextureHandle::set",
+        "tone map, matrix and gamut run as one pass per pixel over the slider cache \
+         (core::slider; integrate includes building that cache for a new image or primaries), \
+         so they are timed together; pack = into the texture's pixel format; upload = \
+         TextureHandle::set",
     );
     ui.separator();
     let wait = measured.wait.map_or("–".to_string(), |d| format!("{:.1} ms", ms(d)));
