@@ -11,9 +11,11 @@
 //! c*(L) at one hue rises from 0 at black to a cusp and falls back to 0 at white, with a kink at
 //! the cusp (Ottosson, "sRGB gamut clipping", 2021, <https://bottosson.github.io/posts/gamutclipping/>,
 //! describes the same shape of the gamut boundary). A uniform grid in L would smear that kink by
-//! half a cell, so each hue column has its own nodes: [`NODES_PER_SIDE`] evenly spaced from black
-//! to its cusp and as many from the cusp to white, the cusp on a node. Between nodes and between
-//! hue columns the table is interpolated linearly.
+//! half a cell, so each hue column has its own nodes: [`NODES_PER_SIDE`] from black to its cusp
+//! (dense near black) and as many evenly spaced from the cusp to white, the cusp on a node.
+//! Between nodes the table is interpolated linearly; between two hue columns it is interpolated at
+//! the same node, not the same L (the lightness axis follows the cusp interpolated between the
+//! columns), so the kink stays on a node at every hue.
 
 use rayon::prelude::*;
 
@@ -71,7 +73,8 @@ impl StoppingChroma {
         table
     }
 
-    /// The interpolation misses of column `i`'s cells (see `miss`).
+    /// The interpolation misses of column `i`'s cells (see `miss`): at each cell's middle node in
+    /// the column itself, and halfway to the next column.
     fn column_misses(&self, oklab: &OklabSpace, i: usize) -> Vec<f32> {
         let h = hue_angle(i as f64);
         let half_hue = hue_angle(i as f64 + 0.5);
@@ -85,10 +88,12 @@ impl StoppingChroma {
         };
         (0..NODES)
             .map(|j| {
-                let l = self.node_l(i, j as f32 + 0.5);
-                let along_l = miss(self.in_column(i, l), reference_chroma(oklab, f64::from(l), h));
+                let node = j as f32 + 0.5;
+                let l = node_l(self.cusp_l[i], node);
+                let along_l = miss(self.interpolated(l, i as f32), reference_chroma(oklab, f64::from(l), h));
                 let hue = i as f32 + 0.5;
-                let across = miss(self.at_hue(l, hue), reference_chroma(oklab, f64::from(l), half_hue));
+                let l = node_l(self.cusp_at(hue).3, node);
+                let across = miss(self.interpolated(l, hue), reference_chroma(oklab, f64::from(l), half_hue));
                 along_l.max(across)
             })
             .collect()
@@ -105,50 +110,66 @@ impl StoppingChroma {
     /// with the uncertainty of the cells it was read from.
     #[inline]
     pub fn at(&self, l: f32, hue: f32) -> TableChroma {
-        let i = (hue as usize).min(HUES - 1);
-        let next = if i + 1 == HUES { 0 } else { i + 1 };
-        let cell = |col: usize| col * NODES + (self.node(col, l) as usize).min(NODES - 1);
-        let miss = self.miss[cell(i)].max(self.miss[cell(next)]);
-        TableChroma { chroma: self.at_hue(l, hue), uncertainty: if miss > 0.0 { 4.0 * miss + 1e-3 } else { 0.0 } }
+        let (chroma, [a, b]) = self.lookup(l, hue);
+        let miss = self.miss[a].max(self.miss[b]);
+        TableChroma { chroma, uncertainty: if miss > 0.0 { 4.0 * miss + 1e-3 } else { 0.0 } }
     }
 
-    /// c* interpolated between hue columns.
+    /// c* interpolated, and the two cells (index into `miss`) it was read from.
     #[inline]
-    fn at_hue(&self, l: f32, hue: f32) -> f32 {
+    fn lookup(&self, l: f32, hue: f32) -> (f32, [usize; 2]) {
+        let (i, next, t, cusp) = self.cusp_at(hue);
+        let (j, f) = node_cell(node_of(cusp, l));
+        let chroma = (1.0 - t) * self.in_column(i, j, f) + t * self.in_column(next, j, f);
+        (chroma, [i * NODES + j, next * NODES + j])
+    }
+
+    /// c* interpolated, without the uncertainty (what `miss` measures).
+    fn interpolated(&self, l: f32, hue: f32) -> f32 {
+        self.lookup(l, hue).0
+    }
+
+    /// The two hue columns around `hue`, the weight of the second, and the cusp's L between them.
+    #[inline]
+    fn cusp_at(&self, hue: f32) -> (usize, usize, f32, f32) {
         let i = (hue as usize).min(HUES - 1);
+        let next = if i + 1 == HUES { 0 } else { i + 1 };
         let t = hue - i as f32;
-        let next = if i + 1 == HUES { 0 } else { i + 1 };
-        (1.0 - t) * self.in_column(i, l) + t * self.in_column(next, l)
+        (i, next, t, (1.0 - t) * self.cusp_l[i] + t * self.cusp_l[next])
     }
 
-    /// The (fractional) node of lightness `l` in column `i`, in [0, NODES − 1].
+    /// c* of column `i` at fraction `f` of the way from node `j` to node `j + 1`.
     #[inline]
-    fn node(&self, i: usize, l: f32) -> f32 {
-        let cusp = self.cusp_l[i];
-        let side = NODES_PER_SIDE as f32;
-        let node = if l <= cusp { (l / cusp).sqrt() * side } else { side + (l - cusp) / (1.0 - cusp) * side };
-        node.clamp(0.0, (NODES - 1) as f32)
+    fn in_column(&self, i: usize, j: usize, f: f32) -> f32 {
+        let at = i * NODES + j;
+        (1.0 - f) * self.chroma[at] + f * self.chroma[at + 1]
     }
+}
 
-    /// The lightness of fractional node `node` in column `i` (the inverse of [`Self::node`]).
-    fn node_l(&self, i: usize, node: f32) -> f32 {
-        let cusp = self.cusp_l[i];
-        let side = NODES_PER_SIDE as f32;
-        if node <= side {
-            cusp * (node / side).powi(2)
-        } else {
-            (cusp + (1.0 - cusp) * (node - side) / side).min(1.0)
-        }
-    }
+/// The (fractional) node of lightness `l` on an axis whose cusp is at `cusp`, in [0, NODES − 1]:
+/// quadratic from black to the cusp, linear from the cusp to white.
+#[inline]
+fn node_of(cusp: f32, l: f32) -> f32 {
+    let side = NODES_PER_SIDE as f32;
+    let node = if l <= cusp { (l / cusp).sqrt() * side } else { side + (l - cusp) / (1.0 - cusp) * side };
+    node.clamp(0.0, (NODES - 1) as f32)
+}
 
-    /// c* at lightness `l` in hue column `i`, linear between its nodes.
-    #[inline]
-    fn in_column(&self, i: usize, l: f32) -> f32 {
-        let node = self.node(i, l);
-        let j = (node as usize).min(NODES - 2);
-        let f = node - j as f32;
-        let col = &self.chroma[i * NODES..(i + 1) * NODES];
-        (1.0 - f) * col[j] + f * col[j + 1]
+/// The node interval of fractional node `node` and the fraction into it.
+#[inline]
+fn node_cell(node: f32) -> (usize, f32) {
+    let j = (node as usize).min(NODES - 2);
+    (j, node - j as f32)
+}
+
+/// The lightness of fractional node `node` on an axis whose cusp is at `cusp` (the inverse of
+/// [`node_of`]).
+fn node_l(cusp: f32, node: f32) -> f32 {
+    let side = NODES_PER_SIDE as f32;
+    if node <= side {
+        cusp * (node / side).powi(2)
+    } else {
+        (cusp + (1.0 - cusp) * (node - side) / side).min(1.0)
     }
 }
 

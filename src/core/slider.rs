@@ -27,7 +27,7 @@ use super::gamut::{
     aces_compress_distance, compress_aces, GamutStrategy, ACES_LIMITS, ACES_POWER, ACES_THRESHOLDS, OKLCH_EPSILON,
     OKLCH_JND,
 };
-use super::gamut_boundary::StoppingChroma;
+use super::gamut_boundary::{StoppingChroma, TableChroma};
 use super::image::XyzImage;
 use super::oklab::{OklabSpace, OKLAB_FROM_LMS_PRIME};
 use super::texture::render_rgba8_into;
@@ -61,6 +61,8 @@ pub struct SliderImage {
 struct OklchPlanes {
     /// L₀ in f64: CSS maps L ≥ 1 to white, a jump, so L near 1 is decided as the f64 render does.
     l: Vec<f64>,
+    /// L₀ rounded to f32, for the block kernel.
+    l32: Vec<f32>,
     c: Vec<f32>,
     cos: Vec<f32>,
     sin: Vec<f32>,
@@ -238,22 +240,39 @@ fn block_codes<G: Gamut, E: Encode>(
     k: f32,
     [r, g, b, y]: [[f32; LANES]; 4],
 ) -> ([u32; LANES], u32) {
-    let mut codes = [0u32; LANES];
-    let mut count = 0;
-    for l in 0..LANES {
-        let s = k / (1.0 + k * y[l].abs());
-        let (mapped, outside) = gamut.map(first + l, [s * r[l], s * g[l], s * b[l]], s, s * y[l]);
-        count += u32::from(outside);
-        let [cr, cg, cb] = mapped.map(|v| u32::from(encode.code(v)));
-        codes[l] = cr | cg << 8 | cb << 16 | 0xff00_0000;
-    }
+    let s: [f32; LANES] = std::array::from_fn(|l| k / (1.0 + k * y[l].abs()));
+    let scaled = [r, g, b].map(|plane| std::array::from_fn(|l| s[l] * plane[l]));
+    let (mapped, count) = gamut.map_block(first, scaled, s, std::array::from_fn(|l| s[l] * y[l]));
+    let codes = std::array::from_fn(|l| {
+        let [cr, cg, cb] = [0, 1, 2].map(|c| u32::from(encode.code(mapped[c][l])));
+        cr | cg << 8 | cb << 16 | 0xff00_0000
+    });
     (codes, count)
 }
+
+/// A block's channels, one array of lanes per channel.
+type Block = [[f32; LANES]; 3];
 
 /// One gamut strategy on the cached planes scaled by s: the mapped colour (any range; the
 /// encoding clips) and whether the unmapped colour was out of gamut.
 trait Gamut: Sync {
     fn map(&self, i: usize, rgb: [f32; 3], s: f32, y0: f32) -> ([f32; 3], bool);
+
+    /// [`Self::map`] on the block of pixels from `first` on (tone scales `s`, luminances `y0`);
+    /// the mapped block and its out-of-gamut count.
+    #[inline(always)]
+    fn map_block(&self, first: usize, rgb: Block, s: [f32; LANES], y0: [f32; LANES]) -> (Block, u32) {
+        let mut mapped = [[0.0; LANES]; 3];
+        let mut count = 0;
+        for l in 0..LANES {
+            let (m, outside) = self.map(first + l, [rgb[0][l], rgb[1][l], rgb[2][l]], s[l], y0[l]);
+            count += u32::from(outside);
+            for (plane, v) in mapped.iter_mut().zip(m) {
+                plane[l] = v;
+            }
+        }
+        (mapped, count)
+    }
 }
 
 /// Whether a channel lies outside [0, 1] (no short circuit, so it vectorises).
@@ -412,13 +431,44 @@ impl<'a> Oklch<'a> {
 }
 
 impl Gamut for Oklch<'_> {
+    /// Every lane the same straight-line way (cube root, table, OKLab → RGB), which vectorises
+    /// but for the table reads; lanes near white or in an uncertain table cell go through
+    /// [`Self::map`] (the L ≥ 1 test in f64, the bisection) instead.
+    #[inline(always)]
+    fn map_block(&self, first: usize, rgb: Block, s: [f32; LANES], _: [f32; LANES]) -> (Block, u32) {
+        let out: [bool; LANES] = std::array::from_fn(|l| outside([rgb[0][l], rgb[1][l], rgb[2][l]]));
+        let count = out.iter().map(|&o| u32::from(o)).sum();
+        if count == 0 {
+            return (rgb, 0);
+        }
+        let p = self.planes;
+        let [l0, c0, cos, sin, hue] = [&p.l32, &p.c, &p.cos, &p.sin, &p.hue].map(|plane| lanes(plane, first));
+        let u = s.map(cbrt);
+        let l: [f32; LANES] = std::array::from_fn(|i| u[i] * l0[i]);
+        let c: [f32; LANES] = std::array::from_fn(|i| u[i] * c0[i]);
+        let table: [TableChroma; LANES] = std::array::from_fn(|i| self.table.at(l[i], hue[i]));
+        let exact: [bool; LANES] =
+            std::array::from_fn(|i| out[i] && (table[i].uncertainty > 0.0 || !(l[i] > 0.0 && l[i] < 1.0 - 1e-5)));
+        let at: [[f32; 3]; LANES] = std::array::from_fn(|i| self.rgb_at(l[i], table[i].chroma, cos[i], sin[i]));
+        let mut mapped: Block = std::array::from_fn(|ch| {
+            std::array::from_fn(|i| if out[i] && c[i] > table[i].chroma { at[i][ch] } else { rgb[ch][i] })
+        });
+        for i in (0..LANES).filter(|&i| exact[i]) {
+            let m = self.map(first + i, [rgb[0][i], rgb[1][i], rgb[2][i]], s[i], 0.0).0;
+            for (plane, v) in mapped.iter_mut().zip(m) {
+                plane[i] = v;
+            }
+        }
+        (mapped, count)
+    }
+
     #[inline(always)]
     fn map(&self, i: usize, rgb: [f32; 3], s: f32, _: f32) -> ([f32; 3], bool) {
         if !outside(rgb) {
             return (rgb, false);
         }
         let p = self.planes;
-        let u = s.cbrt();
+        let u = cbrt(s);
         let l = u * p.l[i] as f32;
         if l >= 1.0 - 1e-5 && self.lightness_f64(i) >= 1.0 {
             return ([1.0; 3], true);
@@ -433,6 +483,25 @@ impl Gamut for Oklch<'_> {
         }
         (self.rgb_at(l, stop, p.cos[i], p.sin[i]), true)
     }
+}
+
+/// ∛x for a tone scale x ∈ [1e-37, 1e37] (`f32_safe` keeps s = k/(1 + k|Y|) there), in
+/// straight-line code that vectorises: an exponent-thirding guess from the bits (within 4 %;
+/// W. Kahan, "Computing a Real Cube Root", 1991) and two Halley steps y ← y·(y³ + 2x)/(2y³ + x),
+/// which triple the correct digits each (4e-2 → 6e-5 → f32 rounding). Within 4 ulp of the f64
+/// cube root (tested); `f32::cbrt` is a libm call per lane.
+#[inline(always)]
+fn cbrt(x: f32) -> f32 {
+    // The bits of x read as an integer are ≈ 2²³·(log₂ x + 127); a third of them plus 2²³·(127 −
+    // 127/3), tuned by Kahan's constant, are the bits of ≈ ∛x. As f32 arithmetic, so it vectorises
+    // (SSE2 has no 32-bit integer division or high multiply).
+    let third = (x.to_bits() as i32 as f32 * (1.0 / 3.0)) as i32;
+    let mut y = f32::from_bits((third + 709_921_077) as u32);
+    for _ in 0..2 {
+        let y3 = y * y * y;
+        y *= (y3 + x + x) / (y3 + y3 + x);
+    }
+    y
 }
 
 #[inline(always)]
@@ -453,7 +522,14 @@ fn oklch_planes(rgb: &[Vec<f32>; 3], space: &RgbSpace) -> OklchPlanes {
         })
         .collect();
     let plane = |j: usize| lch.iter().map(|p| p.1[j]).collect();
-    OklchPlanes { l: lch.iter().map(|p| p.0).collect(), c: plane(0), cos: plane(1), sin: plane(2), hue: plane(3) }
+    OklchPlanes {
+        l: lch.iter().map(|p| p.0).collect(),
+        l32: lch.iter().map(|p| p.0 as f32).collect(),
+        c: plane(0),
+        cos: plane(1),
+        sin: plane(2),
+        hue: plane(3),
+    }
 }
 
 /// The stopping-chroma table of `primaries`, built on first use.

@@ -287,7 +287,12 @@ impl Pipeline {
     }
 
     /// The slider cache of `xyz` for `primaries`, built unless cached (and timed into `stages`).
-    fn ensure_slider(&mut self, xyz: &Arc<XyzStage>, primaries: Primaries, stages: &mut Vec<StageTime>) -> &SliderImage {
+    fn ensure_slider(
+        &mut self,
+        xyz: &Arc<XyzStage>,
+        primaries: Primaries,
+        stages: &mut Vec<StageTime>,
+    ) -> &SliderImage {
         let cached = self.slider.as_ref().is_some_and(|(x, s)| Arc::ptr_eq(x, xyz) && s.primaries() == primaries);
         if !cached {
             self.slider = None; // the old cache's memory goes before the new one is built

@@ -43,7 +43,8 @@ fn a_new_k_does_not_reintegrate() {
     assert_eq!(pipeline.stats().integrations, 1);
     assert!(first.before_display().is_some(), "the first frame opens and integrates");
     let dim = pipeline.texture(&request(seed(64, 32), 0.01), MAGENTA).unwrap();
-    let expected = PipelineStats { opens: 1, integrations: 1, renders: 2, slider_caches: 1, ..PipelineStats::default() };
+    let expected =
+        PipelineStats { opens: 1, integrations: 1, renders: 2, slider_caches: 1, ..PipelineStats::default() };
     assert_eq!(pipeline.stats(), expected);
     assert!(dim.stages.is_empty() && dim.before_display().is_none(), "{:?}", dim.stages);
     assert!(Arc::ptr_eq(&first.xyz, &dim.xyz));

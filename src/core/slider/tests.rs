@@ -67,16 +67,21 @@ fn compare(xyz: &XyzImage, slider: &SliderImage, s: &DisplaySettings) -> Agreeme
     found
 }
 
-/// The fast path's mapped linear colour of pixel `i` (before encoding), with the oklch planes
-/// built by a render.
+/// The fast path's mapped linear colour of pixel `i` (before encoding), from its block as the
+/// render computes it, with the oklch planes built by a render.
 fn fast_oklch(slider: &SliderImage, i: usize, k64: f64) -> [f32; 3] {
     let k = k64 as f32;
     let planes = slider.oklch.get().expect("a render built the oklch planes");
     let mapper = Oklch::new(planes, &slider.y, k64, slider.primaries);
-    let y = slider.y[i];
-    let s = k / (1.0 + k * y.abs());
-    let rgb = [0, 1, 2].map(|c| s * slider.rgb[c][i]);
-    mapper.map(i, rgb, s, s * y).0.map(|c| c.clamp(0.0, 1.0))
+    let first = i - i % LANES;
+    let y = lanes(&slider.y, first);
+    let s: [f32; LANES] = std::array::from_fn(|l| k / (1.0 + k * y[l].abs()));
+    let rgb = [0, 1, 2].map(|c| {
+        let plane = lanes(&slider.rgb[c], first);
+        std::array::from_fn(|l| s[l] * plane[l])
+    });
+    let (mapped, _) = mapper.map_block(first, rgb, s, std::array::from_fn(|l| s[l] * y[l]));
+    [0, 1, 2].map(|c| mapped[c][i - first].clamp(0.0, 1.0))
 }
 
 fn assert_agrees(xyz: &XyzImage, k: f64, what: &str) {
@@ -157,6 +162,19 @@ fn extreme_k_takes_the_exact_path() {
         let mut out = vec![0u8; 8];
         slider.render_rgba8_into(&xyz, &s, MARKER, &mut out);
         assert_eq!(out, render(&xyz, &s).0.to_rgba8(MARKER), "k = {k}");
+    }
+}
+
+#[test]
+fn cube_root_is_within_four_ulp_of_f64() {
+    let mut x = 1e-37f32;
+    while x < 1e37 {
+        let want = f64::from(x).cbrt();
+        let nearest = want as f32;
+        let ulp = f64::from(f32::from_bits(nearest.to_bits() + 1)) - f64::from(nearest);
+        let got = f64::from(cbrt(x));
+        assert!((got - want).abs() <= 4.0 * ulp, "∛{x}: {got} vs {want}");
+        x *= 1.000_37;
     }
 }
 
