@@ -210,14 +210,7 @@ fn npy_cubes_stream_to_the_same_bits() {
     let base = OpenOptions { wavelengths: Some(LAMBDAS.to_vec()), ..OpenOptions::default() };
     assert_identical(&path, &base);
     // f64, big-endian: the same conversion to f32 as the whole read.
-    let mut header = format!("{{'descr': '>f8', 'fortran_order': False, 'shape': ({h}, {w}, {b}), }}");
-    while (10 + header.len() + 1) % 64 != 0 {
-        header.push(' ');
-    }
-    header.push('\n');
-    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
-    bytes.extend((header.len() as u16).to_le_bytes());
-    bytes.extend(header.as_bytes());
+    let mut bytes = common::npy_header(">f8", (h, w, b));
     for (i, v) in values(h * w * b, 13).into_iter().enumerate() {
         bytes.extend((f64::from(v) * (1.0 + 1e-9 * i as f64)).to_be_bytes());
     }

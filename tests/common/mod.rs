@@ -7,8 +7,19 @@ use std::path::{Path, PathBuf};
 
 /// Writes an H×W×B little-endian f32 NumPy cube (format version 1.0) to `dir/name`.
 pub fn write_npy(dir: &Path, name: &str, shape: (usize, usize, usize), values: &[f32]) -> PathBuf {
-    let mut header =
-        format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({}, {}, {}), }}", shape.0, shape.1, shape.2);
+    let mut bytes = npy_header("<f4", shape);
+    for v in values {
+        bytes.extend(v.to_le_bytes());
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, bytes).unwrap();
+    path
+}
+
+/// The NumPy format 1.0 header of an H×W×B array of dtype `descr` (`<f4`, `>f8`, …), padded so
+/// the data starts on a 64-byte boundary; the values follow it.
+pub fn npy_header(descr: &str, (h, w, b): (usize, usize, usize)) -> Vec<u8> {
+    let mut header = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': ({h}, {w}, {b}), }}");
     while (10 + header.len() + 1) % 64 != 0 {
         header.push(' ');
     }
@@ -16,12 +27,7 @@ pub fn write_npy(dir: &Path, name: &str, shape: (usize, usize, usize), values: &
     let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
     bytes.extend((header.len() as u16).to_le_bytes());
     bytes.extend(header.as_bytes());
-    for v in values {
-        bytes.extend(v.to_le_bytes());
-    }
-    let path = dir.join(name);
-    std::fs::write(&path, bytes).unwrap();
-    path
+    bytes
 }
 
 /// (λ, x̄, ȳ, z̄) rows of the CIE 1931 2° 1 nm table in `data/`.
