@@ -241,12 +241,21 @@ fn block_codes<G: Gamut, E: Encode>(
     [r, g, b, y]: [[f32; LANES]; 4],
 ) -> ([u32; LANES], u32) {
     let s: [f32; LANES] = std::array::from_fn(|l| k / (1.0 + k * y[l].abs()));
-    let scaled = [r, g, b].map(|plane| std::array::from_fn(|l| s[l] * plane[l]));
-    let (mapped, count) = gamut.map_block(first, scaled, s, std::array::from_fn(|l| s[l] * y[l]));
-    let codes = std::array::from_fn(|l| {
-        let [cr, cg, cb] = [0, 1, 2].map(|c| u32::from(encode.code(mapped[c][l])));
+    let pack = |mapped: [f32; 3]| {
+        let [cr, cg, cb] = mapped.map(|v| u32::from(encode.code(v)));
         cr | cg << 8 | cb << 16 | 0xff00_0000
-    });
+    };
+    let scaled = [r, g, b].map(|plane| std::array::from_fn(|l| s[l] * plane[l]));
+    if let Some((mapped, count)) = gamut.map_block(first, scaled, s) {
+        return (std::array::from_fn(|l| pack([mapped[0][l], mapped[1][l], mapped[2][l]])), count);
+    }
+    let mut codes = [0u32; LANES];
+    let mut count = 0;
+    for l in 0..LANES {
+        let (mapped, outside) = gamut.map(first + l, [s[l] * r[l], s[l] * g[l], s[l] * b[l]], s[l], s[l] * y[l]);
+        count += u32::from(outside);
+        codes[l] = pack(mapped);
+    }
     (codes, count)
 }
 
@@ -258,20 +267,12 @@ type Block = [[f32; LANES]; 3];
 trait Gamut: Sync {
     fn map(&self, i: usize, rgb: [f32; 3], s: f32, y0: f32) -> ([f32; 3], bool);
 
-    /// [`Self::map`] on the block of pixels from `first` on (tone scales `s`, luminances `y0`);
-    /// the mapped block and its out-of-gamut count.
+    /// [`Self::map`] on the whole block of pixels from `first` on (tone scales `s`), for a
+    /// strategy with a block form: the mapped block and its out-of-gamut count. `None`: map
+    /// pixel by pixel (which the compiler vectorises for the branch-free strategies).
     #[inline(always)]
-    fn map_block(&self, first: usize, rgb: Block, s: [f32; LANES], y0: [f32; LANES]) -> (Block, u32) {
-        let mut mapped = [[0.0; LANES]; 3];
-        let mut count = 0;
-        for l in 0..LANES {
-            let (m, outside) = self.map(first + l, [rgb[0][l], rgb[1][l], rgb[2][l]], s[l], y0[l]);
-            count += u32::from(outside);
-            for (plane, v) in mapped.iter_mut().zip(m) {
-                plane[l] = v;
-            }
-        }
-        (mapped, count)
+    fn map_block(&self, _first: usize, _rgb: Block, _s: [f32; LANES]) -> Option<(Block, u32)> {
+        None
     }
 }
 
@@ -435,11 +436,11 @@ impl Gamut for Oklch<'_> {
     /// but for the table reads; lanes near white or in an uncertain table cell go through
     /// [`Self::map`] (the L ≥ 1 test in f64, the bisection) instead.
     #[inline(always)]
-    fn map_block(&self, first: usize, rgb: Block, s: [f32; LANES], _: [f32; LANES]) -> (Block, u32) {
+    fn map_block(&self, first: usize, rgb: Block, s: [f32; LANES]) -> Option<(Block, u32)> {
         let out: [bool; LANES] = std::array::from_fn(|l| outside([rgb[0][l], rgb[1][l], rgb[2][l]]));
         let count = out.iter().map(|&o| u32::from(o)).sum();
         if count == 0 {
-            return (rgb, 0);
+            return Some((rgb, 0));
         }
         let p = self.planes;
         let [l0, c0, cos, sin, hue] = [&p.l32, &p.c, &p.cos, &p.sin, &p.hue].map(|plane| lanes(plane, first));
@@ -459,7 +460,7 @@ impl Gamut for Oklch<'_> {
                 plane[i] = v;
             }
         }
-        (mapped, count)
+        Some((mapped, count))
     }
 
     #[inline(always)]

@@ -80,7 +80,7 @@ fn fast_oklch(slider: &SliderImage, i: usize, k64: f64) -> [f32; 3] {
         let plane = lanes(&slider.rgb[c], first);
         std::array::from_fn(|l| s[l] * plane[l])
     });
-    let (mapped, _) = mapper.map_block(first, rgb, s, std::array::from_fn(|l| s[l] * y[l]));
+    let (mapped, _) = mapper.map_block(first, rgb, s).expect("oklch maps whole blocks");
     [0, 1, 2].map(|c| mapped[c][i - first].clamp(0.0, 1.0))
 }
 
