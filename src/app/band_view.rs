@@ -96,10 +96,11 @@ pub fn render(cube: &SpectralImage, view: BandView) -> Option<BandImage> {
     })
 }
 
-/// The toggle, the band slider (showing the wavelength) and the false-colour switch.
-pub fn controls(ui: &mut egui::Ui, view: &mut BandView, centres: &[f64]) {
+/// The toggle, the band slider (showing the wavelength) and the false-colour switch; the slider
+/// is live also while `slider_in_use` (the polarisation view takes its band from it).
+pub fn controls(ui: &mut egui::Ui, view: &mut BandView, centres: &[f64], slider_in_use: bool) {
     ui.checkbox(&mut view.on, BAND_VIEW).on_hover_text("one band instead of the colour image");
-    ui.add_enabled_ui(view.on && !centres.is_empty(), |ui| {
+    ui.add_enabled_ui((view.on || slider_in_use) && !centres.is_empty(), |ui| {
         let last = centres.len().saturating_sub(1);
         view.band = view.band.min(last);
         let band = view.band as f64;
@@ -107,7 +108,7 @@ pub fn controls(ui: &mut egui::Ui, view: &mut BandView, centres: &[f64]) {
             .custom_formatter(|v, _| centres.get(v as usize).map_or(String::new(), |c| format!("{c:.1} nm")))
             .text("band");
         ui.add(slider).widget_info(|| egui::WidgetInfo::slider(true, band, BAND_SLIDER));
-        ui.checkbox(&mut view.false_colour, FALSE_COLOUR);
+        ui.add_enabled(view.on, egui::Checkbox::new(&mut view.false_colour, FALSE_COLOUR));
     });
 }
 

@@ -1,14 +1,19 @@
 //! The chromaticity plot: CIE 1931 xy spectral locus with wavelength ticks, the line of purples,
 //! the gamut triangle and white point of the current primaries, and the image's chromaticities
 //! ([`ChromaHistogram`], computed by the worker's pipeline) in log density — pixels outside the
-//! triangle in red.
+//! triangle in red. Over it, in cyan, the colours after gamut handling (a second histogram from
+//! the worker), and for the hovered pixel a line from its xy before to its xy after.
 
 use egui::{Color32, ColorImage, TextureHandle, TextureOptions};
 use egui_plot::{Line, MarkerShape, Plot, PlotImage, PlotPoint, PlotPoints, Points, Polygon, Text};
 
+use std::sync::Arc;
+
+use super::inspector::PixelReport;
+use super::worker::Frame;
 use crate::core::chromaticity::{ChromaHistogram, CELLS, X_MAX, Y_MAX};
 use crate::core::cmf::Observer;
-use crate::core::colorspace::RgbSpace;
+use crate::core::colorspace::{mul, RgbSpace};
 use crate::core::tonemap::chromaticity;
 
 /// Shortest and longest wavelength of the drawn locus, nm.
@@ -40,6 +45,92 @@ pub fn histogram_image(histogram: &ChromaHistogram) -> ColorImage {
     ColorImage::new([CELLS, CELLS], pixels)
 }
 
+/// The after-gamut histogram as an image: cyan, half transparent, brightness ∝ log(1 + n).
+pub fn after_gamut_image(histogram: &ChromaHistogram) -> ColorImage {
+    let max = histogram.counts.iter().copied().max().unwrap_or(0);
+    let scale = if max > 0 { 1.0 / f64::from(max).ln_1p() } else { 0.0 };
+    let pixels = histogram
+        .counts
+        .iter()
+        .map(|&n| {
+            if n == 0 {
+                return Color32::TRANSPARENT;
+            }
+            let v = 0.35 + 0.65 * f64::from(n).ln_1p() * scale;
+            let c = (v * 255.0).round() as u8;
+            Color32::from_rgba_unmultiplied(0, c, c, 170)
+        })
+        .collect();
+    ColorImage::new([CELLS, CELLS], pixels)
+}
+
+/// The label of the checkbox that shows the colours after gamut handling.
+pub const SHOW_AFTER_GAMUT: &str = "show colours after gamut handling (cyan)";
+
+/// The two density textures, each set when its histogram changes.
+#[derive(Default)]
+pub struct ChromaTextures {
+    before: Option<TextureHandle>,
+    after: Option<TextureHandle>,
+}
+
+impl ChromaTextures {
+    /// Uploads `new`'s histograms unless `old` (the frame on screen) has the same ones.
+    pub fn update(&mut self, ctx: &egui::Context, old: Option<&Frame>, new: &Frame) {
+        let options = TextureOptions::NEAREST;
+        let set = |texture: &mut Option<TextureHandle>, name: &str, image: ColorImage| match texture {
+            Some(t) => t.set(image, options),
+            None => *texture = Some(ctx.load_texture(name, image, options)),
+        };
+        if old.is_none_or(|f| !Arc::ptr_eq(&f.chroma, &new.chroma)) {
+            set(&mut self.before, "chromaticity histogram", histogram_image(&new.chroma));
+        }
+        if old.is_none_or(|f| !Arc::ptr_eq(&f.chroma_after, &new.chroma_after)) {
+            set(&mut self.after, "chromaticity after gamut", after_gamut_image(&new.chroma_after));
+        }
+    }
+}
+
+/// What the plot shows of the frame.
+pub struct Densities<'a> {
+    /// The colours before gamut handling.
+    pub before: Option<&'a TextureHandle>,
+    /// After, when shown.
+    pub after: Option<&'a TextureHandle>,
+}
+
+impl<'a> Densities<'a> {
+    /// The textures to draw; `after` only when `show_after`.
+    pub fn of(textures: &'a ChromaTextures, show_after: bool) -> Self {
+        Self { before: textures.before.as_ref(), after: textures.after.as_ref().filter(|_| show_after) }
+    }
+}
+
+/// The xy of the hovered pixel before gamut handling and after it (`None`: no chromaticity,
+/// e.g. black).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoveredXy {
+    /// Before.
+    pub before: Option<[f64; 2]>,
+    /// After.
+    pub after: Option<[f64; 2]>,
+}
+
+impl HoveredXy {
+    /// From the inspector's trace: the xy of the XYZ, and of the mapped RGB taken back to XYZ by
+    /// the primaries' matrix.
+    pub fn of(report: &PixelReport, space: &RgbSpace) -> Self {
+        let after = chromaticity(mul(space.xyz_from_rgb(), report.trace.rgb_mapped));
+        Self { before: report.xy, after }
+    }
+
+    /// "xy before → after" for the label under the plot.
+    pub fn text(&self) -> String {
+        let xy = |v: Option<[f64; 2]>| v.map_or("—".to_string(), |p| format!("{:.4} {:.4}", p[0], p[1]));
+        format!("hovered pixel xy {} → {} after gamut", xy(self.before), xy(self.after))
+    }
+}
+
 /// The spectral locus of the CIE 1931 observer, `LOCUS_NM` at 1 nm: (λ, xy).
 pub fn spectral_locus() -> Vec<(u32, [f64; 2])> {
     let cmf = Observer::Cie1931.cmf();
@@ -47,12 +138,7 @@ pub fn spectral_locus() -> Vec<(u32, [f64; 2])> {
 }
 
 /// Draws the plot. `hovered` is the xy of the pixel under the cursor in the image view.
-pub fn show(
-    ui: &mut egui::Ui,
-    space: &RgbSpace,
-    histogram: Option<(&ChromaHistogram, &TextureHandle)>,
-    hovered: Option<[f64; 2]>,
-) {
+pub fn show(ui: &mut egui::Ui, space: &RgbSpace, densities: &Densities<'_>, hovered: Option<HoveredXy>) {
     let locus = spectral_locus();
     Plot::new("chromaticity")
         .data_aspect(1.0)
@@ -74,9 +160,12 @@ pub fn show(
                 );
             }
             // Over the locus: the seed scene's monochromatic pixels lie exactly on it.
-            if let Some((_, texture)) = histogram {
-                let centre = PlotPoint::new(X_MAX / 2.0, Y_MAX / 2.0);
+            let centre = PlotPoint::new(X_MAX / 2.0, Y_MAX / 2.0);
+            if let Some(texture) = densities.before {
                 plot.image(PlotImage::new("image pixels", texture, centre, [X_MAX as f32, Y_MAX as f32]));
+            }
+            if let Some(texture) = densities.after {
+                plot.image(PlotImage::new("after gamut", texture, centre, [X_MAX as f32, Y_MAX as f32]));
             }
             let ticks: Vec<[f64; 2]> = locus.iter().filter(|(nm, _)| nm % 10 == 0).map(|(_, xy)| *xy).collect();
             plot.points(Points::new("10 nm ticks", PlotPoints::from(ticks)).radius(1.5).color(Color32::LIGHT_BLUE));
@@ -99,7 +188,18 @@ pub fn show(
                     .radius(5.0)
                     .color(Color32::WHITE),
             );
-            if let Some(xy) = hovered {
+            if let Some(HoveredXy { before: Some(from), after: Some(to) }) =
+                hovered.filter(|_| densities.after.is_some())
+            {
+                plot.line(Line::new("before → after gamut", PlotPoints::from(vec![from, to])).color(Color32::YELLOW));
+                plot.points(
+                    Points::new("hovered after gamut", PlotPoints::from(vec![to]))
+                        .shape(MarkerShape::Diamond)
+                        .radius(4.0)
+                        .color(Color32::from_rgb(0, 230, 230)),
+                );
+            }
+            if let Some(xy) = hovered.and_then(|h| h.before) {
                 plot.points(
                     Points::new("hovered pixel", PlotPoints::from(vec![xy]))
                         .shape(MarkerShape::Circle)
@@ -116,16 +216,6 @@ fn label_offset(xy: [f64; 2]) -> (f64, f64) {
     let (dx, dy) = (xy[0] - 0.33, xy[1] - 0.33);
     let len = (dx * dx + dy * dy).sqrt().max(1e-9);
     (0.045 * dx / len, 0.035 * dy / len)
-}
-
-/// Uploads (or updates) the histogram texture.
-pub fn upload(ctx: &egui::Context, texture: &mut Option<TextureHandle>, histogram: &ChromaHistogram) {
-    let options = TextureOptions::NEAREST;
-    let image = histogram_image(histogram);
-    match texture {
-        Some(t) => t.set(image, options),
-        None => *texture = Some(ctx.load_texture("chromaticity histogram", image, options)),
-    }
 }
 
 #[cfg(test)]

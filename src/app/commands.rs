@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use super::export::{ExportJob, ReplaceDialog, RunningExport, Shown, ViewerExportError};
 use super::files::Purpose;
+use super::spectrum_export::{spectra_of, Chosen};
 use super::state::{mapping_strategies, seed_scene_k, GamutMode, ViewState};
 use super::viewer::PixelRect;
 use super::SpectoneApp;
@@ -61,6 +62,12 @@ pub enum Command {
     ClearRegion,
     /// Watch the open file and reload it when it changes, or stop watching.
     ToggleWatch,
+    /// Copy the hovered, pinned and region spectra to the clipboard as CSV.
+    CopySpectra,
+    /// Ask where to save the spectra CSV.
+    ExportSpectraDialog,
+    /// Save the spectra CSV here.
+    ExportSpectra(PathBuf),
 }
 
 impl SpectoneApp {
@@ -98,6 +105,9 @@ impl SpectoneApp {
             Command::CancelReplace => self.ui.replace = None,
             Command::AutoK => self.apply_auto_k(),
             Command::ToggleWatch => self.toggle_watch(),
+            Command::CopySpectra | Command::ExportSpectraDialog | Command::ExportSpectra(_) => {
+                self.run_spectra_command(command);
+            }
             command => self.run_view_command(command),
         }
     }
@@ -150,6 +160,38 @@ impl SpectoneApp {
         }
     }
 
+    /// Copies or saves the CSV of the spectra pointed at (`spectrum_export`).
+    fn run_spectra_command(&mut self, command: Command) {
+        let Some(frame) = &self.frame else { return };
+        let chosen = Chosen { hovered: self.ui.last_hovered, pins: &self.ui.pins, region: self.views.region() };
+        let csv = match spectra_of(&frame.source, &frame.input().name(), &chosen) {
+            Ok(Some(csv)) => csv,
+            Ok(None) => {
+                self.ui.notice = Some("no spectra to export: hover or pin pixels of a spectral image".into());
+                return;
+            }
+            Err(e) => {
+                self.ui.error = Some(e.to_string());
+                return;
+            }
+        };
+        match command {
+            Command::CopySpectra => {
+                self.ctx.copy_text(csv);
+                self.ui.notice = Some("copied the spectra CSV to the clipboard".into());
+            }
+            Command::ExportSpectraDialog => {
+                let name = format!("{}_spectra.csv", self.file_stem());
+                self.ui.files.ask(Purpose::ExportSpectra, self.state.last_folder.clone(), name);
+            }
+            Command::ExportSpectra(path) => {
+                self.state.remember_folder(&path);
+                self.start_export(ExportJob::Spectra { path, csv });
+            }
+            _ => {}
+        }
+    }
+
     fn export_png(&mut self, path: PathBuf) {
         let Some(frame) = &self.frame else { return };
         self.state.remember_folder(&path);
@@ -191,12 +233,16 @@ impl SpectoneApp {
     }
 
     fn suggested_png(&self) -> String {
-        let stem = match self.shown_image() {
+        format!("{}_k{}_{}.png", self.file_stem(), self.state.k, self.state.gamut())
+    }
+
+    /// The shown file's stem ("seed" for the seed scene), for suggested export names.
+    fn file_stem(&self) -> String {
+        match self.shown_image() {
             Some(Input::File { path: p, .. }) => {
                 p.file_stem().map_or("image".into(), |s| s.to_string_lossy().into_owned())
             }
             _ => "seed".to_string(),
-        };
-        format!("{stem}_k{}_{}.png", self.state.k, self.state.gamut())
+        }
     }
 }

@@ -4,6 +4,7 @@
 //! path `spectone render` takes), write through `core::export` (atomic, never a partial file) and
 //! overwrite only after the user confirmed.
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver};
 use std::sync::Arc;
@@ -14,7 +15,8 @@ use thiserror::Error;
 use super::worker::Frame;
 use crate::core::display::DisplaySettings;
 use crate::core::export::{
-    export_image, k_table_file, settings_metadata, BitDepth, ExportError, ExportOptions, SEED_KS,
+    export_image, k_table_file, settings_metadata, write_atomically, BitDepth, EncodeError, ExportError, ExportOptions,
+    SEED_KS,
 };
 use crate::core::exposure::Exposure;
 use crate::core::pipeline::{Pipeline, PipelineError, Request, XyzStage};
@@ -97,13 +99,20 @@ pub enum ExportJob {
         /// PNG bit depth.
         depth: BitDepth,
     },
+    /// A CSV of spectra (`app::spectrum_export`) to `path`.
+    Spectra {
+        /// Output file.
+        path: PathBuf,
+        /// The text.
+        csv: String,
+    },
 }
 
 impl ExportJob {
     /// Files this job writes.
     pub fn targets(&self) -> Vec<PathBuf> {
         match self {
-            ExportJob::Png { path, .. } => vec![path.clone()],
+            ExportJob::Png { path, .. } | ExportJob::Spectra { path, .. } => vec![path.clone()],
             ExportJob::Table { folder, .. } => SEED_KS.iter().map(|k| table_file(folder, *k)).collect(),
         }
     }
@@ -131,6 +140,10 @@ impl ExportJob {
                     export_image(&frame.image, &table_file(folder, k), &options)?;
                 }
                 Ok(format!("wrote {} k-table PNGs to {}", SEED_KS.len(), folder.display()))
+            }
+            ExportJob::Spectra { path, csv } => {
+                let size = write_atomically(path, force, |f| f.write_all(csv.as_bytes()).map_err(EncodeError::from))?;
+                Ok(format!("wrote {} ({size} bytes)", path.display()))
             }
         }
     }

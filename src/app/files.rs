@@ -15,6 +15,8 @@ pub enum Purpose {
     ExportPng,
     /// A folder for the k-table.
     ExportTable,
+    /// A CSV of spectra to write.
+    ExportSpectra,
 }
 
 impl Purpose {
@@ -23,12 +25,13 @@ impl Purpose {
             Purpose::Open => "Open a spectral image",
             Purpose::ExportPng => "Export PNG",
             Purpose::ExportTable => "Export the k-table (one PNG per k)",
+            Purpose::ExportSpectra => "Save spectra as CSV",
         }
     }
     fn action(self) -> &'static str {
         match self {
             Purpose::Open => "Open",
-            Purpose::ExportPng | Purpose::ExportTable => "Export",
+            Purpose::ExportPng | Purpose::ExportTable | Purpose::ExportSpectra => "Export",
         }
     }
 }
@@ -97,6 +100,7 @@ impl FileDialogs {
                     .pick_file(),
                 Purpose::ExportPng => dialog.add_filter("PNG", &["png"]).set_file_name(suggested).save_file(),
                 Purpose::ExportTable => dialog.pick_folder(),
+                Purpose::ExportSpectra => dialog.add_filter("CSV", &["csv"]).set_file_name(suggested).save_file(),
             };
             // The UI may have gone; then nobody needs the answer.
             let _ = tx.send(answer);

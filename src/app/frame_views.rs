@@ -1,5 +1,5 @@
 //! What the window derives from the frame on screen besides its texture: the out-of-gamut
-//! zebra, the region's figures and the band picture. Each is a [`Derived`] slot (whole-image
+//! zebra, the region's figures, the band picture and the polarisation map. Each is a [`Derived`] slot (whole-image
 //! work, computed off the UI thread, each key once) and, for pictures, a tiled texture (any
 //! size) set when a new one arrives; the picture's halvings are made on the same thread.
 
@@ -12,6 +12,7 @@ use super::band_view::{self, BandImage, BandView};
 use super::derived::Derived;
 use super::gamut_overlay;
 use super::image_texture::ImageTexture;
+use super::polarisation_view::{self, PolarisationImage, PolarisationView};
 use super::region::RegionReport;
 use super::tile_source::{ImagePyramid, TileSource};
 use super::viewer::PixelRect;
@@ -27,10 +28,15 @@ pub struct Wanted {
     pub region: Option<PixelRect>,
     /// The band view.
     pub band: BandView,
+    /// The polarisation view (its band is the band view's).
+    pub polarisation: PolarisationView,
 }
 
 /// A band view's legend facts and its picture (moved out of the facts' `image`).
 type BandPicture = (BandImage, Arc<ImagePyramid>);
+
+/// A polarisation map's facts and its picture, or why there is none.
+type PolarisationPicture = Result<(PolarisationImage, Arc<ImagePyramid>), String>;
 
 /// The derived slots and their textures.
 pub struct FrameViews {
@@ -42,6 +48,9 @@ pub struct FrameViews {
     /// Per (source, band view).
     band: Derived<(usize, BandView), Option<BandPicture>>,
     band_texture: Arc<ImageTexture>,
+    /// Per (source, view, band).
+    polarisation: Derived<(usize, PolarisationView, usize), PolarisationPicture>,
+    polarisation_texture: Arc<ImageTexture>,
     wanted: Option<Wanted>,
 }
 
@@ -54,6 +63,8 @@ impl FrameViews {
             region: Derived::new(ctx.clone()),
             band: Derived::new(ctx.clone()),
             band_texture: ImageTexture::new(ctx, "band", max_texture_side),
+            polarisation: Derived::new(ctx.clone()),
+            polarisation_texture: ImageTexture::new(ctx, "polarisation", max_texture_side),
             wanted: None,
         }
     }
@@ -98,6 +109,28 @@ impl FrameViews {
                 self.band_texture.clear();
             }
         }
+        self.want_polarisation(frame, wanted.polarisation, view.band);
+    }
+
+    /// Asks for the polarisation map `polarisation` of `frame` at the band view's `band`.
+    fn want_polarisation(&mut self, frame: Option<&Frame>, polarisation: PolarisationView, band: usize) {
+        match frame.filter(|f| polarisation.on && f.source.cube().is_some()) {
+            Some(f) => {
+                let source = Arc::clone(&f.source);
+                let key = (Arc::as_ptr(&source) as usize, polarisation, band);
+                let side = self.polarisation_texture.tile_side();
+                self.polarisation.want(key, move || {
+                    let s0 = source.cube().ok_or_else(|| "this image has no bands".to_string())?;
+                    let mut map = polarisation_view::render(s0, polarisation, band)?;
+                    let picture = pyramid(std::mem::take(&mut map.image), side).ok_or("the image is empty")?;
+                    Ok((map, picture))
+                });
+            }
+            None => {
+                self.polarisation.clear();
+                self.polarisation_texture.clear();
+            }
+        }
     }
 
     /// Takes what arrived and uploads new pictures.
@@ -105,7 +138,8 @@ impl FrameViews {
         let zebra = self.zebra.poll();
         self.region.poll();
         let band = self.band.poll();
-        self.upload(zebra, band);
+        let polarisation = self.polarisation.poll();
+        self.upload(zebra, band, polarisation);
     }
 
     /// Waits for everything asked for (tests).
@@ -113,10 +147,11 @@ impl FrameViews {
         let zebra = self.zebra.wait(timeout);
         self.region.wait(timeout);
         let band = self.band.wait(timeout);
-        self.upload(zebra, band);
+        let polarisation = self.polarisation.wait(timeout);
+        self.upload(zebra, band, polarisation);
     }
 
-    fn upload(&mut self, zebra: bool, band: bool) {
+    fn upload(&mut self, zebra: bool, band: bool, polarisation: bool) {
         if let (true, Some(picture)) = (zebra, self.zebra.value()) {
             match picture {
                 Some(p) => self.zebra_texture.set(Arc::clone(p) as Arc<dyn TileSource>),
@@ -126,11 +161,16 @@ impl FrameViews {
         if let (true, Some(Some((_, picture)))) = (band, self.band.value()) {
             self.band_texture.set(Arc::clone(picture) as Arc<dyn TileSource>);
         }
+        if let (true, Some(Ok((_, picture)))) = (polarisation, self.polarisation.value()) {
+            self.polarisation_texture.set(Arc::clone(picture) as Arc<dyn TileSource>);
+        }
     }
 
     /// Texture memory of the zebra and the band picture, in bytes.
     pub fn texture_bytes(&self) -> usize {
-        self.zebra_texture.texture_bytes() + self.band_texture.texture_bytes()
+        self.zebra_texture.texture_bytes()
+            + self.band_texture.texture_bytes()
+            + self.polarisation_texture.texture_bytes()
     }
 
     /// The zebra over `frame` and its pixels, when switched on and its mask fits the frame.
@@ -147,6 +187,25 @@ impl FrameViews {
         let (facts, picture) = self.band.value()?.as_ref().filter(|(b, _)| view.on && b.band.0 == view.band)?;
         let pixels: &ColorImage = picture.level(0);
         Some((&self.band_texture, facts, pixels))
+    }
+
+    /// The polarisation map, its facts and pixels, when the view is on and the map of its
+    /// settings has arrived; the error says why there is none.
+    pub fn polarisation(&self) -> Option<Result<(&ImageTexture, &PolarisationImage, &ColorImage), &str>> {
+        let wanted = self.wanted?;
+        let view = wanted.polarisation;
+        if !view.on {
+            return None;
+        }
+        match self.polarisation.value()? {
+            Ok((map, picture))
+                if map.map.quantity == view.quantity && map.map.spectral == view.spectral(wanted.band.band) =>
+            {
+                Some(Ok((&self.polarisation_texture, map, picture.level(0))))
+            }
+            Ok(_) => None,
+            Err(e) => Some(Err(e)),
+        }
     }
 
     /// The region's figures, when a region is selected and they have arrived.

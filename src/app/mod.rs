@@ -25,9 +25,11 @@ pub mod menu;
 pub mod messages;
 pub mod overlays;
 pub mod pins;
+pub mod polarisation_view;
 pub mod region;
 pub mod right_panel;
 pub mod shortcuts;
+pub mod spectrum_export;
 pub mod state;
 pub mod status;
 pub mod tile_source;
@@ -40,15 +42,15 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use egui::TextureHandle;
-
 use self::band_view::BandView;
+use self::chromaticity::{ChromaTextures, Densities};
 pub use self::commands::Command;
 use self::controls::ImageFacts;
 use self::export::RunningExport;
 use self::frame_views::{FrameViews, Wanted};
 use self::image_texture::ImageTexture;
 use self::messages::Messages;
+use self::polarisation_view::{PolarisationImage, PolarisationView};
 use self::right_panel::Pointed;
 use self::state::ViewState;
 use self::tile_source::TileSource;
@@ -56,6 +58,7 @@ use self::ui_state::UiState;
 use self::viewer::Marks;
 use self::watching::Watching;
 use self::worker::{Frame, Reply, Worker};
+use crate::core::chromaticity::ChromaHistogram;
 use crate::core::input::Input;
 use crate::core::pipeline::Request;
 use crate::core::source::OpenOptions;
@@ -74,8 +77,8 @@ pub struct SpectoneApp {
     worker: Worker,
     /// The image texture, allocated once, updated in place by the worker and by `show_frame`.
     texture: Arc<ImageTexture>,
-    /// The chromaticity histogram texture.
-    chroma_texture: Option<TextureHandle>,
+    /// The chromaticity densities, before and after gamut handling.
+    chroma_textures: ChromaTextures,
     /// The frame on screen (texture pixels, cached XYZ, stats).
     frame: Option<Box<Frame>>,
     /// The image requested (becomes the shown image when its frame arrives).
@@ -128,7 +131,7 @@ impl SpectoneApp {
             ui,
             worker,
             texture,
-            chroma_texture: None,
+            chroma_textures: ChromaTextures::default(),
             frame: None,
             image,
             open_options: OpenOptions::default(),
@@ -226,7 +229,12 @@ impl SpectoneApp {
 
     /// The zebra, region figures and band picture the user switched on.
     fn want_views(&mut self) {
-        let wanted = Wanted { zebra: self.state.gamut_overlay, region: self.ui.region, band: self.ui.band_view };
+        let wanted = Wanted {
+            zebra: self.state.gamut_overlay,
+            region: self.ui.region,
+            band: self.ui.band_view,
+            polarisation: self.ui.polarisation_view,
+        };
         self.views.want(self.frame.as_deref(), wanted);
     }
 
@@ -235,12 +243,22 @@ impl SpectoneApp {
         self.views.band().map(|(_, _, picture)| picture)
     }
 
+    /// The polarisation map's picture and values, or why there is none (tests).
+    pub fn polarisation_pixels(&self) -> Option<Result<&PolarisationImage, &str>> {
+        self.views.polarisation().map(|r| r.map(|(_, p, _)| p))
+    }
+
     /// Blocks until the running export finished (tests).
     pub fn wait_for_export(&mut self) {
         if let Some(export) = self.ui.export.take() {
             let result = export.wait(Duration::from_secs(120));
             self.finish_export(result);
         }
+    }
+
+    /// The chromaticity histograms of the frame on screen, before and after gamut handling.
+    pub fn chroma_histograms(&self) -> Option<(Arc<ChromaHistogram>, Arc<ChromaHistogram>)> {
+        self.frame.as_ref().map(|f| (Arc::clone(&f.chroma), Arc::clone(&f.chroma_after)))
     }
 
     /// The pixels last uploaded into the image texture.
@@ -321,7 +339,7 @@ impl SpectoneApp {
                 Reply::Error { job, message } => {
                     match (&mut self.ui.watching, &job.request.input) {
                         // Half-written, most likely: wait for the writer to finish.
-                        (Some(w), Input::File { path, .. }) if w.covers(path) => w.open_failed(),
+                        (Some(w), Input::File { path, .. }) if w.covers(path) => w.open_failed(message),
                         _ => self.ui.error = Some(message),
                     }
                     self.revert_image(&job.request.input);
@@ -360,15 +378,14 @@ impl SpectoneApp {
             return; // a new file at the wrong k: the old image stays until the one at auto k is back
         }
         self.set_texture(&frame);
-        let new_histogram = self.frame.as_ref().is_none_or(|f| !Arc::ptr_eq(&f.chroma, &frame.chroma));
-        if new_histogram {
-            chromaticity::upload(&self.ctx, &mut self.chroma_texture, &frame.chroma);
-        }
+        self.chroma_textures.update(&self.ctx, self.frame.as_deref(), &frame);
         if new_image {
             self.ui.viewer.fit();
             self.ui.pins.clear();
+            self.ui.last_hovered = None;
             self.ui.region = None;
             self.ui.band_view = BandView::default();
+            self.ui.polarisation_view = PolarisationView::default();
             if let Input::File { path, .. } = frame.input() {
                 self.state.remember_file(path);
             }
@@ -451,16 +468,23 @@ impl SpectoneApp {
     /// selects a region.
     fn image_view(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         let pins: Vec<_> = self.ui.pins.coloured().collect();
-        let band = self.views.band();
+        let polarisation = self.views.polarisation().and_then(Result::ok);
+        let band = self.views.band().filter(|_| polarisation.is_none());
         let zebra = self.views.zebra(self.frame.as_deref()).map(|(t, _)| t);
-        let overlay = if band.is_some() { None } else { zebra };
+        let overlay = if band.is_some() || polarisation.is_some() { None } else { zebra };
         let marks = Marks { pins: &pins, region: self.ui.region, overlay };
-        let texture = self.frame.as_ref().map(|_| band.map_or_else(|| &*self.texture, |(t, _, _)| t));
+        let picture = polarisation.map(|(t, _, _)| t).or(band.map(|(t, _, _)| t));
+        let texture = self.frame.as_ref().map(|_| picture.unwrap_or(&*self.texture));
         let events = self.ui.viewer.show(ui, texture, &marks);
-        if let (Some((_, band, _)), Some(view)) = (self.views.band(), self.ui.viewer.view_rect) {
-            band_view::legend(ui.ctx(), view, band);
+        if let Some(view) = self.ui.viewer.view_rect {
+            match (polarisation, band) {
+                (Some((_, p, _)), _) => polarisation_view::legend(ui.ctx(), view, p),
+                (None, Some((_, b, _))) => band_view::legend(ui.ctx(), view, b),
+                (None, None) => {}
+            }
         }
         self.ui.hovered = events.hovered;
+        self.ui.last_hovered = events.hovered.or(self.ui.last_hovered);
         let pin = events.clicked.map(Command::TogglePin);
         pin.into_iter().chain(events.region.map(Command::SelectRegion)).collect()
     }
@@ -477,7 +501,12 @@ impl SpectoneApp {
             let centres: Vec<f64> = cube.bins().as_slice().iter().map(|b| b.centre()).collect();
             ui.separator();
             ui.heading("View");
-            band_view::controls(ui, &mut self.ui.band_view, &centres);
+            let polarisation = self.ui.polarisation_view;
+            band_view::controls(ui, &mut self.ui.band_view, &centres, polarisation.on && !polarisation.over_luminance);
+            polarisation_view::controls(ui, &mut self.ui.polarisation_view, cube.stokes().is_some());
+            if let Some(Err(why)) = self.views.polarisation() {
+                ui.colored_label(egui::Color32::LIGHT_RED, why);
+            }
         }
         let messages = Messages {
             loading: self.worker.busy_since().map(|since| (since, self.worker.progress())),
@@ -517,11 +546,14 @@ impl eframe::App for SpectoneApp {
         // Fixed width: hovering or pinning must not widen the panel and move the image.
         egui::Panel::right("inspector").resizable(false).exact_size(340.0).show(ui, |ui| {
             let space = self.state.primaries.space();
-            let (frame, histogram) = (self.frame.as_deref(), self.chroma_texture.as_ref());
-            let region = self.views.region();
-            let pointed = Pointed { hovered: self.ui.hovered, pins: &self.ui.pins, region };
-            egui::ScrollArea::both()
-                .show(ui, |ui| commands.extend(right_panel::show(ui, frame, histogram, &space, &pointed)));
+            let frame = self.frame.as_deref();
+            let densities = Densities::of(&self.chroma_textures, !self.ui.hide_after_gamut);
+            let (pins, region) = (&self.ui.pins, self.views.region());
+            let pointed = Pointed { hovered: self.ui.hovered, last_hovered: self.ui.last_hovered, pins, region };
+            let hide_after = &mut self.ui.hide_after_gamut;
+            egui::ScrollArea::both().show(ui, |ui| {
+                commands.extend(right_panel::show(ui, frame, &densities, &space, &pointed, hide_after));
+            });
         });
         egui::CentralPanel::no_frame().show(ui, |ui| commands.extend(self.image_view(ui)));
         let ui_state = &mut self.ui;

@@ -40,6 +40,7 @@ pub fn path_command(purpose: Purpose, path: PathBuf) -> Command {
         Purpose::Open => Command::Open(path),
         Purpose::ExportPng => Command::Export(path),
         Purpose::ExportTable => Command::ExportTable(path),
+        Purpose::ExportSpectra => Command::ExportSpectra(path),
     }
 }
 

@@ -1,13 +1,13 @@
 //! The right panel: the chromaticity plot of the image with the hovered pixel marked, the pixel
-//! inspector below it, then the pinned pixels' spectra and the region's mean spectrum.
+//! inspector below it, then the pinned pixels' spectra, the region's mean spectrum and the
+//! spectra export.
 
-use egui::TextureHandle;
-
-use super::chromaticity;
+use super::chromaticity::{self, Densities, HoveredXy};
 use super::commands::Command;
 use super::inspector::{self, PixelReport};
 use super::pins::{self, Pins};
 use super::region::{self, RegionReport};
+use super::spectrum_export::{self, Chosen, SpectraAction};
 use super::worker::Frame;
 use crate::core::colorspace::RgbSpace;
 
@@ -15,19 +15,23 @@ use crate::core::colorspace::RgbSpace;
 pub struct Pointed<'a> {
     /// The pixel under the cursor.
     pub hovered: Option<(usize, usize)>,
+    /// The pixel last under the cursor.
+    pub last_hovered: Option<(usize, usize)>,
     /// The pinned pixels.
     pub pins: &'a Pins,
     /// The shift-dragged region's figures, once computed.
     pub region: Option<&'a RegionReport>,
 }
 
-/// Draws the panel for the frame on screen, `space` being the chosen primaries.
+/// Draws the panel for the frame on screen, `space` being the chosen primaries; the checkbox
+/// under the plot sets `hide_after_gamut`.
 pub fn show(
     ui: &mut egui::Ui,
     frame: Option<&Frame>,
-    histogram_texture: Option<&TextureHandle>,
+    densities: &Densities<'_>,
     space: &RgbSpace,
     pointed: &Pointed<'_>,
+    hide_after_gamut: &mut bool,
 ) -> Vec<Command> {
     let mut commands = Vec::new();
     let hovered = pointed.hovered;
@@ -40,10 +44,28 @@ pub fn show(
             f.settings.primaries
         ));
     }
-    let histogram = frame.zip(histogram_texture).map(|(f, t)| (&*f.chroma, t));
+    let hovered_xy = report.as_ref().map(|r| HoveredXy::of(r, space));
+    let shown = Densities {
+        before: densities.before.filter(|_| frame.is_some()),
+        after: densities.after.filter(|_| frame.is_some()),
+    };
     ui.allocate_ui(egui::vec2(ui.available_width(), ui.available_width() * 1.05), |ui| {
-        chromaticity::show(ui, space, histogram, report.as_ref().and_then(|r| r.xy));
+        chromaticity::show(ui, space, &shown, hovered_xy);
     });
+    let mut show_after = !*hide_after_gamut;
+    if ui.checkbox(&mut show_after, chromaticity::SHOW_AFTER_GAMUT).changed() {
+        *hide_after_gamut = !show_after;
+    }
+    if let Some(f) = frame.filter(|_| show_after) {
+        ui.label(format!(
+            "{:.1}% of pixels out of gamut before {}",
+            100.0 * f.stats.out_of_gamut_share(),
+            f.settings.gamut.id()
+        ));
+        if let Some(h) = hovered_xy {
+            ui.monospace(h.text());
+        }
+    }
     ui.separator();
     ui.heading("Pixel");
     if let Some(f) = frame {
@@ -56,6 +78,14 @@ pub fn show(
         if region::show(ui, pointed.region) {
             commands.push(Command::ClearRegion);
         }
+        ui.separator();
+        let chosen = Chosen { hovered: pointed.last_hovered, pins: pointed.pins, region: pointed.region };
+        let pointed_at = chosen.hovered.is_some() || !chosen.pins.is_empty() || chosen.region.is_some();
+        let available = pointed_at && f.source.cube().is_some();
+        commands.extend(spectrum_export::show(ui, &chosen, available).map(|action| match action {
+            SpectraAction::Copy => Command::CopySpectra,
+            SpectraAction::Save => Command::ExportSpectraDialog,
+        }));
     }
     commands
 }

@@ -7,6 +7,7 @@ use super::controls::Controls;
 use super::export::{ReplaceDialog, RunningExport};
 use super::files::FileDialogs;
 use super::pins::Pins;
+use super::polarisation_view::PolarisationView;
 use super::status::Measured;
 use super::viewer::{PixelRect, Viewer};
 use super::watching::Watching;
@@ -32,12 +33,18 @@ pub struct UiState {
     pub help: bool,
     /// The image pixel under the cursor.
     pub hovered: Option<(usize, usize)>,
+    /// The image pixel last under the cursor (the spectra export's "hovered" pixel).
+    pub last_hovered: Option<(usize, usize)>,
     /// Pixels clicked to compare their spectra.
     pub pins: Pins,
+    /// The chromaticity plot shows only the colours before gamut handling.
+    pub hide_after_gamut: bool,
     /// The rectangle shift-dragged over the image.
     pub region: Option<PixelRect>,
     /// One band instead of the colour image.
     pub band_view: BandView,
+    /// A polarisation map instead of the colour image.
+    pub polarisation_view: PolarisationView,
     /// Times shown in the status bar.
     pub measured: Measured,
     /// Where the status bar was drawn.

@@ -1,9 +1,10 @@
 //! Live reload (`--watch FILE|DIR`, File ▸ Watch this file): a [`FileWatcher`] reports changes on
 //! its own thread; the app takes them each frame and asks the worker to read the file again.
 //!
-//! A file caught half-written fails to open. That is not an error: the last good image stays,
-//! the status bar says "waiting for a complete file", and the next report or a retry after
-//! [`RETRY_AFTER`] tries again.
+//! A file caught half-written (or deleted, or replaced by something unreadable) fails to open.
+//! That is not an error: the last good image stays, the status bar says "waiting for a complete
+//! file" and why the last try failed, and the next report or a retry after [`RETRY_AFTER`] tries
+//! again.
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver};
@@ -27,6 +28,8 @@ pub struct Watching {
     due: Option<PathBuf>,
     /// When the last failed open is retried.
     retry_at: Option<Instant>,
+    /// Why the last open of the watched file failed, while waiting.
+    waiting_why: Option<String>,
     /// When a reloaded image last reached the screen (wall clock, for the status bar).
     last_reloaded: Option<SystemTime>,
     /// The watch's own trouble (the folder could not be listed, the OS watch failed).
@@ -43,7 +46,16 @@ impl Watching {
                 ctx.request_repaint();
             }
         })?;
-        Ok(Self { target, _watcher: watcher, events, due: None, retry_at: None, last_reloaded: None, failed: None })
+        Ok(Self {
+            target,
+            _watcher: watcher,
+            events,
+            due: None,
+            retry_at: None,
+            waiting_why: None,
+            last_reloaded: None,
+            failed: None,
+        })
     }
 
     /// What is watched.
@@ -93,14 +105,16 @@ impl Watching {
         }
     }
 
-    /// The watched file did not open: try again after [`RETRY_AFTER`].
-    pub fn open_failed(&mut self) {
+    /// The watched file did not open (`why`): try again after [`RETRY_AFTER`].
+    pub fn open_failed(&mut self, why: String) {
         self.retry_at = Some(Instant::now() + RETRY_AFTER);
+        self.waiting_why = Some(why);
     }
 
     /// A reloaded image reached the screen.
     pub fn reloaded(&mut self) {
         self.retry_at = None;
+        self.waiting_why = None;
         self.last_reloaded = Some(SystemTime::now());
     }
 
@@ -116,7 +130,10 @@ impl Watching {
             WatchTarget::Folder(folder) => format!("newest in {}", folder.display()),
         };
         let when = match (self.waiting(), self.last_reloaded) {
-            (true, _) => WAITING_TEXT.to_string(),
+            (true, _) => match &self.waiting_why {
+                Some(why) => format!("{WAITING_TEXT} (last try: {why})"),
+                None => WAITING_TEXT.to_string(),
+            },
             (false, Some(at)) => format!("reloaded at {}", utc_clock(at)),
             (false, None) => "not reloaded yet".to_string(),
         };

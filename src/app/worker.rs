@@ -83,6 +83,8 @@ pub struct Frame {
     pub file_exposure: Exposure,
     /// Chromaticities of the image against the current primaries.
     pub chroma: Arc<ChromaHistogram>,
+    /// Chromaticities after the display stages of `settings` (gamut handling included).
+    pub chroma_after: Arc<ChromaHistogram>,
     /// k that maps the log-average luminance of the exposed image to the default key (as the
     /// slider holds it, before exposure), or why the image has none.
     pub auto_k: Result<ToneK, ToneError>,
@@ -378,6 +380,7 @@ fn process(
     let latency = job.requested.elapsed();
     *on_screen = Some(request.input.clone());
     let chroma = pipeline.chromaticity(&request.input, &request.xyz, frame.settings.primaries)?;
+    let chroma_after = pipeline.chromaticity_after_gamut(&request.input, &request.xyz, &frame.settings)?;
     let auto_k = match pipeline.auto_k(&request.input, &request.xyz, DEFAULT_KEY, frame.settings.exposure) {
         Ok(k) => Ok(k),
         Err(PipelineError::Tone(e)) => Err(e),
@@ -393,6 +396,7 @@ fn process(
         source: frame.source,
         file_exposure: frame.file_exposure,
         chroma,
+        chroma_after,
         auto_k,
         stats: frame.stats,
         timings,

@@ -1,7 +1,6 @@
 //! `spectone spectrum FILE --at X,Y | --region X0,Y0,X1,Y1`: the stored spectrum of a pixel, or
 //! the mean and σ of a rectangle, as CSV with the bands' edges and centres and the unit.
 
-use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -19,6 +18,7 @@ use crate::core::input::Input;
 use crate::core::pipeline::Pipeline;
 use crate::core::region::{region_spectrum, Region, RegionSpectrum};
 use crate::core::source::{Opened, Source};
+use crate::core::spectrum_csv::{spectra_csv, SpectrumColumn};
 
 /// The first and last pixel of a region, (column, row) each.
 type Corners = ((usize, usize), (usize, usize));
@@ -61,7 +61,7 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         (None, None) => bail!("give --at X,Y or --region X0,Y0,X1,Y1"),
     };
     let spectrum = region_spectrum(image, &region);
-    let csv = csv(image, &spectrum, &format!("{} {what}", args.file.display()), &unit, args.at.is_some());
+    let csv = csv(image, &spectrum, &format!("{} {what}", args.file.display()), &unit, args.at.is_some())?;
     match &args.output {
         Some(path) => {
             write_atomically(path, args.force, |f| f.write_all(csv.as_bytes()).map_err(EncodeError::from))?;
@@ -118,25 +118,19 @@ fn cube(source: &Source) -> Result<&SpectralImage> {
 }
 
 /// `#` comment lines (what, unit, pixel count), then one row per band: index, edges, centre, and
-/// the value (one pixel) or the mean and σ (a region).
-fn csv(image: &SpectralImage, s: &RegionSpectrum, what: &str, unit: &str, one_pixel: bool) -> String {
-    let mut out = String::new();
-    let _ = writeln!(out, "# spectone spectrum of {what}");
-    let _ = writeln!(out, "# unit: {unit}");
-    let _ = writeln!(out, "# pixels: {} ({} left out for NaN or infinite bands)", s.pixels, s.nonfinite);
-    if one_pixel {
-        out.push_str("band,lo_nm,centre_nm,hi_nm,value\n");
+/// the value (one pixel) or the mean and σ (a region), in the layout of [`spectra_csv`].
+fn csv(image: &SpectralImage, s: &RegionSpectrum, what: &str, unit: &str, one_pixel: bool) -> Result<String> {
+    let comments = [
+        format!("spectone spectrum of {what}"),
+        format!("unit: {unit}"),
+        format!("pixels: {} ({} left out for NaN or infinite bands)", s.pixels, s.nonfinite),
+    ];
+    let columns = if one_pixel {
+        vec![SpectrumColumn::new("value", s.mean.clone())?]
     } else {
-        out.push_str("band,lo_nm,centre_nm,hi_nm,mean,sigma\n");
-    }
-    for (i, bin) in image.bins().as_slice().iter().enumerate() {
-        let _ = write!(out, "{i},{},{},{},{}", bin.lo(), bin.centre(), bin.hi(), s.mean[i]);
-        if !one_pixel {
-            let _ = write!(out, ",{}", s.sigma[i]);
-        }
-        out.push('\n');
-    }
-    out
+        vec![SpectrumColumn::new("mean", s.mean.clone())?, SpectrumColumn::new("sigma", s.sigma.clone())?]
+    };
+    Ok(spectra_csv(image.bins(), &comments, &columns)?)
 }
 
 /// `X,Y`.

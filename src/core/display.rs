@@ -67,9 +67,10 @@ pub fn trace_pixel(xyz: [f64; 3], settings: &DisplaySettings, space: &RgbSpace) 
     trace_exposed(xyz, &settings.exposure_in_k(), &settings.gamut.mapper(space))
 }
 
-/// [`trace_pixel`] for settings whose exposure is already in k, with the gamut strategy
-/// prepared for the space once per image.
-fn trace_exposed(xyz: [f64; 3], settings: &DisplaySettings, gamut: &GamutMapper<'_>) -> PixelTrace {
+/// [`trace_pixel`] for settings whose exposure is already in k
+/// ([`DisplaySettings::exposure_in_k`]), with the gamut strategy prepared for the space once per
+/// image (for whole-image loops).
+pub fn trace_exposed(xyz: [f64; 3], settings: &DisplaySettings, gamut: &GamutMapper<'_>) -> PixelTrace {
     let tone_mapped = tone_map(xyz, settings.k);
     let rgb_linear = mul(gamut.space().rgb_from_xyz(), tone_mapped);
     if rgb_linear.iter().any(|c| !c.is_finite()) {

@@ -38,6 +38,25 @@ pub struct SpectralImage {
     quantity: Quantity,
     /// `data[(row·width + col)·B + band]`, density per nm (already divided by bin width).
     data: Vec<f32>,
+    /// S1–S3 when this is S0 of a polarised emissive image (colour uses S0 alone).
+    stokes: Option<Box<StokesBands>>,
+}
+
+/// The Stokes components S1, S2, S3 that come with an emissive image's S0 (Fichet et al.,
+/// "An OpenEXR Layout for Spectral Images", JCGT 10(3), 2021, §3.2: `S1.<λ>` … `S3.<λ>`), each a
+/// cube of the same size as S0. Their bins are as read; `core::polarisation` checks they match
+/// S0's before combining them.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StokesBands {
+    /// S1, S2, S3 (index 0 is S1); `None` where the file has no such component.
+    components: [Option<SpectralImage>; 3],
+}
+
+impl StokesBands {
+    /// Component `n` (1–3), if the file has it.
+    pub fn component(&self, n: u8) -> Option<&SpectralImage> {
+        usize::from(n).checked_sub(1).and_then(|i| self.components.get(i)).and_then(Option::as_ref)
+    }
 }
 
 impl SpectralImage {
@@ -57,7 +76,29 @@ impl SpectralImage {
         if data.len() != expected {
             return Err(ImageError::DataLength { width, height, bands, expected, found: data.len() });
         }
-        Ok(Self { width, height, bins, quantity, data })
+        Ok(Self { width, height, bins, quantity, data, stokes: None })
+    }
+
+    /// This image (S0) with the Stokes components `(n, cube)` (n = 1–3; others are not Stokes
+    /// components beside S0 and are left out) read beside it. Sizes and bins are checked where
+    /// they are combined (`core::polarisation`), which names a mismatch.
+    #[must_use]
+    pub fn with_stokes(mut self, components: Vec<(u8, SpectralImage)>) -> Self {
+        let mut bands = StokesBands::default();
+        for (n, cube) in components {
+            if let Some(slot) = usize::from(n).checked_sub(1).and_then(|i| bands.components.get_mut(i)) {
+                *slot = Some(cube);
+            }
+        }
+        if bands.components.iter().any(Option::is_some) {
+            self.stokes = Some(Box::new(bands));
+        }
+        self
+    }
+
+    /// S1–S3, when this is S0 of a polarised image.
+    pub fn stokes(&self) -> Option<&StokesBands> {
+        self.stokes.as_deref()
     }
 
     /// Builds from band-*integrated* values ∫_lo^hi L dλ (the seed's ray-tracer output): each

@@ -229,10 +229,11 @@ fn file_exposure(path: &Path, ev: Option<f64>) -> Result<Exposure, SourceError> 
 
 impl From<ExrContent> for Source {
     /// What the colour stages need of a read EXR: S0 of an emissive file (S1–S3 are polarisation,
-    /// not colour), the reflectance cube, the bispectral matrix, or the colour image.
+    /// not colour: they ride along with S0 for the polarisation views), the reflectance cube, the
+    /// bispectral matrix, or the colour image.
     fn from(content: ExrContent) -> Source {
         match content {
-            ExrContent::Emissive { s0, .. } => Source::Spectral(s0),
+            ExrContent::Emissive { s0, stokes } => Source::Spectral(s0.with_stokes(stokes)),
             ExrContent::Reflective(image) => Source::Spectral(image),
             ExrContent::Bispectral(image) => Source::Bispectral(image),
             ExrContent::Colour(xyz) => Source::Colour(xyz),

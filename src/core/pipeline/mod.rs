@@ -4,7 +4,8 @@
 //! Input ──open──▶ Source ──XYZ stage──▶ XyzImage ──display stages──▶ Rgba8Image (texture)
 //!  (cached per input     (cached per observer,   (tone, matrix, gamut,   or DisplayImage (export)
 //!   and open options)     illuminant, method)     transfer: never cached)
-//!                                  └──▶ chromaticity histogram (per primaries), auto k (per key)
+//!                                  └──▶ chromaticity histogram (per primaries), auto k (per key),
+//!                                       histogram after gamut handling (per display settings)
 //! ```
 //!
 //! Each cached value is kept for its own key: a new k, gamut strategy, primaries or transfer
@@ -33,6 +34,7 @@ use super::source::{Opened, Source, SourceError};
 use super::streamed::StreamError;
 use super::texture::Rgba8Image;
 use super::tonemap::{auto_k, ToneError, ToneK};
+use super::transfer::Transfer;
 
 /// What to show: the image, what decides its XYZ, and the display stages' settings.
 #[derive(Debug, Clone, PartialEq)]
@@ -90,6 +92,8 @@ pub struct PipelineStats {
     pub integrations: u64,
     /// Chromaticity histograms computed.
     pub histograms: u64,
+    /// Chromaticity histograms after gamut handling computed.
+    pub histograms_after_gamut: u64,
     /// Auto k computations.
     pub auto_ks: u64,
     /// Display-stage runs (every frame).
@@ -151,6 +155,8 @@ pub struct Pipeline {
     source: Option<CachedSource>,
     xyz: Option<(XyzOptions, Arc<XyzStage>)>,
     chroma: Option<(Primaries, Arc<ChromaHistogram>)>,
+    /// After gamut handling, per display settings (the transfer set to linear: it plays no part).
+    chroma_after: Option<(DisplaySettings, Arc<ChromaHistogram>)>,
     /// Auto k of the cached XYZ, before exposure, per key (as bits, so it can be compared).
     auto_k: Option<(u64, ToneK)>,
     /// The texture's per-pixel cache of the cached XYZ (identity) for one set of primaries.
@@ -216,6 +222,7 @@ impl Pipeline {
         self.source = Some(CachedSource { input, source: Arc::new(opened.source), exposure: opened.exposure });
         self.xyz = None;
         self.chroma = None;
+        self.chroma_after = None;
         self.auto_k = None;
         self.slider = None;
     }
@@ -262,6 +269,28 @@ impl Pipeline {
                 self.stats.histograms += 1;
                 let histogram = Arc::new(ChromaHistogram::compute(&xyz.xyz, &primaries.space()));
                 self.chroma = Some((primaries, Arc::clone(&histogram)));
+                Ok(histogram)
+            }
+        }
+    }
+
+    /// The chromaticity histogram of the image's colours after the display stages of `settings`
+    /// (the settings a frame was shown with, exposure resolved); cached per settings, so it is
+    /// recomputed for a new k, exposure, primaries or gamut strategy, but not for a new transfer.
+    pub fn chromaticity_after_gamut(
+        &mut self,
+        input: &Input,
+        options: &XyzOptions,
+        settings: &DisplaySettings,
+    ) -> Result<Arc<ChromaHistogram>, PipelineError> {
+        let xyz = self.xyz(input, options)?;
+        let key = DisplaySettings { transfer: Transfer::Linear, ..*settings };
+        match &self.chroma_after {
+            Some((k, histogram)) if *k == key => Ok(Arc::clone(histogram)),
+            _ => {
+                self.stats.histograms_after_gamut += 1;
+                let histogram = Arc::new(ChromaHistogram::after_gamut(&xyz.xyz, &key));
+                self.chroma_after = Some((key, Arc::clone(&histogram)));
                 Ok(histogram)
             }
         }
@@ -404,6 +433,7 @@ impl Pipeline {
         stages.extend(xyz.stages.iter().cloned());
         self.xyz = Some((options.clone(), Arc::clone(&xyz)));
         self.chroma = None;
+        self.chroma_after = None;
         self.auto_k = None;
         self.slider = None;
         Ok(xyz)

@@ -157,6 +157,31 @@ fn largest_code_difference(a: &[u8], b: &[u8]) -> u8 {
 }
 
 #[test]
+fn a_new_k_recomputes_only_the_histogram_after_gamut() {
+    let input = seed(32, 16);
+    let options = XyzOptions::default();
+    let mut pipeline = Pipeline::new();
+    let settings = |k: f64| DisplaySettings::seed_page(ToneK::new(k).unwrap());
+    let before = pipeline.chromaticity(&input, &options, Primaries::Seed).unwrap();
+    let after = pipeline.chromaticity_after_gamut(&input, &options, &settings(1.0)).unwrap();
+    let again = pipeline.chromaticity_after_gamut(&input, &options, &settings(1.0)).unwrap();
+    assert!(Arc::ptr_eq(&after, &again), "same settings: cached");
+    // A new transfer changes no linear colour: still cached.
+    let srgb_transfer = DisplaySettings { transfer: crate::core::transfer::Transfer::Srgb, ..settings(1.0) };
+    pipeline.chromaticity_after_gamut(&input, &options, &srgb_transfer).unwrap();
+    assert_eq!(pipeline.stats().histograms_after_gamut, 1);
+    // A new k: the after-gamut histogram again, the before one and XYZ not.
+    let dim = pipeline.chromaticity_after_gamut(&input, &options, &settings(0.001)).unwrap();
+    let still = pipeline.chromaticity(&input, &options, Primaries::Seed).unwrap();
+    assert!(Arc::ptr_eq(&before, &still));
+    let stats = pipeline.stats();
+    assert_eq!((stats.histograms, stats.histograms_after_gamut, stats.integrations), (1, 2, 1));
+    // Clamping brings every seed pixel (all on the locus, outside the triangle) inside it.
+    assert_eq!(before.outside_share(), 1.0);
+    assert_eq!((after.outside_share(), dim.outside_share()), (0.0, 0.0));
+}
+
+#[test]
 fn the_texture_is_within_one_code_of_the_export() {
     // The texture takes the slider's f32 path, the export the staged f64 render (the reference):
     // every strategy but oklch agrees within 1 code (oklch's ΔEOK bound is tested in core::slider).
