@@ -364,7 +364,7 @@ fn process(
     let frame = pipeline.texture(request, NONFINITE_MARKER)?;
     let t = Instant::now();
     let rgba = &frame.image;
-    let image = Arc::new(egui::ColorImage::from_rgba_unmultiplied([rgba.width, rgba.height], &rgba.bytes));
+    let image = Arc::new(egui::ColorImage::from_rgba_unmultiplied([rgba.width(), rgba.height()], rgba.bytes()));
     let tile_side = texture.map_or(MAX_TILE_SIDE, ImageTexture::tile_side);
     let pyramid = ImagePyramid::build(Arc::clone(&image), tile_side).map(Arc::new);
     let pack = t.elapsed();

@@ -21,12 +21,33 @@ use super::transfer::Transfer;
 /// An 8-bit RGBA image, row-major, 4 bytes per pixel, alpha 255: what a texture is made of.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Rgba8Image {
-    /// Pixels per row.
-    pub width: usize,
-    /// Rows.
-    pub height: usize,
+    width: usize,
+    height: usize,
     /// `4 × width × height` bytes.
-    pub bytes: Vec<u8>,
+    bytes: Vec<u8>,
+}
+
+impl Rgba8Image {
+    /// `bytes` as a `width × height` image; `None` unless there are exactly 4 bytes per pixel.
+    pub fn new(width: usize, height: usize, bytes: Vec<u8>) -> Option<Self> {
+        let pixels = width.checked_mul(height)?;
+        (pixels.checked_mul(4)? == bytes.len()).then_some(Self { width, height, bytes })
+    }
+
+    /// Pixels per row.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Rows.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The RGBA bytes, row-major.
+    pub fn bytes(&self) -> &[u8] {
+        &self.bytes
+    }
 }
 
 /// Renders `xyz` with `settings` into opaque RGBA8 (row-major); non-finite pixels get `invalid`.
@@ -174,6 +195,15 @@ mod tests {
     use crate::core::exposure::Exposure;
     use crate::core::gamut::GamutStrategy;
     use crate::core::tonemap::ToneK;
+
+    #[test]
+    fn an_rgba8_image_has_four_bytes_per_pixel() {
+        assert!(Rgba8Image::new(2, 3, vec![0; 24]).is_some());
+        assert!(Rgba8Image::new(2, 3, vec![0; 23]).is_none());
+        assert!(Rgba8Image::new(usize::MAX, 2, Vec::new()).is_none(), "the size overflows");
+        let image = Rgba8Image::new(1, 1, vec![1, 2, 3, 255]).unwrap();
+        assert_eq!((image.width(), image.height(), image.bytes()), (1, 1, &[1u8, 2, 3, 255][..]));
+    }
 
     fn ramp_image() -> XyzImage {
         // A spread of luminances and chromaticities, plus NaN and infinite pixels.

@@ -305,7 +305,8 @@ impl Pipeline {
             let slider = slider.expect("the slider path builds its cache");
             let mut bytes = vec![0u8; xyz.xyz.data().len() * 4];
             let stats = slider.render_rgba8_into(&xyz.xyz, settings, invalid, &mut bytes);
-            (Rgba8Image { width: xyz.xyz.width(), height: xyz.xyz.height(), bytes }, stats)
+            let image = Rgba8Image::new(xyz.xyz.width(), xyz.xyz.height(), bytes);
+            (image.expect("four bytes per XYZ pixel"), stats)
         })
     }
 

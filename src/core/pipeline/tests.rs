@@ -49,7 +49,7 @@ fn a_new_k_does_not_reintegrate() {
     assert!(dim.stages.is_empty() && dim.before_display().is_none(), "{:?}", dim.stages);
     assert!(Arc::ptr_eq(&first.xyz, &dim.xyz));
     assert!(dim.skipped.iter().any(|s| s.starts_with("XYZ (cached")), "{:?}", dim.skipped);
-    assert_ne!(first.image.bytes, dim.image.bytes, "k = 0.01 is darker");
+    assert_ne!(first.image.bytes(), dim.image.bytes(), "k = 0.01 is darker");
     // The cached path gives what a fresh pipeline gives.
     let fresh = Pipeline::new().texture(&request(seed(64, 32), 0.01), MAGENTA).unwrap();
     assert_eq!(fresh.image, dim.image);
@@ -88,7 +88,7 @@ fn a_new_file_drops_everything() {
     let file = Input::file(&path);
     let frame = pipeline.texture(&request(file.clone(), 1.0), MAGENTA).unwrap();
     assert_eq!(pipeline.input(), Some(&file));
-    assert_eq!((frame.image.width, frame.image.height), (1, 1));
+    assert_eq!((frame.image.width(), frame.image.height()), (1, 1));
     assert_eq!(frame.file_exposure.stops(), 3.0);
     assert_eq!(frame.settings.exposure.stops(), 3.0, "the request asked for the file's EV");
     pipeline.chromaticity(&file, &options, Primaries::Srgb).unwrap();
@@ -194,7 +194,7 @@ fn the_texture_is_within_one_code_of_the_export() {
             let texture = pipeline.texture(&r, EXPORT_INVALID).unwrap();
             assert!(texture.display.stage.ends_with("(f32 slider path)"), "{}", texture.display.stage);
             let export = pipeline.display_image(&r).unwrap();
-            let diff = largest_code_difference(&export.image.to_rgba8(EXPORT_INVALID), &texture.image.bytes);
+            let diff = largest_code_difference(&export.image.to_rgba8(EXPORT_INVALID), texture.image.bytes());
             assert!(diff <= 1, "{gamut} {transfer}: {diff} codes apart");
             assert!(export.stats.delta_e.count > 0, "the export path measures ΔE");
             assert_eq!(texture.stats.out_of_gamut.abs_diff(export.stats.out_of_gamut), 0, "{gamut} {transfer}");
@@ -211,7 +211,7 @@ fn a_k_beyond_f32_takes_the_exact_path() {
     let texture = pipeline.texture(&r, EXPORT_INVALID).unwrap();
     assert!(!texture.display.stage.contains("f32"), "{}", texture.display.stage);
     let export = pipeline.display_image(&r).unwrap();
-    assert_eq!(export.image.to_rgba8(EXPORT_INVALID), texture.image.bytes);
+    assert_eq!(export.image.to_rgba8(EXPORT_INVALID), texture.image.bytes());
 }
 
 #[test]
