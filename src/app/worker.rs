@@ -279,15 +279,24 @@ fn run(
 ) {
     let mut pipeline = new_pipeline(&shared, &repaint);
     let mut on_screen: Option<Input> = None;
-    while let Ok(mut job) = jobs.recv() {
+    // A job that arrived while the previous one ran (seen by `newer_job_waiting`).
+    let mut pending: Option<Job> = None;
+    while let Some(mut job) = pending.take().or_else(|| jobs.recv().ok()) {
         // Latest request wins: skip everything that queued up behind this one.
         // A dropped reload is kept as the newer job's.
         while let Ok(newer) = jobs.try_recv() {
             let reload = job.reload || newer.reload;
             job = Job { reload, ..newer };
         }
-        let outcome =
-            catch_unwind(AssertUnwindSafe(|| process(&job, &mut pipeline, texture.as_deref(), &mut on_screen)));
+        let mut newer_job_waiting = || {
+            if pending.is_none() {
+                pending = jobs.try_recv().ok();
+            }
+            pending.is_some()
+        };
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            process(&job, &mut pipeline, texture.as_deref(), &mut on_screen, &mut newer_job_waiting)
+        }));
         shared.set_progress(None);
         let reply = match outcome {
             Ok(Ok(frame)) => Reply::Frame(Box::new(frame)),
@@ -354,6 +363,7 @@ fn process(
     pipeline: &mut Pipeline,
     texture: Option<&ImageTexture>,
     on_screen: &mut Option<Input>,
+    newer_job_waiting: &mut dyn FnMut() -> bool,
 ) -> Result<Frame, PipelineError> {
     let request = &job.request;
     if job.reload {
@@ -380,7 +390,12 @@ fn process(
     let latency = job.requested.elapsed();
     *on_screen = Some(request.input.clone());
     let chroma = pipeline.chromaticity(&request.input, &request.xyz, frame.settings.primaries)?;
-    let chroma_after = pipeline.chromaticity_after_gamut(&request.input, &request.xyz, &frame.settings)?;
+    // The after-gamut density costs a whole-image pass per k; while the user drags and a newer
+    // job already waits, the last one stands in (the texture above is already up to date).
+    let chroma_after = match pipeline.last_chromaticity_after_gamut().filter(|_| newer_job_waiting()) {
+        Some(stand_in) => stand_in,
+        None => pipeline.chromaticity_after_gamut(&request.input, &request.xyz, &frame.settings)?,
+    };
     let auto_k = match pipeline.auto_k(&request.input, &request.xyz, DEFAULT_KEY, frame.settings.exposure) {
         Ok(k) => Ok(k),
         Err(PipelineError::Tone(e)) => Err(e),

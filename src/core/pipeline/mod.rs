@@ -274,6 +274,13 @@ impl Pipeline {
         }
     }
 
+    /// The histogram after gamut last computed for the cached XYZ, whatever its settings: what
+    /// the viewer keeps showing while a newer slider position waits, instead of spending a
+    /// whole-image pass on a position that is already out of date.
+    pub fn last_chromaticity_after_gamut(&self) -> Option<Arc<ChromaHistogram>> {
+        self.chroma_after.as_ref().map(|(_, histogram)| Arc::clone(histogram))
+    }
+
     /// The chromaticity histogram of the image's colours after the display stages of `settings`
     /// (the settings a frame was shown with, exposure resolved); cached per settings, so it is
     /// recomputed for a new k, exposure, primaries or gamut strategy, but not for a new transfer.

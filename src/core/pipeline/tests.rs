@@ -182,6 +182,23 @@ fn a_new_k_recomputes_only_the_histogram_after_gamut() {
 }
 
 #[test]
+fn the_last_histogram_after_gamut_stands_in_until_the_xyz_changes() {
+    let input = seed(32, 16);
+    let options = XyzOptions::default();
+    let mut pipeline = Pipeline::new();
+    assert!(pipeline.last_chromaticity_after_gamut().is_none(), "nothing computed yet");
+    let settings = DisplaySettings::seed_page(ToneK::new(1.0).unwrap());
+    let after = pipeline.chromaticity_after_gamut(&input, &options, &settings).unwrap();
+    let stand_in = pipeline.last_chromaticity_after_gamut().unwrap();
+    assert!(Arc::ptr_eq(&after, &stand_in));
+    assert_eq!(pipeline.stats().histograms_after_gamut, 1, "reading the stand-in computes nothing");
+    // A new observer integrates again: the old image's histogram must not stand in for it.
+    let ten_degree = XyzOptions { observer: Observer::Cie1964, ..XyzOptions::default() };
+    pipeline.xyz(&input, &ten_degree).unwrap();
+    assert!(pipeline.last_chromaticity_after_gamut().is_none());
+}
+
+#[test]
 fn the_texture_is_within_one_code_of_the_export() {
     // The texture takes the slider's f32 path, the export the staged f64 render (the reference):
     // every strategy but oklch agrees within 1 code (oklch's ΔEOK bound is tested in core::slider).
