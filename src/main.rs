@@ -14,7 +14,7 @@ fn main() -> ExitCode {
 
 #[cfg(feature = "gui")]
 fn open_viewer(viewer: cli::Viewer) -> ExitCode {
-    cli::exit_code(spectone::app::run(viewer.file, viewer.open, viewer.watch))
+    cli::exit_code(spectone::app::run(viewer.file, viewer.open, viewer.watch, viewer.compare))
 }
 
 #[cfg(not(feature = "gui"))]

@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use super::compare::CompareMode;
 use super::export::{ExportJob, ReplaceDialog, RunningExport, Shown, ViewerExportError};
 use super::files::Purpose;
 use super::spectrum_export::{spectra_of, Chosen};
@@ -68,6 +69,16 @@ pub enum Command {
     ExportSpectraDialog,
     /// Save the spectra CSV here.
     ExportSpectra(PathBuf),
+    /// Ask for a reference image.
+    CompareDialog,
+    /// Compare with this reference image.
+    CompareWith(PathBuf),
+    /// End the comparison.
+    StopComparing,
+    /// Show A instead of B, or B instead of anything else.
+    ToggleAB,
+    /// Show this comparison mode, or A when it is shown.
+    ToggleCompareMode(CompareMode),
 }
 
 impl SpectoneApp {
@@ -108,6 +119,11 @@ impl SpectoneApp {
             Command::CopySpectra | Command::ExportSpectraDialog | Command::ExportSpectra(_) => {
                 self.run_spectra_command(command);
             }
+            Command::CompareDialog => {
+                self.ui.files.ask(Purpose::Compare, self.state.last_folder.clone(), String::new());
+            }
+            Command::CompareWith(path) => self.ui.compare.set(path),
+            Command::StopComparing => self.ui.compare.stop(),
             command => self.run_view_command(command),
         }
     }
@@ -144,6 +160,8 @@ impl SpectoneApp {
             Command::ClearPins => self.ui.pins.clear(),
             Command::SelectRegion(rect) => self.ui.region = Some(rect),
             Command::ClearRegion => self.ui.region = None,
+            Command::ToggleAB => self.ui.compare.toggle_ab(),
+            Command::ToggleCompareMode(mode) => self.ui.compare.toggle_mode(mode),
             _ => {}
         }
     }

@@ -17,6 +17,8 @@ pub enum Purpose {
     ExportTable,
     /// A CSV of spectra to write.
     ExportSpectra,
+    /// A reference image to compare with.
+    Compare,
 }
 
 impl Purpose {
@@ -26,11 +28,13 @@ impl Purpose {
             Purpose::ExportPng => "Export PNG",
             Purpose::ExportTable => "Export the k-table (one PNG per k)",
             Purpose::ExportSpectra => "Save spectra as CSV",
+            Purpose::Compare => "Compare with a reference image",
         }
     }
     fn action(self) -> &'static str {
         match self {
             Purpose::Open => "Open",
+            Purpose::Compare => "Compare",
             Purpose::ExportPng | Purpose::ExportTable | Purpose::ExportSpectra => "Export",
         }
     }
@@ -95,7 +99,7 @@ impl FileDialogs {
                 dialog = dialog.set_directory(f);
             }
             let answer = match purpose {
-                Purpose::Open => dialog
+                Purpose::Open | Purpose::Compare => dialog
                     .add_filter("spectral image", &["exr", "npy", "hdr", "img", "raw", "bin", "dat", "tif", "tiff"])
                     .pick_file(),
                 Purpose::ExportPng => dialog.add_filter("PNG", &["png"]).set_file_name(suggested).save_file(),

@@ -79,7 +79,8 @@ pub fn spectrum(source: &Source, (col, row): (usize, usize)) -> Spectrum {
     }
 }
 
-fn triple(v: [f64; 3]) -> String {
+/// Three values to five decimals.
+pub fn triple(v: [f64; 3]) -> String {
     format!("{:.5}  {:.5}  {:.5}", v[0], v[1], v[2])
 }
 

@@ -57,6 +57,9 @@ fn file_menu(ui: &mut egui::Ui, recent: &[PathBuf], exportable: bool, commands: 
     if ui.button("Seed scene").clicked() {
         commands.push(Command::OpenSeed);
     }
+    if ui.button(super::compare::COMPARE_WITH).clicked() {
+        commands.push(Command::CompareDialog);
+    }
     ui.menu_button("Recent files", |ui| {
         if recent.is_empty() {
             ui.weak("none yet");

@@ -13,6 +13,10 @@
 pub mod band_view;
 pub mod chromaticity;
 pub mod commands;
+pub mod compare;
+pub mod compare_inspector;
+pub mod compare_job;
+pub mod compare_view;
 pub mod controls;
 pub mod derived;
 pub mod export;
@@ -45,6 +49,7 @@ use std::time::{Duration, Instant};
 use self::band_view::BandView;
 use self::chromaticity::{ChromaTextures, Densities};
 pub use self::commands::Command;
+use self::compare_job::{CompareRequest, ReferenceFrame};
 use self::controls::ImageFacts;
 use self::export::RunningExport;
 use self::frame_views::{FrameViews, Wanted};
@@ -85,7 +90,8 @@ pub struct SpectoneApp {
     image: Input,
     /// How files are opened: `--layer`, `--max-memory`, `--wavelengths` from the command line.
     open_options: OpenOptions,
-    last_request: Option<Request>,
+    /// The last request sent, with the comparison it asked for.
+    last_request: Option<(Request, Option<CompareRequest>)>,
     /// The zebra, region figures and band picture of the frame on screen.
     views: FrameViews,
     ctx: egui::Context,
@@ -148,6 +154,13 @@ impl SpectoneApp {
         self
     }
 
+    /// Compares the image with the reference at `path` (`--compare`).
+    #[must_use]
+    pub fn with_reference(mut self, path: PathBuf) -> Self {
+        self.ui.compare.set(path);
+        self
+    }
+
     /// Watches `target` and reloads it when it changes; a folder shows its newest spectral file.
     #[must_use]
     pub fn with_watch(mut self, target: WatchTarget) -> Self {
@@ -186,9 +199,9 @@ impl SpectoneApp {
             self.ui.open_at_auto = self.state.auto_k_for_files;
         }
         self.image = Input::File { path, options: self.open_options.clone() };
-        let want = self.wanted_request();
-        self.worker.submit_reload(want.clone());
-        self.last_request = Some(want);
+        let (request, compare) = self.wanted();
+        self.worker.submit_compared(request.clone(), compare.clone(), true);
+        self.last_request = Some((request, compare));
     }
 
     /// Never tries the native file dialog; the typed-path window says `why` instead.
@@ -206,7 +219,7 @@ impl SpectoneApp {
             self.submit_if_changed();
             let replies = self.worker.wait(Duration::from_secs(120));
             self.apply(replies);
-            if self.last_request.as_ref() == Some(&self.wanted_request()) {
+            if self.last_request.as_ref() == Some(&self.wanted()) {
                 break;
             }
         }
@@ -259,6 +272,11 @@ impl SpectoneApp {
     /// The chromaticity histograms of the frame on screen, before and after gamut handling.
     pub fn chroma_histograms(&self) -> Option<(Arc<ChromaHistogram>, Arc<ChromaHistogram>)> {
         self.frame.as_ref().map(|f| (Arc::clone(&f.chroma), Arc::clone(&f.chroma_after)))
+    }
+
+    /// The reference image B with the difference, while comparing.
+    pub fn reference_frame(&self) -> Option<&ReferenceFrame> {
+        self.frame.as_ref()?.reference.as_ref()?.as_ref().ok()
     }
 
     /// The pixels last uploaded into the image texture.
@@ -321,13 +339,18 @@ impl SpectoneApp {
         }
     }
 
+    /// What the window should show now, and what it compares it with.
+    fn wanted(&self) -> (Request, Option<CompareRequest>) {
+        (self.wanted_request(), self.ui.compare.request(&self.open_options))
+    }
+
     fn submit_if_changed(&mut self) {
         if let Input::File { options, .. } = &mut self.image {
             options.clone_from(&self.open_options);
         }
-        let want = self.wanted_request();
+        let want = self.wanted();
         if self.last_request.as_ref() != Some(&want) {
-            self.worker.submit(want.clone());
+            self.worker.submit_compared(want.0.clone(), want.1.clone(), false);
             self.last_request = Some(want);
         }
     }
@@ -360,7 +383,7 @@ impl SpectoneApp {
         }
     }
 
-    fn show_frame(&mut self, frame: Box<Frame>) {
+    fn show_frame(&mut self, mut frame: Box<Frame>) {
         if self.frame.as_ref().is_some_and(|f| f.job.id > frame.job.id) {
             return; // an older answer overtaken by a newer one
         }
@@ -391,6 +414,7 @@ impl SpectoneApp {
             }
             self.ui.error = None;
         }
+        self.ui.compare.arrived(&self.texture, &self.ctx, &mut frame, self.frame.as_deref(), &mut self.ui.error);
         self.frame = Some(frame);
     }
 
@@ -457,7 +481,7 @@ impl SpectoneApp {
     /// Commands from the input of this frame: keys, a dropped file, a native dialog's answer.
     fn input_commands(&mut self, ctx: &egui::Context) -> Vec<Command> {
         let mut commands = shortcuts::read(ctx, self.worker.busy_since().is_some());
-        commands.extend(shortcuts::dropped_file(ctx).map(Command::Open));
+        commands.extend(shortcuts::dropped_file(ctx));
         if let Some((purpose, path)) = self.ui.files.poll() {
             commands.push(overlays::path_command(purpose, path));
         }
@@ -465,16 +489,20 @@ impl SpectoneApp {
     }
 
     /// The image with the pins and region over it; a click pins or unpins a pixel, a shift-drag
-    /// selects a region.
+    /// selects a region. While comparing, B, the wipe or the difference replace A.
     fn image_view(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         let pins: Vec<_> = self.ui.pins.coloured().collect();
-        let polarisation = self.views.polarisation().and_then(Result::ok);
-        let band = self.views.band().filter(|_| polarisation.is_none());
-        let zebra = self.views.zebra(self.frame.as_deref()).map(|(t, _)| t);
+        let compared = self.ui.compare.on_screen(self.frame.as_deref(), &self.texture);
+        let polarisation = self.views.polarisation().and_then(Result::ok).filter(|_| compared.is_none());
+        let band = self.views.band().filter(|_| polarisation.is_none() && compared.is_none());
+        let zebra = self.views.zebra(self.frame.as_deref()).map(|(t, _)| t).filter(|_| compared.is_none());
         let overlay = if band.is_some() || polarisation.is_some() { None } else { zebra };
-        let marks = Marks { pins: &pins, region: self.ui.region, overlay };
+        let wipe = compared.as_ref().and_then(|c| c.wipe);
+        let wiping = wipe.is_some();
+        let marks = Marks { pins: &pins, region: self.ui.region, overlay, wipe };
         let picture = polarisation.map(|(t, _, _)| t).or(band.map(|(t, _, _)| t));
-        let texture = self.frame.as_ref().map(|_| picture.unwrap_or(&*self.texture));
+        let a = picture.unwrap_or(&*self.texture);
+        let texture = self.frame.as_ref().and_then(|_| compared.as_ref().map_or(Some(a), |c| c.texture));
         let events = self.ui.viewer.show(ui, texture, &marks);
         if let Some(view) = self.ui.viewer.view_rect {
             match (polarisation, band) {
@@ -482,6 +510,12 @@ impl SpectoneApp {
                 (None, Some((_, b, _))) => band_view::legend(ui.ctx(), view, b),
                 (None, None) => {}
             }
+            if let Some(difference) = compared.as_ref().and_then(|c| c.legend) {
+                compare::legend(ui.ctx(), view, difference);
+            }
+        }
+        if let (true, Some(view), Some(image)) = (wiping, self.ui.viewer.view_rect, self.ui.viewer.image_rect) {
+            compare_view::wipe_handle(ui, view, image, &mut self.ui.compare.split);
         }
         self.ui.hovered = events.hovered;
         self.ui.last_hovered = events.hovered.or(self.ui.last_hovered);
@@ -508,6 +542,7 @@ impl SpectoneApp {
                 ui.colored_label(egui::Color32::LIGHT_RED, why);
             }
         }
+        commands.extend(compare::controls(ui, &mut self.ui.compare, self.frame.as_deref()));
         let messages = Messages {
             loading: self.worker.busy_since().map(|since| (since, self.worker.progress())),
             dialog_open: self.ui.files.native_open(),
@@ -534,6 +569,9 @@ impl eframe::App for SpectoneApp {
             commands.extend(menu::show(ui, &self.state.recent, self.frame.is_some(), watch, &self.image_name()));
         });
         egui::Panel::bottom("status").show(ui, |ui| {
+            if let Some(line) = compare::status_line(self.frame.as_deref()) {
+                ui.label(line);
+            }
             let watch = self.ui.watching.as_ref().map(Watching::status);
             let frame = self.frame.as_deref();
             self.ui.status_rect = Some(status::show(ui, frame, &self.ui.measured, watch.as_deref()));
@@ -588,9 +626,14 @@ fn add_fallback_font(ctx: &egui::Context) {
     ctx.add_font(FontInsert::new("Hack", data, families));
 }
 
-/// Opens the viewer window on `file` (or the seed scene), or on the `watch`ed file or folder, and
-/// runs until it is closed.
-pub fn run(file: Option<PathBuf>, open_options: OpenOptions, watch: Option<WatchTarget>) -> anyhow::Result<()> {
+/// Opens the viewer window on `file` (or the seed scene), or on the `watch`ed file or folder,
+/// compared with `reference` when given, and runs until it is closed.
+pub fn run(
+    file: Option<PathBuf>,
+    open_options: OpenOptions,
+    watch: Option<WatchTarget>,
+    reference: Option<PathBuf>,
+) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("spectone")
@@ -615,6 +658,9 @@ pub fn run(file: Option<PathBuf>, open_options: OpenOptions, watch: Option<Watch
             let mut app = SpectoneApp::new(cc, file)?.with_open_options(open_options);
             if let Some(target) = watch {
                 app = app.with_watch(target);
+            }
+            if let Some(path) = reference {
+                app = app.with_reference(absolute(&path));
             }
             Ok(Box::new(app) as Box<dyn eframe::App>)
         }),

@@ -41,6 +41,7 @@ pub fn path_command(purpose: Purpose, path: PathBuf) -> Command {
         Purpose::ExportPng => Command::Export(path),
         Purpose::ExportTable => Command::ExportTable(path),
         Purpose::ExportSpectra => Command::ExportSpectra(path),
+        Purpose::Compare => Command::CompareWith(path),
     }
 }
 
@@ -89,7 +90,7 @@ fn drop_veil(ctx: &egui::Context) {
     painter.text(
         screen.center(),
         egui::Align2::CENTER_CENTER,
-        "Drop to open",
+        "Drop to open (Ctrl: compare with)",
         egui::FontId::proportional(28.0),
         egui::Color32::WHITE,
     );

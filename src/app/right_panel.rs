@@ -4,6 +4,7 @@
 
 use super::chromaticity::{self, Densities, HoveredXy};
 use super::commands::Command;
+use super::compare_inspector;
 use super::inspector::{self, PixelReport};
 use super::pins::{self, Pins};
 use super::region::{self, RegionReport};
@@ -69,7 +70,10 @@ pub fn show(
     ui.separator();
     ui.heading("Pixel");
     if let Some(f) = frame {
-        inspector::show(ui, &f.source, report.as_ref());
+        match f.reference.as_ref().and_then(|r| r.as_ref().ok()) {
+            Some(reference) => compare_inspector::show(ui, f, reference, hovered),
+            None => inspector::show(ui, &f.source, report.as_ref()),
+        }
         ui.separator();
         if pins::show(ui, &f.source, pointed.pins) {
             commands.push(Command::ClearPins);

@@ -1,15 +1,14 @@
 //! Keyboard shortcuts and dropped files, read from the frame's input as [`Command`]s. The table
 //! [`SHORTCUTS`] is what the help overlay lists.
 
-use std::path::PathBuf;
-
 use egui::{Key, KeyboardShortcut, Modifiers};
 
 use super::commands::Command;
+use super::compare::CompareMode;
 
 /// Shortcuts, as listed in the help overlay.
-pub const SHORTCUTS: [(&str, &str); 11] = [
-    ("Ctrl+O", "open a file (or drop one onto the window)"),
+pub const SHORTCUTS: [(&str, &str); 14] = [
+    ("Ctrl+O", "open a file (or drop one onto the window; with Ctrl held, compare with it)"),
     ("Ctrl+S", "export the image as PNG"),
     ("Ctrl+T", "export the k-table"),
     ("0", "fit the image to the window"),
@@ -17,6 +16,9 @@ pub const SHORTCUTS: [(&str, &str); 11] = [
     ("wheel / drag", "zoom around the cursor / pan"),
     ("A", "auto k"),
     ("M", "toggle clamp ↔ mapping"),
+    ("B", "comparing: show A or the reference B"),
+    ("W", "comparing: the wipe, A left and B right of a line you drag"),
+    ("D", "comparing: the difference as a heat map"),
     ("Esc", "cancel loading, close dialogs"),
     ("F1 or ?", "this help"),
     ("double-click", "fit"),
@@ -49,6 +51,9 @@ pub fn read(ctx: &egui::Context, loading: bool) -> Vec<Command> {
         (Key::Num1, Command::ActualSize),
         (Key::A, Command::AutoK),
         (Key::M, Command::ToggleGamutMode),
+        (Key::B, Command::ToggleAB),
+        (Key::W, Command::ToggleCompareMode(CompareMode::Wipe)),
+        (Key::D, Command::ToggleCompareMode(CompareMode::Difference)),
     ];
     for (key, command) in keys {
         if pressed(key) {
@@ -61,7 +66,10 @@ pub fn read(ctx: &egui::Context, loading: bool) -> Vec<Command> {
     commands
 }
 
-/// The first file dropped onto the window this frame.
-pub fn dropped_file(ctx: &egui::Context) -> Option<PathBuf> {
-    ctx.input(|i| i.raw.dropped_files.first().map(|f| f.path().to_path_buf()))
+/// The first file dropped onto the window this frame: opened, or with Ctrl (⌘) held compared
+/// with.
+pub fn dropped_file(ctx: &egui::Context) -> Option<Command> {
+    let (path, compare) =
+        ctx.input(|i| Some((i.raw.dropped_files.first()?.path().to_path_buf(), i.modifiers.command)))?;
+    Some(if compare { Command::CompareWith(path) } else { Command::Open(path) })
 }

@@ -3,6 +3,7 @@
 //! new run starts with a fitted view and no stale messages, and reset never touches either.
 
 use super::band_view::BandView;
+use super::compare::Comparison;
 use super::controls::Controls;
 use super::export::{ReplaceDialog, RunningExport};
 use super::files::FileDialogs;
@@ -57,4 +58,6 @@ pub struct UiState {
     pub open_at_auto: bool,
     /// The file or folder reloaded when it changes on disk.
     pub watching: Option<Watching>,
+    /// The reference image and how it is shown.
+    pub compare: Comparison,
 }

@@ -155,6 +155,11 @@ impl Viewer {
         texture.paint(&painter, &placed, Color32::WHITE);
         self.image_rect = Some(egui_rect(placed.rect()));
         self.placed = Some(placed);
+        if let Some((second, split)) = marks.wipe.filter(|(s, _)| s.size() == Some(image)) {
+            let rect = egui_rect(placed.rect());
+            let right = Rect::from_min_max(egui::pos2(rect.left() + split * rect.width(), rect.top()), rect.max);
+            second.paint(&painter.with_clip_rect(right.intersect(painter.clip_rect())), &placed, Color32::WHITE);
+        }
         if let Some(overlay) = marks.overlay.filter(|o| o.size() == Some(image)) {
             overlay.paint(&painter, &placed, Color32::WHITE);
         }
@@ -218,6 +223,8 @@ pub struct Marks<'a> {
     pub region: Option<PixelRect>,
     /// An image of the image's size drawn over it (the out-of-gamut zebra).
     pub overlay: Option<&'a ImageTexture>,
+    /// A second image of the same size drawn right of this share of the width (the wipe).
+    pub wipe: Option<(&'a ImageTexture, f32)>,
 }
 
 /// What the user did in the image this frame.

@@ -19,6 +19,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use super::compare_job::{self, CompareRequest, ReferenceFrame};
 use super::image_texture::ImageTexture;
 use super::tile_source::{ImagePyramid, TileSource};
 use crate::core::chromaticity::ChromaHistogram;
@@ -46,6 +47,8 @@ pub struct Job {
     pub requested: Instant,
     /// Open the file again although the pipeline has it cached: it changed on disk (a watch).
     pub reload: bool,
+    /// The reference image to show and compare with, through the second pipeline.
+    pub compare: Option<CompareRequest>,
 }
 
 /// How long each stage of one frame took.
@@ -92,6 +95,8 @@ pub struct Frame {
     pub stats: DisplayStats,
     /// Stage times.
     pub timings: Timings,
+    /// The reference B with the difference, when the job asked for a comparison, or why not.
+    pub reference: Option<Result<ReferenceFrame, String>>,
 }
 
 impl Frame {
@@ -185,17 +190,18 @@ impl Worker {
 
     /// Sends a request; any older request not yet started is dropped by the worker.
     pub fn submit(&mut self, request: Request) -> u64 {
-        self.send(request, false)
+        self.submit_compared(request, None, false)
     }
 
-    /// Sends a request whose file is read again from disk; on failure the cached image stays.
-    pub fn submit_reload(&mut self, request: Request) -> u64 {
-        self.send(request, true)
+    /// Sends a request compared with a reference when `compare` says so; with `reload` the file
+    /// is read again from disk (on failure the cached image stays).
+    pub fn submit_compared(&mut self, request: Request, compare: Option<CompareRequest>, reload: bool) -> u64 {
+        self.send(request, compare, reload)
     }
 
-    fn send(&mut self, request: Request, reload: bool) -> u64 {
+    fn send(&mut self, request: Request, compare: Option<CompareRequest>, reload: bool) -> u64 {
         self.next_id += 1;
-        let job = Job { id: self.next_id, request, requested: Instant::now(), reload };
+        let job = Job { id: self.next_id, request, requested: Instant::now(), reload, compare };
         self.shared.cancel.store(false, Ordering::SeqCst);
         let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
         if sent {
@@ -278,6 +284,8 @@ fn run(
     texture: Option<Arc<ImageTexture>>,
 ) {
     let mut pipeline = new_pipeline(&shared, &repaint);
+    // The reference image of a comparison keeps its own stage cache.
+    let mut reference = new_pipeline(&shared, &repaint);
     let mut on_screen: Option<Input> = None;
     // A job that arrived while the previous one ran (seen by `newer_job_waiting`).
     let mut pending: Option<Job> = None;
@@ -294,8 +302,9 @@ fn run(
             }
             pending.is_some()
         };
+        let pipelines = (&mut pipeline, &mut reference);
         let outcome = catch_unwind(AssertUnwindSafe(|| {
-            process(&job, &mut pipeline, texture.as_deref(), &mut on_screen, &mut newer_job_waiting)
+            process(&job, pipelines, texture.as_deref(), &mut on_screen, &mut newer_job_waiting)
         }));
         shared.set_progress(None);
         let reply = match outcome {
@@ -304,6 +313,7 @@ fn run(
             Ok(Err(e)) => Reply::Error { job, message: in_viewer_words(&e) },
             Err(panic) => {
                 pipeline = new_pipeline(&shared, &repaint);
+                reference = new_pipeline(&shared, &repaint);
                 let what = panic
                     .downcast_ref::<&str>()
                     .map(|s| s.to_string())
@@ -357,10 +367,10 @@ fn new_pipeline(shared: &Arc<Shared>, repaint: &Arc<dyn Fn() + Send + Sync>) -> 
 }
 
 /// Runs one job: the texture first (straight into the texture for an image already on screen),
-/// then the histogram and auto k, both cached by the pipeline.
+/// then the histogram and auto k, both cached by the pipeline, then the reference, if any.
 fn process(
     job: &Job,
-    pipeline: &mut Pipeline,
+    (pipeline, reference): (&mut Pipeline, &mut Pipeline),
     texture: Option<&ImageTexture>,
     on_screen: &mut Option<Input>,
     newer_job_waiting: &mut dyn FnMut() -> bool,
@@ -402,6 +412,9 @@ fn process(
         Err(e) => return Err(e),
     };
     let timings = Timings { integrate: frame.before_display(), display: frame.display.duration, pack, upload, latency };
+    let compared = job.compare.as_ref();
+    let reference =
+        compared.map(|c| compare_job::process(c, (request, frame.settings), (pipeline, reference), tile_side));
     Ok(Frame {
         job: job.clone(),
         settings: frame.settings,
@@ -415,6 +428,7 @@ fn process(
         auto_k,
         stats: frame.stats,
         timings,
+        reference,
     })
 }
 

@@ -12,7 +12,7 @@ use super::parse::{positive, size, KChoice};
 use super::{human_size, input};
 use crate::core::cmf::Observer;
 use crate::core::colorspace::Primaries;
-use crate::core::compare::{compare_frames, ErrorMap, Metric, FLIP_PIXELS_PER_DEGREE};
+use crate::core::compare::{compare_frames, reference_request, ErrorMap, Metric, FLIP_PIXELS_PER_DEGREE};
 use crate::core::display::{DisplayImage, DisplaySettings};
 use crate::core::error_stats::{error_stats, ErrorStats};
 use crate::core::export::{export_rgb8_png, settings_metadata, BitDepth};
@@ -150,10 +150,9 @@ fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImag
         args.k.resolve(&mut pipeline_a, a, &options, args.key, exposure).with_context(|| format!("auto k of {a}"))?;
     let settings =
         DisplaySettings { k, exposure, primaries: args.primaries, gamut: args.gamut, transfer: args.transfer };
-    let request =
-        |input: &Input| Request { input: input.clone(), xyz: options.clone(), settings, exposure_from_file: false };
-    let frame_a = pipeline_a.display_image(&request(a))?;
-    let frame_b = pipeline_b.display_image(&request(b))?;
+    let request_a = Request { input: a.clone(), xyz: options, settings, exposure_from_file: false };
+    let frame_a = pipeline_a.display_image(&request_a)?;
+    let frame_b = pipeline_b.display_image(&reference_request(&request_a, frame_a.settings, b.clone()))?;
     Ok((frame_a, frame_b))
 }
 
@@ -216,18 +215,10 @@ fn parse_non_negative(s: &str) -> Result<f64, String> {
 
 /// One line: the metric, the five figures, the share above the threshold, pixels not compared.
 pub fn summary_line(metric: Metric, s: &ErrorStats) -> String {
-    let mut line = format!(
-        "{}: mean {}, median {}, p95 {}, p99 {}, max {}",
-        metric.label(),
-        short(s.mean),
-        short(s.median),
-        short(s.p95),
-        short(s.p99),
-        short(s.max)
-    );
-    match s.above {
-        Some((t, share)) => {
-            let _ = write!(line, "; {:.2}% of {} pixels above {}", 100.0 * share, s.compared(), short(t));
+    let mut line = format!("{}: {}", metric.label(), s.figures_line());
+    match s.share_line() {
+        Some(share) => {
+            let _ = write!(line, "; {share}");
         }
         None => {
             let _ = write!(
@@ -241,16 +232,6 @@ pub fn summary_line(metric: Metric, s: &ErrorStats) -> String {
         let _ = write!(line, "; {} not compared (NaN or infinite)", s.invalid);
     }
     line
-}
-
-/// Four significant digits, scientific notation for very small or large values.
-fn short(v: f64) -> String {
-    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
-        let text = format!("{v:.4}");
-        text.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        format!("{v:.3e}")
-    }
 }
 
 /// The figures as one JSON object (numbers in full precision; `null` where there is none).
@@ -329,10 +310,6 @@ mod tests {
 
     #[test]
     fn figures_read_well() {
-        assert_eq!(short(0.0), "0");
-        assert_eq!(short(2.04250), "2.0425");
-        assert_eq!(short(12.5), "12.5");
-        assert_eq!(short(3.0e-5), "3.000e-5");
         let stats = ErrorStats {
             pixels: 4,
             invalid: 1,

@@ -61,6 +61,9 @@ pub struct Cli {
     /// spectral file (as a renderer writes frame after frame).
     #[arg(long, value_name = "FILE|DIR", conflicts_with = "file")]
     watch: Option<PathBuf>,
+    /// Compare the image in the viewer with this reference image (of the same size).
+    #[arg(long, value_name = "REF")]
+    compare: Option<PathBuf>,
     /// How the viewer opens files (`spectone cube.npy --wavelengths 400:700:10`).
     #[command(flatten)]
     open: info::FileArgs,
@@ -213,6 +216,7 @@ impl Cli {
                 file: self.file,
                 open: OpenOptions { holding: CubeHolding::WholeIfItFits, ..self.open.open_options() },
                 watch: self.watch.map(watch_target),
+                compare: self.compare,
             }),
         }
     }
@@ -236,6 +240,8 @@ pub struct Viewer {
     pub open: OpenOptions,
     /// `--watch`: reload this file, or a folder's newest spectral file, when it changes.
     pub watch: Option<WatchTarget>,
+    /// `--compare`: the reference image to compare with.
+    pub compare: Option<PathBuf>,
 }
 
 /// Runs a subcommand and prints any error once, with its whole cause chain and the flag that fixes

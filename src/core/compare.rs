@@ -13,9 +13,10 @@ use super::bins::Bins;
 use super::choice::named_choice;
 use super::colorspace::{mul, RgbSpace};
 use super::delta_e::{delta_e_2000, lab_from_xyz};
-use super::display::{DisplayImage, EXPORT_INVALID};
+use super::display::{DisplayImage, DisplaySettings, EXPORT_INVALID};
 use super::image::{Quantity, SpectralImage, XyzImage};
-use super::pipeline::Frame;
+use super::input::Input;
+use super::pipeline::{Frame, Request};
 use super::source::Source;
 use super::transfer::{srgb_decode, Transfer};
 
@@ -158,6 +159,20 @@ pub fn compare_frames(
             }
         }
     }
+}
+
+/// Whether the spectral metrics can compare `a` with `b`: two cubes of the same size, kind and
+/// bins; the error says why not (what A or B is, or both bin lists).
+pub fn spectral_metrics_apply(a: &Source, b: &Source) -> Result<(), CompareError> {
+    let metric = Metric::SpectralRmse;
+    check_spectral_match(cube(metric, a, "A")?, cube(metric, b, "B")?)
+}
+
+/// The request for B when A is shown by `a` with the resolved `settings` (A's k, auto or not,
+/// and A's exposure, from its file or typed): B's own `EV` attribute is not read, so both
+/// images go through exactly the same display stages.
+pub fn reference_request(a: &Request, settings: DisplaySettings, b: Input) -> Request {
+    Request { input: b, xyz: a.xyz.clone(), settings, exposure_from_file: false }
 }
 
 /// The spectral cube of a source, or why a spectral metric cannot read it.
@@ -427,6 +442,35 @@ mod tests {
             check_spectral_match(&a, &reflectance).unwrap_err().to_string(),
             "the cubes measure different things: A is radiance (emissive), B is reflectance"
         );
+    }
+
+    #[test]
+    fn spectral_metrics_need_two_matching_cubes() {
+        let a = Source::Spectral(cube(1, &THREE, vec![1.0; 3]));
+        assert_eq!(spectral_metrics_apply(&a, &a), Ok(()));
+        let two = Source::Spectral(cube(1, &[(400.0, 410.0), (410.0, 420.0)], vec![1.0; 2]));
+        assert!(matches!(spectral_metrics_apply(&a, &two), Err(CompareError::BinsMismatch { .. })));
+        let seed = Source::Seed(crate::core::scene::SeedScene::new(1, 1).unwrap());
+        assert_eq!(
+            spectral_metrics_apply(&a, &seed).unwrap_err().to_string(),
+            "spectral-rmse needs two spectral cubes, but B is the seed scene (a closed form with no stored bands)"
+        );
+    }
+
+    #[test]
+    fn the_reference_takes_a_s_settings_and_never_its_own_exposure() {
+        use crate::core::exposure::Exposure;
+        use crate::core::tonemap::ToneK;
+        let a = Request {
+            input: Input::default(),
+            xyz: Default::default(),
+            settings: DisplaySettings::seed_page(ToneK::new(1.0).unwrap()),
+            exposure_from_file: true,
+        };
+        let resolved = DisplaySettings { exposure: Exposure::new(2.0).unwrap(), ..a.settings };
+        let b = reference_request(&a, resolved, Input::file("b.exr"));
+        assert_eq!((b.input, b.settings, b.exposure_from_file), (Input::file("b.exr"), resolved, false));
+        assert_eq!(b.xyz, a.xyz);
     }
 
     #[test]

@@ -31,6 +31,36 @@ impl ErrorStats {
     }
 }
 
+impl ErrorStats {
+    /// "mean 1.5, median 1, p95 2.9, p99 2.98, max 3", each figure to four significant digits.
+    pub fn figures_line(&self) -> String {
+        format!(
+            "mean {}, median {}, p95 {}, p99 {}, max {}",
+            short_figure(self.mean),
+            short_figure(self.median),
+            short_figure(self.p95),
+            short_figure(self.p99),
+            short_figure(self.max)
+        )
+    }
+
+    /// "33.33% of 3 pixels above 1", when a threshold was given.
+    pub fn share_line(&self) -> Option<String> {
+        let (threshold, share) = self.above?;
+        Some(format!("{:.2}% of {} pixels above {}", 100.0 * share, self.compared(), short_figure(threshold)))
+    }
+}
+
+/// Four significant digits, scientific notation for very small or large values.
+pub fn short_figure(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        let text = format!("{v:.4}");
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 /// Computes the statistics of `map`; percentiles interpolate linearly between the two nearest
 /// ranks (Hyndman & Fan 1996 definition 7, NumPy's default): with the n finite values sorted,
 /// p-th percentile = v[⌊h⌋] + (h − ⌊h⌋)·(v[⌊h⌋+1] − v[⌊h⌋]), h = (n − 1)·p/100.
@@ -104,6 +134,18 @@ mod tests {
         let s = error_stats(&map(&[f32::NAN; 3]), Some(1.0));
         assert_eq!((s.invalid, s.mean, s.p99, s.max), (3, 0.0, 0.0, 0.0));
         assert_eq!(s.above, Some((1.0, 0.0)));
+    }
+
+    #[test]
+    fn figures_read_well() {
+        assert_eq!(short_figure(0.0), "0");
+        assert_eq!(short_figure(2.04250), "2.0425");
+        assert_eq!(short_figure(12.5), "12.5");
+        assert_eq!(short_figure(3.0e-5), "3.000e-5");
+        let s = error_stats(&map(&[f32::NAN, 1.0, 2.0, 3.0]), Some(1.0));
+        assert_eq!(s.figures_line(), "mean 2, median 2, p95 2.9, p99 2.98, max 3");
+        assert_eq!(s.share_line().as_deref(), Some("66.67% of 3 pixels above 1"));
+        assert_eq!(error_stats(&map(&[1.0]), None).share_line(), None);
     }
 
     #[test]

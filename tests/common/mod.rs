@@ -5,6 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
+#[cfg(feature = "gui")]
+pub mod viewer;
+
 /// Writes an H×W×B little-endian f32 NumPy cube (format version 1.0) to `dir/name`.
 pub fn write_npy(dir: &Path, name: &str, shape: (usize, usize, usize), values: &[f32]) -> PathBuf {
     let mut bytes = npy_header("<f4", shape);
