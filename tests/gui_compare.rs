@@ -339,10 +339,14 @@ fn a_reference_of_another_size_is_refused_naming_both_sizes() {
     assert_eq!(texture(&harness).pixels, a_pixels.pixels);
 }
 
-/// A snapshot of the window with the status bar's changing timings masked.
+/// A snapshot of the window with the changing timings masked: the status bar's and the
+/// integration cost under the method.
 fn snapshot(harness: &mut Harness<'_, SpectoneApp>, name: &str) {
     harness.remove_cursor();
     harness.run();
+    if let Some(cost) = harness.query_by_label_contains("to integrate this image").map(|n| n.rect()) {
+        harness.mask(egui::Rect::from_x_y_ranges(0.0..=270.0, cost.y_range())); // its width varies too
+    }
     if let Some(rect) = harness.state().status_rect() {
         harness.mask(egui::Rect::from_min_max(egui::pos2(0.0, rect.min.y - 2.0), egui::pos2(SIZE[0], SIZE[1])));
     }
