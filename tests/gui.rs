@@ -9,6 +9,7 @@
 //! are read through accessors.
 
 mod common;
+use common::viewer::{click_at, harness_of, pixel, screen_point, settle, shown_error, texture};
 
 use std::path::{Path, PathBuf};
 
@@ -33,18 +34,6 @@ fn harness_with(state: ViewState) -> Harness<'static, SpectoneApp> {
     harness_of(move |ctx| SpectoneApp::with_state(ctx, state, None).expect("worker thread starts"))
 }
 
-/// A harness around the app `make` builds, settled on its first image.
-fn harness_of(make: impl FnOnce(&egui::Context) -> SpectoneApp + 'static) -> Harness<'static, SpectoneApp> {
-    let mut harness = Harness::builder()
-        .with_size(SIZE)
-        .with_accessibility_check(false)
-        .with_max_steps(64)
-        .wgpu()
-        .build_eframe(move |cc| make(&cc.egui_ctx));
-    settle(&mut harness);
-    harness
-}
-
 /// The viewer started as `spectone PATH --wavelengths …`, settled on the file.
 fn open_with_wavelengths(path: PathBuf, wavelengths: &[f64]) -> Harness<'static, SpectoneApp> {
     let options = OpenOptions { wavelengths: Some(wavelengths.to_vec()), ..OpenOptions::default() };
@@ -59,22 +48,6 @@ fn open_with_wavelengths(path: PathBuf, wavelengths: &[f64]) -> Harness<'static,
 fn shown_k(harness: &Harness<'_, SpectoneApp>) -> f64 {
     let text = harness.get_by_label(K_FIELD).value().expect("the k field has a value");
     text.parse().unwrap_or_else(|e| panic!("k field `{text}`: {e}"))
-}
-
-/// The error message in the window, if any.
-fn shown_error(harness: &Harness<'_, SpectoneApp>) -> Option<String> {
-    harness.query_by_label_contains("Error: ").and_then(|n| n.value())
-}
-
-/// Runs frames until the worker answered the newest request and the answer is on screen.
-fn settle(harness: &mut Harness<'_, SpectoneApp>) {
-    harness.run_steps(2);
-    harness.state_mut().wait_for_worker();
-    harness.run();
-}
-
-fn texture(harness: &Harness<'_, SpectoneApp>) -> egui::ColorImage {
-    harness.state().texture_pixels().expect("a frame is shown").clone()
 }
 
 fn k(v: f64) -> ToneK {
@@ -105,11 +78,6 @@ fn assert_seed_at_k(harness: &mut Harness<'_, SpectoneApp>, k: f64) {
 /// f64 computation: an equality with a hand-computed code holds within 1.
 fn assert_near_code(got: [u8; 3], want: [u8; 3], what: &str) {
     assert!(got.iter().zip(want).all(|(g, w)| g.abs_diff(w) <= 1), "{what}: {got:?}, want {want:?} within 1 code");
-}
-
-fn pixel(img: &egui::ColorImage, col: usize, row: usize) -> [u8; 3] {
-    let c = img.pixels[row * img.size[0] + col];
-    [c.r(), c.g(), c.b()]
 }
 
 /// Mean absolute difference of the rendered window inside the image view.
@@ -503,30 +471,6 @@ fn keyboard_shortcuts_toggle_mapping_zoom_and_help() {
     harness.key_press(egui::Key::F1);
     harness.run();
     assert!(harness.query_by_label("Keyboard shortcuts").is_some(), "F1 opens the help overlay");
-}
-
-/// The screen point at the centre of image pixel (`col`, `row`).
-fn screen_point(harness: &Harness<'_, SpectoneApp>, (col, row): (usize, usize)) -> egui::Pos2 {
-    let rect = harness.state().image_rect().expect("image drawn");
-    let size = texture(harness).size;
-    let scale = rect.width() / size[0] as f32;
-    rect.min + egui::vec2(col as f32 + 0.5, row as f32 + 0.5) * scale
-}
-
-/// Presses and releases the primary button at `pos` with `modifiers`.
-fn click_at(harness: &mut Harness<'_, SpectoneApp>, pos: egui::Pos2) {
-    let button = |pressed| egui::Event::PointerButton {
-        pos,
-        button: egui::PointerButton::Primary,
-        pressed,
-        modifiers: egui::Modifiers::NONE,
-    };
-    harness.input_mut().events.push(egui::Event::PointerMoved(pos));
-    harness.run();
-    harness.input_mut().events.push(button(true));
-    harness.step();
-    harness.input_mut().events.push(button(false));
-    harness.run();
 }
 
 #[test]

@@ -3,6 +3,7 @@
 //! frame-view threads (`SpectoneApp::wait_for_worker`), so the tests are deterministic.
 
 mod common;
+use common::viewer::{click_at, harness_of, settle, shown_error};
 
 use std::path::{Path, PathBuf};
 
@@ -17,20 +18,6 @@ use spectone::core::colorspace::{invert, SEED_RGB_FROM_XYZ};
 use spectone::core::source::OpenOptions;
 use spectone::core::tonemap::ToneK;
 
-const SIZE: [f32; 2] = [1280.0, 800.0];
-
-/// A harness around the app `make` builds, settled on its first image.
-fn harness_of(make: impl FnOnce(&egui::Context) -> SpectoneApp + 'static) -> Harness<'static, SpectoneApp> {
-    let mut harness = Harness::builder()
-        .with_size(SIZE)
-        .with_accessibility_check(false)
-        .with_max_steps(64)
-        .wgpu()
-        .build_eframe(move |cc| make(&cc.egui_ctx));
-    settle(&mut harness);
-    harness
-}
-
 /// The viewer on `file`, opened with `options`, typed-path dialogs only.
 fn harness_on(file: PathBuf, options: OpenOptions, state: ViewState) -> Harness<'static, SpectoneApp> {
     harness_of(move |ctx| {
@@ -41,40 +28,12 @@ fn harness_on(file: PathBuf, options: OpenOptions, state: ViewState) -> Harness<
     })
 }
 
-/// Runs frames until the worker answered the newest request and the answer is on screen.
-fn settle(harness: &mut Harness<'_, SpectoneApp>) {
-    harness.run_steps(2);
-    harness.state_mut().wait_for_worker();
-    harness.run();
-}
-
-/// The error message in the window, if any.
-fn shown_error(harness: &Harness<'_, SpectoneApp>) -> Option<String> {
-    harness.query_by_label_contains("Error: ").and_then(|n| n.value())
-}
-
 /// The screen point at the centre of image pixel (`col`, `row`).
 fn screen_point(harness: &Harness<'_, SpectoneApp>, (col, row): (usize, usize)) -> egui::Pos2 {
     let rect = harness.state().image_rect().expect("image drawn");
     let size = harness.state().texture_pixels().expect("a frame").size;
     let scale = rect.width() / size[0] as f32;
     rect.min + egui::vec2(col as f32 + 0.5, row as f32 + 0.5) * scale
-}
-
-/// Moves to `pos` and clicks the primary button there.
-fn click_at(harness: &mut Harness<'_, SpectoneApp>, pos: egui::Pos2) {
-    let button = |pressed| egui::Event::PointerButton {
-        pos,
-        button: egui::PointerButton::Primary,
-        pressed,
-        modifiers: egui::Modifiers::NONE,
-    };
-    harness.input_mut().events.push(egui::Event::PointerMoved(pos));
-    harness.run();
-    harness.input_mut().events.push(button(true));
-    harness.step();
-    harness.input_mut().events.push(button(false));
-    harness.run();
 }
 
 /// A parsed spectra CSV: the header's column names and the rows as numbers.

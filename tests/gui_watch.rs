@@ -6,6 +6,7 @@
 //! is on screen (at most 20 s).
 
 mod common;
+use common::viewer::{pixel, shown_error, texture};
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant, SystemTime};
@@ -47,22 +48,9 @@ fn watching(target: WatchTarget, file: Option<PathBuf>, options: OpenOptions) ->
     harness
 }
 
-fn texture(harness: &Harness<'_, SpectoneApp>) -> egui::ColorImage {
-    harness.state().texture_pixels().expect("a frame is shown").clone()
-}
-
-fn pixel(img: &egui::ColorImage, col: usize, row: usize) -> [u8; 3] {
-    let c = img.pixels[row * img.size[0] + col];
-    [c.r(), c.g(), c.b()]
-}
-
 /// The status bar's watch text.
 fn watch_status(harness: &Harness<'_, SpectoneApp>) -> String {
     harness.query_by_label_contains("watching ").and_then(|n| n.value()).unwrap_or_default()
-}
-
-fn shown_error(harness: &Harness<'_, SpectoneApp>) -> Option<String> {
-    harness.query_by_label_contains("Error: ").and_then(|n| n.value())
 }
 
 /// Runs frames until `done`, for at most 20 s.
