@@ -7,7 +7,7 @@
 use egui::{Color32, ColorImage, Rect};
 use rayon::prelude::*;
 
-use super::worker::NONFINITE_MARKER;
+use super::image_texture::NONFINITE_MARKER;
 use crate::core::image::{Quantity, SpectralImage};
 
 /// Label of the band-view toggle (for tests and screen readers).

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use super::compare::CompareMode;
+use super::compare_mode::CompareMode;
 use super::export::{ExportJob, ReplaceDialog, RunningExport, Shown, ViewerExportError};
 use super::files::Purpose;
 use super::spectrum_export::{spectra_of, Chosen};

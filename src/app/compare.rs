@@ -12,6 +12,7 @@ use std::sync::Arc;
 
 use super::commands::Command;
 use super::compare_job::{CompareRequest, Difference, ReferenceFrame};
+use super::compare_mode::CompareMode;
 use super::image_texture::ImageTexture;
 use super::tile_source::{ImagePyramid, TileSource};
 use super::worker::Frame;
@@ -28,35 +29,6 @@ pub const AB_TOGGLE: &str = "A ⇄ B";
 pub const STOP_COMPARING: &str = "stop comparing";
 /// Label of the metric selector.
 pub const METRIC_LABEL: &str = "metric";
-
-/// What the view shows while comparing.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum CompareMode {
-    /// The image A.
-    #[default]
-    A,
-    /// The reference B.
-    B,
-    /// A left of a line the user drags, B right of it.
-    Wipe,
-    /// The error map of the metric as a heat map.
-    Difference,
-}
-
-impl CompareMode {
-    /// Every mode, in the selector's order.
-    pub const ALL: [CompareMode; 4] = [CompareMode::A, CompareMode::B, CompareMode::Wipe, CompareMode::Difference];
-
-    /// The selector's label.
-    pub fn label(self) -> &'static str {
-        match self {
-            CompareMode::A => "A",
-            CompareMode::B => "B",
-            CompareMode::Wipe => "wipe",
-            CompareMode::Difference => "difference",
-        }
-    }
-}
 
 /// The comparison the window holds (transient: a new run compares nothing).
 pub struct Comparison {

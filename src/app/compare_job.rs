@@ -12,8 +12,8 @@ use std::time::{Duration, Instant};
 use egui::{Color32, ColorImage};
 use rayon::prelude::*;
 
+use super::image_texture::NONFINITE_MARKER;
 use super::tile_source::ImagePyramid;
-use super::worker::NONFINITE_MARKER;
 use crate::core::compare::{
     check_sizes, compare_frames, reference_request, spectral_metrics_apply, CompareError, ErrorMap, Metric,
 };

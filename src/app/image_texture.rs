@@ -21,6 +21,9 @@ use crate::core::tiling::grid::{TileId, MAX_TILE_SIDE};
 use crate::core::tiling::placement::{Placement, ScreenRect};
 use crate::core::tiling::plan::{self, Resident, TileDraw};
 
+/// Colour of pixels whose XYZ is not finite (NaN/∞ input): magenta, never a plausible colour.
+pub const NONFINITE_MARKER: [u8; 3] = [255, 0, 255];
+
 /// Sampling of the image's tiles: nearest when zoomed in (pixels stay visible), linear when
 /// zoomed out (the level drawn has 1 to 2 texels a screen pixel).
 pub const IMAGE_SAMPLING: TextureOptions = TextureOptions {

@@ -16,6 +16,7 @@ pub mod commands;
 pub mod compare;
 pub mod compare_inspector;
 pub mod compare_job;
+pub mod compare_mode;
 pub mod compare_view;
 pub mod controls;
 pub mod derived;

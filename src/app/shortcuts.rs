@@ -4,7 +4,7 @@
 use egui::{Key, KeyboardShortcut, Modifiers};
 
 use super::commands::Command;
-use super::compare::CompareMode;
+use super::compare_mode::CompareMode;
 
 /// Shortcuts, as listed in the help overlay.
 pub const SHORTCUTS: [(&str, &str); 14] = [

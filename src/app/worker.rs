@@ -20,7 +20,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use super::compare_job::{self, CompareRequest, ReferenceFrame};
-use super::image_texture::ImageTexture;
+use super::image_texture::{ImageTexture, NONFINITE_MARKER};
 use super::tile_source::{ImagePyramid, TileSource};
 use crate::core::chromaticity::ChromaHistogram;
 use crate::core::display::{DisplaySettings, DisplayStats};
@@ -32,9 +32,6 @@ use crate::core::pipeline::{Pipeline, PipelineError, Progress, Request, XyzStage
 use crate::core::source::{Source, SourceError};
 use crate::core::tiling::grid::MAX_TILE_SIDE;
 use crate::core::tonemap::{ToneError, ToneK, DEFAULT_KEY};
-
-/// Colour of pixels whose XYZ is not finite (NaN/∞ input): magenta, never a plausible colour.
-pub const NONFINITE_MARKER: [u8; 3] = [255, 0, 255];
 
 /// One request, numbered.
 #[derive(Debug, Clone, PartialEq)]
