@@ -98,3 +98,24 @@ def test_errors_carry_the_command_line_messages():
         spectone.display(np.zeros((1, 1, 3), np.float32), k=1.0, gamut="nope")
     with pytest.raises(ValueError, match="overlap"):
         spectone.xyz_from_cube(np.zeros((1, 1, 2), np.float32), [(400, 420), (410, 430)])
+
+
+def test_the_large_file_generator_writes_the_scene_it_documents(tmp_path):
+    # scripts/make_large_exr.py writes the EXR by hand, one scanline at a time (the 21 GB run of
+    # docs/performance.md); at a small size its cube must be the documented closed form and its
+    # XYZ that of the same cube computed here.
+    path = tmp_path / "gen.exr"
+    width, height, bands = 40, 24, 81
+    subprocess.run(["python3", str(ROOT / "scripts" / "make_large_exr.py"), str(path),
+                    "--size", f"{width}x{height}", "--bands", str(bands)], check=True)
+    img = spectone.open(path)
+    assert img.shape == (height, width, bands)
+    assert img.bins == [(377.5 + 5 * b, 382.5 + 5 * b) for b in range(bands)]
+    x, y, lam = np.arange(width), np.arange(height), 380.0 + 5.0 * np.arange(bands)
+    centre = 380.0 + 420.0 * x / width
+    cube = ((y[:, None, None] + 0.5) / height) * np.exp(-((lam[None, None, :] - centre[None, :, None]) ** 2) / 200.0)
+    expected = spectone.xyz_from_cube(cube.astype(np.float32), img.bins)
+    np.testing.assert_allclose(img.xyz(), expected, rtol=1e-6, atol=1e-9)
+    # Mid-image, the line at about 590 nm is bright and yellow-orange: X > Y > Z.
+    X, Y, Z = expected[height // 2, width // 2]
+    assert X > Y > 10 * Z > 0
