@@ -9,7 +9,7 @@
 //! are read through accessors.
 
 mod common;
-use common::viewer::{click_at, harness_of, pixel, screen_point, settle, shown_error, texture};
+use common::viewer::{click_at, drag_holding, harness_of, pixel, screen_point, settle, shown_error, texture};
 
 use std::path::{Path, PathBuf};
 
@@ -523,31 +523,6 @@ fn the_zebra_marks_exactly_the_pixels_the_gamut_step_changes() {
     assert!(rendered_view_difference(&before, &after, view, 1.0) > 1.0, "the stripes are on screen");
 }
 
-/// Drags with the primary button from `from` to `to` holding shift.
-fn shift_drag(harness: &mut Harness<'_, SpectoneApp>, from: egui::Pos2, to: egui::Pos2) {
-    let shift = egui::Modifiers::SHIFT;
-    let button = |pos, pressed| egui::Event::PointerButton {
-        pos,
-        button: egui::PointerButton::Primary,
-        pressed,
-        modifiers: shift,
-    };
-    harness.input_mut().events.push(egui::Event::ModifiersChanged(shift));
-    harness.input_mut().events.push(egui::Event::PointerMoved(from));
-    harness.step();
-    harness.input_mut().events.push(button(from, true));
-    harness.step();
-    for t in [0.25, 0.5, 0.75, 1.0] {
-        harness.input_mut().events.push(egui::Event::PointerMoved(from + (to - from) * t));
-        harness.step();
-    }
-    harness.input_mut().events.push(button(to, false));
-    harness.step();
-    harness.input_mut().events.push(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
-    harness.state_mut().wait_for_worker();
-    harness.run();
-}
-
 #[test]
 fn a_shift_dragged_region_shows_its_mean_spectrum_and_spread() {
     let dir = tempfile::tempdir().unwrap();
@@ -557,7 +532,7 @@ fn a_shift_dragged_region_shows_its_mean_spectrum_and_spread() {
     let mut harness = open_with_wavelengths(path, &[500.0, 600.0]);
     assert!(harness.query_by_label(spectone::app::region::REGION_HEADING).is_some());
     let (from, to) = (screen_point(&harness, (1, 1)), screen_point(&harness, (2, 2)));
-    shift_drag(&mut harness, from, to);
+    drag_holding(&mut harness, from, to, egui::Modifiers::SHIFT);
 
     // Pixels (1..=2, 1..=2) hold 5, 6, 9, 10 in the first band: mean 7.5, population
     // σ = √((2.5² + 1.5² + 1.5² + 2.5²) / 4) = √4.25 = 2.0616; the second band is 1 ± 0.

@@ -62,12 +62,20 @@ pub fn hover(harness: &mut Harness<'_, SpectoneApp>, pos: egui::Pos2) {
 
 /// Drags with the primary button from `from` to `to`.
 pub fn drag(harness: &mut Harness<'_, SpectoneApp>, from: egui::Pos2, to: egui::Pos2) {
-    let button = |pos, pressed| egui::Event::PointerButton {
-        pos,
-        button: egui::PointerButton::Primary,
-        pressed,
-        modifiers: egui::Modifiers::NONE,
-    };
+    drag_holding(harness, from, to, egui::Modifiers::NONE);
+}
+
+/// Drags with the primary button from `from` to `to` with `modifiers` held throughout (shift:
+/// select a region rather than pan).
+pub fn drag_holding(
+    harness: &mut Harness<'_, SpectoneApp>,
+    from: egui::Pos2,
+    to: egui::Pos2,
+    modifiers: egui::Modifiers,
+) {
+    let button =
+        |pos, pressed| egui::Event::PointerButton { pos, button: egui::PointerButton::Primary, pressed, modifiers };
+    harness.input_mut().events.push(egui::Event::ModifiersChanged(modifiers));
     harness.input_mut().events.push(egui::Event::PointerMoved(from));
     harness.step();
     harness.input_mut().events.push(button(from, true));
@@ -78,6 +86,7 @@ pub fn drag(harness: &mut Harness<'_, SpectoneApp>, from: egui::Pos2, to: egui::
     }
     harness.input_mut().events.push(button(to, false));
     harness.step();
+    harness.input_mut().events.push(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
     settle(harness);
 }
 
