@@ -1,6 +1,8 @@
 //! Every error path of the command line: the exit code, a message naming the problem, and no
 //! partial or overwritten file.
 
+mod common;
+
 use std::process::{Command, Output};
 
 fn spectone(args: &[&str]) -> Output {
@@ -89,15 +91,7 @@ fn help_and_version() {
 fn npy_cube_with_wavelengths_renders() {
     // A 2×3 cube of 4 bands of constant density 1: the --wavelengths list is parsed as one value.
     let dir = tempfile::tempdir().unwrap();
-    let npy = dir.path().join("cube.npy");
-    let header = "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3, 4), }";
-    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
-    let pad = 64 - (10 + header.len() + 1) % 64;
-    let full = format!("{header}{}\n", " ".repeat(pad % 64));
-    bytes.extend((full.len() as u16).to_le_bytes());
-    bytes.extend(full.as_bytes());
-    bytes.extend((0..24).flat_map(|_| 1.0f32.to_le_bytes()));
-    std::fs::write(&npy, bytes).unwrap();
+    let npy = common::write_npy(dir.path(), "cube.npy", (2, 3, 4), &[1.0; 24]);
     let out = dir.path().join("cube.png");
     let o = spectone(&["render", "--wavelengths", "500:530:10", "-o", out.to_str().unwrap(), npy.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
