@@ -8,6 +8,7 @@ use egui::{Color32, ColorImage, Rect};
 use rayon::prelude::*;
 
 use super::image_texture::NONFINITE_MARKER;
+use super::legend::ColourScaleLegend;
 use crate::core::image::{Quantity, SpectralImage};
 
 /// Label of the band-view toggle (for tests and screen readers).
@@ -114,27 +115,15 @@ pub fn controls(ui: &mut egui::Ui, view: &mut BandView, centres: &[f64], slider_
 
 /// The legend in the bottom-left corner of `view`: the scale from its lowest to its highest value.
 pub fn legend(ctx: &egui::Context, view: Rect, band: &BandImage) {
-    egui::Area::new(egui::Id::unique("band legend")).fixed_pos(view.left_bottom() + egui::vec2(12.0, -64.0)).show(
-        ctx,
-        |ui| {
-            egui::Frame::popup(ui.style()).show(ui, |ui| {
-                let (index, centre) = band.band;
-                ui.label(format!("band {} of {}: {centre:.1} nm", index + 1, band.bands));
-                let (bar, _) = ui.allocate_exact_size(egui::vec2(200.0, 10.0), egui::Sense::hover());
-                let steps = 64;
-                for s in 0..steps {
-                    let t = s as f32 / steps as f32;
-                    let x0 = bar.left() + t * bar.width();
-                    let cell = Rect::from_min_max(
-                        egui::pos2(x0, bar.top()),
-                        egui::pos2(x0 + bar.width() / steps as f32 + 0.5, bar.bottom()),
-                    );
-                    ui.painter().rect_filled(cell, 0.0, scale_colour(f64::from(t), band.false_colour));
-                }
-                ui.label(format!("{} … {} {}", short(band.range.0), short(band.range.1), band.unit));
-            });
-        },
-    );
+    let (index, centre) = band.band;
+    ColourScaleLegend {
+        id: "band legend",
+        lift: 64.0,
+        title: format!("band {} of {}: {centre:.1} nm", index + 1, band.bands),
+        caption: format!("{} … {} {}", short(band.range.0), short(band.range.1), band.unit),
+        colour: &|t| scale_colour(f64::from(t), band.false_colour),
+    }
+    .show(ctx, view);
 }
 
 /// A number in at most four significant digits (`0.0123`, `1.5e4`).

@@ -26,6 +26,7 @@ pub mod frame_views;
 pub mod gamut_overlay;
 pub mod image_texture;
 pub mod inspector;
+pub mod legend;
 pub mod menu;
 pub mod messages;
 pub mod overlays;

@@ -7,6 +7,7 @@
 
 use egui::{Color32, ColorImage, Rect};
 
+use super::legend::ColourScaleLegend;
 use crate::core::image::SpectralImage;
 use crate::core::polarisation::{polarisation_map, PolarisationMap, PolarisationQuantity, Spectral};
 
@@ -100,28 +101,18 @@ pub fn controls(ui: &mut egui::Ui, view: &mut PolarisationView, polarised: bool)
 /// The legend in the bottom-left corner of `view`: what is shown, over which light, and its scale.
 pub fn legend(ctx: &egui::Context, view: Rect, picture: &PolarisationImage) {
     let quantity = picture.map.quantity;
-    egui::Area::new(egui::Id::unique("polarisation legend"))
-        .fixed_pos(view.left_bottom() + egui::vec2(12.0, -84.0))
-        .show(ctx, |ui| {
-            egui::Frame::popup(ui.style()).show(ui, |ui| {
-                ui.label(format!("{}: {}", quantity.label(), picture.over));
-                let (bar, _) = ui.allocate_exact_size(egui::vec2(200.0, 10.0), egui::Sense::hover());
-                let (lo, hi) = if quantity == PolarisationQuantity::Angle { (-90.0, 90.0) } else { (0.0, 1.0) };
-                let steps = 64;
-                for s in 0..steps {
-                    let t = s as f32 / steps as f32;
-                    let x0 = bar.left() + t * bar.width();
-                    let cell = Rect::from_min_max(
-                        egui::pos2(x0, bar.top()),
-                        egui::pos2(x0 + bar.width() / steps as f32 + 0.5, bar.bottom()),
-                    );
-                    ui.painter().rect_filled(cell, 0.0, colour(lo + t * (hi - lo), quantity));
-                }
-                let scale =
-                    if quantity == PolarisationQuantity::Angle { "−90° … 90° (cyclic)" } else { "0 … 1" };
-                ui.label(format!("{scale}; grey: no light"));
-            });
-        });
+    let (lo, hi, scale) = match quantity {
+        PolarisationQuantity::Angle => (-90.0, 90.0, "−90° … 90° (cyclic)"),
+        _ => (0.0, 1.0, "0 … 1"),
+    };
+    ColourScaleLegend {
+        id: "polarisation legend",
+        lift: 84.0,
+        title: format!("{}: {}", quantity.label(), picture.over),
+        caption: format!("{scale}; grey: no light"),
+        colour: &|t| colour(lo + t * (hi - lo), quantity),
+    }
+    .show(ctx, view);
 }
 
 #[cfg(test)]
