@@ -10,10 +10,21 @@ const MIB: u64 = 1 << 20;
 /// A `width`×`height` FLOAT spectral EXR of the seed scene in 64 bins of 6.25 nm, written by
 /// `spectone convert` in a child: were this process to hold the cube, every child it starts
 /// would report it, as Linux keeps the peak from before `exec` in `ru_maxrss`.
-fn generated(dir: &Path, name: &str, (width, height): (usize, usize), compression: &str) -> PathBuf {
+fn generated(dir: &Path, name: &str, size: (usize, usize), compression: &str) -> PathBuf {
+    generated_in_bands(dir, name, size, compression, "380:780:6.25")
+}
+
+/// [`generated`] in the bins `bands` (`FROM:TO:STEP` nm).
+fn generated_in_bands(
+    dir: &Path,
+    name: &str,
+    (width, height): (usize, usize),
+    compression: &str,
+    bands: &str,
+) -> PathBuf {
     let path = dir.join(name);
     let size = format!("{width}x{height}");
-    let args = ["convert", "seed", "--size", &size, "--bands", "380:780:6.25", "--compression", compression];
+    let args = ["convert", "seed", "--size", &size, "--bands", bands, "--compression", compression];
     let (ok, err, _) = run_measured(&args.iter().map(|a| os(a)).chain([path.as_os_str()]).collect::<Vec<_>>());
     assert!(ok, "{err}");
     path
@@ -97,4 +108,32 @@ fn max_memory_is_compared_with_what_the_job_holds() {
     assert!(!ok);
     // (1.5 MiB of XYZ, plus lines in flight.)
     assert!(err.contains("the image would need 2.") && err.contains("more than the limit of 1 MiB"), "{err}");
+}
+
+#[test]
+fn render_holds_no_display_image_beside_the_xyz_image() {
+    let dir = tempfile::tempdir().unwrap();
+    // 2048×1024 in 5 bins: an XYZ image of 24 MiB, and the f32 display image `render` built
+    // before writing (12 bytes a pixel) would be 24 MiB more. Its code values are 6 MiB.
+    let (w, h) = (2048, 1024);
+    let (xyz, display) = ((w * h * 12) as u64, (w * h * 12) as u64);
+    let render = |input: &Path, name: &str| {
+        let png = dir.path().join(name);
+        let (ok, err, peak) =
+            run_measured(&[os("render"), input.as_os_str(), os("--k"), os("auto"), os("-o"), png.as_os_str()]);
+        assert!(ok, "{err}");
+        peak
+    };
+    // What the process holds whatever the image (code, threads, allocator), on the same path.
+    let tiny = generated_in_bands(dir.path(), "tiny.exr", (16, 16), "none", "380:780:80");
+    let baseline = render(&tiny, "tiny.png");
+    let input = generated_in_bands(dir.path(), "wide.exr", (w, h), "none", "380:780:80");
+    let peak = render(&input, "wide.png");
+    assert!(
+        peak < baseline + xyz + display,
+        "render peaks at {} MiB: {} MiB over a tiny image's, not less than the XYZ image and a display image ({} MiB)",
+        peak / MIB,
+        (peak - baseline.min(peak)) / MIB,
+        (xyz + display) / MIB
+    );
 }

@@ -11,7 +11,7 @@ use super::batch::{say, BatchArgs};
 use super::parse::KChoice;
 use super::{human_size, InputArgs, LookArgs};
 use crate::core::display::{DisplaySettings, DisplayStats};
-use crate::core::export::{export_image, settings_metadata, ExportOptions};
+use crate::core::export::{export_encoded, file_depth, settings_metadata, ExportOptions};
 use crate::core::exposure::Exposure;
 use crate::core::pipeline::{Pipeline, Request};
 
@@ -58,11 +58,12 @@ pub fn render_file(args: &RenderArgs, input_args: &InputArgs, output: &Path, bar
     }
     let settings = args.look.settings(k, exposure);
     spinner.iter().for_each(|s| s.set_message("tone map, matrix, gamut"));
+    let options = export_options(&args.look, &settings, &input.name());
     let request = Request { input, xyz: input_args.xyz_options(), settings, exposure_from_file: false };
-    let frame = pipeline.display_image(&request)?;
+    // Straight to the file's code values: the f32 display image is never held (issue 11 §2).
+    let frame = pipeline.encoded_image(&request, file_depth(output, &options)?)?;
     spinner.iter().for_each(|s| s.set_message(format!("writing {}", output.display())));
-    let options = export_options(&args.look, &settings, &request.input.name());
-    let size = export_image(&frame.image, output, &options)?;
+    let size = export_encoded(&frame.image, output, &options)?;
     if let Some(s) = own {
         s.finish_and_clear();
     }

@@ -146,14 +146,14 @@ impl DisplayImage {
 
     /// Interleaved 8-bit RGB; non-finite pixels become `invalid`.
     pub fn to_rgb8(&self, invalid: [u8; 3]) -> Vec<u8> {
-        self.rgb.iter().flat_map(|p| if p[0].is_nan() { invalid } else { p.map(to_u8) }).collect()
+        self.rgb.iter().flat_map(|&p| rgb8(p, invalid)).collect()
     }
 
     /// Interleaved 8-bit RGBA (opaque); non-finite pixels become `invalid`. For textures.
     pub fn to_rgba8(&self, invalid: [u8; 3]) -> Vec<u8> {
         let mut out = Vec::with_capacity(self.rgb.len() * 4);
         for p in &self.rgb {
-            let c = if p[0].is_nan() { invalid } else { p.map(to_u8) };
+            let c = rgb8(*p, invalid);
             out.extend_from_slice(&[c[0], c[1], c[2], 255]);
         }
         out
@@ -161,48 +161,126 @@ impl DisplayImage {
 
     /// Interleaved 16-bit RGB; non-finite pixels become black.
     pub fn to_rgb16(&self) -> Vec<u16> {
-        self.rgb.iter().flat_map(|p| if p[0].is_nan() { [0; 3] } else { p.map(to_u16) }).collect()
+        self.rgb.iter().flat_map(|&p| rgb16(p)).collect()
     }
 }
 
 /// Renders the whole image.
 pub fn render(xyz: &XyzImage, settings: &DisplaySettings) -> (DisplayImage, DisplayStats) {
-    let space = settings.primaries.space();
-    let settings = &settings.exposure_in_k();
-    let gamut = settings.gamut.mapper(&space);
     let width = xyz.width();
-    let rows: Vec<(Vec<[f32; 3]>, DisplayStats)> = xyz
-        .data()
-        .par_chunks(width)
-        .map(|row| {
-            let mut stats = DisplayStats { pixels: row.len(), ..DisplayStats::default() };
-            let out = row
-                .iter()
-                .map(|p| {
-                    let t = trace_exposed(p.map(f64::from), settings, &gamut);
-                    if t.encoded[0].is_nan() {
-                        stats.nonfinite += 1;
-                    } else {
-                        stats.out_of_gamut += usize::from(out_of_gamut(t.rgb_linear));
-                        stats.delta_e.add(mapping_delta_e(t.rgb_linear, t.rgb_mapped, &space));
-                    }
-                    t.encoded.map(|c| c as f32)
-                })
-                .collect();
-            (out, stats)
-        })
-        .collect();
-    let mut stats = DisplayStats::default();
+    let rows: Vec<(Vec<[f32; 3]>, DisplayStats)> = with_prepared(settings, |settings, gamut| {
+        xyz.data()
+            .par_chunks(width)
+            .map(|row| {
+                let mut out = Vec::with_capacity(row.len());
+                let stats = render_row(row, settings, gamut, |p| out.push(p));
+                (out, stats)
+            })
+            .collect()
+    });
     let mut rgb = Vec::with_capacity(xyz.data().len());
-    for (row, s) in rows {
+    let stats = merge_row_stats(rows.into_iter().map(|(row, s)| {
         rgb.extend(row);
+        s
+    }));
+    // XYZ images are never empty and the rows hold every pixel, so the size always fits.
+    (DisplayImage { width, height: xyz.height(), rgb }, stats)
+}
+
+/// Renders the whole image straight into `out`, `bytes_per_pixel` bytes a pixel, row-major:
+/// `write` turns each pixel's encoded values (what [`render`] would store in the
+/// [`DisplayImage`], NaN for a non-finite pixel) into its bytes. The same stages and the same
+/// statistics as [`render`] (the rows' counts merged in row order, so even the ΔE sum is the
+/// same float), without holding the f32 image: an export holds its 3 or 6 bytes a pixel, not
+/// 12 more (issue 11 §2).
+///
+/// # Panics
+/// If `out` is not `bytes_per_pixel` bytes for every pixel of `xyz` (a caller's bug).
+pub fn render_into(
+    xyz: &XyzImage,
+    settings: &DisplaySettings,
+    bytes_per_pixel: usize,
+    out: &mut [u8],
+    write: impl Fn([f32; 3], &mut [u8]) + Sync,
+) -> DisplayStats {
+    assert_eq!(out.len(), xyz.data().len() * bytes_per_pixel, "one slot per pixel");
+    let width = xyz.width();
+    let rows: Vec<DisplayStats> = with_prepared(settings, |settings, gamut| {
+        xyz.data()
+            .par_chunks(width)
+            .zip(out.par_chunks_mut(width * bytes_per_pixel))
+            .map(|(row, out)| {
+                let mut slots = out.chunks_exact_mut(bytes_per_pixel);
+                render_row(row, settings, gamut, |p| {
+                    if let Some(slot) = slots.next() {
+                        write(p, slot);
+                    }
+                })
+            })
+            .collect()
+    });
+    merge_row_stats(rows)
+}
+
+/// Runs `run` with `settings`' exposure folded into k and its gamut strategy prepared for its
+/// primaries: the once-per-image work of [`render`] and [`render_into`].
+fn with_prepared<R>(settings: &DisplaySettings, run: impl FnOnce(&DisplaySettings, &GamutMapper<'_>) -> R) -> R {
+    let space = settings.primaries.space();
+    let settings = settings.exposure_in_k();
+    let gamut = settings.gamut.mapper(&space);
+    run(&settings, &gamut)
+}
+
+/// One row through the display stages: every pixel's encoded values (f32, NaN for a non-finite
+/// pixel) go to `emit` in order; returns the row's counts.
+fn render_row(
+    row: &[[f32; 3]],
+    settings: &DisplaySettings,
+    gamut: &GamutMapper<'_>,
+    mut emit: impl FnMut([f32; 3]),
+) -> DisplayStats {
+    let mut stats = DisplayStats { pixels: row.len(), ..DisplayStats::default() };
+    for p in row {
+        let t = trace_exposed(p.map(f64::from), settings, gamut);
+        if t.encoded[0].is_nan() {
+            stats.nonfinite += 1;
+        } else {
+            stats.out_of_gamut += usize::from(out_of_gamut(t.rgb_linear));
+            stats.delta_e.add(mapping_delta_e(t.rgb_linear, t.rgb_mapped, gamut.space()));
+        }
+        emit(t.encoded.map(|c| c as f32));
+    }
+    stats
+}
+
+/// The image's counts from its rows' counts, merged in row order.
+fn merge_row_stats(rows: impl IntoIterator<Item = DisplayStats>) -> DisplayStats {
+    let mut stats = DisplayStats::default();
+    for s in rows {
         stats.pixels += s.pixels;
         stats.out_of_gamut += s.out_of_gamut;
         stats.nonfinite += s.nonfinite;
         stats.delta_e.merge(&s.delta_e);
     }
-    // XYZ images are never empty and the rows hold every pixel, so the size always fits.
-    (DisplayImage { width, height: xyz.height(), rgb }, stats)
+    stats
+}
+
+/// One pixel's encoded values to 8-bit codes; a non-finite pixel (NaN) becomes `invalid`.
+pub fn rgb8(encoded: [f32; 3], invalid: [u8; 3]) -> [u8; 3] {
+    if encoded[0].is_nan() {
+        invalid
+    } else {
+        encoded.map(to_u8)
+    }
+}
+
+/// One pixel's encoded values to 16-bit codes; a non-finite pixel (NaN) becomes black.
+pub fn rgb16(encoded: [f32; 3]) -> [u16; 3] {
+    if encoded[0].is_nan() {
+        [0; 3]
+    } else {
+        encoded.map(to_u16)
+    }
 }
 
 /// Marker for non-finite pixels in exports: black.

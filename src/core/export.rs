@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use super::display::{DisplayImage, DisplaySettings, EXPORT_INVALID};
+use super::display::{render_into, rgb16, rgb8, DisplayImage, DisplaySettings, DisplayStats, EXPORT_INVALID};
+use super::image::XyzImage;
 
 /// The seven k values of the original page's table, in its order.
 pub const SEED_KS: [f64; 7] = [100.0, 10.0, 1.0, 0.1, 0.01, 0.005, 0.001];
@@ -79,6 +80,9 @@ pub enum EncodeError {
     /// The OpenEXR encoder failed.
     #[error(transparent)]
     Exr(#[from] exr::error::Error),
+    /// JPEG stores 8 bits a channel and the image has 16 ([`file_depth`] says which to render).
+    #[error("JPEG stores 8 bits per channel, not 16")]
+    SixteenBitJpeg,
 }
 
 /// Output image formats.
@@ -112,6 +116,16 @@ pub enum BitDepth {
     Sixteen,
 }
 
+impl BitDepth {
+    /// Bytes of one RGB pixel at this depth.
+    pub fn bytes_per_pixel(self) -> usize {
+        match self {
+            BitDepth::Eight => 3,
+            BitDepth::Sixteen => 6,
+        }
+    }
+}
+
 /// How to write an image.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExportOptions {
@@ -137,6 +151,80 @@ pub fn export_image(image: &DisplayImage, path: &Path, options: &ExportOptions) 
     write_atomically(path, options.force, |file| match format {
         ImageFormat::Png => write_png(image, options, file),
         ImageFormat::Jpeg => write_jpeg(image, options.jpeg_quality, file),
+    })
+}
+
+/// The bit depth the file at `path` stores with `options`: the PNG's chosen depth, 8 for a JPEG.
+pub fn file_depth(path: &Path, options: &ExportOptions) -> Result<BitDepth, ExportError> {
+    Ok(match ImageFormat::from_path(path)? {
+        ImageFormat::Png => options.bit_depth,
+        ImageFormat::Jpeg => BitDepth::Eight,
+    })
+}
+
+/// An image as the code values a file stores: interleaved RGB, 8-bit, or 16-bit big-endian (the
+/// byte order of PNG). What [`encode_xyz`] renders straight from XYZ, so an export never holds
+/// the f32 [`DisplayImage`] (12 bytes a pixel) beside it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EncodedImage {
+    width: usize,
+    height: usize,
+    depth: BitDepth,
+    bytes: Vec<u8>,
+}
+
+impl EncodedImage {
+    /// Width and height in pixels.
+    pub fn size(&self) -> (usize, usize) {
+        (self.width, self.height)
+    }
+
+    /// Bits per channel.
+    pub fn depth(&self) -> BitDepth {
+        self.depth
+    }
+
+    /// The code values, row-major, [`BitDepth::bytes_per_pixel`] bytes a pixel.
+    pub fn bytes(&self) -> &[u8] {
+        &self.bytes
+    }
+}
+
+/// The display stages of `settings` on `xyz`, straight to `depth`-bit code values (non-finite
+/// pixels black), with the statistics: byte for byte what [`crate::core::display::render`] and
+/// then [`DisplayImage::to_rgb8`] or [`DisplayImage::to_rgb16`] give, holding only the
+/// 3 or 6 bytes a pixel the file needs (issue 11 §2: `render` holds what the job holds).
+pub fn encode_xyz(xyz: &XyzImage, settings: &DisplaySettings, depth: BitDepth) -> (EncodedImage, DisplayStats) {
+    let mut bytes = vec![0u8; xyz.data().len() * depth.bytes_per_pixel()];
+    let stats = match depth {
+        BitDepth::Eight => {
+            render_into(xyz, settings, 3, &mut bytes, |p, out| out.copy_from_slice(&rgb8(p, EXPORT_INVALID)))
+        }
+        BitDepth::Sixteen => render_into(xyz, settings, 6, &mut bytes, |p, out| {
+            for (slot, code) in out.chunks_exact_mut(2).zip(rgb16(p)) {
+                slot.copy_from_slice(&code.to_be_bytes());
+            }
+        }),
+    };
+    (EncodedImage { width: xyz.width(), height: xyz.height(), depth, bytes }, stats)
+}
+
+/// Writes `image` to `path` in the format its extension names, atomically, with `options`'
+/// metadata, JPEG quality and `force` (its depth is the image's: see [`file_depth`]). The same
+/// bytes [`export_image`] writes for the display image the code values came from. Returns the
+/// file size in bytes.
+pub fn export_encoded(image: &EncodedImage, path: &Path, options: &ExportOptions) -> Result<u64, ExportError> {
+    let format = ImageFormat::from_path(path)?;
+    let size = image.size();
+    write_atomically(path, options.force, |file| match (format, image.depth) {
+        (ImageFormat::Png, BitDepth::Eight) => {
+            encode_png(file, size, png::BitDepth::Eight, &image.bytes, &options.metadata)
+        }
+        (ImageFormat::Png, BitDepth::Sixteen) => {
+            encode_png(file, size, png::BitDepth::Sixteen, &image.bytes, &options.metadata)
+        }
+        (ImageFormat::Jpeg, BitDepth::Eight) => encode_jpeg(file, size, options.jpeg_quality, &image.bytes),
+        (ImageFormat::Jpeg, BitDepth::Sixteen) => Err(EncodeError::SixteenBitJpeg),
     })
 }
 
@@ -223,10 +311,18 @@ fn encode_png(
 }
 
 fn write_jpeg(image: &DisplayImage, quality: u8, out: &mut BufWriter<File>) -> Result<(), EncodeError> {
-    let (w, h) = (dim(image.width())?, dim(image.height())?);
+    encode_jpeg(out, (image.width(), image.height()), quality, &image.to_rgb8(EXPORT_INVALID))
+}
+
+fn encode_jpeg(
+    out: &mut BufWriter<File>,
+    (width, height): (usize, usize),
+    quality: u8,
+    rgb8: &[u8],
+) -> Result<(), EncodeError> {
+    let (w, h) = (dim(width)?, dim(height)?);
     let encoder = image::codecs::jpeg::JpegEncoder::new_with_quality(out, quality.clamp(1, 100));
-    let data = image.to_rgb8(EXPORT_INVALID);
-    Ok(image::ImageEncoder::write_image(encoder, &data, w, h, image::ExtendedColorType::Rgb8)?)
+    Ok(image::ImageEncoder::write_image(encoder, rgb8, w, h, image::ExtendedColorType::Rgb8)?)
 }
 
 fn dim(v: usize) -> Result<u32, EncodeError> {
@@ -236,6 +332,13 @@ fn dim(v: usize) -> Result<u32, EncodeError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::core::colorspace::Primaries;
+    use crate::core::gamut::GamutStrategy;
+    use crate::core::input::Input;
+    use crate::core::pipeline::{Pipeline, Request, XyzOptions};
+    use crate::core::scene::SeedScene;
+    use crate::core::tonemap::ToneK;
+    use crate::core::transfer::Transfer;
 
     fn tiny() -> DisplayImage {
         DisplayImage::new(2, 1, vec![[1.0, 0.5, 0.0], [f32::NAN; 3]]).unwrap()
@@ -279,6 +382,70 @@ mod tests {
             SEED_KS.iter().map(|k| k_table_file(Path::new("t"), &k.to_string(), "png").display().to_string()).collect();
         let page = ["100", "10", "1", "0.1", "0.01", "0.005", "0.001"].map(|k| format!("t/k_{k}.png"));
         assert_eq!(names, page);
+    }
+
+    /// Writes `input` as PNG 8 and 16 bit and JPEG by the display image ([`export_image`]) and by
+    /// the code values ([`export_encoded`]) and checks the files and statistics are identical.
+    fn both_paths_write_the_same_files(input: Input, settings: DisplaySettings) {
+        let dir = tempfile::tempdir().unwrap();
+        let mut pipeline = Pipeline::new();
+        let request = Request { input, xyz: XyzOptions::default(), settings, exposure_from_file: false };
+        let old = pipeline.display_image(&request).unwrap();
+        for (name, bit_depth) in [("8.png", BitDepth::Eight), ("16.png", BitDepth::Sixteen), ("q.jpg", BitDepth::Eight)]
+        {
+            let metadata = settings_metadata(&settings, &request.input.name(), bit_depth);
+            let options = ExportOptions { bit_depth, jpeg_quality: 90, metadata, force: false };
+            let (old_path, new_path) = (dir.path().join(format!("old{name}")), dir.path().join(format!("new{name}")));
+            export_image(&old.image, &old_path, &options).unwrap();
+            let new = pipeline.encoded_image(&request, file_depth(&new_path, &options).unwrap()).unwrap();
+            export_encoded(&new.image, &new_path, &options).unwrap();
+            let what = format!("{} {name}", request.input);
+            assert!(std::fs::read(&old_path).unwrap() == std::fs::read(&new_path).unwrap(), "{what}: bytes differ");
+            assert_eq!(old.stats, new.stats, "{what}");
+            assert_eq!(new.image.size(), (old.image.width(), old.image.height()));
+        }
+    }
+
+    fn sample(name: &str) -> Input {
+        Input::file(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples").join(name))
+    }
+
+    #[test]
+    fn code_values_from_xyz_write_the_files_the_display_image_writes() {
+        let seed = |w, h| Input::Seed { size: SeedScene::new(w, h).unwrap() };
+        let page = DisplaySettings::seed_page(ToneK::new(0.1).unwrap());
+        // 37×13 is no multiple of anything the renderer splits by; 1×1 and 53×1 are single rows.
+        for input in [seed(37, 13), seed(1, 1), seed(53, 1)] {
+            both_paths_write_the_same_files(input, page);
+        }
+        // Out-of-gamut colours (nonzero ΔE), every strategy, sRGB encoding and primaries.
+        for gamut in GamutStrategy::ALL {
+            let settings = DisplaySettings { gamut, primaries: Primaries::Srgb, transfer: Transfer::Srgb, ..page };
+            both_paths_write_the_same_files(
+                sample("cornell_box_31.exr"),
+                DisplaySettings { k: ToneK::new(4.0).unwrap(), ..settings },
+            );
+            both_paths_write_the_same_files(sample("Ohta1997.exr"), settings);
+        }
+        both_paths_write_the_same_files(sample("Polarised.exr"), page);
+    }
+
+    #[test]
+    fn code_values_are_rounded_big_endian_and_black_where_not_finite() {
+        // k = 1, XYZ = (1,1,1) through the seed matrix: 0.5 → 8-bit round(127.5) = 128,
+        // 16-bit round(32767.5) = 32768 = 0x8000, high byte first; NaN → 0.
+        let xyz = XyzImage::new(2, 1, vec![[1.0; 3], [f32::NAN; 3]]).unwrap();
+        let settings = DisplaySettings::seed_page(ToneK::new(1.0).unwrap());
+        let (eight, stats) = encode_xyz(&xyz, &settings, BitDepth::Eight);
+        assert_eq!(eight.bytes(), [128, 128, 128, 0, 0, 0]);
+        assert_eq!((stats.pixels, stats.nonfinite, stats.delta_e.count), (2, 1, 1));
+        let (sixteen, _) = encode_xyz(&xyz, &settings, BitDepth::Sixteen);
+        assert_eq!(sixteen.bytes(), [0x80, 0, 0x80, 0, 0x80, 0, 0, 0, 0, 0, 0, 0]);
+        let dir = tempfile::tempdir().unwrap();
+        let jpeg = dir.path().join("a.jpg");
+        let e = export_encoded(&sixteen, &jpeg, &ExportOptions::default()).unwrap_err();
+        assert_eq!(e.to_string(), format!("cannot encode {}: JPEG stores 8 bits per channel, not 16", jpeg.display()));
+        assert!(!jpeg.exists());
     }
 
     #[test]

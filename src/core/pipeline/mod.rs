@@ -26,6 +26,7 @@ pub use self::stages::{compute_xyz, compute_xyz_with_progress, light_for, StageT
 use super::chromaticity::ChromaHistogram;
 use super::colorspace::Primaries;
 use super::display::{DisplayImage, DisplaySettings, DisplayStats};
+use super::export::{encode_xyz, BitDepth, EncodedImage};
 use super::exposure::Exposure;
 use super::exr::ExrError;
 use super::input::Input;
@@ -321,6 +322,14 @@ impl Pipeline {
     /// exports at 8 or 16 bits): the staged f64 reference.
     pub fn display_image(&mut self, request: &Request) -> Result<Frame<DisplayImage>, PipelineError> {
         self.frame(request, DisplayPath::Staged, |xyz, _, settings| crate::core::display::render(&xyz.xyz, settings))
+    }
+
+    /// The image of `request` as the `depth`-bit code values a file stores, by the same staged
+    /// f64 render as [`Self::display_image`] and with the same statistics, but without its f32
+    /// image: what `spectone render` writes, so a job holds the XYZ image and the file's 3 or 6
+    /// bytes a pixel, not 12 more (issue 11 §2).
+    pub fn encoded_image(&mut self, request: &Request, depth: BitDepth) -> Result<Frame<EncodedImage>, PipelineError> {
+        self.frame(request, DisplayPath::Staged, |xyz, _, settings| encode_xyz(&xyz.xyz, settings, depth))
     }
 
     /// The slider cache of `xyz` for `primaries`, built unless cached (and timed into `stages`).
