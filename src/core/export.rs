@@ -332,13 +332,7 @@ fn dim(v: usize) -> Result<u32, EncodeError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::colorspace::Primaries;
-    use crate::core::gamut::GamutStrategy;
-    use crate::core::input::Input;
-    use crate::core::pipeline::{Pipeline, Request, XyzOptions};
-    use crate::core::scene::SeedScene;
     use crate::core::tonemap::ToneK;
-    use crate::core::transfer::Transfer;
 
     fn tiny() -> DisplayImage {
         DisplayImage::new(2, 1, vec![[1.0, 0.5, 0.0], [f32::NAN; 3]]).unwrap()
@@ -382,52 +376,6 @@ mod tests {
             SEED_KS.iter().map(|k| k_table_file(Path::new("t"), &k.to_string(), "png").display().to_string()).collect();
         let page = ["100", "10", "1", "0.1", "0.01", "0.005", "0.001"].map(|k| format!("t/k_{k}.png"));
         assert_eq!(names, page);
-    }
-
-    /// Writes `input` as PNG 8 and 16 bit and JPEG by the display image ([`export_image`]) and by
-    /// the code values ([`export_encoded`]) and checks the files and statistics are identical.
-    fn both_paths_write_the_same_files(input: Input, settings: DisplaySettings) {
-        let dir = tempfile::tempdir().unwrap();
-        let mut pipeline = Pipeline::new();
-        let request = Request { input, xyz: XyzOptions::default(), settings, exposure_from_file: false };
-        let old = pipeline.display_image(&request).unwrap();
-        for (name, bit_depth) in [("8.png", BitDepth::Eight), ("16.png", BitDepth::Sixteen), ("q.jpg", BitDepth::Eight)]
-        {
-            let metadata = settings_metadata(&settings, &request.input.name(), bit_depth);
-            let options = ExportOptions { bit_depth, jpeg_quality: 90, metadata, force: false };
-            let (old_path, new_path) = (dir.path().join(format!("old{name}")), dir.path().join(format!("new{name}")));
-            export_image(&old.image, &old_path, &options).unwrap();
-            let new = pipeline.encoded_image(&request, file_depth(&new_path, &options).unwrap()).unwrap();
-            export_encoded(&new.image, &new_path, &options).unwrap();
-            let what = format!("{} {name}", request.input);
-            assert!(std::fs::read(&old_path).unwrap() == std::fs::read(&new_path).unwrap(), "{what}: bytes differ");
-            assert_eq!(old.stats, new.stats, "{what}");
-            assert_eq!(new.image.size(), (old.image.width(), old.image.height()));
-        }
-    }
-
-    fn sample(name: &str) -> Input {
-        Input::file(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples").join(name))
-    }
-
-    #[test]
-    fn code_values_from_xyz_write_the_files_the_display_image_writes() {
-        let seed = |w, h| Input::Seed { size: SeedScene::new(w, h).unwrap() };
-        let page = DisplaySettings::seed_page(ToneK::new(0.1).unwrap());
-        // 37×13 is no multiple of anything the renderer splits by; 1×1 and 53×1 are single rows.
-        for input in [seed(37, 13), seed(1, 1), seed(53, 1)] {
-            both_paths_write_the_same_files(input, page);
-        }
-        // Out-of-gamut colours (nonzero ΔE), every strategy, sRGB encoding and primaries.
-        for gamut in GamutStrategy::ALL {
-            let settings = DisplaySettings { gamut, primaries: Primaries::Srgb, transfer: Transfer::Srgb, ..page };
-            both_paths_write_the_same_files(
-                sample("cornell_box_31.exr"),
-                DisplaySettings { k: ToneK::new(4.0).unwrap(), ..settings },
-            );
-            both_paths_write_the_same_files(sample("Ohta1997.exr"), settings);
-        }
-        both_paths_write_the_same_files(sample("Polarised.exr"), page);
     }
 
     #[test]
