@@ -47,18 +47,41 @@ pub struct BatchArgs {
     pub shard: Option<Shard>,
 }
 
+/// What the arguments of every batch command have alike, and all that [`run`] reads of them
+/// besides the typed paths.
+pub struct CommonArgs<'a> {
+    /// The subcommand's name, for messages.
+    pub name: &'static str,
+    /// Its batch flags.
+    pub batch: &'a BatchArgs,
+    /// Its input options (seed size, `--max-memory`).
+    pub input: &'a InputArgs,
+    /// Whether `--force` was given.
+    pub force: bool,
+}
+
 /// A subcommand that makes one output from one input, and so can run over many.
 pub trait BatchCommand: Sync {
+    /// Its name, batch flags, input options and `--force`.
+    fn common(&self) -> CommonArgs<'_>;
     /// The subcommand's name, for messages.
-    fn name(&self) -> &'static str;
+    fn name(&self) -> &'static str {
+        self.common().name
+    }
     /// Its batch flags.
-    fn batch(&self) -> &BatchArgs;
+    fn batch(&self) -> &BatchArgs {
+        self.common().batch
+    }
     /// Its input options (seed size, `--max-memory`).
-    fn input_args(&self) -> &InputArgs;
+    fn input_args(&self) -> &InputArgs {
+        self.common().input
+    }
+    /// Whether `--force` was given.
+    fn force(&self) -> bool {
+        self.common().force
+    }
     /// The input paths typed on the command line (none for the seed scene) and the output (`-o`).
     fn typed(&self) -> Result<(Vec<PathBuf>, PathBuf)>;
-    /// Whether `--force` was given.
-    fn force(&self) -> bool;
     /// `{k}` in file names, for commands that have a k.
     fn k_label(&self) -> Option<String> {
         None

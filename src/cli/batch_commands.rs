@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Result};
 use indicatif::ProgressBar;
 
-use super::batch::{BatchArgs, BatchCommand};
+use super::batch::{BatchArgs, BatchCommand, CommonArgs};
 use crate::cli::convert::{self, ConvertArgs};
 use crate::cli::parse::KChoice;
 use crate::cli::render::{self, RenderArgs};
@@ -26,20 +26,11 @@ fn with_path(input: &InputArgs, path: &Path) -> InputArgs {
 }
 
 impl BatchCommand for RenderArgs {
-    fn name(&self) -> &'static str {
-        "render"
-    }
-    fn batch(&self) -> &BatchArgs {
-        &self.batch
-    }
-    fn input_args(&self) -> &InputArgs {
-        &self.input
+    fn common(&self) -> CommonArgs<'_> {
+        CommonArgs { name: "render", batch: &self.batch, input: &self.input, force: self.look.force }
     }
     fn typed(&self) -> Result<(Vec<PathBuf>, PathBuf)> {
         Ok((typed_inputs(&self.input, &self.batch), self.output.clone()))
-    }
-    fn force(&self) -> bool {
-        self.look.force
     }
     fn k_label(&self) -> Option<String> {
         Some(match self.k {
@@ -53,20 +44,11 @@ impl BatchCommand for RenderArgs {
 }
 
 impl BatchCommand for XyzArgs {
-    fn name(&self) -> &'static str {
-        "xyz"
-    }
-    fn batch(&self) -> &BatchArgs {
-        &self.batch
-    }
-    fn input_args(&self) -> &InputArgs {
-        &self.input
+    fn common(&self) -> CommonArgs<'_> {
+        CommonArgs { name: "xyz", batch: &self.batch, input: &self.input, force: self.force }
     }
     fn typed(&self) -> Result<(Vec<PathBuf>, PathBuf)> {
         Ok((typed_inputs(&self.input, &self.batch), self.output.clone()))
-    }
-    fn force(&self) -> bool {
-        self.force
     }
     fn run_one(&self, input: &Path, output: &Path, _bar: Option<&ProgressBar>) -> Result<()> {
         let mut item = self.clone();
@@ -77,14 +59,8 @@ impl BatchCommand for XyzArgs {
 }
 
 impl BatchCommand for ConvertArgs {
-    fn name(&self) -> &'static str {
-        "convert"
-    }
-    fn batch(&self) -> &BatchArgs {
-        &self.batch
-    }
-    fn input_args(&self) -> &InputArgs {
-        &self.input
+    fn common(&self) -> CommonArgs<'_> {
+        CommonArgs { name: "convert", batch: &self.batch, input: &self.input, force: self.force }
     }
     /// With `-o`, every path typed is an input; without, `IN OUT` as before.
     fn typed(&self) -> Result<(Vec<PathBuf>, PathBuf)> {
@@ -99,9 +75,6 @@ impl BatchCommand for ConvertArgs {
             bail!("missing output file: spectone convert IN OUT.exr (IN may be `seed`), or -o TEMPLATE for several inputs");
         };
         Ok((self.input.input.iter().cloned().collect(), output.clone()))
-    }
-    fn force(&self) -> bool {
-        self.force
     }
     fn written_files(&self, output: &Path) -> Vec<PathBuf> {
         if convert::is_envi_output(output) {
