@@ -18,6 +18,7 @@ use indicatif::{MultiProgress, ProgressBar};
 
 use self::inputs::{read_list, Listed, Origin, Shard};
 use self::jobs::{available_cores, job_count, job_memory};
+pub use self::jobs::{render_output_per_pixel, JobHolding};
 use self::output_template::{stem_of, Fields, OutputTemplate};
 use self::runner::{run_jobs, Bars, Outcome};
 use super::{human_size, InputArgs};
@@ -89,6 +90,10 @@ pub trait BatchCommand: Sync {
     /// The files writing `output` makes (an ENVI output is a pair).
     fn written_files(&self, output: &Path) -> Vec<PathBuf> {
         vec![output.to_path_buf()]
+    }
+    /// What one job holds, for the `--jobs` default: the whole cube unless the command streams.
+    fn job_holding(&self) -> JobHolding {
+        JobHolding::WholeCube
     }
     /// Runs on one input; `bar` is the file's progress bar in a batch.
     fn run_one(&self, input: &Path, output: &Path, bar: Option<&ProgressBar>) -> Result<()>;
@@ -188,9 +193,9 @@ fn run_batch(command: &impl BatchCommand, plan: Vec<Planned>) -> Result<()> {
     for p in &skipped {
         say(format!("skipped {}: {} exists (use --force to overwrite)", p.input, p.output.display()));
     }
-    let budget = command.input_args().file.open_options().exr.max_memory;
-    let seed = command.input_args().size;
-    let largest = todo.iter().map(|p| job_memory(&p.input.path, seed)).max().unwrap_or(0);
+    let options = command.input_args().file.open_options();
+    let (budget, seed, holding) = (options.exr.max_memory, command.input_args().size, command.job_holding());
+    let largest = todo.iter().map(|p| job_memory(&p.input.path, seed, holding, &options)).max().unwrap_or(0);
     let count = job_count(command.batch().jobs, todo.len(), available_cores(), budget, largest);
     if !todo.is_empty() {
         let why = match command.batch().jobs {

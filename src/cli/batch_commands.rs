@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Result};
 use indicatif::ProgressBar;
 
-use super::batch::{BatchArgs, BatchCommand, CommonArgs};
+use super::batch::{render_output_per_pixel, BatchArgs, BatchCommand, CommonArgs, JobHolding};
 use crate::cli::convert::{self, ConvertArgs};
 use crate::cli::parse::KChoice;
 use crate::cli::render::{self, RenderArgs};
@@ -38,6 +38,9 @@ impl BatchCommand for RenderArgs {
             KChoice::Auto => "auto".to_string(),
         })
     }
+    fn job_holding(&self) -> JobHolding {
+        JobHolding::Streamed { output_per_pixel: render_output_per_pixel(self.look.bit_depth.bytes_per_pixel() as u64) }
+    }
     fn run_one(&self, input: &Path, output: &Path, bar: Option<&ProgressBar>) -> Result<()> {
         render::render_file(self, &with_path(&self.input, input), output, bar)
     }
@@ -49,6 +52,9 @@ impl BatchCommand for XyzArgs {
     }
     fn typed(&self) -> Result<(Vec<PathBuf>, PathBuf)> {
         Ok((typed_inputs(&self.input, &self.batch), self.output.clone()))
+    }
+    fn job_holding(&self) -> JobHolding {
+        JobHolding::Streamed { output_per_pixel: 0 }
     }
     fn run_one(&self, input: &Path, output: &Path, _bar: Option<&ProgressBar>) -> Result<()> {
         let mut item = self.clone();

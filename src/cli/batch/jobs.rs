@@ -5,11 +5,38 @@
 use std::num::NonZeroUsize;
 use std::path::Path;
 
+use crate::core::exr::open_exr_stream;
+use crate::core::npy_stream::open_npy_stream;
 use crate::core::scene::SeedScene;
+use crate::core::source::OpenOptions;
 
-/// Bytes per pixel a job holds besides the decoded file: XYZ (3 × f32), the display image
-/// (3 × f32) and the encoder's 8- or 16-bit rows, rounded up.
+/// Bytes per pixel a job that reads the whole cube holds besides it: XYZ (3 × f32), the display
+/// image (3 × f32) and the encoder's 8- or 16-bit rows, rounded up.
 const PER_PIXEL_OUTPUT: u64 = 40;
+
+/// Bytes per pixel of the XYZ image (3 × f32).
+const XYZ_PER_PIXEL: u64 = 12;
+
+/// What one job keeps in memory, for its estimate ([`job_memory`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JobHolding {
+    /// The whole cube, decoded, and its outputs (`convert`; and any input that cannot stream).
+    WholeCube,
+    /// A spectral EXR or `.npy` integrated while it is decoded: the XYZ image and the blocks
+    /// in flight (`ExrStream::streaming_bytes`, `NpyStream::streaming_bytes`), plus what the
+    /// output holds beside the XYZ image: `output_per_pixel` bytes a pixel (`xyz`: 0, its EXR
+    /// is cut into blocks straight from the XYZ image; `render`: see [`render_output_per_pixel`]).
+    Streamed { output_per_pixel: u64 },
+}
+
+/// What `render` holds beside the XYZ image a pixel when it writes `bytes_per_pixel` code values
+/// (3 at 8 bits, 6 at 16): the code values, and at most as much again of PNG's compressed
+/// stream, which the encoder builds whole before writing it (deflate of incompressible data is
+/// at most a few bytes per 64 KiB larger than its input, RFC 1951 §3.2.4: the filter byte a row
+/// and those are in [`PER_JOB_OVERHEAD`]).
+pub fn render_output_per_pixel(bytes_per_pixel: u64) -> u64 {
+    2 * bytes_per_pixel
+}
 
 /// What every job holds whatever its input: buffers, the encoder, the thread stacks.
 const PER_JOB_OVERHEAD: u64 = 32 << 20;
@@ -52,20 +79,57 @@ pub fn available_cores() -> usize {
     std::thread::available_parallelism().map_or(1, NonZeroUsize::get)
 }
 
-/// An upper bound of the memory one job on `input` holds: the decoded samples and their f32
-/// cube, as the whole-cube reader keeps them, plus the XYZ and display images. An EXR's size
-/// comes from its header (cheap: no pixels are read); any other file counts twice its size on
-/// disk (a folder the sum of its files), the seed scene its pixels. An unreadable input counts
-/// only the overhead: its job will fail on its own.
-pub fn job_memory(input: &Path, seed: SeedScene) -> u64 {
-    let bytes = if input.as_os_str() == "seed" {
+/// An upper bound of the memory one job on `input` holds, opened with `options`.
+///
+/// [`JobHolding::WholeCube`]: the decoded samples and their f32 cube, as the whole-cube reader
+/// keeps them, plus the XYZ and display images. An EXR's size comes from its header (cheap: no
+/// pixels are read); any other file counts twice its size on disk (a folder the sum of its
+/// files), the seed scene its pixels. [`JobHolding::Streamed`]: a spectral EXR or `.npy` that
+/// streams counts what streaming holds (from its header and offset tables) and its output; the
+/// seed scene its XYZ image and output; any other input, or an EXR that is read whole (colour,
+/// several spectral parts), the whole-cube figure. An unreadable input counts only the
+/// overhead: its job will fail on its own.
+pub fn job_memory(input: &Path, seed: SeedScene, holding: JobHolding, options: &OpenOptions) -> u64 {
+    let bytes = match holding {
+        JobHolding::WholeCube => whole_cube_memory(input, seed),
+        JobHolding::Streamed { output_per_pixel } => {
+            streamed_memory(input, seed, output_per_pixel, options).unwrap_or_else(|| whole_cube_memory(input, seed))
+        }
+    };
+    bytes.saturating_add(PER_JOB_OVERHEAD)
+}
+
+/// The whole-cube estimate of [`job_memory`], without the overhead.
+fn whole_cube_memory(input: &Path, seed: SeedScene) -> u64 {
+    if input.as_os_str() == "seed" {
         pixels(seed.width(), seed.height()).saturating_mul(PER_PIXEL_OUTPUT)
-    } else if input.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
+    } else if is_extension(input, "exr") {
         exr_memory(input).unwrap_or_else(|| disk_size(input).saturating_mul(2))
     } else {
         disk_size(input).saturating_mul(2)
-    };
-    bytes.saturating_add(PER_JOB_OVERHEAD)
+    }
+}
+
+/// What streaming `input` holds plus `output_per_pixel` bytes a pixel; `None` when the input
+/// does not stream (or cannot be read: the whole-cube estimate then decides).
+fn streamed_memory(input: &Path, seed: SeedScene, output_per_pixel: u64, options: &OpenOptions) -> Option<u64> {
+    let output = |(w, h): (usize, usize)| pixels(w, h).saturating_mul(output_per_pixel);
+    if input.as_os_str() == "seed" {
+        let area = pixels(seed.width(), seed.height());
+        Some(area.saturating_mul(XYZ_PER_PIXEL).saturating_add(output((seed.width(), seed.height()))))
+    } else if is_extension(input, "exr") {
+        let stream = open_exr_stream(input, &options.exr).ok()??;
+        Some(stream.streaming_bytes().saturating_add(output(stream.size())))
+    } else if is_extension(input, "npy") {
+        let stream = open_npy_stream(input, options.wavelengths.as_deref()?).ok()?;
+        Some(stream.streaming_bytes().saturating_add(output(stream.size())))
+    } else {
+        None
+    }
+}
+
+fn is_extension(path: &Path, extension: &str) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case(extension))
 }
 
 fn pixels(width: usize, height: usize) -> u64 {
@@ -124,8 +188,40 @@ mod tests {
         // cornell: 256 × 256, 31 FLOAT channels: (31·4 decoded + 31·4 cube + 40) B per pixel.
         let cornell = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples/cornell_box_31.exr");
         let seed = SeedScene::new(512, 512).unwrap();
-        assert_eq!(job_memory(&cornell, seed), 256 * 256 * (31 * 4 + 31 * 4 + 40) + PER_JOB_OVERHEAD);
-        assert_eq!(job_memory(Path::new("seed"), seed), 512 * 512 * 40 + PER_JOB_OVERHEAD);
-        assert_eq!(job_memory(Path::new("/no/such.npy"), seed), PER_JOB_OVERHEAD);
+        let (whole, options) = (JobHolding::WholeCube, OpenOptions::default());
+        assert_eq!(job_memory(&cornell, seed, whole, &options), 256 * 256 * (31 * 4 + 31 * 4 + 40) + PER_JOB_OVERHEAD);
+        assert_eq!(job_memory(Path::new("seed"), seed, whole, &options), 512 * 512 * 40 + PER_JOB_OVERHEAD);
+        assert_eq!(job_memory(Path::new("/no/such.npy"), seed, whole, &options), PER_JOB_OVERHEAD);
+    }
+
+    #[test]
+    fn a_streaming_job_counts_the_xyz_image_the_blocks_in_flight_and_its_output() {
+        // cornell: 256 × 256, 31 FLOAT channels, ZIP (16 lines a block): a block decodes to
+        // 256·16·31·4 = 507 904 bytes, a row of pixel values is 256·31·4 = 31 744 bytes; 2 chunks
+        // queued per worker, one decoding and one decoded block each (`ExrStream`).
+        let cornell = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples/cornell_box_31.exr");
+        let (seed, options) = (SeedScene::new(512, 512).unwrap(), OpenOptions::default());
+        let workers = rayon::current_num_threads() as u64;
+        let streaming = 256 * 256 * 12 + (2 + 2) * workers * 507_904 + workers * 31_744;
+        let xyz = JobHolding::Streamed { output_per_pixel: 0 };
+        assert_eq!(job_memory(&cornell, seed, xyz, &options), streaming + PER_JOB_OVERHEAD);
+        // render at 8 bits: 3 bytes a pixel of code values and as much of PNG's stream; 16: 6 and 6.
+        for (bytes, per_pixel) in [(3, 6), (6, 12)] {
+            let render = JobHolding::Streamed { output_per_pixel: render_output_per_pixel(bytes) };
+            assert_eq!(
+                job_memory(&cornell, seed, render, &options),
+                streaming + 256 * 256 * per_pixel + PER_JOB_OVERHEAD
+            );
+            // The seed scene holds only its XYZ image (12 bytes a pixel) besides the output.
+            let expected = 512 * 512 * (12 + per_pixel) + PER_JOB_OVERHEAD;
+            assert_eq!(job_memory(Path::new("seed"), seed, render, &options), expected);
+        }
+        // Far below the whole-cube figure: (124 + 124 + 40) bytes a pixel.
+        assert!(streaming < 256 * 256 * (31 * 4 + 31 * 4 + 40) / 3);
+        // An input that does not stream (ENVI: 2 × its size on disk) keeps the whole-cube figure.
+        let envi = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/envi/emit_like.img");
+        let on_disk = std::fs::metadata(&envi).unwrap().len();
+        assert_eq!(job_memory(&envi, seed, xyz, &options), 2 * on_disk + PER_JOB_OVERHEAD);
+        assert_eq!(job_memory(Path::new("/no/such.exr"), seed, xyz, &options), PER_JOB_OVERHEAD);
     }
 }
