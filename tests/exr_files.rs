@@ -515,6 +515,20 @@ fn duplicate_wavelengths_and_single_bands_are_refused() {
 }
 
 #[test]
+fn stokes_without_s0_and_a_reradiation_named_twice_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_one(
+        dir.path(),
+        "s1.exr",
+        layer((1, 1), vec![constant("S1.500nm", 1, 0.1), constant("S1.600nm", 1, 0.1)]),
+    );
+    assert_eq!(err_text(&p), "FILE: Stokes components S1–S3 without S0 (the intensity) cannot be shown");
+    let terms = ["T.500nm", "T.600nm", "T.500nm.600nm", "T.0,5um.600nm"];
+    let p = write_one(dir.path(), "twice.exr", layer((1, 1), terms.iter().map(|n| constant(n, 1, 0.5)).collect()));
+    assert_eq!(err_text(&p), "FILE: two channels name the same reradiation 500 nm → 600 nm");
+}
+
+#[test]
 fn bands_outside_the_cmf_range_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let p = write_one(

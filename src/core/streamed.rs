@@ -10,7 +10,7 @@ use std::sync::Arc;
 use thiserror::Error;
 
 use super::bins::Bins;
-use super::exr::{ExrError, ExrStream};
+use super::exr::{ExrError, ExrStream, LayoutProblem};
 use super::image::{Quantity, SpectralImage, XyzImage};
 use super::npy::NpyError;
 use super::npy_stream::NpyStream;
@@ -165,8 +165,9 @@ impl StreamedCube {
         };
         let bands = self.bins().len();
         let data: Vec<f32> = values.chunks_exact(stride).flat_map(|p| p[..bands].iter().copied()).collect();
-        SpectralImage::new(w, h, self.bins().clone(), self.quantity(), data)
-            .map_err(|e| StreamError::Exr(ExrError::Layout { path: self.path().to_path_buf(), message: e.to_string() }))
+        SpectralImage::new(w, h, self.bins().clone(), self.quantity(), data).map_err(|e| {
+            StreamError::Exr(ExrError::Layout { path: self.path().to_path_buf(), reason: LayoutProblem::Image(e) })
+        })
     }
 
     /// The bands of pixel (`col`, `row`), read from the file.

@@ -13,7 +13,7 @@ use crate::core::bins::{BinError, Bins};
 
 /// Why a `spectoneBins` text declares no bins.
 #[derive(Debug, Error, PartialEq)]
-pub(super) enum BinsTextError {
+pub enum BinsTextError {
     /// An item is not `lo-hi` with two numbers.
     #[error("`{0}` is not a bin `lo-hi` in nm")]
     NotABin(String),

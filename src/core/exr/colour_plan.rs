@@ -5,7 +5,7 @@ use std::path::Path;
 
 use exr::meta::header::Header;
 
-use super::error::ExrError;
+use super::error::{ExrError, LayoutProblem};
 use super::info::{ChannelInfo, LayoutKind};
 use super::placer::Placer;
 use super::{ChannelRef, ExrContent};
@@ -86,7 +86,7 @@ impl ColourPlan {
             })
             .collect();
         let image = XyzImage::new(w, h, xyz)
-            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })?;
+            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), reason: LayoutProblem::Image(e) })?;
         Ok(ExrContent::Colour(image))
     }
 }

@@ -6,7 +6,7 @@ use std::path::Path;
 use exr::meta::header::Header;
 use exr::prelude::FlatSamples;
 
-use super::error::ExrError;
+use super::error::{ExrError, InvalidContent};
 use super::info::Window;
 use super::ChannelRef;
 
@@ -36,7 +36,7 @@ impl<'a> Placer<'a> {
     ) -> Result<(), ExrError> {
         let missing = || ExrError::Invalid {
             path: path.to_path_buf(),
-            message: format!("channel {} of part {} has no pixel data", band.channel, band.part),
+            reason: InvalidContent::NoPixelData { part: band.part, channel: band.channel },
         };
         let layer = self.image.layer_data.get(band.part).ok_or_else(missing)?;
         // The decoded channel list is the header's list (both sorted by name), so indices agree.
@@ -51,9 +51,10 @@ impl<'a> Placer<'a> {
         let pos = layer.attributes.layer_position;
         let expected = lw * lh;
         if channel.sample_data.len() != expected {
+            let found = channel.sample_data.len();
             return Err(ExrError::Invalid {
                 path: path.to_path_buf(),
-                message: format!("channel `{name}` has {} samples, expected {lw}×{lh}", channel.sample_data.len()),
+                reason: InvalidContent::SampleCount { channel: name, found, width: lw, height: lh },
             });
         }
         let (dw, dh) = self.display.size;

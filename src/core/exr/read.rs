@@ -17,7 +17,7 @@ use exr::prelude::{ReadChannels, ReadLayers};
 
 use super::channels::parse_channel_name;
 use super::colour_plan::{plan_colour, ColourPlan};
-use super::error::ExrError;
+use super::error::{list_layers, ExrError, InvalidContent, LayoutProblem};
 use super::info::{ChannelInfo, ChosenLayer, ExrInfo, Window};
 use super::options::ReadOptions;
 use super::placer::{DecodedImage, Placer};
@@ -74,7 +74,7 @@ pub(super) fn map_exr_error(path: &Path, error: exr::error::Error, cancelled: bo
     match error {
         exr::error::Error::Aborted => ExrError::Cancelled { path },
         exr::error::Error::NotSupported(m) => ExrError::Unsupported { path, message: m.to_string() },
-        exr::error::Error::Invalid(m) => ExrError::Invalid { path, message: m.to_string() },
+        exr::error::Error::Invalid(m) => ExrError::Invalid { path, reason: InvalidContent::Decoder(m.to_string()) },
         exr::error::Error::Io(source) => ExrError::Io { path, source },
     }
 }
@@ -189,15 +189,14 @@ fn read_exr_from<R: Read + Seek + Send>(
 
 /// The first part's display window, which is the image's extent; refused when it has no pixels.
 fn display_window(path: &Path, headers: &[Header]) -> Result<Window, ExrError> {
-    let first = headers.first().ok_or_else(|| ExrError::Invalid {
-        path: path.to_path_buf(),
-        message: "the file declares no parts".to_string(),
-    })?;
+    let first = headers
+        .first()
+        .ok_or_else(|| ExrError::Invalid { path: path.to_path_buf(), reason: InvalidContent::NoParts })?;
     let display = first.shared_attributes.display_window;
     let window =
         Window { min: (display.position.x(), display.position.y()), size: (display.size.x(), display.size.y()) };
     if window.size.0 == 0 || window.size.1 == 0 {
-        return Err(ExrError::Invalid { path: path.to_path_buf(), message: "the display window has no pixels".into() });
+        return Err(ExrError::Invalid { path: path.to_path_buf(), reason: InvalidContent::EmptyDisplayWindow });
     }
     Ok(window)
 }
@@ -257,7 +256,7 @@ fn choose_layer(
                 .find(|id| *id == wanted || id.rsplit('.').next() == Some(wanted.as_str()))
                 .ok_or_else(|| ExrError::Layout {
                     path: path.to_path_buf(),
-                    message: format!("no spectral layer `{wanted}`; layers found: {}", list_layers(layer_ids)),
+                    reason: LayoutProblem::NoSuchLayer { wanted: wanted.clone(), found: layer_ids.to_vec() },
                 })?;
             Ok(layers.remove_entry(key))
         }
@@ -295,13 +294,6 @@ fn decode<R: Read + Seek + Send>(
         return Err(ExrError::Cancelled { path: path.to_path_buf() });
     }
     Ok(image)
-}
-
-fn list_layers(ids: &[String]) -> String {
-    ids.iter()
-        .map(|id| if id.is_empty() { "`` (no prefix)".to_string() } else { format!("`{id}`") })
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 /// What the header says to build.

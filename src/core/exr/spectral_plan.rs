@@ -11,7 +11,7 @@ use exr::meta::header::Header;
 
 use super::bins_attribute::{parse_bins_text, BINS_ATTRIBUTE};
 use super::channels::SpectralKind;
-use super::error::ExrError;
+use super::error::{ExrError, LayoutProblem};
 use super::info::{header_attribute, LayoutKind};
 use super::placer::Placer;
 use super::{ChannelRef, ExrContent};
@@ -54,15 +54,9 @@ fn sort_bands(path: &Path, headers: &[Header], mut bands: SortedBands) -> Result
     bands.sort_by(|a, b| a.0.total_cmp(&b.0));
     for w in bands.windows(2) {
         if (w[1].0 - w[0].0).abs() < SAME_WAVELENGTH_NM {
-            return Err(ExrError::Layout {
-                path: path.to_path_buf(),
-                message: format!(
-                    "channels `{}` and `{}` have the same wavelength {} nm",
-                    w[0].1.name(headers),
-                    w[1].1.name(headers),
-                    w[0].0
-                ),
-            });
+            let (first, second) = (w[0].1.name(headers), w[1].1.name(headers));
+            let reason = LayoutProblem::SameWavelength { first, second, nm: w[0].0 };
+            return Err(ExrError::Layout { path: path.to_path_buf(), reason });
         }
     }
     Ok(bands)
@@ -112,10 +106,7 @@ pub(super) fn plan_spectral(
     let BandsByKind { stokes, reflective, reradiation } = split_by_kind(path, headers, &chans.bands)?;
     let kind = if !stokes.is_empty() {
         if !stokes.iter().any(|(c, _)| *c == 0) {
-            return Err(ExrError::Layout {
-                path: path.to_path_buf(),
-                message: "Stokes components S1–S3 without S0 (the intensity) cannot be shown".into(),
-            });
+            return Err(ExrError::Layout { path: path.to_path_buf(), reason: LayoutProblem::StokesWithoutS0 });
         }
         LayoutKind::Emissive { polarised: stokes.len() > 1 }
     } else if !reradiation.is_empty() {
@@ -144,11 +135,11 @@ pub(super) fn plan_spectral(
 
 /// The bins of a `spectoneBins` attribute (see `bins_attribute`).
 fn parse_declared_bins(path: &Path, value: &AttributeValue) -> Result<Bins, ExrError> {
-    let layout = |message: String| ExrError::Layout { path: path.to_path_buf(), message };
+    let layout = |reason| ExrError::Layout { path: path.to_path_buf(), reason };
     let AttributeValue::Text(text) = value else {
-        return Err(layout(format!("attribute `{BINS_ATTRIBUTE}` must be text such as `400-410;500-520`")));
+        return Err(layout(LayoutProblem::BinsNotText));
     };
-    parse_bins_text(&text.to_string()).map_err(|e| layout(format!("attribute `{BINS_ATTRIBUTE}`: {e}")))
+    parse_bins_text(&text.to_string()).map_err(|e| layout(LayoutProblem::BinsText(e)))
 }
 
 impl SpectralPlan {
@@ -177,21 +168,17 @@ impl SpectralPlan {
 /// Declared bins stand for `bands` when there is one bin per band and each bin is centred on
 /// its band's wavelength, within the tolerance that tells bands apart.
 fn check_declared_bins(path: &Path, headers: &[Header], bins: &Bins, bands: &SortedBands) -> Result<(), ExrError> {
-    let layout = |message: String| ExrError::Layout { path: path.to_path_buf(), message };
+    let layout = |reason| ExrError::Layout { path: path.to_path_buf(), reason };
     if bins.len() != bands.len() {
-        return Err(layout(format!(
-            "attribute `{BINS_ATTRIBUTE}`: the number of bins ({}) differs from the number of bands ({})",
-            bins.len(),
-            bands.len()
-        )));
+        return Err(layout(LayoutProblem::BinCount { bins: bins.len(), bands: bands.len() }));
     }
     for (bin, (lambda, band)) in bins.as_slice().iter().zip(bands) {
         if (bin.centre() - lambda).abs() >= SAME_WAVELENGTH_NM {
-            let name = band.name(headers);
-            let (lo, hi, centre) = (bin.lo(), bin.hi(), bin.centre());
-            let mismatch =
-                format!("bin [{lo}, {hi}] nm is centred on {centre} nm, but channel `{name}` is at {lambda} nm");
-            return Err(layout(format!("attribute `{BINS_ATTRIBUTE}`: {mismatch}")));
+            return Err(layout(LayoutProblem::BinOffCentre {
+                bin: *bin,
+                channel: band.name(headers),
+                lambda: *lambda,
+            }));
         }
     }
     Ok(())
@@ -216,13 +203,10 @@ impl SpectralPlan {
             return Ok(bins.clone());
         }
         if let [only] = centres {
-            return Err(ExrError::Layout {
-                path: path.to_path_buf(),
-                message: format!("only one spectral band ({only} nm): a single band has no width to integrate over"),
-            });
+            return Err(ExrError::Layout { path: path.to_path_buf(), reason: LayoutProblem::SingleBand { nm: *only } });
         }
         Bins::from_centres(centres, None)
-            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })
+            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), reason: LayoutProblem::Bins(e) })
     }
 
     /// A band-interleaved cube of `bands` in the display window.
@@ -242,7 +226,7 @@ impl SpectralPlan {
             placer.place(path, band, &mut data, b, i)?;
         }
         SpectralImage::new(w, h, bins, quantity, data)
-            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })
+            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), reason: LayoutProblem::Image(e) })
     }
 
     pub(super) fn build(&self, placer: &Placer<'_>, path: &Path) -> Result<ExrContent, ExrError> {
@@ -258,8 +242,11 @@ impl SpectralPlan {
                         stokes.push((*component, cube));
                     }
                 }
-                let s0 =
-                    s0.ok_or_else(|| ExrError::Layout { path: path.to_path_buf(), message: "no S0 bands".into() })?;
+                // plan_spectral refuses Stokes channels without S0, so this is the same refusal.
+                let s0 = s0.ok_or_else(|| ExrError::Layout {
+                    path: path.to_path_buf(),
+                    reason: LayoutProblem::StokesWithoutS0,
+                })?;
                 Ok(ExrContent::Emissive { s0, stokes })
             }
             LayoutKind::Reflective => {
@@ -286,9 +273,9 @@ impl SpectralPlan {
             placer.place(path, band, &mut values, e, k)?;
         }
         let diagonal = SpectralImage::new(w, h, bins, Quantity::Reflectance, diagonal)
-            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })?;
+            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), reason: LayoutProblem::Image(e) })?;
         let image = BispectralImage::new(diagonal, entries, values)
-            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), message: e.to_string() })?;
+            .map_err(|e| ExrError::Layout { path: path.to_path_buf(), reason: LayoutProblem::Bispectral(e) })?;
         Ok(ExrContent::Bispectral(image))
     }
 
@@ -304,13 +291,8 @@ impl SpectralPlan {
         let mut seen = entries.clone();
         seen.sort_unstable();
         if let Some(d) = seen.windows(2).find(|p| p[0] == p[1]) {
-            return Err(ExrError::Layout {
-                path: path.to_path_buf(),
-                message: format!(
-                    "two channels name the same reradiation {} nm → {} nm",
-                    lambdas[d[0].0], lambdas[d[0].1]
-                ),
-            });
+            let reason = LayoutProblem::SameReradiation { lambda_in: lambdas[d[0].0], lambda_out: lambdas[d[0].1] };
+            return Err(ExrError::Layout { path: path.to_path_buf(), reason });
         }
         Ok(BispectralBands { lambdas, bins, entries })
     }

@@ -26,7 +26,7 @@ use exr::meta::header::Header;
 use exr::meta::MetaData;
 use exr::prelude::f16;
 
-use super::error::ExrError;
+use super::error::{ExrError, LayoutProblem};
 use super::info::{ExrInfo, Window};
 use super::options::ReadOptions;
 use super::read::{map_exr_error, HeaderPlan, Plan};
@@ -181,7 +181,7 @@ impl ExrStream {
             return Err(error);
         }
         let (data, totals) = image.into_inner().expect("no panics while held");
-        let xyz = XyzImage::new(w, h, data).map_err(|e| self.layout_error(e.to_string()))?;
+        let xyz = XyzImage::new(w, h, data).map_err(|e| self.layout_error(LayoutProblem::Image(e)))?;
         Ok((xyz, totals))
     }
 
@@ -190,7 +190,7 @@ impl ExrStream {
     pub fn read_region(&self, cols: Range<usize>, rows: Range<usize>) -> Result<Vec<f32>, ExrError> {
         let (w, h) = self.display.size;
         if cols.start >= cols.end || rows.start >= rows.end || cols.end > w || rows.end > h {
-            return Err(self.layout_error(format!("region {cols:?} × {rows:?} is not inside the {w}×{h} image")));
+            return Err(self.layout_error(LayoutProblem::RegionOutside { cols, rows, width: w, height: h }));
         }
         let vpp = self.layout.values_per_pixel;
         let mut values = vec![0.0f32; cols.len() * rows.len() * vpp];
@@ -337,8 +337,8 @@ impl ExrStream {
         ExrError::Block { path: self.path.clone(), block: format!("block {} of {total}{at}", k + 1), message }
     }
 
-    fn layout_error(&self, message: String) -> ExrError {
-        ExrError::Layout { path: self.path.clone(), message }
+    fn layout_error(&self, reason: LayoutProblem) -> ExrError {
+        ExrError::Layout { path: self.path.clone(), reason }
     }
 }
 
