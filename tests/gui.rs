@@ -9,7 +9,9 @@
 //! are read through accessors.
 
 mod common;
-use common::viewer::{click_at, drag_holding, harness_of, pixel, screen_point, settle, shown_error, texture};
+use common::viewer::{
+    click_at, drag_holding, drop_file, harness_of, pixel, screen_point, settle, shown_error, texture,
+};
 
 use std::path::{Path, PathBuf};
 
@@ -322,22 +324,11 @@ fn opening_a_bad_file_shows_the_error_and_keeps_the_image() {
 
 #[test]
 fn a_dropped_file_is_opened() {
-    #[derive(Debug)]
-    struct Dropped(PathBuf);
-    impl egui::DroppedFile for Dropped {
-        fn path(&self) -> &Path {
-            &self.0
-        }
-        fn bytes(&self) -> Result<Vec<u8>, String> {
-            std::fs::read(&self.0).map_err(|e| e.to_string())
-        }
-    }
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("dropped.exr");
     std::fs::write(&bad, b"not exr").unwrap();
     let mut harness = harness_with(ViewState::default());
-    harness.input_mut().dropped_files.push(std::sync::Arc::new(Dropped(bad)));
-    settle(&mut harness);
+    drop_file(&mut harness, &bad, egui::Modifiers::NONE);
     let error = shown_error(&harness).expect("the dropped file was opened and failed");
     assert!(error.contains("dropped.exr"), "{error}");
 }
