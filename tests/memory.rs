@@ -137,3 +137,46 @@ fn render_holds_no_display_image_beside_the_xyz_image() {
         (xyz + display) / MIB
     );
 }
+
+/// The figure of a "would need N MiB of memory" refusal, in MiB.
+fn needed_mib(err: &str) -> f64 {
+    let tail = err.split("would need ").nth(1).unwrap_or_else(|| panic!("no figure in {err}"));
+    let (number, unit) = tail.split_once(' ').unwrap();
+    let scale = if unit.starts_with("MiB") {
+        1.0
+    } else {
+        assert!(unit.starts_with("KiB"), "{err}");
+        1.0 / 1024.0
+    };
+    number.parse::<f64>().unwrap() * scale
+}
+
+#[test]
+fn render_counts_its_code_values_against_max_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = generated(dir.path(), "cube.exr", (512, 256), "none");
+    // Runs `command` on the cube under `limit`; the figure of its refusal in MiB, if refused.
+    let run = |command: &str, flags: &[&str], output: &str, limit: &str| {
+        let out = dir.path().join(output);
+        let _ = std::fs::remove_file(&out); // an earlier run's
+        let mut args = vec![os(command), input.as_os_str()];
+        args.extend(flags.iter().map(|a| os(a)));
+        args.extend([os("-o"), out.as_os_str(), os("--force"), os("--max-memory"), os(limit)]);
+        let (ok, err, _) = run_measured(&args);
+        assert_eq!(ok, out.exists(), "{err}");
+        (!ok).then(|| {
+            assert!(err.contains("(raise it with --max-memory)"), "{err}");
+            needed_mib(&err)
+        })
+    };
+    // What streaming holds (the XYZ image and the blocks in flight), from xyz's refusal…
+    let streaming = run("xyz", &[], "xyz.exr", "1M").expect("refused");
+    let kib = |mib: f64| format!("{}K", (mib * 1024.0).round());
+    // …then render's PNG holds its code values and as much again of its compressed stream:
+    // 512·256·6 B = 0.75 MiB at 8 bits, 1.5 MiB at 16 (figures are printed to 0.1 MiB).
+    for (flags, more) in [(&["--k", "1"][..], 0.75), (&["--k", "1", "--bit-depth", "16"], 1.5)] {
+        let needed = run("render", flags, "out.png", &kib(streaming + more - 0.3)).expect("refused");
+        assert!((needed - streaming - more).abs() <= 0.1 + 1e-9, "render {flags:?}: {needed} MiB, xyz {streaming} MiB");
+        assert_eq!(run("render", flags, "out.png", &kib(streaming + more + 0.3)), None, "fits");
+    }
+}

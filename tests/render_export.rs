@@ -64,7 +64,7 @@ fn both_paths_write_the_same_files(input: Input, settings: DisplaySettings) {
     {
         let path = dir.path().join(format!("codes-{name}"));
         let options = options(&settings, &input, depth);
-        let new = pipeline.encoded_image(&request, file_depth(&path, &options).unwrap()).unwrap();
+        let new = pipeline.encoded_image(&request, file_depth(&path, depth).unwrap()).unwrap();
         export_encoded(&new.image, &path, &options).unwrap();
         let what = format!("{input} {name}");
         assert!(std::fs::read(&path).unwrap() == old_bytes, "{what}: the files differ");

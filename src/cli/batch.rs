@@ -17,8 +17,8 @@ use clap::Args;
 use indicatif::{MultiProgress, ProgressBar};
 
 use self::inputs::{read_list, Listed, Origin, Shard};
+pub use self::jobs::JobHolding;
 use self::jobs::{available_cores, job_count, job_memory};
-pub use self::jobs::{render_output_per_pixel, JobHolding};
 use self::output_template::{stem_of, Fields, OutputTemplate};
 use self::runner::{run_jobs, Bars, Outcome};
 use super::{human_size, InputArgs};

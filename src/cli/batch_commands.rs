@@ -7,13 +7,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Result};
 use indicatif::ProgressBar;
 
-use super::batch::{render_output_per_pixel, BatchArgs, BatchCommand, CommonArgs, JobHolding};
+use super::batch::{BatchArgs, BatchCommand, CommonArgs, JobHolding};
 use crate::cli::convert::{self, ConvertArgs};
 use crate::cli::parse::KChoice;
 use crate::cli::render::{self, RenderArgs};
 use crate::cli::xyz::{self, XyzArgs};
 use crate::cli::InputArgs;
 use crate::core::envi::EnviPair;
+use crate::core::export::encoding_bytes_per_pixel;
 
 /// The typed inputs of a command whose first input is in [`InputArgs`].
 fn typed_inputs(input: &InputArgs, batch: &BatchArgs) -> Vec<PathBuf> {
@@ -39,7 +40,7 @@ impl BatchCommand for RenderArgs {
         })
     }
     fn job_holding(&self) -> JobHolding {
-        JobHolding::Streamed { output_per_pixel: render_output_per_pixel(self.look.bit_depth.bytes_per_pixel() as u64) }
+        JobHolding::Streamed { output_per_pixel: encoding_bytes_per_pixel(self.look.bit_depth) }
     }
     fn run_one(&self, input: &Path, output: &Path, bar: Option<&ProgressBar>) -> Result<()> {
         render::render_file(self, &with_path(&self.input, input), output, bar)

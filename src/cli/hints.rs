@@ -11,6 +11,7 @@ use crate::core::exr::ExrError;
 use crate::core::npy::NpyError;
 use crate::core::pipeline::PipelineError;
 use crate::core::source::SourceError;
+use crate::core::streamed::StreamError;
 
 /// A flag and the text that names it, appended to the message as it stands.
 type Hint = (&'static str, &'static str);
@@ -49,6 +50,13 @@ fn hint(cause: &(dyn Error + 'static)) -> Option<Hint> {
     }
     if let Some(e) = cause.downcast_ref::<SourceError>() {
         return source_hint(e);
+    }
+    if let Some(e) = cause.downcast_ref::<StreamError>() {
+        return match e {
+            StreamError::Exr(e) => exr_hint(e),
+            StreamError::Npy(e) => npy_hint(e),
+            _ => None,
+        };
     }
     if let Some(e) = cause.downcast_ref::<ExrError>() {
         return exr_hint(e);

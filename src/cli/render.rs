@@ -11,9 +11,10 @@ use super::batch::{say, BatchArgs};
 use super::parse::KChoice;
 use super::{human_size, InputArgs, LookArgs};
 use crate::core::display::{DisplaySettings, DisplayStats};
-use crate::core::export::{export_encoded, file_depth, settings_metadata, ExportOptions};
+use crate::core::export::{encoding_bytes_per_pixel, export_encoded, file_depth, settings_metadata, ExportOptions};
 use crate::core::exposure::Exposure;
 use crate::core::pipeline::{Pipeline, Request};
+use crate::core::source::Source;
 
 /// Arguments of `spectone render`.
 #[derive(Debug, Args)]
@@ -44,6 +45,11 @@ pub fn render_file(args: &RenderArgs, input_args: &InputArgs, output: &Path, bar
     let (source, file_exposure) = pipeline.source(&input)?;
     let exposure = args.look.exposure(file_exposure);
     let (width, height) = source.size();
+    let depth = file_depth(output, args.look.bit_depth)?;
+    if let Source::Streamed(cube) = &*source {
+        // The code values are held beside the XYZ image: --max-memory counts them too.
+        cube.check_budget_with((width * height) as u64 * encoding_bytes_per_pixel(depth))?;
+    }
     // Long work on a terminal shows what is running (indicatif draws nothing off a terminal).
     let own = (bar.is_none() && width * height >= LARGE_IMAGE_PIXELS).then(stage_spinner);
     let spinner = bar.or(own.as_ref());
@@ -61,7 +67,7 @@ pub fn render_file(args: &RenderArgs, input_args: &InputArgs, output: &Path, bar
     let options = export_options(&args.look, &settings, &input.name());
     let request = Request { input, xyz: input_args.xyz_options(), settings, exposure_from_file: false };
     // Straight to the file's code values: the f32 display image is never held (issue 11 §2).
-    let frame = pipeline.encoded_image(&request, file_depth(output, &options)?)?;
+    let frame = pipeline.encoded_image(&request, depth)?;
     spinner.iter().for_each(|s| s.set_message(format!("writing {}", output.display())));
     let size = export_encoded(&frame.image, output, &options)?;
     if let Some(s) = own {

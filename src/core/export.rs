@@ -154,12 +154,22 @@ pub fn export_image(image: &DisplayImage, path: &Path, options: &ExportOptions) 
     })
 }
 
-/// The bit depth the file at `path` stores with `options`: the PNG's chosen depth, 8 for a JPEG.
-pub fn file_depth(path: &Path, options: &ExportOptions) -> Result<BitDepth, ExportError> {
+/// The bit depth the file at `path` stores when `bit_depth` is asked for: a PNG's is the one
+/// asked for, a JPEG's always 8.
+pub fn file_depth(path: &Path, bit_depth: BitDepth) -> Result<BitDepth, ExportError> {
     Ok(match ImageFormat::from_path(path)? {
-        ImageFormat::Png => options.bit_depth,
+        ImageFormat::Png => bit_depth,
         ImageFormat::Jpeg => BitDepth::Eight,
     })
+}
+
+/// Bytes a pixel that writing an [`EncodedImage`] of `depth` holds at most: its code values, and
+/// as much again of the PNG's compressed stream, which the encoder builds whole before writing
+/// it (deflate stores incompressible data with 5 bytes of header per 64 KiB, RFC 1951 §3.2.4,
+/// which with a row's filter byte is far less than a job's fixed overhead). A JPEG encoder writes
+/// as it goes, so this is an upper bound there.
+pub fn encoding_bytes_per_pixel(depth: BitDepth) -> u64 {
+    2 * depth.bytes_per_pixel() as u64
 }
 
 /// An image as the code values a file stores: interleaved RGB, 8-bit, or 16-bit big-endian (the

@@ -122,6 +122,20 @@ impl StreamedCube {
         }
     }
 
+    /// Refuses, with the figure, a job that holds `beside` bytes next to what streaming holds when
+    /// the two exceed the budget the cube was opened under: `--max-memory` compared with what the
+    /// job holds (issue 11 §2; `spectone render` holds its code values beside the XYZ image).
+    pub fn check_budget_with(&self, beside: u64) -> Result<(), StreamError> {
+        let (needed, limit) = (self.streaming_bytes().saturating_add(beside), self.limit);
+        if needed <= limit {
+            return Ok(());
+        }
+        Err(match &*self.file {
+            StreamedFile::Exr(s) => ExrError::TooLarge { path: s.path().to_path_buf(), needed, limit }.into(),
+            StreamedFile::Npy(s) => NpyError::TooLarge { path: s.path().to_path_buf(), needed, limit }.into(),
+        })
+    }
+
     /// Bytes reading the whole cube would hold.
     pub fn whole_read_bytes(&self) -> u64 {
         match &*self.file {

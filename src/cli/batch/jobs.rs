@@ -25,17 +25,9 @@ pub enum JobHolding {
     /// A spectral EXR or `.npy` integrated while it is decoded: the XYZ image and the blocks
     /// in flight (`ExrStream::streaming_bytes`, `NpyStream::streaming_bytes`), plus what the
     /// output holds beside the XYZ image: `output_per_pixel` bytes a pixel (`xyz`: 0, its EXR
-    /// is cut into blocks straight from the XYZ image; `render`: see [`render_output_per_pixel`]).
+    /// is cut into blocks straight from the XYZ image; `render`:
+    /// [`encoding_bytes_per_pixel`](crate::core::export::encoding_bytes_per_pixel)).
     Streamed { output_per_pixel: u64 },
-}
-
-/// What `render` holds beside the XYZ image a pixel when it writes `bytes_per_pixel` code values
-/// (3 at 8 bits, 6 at 16): the code values, and at most as much again of PNG's compressed
-/// stream, which the encoder builds whole before writing it (deflate of incompressible data is
-/// at most a few bytes per 64 KiB larger than its input, RFC 1951 §3.2.4: the filter byte a row
-/// and those are in [`PER_JOB_OVERHEAD`]).
-pub fn render_output_per_pixel(bytes_per_pixel: u64) -> u64 {
-    2 * bytes_per_pixel
 }
 
 /// What every job holds whatever its input: buffers, the encoder, the thread stacks.
@@ -163,6 +155,7 @@ fn disk_size(path: &Path) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::core::export::{encoding_bytes_per_pixel, BitDepth};
 
     const MIB: u64 = 1 << 20;
 
@@ -206,8 +199,8 @@ mod tests {
         let xyz = JobHolding::Streamed { output_per_pixel: 0 };
         assert_eq!(job_memory(&cornell, seed, xyz, &options), streaming + PER_JOB_OVERHEAD);
         // render at 8 bits: 3 bytes a pixel of code values and as much of PNG's stream; 16: 6 and 6.
-        for (bytes, per_pixel) in [(3, 6), (6, 12)] {
-            let render = JobHolding::Streamed { output_per_pixel: render_output_per_pixel(bytes) };
+        for (depth, per_pixel) in [(BitDepth::Eight, 6), (BitDepth::Sixteen, 12)] {
+            let render = JobHolding::Streamed { output_per_pixel: encoding_bytes_per_pixel(depth) };
             assert_eq!(
                 job_memory(&cornell, seed, render, &options),
                 streaming + 256 * 256 * per_pixel + PER_JOB_OVERHEAD
