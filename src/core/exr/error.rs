@@ -47,8 +47,8 @@ pub enum ExrError {
     #[error("{path}: attribute `{name}`: {problem}")]
     Attribute { path: PathBuf, name: &'static str, problem: String },
     /// Several spectral layers and no choice among them.
-    #[error("{path}: several spectral layers: {layers}; choose one by name")]
-    SeveralLayers { path: PathBuf, layers: String },
+    #[error("{path}: several spectral layers: {}; choose one by name", list_layers(.layers))]
+    SeveralLayers { path: PathBuf, layers: Vec<String> },
     /// A block of pixels could not be read or decoded while streaming (the file ends early, or
     /// the block is damaged).
     #[error("{path}: {block}: {message}")]

@@ -17,7 +17,7 @@ use exr::prelude::{ReadChannels, ReadLayers};
 
 use super::channels::parse_channel_name;
 use super::colour_plan::{plan_colour, ColourPlan};
-use super::error::{list_layers, ExrError, InvalidContent, LayoutProblem};
+use super::error::{ExrError, InvalidContent, LayoutProblem};
 use super::info::{ChannelInfo, ChosenLayer, ExrInfo, Window};
 use super::options::ReadOptions;
 use super::placer::{DecodedImage, Placer};
@@ -261,7 +261,7 @@ fn choose_layer(
             Ok(layers.remove_entry(key))
         }
         None if layers.len() > 1 => {
-            Err(ExrError::SeveralLayers { path: path.to_path_buf(), layers: list_layers(layer_ids) })
+            Err(ExrError::SeveralLayers { path: path.to_path_buf(), layers: layer_ids.to_vec() })
         }
         None => Ok(layers.pop_first()),
     }
