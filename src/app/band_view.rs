@@ -118,7 +118,7 @@ pub fn legend(ctx: &egui::Context, view: Rect, band: &BandImage) {
     let (index, centre) = band.band;
     ColourScaleLegend {
         id: "band legend",
-        lift: 64.0,
+        top_above_view_bottom: 64.0,
         title: format!("band {} of {}: {centre:.1} nm", index + 1, band.bands),
         caption: format!("{} … {} {}", short(band.range.0), short(band.range.1), band.unit),
         colour: &|t| scale_colour(f64::from(t), band.false_colour),

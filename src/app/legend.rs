@@ -14,7 +14,7 @@ pub struct ColourScaleLegend<'a> {
     /// Names the popup (egui keeps one area per name).
     pub id: &'static str,
     /// How far above the bottom of the view its top-left corner is, in points.
-    pub lift: f32,
+    pub top_above_view_bottom: f32,
     /// The line above the bar: what is shown.
     pub title: String,
     /// The line below the bar: the scale's ends.
@@ -26,9 +26,9 @@ pub struct ColourScaleLegend<'a> {
 impl ColourScaleLegend<'_> {
     /// Draws the legend in the bottom-left corner of `view`.
     pub fn show(&self, ctx: &egui::Context, view: Rect) {
-        egui::Area::new(egui::Id::unique(self.id)).fixed_pos(view.left_bottom() + egui::vec2(12.0, -self.lift)).show(
-            ctx,
-            |ui| {
+        egui::Area::new(egui::Id::unique(self.id))
+            .fixed_pos(view.left_bottom() + egui::vec2(12.0, -self.top_above_view_bottom))
+            .show(ctx, |ui| {
                 egui::Frame::popup(ui.style()).show(ui, |ui| {
                     ui.label(self.title.as_str());
                     let (bar, _) = ui.allocate_exact_size(BAR_SIZE, egui::Sense::hover());
@@ -43,7 +43,6 @@ impl ColourScaleLegend<'_> {
                     }
                     ui.label(self.caption.as_str());
                 });
-            },
-        );
+            });
     }
 }

@@ -107,7 +107,7 @@ pub fn legend(ctx: &egui::Context, view: Rect, picture: &PolarisationImage) {
     };
     ColourScaleLegend {
         id: "polarisation legend",
-        lift: 84.0,
+        top_above_view_bottom: 84.0,
         title: format!("{}: {}", quantity.label(), picture.over),
         caption: format!("{scale}; grey: no light"),
         colour: &|t| colour(lo + t * (hi - lo), quantity),
