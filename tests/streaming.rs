@@ -323,3 +323,92 @@ fn a_file_that_ends_early_names_the_file_and_block_and_writes_nothing() {
     let e = run(&cut, &["--wavelengths", "400:640:30"]);
     assert!(e.contains(&format!("{}: the file ends at byte 858, in row 5 of 8", cut.display())), "{e}");
 }
+
+/// `values`, with −∞ as well.
+fn values_with_negative_infinity(n: usize, seed: u64) -> Vec<f32> {
+    let mut v = values(n, seed);
+    for x in v.iter_mut().skip(777).step_by(997) {
+        *x = f32::NEG_INFINITY;
+    }
+    v
+}
+
+/// Channels `S0.<λ>nm` for `count` bands from 380 nm every 5 nm, with negatives, NaN and ±∞.
+fn plain_bands(count: usize, pixels: usize, seed: u64) -> Vec<AnyChannel<FlatSamples>> {
+    (0..count)
+        .map(|i| {
+            let samples = values_with_negative_infinity(pixels, seed + i as u64);
+            channel(&format!("S0.{}nm", 380 + 5 * i), samples)
+        })
+        .collect()
+}
+
+/// How `path`'s blocks were integrated by the plain band kernel (f64 and f32), checking both
+/// precisions agree on it.
+fn block_paths(path: &Path) -> spectone::core::exr::BlockPaths {
+    use spectone::core::cmf::Observer;
+    use spectone::core::method::{Accumulation, IntegrationMethod};
+    use spectone::core::xyz::PixelIntegrator;
+    let stream = spectone::core::exr::open_exr_stream(path, &ReadOptions::default()).unwrap().expect("streams");
+    let weights = IntegrationMethod::Exact.weights_for_bins(stream.bins(), Observer::Cie1931.cmf(), None);
+    let [a, b] = [Accumulation::F64, Accumulation::F32].map(|accumulation| {
+        let kernel = PixelIntegrator::new(&weights, accumulation);
+        let (_, _, paths) = stream.integrate_counting(&kernel, &mut |_| std::ops::ControlFlow::Continue(())).unwrap();
+        paths
+    });
+    assert_eq!(a, b);
+    a
+}
+
+#[test]
+fn band_planes_integrate_to_the_same_bits_for_any_band_count_and_width() {
+    let dir = tempfile::tempdir().unwrap();
+    // 7 bands (fewer than the kernel's 8 lanes), 17 (a tail of one), 31 and 81; widths that are
+    // not a multiple of the planar kernel's tile; scanlines and tiles (partial ones at the right
+    // and bottom edges), uncompressed (one scanline a block) and ZIP (16).
+    let cases = [(7, (131, 5)), (17, (300, 3)), (31, (257, 4)), (81, (129, 2))];
+    for (k, (count, size)) in cases.into_iter().enumerate() {
+        for compression in [Compression::Uncompressed, Compression::ZIP16] {
+            for blocks in [Blocks::ScanLines, Blocks::Tiles(Vec2(64, 3))] {
+                let encoding = Encoding { compression, blocks, line_order: LineOrder::Increasing };
+                let l = layer(size, plain_bands(count, size.0 * size.1, 40 + k as u64), encoding);
+                let tiled = matches!(blocks, Blocks::Tiles(_));
+                let path = write_layer(&dir.path().join(format!("p{count}-{compression:?}-{tiled}.exr")), l);
+                assert_identical(&path, &OpenOptions::default());
+                let paths = block_paths(&path);
+                assert!(paths.planar > 0 && paths.interleaved == 0, "{}: {paths:?}", path.display());
+            }
+        }
+    }
+}
+
+#[test]
+fn the_planar_path_runs_for_plain_layers_and_not_for_bispectral_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let (size, n) = ((13, 11), 13 * 11);
+    let zip = Encoding::SMALL_LOSSLESS;
+    // A plain layer with RGB preview channels beside it, and the samples (emissive, polarised,
+    // reflective): every block from planes. 13 rows in ZIP blocks of 16: one block.
+    let mut channels = bands("S0.", &LAMBDAS, n, 50);
+    channels.extend(["R", "G", "B"].map(|c| channel(c, values(n, 51))));
+    let with_rgb = write_layer(&dir.path().join("rgb.exr"), layer(size, channels, zip));
+    assert_eq!(block_paths(&with_rgb), spectone::core::exr::BlockPaths { planar: 1, interleaved: 0 });
+    for name in ["D65.exr", "Ohta1997.exr", "Polarised.exr", "cornell_box_31.exr"] {
+        let paths = block_paths(&sample(name));
+        assert!(paths.planar > 0 && paths.interleaved == 0, "{name}: {paths:?}");
+    }
+    // Bispectral: the kernel needs the reradiation terms of whole pixels, so blocks interleave.
+    let mut channels = bands("T.", &LAMBDAS[..6], n, 52);
+    channels.push(channel("T.400nm.550nm", values(n, 53).into_iter().map(f32::abs).collect()));
+    let bispectral = write_layer(&dir.path().join("bispectral.exr"), layer(size, channels, zip));
+    let stream = spectone::core::exr::open_exr_stream(&bispectral, &ReadOptions::default()).unwrap().unwrap();
+    let illuminant = Illuminant::D65.spectrum().unwrap();
+    let kernel = spectone::core::bispectral::BispectralKernel::new(
+        stream.bins(),
+        stream.entries().unwrap(),
+        spectone::core::cmf::Observer::Cie1931.cmf(),
+        &illuminant,
+    );
+    let (_, _, paths) = stream.integrate_counting(&kernel, &mut |_| std::ops::ControlFlow::Continue(())).unwrap();
+    assert_eq!(paths, spectone::core::exr::BlockPaths { planar: 0, interleaved: 1 });
+}

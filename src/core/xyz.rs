@@ -9,6 +9,8 @@ use rayon::prelude::*;
 use super::image::{SpectralImage, XyzImage};
 use super::method::{Accumulation, XyzWeights};
 
+mod planar;
+
 /// Counts of unusual input samples found while integrating.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SampleReport {
@@ -96,14 +98,28 @@ impl PixelIntegrator {
                 Accumulation::F32 => dot_f32(pixel, &self.planar),
             };
             report.negative_samples += negative;
-            *o = if xyz.iter().all(|c| c.is_finite()) {
-                xyz
-            } else {
-                report.nonfinite_pixels += 1;
-                [f32::NAN; 3]
-            };
+            *o = report.checked(xyz);
         }
         report
+    }
+
+    /// Writes the XYZ of `out.len()` pixels whose bands are planes, the same bits as
+    /// [`Self::integrate_pixels`] of the interleaved pixels: `load(b, x, samples)` writes band
+    /// `b` of pixels `x..x + samples.len()` into `samples`.
+    pub fn integrate_planes(&self, load: impl FnMut(usize, usize, &mut [f32]), out: &mut [[f32; 3]]) -> SampleReport {
+        planar::integrate_planes(&self.planar, self.accumulation, load, out)
+    }
+}
+
+impl SampleReport {
+    /// `xyz` when it is finite, else a NaN pixel, counted.
+    fn checked(&mut self, xyz: [f32; 3]) -> [f32; 3] {
+        if xyz.iter().all(|c| c.is_finite()) {
+            xyz
+        } else {
+            self.nonfinite_pixels += 1;
+            [f32::NAN; 3]
+        }
     }
 }
 
@@ -121,6 +137,13 @@ pub trait RowKernel: Sync {
 
     /// The totals of two parts of the image together.
     fn merge(a: Self::Totals, b: Self::Totals) -> Self::Totals;
+
+    /// When the rows are nothing but bands: the band kernel, and the totals of its sample
+    /// report. A reader whose blocks hold each band as its own line may then integrate them
+    /// with [`PixelIntegrator::integrate_planes`] instead of interleaving pixels first.
+    fn bands_only(&self) -> Option<(&PixelIntegrator, fn(SampleReport) -> Self::Totals)> {
+        None
+    }
 }
 
 impl RowKernel for PixelIntegrator {
@@ -136,6 +159,10 @@ impl RowKernel for PixelIntegrator {
 
     fn merge(a: SampleReport, b: SampleReport) -> SampleReport {
         a.merge(b)
+    }
+
+    fn bands_only(&self) -> Option<(&PixelIntegrator, fn(SampleReport) -> SampleReport)> {
+        Some((self, |report| report))
     }
 }
 

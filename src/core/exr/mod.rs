@@ -41,7 +41,7 @@ pub use error::{ExrError, InvalidContent, LayoutProblem};
 pub use info::{ChannelInfo, ExrInfo, LayoutKind, Window};
 pub use options::{default_max_memory, ReadOptions};
 pub use read::{read_exr, read_exr_bytes, read_exr_with_progress};
-pub use stream::{open_exr_stream, ExrStream};
+pub use stream::{open_exr_stream, BlockPaths, ExrStream};
 
 use exr::meta::header::Header;
 

@@ -9,6 +9,11 @@
 //! does (same display window, same HALF/UINT → f32 conversion, 0 where no channel fills a
 //! value), integrates each row with the caller's [`RowKernel`], and copies the rows into the
 //! image. The kernel is the one the whole-cube path runs, so both give the same bits.
+//!
+//! When a pixel is nothing but its bands, each one channel sampled at every pixel (a plain
+//! emissive or reflective layer, whatever other channels lie beside it), and the kernel is the
+//! plain band kernel, a block's lines are integrated as band planes instead
+//! ([`PixelIntegrator::integrate_planes`], the same bits): no interleaving copy.
 
 use std::fs::File;
 use std::io::BufReader;
@@ -33,7 +38,7 @@ use super::read::{map_exr_error, HeaderPlan, Plan};
 use super::spectral_plan::PixelLayout;
 use crate::core::bins::Bins;
 use crate::core::image::{Quantity, XyzImage};
-use crate::core::xyz::RowKernel;
+use crate::core::xyz::{PixelIntegrator, RowKernel, SampleReport};
 
 /// A spectral OpenEXR opened for streaming: its header, and where each channel of the chosen
 /// layer goes in a pixel's values.
@@ -123,12 +128,20 @@ impl ExrStream {
         kernel: &K,
         on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<(XyzImage, K::Totals), ExrError> {
+        self.integrate_counting(kernel, on_progress).map(|(xyz, totals, _)| (xyz, totals))
+    }
+
+    /// [`Self::integrate`], and how many blocks were integrated from band planes.
+    pub fn integrate_counting<K: RowKernel>(
+        &self,
+        kernel: &K,
+        on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    ) -> Result<(XyzImage, K::Totals, BlockPaths), ExrError> {
         assert_eq!(kernel.values_per_pixel(), self.layout.values_per_pixel, "kernel built for this layout");
         let (w, h) = self.display.size;
-        // Pixels no block covers are 0 in the cube: their XYZ is the kernel's of a zero pixel.
-        let mut zero = [[0.0f32; 3]];
-        let _ = kernel.integrate_row(&vec![0.0; self.layout.values_per_pixel], &mut zero);
-        let image = Mutex::new((vec![zero[0]; w * h], K::Totals::default()));
+        let planes = kernel.bands_only().filter(|_| self.lines_are_band_planes());
+        let planes = planes.map(|(integrator, totals)| Planes { integrator, totals });
+        let image = Mutex::new((self.blank_image(kernel), K::Totals::default(), BlockPaths::default()));
         let chunks = self.chunks(|_| true)?;
         let total = chunks.expected_chunk_count();
         let failure: Mutex<Option<ExrError>> = Mutex::new(None);
@@ -147,7 +160,7 @@ impl ExrStream {
                     let next = receive.lock().expect("no panics while held").recv();
                     let Ok((k, chunk)) = next else { break };
                     if !stop.load(Ordering::Relaxed) {
-                        match self.integrate_chunk(kernel, chunk) {
+                        match self.integrate_chunk(kernel, planes.as_ref(), chunk) {
                             Ok(Some(rows)) => rows.copy_into(&image, w, K::merge),
                             Ok(None) => {}
                             Err(e) => fail(self.block_error(k, total, &e.0, e.1)),
@@ -180,9 +193,34 @@ impl ExrStream {
         if let Some(error) = failure.into_inner().expect("no panics while held") {
             return Err(error);
         }
-        let (data, totals) = image.into_inner().expect("no panics while held");
+        let (data, totals, paths) = image.into_inner().expect("no panics while held");
         let xyz = XyzImage::new(w, h, data).map_err(|e| self.layout_error(LayoutProblem::Image(e)))?;
-        Ok((xyz, totals))
+        Ok((xyz, totals, paths))
+    }
+
+    /// The image before any block: pixels no block covers are 0 in the cube, so their XYZ is
+    /// the kernel's of a zero pixel.
+    fn blank_image<K: RowKernel>(&self, kernel: &K) -> Vec<[f32; 3]> {
+        let (w, h) = self.display.size;
+        let mut zero = [[0.0f32; 3]];
+        let _ = kernel.integrate_row(&vec![0.0; self.layout.values_per_pixel], &mut zero);
+        vec![zero[0]; w * h]
+    }
+
+    /// Whether a pixel's values are nothing but its bands, each one channel sampled at every
+    /// pixel: then a block's lines of those channels are the bands' planes.
+    fn lines_are_band_planes(&self) -> bool {
+        let header = &self.meta.headers[self.layout.part];
+        let mut filled = vec![false; self.layout.values_per_pixel];
+        for (channel, slot) in self.layout.slots.iter().enumerate() {
+            let Some(slot) = *slot else { continue };
+            let sampled_everywhere = header.channels.list[channel].sampling == Vec2(1, 1);
+            match filled.get_mut(slot) {
+                Some(once @ false) if sampled_everywhere => *once = true,
+                _ => return false,
+            }
+        }
+        self.layout.entries.is_none() && filled.iter().all(|&f| f)
     }
 
     /// The values of the pixels in `cols` × `rows` (display window), `values_per_pixel` each,
@@ -205,7 +243,10 @@ impl ExrStream {
                 .map_err(|e| self.block_error(k, total, &at, e))?;
             let Some(place) = self.placement(block.index) else { continue };
             let mut row = vec![0.0f32; place.cols.len() * vpp];
-            self.for_each_row(&block, header, &place, &mut row, |y, pixels| {
+            let spread = |row: &mut Vec<f32>, slot, (bytes, sample_type)| {
+                scatter(bytes, sample_type, place.cols.clone(), row, vpp, slot);
+            };
+            self.for_each_row(&block, header, &place, &mut row, spread, |y, pixels| {
                 let y = place.display_row(y);
                 if !rows.contains(&y) {
                     return;
@@ -242,6 +283,7 @@ impl ExrStream {
     fn integrate_chunk<K: RowKernel>(
         &self,
         kernel: &K,
+        planes: Option<&Planes<K::Totals>>,
         chunk: Chunk,
     ) -> Result<Option<BlockRows<K::Totals>>, (String, exr::error::Error)> {
         let at = describe_chunk(&chunk);
@@ -251,47 +293,63 @@ impl ExrStream {
         let n = place.cols.len();
         let mut xyz = vec![[0.0f32; 3]; n * place.rows.len()];
         let mut totals = K::Totals::default();
-        let mut row = vec![0.0f32; n * self.layout.values_per_pixel];
         let first = place.rows.start;
-        self.for_each_row(&block, header, &place, &mut row, |y, pixels| {
-            let out = &mut xyz[(y - first) * n..(y - first + 1) * n];
-            totals = K::merge(std::mem::take(&mut totals), kernel.integrate_row(pixels, out));
-        });
-        Ok(Some(BlockRows { x0: place.display_x0, y0: place.display_row(first), width: n, xyz, totals }))
+        let mut add = |y: usize, integrate: &mut dyn FnMut(&mut [[f32; 3]]) -> K::Totals| {
+            let row_totals = integrate(&mut xyz[(y - first) * n..(y - first + 1) * n]);
+            totals = K::merge(std::mem::take(&mut totals), row_totals);
+        };
+        if let Some(planes) = planes {
+            let mut lines = vec![(&[][..], SampleType::F32); self.layout.values_per_pixel];
+            self.for_each_row(&block, header, &place, &mut lines, |lines, band, line| lines[band] = line, |y, lines| {
+                let load = |b: usize, x: usize, samples: &mut [f32]| load(lines[b], place.cols.start + x, samples);
+                add(y, &mut |out| (planes.totals)(planes.integrator.integrate_planes(load, out)));
+            });
+        } else {
+            let (vpp, cols) = (self.layout.values_per_pixel, place.cols.clone());
+            let mut row = vec![0.0f32; n * vpp];
+            let spread = |row: &mut Vec<f32>, slot, (bytes, sample_type)| {
+                scatter(bytes, sample_type, cols.clone(), row, vpp, slot);
+            };
+            self.for_each_row(&block, header, &place, &mut row, spread, |y, row| {
+                add(y, &mut |out| kernel.integrate_row(row, out));
+            });
+        }
+        let (x0, y0) = (place.display_x0, place.display_row(first));
+        Ok(Some(BlockRows { x0, y0, width: n, xyz, totals, from_planes: planes.is_some() }))
     }
 
-    /// Spreads each block row that lands in the display window into `row` (band-interleaved,
-    /// the columns of `place`) and hands it to `each` with its block-local row index.
-    fn for_each_row(
+    /// Goes through the lines of each block row that lands in the display window, handing each
+    /// line of a channel the layout uses to `line` with its slot, then the row to `row_done`
+    /// with its block-local index.
+    fn for_each_row<'b, S>(
         &self,
-        block: &UncompressedBlock,
+        block: &'b UncompressedBlock,
         header: &Header,
         place: &Placement,
-        row: &mut [f32],
-        mut each: impl FnMut(usize, &[f32]),
+        state: &mut S,
+        mut line: impl FnMut(&mut S, usize, (&'b [u8], SampleType)),
+        mut row_done: impl FnMut(usize, &S),
     ) {
-        let vpp = self.layout.values_per_pixel;
         let top = block.index.pixel_position.y();
         let mut current = None;
-        for line in block.lines(&header.channels) {
-            let y = line.location.position.y() - top;
+        for l in block.lines(&header.channels) {
+            let y = l.location.position.y() - top;
             if current != Some(y) {
                 if let Some(done) = current.filter(|r| place.rows.contains(r)) {
-                    each(done, row);
+                    row_done(done, state);
                 }
                 current = Some(y);
             }
             if !place.rows.contains(&y) {
                 continue;
             }
-            let channel = line.location.channel;
+            let channel = l.location.channel;
             if let Some(slot) = self.layout.slots.get(channel).copied().flatten() {
-                let sample_type = header.channels.list[channel].sample_type;
-                scatter(line.value, sample_type, place.cols.clone(), row, vpp, slot);
+                line(state, slot, (l.value, header.channels.list[channel].sample_type));
             }
         }
         if let Some(done) = current.filter(|r| place.rows.contains(r)) {
-            each(done, row);
+            row_done(done, state);
         }
     }
 
@@ -381,19 +439,61 @@ struct BlockRows<T> {
     width: usize,
     xyz: Vec<[f32; 3]>,
     totals: T,
+    from_planes: bool,
 }
 
 impl<T: Default> BlockRows<T> {
     /// Copies the rows into the image and adds the totals by `merge`.
-    fn copy_into(self, image: &Mutex<(Vec<[f32; 3]>, T)>, image_width: usize, merge: fn(T, T) -> T) {
+    fn copy_into(self, image: &Mutex<(Vec<[f32; 3]>, T, BlockPaths)>, image_width: usize, merge: fn(T, T) -> T) {
         let mut guard = image.lock().expect("no panics while held");
-        let (data, totals) = &mut *guard;
+        let (data, totals, paths) = &mut *guard;
+        if self.from_planes {
+            paths.planar += 1;
+        } else {
+            paths.interleaved += 1;
+        }
         for (r, row) in self.xyz.chunks_exact(self.width).enumerate() {
             let at = (self.y0 + r) * image_width + self.x0;
             data[at..at + self.width].copy_from_slice(row);
         }
         *totals = merge(std::mem::take(totals), self.totals);
     }
+}
+
+/// The blocks of one [`ExrStream::integrate_counting`] by how they were integrated.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct BlockPaths {
+    /// Blocks integrated straight from their bands' lines ([`PixelIntegrator::integrate_planes`]).
+    pub planar: usize,
+    /// Blocks whose lines were first spread into band-interleaved pixels.
+    pub interleaved: usize,
+}
+
+/// The band kernel that integrates band planes, and the totals of its sample report.
+struct Planes<'k, T> {
+    integrator: &'k PixelIntegrator,
+    totals: fn(SampleReport) -> T,
+}
+
+/// Writes the samples of `line` from column `from` on into `samples`, as f32 (HALF and UINT
+/// converted as in [`scatter`]); 0 past the line's end, as in the cube.
+fn load((bytes, sample_type): (&[u8], SampleType), from: usize, samples: &mut [f32]) {
+    let filled = match sample_type {
+        SampleType::F32 => convert(bytes, from, samples, f32::from_ne_bytes),
+        SampleType::F16 => convert(bytes, from, samples, |b| f16::from_ne_bytes(b).to_f32()),
+        SampleType::U32 => convert(bytes, from, samples, |b| u32::from_ne_bytes(b) as f32),
+    };
+    samples[filled..].fill(0.0);
+}
+
+/// Converts the `N`-byte samples of `bytes` from sample `from` on into `samples`; how many.
+fn convert<const N: usize>(bytes: &[u8], from: usize, samples: &mut [f32], f: impl Fn([u8; N]) -> f32) -> usize {
+    let line = bytes.get(from * N..).unwrap_or_default().chunks_exact(N);
+    let filled = line.len().min(samples.len());
+    for (s, b) in samples.iter_mut().zip(line) {
+        *s = f(b.try_into().expect("chunks of N bytes"));
+    }
+    filled
 }
 
 /// Writes the samples of one line's `cols` into slot `slot` of each pixel of `row`.
