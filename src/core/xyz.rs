@@ -141,9 +141,18 @@ pub trait RowKernel: Sync {
     /// When the rows are nothing but bands: the band kernel, and the totals of its sample
     /// report. A reader whose blocks hold each band as its own line may then integrate them
     /// with [`PixelIntegrator::integrate_planes`] instead of interleaving pixels first.
-    fn bands_only(&self) -> Option<(&PixelIntegrator, fn(SampleReport) -> Self::Totals)> {
+    fn bands_only(&self) -> Option<BandKernel<'_, Self::Totals>> {
         None
     }
+}
+
+/// The plain band kernel behind a [`RowKernel`] whose rows are nothing but bands, and how its
+/// sample report makes that kernel's totals.
+pub struct BandKernel<'k, T> {
+    /// The band kernel.
+    pub integrator: &'k PixelIntegrator,
+    /// The totals of a sample report.
+    pub totals: fn(SampleReport) -> T,
 }
 
 impl RowKernel for PixelIntegrator {
@@ -161,8 +170,8 @@ impl RowKernel for PixelIntegrator {
         a.merge(b)
     }
 
-    fn bands_only(&self) -> Option<(&PixelIntegrator, fn(SampleReport) -> SampleReport)> {
-        Some((self, |report| report))
+    fn bands_only(&self) -> Option<BandKernel<'_, SampleReport>> {
+        Some(BandKernel { integrator: self, totals: |report| report })
     }
 }
 

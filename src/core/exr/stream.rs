@@ -13,7 +13,7 @@
 //! When a pixel is nothing but its bands, each one channel sampled at every pixel (a plain
 //! emissive or reflective layer, whatever other channels lie beside it), and the kernel is the
 //! plain band kernel, a block's lines are integrated as band planes instead
-//! ([`PixelIntegrator::integrate_planes`], the same bits): no interleaving copy.
+//! ([`crate::core::xyz::PixelIntegrator::integrate_planes`], the same bits): no interleaving copy.
 
 use std::fs::File;
 use std::io::BufReader;
@@ -38,7 +38,7 @@ use super::read::{map_exr_error, HeaderPlan, Plan};
 use super::spectral_plan::PixelLayout;
 use crate::core::bins::Bins;
 use crate::core::image::{Quantity, XyzImage};
-use crate::core::xyz::{PixelIntegrator, RowKernel, SampleReport};
+use crate::core::xyz::{BandKernel, RowKernel};
 
 /// A spectral OpenEXR opened for streaming: its header, and where each channel of the chosen
 /// layer goes in a pixel's values.
@@ -140,7 +140,6 @@ impl ExrStream {
         assert_eq!(kernel.values_per_pixel(), self.layout.values_per_pixel, "kernel built for this layout");
         let (w, h) = self.display.size;
         let planes = kernel.bands_only().filter(|_| self.lines_are_band_planes());
-        let planes = planes.map(|(integrator, totals)| Planes { integrator, totals });
         let image = Mutex::new((self.blank_image(kernel), K::Totals::default(), BlockPaths::default()));
         let chunks = self.chunks(|_| true)?;
         let total = chunks.expected_chunk_count();
@@ -283,7 +282,7 @@ impl ExrStream {
     fn integrate_chunk<K: RowKernel>(
         &self,
         kernel: &K,
-        planes: Option<&Planes<K::Totals>>,
+        planes: Option<&BandKernel<K::Totals>>,
         chunk: Chunk,
     ) -> Result<Option<BlockRows<K::Totals>>, (String, exr::error::Error)> {
         let at = describe_chunk(&chunk);
@@ -300,10 +299,17 @@ impl ExrStream {
         };
         if let Some(planes) = planes {
             let mut lines = vec![(&[][..], SampleType::F32); self.layout.values_per_pixel];
-            self.for_each_row(&block, header, &place, &mut lines, |lines, band, line| lines[band] = line, |y, lines| {
-                let load = |b: usize, x: usize, samples: &mut [f32]| load(lines[b], place.cols.start + x, samples);
-                add(y, &mut |out| (planes.totals)(planes.integrator.integrate_planes(load, out)));
-            });
+            self.for_each_row(
+                &block,
+                header,
+                &place,
+                &mut lines,
+                |lines, band, line| lines[band] = line,
+                |y, lines| {
+                    let load = |b: usize, x: usize, samples: &mut [f32]| load(lines[b], place.cols.start + x, samples);
+                    add(y, &mut |out| (planes.totals)(planes.integrator.integrate_planes(load, out)));
+                },
+            );
         } else {
             let (vpp, cols) = (self.layout.values_per_pixel, place.cols.clone());
             let mut row = vec![0.0f32; n * vpp];
@@ -463,16 +469,10 @@ impl<T: Default> BlockRows<T> {
 /// The blocks of one [`ExrStream::integrate_counting`] by how they were integrated.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct BlockPaths {
-    /// Blocks integrated straight from their bands' lines ([`PixelIntegrator::integrate_planes`]).
+    /// Blocks integrated straight from their bands' lines, as band planes.
     pub planar: usize,
     /// Blocks whose lines were first spread into band-interleaved pixels.
     pub interleaved: usize,
-}
-
-/// The band kernel that integrates band planes, and the totals of its sample report.
-struct Planes<'k, T> {
-    integrator: &'k PixelIntegrator,
-    totals: fn(SampleReport) -> T,
 }
 
 /// Writes the samples of `line` from column `from` on into `samples`, as f32 (HALF and UINT

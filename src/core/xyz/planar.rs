@@ -103,12 +103,13 @@ impl<A: Accumulator> Tile<A> {
                 *sum = lanes.iter().sum();
             }
         }
-        for b in chunks..bands {
+        let tail = w[0].iter().zip(&w[1]).zip(&w[2]).enumerate().skip(chunks);
+        for (b, ((&wx, &wy), &wz)) in tail {
             load(b, x0, samples);
             negative += count_negative(samples);
-            for (c, sums) in sums.iter_mut().enumerate() {
+            for (sums, w) in sums.iter_mut().zip([wx, wy, wz]) {
                 for (sum, &s) in sums[..n].iter_mut().zip(samples.iter()) {
-                    *sum = *sum + w[c][b] * A::of(s);
+                    *sum = *sum + w * A::of(s);
                 }
             }
         }
