@@ -10,7 +10,7 @@
 
 mod common;
 use common::viewer::{
-    click_at, drag_holding, drop_file, harness_of, pixel, screen_point, settle, shown_error, texture,
+    click_at, drag_holding, drop_file, harness_of, pixel, screen_point, settle, shown_error, step_until, texture, SIZE,
 };
 
 use std::path::{Path, PathBuf};
@@ -29,8 +29,6 @@ use spectone::core::scene::SeedScene;
 use spectone::core::source::OpenOptions;
 use spectone::core::tonemap::ToneK;
 use spectone::core::transfer::Transfer;
-
-const SIZE: [f32; 2] = [1280.0, 800.0];
 
 fn harness_with(state: ViewState) -> Harness<'static, SpectoneApp> {
     harness_of(move |ctx| SpectoneApp::with_state(ctx, state, None).expect("worker thread starts"))
@@ -606,18 +604,6 @@ fn a_control_change_is_sent_to_the_worker_in_the_same_frame() {
     assert!(harness.state().converting(), "the job left during the frame that changed k");
     settle(&mut harness);
     assert_near_code(pixel(&texture(&harness), 256, 0), seed_590nm_code(0.01), "texture at 590 nm");
-}
-
-/// Runs frames (the watch's reports arrive on their own thread) until `done`, for at most 20 s.
-fn step_until(harness: &mut Harness<'_, SpectoneApp>, what: &str, done: impl Fn(&Harness<'_, SpectoneApp>) -> bool) {
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
-    while !done(harness) {
-        assert!(std::time::Instant::now() < deadline, "gave up waiting for {what}");
-        std::thread::sleep(std::time::Duration::from_millis(50));
-        harness.run_steps(1);
-        harness.state_mut().wait_for_worker();
-        harness.run_steps(1);
-    }
 }
 
 #[test]

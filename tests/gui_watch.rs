@@ -6,12 +6,11 @@
 //! is on screen (at most 20 s).
 
 mod common;
-use common::viewer::{pixel, shown_error, texture};
+use common::viewer::{pixel, shown_error, step_until, texture, watch_status};
 
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant, SystemTime};
+use std::time::{Duration, SystemTime};
 
-use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use spectone::app::state::ViewState;
 use spectone::app::watching::WAITING_TEXT;
@@ -46,23 +45,6 @@ fn watching(target: WatchTarget, file: Option<PathBuf>, options: OpenOptions) ->
     harness.state_mut().wait_for_worker();
     harness.run();
     harness
-}
-
-/// The status bar's watch text.
-fn watch_status(harness: &Harness<'_, SpectoneApp>) -> String {
-    harness.query_by_label_contains("watching ").and_then(|n| n.value()).unwrap_or_default()
-}
-
-/// Runs frames until `done`, for at most 20 s.
-fn step_until(harness: &mut Harness<'_, SpectoneApp>, what: &str, done: impl Fn(&Harness<'_, SpectoneApp>) -> bool) {
-    let deadline = Instant::now() + Duration::from_secs(20);
-    while !done(harness) {
-        assert!(Instant::now() < deadline, "gave up waiting for {what}; status: {}", watch_status(harness));
-        std::thread::sleep(Duration::from_millis(50));
-        harness.run_steps(1);
-        harness.state_mut().wait_for_worker();
-        harness.run_steps(1);
-    }
 }
 
 /// Writes `values` as `dir/name` with a modification time `seconds` after a fixed start, so

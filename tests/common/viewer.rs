@@ -46,6 +46,28 @@ pub fn shown_error(harness: &Harness<'_, SpectoneApp>) -> Option<String> {
     harness.query_by_label_contains("Error: ").and_then(|n| n.value())
 }
 
+/// The status bar's watch text (empty when nothing is watched).
+pub fn watch_status(harness: &Harness<'_, SpectoneApp>) -> String {
+    harness.query_by_label_contains("watching ").and_then(|n| n.value()).unwrap_or_default()
+}
+
+/// Runs frames until `done`, for at most 20 s: for reports that arrive on their own thread (a
+/// watch's) and so are not waited for by [`settle`].
+pub fn step_until(
+    harness: &mut Harness<'_, SpectoneApp>,
+    what: &str,
+    done: impl Fn(&Harness<'_, SpectoneApp>) -> bool,
+) {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while !done(harness) {
+        assert!(std::time::Instant::now() < deadline, "gave up waiting for {what}; status: {}", watch_status(harness));
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        harness.run_steps(1);
+        harness.state_mut().wait_for_worker();
+        harness.run_steps(1);
+    }
+}
+
 /// The screen point at the centre of image pixel (`col`, `row`).
 pub fn screen_point(harness: &Harness<'_, SpectoneApp>, (col, row): (usize, usize)) -> egui::Pos2 {
     let rect = harness.state().image_rect().expect("image drawn");
