@@ -128,6 +128,12 @@ fn timings(ui: &mut egui::Ui, frame: &Frame, measured: &Measured) {
          so they are timed together; pack = into the texture's pixel format; upload = \
          TextureHandle::set",
     );
+    if let Some(skipped) = frame.slider_skipped {
+        ui.label(format!("· {skipped}")).on_hover_text(
+            "the slider's per-pixel cache would need more memory than its limit for an image this \
+             large, so every frame runs the exact path from the XYZ (core::texture)",
+        );
+    }
     ui.separator();
     let wait = measured.wait.map_or("–".to_string(), |d| format!("{:.1} ms", ms(d)));
     ui.label(format!(

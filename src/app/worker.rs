@@ -19,6 +19,8 @@ use std::sync::{Arc, Mutex, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use egui::Color32;
+
 use super::compare_job::{self, CompareRequest, ReferenceFrame};
 use super::image_texture::{ImageTexture, NONFINITE_MARKER};
 use super::tile_source::{ImagePyramid, TileSource};
@@ -28,7 +30,7 @@ use crate::core::exposure::Exposure;
 use crate::core::exr::ExrError;
 use crate::core::input::Input;
 use crate::core::npy::NpyError;
-use crate::core::pipeline::{Pipeline, PipelineError, Progress, Request, XyzStage};
+use crate::core::pipeline::{Pipeline, PipelineError, Progress, Request, SliderSkipped, XyzStage};
 use crate::core::source::{Source, SourceError};
 use crate::core::tiling::grid::MAX_TILE_SIDE;
 use crate::core::tonemap::{ToneError, ToneK, DEFAULT_KEY};
@@ -90,6 +92,8 @@ pub struct Frame {
     pub auto_k: Result<ToneK, ToneError>,
     /// Counts from the display stages.
     pub stats: DisplayStats,
+    /// The slider cache was over its limit, so the frame took the exact path (slower).
+    pub slider_skipped: Option<SliderSkipped>,
     /// Stage times.
     pub timings: Timings,
     /// The reference B with the difference, when the job asked for a comparison, or why not.
@@ -363,6 +367,15 @@ fn new_pipeline(shared: &Arc<Shared>, repaint: &Arc<dyn Fn() + Send + Sync>) -> 
     }))
 }
 
+/// A texture image as the 4 bytes a pixel [`Pipeline::texture_into`] writes.
+struct TexturePixels(egui::ColorImage);
+
+impl AsMut<[u8]> for TexturePixels {
+    fn as_mut(&mut self) -> &mut [u8] {
+        self.0.as_raw_mut()
+    }
+}
+
 /// Runs one job: the texture first (straight into the texture for an image already on screen),
 /// then the histogram and auto k, both cached by the pipeline, then the reference, if any.
 fn process(
@@ -378,10 +391,13 @@ fn process(
         let opened = request.input.open(&mut |_| ControlFlow::Continue(()))?;
         pipeline.adopt(request.input.clone(), opened);
     }
-    let frame = pipeline.texture(request, NONFINITE_MARKER)?;
+    // Rendered straight into the texture's image: opaque, so unmultiplied and premultiplied
+    // RGBA are the same bytes, and no copy of the frame is made.
+    let frame = pipeline
+        .texture_into(request, NONFINITE_MARKER, |size| TexturePixels(egui::ColorImage::filled(size, Color32::BLACK)))?
+        .map(|pixels| Arc::new(pixels.0));
     let t = Instant::now();
-    let rgba = &frame.image;
-    let image = Arc::new(egui::ColorImage::from_rgba_unmultiplied([rgba.width(), rgba.height()], rgba.bytes()));
+    let image = Arc::clone(&frame.image);
     let tile_side = texture.map_or(MAX_TILE_SIDE, ImageTexture::tile_side);
     let pyramid = ImagePyramid::build(Arc::clone(&image), tile_side).map(Arc::new);
     let pack = t.elapsed();
@@ -424,6 +440,7 @@ fn process(
         chroma_after,
         auto_k,
         stats: frame.stats,
+        slider_skipped: frame.slider_skipped,
         timings,
         reference,
     })

@@ -38,6 +38,23 @@ const CHUNK: usize = 16_384;
 /// Largest |k|·|value| the f32 path takes: far below f32's 3.4e38 and the tone map's cap.
 const F32_SAFE: f64 = 1e29;
 
+/// M·XYZ and Y: four f32 planes.
+const BASE_BYTES_PER_PIXEL: usize = 16;
+/// The compressed colour C: three f32 planes.
+const COMPRESS_HELD_BYTES_PER_PIXEL: usize = 12;
+/// L₀ in f64 and f32, C, cos h, sin h and the hue coordinate.
+const OKLCH_HELD_BYTES_PER_PIXEL: usize = 28;
+
+/// Per pixel, the planes `strategy` adds to the base ones while they are built: the held planes
+/// and the interleaved scratch they are split from (12 B for compress, 24 B for oklch).
+fn strategy_bytes_per_pixel(strategy: GamutStrategy) -> usize {
+    match strategy {
+        GamutStrategy::Clamp | GamutStrategy::Desaturate => 0,
+        GamutStrategy::Compress => COMPRESS_HELD_BYTES_PER_PIXEL + 12,
+        GamutStrategy::Oklch => OKLCH_HELD_BYTES_PER_PIXEL + 24,
+    }
+}
+
 /// The cached per-pixel quantities of one XYZ image for one set of primaries.
 #[derive(Debug)]
 pub struct SliderImage {
@@ -120,6 +137,28 @@ impl SliderImage {
     /// The primaries it was built for.
     pub fn primaries(&self) -> Primaries {
         self.primaries
+    }
+
+    /// Bytes a cache of `pixels` pixels needs at its peak to render `strategy`: the M·XYZ and Y
+    /// planes, the strategy's own planes and the per-pixel scratch they are built from (counted
+    /// from the `Vec`s of [`Self::new`], `compressed_planes` and `oklch_planes`).
+    pub fn bytes_for(pixels: usize, strategy: GamutStrategy) -> usize {
+        pixels.saturating_mul(BASE_BYTES_PER_PIXEL + strategy_bytes_per_pixel(strategy))
+    }
+
+    /// Bytes held once `strategy` has rendered from this cache: what it holds now plus the peak
+    /// of the planes `strategy` still has to build.
+    pub fn bytes_to_render(&self, strategy: GamutStrategy) -> usize {
+        let pixels = self.y.len();
+        let built = |planes: bool, per_pixel: usize| if planes { pixels * per_pixel } else { 0 };
+        let compress = built(self.compress.get().is_some(), COMPRESS_HELD_BYTES_PER_PIXEL);
+        let oklch = built(self.oklch.get().is_some(), OKLCH_HELD_BYTES_PER_PIXEL);
+        let missing = match strategy {
+            GamutStrategy::Compress if compress == 0 => strategy_bytes_per_pixel(strategy),
+            GamutStrategy::Oklch if oklch == 0 => strategy_bytes_per_pixel(strategy),
+            _ => 0,
+        };
+        pixels * (BASE_BYTES_PER_PIXEL + missing) + compress + oklch + self.nonfinite.len() * 8
     }
 
     /// Renders into `out` (4 bytes per pixel, opaque RGBA8) what

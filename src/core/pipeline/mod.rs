@@ -29,11 +29,12 @@ use super::display::{DisplayImage, DisplaySettings, DisplayStats};
 use super::export::{encode_xyz, BitDepth, EncodedImage};
 use super::exposure::Exposure;
 use super::exr::ExrError;
+use super::gamut::GamutStrategy;
 use super::input::Input;
 use super::slider::SliderImage;
 use super::source::{Opened, Source, SourceError};
 use super::streamed::StreamError;
-use super::texture::Rgba8Image;
+use super::texture::{render_rgba8_into, Rgba8Image};
 use super::tonemap::{auto_k, ToneError, ToneK};
 use super::transfer::Transfer;
 
@@ -103,6 +104,40 @@ pub struct PipelineStats {
     pub slider_caches: u64,
 }
 
+/// The largest slider cache (with the planes its strategy needs, at their peak while built) the
+/// texture path builds. The cache is a speed-up (f32 planes, so a slider move costs a few
+/// multiplies a pixel), worth its memory only beside an image that is not huge: a 4K image keeps
+/// it for every strategy (3840×2160 × 68 B = 538 MiB at oklch's peak, 127 MiB for clamp), while an
+/// 8K one would need 1 GiB even for clamp, which does not fit the viewer's 1.5 GiB goal beside
+/// its 768 MiB of XYZ and the frame on screen and the one in the making. Above the limit a frame
+/// takes the exact fused path (`texture::render_rgba8_into`, byte-identical to the staged
+/// render) from the XYZ: slower per frame, no extra memory.
+pub const SLIDER_CACHE_LIMIT: usize = 768 << 20;
+
+/// Why a texture frame went without the slider cache: the cache it needed was over the limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SliderSkipped {
+    /// Bytes the cache would have needed ([`SliderImage::bytes_for`]).
+    pub needed: usize,
+    /// The limit ([`SLIDER_CACHE_LIMIT`] unless set otherwise).
+    pub limit: usize,
+    /// The gamut strategy it was for.
+    pub strategy: GamutStrategy,
+}
+
+impl std::fmt::Display for SliderSkipped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mib = |bytes: usize| bytes.div_ceil(1 << 20);
+        write!(
+            f,
+            "slider cache skipped: {} MiB for {} over the {} MiB limit (exact path, slower per frame)",
+            mib(self.needed),
+            self.strategy,
+            mib(self.limit)
+        )
+    }
+}
+
 /// One converted image and how it was made.
 #[derive(Debug, Clone)]
 pub struct Frame<P> {
@@ -124,9 +159,19 @@ pub struct Frame<P> {
     pub display: StageTime,
     /// Stages this frame did not run, with the reason (not needed by the input, or cached).
     pub skipped: Vec<String>,
+    /// For a texture: the slider cache was too large for its limit, so the exact path ran.
+    pub slider_skipped: Option<SliderSkipped>,
 }
 
 impl<P> Frame<P> {
+    /// The same frame with its pixels turned into another type.
+    pub fn map<Q>(self, pixels: impl FnOnce(P) -> Q) -> Frame<Q> {
+        let Frame { image, settings, source, file_exposure, xyz, stats, stages, display, skipped, slider_skipped } =
+            self;
+        let image = pixels(image);
+        Frame { image, settings, source, file_exposure, xyz, stats, stages, display, skipped, slider_skipped }
+    }
+
     /// Time spent opening and computing XYZ for this frame; `None` when both were cached.
     pub fn before_display(&self) -> Option<Duration> {
         (!self.stages.is_empty()).then(|| self.stages.iter().map(|s| s.duration).sum())
@@ -162,6 +207,8 @@ pub struct Pipeline {
     auto_k: Option<(u64, ToneK)>,
     /// The texture's per-pixel cache of the cached XYZ (identity) for one set of primaries.
     slider: Option<(Arc<XyzStage>, SliderImage)>,
+    /// The largest slider cache built, in bytes; `None`: [`SLIDER_CACHE_LIMIT`].
+    slider_limit: Option<usize>,
     stats: PipelineStats,
 }
 
@@ -197,6 +244,15 @@ impl Pipeline {
         xyz: Arc<XyzStage>,
     ) -> Self {
         Self { source: Some(CachedSource { input, source, exposure }), xyz: Some((options, xyz)), ..Self::default() }
+    }
+
+    /// Builds slider caches only up to `bytes` (the default is [`SLIDER_CACHE_LIMIT`]); a cache
+    /// held above it goes.
+    pub fn set_slider_cache_limit(&mut self, bytes: usize) {
+        self.slider_limit = Some(bytes);
+        if self.slider.as_ref().is_some_and(|(_, s)| s.bytes_to_render(GamutStrategy::Clamp) > bytes) {
+            self.slider = None;
+        }
     }
 
     /// How often each stage ran so far.
@@ -307,14 +363,31 @@ impl Pipeline {
     /// The 8-bit texture of `request` through the slider's f32 path ([`SliderImage`], cached per
     /// XYZ and primaries): within 1 code value of `display_image(..).to_rgba8(invalid)` (oklch:
     /// within ΔEOK 0.002 of it), or exactly it where the slider takes the exact fused path (a k
-    /// beyond f32's range or the tone map's cap). Non-finite pixels get `invalid`.
+    /// beyond f32's range or the tone map's cap, or a cache over its limit:
+    /// [`Frame::slider_skipped`]). Non-finite pixels get `invalid`.
     pub fn texture(&mut self, request: &Request, invalid: [u8; 3]) -> Result<Frame<Rgba8Image>, PipelineError> {
+        let frame = self.texture_into(request, invalid, |[width, height]| vec![0u8; width * height * 4])?;
+        let (width, height) = (frame.xyz.xyz.width(), frame.xyz.xyz.height());
+        Ok(frame.map(|bytes| Rgba8Image::new(width, height, bytes).expect("four bytes per XYZ pixel")))
+    }
+
+    /// As [`Self::texture`], into the buffer `buffer([width, height])` gives (4 bytes a pixel,
+    /// every byte written): for a caller that keeps its pixels in its own type (the viewer's
+    /// texture image), so a frame allocates them once, not once here and again for a copy.
+    pub fn texture_into<B: AsMut<[u8]>>(
+        &mut self,
+        request: &Request,
+        invalid: [u8; 3],
+        buffer: impl FnOnce([usize; 2]) -> B,
+    ) -> Result<Frame<B>, PipelineError> {
         self.frame(request, DisplayPath::Slider, |xyz, slider, settings| {
-            let slider = slider.expect("the slider path builds its cache");
-            let mut bytes = vec![0u8; xyz.xyz.data().len() * 4];
-            let stats = slider.render_rgba8_into(&xyz.xyz, settings, invalid, &mut bytes);
-            let image = Rgba8Image::new(xyz.xyz.width(), xyz.xyz.height(), bytes);
-            (image.expect("four bytes per XYZ pixel"), stats)
+            let mut pixels = buffer([xyz.xyz.width(), xyz.xyz.height()]);
+            let out = pixels.as_mut();
+            let stats = match slider {
+                Some(slider) => slider.render_rgba8_into(&xyz.xyz, settings, invalid, out),
+                None => render_rgba8_into(&xyz.xyz, settings, invalid, out),
+            };
+            (pixels, stats)
         })
     }
 
@@ -332,16 +405,26 @@ impl Pipeline {
         self.frame(request, DisplayPath::Staged, |xyz, _, settings| encode_xyz(&xyz.xyz, settings, depth))
     }
 
-    /// The slider cache of `xyz` for `primaries`, built unless cached (and timed into `stages`).
+    /// The slider cache of `xyz` for `settings` (its primaries, and the planes of its gamut
+    /// strategy), built unless cached (and timed into `stages`); skipped when it would need more
+    /// than the limit, and then any cache held goes too.
     fn ensure_slider(
         &mut self,
         xyz: &Arc<XyzStage>,
-        primaries: Primaries,
+        settings: &DisplaySettings,
         stages: &mut Vec<StageTime>,
-    ) -> &SliderImage {
-        let cached = self.slider.as_ref().is_some_and(|(x, s)| Arc::ptr_eq(x, xyz) && s.primaries() == primaries);
-        if !cached {
+    ) -> Result<&SliderImage, SliderSkipped> {
+        let (primaries, strategy) = (settings.primaries, settings.gamut);
+        let limit = self.slider_limit.unwrap_or(SLIDER_CACHE_LIMIT);
+        let fits = self.slider.as_ref().is_some_and(|(x, s)| {
+            Arc::ptr_eq(x, xyz) && s.primaries() == primaries && s.bytes_to_render(strategy) <= limit
+        });
+        if !fits {
             self.slider = None; // the old cache's memory goes before the new one is built
+            let needed = SliderImage::bytes_for(xyz.xyz.data().len(), strategy);
+            if needed > limit {
+                return Err(SliderSkipped { needed, limit, strategy });
+            }
             let started = Instant::now();
             let image = SliderImage::new(&xyz.xyz, primaries);
             stages.push(StageTime {
@@ -351,7 +434,7 @@ impl Pipeline {
             self.stats.slider_caches += 1;
             self.slider = Some((Arc::clone(xyz), image));
         }
-        &self.slider.as_ref().expect("cached above").1
+        Ok(&self.slider.as_ref().expect("cached above").1)
     }
 
     /// Opens and integrates as needed (and builds the slider cache for [`DisplayPath::Slider`]),
@@ -380,19 +463,26 @@ impl Pipeline {
         if request.exposure_from_file {
             settings.exposure = file_exposure;
         }
-        let slider = match path {
-            DisplayPath::Slider => Some(self.ensure_slider(&xyz, settings.primaries, &mut stages)),
-            DisplayPath::Staged => None,
+        let (slider, slider_skipped) = match path {
+            DisplayPath::Slider => match self.ensure_slider(&xyz, &settings, &mut stages) {
+                Ok(slider) => (Some(slider), None),
+                Err(skipped) => (None, Some(skipped)),
+            },
+            DisplayPath::Staged => (None, None),
         };
         let mut name = stages::display_stage_name(&settings);
         if slider.is_some_and(|s| s.takes_f32_path(&settings)) {
             name.push_str(" (f32 slider path)");
         }
+        if let Some(why) = slider_skipped {
+            name.push_str(&format!(" ({why})"));
+            skipped.push(why.to_string());
+        }
         let started = Instant::now();
         let (image, stats) = display(&xyz, slider, &settings);
         let display = StageTime { stage: name, duration: started.elapsed() };
         self.stats.renders += 1;
-        Ok(Frame { image, settings, source, file_exposure, xyz, stats, stages, display, skipped })
+        Ok(Frame { image, settings, source, file_exposure, xyz, stats, stages, display, skipped, slider_skipped })
     }
 
     /// Makes `input` the cached source; says whether it had to open it. On failure the cache is

@@ -316,3 +316,60 @@ fn a_pipeline_with_another_ones_stages_renders_without_opening_or_integrating() 
     again.display_image(&request(seed(8, 8), 0.01)).unwrap();
     assert_eq!(again.stats().opens, 1);
 }
+
+#[test]
+fn a_slider_cache_over_its_limit_is_skipped_and_the_texture_is_the_staged_render() {
+    // 64×32 = 2048 pixels: M·XYZ and Y are 4 f32 planes, 16 B a pixel, 32 KiB; one byte less
+    // is too much for every strategy.
+    let mut pipeline = Pipeline::new();
+    pipeline.set_slider_cache_limit(2048 * 16 - 1);
+    for gamut in GamutStrategy::ALL {
+        for transfer in [Transfer::Linear, Transfer::Srgb] {
+            for k in [0.001, 1.0, 100.0] {
+                let mut r = request(seed(64, 32), k);
+                (r.settings.gamut, r.settings.transfer) = (gamut, transfer);
+                let texture = pipeline.texture(&r, MAGENTA).unwrap();
+                let export = pipeline.display_image(&r).unwrap();
+                assert_eq!(texture.image.bytes(), export.image.to_rgba8(MAGENTA), "{gamut} {transfer} k = {k}");
+                let skipped = texture.slider_skipped.expect("skipped");
+                // Per pixel: 16 B of planes, + 12 B held and 12 B of scratch for compress,
+                // + 28 B held and 24 B of scratch for oklch.
+                let per_pixel = match gamut {
+                    GamutStrategy::Clamp | GamutStrategy::Desaturate => 16,
+                    GamutStrategy::Compress => 40,
+                    GamutStrategy::Oklch => 68,
+                };
+                assert_eq!((skipped.needed, skipped.limit, skipped.strategy), (2048 * per_pixel, 32767, gamut));
+                assert!(texture.display.stage.contains("slider cache skipped"), "{}", texture.display.stage);
+                assert!(texture.skipped.iter().any(|s| s.starts_with("slider cache skipped")), "{:?}", texture.skipped);
+            }
+        }
+    }
+    assert_eq!(pipeline.stats().slider_caches, 0, "no cache was built");
+    assert_eq!(pipeline.stats().integrations, 1);
+}
+
+#[test]
+fn a_strategy_whose_planes_do_not_fit_the_limit_drops_the_cache() {
+    // Room for the base planes and compress's (40 B a pixel), not for oklch's (68 B).
+    let mut pipeline = Pipeline::new();
+    pipeline.set_slider_cache_limit(2048 * 40);
+    let mut r = request(seed(64, 32), 1.0);
+    let clamp = pipeline.texture(&r, MAGENTA).unwrap();
+    assert_eq!((clamp.slider_skipped, pipeline.stats().slider_caches), (None, 1));
+    r.settings.gamut = GamutStrategy::Compress;
+    assert_eq!(pipeline.texture(&r, MAGENTA).unwrap().slider_skipped, None);
+    assert_eq!(pipeline.stats().slider_caches, 1, "compress's planes are added to the cache");
+    r.settings.gamut = GamutStrategy::Oklch;
+    let oklch = pipeline.texture(&r, MAGENTA).unwrap();
+    assert_eq!(oklch.slider_skipped.map(|s| s.needed), Some(2048 * 68));
+    assert_eq!(oklch.image.bytes(), pipeline.display_image(&r).unwrap().image.to_rgba8(MAGENTA));
+    // The cache went with the skip: clamp builds it again.
+    r.settings.gamut = GamutStrategy::Clamp;
+    assert_eq!(pipeline.texture(&r, MAGENTA).unwrap().slider_skipped, None);
+    assert_eq!(pipeline.stats().slider_caches, 2);
+    // Lowering the limit below what is held drops it; the next frame is skipped.
+    pipeline.set_slider_cache_limit(2048 * 16 - 1);
+    assert!(pipeline.texture(&r, MAGENTA).unwrap().slider_skipped.is_some());
+    assert_eq!(pipeline.stats().slider_caches, 2);
+}
