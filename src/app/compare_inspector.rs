@@ -7,6 +7,7 @@ use egui_plot::{Legend, Line, Plot, PlotPoints};
 
 use super::compare_job::ReferenceFrame;
 use super::inspector::{spectrum, triple, PixelReport, Spectrum};
+use super::spectrum_reader::SpectrumReader;
 use super::worker::Frame;
 use crate::core::error_stats::short_figure;
 
@@ -15,7 +16,7 @@ const A_COLOUR: Color32 = Color32::LIGHT_GREEN;
 const B_COLOUR: Color32 = Color32::from_rgb(230, 159, 0);
 
 /// Draws both pixels at `at` (or a hint when nothing is hovered).
-pub fn show(ui: &mut egui::Ui, a: &Frame, b: &ReferenceFrame, at: Option<(usize, usize)>) {
+pub fn show(ui: &mut egui::Ui, a: &Frame, b: &ReferenceFrame, at: Option<(usize, usize)>, reader: &SpectrumReader) {
     let reports = at.and_then(|at| {
         Some((PixelReport::new(&a.xyz.xyz, at, &a.settings)?, PixelReport::new(&b.xyz.xyz, at, &b.settings)?))
     });
@@ -51,14 +52,15 @@ pub fn show(ui: &mut egui::Ui, a: &Frame, b: &ReferenceFrame, at: Option<(usize,
             ui.end_row();
         }
     });
-    let lines: Vec<_> = [("A", A_COLOUR, spectrum(&a.source, ra.at)), ("B", B_COLOUR, spectrum(&b.source, ra.at))]
-        .into_iter()
-        .filter_map(|(name, colour, s)| match s {
-            Spectrum::Bands { points, .. } => Some((name, colour, points)),
-            Spectrum::Delta { lambda, energy } => Some((name, colour, vec![[lambda, 0.0], [lambda, energy]])),
-            Spectrum::None => None,
-        })
-        .collect();
+    let lines: Vec<_> =
+        [("A", A_COLOUR, spectrum(&a.source, ra.at, reader)), ("B", B_COLOUR, spectrum(&b.source, ra.at, reader))]
+            .into_iter()
+            .filter_map(|(name, colour, s)| match s {
+                Spectrum::Bands { points, .. } => Some((name, colour, points)),
+                Spectrum::Delta { lambda, energy } => Some((name, colour, vec![[lambda, 0.0], [lambda, energy]])),
+                Spectrum::Reading | Spectrum::Unreadable(_) | Spectrum::None => None,
+            })
+            .collect();
     if lines.is_empty() {
         ui.weak("no spectra: both images are already colour");
         return;

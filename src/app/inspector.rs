@@ -1,10 +1,15 @@
 //! The pixel inspector: for the pixel under the cursor its coordinates, its spectrum (the bands,
 //! or the seed scene's single delta), XYZ, xy, tone-mapped XYZ, and RGB before and after gamut
-//! handling, all from the worker's cached XYZ through `core::display::trace_pixel`.
+//! handling, all from the worker's cached XYZ through `core::display::trace_pixel`. The spectrum
+//! of an image left in its file comes from the [`SpectrumReader`]'s thread: a frame shows
+//! [`READING_SPECTRUM`] until it arrives and never waits for the file.
+
+use std::sync::Arc;
 
 use egui::Color32;
 use egui_plot::{Line, Plot, PlotPoints, Points};
 
+use super::spectrum_reader::{Fetched, SpectrumReader};
 use crate::core::display::{trace_pixel, DisplaySettings, PixelTrace};
 use crate::core::image::{Quantity, XyzImage};
 use crate::core::source::Source;
@@ -47,21 +52,33 @@ pub enum Spectrum {
         /// Its energy.
         energy: f64,
     },
+    /// A spectrum being read from the file.
+    Reading,
+    /// The file could not be read there: why.
+    Unreadable(String),
     /// A colour image: no spectrum.
     None,
 }
 
-/// The spectrum of pixel (`col`, `row`) of `source`.
-pub fn spectrum(source: &Source, (col, row): (usize, usize)) -> Spectrum {
+/// What the inspector says while a spectrum is read from the file.
+pub const READING_SPECTRUM: &str = "reading spectrum from the file…";
+
+/// The spectrum of pixel (`col`, `row`) of `source`; for an image left in its file, as far as
+/// `reader` has read it (asking for it otherwise).
+pub fn spectrum(source: &Arc<Source>, (col, row): (usize, usize), reader: &SpectrumReader) -> Spectrum {
     let read;
-    let (bins, quantity, values) = match source {
+    let (bins, quantity, values) = match &**source {
         Source::Spectral(image) => (image.bins(), image.quantity(), image.pixel(col, row)),
         Source::Bispectral(image) => {
             (image.diagonal().bins(), image.diagonal().quantity(), image.diagonal().pixel(col, row))
         }
         Source::Streamed(cube) => {
-            read = cube.pixel(col, row).ok();
-            (cube.bins(), cube.quantity(), read.as_deref())
+            read = match reader.fetch(source, (col, row)) {
+                Fetched::Read(values) => values,
+                Fetched::Reading => return Spectrum::Reading,
+                Fetched::Failed(message) => return Spectrum::Unreadable(message),
+            };
+            (cube.bins(), cube.quantity(), Some(&read[..]))
         }
         Source::Seed(scene) if col < scene.width() && row < scene.height() => {
             let d = scene.delta(col, row);
@@ -85,7 +102,7 @@ pub fn triple(v: [f64; 3]) -> String {
 }
 
 /// Draws the inspector for `report` (or a hint when nothing is hovered).
-pub fn show(ui: &mut egui::Ui, source: &Source, report: Option<&PixelReport>) {
+pub fn show(ui: &mut egui::Ui, source: &Arc<Source>, report: Option<&PixelReport>, reader: &SpectrumReader) {
     let Some(r) = report else {
         ui.weak("Hover the image to inspect a pixel.");
         return;
@@ -105,7 +122,7 @@ pub fn show(ui: &mut egui::Ui, source: &Source, report: Option<&PixelReport>) {
         row("encoded", triple(r.trace.encoded));
     });
     source.spectra_origin().into_iter().for_each(|origin| _ = ui.weak(origin));
-    match spectrum(source, r.at) {
+    match spectrum(source, r.at, reader) {
         Spectrum::Bands { points, unit } => {
             ui.label(format!("spectrum ({} bands, {unit})", points.len()));
             Plot::new("pixel spectrum").height(110.0).x_axis_label("nm").allow_scroll(false).show(ui, |plot| {
@@ -130,6 +147,12 @@ pub fn show(ui: &mut egui::Ui, source: &Source, report: Option<&PixelReport>) {
                             .width(2.0),
                     );
                 });
+        }
+        Spectrum::Reading => {
+            ui.weak(READING_SPECTRUM);
+        }
+        Spectrum::Unreadable(message) => {
+            ui.colored_label(Color32::LIGHT_RED, format!("cannot read the spectrum: {message}"));
         }
         Spectrum::None => {
             ui.weak("no spectrum: this image is already colour");

@@ -36,6 +36,7 @@ pub mod region;
 pub mod right_panel;
 pub mod shortcuts;
 pub mod spectrum_export;
+pub mod spectrum_reader;
 pub mod state;
 pub mod status;
 pub mod tile_source;
@@ -59,6 +60,7 @@ use self::image_texture::ImageTexture;
 use self::messages::Messages;
 use self::polarisation_view::{PolarisationImage, PolarisationView};
 use self::right_panel::Pointed;
+use self::spectrum_reader::SpectrumReader;
 use self::state::ViewState;
 use self::tile_source::TileSource;
 use self::ui_state::UiState;
@@ -96,6 +98,8 @@ pub struct SpectoneApp {
     last_request: Option<(Request, Option<CompareRequest>)>,
     /// The zebra, region figures and band picture of the frame on screen.
     views: FrameViews,
+    /// Spectra of an image left in its file, read on their own thread.
+    spectra: SpectrumReader,
     ctx: egui::Context,
 }
 
@@ -132,6 +136,8 @@ impl SpectoneApp {
         let repaint = ctx.clone();
         let texture = ImageTexture::new(ctx, "image", max_texture_side);
         let worker = Worker::spawn(move || repaint.request_repaint(), Some(Arc::clone(&texture)))?;
+        let repaint = ctx.clone();
+        let spectra = SpectrumReader::spawn(move || repaint.request_repaint())?;
         let ui = UiState { open_at_auto: file.is_some() && state.auto_k_for_files, ..UiState::default() };
         let image = file.map_or_else(Input::default, Input::file);
         Ok(Self {
@@ -145,6 +151,7 @@ impl SpectoneApp {
             open_options: OpenOptions::default(),
             last_request: None,
             views: FrameViews::new(ctx, max_texture_side),
+            spectra,
             ctx: ctx.clone(),
         })
     }
@@ -589,12 +596,15 @@ impl eframe::App for SpectoneApp {
             let frame = self.frame.as_deref();
             let densities = Densities::of(&self.chroma_textures, !self.ui.hide_after_gamut);
             let (pins, region) = (&self.ui.pins, self.views.region());
-            let pointed = Pointed { hovered: self.ui.hovered, last_hovered: self.ui.last_hovered, pins, region };
+            let (hovered, last_hovered, spectra) = (self.ui.hovered, self.ui.last_hovered, &self.spectra);
+            let pointed = Pointed { hovered, last_hovered, pins, region, spectra };
             let hide_after = &mut self.ui.hide_after_gamut;
             egui::ScrollArea::both().show(ui, |ui| {
                 commands.extend(right_panel::show(ui, frame, &densities, &space, &pointed, hide_after));
             });
         });
+        // The spectra this frame did not show are no longer wanted.
+        self.spectra.end_frame();
         egui::CentralPanel::no_frame().show(ui, |ui| commands.extend(self.image_view(ui)));
         let ui_state = &mut self.ui;
         commands.extend(overlays::show(

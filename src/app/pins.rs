@@ -2,10 +2,13 @@
 //! pins are marked on the image and their spectra overlaid in the right panel, one colour each,
 //! with a legend giving each one's coordinates.
 
+use std::sync::Arc;
+
 use egui::Color32;
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
-use super::inspector::{spectrum, Spectrum};
+use super::inspector::{spectrum, Spectrum, READING_SPECTRUM};
+use super::spectrum_reader::SpectrumReader;
 use crate::core::source::Source;
 
 /// How many pixels can be pinned; a new pin beyond this replaces the oldest.
@@ -69,13 +72,13 @@ pub fn pin_name((col, row): (usize, usize)) -> String {
 
 /// Draws the section: the overlaid spectra with a legend and one line per pin; returns true
 /// when "clear" was clicked.
-pub fn show(ui: &mut egui::Ui, source: &Source, pins: &Pins) -> bool {
+pub fn show(ui: &mut egui::Ui, source: &Arc<Source>, pins: &Pins, reader: &SpectrumReader) -> bool {
     ui.heading(PINS_HEADING);
     if pins.is_empty() {
         ui.weak("Click the image to pin pixels and compare their spectra.");
         return false;
     }
-    let spectra: Vec<_> = pins.coloured().map(|(at, colour)| (at, colour, spectrum(source, at))).collect();
+    let spectra: Vec<_> = pins.coloured().map(|(at, colour)| (at, colour, spectrum(source, at, reader))).collect();
     Plot::new("pinned spectra").height(140.0).x_axis_label("nm").legend(Legend::default()).allow_scroll(false).show(
         ui,
         |plot| {
@@ -83,7 +86,7 @@ pub fn show(ui: &mut egui::Ui, source: &Source, pins: &Pins) -> bool {
                 let points = match s {
                     Spectrum::Bands { points, .. } => points.clone(),
                     Spectrum::Delta { lambda, energy } => vec![[*lambda, 0.0], [*lambda, *energy]],
-                    Spectrum::None => continue,
+                    Spectrum::Reading | Spectrum::Unreadable(_) | Spectrum::None => continue,
                 };
                 plot.line(Line::new(pin_name(*at), PlotPoints::from(points)).color(*colour).width(1.5));
             }
@@ -93,6 +96,8 @@ pub fn show(ui: &mut egui::Ui, source: &Source, pins: &Pins) -> bool {
         let what = match s {
             Spectrum::Bands { points, unit } => format!("{} bands, {unit}", points.len()),
             Spectrum::Delta { lambda, energy } => format!("a line at {lambda:.1} nm, energy {energy:.4}"),
+            Spectrum::Reading => READING_SPECTRUM.to_string(),
+            Spectrum::Unreadable(message) => format!("cannot read: {message}"),
             Spectrum::None => "no spectrum".to_string(),
         };
         ui.colored_label(*colour, format!("● {}: {what}", pin_name(*at)));

@@ -9,6 +9,7 @@ use super::inspector::{self, PixelReport};
 use super::pins::{self, Pins};
 use super::region::{self, RegionReport};
 use super::spectrum_export::{self, Chosen, SpectraAction};
+use super::spectrum_reader::SpectrumReader;
 use super::worker::Frame;
 use crate::core::colorspace::RgbSpace;
 
@@ -22,6 +23,8 @@ pub struct Pointed<'a> {
     pub pins: &'a Pins,
     /// The shift-dragged region's figures, once computed.
     pub region: Option<&'a RegionReport>,
+    /// Spectra of an image left in its file, read off the UI thread.
+    pub spectra: &'a SpectrumReader,
 }
 
 /// Draws the panel for the frame on screen, `space` being the chosen primaries; the checkbox
@@ -71,11 +74,11 @@ pub fn show(
     ui.heading("Pixel");
     if let Some(f) = frame {
         match f.reference.as_ref().and_then(|r| r.as_ref().ok()) {
-            Some(reference) => compare_inspector::show(ui, f, reference, hovered),
-            None => inspector::show(ui, &f.source, report.as_ref()),
+            Some(reference) => compare_inspector::show(ui, f, reference, hovered, pointed.spectra),
+            None => inspector::show(ui, &f.source, report.as_ref(), pointed.spectra),
         }
         ui.separator();
-        if pins::show(ui, &f.source, pointed.pins) {
+        if pins::show(ui, &f.source, pointed.pins, pointed.spectra) {
             commands.push(Command::ClearPins);
         }
         ui.separator();
