@@ -10,12 +10,13 @@ use std::path::{Path, PathBuf};
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 use spectone::app::controls::K_SLIDER;
+use spectone::app::inspector::READING_SPECTRUM;
 use spectone::app::spectrum_export::{COPY_SPECTRA, SAVE_SPECTRA};
 use spectone::app::state::ViewState;
 use spectone::app::{Command, SpectoneApp};
 use spectone::core::chromaticity::{ChromaHistogram, CELLS, X_MAX, Y_MAX};
 use spectone::core::colorspace::{invert, SEED_RGB_FROM_XYZ};
-use spectone::core::source::OpenOptions;
+use spectone::core::source::{CubeHolding, OpenOptions};
 use spectone::core::tonemap::ToneK;
 
 /// The viewer on `file`, opened with `options`, typed-path dialogs only.
@@ -284,4 +285,64 @@ fn polarised_exr_shows_degree_and_angle_of_polarisation_per_band_and_over_lumina
     assert!((value(&harness, (20, 5)) - 34.183_522_38).abs() < 1e-3, "{}", value(&harness, (20, 5)));
     let legend = "angle of polarisation (AoP): over the spectrum, luminance-weighted (CIE 1931 ȳ)";
     assert!(harness.query_by_label(legend).is_some(), "the legend says over which light");
+}
+
+/// The 4×3 cube of [`cube_values`] as an uncompressed FLOAT EXR (bands `S0.500,0nm` …), written
+/// by the exr crate itself.
+fn write_cube_exr(path: &Path, values: &[f32]) {
+    use exr::prelude::*;
+    let band = |b: usize| {
+        let samples = (0..12).map(|p| values[p * 3 + b]).collect();
+        AnyChannel::new(Text::from(format!("S0.{},0nm", 500 + 50 * b).as_str()), FlatSamples::F32(samples))
+    };
+    let channels = AnyChannels::sort(SmallVec::from_vec((0..3).map(band).collect()));
+    let layer = Layer::new((4, 3), LayerAttributes::default(), Encoding::UNCOMPRESSED, channels);
+    Image::from_layer(layer).write().to_file(path).unwrap();
+}
+
+#[test]
+fn a_streamed_images_spectrum_is_read_off_the_ui_thread_and_is_the_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let values = cube_values();
+    let file = dir.path().join("cube.exr");
+    write_cube_exr(&file, &values);
+    let options = OpenOptions { holding: CubeHolding::Streamed, ..OpenOptions::default() };
+    let mut harness = harness_on(file, options, ViewState::default());
+    settle(&mut harness);
+    assert!(harness.query_by_label_contains("streamed from the file").is_some(), "the cube stays in its file");
+    assert_eq!(harness.state().spectrum_reads(), 0);
+
+    // The frame that first shows the hovered pixel asks for its spectrum and does not wait: until
+    // the reader's thread has it, the inspector says it is being read. (Whether a frame shows
+    // that depends on how fast the thread reads; `spectrum_reader`'s unit test checks that
+    // asking never reads.)
+    let pos = screen_point(&harness, (2, 1));
+    harness.input_mut().events.push(egui::Event::PointerMoved(pos));
+    let shown = |h: &Harness<'_, SpectoneApp>| h.query_by_label_contains("spectrum (3 bands").is_some();
+    for _ in 0..500 {
+        harness.step();
+        if shown(&harness) {
+            break;
+        }
+        if harness.query_by_label_contains("x 2  y 1").is_some() {
+            assert!(harness.query_by_label(READING_SPECTRUM).is_some(), "the inspector says the spectrum is read");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    assert!(shown(&harness), "the spectrum arrives");
+    assert!(harness.query_by_label(READING_SPECTRUM).is_none());
+    assert_eq!(harness.state().spectrum_reads(), 1, "read once, by the reader");
+    harness.run_steps(5);
+    assert_eq!(harness.state().spectrum_reads(), 1, "a spectrum read is not read again while hovered");
+
+    // The values shown are the file's: the export takes the same spectrum.
+    let out = dir.path().join("spectra.csv");
+    harness.state_mut().run_command(Command::ExportSpectra(out.clone()));
+    harness.state_mut().wait_for_export();
+    harness.run();
+    assert_eq!(shown_error(&harness), None);
+    let csv = Csv::parse(&std::fs::read_to_string(&out).unwrap());
+    assert_eq!(csv.column("centre_nm"), [500.0, 550.0, 600.0]);
+    assert_eq!(csv.column("hovered x 2 y 1"), the_files_spectrum(&values, (2, 1)));
+    assert_eq!(harness.state().spectrum_reads(), 1, "the export did not read the file");
 }

@@ -182,7 +182,7 @@ impl SpectoneApp {
     fn run_spectra_command(&mut self, command: Command) {
         let Some(frame) = &self.frame else { return };
         let chosen = Chosen { hovered: self.ui.last_hovered, pins: &self.ui.pins, region: self.views.region() };
-        let csv = match spectra_of(&frame.source, &frame.input().name(), &chosen) {
+        let csv = match spectra_of(&frame.source, &frame.input().name(), &chosen, &self.spectra) {
             Ok(Some(csv)) => csv,
             Ok(None) => {
                 self.ui.notice = Some("no spectra to export: hover or pin pixels of a spectral image".into());

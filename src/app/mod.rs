@@ -288,6 +288,12 @@ impl SpectoneApp {
         self.frame.as_ref()?.reference.as_ref()?.as_ref().ok()
     }
 
+    /// How often the spectra of a streamed image were read from its file (on the reader's
+    /// thread; tests: a read spectrum is not read again, and no frame reads the file).
+    pub fn spectrum_reads(&self) -> u64 {
+        self.spectra.reads()
+    }
+
     /// The pixels last uploaded into the image texture.
     pub fn texture_pixels(&self) -> Option<&egui::ColorImage> {
         self.frame.as_ref().map(|f| &*f.texture)

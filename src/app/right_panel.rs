@@ -88,7 +88,7 @@ pub fn show(
         ui.separator();
         let chosen = Chosen { hovered: pointed.last_hovered, pins: pointed.pins, region: pointed.region };
         let pointed_at = chosen.hovered.is_some() || !chosen.pins.is_empty() || chosen.region.is_some();
-        let available = pointed_at && f.source.cube().is_some();
+        let available = pointed_at && f.source.spectra_origin().is_some();
         commands.extend(spectrum_export::show(ui, &chosen, available).map(|action| match action {
             SpectraAction::Copy => Command::CopySpectra,
             SpectraAction::Save => Command::ExportSpectraDialog,

@@ -4,10 +4,16 @@
 //! through the export thread (atomic, asking before replacing a file).
 //!
 //! Building the CSV reads a handful of pixels and the region figures the frame views already
-//! computed, so it runs on the UI thread; writing the file does not.
+//! computed, so it runs on the UI thread; writing the file does not. The pixels of an image left
+//! in its file are the ones the panels show, already read by the [`SpectrumReader`]: the CSV
+//! never reads the file.
+
+use std::sync::Arc;
 
 use super::pins::{pin_name, Pins};
 use super::region::RegionReport;
+use super::spectrum_reader::{Fetched, SpectrumReader};
+use crate::core::bins::Bins;
 use crate::core::image::Quantity;
 use crate::core::source::Source;
 use crate::core::spectrum_csv::{spectra_csv, SpectrumColumn, SpectrumCsvError};
@@ -30,12 +36,32 @@ pub struct Chosen<'a> {
     pub region: Option<&'a RegionReport>,
 }
 
+/// The bins and quantity of `source`'s bands, in memory or in its file; `None` without bands.
+fn bands_of(source: &Source) -> Option<(&Bins, Quantity)> {
+    match source {
+        Source::Streamed(cube) => Some((cube.bins(), cube.quantity())),
+        source => source.cube().map(|c| (c.bins(), c.quantity())),
+    }
+}
+
 /// The CSV of the chosen spectra of `source` (named `image` in its first comment); `Ok(None)`
-/// when the image has no bands or nothing is chosen.
-pub fn spectra_of(source: &Source, image: &str, chosen: &Chosen<'_>) -> Result<Option<String>, SpectrumCsvError> {
-    let Some(cube) = source.cube() else { return Ok(None) };
-    let pixel =
-        |at: (usize, usize)| cube.pixel(at.0, at.1).map(|v| v.iter().map(|x| f64::from(*x)).collect::<Vec<f64>>());
+/// when the image has no bands or nothing is chosen. A pixel of a streamed image that `reader`
+/// has not read yet is left out.
+pub fn spectra_of(
+    source: &Arc<Source>,
+    image: &str,
+    chosen: &Chosen<'_>,
+    reader: &SpectrumReader,
+) -> Result<Option<String>, SpectrumCsvError> {
+    let Some((bins, quantity)) = bands_of(source) else { return Ok(None) };
+    let widen = |v: &[f32]| v.iter().map(|x| f64::from(*x)).collect::<Vec<f64>>();
+    let pixel = |at: (usize, usize)| match (&**source, source.cube()) {
+        (Source::Streamed(_), _) => match reader.fetch(source, at) {
+            Fetched::Read(values) => Some(widen(&values)),
+            Fetched::Reading | Fetched::Failed(_) => None,
+        },
+        (_, cube) => cube?.pixel(at.0, at.1).map(widen),
+    };
     let mut columns = Vec::new();
     if let Some((at, values)) = chosen.hovered.and_then(|at| pixel(at).map(|v| (at, v))) {
         columns.push(SpectrumColumn::new(format!("hovered {}", pin_name(at)), values)?);
@@ -54,12 +80,12 @@ pub fn spectra_of(source: &Source, image: &str, chosen: &Chosen<'_>) -> Result<O
     if columns.is_empty() {
         return Ok(None);
     }
-    let unit = match cube.quantity() {
+    let unit = match quantity {
         Quantity::Radiance => "spectral radiance per nm, as stored in the file",
         Quantity::Reflectance => "reflectance (unitless)",
     };
     let comments = [format!("spectone spectra of {image}"), format!("unit: {unit}")];
-    spectra_csv(cube.bins(), &comments, &columns).map(Some)
+    spectra_csv(bins, &comments, &columns).map(Some)
 }
 
 /// What the section's buttons asked for.
@@ -104,19 +130,21 @@ mod tests {
         // 2×1 cube, bands 495–505 and 505–515 nm: pixel 0 = (1, 2), pixel 1 = (0.5, 0.25).
         let bins = Bins::from_edges(&[495.0, 505.0, 515.0]).unwrap();
         let cube = SpectralImage::new(2, 1, bins, Quantity::Radiance, vec![1.0, 2.0, 0.5, 0.25]).unwrap();
-        let source = Source::Spectral(cube);
+        let source = Arc::new(Source::Spectral(cube));
+        let reader = SpectrumReader::spawn(|| {}).unwrap();
         let mut pins = Pins::default();
         pins.toggle((1, 0));
         let chosen = Chosen { hovered: Some((0, 0)), pins: &pins, region: None };
-        let csv = spectra_of(&source, "a.npy", &chosen).unwrap().unwrap();
+        let csv = spectra_of(&source, "a.npy", &chosen, &reader).unwrap().unwrap();
         let rows: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
         assert_eq!(
             rows,
             ["band,lo_nm,centre_nm,hi_nm,hovered x 0 y 0,pin x 1 y 0", "0,495,500,505,1,0.5", "1,505,510,515,2,0.25"]
         );
         let nothing = Chosen { hovered: None, pins: &Pins::default(), region: None };
-        assert_eq!(spectra_of(&source, "a.npy", &nothing), Ok(None));
-        let seed = Source::Seed(crate::core::scene::SeedScene::new(4, 4).unwrap());
-        assert_eq!(spectra_of(&seed, "seed", &chosen), Ok(None), "the seed scene has no bands");
+        assert_eq!(spectra_of(&source, "a.npy", &nothing, &reader), Ok(None));
+        let seed = Arc::new(Source::Seed(crate::core::scene::SeedScene::new(4, 4).unwrap()));
+        assert_eq!(spectra_of(&seed, "seed", &chosen, &reader), Ok(None), "the seed scene has no bands");
+        assert_eq!(reader.reads(), 0, "a cube in memory is not the reader's");
     }
 }

@@ -186,6 +186,7 @@ mod tests {
         let source = streamed(dir.path());
         let reader = SpectrumReader::spawn(|| {}).unwrap();
         assert_eq!(reader.fetch(&source, (2, 1)), Fetched::Reading, "the first frame does not wait");
+        assert_eq!(reader.reads(), 0, "asking does not read: the thread starts at the end of the frame");
         reader.end_frame();
         // Pixel (2, 1) is p = 5: (5.5, 50.5).
         assert_eq!(fetch_until_read(&reader, &source, (2, 1)), Fetched::Read(Arc::from([5.5f32, 50.5])));
