@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use egui::ColorImage;
 
-use crate::core::tiling::downsample::halve;
+use crate::core::tiling::downsample::{halve_into, halved_size};
 use crate::core::tiling::grid::{TileGrid, TileId};
 
 /// Pixels by tile, for [`ImageTexture`](super::image_texture::ImageTexture).
@@ -32,8 +32,11 @@ impl ImagePyramid {
         let mut levels = vec![image];
         while levels.len() < grid.levels() {
             let above = &levels[levels.len() - 1];
-            let (w, h, bytes) = halve(above.size[0], above.size[1], above.as_raw());
-            levels.push(Arc::new(ColorImage::from_rgba_premultiplied([w, h], &bytes)));
+            // Halved straight into the level's image (egui keeps premultiplied RGBA, as `halve`).
+            let (w, h) = halved_size(above.size[0], above.size[1]);
+            let mut level = ColorImage::filled([w, h], egui::Color32::TRANSPARENT);
+            halve_into(above.size[0], above.size[1], above.as_raw(), level.as_raw_mut());
+            levels.push(Arc::new(level));
         }
         Some(Self { grid, levels })
     }

@@ -49,16 +49,30 @@ fn mean(block: &[[u8; 4]]) -> [u8; 4] {
     }
 }
 
+/// The size of a `width × height` image halved: ⌈width/2⌉ × ⌈height/2⌉.
+pub fn halved_size(width: usize, height: usize) -> (usize, usize) {
+    (width.div_ceil(2), height.div_ceil(2))
+}
+
 /// The `width × height` RGBA8 image `rgba` halved: ⌈width/2⌉ × ⌈height/2⌉ pixels, a last odd
 /// row or column averaged on its own pixels. Rows run in parallel.
 pub fn halve(width: usize, height: usize, rgba: &[u8]) -> (usize, usize, Vec<u8>) {
+    let (w2, h2) = halved_size(width, height);
+    let mut out = vec![0u8; w2 * h2 * 4];
+    halve_into(width, height, rgba, &mut out);
+    (w2, h2, out)
+}
+
+/// As [`halve`], into `out` (4 bytes a pixel of the [`halved_size`]): for a caller that keeps
+/// the level in its own image type, so the level is not made twice.
+pub fn halve_into(width: usize, height: usize, rgba: &[u8], out: &mut [u8]) {
     assert_eq!(rgba.len(), width * height * 4, "halve: {width}×{height} RGBA8 needs {} bytes", width * height * 4);
-    let (w2, h2) = (width.div_ceil(2), height.div_ceil(2));
+    let (w2, h2) = halved_size(width, height);
+    assert_eq!(out.len(), w2 * h2 * 4, "halve: the {w2}×{h2} output needs {} bytes", w2 * h2 * 4);
     let pixel = |x: usize, y: usize| -> [u8; 4] {
         let i = (y * width + x) * 4;
         [rgba[i], rgba[i + 1], rgba[i + 2], rgba[i + 3]]
     };
-    let mut out = vec![0u8; w2 * h2 * 4];
     out.par_chunks_mut((w2 * 4).max(1)).enumerate().for_each(|(y, row)| {
         let rows = 2 * y..(2 * y + 2).min(height);
         for (x, texel) in row.chunks_exact_mut(4).enumerate() {
@@ -73,7 +87,6 @@ pub fn halve(width: usize, height: usize, rgba: &[u8]) -> (usize, usize, Vec<u8>
             texel.copy_from_slice(&mean(&block[..n]));
         }
     });
-    (w2, h2, out)
 }
 
 #[cfg(test)]
