@@ -14,8 +14,8 @@ use std::ops::{Add, Mul};
 use super::{to_f32_keeping_chromaticity, PlanarWeights, SampleReport, LANES};
 use crate::core::method::Accumulation;
 
-/// Pixels per tile: the partial sums (3 × [`LANES`] × `TILE` f64, 24 KiB) stay in L1 cache
-/// (64 and 256 measured slower on the 1024²×31 job).
+/// Pixels per tile: the partial sums (3 × [`LANES`] × `TILE` f64, 24 KiB) stay in L1 cache.
+/// On the 1024²×31 job 64, 128 and 256 were within the machine's noise.
 const TILE: usize = 128;
 
 /// XYZ of `out.len()` pixels; `load(b, x, samples)` writes band `b` of pixels `x..x + samples.len()`.
@@ -25,13 +25,22 @@ pub(super) fn integrate_planes(
     mut load: impl FnMut(usize, usize, &mut [f32]),
     out: &mut [[f32; 3]],
 ) -> SampleReport {
+    match accumulation {
+        Accumulation::F64 => integrate_tiles(&weights.f64s, &mut load, out),
+        Accumulation::F32 => integrate_tiles(&weights.f32s, &mut load, out),
+    }
+}
+
+/// [`integrate_planes`] in precision `A`, tile by tile, with one set of partial sums.
+fn integrate_tiles<A: Accumulator>(
+    w: &[Vec<A>; 3],
+    load: &mut impl FnMut(usize, usize, &mut [f32]),
+    out: &mut [[f32; 3]],
+) -> SampleReport {
+    let mut tile = Tile { lanes: [[[A::default(); TILE]; LANES]; 3] };
     let mut report = SampleReport::default();
     for (t, out) in out.chunks_mut(TILE).enumerate() {
-        let tile = match accumulation {
-            Accumulation::F64 => Tile::<f64>::integrate(&weights.f64s, &mut load, t * TILE, out),
-            Accumulation::F32 => Tile::<f32>::integrate(&weights.f32s, &mut load, t * TILE, out),
-        };
-        report = report.merge(tile);
+        report = report.merge(tile.integrate(w, load, t * TILE, out));
     }
     report
 }
@@ -63,6 +72,8 @@ impl Accumulator for f32 {
 }
 
 /// The partial sums of one tile: `lanes[c][l][x]` is lane `l` of channel `c` of pixel `x`.
+/// Bands `0..LANES` set the lanes (as `0 + w·s`, the interleaved kernel's first addition), so
+/// the sums need no clearing between tiles.
 struct Tile<A> {
     lanes: [[[A; TILE]; LANES]; 3],
 }
@@ -70,6 +81,7 @@ struct Tile<A> {
 impl<A: Accumulator> Tile<A> {
     /// XYZ of the pixels `x0..x0 + out.len()` (at most [`TILE`]) and their sample report.
     fn integrate(
+        &mut self,
         w: &[Vec<A>; 3],
         load: &mut impl FnMut(usize, usize, &mut [f32]),
         x0: usize,
@@ -78,28 +90,37 @@ impl<A: Accumulator> Tile<A> {
         let n = out.len();
         let bands = w[0].len();
         let chunks = bands / LANES * LANES;
-        let mut tile = Tile { lanes: [[[A::default(); TILE]; LANES]; 3] };
         let mut samples = [0.0f32; TILE];
         let samples = &mut samples[..n];
         let mut negative = 0;
         for b in 0..chunks {
             load(b, x0, samples);
             negative += count_negative(samples);
-            let [x, y, z] = &mut tile.lanes;
+            let [x, y, z] = &mut self.lanes;
             let (x, y, z) = (&mut x[b % LANES][..n], &mut y[b % LANES][..n], &mut z[b % LANES][..n]);
             let (wx, wy, wz) = (w[0][b], w[1][b], w[2][b]);
-            for i in 0..n {
-                let s = A::of(samples[i]);
-                x[i] = x[i] + wx * s;
-                y[i] = y[i] + wy * s;
-                z[i] = z[i] + wz * s;
+            if b < LANES {
+                for i in 0..n {
+                    let s = A::of(samples[i]);
+                    x[i] = A::default() + wx * s;
+                    y[i] = A::default() + wy * s;
+                    z[i] = A::default() + wz * s;
+                }
+            } else {
+                for i in 0..n {
+                    let s = A::of(samples[i]);
+                    x[i] = x[i] + wx * s;
+                    y[i] = y[i] + wy * s;
+                    z[i] = z[i] + wz * s;
+                }
             }
         }
-        // Each pixel's lanes summed in lane order, as `dot_f64` does.
+        // Each pixel's lanes summed in lane order, as `dot_f64` does (all 0 below LANES bands).
         let mut sums = [[A::default(); TILE]; 3];
         for (c, sums) in sums.iter_mut().enumerate() {
             for (i, sum) in sums[..n].iter_mut().enumerate() {
-                let lanes: [A; LANES] = std::array::from_fn(|l| tile.lanes[c][l][i]);
+                let lanes: [A; LANES] =
+                    std::array::from_fn(|l| if chunks == 0 { A::default() } else { self.lanes[c][l][i] });
                 *sum = lanes.iter().sum();
             }
         }
@@ -123,7 +144,8 @@ impl<A: Accumulator> Tile<A> {
 
 /// Samples below zero (−∞ included, NaN not), as the interleaved kernel counts them.
 fn count_negative(samples: &[f32]) -> usize {
-    samples.iter().map(|&s| usize::from(s < 0.0)).sum()
+    // u32 lanes: four to a register where usize gives two; a tile has at most TILE samples.
+    samples.iter().map(|&s| u32::from(s < 0.0)).sum::<u32>() as usize
 }
 
 #[cfg(test)]
@@ -160,7 +182,9 @@ mod tests {
             let bins = Bins::from_edges(&edges).unwrap();
             let weights = IntegrationMethod::Exact.weights_for_bins(&bins, cmf, None);
             for width in [1, 127, 128, 129, 300] {
-                let pixels = samples(width * bands);
+                let mut pixels = samples(width * bands);
+                // A pixel of −0 samples: the sums must start at +0 (+0 + −0 = +0), as the lanes do.
+                pixels[..bands].fill(-0.0);
                 for accumulation in [Accumulation::F64, Accumulation::F32] {
                     let kernel = PixelIntegrator::new(&weights, accumulation);
                     let mut want = vec![[0.0f32; 3]; width];
