@@ -120,6 +120,9 @@ impl ImageTexture {
         }
         state.source = Some(source);
         state.id = id;
+        drop(state);
+        // Paint the new pixels now, not when the worker's reply (after its histograms) wakes the UI.
+        self.ctx.request_repaint();
         true
     }
 

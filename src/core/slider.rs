@@ -337,11 +337,18 @@ struct Desaturate;
 impl Gamut for Desaturate {
     #[inline(always)]
     fn map(&self, _: usize, rgb: [f32; 3], _: f32, y: f32) -> ([f32; 3], bool) {
+        // Per channel the one ratio that applies, y/(y − c) below 0 or (1 − y)/(c − y) above 1,
+        // else 1/1: one division a channel instead of two, the same values bit for bit.
         let mut t: f32 = 1.0;
         for c in rgb {
-            let below = if c < 0.0 { y / (y - c) } else { 1.0 };
-            let above = if c > 1.0 { (1.0 - y) / (c - y) } else { 1.0 };
-            t = t.min(below).min(above);
+            let (numerator, denominator) = if c < 0.0 {
+                (y, y - c)
+            } else if c > 1.0 {
+                (1.0 - y, c - y)
+            } else {
+                (1.0, 1.0)
+            };
+            t = t.min(numerator / denominator);
         }
         let mapped = rgb.map(|c| {
             if y >= 1.0 {
