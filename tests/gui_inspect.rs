@@ -3,7 +3,7 @@
 //! frame-view threads (`SpectoneApp::wait_for_worker`), so the tests are deterministic.
 
 mod common;
-use common::viewer::{click_at, harness_of, settle, shown_error};
+use common::viewer::{click_at, harness_of, screen_point, settle, shown_error};
 
 use std::path::{Path, PathBuf};
 
@@ -27,14 +27,6 @@ fn harness_on(file: PathBuf, options: OpenOptions, state: ViewState) -> Harness<
             .with_open_options(options)
             .without_native_dialogs("tests type paths".into())
     })
-}
-
-/// The screen point at the centre of image pixel (`col`, `row`).
-fn screen_point(harness: &Harness<'_, SpectoneApp>, (col, row): (usize, usize)) -> egui::Pos2 {
-    let rect = harness.state().image_rect().expect("image drawn");
-    let size = harness.state().texture_pixels().expect("a frame").size;
-    let scale = rect.width() / size[0] as f32;
-    rect.min + egui::vec2(col as f32 + 0.5, row as f32 + 0.5) * scale
 }
 
 /// A parsed spectra CSV: the header's column names and the rows as numbers.

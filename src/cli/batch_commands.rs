@@ -49,7 +49,7 @@ impl BatchCommand for RenderArgs {
 
 impl BatchCommand for XyzArgs {
     fn common(&self) -> CommonArgs<'_> {
-        CommonArgs { name: "xyz", batch: &self.batch, input: &self.input, force: self.force }
+        CommonArgs { name: "xyz", batch: &self.batch, input: &self.input, force: self.write.force }
     }
     fn typed(&self) -> Result<(Vec<PathBuf>, PathBuf)> {
         Ok((typed_inputs(&self.input, &self.batch), self.output.clone()))
@@ -67,7 +67,7 @@ impl BatchCommand for XyzArgs {
 
 impl BatchCommand for ConvertArgs {
     fn common(&self) -> CommonArgs<'_> {
-        CommonArgs { name: "convert", batch: &self.batch, input: &self.input, force: self.force }
+        CommonArgs { name: "convert", batch: &self.batch, input: &self.input, force: self.write.force }
     }
     /// With `-o`, every path typed is an input; without, `IN OUT` as before.
     fn typed(&self) -> Result<(Vec<PathBuf>, PathBuf)> {

@@ -7,11 +7,10 @@ use anyhow::{bail, Result};
 use clap::Args;
 
 use super::batch::{say, BatchArgs};
-use super::{human_size, InputArgs};
+use super::{human_size, ExrWriteArgs, InputArgs};
 use crate::core::bins::Bins;
 use crate::core::envi::{write_envi, DATA_EXTENSIONS};
-use crate::core::exr::compression::OutputCompression;
-use crate::core::exr::write::{write_bispectral_exr, write_spectral_exr, WriteOptions};
+use crate::core::exr::write::{write_bispectral_exr, write_spectral_exr};
 use crate::core::pipeline::Pipeline;
 use crate::core::source::Source;
 
@@ -30,13 +29,8 @@ pub struct ConvertArgs {
     /// Bins for the seed scene: start:stop:step in nm (e.g. 380:800:1).
     #[arg(long, value_parser = super::parse::bands, default_value = "380:800:5")]
     bands: Bins,
-    /// Overwrite an existing output file.
-    #[arg(long)]
-    pub(super) force: bool,
-    /// Compression of a written .exr: none, rle, zips, zip, piz, pxr24 (24-bit FLOAT, lossy) or
-    /// b44 (stores FLOAT as is).
-    #[arg(long, default_value_t = OutputCompression::Zip)]
-    compression: OutputCompression,
+    #[command(flatten)]
+    pub(super) write: ExrWriteArgs,
     #[command(flatten)]
     pub(super) batch: BatchArgs,
 }
@@ -57,10 +51,10 @@ pub fn run(args: &ConvertArgs) -> Result<()> {
     let input = args.input.input();
     let (source, _) = Pipeline::new().source(&input)?;
     let envi = is_envi_output(output);
-    let exr = WriteOptions { force: args.force, compression: args.compression };
+    let exr = args.write.options();
     let size = match &*source {
-        Source::Seed(scene) if envi => write_envi(&scene.binned(&args.bands), output, args.force)?,
-        Source::Spectral(image) if envi => write_envi(image, output, args.force)?,
+        Source::Seed(scene) if envi => write_envi(&scene.binned(&args.bands), output, args.write.force)?,
+        Source::Spectral(image) if envi => write_envi(image, output, args.write.force)?,
         Source::Bispectral(_) if envi => bail!("{input}: bispectral images convert to spectral EXR only"),
         Source::Seed(scene) => write_spectral_exr(&scene.binned(&args.bands), output, exr)?,
         Source::Spectral(image) => write_spectral_exr(image, output, exr)?,

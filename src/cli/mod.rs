@@ -16,6 +16,8 @@ use crate::core::colorspace::Primaries;
 use crate::core::display::DisplaySettings;
 use crate::core::export::BitDepth;
 use crate::core::exposure::Exposure;
+use crate::core::exr::compression::OutputCompression;
+use crate::core::exr::write::WriteOptions;
 use crate::core::gamut::GamutStrategy;
 use crate::core::illuminant::Illuminant;
 use crate::core::input::Input;
@@ -134,6 +136,25 @@ pub fn input(path: Option<&std::path::Path>, size: SeedScene, options: OpenOptio
     match path {
         Some(p) if p.as_os_str() != "seed" => Input::File { path: p.to_path_buf(), options },
         _ => Input::Seed { size },
+    }
+}
+
+/// How `xyz` and `convert` write an OpenEXR file.
+#[derive(Debug, Clone, Args)]
+pub struct ExrWriteArgs {
+    /// Overwrite an existing output file.
+    #[arg(long)]
+    pub force: bool,
+    /// Compression of a written .exr: none, rle, zips, zip, piz, pxr24 (24-bit FLOAT, lossy) or
+    /// b44 (stores FLOAT as is).
+    #[arg(long, default_value_t = OutputCompression::Zip)]
+    pub compression: OutputCompression,
+}
+
+impl ExrWriteArgs {
+    /// The writer's options.
+    pub fn options(&self) -> WriteOptions {
+        WriteOptions { force: self.force, compression: self.compression }
     }
 }
 

@@ -7,10 +7,9 @@ use anyhow::Result;
 use clap::Args;
 
 use super::batch::{say, BatchArgs};
-use super::{human_size, InputArgs};
+use super::{human_size, ExrWriteArgs, InputArgs};
 use crate::core::exposure::Exposure;
-use crate::core::exr::compression::OutputCompression;
-use crate::core::exr::write::{write_xyz_exr, WriteOptions};
+use crate::core::exr::write::write_xyz_exr;
 use crate::core::pipeline::Pipeline;
 
 /// Arguments of `spectone xyz`.
@@ -21,13 +20,8 @@ pub struct XyzArgs {
     /// Output .exr file. With several inputs a template: {stem}, {index}.
     #[arg(short, long)]
     pub(super) output: PathBuf,
-    /// Overwrite an existing output file.
-    #[arg(long)]
-    pub(super) force: bool,
-    /// Compression of the written file: none, rle, zips, zip, piz, pxr24 (24-bit FLOAT, lossy) or
-    /// b44 (stores FLOAT as is).
-    #[arg(long, default_value_t = OutputCompression::Zip)]
-    compression: OutputCompression,
+    #[command(flatten)]
+    pub(super) write: ExrWriteArgs,
     #[command(flatten)]
     pub(super) batch: BatchArgs,
 }
@@ -38,8 +32,7 @@ pub fn run(args: &XyzArgs) -> Result<()> {
     let mut pipeline = Pipeline::new();
     let (_, file_exposure) = pipeline.source(&input)?;
     let xyz = pipeline.xyz(&input, &args.input.xyz_options())?;
-    let size =
-        write_xyz_exr(&xyz.xyz, &args.output, WriteOptions { force: args.force, compression: args.compression })?;
+    let size = write_xyz_exr(&xyz.xyz, &args.output, args.write.options())?;
     say(format!(
         "wrote {} ({}, {}×{} float X,Y,Z, before tone mapping)",
         args.output.display(),
