@@ -348,7 +348,8 @@ impl Gamut for Desaturate {
             } else {
                 (1.0, 1.0)
             };
-            t = t.min(numerator / denominator);
+            let ratio = numerator / denominator;
+            t = if ratio < t { ratio } else { t }; // minps: the planes are finite
         }
         let mapped = rgb.map(|c| {
             if y >= 1.0 {
@@ -382,7 +383,9 @@ impl Compress {
 impl Gamut for Compress {
     #[inline(always)]
     fn map(&self, _: usize, c: [f32; 3], _: f32, _: f32) -> ([f32; 3], bool) {
-        let a = c[0].max(c[1]).max(c[2]);
+        // maxps, not f32::max's NaN rule (the planes are finite), so the loop vectorises.
+        let larger = |p: f32, q: f32| if p > q { p } else { q };
+        let a = larger(larger(c[0], c[1]), c[2]);
         let [r, g, b] = [0, 1, 2].map(|ch| c[ch] < self.negative_below[ch] * a);
         let negative = r | g | b;
         let scale = if a > 1.0 { 1.0 / a } else { 1.0 };
