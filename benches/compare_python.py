@@ -2,13 +2,13 @@
 """Python baselines for docs/performance.md: the same XYZ integration in NumPy and colour-science.
 
     pip install numpy colour-science OpenEXR
-    python3 benches/compare_python.py            # in-memory kernels on a 512x512x31 cube
-    python3 benches/compare_python.py job IN.exr OUT.exr   # the whole Python job, one process
-    python3 benches/compare_python.py make-exr cube.exr    # a 1024x1024x31 FLOAT spectral EXR
+    "$(scripts/python-env)" benches/compare_python.py            # in-memory kernels on a 512x512x31 cube
+    "$(scripts/python-env)" benches/compare_python.py job IN.exr OUT.exr   # the whole Python job, one process
+    "$(scripts/python-env)" benches/compare_python.py make-exr cube.exr    # a 1024x1024x31 FLOAT spectral EXR
 
 The cube is 31 bins of 10 nm centred on 400, 410, ..., 700 nm (float32 densities). The weights
 are the exact bin integrals of the piecewise-linear CIE 1931 table times 683, as
-`spectone::core::bins::bin_weights` computes them (trapezoid on the union of 1 nm knots and bin
+`spectone::core::spectral::bins::bin_weights` computes them (trapezoid on the union of 1 nm knots and bin
 edges, exact for a linear function). Every timing is the median of --repeats runs.
 """
 import argparse

@@ -14,16 +14,16 @@ mod common;
 use criterion::measurement::WallTime;
 use criterion::{BenchmarkGroup, BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
-use spectone::core::cmf::Observer;
-use spectone::core::colorspace::Primaries;
-use spectone::core::display::{render, DisplaySettings, EXPORT_INVALID};
-use spectone::core::gamut::GamutStrategy;
-use spectone::core::image::XyzImage;
-use spectone::core::scene::SeedScene;
-use spectone::core::slider::SliderImage;
-use spectone::core::texture::render_rgba8_into;
-use spectone::core::tonemap::ToneK;
-use spectone::core::transfer::Transfer;
+use spectone::core::colour::colorspace::Primaries;
+use spectone::core::colour::gamut::GamutStrategy;
+use spectone::core::colour::tonemap::ToneK;
+use spectone::core::colour::transfer::Transfer;
+use spectone::core::render::display::{render, DisplaySettings, EXPORT_INVALID};
+use spectone::core::render::slider::SliderImage;
+use spectone::core::render::texture::render_rgba8_into;
+use spectone::core::spectral::cmf::Observer;
+use spectone::core::spectral::image::XyzImage;
+use spectone::core::spectral::scene::SeedScene;
 
 const SIZES: [(usize, usize); 2] = [(512, 512), (3840, 2160)];
 

@@ -17,12 +17,12 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, Criterion};
 use spectone::app::image_texture::ImageTexture;
 use spectone::app::worker::{Reply, Timings, Worker};
-use spectone::core::display::DisplaySettings;
+use spectone::core::colour::tonemap::ToneK;
+use spectone::core::colour::transfer::Transfer;
 use spectone::core::input::Input;
 use spectone::core::pipeline::{Request, XyzOptions};
-use spectone::core::scene::SeedScene;
-use spectone::core::tonemap::ToneK;
-use spectone::core::transfer::Transfer;
+use spectone::core::render::display::DisplaySettings;
+use spectone::core::spectral::scene::SeedScene;
 
 const SIZES: [(usize, usize); 2] = [(512, 512), (3840, 2160)];
 

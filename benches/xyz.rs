@@ -1,28 +1,28 @@
 //! Spectral → XYZ integration per megapixel (`cargo bench --bench xyz`).
 //!
-//! `integrate/*`: [`spectone::core::xyz::integrate_with`] on band-interleaved cubes of B = 16, 31
+//! `integrate/*`: [`spectone::core::spectral::xyz::integrate_with`] on band-interleaved cubes of B = 16, 31
 //! and 81 bands at 512×512 and 3840×2160, f64 and f32 accumulation. `layout/*`: the same dot
 //! products on a band-sequential (planar) copy of the 512²×31 cube, tiled so the partial sums stay
 //! in cache — the measurement behind keeping the interleaved layout (see docs/performance.md).
 //! `streaming/*`: the whole `spectone xyz` job (the release binary, uncompressed in and out) on a
 //! 1024×1024×31 FLOAT file next to `cat FILE > /dev/null` and the Python job of
-//! `benches/compare_python.py` (when numpy, colour-science and OpenEXR are installed); and, on a
+//! `benches/compare_python.py` (in the environment of `SPECTONE_PYTHON=$(scripts/python-env)`); and, on a
 //! ZIP copy, integrating while decoding next to the `exr` crate's bare parallel decode.
 
 mod common;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
-use spectone::core::bins::Bins;
-use spectone::core::cmf::Observer;
-use spectone::core::exr::compression::OutputCompression;
-use spectone::core::exr::write::{write_spectral_exr, WriteOptions};
-use spectone::core::image::{Quantity, SpectralImage};
+use spectone::core::formats::exr::compression::OutputCompression;
+use spectone::core::formats::exr::write::{write_spectral_exr, WriteOptions};
 use spectone::core::input::Input;
-use spectone::core::method::{Accumulation, IntegrationMethod};
 use spectone::core::pipeline::{Pipeline, XyzOptions};
 use spectone::core::source::OpenOptions;
-use spectone::core::xyz::integrate_with;
+use spectone::core::spectral::bins::Bins;
+use spectone::core::spectral::cmf::Observer;
+use spectone::core::spectral::image::{Quantity, SpectralImage};
+use spectone::core::spectral::method::{Accumulation, IntegrationMethod};
+use spectone::core::spectral::xyz::integrate_with;
 
 /// A deterministic cube of positive densities (a cheap LCG; the values do not matter for speed,
 /// but must not be all zero or denormal).
@@ -106,19 +106,23 @@ fn streaming_input(dir: &std::path::Path, compression: OutputCompression) -> std
 }
 
 /// Runs `program` with `args`, output to /dev/null, and checks it succeeded.
-fn run(program: &str, args: &[&std::ffi::OsStr]) {
+fn run(program: impl AsRef<std::ffi::OsStr>, args: &[&std::ffi::OsStr]) {
     let status =
-        std::process::Command::new(program).args(args).stdout(std::process::Stdio::null()).status().expect("started");
-    assert!(status.success(), "{program} failed");
+        std::process::Command::new(&program).args(args).stdout(std::process::Stdio::null()).status().expect("started");
+    assert!(status.success(), "{} failed", program.as_ref().to_string_lossy());
 }
 
-/// Whether the Python job can run here.
-fn python_job_available() -> bool {
-    std::process::Command::new("python3")
-        .args(["-c", "import numpy, colour, OpenEXR"])
-        .stderr(std::process::Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
+/// The Python of the project's test environment (`SPECTONE_PYTHON=$(scripts/python-env)`), with
+/// numpy, OpenEXR and colour-science; `None`, with the reason printed, when it is not set, so a
+/// Python row is never timed with whatever `python3` happens to be installed.
+fn python(row: &str) -> Option<std::ffi::OsString> {
+    match std::env::var_os("SPECTONE_PYTHON") {
+        Some(python) => Some(python),
+        None => {
+            eprintln!("{row} not run: set SPECTONE_PYTHON=$(scripts/python-env) to time it");
+            None
+        }
+    }
 }
 
 /// Reads every chunk of `path` and decompresses it on the `exr` crate's thread pool, dropping
@@ -150,14 +154,12 @@ fn streaming(c: &mut Criterion) {
         "none".as_ref(),
     ];
     group.bench_function("spectone-xyz-job/1024x1024x31", |b| b.iter(|| run(spectone, &xyz_args)));
-    if python_job_available() {
+    if let Some(python) = python("streaming/python-job") {
         let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/compare_python.py");
         let python_out = dir.path().join("python-xyz.exr");
         group.bench_function("python-job/1024x1024x31", |b| {
-            b.iter(|| run("python3", &[script.as_ref(), "job".as_ref(), plain.as_os_str(), python_out.as_os_str()]))
+            b.iter(|| run(&python, &[script.as_ref(), "job".as_ref(), plain.as_os_str(), python_out.as_os_str()]))
         });
-    } else {
-        eprintln!("streaming/python-job skipped: python3 with numpy, colour-science and OpenEXR not found");
     }
     group.bench_function("exr-bare-parallel-decode/zip/1024x1024x31", |b| b.iter(|| bare_parallel_decode(&zip)));
     let streamed = Input::File { path: zip.clone(), options: OpenOptions::default() }.streamed();

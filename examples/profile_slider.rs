@@ -10,13 +10,13 @@
 
 use std::time::Instant;
 
-use spectone::core::cmf::Observer;
-use spectone::core::colorspace::Primaries;
-use spectone::core::display::{DisplaySettings, EXPORT_INVALID};
-use spectone::core::gamut::GamutStrategy;
-use spectone::core::scene::SeedScene;
-use spectone::core::slider::SliderImage;
-use spectone::core::tonemap::ToneK;
+use spectone::core::colour::colorspace::Primaries;
+use spectone::core::colour::gamut::GamutStrategy;
+use spectone::core::colour::tonemap::ToneK;
+use spectone::core::render::display::{DisplaySettings, EXPORT_INVALID};
+use spectone::core::render::slider::SliderImage;
+use spectone::core::spectral::cmf::Observer;
+use spectone::core::spectral::scene::SeedScene;
 
 fn main() -> Result<(), String> {
     let mut args = std::env::args().skip(1);

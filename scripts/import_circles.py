@@ -4,7 +4,7 @@
 Usage: scripts/import_circles.py [--parents] [SRC]   (default: src; the crate root is SRC/lib.rs)
 Every `crate::…`, `super::…` and `self::…` path in a module (in `use` lines and inline), and
 every `child::…` path to one of its own child modules, is an edge to the deepest module it names. An edge between two modules counts between the two
-siblings below their closest common ancestor (core::exr::read → core::source is exr → source
+siblings below their closest common ancestor (core::formats::exr::read → core::source is exr → source
 inside core); edges between a module and its own ancestors are the module tree, not imports,
 and are not counted unless --parents is given (then a parent that names a child's item while
 the child names the parent's is a circle too). Prints each circle (a strongly connected group of siblings) with one edge

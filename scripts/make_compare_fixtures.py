@@ -10,7 +10,7 @@ few pixels, checked in; the test derives its expected figures from the same numb
 - `other_bins.exr`: 8×4 pixels, bands at 450 and 650 nm only, 10⁻³ everywhere.
 - `small.exr`: 3×3 pixels, the three bands of `a.exr`, 10⁻³ everywhere.
 
-Run from the repository root: python3 scripts/make_compare_fixtures.py
+Run from the repository root: "$(scripts/python-env)" scripts/make_compare_fixtures.py
 """
 import os
 

@@ -12,7 +12,7 @@ compares with the same closed-form values, computed there independently of the r
   and data ignore value -9999 in pixel (line 1, sample 2).
 - `wavenumber.hdr`: float32 BSQ, wavelengths as wavenumbers in cm⁻¹.
 
-Run from the repository root: python3 scripts/make_envi_fixtures.py
+Run from the repository root: "$(scripts/python-env)" scripts/make_envi_fixtures.py
 """
 import os
 

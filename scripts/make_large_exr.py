@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Writes a spectral OpenEXR of any size without ever holding the image (issue 11 §5).
 
-    python3 scripts/make_large_exr.py big.exr                       # 8192x8192, 81 bands: 21.7 GB
-    python3 scripts/make_large_exr.py small.exr --size 64x32 --bands 81
+    "$(scripts/python-env)" scripts/make_large_exr.py big.exr                       # 8192x8192, 81 bands: 21.7 GB
+    "$(scripts/python-env)" scripts/make_large_exr.py small.exr --size 64x32 --bands 81
 
 The file is a single-part scanline EXR, uncompressed, FLOAT channels `S0.<λ>nm` of the spectral
 layout of Fichet, Pacanowski and Wilkie ("An OpenEXR Layout for Spectral Images", JCGT 10(3),

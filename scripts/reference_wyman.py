@@ -1,6 +1,6 @@
 # Reference values for src/core/method.rs tests: the Wyman, Sloan & Shirley 2013 fits (JCGT 2(2),
 # eq. 2 and eq. 3) evaluated and integrated by composite Simpson quadrature with numpy, independent
-# of the erf closed form used in Rust. Run: python3 scripts/reference_wyman.py
+# of the erf closed form used in Rust. Run: "$(scripts/python-env)" scripts/reference_wyman.py
 import numpy as np
 def g(l, mu, inv1, inv2):
     t = (l - mu) * np.where(l < mu, inv1, inv2)

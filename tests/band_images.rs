@@ -4,10 +4,10 @@
 
 use std::path::Path;
 
-use spectone::core::band_folder::read_band_folder;
-use spectone::core::band_stack::BandStackOptions;
-use spectone::core::image::Quantity;
-use spectone::core::multiband_tiff::read_multiband_tiff;
+use spectone::core::formats::band_folder::read_band_folder;
+use spectone::core::formats::band_stack::BandStackOptions;
+use spectone::core::formats::multiband_tiff::read_multiband_tiff;
+use spectone::core::spectral::image::Quantity;
 use tiff::encoder::{colortype, TiffEncoder};
 
 const W: u32 = 4;
@@ -25,7 +25,7 @@ fn band<T: From<u16>>(b: u32) -> Vec<T> {
     (0..H).flat_map(|r| (0..W).map(move |c| T::from(value(r, c, b) as u16))).collect()
 }
 
-fn check(image: &spectone::core::image::SpectralImage, bands: u32, max: f32) {
+fn check(image: &spectone::core::spectral::image::SpectralImage, bands: u32, max: f32) {
     assert_eq!((image.width(), image.height(), image.bins().len()), (W as usize, H as usize, bands as usize));
     for r in 0..H {
         for c in 0..W {

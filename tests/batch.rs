@@ -2,15 +2,14 @@
 //! through the built binary: outputs named by the template, each written once across shards, a
 //! rerun skips, `--force` rewrites, a bad input fails alone and is listed, and every refusal.
 
+mod common;
+
+use common::sample;
 use std::collections::BTreeSet;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
 use assert_cmd::Command;
-
-fn sample(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples").join(name)
-}
 
 /// Exit code, stdout, stderr.
 fn run<I, S>(args: I) -> (Option<i32>, String, String)

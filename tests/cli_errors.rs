@@ -3,15 +3,8 @@
 
 mod common;
 
-use std::process::{Command, Output};
-
-fn spectone(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spectone")).args(args).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{spectone, stderr};
+use std::process::Command;
 
 #[test]
 fn bad_k_is_a_usage_error() {

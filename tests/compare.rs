@@ -4,28 +4,10 @@
 
 mod common;
 
+use common::{run_ok, spectone, stderr, stdout};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use exr::prelude::*;
-
-fn spectone(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spectone")).args(args).output().unwrap()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn run_ok(args: &[&str]) -> String {
-    let o = spectone(args);
-    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
-    stdout(&o)
-}
 
 /// The number after `"key":` in a one-line JSON object (`null` → None).
 fn json_number(json: &str, key: &str) -> Option<f64> {

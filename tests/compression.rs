@@ -1,24 +1,18 @@
 //! `--compression` of `spectone xyz` and `convert`: every choice writes a file whose header says
 //! that compression and whose values decode to what was integrated (exactly, but for PXR24's
-//! 24-bit FLOAT). The files are decoded by the `exr` crate and, when the OpenEXR Python bindings
-//! are installed, independently by OpenEXR itself.
+//! 24-bit FLOAT). The files are decoded by the `exr` crate and independently by OpenEXR itself,
+//! through its Python bindings in `./scripts/test`'s environment (`SPECTONE_PYTHON`).
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{python, python_output, run_ok, sample};
+use std::path::Path;
 use std::process::Command;
 
 use exr::compression::Compression;
 use exr::prelude::{read_all_flat_layers_from_file, FlatSamples};
 use spectone::core::pipeline::{compute_xyz, XyzOptions};
 use spectone::core::source::Source;
-
-fn sample(name: &str) -> PathBuf {
-    Path::new("/work/shared/samples").join(name)
-}
-
-fn spectone(args: &[&std::ffi::OsStr]) {
-    let output = Command::new(env!("CARGO_BIN_EXE_spectone")).args(args).output().unwrap();
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
-}
 
 /// The file's compression and its channels by name.
 fn decoded(path: &Path) -> (Compression, Vec<(String, Vec<f32>)>) {
@@ -36,21 +30,17 @@ fn decoded(path: &Path) -> (Compression, Vec<(String, Vec<f32>)>) {
     (layer.encoding.compression, channels)
 }
 
-/// `(compression name, [Σ X, Σ Y, Σ Z])` as the OpenEXR Python bindings read the file, or `None`
-/// when they are not installed.
+/// `(compression name, [Σ X, Σ Y, Σ Z])` as OpenEXR's own Python bindings read the file, or
+/// `None` (with a printed reason) outside `./scripts/test`'s environment.
 fn openexr_view(path: &Path) -> Option<(String, [f64; 3])> {
     let script = "import sys, numpy as np, OpenEXR\n\
                   f = OpenEXR.File(sys.argv[1], separate_channels=True); c = f.channels()\n\
                   print(f.header()['compression'])\n\
                   print(*[float(np.sum(c[n].pixels.astype(np.float64))) for n in 'XYZ'])\n";
-    let output = Command::new("python3").args(["-c", script]).arg(path).output().ok()?;
-    if !output.status.success() {
-        return None;
-    }
-    let text = String::from_utf8(output.stdout).unwrap();
+    let text = python_output(python("the OpenEXR read-back")?, script, &[path.as_os_str()]);
     let mut lines = text.lines();
-    let name = lines.next()?.to_string();
-    let sums: Vec<f64> = lines.next()?.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    let name = lines.next().expect("the compression line").to_string();
+    let sums: Vec<f64> = lines.next().expect("the sums line").split_whitespace().map(|v| v.parse().unwrap()).collect();
     Some((name, [sums[0], sums[1], sums[2]]))
 }
 
@@ -69,7 +59,7 @@ fn xyz_writes_every_compression_and_the_values_read_back() {
         ("b44", Compression::B44, "Compression.B44_COMPRESSION"),
     ] {
         let out = dir.path().join(format!("{name}.exr"));
-        spectone(&[
+        run_ok(&[
             "xyz".as_ref(),
             input.as_os_str(),
             "-o".as_ref(),
@@ -98,8 +88,6 @@ fn xyz_writes_every_compression_and_the_values_read_back() {
                 let expected: f64 = channels[c].1.iter().map(|&v| f64::from(v)).sum();
                 assert!((sum - expected).abs() <= 1e-9 * expected.abs(), "{name}: OpenEXR Σ {sum} vs {expected}");
             }
-        } else {
-            eprintln!("OpenEXR Python bindings not installed: checked with the exr crate only");
         }
     }
 }
@@ -117,7 +105,7 @@ fn convert_writes_the_chosen_compression_and_zip_by_default() {
         if let Some(name) = name {
             args.extend::<[&std::ffi::OsStr; 2]>(["--compression".as_ref(), name.as_ref()]);
         }
-        spectone(&args);
+        run_ok(&args);
         assert_eq!(decoded(&out).0, compression);
         let Source::Spectral(read) = Source::open(&out).unwrap() else { panic!("spectral") };
         assert_eq!(read.bins(), original.bins());

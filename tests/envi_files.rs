@@ -5,14 +5,15 @@
 
 mod common;
 
+use common::close;
 use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
 
-use spectone::core::envi::{read_envi, write_envi, EnviError, EnviImage, EnviOptions};
-use spectone::core::image::{Quantity, SpectralImage};
+use spectone::core::formats::envi::{read_envi, write_envi, EnviError, EnviImage, EnviOptions};
 use spectone::core::pipeline::{compute_xyz, XyzOptions};
 use spectone::core::source::Source;
+use spectone::core::spectral::image::{Quantity, SpectralImage};
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/envi").join(name)
@@ -28,10 +29,6 @@ fn error(path: &Path, options: &EnviOptions) -> String {
 
 fn xyz_of(image: &SpectralImage) -> Vec<[f32; 3]> {
     compute_xyz(&Source::Spectral(image.clone()), &XyzOptions::default()).unwrap().xyz.data().to_vec()
-}
-
-fn close(got: f64, want: f64, rel: f64, what: &str) {
-    assert!((got - want).abs() <= rel * want.abs().max(1e-12), "{what}: got {got}, want {want}");
 }
 
 #[test]

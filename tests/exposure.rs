@@ -4,18 +4,14 @@
 
 mod common;
 
+use common::spectone;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use exr::image::{AnyChannel, AnyChannels, Encoding, Image, Layer};
 use exr::meta::attribute::{AttributeValue, Text};
 use exr::meta::header::LayerAttributes;
 use exr::prelude::{FlatSamples, SmallVec, WritableImage};
 use spectone::core::source::{OpenOptions, Opened};
-
-fn spectone(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spectone")).args(args).output().unwrap()
-}
 
 fn ok(args: &[&str]) -> String {
     let out = spectone(args);

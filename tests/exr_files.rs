@@ -5,6 +5,7 @@
 
 mod common;
 
+use common::{close, sample};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
@@ -14,17 +15,13 @@ use exr::meta::attribute::{Chromaticities, IntegerBounds, Text};
 use exr::meta::header::{ImageAttributes, LayerAttributes};
 use exr::prelude::{f16, Blocks, Compression, FlatSamples, LineOrder, SmallVec, WritableImage};
 
-use spectone::core::cmf::Observer;
-use spectone::core::exr::{
+use spectone::core::formats::exr::{
     read_exr, read_exr_bytes, read_exr_with_progress, ExrContent, ExrError, ExrImage, LayoutKind, ReadOptions,
 };
-use spectone::core::illuminant::Illuminant;
 use spectone::core::pipeline::{compute_xyz, XyzOptions};
 use spectone::core::source::{OpenOptions, Opened, Source};
-
-fn sample(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples").join(name)
-}
+use spectone::core::spectral::cmf::Observer;
+use spectone::core::spectral::illuminant::Illuminant;
 
 fn read(path: &Path) -> ExrImage {
     read_exr(path, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
@@ -34,13 +31,9 @@ fn xyz_of(source: &Source) -> Vec<[f32; 3]> {
     compute_xyz(source, &XyzOptions::default()).unwrap().xyz.data().to_vec()
 }
 
-fn close(got: f64, want: f64, rel: f64, what: &str) {
-    assert!((got - want).abs() <= rel * want.abs().max(1e-12), "{what}: got {got}, want {want}");
-}
-
 /// Band `b` of pixel (x, y) of a cube.
 /// (As f64, so the f32 samples compare exactly with the Python bindings' printed values.)
-fn value(image: &spectone::core::image::SpectralImage, x: usize, y: usize, b: usize) -> f64 {
+fn value(image: &spectone::core::spectral::image::SpectralImage, x: usize, y: usize, b: usize) -> f64 {
     f64::from(image.pixel(x, y).unwrap()[b])
 }
 
@@ -731,15 +724,15 @@ fn mutated_samples_never_panic() {
     let dir = tempfile::tempdir().unwrap();
     let written = dir.path().join("uneven.exr");
     {
-        use spectone::core::bins::Bins;
-        use spectone::core::image::{Quantity, SpectralImage};
+        use spectone::core::spectral::bins::Bins;
+        use spectone::core::spectral::image::{Quantity, SpectralImage};
         let uneven = Bins::from_edges(&[400.0, 410.0, 435.5, 500.0]).unwrap();
         let values = (0..12).map(|v| v as f32).collect();
         let image = SpectralImage::new(2, 2, uneven, Quantity::Radiance, values).unwrap();
-        spectone::core::exr::write::write_spectral_exr(
+        spectone::core::formats::exr::write::write_spectral_exr(
             &image,
             &written,
-            spectone::core::exr::write::WriteOptions::default(),
+            spectone::core::formats::exr::write::WriteOptions::default(),
         )
         .unwrap();
     }
@@ -782,9 +775,9 @@ fn mutated_samples_never_panic() {
 
 #[test]
 fn convert_and_xyz_write_readable_files() {
-    use spectone::core::bins::Bins;
-    use spectone::core::exr::write::{write_spectral_exr, write_xyz_exr, WriteOptions};
-    use spectone::core::scene::SeedScene;
+    use spectone::core::formats::exr::write::{write_spectral_exr, write_xyz_exr, WriteOptions};
+    use spectone::core::spectral::bins::Bins;
+    use spectone::core::spectral::scene::SeedScene;
     let dir = tempfile::tempdir().unwrap();
     let seed = SeedScene::new(16, 8).unwrap();
     let bins = Bins::uniform(380.0, 800.0, 1.0).unwrap();
@@ -871,9 +864,9 @@ fn opening_a_source_reports_progress_and_can_be_cancelled() {
 
 #[test]
 fn non_contiguous_bins_round_trip_exactly() {
-    use spectone::core::bins::Bins;
-    use spectone::core::exr::write::{write_spectral_exr, WriteOptions};
-    use spectone::core::image::{Quantity, SpectralImage};
+    use spectone::core::formats::exr::write::{write_spectral_exr, WriteOptions};
+    use spectone::core::spectral::bins::Bins;
+    use spectone::core::spectral::image::{Quantity, SpectralImage};
     // Midpoint edges would make these [352.5, 457.5] and [457.5, 562.5]; the attribute keeps them.
     let bins = Bins::from_limits([(400.0, 410.0), (500.0, 520.0)]).unwrap();
     // Pixel 0: 0 in [400, 410], 1 in [500, 520]; pixel 1: arbitrary values.
@@ -897,14 +890,14 @@ fn non_contiguous_bins_round_trip_exactly() {
 
 #[test]
 fn uneven_reflective_and_bispectral_bins_round_trip_exactly() {
-    use spectone::core::bins::Bins;
-    use spectone::core::bispectral::BispectralImage;
-    use spectone::core::exr::write::{write_bispectral_exr, write_spectral_exr, WriteOptions};
-    use spectone::core::image::{Quantity, SpectralImage};
+    use spectone::core::formats::exr::write::{write_bispectral_exr, write_spectral_exr, WriteOptions};
+    use spectone::core::spectral::bins::Bins;
+    use spectone::core::spectral::bispectral::BispectralImage;
+    use spectone::core::spectral::image::{Quantity, SpectralImage};
     let dir = tempfile::tempdir().unwrap();
     // Uniform 8 nm bins from 380 to 800 end with a 4 nm bin [796, 800] (midpoints: [795, 801]).
     let bins = Bins::uniform(380.0, 800.0, 8.0).unwrap();
-    let seed = spectone::core::scene::SeedScene::new(8, 4).unwrap().binned(&bins);
+    let seed = spectone::core::spectral::scene::SeedScene::new(8, 4).unwrap().binned(&bins);
     let seed_path = dir.path().join("seed8.exr");
     write_spectral_exr(&seed, &seed_path, WriteOptions::default()).unwrap();
     let ExrContent::Emissive { s0, .. } = read(&seed_path).content else { panic!("emissive") };
@@ -974,5 +967,5 @@ fn a_bins_attribute_that_does_not_fit_the_channels_is_refused() {
     // A fitting attribute gives even a single band its width.
     let p = with_bins("single.exr", text("500-520"), &["S0.510nm"]);
     let ExrContent::Emissive { s0, .. } = read(&p).content else { panic!("emissive") };
-    assert_eq!(s0.bins().as_slice(), [spectone::core::bins::Bin::new(500.0, 520.0).unwrap()]);
+    assert_eq!(s0.bins().as_slice(), [spectone::core::spectral::bins::Bin::new(500.0, 520.0).unwrap()]);
 }

@@ -21,14 +21,14 @@ use egui_kittest::Harness;
 use spectone::app::controls::{AUTO_K_FOR_FILES, EXPOSURE_FIELD, K_AUTO_TEXT, K_FIELD, K_SLIDER};
 use spectone::app::state::{mapping_strategies, GamutMode, ViewState};
 use spectone::app::{Command, SpectoneApp, STATE_KEY};
-use spectone::core::cmf::Observer;
-use spectone::core::colorspace::{Primaries, SEED_RGB_FROM_XYZ};
-use spectone::core::display::trace_pixel;
-use spectone::core::gamut::out_of_gamut;
-use spectone::core::scene::SeedScene;
+use spectone::core::colour::colorspace::{Primaries, SEED_RGB_FROM_XYZ};
+use spectone::core::colour::gamut::out_of_gamut;
+use spectone::core::colour::tonemap::ToneK;
+use spectone::core::colour::transfer::Transfer;
+use spectone::core::render::display::trace_pixel;
 use spectone::core::source::OpenOptions;
-use spectone::core::tonemap::ToneK;
-use spectone::core::transfer::Transfer;
+use spectone::core::spectral::cmf::Observer;
+use spectone::core::spectral::scene::SeedScene;
 
 fn harness_with(state: ViewState) -> Harness<'static, SpectoneApp> {
     harness_of(move |ctx| SpectoneApp::with_state(ctx, state, None).expect("worker thread starts"))

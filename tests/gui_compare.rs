@@ -296,7 +296,7 @@ fn the_inspector_shows_both_pixels_and_both_spectra() {
     let d = frame.difference.as_ref().unwrap().map.values()[WIDTH + 2];
     let b_text = spectone::app::inspector::triple(b_xyz);
     assert!(harness.query_by_label(&b_text).is_some(), "B's XYZ {b_text}");
-    let error = format!("{} (de2000)", spectone::core::error_stats::short_figure(f64::from(d)));
+    let error = format!("{} (de2000)", spectone::core::compare::error_stats::short_figure(f64::from(d)));
     assert!(harness.query_by_label(&error).is_some(), "the error there: {error}");
 }
 

@@ -14,10 +14,10 @@ use spectone::app::inspector::READING_SPECTRUM;
 use spectone::app::spectrum_export::{COPY_SPECTRA, SAVE_SPECTRA};
 use spectone::app::state::ViewState;
 use spectone::app::{Command, SpectoneApp};
-use spectone::core::chromaticity::{ChromaHistogram, CELLS, X_MAX, Y_MAX};
-use spectone::core::colorspace::{invert, SEED_RGB_FROM_XYZ};
+use spectone::core::colour::colorspace::{invert, SEED_RGB_FROM_XYZ};
+use spectone::core::colour::tonemap::ToneK;
+use spectone::core::render::chromaticity::{ChromaHistogram, CELLS, X_MAX, Y_MAX};
 use spectone::core::source::{CubeHolding, OpenOptions};
-use spectone::core::tonemap::ToneK;
 
 /// The viewer on `file`, opened with `options`, typed-path dialogs only.
 fn harness_on(file: PathBuf, options: OpenOptions, state: ViewState) -> Harness<'static, SpectoneApp> {
@@ -234,7 +234,7 @@ fn with_every_colour_in_gamut_the_two_densities_coincide() {
 fn polarised_exr_shows_degree_and_angle_of_polarisation_per_band_and_over_luminance() {
     use spectone::app::band_view::BAND_SLIDER;
     use spectone::app::polarisation_view::{OVER_LUMINANCE, POLARISATION_VIEW};
-    let file = PathBuf::from("/work/shared/samples/Polarised.exr");
+    let file = common::sample("Polarised.exr");
     let mut harness = harness_on(file, OpenOptions::default(), ViewState::default());
     harness.get_by_label(POLARISATION_VIEW).click_accesskit();
     settle(&mut harness);

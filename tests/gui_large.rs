@@ -18,8 +18,8 @@ use spectone::app::state::ViewState;
 use spectone::app::tile_source::TileSource;
 use spectone::app::viewer::{Marks, Viewer};
 use spectone::app::{Command, SpectoneApp};
-use spectone::core::tiling::grid::{TileGrid, TileId, MAX_TILE_SIDE};
-use spectone::core::tonemap::ToneK;
+use spectone::core::colour::tonemap::ToneK;
+use spectone::core::render::tiling::grid::{TileGrid, TileId, MAX_TILE_SIDE};
 
 const SIZE: [f32; 2] = [1280.0, 800.0];
 

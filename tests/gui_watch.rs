@@ -143,7 +143,7 @@ fn a_watched_exr_truncated_in_its_header_or_pixels_or_garbled_keeps_the_last_goo
     // 38 121 (samples/README.md), so 20 000 bytes cut the header and 38 000 the pixels.
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("Ohta1997.exr");
-    std::fs::copy("/work/shared/samples/Ohta1997.exr", &file).unwrap();
+    std::fs::copy(common::sample("Ohta1997.exr"), &file).unwrap();
     let good = std::fs::read(&file).unwrap();
     let cut = |n: usize| move |p: &Path| std::fs::write(p, &std::fs::read(p).unwrap()[..n]).unwrap();
     let (header, pixels) = (cut(20_000), cut(38_000));

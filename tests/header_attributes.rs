@@ -228,7 +228,7 @@ fn check(case: &Case) -> Result<(), TestCaseError> {
     }
     let file = path.display().to_string();
     let options = OpenOptions {
-        exr: spectone::core::exr::ReadOptions { max_memory: 64 << 20, ..Default::default() },
+        exr: spectone::core::formats::exr::ReadOptions { max_memory: 64 << 20, ..Default::default() },
         ..Default::default()
     };
     match Opened::open(&path, &options, &mut |_| std::ops::ControlFlow::Continue(())) {

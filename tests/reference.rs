@@ -1,11 +1,11 @@
 //! Published numbers the core must reproduce: CMF integrals, white points, and the binned seed
 //! scene converging to its closed form.
 
-use spectone::core::bins::Bins;
-use spectone::core::cmf::Observer;
-use spectone::core::method::IntegrationMethod;
-use spectone::core::scene::SeedScene;
-use spectone::core::xyz::integrate;
+use spectone::core::spectral::bins::Bins;
+use spectone::core::spectral::cmf::Observer;
+use spectone::core::spectral::method::IntegrationMethod;
+use spectone::core::spectral::scene::SeedScene;
+use spectone::core::spectral::xyz::integrate;
 
 fn rel(got: f64, want: f64) -> f64 {
     (got - want).abs() / want.abs()

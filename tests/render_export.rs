@@ -4,22 +4,23 @@
 //! display-image path (`Pipeline::display_image`, `export::export_image`; the viewer's exports)
 //! writes, on odd sizes, single rows, every gamut strategy and the samples.
 
+mod common;
+
+use common::sample;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use spectone::core::colorspace::Primaries;
-use spectone::core::display::DisplaySettings;
-use spectone::core::export::{export_encoded, export_image, file_depth, settings_metadata, BitDepth, ExportOptions};
-use spectone::core::gamut::GamutStrategy;
+use spectone::core::colour::colorspace::Primaries;
+use spectone::core::colour::gamut::GamutStrategy;
+use spectone::core::colour::tonemap::ToneK;
+use spectone::core::colour::transfer::Transfer;
 use spectone::core::input::Input;
 use spectone::core::pipeline::{Pipeline, Request, XyzOptions};
-use spectone::core::scene::SeedScene;
-use spectone::core::tonemap::ToneK;
-use spectone::core::transfer::Transfer;
-
-fn sample(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples").join(name)
-}
+use spectone::core::render::display::DisplaySettings;
+use spectone::core::render::export::{
+    export_encoded, export_image, file_depth, settings_metadata, BitDepth, ExportOptions,
+};
+use spectone::core::spectral::scene::SeedScene;
 
 fn seed(width: usize, height: usize) -> Input {
     Input::Seed { size: SeedScene::new(width, height).unwrap() }

@@ -3,28 +3,10 @@
 
 mod common;
 
+use common::{run_ok, sample, spectone, stderr};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use exr::prelude::*;
-
-fn spectone(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spectone")).args(args).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn run_ok(args: &[&str]) -> String {
-    let o = spectone(args);
-    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn sample(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples").join(name)
-}
 
 /// (comment lines, header, rows of numbers).
 fn parse_csv(text: &str) -> (Vec<String>, String, Vec<Vec<f64>>) {

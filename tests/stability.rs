@@ -7,18 +7,20 @@
 
 use proptest::prelude::*;
 
-use spectone::core::bins::{bin_weights, checked, BinError, Bins};
-use spectone::core::cmf::Observer;
-use spectone::core::colorspace::{mul, Primaries};
-use spectone::core::display::{render, trace_pixel, DisplaySettings, DisplayStats};
-use spectone::core::gamut::{compress_aces, oklch_css, out_of_gamut, GamutStrategy, ACES_THRESHOLDS, OKLCH_JND};
-use spectone::core::image::{Quantity, SpectralImage, XyzImage};
-use spectone::core::method::IntegrationMethod;
-use spectone::core::oklab::OklabSpace;
-use spectone::core::scene::SeedScene;
-use spectone::core::tonemap::{auto_k, chromaticity, tone_map, ToneK};
-use spectone::core::units::K_M;
-use spectone::core::xyz::integrate;
+use spectone::core::colour::colorspace::{mul, Primaries};
+use spectone::core::colour::gamut::{
+    compress_aces, oklch_css, out_of_gamut, GamutStrategy, ACES_THRESHOLDS, OKLCH_JND,
+};
+use spectone::core::colour::oklab::OklabSpace;
+use spectone::core::colour::tonemap::{auto_k, chromaticity, tone_map, ToneK};
+use spectone::core::render::display::{render, trace_pixel, DisplaySettings, DisplayStats};
+use spectone::core::spectral::bins::{bin_weights, checked, BinError, Bins};
+use spectone::core::spectral::cmf::Observer;
+use spectone::core::spectral::image::{Quantity, SpectralImage, XyzImage};
+use spectone::core::spectral::method::IntegrationMethod;
+use spectone::core::spectral::scene::SeedScene;
+use spectone::core::spectral::units::K_M;
+use spectone::core::spectral::xyz::integrate;
 
 fn k(v: f64) -> ToneK {
     ToneK::new(v).expect("test k is positive and finite")

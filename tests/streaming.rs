@@ -4,6 +4,7 @@
 
 mod common;
 
+use common::sample;
 use std::path::{Path, PathBuf};
 
 use exr::image::{AnyChannel, AnyChannels, Encoding, Image, Layer};
@@ -11,14 +12,10 @@ use exr::math::Vec2;
 use exr::meta::attribute::{IntegerBounds, Text};
 use exr::meta::header::{ImageAttributes, LayerAttributes};
 use exr::prelude::{f16, Blocks, Compression, FlatSamples, LineOrder, SmallVec, WritableImage};
-use spectone::core::exr::ReadOptions;
-use spectone::core::illuminant::Illuminant;
+use spectone::core::formats::exr::ReadOptions;
 use spectone::core::pipeline::{compute_xyz, XyzOptions, XyzStage};
 use spectone::core::source::{CubeHolding, OpenOptions, Source};
-
-fn sample(name: &str) -> PathBuf {
-    Path::new("/work/shared/samples").join(name)
-}
+use spectone::core::spectral::illuminant::Illuminant;
 
 fn options(holding: CubeHolding) -> OpenOptions {
     OpenOptions { holding, ..OpenOptions::default() }
@@ -345,11 +342,12 @@ fn plain_bands(count: usize, pixels: usize, seed: u64) -> Vec<AnyChannel<FlatSam
 
 /// How `path`'s blocks were integrated by the plain band kernel (f64 and f32), checking both
 /// precisions agree on it.
-fn block_paths(path: &Path) -> spectone::core::exr::BlockPaths {
-    use spectone::core::cmf::Observer;
-    use spectone::core::method::{Accumulation, IntegrationMethod};
-    use spectone::core::xyz::PixelIntegrator;
-    let stream = spectone::core::exr::open_exr_stream(path, &ReadOptions::default()).unwrap().expect("streams");
+fn block_paths(path: &Path) -> spectone::core::formats::exr::BlockPaths {
+    use spectone::core::spectral::cmf::Observer;
+    use spectone::core::spectral::method::{Accumulation, IntegrationMethod};
+    use spectone::core::spectral::xyz::PixelIntegrator;
+    let stream =
+        spectone::core::formats::exr::open_exr_stream(path, &ReadOptions::default()).unwrap().expect("streams");
     let weights = IntegrationMethod::Exact.weights_for_bins(stream.bins(), Observer::Cie1931.cmf(), None);
     let [a, b] = [Accumulation::F64, Accumulation::F32].map(|accumulation| {
         let kernel = PixelIntegrator::new(&weights, accumulation);
@@ -392,7 +390,7 @@ fn the_planar_path_runs_for_plain_layers_and_not_for_bispectral_ones() {
     let mut channels = bands("S0.", &LAMBDAS, n, 50);
     channels.extend(["R", "G", "B"].map(|c| channel(c, values(n, 51))));
     let with_rgb = write_layer(&dir.path().join("rgb.exr"), layer(size, channels, zip));
-    assert_eq!(block_paths(&with_rgb), spectone::core::exr::BlockPaths { planar: 1, interleaved: 0 });
+    assert_eq!(block_paths(&with_rgb), spectone::core::formats::exr::BlockPaths { planar: 1, interleaved: 0 });
     for name in ["D65.exr", "Ohta1997.exr", "Polarised.exr", "cornell_box_31.exr"] {
         let paths = block_paths(&sample(name));
         assert!(paths.planar > 0 && paths.interleaved == 0, "{name}: {paths:?}");
@@ -401,14 +399,14 @@ fn the_planar_path_runs_for_plain_layers_and_not_for_bispectral_ones() {
     let mut channels = bands("T.", &LAMBDAS[..6], n, 52);
     channels.push(channel("T.400nm.550nm", values(n, 53).into_iter().map(f32::abs).collect()));
     let bispectral = write_layer(&dir.path().join("bispectral.exr"), layer(size, channels, zip));
-    let stream = spectone::core::exr::open_exr_stream(&bispectral, &ReadOptions::default()).unwrap().unwrap();
+    let stream = spectone::core::formats::exr::open_exr_stream(&bispectral, &ReadOptions::default()).unwrap().unwrap();
     let illuminant = Illuminant::D65.spectrum().unwrap();
-    let kernel = spectone::core::bispectral::BispectralKernel::new(
+    let kernel = spectone::core::spectral::bispectral::BispectralKernel::new(
         stream.bins(),
         stream.entries().unwrap(),
-        spectone::core::cmf::Observer::Cie1931.cmf(),
+        spectone::core::spectral::cmf::Observer::Cie1931.cmf(),
         &illuminant,
     );
     let (_, _, paths) = stream.integrate_counting(&kernel, &mut |_| std::ops::ControlFlow::Continue(())).unwrap();
-    assert_eq!(paths, spectone::core::exr::BlockPaths { planar: 0, interleaved: 1 });
+    assert_eq!(paths, spectone::core::formats::exr::BlockPaths { planar: 0, interleaved: 1 });
 }

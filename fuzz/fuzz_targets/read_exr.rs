@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;
-use spectone::core::exr::{read_exr_bytes, ReadOptions};
+use spectone::core::formats::exr::{read_exr_bytes, ReadOptions};
 use spectone::core::pipeline::{compute_xyz, XyzOptions};
 use spectone::core::source::Source;
 

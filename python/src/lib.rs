@@ -11,15 +11,15 @@ use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray3, PyUntypedArray
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 
-use spectone::core::bins::Bins;
-use spectone::core::display::{render, DisplaySettings, EXPORT_INVALID};
-use spectone::core::exposure::Exposure;
-use spectone::core::exr::default_max_memory;
-use spectone::core::image::{Quantity, SpectralImage, XyzImage};
+use spectone::core::spectral::bins::Bins;
+use spectone::core::render::display::{render, DisplaySettings, EXPORT_INVALID};
+use spectone::core::colour::exposure::Exposure;
+use spectone::core::formats::exr::default_max_memory;
+use spectone::core::spectral::image::{Quantity, SpectralImage, XyzImage};
 use spectone::core::input::Input;
 use spectone::core::pipeline::{compute_xyz, Pipeline, XyzOptions};
 use spectone::core::source::{OpenOptions, Source};
-use spectone::core::tonemap::{auto_k, ToneK};
+use spectone::core::colour::tonemap::{auto_k, ToneK};
 
 /// The message of `error` and its causes, joined by ": " as the command line prints them, raised
 /// as `OSError` if any cause is an I/O error and `ValueError` otherwise.

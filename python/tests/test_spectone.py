@@ -3,6 +3,7 @@ display against the bytes `spectone render` writes, errors with the command line
 import os
 import pathlib
 import subprocess
+import sys
 
 import colour
 import numpy as np
@@ -106,7 +107,7 @@ def test_the_large_file_generator_writes_the_scene_it_documents(tmp_path):
     # XYZ that of the same cube computed here.
     path = tmp_path / "gen.exr"
     width, height, bands = 40, 24, 81
-    subprocess.run(["python3", str(ROOT / "scripts" / "make_large_exr.py"), str(path),
+    subprocess.run([sys.executable, str(ROOT / "scripts" / "make_large_exr.py"), str(path),
                     "--size", f"{width}x{height}", "--bands", str(bands)], check=True)
     img = spectone.open(path)
     assert img.shape == (height, width, bands)

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use super::image_texture::NONFINITE_MARKER;
 use super::legend::ColourScaleLegend;
-use crate::core::image::{Quantity, SpectralImage};
+use crate::core::spectral::image::{Quantity, SpectralImage};
 
 /// Label of the band-view toggle (for tests and screen readers).
 pub const BAND_VIEW: &str = "show one band";

@@ -11,10 +11,10 @@ use std::sync::Arc;
 
 use super::inspector::PixelReport;
 use super::worker::Frame;
-use crate::core::chromaticity::{ChromaHistogram, CELLS, X_MAX, Y_MAX};
-use crate::core::cmf::Observer;
-use crate::core::colorspace::{mul, RgbSpace};
-use crate::core::tonemap::chromaticity;
+use crate::core::colour::colorspace::{mul, RgbSpace};
+use crate::core::colour::tonemap::chromaticity;
+use crate::core::render::chromaticity::{ChromaHistogram, CELLS, X_MAX, Y_MAX};
+use crate::core::spectral::cmf::Observer;
 
 /// Shortest and longest wavelength of the drawn locus, nm.
 const LOCUS_NM: (u32, u32) = (380, 780);
@@ -221,8 +221,8 @@ fn label_offset(xy: [f64; 2]) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::colorspace::Primaries;
-    use crate::core::image::XyzImage;
+    use crate::core::colour::colorspace::Primaries;
+    use crate::core::spectral::image::XyzImage;
 
     #[test]
     fn locus_passes_through_published_points() {

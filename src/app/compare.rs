@@ -16,8 +16,8 @@ use super::compare_mode::CompareMode;
 use super::image_texture::ImageTexture;
 use super::tile_source::{ImagePyramid, TileSource};
 use super::worker::Frame;
+use crate::core::compare::error_stats::short_figure;
 use crate::core::compare::{spectral_metrics_apply, Metric};
-use crate::core::error_stats::short_figure;
 use crate::core::input::Input;
 use crate::core::source::OpenOptions;
 

@@ -9,7 +9,7 @@ use super::compare_job::ReferenceFrame;
 use super::inspector::{spectrum, triple, PixelReport, Spectrum};
 use super::spectrum_reader::SpectrumReader;
 use super::worker::Frame;
-use crate::core::error_stats::short_figure;
+use crate::core::compare::error_stats::short_figure;
 
 /// Colours of A's and B's spectra.
 const A_COLOUR: Color32 = Color32::LIGHT_GREEN;

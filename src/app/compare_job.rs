@@ -14,14 +14,14 @@ use rayon::prelude::*;
 
 use super::image_texture::NONFINITE_MARKER;
 use super::tile_source::ImagePyramid;
+use crate::core::compare::error_stats::{error_stats, ErrorStats};
+use crate::core::compare::heatmap::HeatScale;
 use crate::core::compare::{
     check_sizes, compare_frames, reference_request, spectral_metrics_apply, CompareError, ErrorMap, Metric,
 };
-use crate::core::display::{DisplayImage, DisplaySettings};
-use crate::core::error_stats::{error_stats, ErrorStats};
-use crate::core::heatmap::HeatScale;
 use crate::core::input::Input;
 use crate::core::pipeline::{Frame, Pipeline, PipelineError, PipelineStats, Request, XyzStage};
+use crate::core::render::display::{DisplayImage, DisplaySettings};
 use crate::core::source::Source;
 
 /// What a job compares its image A with.
@@ -156,10 +156,10 @@ pub fn heat_texture(map: &ErrorMap, scale: HeatScale) -> ColorImage {
 mod tests {
     use super::*;
 
-    use crate::core::heatmap::NOT_COMPARED;
+    use crate::core::colour::tonemap::ToneK;
+    use crate::core::compare::heatmap::NOT_COMPARED;
     use crate::core::pipeline::XyzOptions;
-    use crate::core::scene::SeedScene;
-    use crate::core::tonemap::ToneK;
+    use crate::core::spectral::scene::SeedScene;
 
     fn seed(width: usize, height: usize) -> Input {
         Input::Seed { size: SeedScene::new(width, height).unwrap() }

@@ -7,16 +7,16 @@ use super::commands::Command;
 use super::gamut_overlay::GAMUT_OVERLAY;
 use super::state::{mapping_strategies, GamutMode, ViewState};
 use super::worker::Frame;
-use crate::core::cmf::Observer;
-use crate::core::colorspace::Primaries;
-use crate::core::export::{BitDepth, SEED_KS};
-use crate::core::exposure::{Exposure, MAX_STOPS};
-use crate::core::illuminant::Illuminant;
-use crate::core::image::Quantity;
-use crate::core::method::IntegrationMethod;
+use crate::core::colour::colorspace::Primaries;
+use crate::core::colour::exposure::{Exposure, MAX_STOPS};
+use crate::core::colour::tonemap::ToneK;
+use crate::core::colour::transfer::Transfer;
+use crate::core::render::export::{BitDepth, SEED_KS};
 use crate::core::source::Source;
-use crate::core::tonemap::ToneK;
-use crate::core::transfer::Transfer;
+use crate::core::spectral::cmf::Observer;
+use crate::core::spectral::illuminant::Illuminant;
+use crate::core::spectral::image::Quantity;
+use crate::core::spectral::method::IntegrationMethod;
 
 /// The slider's default range; it widens to include a file's auto k.
 pub const K_RANGE: (f64, f64) = (0.001, 100.0);

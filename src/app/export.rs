@@ -13,15 +13,15 @@ use std::time::Duration;
 use thiserror::Error;
 
 use super::worker::Frame;
-use crate::core::display::DisplaySettings;
-use crate::core::export::{
+use crate::core::colour::exposure::Exposure;
+use crate::core::colour::tonemap::{ToneError, ToneK};
+use crate::core::pipeline::{Pipeline, PipelineError, Request, XyzStage};
+use crate::core::render::display::DisplaySettings;
+use crate::core::render::export::{
     export_image, k_table_file, settings_metadata, write_atomically, BitDepth, EncodeError, ExportError, ExportOptions,
     SEED_KS,
 };
-use crate::core::exposure::Exposure;
-use crate::core::pipeline::{Pipeline, PipelineError, Request, XyzStage};
 use crate::core::source::Source;
-use crate::core::tonemap::{ToneError, ToneK};
 
 /// Why an export from the viewer failed.
 #[derive(Debug, Error)]

@@ -17,7 +17,7 @@ use super::region::RegionReport;
 use super::tile_source::{ImagePyramid, TileSource};
 use super::viewer::PixelRect;
 use super::worker::Frame;
-use crate::core::display::DisplaySettings;
+use crate::core::render::display::DisplaySettings;
 
 /// What the user asked to see derived from the frame.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -5,9 +5,9 @@
 use egui::{Color32, ColorImage};
 use rayon::prelude::*;
 
-use crate::core::display::{trace_pixel, DisplaySettings};
-use crate::core::gamut::{out_of_gamut, GamutStrategy};
-use crate::core::image::XyzImage;
+use crate::core::colour::gamut::{out_of_gamut, GamutStrategy};
+use crate::core::render::display::{trace_pixel, DisplaySettings};
+use crate::core::spectral::image::XyzImage;
 
 /// Label of the toggle (for tests and screen readers).
 pub const GAMUT_OVERLAY: &str = "zebra on out-of-gamut pixels";
@@ -48,7 +48,7 @@ pub fn zebra(xyz: &XyzImage, settings: &DisplaySettings) -> ColorImage {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::tonemap::ToneK;
+    use crate::core::colour::tonemap::ToneK;
 
     #[test]
     fn stripes_cover_only_out_of_gamut_pixels() {

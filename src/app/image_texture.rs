@@ -17,9 +17,9 @@ use std::sync::{Arc, Mutex, PoisonError};
 use egui::{Color32, Pos2, Rect, TextureHandle, TextureOptions};
 
 use super::tile_source::TileSource;
-use crate::core::tiling::grid::{TileId, MAX_TILE_SIDE};
-use crate::core::tiling::placement::{Placement, ScreenRect};
-use crate::core::tiling::plan::{self, Resident, TileDraw};
+use crate::core::render::tiling::grid::{TileId, MAX_TILE_SIDE};
+use crate::core::render::tiling::placement::{Placement, ScreenRect};
+use crate::core::render::tiling::plan::{self, Resident, TileDraw};
 
 /// Colour of pixels whose XYZ is not finite (NaN/∞ input): magenta, never a plausible colour.
 pub const NONFINITE_MARKER: [u8; 3] = [255, 0, 255];

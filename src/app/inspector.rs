@@ -10,9 +10,9 @@ use egui::Color32;
 use egui_plot::{Line, Plot, PlotPoints, Points};
 
 use super::spectrum_reader::{Fetched, SpectrumReader};
-use crate::core::display::{trace_pixel, DisplaySettings, PixelTrace};
-use crate::core::image::{Quantity, XyzImage};
+use crate::core::render::display::{trace_pixel, DisplaySettings, PixelTrace};
 use crate::core::source::Source;
+use crate::core::spectral::image::{Quantity, XyzImage};
 
 /// Everything shown about one pixel.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,7 +32,7 @@ impl PixelReport {
     pub fn new(xyz: &XyzImage, at: (usize, usize), settings: &DisplaySettings) -> Option<Self> {
         let p = xyz.pixel(at.0, at.1)?.map(f64::from);
         let trace = trace_pixel(p, settings, &settings.primaries.space());
-        Some(Self { at, xyz: p, xy: crate::core::tonemap::chromaticity(p), trace })
+        Some(Self { at, xyz: p, xy: crate::core::colour::tonemap::chromaticity(p), trace })
     }
 }
 
@@ -164,7 +164,7 @@ pub fn show(ui: &mut egui::Ui, source: &Arc<Source>, report: Option<&PixelReport
 mod tests {
     use super::*;
 
-    use crate::core::tonemap::ToneK;
+    use crate::core::colour::tonemap::ToneK;
 
     #[test]
     fn report_traces_the_display_stages() {

@@ -67,9 +67,9 @@ use self::ui_state::UiState;
 use self::viewer::Marks;
 use self::watching::Watching;
 use self::worker::{Frame, Reply, Worker};
-use crate::core::chromaticity::ChromaHistogram;
 use crate::core::input::Input;
 use crate::core::pipeline::Request;
+use crate::core::render::chromaticity::ChromaHistogram;
 use crate::core::source::OpenOptions;
 use crate::core::watch::{newest_spectral_file, WatchTarget};
 

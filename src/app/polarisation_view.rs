@@ -8,8 +8,8 @@
 use egui::{Color32, ColorImage, Rect};
 
 use super::legend::ColourScaleLegend;
-use crate::core::image::SpectralImage;
-use crate::core::polarisation::{polarisation_map, PolarisationMap, PolarisationQuantity, Spectral};
+use crate::core::spectral::image::SpectralImage;
+use crate::core::spectral::polarisation::{polarisation_map, PolarisationMap, PolarisationQuantity, Spectral};
 
 /// Label of the polarisation-view toggle.
 pub const POLARISATION_VIEW: &str = "show polarisation";

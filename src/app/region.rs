@@ -6,10 +6,10 @@ use egui::Color32;
 use egui_plot::{Line, LineStyle, Plot, PlotPoints};
 
 use super::viewer::PixelRect;
-use crate::core::image::{Quantity, XyzImage};
-use crate::core::region::{region_spectrum, Region, RegionSpectrum};
+use crate::core::colour::tonemap::chromaticity;
 use crate::core::source::Source;
-use crate::core::tonemap::chromaticity;
+use crate::core::spectral::image::{Quantity, XyzImage};
+use crate::core::spectral::region::{region_spectrum, Region, RegionSpectrum};
 
 /// Heading of the region section (for tests and screen readers).
 pub const REGION_HEADING: &str = "Region";

@@ -11,7 +11,7 @@ use super::region::{self, RegionReport};
 use super::spectrum_export::{self, Chosen, SpectraAction};
 use super::spectrum_reader::SpectrumReader;
 use super::worker::Frame;
-use crate::core::colorspace::RgbSpace;
+use crate::core::colour::colorspace::RgbSpace;
 
 /// What the user points at in the image.
 pub struct Pointed<'a> {

@@ -13,10 +13,10 @@ use std::sync::Arc;
 use super::pins::{pin_name, Pins};
 use super::region::RegionReport;
 use super::spectrum_reader::{Fetched, SpectrumReader};
-use crate::core::bins::Bins;
-use crate::core::image::Quantity;
+use crate::core::formats::spectrum_csv::{spectra_csv, SpectrumColumn, SpectrumCsvError};
 use crate::core::source::Source;
-use crate::core::spectrum_csv::{spectra_csv, SpectrumColumn, SpectrumCsvError};
+use crate::core::spectral::bins::Bins;
+use crate::core::spectral::image::Quantity;
 
 /// Heading of the export section.
 pub const SPECTRA_HEADING: &str = "Export spectra";
@@ -122,8 +122,8 @@ pub fn show(ui: &mut egui::Ui, chosen: &Chosen<'_>, available: bool) -> Option<S
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::bins::Bins;
-    use crate::core::image::SpectralImage;
+    use crate::core::spectral::bins::Bins;
+    use crate::core::spectral::image::SpectralImage;
 
     #[test]
     fn hovered_and_pinned_pixels_become_columns() {
@@ -143,7 +143,7 @@ mod tests {
         );
         let nothing = Chosen { hovered: None, pins: &Pins::default(), region: None };
         assert_eq!(spectra_of(&source, "a.npy", &nothing, &reader), Ok(None));
-        let seed = Arc::new(Source::Seed(crate::core::scene::SeedScene::new(4, 4).unwrap()));
+        let seed = Arc::new(Source::Seed(crate::core::spectral::scene::SeedScene::new(4, 4).unwrap()));
         assert_eq!(spectra_of(&seed, "seed", &chosen, &reader), Ok(None), "the seed scene has no bands");
         assert_eq!(reader.reads(), 0, "a cube in memory is not the reader's");
     }

@@ -7,18 +7,18 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::core::method::IntegrationMethod;
+use crate::core::spectral::method::IntegrationMethod;
 
-use crate::core::cmf::Observer;
-use crate::core::colorspace::Primaries;
-use crate::core::display::DisplaySettings;
-use crate::core::export::BitDepth;
-use crate::core::exposure::Exposure;
-use crate::core::gamut::GamutStrategy;
-use crate::core::illuminant::Illuminant;
+use crate::core::colour::colorspace::Primaries;
+use crate::core::colour::exposure::Exposure;
+use crate::core::colour::gamut::GamutStrategy;
+use crate::core::colour::tonemap::ToneK;
+use crate::core::colour::transfer::Transfer;
 use crate::core::pipeline::XyzOptions;
-use crate::core::tonemap::ToneK;
-use crate::core::transfer::Transfer;
+use crate::core::render::display::DisplaySettings;
+use crate::core::render::export::BitDepth;
+use crate::core::spectral::cmf::Observer;
+use crate::core::spectral::illuminant::Illuminant;
 
 /// How many recent files the File menu lists.
 pub const RECENT_FILES: usize = 8;

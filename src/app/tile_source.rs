@@ -7,8 +7,8 @@ use std::sync::Arc;
 
 use egui::ColorImage;
 
-use crate::core::tiling::downsample::{halve_into, halved_size};
-use crate::core::tiling::grid::{TileGrid, TileId};
+use crate::core::render::tiling::downsample::{halve_into, halved_size};
+use crate::core::render::tiling::grid::{TileGrid, TileId};
 
 /// Pixels by tile, for [`ImageTexture`](super::image_texture::ImageTexture).
 pub trait TileSource: Send + Sync {

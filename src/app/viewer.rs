@@ -7,7 +7,7 @@
 use egui::{Color32, Pos2, Rect, Sense, Stroke, Vec2};
 
 use super::image_texture::ImageTexture;
-use crate::core::tiling::placement::{Placement, ScreenRect};
+use crate::core::render::tiling::placement::{Placement, ScreenRect};
 
 /// Zoom limits, screen points per image pixel (zooming out stops at 1/64 or at fit, whichever
 /// is smaller, so a 100000-pixel strip can still be seen whole).

@@ -24,16 +24,16 @@ use egui::Color32;
 use super::compare_job::{self, CompareRequest, ReferenceFrame};
 use super::image_texture::{ImageTexture, NONFINITE_MARKER};
 use super::tile_source::{ImagePyramid, TileSource};
-use crate::core::chromaticity::ChromaHistogram;
-use crate::core::display::{DisplaySettings, DisplayStats};
-use crate::core::exposure::Exposure;
-use crate::core::exr::ExrError;
+use crate::core::colour::exposure::Exposure;
+use crate::core::colour::tonemap::{ToneError, ToneK, DEFAULT_KEY};
+use crate::core::formats::exr::ExrError;
+use crate::core::formats::npy::NpyError;
 use crate::core::input::Input;
-use crate::core::npy::NpyError;
 use crate::core::pipeline::{Pipeline, PipelineError, Progress, Request, SliderSkipped, XyzStage};
+use crate::core::render::chromaticity::ChromaHistogram;
+use crate::core::render::display::{DisplaySettings, DisplayStats};
+use crate::core::render::tiling::grid::MAX_TILE_SIDE;
 use crate::core::source::{Source, SourceError};
-use crate::core::tiling::grid::MAX_TILE_SIDE;
-use crate::core::tonemap::{ToneError, ToneK, DEFAULT_KEY};
 
 /// One request, numbered.
 #[derive(Debug, Clone, PartialEq)]
@@ -451,7 +451,7 @@ mod tests {
     use super::*;
 
     use crate::core::pipeline::XyzOptions;
-    use crate::core::scene::SeedScene;
+    use crate::core::spectral::scene::SeedScene;
 
     fn settings(k: f64) -> DisplaySettings {
         DisplaySettings::seed_page(ToneK::new(k).unwrap())

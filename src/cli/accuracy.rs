@@ -18,25 +18,25 @@ use clap::Args;
 
 use super::progress;
 use super::render::ensure_dir;
-use crate::core::bins::Bins;
-use crate::core::cmf::{Cmf, Observer};
-use crate::core::colorspace::{mul, Primaries, RgbSpace};
-use crate::core::delta_e::{delta_e_2000, lab_from_xyz};
-use crate::core::display::{render, DisplayImage, DisplaySettings, EXPORT_INVALID};
-use crate::core::export::{export_rgb8_png, write_atomically, EncodeError};
-use crate::core::exposure::Exposure;
-use crate::core::gamut::GamutStrategy;
-use crate::core::illuminant::Illuminant;
-use crate::core::image::{SpectralImage, XyzImage};
-use crate::core::method::IntegrationMethod;
+use crate::core::colour::colorspace::{mul, Primaries, RgbSpace};
+use crate::core::colour::delta_e::{delta_e_2000, lab_from_xyz};
+use crate::core::colour::exposure::Exposure;
+use crate::core::colour::gamut::GamutStrategy;
+use crate::core::colour::tonemap::ToneK;
+use crate::core::colour::transfer::Transfer;
 use crate::core::pipeline::{light_for, Pipeline, XyzOptions};
-use crate::core::scene::SeedScene;
+use crate::core::render::display::{render, DisplayImage, DisplaySettings, EXPORT_INVALID};
+use crate::core::render::export::{export_rgb8_png, write_atomically, EncodeError};
+use crate::core::render::texture::render_rgba8;
 use crate::core::source::{OpenOptions, Source};
-use crate::core::texture::render_rgba8;
-use crate::core::tonemap::ToneK;
-use crate::core::transfer::Transfer;
-use crate::core::units::{SEED_LAMBDA_MIN, SEED_LAMBDA_SPAN};
-use crate::core::xyz::integrate_with;
+use crate::core::spectral::bins::Bins;
+use crate::core::spectral::cmf::{Cmf, Observer};
+use crate::core::spectral::illuminant::Illuminant;
+use crate::core::spectral::image::{SpectralImage, XyzImage};
+use crate::core::spectral::method::IntegrationMethod;
+use crate::core::spectral::scene::SeedScene;
+use crate::core::spectral::units::{SEED_LAMBDA_MIN, SEED_LAMBDA_SPAN};
+use crate::core::spectral::xyz::integrate_with;
 
 /// The two k values the errors are reported at: the page's bright and dim ends.
 const KS: [f64; 2] = [1.0, 0.01];
@@ -283,7 +283,7 @@ fn compare_images(
     let lab = |p: &[f32; 3]| {
         let linear = p.map(|c| match transfer {
             Transfer::Linear => f64::from(c),
-            Transfer::Srgb => crate::core::transfer::srgb_decode(f64::from(c)),
+            Transfer::Srgb => crate::core::colour::transfer::srgb_decode(f64::from(c)),
         });
         lab_from_xyz(mul(space.xyz_from_rgb(), linear), white)
     };
@@ -385,9 +385,9 @@ mod plot {
     use plotters::prelude::*;
 
     use super::Row;
-    use crate::core::bins::Bins;
-    use crate::core::cmf::{Cmf, Observer};
-    use crate::core::method::IntegrationMethod;
+    use crate::core::spectral::bins::Bins;
+    use crate::core::spectral::cmf::{Cmf, Observer};
+    use crate::core::spectral::method::IntegrationMethod;
 
     const SIZE: (u32, u32) = (1100, 760);
 

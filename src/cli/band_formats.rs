@@ -7,9 +7,9 @@ use std::path::Path;
 use anyhow::Result;
 
 use super::human_size;
-use crate::core::band_folder::{band_files, read_band_folder};
-use crate::core::envi::{is_envi, read_envi, EnviReport};
-use crate::core::exposure::Exposure;
+use crate::core::colour::exposure::Exposure;
+use crate::core::formats::band_folder::{band_files, read_band_folder};
+use crate::core::formats::envi::{is_envi, read_envi, EnviReport};
 use crate::core::source::{OpenOptions, Opened, Source};
 
 /// Whether `info` describes `path` here: a folder of band images or an ENVI file.

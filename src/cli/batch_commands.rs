@@ -13,8 +13,8 @@ use crate::cli::parse::KChoice;
 use crate::cli::render::{self, RenderArgs};
 use crate::cli::xyz::{self, XyzArgs};
 use crate::cli::InputArgs;
-use crate::core::envi::EnviPair;
-use crate::core::export::encoding_bytes_per_pixel;
+use crate::core::formats::envi::EnviPair;
+use crate::core::render::export::encoding_bytes_per_pixel;
 
 /// The typed inputs of a command whose first input is in [`InputArgs`].
 fn typed_inputs(input: &InputArgs, batch: &BatchArgs) -> Vec<PathBuf> {

@@ -10,22 +10,22 @@ use clap::Args;
 use super::info::FileArgs;
 use super::parse::{positive, size, KChoice};
 use super::{human_size, input};
-use crate::core::cmf::Observer;
-use crate::core::colorspace::Primaries;
+use crate::core::colour::colorspace::Primaries;
+use crate::core::colour::exposure::Exposure;
+use crate::core::colour::gamut::GamutStrategy;
+use crate::core::colour::tonemap::DEFAULT_KEY;
+use crate::core::colour::transfer::Transfer;
+use crate::core::compare::error_stats::{error_stats, ErrorStats};
+use crate::core::compare::heatmap::{draw_heat_map, HeatScale};
 use crate::core::compare::{compare_frames, reference_request, ErrorMap, Metric, FLIP_PIXELS_PER_DEGREE};
-use crate::core::display::{DisplayImage, DisplaySettings};
-use crate::core::error_stats::{error_stats, ErrorStats};
-use crate::core::export::{export_rgb8_png, settings_metadata, BitDepth};
-use crate::core::exposure::Exposure;
-use crate::core::gamut::GamutStrategy;
-use crate::core::heatmap::{draw_heat_map, HeatScale};
-use crate::core::illuminant::Illuminant;
 use crate::core::input::Input;
-use crate::core::method::IntegrationMethod;
 use crate::core::pipeline::{Frame, Pipeline, Request, XyzOptions};
-use crate::core::scene::SeedScene;
-use crate::core::tonemap::DEFAULT_KEY;
-use crate::core::transfer::Transfer;
+use crate::core::render::display::{DisplayImage, DisplaySettings};
+use crate::core::render::export::{export_rgb8_png, settings_metadata, BitDepth};
+use crate::core::spectral::cmf::Observer;
+use crate::core::spectral::illuminant::Illuminant;
+use crate::core::spectral::method::IntegrationMethod;
+use crate::core::spectral::scene::SeedScene;
 
 /// Arguments of `spectone compare`.
 #[derive(Debug, Args)]

@@ -8,11 +8,11 @@ use clap::Args;
 
 use super::batch::{say, BatchArgs};
 use super::{human_size, ExrWriteArgs, InputArgs};
-use crate::core::bins::Bins;
-use crate::core::envi::{write_envi, DATA_EXTENSIONS};
-use crate::core::exr::write::{write_bispectral_exr, write_spectral_exr};
+use crate::core::formats::envi::{write_envi, DATA_EXTENSIONS};
+use crate::core::formats::exr::write::{write_bispectral_exr, write_spectral_exr};
 use crate::core::pipeline::Pipeline;
 use crate::core::source::Source;
+use crate::core::spectral::bins::Bins;
 
 /// Arguments of `spectone convert`.
 #[derive(Debug, Clone, Args)]

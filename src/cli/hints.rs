@@ -4,12 +4,12 @@
 
 use std::error::Error;
 
-use crate::core::band_stack::BandStackError;
-use crate::core::envi::EnviError;
-use crate::core::export::ExportError;
-use crate::core::exr::ExrError;
-use crate::core::npy::NpyError;
+use crate::core::formats::band_stack::BandStackError;
+use crate::core::formats::envi::EnviError;
+use crate::core::formats::exr::ExrError;
+use crate::core::formats::npy::NpyError;
 use crate::core::pipeline::PipelineError;
+use crate::core::render::export::ExportError;
 use crate::core::source::SourceError;
 use crate::core::streamed::StreamError;
 
@@ -114,7 +114,7 @@ fn band_stack_hint(e: &BandStackError) -> Option<Hint> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::exposure::ExposureError;
+    use crate::core::colour::exposure::ExposureError;
     use std::path::PathBuf;
 
     #[test]

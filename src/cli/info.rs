@@ -5,12 +5,12 @@ use anyhow::Result;
 use clap::Args;
 
 use super::{band_formats, human_size, InputArgs};
-use crate::core::exr::{default_max_memory, read_exr, ExrContent, ExrImage, ReadOptions};
-use crate::core::image::{Quantity, SpectralImage};
+use crate::core::formats::exr::{default_max_memory, read_exr, ExrContent, ExrImage, ReadOptions};
+use crate::core::formats::npy::parse_wavelengths;
 use crate::core::input::Input;
-use crate::core::npy::parse_wavelengths;
 use crate::core::pipeline::Pipeline;
 use crate::core::source::{CubeHolding, OpenOptions, Opened, Source};
+use crate::core::spectral::image::{Quantity, SpectralImage};
 
 /// How input files are read.
 #[derive(Debug, Clone, Args)]
@@ -183,8 +183,8 @@ fn print_bands(image: &SpectralImage, what: &str) {
         first.centre(),
         last.centre(),
         match image.quantity() {
-            crate::core::image::Quantity::Radiance => "radiance density per nm",
-            crate::core::image::Quantity::Reflectance => "reflectance",
+            crate::core::spectral::image::Quantity::Radiance => "radiance density per nm",
+            crate::core::spectral::image::Quantity::Reflectance => "reflectance",
         }
     );
     let b = bins.len();

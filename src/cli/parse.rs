@@ -4,13 +4,13 @@ use std::str::FromStr;
 
 use thiserror::Error;
 
-use crate::core::bins::{BinError, Bins};
-use crate::core::export::BitDepth;
-use crate::core::exposure::{Exposure, ExposureError};
+use crate::core::colour::exposure::{Exposure, ExposureError};
+use crate::core::colour::tonemap::{ToneError, ToneK};
 use crate::core::input::Input;
 use crate::core::pipeline::{Pipeline, PipelineError, XyzOptions};
-use crate::core::scene::SeedScene;
-use crate::core::tonemap::{ToneError, ToneK};
+use crate::core::render::export::BitDepth;
+use crate::core::spectral::bins::{BinError, Bins};
+use crate::core::spectral::scene::SeedScene;
 
 /// Why a value was refused.
 #[derive(Debug, Error)]

@@ -10,10 +10,12 @@ use indicatif::ProgressBar;
 use super::batch::{say, BatchArgs};
 use super::parse::KChoice;
 use super::{human_size, InputArgs, LookArgs};
-use crate::core::display::{DisplaySettings, DisplayStats};
-use crate::core::export::{encoding_bytes_per_pixel, export_encoded, file_depth, settings_metadata, ExportOptions};
-use crate::core::exposure::Exposure;
+use crate::core::colour::exposure::Exposure;
 use crate::core::pipeline::{Pipeline, Request};
+use crate::core::render::display::{DisplaySettings, DisplayStats};
+use crate::core::render::export::{
+    encoding_bytes_per_pixel, export_encoded, file_depth, settings_metadata, ExportOptions,
+};
 use crate::core::source::Source;
 
 /// Arguments of `spectone render`.

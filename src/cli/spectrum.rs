@@ -9,16 +9,16 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use super::info::FileArgs;
-use crate::core::envi::{is_envi, read_envi};
-use crate::core::export::{write_atomically, EncodeError};
-use crate::core::exposure::Exposure;
-use crate::core::exr::read_exr;
-use crate::core::image::{Quantity, SpectralImage};
+use crate::core::colour::exposure::Exposure;
+use crate::core::formats::envi::{is_envi, read_envi};
+use crate::core::formats::exr::read_exr;
+use crate::core::formats::spectrum_csv::{spectra_csv, SpectrumColumn};
 use crate::core::input::Input;
 use crate::core::pipeline::Pipeline;
-use crate::core::region::{region_spectrum, Region, RegionSpectrum};
+use crate::core::render::export::{write_atomically, EncodeError};
 use crate::core::source::{Opened, Source};
-use crate::core::spectrum_csv::{spectra_csv, SpectrumColumn};
+use crate::core::spectral::image::{Quantity, SpectralImage};
+use crate::core::spectral::region::{region_spectrum, Region, RegionSpectrum};
 
 /// The first and last pixel of a region, (column, row) each.
 type Corners = ((usize, usize), (usize, usize));

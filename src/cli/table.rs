@@ -13,10 +13,12 @@ use clap::Args;
 use super::parse::KChoice;
 use super::render::{ensure_dir, export_options, exposure_line, report_written};
 use super::{progress, InputArgs, LookArgs};
-use crate::core::display::{DisplayImage, EXPORT_INVALID};
-use crate::core::export::{export_image, export_rgb8_png, k_table_file, write_atomically, EncodeError, SEED_KS};
-use crate::core::exposure::Exposure;
+use crate::core::colour::exposure::Exposure;
 use crate::core::pipeline::{Pipeline, Request};
+use crate::core::render::display::{DisplayImage, EXPORT_INVALID};
+use crate::core::render::export::{
+    export_image, export_rgb8_png, k_table_file, write_atomically, EncodeError, SEED_KS,
+};
 
 /// The seven k values of the original page as a `--k` list.
 static SEED_K_LIST: LazyLock<String> =

@@ -8,8 +8,8 @@ use clap::Args;
 
 use super::batch::{say, BatchArgs};
 use super::{human_size, ExrWriteArgs, InputArgs};
-use crate::core::exposure::Exposure;
-use crate::core::exr::write::write_xyz_exr;
+use crate::core::colour::exposure::Exposure;
+use crate::core::formats::exr::write::write_xyz_exr;
 use crate::core::pipeline::Pipeline;
 
 /// Arguments of `spectone xyz`.

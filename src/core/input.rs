@@ -7,9 +7,9 @@ use std::fmt;
 use std::ops::ControlFlow;
 use std::path::PathBuf;
 
-use super::exposure::Exposure;
-use super::scene::SeedScene;
+use super::colour::exposure::Exposure;
 use super::source::{CubeHolding, OpenOptions, Opened, Source, SourceError};
+use super::spectral::scene::SeedScene;
 
 /// An image to open.
 #[derive(Debug, Clone, PartialEq)]

@@ -6,17 +6,17 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use super::band_folder::read_band_folder;
-use super::band_stack::{BandStackError, BandStackOptions};
-use super::bispectral::BispectralImage;
-use super::envi::{is_envi, read_envi, EnviError, EnviOptions};
-use super::exposure::{Exposure, ExposureError};
-use super::exr::{open_exr_stream, read_exr_with_progress, ExrContent, ExrError, ExrImage, ReadOptions};
-use super::image::{Quantity, SpectralImage, XyzImage};
-use super::multiband_tiff::{is_tiff_name, read_multiband_tiff};
-use super::npy::{read_npy_cube, NpyError};
-use super::npy_stream::open_npy_stream;
-use super::scene::SeedScene;
+use super::colour::exposure::{Exposure, ExposureError};
+use super::formats::band_folder::read_band_folder;
+use super::formats::band_stack::{BandStackError, BandStackOptions};
+use super::formats::envi::{is_envi, read_envi, EnviError, EnviOptions};
+use super::formats::exr::{open_exr_stream, read_exr_with_progress, ExrContent, ExrError, ExrImage, ReadOptions};
+use super::formats::multiband_tiff::{is_tiff_name, read_multiband_tiff};
+use super::formats::npy::{read_npy_cube, NpyError};
+use super::formats::npy_stream::open_npy_stream;
+use super::spectral::bispectral::BispectralImage;
+use super::spectral::image::{Quantity, SpectralImage, XyzImage};
+use super::spectral::scene::SeedScene;
 use super::streamed::{StreamError, StreamedCube};
 
 /// Why an input could not be opened.

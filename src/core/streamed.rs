@@ -9,13 +9,13 @@ use std::sync::Arc;
 
 use thiserror::Error;
 
-use super::bins::Bins;
-use super::exr::{ExrError, ExrStream, LayoutProblem};
-use super::image::{Quantity, SpectralImage, XyzImage};
-use super::npy::NpyError;
-use super::npy_stream::NpyStream;
+use super::formats::exr::{ExrError, ExrStream, LayoutProblem};
+use super::formats::npy::NpyError;
+use super::formats::npy_stream::NpyStream;
 use super::readable::Bytes;
-use super::xyz::RowKernel;
+use super::spectral::bins::Bins;
+use super::spectral::image::{Quantity, SpectralImage, XyzImage};
+use super::spectral::xyz::RowKernel;
 
 /// Why a streamed cube could not be read, or cannot do what was asked.
 #[derive(Debug, Error)]

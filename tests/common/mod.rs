@@ -3,10 +3,83 @@
 //! Each test crate compiles this module and uses only some of it.
 #![allow(dead_code)]
 
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 #[cfg(feature = "gui")]
 pub mod viewer;
+
+/// A file of `assets/samples` (the spectral EXRs listed in its README), inside the repository.
+pub fn sample(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples").join(name)
+}
+
+/// Runs the `spectone` binary that cargo built for this test.
+pub fn spectone<S: AsRef<OsStr>>(args: &[S]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_spectone")).args(args).output().unwrap()
+}
+
+/// Runs `spectone`, asserts that it succeeded, and returns what it printed on stdout.
+pub fn run_ok<S: AsRef<OsStr>>(args: &[S]) -> String {
+    let o = spectone(args);
+    let shown: Vec<_> = args.iter().map(|a| a.as_ref().to_string_lossy().into_owned()).collect();
+    assert!(o.status.success(), "{shown:?}: {}", stderr(&o));
+    stdout(&o)
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Asserts `got` is within `rel` of `want`, relative to `want` (absolute near 0).
+pub fn close(got: f64, want: f64, rel: f64, what: &str) {
+    assert!((got - want).abs() <= rel * want.abs().max(1e-12), "{what}: got {got}, want {want}");
+}
+
+/// Says that a test skipped a check and why: on stderr, and appended to the file named by
+/// `SPECTONE_SKIP_LOG` (which `.ci/run` sets and requires to stay empty), because a passing
+/// test's stderr is not shown.
+pub fn skip(what: &str, why: &str) {
+    let line = format!("skipped: {what}: {why}\n");
+    eprint!("{line}");
+    if let Some(log) = std::env::var_os("SPECTONE_SKIP_LOG") {
+        use std::io::Write;
+        let mut file = std::fs::OpenOptions::new().create(true).append(true).open(log).unwrap();
+        file.write_all(line.as_bytes()).unwrap();
+    }
+}
+
+/// The Python interpreter of the project's test environment, which `./scripts/test` builds (with
+/// numpy, OpenEXR, colour-science …, `scripts/python-env`) and names in `SPECTONE_PYTHON`.
+/// Without it, as under a bare `cargo test`, the cross-check is skipped (see [`skip`]);
+/// `./scripts/test` always sets it, so there a missing package fails the test instead.
+pub fn python(what: &str) -> Option<Command> {
+    match std::env::var_os("SPECTONE_PYTHON") {
+        Some(python) => Some(Command::new(python)),
+        None => {
+            skip(what, "SPECTONE_PYTHON is not set (./scripts/test sets it: SPECTONE_PYTHON=$(scripts/python-env))");
+            None
+        }
+    }
+}
+
+/// Runs `script` with the test environment's Python and `args`, and returns its stdout; panics with
+/// its stderr when it fails (a missing package says what `./scripts/test` installs).
+pub fn python_output(mut python: Command, script: &str, args: &[&OsStr]) -> String {
+    let output = python.arg("-c").arg(script).args(args).output().expect("SPECTONE_PYTHON runs");
+    assert!(
+        output.status.success(),
+        "the Python cross-check failed (./scripts/test installs numpy, OpenEXR and colour-science in its \
+         environment):\n{}",
+        stderr(&output)
+    );
+    stdout(&output)
+}
 
 /// Writes an H×W×B little-endian f32 NumPy cube (format version 1.0) to `dir/name`.
 pub fn write_npy(dir: &Path, name: &str, shape: (usize, usize, usize), values: &[f32]) -> PathBuf {

@@ -5,10 +5,10 @@
 use std::num::NonZeroUsize;
 use std::path::Path;
 
-use crate::core::exr::open_exr_stream;
-use crate::core::npy_stream::open_npy_stream;
-use crate::core::scene::SeedScene;
+use crate::core::formats::exr::open_exr_stream;
+use crate::core::formats::npy_stream::open_npy_stream;
 use crate::core::source::OpenOptions;
+use crate::core::spectral::scene::SeedScene;
 
 /// Bytes per pixel a job that reads the whole cube holds besides it: XYZ (3 × f32), the display
 /// image (3 × f32) and the encoder's 8- or 16-bit rows, rounded up.
@@ -26,7 +26,7 @@ pub enum JobHolding {
     /// in flight (`ExrStream::streaming_bytes`, `NpyStream::streaming_bytes`), plus what the
     /// output holds beside the XYZ image: `output_per_pixel` bytes a pixel (`xyz`: 0, its EXR
     /// is cut into blocks straight from the XYZ image; `render`:
-    /// [`encoding_bytes_per_pixel`](crate::core::export::encoding_bytes_per_pixel)).
+    /// [`encoding_bytes_per_pixel`](crate::core::render::export::encoding_bytes_per_pixel)).
     Streamed { output_per_pixel: u64 },
 }
 
@@ -155,7 +155,7 @@ fn disk_size(path: &Path) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::export::{encoding_bytes_per_pixel, BitDepth};
+    use crate::core::render::export::{encoding_bytes_per_pixel, BitDepth};
 
     const MIB: u64 = 1 << 20;
 

@@ -23,20 +23,20 @@ use std::time::{Duration, Instant};
 use thiserror::Error;
 
 pub use self::stages::{compute_xyz, compute_xyz_with_progress, light_for, StageTime, XyzError, XyzOptions, XyzStage};
-use super::chromaticity::ChromaHistogram;
-use super::colorspace::Primaries;
-use super::display::{DisplayImage, DisplaySettings, DisplayStats};
-use super::export::{encode_xyz, BitDepth, EncodedImage};
-use super::exposure::Exposure;
-use super::exr::ExrError;
-use super::gamut::GamutStrategy;
+use super::colour::colorspace::Primaries;
+use super::colour::exposure::Exposure;
+use super::colour::gamut::GamutStrategy;
+use super::colour::tonemap::{auto_k, ToneError, ToneK};
+use super::colour::transfer::Transfer;
+use super::formats::exr::ExrError;
 use super::input::Input;
-use super::slider::SliderImage;
+use super::render::chromaticity::ChromaHistogram;
+use super::render::display::{DisplayImage, DisplaySettings, DisplayStats};
+use super::render::export::{encode_xyz, BitDepth, EncodedImage};
+use super::render::slider::SliderImage;
+use super::render::texture::{render_rgba8_into, Rgba8Image};
 use super::source::{Opened, Source, SourceError};
 use super::streamed::StreamError;
-use super::texture::{render_rgba8_into, Rgba8Image};
-use super::tonemap::{auto_k, ToneError, ToneK};
-use super::transfer::Transfer;
 
 /// What to show: the image, what decides its XYZ, and the display stages' settings.
 #[derive(Debug, Clone, PartialEq)]
@@ -394,7 +394,9 @@ impl Pipeline {
     /// The full display image of `request` with every stage's values and ΔE statistics (for
     /// exports at 8 or 16 bits): the staged f64 reference.
     pub fn display_image(&mut self, request: &Request) -> Result<Frame<DisplayImage>, PipelineError> {
-        self.frame(request, DisplayPath::Staged, |xyz, _, settings| crate::core::display::render(&xyz.xyz, settings))
+        self.frame(request, DisplayPath::Staged, |xyz, _, settings| {
+            crate::core::render::display::render(&xyz.xyz, settings)
+        })
     }
 
     /// The image of `request` as the `depth`-bit code values a file stores, by the same staged

@@ -6,18 +6,18 @@ use std::time::{Duration, Instant};
 
 use thiserror::Error;
 
-use crate::core::bins::Bins;
-use crate::core::bispectral::{integrate_bispectral, BispectralKernel};
-use crate::core::cmf::Observer;
-use crate::core::display::DisplaySettings;
-use crate::core::exposure::Exposure;
-use crate::core::illuminant::{Illuminant, IlluminantError};
-use crate::core::image::{Quantity, SpectralImage, XyzImage};
-use crate::core::method::{IntegrationMethod, XyzWeights};
+use crate::core::colour::exposure::Exposure;
+use crate::core::render::display::DisplaySettings;
 use crate::core::source::Source;
-use crate::core::spectrum::PiecewiseLinear;
+use crate::core::spectral::bins::Bins;
+use crate::core::spectral::bispectral::{integrate_bispectral, BispectralKernel};
+use crate::core::spectral::cmf::Observer;
+use crate::core::spectral::illuminant::{Illuminant, IlluminantError};
+use crate::core::spectral::image::{Quantity, SpectralImage, XyzImage};
+use crate::core::spectral::method::{IntegrationMethod, XyzWeights};
+use crate::core::spectral::spectrum::PiecewiseLinear;
+use crate::core::spectral::xyz::{integrate_with, PixelIntegrator, SampleReport};
 use crate::core::streamed::{StreamError, StreamedCube};
-use crate::core::xyz::{integrate_with, PixelIntegrator, SampleReport};
 
 /// Why XYZ could not be computed.
 #[derive(Debug, Error)]

@@ -4,11 +4,11 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::*;
-use crate::core::cmf::Observer;
-use crate::core::display::EXPORT_INVALID;
-use crate::core::gamut::GamutStrategy;
-use crate::core::scene::SeedScene;
-use crate::core::transfer::Transfer;
+use crate::core::colour::gamut::GamutStrategy;
+use crate::core::colour::transfer::Transfer;
+use crate::core::render::display::EXPORT_INVALID;
+use crate::core::spectral::cmf::Observer;
+use crate::core::spectral::scene::SeedScene;
 
 const MAGENTA: [u8; 3] = [255, 0, 255];
 
@@ -167,7 +167,7 @@ fn a_new_k_recomputes_only_the_histogram_after_gamut() {
     let again = pipeline.chromaticity_after_gamut(&input, &options, &settings(1.0)).unwrap();
     assert!(Arc::ptr_eq(&after, &again), "same settings: cached");
     // A new transfer changes no linear colour: still cached.
-    let srgb_transfer = DisplaySettings { transfer: crate::core::transfer::Transfer::Srgb, ..settings(1.0) };
+    let srgb_transfer = DisplaySettings { transfer: crate::core::colour::transfer::Transfer::Srgb, ..settings(1.0) };
     pipeline.chromaticity_after_gamut(&input, &options, &srgb_transfer).unwrap();
     assert_eq!(pipeline.stats().histograms_after_gamut, 1);
     // A new k: the after-gamut histogram again, the before one and XYZ not.

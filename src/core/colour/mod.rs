@@ -1,0 +1,11 @@
+//! Colour from XYZ: the tone map and exposure, RGB spaces, OKLab, gamut handling, transfer
+//! functions and colour differences.
+
+pub mod colorspace;
+pub mod delta_e;
+pub mod exposure;
+pub mod gamut;
+pub mod gamut_boundary;
+pub mod oklab;
+pub mod tonemap;
+pub mod transfer;

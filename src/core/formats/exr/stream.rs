@@ -1,0 +1,530 @@
+//! Reading a spectral OpenEXR block by block instead of into whole cubes: each decoded block
+//! (a scanline block or a tile) becomes its rows of XYZ at once, so only the XYZ image and the
+//! blocks in flight are ever held; and a pixel's or a region's values are read on demand by
+//! random access to the blocks that hold them.
+//!
+//! The main thread reads the chosen part's chunks in file order (level 0 only) into a bounded
+//! queue; one worker per core decompresses a chunk (`UncompressedBlock::decompress_chunk`),
+//! spreads its lines into band-interleaved pixels exactly as the whole-cube reader's `Placer`
+//! does (same display window, same HALF/UINT → f32 conversion, 0 where no channel fills a
+//! value), integrates each row with the caller's [`RowKernel`], and copies the rows into the
+//! image. The kernel is the one the whole-cube path runs, so both give the same bits.
+//!
+//! When a pixel is nothing but its bands, each one channel sampled at every pixel (a plain
+//! emissive or reflective layer, whatever other channels lie beside it), and the kernel is the
+//! plain band kernel, a block's lines are integrated as band planes instead
+//! ([`crate::core::spectral::xyz::PixelIntegrator::integrate_planes`], the same bits): no interleaving copy.
+
+use std::fs::File;
+use std::io::BufReader;
+use std::ops::{ControlFlow, Range};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Mutex};
+
+use exr::block::chunk::{Chunk, CompressedBlock};
+use exr::block::reader::{ChunksReader, FilteredChunksReader, Reader};
+use exr::block::{BlockIndex, UncompressedBlock};
+use exr::math::Vec2;
+use exr::meta::attribute::SampleType;
+use exr::meta::header::Header;
+use exr::meta::MetaData;
+use exr::prelude::f16;
+
+use super::error::{ExrError, LayoutProblem};
+use super::info::{ExrInfo, Window};
+use super::options::ReadOptions;
+use super::read::{map_exr_error, HeaderPlan, Plan};
+use super::spectral_plan::PixelLayout;
+use crate::core::spectral::bins::Bins;
+use crate::core::spectral::image::{Quantity, XyzImage};
+use crate::core::spectral::xyz::{BandKernel, RowKernel};
+
+/// A spectral OpenEXR opened for streaming: its header, and where each channel of the chosen
+/// layer goes in a pixel's values.
+#[derive(Debug, Clone)]
+pub struct ExrStream {
+    path: PathBuf,
+    meta: MetaData,
+    display: Window,
+    layout: PixelLayout,
+    info: ExrInfo,
+    whole_read_bytes: u64,
+}
+
+/// Reads the header of `path` and plans its chosen layer; `None` when that layer cannot be
+/// streamed (a colour image, or spectral channels spread over several parts).
+pub fn open_exr_stream(path: &Path, options: &ReadOptions) -> Result<Option<ExrStream>, ExrError> {
+    let file = File::open(path).map_err(|source| ExrError::Io { path: path.to_path_buf(), source })?;
+    let header = HeaderPlan::read(&mut BufReader::new(file), path, options)?;
+    let Plan::Spectral(plan) = &header.plan else { return Ok(None) };
+    let Some(layout) = plan.pixel_layout(path, &header.meta.headers)? else { return Ok(None) };
+    let info = header.info(path)?;
+    let whole_read_bytes = header.whole_read_bytes();
+    let HeaderPlan { meta, display, .. } = header;
+    Ok(Some(ExrStream { path: path.to_path_buf(), meta, display, layout, info, whole_read_bytes }))
+}
+
+impl ExrStream {
+    /// The file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The header facts (as [`super::read_exr`] gathers them).
+    pub fn info(&self) -> &ExrInfo {
+        &self.info
+    }
+
+    /// Width and height of the image (the display window).
+    pub fn size(&self) -> (usize, usize) {
+        self.display.size
+    }
+
+    /// The bins of the bands (of the diagonal, for a bispectral layer).
+    pub fn bins(&self) -> &Bins {
+        &self.layout.bins
+    }
+
+    /// Radiance or reflectance.
+    pub fn quantity(&self) -> Quantity {
+        self.layout.quantity
+    }
+
+    /// The (λi, λo) band indices of a bispectral layer's off-diagonal terms, whose values follow
+    /// the bands in each pixel; `None` for an emissive or reflective layer.
+    pub fn entries(&self) -> Option<&[(usize, usize)]> {
+        self.layout.entries.as_deref()
+    }
+
+    /// Values per pixel: the bands, then any off-diagonal terms.
+    pub fn values_per_pixel(&self) -> usize {
+        self.layout.values_per_pixel
+    }
+
+    /// Bytes reading the whole file into cubes would hold (what [`super::read_exr`] checks).
+    pub fn whole_read_bytes(&self) -> u64 {
+        self.whole_read_bytes
+    }
+
+    /// Bytes [`Self::integrate`] holds: the XYZ image, and per worker and per queued chunk one
+    /// block at its decoded size, plus one row of f32 pixel values per worker.
+    pub fn streaming_bytes(&self) -> u64 {
+        let (w, h) = self.display.size;
+        let xyz = (w as u64).saturating_mul(h as u64).saturating_mul(12);
+        let header = &self.meta.headers[self.layout.part];
+        let block = header.max_block_byte_size() as u64;
+        let row = (header.max_block_pixel_size().x() as u64).saturating_mul(self.layout.values_per_pixel as u64 * 4);
+        let workers = worker_count() as u64;
+        // Queued chunks (at most their decoded size), one decoded block and one output per worker.
+        let in_flight = (QUEUED_PER_WORKER as u64 + 2).saturating_mul(workers).saturating_mul(block);
+        xyz.saturating_add(in_flight).saturating_add(workers.saturating_mul(row))
+    }
+
+    /// XYZ of every pixel by `kernel`, block by block, with the kernel's totals; `on_progress`
+    /// gets the fraction of blocks read and may cancel. An error names the block.
+    pub fn integrate<K: RowKernel>(
+        &self,
+        kernel: &K,
+        on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    ) -> Result<(XyzImage, K::Totals), ExrError> {
+        self.integrate_counting(kernel, on_progress).map(|(xyz, totals, _)| (xyz, totals))
+    }
+
+    /// [`Self::integrate`], and how many blocks were integrated from band planes.
+    pub fn integrate_counting<K: RowKernel>(
+        &self,
+        kernel: &K,
+        on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+    ) -> Result<(XyzImage, K::Totals, BlockPaths), ExrError> {
+        assert_eq!(kernel.values_per_pixel(), self.layout.values_per_pixel, "kernel built for this layout");
+        let (w, h) = self.display.size;
+        let planes = kernel.bands_only().filter(|_| self.lines_are_band_planes());
+        let image = Mutex::new((self.blank_image(kernel), K::Totals::default(), BlockPaths::default()));
+        let chunks = self.chunks(|_| true)?;
+        let total = chunks.expected_chunk_count();
+        let failure: Mutex<Option<ExrError>> = Mutex::new(None);
+        let stop = AtomicBool::new(false);
+        let fail = |error: ExrError| {
+            stop.store(true, Ordering::Relaxed);
+            failure.lock().expect("no panics while held").get_or_insert(error);
+        };
+        let workers = worker_count();
+        let (send, receive) = mpsc::sync_channel::<(usize, Chunk)>(QUEUED_PER_WORKER * workers);
+        let receive = Mutex::new(receive);
+        std::thread::scope(|scope| {
+            for _ in 0..workers {
+                scope.spawn(|| loop {
+                    // The lock is released at the end of this statement, before the block is worked on.
+                    let next = receive.lock().expect("no panics while held").recv();
+                    let Ok((k, chunk)) = next else { break };
+                    if !stop.load(Ordering::Relaxed) {
+                        match self.integrate_chunk(kernel, planes.as_ref(), chunk) {
+                            Ok(Some(rows)) => rows.copy_into(&image, w, K::merge),
+                            Ok(None) => {}
+                            Err(e) => fail(self.block_error(k, total, &e.0, e.1)),
+                        }
+                    }
+                });
+            }
+            for (k, chunk) in chunks.enumerate() {
+                if stop.load(Ordering::Relaxed) {
+                    break;
+                }
+                let chunk = match chunk {
+                    Ok(chunk) => chunk,
+                    Err(e) => {
+                        fail(self.block_error(k, total, "", e));
+                        break;
+                    }
+                };
+                if send.send((k, chunk)).is_err() {
+                    break;
+                }
+                if on_progress((k + 1) as f64 / total.max(1) as f64).is_break() {
+                    fail(ExrError::Cancelled { path: self.path.clone() });
+                    break;
+                }
+            }
+            // The workers finish the queue, then see the channel closed.
+            drop(send);
+        });
+        if let Some(error) = failure.into_inner().expect("no panics while held") {
+            return Err(error);
+        }
+        let (data, totals, paths) = image.into_inner().expect("no panics while held");
+        let xyz = XyzImage::new(w, h, data).map_err(|e| self.layout_error(LayoutProblem::Image(e)))?;
+        Ok((xyz, totals, paths))
+    }
+
+    /// The image before any block: pixels no block covers are 0 in the cube, so their XYZ is
+    /// the kernel's of a zero pixel.
+    fn blank_image<K: RowKernel>(&self, kernel: &K) -> Vec<[f32; 3]> {
+        let (w, h) = self.display.size;
+        let mut zero = [[0.0f32; 3]];
+        let _ = kernel.integrate_row(&vec![0.0; self.layout.values_per_pixel], &mut zero);
+        vec![zero[0]; w * h]
+    }
+
+    /// Whether a pixel's values are nothing but its bands, each one channel sampled at every
+    /// pixel: then a block's lines of those channels are the bands' planes.
+    fn lines_are_band_planes(&self) -> bool {
+        let header = &self.meta.headers[self.layout.part];
+        let mut filled = vec![false; self.layout.values_per_pixel];
+        for (channel, slot) in self.layout.slots.iter().enumerate() {
+            let Some(slot) = *slot else { continue };
+            let sampled_everywhere = header.channels.list[channel].sampling == Vec2(1, 1);
+            match filled.get_mut(slot) {
+                Some(once @ false) if sampled_everywhere => *once = true,
+                _ => return false,
+            }
+        }
+        self.layout.entries.is_none() && filled.iter().all(|&f| f)
+    }
+
+    /// The values of the pixels in `cols` × `rows` (display window), `values_per_pixel` each,
+    /// row-major, read from the blocks that hold them: a region's spectra without the cube.
+    pub fn read_region(&self, cols: Range<usize>, rows: Range<usize>) -> Result<Vec<f32>, ExrError> {
+        let (w, h) = self.display.size;
+        if cols.start >= cols.end || rows.start >= rows.end || cols.end > w || rows.end > h {
+            return Err(self.layout_error(LayoutProblem::RegionOutside { cols, rows, width: w, height: h }));
+        }
+        let vpp = self.layout.values_per_pixel;
+        let mut values = vec![0.0f32; cols.len() * rows.len() * vpp];
+        let wanted = self.data_rect(&cols, &rows);
+        let chunks = self.chunks(|block| overlaps(block, &wanted))?;
+        let total = chunks.expected_chunk_count();
+        let header = &self.meta.headers[self.layout.part];
+        for (k, chunk) in chunks.enumerate() {
+            let chunk = chunk.map_err(|e| self.block_error(k, total, "", e))?;
+            let at = describe_chunk(&chunk);
+            let block = UncompressedBlock::decompress_chunk(chunk, &self.meta, false)
+                .map_err(|e| self.block_error(k, total, &at, e))?;
+            let Some(place) = self.placement(block.index) else { continue };
+            let mut row = vec![0.0f32; place.cols.len() * vpp];
+            let spread = |row: &mut Vec<f32>, slot, (bytes, sample_type)| {
+                scatter(bytes, sample_type, place.cols.clone(), row, vpp, slot);
+            };
+            self.for_each_row(&block, header, &place, &mut row, spread, |y, pixels| {
+                let y = place.display_row(y);
+                if !rows.contains(&y) {
+                    return;
+                }
+                for (i, pixel) in pixels.chunks_exact(vpp).enumerate() {
+                    let x = place.display_x0 + i;
+                    if cols.contains(&x) {
+                        let at = ((y - rows.start) * cols.len() + x - cols.start) * vpp;
+                        values[at..at + vpp].copy_from_slice(pixel);
+                    }
+                }
+            });
+        }
+        Ok(values)
+    }
+
+    /// The chosen part's level-0 chunks whose block passes `keep`, in file order.
+    fn chunks(
+        &self,
+        mut keep: impl FnMut(&BlockIndex) -> bool,
+    ) -> Result<FilteredChunksReader<BufReader<File>>, ExrError> {
+        let file = File::open(&self.path).map_err(|source| ExrError::Io { path: self.path.clone(), source })?;
+        let reader =
+            Reader::read_from_buffered(BufReader::new(file), false).map_err(|e| map_exr_error(&self.path, e, false))?;
+        let part = self.layout.part;
+        reader
+            .filter_chunks(false, |_, tile, block| {
+                block.layer == part && tile.level_index == Vec2(0, 0) && keep(&block)
+            })
+            .map_err(|e| map_exr_error(&self.path, e, false))
+    }
+
+    /// Decompresses one chunk and integrates the rows of it that fall in the display window.
+    fn integrate_chunk<K: RowKernel>(
+        &self,
+        kernel: &K,
+        planes: Option<&BandKernel<K::Totals>>,
+        chunk: Chunk,
+    ) -> Result<Option<BlockRows<K::Totals>>, (String, exr::error::Error)> {
+        let at = describe_chunk(&chunk);
+        let block = UncompressedBlock::decompress_chunk(chunk, &self.meta, false).map_err(|e| (at, e))?;
+        let Some(place) = self.placement(block.index) else { return Ok(None) };
+        let header = &self.meta.headers[self.layout.part];
+        let n = place.cols.len();
+        let mut xyz = vec![[0.0f32; 3]; n * place.rows.len()];
+        let mut totals = K::Totals::default();
+        let first = place.rows.start;
+        let mut add = |y: usize, integrate: &mut dyn FnMut(&mut [[f32; 3]]) -> K::Totals| {
+            let row_totals = integrate(&mut xyz[(y - first) * n..(y - first + 1) * n]);
+            totals = K::merge(std::mem::take(&mut totals), row_totals);
+        };
+        if let Some(planes) = planes {
+            let mut lines = vec![(&[][..], SampleType::F32); self.layout.values_per_pixel];
+            self.for_each_row(
+                &block,
+                header,
+                &place,
+                &mut lines,
+                |lines, band, line| lines[band] = line,
+                |y, lines| {
+                    let load = |b: usize, x: usize, samples: &mut [f32]| load(lines[b], place.cols.start + x, samples);
+                    add(y, &mut |out| (planes.totals)(planes.integrator.integrate_planes(load, out)));
+                },
+            );
+        } else {
+            let (vpp, cols) = (self.layout.values_per_pixel, place.cols.clone());
+            let mut row = vec![0.0f32; n * vpp];
+            let spread = |row: &mut Vec<f32>, slot, (bytes, sample_type)| {
+                scatter(bytes, sample_type, cols.clone(), row, vpp, slot);
+            };
+            self.for_each_row(&block, header, &place, &mut row, spread, |y, row| {
+                add(y, &mut |out| kernel.integrate_row(row, out));
+            });
+        }
+        let (x0, y0) = (place.display_x0, place.display_row(first));
+        Ok(Some(BlockRows { x0, y0, width: n, xyz, totals, from_planes: planes.is_some() }))
+    }
+
+    /// Goes through the lines of each block row that lands in the display window, handing each
+    /// line of a channel the layout uses to `line` with its slot, then the row to `row_done`
+    /// with its block-local index.
+    fn for_each_row<'b, S>(
+        &self,
+        block: &'b UncompressedBlock,
+        header: &Header,
+        place: &Placement,
+        state: &mut S,
+        mut line: impl FnMut(&mut S, usize, (&'b [u8], SampleType)),
+        mut row_done: impl FnMut(usize, &S),
+    ) {
+        let top = block.index.pixel_position.y();
+        let mut current = None;
+        for l in block.lines(&header.channels) {
+            let y = l.location.position.y() - top;
+            if current != Some(y) {
+                if let Some(done) = current.filter(|r| place.rows.contains(r)) {
+                    row_done(done, state);
+                }
+                current = Some(y);
+            }
+            if !place.rows.contains(&y) {
+                continue;
+            }
+            let channel = l.location.channel;
+            if let Some(slot) = self.layout.slots.get(channel).copied().flatten() {
+                line(state, slot, (l.value, header.channels.list[channel].sample_type));
+            }
+        }
+        if let Some(done) = current.filter(|r| place.rows.contains(r)) {
+            row_done(done, state);
+        }
+    }
+
+    /// Where a block lands in the display window; `None` when it lies outside.
+    fn placement(&self, index: BlockIndex) -> Option<Placement> {
+        let position = self.meta.headers[self.layout.part].own_attributes.layer_position;
+        // Data-window pixel (x, y) sits at display pixel (pos.x − display.min.x + x, …), as in `Placer`.
+        let x0 = i64::from(position.x()) - i64::from(self.display.min.0) + index.pixel_position.x() as i64;
+        let y0 = i64::from(position.y()) - i64::from(self.display.min.1) + index.pixel_position.y() as i64;
+        let inside = |start: i64, len: usize, limit: usize| {
+            let lo = (-start).max(0) as usize;
+            let hi = ((limit as i64 - start).min(len as i64)).max(0) as usize;
+            (lo < hi).then_some(lo..hi)
+        };
+        let cols = inside(x0, index.pixel_size.x(), self.display.size.0)?;
+        let rows = inside(y0, index.pixel_size.y(), self.display.size.1)?;
+        Some(Placement { display_x0: (x0 + cols.start as i64) as usize, y0, cols, rows })
+    }
+
+    /// The display-window rectangle `cols` × `rows` in data-window block coordinates.
+    fn data_rect(&self, cols: &Range<usize>, rows: &Range<usize>) -> (Range<i64>, Range<i64>) {
+        let position = self.meta.headers[self.layout.part].own_attributes.layer_position;
+        let dx = i64::from(self.display.min.0) - i64::from(position.x());
+        let dy = i64::from(self.display.min.1) - i64::from(position.y());
+        (cols.start as i64 + dx..cols.end as i64 + dx, rows.start as i64 + dy..rows.end as i64 + dy)
+    }
+
+    fn block_error(&self, k: usize, total: usize, at: &str, error: exr::error::Error) -> ExrError {
+        // The `exr` crate reports a read past the end as "reference to missing bytes".
+        let message = match error {
+            exr::error::Error::Invalid(m) if m == "reference to missing bytes" => {
+                "the file ends before this block does".to_string()
+            }
+            exr::error::Error::Io(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => {
+                "the file ends before this block does".to_string()
+            }
+            exr::error::Error::Invalid(m) => format!("damaged: {m}"),
+            exr::error::Error::NotSupported(m) => format!("unsupported: {m}"),
+            exr::error::Error::Io(e) => format!("cannot be read: {e}"),
+            exr::error::Error::Aborted => "cancelled".to_string(),
+        };
+        let at = if at.is_empty() { String::new() } else { format!(" ({at})") };
+        ExrError::Block { path: self.path.clone(), block: format!("block {} of {total}{at}", k + 1), message }
+    }
+
+    fn layout_error(&self, reason: LayoutProblem) -> ExrError {
+        ExrError::Layout { path: self.path.clone(), reason }
+    }
+}
+
+/// Chunks queued per worker: enough to keep every core busy while the main thread reads.
+const QUEUED_PER_WORKER: usize = 2;
+
+/// One worker per core rayon would use (`RAYON_NUM_THREADS` is respected).
+fn worker_count() -> usize {
+    rayon::current_num_threads().max(1)
+}
+
+/// A block's rectangle clipped to the display window: block-local `cols` and `rows`, the
+/// display column of block column `cols.start`, and the display row of block row 0 (negative
+/// when the block starts above the window).
+struct Placement {
+    cols: Range<usize>,
+    rows: Range<usize>,
+    display_x0: usize,
+    y0: i64,
+}
+
+impl Placement {
+    /// The display row of block row `r` (one of `rows`).
+    fn display_row(&self, r: usize) -> usize {
+        (self.y0 + r as i64) as usize
+    }
+}
+
+/// Whether a block (data-window coordinates) overlaps a data-window rectangle.
+fn overlaps(block: &BlockIndex, (cols, rows): &(Range<i64>, Range<i64>)) -> bool {
+    let (x, y) = (block.pixel_position.x() as i64, block.pixel_position.y() as i64);
+    let (w, h) = (block.pixel_size.x() as i64, block.pixel_size.y() as i64);
+    x < cols.end && cols.start < x + w && y < rows.end && rows.start < y + h
+}
+
+/// The integrated rows of one block, for the display window at (`x0`, `y0`).
+struct BlockRows<T> {
+    x0: usize,
+    y0: usize,
+    width: usize,
+    xyz: Vec<[f32; 3]>,
+    totals: T,
+    from_planes: bool,
+}
+
+impl<T: Default> BlockRows<T> {
+    /// Copies the rows into the image and adds the totals by `merge`.
+    fn copy_into(self, image: &Mutex<(Vec<[f32; 3]>, T, BlockPaths)>, image_width: usize, merge: fn(T, T) -> T) {
+        let mut guard = image.lock().expect("no panics while held");
+        let (data, totals, paths) = &mut *guard;
+        if self.from_planes {
+            paths.planar += 1;
+        } else {
+            paths.interleaved += 1;
+        }
+        for (r, row) in self.xyz.chunks_exact(self.width).enumerate() {
+            let at = (self.y0 + r) * image_width + self.x0;
+            data[at..at + self.width].copy_from_slice(row);
+        }
+        *totals = merge(std::mem::take(totals), self.totals);
+    }
+}
+
+/// The blocks of one [`ExrStream::integrate_counting`] by how they were integrated.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct BlockPaths {
+    /// Blocks integrated straight from their bands' lines, as band planes.
+    pub planar: usize,
+    /// Blocks whose lines were first spread into band-interleaved pixels.
+    pub interleaved: usize,
+}
+
+/// Writes the samples of `line` from column `from` on into `samples`, as f32 (HALF and UINT
+/// converted as in [`scatter`]); 0 past the line's end, as in the cube.
+fn load((bytes, sample_type): (&[u8], SampleType), from: usize, samples: &mut [f32]) {
+    let filled = match sample_type {
+        SampleType::F32 => convert(bytes, from, samples, f32::from_ne_bytes),
+        SampleType::F16 => convert(bytes, from, samples, |b| f16::from_ne_bytes(b).to_f32()),
+        SampleType::U32 => convert(bytes, from, samples, |b| u32::from_ne_bytes(b) as f32),
+    };
+    samples[filled..].fill(0.0);
+}
+
+/// Converts the `N`-byte samples of `bytes` from sample `from` on into `samples`; how many.
+fn convert<const N: usize>(bytes: &[u8], from: usize, samples: &mut [f32], f: impl Fn([u8; N]) -> f32) -> usize {
+    let line = bytes.get(from * N..).unwrap_or_default().chunks_exact(N);
+    let filled = line.len().min(samples.len());
+    for (s, b) in samples.iter_mut().zip(line) {
+        *s = f(b.try_into().expect("chunks of N bytes"));
+    }
+    filled
+}
+
+/// Writes the samples of one line's `cols` into slot `slot` of each pixel of `row`.
+fn scatter(bytes: &[u8], sample_type: SampleType, cols: Range<usize>, row: &mut [f32], vpp: usize, slot: usize) {
+    let pixels = row.chunks_exact_mut(vpp);
+    match sample_type {
+        SampleType::F32 => {
+            for (pixel, b) in pixels.zip(bytes.chunks_exact(4).skip(cols.start)) {
+                pixel[slot] = f32::from_ne_bytes([b[0], b[1], b[2], b[3]]);
+            }
+        }
+        SampleType::F16 => {
+            for (pixel, b) in pixels.zip(bytes.chunks_exact(2).skip(cols.start)) {
+                pixel[slot] = f16::from_ne_bytes([b[0], b[1]]).to_f32();
+            }
+        }
+        SampleType::U32 => {
+            for (pixel, b) in pixels.zip(bytes.chunks_exact(4).skip(cols.start)) {
+                pixel[slot] = u32::from_ne_bytes([b[0], b[1], b[2], b[3]]) as f32;
+            }
+        }
+    }
+}
+
+/// Which pixels a chunk holds, for messages: `scanlines from y = 16` or `tile (2, 0)`.
+fn describe_chunk(chunk: &Chunk) -> String {
+    match &chunk.compressed_block {
+        CompressedBlock::ScanLine(block) => format!("scanlines from y = {}", block.y_coordinate),
+        CompressedBlock::Tile(tile) => {
+            format!("tile ({}, {})", tile.coordinates.tile_index.x(), tile.coordinates.tile_index.y())
+        }
+        CompressedBlock::DeepScanLine(_) | CompressedBlock::DeepTile(_) => "deep data".to_string(),
+    }
+}

@@ -1,0 +1,11 @@
+//! The file formats spectone reads and writes: OpenEXR, ENVI, NumPy, multi-band TIFF, band
+//! folders and stacks, and the spectra CSV.
+
+pub mod band_folder;
+pub mod band_stack;
+pub mod envi;
+pub mod exr;
+pub mod multiband_tiff;
+pub mod npy;
+pub mod npy_stream;
+pub mod spectrum_csv;
