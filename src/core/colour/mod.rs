@@ -3,9 +3,12 @@
 
 pub mod colorspace;
 pub mod delta_e;
+pub mod dichromacy;
 pub mod exposure;
 pub mod gamut;
 pub mod gamut_boundary;
+pub mod machado;
 pub mod oklab;
 pub mod tonemap;
 pub mod transfer;
+pub mod vision;

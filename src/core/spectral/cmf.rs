@@ -97,18 +97,13 @@ impl Cmf {
 
     /// Parses a `wavelength,xbar,ybar,zbar` table and checks the 1 nm grid.
     pub fn from_csv(name: &str, text: &str) -> Result<Self, CmfError> {
-        let (lambda, columns) = parse_table(name, text)?.into_parts();
-        let found = columns.len();
-        if let Some(w) = lambda.windows(2).find(|w| w[1] - w[0] != 1.0) {
-            return Err(CmfError::Grid { name: name.to_string(), from: w[0], to: w[1] });
-        }
-        let [x, y, z]: [Vec<f64>; 3] =
-            columns.try_into().map_err(|_| CmfError::Columns { name: name.to_string(), found })?;
-        let make = |v| {
-            PiecewiseLinear::new(lambda.clone(), v)
-                .map_err(|reason| CmfError::Spectrum { name: name.to_string(), reason })
-        };
-        Ok(Self { xyz: [make(x)?, make(y)?, make(z)?] })
+        Ok(Self { xyz: parse_1nm_triple(name, text)? })
+    }
+
+    /// Three functions sampled at `lambda` (a 1 nm grid), e.g. the XYZ functions a
+    /// colour-vision simulation derives from cone fundamentals ([`super::cone`]).
+    pub fn from_samples(name: &str, lambda: Vec<f64>, [x, y, z]: [Vec<f64>; 3]) -> Result<Self, CmfError> {
+        Ok(Self { xyz: triple_on_1nm_grid(name, lambda, [x, y, z])? })
     }
 
     /// (x̄, ȳ, z̄) at `lambda` nm, linearly interpolated, 0 outside the table.
@@ -125,6 +120,27 @@ impl Cmf {
     pub fn domain(&self) -> (f64, f64) {
         self.xyz[1].domain()
     }
+}
+
+/// Parses a `wavelength,a,b,c` table on a 1 nm grid into its three functions (the one check of
+/// every embedded observer table, CMF or cone fundamentals).
+pub fn parse_1nm_triple(name: &str, text: &str) -> Result<[PiecewiseLinear; 3], CmfError> {
+    let (lambda, columns) = parse_table(name, text)?.into_parts();
+    let found = columns.len();
+    let columns: [Vec<f64>; 3] = columns.try_into().map_err(|_| CmfError::Columns { name: name.to_string(), found })?;
+    triple_on_1nm_grid(name, lambda, columns)
+}
+
+/// Three functions sampled at `lambda`, which must step by 1 nm.
+fn triple_on_1nm_grid(name: &str, lambda: Vec<f64>, columns: [Vec<f64>; 3]) -> Result<[PiecewiseLinear; 3], CmfError> {
+    if let Some(w) = lambda.windows(2).find(|w| w[1] - w[0] != 1.0) {
+        return Err(CmfError::Grid { name: name.to_string(), from: w[0], to: w[1] });
+    }
+    let [a, b, c] = columns;
+    let make = |v| {
+        PiecewiseLinear::new(lambda.clone(), v).map_err(|reason| CmfError::Spectrum { name: name.to_string(), reason })
+    };
+    Ok([make(a)?, make(b)?, make(c)?])
 }
 
 #[cfg(test)]

@@ -5,6 +5,7 @@
 pub mod bins;
 pub mod bispectral;
 pub mod cmf;
+pub mod cone;
 pub mod illuminant;
 pub mod image;
 pub mod method;
