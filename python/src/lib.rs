@@ -19,7 +19,9 @@ use spectone::core::spectral::image::{Quantity, SpectralImage, XyzImage};
 use spectone::core::input::Input;
 use spectone::core::pipeline::{compute_xyz, Pipeline, XyzOptions};
 use spectone::core::source::{OpenOptions, Source};
+use spectone::core::colour::dichromacy::DichromacyModel;
 use spectone::core::colour::tonemap::{auto_k, ToneK};
+use spectone::core::colour::vision::Vision;
 
 /// The message of `error` and its causes, joined by ": " as the command line prints them, raised
 /// as `OSError` if any cause is an I/O error and `ValueError` otherwise.
@@ -54,11 +56,19 @@ fn quantity(text: &str) -> PyResult<Quantity> {
     }
 }
 
-fn xyz_options(observer: &str, illuminant: &str, method: &str) -> PyResult<XyzOptions> {
+/// The options that decide XYZ, from the command line's strings; `vision` is `--vision`'s text
+/// (`"deutan:0.6"`) and `vision_model` `--vision-model`'s.
+fn xyz_options(observer: &str, illuminant: &str, method: &str, vision: Option<&str>, vision_model: &str) -> PyResult<XyzOptions> {
+    let model: DichromacyModel = vision_model.parse().map_err(value_error)?;
+    let vision = match vision {
+        Some(text) => Some(Vision { model, ..text.parse::<Vision>().map_err(value_error)? }),
+        None => None,
+    };
     Ok(XyzOptions {
         observer: observer.parse().map_err(value_error)?,
         illuminant: illuminant.parse().map_err(value_error)?,
         method: method.parse().map_err(value_error)?,
+        vision,
     })
 }
 
@@ -117,15 +127,19 @@ impl Image {
     }
 
     /// CIE XYZ as float32 (H, W, 3), by exact bin integration unless `method` says otherwise.
-    #[pyo3(signature = (observer = "1931", illuminant = "d65", method = "exact"))]
+    /// `vision` sees it as a colour-deficient observer (`"deutan"`, `"protan:0.6"`, as
+    /// `--vision`), `vision_model` picks the dichromat's model (`"brettel"` or `"vienot"`).
+    #[pyo3(signature = (observer = "1931", illuminant = "d65", method = "exact", vision = None, vision_model = "brettel"))]
     fn xyz<'py>(
         &self,
         py: Python<'py>,
         observer: &str,
         illuminant: &str,
         method: &str,
+        vision: Option<&str>,
+        vision_model: &str,
     ) -> PyResult<Bound<'py, PyArray3<f32>>> {
-        let options = xyz_options(observer, illuminant, method)?;
+        let options = xyz_options(observer, illuminant, method, vision, vision_model)?;
         let source = Arc::clone(&self.source);
         let stage = py.detach(move || compute_xyz(&source, &options)).map_err(|e| py_error(&e))?;
         xyz_array(py, &stage.xyz)
@@ -159,7 +173,7 @@ fn open(
 
 /// XYZ of a NumPy cube: float32 (H, W, B) band densities and B (lo, hi) bins in nm.
 #[pyfunction]
-#[pyo3(signature = (cube, bins, quantity = "radiance", observer = "1931", illuminant = "d65", method = "exact"))]
+#[pyo3(signature = (cube, bins, quantity = "radiance", observer = "1931", illuminant = "d65", method = "exact", vision = None, vision_model = "brettel"))]
 fn xyz_from_cube<'py>(
     py: Python<'py>,
     cube: PyReadonlyArray3<'py, f32>,
@@ -168,12 +182,14 @@ fn xyz_from_cube<'py>(
     observer: &str,
     illuminant: &str,
     method: &str,
+    vision: Option<&str>,
+    vision_model: &str,
 ) -> PyResult<Bound<'py, PyArray3<f32>>> {
     let [h, w, _] = <[usize; 3]>::try_from(cube.shape()).map_err(|_| value_error("cube must be (H, W, B)"))?;
     let data = cube.as_slice().map_err(|_| value_error("cube must be C-contiguous"))?.to_vec();
     let bins = Bins::from_limits(bins).map_err(|e| py_error(&e))?;
     let image = SpectralImage::new(w, h, bins, self::quantity(quantity)?, data).map_err(|e| py_error(&e))?;
-    let options = xyz_options(observer, illuminant, method)?;
+    let options = xyz_options(observer, illuminant, method, vision, vision_model)?;
     let stage = py.detach(move || compute_xyz(&Source::Spectral(image), &options)).map_err(|e| py_error(&e))?;
     xyz_array(py, &stage.xyz)
 }

@@ -17,6 +17,7 @@ use crate::core::colour::transfer::Transfer;
 use crate::core::pipeline::XyzOptions;
 use crate::core::render::display::DisplaySettings;
 use crate::core::render::export::BitDepth;
+use crate::core::colour::vision::Vision;
 use crate::core::spectral::cmf::Observer;
 use crate::core::spectral::illuminant::Illuminant;
 
@@ -59,6 +60,8 @@ pub struct ViewState {
     pub method: IntegrationMethod,
     /// Light for reflectance images.
     pub illuminant: Illuminant,
+    /// View ▸ See as: a colour-deficient observer, or `None` for the observer above.
+    pub vision: Option<Vision>,
     /// Zebra stripes over the pixels the gamut step changed.
     pub gamut_overlay: bool,
     /// PNG bit depth for export.
@@ -83,6 +86,7 @@ impl Default for ViewState {
             observer: Observer::Cie1931,
             method: IntegrationMethod::Exact,
             illuminant: Illuminant::D65,
+            vision: None,
             gamut_overlay: false,
             bit_depth: BitDepth::Eight,
             recent: Vec::new(),
@@ -124,7 +128,12 @@ impl ViewState {
 
     /// The options that decide XYZ.
     pub fn xyz_options(&self) -> XyzOptions {
-        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method }
+        XyzOptions {
+            observer: self.observer,
+            illuminant: self.illuminant.clone(),
+            method: self.method,
+            vision: self.vision,
+        }
     }
 
     /// Puts `path` first in the recent list and remembers its folder.

@@ -144,6 +144,7 @@ pub fn run(args: &AccuracyArgs) -> Result<()> {
                 observer: args.observer,
                 illuminant: args.illuminant.clone(),
                 method: IntegrationMethod::Exact,
+                vision: None,
             };
             let reference = reference(pipeline.xyz(&input, &exact)?.xyz.clone(), &settings);
             let bar = progress(IntegrationMethod::ALL.len() as u64, "methods");

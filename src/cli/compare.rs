@@ -133,7 +133,7 @@ impl CompareArgs {
     }
 
     fn xyz_options(&self) -> XyzOptions {
-        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method }
+        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method, vision: None }
     }
 }
 
@@ -168,7 +168,7 @@ fn write_heat_map(
     let scale = HeatScale::new(top)?;
     let picture = draw_heat_map(map, scale, args.metric.label())?;
     let mut metadata =
-        settings_metadata(settings, &format!("{} vs {}", args.a.display(), args.b.display()), BitDepth::Eight);
+        settings_metadata(settings, None, &format!("{} vs {}", args.a.display(), args.b.display()), BitDepth::Eight);
     metadata.extend(figures(args, stats));
     metadata.push(("scale".into(), format!("0 to {top} (viridis), values above it at the top colour")));
     metadata.push(("heat map".into(), format!("{}x{} at the top left; legend below", map.width(), map.height())));

@@ -16,6 +16,8 @@ use crate::core::colour::exposure::Exposure;
 use crate::core::colour::gamut::GamutStrategy;
 use crate::core::colour::tonemap::{ToneK, DEFAULT_KEY};
 use crate::core::colour::transfer::Transfer;
+use crate::core::colour::dichromacy::DichromacyModel;
+use crate::core::colour::vision::Vision;
 use crate::core::formats::exr::compression::OutputCompression;
 use crate::core::formats::exr::write::WriteOptions;
 use crate::core::input::Input;
@@ -113,6 +115,15 @@ pub struct InputArgs {
     /// wyman-multi, wyman-single (see `spectone accuracy`).
     #[arg(long, default_value_t = IntegrationMethod::Exact)]
     pub method: IntegrationMethod,
+    /// See as a colour-deficient observer: protan, deutan or tritan, optionally :SEVERITY from 0
+    /// (normal) to 1 (dichromat, the default), e.g. deutan:0.6. Spectra are integrated against
+    /// the CIE 2006 cone fundamentals; colour images go through the matrix path.
+    #[arg(long, value_name = "KIND[:SEVERITY]")]
+    pub vision: Option<Vision>,
+    /// The dichromat's model for --vision: brettel (1997, two half-planes) or vienot (1999, one
+    /// plane).
+    #[arg(long, default_value_t = DichromacyModel::Brettel1997, requires = "vision")]
+    pub vision_model: DichromacyModel,
 }
 
 impl InputArgs {
@@ -126,7 +137,12 @@ impl InputArgs {
 
     /// The options that decide XYZ.
     pub fn xyz_options(&self) -> XyzOptions {
-        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method }
+        XyzOptions {
+            observer: self.observer,
+            illuminant: self.illuminant.clone(),
+            method: self.method,
+            vision: self.vision.map(|v| Vision { model: self.vision_model, ..v }),
+        }
     }
 }
 

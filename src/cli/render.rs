@@ -11,6 +11,7 @@ use super::batch::{say, BatchArgs};
 use super::parse::KChoice;
 use super::{human_size, InputArgs, LookArgs};
 use crate::core::colour::exposure::Exposure;
+use crate::core::colour::vision::Vision;
 use crate::core::pipeline::{Pipeline, Request};
 use crate::core::render::display::{DisplaySettings, DisplayStats};
 use crate::core::render::export::{
@@ -66,7 +67,7 @@ pub fn render_file(args: &RenderArgs, input_args: &InputArgs, output: &Path, bar
     }
     let settings = args.look.settings(k, exposure);
     spinner.iter().for_each(|s| s.set_message("tone map, matrix, gamut"));
-    let options = export_options(&args.look, &settings, &input.name());
+    let options = export_options(&args.look, &settings, input_args.xyz_options().vision.as_ref(), &input.name());
     let request = Request { input, xyz: input_args.xyz_options(), settings, exposure_from_file: false };
     // Straight to the file's code values: the f32 display image is never held (issue 11 §2).
     let frame = pipeline.encoded_image(&request, depth)?;
@@ -113,12 +114,12 @@ fn stage_spinner() -> ProgressBar {
 }
 
 /// Export options with the settings recorded as PNG text chunks.
-pub fn export_options(look: &LookArgs, settings: &DisplaySettings, source: &str) -> ExportOptions {
+pub fn export_options(look: &LookArgs, settings: &DisplaySettings, vision: Option<&Vision>, source: &str) -> ExportOptions {
     ExportOptions {
         bit_depth: look.bit_depth,
         jpeg_quality: look.quality,
         force: look.force,
-        metadata: settings_metadata(settings, source, look.bit_depth),
+        metadata: settings_metadata(settings, vision, source, look.bit_depth),
     }
 }
 

@@ -58,7 +58,7 @@ pub fn run(args: &TableArgs) -> Result<()> {
         let request =
             Request { input: input.clone(), xyz: args.input.xyz_options(), settings, exposure_from_file: false };
         let frame = pipeline.display_image(&request)?;
-        let options = export_options(&args.look, &settings, &input.name());
+        let options = export_options(&args.look, &settings, args.input.xyz_options().vision.as_ref(), &input.name());
         for ext in ["png", "jpg"] {
             let started = Instant::now();
             let path = k_table_file(&args.output, label, ext);

@@ -7,11 +7,12 @@ use std::time::{Duration, Instant};
 use thiserror::Error;
 
 use crate::core::colour::exposure::Exposure;
+use crate::core::colour::vision::{Vision, VisionStep};
 use crate::core::render::display::DisplaySettings;
 use crate::core::source::Source;
 use crate::core::spectral::bins::Bins;
 use crate::core::spectral::bispectral::{integrate_bispectral, BispectralKernel};
-use crate::core::spectral::cmf::Observer;
+use crate::core::spectral::cmf::{Cmf, Observer};
 use crate::core::spectral::illuminant::{Illuminant, IlluminantError};
 use crate::core::spectral::image::{Quantity, SpectralImage, XyzImage};
 use crate::core::spectral::method::{IntegrationMethod, XyzWeights};
@@ -62,6 +63,9 @@ pub struct XyzOptions {
     /// How bin weights are computed and accumulated (spectral cubes only; the seed scene is
     /// integrated in closed form).
     pub method: IntegrationMethod,
+    /// Seen as a colour-deficient observer (`None`: the observer above). For spectra it replaces
+    /// the observer by the CIE 2006 cone fundamentals, so it is part of integration.
+    pub vision: Option<Vision>,
 }
 
 /// How long one stage took.
@@ -98,7 +102,8 @@ pub fn compute_xyz_with_progress(
     options: &XyzOptions,
     on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<XyzStage, XyzError> {
-    let cmf = options.observer.cmf();
+    let seen = seen_by(source, options)?;
+    let cmf = seen.observer.as_ref().unwrap_or(options.observer.cmf());
     let mut stage = XyzStage {
         xyz: XyzImage::new(1, 1, vec![[0.0; 3]]).expect("one pixel"),
         report: SampleReport::default(),
@@ -109,17 +114,17 @@ pub fn compute_xyz_with_progress(
         Source::Seed(scene) => {
             let t = Instant::now();
             stage.xyz = scene.closed_form_xyz(cmf);
-            let what = format!("closed-form XYZ of the seed scene ({})", options.observer.label());
+            let what = format!("closed-form XYZ of the seed scene ({})", observer_label(options));
             stage.stages.push(StageTime { stage: what, duration: t.elapsed() });
         }
         Source::Spectral(image) => {
-            let weights = spectral_weights(image.bins(), image.quantity(), options, &mut stage)?;
+            let weights = spectral_weights(image.bins(), image.quantity(), cmf, options, &mut stage)?;
             let t = Instant::now();
             (stage.xyz, stage.report) = integrate_with(image, &weights, options.method.accumulation());
             stage.stages.push(integrate_stage(image.bins().len(), options, "", t));
         }
         Source::Bispectral(image) => {
-            check_bins_overlap_cmf(image.diagonal().bins(), options)?;
+            check_bins_overlap_cmf(image.diagonal().bins(), cmf, options)?;
             let t = Instant::now();
             let illuminant = spectrum_of(&options.illuminant)?;
             let (xyz, report, share) = integrate_bispectral(image, cmf, &illuminant);
@@ -131,14 +136,55 @@ pub fn compute_xyz_with_progress(
             stage.skipped.push("spectral integration (the image is already colour)".into());
             stage.xyz = xyz.clone();
         }
-        Source::Streamed(cube) => streamed_xyz(cube, options, &mut stage, on_progress)?,
+        Source::Streamed(cube) => streamed_xyz(cube, cmf, options, &mut stage, on_progress)?,
+    }
+    if let Some(vision) = options.vision {
+        let t = Instant::now();
+        stage.xyz = seen.step.apply_image(stage.xyz);
+        let spectral = !matches!(source, Source::Colour(_));
+        let what = format!("seen as {}", vision.describe(spectral));
+        stage.stages.push(StageTime { stage: what, duration: t.elapsed() });
     }
     Ok(stage)
+}
+
+/// How a vision changes this source's XYZ stage: the observer to integrate with (spectra) and
+/// the per-pixel step after it.
+struct Seen {
+    observer: Option<Cmf>,
+    step: VisionStep,
+}
+
+/// The vision of `options` made ready for `source`: a spectral source gets the cone observer
+/// for its white (the illuminant for reflectance, E for radiance); a colour image the matrix path.
+fn seen_by(source: &Source, options: &XyzOptions) -> Result<Seen, XyzError> {
+    let Some(vision) = options.vision else {
+        return Ok(Seen { observer: None, step: VisionStep::None });
+    };
+    let reflective = match source {
+        Source::Colour(_) => return Ok(Seen { observer: None, step: vision.for_colour() }),
+        Source::Seed(_) => false,
+        Source::Spectral(image) => image.quantity() == Quantity::Reflectance,
+        Source::Bispectral(_) => true,
+        Source::Streamed(cube) => cube.entries().is_some() || cube.quantity() == Quantity::Reflectance,
+    };
+    let white = if reflective { Some(spectrum_of(&options.illuminant)?) } else { None };
+    let prepared = vision.for_spectra(white.as_ref());
+    Ok(Seen { observer: Some(prepared.observer), step: prepared.step })
+}
+
+/// The observer's name in stage names and errors: the cone fundamentals when a vision is on.
+fn observer_label(options: &XyzOptions) -> &'static str {
+    match options.vision {
+        Some(_) => "CIE 2006 2° cone fundamentals",
+        None => options.observer.label(),
+    }
 }
 
 /// XYZ of a cube left in its file, integrated while it is read (no cube is ever held).
 fn streamed_xyz(
     cube: &StreamedCube,
+    cmf: &Cmf,
     options: &XyzOptions,
     stage: &mut XyzStage,
     on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
@@ -147,17 +193,17 @@ fn streamed_xyz(
     let streamed = " while reading the file";
     match cube.entries() {
         None => {
-            let weights = spectral_weights(cube.bins(), cube.quantity(), options, stage)?;
+            let weights = spectral_weights(cube.bins(), cube.quantity(), cmf, options, stage)?;
             let t = Instant::now();
             let kernel = PixelIntegrator::new(&weights, options.method.accumulation());
             (stage.xyz, stage.report) = cube.integrate(&kernel, on_progress).map_err(XyzError::Stream)?;
             stage.stages.push(integrate_stage(bands, options, streamed, t));
         }
         Some(entries) => {
-            check_bins_overlap_cmf(cube.bins(), options)?;
+            check_bins_overlap_cmf(cube.bins(), cmf, options)?;
             let t = Instant::now();
             let illuminant = spectrum_of(&options.illuminant)?;
-            let kernel = BispectralKernel::new(cube.bins(), entries, options.observer.cmf(), &illuminant);
+            let kernel = BispectralKernel::new(cube.bins(), entries, cmf, &illuminant);
             let (xyz, (report, y)) = cube.integrate(&kernel, on_progress).map_err(XyzError::Stream)?;
             (stage.xyz, stage.report) = (xyz, report);
             stage.stages.push(bispectral_stage(bands, entries.len(), y.share(), options, streamed, t));
@@ -171,20 +217,17 @@ fn streamed_xyz(
 fn spectral_weights(
     bins: &Bins,
     quantity: Quantity,
+    cmf: &Cmf,
     options: &XyzOptions,
     stage: &mut XyzStage,
 ) -> Result<XyzWeights, XyzError> {
-    check_bins_overlap_cmf(bins, options)?;
+    check_bins_overlap_cmf(bins, cmf, options)?;
     match quantity {
         Quantity::Radiance => stage.skipped.push("illuminant (emissive image: radiance is integrated as is)".into()),
         Quantity::Reflectance => stage.skipped.push("fluorescence (no off-diagonal bispectral terms)".into()),
     }
     let t = Instant::now();
-    let weights = options.method.weights_for_bins(
-        bins,
-        options.observer.cmf(),
-        light_of(quantity, &options.illuminant)?.as_ref(),
-    );
+    let weights = options.method.weights_for_bins(bins, cmf, light_of(quantity, &options.illuminant)?.as_ref());
     let what = match quantity {
         Quantity::Radiance => "K_m·∫c̄".to_string(),
         Quantity::Reflectance => {
@@ -199,7 +242,7 @@ fn spectral_weights(
 
 /// The integration stage of `bands` bands since `t`; `how` tells a streamed file apart.
 fn integrate_stage(bands: usize, options: &XyzOptions, how: &str, t: Instant) -> StageTime {
-    StageTime { stage: format!("integrate {bands} bands ({}){how}", options.observer.label()), duration: t.elapsed() }
+    StageTime { stage: format!("integrate {bands} bands ({}){how}", observer_label(options)), duration: t.elapsed() }
 }
 
 /// The bispectral stage since `t`: reflectance plus fluorescence and its share of Y.
@@ -209,15 +252,15 @@ fn bispectral_stage(bands: usize, terms: usize, share: f64, options: &XyzOptions
             "reflectance × {} (white reflector Y = 1) + fluorescence ({terms} off-diagonal terms, {:.2}% of Y), {bands} bands ({}){how}",
             options.illuminant,
             100.0 * share,
-            options.observer.label()
+            observer_label(options)
         ),
         duration: t.elapsed(),
     }
 }
 
 /// Refuses an image whose bins all lie outside the observer's CMF table: it would be black.
-fn check_bins_overlap_cmf(bins: &Bins, options: &XyzOptions) -> Result<(), XyzError> {
-    let (lo, hi) = options.observer.cmf().domain();
+fn check_bins_overlap_cmf(bins: &Bins, cmf: &Cmf, options: &XyzOptions) -> Result<(), XyzError> {
+    let (lo, hi) = cmf.domain();
     let bins = bins.as_slice();
     if bins.iter().all(|b| b.hi() <= lo || b.lo() >= hi) {
         let first = bins.first().map_or(0.0, |b| b.lo());
@@ -226,7 +269,7 @@ fn check_bins_overlap_cmf(bins: &Bins, options: &XyzOptions) -> Result<(), XyzEr
             bands: bins.len(),
             first,
             last,
-            observer: options.observer.label(),
+            observer: observer_label(options),
             lo,
             hi,
         });

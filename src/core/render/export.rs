@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use super::display::{render_into, rgb16, rgb8, DisplayImage, DisplaySettings, DisplayStats, EXPORT_INVALID};
+use crate::core::colour::vision::Vision;
 use crate::core::spectral::image::XyzImage;
 
 /// The seven k values of the original page's table, in its order.
@@ -22,8 +23,14 @@ pub fn k_table_file(folder: &Path, label: &str, extension: &str) -> PathBuf {
     folder.join(format!("k_{label}.{extension}"))
 }
 
-/// The tEXt chunks that let a PNG say how it was made: program, source, and every setting.
-pub fn settings_metadata(settings: &DisplaySettings, source: &str, depth: BitDepth) -> Vec<(String, String)> {
+/// The tEXt chunks that let a PNG say how it was made: program, source, and every setting
+/// (`vision`: the colour-deficient observer it was seen as, if any).
+pub fn settings_metadata(
+    settings: &DisplaySettings,
+    vision: Option<&Vision>,
+    source: &str,
+    depth: BitDepth,
+) -> Vec<(String, String)> {
     let bits = match depth {
         BitDepth::Eight => "8",
         BitDepth::Sixteen => "16",
@@ -37,6 +44,7 @@ pub fn settings_metadata(settings: &DisplaySettings, source: &str, depth: BitDep
         ("primaries", settings.primaries.to_string()),
         ("transfer", settings.transfer.to_string()),
         ("bit depth", bits.to_string()),
+        ("vision", vision.map_or_else(|| "normal".to_string(), |v| format!("{v} ({})", v.model))),
     ]
     .into_iter()
     .map(|(k, v)| (k.to_string(), v))
