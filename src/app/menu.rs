@@ -1,9 +1,12 @@
-//! The menu bar: File (open, seed scene, recent files, exports), View (fit, reset, watch), Help,
-//! and the name of the image on screen. Every entry returns a [`Command`].
+//! The menu bar: File (open, seed scene, recent files, exports), View (fit, reset, watch, See
+//! as), Help, and the name of the image on screen. Every entry returns a [`Command`], except See
+//! as ([`super::see_as`]), which edits the vision in the view state.
 
 use std::path::PathBuf;
 
 use super::commands::Command;
+use super::see_as;
+use crate::core::colour::vision::Vision;
 
 /// The label of the View menu's watch toggle.
 pub const WATCH_ITEM: &str = "Watch file for changes";
@@ -17,10 +20,12 @@ pub struct WatchItem {
     pub can_watch: bool,
 }
 
-/// Draws the menu bar; `exportable` when there is an image to export.
+/// Draws the menu bar; `exportable` when there is an image to export; `vision` is View ▸ See
+/// as's choice.
 pub fn show(
     ui: &mut egui::Ui,
     recent: &[PathBuf],
+    vision: &mut Option<Vision>,
     exportable: bool,
     watch: WatchItem,
     image_name: &str,
@@ -40,6 +45,7 @@ pub fn show(
             if ui.add_enabled(enabled, egui::Checkbox::new(&mut ticked, WATCH_ITEM)).clicked() {
                 commands.push(Command::ToggleWatch);
             }
+            ui.menu_button(see_as::SEE_AS, |ui| see_as::show(ui, vision));
         });
         if ui.button("Help").clicked() {
             commands.push(Command::ToggleHelp);

@@ -34,6 +34,7 @@ pub mod pins;
 pub mod polarisation_view;
 pub mod region;
 pub mod right_panel;
+pub mod see_as;
 pub mod shortcuts;
 pub mod spectrum_export;
 pub mod spectrum_reader;
@@ -581,7 +582,9 @@ impl eframe::App for SpectoneApp {
 
         egui::Panel::top("menu").show(ui, |ui| {
             let watch = menu::WatchItem { watching: self.ui.watching.is_some(), can_watch: self.showing_file() };
-            commands.extend(menu::show(ui, &self.state.recent, self.frame.is_some(), watch, &self.image_name()));
+            let name = self.image_name();
+            let (recent, vision) = (&self.state.recent, &mut self.state.vision);
+            commands.extend(menu::show(ui, recent, vision, self.frame.is_some(), watch, &name));
         });
         egui::Panel::bottom("status").show(ui, |ui| {
             if let Some(line) = compare::status_line(self.frame.as_deref()) {

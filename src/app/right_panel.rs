@@ -1,5 +1,5 @@
 //! The right panel: the chromaticity plot of the image with the hovered pixel marked, the pixel
-//! inspector below it, then the pinned pixels' spectra, the region's mean spectrum and the
+//! inspector below it (both say which vision they are seen with), then the pinned pixels' spectra, the region's mean spectrum and the
 //! spectra export.
 
 use super::chromaticity::{self, Densities, HoveredXy};
@@ -8,6 +8,7 @@ use super::compare_inspector;
 use super::inspector::{self, PixelReport};
 use super::pins::{self, Pins};
 use super::region::{self, RegionReport};
+use super::see_as;
 use super::spectrum_export::{self, Chosen, SpectraAction};
 use super::spectrum_reader::SpectrumReader;
 use super::worker::Frame;
@@ -41,6 +42,10 @@ pub fn show(
     let hovered = pointed.hovered;
     let report = frame.and_then(|f| hovered.and_then(|at| PixelReport::new(&f.xyz.xyz, at, &f.settings)));
     ui.heading("Chromaticity (CIE 1931 xy)");
+    let seen_as = frame.and_then(|f| f.request.xyz.vision.map(|v| see_as::caption(&v, &f.source)));
+    if let Some(caption) = &seen_as {
+        ui.label(caption);
+    }
     if let Some(f) = frame {
         ui.label(format!(
             "{:.1}% of pixels outside the {} triangle (red)",
@@ -72,6 +77,9 @@ pub fn show(
     }
     ui.separator();
     ui.heading("Pixel");
+    if let Some(caption) = &seen_as {
+        ui.label(caption);
+    }
     if let Some(f) = frame {
         match f.reference.as_ref().and_then(|r| r.as_ref().ok()) {
             Some(reference) => compare_inspector::show(ui, f, reference, hovered, pointed.spectra),

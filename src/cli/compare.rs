@@ -1,5 +1,7 @@
 //! `spectone compare A B`: a per-pixel error between two images run through one pipeline with the
-//! same settings, as one line (or JSON) of statistics and a heat map PNG.
+//! same settings, as one line (or JSON) of statistics and a heat map PNG. With
+//! `--illuminant-a`/`--illuminant-b` it measures metamerism instead: A under one light against B
+//! (usually the same file) under another, adapted to one white (`core::compare::metamerism`).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -17,7 +19,8 @@ use crate::core::colour::tonemap::DEFAULT_KEY;
 use crate::core::colour::transfer::Transfer;
 use crate::core::compare::error_stats::{error_stats, ErrorStats};
 use crate::core::compare::heatmap::{draw_heat_map, HeatScale};
-use crate::core::compare::{compare_frames, reference_request, ErrorMap, Metric, FLIP_PIXELS_PER_DEGREE};
+use crate::core::compare::metamerism::{metamerism_map, reflector_white};
+use crate::core::compare::{compare_frames, reference_request, reflective, ErrorMap, Metric, FLIP_PIXELS_PER_DEGREE};
 use crate::core::input::Input;
 use crate::core::pipeline::{Frame, Pipeline, Request, XyzOptions};
 use crate::core::render::display::{DisplayImage, DisplaySettings};
@@ -32,7 +35,8 @@ use crate::core::spectral::scene::SeedScene;
 #[command(after_help = "Examples:
   spectone compare ref.exr test.exr -o diff.png                   ΔE2000 of the displayed colours
   spectone compare ref.exr test.exr --metric spectral-rmse --json  figures for a script
-  spectone compare ref.exr test.exr --k auto --fail-above 0.5      exit 1 when the mean ΔE2000 > 0.5")]
+  spectone compare ref.exr test.exr --k auto --fail-above 0.5      exit 1 when the mean ΔE2000 > 0.5
+  spectone compare paints.exr paints.exr --illuminant-a d65 --illuminant-b a -o metamerism.png")]
 pub struct CompareArgs {
     /// The reference image A (spectral .exr, .npy, colour .exr, or `seed`).
     a: PathBuf,
@@ -72,6 +76,14 @@ pub struct CompareArgs {
     /// How spectral bins become XYZ (see `spectone accuracy`).
     #[arg(long, default_value_t = IntegrationMethod::Exact)]
     method: IntegrationMethod,
+    /// Metamerism: the light of A (default: --illuminant). With --illuminant-b, the map is the
+    /// ΔE2000 between A under this light and B under B's, B adapted to this light's white
+    /// (Bradford): the colours that move with the light. Reflectance images only.
+    #[arg(long, value_name = "LIGHT", conflicts_with_all = ["metric"])]
+    illuminant_a: Option<Illuminant>,
+    /// Metamerism: the light of B (default: --illuminant).
+    #[arg(long, value_name = "LIGHT", conflicts_with_all = ["metric"])]
+    illuminant_b: Option<Illuminant>,
     /// Size of the seed scene when A or B is `seed`, WIDTHxHEIGHT.
     #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = size)]
     size: SeedScene,
@@ -104,7 +116,11 @@ pub fn run(args: &CompareArgs) -> Result<()> {
     }
     let (a, b) = (args.input(&args.a), args.input(&args.b));
     let (frame_a, frame_b) = frames(args, &a, &b)?;
-    let map = compare_frames(args.metric, &frame_a, &frame_b).with_context(|| format!("comparing {a} with {b}"))?;
+    let map = if args.is_metamerism() {
+        metamerism(args, &frame_a, &frame_b).with_context(|| format!("metamerism of {a} and {b}"))?
+    } else {
+        compare_frames(args.metric, &frame_a, &frame_b).with_context(|| format!("comparing {a} with {b}"))?
+    };
     let threshold = args.jnd.or(args.metric.published_jnd());
     let stats = error_stats(&map, threshold);
     let written = match &args.output {
@@ -114,7 +130,7 @@ pub fn run(args: &CompareArgs) -> Result<()> {
     if args.json {
         println!("{}", json(args, &frame_a.settings, &stats));
     } else {
-        println!("{}", summary_line(args.metric, &stats));
+        println!("{}", summary_line(&args.metric_label(), args.metric, &stats));
         if let (Some(path), Some(size)) = (&args.output, written) {
             println!("wrote {} ({})", path.display(), human_size(size));
         }
@@ -135,6 +151,36 @@ impl CompareArgs {
     fn xyz_options(&self) -> XyzOptions {
         XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method, vision: None }
     }
+
+    /// Whether this compares one scene under two lights.
+    fn is_metamerism(&self) -> bool {
+        self.illuminant_a.is_some() || self.illuminant_b.is_some()
+    }
+
+    /// The light of A (`which` 0) or B (1).
+    fn light(&self, which: usize) -> &Illuminant {
+        let chosen = if which == 0 { &self.illuminant_a } else { &self.illuminant_b };
+        chosen.as_ref().unwrap_or(&self.illuminant)
+    }
+
+    /// The heat map's title and the figures' name for the metric.
+    fn metric_label(&self) -> String {
+        if self.is_metamerism() {
+            format!("ΔE2000, {} vs {} (adapted, Bradford)", self.light(0), self.light(1))
+        } else {
+            self.metric.label().to_string()
+        }
+    }
+}
+
+/// The metamerism map: both frames' XYZ, each under its own light, B adapted to A's white.
+fn metamerism(args: &CompareArgs, a: &Frame<DisplayImage>, b: &Frame<DisplayImage>) -> Result<ErrorMap> {
+    for (frame, which) in [(a, "A"), (b, "B")] {
+        reflective(&frame.source).with_context(|| format!("{which} cannot be lit by another light"))?;
+    }
+    let cmf = args.observer.cmf();
+    let white = |which| -> Result<[f64; 3]> { Ok(reflector_white(cmf, &args.light(which).spectrum()?)) };
+    Ok(metamerism_map(&a.xyz.xyz, white(0)?, &b.xyz.xyz, white(1)?)?)
 }
 
 /// Both images through one set of settings: the exposure and an automatic k come from A.
@@ -150,9 +196,16 @@ fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImag
         args.k.resolve(&mut pipeline_a, a, &options, args.key, exposure).with_context(|| format!("auto k of {a}"))?;
     let settings =
         DisplaySettings { k, exposure, primaries: args.primaries, gamut: args.gamut, transfer: args.transfer };
-    let request_a = Request { input: a.clone(), xyz: options, settings, exposure_from_file: false };
+    let request_a = Request {
+        input: a.clone(),
+        xyz: XyzOptions { illuminant: args.light(0).clone(), ..options },
+        settings,
+        exposure_from_file: false,
+    };
     let frame_a = pipeline_a.display_image(&request_a)?;
-    let frame_b = pipeline_b.display_image(&reference_request(&request_a, frame_a.settings, b.clone()))?;
+    let mut request_b = reference_request(&request_a, frame_a.settings, b.clone());
+    request_b.xyz.illuminant = args.light(1).clone();
+    let frame_b = pipeline_b.display_image(&request_b)?;
     Ok((frame_a, frame_b))
 }
 
@@ -166,7 +219,7 @@ fn write_heat_map(
 ) -> Result<u64> {
     let top = args.scale_max.unwrap_or(if stats.max > 0.0 { stats.max } else { 1.0 });
     let scale = HeatScale::new(top)?;
-    let picture = draw_heat_map(map, scale, args.metric.label())?;
+    let picture = draw_heat_map(map, scale, &args.metric_label())?;
     let mut metadata =
         settings_metadata(settings, None, &format!("{} vs {}", args.a.display(), args.b.display()), BitDepth::Eight);
     metadata.extend(figures(args, stats));
@@ -183,8 +236,12 @@ fn figures(args: &CompareArgs, stats: &ErrorStats) -> Vec<(String, String)> {
         ("observer".to_string(), args.observer.to_string()),
         ("illuminant".to_string(), args.illuminant.to_string()),
         ("method".to_string(), args.method.to_string()),
-        ("metric".to_string(), args.metric.to_string()),
+        ("metric".to_string(), args.metric_label()),
     ];
+    if args.is_metamerism() {
+        out.push(("illuminant A".to_string(), args.light(0).to_string()));
+        out.push(("illuminant B".to_string(), args.light(1).to_string()));
+    }
     if args.metric == Metric::Flip {
         out.push(("FLIP pixels per degree".to_string(), FLIP_PIXELS_PER_DEGREE.to_string()));
     }
@@ -214,8 +271,8 @@ fn parse_non_negative(s: &str) -> Result<f64, String> {
 }
 
 /// One line: the metric, the five figures, the share above the threshold, pixels not compared.
-pub fn summary_line(metric: Metric, s: &ErrorStats) -> String {
-    let mut line = format!("{}: {}", metric.label(), s.figures_line());
+pub fn summary_line(label: &str, metric: Metric, s: &ErrorStats) -> String {
+    let mut line = format!("{label}: {}", s.figures_line());
     match s.share_line() {
         Some(share) => {
             let _ = write!(line, "; {share}");
@@ -321,7 +378,7 @@ mod tests {
             above: Some((1.0, 1.0 / 3.0)),
         };
         assert_eq!(
-            summary_line(Metric::De2000, &stats),
+            summary_line(Metric::De2000.label(), Metric::De2000, &stats),
             "ΔE2000 of the displayed colours: mean 1.5, median 1, p95 2.9, p99 2.98, max 3; \
              33.33% of 3 pixels above 1; 1 not compared (NaN or infinite)"
         );

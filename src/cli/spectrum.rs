@@ -1,5 +1,7 @@
 //! `spectone spectrum FILE --at X,Y | --region X0,Y0,X1,Y1`: the stored spectrum of a pixel, or
-//! the mean and σ of a rectangle, as CSV with the bands' edges and centres and the unit.
+//! the mean and σ of a rectangle, as CSV with the bands' edges and centres and the unit; with
+//! `--pair X,Y` (or `--pair-region`) also a second spectrum and, for a reflectance cube, the
+//! pair's metamerism under `--lights` (ΔE2000 and the CIE special metamerism index).
 
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -19,6 +21,10 @@ use crate::core::render::export::{write_atomically, EncodeError};
 use crate::core::source::{Opened, Source};
 use crate::core::spectral::image::{Quantity, SpectralImage};
 use crate::core::spectral::region::{region_spectrum, Region, RegionSpectrum};
+use crate::core::compare::metamerism::{default_lights, pair_metamerism};
+use crate::core::spectral::cmf::Observer;
+use crate::core::spectral::illuminant::Illuminant;
+use crate::core::spectral::method::IntegrationMethod;
 
 /// The first and last pixel of a region, (column, row) each.
 type Corners = ((usize, usize), (usize, usize));
@@ -27,7 +33,8 @@ type Corners = ((usize, usize), (usize, usize));
 #[derive(Debug, Args)]
 #[command(after_help = "Examples:
   spectone spectrum cornell_box_31.exr --at 120,200              one pixel's bands to stdout
-  spectone spectrum cornell_box_31.exr --region 10,10,40,30 -o wall.csv")]
+  spectone spectrum cornell_box_31.exr --region 10,10,40,30 -o wall.csv
+  spectone spectrum paints.npy --at 3,4 --pair 40,4 --lights d65,a      metamerism of two pixels")]
 pub struct SpectrumArgs {
     /// Spectral image (.exr or .npy).
     file: PathBuf,
@@ -37,6 +44,20 @@ pub struct SpectrumArgs {
     /// A rectangle, corners included: X0,Y0,X1,Y1 (columns X0–X1, rows Y0–Y1).
     #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_region)]
     region: Option<Corners>,
+    /// A second pixel, X,Y: its spectrum is a second column, and for a reflectance cube the
+    /// pair's ΔE2000 under each of --lights and the special metamerism index follow as comments.
+    #[arg(long, value_name = "X,Y", value_parser = parse_point, conflicts_with = "pair_region")]
+    pair: Option<(usize, usize)>,
+    /// A second region, X0,Y0,X1,Y1 (its mean spectrum), as --pair.
+    #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_region)]
+    pair_region: Option<Corners>,
+    /// The lights a pair is compared under, the first being the reference of the metamerism
+    /// index (default: d65,a).
+    #[arg(long, value_delimiter = ',', value_name = "LIGHT,…")]
+    lights: Vec<Illuminant>,
+    /// Colour-matching functions for the pair's colours: 1931, 1964 or 2015.
+    #[arg(long, default_value_t = Observer::Cie1931)]
+    observer: Observer,
     #[command(flatten)]
     open: FileArgs,
     /// Write the CSV here instead of standard output.
@@ -61,7 +82,21 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         (None, None) => bail!("give --at X,Y or --region X0,Y0,X1,Y1"),
     };
     let spectrum = region_spectrum(image, &region);
-    let csv = csv(image, &spectrum, &format!("{} {what}", args.file.display()), &unit, args.at.is_some())?;
+    let what = format!("{} {what}", args.file.display());
+    let csv = match pair(args, size)? {
+        None => csv(image, &spectrum, &what, &unit, args.at.is_some())?,
+        Some((second, second_what)) => {
+            let second = region_spectrum(image, &second);
+            let mut comments = vec![format!("spectone spectrum of {what} and of {second_what}"), format!("unit: {unit}")];
+            if image.quantity() == Quantity::Reflectance {
+                comments.extend(metamerism_lines(args, image, [&spectrum.mean, &second.mean], &second_what)?);
+            } else {
+                comments.push("no metamerism: the image is radiance, so its light is its own".to_string());
+            }
+            let columns = [SpectrumColumn::new("first", spectrum.mean)?, SpectrumColumn::new("second", second.mean)?];
+            spectra_csv(image.bins(), &comments, &columns)?
+        }
+    };
     match &args.output {
         Some(path) => {
             write_atomically(path, args.force, |f| f.write_all(csv.as_bytes()).map_err(EncodeError::from))?;
@@ -115,6 +150,36 @@ fn cube(source: &Source) -> Result<&SpectralImage> {
         Source::Seed(_) => bail!("the seed scene has no stored bands"),
         Source::Streamed(cube) => Err(cube.needs_whole_cube("reading spectra").into()),
     }
+}
+
+/// The second region of a pair, and its description, when `--pair` or `--pair-region` is given.
+fn pair(args: &SpectrumArgs, size: (usize, usize)) -> Result<Option<(Region, String)>> {
+    Ok(match (args.pair, args.pair_region) {
+        (Some(p), _) => Some((Region::pixel(p, size)?, format!("pixel ({}, {})", p.0, p.1))),
+        (None, Some((a, b))) => Some((Region::new(a, b, size)?, format!("region ({}, {})–({}, {})", a.0, a.1, b.0, b.1))),
+        (None, None) => None,
+    })
+}
+
+/// The comment lines of a pair's metamerism: one per light, its ΔE2000 and special index.
+fn metamerism_lines(
+    args: &SpectrumArgs,
+    image: &SpectralImage,
+    pair: [&[f64]; 2],
+    second: &str,
+) -> Result<Vec<String>> {
+    let lights = if args.lights.is_empty() { default_lights() } else { args.lights.clone() };
+    let rows = pair_metamerism(image.bins(), pair, args.observer.cmf(), IntegrationMethod::Exact, &lights)?;
+    let mut lines = vec![format!(
+        "metamerism against {second} ({}, exact bin weights): ΔE2000 in CIELAB of each light's white; \
+         special metamerism index (CIE 015:2018 §9.2.2) for the change from {}",
+        args.observer.label(),
+        lights[0]
+    )];
+    for row in &rows {
+        lines.push(format!("{}: ΔE2000 {:.4}, index {:.4}", row.illuminant, row.delta_e, row.index));
+    }
+    Ok(lines)
 }
 
 /// `#` comment lines (what, unit, pixel count), then one row per band: index, edges, centre, and

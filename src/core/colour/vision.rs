@@ -134,18 +134,26 @@ impl Vision {
     /// equal-energy E, as Brettel et al. used, when `None`).
     pub fn for_spectra(&self, white: Option<&PiecewiseLinear>) -> SpectralVision {
         let s = self.severity.value();
-        let shift = match self.deficiency.cone() {
-            // L moves down toward M, M up toward L.
-            Cone::L if s < 1.0 => Some(ConeShift { cone: Cone::L, nm: -MAX_SHIFT_NM * s }),
-            Cone::M if s < 1.0 => Some(ConeShift { cone: Cone::M, nm: MAX_SHIFT_NM * s }),
-            _ => None,
-        };
         let step = if s > 0.0 && (s == 1.0 || self.deficiency == Deficiency::Tritan) {
             self.lms_step(lms_of(white), s)
         } else {
             VisionStep::None
         };
-        SpectralVision { observer: cone_observer(shift.filter(|_| s > 0.0), white), step }
+        SpectralVision { observer: cone_observer(self.cone_shift(), white), step }
+    }
+
+    /// The anomalous cone of this vision, if its integration needs one: an L or M cone below
+    /// severity 1 moves toward the other by `MAX_SHIFT_NM · severity` (L down, M up). A
+    /// dichromat and every tritan integrate with the normal cones: only the per-pixel step
+    /// differs, so the pipeline keeps their integration when only that changes.
+    pub fn cone_shift(&self) -> Option<ConeShift> {
+        let s = self.severity.value();
+        match self.deficiency.cone() {
+            _ if s == 0.0 || s == 1.0 => None,
+            Cone::L => Some(ConeShift { cone: Cone::L, nm: -MAX_SHIFT_NM * s }),
+            Cone::M => Some(ConeShift { cone: Cone::M, nm: MAX_SHIFT_NM * s }),
+            Cone::S => None,
+        }
     }
 
     /// The matrix path for a colour image (XYZ, no spectra): dichromacy through LMS around
@@ -202,11 +210,8 @@ impl VisionStep {
         }
     }
 
-    /// The step on every pixel (a non-finite pixel stays NaN).
-    pub fn apply_image(&self, image: XyzImage) -> XyzImage {
-        if matches!(self, VisionStep::None) {
-            return image;
-        }
+    /// The step on every pixel, into a new image (a non-finite pixel stays NaN).
+    pub fn apply_image(&self, image: &XyzImage) -> XyzImage {
         let (width, height) = (image.width(), image.height());
         let data = image
             .data()

@@ -8,6 +8,7 @@
 
 pub mod error_stats;
 pub mod heatmap;
+pub mod metamerism;
 
 use rayon::prelude::*;
 use thiserror::Error;
@@ -42,6 +43,9 @@ pub enum CompareError {
     /// A spectral metric on an image that has no spectra.
     #[error("{metric} needs two spectral cubes, but {which} is {what}")]
     NotSpectral { metric: Metric, which: &'static str, what: &'static str },
+    /// Metamerism (one scene under two lights) of an image that is not lit by an illuminant.
+    #[error("metamerism needs a reflectance image, but this is {what}")]
+    NotReflective { what: &'static str },
 }
 
 /// Per-pixel error measures.
@@ -188,6 +192,20 @@ fn cube<'s>(metric: Metric, source: &'s Source, which: &'static str) -> Result<&
         Source::Streamed(_) => "a cube left in its file (open it whole to compare spectra)",
     };
     Err(CompareError::NotSpectral { metric, which, what })
+}
+
+/// Whether `source` is lit by the chosen illuminant (a reflectance or bispectral cube, whole or
+/// left in its file), so that another light changes it: what metamerism needs.
+pub fn reflective(source: &Source) -> Result<(), CompareError> {
+    let what = match source {
+        Source::Spectral(image) if image.quantity() == Quantity::Reflectance => return Ok(()),
+        Source::Bispectral(_) => return Ok(()),
+        Source::Streamed(cube) if cube.entries().is_some() || cube.quantity() == Quantity::Reflectance => return Ok(()),
+        Source::Spectral(_) | Source::Streamed(_) => "a radiance image (it emits its own light)",
+        Source::Seed(_) => "the seed scene (emissive)",
+        Source::Colour(_) => "a colour image (RGB or XYZ: no spectra to light)",
+    };
+    Err(CompareError::NotReflective { what })
 }
 
 /// Refuses two images of different sizes, naming both.

@@ -22,7 +22,10 @@ use std::time::{Duration, Instant};
 
 use thiserror::Error;
 
-pub use self::stages::{compute_xyz, compute_xyz_with_progress, light_for, StageTime, XyzError, XyzOptions, XyzStage};
+pub use self::stages::{
+    compute_xyz, compute_xyz_with_progress, integrate_xyz, light_for, see_xyz, IntegrationKey, StageTime, XyzError,
+    XyzOptions, XyzStage,
+};
 use super::colour::colorspace::Primaries;
 use super::colour::exposure::Exposure;
 use super::colour::gamut::GamutStrategy;
@@ -92,6 +95,8 @@ pub struct PipelineStats {
     pub opens: u64,
     /// XYZ computations (closed form or integration).
     pub integrations: u64,
+    /// Colour-vision steps run on an integrated XYZ (see `XyzOptions::vision`).
+    pub visions: u64,
     /// Chromaticity histograms computed.
     pub histograms: u64,
     /// Chromaticity histograms after gamut handling computed.
@@ -200,6 +205,9 @@ pub struct Pipeline {
     progress: Option<ProgressFn>,
     source: Option<CachedSource>,
     xyz: Option<(XyzOptions, Arc<XyzStage>)>,
+    /// With a vision on: the integration it was seen from, so a new dichromat (or any vision of
+    /// a colour image) reruns only the vision's per-pixel step ([`see_xyz`]).
+    integrated: Option<(IntegrationKey, Arc<XyzStage>)>,
     chroma: Option<(Primaries, Arc<ChromaHistogram>)>,
     /// After gamut handling, per display settings (the transfer set to linear: it plays no part).
     chroma_after: Option<(DisplaySettings, Arc<ChromaHistogram>)>,
@@ -278,6 +286,7 @@ impl Pipeline {
         self.stats.opens += 1;
         self.source = Some(CachedSource { input, source: Arc::new(opened.source), exposure: opened.exposure });
         self.xyz = None;
+        self.integrated = None;
         self.chroma = None;
         self.chroma_after = None;
         self.auto_k = None;
@@ -533,13 +542,34 @@ impl Pipeline {
             Some(report) => report(Progress::Reading(&cached.input, fraction)),
             None => ControlFlow::Continue(()),
         };
-        let xyz = match compute_xyz_with_progress(&cached.source, options, &mut on_progress) {
-            Ok(xyz) => Arc::new(xyz),
-            Err(XyzError::Stream(StreamError::Cancelled(_))) => return Err(PipelineError::Cancelled),
-            Err(e) => return Err(e.into()),
+        let key = IntegrationKey::new(&cached.source, options);
+        let integrated = match &self.integrated {
+            Some((k, xyz)) if *k == key => Arc::clone(xyz),
+            _ => {
+                self.integrated = None; // its memory goes before the new integration
+                let xyz = match integrate_xyz(&cached.source, options, &mut on_progress) {
+                    Ok(xyz) => Arc::new(xyz),
+                    Err(XyzError::Stream(StreamError::Cancelled(_))) => return Err(PipelineError::Cancelled),
+                    Err(e) => return Err(e.into()),
+                };
+                self.stats.integrations += 1;
+                stages.extend(xyz.stages.iter().cloned());
+                xyz
+            }
         };
-        self.stats.integrations += 1;
-        stages.extend(xyz.stages.iter().cloned());
+        let xyz = match options.vision {
+            None => {
+                self.integrated = None;
+                integrated
+            }
+            Some(_) => {
+                let seen = Arc::new(see_xyz(&cached.source, options, &integrated)?);
+                self.stats.visions += 1;
+                stages.extend(seen.stages.last().cloned());
+                self.integrated = Some((key, integrated));
+                seen
+            }
+        };
         self.xyz = Some((options.clone(), Arc::clone(&xyz)));
         self.chroma = None;
         self.chroma_after = None;

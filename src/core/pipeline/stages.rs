@@ -13,6 +13,7 @@ use crate::core::source::Source;
 use crate::core::spectral::bins::Bins;
 use crate::core::spectral::bispectral::{integrate_bispectral, BispectralKernel};
 use crate::core::spectral::cmf::{Cmf, Observer};
+use crate::core::spectral::cone::ConeShift;
 use crate::core::spectral::illuminant::{Illuminant, IlluminantError};
 use crate::core::spectral::image::{Quantity, SpectralImage, XyzImage};
 use crate::core::spectral::method::{IntegrationMethod, XyzWeights};
@@ -64,7 +65,8 @@ pub struct XyzOptions {
     /// integrated in closed form).
     pub method: IntegrationMethod,
     /// Seen as a colour-deficient observer (`None`: the observer above). For spectra it replaces
-    /// the observer by the CIE 2006 cone fundamentals, so it is part of integration.
+    /// the observer by the CIE 2006 cone fundamentals (one cone shifted for an anomalous L or M
+    /// cone: a new integration), then a per-pixel step ([`see_xyz`]).
     pub vision: Option<Vision>,
 }
 
@@ -96,8 +98,46 @@ pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, Xy
 }
 
 /// [`compute_xyz`], reporting the fraction of a streamed file read to `on_progress`, which may
-/// cancel ([`StreamError::Cancelled`]).
+/// cancel ([`StreamError::Cancelled`]): [`integrate_xyz`], then [`see_xyz`].
 pub fn compute_xyz_with_progress(
+    source: &Source,
+    options: &XyzOptions,
+    on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<XyzStage, XyzError> {
+    let integrated = integrate_xyz(source, options, on_progress)?;
+    match options.vision {
+        None => Ok(integrated),
+        Some(_) => see_xyz(source, options, &integrated),
+    }
+}
+
+/// What decides [`integrate_xyz`]: the options with the vision reduced to the observer it
+/// integrates with. Two options with one key share their integration, so a new dichromat, a
+/// tritan's severity or any vision of a colour image reruns only [`see_xyz`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntegrationKey {
+    observer: Observer,
+    illuminant: Illuminant,
+    method: IntegrationMethod,
+    /// `None`: the observer above; `Some(shift)`: the cone fundamentals, `shift` applied.
+    cones: Option<Option<ConeShift>>,
+}
+
+impl IntegrationKey {
+    /// The key of `options` for `source`.
+    pub fn new(source: &Source, options: &XyzOptions) -> Self {
+        let cones = match source {
+            Source::Colour(_) => None,
+            _ => options.vision.map(|v| v.cone_shift()),
+        };
+        Self { observer: options.observer, illuminant: options.illuminant.clone(), method: options.method, cones }
+    }
+}
+
+/// XYZ by integration (or closed form, or as stored), with the observer of `options`: the CIE
+/// 2006 cone fundamentals when a vision is on, one cone shifted for an anomalous trichromat. The
+/// vision's per-pixel step is left to [`see_xyz`].
+pub fn integrate_xyz(
     source: &Source,
     options: &XyzOptions,
     on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
@@ -138,14 +178,20 @@ pub fn compute_xyz_with_progress(
         }
         Source::Streamed(cube) => streamed_xyz(cube, cmf, options, &mut stage, on_progress)?,
     }
-    if let Some(vision) = options.vision {
-        let t = Instant::now();
-        stage.xyz = seen.step.apply_image(stage.xyz);
-        let spectral = !matches!(source, Source::Colour(_));
-        let what = format!("seen as {}", vision.describe(spectral));
-        stage.stages.push(StageTime { stage: what, duration: t.elapsed() });
-    }
     Ok(stage)
+}
+
+/// The vision's per-pixel step (Brettel's or Viénot's projection, the tritan blend, or the
+/// matrix path of a colour image) on `integrated`, which [`integrate_xyz`] made for the same
+/// options; its stages are `integrated`'s and this one. Without a vision, a copy of `integrated`.
+pub fn see_xyz(source: &Source, options: &XyzOptions, integrated: &XyzStage) -> Result<XyzStage, XyzError> {
+    let Some(vision) = options.vision else { return Ok(integrated.clone()) };
+    let t = Instant::now();
+    let xyz = seen_by(source, options)?.step.apply_image(&integrated.xyz);
+    let spectral = !matches!(source, Source::Colour(_));
+    let mut stages = integrated.stages.clone();
+    stages.push(StageTime { stage: format!("seen as {}", vision.describe(spectral)), duration: t.elapsed() });
+    Ok(XyzStage { xyz, report: integrated.report, stages, skipped: integrated.skipped.clone() })
 }
 
 /// How a vision changes this source's XYZ stage: the observer to integrate with (spectra) and

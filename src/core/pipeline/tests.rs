@@ -373,3 +373,39 @@ fn a_strategy_whose_planes_do_not_fit_the_limit_drops_the_cache() {
     assert!(pipeline.texture(&r, MAGENTA).unwrap().slider_skipped.is_some());
     assert_eq!(pipeline.stats().slider_caches, 2);
 }
+
+#[test]
+fn a_new_dichromat_reruns_only_the_vision_step() {
+    use crate::core::colour::vision::Vision;
+    let mut pipeline = Pipeline::new();
+    let with = |text: &str| {
+        let mut r = request(seed(32, 16), 1.0);
+        r.xyz.vision = Some(text.parse::<Vision>().unwrap());
+        r
+    };
+    let deutan = pipeline.texture(&with("deutan"), MAGENTA).unwrap();
+    assert_eq!((pipeline.stats().integrations, pipeline.stats().visions), (1, 1));
+    assert!(deutan.stages.iter().any(|s| s.stage.contains("cone fundamentals")), "{:?}", deutan.stages);
+    assert!(deutan.stages.iter().any(|s| s.stage.starts_with("seen as deutan")), "{:?}", deutan.stages);
+    // Protan and tritan dichromats, and a tritan's severity, integrate with the same cones.
+    for text in ["protan", "tritan", "tritan:0.4"] {
+        let frame = pipeline.texture(&with(text), MAGENTA).unwrap();
+        assert_ne!(frame.xyz.xyz.data(), deutan.xyz.xyz.data(), "{text}");
+        assert!(!frame.stages.iter().any(|s| s.stage.contains("closed-form")), "{text}: {:?}", frame.stages);
+    }
+    assert_eq!((pipeline.stats().integrations, pipeline.stats().visions), (1, 4));
+    // An anomalous L cone is another observer: integrated again.
+    pipeline.texture(&with("protan:0.5"), MAGENTA).unwrap();
+    assert_eq!((pipeline.stats().integrations, pipeline.stats().visions), (2, 5));
+    // The same vision again, with another k: nothing reruns before display.
+    let again = pipeline.texture(&Request { settings: DisplaySettings::seed_page(ToneK::new(0.5).unwrap()), ..with("protan:0.5") }, MAGENTA).unwrap();
+    assert!(again.stages.iter().all(|s| s.stage.starts_with("slider")), "{:?}", again.stages);
+    assert_eq!((pipeline.stats().integrations, pipeline.stats().visions), (2, 5));
+    // What the cache gives is what the uncached stages give.
+    let fresh = compute_xyz(&SeedScene::new(32, 16).map(Source::Seed).unwrap(), &with("tritan").xyz).unwrap();
+    let cached = pipeline.texture(&with("tritan"), MAGENTA).unwrap();
+    assert_eq!(cached.xyz.xyz.data(), fresh.xyz.data());
+    // Vision off: the normal observer, integrated again.
+    pipeline.texture(&request(seed(32, 16), 1.0), MAGENTA).unwrap();
+    assert_eq!(pipeline.stats().integrations, 4);
+}

@@ -140,7 +140,7 @@ fn the_matrix_path_uses_brettel_for_dichromats_and_machado_below() {
 #[test]
 fn non_finite_pixels_stay_non_finite() {
     let image = XyzImage::new(2, 1, vec![[f32::NAN; 3], [0.2, 0.3, 0.4]]).unwrap();
-    let out = vision("protan").for_colour().apply_image(image);
+    let out = vision("protan").for_colour().apply_image(&image);
     assert!(out.data()[0].iter().all(|v| v.is_nan()));
     assert!(out.data()[1].iter().all(|v| v.is_finite()));
 }
