@@ -29,6 +29,7 @@ pub mod inspector;
 pub mod legend;
 pub mod menu;
 pub mod messages;
+pub mod metamerism_panel;
 pub mod overlays;
 pub mod pins;
 pub mod polarisation_view;
@@ -282,6 +283,11 @@ impl SpectoneApp {
     /// The chromaticity histograms of the frame on screen, before and after gamut handling.
     pub fn chroma_histograms(&self) -> Option<(Arc<ChromaHistogram>, Arc<ChromaHistogram>)> {
         self.frame.as_ref().map(|f| (Arc::clone(&f.chroma), Arc::clone(&f.chroma_after)))
+    }
+
+    /// The XYZ of the frame on screen (tests: what a vision made of it).
+    pub fn frame_xyz(&self) -> Option<&crate::core::spectral::image::XyzImage> {
+        self.frame.as_ref().map(|f| &f.xyz.xyz)
     }
 
     /// The reference image B with the difference, while comparing.

@@ -1,11 +1,12 @@
 //! The right panel: the chromaticity plot of the image with the hovered pixel marked, the pixel
-//! inspector below it (both say which vision they are seen with), then the pinned pixels' spectra, the region's mean spectrum and the
-//! spectra export.
+//! inspector below it (both say which vision they are seen with), then the pinned pixels'
+//! spectra, the region's mean spectrum, the metamerism of two of them and the spectra export.
 
 use super::chromaticity::{self, Densities, HoveredXy};
 use super::commands::Command;
 use super::compare_inspector;
 use super::inspector::{self, PixelReport};
+use super::metamerism_panel;
 use super::pins::{self, Pins};
 use super::region::{self, RegionReport};
 use super::see_as;
@@ -93,6 +94,8 @@ pub fn show(
         if region::show(ui, pointed.region) {
             commands.push(Command::ClearRegion);
         }
+        ui.separator();
+        metamerism_panel::show(ui, &f.source, &f.request.xyz, pointed.pins, pointed.region);
         ui.separator();
         let chosen = Chosen { hovered: pointed.last_hovered, pins: pointed.pins, region: pointed.region };
         let pointed_at = chosen.hovered.is_some() || !chosen.pins.is_empty() || chosen.region.is_some();

@@ -236,11 +236,11 @@ fn figures(args: &CompareArgs, stats: &ErrorStats) -> Vec<(String, String)> {
         ("observer".to_string(), args.observer.to_string()),
         ("illuminant".to_string(), args.illuminant.to_string()),
         ("method".to_string(), args.method.to_string()),
-        ("metric".to_string(), args.metric_label()),
+        ("metric".to_string(), args.metric.to_string()),
     ];
     if args.is_metamerism() {
-        out.push(("illuminant A".to_string(), args.light(0).to_string()));
-        out.push(("illuminant B".to_string(), args.light(1).to_string()));
+        let (a, b) = (args.light(0), args.light(1));
+        out.push(("metamerism".to_string(), format!("A under {a}, B under {b} adapted to the white of {a} (Bradford)")));
     }
     if args.metric == Metric::Flip {
         out.push(("FLIP pixels per degree".to_string(), FLIP_PIXELS_PER_DEGREE.to_string()));

@@ -7,6 +7,7 @@ use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+pub mod metamers;
 #[cfg(feature = "gui")]
 pub mod viewer;
 

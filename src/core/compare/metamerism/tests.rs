@@ -10,7 +10,7 @@ fn bins() -> Bins {
 /// A metameric pair under D65 (CIE 1931, exact bin weights), built here: a flat grey of 0.5, and
 /// the grey plus a metameric black, the part of a 100 nm sine (amplitude 0.2) that D65's three
 /// weight vectors W do not see: `black = v − Wᵀ(WWᵀ)⁻¹W·v` (Wyszecki & Stiles 1982, §3.8.5).
-pub(super) fn metameric_pair() -> [Vec<f64>; 2] {
+fn metameric_pair() -> [Vec<f64>; 2] {
     let bins = bins();
     let light = Illuminant::D65.spectrum().unwrap();
     let w = IntegrationMethod::Exact.weights_for_bins(&bins, Observer::Cie1931.cmf(), Some(&light)).weights;

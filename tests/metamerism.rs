@@ -1,0 +1,144 @@
+//! Metamerism from the command line: a metameric pair built here (a grey and the grey plus a
+//! metameric black of D65), written as a two-pixel reflectance cube, through `spectone spectrum
+//! --pair` and `spectone compare --illuminant-a/-b`, each checked against colour-science.
+
+mod common;
+
+use std::ffi::OsStr;
+
+use common::metamers::{edges, pair, wavelengths_flag, write_cube};
+
+/// colour-science 0.4.7 on the same step reflectances: per light, the pair's ΔE2000 in CIELAB of
+/// the light's white, and the ΔE2000 of the second spectrum between D65 and this light adapted
+/// to D65 (Bradford), by a 0.01 nm trapezoid of reflectance × light × CMF.
+const COLOUR_SCIENCE: &str = r#"
+import sys, json, numpy as np, colour
+edges, pair = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+cmfs = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"]
+lam = np.arange(360.0, 830.0 + 1e-9, 0.01)
+cmf = np.stack([np.interp(lam, cmfs.wavelengths, cmfs.values[:, i], left=0, right=0) for i in range(3)], 1)
+def light(name):
+    if name == "e":
+        return np.ones_like(lam)
+    sd = colour.SDS_ILLUMINANTS[name.upper()]
+    return np.interp(lam, sd.wavelengths, sd.values, left=0, right=0)
+def step(r):
+    out = np.zeros_like(lam)
+    for lo, hi, v in zip(edges[:-1], edges[1:], r):
+        out[(lam >= lo) & (lam < hi)] = v
+    return out
+def trapezoid(f):
+    return np.array([np.trapz(f * cmf[:, i], lam) for i in range(3)])
+def xyz(r, s):
+    return trapezoid(step(r) * s) / trapezoid(s)[1]
+d65 = light("d65")
+w_d65 = trapezoid(d65) / trapezoid(d65)[1]
+for name in sys.argv[3].split(","):
+    s = light(name)
+    w = trapezoid(s) / trapezoid(s)[1]
+    lab = [colour.XYZ_to_Lab(xyz(r, s), colour.XYZ_to_xy(w)) for r in pair]
+    moved = colour.adaptation.chromatic_adaptation_VonKries(xyz(pair[1], s), w, w_d65, transform="Bradford")
+    shift = colour.delta_E(colour.XYZ_to_Lab(xyz(pair[1], d65), colour.XYZ_to_xy(w_d65)),
+                           colour.XYZ_to_Lab(moved, colour.XYZ_to_xy(w_d65)), method="CIE 2000")
+    print(name, colour.delta_E(lab[0], lab[1], method="CIE 2000"), shift)
+"#;
+
+/// (light, pair ΔE2000, ΔE2000 of the second spectrum between D65 and the light) by colour-science.
+fn reference(lights: &str) -> Option<Vec<(String, f64, f64)>> {
+    let python = common::python("metamerism against colour-science")?;
+    let json = |v: &[f64]| format!("[{}]", v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(","));
+    let [a, b] = pair();
+    let pair = format!("[{},{}]", json(&a), json(&b));
+    let edges = json(&edges());
+    let out = common::python_output(python, COLOUR_SCIENCE, &[OsStr::new(&edges), OsStr::new(&pair), OsStr::new(lights)]);
+    Some(
+        out.lines()
+            .map(|l| {
+                let v: Vec<&str> = l.split_whitespace().collect();
+                (v[0].to_string(), v[1].parse().unwrap(), v[2].parse().unwrap())
+            })
+            .collect(),
+    )
+}
+
+#[test]
+fn spectrum_pair_gives_the_pair_delta_e_and_index_under_each_light() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = write_cube(dir.path());
+    let w = wavelengths_flag();
+    let out = common::run_ok(&[
+        "spectrum".as_ref(),
+        cube.as_os_str(),
+        "--wavelengths".as_ref(),
+        OsStr::new(&w),
+        "--quantity".as_ref(),
+        "reflectance".as_ref(),
+        "--at".as_ref(),
+        "0,0".as_ref(),
+        "--pair".as_ref(),
+        "1,0".as_ref(),
+        "--lights".as_ref(),
+        "d65,a,e".as_ref(),
+    ]);
+    assert!(out.contains("band,lo_nm,centre_nm,hi_nm,first,second"), "{out}");
+    let ours: Vec<(String, f64, f64)> = out
+        .lines()
+        .filter_map(|l| l.strip_prefix("# "))
+        .filter_map(|l| {
+            let (name, rest) = l.split_once(": ΔE2000 ")?;
+            let (de, index) = rest.split_once(", index ")?;
+            Some((name.to_string(), de.parse().ok()?, index.parse().ok()?))
+        })
+        .collect();
+    assert_eq!(ours.iter().map(|r| r.0.as_str()).collect::<Vec<_>>(), ["d65", "a", "e"], "{out}");
+    // A match under the reference (4 decimals printed), the stated values under A and E.
+    assert_eq!((ours[0].1, ours[0].2), (0.0, 0.0), "{out}");
+    assert!((ours[1].1 - 2.60).abs() < 0.01 && (ours[2].1 - 0.99).abs() < 0.01, "{ours:?}");
+    let Some(reference) = reference("d65,a,e") else { return };
+    for (mine, theirs) in ours.iter().zip(&reference) {
+        assert!((mine.1 - theirs.1).abs() < 1e-3, "{}: ours {} colour-science {}", mine.0, mine.1, theirs.1);
+        assert!((mine.2 - theirs.1).abs() < 1e-3, "{}: index {} vs {}", mine.0, mine.2, theirs.1);
+    }
+}
+
+#[test]
+fn compare_under_two_lights_maps_how_far_each_pixel_moves() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = write_cube(dir.path());
+    let map = dir.path().join("map.png");
+    let w = wavelengths_flag();
+    let out = common::run_ok(&[
+        "compare".as_ref(),
+        cube.as_os_str(),
+        cube.as_os_str(),
+        "--wavelengths".as_ref(),
+        OsStr::new(&w),
+        "--quantity".as_ref(),
+        "reflectance".as_ref(),
+        "--illuminant-a".as_ref(),
+        "d65".as_ref(),
+        "--illuminant-b".as_ref(),
+        "a".as_ref(),
+        "--json".as_ref(),
+        "-o".as_ref(),
+        map.as_os_str(),
+    ]);
+    let field = |name: &str| -> f64 {
+        let start = out.find(&format!("\"{name}\":")).unwrap_or_else(|| panic!("{name} in {out}")) + name.len() + 3;
+        out[start..].split([',', '}']).next().unwrap().parse().unwrap()
+    };
+    // The grey does not move (Bradford takes A's white to D65's); the metamer does.
+    let max = field("max");
+    assert!(field("mean") > 0.0 && (field("mean") - max / 2.0).abs() < 1e-3, "{out}");
+    assert!(map.exists());
+    let Some(reference) = reference("a") else { return };
+    assert!((max - reference[0].2).abs() < 2e-3, "ours {max}, colour-science {}", reference[0].2);
+}
+
+#[test]
+fn metamerism_refuses_an_emissive_image() {
+    let o = common::spectone(&["compare", "seed", "seed", "--illuminant-b", "a", "--size", "8x8"]);
+    assert!(!o.status.success());
+    let err = common::stderr(&o);
+    assert!(err.contains("metamerism needs a reflectance image") && err.contains("seed scene"), "{err}");
+}
