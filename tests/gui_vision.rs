@@ -91,5 +91,5 @@ fn two_pinned_metamers_show_their_delta_e_under_each_light() {
     // checks the value against colour-science).
     let values: Vec<String> = harness.query_all_by_label_contains(".").filter_map(|n| n.label()).collect();
     assert!(values.iter().any(|v| v == "0.000"), "{values:?}");
-    assert!(values.iter().any(|v| v.starts_with("2.60")), "{values:?}");
+    assert!(values.iter().any(|v| v == "4.752"), "{values:?}");
 }

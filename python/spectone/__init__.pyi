@@ -13,7 +13,14 @@ class Image:
     def bins(self) -> List[Tuple[float, float]]: ...
     @property
     def quantity(self) -> Literal["radiance", "reflectance", "bispectral", "colour", "seed"]: ...
-    def xyz(self, observer: str = "1931", illuminant: str = "d65", method: str = "exact") -> npt.NDArray[np.float32]: ...
+    def xyz(
+        self,
+        observer: str = "1931",
+        illuminant: str = "d65",
+        method: str = "exact",
+        vision: Optional[str] = None,
+        vision_model: str = "brettel",
+    ) -> npt.NDArray[np.float32]: ...
 
 def open(
     path: Union[str, PathLike[str]],
@@ -39,4 +46,6 @@ def xyz_from_cube(
     observer: str = "1931",
     illuminant: str = "d65",
     method: str = "exact",
+    vision: Optional[str] = None,
+    vision_model: str = "brettel",
 ) -> npt.NDArray[np.float32]: ...

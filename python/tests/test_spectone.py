@@ -72,6 +72,22 @@ def test_reflectance_xyz_is_lit_by_d65_with_white_at_y_1():
     assert abs(xyz[0, 0, 1] - 1.0) < 2e-2
 
 
+def test_vision_keyword_keeps_greys_and_changes_colours():
+    # A grey under D65 is on every dichromat's neutral axis: deutan and normal cone vision
+    # (severity 0) give the same XYZ; a saturated red does not. The severity is checked.
+    bins = [(380.0 + 10 * i, 390.0 + 10 * i) for i in range(45)]
+    grey = np.full((1, 1, 45), 0.4, dtype=np.float32)
+    red = np.zeros((1, 1, 45), dtype=np.float32)
+    red[..., 27:] = 0.9
+    for cube in (grey, red):
+        normal = spectone.xyz_from_cube(cube, bins, quantity="reflectance", vision="deutan:0")
+        deutan = spectone.xyz_from_cube(cube, bins, quantity="reflectance", vision="deutan", vision_model="vienot")
+        same = np.allclose(normal, deutan, rtol=1e-5)
+        assert same == (cube is grey)
+    with pytest.raises(ValueError, match="severity `1.5` is not a number from 0"):
+        spectone.xyz_from_cube(grey, bins, quantity="reflectance", vision="deutan:1.5")
+
+
 def test_display_equals_spectone_render_byte_for_byte(tmp_path):
     exe = spectone_binary()
     if not pathlib.Path(exe).exists():

@@ -43,7 +43,7 @@ pub fn show(
     let hovered = pointed.hovered;
     let report = frame.and_then(|f| hovered.and_then(|at| PixelReport::new(&f.xyz.xyz, at, &f.settings)));
     ui.heading("Chromaticity (CIE 1931 xy)");
-    let seen_as = frame.and_then(|f| f.request.xyz.vision.map(|v| see_as::caption(&v, &f.source)));
+    let seen_as = frame.and_then(|f| f.job.request.xyz.vision.map(|v| see_as::caption(&v, &f.source)));
     if let Some(caption) = &seen_as {
         ui.label(caption);
     }
@@ -95,7 +95,7 @@ pub fn show(
             commands.push(Command::ClearRegion);
         }
         ui.separator();
-        metamerism_panel::show(ui, &f.source, &f.request.xyz, pointed.pins, pointed.region);
+        metamerism_panel::show(ui, &f.source, &f.job.request.xyz, pointed.pins, pointed.region);
         ui.separator();
         let chosen = Chosen { hovered: pointed.last_hovered, pins: pointed.pins, region: pointed.region };
         let pointed_at = chosen.hovered.is_some() || !chosen.pins.is_empty() || chosen.region.is_some();
