@@ -15,7 +15,7 @@ use spectone::app::SpectoneApp;
 use spectone::core::colour::dichromacy::{Deficiency, DichromacyModel};
 use spectone::core::colour::vision::Vision;
 use spectone::core::pipeline::{compute_xyz, XyzOptions};
-use spectone::core::source::{OpenOptions, Source};
+use spectone::core::source::Source;
 use spectone::core::spectral::scene::SeedScene;
 
 fn open_see_as(harness: &mut Harness<'_, SpectoneApp>) {
@@ -40,7 +40,7 @@ fn see_as_a_deuteranope_changes_the_image_plot_and_inspector_and_back() {
     let options = XyzOptions { vision: Some(Vision::dichromat(Deficiency::Deutan)), ..XyzOptions::default() };
     let seed = Source::Seed(SeedScene::new(512, 512).unwrap());
     let expected = compute_xyz(&seed, &options).unwrap();
-    let frame_xyz = harness.state().frame_xyz().expect("a frame");
+    let frame_xyz = harness.state().frame_xyz().expect("a frame").clone();
     assert_eq!(frame_xyz.data(), expected.xyz.data());
     // The plot's histogram follows, and the panel says what it shows.
     let (deutan_before, _) = harness.state().chroma_histograms().expect("histograms");
@@ -48,11 +48,12 @@ fn see_as_a_deuteranope_changes_the_image_plot_and_inspector_and_back() {
     assert!(harness.query_all_by_label_contains("seen as deutan (dichromat, Brettel").count() >= 2);
     // The inspector reads the simulated XYZ: hovering shows it.
     let at = (256, 0);
-    hover(&mut harness, screen_point(&harness, at));
+    let point = screen_point(&harness, at);
+    hover(&mut harness, point);
     harness.run();
-    let p = frame_xyz.pixel(at.0, at.1).unwrap();
-    let shown = format!("{:.4}", p[1]);
-    assert!(harness.query_by_label_contains(&shown).is_some(), "the inspector shows Y = {shown}");
+    let p = frame_xyz.pixel(at.0, at.1).unwrap().map(f64::from);
+    let shown = format!("{:.5}  {:.5}  {:.5}", p[0], p[1], p[2]);
+    assert!(harness.query_by_label(&shown).is_some(), "the inspector shows the simulated XYZ {shown}");
     // Severity and model: a mild deuteranomaly and Viénot's plane.
     open_see_as(&mut harness);
     harness.get_by_label(DichromacyModel::Vienot1999.label()).click();
@@ -71,25 +72,18 @@ fn see_as_a_deuteranope_changes_the_image_plot_and_inspector_and_back() {
 fn two_pinned_metamers_show_their_delta_e_under_each_light() {
     let dir = tempfile::tempdir().unwrap();
     let cube = metamers::write_cube(dir.path());
-    let options = OpenOptions {
-        wavelengths: Some(metamers::centres()),
-        quantity: Some(spectone::core::spectral::image::Quantity::Reflectance),
-        ..OpenOptions::default()
-    };
-    let mut harness = harness_of(move |ctx| {
-        SpectoneApp::with_state(ctx, ViewState::default(), Some(cube)).expect("worker").with_open_options(options)
-    });
+    let mut harness = harness_of(move |ctx| SpectoneApp::with_state(ctx, ViewState::default(), Some(cube)).expect("worker"));
     assert!(harness.query_by_label(METAMERISM_HEADING).is_some());
     assert!(harness.query_by_label_contains("pin two pixels").is_some());
     for at in [(0, 0), (1, 0)] {
-        click_at(&mut harness, screen_point(&harness, at));
+        let point = screen_point(&harness, at);
+        click_at(&mut harness, point);
         harness.run();
     }
     harness.run();
     assert!(harness.query_by_label_contains("x 0 y 0 against x 1 y 0").is_some());
     // The rows: the image's light (D65) first, a match there; A parts them (tests/metamerism.rs
     // checks the value against colour-science).
-    let values: Vec<String> = harness.query_all_by_label_contains(".").filter_map(|n| n.label()).collect();
-    assert!(values.iter().any(|v| v == "0.000"), "{values:?}");
-    assert!(values.iter().any(|v| v == "4.752"), "{values:?}");
+    assert!(harness.query_all_by_label("0.000").count() >= 2, "ΔE2000 and index 0 under D65");
+    assert!(harness.query_all_by_label("4.752").count() >= 2, "ΔE2000 and index under A");
 }

@@ -9,31 +9,52 @@ use std::path::Path;
 
 use spectone::core::colour::colorspace::{mul, Primaries};
 use spectone::core::colour::dichromacy::Deficiency;
+use spectone::core::colour::machado::machado_rgb_matrix;
 use spectone::core::colour::vision::{Severity, Vision, VisionStep};
 
-/// colour-science 0.4.7: Machado's matrix for a deficiency and severity, moved to XYZ by
-/// colour-science's own sRGB matrices: `M_XYZ = inv(A)·M·A`, A = sRGB's `matrix_XYZ_to_RGB`.
+/// colour-science 0.4.7: Machado's matrix for a deficiency and severity, and the same moved to
+/// XYZ by colour-science's own sRGB matrices, `M_XYZ = inv(A)·M·A`, A = sRGB's
+/// `matrix_XYZ_to_RGB`. At the tabulated severities (0, 0.1, …, 1) this is
+/// `matrix_cvd_Machado2009`; between them that function extrapolates from the segment above
+/// (its `searchsorted` picks the next sample as the lower end: at 0.55 it extrapolates 0.6–0.7
+/// back), so the script interpolates the two neighbouring entries of its table
+/// `CVD_MATRICES_MACHADO2010` instead, as Machado et al. (2009, §4) describe.
 const MACHADO: &str = r#"
 import sys, numpy as np, colour
+from colour.blindness import CVD_MATRICES_MACHADO2010
 a = colour.RGB_COLOURSPACES["sRGB"].matrix_XYZ_to_RGB
 names = {"protan": "Protanomaly", "deutan": "Deuteranomaly", "tritan": "Tritanomaly"}
 for case in sys.argv[1].split(";"):
     name, s = case.split(":")
-    m = colour.blindness.matrix_cvd_Machado2009(names[name], float(s))
-    print(" ".join(repr(v) for v in (np.linalg.inv(a) @ m @ a).ravel()))
+    s = float(s)
+    if round(s * 10) == s * 10:
+        m = colour.blindness.matrix_cvd_Machado2009(names[name], s)
+    else:
+        table = CVD_MATRICES_MACHADO2010[names[name]]
+        lo = np.floor(s * 10) / 10
+        hi = round(lo + 0.1, 1)
+        m = table[round(lo, 1)] + (s - lo) / 0.1 * (table[hi] - table[round(lo, 1)])
+    print(" ".join(repr(v) for v in np.concatenate([m.ravel(), (np.linalg.inv(a) @ m @ a).ravel()])))
 "#;
 
 #[test]
 fn the_matrix_path_matches_colour_sciences_machado_2009() {
-    let cases = ["protan:0.1", "protan:0.55", "deutan:0.3", "deutan:0.87", "tritan:0.45", "tritan:0.9"];
+    let cases = ["protan:0.1", "protan:0.55", "deutan:0.3", "deutan:0.87", "tritan:0.4", "tritan:0.9", "deutan:0.25"];
     let Some(python) = common::python("Machado 2009 against colour-science") else { return };
     let out = common::python_output(python, MACHADO, &[OsStr::new(&cases.join(";"))]);
     for (case, line) in cases.iter().zip(out.lines()) {
         let theirs: Vec<f64> = line.split_whitespace().map(|v| v.parse().unwrap()).collect();
-        let VisionStep::Matrix(ours) = case.parse::<Vision>().unwrap().for_colour() else { panic!("{case}: a matrix") };
-        for (i, (a, b)) in ours.iter().flatten().zip(&theirs).enumerate() {
-            // Our sRGB matrix comes from the primaries, colour-science's too, rounded apart: 1e-6.
-            assert!((a - b).abs() < 1e-6, "{case} [{i}]: ours {a}, colour-science {b}");
+        let vision = case.parse::<Vision>().unwrap();
+        // The linear-sRGB matrix itself: the same to rounding.
+        let rgb = machado_rgb_matrix(vision.deficiency, vision.severity.value());
+        for (i, (a, b)) in rgb.iter().flatten().zip(&theirs[..9]).enumerate() {
+            assert!((a - b).abs() < 1e-9, "{case} [{i}]: ours {a}, colour-science {b}");
+        }
+        // Moved to XYZ through each side's sRGB matrices, which differ in their fourth decimal
+        // (how each derives them from IEC 61966-2-1's primaries and white): within 5e-4.
+        let VisionStep::Matrix(ours) = vision.for_colour() else { panic!("{case}: a matrix") };
+        for (i, (a, b)) in ours.iter().flatten().zip(&theirs[9..]).enumerate() {
+            assert!((a - b).abs() < 5e-4, "{case} [{i}]: ours {a}, colour-science {b}");
         }
     }
 }

@@ -14,11 +14,6 @@ pub fn centres() -> Vec<f64> {
     (0..30).map(|i| 405.0 + 10.0 * f64::from(i)).collect()
 }
 
-/// The centres as `--wavelengths` takes them.
-pub fn wavelengths_flag() -> String {
-    centres().iter().map(|c| c.to_string()).collect::<Vec<_>>().join(",")
-}
-
 /// The bins' edges, 400…700 nm.
 pub fn edges() -> Vec<f64> {
     (0..=30).map(|i| 400.0 + 10.0 * f64::from(i)).collect()
@@ -38,10 +33,21 @@ pub fn pair() -> [Vec<f64>; 2] {
     [vec![0.5; 30], second]
 }
 
-/// The pair as a 1×2 reflectance cube `dir/pair.npy` (open it with `--wavelengths` and
-/// `--quantity reflectance`).
+/// The pair as a 1×2 ENVI reflectance cube `dir/pair.hdr` (f32, BIP; reflectance scale factor
+/// 1; band centres in the header, 10 nm wide).
 pub fn write_cube(dir: &std::path::Path) -> std::path::PathBuf {
     let [a, b] = pair();
-    let values: Vec<f32> = a.iter().chain(&b).map(|v| *v as f32).collect();
-    super::write_npy(dir, "pair.npy", (1, 2, 30), &values)
+    let data: Vec<u8> = a.iter().chain(&b).flat_map(|v| (*v as f32).to_le_bytes()).collect();
+    std::fs::write(dir.join("pair.img"), data).unwrap();
+    let list = |f: &dyn Fn(f64) -> String| centres().into_iter().map(f).collect::<Vec<_>>().join(" , ");
+    let header = format!(
+        "ENVI\nsamples = 2\nlines = 1\nbands = 30\nheader offset = 0\nfile type = ENVI Standard\n\
+         data type = 4\ninterleave = bip\nbyte order = 0\nreflectance scale factor = 1\n\
+         wavelength units = Nanometers\nwavelength = {{ {} }}\nfwhm = {{ {} }}\n",
+        list(&|c| c.to_string()),
+        list(&|_| "10".to_string())
+    );
+    let path = dir.join("pair.hdr");
+    std::fs::write(&path, header).unwrap();
+    path
 }
