@@ -14,13 +14,12 @@ fn main() -> ExitCode {
 
 #[cfg(feature = "gui")]
 fn open_viewer(viewer: cli::Viewer) -> ExitCode {
-    cli::exit_code(spectone::app::run(viewer.file, viewer.open, viewer.watch, viewer.compare))
+    cli::exit_code(spectone::app::run(viewer.file, viewer.open, viewer.look, viewer.watch, viewer.compare))
 }
 
 #[cfg(not(feature = "gui"))]
 fn open_viewer(_viewer: cli::Viewer) -> ExitCode {
-    use clap::CommandFactory;
-    let help = Cli::command().print_help().map_err(anyhow::Error::from);
+    let help = Cli::definition().print_help().map_err(anyhow::Error::from);
     cli::exit_code(
         help.and_then(|()| {
             anyhow::bail!("this build has no viewer (built without the `gui` feature); use a subcommand")

@@ -68,6 +68,7 @@ use self::viewer::Marks;
 use self::watching::Watching;
 use self::worker::{Frame, Reply, Worker};
 use crate::core::input::Input;
+use crate::core::look::{KChoice, Look};
 use crate::core::pipeline::Request;
 use crate::core::render::chromaticity::ChromaHistogram;
 use crate::core::source::OpenOptions;
@@ -100,6 +101,9 @@ pub struct SpectoneApp {
     views: FrameViews,
     /// Spectra of an image left in its file, read on their own thread.
     spectra: SpectrumReader,
+    /// The saved state and what a look given for this run made of it ([`Self::with_look`]):
+    /// [`eframe::App::save`] puts back every choice the user left at the look's.
+    look_start: Option<(ViewState, ViewState)>,
     ctx: egui::Context,
 }
 
@@ -152,8 +156,26 @@ impl SpectoneApp {
             last_request: None,
             views: FrameViews::new(ctx, max_texture_side),
             spectra,
+            look_start: None,
             ctx: ctx.clone(),
         })
+    }
+
+    /// Sets the controls `look` gives, for this run (the command line's look options): saving
+    /// keeps the saved choices wherever the user left the look's. `--k auto` opens even the seed
+    /// scene at its auto k, a fixed k every file at that k.
+    #[must_use]
+    pub fn with_look(mut self, look: &Look) -> Self {
+        let saved = self.state.clone();
+        self.state.apply_look(look);
+        if let Some(k) = look.k {
+            self.ui.open_at_auto = k == KChoice::Auto;
+        }
+        if let Some(key) = look.key {
+            self.worker.set_key(key);
+        }
+        self.look_start = Some((saved, self.state.clone()));
+        self
     }
 
     /// Opens files with these options (`--layer`, `--max-memory`, `--wavelengths`).
@@ -629,7 +651,10 @@ impl eframe::App for SpectoneApp {
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        eframe::set_value(storage, STATE_KEY, &self.state);
+        match &self.look_start {
+            Some((saved, started)) => eframe::set_value(storage, STATE_KEY, &self.state.to_save(saved, started)),
+            None => eframe::set_value(storage, STATE_KEY, &self.state),
+        }
     }
 }
 
@@ -645,10 +670,12 @@ fn add_fallback_font(ctx: &egui::Context) {
 }
 
 /// Opens the viewer window on `file` (or the seed scene), or on the `watch`ed file or folder,
-/// compared with `reference` when given, and runs until it is closed.
+/// compared with `reference` when given, with the controls `look` gives, and runs until it is
+/// closed.
 pub fn run(
     file: Option<PathBuf>,
     open_options: OpenOptions,
+    look: Look,
     watch: Option<WatchTarget>,
     reference: Option<PathBuf>,
 ) -> anyhow::Result<()> {
@@ -673,7 +700,7 @@ pub fn run(
         "spectone",
         options,
         Box::new(move |cc| {
-            let mut app = SpectoneApp::new(cc, file)?.with_open_options(open_options);
+            let mut app = SpectoneApp::new(cc, file)?.with_open_options(open_options).with_look(&look);
             if let Some(target) = watch {
                 app = app.with_watch(target);
             }

@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
+use serde_json::Value;
 
 use crate::core::spectral::method::IntegrationMethod;
 
@@ -14,6 +15,7 @@ use crate::core::colour::exposure::Exposure;
 use crate::core::colour::gamut::GamutStrategy;
 use crate::core::colour::tonemap::ToneK;
 use crate::core::colour::transfer::Transfer;
+use crate::core::look::{KChoice, Look};
 use crate::core::pipeline::XyzOptions;
 use crate::core::render::display::DisplaySettings;
 use crate::core::render::export::BitDepth;
@@ -142,12 +144,67 @@ impl ViewState {
         }
     }
 
+    /// Sets the controls a [`Look`] gives (the command line's, for this run): one line per option.
+    /// A fixed k also opens further files at that k, `auto` opens them at their auto k.
+    pub fn apply_look(&mut self, look: &Look) {
+        match look.k {
+            Some(KChoice::Fixed(k)) => (self.k, self.auto_k_for_files) = (k, false),
+            Some(KChoice::Auto) => self.auto_k_for_files = true,
+            None => {}
+        }
+        if let Some(exposure) = look.exposure {
+            (self.exposure_from_file, self.exposure) = (false, exposure);
+        }
+        if let Some(gamut) = look.gamut {
+            self.set_gamut(gamut);
+        }
+        set(&mut self.primaries, look.primaries);
+        set(&mut self.transfer, look.transfer);
+        set(&mut self.observer, look.observer);
+        set(&mut self.illuminant, look.illuminant.clone());
+        set(&mut self.method, look.method);
+    }
+
+    /// Selects `gamut`: clamp, or the toggle on "map" with that strategy.
+    pub fn set_gamut(&mut self, gamut: GamutStrategy) {
+        if gamut == GamutStrategy::Clamp {
+            self.gamut_mode = GamutMode::Clamp;
+        } else {
+            (self.gamut_mode, self.mapping) = (GamutMode::Map, Some(gamut));
+        }
+    }
+
+    /// What to save after a run that started at `started`, which a look made of `saved`: every
+    /// choice the user left as the look set it goes back to its saved value, so a look given for
+    /// one run is not kept. Field by field, through serde, so a new field needs nothing here.
+    pub fn to_save(&self, saved: &ViewState, started: &ViewState) -> ViewState {
+        let values = [self, saved, started].map(serde_json::to_value);
+        let [Ok(Value::Object(mut now)), Ok(Value::Object(saved)), Ok(Value::Object(started))] = values else {
+            return self.clone(); // a path that is not UTF-8, which eframe cannot save either
+        };
+        for (field, value) in &mut now {
+            if started.get(field) == Some(value) {
+                if let Some(old) = saved.get(field) {
+                    value.clone_from(old);
+                }
+            }
+        }
+        serde_json::from_value(Value::Object(now)).unwrap_or_else(|_| self.clone())
+    }
+
     /// Repairs values a stored state from another version may hold.
     pub fn sanitised(mut self) -> Self {
         if self.mapping.is_none_or(|m| !mapping_strategies().any(|s| s == m)) {
             self.mapping = mapping_strategies().next();
         }
         self
+    }
+}
+
+/// `*field = value` when a value was given.
+fn set<T>(field: &mut T, value: Option<T>) {
+    if let Some(value) = value {
+        *field = value;
     }
 }
 

@@ -48,6 +48,8 @@ pub struct Job {
     pub reload: bool,
     /// The reference image to show and compare with, through the second pipeline.
     pub compare: Option<CompareRequest>,
+    /// The key auto k maps the log-average luminance to (`--key`).
+    pub key: f64,
 }
 
 /// How long each stage of one frame took.
@@ -161,6 +163,8 @@ pub struct Worker {
     /// Id of the newest job sent whose reply has not arrived.
     pending: Option<u64>,
     pending_since: Option<Instant>,
+    /// The key of every job's auto k.
+    key: f64,
 }
 
 impl Worker {
@@ -186,7 +190,13 @@ impl Worker {
             next_id: 0,
             pending: None,
             pending_since: None,
+            key: DEFAULT_KEY,
         })
+    }
+
+    /// Computes auto k for `key` from the next job on (Reinhard 2002's 0.18 until set).
+    pub fn set_key(&mut self, key: f64) {
+        self.key = key;
     }
 
     /// Sends a request; any older request not yet started is dropped by the worker.
@@ -202,7 +212,7 @@ impl Worker {
 
     fn send(&mut self, request: Request, compare: Option<CompareRequest>, reload: bool) -> u64 {
         self.next_id += 1;
-        let job = Job { id: self.next_id, request, requested: Instant::now(), reload, compare };
+        let job = Job { id: self.next_id, request, requested: Instant::now(), reload, compare, key: self.key };
         self.shared.cancel.store(false, Ordering::SeqCst);
         let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
         if sent {
@@ -419,7 +429,7 @@ fn process(
         Some(stand_in) => stand_in,
         None => pipeline.chromaticity_after_gamut(&request.input, &request.xyz, &frame.settings)?,
     };
-    let auto_k = match pipeline.auto_k(&request.input, &request.xyz, DEFAULT_KEY, frame.settings.exposure) {
+    let auto_k = match pipeline.auto_k(&request.input, &request.xyz, job.key, frame.settings.exposure) {
         Ok(k) => Ok(k),
         Err(PipelineError::Tone(e)) => Err(e),
         Err(e) => return Err(e),

@@ -9,7 +9,7 @@ use indicatif::ProgressBar;
 
 use super::batch::{BatchArgs, BatchCommand, CommonArgs, JobHolding};
 use crate::cli::convert::{self, ConvertArgs};
-use crate::cli::parse::KChoice;
+use crate::core::look::KChoice;
 use crate::cli::render::{self, RenderArgs};
 use crate::cli::xyz::{self, XyzArgs};
 use crate::cli::InputArgs;
@@ -28,19 +28,19 @@ fn with_path(input: &InputArgs, path: &Path) -> InputArgs {
 
 impl BatchCommand for RenderArgs {
     fn common(&self) -> CommonArgs<'_> {
-        CommonArgs { name: "render", batch: &self.batch, input: &self.input, force: self.look.force }
+        CommonArgs { name: "render", batch: &self.batch, input: &self.input, force: self.write.force }
     }
     fn typed(&self) -> Result<(Vec<PathBuf>, PathBuf)> {
         Ok((typed_inputs(&self.input, &self.batch), self.output.clone()))
     }
     fn k_label(&self) -> Option<String> {
-        Some(match self.k {
+        Some(match self.tone.k {
             KChoice::Fixed(k) => k.to_string(),
             KChoice::Auto => "auto".to_string(),
         })
     }
     fn job_holding(&self) -> JobHolding {
-        JobHolding::Streamed { output_per_pixel: encoding_bytes_per_pixel(self.look.bit_depth) }
+        JobHolding::Streamed { output_per_pixel: encoding_bytes_per_pixel(self.write.bit_depth) }
     }
     fn run_one(&self, input: &Path, output: &Path, bar: Option<&ProgressBar>) -> Result<()> {
         render::render_file(self, &with_path(&self.input, input), output, bar)

@@ -8,13 +8,8 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use super::info::FileArgs;
-use super::parse::{positive, size, KChoice};
-use super::{human_size, input};
-use crate::core::colour::colorspace::Primaries;
-use crate::core::colour::exposure::Exposure;
-use crate::core::colour::gamut::GamutStrategy;
-use crate::core::colour::tonemap::DEFAULT_KEY;
-use crate::core::colour::transfer::Transfer;
+use super::parse::{positive, size};
+use super::{human_size, input, KArgs, LookArgs, SpectralArgs};
 use crate::core::compare::error_stats::{error_stats, ErrorStats};
 use crate::core::compare::heatmap::{draw_heat_map, HeatScale};
 use crate::core::compare::{compare_frames, reference_request, ErrorMap, Metric, FLIP_PIXELS_PER_DEGREE};
@@ -22,9 +17,6 @@ use crate::core::input::Input;
 use crate::core::pipeline::{Frame, Pipeline, Request, XyzOptions};
 use crate::core::render::display::{DisplayImage, DisplaySettings};
 use crate::core::render::export::{export_rgb8_png, settings_metadata, BitDepth};
-use crate::core::spectral::cmf::Observer;
-use crate::core::spectral::illuminant::Illuminant;
-use crate::core::spectral::method::IntegrationMethod;
 use crate::core::spectral::scene::SeedScene;
 
 /// Arguments of `spectone compare`.
@@ -45,33 +37,13 @@ pub struct CompareArgs {
     /// XYZ), spectral-rmse, sam (spectral angle, radians).
     #[arg(long, default_value_t = Metric::De2000)]
     metric: Metric,
-    /// Tone-map parameter for both images: a positive number, or `auto` (taken from A).
-    #[arg(long, default_value = "1", allow_hyphen_values = true)]
-    k: KChoice,
-    /// Key for `--k auto` (Reinhard 2002).
-    #[arg(long, default_value_t = DEFAULT_KEY, value_parser = positive)]
-    key: f64,
-    /// Exposure in stops for both images; default: A's `EV` attribute (0 without one).
-    #[arg(long, value_name = "EV", allow_hyphen_values = true, value_parser = super::parse::exposure)]
-    exposure: Option<Exposure>,
-    /// Gamut handling.
-    #[arg(long, default_value_t = GamutStrategy::Clamp)]
-    gamut: GamutStrategy,
-    /// RGB primaries: seed or srgb.
-    #[arg(long, default_value_t = Primaries::Seed)]
-    primaries: Primaries,
-    /// Encoding of the displayed colours: linear or srgb.
-    #[arg(long, default_value_t = Transfer::Linear)]
-    transfer: Transfer,
-    /// Colour-matching functions: 1931, 1964 or 2015.
-    #[arg(long, default_value_t = Observer::Cie1931)]
-    observer: Observer,
-    /// Light for reflectance images: d65, a, e or a wavelength,value FILE.csv.
-    #[arg(long, default_value_t = Illuminant::D65)]
-    illuminant: Illuminant,
-    /// How spectral bins become XYZ (see `spectone accuracy`).
-    #[arg(long, default_value_t = IntegrationMethod::Exact)]
-    method: IntegrationMethod,
+    // The look of both images; `--k auto` and the default exposure come from A.
+    #[command(flatten)]
+    tone: KArgs,
+    #[command(flatten)]
+    look: LookArgs,
+    #[command(flatten)]
+    spectral: SpectralArgs,
     /// Size of the seed scene when A or B is `seed`, WIDTHxHEIGHT.
     #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = size)]
     size: SeedScene,
@@ -133,7 +105,7 @@ impl CompareArgs {
     }
 
     fn xyz_options(&self) -> XyzOptions {
-        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method }
+        self.spectral.options()
     }
 }
 
@@ -144,12 +116,11 @@ fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImag
     let (source_b, _) = pipeline_b.source(b)?;
     crate::core::compare::check_sizes(source_a.size(), source_b.size())
         .with_context(|| format!("comparing {a} with {b}"))?;
-    let exposure = args.exposure.unwrap_or(exposure_a);
+    let exposure = args.look.exposure(exposure_a);
     let options = args.xyz_options();
     let k =
-        args.k.resolve(&mut pipeline_a, a, &options, args.key, exposure).with_context(|| format!("auto k of {a}"))?;
-    let settings =
-        DisplaySettings { k, exposure, primaries: args.primaries, gamut: args.gamut, transfer: args.transfer };
+        args.tone.k.resolve(&mut pipeline_a, a, &options, args.look.key, exposure).with_context(|| format!("auto k of {a}"))?;
+    let settings = args.look.settings(k, exposure);
     let request_a = Request { input: a.clone(), xyz: options, settings, exposure_from_file: false };
     let frame_a = pipeline_a.display_image(&request_a)?;
     let frame_b = pipeline_b.display_image(&reference_request(&request_a, frame_a.settings, b.clone()))?;
@@ -180,9 +151,9 @@ fn figures(args: &CompareArgs, stats: &ErrorStats) -> Vec<(String, String)> {
     let mut out = vec![
         ("reference".to_string(), args.a.display().to_string()),
         ("compared".to_string(), args.b.display().to_string()),
-        ("observer".to_string(), args.observer.to_string()),
-        ("illuminant".to_string(), args.illuminant.to_string()),
-        ("method".to_string(), args.method.to_string()),
+        ("observer".to_string(), args.spectral.observer.to_string()),
+        ("illuminant".to_string(), args.spectral.illuminant.to_string()),
+        ("method".to_string(), args.spectral.method.to_string()),
         ("metric".to_string(), args.metric.to_string()),
     ];
     if args.metric == Metric::Flip {
@@ -263,9 +234,9 @@ fn json(args: &CompareArgs, settings: &DisplaySettings, s: &ErrorStats) -> Strin
         json_string(&settings.gamut.to_string()),
         json_string(&settings.primaries.to_string()),
         json_string(&settings.transfer.to_string()),
-        json_string(&args.observer.to_string()),
-        json_string(&args.illuminant.to_string()),
-        json_string(&args.method.to_string()),
+        json_string(&args.spectral.observer.to_string()),
+        json_string(&args.spectral.illuminant.to_string()),
+        json_string(&args.spectral.method.to_string()),
     )
 }
 

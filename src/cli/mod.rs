@@ -9,7 +9,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
-use clap::{Args, Parser, Subcommand};
+use clap::parser::ValueSource;
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use crate::core::colour::colorspace::Primaries;
 use crate::core::colour::exposure::Exposure;
@@ -19,6 +20,7 @@ use crate::core::colour::transfer::Transfer;
 use crate::core::formats::exr::compression::OutputCompression;
 use crate::core::formats::exr::write::WriteOptions;
 use crate::core::input::Input;
+use crate::core::look::{KChoice, Look};
 use crate::core::pipeline::XyzOptions;
 use crate::core::render::display::DisplaySettings;
 use crate::core::render::export::BitDepth;
@@ -47,6 +49,7 @@ const EXAMPLES: &str = "\
 Examples:
   spectone                                   open the viewer on the built-in seed scene
   spectone cube.npy --wavelengths 400:700:10 open a NumPy cube in the viewer
+  spectone scene.exr --k 0.05 --gamut oklch  open the viewer at these settings, for this run only
   spectone render --k 1 -o seed_k1.png       the seed scene at k = 1, clamped, like the original page
   spectone render --k 0.01 --primaries srgb --transfer srgb -o seed.png
   spectone table -o out/                     the original page's k-table (PNG + JPEG, index.html)";
@@ -69,6 +72,15 @@ pub struct Cli {
     /// How the viewer opens files (`spectone cube.npy --wavelengths 400:700:10`).
     #[command(flatten)]
     open: info::FileArgs,
+    #[command(flatten)]
+    k: KArgs,
+    #[command(flatten)]
+    look: LookArgs,
+    #[command(flatten)]
+    xyz: SpectralArgs,
+    /// The look options that were typed (the viewer's controls for this run).
+    #[arg(skip)]
+    typed: Look,
 }
 
 /// The subcommands.
@@ -101,18 +113,10 @@ pub struct InputArgs {
     /// Size of the seed scene, WIDTHxHEIGHT.
     #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse::size)]
     pub size: SeedScene,
-    /// Colour-matching functions: 1931 (2°), 1964 (10°) or 2015 (2°).
-    #[arg(long, default_value_t = Observer::Cie1931)]
-    pub observer: Observer,
-    /// Light for reflectance images: d65, a, e or a wavelength,value FILE.csv.
-    #[arg(long, default_value_t = Illuminant::D65)]
-    pub illuminant: Illuminant,
+    #[command(flatten)]
+    pub xyz: SpectralArgs,
     #[command(flatten)]
     pub file: info::FileArgs,
-    /// How spectral bins become XYZ: exact (reference), exact-f32, midpoint, riemann5, riemann10,
-    /// wyman-multi, wyman-single (see `spectone accuracy`).
-    #[arg(long, default_value_t = IntegrationMethod::Exact)]
-    pub method: IntegrationMethod,
 }
 
 impl InputArgs {
@@ -126,8 +130,44 @@ impl InputArgs {
 
     /// The options that decide XYZ.
     pub fn xyz_options(&self) -> XyzOptions {
+        self.xyz.options()
+    }
+}
+
+/// What decides XYZ: part of the look (`render`, `table`, `compare`, the viewer).
+#[derive(Debug, Clone, Args)]
+pub struct SpectralArgs {
+    /// Colour-matching functions: 1931 (2°), 1964 (10°) or 2015 (2°).
+    #[arg(long, default_value_t = Observer::Cie1931)]
+    pub observer: Observer,
+    /// Light for reflectance images: d65, a, e or a wavelength,value FILE.csv.
+    #[arg(long, default_value_t = Illuminant::D65)]
+    pub illuminant: Illuminant,
+    /// How spectral bins become XYZ: exact (reference), exact-f32, midpoint, riemann5, riemann10,
+    /// wyman-multi, wyman-single (see `spectone accuracy`).
+    #[arg(long, default_value_t = IntegrationMethod::Exact)]
+    pub method: IntegrationMethod,
+}
+
+impl SpectralArgs {
+    /// The core's options.
+    pub fn options(&self) -> XyzOptions {
         XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method }
     }
+}
+
+/// The help heading of every option of what is shown.
+const LOOK_HEADING: &str = "Look";
+
+/// The same options' heading in the viewer's help.
+const VIEWER_LOOK_HEADING: &str = "Look (sets the viewer's controls for this run; default: the saved settings)";
+
+/// The tone-map parameter of one image (`render`, `compare`, the viewer; `table` takes a list).
+#[derive(Debug, Clone, Args)]
+pub struct KArgs {
+    /// Tone-map parameter: a positive number, or `auto` (key / log-average luminance).
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
+    pub k: KChoice,
 }
 
 /// The input a command line names: the seed scene at `size` when absent or the word `seed` (the
@@ -158,7 +198,8 @@ impl ExrWriteArgs {
     }
 }
 
-/// The display stages' options (everything after XYZ except k).
+/// The display stages' options (everything after XYZ except k): part of the look (`render`,
+/// `table`, `compare`, the viewer).
 #[derive(Debug, Clone, Args)]
 pub struct LookArgs {
     /// Gamut handling.
@@ -177,15 +218,6 @@ pub struct LookArgs {
     /// Key for `--k auto` (Reinhard 2002): the grey the log-average luminance maps to.
     #[arg(long, default_value_t = DEFAULT_KEY, value_parser = parse::positive)]
     pub key: f64,
-    /// PNG bits per channel: 8 or 16.
-    #[arg(long, default_value = "8", value_parser = parse::bit_depth)]
-    pub bit_depth: BitDepth,
-    /// JPEG quality, 1–100.
-    #[arg(long, default_value_t = 95, value_parser = clap::value_parser!(u8).range(1..=100))]
-    pub quality: u8,
-    /// Overwrite existing output files.
-    #[arg(long)]
-    pub force: bool,
 }
 
 impl LookArgs {
@@ -197,6 +229,43 @@ impl LookArgs {
     /// Display settings for a resolved k and exposure.
     pub fn settings(&self, k: ToneK, exposure: Exposure) -> DisplaySettings {
         DisplaySettings { k, exposure, primaries: self.primaries, gamut: self.gamut, transfer: self.transfer }
+    }
+}
+
+/// How `render` and `table` write PNG and JPEG files.
+#[derive(Debug, Clone, Args)]
+pub struct ImageWriteArgs {
+    /// PNG bits per channel: 8 or 16.
+    #[arg(long, default_value = "8", value_parser = parse::bit_depth)]
+    pub bit_depth: BitDepth,
+    /// JPEG quality, 1–100.
+    #[arg(long, default_value_t = 95, value_parser = clap::value_parser!(u8).range(1..=100))]
+    pub quality: u8,
+    /// Overwrite existing output files.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `Some(field)` when clap says the user typed the option with the field's name (its id).
+macro_rules! given {
+    ($given:expr, $args:expr, $field:ident) => {
+        $given(stringify!($field)).then(|| $args.$field.clone())
+    };
+}
+
+/// The look typed on the command line: each option of `SpectralArgs`, `KArgs` and `LookArgs` that
+/// `given(id)` says was typed (one line per option).
+fn typed_look(xyz: &SpectralArgs, k: &KArgs, look: &LookArgs, given: impl Fn(&str) -> bool) -> Look {
+    Look {
+        k: given!(given, k, k),
+        key: given!(given, look, key),
+        exposure: look.exposure,
+        gamut: given!(given, look, gamut),
+        primaries: given!(given, look, primaries),
+        transfer: given!(given, look, transfer),
+        observer: given!(given, xyz, observer),
+        illuminant: given!(given, xyz, illuminant),
+        method: given!(given, xyz, method),
     }
 }
 
@@ -226,7 +295,42 @@ impl Cli {
     /// SIGPIPE action first, so `spectone info FILE | head` ends quietly.
     pub fn parse_args() -> Self {
         restore_default_sigpipe();
-        Self::parse()
+        Self::parse_from_args(std::env::args_os()).unwrap_or_else(|e| e.exit())
+    }
+
+    /// Parses `args` (the program's name first), noting which look options were typed.
+    pub fn parse_from_args<I, T>(args: I) -> Result<Self, clap::Error>
+    where
+        I: IntoIterator<Item = T>,
+        T: Into<std::ffi::OsString> + Clone,
+    {
+        let matches = Self::definition().try_get_matches_from(args)?;
+        let mut cli = Self::from_arg_matches(&matches)?;
+        let given = |id: &str| matches.value_source(id) == Some(ValueSource::CommandLine);
+        cli.typed = typed_look(&cli.xyz, &cli.k, &cli.look, given);
+        Ok(cli)
+    }
+
+    /// The command line's definition: the look options under their own heading everywhere; the
+    /// viewer's show no default, since without them the viewer opens at its saved settings.
+    pub fn definition() -> clap::Command {
+        let look = KArgs::augment_args(LookArgs::augment_args(SpectralArgs::augment_args(clap::Command::new("look"))));
+        let ids: Vec<clap::Id> = look.get_arguments().map(|arg| arg.get_id().clone()).collect();
+        let is_look = move |arg: &clap::Arg| ids.contains(arg.get_id());
+        let heading = {
+            let is_look = is_look.clone();
+            move |command: clap::Command| {
+                let is_look = is_look.clone();
+                command.mut_args(move |arg| if is_look(&arg) { arg.help_heading(LOOK_HEADING) } else { arg })
+            }
+        };
+        Self::command().mut_subcommands(heading).mut_args(move |arg| {
+            if is_look(&arg) {
+                arg.hide_default_value(true).help_heading(VIEWER_LOOK_HEADING)
+            } else {
+                arg
+            }
+        })
     }
 
     /// What to run: a subcommand, or the viewer when none was given.
@@ -238,6 +342,7 @@ impl Cli {
                 open: OpenOptions { holding: CubeHolding::WholeIfItFits, ..self.open.open_options() },
                 watch: self.watch.map(watch_target),
                 compare: self.compare,
+                look: self.typed,
             }),
         }
     }
@@ -263,6 +368,8 @@ pub struct Viewer {
     pub watch: Option<WatchTarget>,
     /// `--compare`: the reference image to compare with.
     pub compare: Option<PathBuf>,
+    /// The look options typed: they set the viewer's controls for this run.
+    pub look: Look,
 }
 
 /// Runs a subcommand and prints any error once, with its whole cause chain and the flag that fixes

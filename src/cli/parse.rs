@@ -1,13 +1,9 @@
 //! Typed values from command-line text. clap prints a refusal with the flag it was given to.
 
-use std::str::FromStr;
-
 use thiserror::Error;
 
 use crate::core::colour::exposure::{Exposure, ExposureError};
-use crate::core::colour::tonemap::{ToneError, ToneK};
-use crate::core::input::Input;
-use crate::core::pipeline::{Pipeline, PipelineError, XyzOptions};
+use crate::core::look::{KChoice, KChoiceError};
 use crate::core::render::export::BitDepth;
 use crate::core::spectral::bins::{BinError, Bins};
 use crate::core::spectral::scene::SeedScene;
@@ -21,12 +17,9 @@ pub enum ArgError {
     /// A number, but not an exposure.
     #[error(transparent)]
     Exposure(#[from] ExposureError),
-    /// Neither a number nor `auto`.
-    #[error("`{0}` is not a number (or `auto`)")]
-    K(String),
-    /// A number, but not a k.
+    /// Not a k.
     #[error(transparent)]
-    Tone(#[from] ToneError),
+    K(#[from] KChoiceError),
     /// Not `WxH` with sides 1–65535.
     #[error("`{0}` is not a size like 512x512 (width and height 1–65535)")]
     Size(String),
@@ -58,48 +51,10 @@ pub fn exposure(s: &str) -> Result<Exposure, ArgError> {
     Ok(Exposure::new(stops)?)
 }
 
-/// A `--k` value: a positive number, or `auto`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum KChoice {
-    /// A fixed k.
-    Fixed(ToneK),
-    /// key / log-average luminance of the image.
-    Auto,
-}
-
-impl KChoice {
-    /// Resolves `auto` against `input` as exposed by `exposure`, so the log-average luminance
-    /// lands on the key whatever the EV.
-    pub fn resolve(
-        self,
-        pipeline: &mut Pipeline,
-        input: &Input,
-        options: &XyzOptions,
-        key: f64,
-        exposure: Exposure,
-    ) -> Result<ToneK, PipelineError> {
-        match self {
-            KChoice::Fixed(k) => Ok(k),
-            KChoice::Auto => pipeline.auto_k(input, options, key, exposure),
-        }
-    }
-}
-
-impl FromStr for KChoice {
-    type Err = ArgError;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        if s == "auto" {
-            return Ok(KChoice::Auto);
-        }
-        let v: f64 = s.parse().map_err(|_| ArgError::K(s.to_string()))?;
-        Ok(KChoice::Fixed(ToneK::new(v)?))
-    }
-}
-
 /// One k of a list, with the text it was written as (for the file name).
 pub fn labelled_k(s: &str) -> Result<(String, KChoice), ArgError> {
     let label = s.trim();
-    label.parse::<KChoice>().map(|k| (label.to_string(), k))
+    Ok((label.to_string(), label.parse::<KChoice>()?))
 }
 
 /// `WIDTHxHEIGHT`, each 1–65535.

@@ -8,9 +8,9 @@ use clap::Args;
 use indicatif::ProgressBar;
 
 use super::batch::{say, BatchArgs};
-use super::parse::KChoice;
-use super::{human_size, InputArgs, LookArgs};
+use super::{human_size, ImageWriteArgs, InputArgs, KArgs, LookArgs};
 use crate::core::colour::exposure::Exposure;
+use crate::core::look::KChoice;
 use crate::core::pipeline::{Pipeline, Request};
 use crate::core::render::display::{DisplaySettings, DisplayStats};
 use crate::core::render::export::{
@@ -23,11 +23,12 @@ use crate::core::source::Source;
 pub struct RenderArgs {
     #[command(flatten)]
     pub(super) input: InputArgs,
-    /// Tone-map parameter: a positive number, or `auto` (key / log-average luminance).
-    #[arg(long, default_value = "1", allow_hyphen_values = true)]
-    pub(super) k: KChoice,
+    #[command(flatten)]
+    pub(super) tone: KArgs,
     #[command(flatten)]
     pub(super) look: LookArgs,
+    #[command(flatten)]
+    pub(super) write: ImageWriteArgs,
     /// Print which stages ran and how long each took.
     #[arg(long)]
     explain: bool,
@@ -47,7 +48,7 @@ pub fn render_file(args: &RenderArgs, input_args: &InputArgs, output: &Path, bar
     let (source, file_exposure) = pipeline.source(&input)?;
     let exposure = args.look.exposure(file_exposure);
     let (width, height) = source.size();
-    let depth = file_depth(output, args.look.bit_depth)?;
+    let depth = file_depth(output, args.write.bit_depth)?;
     if let Source::Streamed(cube) = &*source {
         // The code values are held beside the XYZ image: --max-memory counts them too.
         cube.check_budget_with((width * height) as u64 * encoding_bytes_per_pixel(depth))?;
@@ -60,13 +61,13 @@ pub fn render_file(args: &RenderArgs, input_args: &InputArgs, output: &Path, bar
     if exposure != Exposure::NONE {
         say(exposure_line(exposure, file_exposure, args.look.exposure.is_some()));
     }
-    let k = args.k.resolve(&mut pipeline, &input, &input_args.xyz_options(), args.look.key, exposure)?;
-    if args.k == KChoice::Auto {
+    let k = args.tone.k.resolve(&mut pipeline, &input, &input_args.xyz_options(), args.look.key, exposure)?;
+    if args.tone.k == KChoice::Auto {
         say(format!("k auto: {k} (key {} / log-average Y of the exposed image)", args.look.key));
     }
     let settings = args.look.settings(k, exposure);
     spinner.iter().for_each(|s| s.set_message("tone map, matrix, gamut"));
-    let options = export_options(&args.look, &settings, &input.name());
+    let options = export_options(&args.write, &settings, &input.name());
     let request = Request { input, xyz: input_args.xyz_options(), settings, exposure_from_file: false };
     // Straight to the file's code values: the f32 display image is never held (issue 11 §2).
     let frame = pipeline.encoded_image(&request, depth)?;
@@ -113,12 +114,12 @@ fn stage_spinner() -> ProgressBar {
 }
 
 /// Export options with the settings recorded as PNG text chunks.
-pub fn export_options(look: &LookArgs, settings: &DisplaySettings, source: &str) -> ExportOptions {
+pub fn export_options(write: &ImageWriteArgs, settings: &DisplaySettings, source: &str) -> ExportOptions {
     ExportOptions {
-        bit_depth: look.bit_depth,
-        jpeg_quality: look.quality,
-        force: look.force,
-        metadata: settings_metadata(settings, source, look.bit_depth),
+        bit_depth: write.bit_depth,
+        jpeg_quality: write.quality,
+        force: write.force,
+        metadata: settings_metadata(settings, source, write.bit_depth),
     }
 }
 

@@ -10,9 +10,9 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use super::parse::KChoice;
 use super::render::{ensure_dir, export_options, exposure_line, report_written};
-use super::{progress, InputArgs, LookArgs};
+use super::{progress, ImageWriteArgs, InputArgs, LookArgs};
+use crate::core::look::KChoice;
 use crate::core::colour::exposure::Exposure;
 use crate::core::pipeline::{Pipeline, Request};
 use crate::core::render::display::{DisplayImage, EXPORT_INVALID};
@@ -34,6 +34,8 @@ pub struct TableArgs {
     k: Vec<(String, KChoice)>,
     #[command(flatten)]
     look: LookArgs,
+    #[command(flatten)]
+    write: ImageWriteArgs,
     /// Output folder (created if missing).
     #[arg(short, long)]
     output: PathBuf,
@@ -58,7 +60,7 @@ pub fn run(args: &TableArgs) -> Result<()> {
         let request =
             Request { input: input.clone(), xyz: args.input.xyz_options(), settings, exposure_from_file: false };
         let frame = pipeline.display_image(&request)?;
-        let options = export_options(&args.look, &settings, &input.name());
+        let options = export_options(&args.write, &settings, &input.name());
         for ext in ["png", "jpg"] {
             let started = Instant::now();
             let path = k_table_file(&args.output, label, ext);
@@ -73,12 +75,12 @@ pub fn run(args: &TableArgs) -> Result<()> {
     let index = args.output.join("index.html");
     let labels: Vec<&str> = rendered.iter().map(|(l, _)| l.as_str()).collect();
     let html = index_html(&input.name(), &labels);
-    write_atomically(&index, args.look.force, |f| f.write_all(html.as_bytes()).map_err(EncodeError::from))?;
+    write_atomically(&index, args.write.force, |f| f.write_all(html.as_bytes()).map_err(EncodeError::from))?;
     println!("wrote {}", index.display());
 
     let sheet = args.output.join("contact_sheet.png");
     let (size, pixels) = contact_sheet(&rendered).context("drawing the contact sheet")?;
-    export_rgb8_png(&sheet, size, &pixels, &[("Software".into(), "spectone".into())], args.look.force)?;
+    export_rgb8_png(&sheet, size, &pixels, &[("Software".into(), "spectone".into())], args.write.force)?;
     println!("wrote {} ({}×{})", sheet.display(), size.0, size.1);
     Ok(())
 }

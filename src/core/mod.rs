@@ -10,6 +10,7 @@ pub mod colour;
 pub mod compare;
 pub mod formats;
 pub mod input;
+pub mod look;
 pub mod pipeline;
 pub mod readable;
 pub mod render;
