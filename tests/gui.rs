@@ -10,7 +10,8 @@
 
 mod common;
 use common::viewer::{
-    click_at, drag_holding, drop_file, harness_of, pixel, screen_point, settle, shown_error, step_until, texture, SIZE,
+    click_at, drag_holding, drop_file, harness_of, pixel, screen_point, settle, shown_error, step_until, texture, MemoryStorage,
+    SIZE,
 };
 
 use std::path::{Path, PathBuf};
@@ -234,23 +235,6 @@ fn the_preference_for_auto_k_is_saved_and_fixed_k_opens_files_at_the_current_k()
     let harness = open_cornell(saved);
     assert_eq!(shown_k(&harness), 0.1, "fixed: the file opens at the current k");
     assert!(harness.query_by_label_contains("auto picked k = ").is_none());
-}
-
-/// eframe's storage in memory (eframe keeps its own behind the `persistence` feature's file).
-#[derive(Default)]
-struct MemoryStorage(std::collections::HashMap<String, String>);
-
-impl eframe::Storage for MemoryStorage {
-    fn get_string(&self, key: &str) -> Option<String> {
-        self.0.get(key).cloned()
-    }
-    fn set_string(&mut self, key: &str, value: String) {
-        self.0.insert(key.to_string(), value);
-    }
-    fn remove_string(&mut self, key: &str) {
-        self.0.remove(key);
-    }
-    fn flush(&mut self) {}
 }
 
 #[test]

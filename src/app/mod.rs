@@ -166,6 +166,9 @@ impl SpectoneApp {
     /// scene at its auto k, a fixed k every file at that k.
     #[must_use]
     pub fn with_look(mut self, look: &Look) -> Self {
+        if *look == Look::default() {
+            return self;
+        }
         let saved = self.state.clone();
         self.state.apply_look(look);
         if let Some(k) = look.k {

@@ -9,7 +9,8 @@ use clap::Args;
 
 use super::info::FileArgs;
 use super::parse::{positive, size};
-use super::{human_size, input, KArgs, LookArgs, SpectralArgs};
+use super::look::{KArgs, LookArgs, SpectralArgs};
+use super::{human_size, input};
 use crate::core::compare::error_stats::{error_stats, ErrorStats};
 use crate::core::compare::heatmap::{draw_heat_map, HeatScale};
 use crate::core::compare::{compare_frames, reference_request, ErrorMap, Metric, FLIP_PIXELS_PER_DEGREE};

@@ -9,27 +9,18 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
-use clap::parser::ValueSource;
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 
-use crate::core::colour::colorspace::Primaries;
-use crate::core::colour::exposure::Exposure;
-use crate::core::colour::gamut::GamutStrategy;
-use crate::core::colour::tonemap::{ToneK, DEFAULT_KEY};
-use crate::core::colour::transfer::Transfer;
 use crate::core::formats::exr::compression::OutputCompression;
 use crate::core::formats::exr::write::WriteOptions;
 use crate::core::input::Input;
-use crate::core::look::{KChoice, Look};
+use crate::core::look::Look;
 use crate::core::pipeline::XyzOptions;
-use crate::core::render::display::DisplaySettings;
 use crate::core::render::export::BitDepth;
 use crate::core::source::{CubeHolding, OpenOptions};
-use crate::core::spectral::cmf::Observer;
-use crate::core::spectral::illuminant::Illuminant;
-use crate::core::spectral::method::IntegrationMethod;
 use crate::core::spectral::scene::SeedScene;
 use crate::core::watch::WatchTarget;
+use look::{KArgs, LookArgs, SpectralArgs};
 
 mod accuracy;
 mod band_formats;
@@ -39,6 +30,7 @@ mod compare;
 mod convert;
 mod hints;
 mod info;
+pub mod look;
 mod parse;
 pub(crate) mod render;
 mod spectrum;
@@ -134,42 +126,6 @@ impl InputArgs {
     }
 }
 
-/// What decides XYZ: part of the look (`render`, `table`, `compare`, the viewer).
-#[derive(Debug, Clone, Args)]
-pub struct SpectralArgs {
-    /// Colour-matching functions: 1931 (2°), 1964 (10°) or 2015 (2°).
-    #[arg(long, default_value_t = Observer::Cie1931)]
-    pub observer: Observer,
-    /// Light for reflectance images: d65, a, e or a wavelength,value FILE.csv.
-    #[arg(long, default_value_t = Illuminant::D65)]
-    pub illuminant: Illuminant,
-    /// How spectral bins become XYZ: exact (reference), exact-f32, midpoint, riemann5, riemann10,
-    /// wyman-multi, wyman-single (see `spectone accuracy`).
-    #[arg(long, default_value_t = IntegrationMethod::Exact)]
-    pub method: IntegrationMethod,
-}
-
-impl SpectralArgs {
-    /// The core's options.
-    pub fn options(&self) -> XyzOptions {
-        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method }
-    }
-}
-
-/// The help heading of every option of what is shown.
-const LOOK_HEADING: &str = "Look";
-
-/// The same options' heading in the viewer's help.
-const VIEWER_LOOK_HEADING: &str = "Look (sets the viewer's controls for this run; default: the saved settings)";
-
-/// The tone-map parameter of one image (`render`, `compare`, the viewer; `table` takes a list).
-#[derive(Debug, Clone, Args)]
-pub struct KArgs {
-    /// Tone-map parameter: a positive number, or `auto` (key / log-average luminance).
-    #[arg(long, default_value = "1", allow_hyphen_values = true)]
-    pub k: KChoice,
-}
-
 /// The input a command line names: the seed scene at `size` when absent or the word `seed` (the
 /// one place that word is read), else the file.
 pub fn input(path: Option<&std::path::Path>, size: SeedScene, options: OpenOptions) -> Input {
@@ -198,40 +154,6 @@ impl ExrWriteArgs {
     }
 }
 
-/// The display stages' options (everything after XYZ except k): part of the look (`render`,
-/// `table`, `compare`, the viewer).
-#[derive(Debug, Clone, Args)]
-pub struct LookArgs {
-    /// Gamut handling.
-    #[arg(long, default_value_t = GamutStrategy::Clamp)]
-    pub gamut: GamutStrategy,
-    /// RGB primaries: seed (the page's matrix, white E) or srgb (Rec.709, D65).
-    #[arg(long, default_value_t = Primaries::Seed)]
-    pub primaries: Primaries,
-    /// Encoding: linear (v·255, as the page did) or srgb (the sRGB curve).
-    #[arg(long, default_value_t = Transfer::Linear)]
-    pub transfer: Transfer,
-    /// Exposure in stops before the tone map (XYZ × 2^EV); default: the file's `EV` attribute,
-    /// 0 when it has none. `--exposure 0` shows the file unexposed.
-    #[arg(long, value_name = "EV", allow_hyphen_values = true, value_parser = parse::exposure)]
-    pub exposure: Option<Exposure>,
-    /// Key for `--k auto` (Reinhard 2002): the grey the log-average luminance maps to.
-    #[arg(long, default_value_t = DEFAULT_KEY, value_parser = parse::positive)]
-    pub key: f64,
-}
-
-impl LookArgs {
-    /// The exposure to show: `--exposure`, else the file's.
-    pub fn exposure(&self, file: Exposure) -> Exposure {
-        self.exposure.unwrap_or(file)
-    }
-
-    /// Display settings for a resolved k and exposure.
-    pub fn settings(&self, k: ToneK, exposure: Exposure) -> DisplaySettings {
-        DisplaySettings { k, exposure, primaries: self.primaries, gamut: self.gamut, transfer: self.transfer }
-    }
-}
-
 /// How `render` and `table` write PNG and JPEG files.
 #[derive(Debug, Clone, Args)]
 pub struct ImageWriteArgs {
@@ -244,29 +166,6 @@ pub struct ImageWriteArgs {
     /// Overwrite existing output files.
     #[arg(long)]
     pub force: bool,
-}
-
-/// `Some(field)` when clap says the user typed the option with the field's name (its id).
-macro_rules! given {
-    ($given:expr, $args:expr, $field:ident) => {
-        $given(stringify!($field)).then(|| $args.$field.clone())
-    };
-}
-
-/// The look typed on the command line: each option of `SpectralArgs`, `KArgs` and `LookArgs` that
-/// `given(id)` says was typed (one line per option).
-fn typed_look(xyz: &SpectralArgs, k: &KArgs, look: &LookArgs, given: impl Fn(&str) -> bool) -> Look {
-    Look {
-        k: given!(given, k, k),
-        key: given!(given, look, key),
-        exposure: look.exposure,
-        gamut: given!(given, look, gamut),
-        primaries: given!(given, look, primaries),
-        transfer: given!(given, look, transfer),
-        observer: given!(given, xyz, observer),
-        illuminant: given!(given, xyz, illuminant),
-        method: given!(given, xyz, method),
-    }
 }
 
 /// A progress bar on a terminal, hidden otherwise.
@@ -306,31 +205,13 @@ impl Cli {
     {
         let matches = Self::definition().try_get_matches_from(args)?;
         let mut cli = Self::from_arg_matches(&matches)?;
-        let given = |id: &str| matches.value_source(id) == Some(ValueSource::CommandLine);
-        cli.typed = typed_look(&cli.xyz, &cli.k, &cli.look, given);
+        cli.typed = look::typed(&matches, &cli.xyz, &cli.k, &cli.look);
         Ok(cli)
     }
 
-    /// The command line's definition: the look options under their own heading everywhere; the
-    /// viewer's show no default, since without them the viewer opens at its saved settings.
+    /// The command line's definition: clap's, with the look options under their own heading.
     pub fn definition() -> clap::Command {
-        let look = KArgs::augment_args(LookArgs::augment_args(SpectralArgs::augment_args(clap::Command::new("look"))));
-        let ids: Vec<clap::Id> = look.get_arguments().map(|arg| arg.get_id().clone()).collect();
-        let is_look = move |arg: &clap::Arg| ids.contains(arg.get_id());
-        let heading = {
-            let is_look = is_look.clone();
-            move |command: clap::Command| {
-                let is_look = is_look.clone();
-                command.mut_args(move |arg| if is_look(&arg) { arg.help_heading(LOOK_HEADING) } else { arg })
-            }
-        };
-        Self::command().mut_subcommands(heading).mut_args(move |arg| {
-            if is_look(&arg) {
-                arg.hide_default_value(true).help_heading(VIEWER_LOOK_HEADING)
-            } else {
-                arg
-            }
-        })
+        look::with_headings(Self::command())
     }
 
     /// What to run: a subcommand, or the viewer when none was given.

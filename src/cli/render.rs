@@ -8,7 +8,8 @@ use clap::Args;
 use indicatif::ProgressBar;
 
 use super::batch::{say, BatchArgs};
-use super::{human_size, ImageWriteArgs, InputArgs, KArgs, LookArgs};
+use super::look::{KArgs, LookArgs};
+use super::{human_size, ImageWriteArgs, InputArgs};
 use crate::core::colour::exposure::Exposure;
 use crate::core::look::KChoice;
 use crate::core::pipeline::{Pipeline, Request};

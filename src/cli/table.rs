@@ -11,7 +11,8 @@ use anyhow::{Context, Result};
 use clap::Args;
 
 use super::render::{ensure_dir, export_options, exposure_line, report_written};
-use super::{progress, ImageWriteArgs, InputArgs, LookArgs};
+use super::look::LookArgs;
+use super::{progress, ImageWriteArgs, InputArgs};
 use crate::core::look::KChoice;
 use crate::core::colour::exposure::Exposure;
 use crate::core::pipeline::{Pipeline, Request};

@@ -1,9 +1,10 @@
-//! A look fixed for one run: the choices of what is shown that a caller gave (the viewer's
-//! command line), each `None` where the viewer's saved choice stands; and [`KChoice`], a k or
+//! A look given for one run: the choices of what is shown that a caller typed (the viewer's
+//! command line), each `None` where the viewer keeps its saved choice; and [`KChoice`], a k or
 //! `auto`, which `render`, `table`, `compare` and the viewer all take.
 //!
 //! The command line fills a [`Look`] with what was typed and the viewer applies it to its
-//! controls, so neither knows the other: `main.rs` hands one to the other.
+//! controls, so neither knows the other: `main.rs` hands one to the other. A new look option is a
+//! field here named like its flag; the steps are listed once, in `cli::look`.
 
 use std::str::FromStr;
 
@@ -20,7 +21,8 @@ use crate::core::spectral::cmf::Observer;
 use crate::core::spectral::illuminant::Illuminant;
 use crate::core::spectral::method::IntegrationMethod;
 
-/// What was given for each choice of what is shown; `None`: not given.
+/// What was given for each choice of what is shown; `None`: not given. One field per look
+/// option, named like the option.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Look {
     /// The tone-map parameter, or `auto`.

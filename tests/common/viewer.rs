@@ -156,3 +156,20 @@ pub fn click_at(harness: &mut Harness<'_, SpectoneApp>, pos: egui::Pos2) {
     harness.input_mut().events.push(button(false));
     harness.run();
 }
+
+/// eframe's storage in memory (eframe keeps its own behind the `persistence` feature's file).
+#[derive(Default)]
+pub struct MemoryStorage(std::collections::HashMap<String, String>);
+
+impl eframe::Storage for MemoryStorage {
+    fn get_string(&self, key: &str) -> Option<String> {
+        self.0.get(key).cloned()
+    }
+    fn set_string(&mut self, key: &str, value: String) {
+        self.0.insert(key.to_string(), value);
+    }
+    fn remove_string(&mut self, key: &str) {
+        self.0.remove(key);
+    }
+    fn flush(&mut self) {}
+}
