@@ -10,8 +10,8 @@
 
 mod common;
 use common::viewer::{
-    click_at, drag_holding, drop_file, harness_of, pixel, screen_point, settle, shown_error, step_until, texture, MemoryStorage,
-    SIZE,
+    click_at, drag_holding, drop_file, harness_of, pixel, screen_point, settle, shown_error, step_until, texture,
+    MemoryStorage, SIZE,
 };
 
 use std::path::{Path, PathBuf};

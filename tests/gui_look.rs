@@ -31,7 +31,7 @@ use spectone::core::spectral::method::IntegrationMethod;
 /// binned reflectance image, so the illuminant and the method both matter).
 const LOOK: [&str; 16] = [
     "--k",
-    "0.004",
+    "0.5",
     "--exposure",
     "1",
     "--gamut",
@@ -92,15 +92,15 @@ fn toggled(harness: &Harness<'_, SpectoneApp>, label: &str) -> Option<Toggled> {
 }
 
 fn selected(harness: &Harness<'_, SpectoneApp>, label: &str) -> Option<bool> {
-    harness.get_by_label(label).accesskit_node().is_selected()
+    harness.get_by_label(label).accesskit_node().toggled().map(|t| t == Toggled::True)
 }
 
-/// `spectone render ARGS… -o DIR/cli.png`, decoded to RGB8.
+/// `spectone render ARGS… --force -o DIR/cli.png`, decoded to RGB8.
 fn rendered(dir: &Path, args: &[&str]) -> image::RgbImage {
     let out = dir.join("cli.png");
-    let mut all: Vec<&std::ffi::OsStr> = vec!["render".as_ref()];
-    all.extend(args.iter().map(|a| a.as_ref()));
-    all.extend(["-o".as_ref(), out.as_os_str()]);
+    let mut all: Vec<&std::ffi::OsStr> = vec![std::ffi::OsStr::new("render")];
+    all.extend(args.iter().map(std::ffi::OsStr::new));
+    all.extend([std::ffi::OsStr::new("--force"), std::ffi::OsStr::new("-o"), out.as_os_str()]);
     common::run_ok(&all);
     image::open(&out).expect("render wrote a PNG").to_rgb8()
 }
@@ -121,7 +121,7 @@ fn every_look_option_sets_its_control_and_the_image_is_what_render_writes() {
     assert_eq!(common::viewer::shown_error(&harness), None);
 
     let field = harness.get_by_label(K_FIELD).value().expect("the k field has a value");
-    assert_eq!(field.parse::<f64>().ok(), Some(0.004), "k field `{field}`");
+    assert_eq!(field.parse::<f64>().ok(), Some(0.5), "k field `{field}`");
     assert_eq!(toggled(&harness, AUTO_K_FOR_FILES), Some(Toggled::False), "a fixed k: files open at it");
     assert_eq!(toggled(&harness, "from file"), Some(Toggled::False), "--exposure replaces the file's");
     assert_eq!(harness.get_by_label(EXPOSURE_FIELD).value().as_deref(), Some("1.00 EV"));
@@ -156,13 +156,18 @@ fn every_look_option_sets_its_control_and_the_image_is_what_render_writes() {
 #[test]
 fn auto_k_and_its_key_open_the_seed_scene_as_render_shows_it() {
     let args = ["--k", "auto", "--key", "0.09", "--primaries", "srgb", "--transfer", "srgb"];
-    let harness = open(saved_elsewhere(), &args);
+    // Saved: the defaults of what is not typed (which `render` takes), but a fixed k.
+    let harness =
+        open(ViewState { k: ToneK::new(0.3).unwrap(), auto_k_for_files: false, ..ViewState::default() }, &args);
     assert_eq!(harness.get_by_label(K_FIELD).value().as_deref(), Some(K_AUTO_TEXT), "even the seed at auto k");
     assert_eq!(toggled(&harness, AUTO_K_FOR_FILES), Some(Toggled::True));
     let dir = tempfile::tempdir().unwrap();
     let want = rendered(dir.path(), &args);
-    assert!(largest_difference(&texture(&harness), &want) <= 1, "viewer and `spectone render` differ");
-    let half_key = rendered(dir.path(), &["--k", "auto", "--key", "0.045", "--primaries", "srgb", "--transfer", "srgb"]);
+    let picked = harness.query_by_label_contains("auto picked k = ").and_then(|n| n.value());
+    let d = largest_difference(&texture(&harness), &want);
+    assert!(d <= 1, "viewer ({picked:?}) and `spectone render` differ by {d}");
+    let half_key =
+        rendered(dir.path(), &["--k", "auto", "--key", "0.045", "--primaries", "srgb", "--transfer", "srgb"]);
     assert!(largest_difference(&texture(&harness), &half_key) > 10, "--key is the viewer's key too");
 }
 
@@ -192,7 +197,8 @@ fn the_look_is_not_saved_but_a_control_the_user_changes_is() {
     settle(&mut harness);
     let kept = stored(&mut harness);
     assert_eq!(kept.k, ToneK::new(0.01).unwrap());
-    assert_eq!((kept.gamut_mode, kept.mapping), (GamutMode::Map, Some(GamutStrategy::Compress)));
+    // Choice by choice: the strategy was picked, the toggle (on mapping by --gamut) was not.
+    assert_eq!((kept.gamut_mode, kept.mapping), (GamutMode::Clamp, Some(GamutStrategy::Compress)));
     assert_eq!(kept.primaries, saved.primaries, "--primaries was for this run only");
     assert_eq!(kept.observer, saved.observer, "--observer was for this run only");
     assert_eq!(kept.illuminant, saved.illuminant);
@@ -212,7 +218,10 @@ fn only_typed_options_are_taken_and_watch_and_compare_combine_with_them() {
 
     let watched = viewer_of(&["--watch", "frames", "--k", "0.5", "--observer", "1964"]);
     assert!(watched.watch.is_some());
-    assert_eq!((watched.look.k, watched.look.observer), (Some(KChoice::Fixed(ToneK::new(0.5).unwrap())), Some(Observer::Cie1964)));
+    assert_eq!(
+        (watched.look.k, watched.look.observer),
+        (Some(KChoice::Fixed(ToneK::new(0.5).unwrap())), Some(Observer::Cie1964))
+    );
     let compared = viewer_of(&["a.exr", "--compare", "b.exr", "--exposure", "-2"]);
     assert_eq!(compared.compare.as_deref(), Some(Path::new("b.exr")));
     assert_eq!(compared.look.exposure.map(|e| e.stops()), Some(-2.0));
@@ -226,7 +235,9 @@ fn help_lists_the_look_options_under_the_viewers_usage() {
     let help = common::run_ok(&["--help"]);
     let heading = help.find("Look (sets the viewer's controls for this run").expect("the viewer's look heading");
     let section = &help[heading..];
-    for flag in ["--k", "--exposure", "--gamut", "--primaries", "--transfer", "--observer", "--illuminant", "--method", "--key"] {
+    for flag in
+        ["--k", "--exposure", "--gamut", "--primaries", "--transfer", "--observer", "--illuminant", "--method", "--key"]
+    {
         assert!(section.contains(&format!("{flag} <")), "`spectone --help` lists {flag} under the look:\n{help}");
     }
     assert!(!section.contains("[default: "), "the viewer's look has no defaults (the saved settings):\n{section}");

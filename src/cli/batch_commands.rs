@@ -9,11 +9,11 @@ use indicatif::ProgressBar;
 
 use super::batch::{BatchArgs, BatchCommand, CommonArgs, JobHolding};
 use crate::cli::convert::{self, ConvertArgs};
-use crate::core::look::KChoice;
 use crate::cli::render::{self, RenderArgs};
 use crate::cli::xyz::{self, XyzArgs};
 use crate::cli::InputArgs;
 use crate::core::formats::envi::EnviPair;
+use crate::core::look::KChoice;
 use crate::core::render::export::encoding_bytes_per_pixel;
 
 /// The typed inputs of a command whose first input is in [`InputArgs`].

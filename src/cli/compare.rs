@@ -8,8 +8,8 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use super::info::FileArgs;
-use super::parse::{positive, size};
 use super::look::{KArgs, LookArgs, SpectralArgs};
+use super::parse::{positive, size};
 use super::{human_size, input};
 use crate::core::compare::error_stats::{error_stats, ErrorStats};
 use crate::core::compare::heatmap::{draw_heat_map, HeatScale};
@@ -119,8 +119,11 @@ fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImag
         .with_context(|| format!("comparing {a} with {b}"))?;
     let exposure = args.look.exposure(exposure_a);
     let options = args.xyz_options();
-    let k =
-        args.tone.k.resolve(&mut pipeline_a, a, &options, args.look.key, exposure).with_context(|| format!("auto k of {a}"))?;
+    let k = args
+        .tone
+        .k
+        .resolve(&mut pipeline_a, a, &options, args.look.key, exposure)
+        .with_context(|| format!("auto k of {a}"))?;
     let settings = args.look.settings(k, exposure);
     let request_a = Request { input: a.clone(), xyz: options, settings, exposure_from_file: false };
     let frame_a = pipeline_a.display_image(&request_a)?;

@@ -141,7 +141,9 @@ pub fn with_headings(command: clap::Command) -> clap::Command {
             let is_look = in_subcommand.clone();
             sub.mut_args(move |arg| if is_look(&arg) { arg.help_heading(HEADING) } else { arg })
         })
-        .mut_args(move |arg| if is_look(&arg) { arg.hide_default_value(true).help_heading(VIEWER_HEADING) } else { arg })
+        .mut_args(
+            move |arg| if is_look(&arg) { arg.hide_default_value(true).help_heading(VIEWER_HEADING) } else { arg },
+        )
 }
 
 /// A command holding every look option, for their ids.
@@ -149,4 +151,3 @@ fn look_options() -> clap::Command {
     let command = clap::Command::new("look");
     KArgs::augment_args(LookArgs::augment_args(SpectralArgs::augment_args(command)))
 }
-

@@ -10,11 +10,11 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use super::render::{ensure_dir, export_options, exposure_line, report_written};
 use super::look::LookArgs;
+use super::render::{ensure_dir, export_options, exposure_line, report_written};
 use super::{progress, ImageWriteArgs, InputArgs};
-use crate::core::look::KChoice;
 use crate::core::colour::exposure::Exposure;
+use crate::core::look::KChoice;
 use crate::core::pipeline::{Pipeline, Request};
 use crate::core::render::display::{DisplayImage, EXPORT_INVALID};
 use crate::core::render::export::{
