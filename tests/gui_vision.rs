@@ -72,7 +72,8 @@ fn see_as_a_deuteranope_changes_the_image_plot_and_inspector_and_back() {
 fn two_pinned_metamers_show_their_delta_e_under_each_light() {
     let dir = tempfile::tempdir().unwrap();
     let cube = metamers::write_cube(dir.path());
-    let mut harness = harness_of(move |ctx| SpectoneApp::with_state(ctx, ViewState::default(), Some(cube)).expect("worker"));
+    let mut harness =
+        harness_of(move |ctx| SpectoneApp::with_state(ctx, ViewState::default(), Some(cube)).expect("worker"));
     assert!(harness.query_by_label(METAMERISM_HEADING).is_some());
     assert!(harness.query_by_label_contains("pin two pixels").is_some());
     for at in [(0, 0), (1, 0)] {

@@ -52,7 +52,8 @@ fn reference(lights: &str) -> Option<Vec<(String, f64, [f64; 2])>> {
     let [a, b] = pair();
     let pair = format!("[{},{}]", json(&a), json(&b));
     let edges = json(&edges());
-    let out = common::python_output(python, COLOUR_SCIENCE, &[OsStr::new(&edges), OsStr::new(&pair), OsStr::new(lights)]);
+    let out =
+        common::python_output(python, COLOUR_SCIENCE, &[OsStr::new(&edges), OsStr::new(&pair), OsStr::new(lights)]);
     Some(
         out.lines()
             .map(|l| {

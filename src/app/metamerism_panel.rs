@@ -14,7 +14,11 @@ use crate::core::spectral::image::Quantity;
 pub const METAMERISM_HEADING: &str = "Metamerism";
 
 /// The two spectra compared, with their names; `None` (and why) when there is no pair.
-fn pair(source: &Source, pins: &Pins, region: Option<&RegionReport>) -> Result<([Vec<f64>; 2], [String; 2]), &'static str> {
+fn pair(
+    source: &Source,
+    pins: &Pins,
+    region: Option<&RegionReport>,
+) -> Result<([Vec<f64>; 2], [String; 2]), &'static str> {
     let cube = source.cube().filter(|c| c.quantity() == Quantity::Reflectance).ok_or(
         "for a reflectance cube held in memory: how two surfaces match under one light and part under another",
     )?;

@@ -10,13 +10,9 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use super::info::FileArgs;
-use super::parse::{positive, size, KChoice};
+use super::look::{KArgs, LookArgs, SpectralArgs};
+use super::parse::{positive, size};
 use super::{human_size, input};
-use crate::core::colour::colorspace::Primaries;
-use crate::core::colour::exposure::Exposure;
-use crate::core::colour::gamut::GamutStrategy;
-use crate::core::colour::tonemap::DEFAULT_KEY;
-use crate::core::colour::transfer::Transfer;
 use crate::core::compare::error_stats::{error_stats, ErrorStats};
 use crate::core::compare::heatmap::{draw_heat_map, HeatScale};
 use crate::core::compare::metamerism::{metamerism_map, reflector_white};
@@ -25,9 +21,7 @@ use crate::core::input::Input;
 use crate::core::pipeline::{Frame, Pipeline, Request, XyzOptions};
 use crate::core::render::display::{DisplayImage, DisplaySettings};
 use crate::core::render::export::{export_rgb8_png, settings_metadata, BitDepth};
-use crate::core::spectral::cmf::Observer;
 use crate::core::spectral::illuminant::Illuminant;
-use crate::core::spectral::method::IntegrationMethod;
 use crate::core::spectral::scene::SeedScene;
 
 /// Arguments of `spectone compare`.
@@ -49,33 +43,13 @@ pub struct CompareArgs {
     /// XYZ), spectral-rmse, sam (spectral angle, radians).
     #[arg(long, default_value_t = Metric::De2000)]
     metric: Metric,
-    /// Tone-map parameter for both images: a positive number, or `auto` (taken from A).
-    #[arg(long, default_value = "1", allow_hyphen_values = true)]
-    k: KChoice,
-    /// Key for `--k auto` (Reinhard 2002).
-    #[arg(long, default_value_t = DEFAULT_KEY, value_parser = positive)]
-    key: f64,
-    /// Exposure in stops for both images; default: A's `EV` attribute (0 without one).
-    #[arg(long, value_name = "EV", allow_hyphen_values = true, value_parser = super::parse::exposure)]
-    exposure: Option<Exposure>,
-    /// Gamut handling.
-    #[arg(long, default_value_t = GamutStrategy::Clamp)]
-    gamut: GamutStrategy,
-    /// RGB primaries: seed or srgb.
-    #[arg(long, default_value_t = Primaries::Seed)]
-    primaries: Primaries,
-    /// Encoding of the displayed colours: linear or srgb.
-    #[arg(long, default_value_t = Transfer::Linear)]
-    transfer: Transfer,
-    /// Colour-matching functions: 1931, 1964 or 2015.
-    #[arg(long, default_value_t = Observer::Cie1931)]
-    observer: Observer,
-    /// Light for reflectance images: d65, a, e or a wavelength,value FILE.csv.
-    #[arg(long, default_value_t = Illuminant::D65)]
-    illuminant: Illuminant,
-    /// How spectral bins become XYZ (see `spectone accuracy`).
-    #[arg(long, default_value_t = IntegrationMethod::Exact)]
-    method: IntegrationMethod,
+    // The look of both images; `--k auto` and the default exposure come from A.
+    #[command(flatten)]
+    tone: KArgs,
+    #[command(flatten)]
+    look: LookArgs,
+    #[command(flatten)]
+    spectral: SpectralArgs,
     /// Metamerism: the light of A (default: --illuminant). With --illuminant-b, the map is the
     /// ΔE2000 between A under this light and B under B's, B adapted to this light's white
     /// (Bradford): the colours that move with the light. Reflectance images only.
@@ -149,7 +123,7 @@ impl CompareArgs {
     }
 
     fn xyz_options(&self) -> XyzOptions {
-        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method, vision: None }
+        self.spectral.options()
     }
 
     /// Whether this compares one scene under two lights.
@@ -160,7 +134,7 @@ impl CompareArgs {
     /// The light of A (`which` 0) or B (1).
     fn light(&self, which: usize) -> &Illuminant {
         let chosen = if which == 0 { &self.illuminant_a } else { &self.illuminant_b };
-        chosen.as_ref().unwrap_or(&self.illuminant)
+        chosen.as_ref().unwrap_or(&self.spectral.illuminant)
     }
 
     /// The heat map's title and the figures' name for the metric.
@@ -178,7 +152,7 @@ fn metamerism(args: &CompareArgs, a: &Frame<DisplayImage>, b: &Frame<DisplayImag
     for (frame, which) in [(a, "A"), (b, "B")] {
         reflective(&frame.source).with_context(|| format!("{which} cannot be lit by another light"))?;
     }
-    let cmf = args.observer.cmf();
+    let cmf = args.spectral.observer.cmf();
     let white = |which| -> Result<[f64; 3]> { Ok(reflector_white(cmf, &args.light(which).spectrum()?)) };
     Ok(metamerism_map(&a.xyz.xyz, white(0)?, &b.xyz.xyz, white(1)?)?)
 }
@@ -190,12 +164,14 @@ fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImag
     let (source_b, _) = pipeline_b.source(b)?;
     crate::core::compare::check_sizes(source_a.size(), source_b.size())
         .with_context(|| format!("comparing {a} with {b}"))?;
-    let exposure = args.exposure.unwrap_or(exposure_a);
+    let exposure = args.look.exposure(exposure_a);
     let options = args.xyz_options();
-    let k =
-        args.k.resolve(&mut pipeline_a, a, &options, args.key, exposure).with_context(|| format!("auto k of {a}"))?;
-    let settings =
-        DisplaySettings { k, exposure, primaries: args.primaries, gamut: args.gamut, transfer: args.transfer };
+    let k = args
+        .tone
+        .k
+        .resolve(&mut pipeline_a, a, &options, args.look.key, exposure)
+        .with_context(|| format!("auto k of {a}"))?;
+    let settings = args.look.settings(k, exposure);
     let request_a = Request {
         input: a.clone(),
         xyz: XyzOptions { illuminant: args.light(0).clone(), ..options },
@@ -233,14 +209,17 @@ fn figures(args: &CompareArgs, stats: &ErrorStats) -> Vec<(String, String)> {
     let mut out = vec![
         ("reference".to_string(), args.a.display().to_string()),
         ("compared".to_string(), args.b.display().to_string()),
-        ("observer".to_string(), args.observer.to_string()),
-        ("illuminant".to_string(), args.illuminant.to_string()),
-        ("method".to_string(), args.method.to_string()),
+        ("observer".to_string(), args.spectral.observer.to_string()),
+        ("illuminant".to_string(), args.spectral.illuminant.to_string()),
+        ("method".to_string(), args.spectral.method.to_string()),
         ("metric".to_string(), args.metric.to_string()),
     ];
     if args.is_metamerism() {
         let (a, b) = (args.light(0), args.light(1));
-        out.push(("metamerism".to_string(), format!("A under {a}, B under {b} adapted to the white of {a} (Bradford)")));
+        out.push((
+            "metamerism".to_string(),
+            format!("A under {a}, B under {b} adapted to the white of {a} (Bradford)"),
+        ));
     }
     if args.metric == Metric::Flip {
         out.push(("FLIP pixels per degree".to_string(), FLIP_PIXELS_PER_DEGREE.to_string()));
@@ -320,9 +299,9 @@ fn json(args: &CompareArgs, settings: &DisplaySettings, s: &ErrorStats) -> Strin
         json_string(&settings.gamut.to_string()),
         json_string(&settings.primaries.to_string()),
         json_string(&settings.transfer.to_string()),
-        json_string(&args.observer.to_string()),
-        json_string(&args.illuminant.to_string()),
-        json_string(&args.method.to_string()),
+        json_string(&args.spectral.observer.to_string()),
+        json_string(&args.spectral.illuminant.to_string()),
+        json_string(&args.spectral.method.to_string()),
     )
 }
 

@@ -9,27 +9,18 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 
-use crate::core::colour::colorspace::Primaries;
-use crate::core::colour::exposure::Exposure;
-use crate::core::colour::gamut::GamutStrategy;
-use crate::core::colour::tonemap::{ToneK, DEFAULT_KEY};
-use crate::core::colour::transfer::Transfer;
-use crate::core::colour::dichromacy::DichromacyModel;
-use crate::core::colour::vision::Vision;
 use crate::core::formats::exr::compression::OutputCompression;
 use crate::core::formats::exr::write::WriteOptions;
 use crate::core::input::Input;
+use crate::core::look::Look;
 use crate::core::pipeline::XyzOptions;
-use crate::core::render::display::DisplaySettings;
 use crate::core::render::export::BitDepth;
 use crate::core::source::{CubeHolding, OpenOptions};
-use crate::core::spectral::cmf::Observer;
-use crate::core::spectral::illuminant::Illuminant;
-use crate::core::spectral::method::IntegrationMethod;
 use crate::core::spectral::scene::SeedScene;
 use crate::core::watch::WatchTarget;
+use look::{KArgs, LookArgs, SpectralArgs};
 
 mod accuracy;
 mod band_formats;
@@ -39,6 +30,7 @@ mod compare;
 mod convert;
 mod hints;
 mod info;
+pub mod look;
 mod parse;
 pub(crate) mod render;
 mod spectrum;
@@ -49,6 +41,7 @@ const EXAMPLES: &str = "\
 Examples:
   spectone                                   open the viewer on the built-in seed scene
   spectone cube.npy --wavelengths 400:700:10 open a NumPy cube in the viewer
+  spectone scene.exr --k 0.05 --gamut oklch  open the viewer at these settings, for this run only
   spectone render --k 1 -o seed_k1.png       the seed scene at k = 1, clamped, like the original page
   spectone render --k 0.01 --primaries srgb --transfer srgb -o seed.png
   spectone table -o out/                     the original page's k-table (PNG + JPEG, index.html)";
@@ -71,6 +64,15 @@ pub struct Cli {
     /// How the viewer opens files (`spectone cube.npy --wavelengths 400:700:10`).
     #[command(flatten)]
     open: info::FileArgs,
+    #[command(flatten)]
+    k: KArgs,
+    #[command(flatten)]
+    look: LookArgs,
+    #[command(flatten)]
+    xyz: SpectralArgs,
+    /// The look options that were typed (the viewer's controls for this run).
+    #[arg(skip)]
+    typed: Look,
 }
 
 /// The subcommands.
@@ -103,27 +105,10 @@ pub struct InputArgs {
     /// Size of the seed scene, WIDTHxHEIGHT.
     #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse::size)]
     pub size: SeedScene,
-    /// Colour-matching functions: 1931 (2°), 1964 (10°) or 2015 (2°).
-    #[arg(long, default_value_t = Observer::Cie1931)]
-    pub observer: Observer,
-    /// Light for reflectance images: d65, a, e or a wavelength,value FILE.csv.
-    #[arg(long, default_value_t = Illuminant::D65)]
-    pub illuminant: Illuminant,
+    #[command(flatten)]
+    pub xyz: SpectralArgs,
     #[command(flatten)]
     pub file: info::FileArgs,
-    /// How spectral bins become XYZ: exact (reference), exact-f32, midpoint, riemann5, riemann10,
-    /// wyman-multi, wyman-single (see `spectone accuracy`).
-    #[arg(long, default_value_t = IntegrationMethod::Exact)]
-    pub method: IntegrationMethod,
-    /// See as a colour-deficient observer: protan, deutan or tritan, optionally :SEVERITY from 0
-    /// (normal) to 1 (dichromat, the default), e.g. deutan:0.6. Spectra are integrated against
-    /// the CIE 2006 cone fundamentals; colour images go through the matrix path.
-    #[arg(long, value_name = "KIND[:SEVERITY]")]
-    pub vision: Option<Vision>,
-    /// The dichromat's model for --vision: brettel (1997, two half-planes) or vienot (1999, one
-    /// plane).
-    #[arg(long, default_value_t = DichromacyModel::Brettel1997, requires = "vision")]
-    pub vision_model: DichromacyModel,
 }
 
 impl InputArgs {
@@ -137,12 +122,7 @@ impl InputArgs {
 
     /// The options that decide XYZ.
     pub fn xyz_options(&self) -> XyzOptions {
-        XyzOptions {
-            observer: self.observer,
-            illuminant: self.illuminant.clone(),
-            method: self.method,
-            vision: self.vision.map(|v| Vision { model: self.vision_model, ..v }),
-        }
+        self.xyz.options()
     }
 }
 
@@ -174,25 +154,9 @@ impl ExrWriteArgs {
     }
 }
 
-/// The display stages' options (everything after XYZ except k).
+/// How `render` and `table` write PNG and JPEG files.
 #[derive(Debug, Clone, Args)]
-pub struct LookArgs {
-    /// Gamut handling.
-    #[arg(long, default_value_t = GamutStrategy::Clamp)]
-    pub gamut: GamutStrategy,
-    /// RGB primaries: seed (the page's matrix, white E) or srgb (Rec.709, D65).
-    #[arg(long, default_value_t = Primaries::Seed)]
-    pub primaries: Primaries,
-    /// Encoding: linear (v·255, as the page did) or srgb (the sRGB curve).
-    #[arg(long, default_value_t = Transfer::Linear)]
-    pub transfer: Transfer,
-    /// Exposure in stops before the tone map (XYZ × 2^EV); default: the file's `EV` attribute,
-    /// 0 when it has none. `--exposure 0` shows the file unexposed.
-    #[arg(long, value_name = "EV", allow_hyphen_values = true, value_parser = parse::exposure)]
-    pub exposure: Option<Exposure>,
-    /// Key for `--k auto` (Reinhard 2002): the grey the log-average luminance maps to.
-    #[arg(long, default_value_t = DEFAULT_KEY, value_parser = parse::positive)]
-    pub key: f64,
+pub struct ImageWriteArgs {
     /// PNG bits per channel: 8 or 16.
     #[arg(long, default_value = "8", value_parser = parse::bit_depth)]
     pub bit_depth: BitDepth,
@@ -202,18 +166,6 @@ pub struct LookArgs {
     /// Overwrite existing output files.
     #[arg(long)]
     pub force: bool,
-}
-
-impl LookArgs {
-    /// The exposure to show: `--exposure`, else the file's.
-    pub fn exposure(&self, file: Exposure) -> Exposure {
-        self.exposure.unwrap_or(file)
-    }
-
-    /// Display settings for a resolved k and exposure.
-    pub fn settings(&self, k: ToneK, exposure: Exposure) -> DisplaySettings {
-        DisplaySettings { k, exposure, primaries: self.primaries, gamut: self.gamut, transfer: self.transfer }
-    }
 }
 
 /// A progress bar on a terminal, hidden otherwise.
@@ -242,7 +194,24 @@ impl Cli {
     /// SIGPIPE action first, so `spectone info FILE | head` ends quietly.
     pub fn parse_args() -> Self {
         restore_default_sigpipe();
-        Self::parse()
+        Self::parse_from_args(std::env::args_os()).unwrap_or_else(|e| e.exit())
+    }
+
+    /// Parses `args` (the program's name first), noting which look options were typed.
+    pub fn parse_from_args<I, T>(args: I) -> Result<Self, clap::Error>
+    where
+        I: IntoIterator<Item = T>,
+        T: Into<std::ffi::OsString> + Clone,
+    {
+        let matches = Self::definition().try_get_matches_from(args)?;
+        let mut cli = Self::from_arg_matches(&matches)?;
+        cli.typed = look::typed(&matches, &cli.xyz, &cli.k, &cli.look);
+        Ok(cli)
+    }
+
+    /// The command line's definition: clap's, with the look options under their own heading.
+    pub fn definition() -> clap::Command {
+        look::with_headings(Self::command())
     }
 
     /// What to run: a subcommand, or the viewer when none was given.
@@ -254,6 +223,7 @@ impl Cli {
                 open: OpenOptions { holding: CubeHolding::WholeIfItFits, ..self.open.open_options() },
                 watch: self.watch.map(watch_target),
                 compare: self.compare,
+                look: self.typed,
             }),
         }
     }
@@ -279,6 +249,8 @@ pub struct Viewer {
     pub watch: Option<WatchTarget>,
     /// `--compare`: the reference image to compare with.
     pub compare: Option<PathBuf>,
+    /// The look options typed: they set the viewer's controls for this run.
+    pub look: Look,
 }
 
 /// Runs a subcommand and prints any error once, with its whole cause chain and the flag that fixes

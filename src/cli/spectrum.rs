@@ -12,6 +12,7 @@ use clap::Args;
 
 use super::info::FileArgs;
 use crate::core::colour::exposure::Exposure;
+use crate::core::compare::metamerism::{default_lights, pair_metamerism};
 use crate::core::formats::envi::{is_envi, read_envi};
 use crate::core::formats::exr::read_exr;
 use crate::core::formats::spectrum_csv::{spectra_csv, SpectrumColumn};
@@ -19,12 +20,11 @@ use crate::core::input::Input;
 use crate::core::pipeline::Pipeline;
 use crate::core::render::export::{write_atomically, EncodeError};
 use crate::core::source::{Opened, Source};
-use crate::core::spectral::image::{Quantity, SpectralImage};
-use crate::core::spectral::region::{region_spectrum, Region, RegionSpectrum};
-use crate::core::compare::metamerism::{default_lights, pair_metamerism};
 use crate::core::spectral::cmf::Observer;
 use crate::core::spectral::illuminant::Illuminant;
+use crate::core::spectral::image::{Quantity, SpectralImage};
 use crate::core::spectral::method::IntegrationMethod;
+use crate::core::spectral::region::{region_spectrum, Region, RegionSpectrum};
 
 /// The first and last pixel of a region, (column, row) each.
 type Corners = ((usize, usize), (usize, usize));
@@ -87,7 +87,8 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
         None => csv(image, &spectrum, &what, &unit, args.at.is_some())?,
         Some((second, second_what)) => {
             let second = region_spectrum(image, &second);
-            let mut comments = vec![format!("spectone spectrum of {what} and of {second_what}"), format!("unit: {unit}")];
+            let mut comments =
+                vec![format!("spectone spectrum of {what} and of {second_what}"), format!("unit: {unit}")];
             if image.quantity() == Quantity::Reflectance {
                 comments.extend(metamerism_lines(args, image, [&spectrum.mean, &second.mean], &second_what)?);
             } else {
@@ -156,7 +157,9 @@ fn cube(source: &Source) -> Result<&SpectralImage> {
 fn pair(args: &SpectrumArgs, size: (usize, usize)) -> Result<Option<(Region, String)>> {
     Ok(match (args.pair, args.pair_region) {
         (Some(p), _) => Some((Region::pixel(p, size)?, format!("pixel ({}, {})", p.0, p.1))),
-        (None, Some((a, b))) => Some((Region::new(a, b, size)?, format!("region ({}, {})–({}, {})", a.0, a.1, b.0, b.1))),
+        (None, Some((a, b))) => {
+            Some((Region::new(a, b, size)?, format!("region ({}, {})–({}, {})", a.0, a.1, b.0, b.1)))
+        }
         (None, None) => None,
     })
 }

@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 use super::colorspace::{invert, mat_mul, mul, Mat3, Primaries};
-use super::dichromacy::{Deficiency, Dichromat, DichromacyModel};
+use super::dichromacy::{Deficiency, DichromacyModel, Dichromat};
 use super::machado::machado_rgb_matrix;
 use crate::core::spectral::cmf::Cmf;
 use crate::core::spectral::cone::{cone_observer, lms_of, Cone, ConeShift, XYZ_FROM_LMS};
@@ -34,7 +34,9 @@ pub enum VisionError {
     #[error("severity `{0}` is not a number from 0 (normal) to 1 (dichromat)")]
     Severity(String),
     /// The name before the colon is no deficiency.
-    #[error("unknown vision `{0}`; expected protan, deutan or tritan, optionally with :SEVERITY (0–1), e.g. deutan:0.6")]
+    #[error(
+        "unknown vision `{0}`; expected protan, deutan or tritan, optionally with :SEVERITY (0–1), e.g. deutan:0.6"
+    )]
     Deficiency(String),
 }
 
@@ -213,11 +215,7 @@ impl VisionStep {
     /// The step on every pixel, into a new image (a non-finite pixel stays NaN).
     pub fn apply_image(&self, image: &XyzImage) -> XyzImage {
         let (width, height) = (image.width(), image.height());
-        let data = image
-            .data()
-            .par_iter()
-            .map(|p| self.apply(p.map(f64::from)).map(|v| v as f32))
-            .collect();
+        let data = image.data().par_iter().map(|p| self.apply(p.map(f64::from)).map(|v| v as f32)).collect();
         XyzImage::new(width, height, data).expect("same size as the input")
     }
 }

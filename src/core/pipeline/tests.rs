@@ -398,7 +398,12 @@ fn a_new_dichromat_reruns_only_the_vision_step() {
     pipeline.texture(&with("protan:0.5"), MAGENTA).unwrap();
     assert_eq!((pipeline.stats().integrations, pipeline.stats().visions), (2, 5));
     // The same vision again, with another k: nothing reruns before display.
-    let again = pipeline.texture(&Request { settings: DisplaySettings::seed_page(ToneK::new(0.5).unwrap()), ..with("protan:0.5") }, MAGENTA).unwrap();
+    let again = pipeline
+        .texture(
+            &Request { settings: DisplaySettings::seed_page(ToneK::new(0.5).unwrap()), ..with("protan:0.5") },
+            MAGENTA,
+        )
+        .unwrap();
     assert!(again.stages.iter().all(|s| s.stage.starts_with("slider")), "{:?}", again.stages);
     assert_eq!((pipeline.stats().integrations, pipeline.stats().visions), (2, 5));
     // What the cache gives is what the uncached stages give.

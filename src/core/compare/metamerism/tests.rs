@@ -22,11 +22,7 @@ fn metameric_pair() -> [Vec<f64>; 2] {
     let wwt: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| w.iter().map(|c| c[i] * c[j]).sum()));
     let wv: [f64; 3] = std::array::from_fn(|i| w.iter().zip(&v).map(|(c, x)| c[i] * x).sum());
     let coefficients = mul(&invert(&wwt).unwrap(), wv);
-    let second = v
-        .iter()
-        .zip(&w)
-        .map(|(x, c)| 0.5 + x - (0..3).map(|i| c[i] * coefficients[i]).sum::<f64>())
-        .collect();
+    let second = v.iter().zip(&w).map(|(x, c)| 0.5 + x - (0..3).map(|i| c[i] * coefficients[i]).sum::<f64>()).collect();
     [vec![0.5; 30], second]
 }
 
@@ -82,8 +78,5 @@ fn the_map_is_zero_for_the_same_light_and_adapts_a_grey_to_zero() {
     assert!(same.values()[0].abs() < 1e-9, "{}", same.values()[0]);
     assert!(same.values()[1].is_nan());
     let small = XyzImage::new(1, 1, vec![[0.0; 3]]).unwrap();
-    assert!(matches!(
-        metamerism_map(&colours, white_d65, &small, white_a),
-        Err(CompareError::SizeMismatch { .. })
-    ));
+    assert!(matches!(metamerism_map(&colours, white_d65, &small, white_a), Err(CompareError::SizeMismatch { .. })));
 }
