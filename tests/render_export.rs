@@ -32,7 +32,7 @@ fn page(k: f64) -> DisplaySettings {
 
 /// The options `spectone render` writes with, at `bit_depth`.
 fn options(settings: &DisplaySettings, input: &Input, bit_depth: BitDepth) -> ExportOptions {
-    let metadata = settings_metadata(settings, &input.name(), bit_depth);
+    let metadata = settings_metadata(settings, None, &input.name(), bit_depth);
     ExportOptions { bit_depth, jpeg_quality: 95, metadata, force: false }
 }
 
