@@ -11,17 +11,17 @@ use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray3, PyUntypedArray
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 
-use spectone::core::spectral::bins::Bins;
-use spectone::core::render::display::{render, DisplaySettings, EXPORT_INVALID};
-use spectone::core::colour::exposure::Exposure;
-use spectone::core::formats::exr::default_max_memory;
-use spectone::core::spectral::image::{Quantity, SpectralImage, XyzImage};
-use spectone::core::input::Input;
-use spectone::core::pipeline::{compute_xyz, Pipeline, XyzOptions};
-use spectone::core::source::{OpenOptions, Source};
 use spectone::core::colour::dichromacy::DichromacyModel;
+use spectone::core::colour::exposure::Exposure;
 use spectone::core::colour::tonemap::{auto_k, ToneK};
 use spectone::core::colour::vision::Vision;
+use spectone::core::formats::exr::default_max_memory;
+use spectone::core::input::Input;
+use spectone::core::pipeline::{compute_xyz, Pipeline, XyzOptions};
+use spectone::core::render::display::{render, DisplaySettings, EXPORT_INVALID};
+use spectone::core::source::{OpenOptions, Source};
+use spectone::core::spectral::bins::Bins;
+use spectone::core::spectral::image::{Quantity, SpectralImage, XyzImage};
 
 /// The message of `error` and its causes, joined by ": " as the command line prints them, raised
 /// as `OSError` if any cause is an I/O error and `ValueError` otherwise.
@@ -58,7 +58,13 @@ fn quantity(text: &str) -> PyResult<Quantity> {
 
 /// The options that decide XYZ, from the command line's strings; `vision` is `--vision`'s text
 /// (`"deutan:0.6"`) and `vision_model` `--vision-model`'s.
-fn xyz_options(observer: &str, illuminant: &str, method: &str, vision: Option<&str>, vision_model: &str) -> PyResult<XyzOptions> {
+fn xyz_options(
+    observer: &str,
+    illuminant: &str,
+    method: &str,
+    vision: Option<&str>,
+    vision_model: &str,
+) -> PyResult<XyzOptions> {
     let model: DichromacyModel = vision_model.parse().map_err(value_error)?;
     let vision = match vision {
         Some(text) => Some(Vision { model, ..text.parse::<Vision>().map_err(value_error)? }),
