@@ -115,6 +115,7 @@ fn band_stack_hint(e: &BandStackError) -> Option<Hint> {
 mod tests {
     use super::*;
     use crate::core::colour::exposure::ExposureError;
+    use crate::core::readable::OverMemoryLimit;
     use std::path::PathBuf;
 
     #[test]
@@ -126,12 +127,12 @@ mod tests {
             describe(&missing.context("opening")),
             "opening: c.npy: a .npy cube needs its band wavelengths (--wavelengths 400:700:10 or a list)"
         );
-        let npy = NpyError::TooLarge { path: "c.npy".into(), needed: 10, limit: 5 };
+        let npy = NpyError::TooLarge { path: "c.npy".into(), memory: OverMemoryLimit { needed: 10, limit: 5 } };
         let text = describe(&anyhow::Error::from(SourceError::Npy(npy)));
         assert_eq!(text.matches("--max-memory").count(), 1, "{text}");
         let units = EnviError::UnknownUnits { path: "P".into(), units: "DN".into() };
         assert!(describe(&anyhow::Error::from(units)).ends_with("(give the factor to it) with --units-scale F"));
-        let stack = BandStackError::TooLarge { path: "t.tif".into(), needed: 10, limit: 5 };
+        let stack = BandStackError::TooLarge { path: "t.tif".into(), memory: OverMemoryLimit { needed: 10, limit: 5 } };
         let text = describe(&PipelineError::Source(SourceError::BandStack(stack)).into());
         assert!(text.ends_with(" bytes (raise it with --max-memory)"), "{text}");
         let ev = SourceError::Exposure { path: "e.exr".into(), source: ExposureError(f64::NAN) };

@@ -1,7 +1,10 @@
 //! Numbers as people read them in messages: `1e30`, not `1000000015047466200000000000000`, and
-//! memory sizes in binary units (`15.5 MiB`).
+//! memory sizes in binary units (`15.5 MiB`), and the one refusal of a read over its memory
+//! limit ([`OverMemoryLimit`]) that every reader gives.
 
 use std::fmt;
+
+use thiserror::Error;
 
 /// A number for a message: as Rust's shortest round-trip decimal when 1e-4 ≤ |v| < 1e7 (or 0),
 /// else in scientific notation with at most six significant digits.
@@ -48,6 +51,28 @@ impl fmt::Display for Bytes {
     }
 }
 
+/// A read refused before it allocates: it would hold `needed` bytes, more than `limit`. Each
+/// reader's `TooLarge` variant carries it beside the file's path, so all of them read alike.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+#[error("the image would need {} of memory, more than the limit of {}", Bytes(*.needed), Bytes(*.limit))]
+pub struct OverMemoryLimit {
+    /// Bytes the read would hold.
+    pub needed: u64,
+    /// Bytes it may hold (`--max-memory`, or the viewer's budget).
+    pub limit: u64,
+}
+
+impl OverMemoryLimit {
+    /// `Ok` when `needed` fits `limit`, else the refusal with both figures.
+    pub fn check(needed: u64, limit: u64) -> Result<(), OverMemoryLimit> {
+        if needed <= limit {
+            Ok(())
+        } else {
+            Err(OverMemoryLimit { needed, limit })
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -74,5 +99,13 @@ mod tests {
         assert_eq!(Bytes(16_252_928).to_string(), "15.5 MiB");
         assert_eq!(Bytes(256 << 20).to_string(), "256 MiB");
         assert_eq!(Bytes(u64::MAX).to_string(), "16 EiB");
+    }
+
+    #[test]
+    fn a_read_over_its_limit_gives_both_figures_in_binary_units() {
+        assert_eq!(OverMemoryLimit::check(8 << 20, 8 << 20), Ok(()));
+        let refused = OverMemoryLimit::check(16_252_928, 1_000_000).unwrap_err();
+        assert_eq!(refused, OverMemoryLimit { needed: 16_252_928, limit: 1_000_000 });
+        assert_eq!(refused.to_string(), "the image would need 15.5 MiB of memory, more than the limit of 976.6 KiB");
     }
 }

@@ -14,6 +14,7 @@ use super::formats::exr::{open_exr_stream, read_exr_with_progress, ExrContent, E
 use super::formats::multiband_tiff::{is_tiff_name, read_multiband_tiff};
 use super::formats::npy::{read_npy_cube, NpyError};
 use super::formats::npy_stream::open_npy_stream;
+use super::readable::OverMemoryLimit;
 use super::spectral::bispectral::BispectralImage;
 use super::spectral::image::{Quantity, SpectralImage, XyzImage};
 use super::spectral::scene::SeedScene;
@@ -154,11 +155,9 @@ impl Opened {
                         let (whole, streaming) = (stream.whole_read_bytes(), stream.streaming_bytes());
                         if holding == CubeHolding::WholeIfItFits && whole <= limit {
                             Source::Spectral(read_npy_cube(path, wavelengths, limit)?)
-                        } else if streaming > limit {
-                            return Err(
-                                NpyError::TooLarge { path: path.to_path_buf(), needed: streaming, limit }.into()
-                            );
                         } else {
+                            OverMemoryLimit::check(streaming, limit)
+                                .map_err(|memory| NpyError::TooLarge { path: path.to_path_buf(), memory })?;
                             Source::Streamed(StreamedCube::npy(stream, limit))
                         }
                     }
@@ -189,10 +188,8 @@ impl Opened {
         if options.holding == CubeHolding::WholeIfItFits && stream.whole_read_bytes() <= limit {
             return read_whole(on_progress);
         }
-        let needed = stream.streaming_bytes();
-        if needed > limit {
-            return Err(ExrError::TooLarge { path: path.to_path_buf(), needed, limit }.into());
-        }
+        OverMemoryLimit::check(stream.streaming_bytes(), limit)
+            .map_err(|memory| ExrError::TooLarge { path: path.to_path_buf(), memory })?;
         let exposure = file_exposure(path, stream.info().ev)?;
         Ok(Opened { source: Source::Streamed(StreamedCube::exr(stream, limit)), exposure })
     }

@@ -12,7 +12,7 @@ use thiserror::Error;
 use super::formats::exr::{ExrError, ExrStream, LayoutProblem};
 use super::formats::npy::NpyError;
 use super::formats::npy_stream::NpyStream;
-use super::readable::Bytes;
+use super::readable::{Bytes, OverMemoryLimit};
 use super::spectral::bins::Bins;
 use super::spectral::image::{Quantity, SpectralImage, XyzImage};
 use super::spectral::xyz::RowKernel;
@@ -126,13 +126,12 @@ impl StreamedCube {
     /// the two exceed the budget the cube was opened under: `--max-memory` compared with what the
     /// job holds (issue 11 §2; `spectone render` holds its code values beside the XYZ image).
     pub fn check_budget_with(&self, beside: u64) -> Result<(), StreamError> {
-        let (needed, limit) = (self.streaming_bytes().saturating_add(beside), self.limit);
-        if needed <= limit {
-            return Ok(());
-        }
-        Err(match &*self.file {
-            StreamedFile::Exr(s) => ExrError::TooLarge { path: s.path().to_path_buf(), needed, limit }.into(),
-            StreamedFile::Npy(s) => NpyError::TooLarge { path: s.path().to_path_buf(), needed, limit }.into(),
+        OverMemoryLimit::check(self.streaming_bytes().saturating_add(beside), self.limit).map_err(|memory| {
+            let path = self.path().to_path_buf();
+            match &*self.file {
+                StreamedFile::Exr(_) => ExrError::TooLarge { path, memory }.into(),
+                StreamedFile::Npy(_) => NpyError::TooLarge { path, memory }.into(),
+            }
         })
     }
 

@@ -18,10 +18,16 @@ pub enum HeatMapError {
     /// The top of the scale is not a positive finite number.
     #[error("the heat map's scale must end at a positive finite value, got {0}")]
     BadScale(f64),
-    /// The embedded font or the drawing backend failed.
+    /// The embedded font could not be loaded.
+    #[error("drawing the heat map legend: the embedded font")]
+    Font,
+    /// The drawing backend failed.
     #[error("drawing the heat map legend: {0}")]
-    Draw(String),
+    Draw(#[from] LegendError),
 }
+
+/// What drawing on the legend's bitmap can fail with (`plotters`' error of its bitmap backend).
+pub type LegendError = DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>;
 
 /// Colour of pixels that were not compared: white.
 pub const NOT_COMPARED: [u8; 3] = [255, 255, 255];
@@ -110,8 +116,7 @@ fn draw_legend(
     title: &str,
 ) -> Result<(), HeatMapError> {
     static FONT: &[u8] = include_bytes!("../../../assets/fonts/Hack-Regular.ttf");
-    let draw = |e: &dyn std::fmt::Display| HeatMapError::Draw(e.to_string());
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| draw(&"the embedded font"))?;
+    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| HeatMapError::Font)?;
     let (bar_left, bar_right) = (MARGIN * zoom, width - MARGIN * zoom);
     let (bar_top, bar_height) = (top + 6 * zoom, 14 * zoom);
     for col in bar_left..bar_right {
@@ -129,14 +134,14 @@ fn draw_legend(
         let label = tick_label(scale.max() * tick as f64 / 4.0);
         let tick_top = (bar_top + bar_height) as i32;
         root.draw(&PathElement::new(vec![(x as i32, tick_top), (x as i32, tick_top + 3 * zoom as i32)], BLACK))
-            .map_err(|e| draw(&e))?;
-        let (w, _) = root.estimate_text_size(&label, &style).map_err(|e| draw(&e))?;
+            ?;
+        let (w, _) = root.estimate_text_size(&label, &style)?;
         let left = (x as i32 - w as i32 / 2).clamp(0, (width - w as usize) as i32);
-        root.draw_text(&label, &style, (left, tick_top + 9 * zoom as i32)).map_err(|e| draw(&e))?;
+        root.draw_text(&label, &style, (left, tick_top + 9 * zoom as i32))?;
     }
     root.draw_text(title, &style, (bar_left as i32, (bar_top + bar_height + 30 * zoom) as i32))
-        .map_err(|e| draw(&e))?;
-    root.present().map_err(|e| draw(&e))
+        ?;
+    Ok(root.present()?)
 }
 
 /// A tick value with four significant digits, in plain or scientific notation by size.

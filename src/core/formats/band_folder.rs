@@ -94,7 +94,7 @@ fn read_grey(path: &Path, max_memory: u64) -> Result<((usize, usize), Plane), Ba
             source,
         })?
         .decode()
-        .map_err(|e| BandStackError::Decode { path: path.to_path_buf(), message: e.to_string() })?;
+        .map_err(|e| BandStackError::Decode { path: path.to_path_buf(), reason: e.into() })?;
     let size = (decoded.width() as usize, decoded.height() as usize);
     let plane = match decoded {
         image::DynamicImage::ImageLuma8(g) => g.into_raw().into_iter().map(|v| f32::from(v) / 255.0).collect(),

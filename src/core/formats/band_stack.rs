@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use super::npy::{parse_wavelengths, WavelengthsError};
+use crate::core::readable::OverMemoryLimit;
 use crate::core::spectral::bins::{BinError, Bins};
 use crate::core::spectral::image::{ImageError, Quantity, SpectralImage};
 
@@ -22,8 +23,8 @@ pub enum BandStackError {
     #[error("{path}: {action}")]
     Io { path: PathBuf, action: &'static str, source: std::io::Error },
     /// A raster could not be decoded.
-    #[error("{path}: {message}")]
-    Decode { path: PathBuf, message: String },
+    #[error("{path}: {reason}")]
+    Decode { path: PathBuf, reason: DecodeError },
     /// The rasters do not form one cube (sizes differ, not greyscale, …).
     #[error("{path}: {reason}")]
     Layout { path: PathBuf, reason: LayoutError },
@@ -31,8 +32,21 @@ pub enum BandStackError {
     #[error("{path}: {reason}")]
     Wavelengths { path: PathBuf, reason: BandWavelengthError },
     /// The image would take more memory than allowed.
-    #[error("{path}: the image would need {needed} bytes of memory, more than the limit of {limit} bytes")]
-    TooLarge { path: PathBuf, needed: u64, limit: u64 },
+    #[error("{path}: {memory}")]
+    TooLarge { path: PathBuf, memory: OverMemoryLimit },
+}
+
+/// Why a raster could not be decoded, in its decoder's words; [`BandStackError::Decode`] adds
+/// the file.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum DecodeError {
+    /// The `tiff` crate refused the file.
+    #[error(transparent)]
+    Tiff(#[from] ::tiff::TiffError),
+    /// The `image` crate refused a band PNG (or TIFF).
+    #[error(transparent)]
+    Image(#[from] image::ImageError),
 }
 
 /// Why band rasters do not form one cube; [`BandStackError::Layout`] adds the file.
@@ -217,10 +231,7 @@ pub fn check_memory(
     let pixels = (width as u64).saturating_mul(height as u64);
     // The planes and the stacked cube both exist while stacking.
     let needed = pixels.saturating_mul(bands as u64).saturating_mul(8).saturating_add(pixels.saturating_mul(12));
-    if needed > limit {
-        return Err(BandStackError::TooLarge { path: path.to_path_buf(), needed, limit });
-    }
-    Ok(())
+    OverMemoryLimit::check(needed, limit).map_err(|memory| BandStackError::TooLarge { path: path.to_path_buf(), memory })
 }
 
 #[cfg(test)]

@@ -36,7 +36,7 @@ pub fn read_multiband_tiff(path: &Path, options: &BandStackOptions) -> Result<Sp
 
 /// The bands of every page, each page's samples split into planes.
 pub fn read_planes(path: &Path, max_memory: u64) -> Result<((usize, usize), Vec<Plane>), BandStackError> {
-    let decode = |e: ::tiff::TiffError| BandStackError::Decode { path: path.to_path_buf(), message: e.to_string() };
+    let decode = |e: ::tiff::TiffError| BandStackError::Decode { path: path.to_path_buf(), reason: e.into() };
     let file = File::open(path).map_err(|source| BandStackError::Io {
         path: path.to_path_buf(),
         action: "cannot open the TIFF file",

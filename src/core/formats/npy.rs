@@ -6,13 +6,14 @@
 
 use std::fs::File;
 use std::io::BufReader;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
-use crate::core::readable::Bytes;
-use crate::core::spectral::bins::Bins;
-use crate::core::spectral::image::{Quantity, SpectralImage};
+use crate::core::readable::OverMemoryLimit;
+use crate::core::spectral::bins::{BinError, Bins};
+use crate::core::spectral::image::{ImageError, Quantity, SpectralImage};
 
 /// Why a wavelength list (`start:stop:step` or `a,b,c`) was refused.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -46,17 +47,17 @@ pub enum NpyError {
     #[error("{path}: expected a 3-dimensional H×W×B array, found shape {shape:?}")]
     Shape { path: PathBuf, shape: Vec<u64> },
     /// Not f32/f64, or Fortran order.
-    #[error("{path}: unsupported array: {message}")]
-    Unsupported { path: PathBuf, message: String },
+    #[error("{path}: unsupported array: {reason}")]
+    Unsupported { path: PathBuf, reason: NpyUnsupported },
     /// The wavelength list does not fit the cube.
-    #[error("{path}: {message}")]
-    Wavelengths { path: PathBuf, message: String },
+    #[error("{path}: {reason}")]
+    Wavelengths { path: PathBuf, reason: NpyWavelengthError },
     /// The array cannot be an image (e.g. zero pixels).
-    #[error("{path}: {message}")]
-    Invalid { path: PathBuf, message: String },
+    #[error("{path}: {reason}")]
+    Invalid { path: PathBuf, reason: NpyInvalid },
     /// The declared size would need more memory than allowed.
-    #[error("{path}: the cube would need {} of memory, more than the limit of {}", Bytes(*.needed), Bytes(*.limit))]
-    TooLarge { path: PathBuf, needed: u64, limit: u64 },
+    #[error("{path}: {memory}")]
+    TooLarge { path: PathBuf, memory: OverMemoryLimit },
     /// The file ends before the samples its header declares (found before any row is read).
     #[error("{path}: the file ends at byte {length}, in row {row} of {rows}; the header declares {needed} bytes")]
     Truncated { path: PathBuf, length: u64, needed: u64, row: usize, rows: usize },
@@ -65,14 +66,63 @@ pub enum NpyError {
     Rows { path: PathBuf, first: usize, last: usize, source: std::io::Error },
 }
 
+/// An array layout spectone does not read; [`NpyError::Unsupported`] adds the file.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum NpyUnsupported {
+    /// Samples of another width than f32 or f64.
+    #[error("{0}-byte floats are not f32 or f64")]
+    SampleWidth(u64),
+    /// Column-major samples.
+    #[error("Fortran-order arrays are not supported")]
+    FortranOrder,
+    /// Not a float dtype (its NumPy description, e.g. `<i4`).
+    #[error("dtype {0} is not f32 or f64")]
+    Dtype(String),
+}
+
+/// Why the wavelengths do not fit the cube; [`NpyError::Wavelengths`] adds the file.
+#[derive(Debug, Error, PartialEq)]
+#[non_exhaustive]
+pub enum NpyWavelengthError {
+    /// Another number of wavelengths than the cube has bands.
+    #[error("the cube has {bands} bands but {given} wavelengths were given")]
+    Count { bands: u64, given: usize },
+    /// One band has no width to integrate over.
+    #[error("only one band ({0} nm): a single band has no width to integrate over")]
+    SingleBand(f64),
+    /// Centres that do not increase.
+    #[error("wavelengths must strictly increase")]
+    NotIncreasing,
+    /// The centres make no bins.
+    #[error(transparent)]
+    Bins(#[from] BinError),
+}
+
+/// Why the array cannot be an image; [`NpyError::Invalid`] adds the file.
+#[derive(Debug, Error, PartialEq)]
+#[non_exhaustive]
+pub enum NpyInvalid {
+    /// A shape whose sizes (or a row's bytes) do not fit the machine's integers.
+    #[error("shape {0:?} is too large")]
+    ShapeTooLarge(Vec<u64>),
+    /// Zero rows or columns.
+    #[error("image size {width}×{height} has no pixels")]
+    NoPixels { width: usize, height: usize },
+    /// The samples make no image of the declared size.
+    #[error(transparent)]
+    Image(#[from] ImageError),
+    /// A region asked of a streamed cube lies (partly) outside it.
+    #[error("region {cols:?} × {rows:?} is not inside the {width}×{height} image")]
+    RegionOutside { cols: Range<usize>, rows: Range<usize>, width: usize, height: usize },
+}
+
 /// Reads an H×W×B cube; `wavelengths` are the B band centres in nm (bins between midpoints).
 pub fn read_npy_cube(path: &Path, wavelengths: &[f64], max_memory: u64) -> Result<SpectralImage, NpyError> {
     let p = || path.to_path_buf();
     let (npy, header) = NpyHeader::read(path, wavelengths)?;
-    let needed = header.whole_read_bytes();
-    if needed > max_memory {
-        return Err(NpyError::TooLarge { path: p(), needed, limit: max_memory });
-    }
+    OverMemoryLimit::check(header.whole_read_bytes(), max_memory)
+        .map_err(|memory| NpyError::TooLarge { path: p(), memory })?;
     let data: Vec<f32> = match header.sample_bytes {
         4 => npy.into_vec::<f32>().map_err(|source| NpyError::Io { path: p(), source })?,
         8 => npy
@@ -82,12 +132,12 @@ pub fn read_npy_cube(path: &Path, wavelengths: &[f64], max_memory: u64) -> Resul
             .map(|v| v as f32)
             .collect(),
         width => {
-            return Err(NpyError::Unsupported { path: p(), message: format!("{width}-byte floats are not f32 or f64") })
+            return Err(NpyError::Unsupported { path: p(), reason: NpyUnsupported::SampleWidth(width) })
         }
     };
     let bins = header.bins(path, wavelengths)?;
     SpectralImage::new(header.width, header.height, bins, Quantity::Radiance, data)
-        .map_err(|e| NpyError::Invalid { path: p(), message: e.to_string() })
+        .map_err(|e| NpyError::Invalid { path: p(), reason: e.into() })
 }
 
 /// What a `.npy` header declares, checked against the wavelengths.
@@ -115,26 +165,21 @@ impl NpyHeader {
             return Err(NpyError::Shape { path: p(), shape });
         };
         if npy.order() != npyz::Order::C {
-            return Err(NpyError::Unsupported { path: p(), message: "Fortran-order arrays are not supported".into() });
+            return Err(NpyError::Unsupported { path: p(), reason: NpyUnsupported::FortranOrder });
         }
         if b as usize != wavelengths.len() {
-            return Err(NpyError::Wavelengths {
-                path: p(),
-                message: format!("the cube has {b} bands but {} wavelengths were given", wavelengths.len()),
-            });
+            let reason = NpyWavelengthError::Count { bands: b, given: wavelengths.len() };
+            return Err(NpyError::Wavelengths { path: p(), reason });
         }
         let (sample_bytes, big_endian) = match npy.dtype() {
             npyz::DType::Plain(t) if t.type_char() == npyz::TypeChar::Float => {
                 (t.size_field(), t.endianness() == npyz::Endianness::Big)
             }
             other => {
-                return Err(NpyError::Unsupported {
-                    path: p(),
-                    message: format!("dtype {} is not f32 or f64", other.descr()),
-                })
+                return Err(NpyError::Unsupported { path: p(), reason: NpyUnsupported::Dtype(other.descr()) })
             }
         };
-        let too_large = |_| NpyError::Invalid { path: p(), message: format!("shape {shape:?} is too large") };
+        let too_large = |_| NpyError::Invalid { path: p(), reason: NpyInvalid::ShapeTooLarge(shape.clone()) };
         let header = NpyHeader {
             height: usize::try_from(h).map_err(too_large)?,
             width: usize::try_from(w).map_err(too_large)?,
@@ -159,15 +204,12 @@ impl NpyHeader {
     pub(crate) fn bins(&self, path: &Path, wavelengths: &[f64]) -> Result<Bins, NpyError> {
         let p = || path.to_path_buf();
         if let [only] = wavelengths {
-            return Err(NpyError::Wavelengths {
-                path: p(),
-                message: format!("only one band ({only} nm): a single band has no width to integrate over"),
-            });
+            return Err(NpyError::Wavelengths { path: p(), reason: NpyWavelengthError::SingleBand(*only) });
         }
         if wavelengths.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(NpyError::Wavelengths { path: p(), message: "wavelengths must strictly increase".into() });
+            return Err(NpyError::Wavelengths { path: p(), reason: NpyWavelengthError::NotIncreasing });
         }
-        Bins::from_centres(wavelengths, None).map_err(|e| NpyError::Wavelengths { path: p(), message: e.to_string() })
+        Bins::from_centres(wavelengths, None).map_err(|e| NpyError::Wavelengths { path: p(), reason: e.into() })
     }
 }
 

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use super::npy::{NpyError, NpyHeader};
+use super::npy::{NpyError, NpyHeader, NpyInvalid, NpyUnsupported};
 use crate::core::spectral::bins::Bins;
 use crate::core::spectral::image::XyzImage;
 use crate::core::spectral::xyz::RowKernel;
@@ -27,6 +27,8 @@ pub struct NpyStream {
     header: NpyHeader,
     /// Where the samples start.
     data_offset: u64,
+    /// Bytes of one row of pixels as stored (W × B × sample bytes, checked when opened).
+    row_bytes: u64,
     bins: Bins,
 }
 
@@ -36,24 +38,29 @@ pub fn open_npy_stream(path: &Path, wavelengths: &[f64]) -> Result<NpyStream, Np
     let p = || path.to_path_buf();
     let (_, header) = NpyHeader::read(path, wavelengths)?;
     if !matches!(header.sample_bytes, 4 | 8) {
-        let message = format!("{}-byte floats are not f32 or f64", header.sample_bytes);
-        return Err(NpyError::Unsupported { path: p(), message });
+        return Err(NpyError::Unsupported { path: p(), reason: NpyUnsupported::SampleWidth(header.sample_bytes) });
     }
     let bins = header.bins(path, wavelengths)?;
     if header.width == 0 || header.height == 0 {
-        let message = format!("image size {}×{} has no pixels", header.width, header.height);
-        return Err(NpyError::Invalid { path: p(), message });
+        let reason = NpyInvalid::NoPixels { width: header.width, height: header.height };
+        return Err(NpyError::Invalid { path: p(), reason });
     }
     let mut file = File::open(path).map_err(|source| NpyError::Io { path: p(), source })?;
     let data_offset = data_offset(&mut file).map_err(|source| NpyError::Io { path: p(), source })?;
     let length = file.metadata().map_err(|source| NpyError::Io { path: p(), source })?.len();
-    let row_bytes = header.width as u64 * header.bands as u64 * header.sample_bytes;
-    let needed = data_offset.saturating_add(row_bytes.saturating_mul(header.height as u64));
+    // The header's sizes are the file's word: a product that does not fit u64 is refused here,
+    // and every offset read later lies below `needed`, so it fits too.
+    let sizes = [header.height, header.width, header.bands].map(|n| n as u64);
+    let row_bytes = sizes[1].checked_mul(sizes[2]).and_then(|v| v.checked_mul(header.sample_bytes));
+    let needed = row_bytes.and_then(|r| r.checked_mul(sizes[0])).and_then(|v| v.checked_add(data_offset));
+    let (Some(row_bytes), Some(needed)) = (row_bytes, needed) else {
+        return Err(NpyError::Invalid { path: p(), reason: NpyInvalid::ShapeTooLarge(sizes.to_vec()) });
+    };
     if length < needed {
         let row = ((length.saturating_sub(data_offset)) / row_bytes.max(1)) as usize;
         return Err(NpyError::Truncated { path: p(), length, needed, row, rows: header.height });
     }
-    Ok(NpyStream { path: p(), header, data_offset, bins })
+    Ok(NpyStream { path: p(), header, data_offset, row_bytes, bins })
 }
 
 /// The byte where a `.npy` file's samples start: magic (6), version (2), header length (u16 in
@@ -99,7 +106,7 @@ impl NpyStream {
     }
 
     fn row_bytes(&self) -> u64 {
-        self.header.width as u64 * self.header.bands as u64 * self.header.sample_bytes
+        self.row_bytes
     }
 
     fn rows_per_group(&self) -> usize {
@@ -134,7 +141,7 @@ impl NpyStream {
             }
         }
         let xyz = XyzImage::new(w, h, data)
-            .map_err(|e| NpyError::Invalid { path: self.path.clone(), message: e.to_string() })?;
+            .map_err(|e| NpyError::Invalid { path: self.path.clone(), reason: e.into() })?;
         Ok(Some((xyz, totals)))
     }
 
@@ -142,8 +149,8 @@ impl NpyStream {
     pub fn read_region(&self, cols: Range<usize>, rows: Range<usize>) -> Result<Vec<f32>, NpyError> {
         let (w, h) = self.size();
         if cols.start >= cols.end || rows.start >= rows.end || cols.end > w || rows.end > h {
-            let message = format!("region {cols:?} × {rows:?} is not inside the {w}×{h} image");
-            return Err(NpyError::Invalid { path: self.path.clone(), message });
+            let reason = NpyInvalid::RegionOutside { cols, rows, width: w, height: h };
+            return Err(NpyError::Invalid { path: self.path.clone(), reason });
         }
         self.read_rows(rows, cols)
     }
@@ -186,5 +193,57 @@ impl NpyStream {
                 })
                 .collect()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A version 1.0 `.npy` file (NEP 1): magic, version, header length, the header dictionary
+    /// padded with spaces to a multiple of 64 bytes and ended by a newline, then `samples`.
+    fn write_npy_header(path: &Path, dict: &str, samples: &[u8]) {
+        let mut header = dict.to_string();
+        while (10 + header.len() + 1) % 64 != 0 {
+            header.push(' ');
+        }
+        header.push('\n');
+        let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+        bytes.extend_from_slice(&u16::try_from(header.len()).unwrap().to_le_bytes());
+        bytes.extend_from_slice(header.as_bytes());
+        bytes.extend_from_slice(samples);
+        std::fs::write(path, bytes).unwrap();
+    }
+
+    #[test]
+    fn a_header_whose_row_bytes_overflow_is_refused_not_multiplied() {
+        // 2⁶² columns × 2 bands × 8 bytes = 2⁶⁶ bytes a row: more than u64 holds.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("huge.npy");
+        let dict = "{'descr': '<f8', 'fortran_order': False, 'shape': (1, 4611686018427387904, 2), }";
+        write_npy_header(&path, dict, &[0; 16]);
+        let e = open_npy_stream(&path, &[500.0, 600.0]).unwrap_err();
+        assert!(
+            matches!(&e, NpyError::Invalid { reason: NpyInvalid::ShapeTooLarge(s), .. } if s == &[1, 1 << 62, 2]),
+            "{e:?}"
+        );
+        assert_eq!(e.to_string(), format!("{}: shape [1, 4611686018427387904, 2] is too large", path.display()));
+        // Rows × row bytes overflowing is refused the same way: 2⁶¹ rows of 16 bytes.
+        let dict = "{'descr': '<f8', 'fortran_order': False, 'shape': (2305843009213693952, 1, 2), }";
+        write_npy_header(&path, dict, &[0; 16]);
+        let e = open_npy_stream(&path, &[500.0, 600.0]).unwrap_err();
+        assert!(matches!(e, NpyError::Invalid { reason: NpyInvalid::ShapeTooLarge(_), .. }), "{e:?}");
+    }
+
+    #[test]
+    fn a_well_formed_crafted_file_opens() {
+        // The same writer, with a shape the samples fill: the refusal above is the shape's doing.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("small.npy");
+        let samples: Vec<u8> = [1.0f64, 2.0].iter().flat_map(|v| v.to_le_bytes()).collect();
+        write_npy_header(&path, "{'descr': '<f8', 'fortran_order': False, 'shape': (1, 1, 2), }", &samples);
+        let stream = open_npy_stream(&path, &[500.0, 600.0]).unwrap();
+        assert_eq!(stream.size(), (1, 1));
+        assert_eq!(stream.read_region(0..1, 0..1).unwrap(), vec![1.0, 2.0]);
     }
 }

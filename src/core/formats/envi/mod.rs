@@ -19,7 +19,7 @@ pub use header::EnviHeader;
 pub use read::{read_envi, EnviImage, EnviOptions, EnviReport};
 pub use write::write_envi;
 
-use crate::core::readable::Readable;
+use crate::core::readable::{OverMemoryLimit, Readable};
 use crate::core::spectral::bins::BinError;
 use crate::core::spectral::image::{ImageError, SpectralImage};
 use read::VISIBLE_NM;
@@ -59,8 +59,8 @@ pub enum EnviError {
     )]
     Size { data: PathBuf, header: PathBuf, found: u64, expected: String, detail: String },
     /// The image would take more memory than allowed.
-    #[error("{path}: the image would need {needed} bytes of memory, more than the limit of {limit} bytes")]
-    TooLarge { path: PathBuf, needed: u64, limit: u64 },
+    #[error("{path}: {memory}")]
+    TooLarge { path: PathBuf, memory: OverMemoryLimit },
     /// `data units` are not a radiance unit spectone knows, and no scale was given.
     #[error(
         "{path}: field `data units`: `{units}` is not a radiance unit spectone can convert to \

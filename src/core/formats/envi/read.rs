@@ -11,6 +11,7 @@ use super::header::{ByteOrder, DataType, EnviHeader, Interleave};
 use super::units::{RadianceUnits, WavelengthUnit};
 use super::{BandsError, EnviError, EnviPair};
 use crate::core::formats::exr::default_max_memory;
+use crate::core::readable::OverMemoryLimit;
 use crate::core::spectral::bins::{checked, Bin, BinError, Bins};
 use crate::core::spectral::image::{Quantity, SpectralImage};
 
@@ -96,9 +97,8 @@ pub fn read_envi(path: &Path, options: &EnviOptions) -> Result<EnviImage, EnviEr
     let (width, height) = (header.samples(), header.lines());
     let pixels = (width as u64).saturating_mul(height as u64);
     let needed = pixels.saturating_mul(plan.file_bands.len() as u64 * 4 + 12);
-    if needed > options.max_memory {
-        return Err(EnviError::TooLarge { path: pair.data.clone(), needed, limit: options.max_memory });
-    }
+    OverMemoryLimit::check(needed, options.max_memory)
+        .map_err(|memory| EnviError::TooLarge { path: pair.data.clone(), memory })?;
     let pick = |v: Option<&[f64]>, default: f64| -> Vec<f64> {
         plan.file_bands.iter().map(|&b| v.map_or(default, |v| v[b])).collect()
     };

@@ -8,7 +8,7 @@ use thiserror::Error;
 use super::bins_attribute::{BinsTextError, BINS_ATTRIBUTE};
 use super::channels::ChannelError;
 use crate::core::colour::colorspace::ColourSpaceError;
-use crate::core::readable::Bytes;
+use crate::core::readable::OverMemoryLimit;
 use crate::core::spectral::bins::{Bin, BinError};
 use crate::core::spectral::bispectral::BispectralError;
 use crate::core::spectral::image::ImageError;
@@ -21,8 +21,8 @@ pub enum ExrError {
     #[error("{path}: not a valid OpenEXR file: {reason}")]
     Invalid { path: PathBuf, reason: InvalidContent },
     /// Valid OpenEXR, but a feature spectone (or the `exr` crate) does not read.
-    #[error("{path}: unsupported OpenEXR content: {message}")]
-    Unsupported { path: PathBuf, message: String },
+    #[error("{path}: unsupported OpenEXR content: {feature}")]
+    Unsupported { path: PathBuf, feature: Unsupported },
     /// The file could not be opened or read (the cause is the error's `source()`).
     #[error("{path}: cannot read the file")]
     Io { path: PathBuf, source: std::io::Error },
@@ -38,24 +38,94 @@ pub enum ExrError {
     )]
     NoSpectralChannels { path: PathBuf, found: String },
     /// The declared size would need more memory than allowed.
-    #[error("{path}: the image would need {} of memory, more than the limit of {}", Bytes(*.needed), Bytes(*.limit))]
-    TooLarge { path: PathBuf, needed: u64, limit: u64 },
+    #[error("{path}: {memory}")]
+    TooLarge { path: PathBuf, memory: OverMemoryLimit },
     /// The `chromaticities` attribute of an RGB file makes no colour space.
     #[error("{path}: attribute `chromaticities`: {reason}")]
     Chromaticities { path: PathBuf, reason: ColourSpaceError },
     /// A header attribute the reader interprets has an unusable type or value.
     #[error("{path}: attribute `{name}`: {problem}")]
-    Attribute { path: PathBuf, name: &'static str, problem: String },
+    Attribute { path: PathBuf, name: &'static str, problem: AttributeProblem },
     /// Several spectral layers and no choice among them.
     #[error("{path}: several spectral layers: {}; choose one by name", list_layers(.layers))]
     SeveralLayers { path: PathBuf, layers: Vec<String> },
     /// A block of pixels could not be read or decoded while streaming (the file ends early, or
     /// the block is damaged).
-    #[error("{path}: {block}: {message}")]
-    Block { path: PathBuf, block: String, message: String },
+    #[error("{path}: {block}: {problem}")]
+    Block { path: PathBuf, block: BlockAt, problem: BlockProblem },
     /// The spectral layout is readable but cannot be turned into an image.
     #[error("{path}: {reason}")]
     Layout { path: PathBuf, reason: LayoutProblem },
+}
+
+/// What spectone does not read in a valid OpenEXR file.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum Unsupported {
+    /// What the `exr` crate does not read, in its words (its errors carry no more than the text).
+    #[error("{0}")]
+    Decoder(String),
+    /// A channel stored at a coarser grid than the image (one sample per `x`×`y` pixels).
+    #[error("channel `{channel}` is subsampled ({x}×{y})")]
+    Subsampled { channel: String, x: usize, y: usize },
+}
+
+/// Why a header attribute the reader interprets is unusable; [`ExrError::Attribute`] names it.
+#[derive(Debug, Error, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum AttributeProblem {
+    /// A text attribute that should be a number of stops (`EV`) and does not parse as one.
+    #[error("`{0}` is not a number of stops")]
+    NotStops(String),
+    /// An attribute of a type that holds no number of stops (its OpenEXR type name).
+    #[error("must be a number of stops, not {0}")]
+    NotANumber(String),
+    /// An attribute that must be text, of another type (its OpenEXR type name).
+    #[error("must be text, not {0}")]
+    NotText(String),
+}
+
+/// Which block of a streamed file failed: its index (from 1) among `total`, and, once its
+/// header is read, where it lies (`rows 16–31`, as the chunk describes itself).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BlockAt {
+    /// The block's position in the file, from 1.
+    pub number: usize,
+    /// Blocks in the file.
+    pub total: usize,
+    /// Where the block lies, when its header was read.
+    pub at: Option<String>,
+}
+
+impl std::fmt::Display for BlockAt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "block {} of {}", self.number, self.total)?;
+        match &self.at {
+            Some(at) => write!(f, " ({at})"),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Why a block of a streamed file could not be used.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum BlockProblem {
+    /// The file ends before the block does (a file still being written, or cut short).
+    #[error("the file ends before this block does")]
+    EndsEarly,
+    /// The block's bytes are damaged, in the `exr` crate's words.
+    #[error("damaged: {0}")]
+    Damaged(String),
+    /// The block uses a feature the `exr` crate does not read, in its words.
+    #[error("unsupported: {0}")]
+    Unsupported(String),
+    /// Reading the block's bytes failed.
+    #[error("cannot be read: {0}")]
+    Io(std::io::Error),
+    /// The progress hook asked to stop.
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// What makes the bytes not a valid OpenEXR file.

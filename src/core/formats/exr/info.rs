@@ -7,7 +7,7 @@ use exr::meta::attribute::{AttributeValue, Text};
 use exr::meta::header::Header;
 
 use super::bins_attribute::{bins_summary, BINS_ATTRIBUTE};
-use super::error::ExrError;
+use super::error::{AttributeProblem, ExrError};
 
 /// What kind of content the chosen layer has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -167,16 +167,16 @@ impl ExrInfo {
 
 /// The stops of an `EV` attribute; its range is checked where it becomes an exposure.
 fn ev_stops(path: &Path, value: &AttributeValue) -> Result<f64, ExrError> {
-    let bad = |problem: String| ExrError::Attribute { path: path.to_path_buf(), name: "EV", problem };
+    let bad = |problem| ExrError::Attribute { path: path.to_path_buf(), name: "EV", problem };
     match value {
         AttributeValue::F32(f) => Ok(f64::from(*f)),
         AttributeValue::F64(f) => Ok(*f),
         AttributeValue::I32(i) => Ok(f64::from(*i)),
         AttributeValue::Text(t) => {
             let text = t.to_string();
-            text.trim().parse().map_err(|_| bad(format!("`{text}` is not a number of stops")))
+            text.trim().parse().map_err(|_| bad(AttributeProblem::NotStops(text)))
         }
-        other => Err(bad(format!("must be a number of stops, not {}", attribute_type(other)))),
+        other => Err(bad(AttributeProblem::NotANumber(attribute_type(other)))),
     }
 }
 
@@ -188,7 +188,7 @@ fn text_attribute(path: &Path, header: &Header, name: &'static str) -> Result<Op
         Some(other) => Err(ExrError::Attribute {
             path: path.to_path_buf(),
             name,
-            problem: format!("must be text, not {}", attribute_type(other)),
+            problem: AttributeProblem::NotText(attribute_type(other)),
         }),
     }
 }

@@ -37,7 +37,7 @@ mod spectral_plan;
 mod stream;
 pub mod write;
 
-pub use error::{ExrError, InvalidContent, LayoutProblem};
+pub use error::{AttributeProblem, BlockAt, BlockProblem, ExrError, InvalidContent, LayoutProblem, Unsupported};
 pub use info::{ChannelInfo, ExrInfo, LayoutKind, Window};
 pub use options::{default_max_memory, ReadOptions};
 pub use read::{read_exr, read_exr_bytes, read_exr_with_progress};

@@ -17,12 +17,13 @@ use exr::prelude::{ReadChannels, ReadLayers};
 
 use super::channels::parse_channel_name;
 use super::colour_plan::{plan_colour, ColourPlan};
-use super::error::{ExrError, InvalidContent, LayoutProblem};
+use super::error::{ExrError, InvalidContent, LayoutProblem, Unsupported};
 use super::info::{ChannelInfo, ChosenLayer, ExrInfo, Window};
 use super::options::ReadOptions;
 use super::placer::{DecodedImage, Placer};
 use super::spectral_plan::{plan_spectral, LayerChannels, SpectralPlan};
 use super::{ChannelRef, ExrImage};
+use crate::core::readable::OverMemoryLimit;
 
 /// Reads `path` with no progress reporting.
 pub fn read_exr(path: &Path, options: &ReadOptions) -> Result<ExrImage, ExrError> {
@@ -73,7 +74,9 @@ pub(super) fn map_exr_error(path: &Path, error: exr::error::Error, cancelled: bo
     }
     match error {
         exr::error::Error::Aborted => ExrError::Cancelled { path },
-        exr::error::Error::NotSupported(m) => ExrError::Unsupported { path, message: m.to_string() },
+        exr::error::Error::NotSupported(m) => {
+            ExrError::Unsupported { path, feature: Unsupported::Decoder(m.to_string()) }
+        }
         exr::error::Error::Invalid(m) => ExrError::Invalid { path, reason: InvalidContent::Decoder(m.to_string()) },
         exr::error::Error::Io(source) => ExrError::Io { path, source },
     }
@@ -174,10 +177,8 @@ fn read_exr_from<R: Read + Seek + Send>(
     on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<ExrImage, ExrError> {
     let header = HeaderPlan::read(&mut reader, path, options)?;
-    let needed = header.whole_read_bytes();
-    if needed > options.max_memory {
-        return Err(ExrError::TooLarge { path: path.to_path_buf(), needed, limit: options.max_memory });
-    }
+    OverMemoryLimit::check(header.whole_read_bytes(), options.max_memory)
+        .map_err(|memory| ExrError::TooLarge { path: path.to_path_buf(), memory })?;
     let decoded = decode(reader, path, on_progress)?;
     let placer = Placer::new(&decoded, &header.meta.headers, header.display);
     let content = match &header.plan {
@@ -222,7 +223,7 @@ fn group_layers(path: &Path, headers: &[Header]) -> Result<Grouped, ExrError> {
             if ch.sampling.x() != 1 || ch.sampling.y() != 1 {
                 return Err(ExrError::Unsupported {
                     path: path.to_path_buf(),
-                    message: format!("channel `{name}` is subsampled ({}×{})", ch.sampling.x(), ch.sampling.y()),
+                    feature: Unsupported::Subsampled { channel: name, x: ch.sampling.x(), y: ch.sampling.y() },
                 });
             }
             let id = [part_name.as_str(), parsed.layer.as_str()]

@@ -31,7 +31,7 @@ use exr::meta::header::Header;
 use exr::meta::MetaData;
 use exr::prelude::f16;
 
-use super::error::{ExrError, LayoutProblem};
+use super::error::{BlockAt, BlockProblem, ExrError, LayoutProblem};
 use super::info::{ExrInfo, Window};
 use super::options::ReadOptions;
 use super::read::{map_exr_error, HeaderPlan, Plan};
@@ -385,20 +385,16 @@ impl ExrStream {
 
     fn block_error(&self, k: usize, total: usize, at: &str, error: exr::error::Error) -> ExrError {
         // The `exr` crate reports a read past the end as "reference to missing bytes".
-        let message = match error {
-            exr::error::Error::Invalid(m) if m == "reference to missing bytes" => {
-                "the file ends before this block does".to_string()
-            }
-            exr::error::Error::Io(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => {
-                "the file ends before this block does".to_string()
-            }
-            exr::error::Error::Invalid(m) => format!("damaged: {m}"),
-            exr::error::Error::NotSupported(m) => format!("unsupported: {m}"),
-            exr::error::Error::Io(e) => format!("cannot be read: {e}"),
-            exr::error::Error::Aborted => "cancelled".to_string(),
+        let problem = match error {
+            exr::error::Error::Invalid(m) if m == "reference to missing bytes" => BlockProblem::EndsEarly,
+            exr::error::Error::Io(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => BlockProblem::EndsEarly,
+            exr::error::Error::Invalid(m) => BlockProblem::Damaged(m.to_string()),
+            exr::error::Error::NotSupported(m) => BlockProblem::Unsupported(m.to_string()),
+            exr::error::Error::Io(e) => BlockProblem::Io(e),
+            exr::error::Error::Aborted => BlockProblem::Cancelled,
         };
-        let at = if at.is_empty() { String::new() } else { format!(" ({at})") };
-        ExrError::Block { path: self.path.clone(), block: format!("block {} of {total}{at}", k + 1), message }
+        let at = (!at.is_empty()).then(|| at.to_string());
+        ExrError::Block { path: self.path.clone(), block: BlockAt { number: k + 1, total, at }, problem }
     }
 
     fn layout_error(&self, reason: LayoutProblem) -> ExrError {
