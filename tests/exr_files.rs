@@ -18,8 +18,8 @@ use exr::prelude::{f16, Blocks, Compression, FlatSamples, LineOrder, SmallVec, W
 use spectone::core::formats::exr::{
     read_exr, read_exr_bytes, read_exr_with_progress, ExrContent, ExrError, ExrImage, LayoutKind, ReadOptions,
 };
-use spectone::core::readable::OverMemoryLimit;
 use spectone::core::pipeline::{compute_xyz, XyzOptions};
+use spectone::core::readable::OverMemoryLimit;
 use spectone::core::source::{OpenOptions, Opened, Source};
 use spectone::core::spectral::cmf::Observer;
 use spectone::core::spectral::illuminant::Illuminant;
@@ -561,7 +561,10 @@ fn oversized_files_are_refused_before_decoding() {
     let options = ReadOptions { layer: None, max_memory: 1_000_000 };
     // cornell: 256² px × 31 FLOAT channels decoded (8 126 464 B) + the 256²×31 f32 cube (8 126 464 B).
     let e = read_exr(&sample("cornell_box_31.exr"), &options).unwrap_err();
-    assert!(matches!(e, ExrError::TooLarge { memory: OverMemoryLimit { needed: 16_252_928, limit: 1_000_000 }, .. }), "{e}");
+    assert!(
+        matches!(e, ExrError::TooLarge { memory: OverMemoryLimit { needed: 16_252_928, limit: 1_000_000 }, .. }),
+        "{e}"
+    );
     assert!(e
         .to_string()
         .ends_with("cornell_box_31.exr: the image would need 15.5 MiB of memory, more than the limit of 976.6 KiB"));

@@ -19,6 +19,7 @@ use super::worker::Frame;
 use crate::core::compare::error_stats::short_figure;
 use crate::core::compare::{spectral_metrics_apply, Metric};
 use crate::core::input::Input;
+use crate::core::readable::CauseChain;
 use crate::core::source::OpenOptions;
 
 /// Label of the menu entry and the button that ask for a reference.
@@ -122,8 +123,8 @@ impl Comparison {
                 self.shown = shown;
                 frame.reference = Some(Ok(reference));
             }
-            Some(Err(message)) => {
-                *error = Some(message);
+            Some(Err(why)) => {
+                *error = Some(CauseChain(&*why).to_string());
                 let failed = frame.job.compare.as_ref().and_then(|c| input_path(&c.reference));
                 if failed == self.wanted {
                     // Back to the reference shown, unless that one failed (A changed its size).
@@ -217,7 +218,7 @@ pub fn controls(ui: &mut egui::Ui, comparison: &mut Comparison, frame: Option<&F
     });
     metric_choice(ui, &mut comparison.metric, frame.zip(reference));
     if let Some(Err(why)) = reference.map(|r| &r.difference) {
-        ui.colored_label(ui.visuals().error_fg_color, why);
+        ui.colored_label(ui.visuals().error_fg_color, CauseChain(&**why).to_string());
     }
     if ui.button(STOP_COMPARING).clicked() {
         commands.push(Command::StopComparing);

@@ -11,6 +11,7 @@ use std::time::{Duration, Instant};
 
 use egui::{Color32, ColorImage};
 use rayon::prelude::*;
+use thiserror::Error;
 
 use super::image_texture::NONFINITE_MARKER;
 use super::tile_source::ImagePyramid;
@@ -53,7 +54,32 @@ pub struct ReferenceFrame {
     /// The reference pipeline's counts after this frame.
     pub pipeline_stats: PipelineStats,
     /// The difference of A and B, or why the metric cannot compare them.
-    pub difference: Result<Difference, String>,
+    pub difference: Result<Difference, Arc<MetricRefused>>,
+}
+
+/// Why there is no reference frame: an error of B only (A's frame still arrives).
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum ReferenceError {
+    /// The user cancelled while B was loading.
+    #[error("cancelled loading the reference {0}")]
+    Cancelled(Input),
+    /// B (or A's display image) could not be made.
+    #[error("cannot compare with {reference}")]
+    Pipeline { reference: Input, source: PipelineError },
+    /// A and B have different sizes.
+    #[error("cannot compare {image} with the reference {reference}")]
+    Sizes { image: Input, reference: Input, source: CompareError },
+}
+
+/// Why the chosen metric cannot compare A and B (the images themselves are shown).
+#[derive(Debug, Error)]
+#[error("{}", .metric.label())]
+pub struct MetricRefused {
+    /// The metric asked for.
+    pub metric: Metric,
+    /// Why it does not apply.
+    pub source: CompareError,
 }
 
 /// The error map of A against B by one metric, as a picture and as figures.
@@ -76,25 +102,27 @@ pub struct Difference {
 }
 
 /// Renders B for `compare` as A was rendered by `a_request` with the resolved `a_settings`,
-/// and the difference, both cut in tiles of `tile_side`. A failure is the message the window
-/// shows.
+/// and the difference, both cut in tiles of `tile_side`.
 pub fn process(
     compare: &CompareRequest,
     (a_request, a_settings): (&Request, DisplaySettings),
     (a, b): (&mut Pipeline, &mut Pipeline),
     tile_side: usize,
-) -> Result<ReferenceFrame, String> {
+) -> Result<ReferenceFrame, ReferenceError> {
     let reference = &compare.reference;
-    let failed = |e: PipelineError| match e {
-        PipelineError::Cancelled => format!("cancelled loading the reference {reference}"),
-        e => format!("cannot compare with {reference}: {e}"),
+    let failed = |source: PipelineError| match source {
+        PipelineError::Cancelled => ReferenceError::Cancelled(reference.clone()),
+        source => ReferenceError::Pipeline { reference: reference.clone(), source },
     };
     let (a_source, _) = a.source(&a_request.input).map_err(failed)?;
     let (opens, opening) = (b.stats().opens, Instant::now());
     let (b_source, _) = b.source(reference).map_err(failed)?;
     let open = (b.stats().opens != opens).then(|| opening.elapsed());
-    check_sizes(a_source.size(), b_source.size())
-        .map_err(|e| format!("cannot compare {} with the reference {reference}: {e}", a_request.input))?;
+    check_sizes(a_source.size(), b_source.size()).map_err(|source| ReferenceError::Sizes {
+        image: a_request.input.clone(),
+        reference: reference.clone(),
+        source,
+    })?;
     let b_request = reference_request(a_request, a_settings, reference.clone());
     let started = Instant::now();
     let frame_a = a.display_image(a_request).map_err(failed)?;
@@ -103,7 +131,7 @@ pub fn process(
     let rgba = frame_b.image.to_rgba8(NONFINITE_MARKER);
     let texture = Arc::new(ColorImage::from_rgba_unmultiplied([frame_b.image.width(), frame_b.image.height()], &rgba));
     let difference = error_map(compare.metric, &frame_a, &frame_b)
-        .map_err(|e| format!("{}: {e}", compare.metric.label()))
+        .map_err(|source| Arc::new(MetricRefused { metric: compare.metric, source }))
         .map(|map| difference(compare.metric, map, started, tile_side));
     let pyramid = ImagePyramid::build(Arc::clone(&texture), tile_side).map(Arc::new);
     Ok(ReferenceFrame {
@@ -159,6 +187,7 @@ mod tests {
     use crate::core::colour::tonemap::ToneK;
     use crate::core::compare::heatmap::NOT_COMPARED;
     use crate::core::pipeline::XyzOptions;
+    use crate::core::readable::CauseChain;
     use crate::core::spectral::scene::SeedScene;
 
     fn seed(width: usize, height: usize) -> Input {
@@ -197,7 +226,13 @@ mod tests {
         let compare = CompareRequest { reference: seed(4, 2), metric: Metric::De2000 };
         let a_request = request(seed(8, 8));
         let error = process(&compare, (&a_request, a_request.settings), (&mut a, &mut b), 64).unwrap_err();
-        assert!(error.contains("A is 8×8, B is 4×2"), "{error}");
+        assert!(matches!(error, ReferenceError::Sizes { .. }), "{error:?}");
+        let text = CauseChain(&error).to_string();
+        assert!(
+            text.starts_with("cannot compare seed scene 8x8 with the reference seed scene 4x2: ")
+                && text.contains("A is 8×8, B is 4×2"),
+            "{text}"
+        );
         assert_eq!(b.stats().integrations, 0, "refused before integrating B");
     }
 

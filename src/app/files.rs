@@ -6,6 +6,8 @@ use std::path::PathBuf;
 use std::sync::mpsc::{self, Receiver, TryRecvError};
 use std::time::{Duration, Instant};
 
+use crate::core::formats::registry::all_extensions;
+
 /// What a chosen path is for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Purpose {
@@ -99,9 +101,7 @@ impl FileDialogs {
                 dialog = dialog.set_directory(f);
             }
             let answer = match purpose {
-                Purpose::Open | Purpose::Compare => dialog
-                    .add_filter("spectral image", &["exr", "npy", "hdr", "img", "raw", "bin", "dat", "tif", "tiff"])
-                    .pick_file(),
+                Purpose::Open | Purpose::Compare => dialog.add_filter("spectral image", &all_extensions()).pick_file(),
                 Purpose::ExportPng => dialog.add_filter("PNG", &["png"]).set_file_name(suggested).save_file(),
                 Purpose::ExportTable => dialog.pick_folder(),
                 Purpose::ExportSpectra => dialog.add_filter("CSV", &["csv"]).set_file_name(suggested).save_file(),

@@ -12,7 +12,7 @@ use super::band_view::{self, BandImage, BandView};
 use super::derived::Derived;
 use super::gamut_overlay;
 use super::image_texture::ImageTexture;
-use super::polarisation_view::{self, PolarisationImage, PolarisationView};
+use super::polarisation_view::{self, PolarisationImage, PolarisationView, PolarisationViewError};
 use super::region::RegionReport;
 use super::tile_source::{ImagePyramid, TileSource};
 use super::viewer::PixelRect;
@@ -36,7 +36,7 @@ pub struct Wanted {
 type BandPicture = (BandImage, Arc<ImagePyramid>);
 
 /// A polarisation map's facts and its picture, or why there is none.
-type PolarisationPicture = Result<(PolarisationImage, Arc<ImagePyramid>), String>;
+type PolarisationPicture = Result<(PolarisationImage, Arc<ImagePyramid>), PolarisationViewError>;
 
 /// The derived slots and their textures.
 pub struct FrameViews {
@@ -120,9 +120,9 @@ impl FrameViews {
                 let key = (Arc::as_ptr(&source) as usize, polarisation, band);
                 let side = self.polarisation_texture.tile_side();
                 self.polarisation.want(key, move || {
-                    let s0 = source.cube().ok_or_else(|| "this image has no bands".to_string())?;
+                    let s0 = source.cube().ok_or(PolarisationViewError::NoBands)?;
                     let mut map = polarisation_view::render(s0, polarisation, band)?;
-                    let picture = pyramid(std::mem::take(&mut map.image), side).ok_or("the image is empty")?;
+                    let picture = pyramid(std::mem::take(&mut map.image), side).ok_or(PolarisationViewError::Empty)?;
                     Ok((map, picture))
                 });
             }
@@ -191,7 +191,9 @@ impl FrameViews {
 
     /// The polarisation map, its facts and pixels, when the view is on and the map of its
     /// settings has arrived; the error says why there is none.
-    pub fn polarisation(&self) -> Option<Result<(&ImageTexture, &PolarisationImage, &ColorImage), &str>> {
+    pub fn polarisation(
+        &self,
+    ) -> Option<Result<(&ImageTexture, &PolarisationImage, &ColorImage), &PolarisationViewError>> {
         let wanted = self.wanted?;
         let view = wanted.polarisation;
         if !view.on {

@@ -58,7 +58,7 @@ use self::export::RunningExport;
 use self::frame_views::{FrameViews, Wanted};
 use self::image_texture::ImageTexture;
 use self::messages::Messages;
-use self::polarisation_view::{PolarisationImage, PolarisationView};
+use self::polarisation_view::{PolarisationImage, PolarisationView, PolarisationViewError};
 use self::right_panel::Pointed;
 use self::spectrum_reader::SpectrumReader;
 use self::state::ViewState;
@@ -266,7 +266,7 @@ impl SpectoneApp {
     }
 
     /// The polarisation map's picture and values, or why there is none (tests).
-    pub fn polarisation_pixels(&self) -> Option<Result<&PolarisationImage, &str>> {
+    pub fn polarisation_pixels(&self) -> Option<Result<&PolarisationImage, &PolarisationViewError>> {
         self.views.polarisation().map(|r| r.map(|(_, p, _)| p))
     }
 
@@ -554,7 +554,7 @@ impl SpectoneApp {
             band_view::controls(ui, &mut self.ui.band_view, &centres, polarisation.on && !polarisation.over_luminance);
             polarisation_view::controls(ui, &mut self.ui.polarisation_view, cube.stokes().is_some());
             if let Some(Err(why)) = self.views.polarisation() {
-                ui.colored_label(egui::Color32::LIGHT_RED, why);
+                ui.colored_label(egui::Color32::LIGHT_RED, why.to_string());
             }
         }
         commands.extend(compare::controls(ui, &mut self.ui.compare, self.frame.as_deref()));

@@ -6,10 +6,13 @@
 //! light (S0 ≤ 0) are dark grey. Made off the UI thread by [`Derived`](super::derived::Derived).
 
 use egui::{Color32, ColorImage, Rect};
+use thiserror::Error;
 
 use super::legend::ColourScaleLegend;
 use crate::core::spectral::image::SpectralImage;
-use crate::core::spectral::polarisation::{polarisation_map, PolarisationMap, PolarisationQuantity, Spectral};
+use crate::core::spectral::polarisation::{
+    polarisation_map, PolarisationError, PolarisationMap, PolarisationQuantity, Spectral,
+};
 
 /// Label of the polarisation-view toggle.
 pub const POLARISATION_VIEW: &str = "show polarisation";
@@ -52,6 +55,21 @@ pub struct PolarisationImage {
     pub over: String,
 }
 
+/// Why the view has no picture to show; the window prints it under the controls.
+#[derive(Debug, Error, PartialEq)]
+#[non_exhaustive]
+pub enum PolarisationViewError {
+    /// The image holds no cube (a colour image, or a cube left in its file).
+    #[error("this image has no bands in memory")]
+    NoBands,
+    /// The core made no map.
+    #[error(transparent)]
+    Map(#[from] PolarisationError),
+    /// The map has no pixels to picture.
+    #[error("the image is empty")]
+    Empty,
+}
+
 /// The colour of `value` of `quantity`: DoP/DoLP 0–1 on inferno, AoP −90°…90° on sinebow.
 pub fn colour(value: f32, quantity: PolarisationQuantity) -> Color32 {
     if !value.is_finite() {
@@ -66,9 +84,13 @@ pub fn colour(value: f32, quantity: PolarisationQuantity) -> Color32 {
 }
 
 /// The map `view` asks for of `s0` at band `band`, as a picture; the error says why there is none.
-pub fn render(s0: &SpectralImage, view: PolarisationView, band: usize) -> Result<PolarisationImage, String> {
+pub fn render(
+    s0: &SpectralImage,
+    view: PolarisationView,
+    band: usize,
+) -> Result<PolarisationImage, PolarisationViewError> {
     let spectral = view.spectral(band);
-    let map = polarisation_map(s0, view.quantity, spectral).map_err(|e| e.to_string())?;
+    let map = polarisation_map(s0, view.quantity, spectral)?;
     let pixels = map.values.iter().map(|v| colour(*v, map.quantity)).collect();
     let image = ColorImage {
         size: [map.width, map.height],

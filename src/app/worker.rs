@@ -21,19 +21,19 @@ use std::time::{Duration, Instant};
 
 use egui::Color32;
 
-use super::compare_job::{self, CompareRequest, ReferenceFrame};
+use super::compare_job::{self, CompareRequest, ReferenceError, ReferenceFrame};
 use super::image_texture::{ImageTexture, NONFINITE_MARKER};
 use super::tile_source::{ImagePyramid, TileSource};
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::tonemap::{ToneError, ToneK, DEFAULT_KEY};
-use crate::core::formats::exr::ExrError;
-use crate::core::formats::npy::NpyError;
+use crate::core::fix::Fix;
 use crate::core::input::Input;
-use crate::core::pipeline::{Pipeline, PipelineError, Progress, Request, SliderSkipped, XyzStage};
+use crate::core::pipeline::{fix_in_chain, Pipeline, PipelineError, Progress, Request, SliderSkipped, XyzStage};
+use crate::core::readable::CauseChain;
 use crate::core::render::chromaticity::ChromaHistogram;
 use crate::core::render::display::{DisplaySettings, DisplayStats};
 use crate::core::render::tiling::grid::MAX_TILE_SIDE;
-use crate::core::source::{Source, SourceError};
+use crate::core::source::Source;
 
 /// One request, numbered.
 #[derive(Debug, Clone, PartialEq)]
@@ -97,7 +97,7 @@ pub struct Frame {
     /// Stage times.
     pub timings: Timings,
     /// The reference B with the difference, when the job asked for a comparison, or why not.
-    pub reference: Option<Result<ReferenceFrame, String>>,
+    pub reference: Option<Result<ReferenceFrame, Arc<ReferenceError>>>,
 }
 
 impl Frame {
@@ -311,7 +311,7 @@ fn run(
         let reply = match outcome {
             Ok(Ok(frame)) => Reply::Frame(Box::new(frame)),
             Ok(Err(PipelineError::Cancelled)) => Reply::Cancelled(job),
-            Ok(Err(e)) => Reply::Error { job, message: in_viewer_words(&e) },
+            Ok(Err(e)) => Reply::Error { job, message: in_the_window(&e) },
             Err(panic) => {
                 pipeline = new_pipeline(&shared, &repaint);
                 reference = new_pipeline(&shared, &repaint);
@@ -330,21 +330,17 @@ fn run(
     }
 }
 
-/// The error as the window says it: the core's message, and for what only a start option can
-/// change, that option (the viewer has no field for it).
-fn in_viewer_words(e: &PipelineError) -> String {
-    let option = match e {
-        PipelineError::Source(SourceError::MissingWavelengths(_)) => "--wavelengths 400:700:10 or a list",
-        PipelineError::Source(
-            SourceError::Exr(ExrError::TooLarge { .. }) | SourceError::Npy(NpyError::TooLarge { .. }),
-        ) => "--max-memory",
-        _ => return e.to_string(),
-    };
-    let text = e.to_string();
-    if text.contains(option.split(' ').next().unwrap_or(option)) {
-        text
-    } else {
-        format!("{text} (start spectone with {option})")
+/// The error as the window says it: the whole cause chain (an I/O error keeps its operating
+/// system's reason), and the core's fix in the viewer's words: an open option is a start option
+/// (the window has no control for it). Opening never ends in [`Fix::Overwrite`]: the viewer's
+/// exports ask before replacing a file.
+fn in_the_window(e: &PipelineError) -> String {
+    let text = CauseChain(e).to_string();
+    match fix_in_chain(e) {
+        Some(Fix::Open(option)) if !text.contains(option.name()) => {
+            format!("{text} (start spectone with --{})", option.name())
+        }
+        _ => text,
     }
 }
 
@@ -426,8 +422,9 @@ fn process(
     };
     let timings = Timings { integrate: frame.before_display(), display: frame.display.duration, pack, upload, latency };
     let compared = job.compare.as_ref();
-    let reference =
-        compared.map(|c| compare_job::process(c, (request, frame.settings), (pipeline, reference), tile_side));
+    let reference = compared.map(|c| {
+        compare_job::process(c, (request, frame.settings), (pipeline, reference), tile_side).map_err(Arc::new)
+    });
     Ok(Frame {
         job: job.clone(),
         settings: frame.settings,

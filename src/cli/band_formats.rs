@@ -9,12 +9,13 @@ use anyhow::Result;
 use super::human_size;
 use crate::core::colour::exposure::Exposure;
 use crate::core::formats::band_folder::{band_files, read_band_folder};
-use crate::core::formats::envi::{is_envi, read_envi, EnviReport};
+use crate::core::formats::envi::{read_envi, EnviReport};
+use crate::core::formats::registry::{format_of, Reader};
 use crate::core::source::{OpenOptions, Opened, Source};
 
 /// Whether `info` describes `path` here: a folder of band images or an ENVI file.
 pub fn describes(path: &Path) -> bool {
-    path.is_dir() || is_envi(path)
+    format_of(path).is_some_and(|f| matches!(f.reader, Reader::BandFolder | Reader::Envi))
 }
 
 /// Prints what `info` knows of `path` beyond its bands, and returns its image (read once).

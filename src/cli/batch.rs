@@ -20,7 +20,7 @@ use self::inputs::{read_list, Listed, Origin, Shard};
 pub use self::jobs::JobHolding;
 use self::jobs::{available_cores, job_count, job_memory};
 use self::output_template::{stem_of, Fields, OutputTemplate};
-use self::runner::{run_jobs, Bars, Outcome};
+use self::runner::{run_jobs, Bars, ItemFailure, Outcome};
 use super::{human_size, InputArgs};
 
 mod inputs;
@@ -229,7 +229,7 @@ fn run_batch(command: &impl BatchCommand, plan: Vec<Planned>) -> Result<()> {
         )
     };
     bars.finish();
-    let failures: Vec<(&Planned, &String)> =
+    let failures: Vec<(&Planned, &ItemFailure)> =
         todo.iter().zip(&outcomes).filter_map(|(p, o)| o.as_ref().err().map(|e| (p, e))).collect();
     say(format!(
         "{}: {} written, {} skipped, {} failed, {:.1} s",
@@ -242,7 +242,7 @@ fn run_batch(command: &impl BatchCommand, plan: Vec<Planned>) -> Result<()> {
     if failures.is_empty() {
         return Ok(());
     }
-    let list: Vec<String> = failures.iter().map(|(p, e)| format!("  {}: {e}", p.input)).collect();
+    let list: Vec<String> = failures.iter().map(|(p, e)| format!("  {}: {}", p.input, why(p, e))).collect();
     let total = todo.len() + skipped.len();
     bail!("{} of {total} inputs failed:\n{}", failures.len(), list.join("\n"))
 }
@@ -254,12 +254,20 @@ fn run_item(command: &impl BatchCommand, p: &Planned, bar: &ProgressBar) -> Outc
         std::fs::create_dir_all(f).with_context(|| format!("cannot create output folder {}", f.display()))
     });
     made.and_then(|()| command.run_one(&p.input.path, &p.output, Some(bar))).map_err(|e| {
-        // Most errors name their file already; the item's name (with its list line) replaces it.
-        let text = super::hints::describe(&e);
-        let why = text.strip_prefix(&format!("{}: ", p.input.path.display())).map_or(text.clone(), str::to_string);
-        warn(format!("failed: {}: {why}", p.input));
-        why
+        let failure = ItemFailure::Failed(e);
+        warn(format!("failed: {}: {}", p.input, why(p, &failure)));
+        failure
     })
+}
+
+/// Why `p` failed, as printed: the whole cause chain and the flag that fixes it. Most errors name
+/// their file already; the item's name (with its list line) stands before it instead.
+fn why(p: &Planned, failure: &ItemFailure) -> String {
+    let text = match failure {
+        ItemFailure::Failed(e) => super::hints::describe(e),
+        other => other.to_string(),
+    };
+    text.strip_prefix(&format!("{}: ", p.input.path.display())).map_or(text.clone(), str::to_string)
 }
 
 /// The overall bar's text: how many failed and were skipped so far.

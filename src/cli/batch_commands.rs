@@ -84,7 +84,8 @@ impl BatchCommand for ConvertArgs {
         Ok((self.input.input.iter().cloned().collect(), output.clone()))
     }
     fn written_files(&self, output: &Path) -> Vec<PathBuf> {
-        if convert::is_envi_output(output) {
+        // A refused output name writes nothing; its item fails with the reason when it runs.
+        if convert::is_envi_output(output).unwrap_or(false) {
             let pair = EnviPair::for_output(output);
             vec![pair.header, pair.data]
         } else {

@@ -8,8 +8,9 @@ use clap::Args;
 
 use super::batch::{say, BatchArgs};
 use super::{human_size, ExrWriteArgs, InputArgs};
-use crate::core::formats::envi::{write_envi, DATA_EXTENSIONS};
+use crate::core::formats::envi::write_envi;
 use crate::core::formats::exr::write::{write_bispectral_exr, write_spectral_exr};
+use crate::core::formats::registry::{named, Reader};
 use crate::core::pipeline::Pipeline;
 use crate::core::source::Source;
 use crate::core::spectral::bins::Bins;
@@ -35,12 +36,19 @@ pub struct ConvertArgs {
     pub(super) batch: BatchArgs,
 }
 
-/// Whether `output` names ENVI (`.hdr` or a data extension) rather than EXR.
-pub fn is_envi_output(output: &std::path::Path) -> bool {
-    output
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("hdr") || DATA_EXTENSIONS.iter().any(|d| d.eq_ignore_ascii_case(e)))
+/// Whether `output` names ENVI (`.hdr` or a data extension) rather than EXR; an output named
+/// like a format `convert` does not write (`.npy`, `.tif`) is refused.
+pub fn is_envi_output(output: &std::path::Path) -> Result<bool> {
+    match named(output) {
+        Some(format) if !format.written => {
+            bail!(
+                "{}: convert writes spectral OpenEXR (.exr) or ENVI (.hdr + .img), not {}",
+                output.display(),
+                format.name
+            )
+        }
+        format => Ok(format.is_some_and(|f| f.reader == Reader::Envi)),
+    }
 }
 
 /// Runs `spectone convert` on one input (a batch runs this per input: [`super::batch`]).
@@ -50,7 +58,7 @@ pub fn run(args: &ConvertArgs) -> Result<()> {
     };
     let input = args.input.input();
     let (source, _) = Pipeline::new().source(&input)?;
-    let envi = is_envi_output(output);
+    let envi = is_envi_output(output)?;
     let exr = args.write.options();
     let size = match &*source {
         Source::Seed(scene) if envi => write_envi(&scene.binned(&args.bands), output, args.write.force)?,

@@ -5,8 +5,10 @@ use anyhow::Result;
 use clap::Args;
 
 use super::{band_formats, human_size, InputArgs};
+use crate::core::fix::OpenOption;
 use crate::core::formats::exr::{default_max_memory, read_exr, ExrContent, ExrImage, ReadOptions};
 use crate::core::formats::npy::parse_wavelengths;
+use crate::core::formats::registry::{is_named, Reader};
 use crate::core::input::Input;
 use crate::core::pipeline::Pipeline;
 use crate::core::source::{CubeHolding, OpenOptions, Opened, Source};
@@ -16,23 +18,23 @@ use crate::core::spectral::image::{Quantity, SpectralImage};
 #[derive(Debug, Clone, Args)]
 pub struct FileArgs {
     /// Spectral layer (channel prefix or part name) of an EXR with several.
-    #[arg(long)]
+    #[arg(long = OpenOption::Layer.name())]
     pub layer: Option<String>,
     /// Refuse inputs that would need more memory than this (bytes, or with K/M/G suffix);
     /// default: half of the physical memory.
-    #[arg(long, value_parser = super::parse::memory)]
+    #[arg(long = OpenOption::MaxMemory.name(), value_parser = super::parse::memory)]
     pub max_memory: Option<u64>,
     /// Band centres in nm of a .npy cube, TIFF or band folder (overrides an ENVI header's):
     /// start:stop:step (e.g. 400:700:10) or a list 450,550,650.
-    #[arg(long, value_parser = parse_wavelengths)]
+    #[arg(long = OpenOption::Wavelengths.name(), value_parser = parse_wavelengths)]
     pub wavelengths: Option<BandCentres>,
     /// What ENVI, TIFF and band-folder values are: radiance or reflectance (default: the ENVI
     /// header's, else radiance).
-    #[arg(long, value_parser = parse_quantity)]
+    #[arg(long = OpenOption::Quantity.name(), value_parser = parse_quantity)]
     pub quantity: Option<Quantity>,
     /// Factor from an ENVI image's values to W·m⁻²·sr⁻¹·nm⁻¹, for `data units` spectone does not
     /// know (or to override them).
-    #[arg(long, value_name = "F", value_parser = parse_units_scale)]
+    #[arg(long = OpenOption::UnitsScale.name(), value_name = "F", value_parser = parse_units_scale)]
     pub units_scale: Option<f64>,
 }
 
@@ -85,7 +87,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     let mut pipeline = Pipeline::new();
     let source = match &input {
         // The header is printed from the same read that gives the image, so it is read once.
-        Input::File { path, options } if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) => {
+        Input::File { path, options } if is_named(path, Reader::Exr) => {
             let image = read_exr(path, &options.exr)?;
             print_exr_header(&image);
             print_stokes(&image.content);

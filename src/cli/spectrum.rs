@@ -10,8 +10,9 @@ use clap::Args;
 
 use super::info::FileArgs;
 use crate::core::colour::exposure::Exposure;
-use crate::core::formats::envi::{is_envi, read_envi};
+use crate::core::formats::envi::read_envi;
 use crate::core::formats::exr::read_exr;
+use crate::core::formats::registry::{format_of, Reader};
 use crate::core::formats::spectrum_csv::{spectra_csv, SpectrumColumn};
 use crate::core::input::Input;
 use crate::core::pipeline::Pipeline;
@@ -79,17 +80,21 @@ fn open_with_unit(input: &Input) -> Result<(Arc<Source>, String)> {
     let mut pipeline = Pipeline::new();
     let Input::File { path, options } = input else { bail!("the seed scene has no stored bands") };
     // The header (for the unit) and the image come from one read, adopted by the pipeline.
-    let (opened, unit) = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
-        let image = read_exr(path, &options.exr)?;
-        let units = image.info.emissive_units.clone();
-        (Opened::from_exr(path, image)?, units)
-    } else if is_envi(path) {
-        let envi = read_envi(path, &options.envi())?;
-        let unit = format!("W·m⁻²·sr⁻¹·nm⁻¹ (read from the ENVI file: {})", envi.report.scaling);
-        (Opened { source: Source::Spectral(envi.image), exposure: Exposure::NONE }, Some(unit))
-    } else {
-        let source = pipeline.source(input)?.0;
-        return Ok((Arc::clone(&source), unit_of(&source, Some("as stored (the file records no unit)".into()))));
+    let (opened, unit) = match format_of(path).map(|f| f.reader) {
+        Some(Reader::Exr) => {
+            let image = read_exr(path, &options.exr)?;
+            let units = image.info.emissive_units.clone();
+            (Opened::from_exr(path, image)?, units)
+        }
+        Some(Reader::Envi) => {
+            let envi = read_envi(path, &options.envi())?;
+            let unit = format!("W·m⁻²·sr⁻¹·nm⁻¹ (read from the ENVI file: {})", envi.report.scaling);
+            (Opened { source: Source::Spectral(envi.image), exposure: Exposure::NONE }, Some(unit))
+        }
+        _ => {
+            let source = pipeline.source(input)?.0;
+            return Ok((Arc::clone(&source), unit_of(&source, Some("as stored (the file records no unit)".into()))));
+        }
     };
     pipeline.adopt(input.clone(), opened);
     let source = pipeline.source(input)?.0;

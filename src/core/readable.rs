@@ -1,6 +1,7 @@
 //! Numbers as people read them in messages: `1e30`, not `1000000015047466200000000000000`, and
-//! memory sizes in binary units (`15.5 MiB`), and the one refusal of a read over its memory
-//! limit ([`OverMemoryLimit`]) that every reader gives.
+//! memory sizes in binary units (`15.5 MiB`), the one refusal of a read over its memory limit
+//! ([`OverMemoryLimit`]) that every reader gives, and an error with all its causes
+//! ([`CauseChain`]), as the command line and the viewer both print it.
 
 use std::fmt;
 
@@ -73,6 +74,27 @@ impl OverMemoryLimit {
     }
 }
 
+/// An error and its causes on one line, `a: b: c`, each cause once: a message that already says
+/// its source's text (a `{source}` in its format) is not followed by it again. An I/O error so
+/// keeps its operating system's reason ("No such file or directory").
+#[derive(Debug, Clone, Copy)]
+pub struct CauseChain<'a>(pub &'a (dyn std::error::Error + 'static));
+
+impl fmt::Display for CauseChain<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut text = self.0.to_string();
+        let mut cause = self.0.source();
+        while let Some(c) = cause {
+            let said = c.to_string();
+            if !text.contains(&said) {
+                text = format!("{text}: {said}");
+            }
+            cause = c.source();
+        }
+        f.write_str(&text)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -107,5 +129,28 @@ mod tests {
         let refused = OverMemoryLimit::check(16_252_928, 1_000_000).unwrap_err();
         assert_eq!(refused, OverMemoryLimit { needed: 16_252_928, limit: 1_000_000 });
         assert_eq!(refused.to_string(), "the image would need 15.5 MiB of memory, more than the limit of 976.6 KiB");
+    }
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("{path}: cannot read the file")]
+    struct Unread {
+        path: &'static str,
+        source: std::io::Error,
+    }
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("opening: {source}")]
+    struct SaysItsSource {
+        source: Unread,
+    }
+
+    #[test]
+    fn a_cause_chain_keeps_the_os_reason_and_says_each_cause_once() {
+        let io = std::io::Error::from(std::io::ErrorKind::NotFound);
+        let reason = io.to_string();
+        let unread = Unread { path: "a.exr", source: io };
+        assert_eq!(CauseChain(&unread).to_string(), format!("a.exr: cannot read the file: {reason}"));
+        let wrapped = SaysItsSource { source: unread };
+        assert_eq!(CauseChain(&wrapped).to_string(), format!("opening: a.exr: cannot read the file: {reason}"));
     }
 }

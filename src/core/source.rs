@@ -7,13 +7,15 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use super::colour::exposure::{Exposure, ExposureError};
+use super::fix::{Fix, OpenOption};
 use super::formats::band_folder::read_band_folder;
 use super::formats::band_stack::{BandStackError, BandStackOptions};
-use super::formats::envi::{is_envi, read_envi, EnviError, EnviOptions};
+use super::formats::envi::{read_envi, EnviError, EnviOptions};
 use super::formats::exr::{open_exr_stream, read_exr_with_progress, ExrContent, ExrError, ExrImage, ReadOptions};
-use super::formats::multiband_tiff::{is_tiff_name, read_multiband_tiff};
+use super::formats::multiband_tiff::read_multiband_tiff;
 use super::formats::npy::{read_npy_cube, NpyError};
 use super::formats::npy_stream::open_npy_stream;
+use super::formats::registry::{self, format_of, Reader};
 use super::readable::OverMemoryLimit;
 use super::spectral::bispectral::BispectralImage;
 use super::spectral::image::{Quantity, SpectralImage, XyzImage};
@@ -25,10 +27,7 @@ use super::streamed::{StreamError, StreamedCube};
 #[non_exhaustive]
 pub enum SourceError {
     /// No reader handles this file name.
-    #[error(
-        "{0}: unsupported input format (expected a spectral .exr, a .npy cube, an ENVI .hdr or its data file, \
-         a multi-band .tif, or a folder of band images)"
-    )]
+    #[error("{}: unsupported input format (expected a {})", .0.display(), registry::list())]
     UnsupportedFormat(PathBuf),
     /// The file's `EV` attribute is not a usable exposure.
     #[error("{path}: attribute `EV`: {source}")]
@@ -51,6 +50,21 @@ pub enum SourceError {
     /// A cube left in its file could not be read, or cannot do what was asked.
     #[error(transparent)]
     Stream(#[from] StreamError),
+}
+
+impl SourceError {
+    /// The option that cures this error, if one does.
+    pub fn fix(&self) -> Option<Fix> {
+        match self {
+            SourceError::MissingWavelengths(_) => Some(Fix::Open(OpenOption::Wavelengths)),
+            SourceError::Exr(e) => e.fix(),
+            SourceError::Npy(e) => e.fix(),
+            SourceError::Envi(e) => e.fix(),
+            SourceError::BandStack(e) => e.fix(),
+            SourceError::Stream(e) => e.fix(),
+            SourceError::UnsupportedFormat(_) | SourceError::Exposure { .. } => None,
+        }
+    }
 }
 
 /// Whether opening a spectral file reads its whole cube into memory, or leaves it in the file
@@ -132,39 +146,24 @@ pub struct Opened {
 }
 
 impl Opened {
-    /// Opens `path` by its extension: `.exr` (spectral or colour), `.npy` (H×W×B cube), an ENVI
-    /// header or data file, a multi-band `.tif`, or a folder of band images, reporting the decoded fraction (0…1) of an EXR to `on_progress`, which may return `Break`
-    /// to cancel (the open then fails with [`ExrError::Cancelled`]).
+    /// Opens `path` by the reader its format's entry in [`registry::FORMATS`] names: `.exr`
+    /// (spectral or colour), `.npy` (H×W×B cube), an ENVI header or data file, a multi-band
+    /// `.tif`, or a folder of band images, reporting the decoded fraction (0…1) of an EXR to
+    /// `on_progress`, which may return `Break` to cancel (the open then fails with
+    /// [`ExrError::Cancelled`]).
     pub fn open(
         path: &Path,
         options: &OpenOptions,
         on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<Opened, SourceError> {
-        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
-            Some("exr") => Self::open_exr(path, options, on_progress),
-            Some("npy") => {
-                let wavelengths = options
-                    .wavelengths
-                    .as_deref()
-                    .ok_or_else(|| SourceError::MissingWavelengths(path.to_path_buf()))?;
-                let limit = options.exr.max_memory;
-                let source = match options.holding {
-                    CubeHolding::Whole => Source::Spectral(read_npy_cube(path, wavelengths, limit)?),
-                    holding => {
-                        let stream = open_npy_stream(path, wavelengths)?;
-                        let (whole, streaming) = (stream.whole_read_bytes(), stream.streaming_bytes());
-                        if holding == CubeHolding::WholeIfItFits && whole <= limit {
-                            Source::Spectral(read_npy_cube(path, wavelengths, limit)?)
-                        } else {
-                            OverMemoryLimit::check(streaming, limit)
-                                .map_err(|memory| NpyError::TooLarge { path: path.to_path_buf(), memory })?;
-                            Source::Streamed(StreamedCube::npy(stream, limit))
-                        }
-                    }
-                };
-                Ok(Opened { source, exposure: Exposure::NONE })
-            }
-            _ => Self::open_band_image(path, options),
+        let format = format_of(path).ok_or_else(|| SourceError::UnsupportedFormat(path.to_path_buf()))?;
+        let spectral = |image| Ok(Opened { source: Source::Spectral(image), exposure: Exposure::NONE });
+        match format.reader {
+            Reader::Exr => Self::open_exr(path, options, on_progress),
+            Reader::Npy => Self::open_npy(path, options),
+            Reader::Envi => spectral(read_envi(path, &options.envi())?.image),
+            Reader::MultibandTiff => spectral(read_multiband_tiff(path, &options.band_stack())?),
+            Reader::BandFolder => spectral(read_band_folder(path, &options.band_stack())?.image),
         }
     }
 }
@@ -200,19 +199,26 @@ impl Opened {
         Ok(Opened { source: exr.content.into(), exposure })
     }
 
-    /// The formats without an EXR-style exposure: ENVI (by its header, or a data file with a
-    /// header beside it), multi-band TIFF, and folders of band images.
-    fn open_band_image(path: &Path, options: &OpenOptions) -> Result<Opened, SourceError> {
-        let image = if path.is_dir() {
-            read_band_folder(path, &options.band_stack())?.image
-        } else if is_tiff_name(path) {
-            read_multiband_tiff(path, &options.band_stack())?
-        } else if is_envi(path) {
-            read_envi(path, &options.envi())?.image
-        } else {
-            return Err(SourceError::UnsupportedFormat(path.to_path_buf()));
+    /// A `.npy` cube: read whole, or left in the file as [`OpenOptions::holding`] asks.
+    fn open_npy(path: &Path, options: &OpenOptions) -> Result<Opened, SourceError> {
+        let wavelengths =
+            options.wavelengths.as_deref().ok_or_else(|| SourceError::MissingWavelengths(path.to_path_buf()))?;
+        let limit = options.exr.max_memory;
+        let source = match options.holding {
+            CubeHolding::Whole => Source::Spectral(read_npy_cube(path, wavelengths, limit)?),
+            holding => {
+                let stream = open_npy_stream(path, wavelengths)?;
+                let (whole, streaming) = (stream.whole_read_bytes(), stream.streaming_bytes());
+                if holding == CubeHolding::WholeIfItFits && whole <= limit {
+                    Source::Spectral(read_npy_cube(path, wavelengths, limit)?)
+                } else {
+                    OverMemoryLimit::check(streaming, limit)
+                        .map_err(|memory| NpyError::TooLarge { path: path.to_path_buf(), memory })?;
+                    Source::Streamed(StreamedCube::npy(stream, limit))
+                }
+            }
         };
-        Ok(Opened { source: Source::Spectral(image), exposure: Exposure::NONE })
+        Ok(Opened { source, exposure: Exposure::NONE })
     }
 }
 

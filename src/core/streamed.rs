@@ -9,6 +9,7 @@ use std::sync::Arc;
 
 use thiserror::Error;
 
+use super::fix::{Fix, OpenOption};
 use super::formats::exr::{ExrError, ExrStream, LayoutProblem};
 use super::formats::npy::NpyError;
 use super::formats::npy_stream::NpyStream;
@@ -37,6 +38,18 @@ pub enum StreamError {
         Bytes(*.limit)
     )]
     NeedsWholeCube { path: PathBuf, what: &'static str, needed: u64, limit: u64 },
+}
+
+impl StreamError {
+    /// The option that cures this error, if one does.
+    pub fn fix(&self) -> Option<Fix> {
+        match self {
+            StreamError::Exr(e) => e.fix(),
+            StreamError::Npy(e) => e.fix(),
+            StreamError::NeedsWholeCube { .. } => Some(Fix::Open(OpenOption::MaxMemory)),
+            StreamError::Cancelled(_) => None,
+        }
+    }
 }
 
 impl From<ExrError> for StreamError {

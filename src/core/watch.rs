@@ -15,9 +15,7 @@ use notify_debouncer_mini::notify::{self, RecommendedWatcher, RecursiveMode};
 use notify_debouncer_mini::{new_debouncer, DebounceEventResult, Debouncer};
 use thiserror::Error;
 
-/// The file extensions a watched folder's images are picked from: those `Opened::open` reads
-/// (OpenEXR, NumPy, multi-band TIFF, and ENVI by its header).
-pub const SPECTRAL_EXTENSIONS: [&str; 5] = ["exr", "npy", "tif", "tiff", "hdr"];
+use super::formats::registry::is_watchable;
 
 /// How long events must pause before a change is reported: long enough for a renderer's
 /// chunked write, short enough to feel live.
@@ -111,7 +109,7 @@ fn report(target: &WatchTarget, paths: &[PathBuf]) -> Option<WatchEvent> {
             paths.iter().any(|p| p.file_name() == file.file_name()).then(|| WatchEvent::Reload(file.clone()))
         }
         WatchTarget::Folder(folder) => {
-            if !paths.iter().any(|p| is_spectral_file_name(p)) {
+            if !paths.iter().any(|p| is_watchable(p)) {
                 return None;
             }
             match newest_spectral_file(folder) {
@@ -123,21 +121,13 @@ fn report(target: &WatchTarget, paths: &[PathBuf]) -> Option<WatchEvent> {
     }
 }
 
-/// Whether `path` names an image a folder watch shows: a spectral extension, and not hidden
-/// (writers' temporary files, spectone's own `.spectone-*.tmp`, start with a dot).
-fn is_spectral_file_name(path: &Path) -> bool {
-    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
-    let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    !name.starts_with('.') && extension.is_some_and(|e| SPECTRAL_EXTENSIONS.contains(&e.as_str()))
-}
-
 /// The most recently modified spectral file in `folder` (ties: the greater name), or `None`.
 pub fn newest_spectral_file(folder: &Path) -> Result<Option<PathBuf>, WatchError> {
     let list = |source| WatchError::List { path: folder.to_path_buf(), source };
     let mut newest: Option<(SystemTime, PathBuf)> = None;
     for entry in std::fs::read_dir(folder).map_err(list)? {
         let path = entry.map_err(list)?.path();
-        if !is_spectral_file_name(&path) {
+        if !is_watchable(&path) {
             continue;
         }
         // A file removed between listing and asking is skipped, not an error.
@@ -175,6 +165,10 @@ mod tests {
         touch(&dir.path().join("notes.txt"), 9_000);
         std::fs::create_dir(dir.path().join("folder.exr")).unwrap();
         assert_eq!(newest_spectral_file(dir.path()).unwrap(), Some(dir.path().join("frame_002.EXR")));
+        // An ENVI data file written after its header is the newest image (the pair opens from it).
+        touch(&dir.path().join("scan.hdr"), 3_000);
+        touch(&dir.path().join("scan.img"), 3_001);
+        assert_eq!(newest_spectral_file(dir.path()).unwrap(), Some(dir.path().join("scan.img")));
         assert!(matches!(newest_spectral_file(&dir.path().join("missing")), Err(WatchError::List { .. })));
     }
 

@@ -7,6 +7,7 @@ use std::path::Path;
 
 use crate::core::formats::exr::open_exr_stream;
 use crate::core::formats::npy_stream::open_npy_stream;
+use crate::core::formats::registry::{format_of, Reader, WholeMemory};
 use crate::core::source::OpenOptions;
 use crate::core::spectral::scene::SeedScene;
 
@@ -91,15 +92,17 @@ pub fn job_memory(input: &Path, seed: SeedScene, holding: JobHolding, options: &
     bytes.saturating_add(PER_JOB_OVERHEAD)
 }
 
-/// The whole-cube estimate of [`job_memory`], without the overhead.
+/// The whole-cube estimate of [`job_memory`], without the overhead: by the rule of the input's
+/// entry in the format registry ([`WholeMemory`]).
 fn whole_cube_memory(input: &Path, seed: SeedScene) -> u64 {
     if input.as_os_str() == "seed" {
-        pixels(seed.width(), seed.height()).saturating_mul(PER_PIXEL_OUTPUT)
-    } else if is_extension(input, "exr") {
-        exr_memory(input).unwrap_or_else(|| disk_size(input).saturating_mul(2))
-    } else {
-        disk_size(input).saturating_mul(2)
+        return pixels(seed.width(), seed.height()).saturating_mul(PER_PIXEL_OUTPUT);
     }
+    let from_header = match format_of(input) {
+        Some(f) if f.memory == WholeMemory::FromHeader => exr_memory(input),
+        _ => None,
+    };
+    from_header.unwrap_or_else(|| disk_size(input).saturating_mul(2))
 }
 
 /// What streaming `input` holds plus `output_per_pixel` bytes a pixel; `None` when the input
@@ -109,19 +112,18 @@ fn streamed_memory(input: &Path, seed: SeedScene, output_per_pixel: u64, options
     if input.as_os_str() == "seed" {
         let area = pixels(seed.width(), seed.height());
         Some(area.saturating_mul(XYZ_PER_PIXEL).saturating_add(output((seed.width(), seed.height()))))
-    } else if is_extension(input, "exr") {
-        let stream = open_exr_stream(input, &options.exr).ok()??;
-        Some(stream.streaming_bytes().saturating_add(output(stream.size())))
-    } else if is_extension(input, "npy") {
-        let stream = open_npy_stream(input, options.wavelengths.as_deref()?).ok()?;
-        Some(stream.streaming_bytes().saturating_add(output(stream.size())))
     } else {
-        None
+        let format = format_of(input).filter(|f| f.streams)?;
+        let (bytes, size) = match format.reader {
+            Reader::Exr => open_exr_stream(input, &options.exr).ok()?.map(|s| (s.streaming_bytes(), s.size()))?,
+            Reader::Npy => {
+                let stream = open_npy_stream(input, options.wavelengths.as_deref()?).ok()?;
+                (stream.streaming_bytes(), stream.size())
+            }
+            Reader::Envi | Reader::MultibandTiff | Reader::BandFolder => return None,
+        };
+        Some(bytes.saturating_add(output(size)))
     }
-}
-
-fn is_extension(path: &Path, extension: &str) -> bool {
-    path.extension().is_some_and(|e| e.eq_ignore_ascii_case(extension))
 }
 
 fn pixels(width: usize, height: usize) -> u64 {

@@ -10,6 +10,7 @@ use std::sync::Mutex;
 use std::time::Duration;
 
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use thiserror::Error;
 
 use super::jobs::JobCount;
 
@@ -62,8 +63,23 @@ impl Bars {
     }
 }
 
-/// The result of one file: `Err` holds the message that says why it failed.
-pub type Outcome = Result<(), String>;
+/// The result of one file: `Err` says why it failed.
+pub type Outcome = Result<(), ItemFailure>;
+
+/// Why one item of a batch has no output.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum ItemFailure {
+    /// Its work returned this error (printed with its causes and hint by the caller).
+    #[error("{0}")]
+    Failed(anyhow::Error),
+    /// Its work panicked, with the panic's text (a bug, reported as that file's failure).
+    #[error("internal error (panic): {0}")]
+    Panicked(String),
+    /// No job took it (a job thread ended early).
+    #[error("not run")]
+    NotRun,
+}
 
 /// Runs `work` on every item with `count` jobs and returns the outcomes in item order.
 /// `name` names an item on its bar; `tally` turns the outcomes so far into the overall bar's text.
@@ -75,13 +91,13 @@ pub fn run_jobs<T: Sync>(
     tally: impl Fn(&[Option<Outcome>]) -> String + Sync,
     work: impl Fn(&T, &ProgressBar) -> Outcome + Sync,
 ) -> Vec<Outcome> {
-    let outcomes: Mutex<Vec<Option<Outcome>>> = Mutex::new(vec![None; items.len()]);
+    let outcomes: Mutex<Vec<Option<Outcome>>> = Mutex::new(items.iter().map(|_| None).collect());
     let one = |i: usize| {
         let bar = bars.file_bar(name(&items[i]));
         let outcome = catch_unwind(AssertUnwindSafe(|| work(&items[i], &bar))).unwrap_or_else(|panic| {
             let what =
                 panic.downcast_ref::<&str>().map(|s| s.to_string()).or_else(|| panic.downcast_ref::<String>().cloned());
-            Err(format!("internal error (panic): {}", what.unwrap_or_default()))
+            Err(ItemFailure::Panicked(what.unwrap_or_default()))
         });
         bar.finish_and_clear();
         bars.multi.remove(&bar);
@@ -112,7 +128,7 @@ pub fn run_jobs<T: Sync>(
         });
     }
     let all = outcomes.into_inner().unwrap_or_else(|e| e.into_inner());
-    all.into_iter().map(|o| o.unwrap_or_else(|| Err("not run".to_string()))).collect()
+    all.into_iter().map(|o| o.unwrap_or(Err(ItemFailure::NotRun))).collect()
 }
 
 #[cfg(test)]
@@ -135,14 +151,15 @@ mod tests {
                     runs.fetch_add(1, Ordering::Relaxed);
                     match i {
                         7 => panic!("item seven"),
-                        9 => Err("nine is bad".into()),
+                        9 => Err(ItemFailure::Failed(anyhow::anyhow!("nine is bad"))),
                         _ => Ok(()),
                     }
                 },
             );
             assert_eq!(runs.load(Ordering::Relaxed), 20);
-            assert_eq!(outcomes[9], Err("nine is bad".to_string()));
-            assert_eq!(outcomes[7], Err("internal error (panic): item seven".to_string()));
+            assert!(matches!(&outcomes[9], Err(ItemFailure::Failed(e)) if e.to_string() == "nine is bad"));
+            assert!(matches!(&outcomes[7], Err(ItemFailure::Panicked(what)) if what == "item seven"));
+            assert_eq!(outcomes[7].as_ref().unwrap_err().to_string(), "internal error (panic): item seven");
             assert_eq!(outcomes.iter().filter(|o| o.is_ok()).count(), 18, "jobs {jobs}");
         }
     }

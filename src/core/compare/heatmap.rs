@@ -133,14 +133,12 @@ fn draw_legend(
         let x = bar_left + (bar_right - 1 - bar_left) * tick / 4;
         let label = tick_label(scale.max() * tick as f64 / 4.0);
         let tick_top = (bar_top + bar_height) as i32;
-        root.draw(&PathElement::new(vec![(x as i32, tick_top), (x as i32, tick_top + 3 * zoom as i32)], BLACK))
-            ?;
+        root.draw(&PathElement::new(vec![(x as i32, tick_top), (x as i32, tick_top + 3 * zoom as i32)], BLACK))?;
         let (w, _) = root.estimate_text_size(&label, &style)?;
         let left = (x as i32 - w as i32 / 2).clamp(0, (width - w as usize) as i32);
         root.draw_text(&label, &style, (left, tick_top + 9 * zoom as i32))?;
     }
-    root.draw_text(title, &style, (bar_left as i32, (bar_top + bar_height + 30 * zoom) as i32))
-        ?;
+    root.draw_text(title, &style, (bar_left as i32, (bar_top + bar_height + 30 * zoom) as i32))?;
     Ok(root.present()?)
 }
 

@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 use super::band_stack::{
     check_memory, stack, wavelengths_for, BandStackError, BandStackOptions, BandWavelengthError, LayoutError, Plane,
 };
-use super::multiband_tiff::{is_tiff_name, read_planes};
+use super::multiband_tiff::read_planes;
+use super::registry::{is_band_image, is_named, Reader};
 use crate::core::spectral::image::SpectralImage;
 
 /// A read folder: the image and the files in band order.
@@ -26,8 +27,7 @@ pub fn band_files(dir: &Path) -> Result<Vec<PathBuf>, BandStackError> {
     let mut numbered = Vec::new();
     for entry in std::fs::read_dir(dir).map_err(io)? {
         let path = entry.map_err(io)?.path();
-        let is_png = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
-        if !(is_png || is_tiff_name(&path)) || !path.is_file() {
+        if !is_band_image(&path) || !path.is_file() {
             continue;
         }
         let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("").to_string();
@@ -80,7 +80,7 @@ pub fn read_band_folder(dir: &Path, options: &BandStackOptions) -> Result<BandFo
 /// One greyscale band image as 0…1 samples.
 fn read_grey(path: &Path, max_memory: u64) -> Result<((usize, usize), Plane), BandStackError> {
     let layout = |reason| BandStackError::Layout { path: path.to_path_buf(), reason };
-    if is_tiff_name(path) {
+    if is_named(path, Reader::MultibandTiff) {
         let (size, mut planes) = read_planes(path, max_memory)?;
         if planes.len() != 1 {
             return Err(layout(LayoutError::NotOneBand(planes.len())));

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use super::npy::{parse_wavelengths, WavelengthsError};
+use crate::core::fix::{Fix, OpenOption};
 use crate::core::readable::OverMemoryLimit;
 use crate::core::spectral::bins::{BinError, Bins};
 use crate::core::spectral::image::{ImageError, Quantity, SpectralImage};
@@ -34,6 +35,20 @@ pub enum BandStackError {
     /// The image would take more memory than allowed.
     #[error("{path}: {memory}")]
     TooLarge { path: PathBuf, memory: OverMemoryLimit },
+}
+
+impl BandStackError {
+    /// The option that cures this error, if one does.
+    pub fn fix(&self) -> Option<Fix> {
+        use BandWavelengthError::{Count, ImageCount, Missing};
+        match self {
+            BandStackError::TooLarge { .. } => Some(Fix::Open(OpenOption::MaxMemory)),
+            BandStackError::Wavelengths { reason: Missing(_) | Count { .. } | ImageCount { .. }, .. } => {
+                Some(Fix::Open(OpenOption::Wavelengths))
+            }
+            _ => None,
+        }
+    }
 }
 
 /// Why a raster could not be decoded, in its decoder's words; [`BandStackError::Decode`] adds
@@ -231,7 +246,8 @@ pub fn check_memory(
     let pixels = (width as u64).saturating_mul(height as u64);
     // The planes and the stacked cube both exist while stacking.
     let needed = pixels.saturating_mul(bands as u64).saturating_mul(8).saturating_add(pixels.saturating_mul(12));
-    OverMemoryLimit::check(needed, limit).map_err(|memory| BandStackError::TooLarge { path: path.to_path_buf(), memory })
+    OverMemoryLimit::check(needed, limit)
+        .map_err(|memory| BandStackError::TooLarge { path: path.to_path_buf(), memory })
 }
 
 #[cfg(test)]

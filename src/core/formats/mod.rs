@@ -1,5 +1,5 @@
 //! The file formats spectone reads and writes: OpenEXR, ENVI, NumPy, multi-band TIFF, band
-//! folders and stacks, and the spectra CSV.
+//! folders and stacks, and the spectra CSV; [`registry`] is the one table of them.
 
 pub mod band_folder;
 pub mod band_stack;
@@ -8,4 +8,5 @@ pub mod exr;
 pub mod multiband_tiff;
 pub mod npy;
 pub mod npy_stream;
+pub mod registry;
 pub mod spectrum_csv;

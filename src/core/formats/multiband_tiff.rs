@@ -12,13 +12,6 @@ use ::tiff::decoder::{Decoder, DecodingResult, Limits};
 use super::band_stack::{check_memory, stack, wavelengths_for, BandStackError, BandStackOptions, LayoutError, Plane};
 use crate::core::spectral::image::SpectralImage;
 
-/// Whether `path` is named like a TIFF.
-pub fn is_tiff_name(path: &Path) -> bool {
-    path.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"))
-}
-
 /// The sidecars tried for `path`: `x.tif.wavelengths.txt`, `x.wavelengths.txt`, `wavelengths.txt`.
 pub fn sidecars(path: &Path) -> Vec<PathBuf> {
     let mut appended = path.as_os_str().to_owned();

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use crate::core::fix::{Fix, OpenOption};
 use crate::core::readable::OverMemoryLimit;
 use crate::core::spectral::bins::{BinError, Bins};
 use crate::core::spectral::image::{ImageError, Quantity, SpectralImage};
@@ -64,6 +65,19 @@ pub enum NpyError {
     /// Rows could not be read while streaming (the cause is `source()`).
     #[error("{path}: cannot read rows {first}–{last}")]
     Rows { path: PathBuf, first: usize, last: usize, source: std::io::Error },
+}
+
+impl NpyError {
+    /// The option that cures this error, if one does.
+    pub fn fix(&self) -> Option<Fix> {
+        match self {
+            NpyError::TooLarge { .. } => Some(Fix::Open(OpenOption::MaxMemory)),
+            NpyError::Wavelengths { reason: NpyWavelengthError::Count { .. }, .. } => {
+                Some(Fix::Open(OpenOption::Wavelengths))
+            }
+            _ => None,
+        }
+    }
 }
 
 /// An array layout spectone does not read; [`NpyError::Unsupported`] adds the file.
@@ -131,9 +145,7 @@ pub fn read_npy_cube(path: &Path, wavelengths: &[f64], max_memory: u64) -> Resul
             .into_iter()
             .map(|v| v as f32)
             .collect(),
-        width => {
-            return Err(NpyError::Unsupported { path: p(), reason: NpyUnsupported::SampleWidth(width) })
-        }
+        width => return Err(NpyError::Unsupported { path: p(), reason: NpyUnsupported::SampleWidth(width) }),
     };
     let bins = header.bins(path, wavelengths)?;
     SpectralImage::new(header.width, header.height, bins, Quantity::Radiance, data)
@@ -175,9 +187,7 @@ impl NpyHeader {
             npyz::DType::Plain(t) if t.type_char() == npyz::TypeChar::Float => {
                 (t.size_field(), t.endianness() == npyz::Endianness::Big)
             }
-            other => {
-                return Err(NpyError::Unsupported { path: p(), reason: NpyUnsupported::Dtype(other.descr()) })
-            }
+            other => return Err(NpyError::Unsupported { path: p(), reason: NpyUnsupported::Dtype(other.descr()) }),
         };
         let too_large = |_| NpyError::Invalid { path: p(), reason: NpyInvalid::ShapeTooLarge(shape.clone()) };
         let header = NpyHeader {

@@ -140,8 +140,8 @@ impl NpyStream {
                 return Ok(None);
             }
         }
-        let xyz = XyzImage::new(w, h, data)
-            .map_err(|e| NpyError::Invalid { path: self.path.clone(), reason: e.into() })?;
+        let xyz =
+            XyzImage::new(w, h, data).map_err(|e| NpyError::Invalid { path: self.path.clone(), reason: e.into() })?;
         Ok(Some((xyz, totals)))
     }
 

@@ -14,6 +14,7 @@
 //! previous image. [`Pipeline::stats`] counts the work done, so tests (and curious callers) can
 //! see what ran.
 
+mod fixes;
 mod stages;
 
 use std::ops::ControlFlow;
@@ -22,6 +23,7 @@ use std::time::{Duration, Instant};
 
 use thiserror::Error;
 
+pub use self::fixes::fix_in_chain;
 pub use self::stages::{compute_xyz, compute_xyz_with_progress, light_for, StageTime, XyzError, XyzOptions, XyzStage};
 use super::colour::colorspace::Primaries;
 use super::colour::exposure::Exposure;

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use super::display::{render_into, rgb16, rgb8, DisplayImage, DisplaySettings, DisplayStats, EXPORT_INVALID};
+use crate::core::fix::Fix;
 use crate::core::spectral::image::XyzImage;
 
 /// The seven k values of the original page's table, in its order.
@@ -59,6 +60,13 @@ pub enum ExportError {
     /// The encoder refused the data.
     #[error("cannot encode {path}: {source}")]
     Encode { path: PathBuf, source: EncodeError },
+}
+
+impl ExportError {
+    /// The option that cures this error, if one does.
+    pub fn fix(&self) -> Option<Fix> {
+        matches!(self, ExportError::Exists(_)).then_some(Fix::Overwrite)
+    }
 }
 
 /// Why the bytes of a file could not be produced (the path is added by [`ExportError::Encode`]).

@@ -19,13 +19,12 @@ pub use header::EnviHeader;
 pub use read::{read_envi, EnviImage, EnviOptions, EnviReport};
 pub use write::write_envi;
 
+use super::registry::{companions, is_envi_header, ENVI_DATA, ENVI_HEADER};
+use crate::core::fix::{Fix, OpenOption};
 use crate::core::readable::{OverMemoryLimit, Readable};
 use crate::core::spectral::bins::BinError;
 use crate::core::spectral::image::{ImageError, SpectralImage};
 use read::VISIBLE_NM;
-
-/// Extensions a data file beside a header may have (tried in this order, then none).
-pub const DATA_EXTENSIONS: [&str; 7] = ["img", "raw", "bin", "dat", "bsq", "bil", "bip"];
 
 /// Why an ENVI image could not be read or written.
 #[derive(Debug, Error)]
@@ -173,6 +172,18 @@ pub enum BandsError {
     Image(#[from] ImageError),
 }
 
+impl EnviError {
+    /// The option that cures this error, if one does.
+    pub fn fix(&self) -> Option<Fix> {
+        match self {
+            EnviError::TooLarge { .. } => Some(Fix::Open(OpenOption::MaxMemory)),
+            EnviError::UnknownUnits { .. } => Some(Fix::Open(OpenOption::UnitsScale)),
+            EnviError::Exists(_) => Some(Fix::Overwrite),
+            _ => None,
+        }
+    }
+}
+
 /// A header and its data file.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct EnviPair {
@@ -184,46 +195,26 @@ pub struct EnviPair {
 
 impl EnviPair {
     /// Finds the pair from either file: `x.hdr` pairs with `x` or `x.img` (and the other
-    /// [`DATA_EXTENSIONS`]); `x.img.hdr` with `x.img`; a data file `x.img` with `x.img.hdr` or
-    /// `x.hdr`.
+    /// [`ENVI_DATA`]); `x.img.hdr` with `x.img`; a data file `x.img` with `x.img.hdr` or
+    /// `x.hdr` (`formats::registry::companions`).
     pub fn find(path: &Path) -> Result<Self, EnviError> {
         let tried = |c: &[PathBuf]| c.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ");
-        if is_header_name(path) {
+        if is_envi_header(path) {
             let stem = path.with_extension("");
             let mut candidates = vec![stem.clone()];
-            for ext in DATA_EXTENSIONS {
+            for ext in ENVI_DATA {
                 candidates.extend([stem.with_extension(ext), stem.with_extension(ext.to_uppercase())]);
             }
             let data = candidates.iter().find(|p| p.is_file()).cloned();
             let data = data.ok_or_else(|| EnviError::NoData { path: path.to_path_buf(), tried: tried(&candidates) })?;
             return Ok(Self { header: path.to_path_buf(), data });
         }
-        let mut candidates = Vec::new();
-        for ext in ["hdr", "HDR"] {
-            let mut appended = path.as_os_str().to_owned();
-            appended.push(format!(".{ext}"));
-            candidates.extend([PathBuf::from(appended), path.with_extension(ext)]);
-        }
+        let candidates = companions(path, ENVI_HEADER);
         let header = candidates.iter().find(|p| p.is_file()).cloned();
         let header =
             header.ok_or_else(|| EnviError::NoHeader { path: path.to_path_buf(), tried: tried(&candidates) })?;
         Ok(Self { header, data: path.to_path_buf() })
     }
-}
-
-/// Whether `path` is named like an ENVI header (`.hdr`, any case).
-pub fn is_header_name(path: &Path) -> bool {
-    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("hdr"))
-}
-
-/// Whether `path` is named like an ENVI header or data file ([`DATA_EXTENSIONS`]), or has a
-/// header beside it.
-pub fn is_envi(path: &Path) -> bool {
-    let data_name = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| DATA_EXTENSIONS.iter().any(|d| d.eq_ignore_ascii_case(e)));
-    is_header_name(path) || data_name || EnviPair::find(path).is_ok()
 }
 
 impl From<EnviImage> for SpectralImage {

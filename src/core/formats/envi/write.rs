@@ -9,16 +9,17 @@ use std::fmt::Write as _;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use super::{is_header_name, EnviError, EnviPair};
+use super::{EnviError, EnviPair};
+use crate::core::formats::registry::{is_envi_header, ENVI_DATA, ENVI_HEADER};
 use crate::core::spectral::image::{Quantity, SpectralImage};
 
 impl EnviPair {
     /// The files to write for `path`: `x.hdr` → (`x.hdr`, `x.img`); `x.img` or `x` → (`x.hdr`, that).
     pub fn for_output(path: &Path) -> Self {
-        if is_header_name(path) {
-            Self { header: path.to_path_buf(), data: path.with_extension("img") }
+        if is_envi_header(path) {
+            Self { header: path.to_path_buf(), data: path.with_extension(ENVI_DATA[0]) }
         } else {
-            Self { header: path.with_extension("hdr"), data: path.to_path_buf() }
+            Self { header: path.with_extension(ENVI_HEADER), data: path.to_path_buf() }
         }
     }
 }

@@ -8,6 +8,7 @@ use thiserror::Error;
 use super::bins_attribute::{BinsTextError, BINS_ATTRIBUTE};
 use super::channels::ChannelError;
 use crate::core::colour::colorspace::ColourSpaceError;
+use crate::core::fix::{Fix, OpenOption};
 use crate::core::readable::OverMemoryLimit;
 use crate::core::spectral::bins::{Bin, BinError};
 use crate::core::spectral::bispectral::BispectralError;
@@ -56,6 +57,17 @@ pub enum ExrError {
     /// The spectral layout is readable but cannot be turned into an image.
     #[error("{path}: {reason}")]
     Layout { path: PathBuf, reason: LayoutProblem },
+}
+
+impl ExrError {
+    /// The option that cures this error, if one does.
+    pub fn fix(&self) -> Option<Fix> {
+        match self {
+            ExrError::TooLarge { .. } => Some(Fix::Open(OpenOption::MaxMemory)),
+            ExrError::SeveralLayers { .. } => Some(Fix::Open(OpenOption::Layer)),
+            _ => None,
+        }
+    }
 }
 
 /// What spectone does not read in a valid OpenEXR file.

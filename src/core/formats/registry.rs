@@ -1,0 +1,272 @@
+//! The one table of the file formats spectone reads (and the spectral ones `convert` writes):
+//! each format's extensions, its reader, whether its cube can stay in the file, whether a folder
+//! watch follows it, what a batch job holding it counts in memory, and the open options it reads.
+//! Every caller that decides by a file's name asks here (`source`, `watch`, the viewer's open
+//! dialog, `info`, `spectrum`, `batch`, `convert`); no other module compares extensions of
+//! spectral files. Adding a format is one entry in [`FORMATS`] plus its reader module (and the
+//! reader's arm in `source::Opened::open`, which the compiler asks for).
+//!
+//! The PNG and JPEG that `render::export` writes are display images, not spectral files: their
+//! two extensions stay with their encoder in `render`, below this layer.
+
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+
+use crate::core::fix::OpenOption;
+
+/// Which reader opens a format: the arm of `source::Opened::open` that reads it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reader {
+    /// OpenEXR, spectral (the spectral-image convention of Fichet et al. 2021) or colour.
+    Exr,
+    /// A NumPy H×W×B cube (`formats::npy`, streamed by `formats::npy_stream`).
+    Npy,
+    /// An ENVI header and its raw data file (`formats::envi`).
+    Envi,
+    /// A multi-band TIFF (`formats::multiband_tiff`).
+    MultibandTiff,
+    /// A folder of greyscale band images (`formats::band_folder`).
+    BandFolder,
+}
+
+/// What a batch job holding a whole cube of the format counts in memory (its output aside).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WholeMemory {
+    /// The decoded samples and their f32 cube, from the header of every part (cheap: no pixel
+    /// is read).
+    FromHeader,
+    /// Twice the bytes on disk (a folder: the sum of its files): the file's samples and the
+    /// cube made of them.
+    TwiceOnDisk,
+}
+
+/// One format spectone reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Format {
+    /// Its name in messages.
+    pub name: &'static str,
+    /// The extensions that name it, lower case, without the dot (none: a folder).
+    pub extensions: &'static [&'static str],
+    /// Its reader.
+    pub reader: Reader,
+    /// Whether its cube can be left in the file and integrated as it is read
+    /// (`source::CubeHolding`).
+    pub streams: bool,
+    /// Whether a folder watch shows a file of it when it is the folder's newest.
+    pub watchable: bool,
+    /// What a job reading it whole holds.
+    pub memory: WholeMemory,
+    /// The open options its reader takes.
+    pub options: &'static [OpenOption],
+    /// Whether `spectone convert` writes it.
+    pub written: bool,
+}
+
+/// The ENVI header's extension; the others of the ENVI entry are its data files'.
+pub const ENVI_HEADER: &str = "hdr";
+const ENVI_EXTENSIONS: [&str; 8] = [ENVI_HEADER, "img", "raw", "bin", "dat", "bsq", "bil", "bip"];
+/// Extensions a data file beside an ENVI header may have (tried in this order, then none).
+pub const ENVI_DATA: &[&str] = ENVI_EXTENSIONS.split_at(1).1;
+const TIFF_EXTENSIONS: [&str; 2] = ["tif", "tiff"];
+/// Extensions of the band images of a band folder: PNG, and TIFF pages read as a multi-band TIFF.
+const BAND_IMAGE_EXTENSIONS: [&str; 3] = ["png", TIFF_EXTENSIONS[0], TIFF_EXTENSIONS[1]];
+
+/// Every format spectone reads, in the order messages list them.
+pub const FORMATS: [Format; 5] = [
+    Format {
+        name: "spectral or colour OpenEXR (.exr)",
+        extensions: &["exr"],
+        reader: Reader::Exr,
+        streams: true,
+        watchable: true,
+        memory: WholeMemory::FromHeader,
+        options: &[OpenOption::Layer, OpenOption::MaxMemory],
+        written: true,
+    },
+    Format {
+        name: "NumPy H×W×B cube (.npy)",
+        extensions: &["npy"],
+        reader: Reader::Npy,
+        streams: true,
+        watchable: true,
+        memory: WholeMemory::TwiceOnDisk,
+        options: &[OpenOption::Wavelengths, OpenOption::MaxMemory],
+        written: false,
+    },
+    Format {
+        name: "ENVI header (.hdr) or its data file",
+        extensions: &ENVI_EXTENSIONS,
+        reader: Reader::Envi,
+        streams: false,
+        watchable: true,
+        memory: WholeMemory::TwiceOnDisk,
+        options: &[OpenOption::Wavelengths, OpenOption::Quantity, OpenOption::UnitsScale, OpenOption::MaxMemory],
+        written: true,
+    },
+    Format {
+        name: "multi-band TIFF (.tif)",
+        extensions: &TIFF_EXTENSIONS,
+        reader: Reader::MultibandTiff,
+        streams: false,
+        watchable: true,
+        memory: WholeMemory::TwiceOnDisk,
+        options: &[OpenOption::Wavelengths, OpenOption::Quantity, OpenOption::MaxMemory],
+        written: false,
+    },
+    Format {
+        name: "folder of band images",
+        extensions: &[],
+        reader: Reader::BandFolder,
+        streams: false,
+        watchable: false,
+        memory: WholeMemory::TwiceOnDisk,
+        options: &[OpenOption::Wavelengths, OpenOption::Quantity, OpenOption::MaxMemory],
+        written: false,
+    },
+];
+
+/// The entry of `reader`.
+pub fn format(reader: Reader) -> &'static Format {
+    FORMATS
+        .iter()
+        .find(|f| f.reader == reader)
+        .expect("every reader has an entry (the test `every_reader_has_one_entry_…` keeps it so)")
+}
+
+/// The format of the file or folder at `path`: a folder is a band folder; a file by its
+/// extension (any case), or, with none that names a format, ENVI data when a header lies
+/// beside it (`x` with `x.hdr`).
+pub fn format_of(path: &Path) -> Option<&'static Format> {
+    if path.is_dir() {
+        return Some(format(Reader::BandFolder));
+    }
+    named(path).or_else(|| companions(path, ENVI_HEADER).iter().any(|p| p.is_file()).then(|| format(Reader::Envi)))
+}
+
+/// The format `path`'s extension names, without looking at the disk (an output not yet written).
+pub fn named(path: &Path) -> Option<&'static Format> {
+    FORMATS.iter().find(|f| has_extension(path, f.extensions))
+}
+
+/// Whether `path`'s extension names `reader`'s format.
+pub fn is_named(path: &Path, reader: Reader) -> bool {
+    has_extension(path, format(reader).extensions)
+}
+
+/// Whether `path` is named like an ENVI header (`.hdr`, any case).
+pub fn is_envi_header(path: &Path) -> bool {
+    has_extension(path, &[ENVI_HEADER])
+}
+
+/// Whether `path` is named like a band image of a band folder (PNG or TIFF).
+pub fn is_band_image(path: &Path) -> bool {
+    has_extension(path, &BAND_IMAGE_EXTENSIONS)
+}
+
+/// Whether a folder watch shows `path`: a watchable format's extension, and not a hidden file
+/// (a writer's temporary `.name.exr`).
+pub fn is_watchable(path: &Path) -> bool {
+    let hidden = path.file_name().and_then(|n| n.to_str()).is_none_or(|n| n.starts_with('.'));
+    !hidden && named(path).is_some_and(|f| f.watchable)
+}
+
+/// Every extension of every format, for an open dialog's filter.
+pub fn all_extensions() -> Vec<&'static str> {
+    FORMATS.iter().flat_map(|f| f.extensions.iter().copied()).collect()
+}
+
+/// The formats as a message lists them: "a, b, … or z".
+pub fn list() -> String {
+    let names: Vec<&str> = FORMATS.iter().map(|f| f.name).collect();
+    match names.split_last() {
+        Some((last, [])) => (*last).to_string(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    }
+}
+
+/// The files a companion of `path` with `extension` may be, in the order tried: appended
+/// (`x.img.hdr`), then replacing `path`'s extension (`x.hdr`), each in lower and upper case.
+pub fn companions(path: &Path, extension: &str) -> Vec<PathBuf> {
+    let mut candidates = Vec::new();
+    for ext in [extension.to_ascii_lowercase(), extension.to_ascii_uppercase()] {
+        let mut appended: OsString = path.as_os_str().to_owned();
+        appended.push(format!(".{ext}"));
+        candidates.extend([PathBuf::from(appended), path.with_extension(&ext)]);
+    }
+    candidates
+}
+
+/// Whether `path`'s extension is one of `extensions` (lower case), in any case.
+fn has_extension(path: &Path, extensions: &[&str]) -> bool {
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| extensions.iter().any(|x| x.eq_ignore_ascii_case(e)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_reader_has_one_entry_and_every_extension_one_format() {
+        for reader in [Reader::Exr, Reader::Npy, Reader::Envi, Reader::MultibandTiff, Reader::BandFolder] {
+            assert_eq!(FORMATS.iter().filter(|f| f.reader == reader).count(), 1, "{reader:?}");
+            assert_eq!(format(reader).reader, reader);
+        }
+        let all = all_extensions();
+        for ext in &all {
+            assert_eq!(all.iter().filter(|e| *e == ext).count(), 1, "{ext}");
+            assert_eq!(ext.to_ascii_lowercase(), *ext);
+        }
+        assert_eq!(ENVI_DATA, ["img", "raw", "bin", "dat", "bsq", "bil", "bip"]);
+    }
+
+    #[test]
+    fn names_decide_the_format_in_any_case() {
+        let reader = |name: &str| named(Path::new(name)).map(|f| f.reader);
+        assert_eq!(reader("a.EXR"), Some(Reader::Exr));
+        assert_eq!(reader("dir/c.npy"), Some(Reader::Npy));
+        assert_eq!(reader("scene.hdr"), Some(Reader::Envi));
+        assert_eq!(reader("scene.BIL"), Some(Reader::Envi));
+        assert_eq!(reader("t.Tiff"), Some(Reader::MultibandTiff));
+        assert_eq!(reader("photo.png"), None);
+        assert_eq!(reader("noextension"), None);
+        assert!(is_envi_header(Path::new("x.HDR")));
+        assert!(is_band_image(Path::new("b_01.png")) && is_band_image(Path::new("b_02.TIF")));
+    }
+
+    #[test]
+    fn the_disk_decides_folders_and_data_files_without_an_extension() {
+        let dir = tempfile::tempdir().unwrap();
+        assert_eq!(format_of(dir.path()).map(|f| f.reader), Some(Reader::BandFolder));
+        let data = dir.path().join("scene");
+        std::fs::write(&data, [0u8; 4]).unwrap();
+        assert_eq!(format_of(&data), None);
+        std::fs::write(dir.path().join("scene.hdr"), "ENVI\n").unwrap();
+        assert_eq!(format_of(&data).map(|f| f.reader), Some(Reader::Envi));
+    }
+
+    #[test]
+    fn a_watch_follows_the_envi_data_files_and_skips_hidden_ones() {
+        assert!(is_watchable(Path::new("out/frame_003.exr")));
+        assert!(is_watchable(Path::new("out/scene.img")));
+        assert!(is_watchable(Path::new("out/scene.hdr")));
+        assert!(!is_watchable(Path::new("out/.frame_003.exr")));
+        assert!(!is_watchable(Path::new("out/notes.txt")));
+    }
+
+    #[test]
+    fn companions_are_tried_appended_then_replacing_in_both_cases() {
+        let names: Vec<String> =
+            companions(Path::new("d/x.img"), "hdr").iter().map(|p| p.display().to_string()).collect();
+        assert_eq!(names, ["d/x.img.hdr", "d/x.hdr", "d/x.img.HDR", "d/x.HDR"]);
+    }
+
+    #[test]
+    fn the_list_names_every_format() {
+        assert_eq!(
+            list(),
+            "spectral or colour OpenEXR (.exr), NumPy H×W×B cube (.npy), ENVI header (.hdr) or its data file, \
+             multi-band TIFF (.tif) or folder of band images"
+        );
+    }
+}
