@@ -17,8 +17,8 @@ use common::viewer::{
 use egui::accesskit::Role;
 use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::Harness;
+use spectone::app::compare::view::WIPE_HANDLE;
 use spectone::app::compare::{AB_TOGGLE, COMPARE_WITH, METRIC_LABEL, STOP_COMPARING};
-use spectone::app::compare_view::WIPE_HANDLE;
 use spectone::app::controls::{EXPOSURE_FIELD, K_SLIDER};
 use spectone::app::state::ViewState;
 use spectone::app::{Command, SpectoneApp};

@@ -4,7 +4,8 @@
 
 use std::path::PathBuf;
 
-use super::compare_mode::CompareMode;
+use super::compare::mode::CompareMode;
+use super::compare::Asked;
 use super::export::{ExportJob, ReplaceDialog, RunningExport, Shown, ViewerExportError};
 use super::files::Purpose;
 use super::spectrum_export::{spectra_of, Chosen};
@@ -79,6 +80,16 @@ pub enum Command {
     ToggleAB,
     /// Show this comparison mode, or A when it is shown.
     ToggleCompareMode(CompareMode),
+}
+
+impl From<Asked> for Command {
+    fn from(asked: Asked) -> Self {
+        match asked {
+            Asked::ToggleAB => Command::ToggleAB,
+            Asked::Dialog => Command::CompareDialog,
+            Asked::Stop => Command::StopComparing,
+        }
+    }
 }
 
 impl SpectoneApp {

@@ -9,7 +9,7 @@ use super::state::{mapping_strategies, GamutMode, ViewState};
 use super::worker::Frame;
 use crate::core::colour::colorspace::Primaries;
 use crate::core::colour::exposure::{Exposure, MAX_STOPS};
-use crate::core::colour::tonemap::ToneK;
+use crate::core::colour::tonemap::{ToneError, ToneK};
 use crate::core::colour::transfer::Transfer;
 use crate::core::render::export::{BitDepth, SEED_KS};
 use crate::core::source::Source;
@@ -162,14 +162,24 @@ impl Controls {
     }
 }
 
+/// Why a typed k was refused; the field's message puts the text before it.
+#[derive(Debug, thiserror::Error)]
+enum TypedKError {
+    /// Not a number (nor `auto`).
+    #[error(transparent)]
+    NotANumber(#[from] std::num::ParseFloatError),
+    /// A number that is no k.
+    #[error(transparent)]
+    NotAK(#[from] ToneError),
+}
+
 /// A typed k: `Some(k)`, or `None` for `auto`.
-fn parse_k(text: &str) -> Result<Option<ToneK>, String> {
+fn parse_k(text: &str) -> Result<Option<ToneK>, TypedKError> {
     let text = text.trim();
     if text.eq_ignore_ascii_case(K_AUTO_TEXT) {
         return Ok(None);
     }
-    let v = text.parse::<f64>().map_err(|e| e.to_string())?;
-    ToneK::new(v).map(Some).map_err(|e| e.to_string())
+    Ok(Some(ToneK::new(text.parse::<f64>()?)?))
 }
 
 /// The log slider over [`k_range`].

@@ -14,10 +14,6 @@ pub mod band_view;
 pub mod chromaticity;
 pub mod commands;
 pub mod compare;
-pub mod compare_inspector;
-pub mod compare_job;
-pub mod compare_mode;
-pub mod compare_view;
 pub mod controls;
 pub mod derived;
 pub mod export;
@@ -52,7 +48,6 @@ use std::time::{Duration, Instant};
 use self::band_view::BandView;
 use self::chromaticity::{ChromaTextures, Densities};
 pub use self::commands::Command;
-use self::compare_job::{CompareRequest, ReferenceFrame};
 use self::controls::ImageFacts;
 use self::export::RunningExport;
 use self::frame_views::{FrameViews, Wanted};
@@ -66,6 +61,7 @@ use self::tile_source::TileSource;
 use self::ui_state::UiState;
 use self::viewer::Marks;
 use self::watching::Watching;
+use self::worker::compare_job::{CompareRequest, ReferenceFrame};
 use self::worker::{Frame, Reply, Worker};
 use crate::core::input::Input;
 use crate::core::pipeline::Request;
@@ -530,7 +526,7 @@ impl SpectoneApp {
             }
         }
         if let (true, Some(view), Some(image)) = (wiping, self.ui.viewer.view_rect, self.ui.viewer.image_rect) {
-            compare_view::wipe_handle(ui, view, image, &mut self.ui.compare.split);
+            compare::view::wipe_handle(ui, view, image, &mut self.ui.compare.split);
         }
         self.ui.hovered = events.hovered;
         self.ui.last_hovered = events.hovered.or(self.ui.last_hovered);
@@ -557,7 +553,8 @@ impl SpectoneApp {
                 ui.colored_label(egui::Color32::LIGHT_RED, why.to_string());
             }
         }
-        commands.extend(compare::controls(ui, &mut self.ui.compare, self.frame.as_deref()));
+        commands
+            .extend(compare::controls(ui, &mut self.ui.compare, self.frame.as_deref()).into_iter().map(Command::from));
         let messages = Messages {
             loading: self.worker.busy_since().map(|since| (since, self.worker.progress())),
             dialog_open: self.ui.files.native_open(),

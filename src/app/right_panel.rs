@@ -4,7 +4,7 @@
 
 use super::chromaticity::{self, Densities, HoveredXy};
 use super::commands::Command;
-use super::compare_inspector;
+use super::compare::inspector as compare_inspector;
 use super::inspector::{self, PixelReport};
 use super::pins::{self, Pins};
 use super::region::{self, RegionReport};

@@ -4,7 +4,7 @@
 use egui::{Key, KeyboardShortcut, Modifiers};
 
 use super::commands::Command;
-use super::compare_mode::CompareMode;
+use super::compare::mode::CompareMode;
 
 /// Shortcuts, as listed in the help overlay.
 pub const SHORTCUTS: [(&str, &str); 14] = [

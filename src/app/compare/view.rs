@@ -1,5 +1,5 @@
 //! The wipe's line over the image: A is drawn left of it and B right of it (by the image view,
-//! [`super::viewer::Marks::wipe`]); dragging the line moves where A gives way to B.
+//! [`crate::app::viewer::Marks::wipe`]); dragging the line moves where A gives way to B.
 
 use egui::{Align2, Color32, CursorIcon, FontId, Rect, Sense, Stroke};
 

@@ -1,14 +1,14 @@
 //! The pixel inspector while comparing: for the pixel under the cursor, A's and B's values one
 //! above the other (XYZ, xy, every display stage), the error there, and both spectra in one
-//! plot. Both traces come from the worker's cached XYZ, as in [`super::inspector`].
+//! plot. Both traces come from the worker's cached XYZ, as in [`crate::app::inspector`].
 
 use egui::Color32;
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
-use super::compare_job::ReferenceFrame;
-use super::inspector::{spectrum, triple, PixelReport, Spectrum};
-use super::spectrum_reader::SpectrumReader;
-use super::worker::Frame;
+use crate::app::inspector::{spectrum, triple, PixelReport, Spectrum};
+use crate::app::spectrum_reader::SpectrumReader;
+use crate::app::worker::compare_job::ReferenceFrame;
+use crate::app::worker::Frame;
 use crate::core::compare::error_stats::short_figure;
 
 /// Colours of A's and B's spectra.

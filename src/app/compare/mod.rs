@@ -1,7 +1,7 @@
 //! Comparing the image on screen (A) with a reference image (B): "Compare with…" or Ctrl+drop
 //! sets B; the view shows A, B, a wipe (A left of the line, B right of it) or the difference as
 //! a heat map with its legend; the status bar gives the difference's figures. B goes through the
-//! worker's second pipeline with A's settings ([`super::compare_job`]), so it follows every
+//! worker's second pipeline with A's settings ([`super::worker::compare_job`]), so it follows every
 //! display control.
 //!
 //! A reference that fails (it does not open, its size differs) is an error message, and the
@@ -10,17 +10,32 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use super::commands::Command;
-use super::compare_job::{CompareRequest, Difference, ReferenceFrame};
-use super::compare_mode::CompareMode;
+pub mod inspector;
+pub mod mode;
+pub mod view;
+
+use self::mode::CompareMode;
 use super::image_texture::ImageTexture;
 use super::tile_source::{ImagePyramid, TileSource};
+use super::worker::compare_job::{CompareRequest, Difference, ReferenceFrame};
 use super::worker::Frame;
 use crate::core::compare::error_stats::short_figure;
 use crate::core::compare::{spectral_metrics_apply, Metric};
 use crate::core::input::Input;
 use crate::core::readable::CauseChain;
 use crate::core::source::OpenOptions;
+
+/// What the compare controls ask for; `app::commands` turns each into its `Command` (so this
+/// folder does not name the commands, which name its [`CompareMode`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Asked {
+    /// Show A or B.
+    ToggleAB,
+    /// Choose another reference.
+    Dialog,
+    /// End the comparison.
+    Stop,
+}
 
 /// Label of the menu entry and the button that ask for a reference.
 pub const COMPARE_WITH: &str = "Compare with…";
@@ -193,7 +208,7 @@ fn input_path(input: &Input) -> Option<PathBuf> {
 
 /// The Compare section of the left panel while a reference is set (File ▸ Compare with… or
 /// Ctrl+drop sets one): the reference, the view mode, the A/B toggle and the metric.
-pub fn controls(ui: &mut egui::Ui, comparison: &mut Comparison, frame: Option<&Frame>) -> Vec<Command> {
+pub fn controls(ui: &mut egui::Ui, comparison: &mut Comparison, frame: Option<&Frame>) -> Vec<Asked> {
     let mut commands = Vec::new();
     let Some(wanted) = comparison.wanted.clone() else { return commands };
     ui.separator();
@@ -210,10 +225,10 @@ pub fn controls(ui: &mut egui::Ui, comparison: &mut Comparison, frame: Option<&F
     });
     ui.horizontal(|ui| {
         if ui.button(AB_TOGGLE).on_hover_text("show A or B (key B)").clicked() {
-            commands.push(Command::ToggleAB);
+            commands.push(Asked::ToggleAB);
         }
         if ui.button(COMPARE_WITH).clicked() {
-            commands.push(Command::CompareDialog);
+            commands.push(Asked::Dialog);
         }
     });
     metric_choice(ui, &mut comparison.metric, frame.zip(reference));
@@ -221,7 +236,7 @@ pub fn controls(ui: &mut egui::Ui, comparison: &mut Comparison, frame: Option<&F
         ui.colored_label(ui.visuals().error_fg_color, CauseChain(&**why).to_string());
     }
     if ui.button(STOP_COMPARING).clicked() {
-        commands.push(Command::StopComparing);
+        commands.push(Asked::Stop);
     }
     commands
 }

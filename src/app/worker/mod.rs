@@ -21,7 +21,9 @@ use std::time::{Duration, Instant};
 
 use egui::Color32;
 
-use super::compare_job::{self, CompareRequest, ReferenceError, ReferenceFrame};
+pub mod compare_job;
+
+use self::compare_job::{CompareRequest, ReferenceError, ReferenceFrame};
 use super::image_texture::{ImageTexture, NONFINITE_MARKER};
 use super::tile_source::{ImagePyramid, TileSource};
 use crate::core::colour::exposure::Exposure;

@@ -13,8 +13,8 @@ use egui::{Color32, ColorImage};
 use rayon::prelude::*;
 use thiserror::Error;
 
-use super::image_texture::NONFINITE_MARKER;
-use super::tile_source::ImagePyramid;
+use crate::app::image_texture::NONFINITE_MARKER;
+use crate::app::tile_source::ImagePyramid;
 use crate::core::compare::error_stats::{error_stats, ErrorStats};
 use crate::core::compare::heatmap::HeatScale;
 use crate::core::compare::{
