@@ -339,8 +339,13 @@ fn run(
 fn in_the_window(e: &PipelineError) -> String {
     let text = CauseChain(e).to_string();
     match fix_in_chain(e) {
-        Some(Fix::Open(option)) if !text.contains(option.name()) => {
-            format!("{text} (start spectone with --{})", option.name())
+        Some(Fix::Open(option)) => {
+            let flag = format!("--{}", option.name());
+            if text.contains(&flag) {
+                text
+            } else {
+                format!("{text} (start spectone with {flag})")
+            }
         }
         _ => text,
     }
@@ -538,8 +543,35 @@ mod tests {
         let mut worker = Worker::spawn(|| {}, None).unwrap();
         worker.submit(request(Input::file("/nonexistent/x.tiff"), settings(1.0)));
         match worker.wait(Duration::from_secs(60)).last() {
-            Some(Reply::Error { message, .. }) => assert!(message.contains("/nonexistent/x.tiff"), "{message}"),
+            Some(Reply::Error { message, .. }) => {
+                assert!(message.contains("/nonexistent/x.tiff"), "{message}");
+                // The whole chain: the operating system's reason is not lost.
+                let reason = std::fs::File::open("/nonexistent/x.tiff").unwrap_err().to_string();
+                assert!(message.ends_with(&reason), "{message}");
+            }
             other => panic!("expected an error reply, got {other:?}"),
         }
+    }
+
+    #[test]
+    fn the_window_names_the_start_option_that_cures_an_error_once() {
+        use crate::core::formats::band_stack::BandStackError;
+        use crate::core::readable::OverMemoryLimit;
+        use crate::core::source::SourceError;
+        let missing = PipelineError::Source(SourceError::MissingWavelengths("c.npy".into()));
+        assert_eq!(
+            in_the_window(&missing),
+            "c.npy: a .npy cube needs its band wavelengths (start spectone with --wavelengths)"
+        );
+        let memory = OverMemoryLimit { needed: 10, limit: 5 };
+        let stack =
+            PipelineError::Source(SourceError::BandStack(BandStackError::TooLarge { path: "t.tif".into(), memory }));
+        assert!(
+            in_the_window(&stack).ends_with("5 bytes (start spectone with --max-memory)"),
+            "{}",
+            in_the_window(&stack)
+        );
+        let none = PipelineError::Source(SourceError::UnsupportedFormat("a.txt".into()));
+        assert!(!in_the_window(&none).contains("start spectone"));
     }
 }
