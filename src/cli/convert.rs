@@ -73,3 +73,25 @@ pub fn run(args: &ConvertArgs) -> Result<()> {
     say(format!("wrote {} ({})", output.display(), human_size(size)));
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    #[test]
+    fn the_output_name_picks_envi_or_exr_and_refuses_formats_convert_does_not_write() {
+        let envi = |name: &str| is_envi_output(Path::new(name)).map_err(|e| e.to_string());
+        assert_eq!(envi("out.hdr"), Ok(true));
+        assert_eq!(envi("out.IMG"), Ok(true));
+        assert_eq!(envi("out.bil"), Ok(true));
+        assert_eq!(envi("out.exr"), Ok(false));
+        assert_eq!(envi("out"), Ok(false), "no extension: EXR, as before");
+        let refused = envi("out.npy").unwrap_err();
+        assert_eq!(
+            refused,
+            "out.npy: convert writes spectral OpenEXR (.exr) or ENVI (.hdr + .img), not NumPy H×W×B cube (.npy)"
+        );
+        assert!(envi("out.tif").is_err());
+    }
+}
