@@ -34,6 +34,7 @@ fn info_shows_envi_fields_and_the_report() {
         "  description: EMIT-like radiance for spectone's tests",
         "ignored pixels: 1 (equal to `data ignore value`; not integrated)",
         "bands outside 360–830 nm: 2 (895.0–1505.0 nm), ignored for colour",
+        "format: ENVI header (.hdr) or its data file (reads --wavelengths, --quantity, --units-scale, --max-memory)",
     ] {
         assert!(out.lines().any(|l| l == line), "missing `{line}` in\n{out}");
     }

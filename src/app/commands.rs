@@ -13,6 +13,7 @@ use super::state::{mapping_strategies, seed_scene_k, GamutMode, ViewState};
 use super::viewer::PixelRect;
 use super::SpectoneApp;
 use crate::core::input::Input;
+use crate::core::readable::CauseChain;
 
 /// An action a panel, menu or shortcut asks for; applied after drawing.
 #[derive(Debug, Clone, PartialEq)]
@@ -184,7 +185,7 @@ impl SpectoneApp {
                 self.state.k = *k;
                 self.ui.k_auto = true;
             }
-            Some(Err(e)) => self.ui.error = Some(e.to_string()),
+            Some(Err(e)) => self.ui.error = Some(CauseChain(e).to_string()),
             None => {}
         }
     }
@@ -200,7 +201,7 @@ impl SpectoneApp {
                 return;
             }
             Err(e) => {
-                self.ui.error = Some(e.to_string());
+                self.ui.error = Some(CauseChain(&e).to_string());
                 return;
             }
         };
@@ -248,7 +249,7 @@ impl SpectoneApp {
     fn launch_export(&mut self, job: ExportJob, force: bool) {
         match RunningExport::start(job, force) {
             Ok(running) => self.ui.export = Some(running),
-            Err(e) => self.ui.error = Some(e.to_string()),
+            Err(e) => self.ui.error = Some(CauseChain(&e).to_string()),
         }
     }
 
@@ -256,7 +257,7 @@ impl SpectoneApp {
     pub(super) fn finish_export(&mut self, result: Option<Result<String, ViewerExportError>>) {
         match result {
             Some(Ok(line)) => self.ui.notice = Some(line),
-            Some(Err(e)) => self.ui.error = Some(e.to_string()),
+            Some(Err(e)) => self.ui.error = Some(CauseChain(&e).to_string()),
             None => self.ui.error = Some("the export did not finish".into()),
         }
     }

@@ -65,6 +65,7 @@ use self::worker::compare_job::{CompareRequest, ReferenceFrame};
 use self::worker::{Frame, Reply, Worker};
 use crate::core::input::Input;
 use crate::core::pipeline::Request;
+use crate::core::readable::CauseChain;
 use crate::core::render::chromaticity::ChromaHistogram;
 use crate::core::source::OpenOptions;
 use crate::core::watch::{newest_spectral_file, WatchTarget};
@@ -185,7 +186,7 @@ impl SpectoneApp {
         self.ui.watching = None;
         match target.map(|t| Watching::start(t, &self.ctx)).transpose() {
             Ok(watching) => self.ui.watching = watching,
-            Err(e) => self.ui.error = Some(e.to_string()),
+            Err(e) => self.ui.error = Some(CauseChain(&e).to_string()),
         }
     }
 

@@ -8,6 +8,7 @@
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 
+use crate::core::readable::CauseChain;
 use crate::core::source::Source;
 
 /// A pixel of an image: the image by identity (the frame's `Arc`), and (column, row).
@@ -136,7 +137,7 @@ fn read((source, (col, row)): &Key) -> Fetched {
     match &**source {
         Source::Streamed(cube) => match cube.pixel(*col, *row) {
             Ok(values) => Fetched::Read(Arc::from(values)),
-            Err(e) => Fetched::Failed(e.to_string()),
+            Err(e) => Fetched::Failed(CauseChain(&e).to_string()),
         },
         _ => Fetched::Failed("the image is not read from its file".to_string()),
     }

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, Receiver};
 use std::time::{Duration, Instant, SystemTime};
 
+use crate::core::readable::CauseChain;
 use crate::core::watch::{FileWatcher, WatchError, WatchEvent, WatchTarget, DEFAULT_DEBOUNCE};
 
 /// How long after a failed open the file is tried again without a new report.
@@ -71,7 +72,7 @@ impl Watching {
                     self.due = Some(path);
                     self.failed = None;
                 }
-                WatchEvent::Failed(e) => self.failed = Some(e.to_string()),
+                WatchEvent::Failed(e) => self.failed = Some(CauseChain(&e).to_string()),
             }
         }
         if let Some(at) = self.retry_at {

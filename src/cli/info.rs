@@ -8,7 +8,7 @@ use super::{band_formats, human_size, InputArgs};
 use crate::core::fix::OpenOption;
 use crate::core::formats::exr::{default_max_memory, read_exr, ExrContent, ExrImage, ReadOptions};
 use crate::core::formats::npy::parse_wavelengths;
-use crate::core::formats::registry::{is_named, Reader};
+use crate::core::formats::registry::{format_of, is_named, Reader};
 use crate::core::input::Input;
 use crate::core::pipeline::Pipeline;
 use crate::core::source::{CubeHolding, OpenOptions, Opened, Source};
@@ -101,6 +101,12 @@ pub fn run(args: &InfoArgs) -> Result<()> {
         _ => pipeline.source(&input)?.0,
     };
     println!("input: {input}");
+    if let Input::File { path, .. } = &input {
+        if let Some(format) = format_of(path) {
+            let flags: Vec<String> = format.options.iter().map(|o| format!("--{}", o.name())).collect();
+            println!("format: {} (reads {})", format.name, flags.join(", "));
+        }
+    }
     match &*source {
         Source::Spectral(image) => print_bands(image, "bands"),
         Source::Bispectral(image) => {

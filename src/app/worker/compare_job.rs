@@ -102,26 +102,27 @@ pub struct Difference {
 }
 
 /// Renders B for `compare` as A was rendered by `a_request` with the resolved `a_settings`,
-/// and the difference, both cut in tiles of `tile_side`.
+/// and the difference, both cut in tiles of `tile_side`. The error is shared, as the frame that
+/// carries it is (and it stays one pointer wide).
 pub fn process(
     compare: &CompareRequest,
     (a_request, a_settings): (&Request, DisplaySettings),
     (a, b): (&mut Pipeline, &mut Pipeline),
     tile_side: usize,
-) -> Result<ReferenceFrame, ReferenceError> {
+) -> Result<ReferenceFrame, Arc<ReferenceError>> {
     let reference = &compare.reference;
-    let failed = |source: PipelineError| match source {
-        PipelineError::Cancelled => ReferenceError::Cancelled(reference.clone()),
-        source => ReferenceError::Pipeline { reference: reference.clone(), source },
+    let failed = |source: PipelineError| {
+        Arc::new(match source {
+            PipelineError::Cancelled => ReferenceError::Cancelled(reference.clone()),
+            source => ReferenceError::Pipeline { reference: reference.clone(), source },
+        })
     };
     let (a_source, _) = a.source(&a_request.input).map_err(failed)?;
     let (opens, opening) = (b.stats().opens, Instant::now());
     let (b_source, _) = b.source(reference).map_err(failed)?;
     let open = (b.stats().opens != opens).then(|| opening.elapsed());
-    check_sizes(a_source.size(), b_source.size()).map_err(|source| ReferenceError::Sizes {
-        image: a_request.input.clone(),
-        reference: reference.clone(),
-        source,
+    check_sizes(a_source.size(), b_source.size()).map_err(|source| {
+        Arc::new(ReferenceError::Sizes { image: a_request.input.clone(), reference: reference.clone(), source })
     })?;
     let b_request = reference_request(a_request, a_settings, reference.clone());
     let started = Instant::now();
@@ -226,8 +227,8 @@ mod tests {
         let compare = CompareRequest { reference: seed(4, 2), metric: Metric::De2000 };
         let a_request = request(seed(8, 8));
         let error = process(&compare, (&a_request, a_request.settings), (&mut a, &mut b), 64).unwrap_err();
-        assert!(matches!(error, ReferenceError::Sizes { .. }), "{error:?}");
-        let text = CauseChain(&error).to_string();
+        assert!(matches!(*error, ReferenceError::Sizes { .. }), "{error:?}");
+        let text = CauseChain(&*error).to_string();
         assert!(
             text.starts_with("cannot compare seed scene 8x8 with the reference seed scene 4x2: ")
                 && text.contains("A is 8×8, B is 4×2"),

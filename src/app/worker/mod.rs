@@ -429,9 +429,8 @@ fn process(
     };
     let timings = Timings { integrate: frame.before_display(), display: frame.display.duration, pack, upload, latency };
     let compared = job.compare.as_ref();
-    let reference = compared.map(|c| {
-        compare_job::process(c, (request, frame.settings), (pipeline, reference), tile_side).map_err(Arc::new)
-    });
+    let reference =
+        compared.map(|c| compare_job::process(c, (request, frame.settings), (pipeline, reference), tile_side));
     Ok(Frame {
         job: job.clone(),
         settings: frame.settings,
