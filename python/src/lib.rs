@@ -46,14 +46,6 @@ fn value_error(message: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(message.to_string())
 }
 
-fn quantity(text: &str) -> PyResult<Quantity> {
-    match text {
-        "radiance" => Ok(Quantity::Radiance),
-        "reflectance" => Ok(Quantity::Reflectance),
-        _ => Err(value_error(format!("`{text}` is not radiance or reflectance"))),
-    }
-}
-
 fn xyz_options(observer: &str, illuminant: &str, method: &str) -> PyResult<XyzOptions> {
     Ok(XyzOptions {
         observer: observer.parse().map_err(value_error)?,
@@ -105,14 +97,12 @@ impl Image {
     #[getter]
     fn quantity(&self) -> &'static str {
         match &*self.source {
-            Source::Spectral(s) if s.quantity() == Quantity::Radiance => "radiance",
-            Source::Spectral(_) => "reflectance",
+            Source::Spectral(s) => s.quantity().id(),
             Source::Bispectral(_) => "bispectral",
             Source::Colour(_) => "colour",
             Source::Seed(_) => "seed",
             Source::Streamed(s) if s.entries().is_some() => "bispectral",
-            Source::Streamed(s) if s.quantity() == Quantity::Radiance => "radiance",
-            Source::Streamed(_) => "reflectance",
+            Source::Streamed(s) => s.quantity().id(),
         }
     }
 
@@ -144,11 +134,11 @@ fn open(
     layer: Option<String>,
     max_memory: Option<u64>,
 ) -> PyResult<Image> {
-    let input = if path.as_os_str() == "seed" {
+    let input = if Input::names_seed(&path) {
         Input::default()
     } else {
         let mut options = OpenOptions { wavelengths, units_scale, ..OpenOptions::default() };
-        options.quantity = quantity.map(self::quantity).transpose()?;
+        options.quantity = quantity.map(str::parse::<Quantity>).transpose().map_err(value_error)?;
         options.exr.layer = layer;
         options.exr.max_memory = max_memory.unwrap_or_else(default_max_memory);
         Input::File { path, options }
@@ -172,7 +162,7 @@ fn xyz_from_cube<'py>(
     let [h, w, _] = <[usize; 3]>::try_from(cube.shape()).map_err(|_| value_error("cube must be (H, W, B)"))?;
     let data = cube.as_slice().map_err(|_| value_error("cube must be C-contiguous"))?.to_vec();
     let bins = Bins::from_limits(bins).map_err(|e| py_error(&e))?;
-    let image = SpectralImage::new(w, h, bins, self::quantity(quantity)?, data).map_err(|e| py_error(&e))?;
+    let image = SpectralImage::new(w, h, bins, quantity.parse::<Quantity>().map_err(value_error)?, data).map_err(|e| py_error(&e))?;
     let options = xyz_options(observer, illuminant, method)?;
     let stage = py.detach(move || compute_xyz(&Source::Spectral(image), &options)).map_err(|e| py_error(&e))?;
     xyz_array(py, &stage.xyz)

@@ -93,7 +93,7 @@ def test_errors_carry_the_command_line_messages():
     with pytest.raises(ValueError, match="missing.hdr: no data file beside it"):
         spectone.open(ENVI / "missing.hdr")
     bad = ENVI / "dt4_bip_le.hdr"
-    with pytest.raises(ValueError, match="is not radiance or reflectance"):
+    with pytest.raises(ValueError, match="unknown quantity `.*`; expected one of radiance, reflectance"):
         spectone.open(bad, quantity="light")
     with pytest.raises(ValueError, match="unknown gamut strategy `nope`"):
         spectone.display(np.zeros((1, 1, 3), np.float32), k=1.0, gamut="nope")

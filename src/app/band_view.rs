@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use super::image_texture::NONFINITE_MARKER;
 use super::legend::ColourScaleLegend;
-use crate::core::spectral::image::{Quantity, SpectralImage};
+use crate::core::spectral::image::SpectralImage;
 
 /// Label of the band-view toggle (for tests and screen readers).
 pub const BAND_VIEW: &str = "show one band";
@@ -83,10 +83,7 @@ pub fn render(cube: &SpectralImage, view: BandView) -> Option<BandImage> {
             }
         })
         .collect();
-    let unit = match cube.quantity() {
-        Quantity::Radiance => "radiance per nm",
-        Quantity::Reflectance => "reflectance",
-    };
+    let unit = cube.quantity().unit();
     Some(BandImage {
         image: ColorImage { size: [w, h], source_size: egui::vec2(w as f32, h as f32), pixels },
         band: (view.band, centre),

@@ -12,7 +12,7 @@ use egui_plot::{Line, Plot, PlotPoints, Points};
 use super::spectrum_reader::{Fetched, SpectrumReader};
 use crate::core::render::display::{trace_pixel, DisplaySettings, PixelTrace};
 use crate::core::source::Source;
-use crate::core::spectral::image::{Quantity, XyzImage};
+use crate::core::spectral::image::XyzImage;
 
 /// Everything shown about one pixel.
 #[derive(Debug, Clone, PartialEq)]
@@ -89,10 +89,7 @@ pub fn spectrum(source: &Arc<Source>, (col, row): (usize, usize), reader: &Spect
     let Some(values) = values else { return Spectrum::None };
     Spectrum::Bands {
         points: bins.as_slice().iter().zip(values).map(|(b, v)| [b.centre(), f64::from(*v)]).collect(),
-        unit: match quantity {
-            Quantity::Radiance => "radiance per nm",
-            Quantity::Reflectance => "reflectance",
-        },
+        unit: quantity.unit(),
     }
 }
 

@@ -633,14 +633,14 @@ impl eframe::App for SpectoneApp {
     }
 }
 
-/// Adds Hack (`assets/fonts`, MIT/Bitstream Vera licence) after egui's fonts, for the arrows,
-/// degree and multiplication signs the default fonts lack.
+/// Adds the embedded Hack ([`crate::core::font`]) after egui's fonts, for the arrows, degree and
+/// multiplication signs the default fonts lack.
 fn add_fallback_font(ctx: &egui::Context) {
     use egui::epaint::text::{FontData, FontInsert, FontPriority, InsertFontFamily};
     let families = [egui::FontFamily::Proportional, egui::FontFamily::Monospace]
         .map(|family| InsertFontFamily { family, priority: FontPriority::Lowest })
         .to_vec();
-    let data = FontData::from_static(include_bytes!("../../assets/fonts/Hack-Regular.ttf"));
+    let data = FontData::from_static(crate::core::font::EMBEDDED_FONT);
     ctx.add_font(FontInsert::new("Hack", data, families));
 }
 

@@ -8,7 +8,7 @@ use egui_plot::{Line, LineStyle, Plot, PlotPoints};
 use super::viewer::PixelRect;
 use crate::core::colour::tonemap::chromaticity;
 use crate::core::source::Source;
-use crate::core::spectral::image::{Quantity, XyzImage};
+use crate::core::spectral::image::XyzImage;
 use crate::core::spectral::region::{region_spectrum, Region, RegionSpectrum};
 
 /// Heading of the region section (for tests and screen readers).
@@ -49,11 +49,7 @@ impl RegionReport {
         }
         let mean_xyz = sum.map(|s| s / n as f64);
         let spectrum = source.cube().map(|c| {
-            let unit = match c.quantity() {
-                Quantity::Radiance => "radiance per nm",
-                Quantity::Reflectance => "reflectance",
-            };
-            (c.bins().as_slice().iter().map(|b| b.centre()).collect(), region_spectrum(c, &region), unit)
+            (c.bins().as_slice().iter().map(|b| b.centre()).collect(), region_spectrum(c, &region), c.quantity().unit())
         });
         Some(Self { rect, pixels: region.pixels(), mean_xyz, xy: chromaticity(mean_xyz), spectrum })
     }

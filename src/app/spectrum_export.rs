@@ -80,11 +80,7 @@ pub fn spectra_of(
     if columns.is_empty() {
         return Ok(None);
     }
-    let unit = match quantity {
-        Quantity::Radiance => "spectral radiance per nm, as stored in the file",
-        Quantity::Reflectance => "reflectance (unitless)",
-    };
-    let comments = [format!("spectone spectra of {image}"), format!("unit: {unit}")];
+    let comments = [format!("spectone spectra of {image}"), format!("unit: {}", quantity.unit())];
     spectra_csv(bins, &comments, &columns).map(Some)
 }
 

@@ -24,6 +24,7 @@ use crate::core::colour::exposure::Exposure;
 use crate::core::colour::gamut::GamutStrategy;
 use crate::core::colour::tonemap::ToneK;
 use crate::core::colour::transfer::Transfer;
+use crate::core::input::Input;
 use crate::core::pipeline::{light_for, Pipeline, XyzOptions};
 use crate::core::render::display::{render, DisplayImage, DisplaySettings, EXPORT_INVALID};
 use crate::core::render::export::{export_rgb8_png, write_atomically, EncodeError};
@@ -118,7 +119,7 @@ pub fn run(args: &AccuracyArgs) -> Result<()> {
         })
     };
     let settings: Vec<DisplaySettings> = KS.iter().map(|&k| settings(k)).collect::<Result<_>>()?;
-    let input = super::input(args.input.as_deref(), args.size, OpenOptions::default());
+    let input = Input::named(args.input.as_deref(), args.size, OpenOptions::default());
     let mut pipeline = Pipeline::new();
     let (source, _) = pipeline.source(&input)?;
     ensure_dir(&args.output)?;
@@ -392,9 +393,7 @@ mod plot {
     const SIZE: (u32, u32) = (1100, 760);
 
     fn register_font() -> Result<()> {
-        static FONT: &[u8] = include_bytes!("../../assets/fonts/Hack-Regular.ttf");
-        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-            .map_err(|_| anyhow!("the embedded font could not be loaded"))
+        Ok(crate::core::font::register_plot_font()?)
     }
 
     fn method_colour(m: IntegrationMethod) -> RGBColor {

@@ -22,6 +22,7 @@ use self::jobs::{available_cores, job_count, job_memory};
 use self::output_template::{stem_of, Fields, OutputTemplate};
 use self::runner::{run_jobs, Bars, Outcome};
 use super::{human_size, InputArgs};
+use crate::core::input::SEED_WORD;
 
 mod inputs;
 mod jobs;
@@ -115,7 +116,7 @@ pub fn run(command: &impl BatchCommand) -> Result<()> {
         template.require_no_k(command.name())?;
     }
     if batch.from_list.is_none() && batch.shard.is_none() && typed.len() <= 1 {
-        let input = typed.into_iter().next().unwrap_or_else(|| PathBuf::from("seed"));
+        let input = typed.into_iter().next().unwrap_or_else(|| PathBuf::from(SEED_WORD));
         let k = command.k_label();
         let output = template.expand(Fields { stem: &stem_of(&input), k: k.as_deref(), index: 1 });
         return command.run_one(&input, &output, None);

@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
+use super::human_size;
 use super::info::FileArgs;
 use super::parse::{positive, size, KChoice};
-use super::{human_size, input};
 use crate::core::colour::colorspace::Primaries;
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::gamut::GamutStrategy;
@@ -129,7 +129,7 @@ pub fn run(args: &CompareArgs) -> Result<()> {
 
 impl CompareArgs {
     fn input(&self, path: &Path) -> Input {
-        input(Some(path), self.size, self.file.open_options())
+        Input::named(Some(path), self.size, self.file.open_options())
     }
 
     fn xyz_options(&self) -> XyzOptions {

@@ -28,7 +28,7 @@ pub struct FileArgs {
     pub wavelengths: Option<BandCentres>,
     /// What ENVI, TIFF and band-folder values are: radiance or reflectance (default: the ENVI
     /// header's, else radiance).
-    #[arg(long, value_parser = parse_quantity)]
+    #[arg(long)]
     pub quantity: Option<Quantity>,
     /// Factor from an ENVI image's values to W·m⁻²·sr⁻¹·nm⁻¹, for `data units` spectone does not
     /// know (or to override them).
@@ -53,14 +53,6 @@ impl FileArgs {
             units_scale: self.units_scale,
             holding: CubeHolding::Whole,
         }
-    }
-}
-
-fn parse_quantity(s: &str) -> Result<Quantity, String> {
-    match s {
-        "radiance" => Ok(Quantity::Radiance),
-        "reflectance" => Ok(Quantity::Reflectance),
-        _ => Err(format!("`{s}` is not radiance or reflectance")),
     }
 }
 
@@ -182,10 +174,7 @@ fn print_bands(image: &SpectralImage, what: &str) {
         last.hi(),
         first.centre(),
         last.centre(),
-        match image.quantity() {
-            crate::core::spectral::image::Quantity::Radiance => "radiance density per nm",
-            crate::core::spectral::image::Quantity::Reflectance => "reflectance",
-        }
+        image.quantity().unit()
     );
     let b = bins.len();
     let mut all = Stats::default();

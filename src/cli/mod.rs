@@ -121,21 +121,12 @@ impl InputArgs {
         if let Some(path) = &self.input {
             band_formats::note_folder_order(path);
         }
-        input(self.input.as_deref(), self.size, self.file.open_options())
+        Input::named(self.input.as_deref(), self.size, self.file.open_options())
     }
 
     /// The options that decide XYZ.
     pub fn xyz_options(&self) -> XyzOptions {
         XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method }
-    }
-}
-
-/// The input a command line names: the seed scene at `size` when absent or the word `seed` (the
-/// one place that word is read), else the file.
-pub fn input(path: Option<&std::path::Path>, size: SeedScene, options: OpenOptions) -> Input {
-    match path {
-        Some(p) if p.as_os_str() != "seed" => Input::File { path: p.to_path_buf(), options },
-        _ => Input::Seed { size },
     }
 }
 

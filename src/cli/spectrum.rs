@@ -100,7 +100,7 @@ fn open_with_unit(input: &Input) -> Result<(Arc<Source>, String)> {
 /// "reflectance (unitless)" for a reflectance cube, else the file's unit.
 fn unit_of(source: &Source, file_unit: Option<String>) -> String {
     match (source, file_unit) {
-        (Source::Spectral(s), _) if s.quantity() == Quantity::Reflectance => "reflectance (unitless)".to_string(),
+        (Source::Spectral(s), _) if s.quantity() == Quantity::Reflectance => Quantity::Reflectance.unit().to_string(),
         (_, Some(u)) => u,
         (_, None) => "not given in the file".to_string(),
     }

@@ -109,9 +109,7 @@ const LABEL_HEIGHT: usize = 28;
 /// All images side by side with their k labels; returns ((width, height), RGB8 pixels).
 fn contact_sheet(images: &[(String, DisplayImage)]) -> Result<((usize, usize), Vec<u8>)> {
     use plotters::prelude::*;
-    static FONT: &[u8] = include_bytes!("../../assets/fonts/Hack-Regular.ttf");
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| anyhow::anyhow!("the embedded font could not be loaded"))?;
+    crate::core::font::register_plot_font()?;
     let tile = |img: &DisplayImage| {
         let scale = (img.width().max(img.height()) as f64 / TILE as f64).max(1.0);
         ((img.width() as f64 / scale) as usize, (img.height() as f64 / scale) as usize, scale)

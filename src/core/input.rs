@@ -5,11 +5,14 @@
 
 use std::fmt;
 use std::ops::ControlFlow;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use super::colour::exposure::Exposure;
 use super::source::{CubeHolding, OpenOptions, Opened, Source, SourceError};
 use super::spectral::scene::SeedScene;
+
+/// The word a command line or Python's `open` writes instead of a path for the seed scene.
+pub const SEED_WORD: &str = "seed";
 
 /// An image to open.
 #[derive(Debug, Clone, PartialEq)]
@@ -36,6 +39,20 @@ impl Default for Input {
 }
 
 impl Input {
+    /// The input a command line or script names: the seed scene at `size` when there is no path
+    /// or the path is [`SEED_WORD`], else the file.
+    pub fn named(path: Option<&Path>, size: SeedScene, options: OpenOptions) -> Self {
+        match path {
+            Some(p) if !Self::names_seed(p) => Input::File { path: p.to_path_buf(), options },
+            _ => Input::Seed { size },
+        }
+    }
+
+    /// Whether a typed path is [`SEED_WORD`].
+    pub fn names_seed(path: &Path) -> bool {
+        path.as_os_str() == SEED_WORD
+    }
+
     /// A file opened with default options.
     pub fn file(path: impl Into<PathBuf>) -> Self {
         Input::File { path: path.into(), options: OpenOptions::default() }

@@ -8,6 +8,7 @@
 pub mod choice;
 pub mod colour;
 pub mod compare;
+pub mod font;
 pub mod formats;
 pub mod input;
 pub mod pipeline;

@@ -7,6 +7,7 @@ use std::path::Path;
 
 use crate::core::formats::exr::open_exr_stream;
 use crate::core::formats::npy_stream::open_npy_stream;
+use crate::core::input::Input;
 use crate::core::source::OpenOptions;
 use crate::core::spectral::scene::SeedScene;
 
@@ -93,7 +94,7 @@ pub fn job_memory(input: &Path, seed: SeedScene, holding: JobHolding, options: &
 
 /// The whole-cube estimate of [`job_memory`], without the overhead.
 fn whole_cube_memory(input: &Path, seed: SeedScene) -> u64 {
-    if input.as_os_str() == "seed" {
+    if Input::names_seed(input) {
         pixels(seed.width(), seed.height()).saturating_mul(PER_PIXEL_OUTPUT)
     } else if is_extension(input, "exr") {
         exr_memory(input).unwrap_or_else(|| disk_size(input).saturating_mul(2))
@@ -106,7 +107,7 @@ fn whole_cube_memory(input: &Path, seed: SeedScene) -> u64 {
 /// does not stream (or cannot be read: the whole-cube estimate then decides).
 fn streamed_memory(input: &Path, seed: SeedScene, output_per_pixel: u64, options: &OpenOptions) -> Option<u64> {
     let output = |(w, h): (usize, usize)| pixels(w, h).saturating_mul(output_per_pixel);
-    if input.as_os_str() == "seed" {
+    if Input::names_seed(input) {
         let area = pixels(seed.width(), seed.height());
         Some(area.saturating_mul(XYZ_PER_PIXEL).saturating_add(output((seed.width(), seed.height()))))
     } else if is_extension(input, "exr") {

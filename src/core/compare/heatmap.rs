@@ -6,10 +6,10 @@
 //! is lighter than any viridis colour (its top, #fde725, has L* ≈ 91), and named in the legend.
 
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 use thiserror::Error;
 
 use crate::core::compare::ErrorMap;
+use crate::core::font::register_plot_font;
 
 /// Why the legend could not be drawn.
 #[derive(Debug, Error)]
@@ -109,9 +109,8 @@ fn draw_legend(
     scale: HeatScale,
     title: &str,
 ) -> Result<(), HeatMapError> {
-    static FONT: &[u8] = include_bytes!("../../../assets/fonts/Hack-Regular.ttf");
     let draw = |e: &dyn std::fmt::Display| HeatMapError::Draw(e.to_string());
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| draw(&"the embedded font"))?;
+    register_plot_font().map_err(|e| draw(&e))?;
     let (bar_left, bar_right) = (MARGIN * zoom, width - MARGIN * zoom);
     let (bar_top, bar_height) = (top + 6 * zoom, 14 * zoom);
     for col in bar_left..bar_right {

@@ -21,7 +21,7 @@ use super::pipeline::{Frame, Request};
 use super::render::display::{DisplayImage, DisplaySettings, EXPORT_INVALID};
 use super::source::Source;
 use super::spectral::bins::Bins;
-use super::spectral::image::{Quantity, SpectralImage, XyzImage};
+use super::spectral::image::{SpectralImage, XyzImage};
 
 /// Why two images cannot be compared.
 #[derive(Debug, Error, PartialEq)]
@@ -298,16 +298,9 @@ pub fn check_spectral_match(a: &SpectralImage, b: &SpectralImage) -> Result<(), 
         return Err(CompareError::BinsMismatch { a: describe_bins(a.bins()), b: describe_bins(b.bins()) });
     }
     if a.quantity() != b.quantity() {
-        return Err(CompareError::QuantityMismatch { a: quantity_name(a.quantity()), b: quantity_name(b.quantity()) });
+        return Err(CompareError::QuantityMismatch { a: a.quantity().wording(), b: b.quantity().wording() });
     }
     Ok(())
-}
-
-fn quantity_name(q: Quantity) -> &'static str {
-    match q {
-        Quantity::Radiance => "radiance (emissive)",
-        Quantity::Reflectance => "reflectance",
-    }
 }
 
 /// "3 bands [400, 410], [410, 420], [420, 430] nm"; long lists show their first and last three.
@@ -383,6 +376,7 @@ fn per_spectrum(
 mod tests {
     use super::*;
     use crate::core::colour::colorspace::Primaries;
+    use crate::core::spectral::image::Quantity;
 
     fn cube(width: usize, bins: &[(f64, f64)], data: Vec<f32>) -> SpectralImage {
         let bins = Bins::from_limits(bins.iter().copied()).unwrap();
@@ -443,7 +437,7 @@ mod tests {
         let reflectance = SpectralImage::new(1, 1, a.bins().clone(), Quantity::Reflectance, vec![1.0; 3]).unwrap();
         assert_eq!(
             check_spectral_match(&a, &reflectance).unwrap_err().to_string(),
-            "the cubes measure different things: A is radiance (emissive), B is reflectance"
+            "the cubes measure different things: A is radiance (emissive), B is reflectance (reflective)"
         );
     }
 

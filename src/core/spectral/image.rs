@@ -7,6 +7,7 @@
 use thiserror::Error;
 
 use super::bins::Bins;
+use crate::core::choice::named_choice;
 
 /// Why an image could not be built.
 #[derive(Debug, Error, PartialEq)]
@@ -28,6 +29,37 @@ pub enum Quantity {
     /// perfect white reflector has Y = 1.
     Reflectance,
 }
+
+impl Quantity {
+    /// Both, in the order `--quantity` lists them.
+    pub const ALL: [Self; 2] = [Self::Radiance, Self::Reflectance];
+
+    /// The name `--quantity` and Python's `quantity=` take (`Display` and `FromStr` use it).
+    pub const fn id(self) -> &'static str {
+        match self {
+            Self::Radiance => "radiance",
+            Self::Reflectance => "reflectance",
+        }
+    }
+
+    /// What one band value is, as a plot axis, a legend or a CSV header says it.
+    pub const fn unit(self) -> &'static str {
+        match self {
+            Self::Radiance => "radiance per nm",
+            Self::Reflectance => "reflectance (unitless)",
+        }
+    }
+
+    /// The kind of image, as a message names it ("A is radiance (emissive), B is …").
+    pub const fn wording(self) -> &'static str {
+        match self {
+            Self::Radiance => "radiance (emissive)",
+            Self::Reflectance => "reflectance (reflective)",
+        }
+    }
+}
+
+named_choice!(Quantity, "quantity");
 
 /// An H×W image with B bands; each band is a bin `[lo, hi]` of a [`Bins`] list.
 #[derive(Debug, Clone, PartialEq)]
@@ -198,6 +230,16 @@ impl XyzImage {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn quantity_reads_its_own_name_and_lists_both_when_wrong() {
+        for q in Quantity::ALL {
+            assert_eq!(q.to_string().parse::<Quantity>(), Ok(q));
+        }
+        assert_eq!("reflectance".parse::<Quantity>(), Ok(Quantity::Reflectance));
+        let wrong = "light".parse::<Quantity>().unwrap_err().to_string();
+        assert_eq!(wrong, "unknown quantity `light`; expected one of radiance, reflectance");
+    }
 
     #[test]
     fn band_integrated_values_become_densities() {
