@@ -11,6 +11,7 @@ use crate::core::colour::exposure::Exposure;
 use crate::core::formats::band_folder::{band_files, read_band_folder};
 use crate::core::formats::envi::{is_envi, read_envi, EnviReport};
 use crate::core::source::{OpenOptions, Opened, Source};
+use crate::core::spectral::units::CMF_RANGE_NM;
 
 /// Whether `info` describes `path` here: a folder of band images or an ENVI file.
 pub fn describes(path: &Path) -> bool {
@@ -43,7 +44,9 @@ fn print_report(report: &EnviReport) {
     }
     if let (Some(first), Some(last)) = (report.invisible_bands.first(), report.invisible_bands.last()) {
         println!(
-            "bands outside 360–830 nm: {} ({:.1}–{:.1} nm), ignored for colour",
+            "bands outside {}–{} nm: {} ({:.1}–{:.1} nm), ignored for colour",
+            CMF_RANGE_NM.0,
+            CMF_RANGE_NM.1,
             report.invisible_bands.len(),
             first.lo(),
             last.hi()

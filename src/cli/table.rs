@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 use std::io::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::LazyLock;
 use std::time::Instant;
 
@@ -83,14 +83,17 @@ pub fn run(args: &TableArgs) -> Result<()> {
     Ok(())
 }
 
-/// The page's table: one row per k with its JPEG and PNG, linked relatively.
+/// The page's table: one row per k with its JPEG and PNG, linked relatively (the names
+/// [`k_table_file`] gives them beside the page).
 pub fn index_html(source: &str, labels: &[&str]) -> String {
     let mut rows = String::new();
     for k in labels {
+        let file = |extension| k_table_file(Path::new(""), k, extension).display().to_string();
+        let (jpg, png) = (file("jpg"), file("png"));
         let _ = writeln!(
             rows,
-            "<tr><td>{k}</td><td><a href=\"k_{k}.jpg\"><img src=\"k_{k}.jpg\" alt=\"k = {k}, JPEG\"></a></td>\
-             <td><a href=\"k_{k}.png\"><img src=\"k_{k}.png\" alt=\"k = {k}, PNG\"></a></td></tr>"
+            "<tr><td>{k}</td><td><a href=\"{jpg}\"><img src=\"{jpg}\" alt=\"k = {k}, JPEG\"></a></td>\
+             <td><a href=\"{png}\"><img src=\"{png}\" alt=\"k = {k}, PNG\"></a></td></tr>"
         );
     }
     let source = source.replace('&', "&amp;").replace('<', "&lt;");

@@ -3,6 +3,7 @@
 use thiserror::Error;
 
 use crate::core::choice::named_choice;
+use crate::core::colour::tonemap::chromaticity;
 
 /// A 3×3 matrix, row-major: `m[row][col]`.
 pub type Mat3 = [[f64; 3]; 3];
@@ -98,6 +99,10 @@ pub enum ColourSpaceError {
     /// The white lies on the line through two primaries: the third primary would get weight 0.
     #[error("the white ({}, {}) lies on the line through two primaries, so RGB (1, 1, 1) cannot be it", .white[0], .white[1])]
     DegenerateWhite { white: [f64; 2] },
+    /// A primary (a column of the RGB→XYZ matrix) or the white has no chromaticity: X+Y+Z ≤ 0
+    /// ([`chromaticity`] is undefined there).
+    #[error("the {which} of this matrix, XYZ ({}, {}, {}), has no chromaticity: X+Y+Z must be positive", .xyz[0], .xyz[1], .xyz[2])]
+    NoChromaticity { which: &'static str, xyz: [f64; 3] },
     /// The XYZ→RGB matrix is singular or not finite.
     #[error("the XYZ→RGB matrix {0:?} is singular or not finite")]
     SingularMatrix(Mat3),
@@ -152,21 +157,24 @@ impl RgbSpace {
     /// Builds a space from a given XYZ→RGB matrix (kept exactly as given, so the seed table's
     /// bytes do not move), deriving primaries and white from its inverse.
     pub fn from_rgb_from_xyz(rgb_from_xyz: Mat3) -> Result<Self, ColourSpaceError> {
-        Ok(Self::from_matrices(rgb_from_xyz, checked_inverse(&rgb_from_xyz)?))
+        Self::from_matrices(rgb_from_xyz, checked_inverse(&rgb_from_xyz)?)
     }
 
     /// Builds a space from a given RGB→XYZ matrix (kept exactly as given), deriving primaries and
     /// white from it.
     pub fn from_xyz_from_rgb(xyz_from_rgb: Mat3) -> Result<Self, ColourSpaceError> {
-        Ok(Self::from_matrices(checked_inverse(&xyz_from_rgb)?, xyz_from_rgb))
+        Self::from_matrices(checked_inverse(&xyz_from_rgb)?, xyz_from_rgb)
     }
 
-    /// The space of two matrices already known to be each other's inverse.
-    fn from_matrices(rgb_from_xyz: Mat3, xyz_from_rgb: Mat3) -> Self {
+    /// The space of two matrices already known to be each other's inverse; refused where a
+    /// primary or the white has no chromaticity.
+    fn from_matrices(rgb_from_xyz: Mat3, xyz_from_rgb: Mat3) -> Result<Self, ColourSpaceError> {
+        let xy = |which, xyz| chromaticity(xyz).ok_or(ColourSpaceError::NoChromaticity { which, xyz });
         let column = |c: usize| [xyz_from_rgb[0][c], xyz_from_rgb[1][c], xyz_from_rgb[2][c]];
-        let primaries_xy = [xy_from_xyz(column(0)), xy_from_xyz(column(1)), xy_from_xyz(column(2))];
-        let white_xy = xy_from_xyz(mul(&xyz_from_rgb, [1.0; 3]));
-        Self { rgb_from_xyz, xyz_from_rgb, primaries_xy, white_xy }
+        let primaries_xy =
+            [xy("red primary", column(0))?, xy("green primary", column(1))?, xy("blue primary", column(2))?];
+        let white_xy = xy("white", mul(&xyz_from_rgb, [1.0; 3]))?;
+        Ok(Self { rgb_from_xyz, xyz_from_rgb, primaries_xy, white_xy })
     }
 
     /// XYZ → linear RGB.
@@ -194,12 +202,6 @@ impl RgbSpace {
         let y = self.xyz_from_rgb[1];
         y[0] * rgb[0] + y[1] * rgb[1] + y[2] * rgb[2]
     }
-}
-
-/// xy chromaticity of XYZ: x = X/(X+Y+Z), y = Y/(X+Y+Z) (CIE 15:2004 §7.3).
-fn xy_from_xyz(v: [f64; 3]) -> [f64; 2] {
-    let s = v[0] + v[1] + v[2];
-    [v[0] / s, v[1] / s]
 }
 
 /// The inverse of `m`, refused when singular or not finite.
@@ -360,5 +362,11 @@ mod tests {
             Err(ColourSpaceError::SingularMatrix(_))
         ));
         assert!(matches!(RgbSpace::from_xyz_from_rgb([[f64::NAN; 3]; 3]), Err(ColourSpaceError::SingularMatrix(_))));
+        // Invertible, but the green primary is XYZ (0, −1, 0): X+Y+Z < 0 has no chromaticity.
+        let negative_green = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]];
+        assert_eq!(
+            RgbSpace::from_xyz_from_rgb(negative_green),
+            Err(ColourSpaceError::NoChromaticity { which: "green primary", xyz: [0.0, -1.0, 0.0] })
+        );
     }
 }

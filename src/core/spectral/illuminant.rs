@@ -8,6 +8,7 @@ use thiserror::Error;
 
 use super::spectrum::{PiecewiseLinear, SpectrumError};
 use super::tabulated::{parse_table, TableError};
+use super::units::CMF_RANGE_NM;
 
 /// Why an illuminant's spectrum could not be had.
 #[derive(Debug, Error)]
@@ -41,7 +42,7 @@ pub enum Illuminant {
     D65,
     /// CIE standard illuminant A (Planckian, ≈2856 K), 300–780 nm at 5 nm.
     A,
-    /// Equal-energy illuminant E: 1 at every wavelength 360–830 nm.
+    /// Equal-energy illuminant E: 1 at every wavelength of [`CMF_RANGE_NM`] (360–830 nm).
     E,
     /// A `wavelength,value` CSV file.
     File(PathBuf),
@@ -60,7 +61,7 @@ impl Illuminant {
         match self {
             Illuminant::D65 => from_csv("illuminant_d65.csv", include_str!("../../../data/illuminant_d65.csv")),
             Illuminant::A => from_csv("illuminant_a.csv", include_str!("../../../data/illuminant_a.csv")),
-            Illuminant::E => PiecewiseLinear::constant(360.0, 830.0, 1.0)
+            Illuminant::E => PiecewiseLinear::constant(CMF_RANGE_NM.0, CMF_RANGE_NM.1, 1.0)
                 .map_err(|reason| IlluminantError::Spectrum { name: "E".to_string(), reason }),
             Illuminant::File(path) => {
                 let text = std::fs::read_to_string(path)

@@ -6,6 +6,11 @@
 /// Multiplying a spectral radiance integral by `K_M` gives luminance in cd/m².
 pub const K_M: f64 = 683.0;
 
+/// The wavelengths, in nm, the CIE colour-matching tables cover (CIE 015:2018, Table 6:
+/// 360–830 nm; the 2015 observer starts at 390): the equal-energy illuminant's span, and the
+/// range outside which a band carries no colour.
+pub const CMF_RANGE_NM: (f64, f64) = (360.0, 830.0);
+
 /// Speed of light in vacuum, m/s (exact, SI 2019); converts `Hz` channel names to wavelengths.
 pub const SPEED_OF_LIGHT: f64 = 299_792_458.0;
 

@@ -22,7 +22,7 @@ pub use write::write_envi;
 use crate::core::readable::Readable;
 use crate::core::spectral::bins::BinError;
 use crate::core::spectral::image::{ImageError, SpectralImage};
-use read::VISIBLE_NM;
+use crate::core::spectral::units::CMF_RANGE_NM;
 
 /// Extensions a data file beside a header may have (tried in this order, then none).
 pub const DATA_EXTENSIONS: [&str; 7] = ["img", "raw", "bin", "dat", "bsq", "bil", "bip"];
@@ -165,7 +165,7 @@ pub enum BandsError {
     /// Every band lies outside the visible range, `lo`–`hi` nm.
     #[error(
         "no band lies in {}–{} nm, where colour is defined (the bands span {lo:.1}–{hi:.1} nm)",
-        VISIBLE_NM.0, VISIBLE_NM.1
+        CMF_RANGE_NM.0, CMF_RANGE_NM.1
     )]
     NoneVisible { lo: f64, hi: f64 },
     /// The decoded bands do not fit the image's size.

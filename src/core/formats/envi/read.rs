@@ -13,10 +13,7 @@ use super::{BandsError, EnviError, EnviPair};
 use crate::core::formats::exr::default_max_memory;
 use crate::core::spectral::bins::{checked, Bin, BinError, Bins};
 use crate::core::spectral::image::{Quantity, SpectralImage};
-
-/// The wavelengths the CIE colour-matching tables cover (CIE 015:2018); bands wholly outside
-/// them carry no colour and are not read.
-pub const VISIBLE_NM: (f64, f64) = (360.0, 830.0);
+use crate::core::spectral::units::CMF_RANGE_NM;
 
 /// Headers larger than this are refused before being read (real ones are a few KiB; a band-name
 /// list for 10 000 bands is under 1 MiB).
@@ -47,7 +44,7 @@ impl Default for EnviOptions {
 pub struct EnviReport {
     /// Pixels with a band equal to `data ignore value`: NaN in the image, never integrated.
     pub ignored_pixels: usize,
-    /// Bins (nm) of the bands wholly outside [`VISIBLE_NM`], which were not read.
+    /// Bins (nm) of the bands wholly outside [`CMF_RANGE_NM`], which carry no colour and were not read.
     pub invisible_bands: Vec<Bin>,
     /// Pairs of neighbouring bands whose wavelength ± fwhm/2 overlapped; their shared edge was
     /// put at the midpoint of their centres.
@@ -198,7 +195,7 @@ fn plan_bands(path: &Path, header: &EnviHeader, options: &EnviOptions) -> Result
         }
     }
     let (visible, invisible): (Vec<_>, Vec<_>) =
-        bins.into_iter().partition(|(b, _)| b.hi() > VISIBLE_NM.0 && b.lo() < VISIBLE_NM.1);
+        bins.into_iter().partition(|(b, _)| b.hi() > CMF_RANGE_NM.0 && b.lo() < CMF_RANGE_NM.1);
     if let ([], Some(first), Some(last)) = (visible.as_slice(), invisible.first(), invisible.last()) {
         return Err(bands_error(BandsError::NoneVisible { lo: first.0.lo(), hi: last.0.hi() }));
     }

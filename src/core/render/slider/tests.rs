@@ -8,11 +8,10 @@ use super::*;
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::tonemap::{auto_k, ToneK, DEFAULT_KEY};
 use crate::core::render::display::{render, trace_pixel};
+use crate::core::render::export::SEED_KS;
 use crate::core::spectral::cmf::Observer;
 use crate::core::spectral::scene::SeedScene;
 
-/// The seed page's k values (`app::controls::SEED_KS`, `cli::table::SEED_KS`).
-const SEED_KS: [f64; 7] = [100.0, 10.0, 1.0, 0.1, 0.01, 0.005, 0.001];
 /// CSS Color 4 oklch through the table may differ from the bisection by this much (issue 12).
 const OKLCH_TOLERANCE: f64 = 0.002;
 const MARKER: [u8; 3] = [255, 0, 255];
