@@ -315,13 +315,7 @@ fn layer_prefixes_need_a_choice_when_there_are_several() {
     let options = ReadOptions { layer: Some("glossy".into()), ..ReadOptions::default() };
     let e = read_exr(&p, &options).unwrap_err().to_string();
     assert!(e.ends_with("no spectral layer `glossy`; layers found: `diffuse`, `specular`"), "{e}");
-    let via_source = Source::open_with(
-        &p,
-        &OpenOptions {
-            exr: ReadOptions { layer: Some("diffuse".into()), ..Default::default() },
-            ..OpenOptions::default()
-        },
-    );
+    let via_source = Source::open_with(&p, &OpenOptions { layer: Some("diffuse".into()), ..OpenOptions::default() });
     assert!(matches!(via_source, Ok(Source::Spectral(_))));
 }
 
@@ -681,7 +675,7 @@ fn mutated_npy_cubes_never_panic() {
     let original = std::fs::read(common::write_npy(dir.path(), "cube.npy", (4, 3, 5), &values)).unwrap();
     let options = OpenOptions {
         wavelengths: Some(vec![400.0, 450.0, 500.0, 550.0, 600.0]),
-        exr: ReadOptions { layer: None, max_memory: 64 << 20 },
+        max_memory: 64 << 20,
         ..OpenOptions::default()
     };
     let mut rng = Rng(0x0bad_cafe_f00d_1234);

@@ -227,10 +227,7 @@ fn check(case: &Case) -> Result<(), TestCaseError> {
         return Ok(());
     }
     let file = path.display().to_string();
-    let options = OpenOptions {
-        exr: spectone::core::formats::exr::ReadOptions { max_memory: 64 << 20, ..Default::default() },
-        ..Default::default()
-    };
+    let options = OpenOptions { max_memory: 64 << 20, ..Default::default() };
     match Opened::open(&path, &options, &mut |_| std::ops::ControlFlow::Continue(())) {
         Ok(_) => {}
         Err(e) => {

@@ -170,10 +170,7 @@ fn half_uint_layered_bispectral_and_multi_part_files_stream_to_the_same_bits() {
     channels.extend(["R", "G", "B"].map(|c| channel(c, values(n, 5))));
     let layered = write_layer(&dir.path().join("layered.exr"), layer(size, channels, zip));
     for name in ["diffuse", "specular"] {
-        let base = OpenOptions {
-            exr: ReadOptions { layer: Some(name.into()), ..ReadOptions::default() },
-            ..OpenOptions::default()
-        };
+        let base = OpenOptions { layer: Some(name.into()), ..OpenOptions::default() };
         assert_identical(&layered, &base);
     }
     // Bispectral: a diagonal with a missing entry (610 nm only as λo) and reradiation terms.
@@ -259,10 +256,7 @@ fn the_viewer_holds_the_cube_only_when_it_fits() {
     assert!(matches!(fits, Source::Spectral(_)));
     assert_eq!(fits.spectra_origin(), Some("spectra from the cube in memory"));
     // 256×256×31 FLOAT needs 15.5 MiB whole; the XYZ image and blocks need far less.
-    let budget = OpenOptions {
-        exr: ReadOptions { max_memory: 8 << 20, ..ReadOptions::default() },
-        ..options(CubeHolding::WholeIfItFits)
-    };
+    let budget = OpenOptions { max_memory: 8 << 20, ..options(CubeHolding::WholeIfItFits) };
     let streamed = Source::open_with(&path, &budget).unwrap();
     let Source::Streamed(cube) = &streamed else { panic!("streamed") };
     assert_eq!(
@@ -279,10 +273,7 @@ fn the_viewer_holds_the_cube_only_when_it_fits() {
         )
     );
     // Too small even for streaming: refused up front with the figure.
-    let tiny = OpenOptions {
-        exr: ReadOptions { max_memory: 100_000, ..ReadOptions::default() },
-        ..options(CubeHolding::Streamed)
-    };
+    let tiny = OpenOptions { max_memory: 100_000, ..options(CubeHolding::Streamed) };
     let e = Source::open_with(&path, &tiny).unwrap_err().to_string();
     assert!(e.contains("the image would need") && e.ends_with("more than the limit of 97.7 KiB"), "{e}");
 }

@@ -14,7 +14,7 @@ use pyo3::prelude::*;
 use spectone::core::spectral::bins::Bins;
 use spectone::core::render::display::{render, DisplaySettings, EXPORT_INVALID};
 use spectone::core::colour::exposure::Exposure;
-use spectone::core::formats::exr::default_max_memory;
+use spectone::core::formats::memory_limit::default_max_memory;
 use spectone::core::spectral::image::{Quantity, SpectralImage, XyzImage};
 use spectone::core::input::Input;
 use spectone::core::pipeline::{compute_xyz, Pipeline, XyzOptions};
@@ -139,8 +139,8 @@ fn open(
     } else {
         let mut options = OpenOptions { wavelengths, units_scale, ..OpenOptions::default() };
         options.quantity = quantity.map(str::parse::<Quantity>).transpose().map_err(value_error)?;
-        options.exr.layer = layer;
-        options.exr.max_memory = max_memory.unwrap_or_else(default_max_memory);
+        options.layer = layer;
+        options.max_memory = max_memory.unwrap_or_else(default_max_memory);
         Input::File { path, options }
     };
     let (source, _) = py.detach(move || Pipeline::new().source(&input)).map_err(|e| py_error(&e))?;

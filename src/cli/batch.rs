@@ -195,7 +195,7 @@ fn run_batch(command: &impl BatchCommand, plan: Vec<Planned>) -> Result<()> {
         say(format!("skipped {}: {} exists (use --force to overwrite)", p.input, p.output.display()));
     }
     let options = command.input_args().file.open_options();
-    let (budget, seed, holding) = (options.exr.max_memory, command.input_args().size, command.job_holding());
+    let (budget, seed, holding) = (options.max_memory, command.input_args().size, command.job_holding());
     let largest = todo.iter().map(|p| job_memory(&p.input.path, seed, holding, &options)).max().unwrap_or(0);
     let count = job_count(command.batch().jobs, todo.len(), available_cores(), budget, largest);
     if !todo.is_empty() {

@@ -5,7 +5,8 @@ use anyhow::Result;
 use clap::Args;
 
 use super::{band_formats, human_size, InputArgs};
-use crate::core::formats::exr::{default_max_memory, read_exr, ExrContent, ExrImage, ReadOptions};
+use crate::core::formats::exr::{read_exr, ExrContent, ExrImage};
+use crate::core::formats::memory_limit::default_max_memory;
 use crate::core::formats::npy::parse_wavelengths;
 use crate::core::input::Input;
 use crate::core::pipeline::Pipeline;
@@ -44,10 +45,8 @@ impl FileArgs {
     /// The core's options.
     pub fn open_options(&self) -> OpenOptions {
         OpenOptions {
-            exr: ReadOptions {
-                layer: self.layer.clone(),
-                max_memory: self.max_memory.unwrap_or_else(default_max_memory),
-            },
+            max_memory: self.max_memory.unwrap_or_else(default_max_memory),
+            layer: self.layer.clone(),
             wavelengths: self.wavelengths.clone(),
             quantity: self.quantity,
             units_scale: self.units_scale,
@@ -78,7 +77,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     let source = match &input {
         // The header is printed from the same read that gives the image, so it is read once.
         Input::File { path, options } if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) => {
-            let image = read_exr(path, &options.exr)?;
+            let image = read_exr(path, &options.exr())?;
             print_exr_header(&image);
             print_stokes(&image.content);
             pipeline.adopt(input.clone(), Opened::from_exr(path, image)?);

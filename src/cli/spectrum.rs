@@ -80,7 +80,7 @@ fn open_with_unit(input: &Input) -> Result<(Arc<Source>, String)> {
     let Input::File { path, options } = input else { bail!("the seed scene has no stored bands") };
     // The header (for the unit) and the image come from one read, adopted by the pipeline.
     let (opened, unit) = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
-        let image = read_exr(path, &options.exr)?;
+        let image = read_exr(path, &options.exr())?;
         let units = image.info.emissive_units.clone();
         (Opened::from_exr(path, image)?, units)
     } else if is_envi(path) {

@@ -11,6 +11,7 @@ use super::formats::band_folder::read_band_folder;
 use super::formats::band_stack::{BandStackError, BandStackOptions};
 use super::formats::envi::{is_envi, read_envi, EnviError, EnviOptions};
 use super::formats::exr::{open_exr_stream, read_exr_with_progress, ExrContent, ExrError, ExrImage, ReadOptions};
+use super::formats::memory_limit::default_max_memory;
 use super::formats::multiband_tiff::{is_tiff_name, read_multiband_tiff};
 use super::formats::npy::{read_npy_cube, NpyError};
 use super::formats::npy_stream::open_npy_stream;
@@ -69,10 +70,13 @@ pub enum CubeHolding {
 }
 
 /// How to open a file.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct OpenOptions {
-    /// OpenEXR layer choice and memory limit.
-    pub exr: ReadOptions,
+    /// Refuse a file of any format whose decoded size (or, left in the file, whose XYZ image and
+    /// blocks in flight) would exceed this many bytes; default: half the physical memory.
+    pub max_memory: u64,
+    /// Which spectral layer (channel prefix, or part name) of an OpenEXR file with several.
+    pub layer: Option<String>,
     /// Band centres (nm) of a `.npy` cube, TIFF or band folder (and of an ENVI image, overriding
     /// its header), one per band.
     pub wavelengths: Option<Vec<f64>>,
@@ -84,11 +88,29 @@ pub struct OpenOptions {
     pub holding: CubeHolding,
 }
 
+impl Default for OpenOptions {
+    fn default() -> Self {
+        Self {
+            max_memory: default_max_memory(),
+            layer: None,
+            wavelengths: None,
+            quantity: None,
+            units_scale: None,
+            holding: CubeHolding::default(),
+        }
+    }
+}
+
 impl OpenOptions {
+    /// The OpenEXR reader's share of these options.
+    pub fn exr(&self) -> ReadOptions {
+        ReadOptions { layer: self.layer.clone(), max_memory: self.max_memory }
+    }
+
     /// The ENVI reader's share of these options.
     pub fn envi(&self) -> EnviOptions {
         EnviOptions {
-            max_memory: self.exr.max_memory,
+            max_memory: self.max_memory,
             quantity: self.quantity,
             units_scale: self.units_scale,
             wavelengths: self.wavelengths.clone(),
@@ -100,7 +122,7 @@ impl OpenOptions {
         BandStackOptions {
             wavelengths: self.wavelengths.clone(),
             quantity: self.quantity.unwrap_or(Quantity::Radiance),
-            max_memory: self.exr.max_memory,
+            max_memory: self.max_memory,
         }
     }
 }
@@ -146,7 +168,7 @@ impl Opened {
                     .wavelengths
                     .as_deref()
                     .ok_or_else(|| SourceError::MissingWavelengths(path.to_path_buf()))?;
-                let limit = options.exr.max_memory;
+                let limit = options.max_memory;
                 let source = match options.holding {
                     CubeHolding::Whole => Source::Spectral(read_npy_cube(path, wavelengths, limit)?),
                     holding => {
@@ -179,13 +201,13 @@ impl Opened {
         on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<Opened, SourceError> {
         let read_whole = |on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>| {
-            Self::from_exr(path, read_exr_with_progress(path, &options.exr, on_progress)?)
+            Self::from_exr(path, read_exr_with_progress(path, &options.exr(), on_progress)?)
         };
         if options.holding == CubeHolding::Whole {
             return read_whole(on_progress);
         }
-        let Some(stream) = open_exr_stream(path, &options.exr)? else { return read_whole(on_progress) };
-        let limit = options.exr.max_memory;
+        let Some(stream) = open_exr_stream(path, &options.exr())? else { return read_whole(on_progress) };
+        let limit = options.max_memory;
         if options.holding == CubeHolding::WholeIfItFits && stream.whole_read_bytes() <= limit {
             return read_whole(on_progress);
         }

@@ -111,7 +111,7 @@ fn streamed_memory(input: &Path, seed: SeedScene, output_per_pixel: u64, options
         let area = pixels(seed.width(), seed.height());
         Some(area.saturating_mul(XYZ_PER_PIXEL).saturating_add(output((seed.width(), seed.height()))))
     } else if is_extension(input, "exr") {
-        let stream = open_exr_stream(input, &options.exr).ok()??;
+        let stream = open_exr_stream(input, &options.exr()).ok()??;
         Some(stream.streaming_bytes().saturating_add(output(stream.size())))
     } else if is_extension(input, "npy") {
         let stream = open_npy_stream(input, options.wavelengths.as_deref()?).ok()?;

@@ -5,6 +5,7 @@ pub mod band_folder;
 pub mod band_stack;
 pub mod envi;
 pub mod exr;
+pub mod memory_limit;
 pub mod multiband_tiff;
 pub mod npy;
 pub mod npy_stream;

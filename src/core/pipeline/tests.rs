@@ -108,7 +108,7 @@ fn new_open_options_reopen_the_file() {
     let mut pipeline = Pipeline::new();
     pipeline.xyz(&Input::file(&path), &XyzOptions::default()).unwrap();
     let mut options = crate::core::source::OpenOptions::default();
-    options.exr.max_memory = 1 << 30;
+    options.max_memory = 1 << 30;
     pipeline.xyz(&Input::File { path, options }, &XyzOptions::default()).unwrap();
     assert_eq!((pipeline.stats().opens, pipeline.stats().integrations), (2, 2));
 }

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use super::header::{ByteOrder, DataType, EnviHeader, Interleave};
 use super::units::{RadianceUnits, WavelengthUnit};
 use super::{BandsError, EnviError, EnviPair};
-use crate::core::formats::exr::default_max_memory;
+use crate::core::formats::memory_limit::default_max_memory;
 use crate::core::spectral::bins::{checked, Bin, BinError, Bins};
 use crate::core::spectral::image::{Quantity, SpectralImage};
 use crate::core::spectral::units::CMF_RANGE_NM;

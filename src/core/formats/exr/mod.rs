@@ -39,7 +39,7 @@ pub mod write;
 
 pub use error::{ExrError, InvalidContent, LayoutProblem};
 pub use info::{ChannelInfo, ExrInfo, LayoutKind, Window};
-pub use options::{default_max_memory, ReadOptions};
+pub use options::ReadOptions;
 pub use read::{read_exr, read_exr_bytes, read_exr_with_progress};
 pub use stream::{open_exr_stream, BlockPaths, ExrStream};
 

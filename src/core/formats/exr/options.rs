@@ -1,4 +1,7 @@
-//! Choices for reading an OpenEXR file: which layer, and how much memory it may take.
+//! Choices for reading an OpenEXR file: which layer, and how much memory it may take (the
+//! format-neutral limit of [`crate::core::formats::memory_limit`]).
+
+use crate::core::formats::memory_limit::default_max_memory;
 
 /// Choices for reading.
 #[derive(Debug, Clone, PartialEq)]
@@ -13,12 +16,4 @@ impl Default for ReadOptions {
     fn default() -> Self {
         Self { layer: None, max_memory: default_max_memory() }
     }
-}
-
-/// Half of the machine's physical memory (from `/proc/meminfo`), or 4 GiB when unknown.
-pub fn default_max_memory() -> u64 {
-    let total_kib = std::fs::read_to_string("/proc/meminfo").ok().and_then(|text| {
-        text.lines().find(|l| l.starts_with("MemTotal:"))?.split_whitespace().nth(1)?.parse::<u64>().ok()
-    });
-    total_kib.map_or(4 << 30, |kib| kib * 1024 / 2)
 }
