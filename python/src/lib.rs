@@ -16,7 +16,7 @@ use spectone::core::render::display::{render, DisplaySettings, EXPORT_INVALID};
 use spectone::core::colour::exposure::Exposure;
 use spectone::core::formats::memory_limit::default_max_memory;
 use spectone::core::spectral::image::{Quantity, SpectralImage, XyzImage};
-use spectone::core::input::Input;
+use spectone::core::input::{Input, SEED_WORD};
 use spectone::core::pipeline::{compute_xyz, Pipeline, XyzOptions};
 use spectone::core::source::{OpenOptions, Source};
 use spectone::core::colour::tonemap::{auto_k, ToneK};
@@ -100,7 +100,7 @@ impl Image {
             Source::Spectral(s) => s.quantity().id(),
             Source::Bispectral(_) => "bispectral",
             Source::Colour(_) => "colour",
-            Source::Seed(_) => "seed",
+            Source::Seed(_) => SEED_WORD,
             Source::Streamed(s) if s.entries().is_some() => "bispectral",
             Source::Streamed(s) => s.quantity().id(),
         }

@@ -1,4 +1,5 @@
-//! The chromaticity plot: CIE 1931 xy spectral locus with wavelength ticks, the line of purples,
+//! The chromaticity plot: the xy spectral locus of the image's observer
+//! ([`spectral_locus`], from core) with wavelength ticks, the line of purples,
 //! the gamut triangle and white point of the current primaries, and the image's chromaticities
 //! ([`ChromaHistogram`], computed by the worker's pipeline) in log density — pixels outside the
 //! triangle in red. Over it, in cyan, the colours after gamut handling (a second histogram from
@@ -13,11 +14,9 @@ use super::inspector::PixelReport;
 use super::worker::Frame;
 use crate::core::colour::colorspace::{mul, RgbSpace};
 use crate::core::colour::tonemap::chromaticity;
-use crate::core::render::chromaticity::{ChromaHistogram, CELLS, X_MAX, Y_MAX};
+use crate::core::render::chromaticity::{spectral_locus, ChromaHistogram, CELLS, X_MAX, Y_MAX};
 use crate::core::spectral::cmf::Observer;
 
-/// Shortest and longest wavelength of the drawn locus, nm.
-const LOCUS_NM: (u32, u32) = (380, 780);
 /// Wavelengths labelled on the locus, nm.
 const LABELLED_NM: [u32; 11] = [380, 460, 480, 490, 500, 520, 540, 560, 580, 600, 700];
 
@@ -131,15 +130,22 @@ impl HoveredXy {
     }
 }
 
-/// The spectral locus of the CIE 1931 observer, `LOCUS_NM` at 1 nm: (λ, xy).
-pub fn spectral_locus() -> Vec<(u32, [f64; 2])> {
-    let cmf = Observer::Cie1931.cmf();
-    (LOCUS_NM.0..=LOCUS_NM.1).filter_map(|nm| chromaticity(cmf.at(f64::from(nm))).map(|xy| (nm, xy))).collect()
+/// The caption under the plot's heading: which observer's locus is drawn, over which range.
+pub fn locus_caption(observer: Observer) -> String {
+    let (lo, hi) = observer.cmf().domain();
+    format!("spectral locus of the {} observer, {lo}–{hi} nm", observer.label())
 }
 
-/// Draws the plot. `hovered` is the xy of the pixel under the cursor in the image view.
-pub fn show(ui: &mut egui::Ui, space: &RgbSpace, densities: &Densities<'_>, hovered: Option<HoveredXy>) {
-    let locus = spectral_locus();
+/// Draws the plot with the locus of `observer`, the one the image's XYZ was integrated with.
+/// `hovered` is the xy of the pixel under the cursor in the image view.
+pub fn show(
+    ui: &mut egui::Ui,
+    observer: Observer,
+    space: &RgbSpace,
+    densities: &Densities<'_>,
+    hovered: Option<HoveredXy>,
+) {
+    let locus = spectral_locus(observer);
     Plot::new("chromaticity")
         .data_aspect(1.0)
         .include_x(0.0)
@@ -225,13 +231,9 @@ mod tests {
     use crate::core::spectral::image::XyzImage;
 
     #[test]
-    fn locus_passes_through_published_points() {
-        // CIE 1931 2° chromaticities (CIE 015:2018 table): 520 nm (0.07430, 0.83380),
-        // 600 nm (0.62704, 0.37249).
-        let locus = spectral_locus();
-        let at = |nm: u32| locus.iter().find(|(l, _)| *l == nm).unwrap().1;
-        assert!((at(520)[0] - 0.07430).abs() < 2e-4 && (at(520)[1] - 0.83380).abs() < 2e-4, "{:?}", at(520));
-        assert!((at(600)[0] - 0.62704).abs() < 2e-4 && (at(600)[1] - 0.37249).abs() < 2e-4, "{:?}", at(600));
+    fn the_caption_names_the_observer_and_its_range() {
+        assert_eq!(locus_caption(Observer::Cie1964), "spectral locus of the CIE 1964 10° observer, 360–830 nm");
+        assert_eq!(locus_caption(Observer::Cie2015), "spectral locus of the CIE 2015 2° observer, 390–830 nm");
     }
 
     #[test]

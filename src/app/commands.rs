@@ -11,7 +11,7 @@ use super::spectrum_export::{spectra_of, Chosen};
 use super::state::{mapping_strategies, seed_scene_k, GamutMode, ViewState};
 use super::viewer::PixelRect;
 use super::SpectoneApp;
-use crate::core::input::Input;
+use crate::core::input::{Input, SEED_WORD};
 
 /// An action a panel, menu or shortcut asks for; applied after drawing.
 #[derive(Debug, Clone, PartialEq)]
@@ -254,13 +254,13 @@ impl SpectoneApp {
         format!("{}_k{}_{}.png", self.file_stem(), self.state.k, self.state.gamut())
     }
 
-    /// The shown file's stem ("seed" for the seed scene), for suggested export names.
+    /// The shown file's stem ([`SEED_WORD`] for the seed scene), for suggested export names.
     fn file_stem(&self) -> String {
         match self.shown_image() {
             Some(Input::File { path: p, .. }) => {
                 p.file_stem().map_or("image".into(), |s| s.to_string_lossy().into_owned())
             }
-            _ => "seed".to_string(),
+            _ => SEED_WORD.to_string(),
         }
     }
 }

@@ -598,7 +598,7 @@ impl eframe::App for SpectoneApp {
         self.submit_if_changed();
         // Fixed width: hovering or pinning must not widen the panel and move the image.
         egui::Panel::right("inspector").resizable(false).exact_size(340.0).show(ui, |ui| {
-            let space = self.state.primaries.space();
+            let (space, observer) = (self.state.primaries.space(), self.state.observer);
             let frame = self.frame.as_deref();
             let densities = Densities::of(&self.chroma_textures, !self.ui.hide_after_gamut);
             let (pins, region) = (&self.ui.pins, self.views.region());
@@ -606,7 +606,7 @@ impl eframe::App for SpectoneApp {
             let pointed = Pointed { hovered, last_hovered, pins, region, spectra };
             let hide_after = &mut self.ui.hide_after_gamut;
             egui::ScrollArea::both().show(ui, |ui| {
-                commands.extend(right_panel::show(ui, frame, &densities, &space, &pointed, hide_after));
+                commands.extend(right_panel::show(ui, frame, &densities, &space, observer, &pointed, hide_after));
             });
         });
         // The spectra this frame did not show are no longer wanted.

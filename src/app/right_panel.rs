@@ -12,6 +12,7 @@ use super::spectrum_export::{self, Chosen, SpectraAction};
 use super::spectrum_reader::SpectrumReader;
 use super::worker::Frame;
 use crate::core::colour::colorspace::RgbSpace;
+use crate::core::spectral::cmf::Observer;
 
 /// What the user points at in the image.
 pub struct Pointed<'a> {
@@ -27,20 +28,25 @@ pub struct Pointed<'a> {
     pub spectra: &'a SpectrumReader,
 }
 
-/// Draws the panel for the frame on screen, `space` being the chosen primaries; the checkbox
-/// under the plot sets `hide_after_gamut`.
+/// Draws the panel for the frame on screen, `space` being the chosen primaries and `observer` the
+/// chosen observer (the frame's own, once there is a frame); the checkbox under the plot sets
+/// `hide_after_gamut`.
 pub fn show(
     ui: &mut egui::Ui,
     frame: Option<&Frame>,
     densities: &Densities<'_>,
     space: &RgbSpace,
+    observer: Observer,
     pointed: &Pointed<'_>,
     hide_after_gamut: &mut bool,
 ) -> Vec<Command> {
     let mut commands = Vec::new();
     let hovered = pointed.hovered;
     let report = frame.and_then(|f| hovered.and_then(|at| PixelReport::new(&f.xyz.xyz, at, &f.settings)));
-    ui.heading("Chromaticity (CIE 1931 xy)");
+    // The histogram is of the frame's XYZ, so its observer's locus is the one to draw.
+    let observer = frame.map_or(observer, |f| f.job.request.xyz.observer);
+    ui.heading(format!("Chromaticity ({} xy)", observer.label()));
+    ui.label(chromaticity::locus_caption(observer));
     if let Some(f) = frame {
         ui.label(format!(
             "{:.1}% of pixels outside the {} triangle (red)",
@@ -54,7 +60,7 @@ pub fn show(
         after: densities.after.filter(|_| frame.is_some()),
     };
     ui.allocate_ui(egui::vec2(ui.available_width(), ui.available_width() * 1.05), |ui| {
-        chromaticity::show(ui, space, &shown, hovered_xy);
+        chromaticity::show(ui, observer, space, &shown, hovered_xy);
     });
     let mut show_after = !*hide_after_gamut;
     if ui.checkbox(&mut show_after, chromaticity::SHOW_AFTER_GAMUT).changed() {

@@ -10,12 +10,16 @@
 //! pixel runs through the display stages (`display::trace_exposed`), and its mapped linear RGB
 //! goes back to XYZ by the primaries' matrix (XYZ = M⁻¹·RGB) before it is binned; the pipeline
 //! caches this histogram per display settings.
+//!
+//! The plot around the histogram is drawn against [`spectral_locus`], the xy of monochromatic
+//! light for the observer that made the XYZ.
 
 use rayon::prelude::*;
 
 use crate::core::colour::colorspace::{mul, RgbSpace};
 use crate::core::colour::tonemap::chromaticity;
 use crate::core::render::display::{trace_exposed, DisplaySettings};
+use crate::core::spectral::cmf::Observer;
 use crate::core::spectral::image::XyzImage;
 
 /// Histogram cells per axis.
@@ -26,6 +30,27 @@ pub const X_MAX: f64 = 0.8;
 pub const Y_MAX: f64 = 0.9;
 /// Pixels binned per parallel task.
 const PIXELS_PER_TASK: usize = 16 * 1024;
+
+/// The spectral locus of `observer`: (λ, xy) at every whole nm of its colour-matching table
+/// (360–830 nm, the 2015 observer from 390), xy = (x̄, ȳ)/(x̄ + ȳ + z̄) (CIE 015:2018 eq. 7.4),
+/// skipping a wavelength where the sum is 0.
+///
+/// Example: the CIE 1931 locus passes through (0.07430, 0.83380) at 520 nm (CIE 015:2018 Table 6).
+///
+/// ```
+/// use spectone::core::render::chromaticity::spectral_locus;
+/// use spectone::core::spectral::cmf::Observer;
+/// let locus = spectral_locus(Observer::Cie1931);
+/// let (_, xy) = locus.iter().find(|(nm, _)| *nm == 520).unwrap();
+/// assert!((xy[0] - 0.07430).abs() < 5e-6 && (xy[1] - 0.83380).abs() < 5e-6);
+/// ```
+pub fn spectral_locus(observer: Observer) -> Vec<(u32, [f64; 2])> {
+    let cmf = observer.cmf();
+    let (lo, hi) = cmf.domain();
+    // The tables are on a whole-nm grid (checked by `Cmf::from_csv`), within 360–830 nm.
+    let (lo, hi) = (lo.ceil() as u32, hi.floor() as u32);
+    (lo..=hi).filter_map(|nm| chromaticity(cmf.at(f64::from(nm))).map(|xy| (nm, xy))).collect()
+}
 
 /// Whether `p` lies inside (or on) the triangle `t`, by the signs of the three edge cross products.
 pub fn inside_triangle(p: [f64; 2], t: &[[f64; 2]; 3]) -> bool {
@@ -133,6 +158,24 @@ pub fn cell(xy: [f64; 2]) -> Option<usize> {
 mod tests {
     use super::*;
     use crate::core::colour::colorspace::Primaries;
+
+    #[test]
+    fn each_observer_has_its_own_locus_through_its_published_points() {
+        // xy of the tables in colour-science 0.4.7's `MSDS_CMFS` (CVRL's files, as ours).
+        let published = [
+            (Observer::Cie1931, 360, [(520, [0.07430242, 0.83380309]), (600, [0.6270366, 0.37249115])]),
+            (Observer::Cie1964, 360, [(520, [0.12523625, 0.81019448]), (600, [0.63062922, 0.36937078])]),
+            (Observer::Cie2015, 390, [(520, [0.09321833, 0.84063487]), (600, [0.62456896, 0.37541178])]),
+        ];
+        for (observer, first, points) in published {
+            let locus = spectral_locus(observer);
+            assert_eq!((locus[0].0, locus[locus.len() - 1].0), (first, 830), "{observer}");
+            for (nm, want) in points {
+                let xy = locus.iter().find(|(l, _)| *l == nm).unwrap().1;
+                assert!((xy[0] - want[0]).abs() < 1e-7 && (xy[1] - want[1]).abs() < 1e-7, "{observer} {nm}: {xy:?}");
+            }
+        }
+    }
 
     #[test]
     fn triangle_membership() {
