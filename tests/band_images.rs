@@ -2,6 +2,8 @@
 //! the `image` crate's PNG writer, read back against the values they were made from (integers
 //! scaled by the type's maximum), in the order of the numbers in their names.
 
+mod common;
+
 use std::path::Path;
 
 use spectone::core::formats::band_folder::read_band_folder;
@@ -151,16 +153,13 @@ fn truncated_and_corrupted_tiffs_never_panic() {
     let original = std::fs::read(&path).unwrap();
     let bad = dir.path().join("bad.tif");
     let opts = options(Some(vec![400.0, 500.0, 600.0]));
-    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut rng = common::Rng(0x2545_f491_4f6c_dd1d);
     for n in 0..original.len() {
         std::fs::write(&bad, &original[..n]).unwrap();
         assert!(read_multiband_tiff(&bad, &opts).is_err(), "truncated at {n}");
-        // One xorshift-chosen byte flipped: an error or an image, never a panic.
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
+        // One randomly chosen byte flipped: an error or an image, never a panic.
         let mut flipped = original.clone();
-        flipped[(state as usize) % original.len()] ^= (state >> 32) as u8 | 1;
+        flipped[rng.below(original.len())] ^= (rng.next() >> 32) as u8 | 1;
         std::fs::write(&bad, &flipped).unwrap();
         let _ = read_multiband_tiff(&bad, &opts);
     }

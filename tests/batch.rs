@@ -9,7 +9,6 @@ use std::collections::BTreeSet;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
 
 /// Exit code, stdout, stderr.
 fn run<I, S>(args: I) -> (Option<i32>, String, String)
@@ -18,7 +17,7 @@ where
     S: Into<OsString>,
 {
     let args: Vec<OsString> = args.into_iter().map(Into::into).collect();
-    let out = Command::new(env!("CARGO_BIN_EXE_spectone")).args(&args).output().unwrap();
+    let out = common::spectone_command().args(&args).output().unwrap();
     (
         out.status.code(),
         String::from_utf8_lossy(&out.stdout).into_owned(),

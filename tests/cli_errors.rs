@@ -4,7 +4,6 @@
 mod common;
 
 use common::{spectone, stderr};
-use std::process::Command;
 
 #[test]
 fn bad_k_is_a_usage_error() {
@@ -100,7 +99,7 @@ fn a_reader_that_stops_early_is_no_panic() {
     use std::io::{BufRead, BufReader};
     use std::process::Stdio;
     let file = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/samples/cornell_box_31.exr");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_spectone"))
+    let mut child = common::spectone_command()
         .args(["info", file])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())

@@ -2,16 +2,14 @@
 //! what was ignored, `render` and `convert` work on every format, errors exit 1 with the flag
 //! that fixes them, and a folder's band order is printed.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
+use common::spectone_command as spectone;
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/envi").join(name)
-}
-
-fn spectone() -> Command {
-    Command::cargo_bin("spectone").unwrap()
 }
 
 fn run(args: &[&std::ffi::OsStr]) -> (bool, String, String) {

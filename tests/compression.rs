@@ -7,7 +7,6 @@ mod common;
 
 use common::{python, python_output, run_ok, sample};
 use std::path::Path;
-use std::process::Command;
 
 use exr::compression::Compression;
 use exr::prelude::{read_all_flat_layers_from_file, FlatSamples};
@@ -111,7 +110,7 @@ fn convert_writes_the_chosen_compression_and_zip_by_default() {
         assert_eq!(read.bins(), original.bins());
         assert!(read.data().iter().zip(original.data()).all(|(a, b)| a.to_bits() == b.to_bits()), "{name:?}");
     }
-    let output = Command::new(env!("CARGO_BIN_EXE_spectone"))
+    let output = common::spectone_command()
         .args(["xyz", "seed", "-o"])
         .arg(dir.path().join("x.exr"))
         .args(["--compression", "zip16"])

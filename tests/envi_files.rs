@@ -290,7 +290,7 @@ fn mutate(text: &str, line: usize, how: u8, junk: &str) -> String {
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
-    /// Mutated headers and truncated data give an error or an image, never a panic.
+    /// Mutated headers and truncated data give an error naming the file, or an image; never a panic.
     #[test]
     fn mutated_headers_and_truncated_data_never_panic(
         file in prop::sample::select(vec!["dt4_bil_be", "dt12_bsq_le", "emit_like", "reflectance_u16", "wavenumber"]),
@@ -312,7 +312,14 @@ proptest! {
         match read_envi(&dir.path().join("m.hdr"), &options) {
             Ok(envi) => { let _ = xyz_of(&envi.image); }
             Err(EnviError::Io { .. }) => prop_assert!(false, "a mutated header is bad data, not an I/O error"),
-            Err(e) => prop_assert!(!e.to_string().is_empty()),
+            Err(e) => {
+                // Every refusal starts with the file it is about, the header or its data file.
+                let message = e.to_string();
+                let names_file = ["m.hdr", "m.img"]
+                    .iter()
+                    .any(|name| message.starts_with(&format!("{}: ", dir.path().join(name).display())));
+                prop_assert!(names_file, "the error does not start with the file: {message}");
+            }
         }
     }
 }

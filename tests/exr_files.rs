@@ -462,7 +462,7 @@ fn degenerate_chromaticities_are_refused_by_file_attribute_and_values() {
         // The command line: exit 1 with the same message, never the old panic (exit 101).
         let out_png = dir.path().join("out.png");
         for args in [vec!["info", path.to_str().unwrap()], vec!["render", path.to_str().unwrap(), "-o", out_png.to_str().unwrap()]] {
-            let out = assert_cmd::Command::cargo_bin("spectone").unwrap().args(&args).output().unwrap();
+            let out = common::spectone_command().args(&args).output().unwrap();
             let stderr = String::from_utf8_lossy(&out.stderr).replace(&path.display().to_string(), "FILE");
             assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
             assert!(stderr.contains(want), "{args:?}: {stderr}");
@@ -560,11 +560,7 @@ fn oversized_files_are_refused_before_decoding() {
         .ends_with("cornell_box_31.exr: the image would need 15.5 MiB of memory, more than the limit of 976.6 KiB"));
     // The core states the figures; the command line adds the flag that changes the limit.
     let path = sample("cornell_box_31.exr");
-    let out = assert_cmd::Command::cargo_bin("spectone")
-        .unwrap()
-        .args(["info", path.to_str().unwrap(), "--max-memory", "1000000"])
-        .output()
-        .unwrap();
+    let out = common::spectone(&["info", path.to_str().unwrap(), "--max-memory", "1000000"]);
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -652,20 +648,6 @@ fn npy_cubes_open_with_their_wavelengths() {
     assert_eq!(text(Some(vec![500.0, 600.0, 550.0])), "FILE: wavelengths must strictly increase");
 }
 
-/// xorshift64*, deterministic across platforms.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-}
-
 #[test]
 fn mutated_npy_cubes_never_panic() {
     // The same kinds of damage to a .npy cube, header included (its dict is Python literal text
@@ -678,7 +660,7 @@ fn mutated_npy_cubes_never_panic() {
         max_memory: 64 << 20,
         ..OpenOptions::default()
     };
-    let mut rng = Rng(0x0bad_cafe_f00d_1234);
+    let mut rng = common::Rng(0x0bad_cafe_f00d_1234);
     let path = dir.path().join("mutated.npy");
     let mut opened = 0;
     for case in 0..300 {
@@ -712,7 +694,7 @@ fn mutated_samples_never_panic() {
     // file spectone wrote: every case must return (Ok or Err) without panicking, with a memory
     // limit so a corrupted size is refused instead of allocated.
     let options = ReadOptions { layer: None, max_memory: 256 << 20 };
-    let mut rng = Rng(0x5eed_1234_abcd_ef01);
+    let mut rng = common::Rng(0x5eed_1234_abcd_ef01);
     let mut cases = 0;
     // Also a file as spectone writes it, with uneven bins in its `spectoneBins` text attribute.
     let dir = tempfile::tempdir().unwrap();
@@ -796,7 +778,7 @@ fn info_xyz_and_convert_work_from_the_command_line() {
     let dir = tempfile::tempdir().unwrap();
     let run = |args: &[&str]| {
         let out =
-            assert_cmd::Command::cargo_bin("spectone").unwrap().args(args).current_dir(dir.path()).output().unwrap();
+            common::spectone_command().args(args).current_dir(dir.path()).output().unwrap();
         (
             out.status.code(),
             String::from_utf8_lossy(&out.stdout).into_owned(),

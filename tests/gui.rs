@@ -331,16 +331,6 @@ fn a_dropped_file_is_opened() {
     assert!(error.contains("dropped.exr"), "{error}");
 }
 
-fn decode_png(path: &Path) -> (png::OutputInfo, Vec<u8>, Vec<(String, String)>) {
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-    let mut reader = decoder.read_info().unwrap();
-    let text = reader.info().uncompressed_latin1_text.iter().map(|t| (t.keyword.clone(), t.text.clone())).collect();
-    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    buf.truncate(info.buffer_size());
-    (info, buf, text)
-}
-
 #[test]
 fn export_writes_the_same_png_as_spectone_render_and_asks_before_overwriting() {
     let dir = tempfile::tempdir().unwrap();
@@ -353,16 +343,12 @@ fn export_writes_the_same_png_as_spectone_render_and_asks_before_overwriting() {
     assert_eq!(shown_error(&harness), None);
 
     let reference = dir.path().join("cli.png");
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_spectone"))
-        .args(["render", "--k", "0.01", "--primaries", "srgb", "--transfer", "srgb", "-o"])
-        .arg(&reference)
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let (info_a, a, text_a) = decode_png(&exported);
-    let (info_b, b, text_b) = decode_png(&reference);
-    assert_eq!((info_a.width, info_a.height), (512, 512));
-    assert_eq!((info_a.width, info_a.height, info_a.bit_depth), (info_b.width, info_b.height, info_b.bit_depth));
+    let reference_arg = reference.to_str().unwrap();
+    common::run_ok(&["render", "--k", "0.01", "--primaries", "srgb", "--transfer", "srgb", "-o", reference_arg]);
+    let (png_a, png_b) = (common::decode_png(&exported), common::decode_png(&reference));
+    assert_eq!(png_a.size, (512, 512));
+    assert_eq!((png_a.size, png_a.bit_depth), (png_b.size, png_b.bit_depth));
+    let (a, text_a, b, text_b) = (png_a.bytes, png_a.text, png_b.bytes, png_b.text);
     assert!(
         a == b,
         "viewer export and `spectone render` differ in {} bytes",
@@ -388,7 +374,7 @@ fn export_writes_the_same_png_as_spectone_render_and_asks_before_overwriting() {
     harness.get_by_label("Replace").click();
     harness.run_steps(2); // not `run`: the export's spinner repaints until it is done
     harness.state_mut().wait_for_export();
-    let (_, replaced, text) = decode_png(&exported);
+    let common::Png { bytes: replaced, text, .. } = common::decode_png(&exported);
     assert_ne!(replaced, a, "replaced with the k = 1 image");
     assert!(text.contains(&("k".to_string(), "1".to_string())));
 }
@@ -403,7 +389,7 @@ fn the_k_table_export_writes_one_png_per_seed_k() {
         std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     names.sort();
     assert_eq!(names, ["k_0.001.png", "k_0.005.png", "k_0.01.png", "k_0.1.png", "k_1.png", "k_10.png", "k_100.png"]);
-    let (_, k1, _) = decode_png(&dir.path().join("k_1.png"));
+    let k1 = common::decode_png(&dir.path().join("k_1.png")).bytes;
     let code = seed_590nm_code(1.0);
     assert_eq!(&k1[256 * 3..256 * 3 + 3], &code, "k_1.png at 590 nm");
 }

@@ -63,7 +63,7 @@ fn the_files_spectrum(values: &[f32], (col, row): (usize, usize)) -> Vec<f64> {
 
 /// `spectone spectrum FILE --at X,Y`'s CSV.
 fn cli_spectrum(file: &Path, at: (usize, usize)) -> Csv {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_spectone"))
+    let out = common::spectone_command()
         .args(["spectrum"])
         .arg(file)
         .args(["--wavelengths", "500,550,600", "--at", &format!("{},{}", at.0, at.1)])

@@ -11,6 +11,8 @@
 //! CI runs 48 cases (a few seconds); `PROPTEST_CASES=5000 cargo test --test header_attributes`
 //! runs a long search.
 
+mod common;
+
 use std::path::Path;
 
 use exr::image::{AnyChannel, AnyChannels, Encoding, Image, Layer};
@@ -243,7 +245,7 @@ fn check(case: &Case) -> Result<(), TestCaseError> {
             }
         }
     }
-    let out = assert_cmd::Command::cargo_bin("spectone").unwrap().args(["info", &file]).output().unwrap();
+    let out = common::spectone(&["info", &file]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     prop_assert!(matches!(out.status.code(), Some(0 | 1)), "exit {:?}: {stderr}", out.status.code());
     if out.status.code() == Some(1) {

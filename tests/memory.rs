@@ -2,8 +2,10 @@
 //! holds the XYZ image plus blocks in flight (≤ XYZ + 64 MiB, issue 11 §2), never the cube, and
 //! `--max-memory` is compared with that. Peak RSS is the child's `ru_maxrss` from `wait4`.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 
 const MIB: u64 = 1 << 20;
 
@@ -34,7 +36,7 @@ fn generated_in_bands(
 // The child is reaped by `wait4` (which also returns its rusage), not by `Child::wait`.
 #[allow(clippy::zombie_processes)]
 fn run_measured(args: &[&std::ffi::OsStr]) -> (bool, String, u64) {
-    let child = Command::new(env!("CARGO_BIN_EXE_spectone"))
+    let child = common::spectone_command()
         .args(args)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())

@@ -1,8 +1,13 @@
 //! Published numbers the core must reproduce: CMF integrals, white points, and the binned seed
 //! scene converging to its closed form.
 
+use spectone::core::colour::tonemap::chromaticity;
+use spectone::core::pipeline::{compute_xyz, XyzOptions};
+use spectone::core::source::Source;
 use spectone::core::spectral::bins::Bins;
 use spectone::core::spectral::cmf::Observer;
+use spectone::core::spectral::illuminant::Illuminant;
+use spectone::core::spectral::image::{Quantity, SpectralImage};
 use spectone::core::spectral::method::IntegrationMethod;
 use spectone::core::spectral::scene::SeedScene;
 use spectone::core::spectral::xyz::integrate;
@@ -32,6 +37,42 @@ fn cmf_integrals_match_the_table_sums() {
     // CIE 1964 10°: Σȳ₁₀ over 360–830 = 116.661877102312 (minus half the end samples).
     let y10 = Observer::Cie1964.cmf().integral(360.0, 830.0)[1];
     assert!(rel(y10, 116.661877102312) < 1e-6, "{y10}");
+}
+
+/// The XYZ of a perfect white reflector (reflectance 1 in 1 nm bins over the table's range)
+/// under `illuminant`, through the reflective path of the pipeline (Y = 1 by its normalisation).
+fn white_reflector(observer: Observer, illuminant: Illuminant) -> [f64; 3] {
+    let (lo, hi) = observer.cmf().domain();
+    let bins = Bins::uniform(lo, hi, 1.0).unwrap();
+    let cube = SpectralImage::new(1, 1, bins.clone(), Quantity::Reflectance, vec![1.0; bins.len()]).unwrap();
+    let options = XyzOptions { observer, illuminant, method: IntegrationMethod::Exact };
+    let stage = compute_xyz(&Source::Spectral(cube), &options).unwrap();
+    stage.xyz.data()[0].map(f64::from)
+}
+
+#[test]
+fn white_points_match_the_published_chromaticities() {
+    // CIE 15:2004 Table T.3 (and CIE 015:2018 Table 7.1), x, y of the white of each illuminant
+    // for the 2° and 10° observers, computed there from the 5 nm tables; ours integrates the
+    // 1 nm tables (and D65 linearly between its 5 nm values), which moves the fifth decimal.
+    let published = [
+        (Observer::Cie1931, Illuminant::D65, [0.31272, 0.32903]),
+        (Observer::Cie1964, Illuminant::D65, [0.31382, 0.33100]),
+        (Observer::Cie1931, Illuminant::A, [0.44757, 0.40745]),
+        (Observer::Cie1964, Illuminant::A, [0.45117, 0.40594]),
+        // Equal energy: x = y = 1/3 (to the 1931 table's rounding: its three sums differ by 1e-5).
+        (Observer::Cie1931, Illuminant::E, [1.0 / 3.0, 1.0 / 3.0]),
+    ];
+    for (observer, illuminant, want) in published {
+        let what = format!("{illuminant} white, {observer} observer");
+        let xyz = white_reflector(observer, illuminant);
+        assert!((xyz[1] - 1.0).abs() < 1e-6, "{what}: Y = {}", xyz[1]);
+        let xy = chromaticity(xyz).unwrap();
+        assert!((xy[0] - want[0]).abs() < 5e-5 && (xy[1] - want[1]).abs() < 5e-5, "{what}: xy {xy:?}, published {want:?}");
+    }
+    // CIE 2015 2°: equal-energy white is x = y = 1/3 by construction (CIE 170-2:2015 §6).
+    let xy = chromaticity(white_reflector(Observer::Cie2015, Illuminant::E)).unwrap();
+    assert!((xy[0] - 1.0 / 3.0).abs() < 1e-7 && (xy[1] - 1.0 / 3.0).abs() < 1e-7, "E white, 2015: {xy:?}");
 }
 
 /// Largest |ΔXYZ| of the binned seed scene against the closed form, relative to the largest Y.

@@ -8,7 +8,6 @@ mod common;
 
 use common::sample;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use spectone::core::colour::colorspace::Primaries;
 use spectone::core::colour::gamut::GamutStrategy;
@@ -104,7 +103,7 @@ fn spectone_render_writes_what_the_display_image_path_writes() {
     let expected = by_display_image(&Input::file(&cornell), settings, dir.path());
     for ((path, bytes), depth) in expected.iter().zip(["8", "16", "8"]) {
         let out = dir.path().join(format!("render-{}", path.file_name().unwrap().to_str().unwrap()));
-        let status = Command::new(env!("CARGO_BIN_EXE_spectone"))
+        let status = common::spectone_command()
             .args(["render".as_ref(), cornell.as_os_str(), "--k".as_ref(), "3".as_ref()])
             .args(["--gamut", "oklch", "--primaries", "srgb", "--bit-depth", depth, "-o"])
             .arg(&out)

@@ -6,12 +6,7 @@
 
 mod common;
 
-use std::path::Path;
-use std::process::Command;
-
-fn spectone() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_spectone"))
-}
+use common::{decode_png, decode_rgb8, spectone_command as spectone};
 
 /// Linear interpolation in the 1 nm table.
 fn cmf_at(table: &[[f64; 4]], lambda: f64) -> [f64; 3] {
@@ -37,11 +32,6 @@ fn oracle_pixel(table: &[[f64; 4]], col: usize, row: usize, n: usize, k: f64) ->
     [r, g, b].map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8)
 }
 
-fn decode_png(path: &Path) -> (u32, u32, Vec<u8>) {
-    let img = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgb8();
-    (img.width(), img.height(), img.into_raw())
-}
-
 #[test]
 fn hand_derived_top_left_pixel_at_k_1() {
     // Column 0 (380 nm), row 0 (y = 511/512), k = 1, worked by hand from x̄,ȳ,z̄(380) =
@@ -51,7 +41,7 @@ fn hand_derived_top_left_pixel_at_k_1() {
     let out = dir.path().join("k1.png");
     let status = spectone().args(["render", "--k", "1", "-o"]).arg(&out).status().unwrap();
     assert!(status.success());
-    let (w, h, px) = decode_png(&out);
+    let (w, h, px) = decode_rgb8(&out);
     assert_eq!((w, h), (512, 512));
     assert_eq!(&px[0..3], &[153, 0, 255]);
     // The bottom row is black.
@@ -72,7 +62,7 @@ fn table_matches_the_f64_oracle_within_one_code_value() {
     let ks = ["100", "10", "1", "0.1", "0.01", "0.005", "0.001"];
     for label in ks {
         let k: f64 = label.parse().unwrap();
-        let (w, h, png) = decode_png(&out.join(format!("k_{label}.png")));
+        let (w, h, png) = decode_rgb8(&out.join(format!("k_{label}.png")));
         assert_eq!((w, h), (512, 512));
         let mut worst = 0;
         for row in 0..512 {
@@ -86,7 +76,7 @@ fn table_matches_the_f64_oracle_within_one_code_value() {
         }
         assert!(worst <= 1, "k = {label}: worst difference {worst} code values");
         // The JPEG is lossy: compare its mean error to the oracle loosely.
-        let (jw, jh, jpg) = decode_png(&out.join(format!("k_{label}.jpg")));
+        let (jw, jh, jpg) = decode_rgb8(&out.join(format!("k_{label}.jpg")));
         assert_eq!((jw, jh), (512, 512));
         let mean: f64 =
             jpg.iter().zip(&png).map(|(a, b)| (f64::from(*a) - f64::from(*b)).abs()).sum::<f64>() / jpg.len() as f64;
@@ -97,7 +87,7 @@ fn table_matches_the_f64_oracle_within_one_code_value() {
         assert!(html.contains(&format!("<td>{label}</td>")), "row for k = {label}");
         assert!(html.contains(&format!("href=\"k_{label}.jpg\"")) && html.contains(&format!("src=\"k_{label}.png\"")));
     }
-    let (sw, sh, _) = decode_png(&out.join("contact_sheet.png"));
+    let (sw, sh, _) = decode_rgb8(&out.join("contact_sheet.png"));
     assert!(sw >= 7 * 256 && sh >= 256, "contact sheet {sw}×{sh}");
 }
 
@@ -111,12 +101,9 @@ fn png_records_the_settings() {
         .status()
         .unwrap();
     assert!(status.success());
-    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&out).unwrap()));
-    let reader = decoder.read_info().unwrap();
-    let info = reader.info();
-    assert_eq!(info.bit_depth, png::BitDepth::Sixteen);
-    let text: Vec<(String, String)> =
-        info.uncompressed_latin1_text.iter().map(|t| (t.keyword.clone(), t.text.clone())).collect();
+    let decoded = decode_png(&out);
+    assert_eq!(decoded.bit_depth, png::BitDepth::Sixteen);
+    let text = decoded.text;
     for (key, value) in [("k", "0.01"), ("primaries", "srgb"), ("transfer", "srgb"), ("gamut", "clamp")] {
         assert!(text.contains(&(key.to_string(), value.to_string())), "{key} in {text:?}");
     }
@@ -128,7 +115,7 @@ fn other_sizes_follow_the_same_formulas() {
     let out = dir.path().join("small.png");
     let status = spectone().args(["render", "--size", "64x32", "--k", "0.1", "-o"]).arg(&out).status().unwrap();
     assert!(status.success());
-    let (w, h, px) = decode_png(&out);
+    let (w, h, px) = decode_rgb8(&out);
     assert_eq!((w, h), (64, 32));
     let table = common::cie_1931_table();
     // The seed formula uses n_x for λ and n_y for brightness separately.

@@ -292,7 +292,7 @@ fn a_file_that_ends_early_names_the_file_and_block_and_writes_nothing() {
     let cornell = truncated(dir.path(), &sample("cornell_box_31.exr"), 4_000_000);
     let out = dir.path().join("xyz.exr");
     let run = |input: &Path, extra: &[&str]| {
-        let mut cmd = assert_cmd::Command::cargo_bin("spectone").unwrap();
+        let mut cmd = common::spectone_command();
         cmd.arg("xyz").arg(input).arg("-o").arg(&out).args(extra);
         let output = cmd.output().unwrap();
         assert!(!output.status.success());

@@ -15,9 +15,14 @@ pub fn sample(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples").join(name)
 }
 
+/// The `spectone` binary that cargo built for this test, as a command to add arguments to.
+pub fn spectone_command() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_spectone"))
+}
+
 /// Runs the `spectone` binary that cargo built for this test.
 pub fn spectone<S: AsRef<OsStr>>(args: &[S]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spectone")).args(args).output().unwrap()
+    spectone_command().args(args).output().unwrap()
 }
 
 /// Runs `spectone`, asserts that it succeeded, and returns what it printed on stdout.
@@ -79,6 +84,55 @@ pub fn python_output(mut python: Command, script: &str, args: &[&OsStr]) -> Stri
         stderr(&output)
     );
     stdout(&output)
+}
+
+/// A decoded PNG: its header, its samples as stored (8 or 16 bits, big-endian), its text chunks.
+pub struct Png {
+    /// Width and height, pixels.
+    pub size: (u32, u32),
+    /// Bits per sample.
+    pub bit_depth: png::BitDepth,
+    /// Grey, RGB, RGBA …
+    pub color_type: png::ColorType,
+    /// The samples, row-major.
+    pub bytes: Vec<u8>,
+    /// (keyword, text) of each uncompressed text chunk.
+    pub text: Vec<(String, String)>,
+}
+
+/// Decodes the PNG at `path` with the `png` crate (no conversion of its samples).
+pub fn decode_png(path: &Path) -> Png {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file)).read_info().unwrap();
+    let text = reader.info().uncompressed_latin1_text.iter().map(|t| (t.keyword.clone(), t.text.clone())).collect();
+    let mut bytes = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut bytes).unwrap();
+    bytes.truncate(info.buffer_size());
+    Png { size: (info.width, info.height), bit_depth: info.bit_depth, color_type: info.color_type, bytes, text }
+}
+
+/// (width, height, RGB8) of a PNG or JPEG, through the `image` crate (JPEG is lossy: compare loosely).
+pub fn decode_rgb8(path: &Path) -> (u32, u32, Vec<u8>) {
+    let img = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgb8();
+    (img.width(), img.height(), img.into_raw())
+}
+
+/// xorshift64* (Vigna 2016), deterministic across platforms: the mutations of the corpus tests.
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// The next 64 random bits.
+    pub fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+
+    /// A number in `0..n` (`n` > 0).
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
 }
 
 /// Writes an H×W×B little-endian f32 NumPy cube (format version 1.0) to `dir/name`.
