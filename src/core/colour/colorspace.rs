@@ -130,8 +130,24 @@ impl RgbSpace {
     /// `xyz_from_rgb` are the primaries' XYZ, scaled so that RGB (1,1,1) is the white with Y = 1.
     ///
     /// Refuses a non-finite chromaticity or one with y = 0, collinear primaries, and a white on
-    /// the line through two primaries. Example: Rec.709 primaries with D65 white give the sRGB
-    /// matrix whose Y row is (0.2126, 0.7152, 0.0722).
+    /// the line through two primaries.
+    ///
+    /// Example: Rec.709 primaries with D65 white give the sRGB matrices of IEC 61966-2-1:1999
+    /// (eq. F.7 to four decimals, RGB → XYZ; its XYZ → RGB, eq. F.8, is the inverse of that
+    /// rounded matrix and differs from ours in the fourth decimal).
+    ///
+    /// ```
+    /// use spectone::core::colour::colorspace::{RgbSpace, D65_WHITE_XY, SRGB_PRIMARIES_XY};
+    /// let srgb = RgbSpace::from_chromaticities(SRGB_PRIMARIES_XY, D65_WHITE_XY).unwrap();
+    /// let published = [[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]];
+    /// for (row, want) in srgb.xyz_from_rgb().iter().zip(published) {
+    ///     for (got, want) in row.iter().zip(want) {
+    ///         assert!((got - want).abs() < 5e-5, "{got} vs {want}");
+    ///     }
+    /// }
+    /// let to_rgb = srgb.rgb_from_xyz()[0];
+    /// assert!((to_rgb[0] - 3.2406).abs() < 3e-4 && (to_rgb[1] + 1.5372).abs() < 3e-4);
+    /// ```
     pub fn from_chromaticities(primaries_xy: [[f64; 2]; 3], white_xy: [f64; 2]) -> Result<Self, ColourSpaceError> {
         for (which, [x, y]) in
             ["red", "green", "blue", "white"].into_iter().zip(primaries_xy.iter().chain([&white_xy]).copied())

@@ -36,7 +36,14 @@ pub fn lab_from_xyz(xyz: [f64; 3], white: [f64; 3]) -> Lab {
 /// mathematical observations", Color Res. Appl. 30(1), 2005, eqs. (1)–(22). Hue angles follow
 /// their notes: h′ = 0 when a′ = b′ = 0, and the mean hue uses the |Δh′| > 180° rule.
 ///
-/// Example (Sharma et al. 2005, pair 1): (50, 2.6772, −79.7751) vs (50, 0, −82.7485) → 2.0425.
+/// Example (Sharma et al. 2005, Table 1, pair 1): (50, 2.6772, −79.7751) vs (50, 0, −82.7485)
+/// → 2.0425.
+///
+/// ```
+/// use spectone::core::colour::delta_e::{delta_e_2000, Lab};
+/// let d = delta_e_2000(Lab { l: 50.0, a: 2.6772, b: -79.7751 }, Lab { l: 50.0, a: 0.0, b: -82.7485 });
+/// assert!((d - 2.0425).abs() < 5e-5, "{d}");
+/// ```
 pub fn delta_e_2000(lab1: Lab, lab2: Lab) -> f64 {
     use std::f64::consts::PI;
     let deg = PI / 180.0;

@@ -128,7 +128,13 @@ pub fn out_of_gamut(rgb: [f64; 3]) -> bool {
     rgb.iter().any(|c| !(0.0..=1.0).contains(c))
 }
 
-/// Per-channel clip to [0, 1]. Example: (1.3, −0.2, 0.5) → (1, 0, 0.5).
+/// Per-channel clip to [0, 1], the seed page's "clamp" of each channel. Example: (1.3, −0.2, 0.5)
+/// → (1, 0, 0.5).
+///
+/// ```
+/// use spectone::core::colour::gamut::clamp;
+/// assert_eq!(clamp([1.3, -0.2, 0.5]), [1.0, 0.0, 0.5]);
+/// ```
 pub fn clamp(rgb: [f64; 3]) -> [f64; 3] {
     rgb.map(|c| c.clamp(0.0, 1.0))
 }
@@ -147,7 +153,19 @@ pub fn clamp(rgb: [f64; 3]) -> [f64; 3] {
 /// toward the achromatic axis (a classic gamut-clipping direction; Morovič, *Color Gamut
 /// Mapping*, Wiley 2008).
 ///
-/// Example (luminance row 0.25, 0.5, 0.25): (0.8, −0.2, 0.4) has Y = 0.2, s = 0.2/0.4 → (0.5, 0, 0.3).
+/// Example (luminance row 0.25, 0.5, 0.25; no published table exists for this strategy, so the
+/// value is worked by hand): (0.8, −0.2, 0.4) has Y = 0.2, s = 0.2/0.4 → (0.5, 0, 0.3).
+///
+/// ```
+/// use spectone::core::colour::colorspace::RgbSpace;
+/// use spectone::core::colour::gamut::desaturate;
+/// let rows = [[0.5, 0.25, 0.25], [0.25, 0.5, 0.25], [0.25, 0.25, 0.5]];
+/// let space = RgbSpace::from_xyz_from_rgb(rows).unwrap();
+/// let out = desaturate([0.8, -0.2, 0.4], &space);
+/// for (got, want) in out.iter().zip([0.5, 0.0, 0.3]) {
+///     assert!((got - want).abs() < 1e-15, "{out:?}");
+/// }
+/// ```
 pub fn desaturate(rgb: [f64; 3], space: &RgbSpace) -> [f64; 3] {
     if !out_of_gamut(rgb) {
         return rgb;
@@ -259,7 +277,16 @@ pub const ACES_POWER: f64 = 1.2;
 /// thr + s·n/(1 + nᵖ)^(1/p), n = (d − thr)/s, with s chosen so that `lim` maps to 1.
 ///
 /// Examples (computed independently in Python): cyan (1.147, 0.815), d = 2 → 1.0935504509;
-/// d = 0.9 → 0.8881041213; d = 1.147 → 1.
+/// d = 0.9 → 0.8881041213; d = 1.147 → 1 (the limit lands on the gamut boundary, by the CTL's
+/// definition of the scale).
+///
+/// ```
+/// use spectone::core::colour::gamut::aces_compress_distance;
+/// let cyan = |d| aces_compress_distance(d, 1.147, 0.815, 1.2);
+/// assert!((cyan(2.0) - 1.0935504509).abs() < 1e-9 && (cyan(0.9) - 0.8881041213).abs() < 1e-9);
+/// assert!((cyan(1.147) - 1.0).abs() < 1e-12);
+/// assert_eq!(cyan(0.5), 0.5, "below the threshold: untouched");
+/// ```
 pub fn aces_compress_distance(d: f64, lim: f64, thr: f64, power: f64) -> f64 {
     if d < thr {
         return d;

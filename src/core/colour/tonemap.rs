@@ -67,7 +67,19 @@ pub const TONE_CAP: f64 = 1e30;
 /// so the caller marks the pixel; the cap below never turns an infinite X or Z into a finite,
 /// displayable value.
 ///
-/// Example: k = 1, XYZ = (1, 1, 1) → (0.5, 0.5, 0.5).
+/// Source: the seed page's tone map X₀ = kX/(1 + kY), Y₀ = kY/(1 + kY), Z₀ = kZ/(1 + kY)
+/// (its printed Z₀ has X for Z, a typo). Example: k = 1, XYZ = (1, 1, 1) → (0.5, 0.5, 0.5);
+/// the seed scene's top-left pixel (380 nm, k = 1), XYZ (0.93252, 0.026585, 4.39675), has
+/// 1 + kY = 1.026585 → (0.908371, 0.025897, 4.282889).
+///
+/// ```
+/// use spectone::core::colour::tonemap::{tone_map, ToneK};
+/// assert_eq!(tone_map([1.0, 1.0, 1.0], ToneK::new(1.0).unwrap()), [0.5, 0.5, 0.5]);
+/// let shown = tone_map([0.93252, 0.026585, 4.39675], ToneK::new(1.0).unwrap());
+/// for (got, want) in shown.iter().zip([0.908371, 0.025897, 4.282889]) {
+///     assert!((got - want).abs() < 1e-6, "{got} vs {want}");
+/// }
+/// ```
 pub fn tone_map(xyz: [f64; 3], k: ToneK) -> [f64; 3] {
     let k = k.0;
     if xyz.iter().any(|v| !v.is_finite()) {

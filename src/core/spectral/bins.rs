@@ -209,8 +209,19 @@ pub fn checked(limits: impl IntoIterator<Item = (f64, f64)>) -> Result<Vec<Bin>,
 /// The 3×B weight matrix: `w[b][c] = scale · ∫_{bin b} c̄(λ)·I(λ) dλ` (I = 1 when `None`).
 ///
 /// Integrated exactly over the piecewise-linear CMF (and illuminant), partial 1 nm intervals
-/// included; bins outside the table get weight 0. Example (CIE 1931, scale 1):
-/// `∫_400^410 (x̄, ȳ, z̄) = (0.2528201, 0.0070009334, 1.202242305)`.
+/// included; bins outside the table get weight 0. Example (CIE 1931, scale 1, issue #2's
+/// independently computed reference): `∫_400^410 (x̄, ȳ, z̄) = (0.2528201, 0.0070009334,
+/// 1.202242305)`.
+///
+/// ```
+/// use spectone::core::spectral::bins::{bin_weights, Bins};
+/// use spectone::core::spectral::cmf::Observer;
+/// let bins = Bins::from_limits([(400.0, 410.0)]).unwrap();
+/// let w = bin_weights(&bins, Observer::Cie1931.cmf(), None, 1.0)[0];
+/// for (got, want) in w.iter().zip([0.2528201, 0.0070009334, 1.202242305]) {
+///     assert!((got - want).abs() < 1e-7 * want, "{got} vs {want}");
+/// }
+/// ```
 pub fn bin_weights(bins: &Bins, cmf: &Cmf, illuminant: Option<&PiecewiseLinear>, scale: f64) -> Vec<[f64; 3]> {
     bins.as_slice()
         .iter()

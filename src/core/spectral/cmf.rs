@@ -117,6 +117,15 @@ impl Cmf {
     }
 
     /// (∫x̄, ∫ȳ, ∫z̄) over `[lo, hi]` nm, exact for the piecewise-linear CMF (no 683 factor).
+    ///
+    /// Example: ∫ȳ of CIE 1931 over its table, 360–830 nm, is pbrt-v4's `CIE_Y_integral`
+    /// (106.856895, `src/pbrt/util/spectrum.h`), to 2·10⁻⁷.
+    ///
+    /// ```
+    /// use spectone::core::spectral::cmf::Observer;
+    /// let y = Observer::Cie1931.cmf().integral(360.0, 830.0)[1];
+    /// assert!((y - 106.856895).abs() < 2e-7 * 106.856895, "{y}");
+    /// ```
     pub fn integral(&self, lo: f64, hi: f64) -> [f64; 3] {
         self.xyz.each_ref().map(|f| f.integral(lo, hi))
     }
