@@ -40,13 +40,9 @@ struct HeatMapPng {
 
 impl HeatMapPng {
     fn decode(path: &Path) -> Self {
-        let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
-        let mut reader = decoder.read_info().unwrap();
-        let text = reader.info().uncompressed_latin1_text.iter().map(|t| (t.keyword.clone(), t.text.clone())).collect();
-        let mut rgb = vec![0; reader.output_buffer_size().unwrap()];
-        let frame = reader.next_frame(&mut rgb).unwrap();
-        assert_eq!(frame.color_type, png::ColorType::Rgb);
-        Self { width: frame.width as usize, height: frame.height as usize, rgb, text }
+        let png = common::decode_png(path);
+        assert_eq!((png.color_type, png.bit_depth), (png::ColorType::Rgb, png::BitDepth::Eight));
+        Self { width: png.size.0 as usize, height: png.size.1 as usize, rgb: png.bytes, text: png.text }
     }
 
     /// The text chunk `key`.
@@ -181,7 +177,7 @@ fn the_heat_map_of_a_constant_pair_is_one_colour_with_the_figures_in_its_text() 
         "-o",
         out.to_str().unwrap(),
     ]);
-    assert!(line.starts_with("ΔE2000 of the displayed colours: mean 27.149"), "{line}");
+    assert!(line.starts_with("ΔE2000 of the displayed colours before 8-bit rounding: mean 27.149"), "{line}");
     assert!(line.contains("100.00% of 12 pixels above 1"), "{line}");
     assert!(line.contains(&format!("\nwrote {} (", out.display())), "{line}");
     let png = HeatMapPng::decode(&out);
@@ -422,4 +418,60 @@ fn missing_files_and_existing_outputs_are_refused() {
     run_ok(&["compare", "seed", "seed", "--size", "4x4", "-o", path, "--force"]);
     assert_ne!(std::fs::read(&out).unwrap(), b"precious");
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
+}
+
+/// colour-science's mean ΔE2000 between two PNGs `spectone render` wrote (sRGB primaries and
+/// transfer): pypng decodes them, `cctf_decoding` linearises, the sRGB matrix gives XYZ, and
+/// `XYZ_to_Lab` takes it to CIELAB relative to D65 (the display white), as docs/compare.md says.
+const COLOUR_DE2000: &str = "import sys, numpy as np, png, colour\n\
+    def lab(path):\n\
+        w, h, rows, info = png.Reader(filename=path).asDirect()\n\
+        v = np.array([np.asarray(r, np.float64) for r in rows]).reshape(h, w, 3) / (2 ** info['bitdepth'] - 1)\n\
+        srgb = colour.RGB_COLOURSPACES['sRGB']\n\
+        xyz = colour.RGB_to_XYZ(colour.cctf_decoding(v, 'sRGB'), srgb, apply_cctf_decoding=False)\n\
+        return colour.XYZ_to_Lab(xyz, srgb.whitepoint)\n\
+    print(float(np.mean(colour.delta_E(lab(sys.argv[1]), lab(sys.argv[2]), method='CIE 2000'))))\n";
+
+#[test]
+fn both_readings_of_de2000_match_colour_science_on_a_subtle_pair() {
+    // A reflectance cube and a copy with the 550 nm band ×1.02: a change near one 8-bit code.
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h, centres) = (24, 16, (0..31).map(|i| 400.0 + 10.0 * f64::from(i)).collect::<Vec<_>>());
+    let mut rng = common::Rng(0x1234_5678_9abc_def1);
+    let values: Vec<f32> = (0..w * h * centres.len()).map(|_| 0.05 + 0.9 * (rng.below(10_000) as f32 / 1e4)).collect();
+    let scaled: Vec<f32> = values.iter().enumerate().map(|(i, v)| if i % 31 == 15 { v * 1.02 } else { *v }).collect();
+    let a = common::write_npy(dir.path(), "a.npy", (h, w, 31), &values);
+    let b = common::write_npy(dir.path(), "b.npy", (h, w, 31), &scaled);
+    let wavelengths = centres.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+    let look = ["--wavelengths", &wavelengths, "--quantity", "reflectance", "--k", "1", "--primaries", "srgb"];
+    let look = [&look[..], &["--transfer", "srgb", "--gamut", "clamp"]].concat();
+    let mean = |metric: &str| {
+        let args = [&["compare", a.to_str().unwrap(), b.to_str().unwrap(), "--metric", metric, "--json"], &look[..]];
+        let json = run_ok(&args.concat());
+        assert!(json.contains(&format!("\"metric\":\"{metric}\"")), "{json}");
+        json_number(&json, "mean").unwrap()
+    };
+    let (encoded, codes) = (mean("de2000"), mean("de2000-8bit"));
+    let render = |input: &Path, depth: &str| {
+        let out = dir.path().join(format!("{}_{depth}.png", input.file_stem().unwrap().to_str().unwrap()));
+        run_ok(&[&["render", input.to_str().unwrap(), "--bit-depth", depth, "-o", out.to_str().unwrap()], &look[..]].concat());
+        out
+    };
+    let what = "colour-science's ΔE2000 of the rendered pair";
+    if common::python(what).is_none() {
+        return;
+    }
+    let reference = |depth: &str| {
+        let (pa, pb) = (render(&a, depth), render(&b, depth));
+        let python = common::python(what).expect("SPECTONE_PYTHON is set (checked above)");
+        let text = common::python_output(python, COLOUR_DE2000, &[pa.as_os_str(), pb.as_os_str()]);
+        text.trim().parse::<f64>().unwrap()
+    };
+    // The 8-bit reading is exactly what the PNGs hold; 16-bit PNGs are the encoded values to
+    // 1/65535, which moves a mean ΔE of ~0.07 by far less than 1 %.
+    let (want_codes, want_encoded) = (reference("8"), reference("16"));
+    common::close(codes, want_codes, 1e-4, "de2000-8bit against colour-science on the 8-bit PNGs");
+    common::close(encoded, want_encoded, 1e-2, "de2000 against colour-science on the 16-bit PNGs");
+    // The two readings differ measurably on such a pair: the rounding adds up to half a code.
+    assert!((codes - encoded).abs() > 0.02 * encoded, "before rounding {encoded}, after {codes}");
 }

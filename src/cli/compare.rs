@@ -41,8 +41,9 @@ pub struct CompareArgs {
     /// Heat map to write (.png); without it only the figures are printed.
     #[arg(short, long)]
     output: Option<PathBuf>,
-    /// de2000 (displayed colours), flip (NVIDIA FLIP on the displayed images), xyz-rel (relative
-    /// XYZ), spectral-rmse, sam (spectral angle, radians).
+    /// de2000 (displayed colours before 8-bit rounding), de2000-8bit (the 8-bit codes a PNG
+    /// stores), flip (NVIDIA FLIP on the displayed 8-bit images), xyz-rel (relative XYZ),
+    /// spectral-rmse, sam (spectral angle, radians).
     #[arg(long, default_value_t = Metric::De2000)]
     metric: Metric,
     /// Tone-map parameter for both images: a positive number, or `auto` (taken from A).
@@ -243,11 +244,12 @@ fn json(args: &CompareArgs, settings: &DisplaySettings, s: &ErrorStats) -> Strin
     };
     let output = args.output.as_ref().map_or("null".to_string(), |p| json_string(&p.display().to_string()));
     format!(
-        "{{\"metric\":{},\"a\":{},\"b\":{},\"pixels\":{},\"compared\":{},\"not_compared\":{},\
+        "{{\"metric\":{},\"label\":{},\"a\":{},\"b\":{},\"pixels\":{},\"compared\":{},\"not_compared\":{},\
          \"mean\":{},\"median\":{},\"p95\":{},\"p99\":{},\"max\":{},\"threshold\":{threshold},\
          \"share_above\":{share},\"k\":{},\"exposure_ev\":{},\"gamut\":{},\"primaries\":{},\
          \"transfer\":{},\"observer\":{},\"illuminant\":{},\"method\":{},\"output\":{output}}}",
         json_string(args.metric.id()),
+        json_string(args.metric.label()),
         json_string(&args.a.display().to_string()),
         json_string(&args.b.display().to_string()),
         s.pixels,
@@ -322,7 +324,7 @@ mod tests {
         };
         assert_eq!(
             summary_line(Metric::De2000, &stats),
-            "ΔE2000 of the displayed colours: mean 1.5, median 1, p95 2.9, p99 2.98, max 3; \
+            "ΔE2000 of the displayed colours before 8-bit rounding: mean 1.5, median 1, p95 2.9, p99 2.98, max 3; \
              33.33% of 3 pixels above 1; 1 not compared (NaN or infinite)"
         );
     }

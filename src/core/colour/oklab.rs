@@ -1,7 +1,11 @@
 //! OKLab and OKLCh, and the Bradford chromatic adaptation that feeds them.
 //!
 //! OKLab (Björn Ottosson, "A perceptual color space for image processing", 2020,
-//! <https://bottosson.github.io/posts/oklab/>) is defined on XYZ relative to a D65 white. The
+//! <https://bottosson.github.io/posts/oklab/>) is defined on XYZ relative to a D65 white, here
+//! with the matrices CSS Color Module Level 4 §9.2 and colorjs.io use: Ottosson's, recalculated
+//! for the CSS D65 white (0.3127, 0.3290) and 64-bit precision (csswg-drafts issue 6642), with
+//! which D65 white is exactly OKLab (1, 0, 0); the 2020 post's M₁ gives (0.9999988, −2e-5,
+//! −1.2e-4), at most 0.0003 ΔEOK from these. The
 //! seed primaries have white E, so their XYZ is first adapted E → D65 with the linear Bradford
 //! transform (Lam 1985; von Kries scaling in the Bradford cone space, as in CIE 160:2004 and
 //! colour-science's `chromatic_adaptation_VonKries(..., transform="Bradford")`). sRGB's white is
@@ -11,18 +15,20 @@
 
 use super::colorspace::{invert, mat_mul, mul, xyz_from_xy, Mat3, RgbSpace, D65_WHITE_XY};
 
-/// Ottosson's M₁: XYZ (D65-relative) → LMS, as published in the 2020 post.
+/// M₁: XYZ (D65-relative) → LMS, CSS Color 4 §18 sample code (`XYZ_to_OKLab`) and colorjs.io
+/// `src/spaces/oklab.js` (`XYZtoLMS_M`), Ottosson's matrix recalculated (csswg-drafts #6642).
 pub const LMS_FROM_XYZ: Mat3 = [
-    [0.8189330101, 0.3618667424, -0.1288597137],
-    [0.0329845436, 0.9293118715, 0.0361456387],
-    [0.0482003018, 0.2643662691, 0.6338517070],
+    [0.8190224379967030, 0.3619062600528904, -0.1288737815209879],
+    [0.0329836539323885, 0.9292868615863434, 0.0361446663506424],
+    [0.0481771893596242, 0.2642395317527308, 0.6335478284694309],
 ];
 
-/// Ottosson's M₂: cube-rooted LMS (l′, m′, s′) → OKLab (L, a, b), as published.
+/// M₂: cube-rooted LMS (l′, m′, s′) → OKLab (L, a, b), from the same sources (`LMStoLab_M`);
+/// its rows sum to (1, 0, 0), so LMS (1, 1, 1), D65 white, is OKLab (1, 0, 0).
 pub const OKLAB_FROM_LMS_PRIME: Mat3 = [
-    [0.2104542553, 0.7936177850, -0.0040720468],
-    [1.9779984951, -2.4285922050, 0.4505937099],
-    [0.0259040371, 0.7827717662, -0.8086757660],
+    [0.2104542683093140, 0.7936177747023054, -0.0040720430116193],
+    [1.9779985324311684, -2.4285922420485799, 0.4505937096174110],
+    [0.0259040424655478, 0.7827717124575296, -0.8086757549230774],
 ];
 
 /// The Bradford cone response matrix (Lam 1985; CIE 160:2004 eq. 2), XYZ → ρ, γ, β.
@@ -107,7 +113,7 @@ impl OklabSpace {
         Self {
             lms_from_rgb,
             rgb_from_lms: invert(&lms_from_rgb).expect("a product of invertible matrices is invertible"),
-            lms_prime_from_oklab: invert(&OKLAB_FROM_LMS_PRIME).expect("Ottosson's M2 is invertible"),
+            lms_prime_from_oklab: invert(&OKLAB_FROM_LMS_PRIME).expect("M2 is invertible (determinant ≈ 0.69)"),
         }
     }
 
@@ -121,7 +127,7 @@ impl OklabSpace {
         &self.rgb_from_lms
     }
 
-    /// OKLab → cube-rooted LMS (the inverse of Ottosson's M₂).
+    /// OKLab → cube-rooted LMS (the inverse of M₂).
     pub fn lms_prime_from_oklab(&self) -> &Mat3 {
         &self.lms_prime_from_oklab
     }
@@ -140,8 +146,21 @@ impl OklabSpace {
     }
 }
 
-/// XYZ (D65-relative) → OKLab with Ottosson's M₁ and M₂. Example (Ottosson's table):
-/// XYZ (0.950, 1.000, 1.089) → (1.000, 0.000, 0.000).
+/// XYZ (D65-relative) → OKLab with M₁ and M₂ (Ottosson 2020; CSS Color 4 §9.2): the cube root of
+/// M₁·XYZ, then M₂.
+///
+/// Example: D65 white, XYZ (0.3127/0.3290, 1, 0.3583/0.3290), is OKLab (1, 0, 0) as in CSS
+/// Color 4 and colorjs.io; XYZ (1, 0, 0) is (0.449937, 1.235758, −0.018982) (colorjs.io 0.7.1),
+/// Ottosson's table rounding it to (0.450, 1.236, −0.019).
+///
+/// ```
+/// use spectone::core::colour::colorspace::{xyz_from_xy, D65_WHITE_XY};
+/// use spectone::core::colour::oklab::oklab_from_xyz_d65;
+/// let white = oklab_from_xyz_d65(xyz_from_xy(D65_WHITE_XY));
+/// assert!((white.l - 1.0).abs() < 1e-15 && white.a.abs() < 1e-15 && white.b.abs() < 1e-15);
+/// let red = oklab_from_xyz_d65([1.0, 0.0, 0.0]);
+/// assert!((red.l - 0.449937).abs() < 1e-6 && (red.a - 1.235758).abs() < 1e-6 && (red.b + 0.018982).abs() < 1e-6);
+/// ```
 pub fn oklab_from_xyz_d65(xyz: [f64; 3]) -> Oklab {
     let lms = mul(&LMS_FROM_XYZ, xyz).map(f64::cbrt);
     let [l, a, b] = mul(&OKLAB_FROM_LMS_PRIME, lms);
@@ -164,19 +183,28 @@ mod tests {
     }
 
     #[test]
-    fn ottosson_published_table() {
-        // Ottosson 2020, "Table of example XYZ and OKLab pairs" (3 decimals as published).
+    fn d65_white_is_exactly_oklab_white_as_in_css_color_4() {
+        // CSS Color 4 §9.2 and colorjs.io 0.7.1 `new Color("xyz-d65", D65).to("oklab")`:
+        // (1.0000000000000002, −5.0e-16, 0). Ottosson's 2020 M₁ gave (0.9999988, −2.2e-5, −1.2e-4).
+        let white = oklab_from_xyz_d65(xyz_from_xy(D65_WHITE_XY));
+        close3(lab3(white), [1.0, 0.0, 0.0], 1e-15);
+    }
+
+    #[test]
+    fn xyz_to_oklab_matches_colorjs_and_ottossons_table() {
+        // colorjs.io 0.7.1, `new Color("xyz-d65", xyz).to("oklab").coords`, full precision, and
+        // Ottosson 2020, "Table of example XYZ and OKLab pairs" (3 decimals, his own M₁).
         let table = [
-            ([0.950, 1.000, 1.089], [1.000, 0.000, 0.000]),
-            ([1.000, 0.000, 0.000], [0.450, 1.236, -0.019]),
-            ([0.000, 1.000, 0.000], [0.922, -0.671, 0.263]),
-            ([0.000, 0.000, 1.000], [0.153, -1.415, -0.449]),
+            ([1.0, 0.0, 0.0], [0.44993670717466977, 1.2357583799754628, -0.018981916810331623], [0.450, 1.236, -0.019]),
+            ([0.0, 1.0, 0.0], [0.92181568907758316, -0.6712112751817052, 0.26340027916664455], [0.922, -0.671, 0.263]),
+            ([0.0, 0.0, 1.0], [0.15259691129845748, -1.4150876020499517, -0.44881898386393582], [0.153, -1.415, -0.449]),
         ];
-        for (xyz, lab) in table {
-            close3(lab3(oklab_from_xyz_d65(xyz)), lab, 5e-4);
+        for (xyz, colorjs, ottosson) in table {
+            close3(lab3(oklab_from_xyz_d65(xyz)), colorjs, 1e-13);
+            close3(lab3(oklab_from_xyz_d65(xyz)), ottosson, 5e-4);
         }
-        // colour-science 0.4.7 `XYZ_to_Oklab([1, 0, 0])`, full precision.
-        close3(lab3(oklab_from_xyz_d65([1.0, 0.0, 0.0])), [0.449931581486, 1.235710210108, -0.019027581087], 1e-9);
+        let mixed = [0.75025283399143916, 0.10627970807725695, 0.044026725668057654];
+        close3(lab3(oklab_from_xyz_d65([0.5, 0.4, 0.3])), mixed, 1e-13);
     }
 
     #[test]
@@ -195,15 +223,16 @@ mod tests {
     }
 
     #[test]
-    fn seed_rgb_to_oklab_matches_colour_science() {
-        // numpy: XYZ = inv(seed matrix)·rgb, then Bradford E→D65, then colour.XYZ_to_Oklab.
+    fn seed_rgb_to_oklab_matches_colour_science_and_colorjs() {
+        // numpy: XYZ = inv(seed matrix)·rgb, then colour-science 0.4.7's Bradford E→D65
+        // (`matrix_chromatic_adaptation_VonKries`), then colorjs.io 0.7.1's xyz-d65 → oklab.
         let s = OklabSpace::new(&Primaries::Seed.space());
         let cases = [
-            ([1.0, 1.0, 1.0], [9.999988020106e-01, -2.175555316539e-05, -1.231550565937e-04]),
-            ([0.5, 0.2, 0.1], [0.65485729719, 0.070798754468, 0.072309968592]),
-            ([1.0, 0.0, 0.0], [0.665071262326, 0.233123266324, 0.130264809343]),
-            ([0.0, 0.0, 1.0], [0.443048331134, -0.044818328706, -0.31183768193]),
-            ([-0.3, 0.8, 0.2], [0.740826363153, -0.341985636198, 0.071279821571]),
+            ([1.0, 1.0, 1.0], [1.0, 0.0, 0.0]),
+            ([0.5, 0.2, 0.1], [0.6548584375917, 0.07082307374222, 0.07237784081003]),
+            ([1.0, 0.0, 0.0], [0.6650730943173, 0.2331593260675, 0.1303226077398]),
+            ([0.0, 0.0, 1.0], [0.4430483018832, -0.04484355238002, -0.3117308050833]),
+            ([-0.3, 0.8, 0.2], [0.7408260639071, -0.3419730521342, 0.0713627612931]),
         ];
         for (rgb, lab) in cases {
             close3(lab3(s.oklab_from_rgb(rgb)), lab, 1e-9);
@@ -211,16 +240,16 @@ mod tests {
     }
 
     #[test]
-    fn srgb_to_oklab_matches_colour_science() {
-        // colour.XYZ_to_Oklab(normalised_primary_matrix(Rec.709 primaries, D65 (0.3127, 0.3290))
-        // @ rgb), colour-science 0.4.7: the matrix derived from the chromaticities, as ours.
+    fn srgb_to_oklab_matches_colorjs() {
+        // colorjs.io 0.7.1, `new Color("srgb-linear", rgb).to("oklab").coords`: its sRGB matrix is
+        // derived from the same chromaticities as ours (Rec.709 primaries, D65 (0.3127, 0.3290)).
         let s = OklabSpace::new(&Primaries::Srgb.space());
         let cases = [
-            ([1.0, 1.0, 1.0], [0.9999988020105659, -2.1755553165390996e-05, -0.00012315505659374508]),
-            ([1.0, 0.0, 0.0], [0.6279536130288479, 0.2248285671974247, 0.12579221904949675]),
-            ([0.0, 1.0, 0.0], [0.8664392260535221, -0.23391802061156955, 0.17941914883598714]),
-            ([0.0, 0.0, 1.0], [0.45201369026739663, -0.032432372380517216, -0.3116359835541917]),
-            ([0.2, 0.5, 0.9], [0.7721217434521731, -0.04219374718452446, -0.09508728066586829]),
+            ([1.0, 1.0, 1.0], [1.0, 0.0, 0.0]),
+            ([1.0, 0.0, 0.0], [0.62795536392143114, 0.2248630684262744, 0.12584627733058501]),
+            ([0.0, 1.0, 0.0], [0.86643961752343679, -0.23388758093655815, 0.1794984451609376]),
+            ([0.0, 0.0, 1.0], [0.45201371817442365, -0.032456975170797708, -0.3115281656775778]),
+            ([0.2, 0.5, 0.9], [0.77212239099750379, -0.042188506534390102, -0.094975953583189998]),
         ];
         for (rgb, lab) in cases {
             close3(lab3(s.oklab_from_rgb(rgb)), lab, 1e-9);

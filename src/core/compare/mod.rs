@@ -47,9 +47,14 @@ pub enum CompareError {
 /// Per-pixel error measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Metric {
-    /// CIEDE2000 between the displayed colours (CIE 142-2001). The default.
+    /// CIEDE2000 between the displayed colours as rendered, before 8-bit rounding (CIE
+    /// 142-2001). The default: a regression check sees a change smaller than one code, and its
+    /// figures move continuously with the input instead of by rounding steps.
     #[default]
     De2000,
+    /// CIEDE2000 between the 8-bit codes a PNG or JPEG stores (what FLIP reads, what a monitor
+    /// shows): a change that rounds to the same codes is 0.
+    De2000Codes,
     /// NVIDIA's ꟻLIP (LDR) between the two displayed 8-bit images.
     Flip,
     /// ‖XYZ_B − XYZ_A‖ / (‖XYZ_A‖ + ε), before tone mapping.
@@ -62,12 +67,14 @@ pub enum Metric {
 
 impl Metric {
     /// Every metric, in help order.
-    pub const ALL: [Metric; 5] = [Metric::De2000, Metric::Flip, Metric::XyzRel, Metric::SpectralRmse, Metric::Sam];
+    pub const ALL: [Metric; 6] =
+        [Metric::De2000, Metric::De2000Codes, Metric::Flip, Metric::XyzRel, Metric::SpectralRmse, Metric::Sam];
 
     /// Command-line name.
     pub fn id(self) -> &'static str {
         match self {
             Metric::De2000 => "de2000",
+            Metric::De2000Codes => "de2000-8bit",
             Metric::Flip => "flip",
             Metric::XyzRel => "xyz-rel",
             Metric::SpectralRmse => "spectral-rmse",
@@ -78,7 +85,8 @@ impl Metric {
     /// What a value of the metric is, for legends and reports.
     pub fn label(self) -> &'static str {
         match self {
-            Metric::De2000 => "ΔE2000 of the displayed colours",
+            Metric::De2000 => "ΔE2000 of the displayed colours before 8-bit rounding",
+            Metric::De2000Codes => "ΔE2000 of the displayed 8-bit codes",
             Metric::Flip => "FLIP error (0–1) of the displayed images",
             Metric::XyzRel => "relative XYZ error",
             Metric::SpectralRmse => "spectral RMSE (band units)",
@@ -97,7 +105,7 @@ impl Metric {
     /// "Color Science", 2nd ed., §7.10). FLIP and the spectral metrics have none.
     pub fn published_jnd(self) -> Option<f64> {
         match self {
-            Metric::De2000 => Some(1.0),
+            Metric::De2000 | Metric::De2000Codes => Some(1.0),
             Metric::XyzRel => Some(0.01),
             Metric::Flip | Metric::SpectralRmse | Metric::Sam => None,
         }
@@ -141,7 +149,8 @@ impl ErrorMap {
 pub const FLIP_PIXELS_PER_DEGREE: f32 = nv_flip::DEFAULT_PIXELS_PER_DEGREE;
 
 /// The error map of `metric` between two frames of the same pipeline settings, `a` the reference:
-/// the displayed colours for ΔE2000 and FLIP (with `a`'s transfer and primaries), XYZ for the
+/// the displayed colours for ΔE2000 (before or after 8-bit rounding) and FLIP (with `a`'s transfer
+/// and primaries), XYZ for the
 /// relative error, the opened cubes for the spectral metrics.
 pub fn compare_frames(
     metric: Metric,
@@ -150,7 +159,10 @@ pub fn compare_frames(
 ) -> Result<ErrorMap, CompareError> {
     check_sizes(a.source.size(), b.source.size())?;
     match metric {
-        Metric::De2000 => delta_e_2000_map(&a.image, &b.image, a.settings.transfer, &a.settings.primaries.space()),
+        Metric::De2000 | Metric::De2000Codes => {
+            let reading = if metric == Metric::De2000 { Reading::Encoded } else { Reading::Codes8 };
+            delta_e_2000_map(&a.image, &b.image, reading, a.settings.transfer, &a.settings.primaries.space())
+        }
         Metric::Flip => flip_map(&a.image, &b.image, FLIP_PIXELS_PER_DEGREE),
         Metric::XyzRel => xyz_relative_map(&a.xyz.xyz, &b.xyz.xyz),
         Metric::SpectralRmse | Metric::Sam => {
@@ -199,33 +211,56 @@ pub fn check_sizes(a: (usize, usize), b: (usize, usize)) -> Result<(), CompareEr
     }
 }
 
+/// Which values of a displayed image a colour difference reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reading {
+    /// The encoded values as rendered (f32, before rounding).
+    Encoded,
+    /// The 8-bit codes an export stores (`DisplayImage::to_rgb8`), read back as code / 255.
+    Codes8,
+}
+
 /// CIEDE2000 between the displayed colours of `a` and `b` (both encoded with `transfer` in the
-/// RGB space `space`): each pixel is decoded to linear RGB, converted to XYZ and to CIELAB
-/// relative to the display white (RGB = 1, 1, 1), as [`super::colour::delta_e::mapping_delta_e`] does.
+/// RGB space `space`), read as `reading` says: each pixel is decoded to linear RGB, converted to
+/// XYZ and to CIELAB relative to the display white (RGB = 1, 1, 1), as
+/// [`super::colour::delta_e::mapping_delta_e`] does.
 pub fn delta_e_2000_map(
     a: &DisplayImage,
     b: &DisplayImage,
+    reading: Reading,
     transfer: Transfer,
     space: &RgbSpace,
 ) -> Result<ErrorMap, CompareError> {
     check_sizes((a.width(), a.height()), (b.width(), b.height()))?;
     let white = mul(space.xyz_from_rgb(), [1.0; 3]);
-    let lab = |encoded: [f32; 3]| {
+    let lab = |encoded: [f64; 3]| {
         let linear = encoded.map(|c| match transfer {
-            Transfer::Linear => f64::from(c),
-            Transfer::Srgb => srgb_decode(f64::from(c)),
+            Transfer::Linear => c,
+            Transfer::Srgb => srgb_decode(c),
         });
         lab_from_xyz(mul(space.xyz_from_rgb(), linear), white)
     };
+    let read = |image: &DisplayImage| -> Vec<[f64; 3]> {
+        match reading {
+            Reading::Encoded => image.rgb().iter().map(|p| p.map(f64::from)).collect(),
+            Reading::Codes8 => image
+                .to_rgb8(EXPORT_INVALID)
+                .chunks_exact(3)
+                .map(|c| [c[0], c[1], c[2]].map(|v| f64::from(v) / 255.0))
+                .collect(),
+        }
+    };
+    let (read_a, read_b) = (read(a), read(b));
     let values = a
         .rgb()
         .par_iter()
         .zip(b.rgb())
-        .map(|(pa, pb)| {
+        .zip(read_a.par_iter().zip(&read_b))
+        .map(|((pa, pb), (va, vb))| {
             if pa.iter().chain(pb).any(|c| !c.is_finite()) {
                 f32::NAN
             } else {
-                delta_e_2000(lab(*pa), lab(*pb)) as f32
+                delta_e_2000(lab(*va), lab(*vb)) as f32
             }
         })
         .collect();
@@ -503,13 +538,30 @@ mod tests {
         let space = Primaries::Srgb.space();
         let a = display(vec![[1.0; 3], [0.5; 3], [f32::NAN; 3]]);
         let b = display(vec![[0.5; 3], [0.5; 3], [0.5; 3]]);
-        let map = delta_e_2000_map(&a, &b, Transfer::Srgb, &space).unwrap();
-        let l_grey = 116.0 * srgb_decode(0.5).cbrt() - 16.0;
-        let l_mean: f64 = 0.5 * (100.0 + l_grey);
-        let s_l = 1.0 + 0.015 * (l_mean - 50.0).powi(2) / (20.0 + (l_mean - 50.0).powi(2)).sqrt();
-        assert!((f64::from(map.values()[0]) - (100.0 - l_grey) / s_l).abs() < 1e-3, "{}", map.values()[0]);
+        let map = delta_e_2000_map(&a, &b, Reading::Encoded, Transfer::Srgb, &space).unwrap();
+        let neutral = |grey: f64| {
+            let l_grey = 116.0 * srgb_decode(grey).cbrt() - 16.0;
+            let l_mean: f64 = 0.5 * (100.0 + l_grey);
+            let s_l = 1.0 + 0.015 * (l_mean - 50.0).powi(2) / (20.0 + (l_mean - 50.0).powi(2)).sqrt();
+            (100.0 - l_grey) / s_l
+        };
+        assert!((f64::from(map.values()[0]) - neutral(0.5)).abs() < 1e-3, "{}", map.values()[0]);
         assert_eq!(map.values()[1], 0.0);
         assert!(map.values()[2].is_nan());
+        // The 8-bit reading sees 0.5 as code 128, 128/255 = 0.50196.
+        let codes = delta_e_2000_map(&a, &b, Reading::Codes8, Transfer::Srgb, &space).unwrap();
+        assert!((f64::from(codes.values()[0]) - neutral(128.0 / 255.0)).abs() < 1e-3, "{}", codes.values()[0]);
+        assert!(codes.values()[2].is_nan());
+    }
+
+    #[test]
+    fn a_change_below_one_code_is_seen_only_before_rounding() {
+        let space = Primaries::Srgb.space();
+        let (a, b) = (display(vec![[0.5; 3]]), display(vec![[0.501; 3]]));
+        let encoded = delta_e_2000_map(&a, &b, Reading::Encoded, Transfer::Srgb, &space).unwrap();
+        assert!(encoded.values()[0] > 0.05, "{}", encoded.values()[0]);
+        let codes = delta_e_2000_map(&a, &b, Reading::Codes8, Transfer::Srgb, &space).unwrap();
+        assert_eq!(codes.values()[0], 0.0, "0.5 and 0.501 are both code 128");
     }
 
     #[test]
