@@ -181,7 +181,7 @@ impl NpyStream {
             bytes
                 .chunks_exact(8)
                 .map(|c| {
-                    let c: [u8; 8] = c.try_into().expect("8 bytes");
+                    let c: [u8; 8] = c.try_into().expect("chunks_exact(8) yields slices of exactly 8 bytes");
                     (if big { f64::from_be_bytes(c) } else { f64::from_le_bytes(c) }) as f32
                 })
                 .collect()

@@ -436,7 +436,7 @@ impl Pipeline {
             self.stats.slider_caches += 1;
             self.slider = Some((Arc::clone(xyz), image));
         }
-        Ok(&self.slider.as_ref().expect("cached above").1)
+        Ok(&self.slider.as_ref().expect("the slider cache was filled just above when absent or stale").1)
     }
 
     /// Opens and integrates as needed (and builds the slider cache for [`DisplayPath::Slider`]),

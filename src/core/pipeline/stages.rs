@@ -100,7 +100,7 @@ pub fn compute_xyz_with_progress(
 ) -> Result<XyzStage, XyzError> {
     let cmf = options.observer.cmf();
     let mut stage = XyzStage {
-        xyz: XyzImage::new(1, 1, vec![[0.0; 3]]).expect("one pixel"),
+        xyz: XyzImage::new(1, 1, vec![[0.0; 3]]).expect("a 1×1 image with one triple is valid"),
         report: SampleReport::default(),
         stages: Vec::new(),
         skipped: Vec::new(),

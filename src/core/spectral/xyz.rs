@@ -198,7 +198,7 @@ fn dot_f64(pixel: &[f32], w: &PlanarWeights) -> ([f32; 3], usize) {
     let mut negative = [0u32; LANES];
     let chunks = pixel.len() / LANES * LANES;
     for b in (0..chunks).step_by(LANES) {
-        let v: &[f32; LANES] = pixel[b..b + LANES].try_into().expect("slice of LANES");
+        let v: &[f32; LANES] = pixel[b..b + LANES].try_into().expect("b..b + LANES is LANES long");
         for l in 0..LANES {
             let s = f64::from(v[l]);
             negative[l] += u32::from(v[l] < 0.0);
@@ -227,7 +227,7 @@ fn dot_f32(pixel: &[f32], w: &PlanarWeights) -> ([f32; 3], usize) {
     let mut negative = [0u32; LANES];
     let chunks = pixel.len() / LANES * LANES;
     for b in (0..chunks).step_by(LANES) {
-        let v: &[f32; LANES] = pixel[b..b + LANES].try_into().expect("slice of LANES");
+        let v: &[f32; LANES] = pixel[b..b + LANES].try_into().expect("b..b + LANES is LANES long");
         for l in 0..LANES {
             negative[l] += u32::from(v[l] < 0.0);
             acc[0][l] += wx[b + l] * v[l];

@@ -491,7 +491,7 @@ fn convert<const N: usize>(bytes: &[u8], from: usize, samples: &mut [f32], f: im
     let line = bytes.get(from * N..).unwrap_or_default().chunks_exact(N);
     let filled = line.len().min(samples.len());
     for (s, b) in samples.iter_mut().zip(line) {
-        *s = f(b.try_into().expect("chunks of N bytes"));
+        *s = f(b.try_into().expect("chunks_exact(N) yields slices of exactly N bytes"));
     }
     filled
 }
