@@ -134,7 +134,7 @@ impl RgbSpace {
     ///
     /// Example: Rec.709 primaries with D65 white give the sRGB matrices of IEC 61966-2-1:1999
     /// (eq. F.7 to four decimals, RGB → XYZ; its XYZ → RGB, eq. F.8, is the inverse of that
-    /// rounded matrix and differs from ours in the fourth decimal).
+    /// rounded matrix and differs from ours, 3.24097, −1.53738, in the fourth decimal).
     ///
     /// ```
     /// use spectone::core::colour::colorspace::{RgbSpace, D65_WHITE_XY, SRGB_PRIMARIES_XY};
@@ -146,7 +146,7 @@ impl RgbSpace {
     ///     }
     /// }
     /// let to_rgb = srgb.rgb_from_xyz()[0];
-    /// assert!((to_rgb[0] - 3.2406).abs() < 3e-4 && (to_rgb[1] + 1.5372).abs() < 3e-4);
+    /// assert!((to_rgb[0] - 3.2406).abs() < 5e-4 && (to_rgb[1] + 1.5372).abs() < 5e-4);
     /// ```
     pub fn from_chromaticities(primaries_xy: [[f64; 2]; 3], white_xy: [f64; 2]) -> Result<Self, ColourSpaceError> {
         for (which, [x, y]) in

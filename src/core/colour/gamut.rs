@@ -215,8 +215,20 @@ pub struct OklchMapping {
 /// 3. `in gamut` means every linear channel in [0, 1] exactly; clip is the per-channel clip.
 ///
 /// OKLab is taken from XYZ adapted to D65 with Bradford (see [`OklabSpace`]).
-/// Example (seed primaries): (1.2, 0.5, −0.3) comes out in [0, 1]³ with L within 0.02 of the
-/// input and a hue within 0.1 rad (`oklch_keeps_lightness_and_hue`).
+///
+/// Example (sRGB): linear (1.2, 0.5, −0.1) maps to (1, 0.52594, 0), as colorjs.io 0.7.1's
+/// `toGamut({ space: "srgb", method: "css" })` (the spec's reference implementation) gives
+/// (1, 0.5259412, 0); the bisection's ε = 1e-4 in chroma bounds the difference.
+///
+/// ```
+/// use spectone::core::colour::colorspace::Primaries;
+/// use spectone::core::colour::gamut::oklch_css;
+/// use spectone::core::colour::oklab::OklabSpace;
+/// let mapped = oklch_css([1.2, 0.5, -0.1], &OklabSpace::new(&Primaries::Srgb.space())).rgb;
+/// for (got, want) in mapped.iter().zip([1.0, 0.5259412049220714, 0.0]) {
+///     assert!((got - want).abs() < 1e-3, "{mapped:?}");
+/// }
+/// ```
 pub fn oklch_css(rgb: [f64; 3], oklab: &OklabSpace) -> OklchMapping {
     let origin = oklab.oklab_from_rgb(rgb).to_lch();
     if !out_of_gamut(rgb) {
