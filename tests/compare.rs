@@ -421,16 +421,20 @@ fn missing_files_and_existing_outputs_are_refused() {
 }
 
 /// colour-science's mean ΔE2000 between two PNGs `spectone render` wrote (sRGB primaries and
-/// transfer): pypng decodes them, `cctf_decoding` linearises, the sRGB matrix gives XYZ, and
+/// transfer): pypng decodes them, `cctf_decoding` linearises, the sRGB matrix derived from its
+/// primaries and white (as ours; colour's own sRGB matrix is IEC's 4-decimal one) gives XYZ, and
 /// `XYZ_to_Lab` takes it to CIELAB relative to D65 (the display white), as docs/compare.md says.
-const COLOUR_DE2000: &str = "import sys, numpy as np, png, colour\n\
-    def lab(path):\n\
-        w, h, rows, info = png.Reader(filename=path).asDirect()\n\
-        v = np.array([np.asarray(r, np.float64) for r in rows]).reshape(h, w, 3) / (2 ** info['bitdepth'] - 1)\n\
-        srgb = colour.RGB_COLOURSPACES['sRGB']\n\
-        xyz = colour.RGB_to_XYZ(colour.cctf_decoding(v, 'sRGB'), srgb, apply_cctf_decoding=False)\n\
-        return colour.XYZ_to_Lab(xyz, srgb.whitepoint)\n\
-    print(float(np.mean(colour.delta_E(lab(sys.argv[1]), lab(sys.argv[2]), method='CIE 2000'))))\n";
+const COLOUR_DE2000: &str = r#"
+import sys, numpy as np, png, colour
+def lab(path):
+    w, h, rows, info = png.Reader(filename=path).asDirect()
+    v = np.array([np.asarray(r, np.float64) for r in rows]).reshape(h, w, 3) / (2 ** info['bitdepth'] - 1)
+    srgb = colour.RGB_COLOURSPACES['sRGB']
+    m = colour.normalised_primary_matrix(srgb.primaries, srgb.whitepoint)
+    xyz = colour.cctf_decoding(v, 'sRGB') @ m.T
+    return colour.XYZ_to_Lab(xyz, srgb.whitepoint)
+print(float(np.mean(colour.delta_E(lab(sys.argv[1]), lab(sys.argv[2]), method='CIE 2000'))))
+"#;
 
 #[test]
 fn both_readings_of_de2000_match_colour_science_on_a_subtle_pair() {

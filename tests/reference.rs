@@ -70,9 +70,11 @@ fn white_points_match_the_published_chromaticities() {
         let xy = chromaticity(xyz).unwrap();
         assert!((xy[0] - want[0]).abs() < 5e-5 && (xy[1] - want[1]).abs() < 5e-5, "{what}: xy {xy:?}, published {want:?}");
     }
-    // CIE 2015 2°: equal-energy white is x = y = 1/3 by construction (CIE 170-2:2015 §6).
+    // CIE 2015 2°: equal-energy white is x = y = 1/3 by construction (CIE 170-2:2015 §6), for
+    // the 1 nm sums; the exact integral of the interpolant lacks half of each end sample
+    // (z̄(390) = 0.0185 of a 113 sum), which moves xy by 1e-5.
     let xy = chromaticity(white_reflector(Observer::Cie2015, Illuminant::E)).unwrap();
-    assert!((xy[0] - 1.0 / 3.0).abs() < 1e-7 && (xy[1] - 1.0 / 3.0).abs() < 1e-7, "E white, 2015: {xy:?}");
+    assert!((xy[0] - 1.0 / 3.0).abs() < 2e-5 && (xy[1] - 1.0 / 3.0).abs() < 2e-5, "E white, 2015: {xy:?}");
 }
 
 /// Largest |ΔXYZ| of the binned seed scene against the closed form, relative to the largest Y.
