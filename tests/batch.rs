@@ -9,7 +9,6 @@ use std::collections::BTreeSet;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
-
 /// Exit code, stdout, stderr.
 fn run<I, S>(args: I) -> (Option<i32>, String, String)
 where

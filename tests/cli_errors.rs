@@ -99,12 +99,8 @@ fn a_reader_that_stops_early_is_no_panic() {
     use std::io::{BufRead, BufReader};
     use std::process::Stdio;
     let file = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/samples/cornell_box_31.exr");
-    let mut child = common::spectone_command()
-        .args(["info", file])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child =
+        common::spectone_command().args(["info", file]).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
     let mut first = String::new();
     BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
     assert!(first.starts_with("file: "), "{first}");

@@ -458,7 +458,10 @@ fn both_readings_of_de2000_match_colour_science_on_a_subtle_pair() {
     let (encoded, codes) = (mean("de2000"), mean("de2000-8bit"));
     let render = |input: &Path, depth: &str| {
         let out = dir.path().join(format!("{}_{depth}.png", input.file_stem().unwrap().to_str().unwrap()));
-        run_ok(&[&["render", input.to_str().unwrap(), "--bit-depth", depth, "-o", out.to_str().unwrap()], &look[..]].concat());
+        run_ok(
+            &[&["render", input.to_str().unwrap(), "--bit-depth", depth, "-o", out.to_str().unwrap()], &look[..]]
+                .concat(),
+        );
         out
     };
     let what = "colour-science's ΔE2000 of the rendered pair";

@@ -777,8 +777,7 @@ fn convert_and_xyz_write_readable_files() {
 fn info_xyz_and_convert_work_from_the_command_line() {
     let dir = tempfile::tempdir().unwrap();
     let run = |args: &[&str]| {
-        let out =
-            common::spectone_command().args(args).current_dir(dir.path()).output().unwrap();
+        let out = common::spectone_command().args(args).current_dir(dir.path()).output().unwrap();
         (
             out.status.code(),
             String::from_utf8_lossy(&out.stdout).into_owned(),

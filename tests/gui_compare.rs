@@ -165,7 +165,10 @@ fn the_difference_of_a_with_itself_is_zero_everywhere() {
         "A vs B, ΔE2000 of the displayed colours before 8-bit rounding: mean 0, median 0, p95 0, p99 0, max 0; \
          0.00% of 32 pixels above 1 (JND)"
     );
-    assert!(harness.query_by_label("ΔE2000 of the displayed colours before 8-bit rounding, 0 to 1").is_some(), "the legend");
+    assert!(
+        harness.query_by_label("ΔE2000 of the displayed colours before 8-bit rounding, 0 to 1").is_some(),
+        "the legend"
+    );
 }
 
 /// Scrolls the node `role` labelled `label` into view; returns its centre.

@@ -36,12 +36,7 @@ fn generated_in_bands(
 // The child is reaped by `wait4` (which also returns its rusage), not by `Child::wait`.
 #[allow(clippy::zombie_processes)]
 fn run_measured(args: &[&std::ffi::OsStr]) -> (bool, String, u64) {
-    let child = common::spectone_command()
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = common::spectone_command().args(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
     let pid = child.id() as libc::pid_t;
     let mut stderr = child.stderr.unwrap();
     let mut text = String::new();

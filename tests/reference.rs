@@ -68,7 +68,10 @@ fn white_points_match_the_published_chromaticities() {
         let xyz = white_reflector(observer, illuminant);
         assert!((xyz[1] - 1.0).abs() < 1e-6, "{what}: Y = {}", xyz[1]);
         let xy = chromaticity(xyz).unwrap();
-        assert!((xy[0] - want[0]).abs() < 5e-5 && (xy[1] - want[1]).abs() < 5e-5, "{what}: xy {xy:?}, published {want:?}");
+        assert!(
+            (xy[0] - want[0]).abs() < 5e-5 && (xy[1] - want[1]).abs() < 5e-5,
+            "{what}: xy {xy:?}, published {want:?}"
+        );
     }
     // CIE 2015 2°: equal-energy white is x = y = 1/3 by construction (CIE 170-2:2015 §6), for
     // the 1 nm sums; the exact integral of the interpolant lacks half of each end sample

@@ -98,7 +98,8 @@ pub fn integrate_bispectral(
     for (pixel, out) in data.iter_mut().enumerate() {
         add_fluorescence(out, &image.values[pixel * e..(pixel + 1) * e], &weights, &mut report, &mut y);
     }
-    let xyz = XyzImage::new(xyz.width(), xyz.height(), data).expect("the same width, height and pixel count as the XYZ image it copies");
+    let xyz = XyzImage::new(xyz.width(), xyz.height(), data)
+        .expect("the same width, height and pixel count as the XYZ image it copies");
     (xyz, report, y.share())
 }
 
