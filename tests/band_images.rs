@@ -1,6 +1,7 @@
 //! Multi-band TIFF and folders of band images: files written here with the `tiff` encoder and
 //! the `image` crate's PNG writer, read back against the values they were made from (integers
 //! scaled by the type's maximum), in the order of the numbers in their names.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! Batches (`spectone render|xyz|convert A B … -o TEMPLATE`, `--from-list`, `--jobs`, `--shard`)
 //! through the built binary: outputs named by the template, each written once across shards, a
 //! rerun skips, `--force` rewrites, a bad input fails alone and is listed, and every refusal.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -1,5 +1,6 @@
 //! Every error path of the command line: the exit code, a message naming the problem, and no
 //! partial or overwritten file.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! The command line on ENVI, multi-band TIFF and band folders: `info` shows the header fields and
 //! what was ignored, `render` and `convert` work on every format, errors exit 1 with the flag
 //! that fixes them, and a folder's band order is printed.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! `spectone compare` end to end: the printed figures and the written heat map (decoded) against
 //! values computed here independently — Sharma's published ΔE2000 pairs, a hand-computed spectral
 //! RMSE and angle, A against A — and every refusal.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -2,6 +2,7 @@
 //! that compression and whose values decode to what was integrated (exactly, but for PXR24's
 //! 24-bit FLOAT). The files are decoded by the `exr` crate and independently by OpenEXR itself,
 //! through its Python bindings in `./scripts/test`'s environment (`SPECTONE_PYTHON`).
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

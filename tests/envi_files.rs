@@ -2,6 +2,7 @@
 //! interleave and byte order) against the closed-form values they were made from; XYZ against a
 //! trapezoid oracle over the CIE table in `data/`; every bad-input case with its error text; a
 //! write → read round trip; and mutated headers and truncated data, which must never panic.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! The `EV` attribute of a spectral EXR is applied as exposure (XYZ × 2^EV before the tone map),
 //! `--exposure` overrides it, `--k auto` is chosen on the exposed image, and `spectone xyz`
 //! stays physical. Checked on synthetic files against a hand-computed pixel.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -2,6 +2,7 @@
 //! OpenEXR 3.5.3 Python bindings and numpy), synthetic files written here with the `exr` crate
 //! for every layout variant, every bad-input case with its exact error text, and a replay of
 //! deterministically mutated sample files that must never panic.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

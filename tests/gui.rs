@@ -7,6 +7,7 @@
 //! (accesskit queries: labels, values, toggles), the texture the worker delivered and the files
 //! written; the app's state is private, and only the persisted choices and the drawn rectangles
 //! are read through accessors.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 use common::viewer::{

@@ -6,6 +6,7 @@
 //! (scripts/make_compare_fixtures.py): A is 8×4 pixels with three bands (450, 550 and 650 nm),
 //! pixel (x, y) holding (2, x + 1, 3)·10⁻³; B is A with the 550 nm band doubled. Their spectral
 //! RMSE and angle follow from those numbers by hand, below.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

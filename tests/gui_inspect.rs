@@ -1,6 +1,7 @@
 //! The viewer's inspection tools under egui_kittest: the spectra CSV export, the chromaticity
 //! plot after gamut handling, and the polarisation views. Each step waits for the worker and the
 //! frame-view threads (`SpectoneApp::wait_for_worker`), so the tests are deterministic.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 use common::viewer::{click_at, harness_of, screen_point, settle, shown_error};

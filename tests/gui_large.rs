@@ -6,6 +6,7 @@
 //! of RGBA8, 4.8 GB of XYZ) is shown by the viewer and the tiled texture from a source that
 //! makes each tile's pixels on demand, so the test stays small; it checks the texture memory
 //! the view holds at fit, at 1:1 and after panning across the image.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

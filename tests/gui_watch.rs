@@ -4,6 +4,7 @@
 //!
 //! The watch reports arrive on their own thread, so each test runs frames until what it waits for
 //! is on screen (at most 20 s).
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 use common::viewer::{pixel, shown_error, step_until, texture, watch_status};

@@ -10,6 +10,7 @@
 //!
 //! CI runs 48 cases (a few seconds); `PROPTEST_CASES=5000 cargo test --test header_attributes`
 //! runs a long search.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! Peak memory of `spectone xyz` and `render` on a cube far larger than its XYZ image: the job
 //! holds the XYZ image plus blocks in flight (≤ XYZ + 64 MiB, issue 11 §2), never the cube, and
 //! `--max-memory` is compared with that. Peak RSS is the child's `ru_maxrss` from `wait4`.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

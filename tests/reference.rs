@@ -1,5 +1,6 @@
 //! Published numbers the core must reproduce: CMF integrals, white points, and the binned seed
 //! scene converging to its closed form.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 use spectone::core::colour::tonemap::chromaticity;
 use spectone::core::pipeline::{compute_xyz, XyzOptions};

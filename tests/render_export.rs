@@ -3,6 +3,7 @@
 //! (issue 11 §2). These tests check that the files and the statistics are byte for byte what the
 //! display-image path (`Pipeline::display_image`, `export::export_image`; the viewer's exports)
 //! writes, on odd sizes, single rows, every gamut strategy and the samples.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -3,6 +3,7 @@
 //!
 //! The oracle below reads the CIE table itself and re-derives every step in plain f64; it shares
 //! no code with the library.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

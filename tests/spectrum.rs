@@ -1,5 +1,6 @@
 //! `spectone spectrum` end to end: the CSV's bands, values and unit against the file read here
 //! with the `exr` crate directly, region means and σ by hand, and the refusals.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -4,6 +4,7 @@
 //! numbers for bin integrals were computed independently with numpy (exact trapezoid of the
 //! linearly interpolated 1 nm CIE 1931 table, ×683). The property tests at the end use proptest
 //! with modest case counts so the file runs in a few seconds.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 use proptest::prelude::*;
 

@@ -1,6 +1,7 @@
 //! Integrating while decoding (`CubeHolding::Streamed`): the XYZ of every sample and of every
 //! kind of fixture is bit for bit the whole-cube path's; regions read on demand are the cube's
 //! pixels; a file that ends early names the file and the block and leaves no output.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -2,6 +2,7 @@
 //!
 //! Each test crate compiles this module and uses only some of it.
 #![allow(dead_code)]
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};

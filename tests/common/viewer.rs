@@ -1,5 +1,6 @@
 //! Driving the viewer under egui_kittest: a harness settled on its first image, waiting for the
 //! worker, pointer gestures at image pixels, dropped files, and what the window shows.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

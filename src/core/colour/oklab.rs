@@ -16,7 +16,9 @@
 use super::colorspace::{invert, mat_mul, mul, xyz_from_xy, Mat3, RgbSpace, D65_WHITE_XY};
 
 /// M₁: XYZ (D65-relative) → LMS, CSS Color 4 §18 sample code (`XYZ_to_OKLab`) and colorjs.io
-/// `src/spaces/oklab.js` (`XYZtoLMS_M`), Ottosson's matrix recalculated (csswg-drafts #6642).
+/// `src/spaces/oklab.js` (`XYZtoLMS_M`), Ottosson's matrix recalculated (csswg-drafts #6642);
+/// digit for digit as published, some digits beyond what an f64 keeps.
+#[allow(clippy::excessive_precision)]
 pub const LMS_FROM_XYZ: Mat3 = [
     [0.8190224379967030, 0.3619062600528904, -0.1288737815209879],
     [0.0329836539323885, 0.9292868615863434, 0.0361446663506424],
@@ -25,6 +27,7 @@ pub const LMS_FROM_XYZ: Mat3 = [
 
 /// M₂: cube-rooted LMS (l′, m′, s′) → OKLab (L, a, b), from the same sources (`LMStoLab_M`);
 /// its rows sum to (1, 0, 0), so LMS (1, 1, 1), D65 white, is OKLab (1, 0, 0).
+#[allow(clippy::excessive_precision)]
 pub const OKLAB_FROM_LMS_PRIME: Mat3 = [
     [0.2104542683093140, 0.7936177747023054, -0.0040720430116193],
     [1.9779985324311684, -2.4285922420485799, 0.4505937096174110],
@@ -168,6 +171,7 @@ pub fn oklab_from_xyz_d65(xyz: [f64; 3]) -> Oklab {
 }
 
 #[cfg(test)]
+#[allow(clippy::excessive_precision)] // colorjs's values, as it prints them
 mod tests {
     use super::*;
     use crate::core::colour::colorspace::Primaries;

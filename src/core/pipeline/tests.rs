@@ -107,8 +107,7 @@ fn new_open_options_reopen_the_file() {
     write_exr(&path);
     let mut pipeline = Pipeline::new();
     pipeline.xyz(&Input::file(&path), &XyzOptions::default()).unwrap();
-    let mut options = crate::core::source::OpenOptions::default();
-    options.max_memory = 1 << 30;
+    let options = crate::core::source::OpenOptions { max_memory: 1 << 30, ..Default::default() };
     pipeline.xyz(&Input::File { path, options }, &XyzOptions::default()).unwrap();
     assert_eq!((pipeline.stats().opens, pipeline.stats().integrations), (2, 2));
 }
