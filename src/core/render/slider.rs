@@ -181,8 +181,8 @@ impl SliderImage {
         }
         let k = settings.exposure_in_k().k.get();
         let out_of_gamut = match settings.transfer {
-            Transfer::Linear => self.with_gamut(settings.gamut, k, LinearCode, out),
-            Transfer::Srgb => self.with_gamut(settings.gamut, k, SrgbCode(srgb_codes()), out),
+            Transfer::Linear => self.with_gamut(xyz, settings.gamut, k, LinearCode, out),
+            Transfer::Srgb => self.with_gamut(xyz, settings.gamut, k, SrgbCode(srgb_codes()), out),
         };
         for &i in &self.nonfinite {
             out[4 * i..4 * i + 3].copy_from_slice(&invalid);
@@ -208,7 +208,14 @@ impl SliderImage {
     }
 
     /// The per-pixel loop for `strategy`, with its cached planes.
-    fn with_gamut(&self, strategy: GamutStrategy, k64: f64, encode: impl Encode, out: &mut [u8]) -> usize {
+    fn with_gamut(
+        &self,
+        xyz: &XyzImage,
+        strategy: GamutStrategy,
+        k64: f64,
+        encode: impl Encode,
+        out: &mut [u8],
+    ) -> usize {
         let [r, g, b] = &self.rgb;
         let k = k64 as f32;
         match strategy {
@@ -219,7 +226,7 @@ impl SliderImage {
                 self.fill([r, g, b], k, Compress::new(), encode, out)
             }
             GamutStrategy::Oklch => {
-                let planes = self.oklch.get_or_init(|| oklch_planes(&self.rgb, &self.primaries.space()));
+                let planes = self.oklch.get_or_init(|| oklch_planes(xyz, &self.rgb, &self.primaries.space()));
                 let mapper = Oklch::new(planes, &self.y, k64, self.primaries);
                 self.fill([r, g, b], k, mapper, encode, out)
             }
@@ -560,12 +567,19 @@ fn mul_f32(m: &[[f32; 3]; 3], v: [f32; 3]) -> [f32; 3] {
 }
 
 /// OKLab of every cached M·XYZ (f64, rounded to f32), in polar form.
-fn oklch_planes(rgb: &[Vec<f32>; 3], space: &RgbSpace) -> OklchPlanes {
+fn oklch_planes(xyz: &XyzImage, rgb: &[Vec<f32>; 3], space: &RgbSpace) -> OklchPlanes {
     let oklab = OklabSpace::new(space);
     let lch: Vec<(f64, [f32; 4])> = (0..rgb[0].len())
         .into_par_iter()
         .map(|i| {
-            let lab = oklab.oklab_from_rgb([rgb[0][i], rgb[1][i], rgb[2][i]].map(f64::from));
+            let mut lab = oklab.oklab_from_rgb([rgb[0][i], rgb[1][i], rgb[2][i]].map(f64::from));
+            // L decides CSS's jump to white at L ≥ 1, so it comes from M·XYZ in f64 as the
+            // reference's does, not from the f32 planes (1e-8 off: a colour at L = 1 + 3e-9
+            // would not turn white).
+            let exact = xyz.data()[i].map(f64::from);
+            if exact.iter().all(|v| v.is_finite()) {
+                lab.l = oklab.oklab_from_rgb(mul(space.rgb_from_xyz(), exact)).l;
+            }
             let c = lab.a.hypot(lab.b);
             let (cos, sin) = if c > 0.0 { (lab.a / c, lab.b / c) } else { (1.0, 0.0) };
             (lab.l, [c as f32, cos as f32, sin as f32, StoppingChroma::hue_coordinate(lab.a, lab.b)])
