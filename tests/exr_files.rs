@@ -792,7 +792,7 @@ fn info_xyz_and_convert_work_from_the_command_line() {
         "display window: (0, 0)–(5, 3), 6×4",
         "layout: reflective (T)",
         "pixel type: HALF",
-        "bands: 16 from 390 to 710 nm (centres 400–700 nm), spacing uniform, 20 nm; reflectance",
+        "bands: 16 from 390 to 710 nm (centres 400–700 nm), spacing uniform, 20 nm; reflectance (unitless)",
         "  spectralLayoutVersion = 1.0",
         "skipped: fluorescence (no off-diagonal bispectral terms)",
     ] {
