@@ -11,6 +11,7 @@ pub mod compare;
 pub mod font;
 pub mod formats;
 pub mod input;
+pub mod look;
 pub mod pipeline;
 pub mod readable;
 pub mod render;
