@@ -5,6 +5,7 @@
 //!
 //! The command line is parsed by `Cli::parse_from_args`, as `main.rs` does, and handed to the app
 //! the way `main.rs` and `app::run` do; the controls are read through the window (accesskit).
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 use common::viewer::{harness_of, settle, texture, MemoryStorage};
