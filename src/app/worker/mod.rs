@@ -21,19 +21,21 @@ use std::time::{Duration, Instant};
 
 use egui::Color32;
 
-use super::compare_job::{self, CompareRequest, ReferenceFrame};
+pub mod compare_job;
+
+use self::compare_job::{CompareRequest, ReferenceError, ReferenceFrame};
 use super::image_texture::{ImageTexture, NONFINITE_MARKER};
 use super::tile_source::{ImagePyramid, TileSource};
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::tonemap::{ToneError, ToneK, DEFAULT_KEY};
-use crate::core::formats::exr::ExrError;
-use crate::core::formats::npy::NpyError;
+use crate::core::fix::Fix;
 use crate::core::input::Input;
-use crate::core::pipeline::{Pipeline, PipelineError, Progress, Request, SliderSkipped, XyzStage};
+use crate::core::pipeline::{fix_in_chain, Pipeline, PipelineError, Progress, Request, SliderSkipped, XyzStage};
+use crate::core::readable::CauseChain;
 use crate::core::render::chromaticity::ChromaHistogram;
 use crate::core::render::display::{DisplaySettings, DisplayStats};
 use crate::core::render::tiling::grid::MAX_TILE_SIDE;
-use crate::core::source::{Source, SourceError};
+use crate::core::source::Source;
 
 /// One request, numbered.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,7 +101,7 @@ pub struct Frame {
     /// Stage times.
     pub timings: Timings,
     /// The reference B with the difference, when the job asked for a comparison, or why not.
-    pub reference: Option<Result<ReferenceFrame, String>>,
+    pub reference: Option<Result<ReferenceFrame, Arc<ReferenceError>>>,
 }
 
 impl Frame {
@@ -321,7 +323,7 @@ fn run(
         let reply = match outcome {
             Ok(Ok(frame)) => Reply::Frame(Box::new(frame)),
             Ok(Err(PipelineError::Cancelled)) => Reply::Cancelled(job),
-            Ok(Err(e)) => Reply::Error { job, message: in_viewer_words(&e) },
+            Ok(Err(e)) => Reply::Error { job, message: in_the_window(&e) },
             Err(panic) => {
                 pipeline = new_pipeline(&shared, &repaint);
                 reference = new_pipeline(&shared, &repaint);
@@ -340,21 +342,22 @@ fn run(
     }
 }
 
-/// The error as the window says it: the core's message, and for what only a start option can
-/// change, that option (the viewer has no field for it).
-fn in_viewer_words(e: &PipelineError) -> String {
-    let option = match e {
-        PipelineError::Source(SourceError::MissingWavelengths(_)) => "--wavelengths 400:700:10 or a list",
-        PipelineError::Source(
-            SourceError::Exr(ExrError::TooLarge { .. }) | SourceError::Npy(NpyError::TooLarge { .. }),
-        ) => "--max-memory",
-        _ => return e.to_string(),
-    };
-    let text = e.to_string();
-    if text.contains(option.split(' ').next().unwrap_or(option)) {
-        text
-    } else {
-        format!("{text} (start spectone with {option})")
+/// The error as the window says it: the whole cause chain (an I/O error keeps its operating
+/// system's reason), and the core's fix in the viewer's words: an open option is a start option
+/// (the window has no control for it). Opening never ends in [`Fix::Overwrite`]: the viewer's
+/// exports ask before replacing a file.
+fn in_the_window(e: &PipelineError) -> String {
+    let text = CauseChain(e).to_string();
+    match fix_in_chain(e) {
+        Some(Fix::Open(option)) => {
+            let flag = format!("--{}", option.name());
+            if text.contains(&flag) {
+                text
+            } else {
+                format!("{text} (start spectone with {flag})")
+            }
+        }
+        _ => text,
     }
 }
 
@@ -549,8 +552,35 @@ mod tests {
         let mut worker = Worker::spawn(|| {}, None).unwrap();
         worker.submit(request(Input::file("/nonexistent/x.tiff"), settings(1.0)));
         match worker.wait(Duration::from_secs(60)).last() {
-            Some(Reply::Error { message, .. }) => assert!(message.contains("/nonexistent/x.tiff"), "{message}"),
+            Some(Reply::Error { message, .. }) => {
+                assert!(message.contains("/nonexistent/x.tiff"), "{message}");
+                // The whole chain: the operating system's reason is not lost.
+                let reason = std::fs::File::open("/nonexistent/x.tiff").unwrap_err().to_string();
+                assert!(message.ends_with(&reason), "{message}");
+            }
             other => panic!("expected an error reply, got {other:?}"),
         }
+    }
+
+    #[test]
+    fn the_window_names_the_start_option_that_cures_an_error_once() {
+        use crate::core::formats::band_stack::BandStackError;
+        use crate::core::readable::OverMemoryLimit;
+        use crate::core::source::SourceError;
+        let missing = PipelineError::Source(SourceError::MissingWavelengths("c.npy".into()));
+        assert_eq!(
+            in_the_window(&missing),
+            "c.npy: a .npy cube needs its band wavelengths (start spectone with --wavelengths)"
+        );
+        let memory = OverMemoryLimit { needed: 10, limit: 5 };
+        let stack =
+            PipelineError::Source(SourceError::BandStack(BandStackError::TooLarge { path: "t.tif".into(), memory }));
+        assert!(
+            in_the_window(&stack).ends_with("5 bytes (start spectone with --max-memory)"),
+            "{}",
+            in_the_window(&stack)
+        );
+        let none = PipelineError::Source(SourceError::UnsupportedFormat("a.txt".into()));
+        assert!(!in_the_window(&none).contains("start spectone"));
     }
 }
