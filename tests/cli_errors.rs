@@ -1,10 +1,10 @@
 //! Every error path of the command line: the exit code, a message naming the problem, and no
 //! partial or overwritten file.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 
 use common::{spectone, stderr};
-use std::process::Command;
 
 #[test]
 fn bad_k_is_a_usage_error() {
@@ -100,12 +100,8 @@ fn a_reader_that_stops_early_is_no_panic() {
     use std::io::{BufRead, BufReader};
     use std::process::Stdio;
     let file = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/samples/cornell_box_31.exr");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_spectone"))
-        .args(["info", file])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child =
+        common::spectone_command().args(["info", file]).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
     let mut first = String::new();
     BufReader::new(child.stdout.take().unwrap()).read_line(&mut first).unwrap();
     assert!(first.starts_with("file: "), "{first}");

@@ -1,17 +1,16 @@
 //! The command line on ENVI, multi-band TIFF and band folders: `info` shows the header fields and
 //! what was ignored, `render` and `convert` work on every format, errors exit 1 with the flag
 //! that fixes them, and a folder's band order is printed.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
+
+mod common;
 
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
+use common::spectone_command as spectone;
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/envi").join(name)
-}
-
-fn spectone() -> Command {
-    Command::cargo_bin("spectone").unwrap()
 }
 
 fn run(args: &[&std::ffi::OsStr]) -> (bool, String, String) {

@@ -2,6 +2,7 @@
 //! OpenEXR 3.5.3 Python bindings and numpy), synthetic files written here with the `exr` crate
 //! for every layout variant, every bad-input case with its exact error text, and a replay of
 //! deterministically mutated sample files that must never panic.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 
@@ -316,13 +317,7 @@ fn layer_prefixes_need_a_choice_when_there_are_several() {
     let options = ReadOptions { layer: Some("glossy".into()), ..ReadOptions::default() };
     let e = read_exr(&p, &options).unwrap_err().to_string();
     assert!(e.ends_with("no spectral layer `glossy`; layers found: `diffuse`, `specular`"), "{e}");
-    let via_source = Source::open_with(
-        &p,
-        &OpenOptions {
-            exr: ReadOptions { layer: Some("diffuse".into()), ..Default::default() },
-            ..OpenOptions::default()
-        },
-    );
+    let via_source = Source::open_with(&p, &OpenOptions { layer: Some("diffuse".into()), ..OpenOptions::default() });
     assert!(matches!(via_source, Ok(Source::Spectral(_))));
 }
 
@@ -469,7 +464,7 @@ fn degenerate_chromaticities_are_refused_by_file_attribute_and_values() {
         // The command line: exit 1 with the same message, never the old panic (exit 101).
         let out_png = dir.path().join("out.png");
         for args in [vec!["info", path.to_str().unwrap()], vec!["render", path.to_str().unwrap(), "-o", out_png.to_str().unwrap()]] {
-            let out = assert_cmd::Command::cargo_bin("spectone").unwrap().args(&args).output().unwrap();
+            let out = common::spectone_command().args(&args).output().unwrap();
             let stderr = String::from_utf8_lossy(&out.stderr).replace(&path.display().to_string(), "FILE");
             assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
             assert!(stderr.contains(want), "{args:?}: {stderr}");
@@ -570,11 +565,7 @@ fn oversized_files_are_refused_before_decoding() {
         .ends_with("cornell_box_31.exr: the image would need 15.5 MiB of memory, more than the limit of 976.6 KiB"));
     // The core states the figures; the command line adds the flag that changes the limit.
     let path = sample("cornell_box_31.exr");
-    let out = assert_cmd::Command::cargo_bin("spectone")
-        .unwrap()
-        .args(["info", path.to_str().unwrap(), "--max-memory", "1000000"])
-        .output()
-        .unwrap();
+    let out = common::spectone(&["info", path.to_str().unwrap(), "--max-memory", "1000000"]);
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -662,20 +653,6 @@ fn npy_cubes_open_with_their_wavelengths() {
     assert_eq!(text(Some(vec![500.0, 600.0, 550.0])), "FILE: wavelengths must strictly increase");
 }
 
-/// xorshift64*, deterministic across platforms.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-}
-
 #[test]
 fn mutated_npy_cubes_never_panic() {
     // The same kinds of damage to a .npy cube, header included (its dict is Python literal text
@@ -685,10 +662,10 @@ fn mutated_npy_cubes_never_panic() {
     let original = std::fs::read(common::write_npy(dir.path(), "cube.npy", (4, 3, 5), &values)).unwrap();
     let options = OpenOptions {
         wavelengths: Some(vec![400.0, 450.0, 500.0, 550.0, 600.0]),
-        exr: ReadOptions { layer: None, max_memory: 64 << 20 },
+        max_memory: 64 << 20,
         ..OpenOptions::default()
     };
-    let mut rng = Rng(0x0bad_cafe_f00d_1234);
+    let mut rng = common::Rng(0x0bad_cafe_f00d_1234);
     let path = dir.path().join("mutated.npy");
     let mut opened = 0;
     for case in 0..300 {
@@ -722,7 +699,7 @@ fn mutated_samples_never_panic() {
     // file spectone wrote: every case must return (Ok or Err) without panicking, with a memory
     // limit so a corrupted size is refused instead of allocated.
     let options = ReadOptions { layer: None, max_memory: 256 << 20 };
-    let mut rng = Rng(0x5eed_1234_abcd_ef01);
+    let mut rng = common::Rng(0x5eed_1234_abcd_ef01);
     let mut cases = 0;
     // Also a file as spectone writes it, with uneven bins in its `spectoneBins` text attribute.
     let dir = tempfile::tempdir().unwrap();
@@ -805,8 +782,7 @@ fn convert_and_xyz_write_readable_files() {
 fn info_xyz_and_convert_work_from_the_command_line() {
     let dir = tempfile::tempdir().unwrap();
     let run = |args: &[&str]| {
-        let out =
-            assert_cmd::Command::cargo_bin("spectone").unwrap().args(args).current_dir(dir.path()).output().unwrap();
+        let out = common::spectone_command().args(args).current_dir(dir.path()).output().unwrap();
         (
             out.status.code(),
             String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -820,7 +796,7 @@ fn info_xyz_and_convert_work_from_the_command_line() {
         "display window: (0, 0)–(5, 3), 6×4",
         "layout: reflective (T)",
         "pixel type: HALF",
-        "bands: 16 from 390 to 710 nm (centres 400–700 nm), spacing uniform, 20 nm; reflectance",
+        "bands: 16 from 390 to 710 nm (centres 400–700 nm), spacing uniform, 20 nm; reflectance (unitless)",
         "  spectralLayoutVersion = 1.0",
         "skipped: fluorescence (no off-diagonal bispectral terms)",
     ] {

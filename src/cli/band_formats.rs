@@ -12,6 +12,7 @@ use crate::core::formats::band_folder::{band_files, read_band_folder};
 use crate::core::formats::envi::{read_envi, EnviReport};
 use crate::core::formats::registry::{format_of, Reader};
 use crate::core::source::{OpenOptions, Opened, Source};
+use crate::core::spectral::units::CMF_RANGE_NM;
 
 /// Whether `info` describes `path` here: a folder of band images or an ENVI file.
 pub fn describes(path: &Path) -> bool {
@@ -44,7 +45,9 @@ fn print_report(report: &EnviReport) {
     }
     if let (Some(first), Some(last)) = (report.invisible_bands.first(), report.invisible_bands.last()) {
         println!(
-            "bands outside 360–830 nm: {} ({:.1}–{:.1} nm), ignored for colour",
+            "bands outside {}–{} nm: {} ({:.1}–{:.1} nm), ignored for colour",
+            CMF_RANGE_NM.0,
+            CMF_RANGE_NM.1,
             report.invisible_bands.len(),
             first.lo(),
             last.hi()

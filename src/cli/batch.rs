@@ -22,6 +22,7 @@ use self::jobs::{available_cores, job_count, job_memory};
 use self::output_template::{stem_of, Fields, OutputTemplate};
 use self::runner::{run_jobs, Bars, ItemFailure, Outcome};
 use super::{human_size, InputArgs};
+use crate::core::input::SEED_WORD;
 
 mod inputs;
 mod jobs;
@@ -115,7 +116,7 @@ pub fn run(command: &impl BatchCommand) -> Result<()> {
         template.require_no_k(command.name())?;
     }
     if batch.from_list.is_none() && batch.shard.is_none() && typed.len() <= 1 {
-        let input = typed.into_iter().next().unwrap_or_else(|| PathBuf::from("seed"));
+        let input = typed.into_iter().next().unwrap_or_else(|| PathBuf::from(SEED_WORD));
         let k = command.k_label();
         let output = template.expand(Fields { stem: &stem_of(&input), k: k.as_deref(), index: 1 });
         return command.run_one(&input, &output, None);
@@ -194,7 +195,7 @@ fn run_batch(command: &impl BatchCommand, plan: Vec<Planned>) -> Result<()> {
         say(format!("skipped {}: {} exists (use --force to overwrite)", p.input, p.output.display()));
     }
     let options = command.input_args().file.open_options();
-    let (budget, seed, holding) = (options.exr.max_memory, command.input_args().size, command.job_holding());
+    let (budget, seed, holding) = (options.max_memory, command.input_args().size, command.job_holding());
     let largest = todo.iter().map(|p| job_memory(&p.input.path, seed, holding, &options)).max().unwrap_or(0);
     let count = job_count(command.batch().jobs, todo.len(), available_cores(), budget, largest);
     if !todo.is_empty() {

@@ -118,7 +118,7 @@ fn open_with_unit(input: &Input) -> Result<(Arc<Source>, String)> {
     // The header (for the unit) and the image come from one read, adopted by the pipeline.
     let (opened, unit) = match format_of(path).map(|f| f.reader) {
         Some(Reader::Exr) => {
-            let image = read_exr(path, &options.exr)?;
+            let image = read_exr(path, &options.exr())?;
             let units = image.info.emissive_units.clone();
             (Opened::from_exr(path, image)?, units)
         }
@@ -141,7 +141,7 @@ fn open_with_unit(input: &Input) -> Result<(Arc<Source>, String)> {
 /// "reflectance (unitless)" for a reflectance cube, else the file's unit.
 fn unit_of(source: &Source, file_unit: Option<String>) -> String {
     match (source, file_unit) {
-        (Source::Spectral(s), _) if s.quantity() == Quantity::Reflectance => "reflectance (unitless)".to_string(),
+        (Source::Spectral(s), _) if s.quantity() == Quantity::Reflectance => Quantity::Reflectance.unit().to_string(),
         (_, Some(u)) => u,
         (_, None) => "not given in the file".to_string(),
     }

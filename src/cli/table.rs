@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 use std::io::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::LazyLock;
 use std::time::Instant;
 
@@ -86,14 +86,17 @@ pub fn run(args: &TableArgs) -> Result<()> {
     Ok(())
 }
 
-/// The page's table: one row per k with its JPEG and PNG, linked relatively.
+/// The page's table: one row per k with its JPEG and PNG, linked relatively (the names
+/// [`k_table_file`] gives them beside the page).
 pub fn index_html(source: &str, labels: &[&str]) -> String {
     let mut rows = String::new();
     for k in labels {
+        let file = |extension| k_table_file(Path::new(""), k, extension).display().to_string();
+        let (jpg, png) = (file("jpg"), file("png"));
         let _ = writeln!(
             rows,
-            "<tr><td>{k}</td><td><a href=\"k_{k}.jpg\"><img src=\"k_{k}.jpg\" alt=\"k = {k}, JPEG\"></a></td>\
-             <td><a href=\"k_{k}.png\"><img src=\"k_{k}.png\" alt=\"k = {k}, PNG\"></a></td></tr>"
+            "<tr><td>{k}</td><td><a href=\"{jpg}\"><img src=\"{jpg}\" alt=\"k = {k}, JPEG\"></a></td>\
+             <td><a href=\"{png}\"><img src=\"{png}\" alt=\"k = {k}, PNG\"></a></td></tr>"
         );
     }
     let source = source.replace('&', "&amp;").replace('<', "&lt;");
@@ -112,9 +115,7 @@ const LABEL_HEIGHT: usize = 28;
 /// All images side by side with their k labels; returns ((width, height), RGB8 pixels).
 fn contact_sheet(images: &[(String, DisplayImage)]) -> Result<((usize, usize), Vec<u8>)> {
     use plotters::prelude::*;
-    static FONT: &[u8] = include_bytes!("../../assets/fonts/Hack-Regular.ttf");
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| anyhow::anyhow!("the embedded font could not be loaded"))?;
+    crate::core::font::register_plot_font()?;
     let tile = |img: &DisplayImage| {
         let scale = (img.width().max(img.height()) as f64 / TILE as f64).max(1.0);
         ((img.width() as f64 / scale) as usize, (img.height() as f64 / scale) as usize, scale)

@@ -8,6 +8,7 @@ use std::path::Path;
 use crate::core::formats::exr::open_exr_stream;
 use crate::core::formats::npy_stream::open_npy_stream;
 use crate::core::formats::registry::{format_of, Reader, WholeMemory};
+use crate::core::input::Input;
 use crate::core::source::OpenOptions;
 use crate::core::spectral::scene::SeedScene;
 
@@ -95,7 +96,7 @@ pub fn job_memory(input: &Path, seed: SeedScene, holding: JobHolding, options: &
 /// The whole-cube estimate of [`job_memory`], without the overhead: by the rule of the input's
 /// entry in the format registry ([`WholeMemory`]).
 fn whole_cube_memory(input: &Path, seed: SeedScene) -> u64 {
-    if input.as_os_str() == "seed" {
+    if Input::names_seed(input) {
         return pixels(seed.width(), seed.height()).saturating_mul(PER_PIXEL_OUTPUT);
     }
     let from_header = match format_of(input) {
@@ -109,13 +110,13 @@ fn whole_cube_memory(input: &Path, seed: SeedScene) -> u64 {
 /// does not stream (or cannot be read: the whole-cube estimate then decides).
 fn streamed_memory(input: &Path, seed: SeedScene, output_per_pixel: u64, options: &OpenOptions) -> Option<u64> {
     let output = |(w, h): (usize, usize)| pixels(w, h).saturating_mul(output_per_pixel);
-    if input.as_os_str() == "seed" {
+    if Input::names_seed(input) {
         let area = pixels(seed.width(), seed.height());
         Some(area.saturating_mul(XYZ_PER_PIXEL).saturating_add(output((seed.width(), seed.height()))))
     } else {
         let format = format_of(input).filter(|f| f.streams)?;
         let (bytes, size) = match format.reader {
-            Reader::Exr => open_exr_stream(input, &options.exr).ok()?.map(|s| (s.streaming_bytes(), s.size()))?,
+            Reader::Exr => open_exr_stream(input, &options.exr()).ok()?.map(|s| (s.streaming_bytes(), s.size()))?,
             Reader::Npy => {
                 let stream = open_npy_stream(input, options.wavelengths.as_deref()?).ok()?;
                 (stream.streaming_bytes(), stream.size())

@@ -24,7 +24,7 @@ use crate::core::fix::{Fix, OpenOption};
 use crate::core::readable::{OverMemoryLimit, Readable};
 use crate::core::spectral::bins::BinError;
 use crate::core::spectral::image::{ImageError, SpectralImage};
-use read::VISIBLE_NM;
+use crate::core::spectral::units::CMF_RANGE_NM;
 
 /// Why an ENVI image could not be read or written.
 #[derive(Debug, Error)]
@@ -164,7 +164,7 @@ pub enum BandsError {
     /// Every band lies outside the visible range, `lo`–`hi` nm.
     #[error(
         "no band lies in {}–{} nm, where colour is defined (the bands span {lo:.1}–{hi:.1} nm)",
-        VISIBLE_NM.0, VISIBLE_NM.1
+        CMF_RANGE_NM.0, CMF_RANGE_NM.1
     )]
     NoneVisible { lo: f64, hi: f64 },
     /// The decoded bands do not fit the image's size.
