@@ -443,19 +443,14 @@ fn degenerate_chromaticities_are_refused_by_file_attribute_and_values() {
             "FILE: attribute `chromaticities`: the primaries red (0.1, 0.1), green (0.2, 0.2), blue (0.3, 0.3) lie on one line, so they make no colour space",
         ),
         (
-            "red_y0.exr",
-            [0.64, 0.0, 0.3, 0.6, 0.15, 0.06, d65[0], d65[1]],
-            "FILE: attribute `chromaticities`: red (0.64, 0) is not a chromaticity: x and y must be finite and y must not be 0",
-        ),
-        (
             "nan.exr",
             [f32::NAN, 0.33, 0.3, 0.6, 0.15, 0.06, d65[0], d65[1]],
-            "FILE: attribute `chromaticities`: red (NaN, 0.33) is not a chromaticity: x and y must be finite and y must not be 0",
+            "FILE: attribute `chromaticities`: red (NaN, 0.33) is not usable: x and y must be finite, and a white's y must not be 0",
         ),
         (
             "white_y0.exr",
             [0.64, 0.33, 0.3, 0.6, 0.15, 0.06, 0.3127, 0.0],
-            "FILE: attribute `chromaticities`: white (0.3127, 0) is not a chromaticity: x and y must be finite and y must not be 0",
+            "FILE: attribute `chromaticities`: white (0.3127, 0) is not usable: x and y must be finite, and a white's y must not be 0",
         ),
         (
             "white_on_an_edge.exr",

@@ -89,8 +89,9 @@ named_choice!(Primaries, "primaries");
 #[derive(Debug, Error, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum ColourSpaceError {
-    /// A chromaticity is not finite, or has y = 0 (XYZ = (x/y, 1, (1 − x − y)/y) is undefined).
-    #[error("{which} ({x}, {y}) is not a chromaticity: x and y must be finite and y must not be 0")]
+    /// A chromaticity is not finite, or the white has y = 0 (its XYZ = (x/y, 1, (1 − x − y)/y)
+    /// is undefined).
+    #[error("{which} ({x}, {y}) is not usable: x and y must be finite, and a white's y must not be 0")]
     BadChromaticity { which: &'static str, x: f64, y: f64 },
     /// The three primaries lie on one line (or coincide), so they cannot span XYZ.
     #[error("the primaries red ({}, {}), green ({}, {}), blue ({}, {}) lie on one line, so they make no colour space", .primaries[0][0], .primaries[0][1], .primaries[1][0], .primaries[1][1], .primaries[2][0], .primaries[2][1])]
@@ -123,15 +124,19 @@ pub struct RgbSpace {
 impl RgbSpace {
     /// Builds a space from primaries and white (SMPTE RP 177-1993 §3.3): the columns of
     /// `xyz_from_rgb` are the primaries' XYZ, scaled so that RGB (1,1,1) is the white with Y = 1.
+    /// A primary enters as its unnormalised (x, y, 1 − x − y), as OpenEXR's `RGBtoXYZ`
+    /// (`ImfChromaticities.cpp`) does, so a primary with y = 0 is as good as any: OpenEXR's XYZ
+    /// convention, red (1, 0), green (0, 1), blue (0, 0), white (⅓, ⅓), gives the identity.
     ///
-    /// Refuses a non-finite chromaticity or one with y = 0, collinear primaries, and a white on
-    /// the line through two primaries. Example: Rec.709 primaries with D65 white give the sRGB
-    /// matrix whose Y row is (0.2126, 0.7152, 0.0722).
+    /// Refuses only what makes no space: a non-finite chromaticity, a white with y = 0,
+    /// collinear primaries, and a white on the line through two primaries (no inverse).
+    /// Example: Rec.709 primaries with D65 white give the sRGB matrix whose Y row is
+    /// (0.2126, 0.7152, 0.0722).
     pub fn from_chromaticities(primaries_xy: [[f64; 2]; 3], white_xy: [f64; 2]) -> Result<Self, ColourSpaceError> {
         for (which, [x, y]) in
             ["red", "green", "blue", "white"].into_iter().zip(primaries_xy.iter().chain([&white_xy]).copied())
         {
-            if !(x.is_finite() && y.is_finite()) || y == 0.0 {
+            if !(x.is_finite() && y.is_finite()) || (which == "white" && y == 0.0) {
                 return Err(ColourSpaceError::BadChromaticity { which, x, y });
             }
         }
@@ -140,7 +145,7 @@ impl RgbSpace {
         if weights.iter().any(|w| w.abs() < DEGENERATE) {
             return Err(ColourSpaceError::DegenerateWhite { white: white_xy });
         }
-        let p = primaries_xy.map(xyz_from_xy);
+        let p = primaries_xy.map(|[x, y]| [x, y, 1.0 - x - y]);
         let columns: Mat3 = [[p[0][0], p[1][0], p[2][0]], [p[0][1], p[1][1], p[2][1]], [p[0][2], p[1][2], p[2][2]]];
         let inverse = invert(&columns).ok_or(ColourSpaceError::CollinearPrimaries { primaries: primaries_xy })?;
         let s = mul(&inverse, xyz_from_xy(white_xy));
@@ -323,6 +328,35 @@ mod tests {
         }
     }
 
+    /// OpenEXR `ImfChromaticities.h`: red (1, 0), green (0, 1), blue (0, 0), white (⅓, ⅓) says
+    /// the R, G, B channels hold X, Y, Z, so RGB→XYZ is the identity. The white as a file's f32
+    /// stores it (0.33333334) is within 1e-7 of it.
+    #[test]
+    fn the_xyz_convention_is_the_identity() {
+        let xyz = [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]];
+        for third in [1.0 / 3.0, f64::from(1.0f32 / 3.0)] {
+            let space = RgbSpace::from_chromaticities(xyz, [third, third]).unwrap();
+            for (r, row) in space.xyz_from_rgb().iter().enumerate() {
+                for (c, v) in row.iter().enumerate() {
+                    assert!((v - f64::from(u8::from(r == c))).abs() < 1e-7, "{:?}", space.xyz_from_rgb());
+                }
+            }
+        }
+    }
+
+    /// ITU-R BT.709-6 Table 1 primaries with D65: IEC 61966-2-1:1999 §5.2 gives the rounded
+    /// matrix rows (0.4124, 0.3576, 0.1805), (0.2126, 0.7152, 0.0722), (0.0193, 0.1192, 0.9505).
+    #[test]
+    fn rec709_gives_the_published_srgb_matrix() {
+        let space = RgbSpace::from_chromaticities(SRGB_PRIMARIES_XY, D65_WHITE_XY).unwrap();
+        let published = [[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]];
+        for (row, want) in space.xyz_from_rgb().iter().zip(published) {
+            for (v, w) in row.iter().zip(want) {
+                assert!((v - w).abs() < 5e-5, "{:?}", space.xyz_from_rgb());
+            }
+        }
+    }
+
     #[test]
     fn degenerate_chromaticities_are_refused_by_kind() {
         let white = D65_WHITE_XY;
@@ -334,10 +368,9 @@ mod tests {
         );
         let same = [[0.64, 0.33], [0.64, 0.33], [0.15, 0.06]];
         assert!(matches!(RgbSpace::from_chromaticities(same, white), Err(ColourSpaceError::CollinearPrimaries { .. })));
-        let y0 = [[0.64, 0.0], [0.30, 0.60], [0.15, 0.06]];
         assert_eq!(
-            RgbSpace::from_chromaticities(y0, white),
-            Err(ColourSpaceError::BadChromaticity { which: "red", x: 0.64, y: 0.0 })
+            RgbSpace::from_chromaticities(srgb, [0.3127, 0.0]),
+            Err(ColourSpaceError::BadChromaticity { which: "white", x: 0.3127, y: 0.0 })
         );
         let nan = [[0.64, 0.33], [f64::NAN, 0.60], [0.15, 0.06]];
         assert!(matches!(
