@@ -386,7 +386,7 @@ fn rgb_and_xyz_files_open_as_colour() {
     );
     // No chromaticities: Rec.709/D65, so RGB white is the D65 white with Y = 1:
     // X = 0.3127/0.3290 = 0.950456, Z = (1 − 0.3127 − 0.3290)/0.3290 = 1.089058.
-    let Source::Colour(xyz) = open(&rgb) else { panic!("colour") };
+    let Source::Colour(spectone::core::spectral::image::ColourImage { xyz, .. }) = open(&rgb) else { panic!("colour") };
     let p = xyz.pixel(0, 0).unwrap();
     close(f64::from(p[0]), 0.3127 / 0.3290, 1e-6, "X");
     close(f64::from(p[1]), 1.0, 1e-6, "Y");
@@ -396,7 +396,7 @@ fn rgb_and_xyz_files_open_as_colour() {
         "xyz.exr",
         layer((1, 1), vec![constant("X", 1, 0.2), constant("Y", 1, 0.3), constant("Z", 1, 0.4)]),
     );
-    let Source::Colour(xyz) = open(&x) else { panic!("colour") };
+    let Source::Colour(spectone::core::spectral::image::ColourImage { xyz, .. }) = open(&x) else { panic!("colour") };
     assert_eq!(xyz.pixel(0, 0), Some([0.2, 0.3, 0.4]));
     let stage = compute_xyz(&open(&x), &XyzOptions::default()).unwrap();
     assert!(stage.stages.is_empty());
@@ -473,7 +473,7 @@ fn degenerate_chromaticities_are_refused_by_file_attribute_and_values() {
     // Valid but unusual: ACES AP0 (its blue has y < 0) opens.
     let ap0 =
         rgb_with_chromaticities(dir.path(), "ap0.exr", [0.7347, 0.2653, 0.0, 1.0, 0.0001, -0.077, 0.32168, 0.33767]);
-    let Source::Colour(xyz) = open(&ap0) else { panic!("colour") };
+    let Source::Colour(spectone::core::spectral::image::ColourImage { xyz, .. }) = open(&ap0) else { panic!("colour") };
     // RGB (1, 1, 1) is the white with Y = 1: X = 0.32168/0.33767.
     close(f64::from(xyz.pixel(0, 0).unwrap()[0]), 0.32168 / 0.33767, 1e-6, "AP0 white X");
 }
@@ -788,7 +788,7 @@ fn convert_and_xyz_write_readable_files() {
     let xyz = compute_xyz(&Source::Spectral(s0), &XyzOptions::default()).unwrap().xyz;
     let xyz_path = dir.path().join("xyz.exr");
     write_xyz_exr(&xyz, &xyz_path, WriteOptions::default()).unwrap();
-    let Source::Colour(again) = open(&xyz_path) else { panic!("colour") };
+    let Source::Colour(spectone::core::spectral::image::ColourImage { xyz: again, .. }) = open(&xyz_path) else { panic!("colour") };
     assert_eq!(again.data(), xyz.data());
 }
 

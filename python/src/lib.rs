@@ -19,7 +19,7 @@ use spectone::core::spectral::image::{Quantity, SpectralImage, XyzImage};
 use spectone::core::input::Input;
 use spectone::core::pipeline::{compute_xyz, Pipeline, XyzOptions};
 use spectone::core::source::{OpenOptions, Source};
-use spectone::core::colour::tonemap::{auto_k, ToneK};
+use spectone::core::colour::tonemap::{AutoK, ToneK};
 
 /// The message of `error` and its causes, joined by ": " as the command line prints them, raised
 /// as `OSError` if any cause is an I/O error and `ValueError` otherwise.
@@ -208,7 +208,17 @@ fn display<'py>(
     let codes = py.detach(move || -> PyResult<Vec<u8>> {
         let k = match k {
             Some(k) => ToneK::new(k).map_err(|e| py_error(&e))?,
-            None => exposure.unscale_k(auto_k(&image, key).map_err(|e| py_error(&e))?),
+            None => {
+                let chosen = AutoK::of(&image, key).map_err(|e| py_error(&e))?;
+                if let Some(notice) = chosen.notice() {
+                    eprintln!("spectone: {notice}");
+                }
+                if chosen.black {
+                    chosen.k
+                } else {
+                    exposure.unscale_k(chosen.k)
+                }
+            }
         };
         let settings = DisplaySettings { k, exposure, primaries, gamut, transfer };
         let (shown, _) = render(&image, &settings);

@@ -169,9 +169,12 @@ impl SpectoneApp {
     /// k follows the image's auto k from now on (until the user fixes one).
     fn apply_auto_k(&mut self) {
         match self.frame.as_ref().map(|f| &f.auto_k) {
-            Some(Ok(k)) => {
-                self.state.k = *k;
+            Some(Ok(chosen)) => {
+                self.state.k = chosen.k;
                 self.ui.k_auto = true;
+                if let Some(notice) = chosen.notice() {
+                    self.ui.notice = Some(notice.to_string());
+                }
             }
             Some(Err(e)) => self.ui.error = Some(e.to_string()),
             None => {}

@@ -468,7 +468,7 @@ impl SpectoneApp {
 
     /// Auto k of the image on screen (computed by the worker), as the slider holds it.
     fn auto_k(&self) -> Option<f64> {
-        self.frame.as_ref()?.auto_k.as_ref().ok().map(|k| k.get())
+        self.frame.as_ref()?.auto_k.as_ref().ok().map(|a| a.k.get())
     }
 
     /// While k follows auto, takes `frame`'s auto k; true when that asks for a new frame.
@@ -477,8 +477,11 @@ impl SpectoneApp {
             return false;
         }
         match frame.auto_k {
-            Ok(k) if k != frame.settings.k => {
-                self.state.k = k;
+            Ok(chosen) if chosen.k != frame.settings.k => {
+                self.state.k = chosen.k;
+                if let Some(notice) = chosen.notice() {
+                    self.ui.notice = Some(notice.to_string());
+                }
                 true
             }
             Ok(_) => false,

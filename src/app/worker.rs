@@ -25,7 +25,7 @@ use super::compare_job::{self, CompareRequest, ReferenceFrame};
 use super::image_texture::{ImageTexture, NONFINITE_MARKER};
 use super::tile_source::{ImagePyramid, TileSource};
 use crate::core::colour::exposure::Exposure;
-use crate::core::colour::tonemap::{ToneError, ToneK, DEFAULT_KEY};
+use crate::core::colour::tonemap::{AutoK, ToneError, DEFAULT_KEY};
 use crate::core::formats::exr::ExrError;
 use crate::core::formats::npy::NpyError;
 use crate::core::input::Input;
@@ -89,7 +89,7 @@ pub struct Frame {
     pub chroma_after: Arc<ChromaHistogram>,
     /// k that maps the log-average luminance of the exposed image to the default key (as the
     /// slider holds it, before exposure), or why the image has none.
-    pub auto_k: Result<ToneK, ToneError>,
+    pub auto_k: Result<AutoK, ToneError>,
     /// Counts from the display stages.
     pub stats: DisplayStats,
     /// The slider cache was over its limit, so the frame took the exact path (slower).
@@ -420,7 +420,7 @@ fn process(
         None => pipeline.chromaticity_after_gamut(&request.input, &request.xyz, &frame.settings)?,
     };
     let auto_k = match pipeline.auto_k(&request.input, &request.xyz, DEFAULT_KEY, frame.settings.exposure) {
-        Ok(k) => Ok(k),
+        Ok(chosen) => Ok(chosen),
         Err(PipelineError::Tone(e)) => Err(e),
         Err(e) => return Err(e),
     };

@@ -80,7 +80,13 @@ impl KChoice {
     ) -> Result<ToneK, PipelineError> {
         match self {
             KChoice::Fixed(k) => Ok(k),
-            KChoice::Auto => pipeline.auto_k(input, options, key, exposure),
+            KChoice::Auto => {
+                let chosen = pipeline.auto_k(input, options, key, exposure)?;
+                if let Some(notice) = chosen.notice() {
+                    eprintln!("{}: {notice}", input.name());
+                }
+                Ok(chosen.k)
+            }
         }
     }
 }

@@ -15,7 +15,7 @@ use super::formats::multiband_tiff::{is_tiff_name, read_multiband_tiff};
 use super::formats::npy::{read_npy_cube, NpyError};
 use super::formats::npy_stream::open_npy_stream;
 use super::spectral::bispectral::BispectralImage;
-use super::spectral::image::{Quantity, SpectralImage, XyzImage};
+use super::spectral::image::{ColourImage, Quantity, SpectralImage, XyzImage};
 use super::spectral::scene::SeedScene;
 use super::streamed::{StreamError, StreamedCube};
 
@@ -114,8 +114,8 @@ pub enum Source {
     Spectral(SpectralImage),
     /// A reflectance image with fluorescent (off-diagonal) reradiation terms.
     Bispectral(BispectralImage),
-    /// An image that is already CIE XYZ (from an RGB or XYZ file).
-    Colour(XyzImage),
+    /// An image that is already CIE XYZ (from an RGB, XYZ, luminance or luminance/chroma file).
+    Colour(ColourImage),
     /// A spectral (or bispectral) cube left in its file: integrated while it is read, its
     /// spectra read on demand.
     Streamed(StreamedCube),
@@ -279,7 +279,7 @@ impl Source {
             Source::Seed(s) => (s.width(), s.height()),
             Source::Spectral(s) => (s.width(), s.height()),
             Source::Bispectral(b) => (b.diagonal().width(), b.diagonal().height()),
-            Source::Colour(c) => (c.width(), c.height()),
+            Source::Colour(c) => (c.xyz.width(), c.xyz.height()),
             Source::Streamed(s) => s.size(),
         }
     }

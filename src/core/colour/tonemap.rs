@@ -141,6 +141,36 @@ pub fn auto_k(xyz: &XyzImage, key: f64) -> Result<ToneK, ToneError> {
     ToneK::new(key / mean_log.exp())
 }
 
+/// What `--k auto` settles on: key / Ȳ_log, or, for an image with no finite, positive
+/// luminance (a black one, which any k renders black), k = 1 with a notice, so a black image
+/// renders black instead of failing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AutoK {
+    /// The k to use.
+    pub k: ToneK,
+    /// Whether the image had no luminance to average (k is then 1).
+    pub black: bool,
+}
+
+/// The k of a black image under `--k auto`.
+const BLACK_IMAGE_K: ToneK = ToneK(1.0);
+
+impl AutoK {
+    /// [`auto_k`] of `xyz`, falling back to k = 1 where the image has no positive luminance.
+    pub fn of(xyz: &XyzImage, key: f64) -> Result<Self, ToneError> {
+        match auto_k(xyz, key) {
+            Ok(k) => Ok(Self { k, black: false }),
+            Err(ToneError::NoLuminance) => Ok(Self { k: BLACK_IMAGE_K, black: true }),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The one-line notice of the fallback (CLI, viewer and Python say the same).
+    pub fn notice(&self) -> Option<&'static str> {
+        self.black.then_some("the image has no finite, positive luminance: auto k falls back to k = 1 (it renders black)")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -212,5 +242,10 @@ mod tests {
         assert!((kk * 50.0 * (1.0 + 1e-4) - 0.18).abs() < 1e-9, "{kk}");
         let black = XyzImage::new(1, 1, vec![[0.0; 3]]).unwrap();
         assert_eq!(auto_k(&black, 0.18), Err(ToneError::NoLuminance));
+        let fallback = AutoK::of(&black, 0.18).unwrap();
+        assert_eq!((fallback.k.get(), fallback.black), (1.0, true));
+        assert!(fallback.notice().is_some());
+        let lit = AutoK::of(&img, 0.18).unwrap();
+        assert_eq!((lit.k.get(), lit.black, lit.notice()), (kk, false, None));
     }
 }

@@ -26,7 +26,7 @@ pub use self::stages::{compute_xyz, compute_xyz_with_progress, light_for, StageT
 use super::colour::colorspace::Primaries;
 use super::colour::exposure::Exposure;
 use super::colour::gamut::GamutStrategy;
-use super::colour::tonemap::{auto_k, ToneError, ToneK};
+use super::colour::tonemap::{auto_k, AutoK, ToneError, ToneK};
 use super::colour::transfer::Transfer;
 use super::formats::exr::ExrError;
 use super::input::Input;
@@ -204,7 +204,7 @@ pub struct Pipeline {
     /// After gamut handling, per display settings (the transfer set to linear: it plays no part).
     chroma_after: Option<(DisplaySettings, Arc<ChromaHistogram>)>,
     /// Auto k of the cached XYZ, before exposure, per key (as bits, so it can be compared).
-    auto_k: Option<(u64, ToneK)>,
+    auto_k: Option<(u64, AutoK)>,
     /// The texture's per-pixel cache of the cached XYZ (identity) for one set of primaries.
     slider: Option<(Arc<XyzStage>, SliderImage)>,
     /// The largest slider cache built, in bytes; `None`: [`SLIDER_CACHE_LIMIT`].
@@ -291,25 +291,26 @@ impl Pipeline {
     }
 
     /// k = key / log-average luminance of the image as exposed by `exposure` (Reinhard 2002, see
-    /// [`auto_k`]), so the log-average lands on `key` whatever the EV; cached per key.
+    /// [`auto_k`]), so the log-average lands on `key` whatever the EV; cached per key. A black
+    /// image gets k = 1 and says so ([`AutoK::notice`]).
     pub fn auto_k(
         &mut self,
         input: &Input,
         options: &XyzOptions,
         key: f64,
         exposure: Exposure,
-    ) -> Result<ToneK, PipelineError> {
+    ) -> Result<AutoK, PipelineError> {
         let xyz = self.xyz(input, options)?;
-        let k = match self.auto_k {
-            Some((bits, k)) if bits == key.to_bits() => k,
+        let chosen = match self.auto_k {
+            Some((bits, chosen)) if bits == key.to_bits() => chosen,
             _ => {
                 self.stats.auto_ks += 1;
-                let k = auto_k(&xyz.xyz, key)?;
-                self.auto_k = Some((key.to_bits(), k));
-                k
+                let chosen = AutoK::of(&xyz.xyz, key)?;
+                self.auto_k = Some((key.to_bits(), chosen));
+                chosen
             }
         };
-        Ok(exposure.unscale_k(k))
+        Ok(if chosen.black { chosen } else { AutoK { k: exposure.unscale_k(chosen.k), black: false } })
     }
 
     /// The chromaticity histogram of the image against `primaries`; cached per primaries.

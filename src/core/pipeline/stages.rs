@@ -127,9 +127,9 @@ pub fn compute_xyz_with_progress(
             let (bands, terms) = (image.diagonal().bins().len(), image.entries().len());
             stage.stages.push(bispectral_stage(bands, terms, share, options, "", t));
         }
-        Source::Colour(xyz) => {
+        Source::Colour(colour) => {
             stage.skipped.push("spectral integration (the image is already colour)".into());
-            stage.xyz = xyz.clone();
+            stage.xyz = colour.xyz.clone();
         }
         Source::Streamed(cube) => streamed_xyz(cube, options, &mut stage, on_progress)?,
     }

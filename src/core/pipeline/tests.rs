@@ -81,7 +81,7 @@ fn a_new_file_drops_everything() {
     let mut pipeline = Pipeline::new();
     pipeline.texture(&request(seed(16, 16), 1.0), MAGENTA).unwrap();
     pipeline.chromaticity(&seed(16, 16), &options, Primaries::Srgb).unwrap();
-    pipeline.auto_k(&seed(16, 16), &options, 0.18, Exposure::NONE).unwrap();
+    pipeline.auto_k(&seed(16, 16), &options, 0.18, Exposure::NONE).unwrap().k;
     let before = pipeline.stats();
     assert_eq!((before.opens, before.integrations, before.histograms, before.auto_ks), (1, 1, 1, 1));
 
@@ -92,7 +92,7 @@ fn a_new_file_drops_everything() {
     assert_eq!(frame.file_exposure.stops(), 3.0);
     assert_eq!(frame.settings.exposure.stops(), 3.0, "the request asked for the file's EV");
     pipeline.chromaticity(&file, &options, Primaries::Srgb).unwrap();
-    pipeline.auto_k(&file, &options, 0.18, Exposure::NONE).unwrap();
+    pipeline.auto_k(&file, &options, 0.18, Exposure::NONE).unwrap().k;
     let after = pipeline.stats();
     assert_eq!((after.opens, after.integrations, after.histograms, after.auto_ks), (2, 2, 2, 2));
     // The seed is no longer cached either.
@@ -138,13 +138,13 @@ fn histogram_and_auto_k_are_cached_per_key() {
     pipeline.chromaticity(&input, &options, Primaries::Seed).unwrap();
     assert_eq!(pipeline.stats().histograms, 2);
 
-    let k = pipeline.auto_k(&input, &options, 0.18, Exposure::NONE).unwrap();
+    let k = pipeline.auto_k(&input, &options, 0.18, Exposure::NONE).unwrap().k;
     // +1 EV doubles the light, so the k that keys the exposed image is half (no recomputation).
-    let k_exposed = pipeline.auto_k(&input, &options, 0.18, Exposure::new(1.0).unwrap()).unwrap();
+    let k_exposed = pipeline.auto_k(&input, &options, 0.18, Exposure::new(1.0).unwrap()).unwrap().k;
     assert!((k_exposed.get() - k.get() / 2.0).abs() < 1e-12 * k.get(), "{k} vs {k_exposed}");
     assert_eq!(pipeline.stats().auto_ks, 1);
     // Twice the key, twice the k.
-    let k_bright = pipeline.auto_k(&input, &options, 0.36, Exposure::NONE).unwrap();
+    let k_bright = pipeline.auto_k(&input, &options, 0.36, Exposure::NONE).unwrap().k;
     assert!((k_bright.get() - 2.0 * k.get()).abs() < 1e-12 * k.get());
     assert_eq!(pipeline.stats().auto_ks, 2);
     assert_eq!(pipeline.stats().integrations, 1);

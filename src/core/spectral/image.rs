@@ -150,6 +150,15 @@ impl SpectralImage {
     }
 }
 
+/// A file's colour image as XYZ, with the colour channels its file lacked (read as 0).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColourImage {
+    /// The pixels.
+    pub xyz: XyzImage,
+    /// Names of the R, G, B channels the file does not have (`["B"]`), each read as 0.
+    pub missing: Vec<&'static str>,
+}
+
 /// CIE XYZ per pixel (cd/m² for radiance input; Y = 1 is a white reflector for reflectance).
 #[derive(Debug, Clone, PartialEq)]
 pub struct XyzImage {

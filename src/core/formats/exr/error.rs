@@ -74,6 +74,18 @@ pub enum InvalidContent {
     /// A channel the header declares is absent from the decoded pixels.
     #[error("channel {channel} of part {part} has no pixel data")]
     NoPixelData { part: usize, channel: usize },
+    /// The offset tables (8 bytes per chunk) do not fit in the bytes after the headers.
+    #[error(
+        "the header declares {chunks} chunks, whose offset tables need {}, but only {} follow the headers",
+        Bytes(*.table_bytes), Bytes(*.after_headers)
+    )]
+    OffsetTablesOutsideFile { chunks: u64, table_bytes: u64, after_headers: u64 },
+    /// A part claims more pixel bytes than its stored bytes can expand to.
+    #[error(
+        "part {part} claims {} of pixels, but the file stores {} after its offset tables, which {compression} expands at most {expansion}-fold",
+        Bytes(*.claimed), Bytes(*.stored)
+    )]
+    PixelsBeyondFile { part: usize, claimed: u64, stored: u64, compression: String, expansion: u64 },
     /// A channel decoded to another number of samples than its data window holds.
     #[error("channel `{channel}` has {found} samples, expected {width}×{height}")]
     SampleCount { channel: String, found: usize, width: usize, height: usize },
@@ -122,6 +134,15 @@ pub enum LayoutProblem {
     /// The diagonal and reradiation terms make no bispectral image.
     #[error("{0}")]
     Bispectral(BispectralError),
+    /// A colour channel that must be full resolution is subsampled.
+    #[error("channel `{channel}` is sampled {x}×{y}; only the chroma RY, BY of a luminance/chroma image may be subsampled")]
+    Subsampled { channel: String, x: usize, y: usize },
+    /// The chroma channels of a luminance/chroma image are sampled otherwise than 1×1 or 2×2.
+    #[error(
+        "chroma `{channel}`: RY is sampled {}×{} and BY {}×{}; OpenEXR's luminance/chroma images sample both 2×2 (or 1×1)",
+        .ry.0, .ry.1, .by.0, .by.1
+    )]
+    ChromaSampling { channel: String, ry: (usize, usize), by: (usize, usize) },
     /// A region asked of a streamed image lies (partly) outside it.
     #[error("region {cols:?} × {rows:?} is not inside the {width}×{height} image")]
     RegionOutside { cols: Range<usize>, rows: Range<usize>, width: usize, height: usize },

@@ -18,21 +18,37 @@ pub enum LayoutKind {
     Reflective,
     /// `T.<λi>.<λo>` with off-diagonal terms.
     Bispectral,
-    /// `R,G,B` channels.
-    Rgb,
+    /// `R,G,B` channels; those marked missing are absent and read as 0.
+    Rgb { missing: [bool; 3] },
     /// `X,Y,Z` channels.
     Xyz,
+    /// `Y` alone: luminance, shown neutral.
+    Luminance,
+    /// `Y, RY, BY`: luminance and chroma, the chroma sampled (x, y).
+    LuminanceChroma { sampling: (usize, usize) },
 }
 
 impl std::fmt::Display for LayoutKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LayoutKind::Rgb { missing } if missing.iter().any(|m| *m) => {
+                let names: Vec<&str> = ["R", "G", "B"].iter().zip(missing).filter(|(_, m)| **m).map(|(n, _)| *n).collect();
+                return write!(f, "RGB colour, no {} channel (read as 0)", names.join(", "));
+            }
+            LayoutKind::LuminanceChroma { sampling: (x, y) } => {
+                return write!(f, "luminance/chroma (Y, RY, BY; chroma sampled {x}×{y})");
+            }
+            _ => {}
+        }
         f.write_str(match self {
             LayoutKind::Emissive { polarised: false } => "emissive (S0)",
             LayoutKind::Emissive { polarised: true } => "emissive, polarised (S0–S3)",
             LayoutKind::Reflective => "reflective (T)",
             LayoutKind::Bispectral => "bispectral (T.λi.λo, with fluorescence)",
-            LayoutKind::Rgb => "RGB colour",
+            LayoutKind::Rgb { .. } => "RGB colour",
             LayoutKind::Xyz => "XYZ colour",
+            LayoutKind::Luminance => "luminance (Y, shown neutral)",
+            LayoutKind::LuminanceChroma { .. } => "luminance/chroma",
         })
     }
 }

@@ -1,5 +1,5 @@
 //! Reading OpenEXR files: spectral (Fichet, Pacanowski, Wilkie, "An OpenEXR Layout for Spectral
-//! Images", JCGT 10(3), 2021) or colour (R,G,B / X,Y,Z), with a memory guard and a
+//! Images", JCGT 10(3), 2021) or colour (R,G,B / X,Y,Z / Y / Y,RY,BY), with a memory guard and a
 //! progress-and-cancel hook.
 //!
 //! The file's header is read first; a file whose declared size would need more than
@@ -19,7 +19,10 @@
 //! Files: this one holds the types the others share ([`ExrImage`], [`ExrContent`], `ChannelRef`);
 //! [`channels`] parses band names (what a channel means), `read` runs the steps (group layers,
 //! choose the layer, check memory, decode, gather info), `spectral_plan` and `colour_plan` decide
-//! which channels build which image, `placer` copies channels into the display window, `stream` integrates a file block by block
+//! which channels build which image (`colour_plan`: the colour layers, with `yca` turning
+//! luminance/chroma back into RGB and `subsampled` decoding parts whose chroma is subsampled),
+//! `file_bounds` checks the header's claims against the file's length before anything is
+//! allocated, `placer` copies channels into the display window, `stream` integrates a file block by block
 //! (and reads a region on demand) without holding its cube, `info`
 //! holds the header facts, [`write`] writes (with a [`compression::OutputCompression`]), and `bins_attribute` is the `spectoneBins`
 //! attribute by which spectone's own files keep their exact bin limits.
@@ -29,13 +32,16 @@ pub mod channels;
 mod colour_plan;
 pub mod compression;
 mod error;
+mod file_bounds;
 mod info;
 mod options;
 mod placer;
 mod read;
 mod spectral_plan;
 mod stream;
+mod subsampled;
 pub mod write;
+mod yca;
 
 pub use error::{ExrError, InvalidContent, LayoutProblem};
 pub use info::{ChannelInfo, ExrInfo, LayoutKind, Window};
@@ -46,7 +52,7 @@ pub use stream::{open_exr_stream, BlockPaths, ExrStream};
 use exr::meta::header::Header;
 
 use crate::core::spectral::bispectral::BispectralImage;
-use crate::core::spectral::image::{SpectralImage, XyzImage};
+use crate::core::spectral::image::{ColourImage, SpectralImage};
 
 /// A read OpenEXR image.
 #[derive(Debug, Clone)]
@@ -67,7 +73,7 @@ pub enum ExrContent {
     /// Reflectance with fluorescent off-diagonal terms.
     Bispectral(BispectralImage),
     /// An image that already is colour, converted to XYZ.
-    Colour(XyzImage),
+    Colour(ColourImage),
 }
 
 /// Where a channel is: its part, and its index in that part's channel list (sorted by name, in

@@ -18,6 +18,8 @@ use exr::prelude::{ReadChannels, ReadLayers};
 use super::channels::parse_channel_name;
 use super::colour_plan::{plan_colour, ColourPlan};
 use super::error::{ExrError, InvalidContent, LayoutProblem};
+use super::file_bounds::check_claims;
+use super::subsampled::{is_subsampled, read_planes};
 use super::info::{ChannelInfo, ChosenLayer, ExrInfo, Window};
 use super::options::ReadOptions;
 use super::placer::{DecodedImage, Placer};
@@ -66,6 +68,20 @@ impl<R: Seek> Seek for CancellableReader<R> {
     }
 }
 
+/// A reader that counts the bytes it passes on (where the headers end).
+struct Counted<R> {
+    inner: R,
+    bytes: u64,
+}
+
+impl<R: Read> Read for Counted<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.bytes += n as u64;
+        Ok(n)
+    }
+}
+
 pub(super) fn map_exr_error(path: &Path, error: exr::error::Error, cancelled: bool) -> ExrError {
     let path = path.to_path_buf();
     if cancelled {
@@ -108,15 +124,21 @@ impl HeaderPlan {
     /// Reads the headers (the reader is left at the start) and plans: group layers, choose the
     /// layer, plan its image.
     pub(super) fn read<R: Read + Seek>(reader: &mut R, path: &Path, options: &ReadOptions) -> Result<Self, ExrError> {
-        let meta = MetaData::read_from_buffered(&mut *reader, false).map_err(|e| map_exr_error(path, e, false))?;
-        reader.seek(SeekFrom::Start(0)).map_err(|source| ExrError::Io { path: path.to_path_buf(), source })?;
+        let io = |source| ExrError::Io { path: path.to_path_buf(), source };
+        let file_len = reader.seek(SeekFrom::End(0)).map_err(io)?;
+        reader.seek(SeekFrom::Start(0)).map_err(io)?;
+        let mut counted = Counted { inner: &mut *reader, bytes: 0 };
+        let meta = MetaData::read_from_buffered(&mut counted, false).map_err(|e| map_exr_error(path, e, false))?;
+        let header_end = counted.bytes;
+        reader.seek(SeekFrom::Start(0)).map_err(io)?;
+        check_claims(path, &meta.headers, header_end, file_len)?;
         let headers = &meta.headers;
         let display = display_window(path, headers)?;
         let Grouped { channels, mut layers } = group_layers(path, headers)?;
         let layer_ids: Vec<String> = layers.keys().cloned().collect();
         let plan = match choose_layer(path, options, &mut layers, &layer_ids)? {
             Some((layer, chans)) => Plan::Spectral(plan_spectral(path, headers, layer, chans)?),
-            None => Plan::Colour(plan_colour(path, headers, &channels)?),
+            None => Plan::Colour(plan_colour(path, headers, &channels, options.layer.as_deref(), &layer_ids)?),
         };
         Ok(Self { meta, display, channels, layer_ids, plan })
     }
@@ -128,7 +150,7 @@ impl HeaderPlan {
                 ChosenLayer { kind: plan.kind, part: plan.part, units: plan.units.clone(), layer: plan.layer.clone() }
             }
             Plan::Colour(plan) => {
-                ChosenLayer { kind: plan.kind, part: plan.part, units: Vec::new(), layer: String::new() }
+                ChosenLayer { kind: plan.kind, part: plan.part, units: Vec::new(), layer: plan.layer.clone() }
             }
         }
     }
@@ -155,13 +177,17 @@ impl HeaderPlan {
                     .fold(0u64, u64::saturating_add)
             })
             .fold(0u64, u64::saturating_add);
-        let bands = match &self.plan {
-            Plan::Spectral(s) => s.values_per_pixel as u64,
-            Plan::Colour(_) => 3,
+        let (bands, planes) = match &self.plan {
+            Plan::Spectral(s) => (s.values_per_pixel as u64, 0),
+            // The colour path also holds R, G, B and X, Y, Z over the data window.
+            Plan::Colour(c) => {
+                let h = &self.meta.headers[c.part];
+                (3, (h.layer_size.x() as u64).saturating_mul(h.layer_size.y() as u64).saturating_mul(6 * 4))
+            }
         };
         let (w, h) = self.display.size;
         let cube = (w as u64).saturating_mul(h as u64).saturating_mul(bands).saturating_mul(4);
-        decoded.saturating_add(cube)
+        decoded.saturating_add(cube).saturating_add(planes)
     }
 }
 
@@ -178,11 +204,23 @@ fn read_exr_from<R: Read + Seek + Send>(
     if needed > options.max_memory {
         return Err(ExrError::TooLarge { path: path.to_path_buf(), needed, limit: options.max_memory });
     }
-    let decoded = decode(reader, path, on_progress)?;
-    let placer = Placer::new(&decoded, &header.meta.headers, header.display);
+    let headers = &header.meta.headers;
     let content = match &header.plan {
-        Plan::Spectral(plan) => plan.build(&placer, path)?,
-        Plan::Colour(plan) => plan.build(&placer, path)?,
+        Plan::Spectral(plan) => {
+            let decoded = decode(reader, path, on_progress)?;
+            plan.build(&Placer::new(&decoded, headers, header.display), path)?
+        }
+        Plan::Colour(plan) => {
+            let refs = plan.channels.refs();
+            let planes = if is_subsampled(&headers[plan.part]) {
+                read_planes(reader, path, headers, &refs, on_progress)?
+            } else {
+                let decoded = decode(reader, path, on_progress)?;
+                let placer = Placer::new(&decoded, headers, header.display);
+                refs.iter().map(|r| placer.plane(path, r)).collect::<Result<Vec<_>, _>>()?
+            };
+            plan.build(path, &planes, header.display)?
+        }
     };
     Ok(ExrImage { info: header.info(path)?, content })
 }
@@ -251,14 +289,10 @@ fn choose_layer(
 ) -> Result<Option<(String, LayerChannels)>, ExrError> {
     match &options.layer {
         Some(wanted) => {
-            let key = layer_ids
-                .iter()
-                .find(|id| *id == wanted || id.rsplit('.').next() == Some(wanted.as_str()))
-                .ok_or_else(|| ExrError::Layout {
-                    path: path.to_path_buf(),
-                    reason: LayoutProblem::NoSuchLayer { wanted: wanted.clone(), found: layer_ids.to_vec() },
-                })?;
-            Ok(layers.remove_entry(key))
+            // Not a spectral layer: the colour plan looks for it (a view of a multi-view file),
+            // and names every layer when it is nowhere.
+            let key = layer_ids.iter().find(|id| *id == wanted || id.rsplit('.').next() == Some(wanted.as_str()));
+            Ok(key.and_then(|key| layers.remove_entry(key)))
         }
         None if layers.len() > 1 => {
             Err(ExrError::SeveralLayers { path: path.to_path_buf(), layers: layer_ids.to_vec() })

@@ -1,0 +1,174 @@
+//! Decoding a scan-line part whose channels are subsampled (the chroma of a luminance/chroma
+//! image), which the `exr` crate's image reader does not: its chunks are read one by one and
+//! decompressed by the crate's own codecs, told the chunk's true size, and split into each
+//! channel's rows by the OpenEXR rule (Technical Introduction, "Image Channels and Sampling
+//! Rates": a channel sampled `sx × sy` has a sample at the pixels whose x is a multiple of `sx`
+//! and whose y is a multiple of `sy`; a chunk stores, row by row, each channel's samples of
+//! that row in channel order).
+
+use std::io::{Read, Seek};
+use std::ops::ControlFlow;
+use std::path::Path;
+
+use exr::compression::Compression;
+use exr::meta::attribute::SampleType;
+use exr::meta::header::Header;
+use exr::meta::BlockDescription;
+
+use super::error::{ExrError, InvalidContent};
+use super::file_bounds::multiples_in;
+use super::placer::Plane;
+use super::read::map_exr_error;
+use super::ChannelRef;
+
+/// The compressions whose codec in the `exr` crate keeps subsampled rows apart (byte-wise ones,
+/// and PIZ, which sizes each channel by its sampling).
+fn handles_subsampling(c: Compression) -> bool {
+    matches!(c, Compression::Uncompressed | Compression::RLE | Compression::ZIP1 | Compression::ZIP16 | Compression::PIZ)
+}
+
+/// Whether a part has a channel sampled other than 1×1.
+pub(super) fn is_subsampled(header: &Header) -> bool {
+    header.channels.list.iter().any(|c| c.sampling.x() != 1 || c.sampling.y() != 1)
+}
+
+/// The planes of `wanted` (channels of one part), in that order, read chunk by chunk.
+pub(super) fn read_planes<R: Read + Seek>(
+    reader: R,
+    path: &Path,
+    headers: &[Header],
+    wanted: &[ChannelRef],
+    on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<Vec<Plane>, ExrError> {
+    let Some(part) = wanted.first().map(|c| c.part) else { return Ok(Vec::new()) };
+    let header = &headers[part];
+    let unsupported = |message: String| ExrError::Unsupported { path: path.to_path_buf(), message };
+    if matches!(header.blocks, BlockDescription::Tiles(_)) {
+        return Err(unsupported("subsampled channels in a tiled part (OpenEXR allows them in scan lines only)".into()));
+    }
+    if !handles_subsampling(header.compression) {
+        return Err(unsupported(format!("subsampled channels with {:?} compression", header.compression)));
+    }
+    let origin = (i64::from(header.own_attributes.layer_position.x()), i64::from(header.own_attributes.layer_position.y()));
+    let (w, h) = (header.layer_size.x() as i64, header.layer_size.y() as i64);
+    let layout: Vec<ChannelLayout> = header
+        .channels
+        .list
+        .iter()
+        .map(|c| {
+            let step = (c.sampling.x().max(1), c.sampling.y().max(1));
+            let cols = multiples_in(origin.0, w, step.0) as usize;
+            let first_x = (origin.0 + step.0 as i64 - 1).div_euclid(step.0 as i64) * step.0 as i64;
+            let first_y = (origin.1 + step.1 as i64 - 1).div_euclid(step.1 as i64) * step.1 as i64;
+            ChannelLayout { step, cols, first: (first_x, first_y), sample_type: c.sample_type }
+        })
+        .collect();
+    let mut planes: Vec<Plane> = wanted
+        .iter()
+        .map(|c| {
+            let l = &layout[c.channel];
+            let rows = multiples_in(origin.1, h, l.step.1) as usize;
+            Plane { origin: l.first, step: l.step, cols: l.cols, rows, data: vec![0.0; l.cols * rows] }
+        })
+        .collect();
+    let blocks = exr::block::read(reader, false).map_err(|e| map_exr_error(path, e, false))?;
+    let chunks = blocks.all_chunks(false).map_err(|e| map_exr_error(path, e, false))?;
+    let total = header.chunk_count.max(1) as f64;
+    let mut done = 0usize;
+    for chunk in chunks {
+        let chunk = chunk.map_err(|e| map_exr_error(path, e, false))?;
+        if chunk.layer_index != part {
+            continue;
+        }
+        let exr::block::chunk::CompressedBlock::ScanLine(block) = chunk.compressed_block else {
+            return Err(unsupported("a tile chunk in a scan-line part".into()));
+        };
+        let y0 = i64::from(block.y_coordinate);
+        let lines = (header.compression.scan_lines_per_block() as i64).min(origin.1 + h - y0);
+        if y0 < origin.1 || lines <= 0 {
+            return Err(invalid(path, format!("scan-line block at y = {y0} lies outside the data window")));
+        }
+        let bytes = chunk_bytes(&layout, y0, lines);
+        let section = exr::meta::attribute::IntegerBounds {
+            position: exr::math::Vec2(0, (y0 - origin.1) as i32),
+            size: exr::math::Vec2(w as usize, lines as usize),
+        };
+        let area = section.size.area();
+        if area == 0 || bytes % area != 0 {
+            return Err(unsupported(format!(
+                "subsampled channels in a {}×{lines} block whose {bytes} bytes are no whole number per pixel",
+                w
+            )));
+        }
+        // The codec sizes its output by bytes per pixel × area: tell it the chunk's true size.
+        let mut sized = header.clone();
+        sized.channels.bytes_per_pixel = bytes / area;
+        let raw = header
+            .compression
+            .decompress_image_section_from_le(&sized, block.compressed_pixels_le, section, false)
+            .map_err(|e| map_exr_error(path, e, false))?;
+        split_rows(&raw, &layout, wanted, &mut planes, y0, lines).ok_or_else(|| {
+            invalid(path, format!("the scan-line block at y = {y0} holds {} bytes, not {bytes}", raw.len()))
+        })?;
+        done += 1;
+        if on_progress(done as f64 / total).is_break() {
+            return Err(ExrError::Cancelled { path: path.to_path_buf() });
+        }
+    }
+    Ok(planes)
+}
+
+fn invalid(path: &Path, what: String) -> ExrError {
+    ExrError::Invalid { path: path.to_path_buf(), reason: InvalidContent::Decoder(what) }
+}
+
+/// Where a channel's samples are.
+struct ChannelLayout {
+    step: (usize, usize),
+    cols: usize,
+    first: (i64, i64),
+    sample_type: SampleType,
+}
+
+/// The bytes of a block of `lines` rows from `y0`: each channel's samples of each row it has.
+fn chunk_bytes(layout: &[ChannelLayout], y0: i64, lines: i64) -> usize {
+    layout
+        .iter()
+        .map(|l| multiples_in(y0, lines, l.step.1) as usize * l.cols * l.sample_type.bytes_per_sample())
+        .sum()
+}
+
+/// Copies the wanted channels' rows of a decompressed block into their planes; `None` when the
+/// block is shorter than its rows.
+fn split_rows(
+    raw: &[u8],
+    layout: &[ChannelLayout],
+    wanted: &[ChannelRef],
+    planes: &mut [Plane],
+    y0: i64,
+    lines: i64,
+) -> Option<()> {
+    let mut at = 0usize;
+    for y in y0..y0 + lines {
+        for (index, l) in layout.iter().enumerate() {
+            if y.rem_euclid(l.step.1 as i64) != 0 {
+                continue;
+            }
+            let size = l.sample_type.bytes_per_sample();
+            let row_bytes = raw.get(at..at + l.cols * size)?;
+            at += l.cols * size;
+            for (_, plane) in wanted.iter().zip(planes.iter_mut()).filter(|(c, _)| c.channel == index) {
+                let row = ((y - plane.origin.1) / plane.step.1 as i64) as usize;
+                let out = plane.data.get_mut(row * plane.cols..(row + 1) * plane.cols)?;
+                for (v, b) in out.iter_mut().zip(row_bytes.chunks_exact(size)) {
+                    *v = match l.sample_type {
+                        SampleType::F16 => exr::prelude::f16::from_ne_bytes([b[0], b[1]]).to_f32(),
+                        SampleType::F32 => f32::from_ne_bytes([b[0], b[1], b[2], b[3]]),
+                        SampleType::U32 => u32::from_ne_bytes([b[0], b[1], b[2], b[3]]) as f32,
+                    };
+                }
+            }
+        }
+    }
+    (at == raw.len()).then_some(())
+}
