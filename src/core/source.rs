@@ -15,7 +15,7 @@ use super::formats::multiband_tiff::{is_tiff_name, read_multiband_tiff};
 use super::formats::npy::{read_npy_cube, NpyError};
 use super::formats::npy_stream::open_npy_stream;
 use super::spectral::bispectral::BispectralImage;
-use super::spectral::image::{ColourImage, Quantity, SpectralImage, XyzImage};
+use super::spectral::image::{ColourImage, Quantity, SpectralImage};
 use super::spectral::scene::SeedScene;
 use super::streamed::{StreamError, StreamedCube};
 

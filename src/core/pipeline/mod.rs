@@ -26,7 +26,7 @@ pub use self::stages::{compute_xyz, compute_xyz_with_progress, light_for, StageT
 use super::colour::colorspace::Primaries;
 use super::colour::exposure::Exposure;
 use super::colour::gamut::GamutStrategy;
-use super::colour::tonemap::{auto_k, AutoK, ToneError, ToneK};
+use super::colour::tonemap::{AutoK, ToneError};
 use super::colour::transfer::Transfer;
 use super::formats::exr::ExrError;
 use super::input::Input;
@@ -291,7 +291,7 @@ impl Pipeline {
     }
 
     /// k = key / log-average luminance of the image as exposed by `exposure` (Reinhard 2002, see
-    /// [`auto_k`]), so the log-average lands on `key` whatever the EV; cached per key. A black
+    /// [`AutoK::of`]), so the log-average lands on `key` whatever the EV; cached per key. A black
     /// image gets k = 1 and says so ([`AutoK::notice`]).
     pub fn auto_k(
         &mut self,

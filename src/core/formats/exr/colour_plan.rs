@@ -158,13 +158,13 @@ fn classify(
         }
     };
     if let (Some(x), Some(y), Some(z)) = (get("X"), get("Y"), get("Z")) {
-        let xyz = (|| Ok(ColourChannels::Xyz([full(x)?, full(y)?, full(z)?])))();
+        let xyz = (|| -> Result<ColourChannels, ExrError> { Ok(ColourChannels::Xyz([full(x)?, full(y)?, full(z)?])) })();
         return Some(xyz.map(|c| (LayoutKind::Xyz, c)));
     }
     let rgb = RGB.map(get);
     if rgb.iter().any(Option::is_some) {
         let missing = rgb.map(|c| c.is_none());
-        let checked = (|| {
+        let checked = (|| -> Result<ColourChannels, ExrError> {
             let mut checked = [None; 3];
             for (slot, c) in checked.iter_mut().zip(rgb) {
                 *slot = c.map(full).transpose()?;
@@ -175,7 +175,7 @@ fn classify(
     }
     let y = get("Y")?;
     if let (Some(ry), Some(by)) = (get("RY"), get("BY")) {
-        let planned = (|| {
+        let planned = (|| -> Result<(LayoutKind, ColourChannels), ExrError> {
             let y = full(y)?;
             let sampling = ChromaSampling::of(path, sampling(ry), sampling(by), &ry.name(headers))?;
             let kind = LayoutKind::LuminanceChroma { sampling: sampling.factors() };
@@ -184,145 +184,6 @@ fn classify(
         return Some(planned);
     }
     Some(full(y).map(|y| (LayoutKind::Luminance, ColourChannels::Luminance(y))))
-}
-
-/// RGB → XYZ by the part's chromaticities; `None` for X,Y,Z.
-    xyz_from_rgb: Option<Mat3>,
-}
-
-/// The colour channels of one layer: base name (`R`, `RY`, …) → where.
-#[derive(Default)]
-struct ColourLayer {
-    part: usize,
-    bases: BTreeMap<String, ChannelRef>,
-}
-
-/// Base names a colour layer is made of.
-const COLOUR_BASES: [&str; 8] = ["R", "G", "B", "X", "Y", "Z", "RY", "BY"];
-
-/// Plans the colour image of the layer `wanted` (full id or last component), else of the
-/// unprefixed layer, else of the first one. `spectral_ids` are listed when `wanted` is nowhere.
-pub(super) fn plan_colour(
-    path: &Path,
-    headers: &[Header],
-    channels: &[ChannelInfo],
-    wanted: Option<&str>,
-    spectral_ids: &[String],
-) -> Result<ColourPlan, ExrError> {
-    let layers = colour_layers(headers);
-    let chosen = match wanted {
-        Some(w) => layers.iter().find(|(id, _)| id == w || id.rsplit('.').next() == Some(w)).ok_or_else(|| {
-            let mut found: Vec<String> = spectral_ids.to_vec();
-            found.extend(layers.iter().map(|(id, _)| id.clone()));
-            ExrError::Layout {
-                path: path.to_path_buf(),
-                reason: LayoutProblem::NoSuchLayer { wanted: w.to_string(), found },
-            }
-        })?,
-        None => match layers.iter().find(|(id, _)| id.is_empty()) {
-            Some(l) => l,
-            None => layers.first().ok_or_else(|| no_channels(path, channels))?,
-        },
-    };
-    let (id, layer) = chosen;
-    let (kind, planned) = classify(path, headers, layer).ok_or_else(|| no_channels(path, channels))??;
-    let xyz_from_rgb = match kind {
-        LayoutKind::Xyz => None,
-        _ => Some(file_xyz_from_rgb(path, &headers[layer.part])?),
-    };
-    Ok(ColourPlan { kind, part: layer.part, layer: id.clone(), channels: planned, xyz_from_rgb })
-}
-
-fn no_channels(path: &Path, channels: &[ChannelInfo]) -> ExrError {
-    let found = if channels.is_empty() {
-        "none".to_string()
-    } else {
-        channels.iter().map(|c| format!("`{}`", c.name)).collect::<Vec<_>>().join(", ")
-    };
-    ExrError::NoSpectralChannels { path: path.to_path_buf(), found }
-}
-
-/// Colour layers in file order: id (part name and channel prefix joined by `.`) → channels.
-/// A layer lives in one part; the first part that has an id keeps it.
-fn colour_layers(headers: &[Header]) -> Vec<(String, ColourLayer)> {
-    let mut layers: Vec<(String, ColourLayer)> = Vec::new();
-    for (part, header) in headers.iter().enumerate() {
-        let part_name = header.own_attributes.layer_name.as_ref().map(|t| t.to_string()).unwrap_or_default();
-        for (index, ch) in header.channels.list.iter().enumerate() {
-            let name = ch.name.to_string();
-            let (prefix, base) = name.rsplit_once('.').unwrap_or(("", name.as_str()));
-            if !COLOUR_BASES.contains(&base) {
-                continue;
-            }
-            let id = [part_name.as_str(), prefix].iter().filter(|s| !s.is_empty()).copied().collect::<Vec<_>>().join(".");
-            let at = match layers.iter().position(|(i, _)| *i == id) {
-                Some(at) => at,
-                None => {
-                    layers.push((id, ColourLayer { part, bases: BTreeMap::new() }));
-                    layers.len() - 1
-                }
-            };
-            let layer = &mut layers[at].1;
-            if layer.part == part {
-                layer.bases.insert(base.to_string(), ChannelRef { part, channel: index });
-            }
-        }
-    }
-    layers
-}
-
-/// What a layer holds (`None`: no colour at all), and whether its sampling can be read.
-fn classify(
-    path: &Path,
-    headers: &[Header],
-    layer: &ColourLayer,
-) -> Option<Result<(LayoutKind, ColourChannels), ExrError>> {
-    let get = |base: &str| layer.bases.get(base).copied();
-    let sampling = |c: ChannelRef| {
-        headers[c.part].channels.list.get(c.channel).map_or((1, 1), |d| (d.sampling.x(), d.sampling.y()))
-    };
-    let full = |c: ChannelRef| -> Result<ChannelRef, ExrError> {
-        match sampling(c) {
-            (1, 1) => Ok(c),
-            (x, y) => Err(ExrError::Layout {
-                path: path.to_path_buf(),
-                reason: LayoutProblem::Subsampled { channel: c.name(headers), x, y },
-            }),
-        }
-    };
-    let planned = (|| {
-        if let (Some(x), Some(y), Some(z)) = (get("X"), get("Y"), get("Z")) {
-            return Some(Ok((LayoutKind::Xyz, [x, y, z])).map(|r| r.map(|(k, c)| (k, c)))).map(|r| {
-                r.and_then(|(k, [x, y, z])| Ok((k, ColourChannels::Xyz([full(x)?, full(y)?, full(z)?]))))
-            });
-        }
-        let rgb = RGB.map(get);
-        if rgb.iter().any(Option::is_some) {
-            let missing = rgb.map(|c| c.is_none());
-            return Some((|| {
-                let mut checked = [None; 3];
-                for (slot, c) in checked.iter_mut().zip(rgb) {
-                    *slot = c.map(full).transpose()?;
-                }
-                Ok((LayoutKind::Rgb { missing }, ColourChannels::Rgb(checked)))
-            })());
-        }
-        let y = get("Y")?;
-        if let (Some(ry), Some(by)) = (get("RY"), get("BY")) {
-            return Some((|| {
-                let y = full(y)?;
-                let sampling = ChromaSampling::of(path, sampling(ry), sampling(by), &ry.name(headers))?;
-                Ok((LayoutKind::LuminanceChroma { sampling: sampling.factors() }, ColourChannels::LuminanceChroma {
-                    y,
-                    ry,
-                    by,
-                    sampling,
-                }))
-            })());
-        }
-        Some(full(y).map(|y| (LayoutKind::Luminance, ColourChannels::Luminance(y))))
-    })();
-    planned
 }
 
 /// RGB → XYZ by the part's `chromaticities` (default Rec.709 primaries, D65 white, OpenEXR

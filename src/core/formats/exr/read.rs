@@ -17,7 +17,7 @@ use exr::prelude::{ReadChannels, ReadLayers};
 
 use super::channels::parse_channel_name;
 use super::colour_plan::{plan_colour, ColourPlan};
-use super::error::{ExrError, InvalidContent, LayoutProblem};
+use super::error::{ExrError, InvalidContent};
 use super::file_bounds::check_claims;
 use super::subsampled::{is_subsampled, read_planes};
 use super::info::{ChannelInfo, ChosenLayer, ExrInfo, Window};

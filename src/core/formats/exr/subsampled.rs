@@ -75,6 +75,7 @@ pub(super) fn read_planes<R: Read + Seek>(
     let chunks = blocks.all_chunks(false).map_err(|e| map_exr_error(path, e, false))?;
     let total = header.chunk_count.max(1) as f64;
     let mut done = 0usize;
+    let mut sized = header.clone();
     for chunk in chunks {
         let chunk = chunk.map_err(|e| map_exr_error(path, e, false))?;
         if chunk.layer_index != part {
@@ -94,6 +95,13 @@ pub(super) fn read_planes<R: Read + Seek>(
             size: exr::math::Vec2(w as usize, lines as usize),
         };
         let area = section.size.area();
+        // PIZ sizes each channel as (block size / sampling), which is the OpenEXR rule only
+        // where the sampling divides the block; elsewhere it would misread.
+        if header.compression == Compression::PIZ && piz_bytes(&layout, w as usize, lines as usize) != bytes {
+            return Err(unsupported(format!(
+                "PIZ-compressed subsampled channels in a {w}×{lines} block that their sampling does not divide"
+            )));
+        }
         if area == 0 || bytes % area != 0 {
             return Err(unsupported(format!(
                 "subsampled channels in a {}×{lines} block whose {bytes} bytes are no whole number per pixel",
@@ -101,7 +109,6 @@ pub(super) fn read_planes<R: Read + Seek>(
             )));
         }
         // The codec sizes its output by bytes per pixel × area: tell it the chunk's true size.
-        let mut sized = header.clone();
         sized.channels.bytes_per_pixel = bytes / area;
         let raw = header
             .compression
@@ -136,6 +143,11 @@ fn chunk_bytes(layout: &[ChannelLayout], y0: i64, lines: i64) -> usize {
         .iter()
         .map(|l| multiples_in(y0, lines, l.step.1) as usize * l.cols * l.sample_type.bytes_per_sample())
         .sum()
+}
+
+/// The bytes PIZ's decoder expects of a `w × lines` block: each channel (w / sx) × (lines / sy).
+fn piz_bytes(layout: &[ChannelLayout], w: usize, lines: usize) -> usize {
+    layout.iter().map(|l| (w / l.step.0) * (lines / l.step.1) * l.sample_type.bytes_per_sample()).sum()
 }
 
 /// Copies the wanted channels' rows of a decompressed block into their planes; `None` when the

@@ -62,9 +62,10 @@ pub(super) fn reconstruct_rgb(y: &Plane, ry: &Plane, by: &Plane, sampling: Chrom
         ChromaSampling::Full => {
             let mut rgb = [vec![0.0; w * h], vec![0.0; w * h], vec![0.0; w * h]];
             for i in 0..w * h {
-                let c = yca_to_rgb(y.data[i], ry.data.get(i).copied().unwrap_or(0.0), by.data.get(i).copied().unwrap_or(0.0), yw);
-                for k in 0..3 {
-                    rgb[k][i] = c[k];
+                let chroma = |p: &Plane| p.data.get(i).copied().unwrap_or(0.0);
+                let c = yca_to_rgb(y.data[i], chroma(ry), chroma(by), yw);
+                for (plane, v) in rgb.iter_mut().zip(c) {
+                    plane[i] = v;
                 }
             }
             rgb
@@ -85,8 +86,8 @@ pub(super) fn reconstruct_rgb(y: &Plane, ry: &Plane, by: &Plane, sampling: Chrom
                 let below = row_rgb(row as i64 + 1);
                 let fixed = fix_saturation(yw, &above, &here, &below);
                 for (x, p) in fixed.iter().enumerate() {
-                    for k in 0..3 {
-                        rgb[k][row * w + x] = p[k];
+                    for (plane, v) in rgb.iter_mut().zip(p) {
+                        plane[row * w + x] = *v;
                     }
                 }
                 above = std::mem::replace(&mut here, below);
@@ -111,6 +112,9 @@ fn clamp_row(v: i64, h: usize) -> usize {
 /// Each chroma row upsampled to `w` pixels (`reconstructChromaHoriz`): even pixels are the
 /// samples, odd ones the filter over the even neighbours.
 fn upsample_rows(plane: &Plane, w: usize) -> Vec<Vec<f32>> {
+    if plane.cols == 0 {
+        return Vec::new();
+    }
     (0..plane.rows)
         .map(|r| {
             let row = &plane.data[r * plane.cols..][..plane.cols];
@@ -136,16 +140,17 @@ fn half_band(pair: impl Fn(i64) -> f32) -> f32 {
 /// The chroma of virtual row `v` (`reconstructChromaVert` on odd rows): an even row is its own
 /// (upsampled) chroma row, an odd one the filter over the even rows around it.
 fn column_chroma(rows: &[Vec<f32>], v: i64, h: usize, w: usize) -> Vec<f32> {
-    let sample_row = |e: i64| -> &[f32] {
-        let r = (clamp_row(e, h) / 2).min(rows.len().saturating_sub(1));
-        rows.get(r).map_or(&[][..], Vec::as_slice)
-    };
-    let at = |row: &[f32], x: usize| row.get(x).copied().unwrap_or(0.0);
+    let at = |e: i64, x: usize| chroma_row(rows, e, h).get(x).copied().unwrap_or(0.0);
     if v.rem_euclid(2) == 0 {
-        let row = sample_row(v);
-        return (0..w).map(|x| at(row, x)).collect();
+        return (0..w).map(|x| at(v, x)).collect();
     }
-    (0..w).map(|x| half_band(|k| at(sample_row(v - k), x) + at(sample_row(v + k), x))).collect()
+    (0..w).map(|x| half_band(|k| at(v - k, x) + at(v + k, x))).collect()
+}
+
+/// The upsampled chroma row of even virtual row `e` (empty where there is no chroma).
+fn chroma_row(rows: &[Vec<f32>], e: i64, h: usize) -> &[f32] {
+    let r = (clamp_row(e, h) / 2).min(rows.len().saturating_sub(1));
+    rows.get(r).map_or(&[][..], Vec::as_slice)
 }
 
 /// `YCAtoRGBA`: R = (RY + 1)·Y, B = (BY + 1)·Y, G from Y = yw · RGB; no chroma is grey.
@@ -177,6 +182,9 @@ fn saturation(p: [f32; 3]) -> f32 {
 /// rescaled to its luminance.
 fn fix_saturation(yw: [f32; 3], above: &[[f32; 3]], here: &[[f32; 3]], below: &[[f32; 3]]) -> Vec<[f32; 3]> {
     let n = here.len();
+    if n == 0 {
+        return Vec::new();
+    }
     let neighbour = |row: &[[f32; 3]], i: usize| saturation(row[i.min(n - 1)]);
     (0..n)
         .map(|i| {
