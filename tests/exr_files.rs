@@ -788,7 +788,9 @@ fn convert_and_xyz_write_readable_files() {
     let xyz = compute_xyz(&Source::Spectral(s0), &XyzOptions::default()).unwrap().xyz;
     let xyz_path = dir.path().join("xyz.exr");
     write_xyz_exr(&xyz, &xyz_path, WriteOptions::default()).unwrap();
-    let Source::Colour(spectone::core::spectral::image::ColourImage { xyz: again, .. }) = open(&xyz_path) else { panic!("colour") };
+    let Source::Colour(spectone::core::spectral::image::ColourImage { xyz: again, .. }) = open(&xyz_path) else {
+        panic!("colour")
+    };
     assert_eq!(again.data(), xyz.data());
 }
 

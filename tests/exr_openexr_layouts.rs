@@ -143,7 +143,11 @@ fn luminance_images_are_neutral_and_views_are_layers() {
     assert!(info.contains("layout: luminance (Y, shown neutral)"), "{info}");
     let out = spectone(&["info", path.to_str().unwrap(), "--layer", "centre"]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(stderr(&out).contains("no spectral layer `centre`; layers found: `` (no prefix), `right`"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("no spectral layer `centre`; layers found: `` (no prefix), `right`"),
+        "{}",
+        stderr(&out)
+    );
 }
 
 /// TestImages/WideFloatRange has `G` only; Chromaticities/XYZ holds X, Y, Z in R, G, B under
@@ -241,8 +245,8 @@ with OpenEXR.File({"compression": OpenEXR.NO_COMPRESSION, "type": OpenEXR.scanli
     let png = dir.path().join("black.png");
     let out = spectone(&["render", path.to_str().unwrap(), "--k", "auto", "-o", png.to_str().unwrap()]);
     assert!(out.status.success(), "{}", stderr(&out));
-    let notice: Vec<&str> = stderr(&out).lines().filter(|l| l.contains("falls back to k = 1")).collect::<Vec<_>>();
-    assert_eq!(notice.len(), 1, "{}", stderr(&out));
+    let err = stderr(&out);
+    assert_eq!(err.lines().filter(|l| l.contains("falls back to k = 1")).count(), 1, "{err}");
     let image = image::open(&png).unwrap().to_rgb8();
     assert!(image.pixels().all(|p| p.0 == [0, 0, 0]));
 }

@@ -107,7 +107,9 @@ fn describe(source: &Source) -> String {
         Source::Spectral(s) => format!("{} bands", s.bins().len()),
         Source::Bispectral(b) => format!("{} bands, bispectral", b.diagonal().bins().len()),
         Source::Seed(_) => "closed form (deltas)".to_string(),
-        Source::Colour(c) if !c.missing.is_empty() => format!("colour, no {} channel (read as 0)", c.missing.join(", ")),
+        Source::Colour(c) if !c.missing.is_empty() => {
+            format!("colour, no {} channel (read as 0)", c.missing.join(", "))
+        }
         Source::Colour(_) => "colour".to_string(),
         Source::Streamed(s) => format!("{} bands, streamed from the file", s.bins().len()),
     };

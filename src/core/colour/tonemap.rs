@@ -167,7 +167,8 @@ impl AutoK {
 
     /// The one-line notice of the fallback (CLI, viewer and Python say the same).
     pub fn notice(&self) -> Option<&'static str> {
-        self.black.then_some("the image has no finite, positive luminance: auto k falls back to k = 1 (it renders black)")
+        self.black
+            .then_some("the image has no finite, positive luminance: auto k falls back to k = 1 (it renders black)")
     }
 }
 

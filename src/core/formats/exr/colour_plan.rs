@@ -121,7 +121,8 @@ fn colour_layers(headers: &[Header]) -> Vec<(String, ColourLayer)> {
             if !COLOUR_BASES.contains(&base) {
                 continue;
             }
-            let id = [part_name.as_str(), prefix].iter().filter(|s| !s.is_empty()).copied().collect::<Vec<_>>().join(".");
+            let id =
+                [part_name.as_str(), prefix].iter().filter(|s| !s.is_empty()).copied().collect::<Vec<_>>().join(".");
             let at = match layers.iter().position(|(i, _)| *i == id) {
                 Some(at) => at,
                 None => {
@@ -158,7 +159,8 @@ fn classify(
         }
     };
     if let (Some(x), Some(y), Some(z)) = (get("X"), get("Y"), get("Z")) {
-        let xyz = (|| -> Result<ColourChannels, ExrError> { Ok(ColourChannels::Xyz([full(x)?, full(y)?, full(z)?])) })();
+        let xyz =
+            (|| -> Result<ColourChannels, ExrError> { Ok(ColourChannels::Xyz([full(x)?, full(y)?, full(z)?])) })();
         return Some(xyz.map(|c| (LayoutKind::Xyz, c)));
     }
     let rgb = RGB.map(get);

@@ -135,7 +135,9 @@ pub enum LayoutProblem {
     #[error("{0}")]
     Bispectral(BispectralError),
     /// A colour channel that must be full resolution is subsampled.
-    #[error("channel `{channel}` is sampled {x}×{y}; only the chroma RY, BY of a luminance/chroma image may be subsampled")]
+    #[error(
+        "channel `{channel}` is sampled {x}×{y}; only the chroma RY, BY of a luminance/chroma image may be subsampled"
+    )]
     Subsampled { channel: String, x: usize, y: usize },
     /// The chroma channels of a luminance/chroma image are sampled otherwise than 1×1 or 2×2.
     #[error(

@@ -41,7 +41,8 @@ pub(super) fn max_expansion(compression: Compression) -> u64 {
 /// multiples of `sx` and `sy` (OpenEXR Technical Introduction, "Image Channels and Sampling
 /// Rates").
 pub(super) fn claimed_pixel_bytes(header: &Header) -> u64 {
-    let (x0, y0) = (i64::from(header.own_attributes.layer_position.x()), i64::from(header.own_attributes.layer_position.y()));
+    let (x0, y0) =
+        (i64::from(header.own_attributes.layer_position.x()), i64::from(header.own_attributes.layer_position.y()));
     let (w, h) = (header.layer_size.x() as i64, header.layer_size.y() as i64);
     header
         .channels

@@ -32,7 +32,8 @@ impl std::fmt::Display for LayoutKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             LayoutKind::Rgb { missing } if missing.iter().any(|m| *m) => {
-                let names: Vec<&str> = ["R", "G", "B"].iter().zip(missing).filter(|(_, m)| **m).map(|(n, _)| *n).collect();
+                let names: Vec<&str> =
+                    ["R", "G", "B"].iter().zip(missing).filter(|(_, m)| **m).map(|(n, _)| *n).collect();
                 return write!(f, "RGB colour, no {} channel (read as 0)", names.join(", "));
             }
             LayoutKind::LuminanceChroma { sampling: (x, y) } => {

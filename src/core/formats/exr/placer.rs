@@ -64,7 +64,15 @@ impl<'a> Placer<'a> {
                 FlatSamples::U32(v) => v[i] as f32,
             }
         };
-        copy_into_display(self.display, (i64::from(pos.x()), i64::from(pos.y())), (lw, lh), sample, out, stride, offset);
+        copy_into_display(
+            self.display,
+            (i64::from(pos.x()), i64::from(pos.y())),
+            (lw, lh),
+            sample,
+            out,
+            stride,
+            offset,
+        );
         Ok(())
     }
 }

@@ -19,11 +19,11 @@ use super::channels::parse_channel_name;
 use super::colour_plan::{plan_colour, ColourPlan};
 use super::error::{ExrError, InvalidContent};
 use super::file_bounds::check_claims;
-use super::subsampled::{is_subsampled, read_planes};
 use super::info::{ChannelInfo, ChosenLayer, ExrInfo, Window};
 use super::options::ReadOptions;
 use super::placer::{DecodedImage, Placer};
 use super::spectral_plan::{plan_spectral, LayerChannels, SpectralPlan};
+use super::subsampled::{is_subsampled, read_planes};
 use super::{ChannelRef, ExrImage};
 
 /// Reads `path` with no progress reporting.
@@ -69,9 +69,9 @@ impl<R: Seek> Seek for CancellableReader<R> {
 }
 
 /// A reader that counts the bytes it passes on (where the headers end).
-struct Counted<R> {
-    inner: R,
-    bytes: u64,
+pub(super) struct Counted<R> {
+    pub(super) inner: R,
+    pub(super) bytes: u64,
 }
 
 impl<R: Read> Read for Counted<R> {

@@ -6,7 +6,7 @@
 //! and whose y is a multiple of `sy`; a chunk stores, row by row, each channel's samples of
 //! that row in channel order).
 
-use std::io::{Read, Seek};
+use std::io::{Read, Seek, SeekFrom};
 use std::ops::ControlFlow;
 use std::path::Path;
 
@@ -18,13 +18,16 @@ use exr::meta::BlockDescription;
 use super::error::{ExrError, InvalidContent};
 use super::file_bounds::multiples_in;
 use super::placer::Plane;
-use super::read::map_exr_error;
+use super::read::{map_exr_error, Counted};
 use super::ChannelRef;
 
 /// The compressions whose codec in the `exr` crate keeps subsampled rows apart (byte-wise ones,
 /// and PIZ, which sizes each channel by its sampling).
 fn handles_subsampling(c: Compression) -> bool {
-    matches!(c, Compression::Uncompressed | Compression::RLE | Compression::ZIP1 | Compression::ZIP16 | Compression::PIZ)
+    matches!(
+        c,
+        Compression::Uncompressed | Compression::RLE | Compression::ZIP1 | Compression::ZIP16 | Compression::PIZ
+    )
 }
 
 /// Whether a part has a channel sampled other than 1×1.
@@ -49,7 +52,8 @@ pub(super) fn read_planes<R: Read + Seek>(
     if !handles_subsampling(header.compression) {
         return Err(unsupported(format!("subsampled channels with {:?} compression", header.compression)));
     }
-    let origin = (i64::from(header.own_attributes.layer_position.x()), i64::from(header.own_attributes.layer_position.y()));
+    let origin =
+        (i64::from(header.own_attributes.layer_position.x()), i64::from(header.own_attributes.layer_position.y()));
     let (w, h) = (header.layer_size.x() as i64, header.layer_size.y() as i64);
     let layout: Vec<ChannelLayout> = header
         .channels
@@ -71,25 +75,40 @@ pub(super) fn read_planes<R: Read + Seek>(
             Plane { origin: l.first, step: l.step, cols: l.cols, rows, data: vec![0.0; l.cols * rows] }
         })
         .collect();
-    let blocks = exr::block::read(reader, false).map_err(|e| map_exr_error(path, e, false))?;
-    let chunks = blocks.all_chunks(false).map_err(|e| map_exr_error(path, e, false))?;
-    let total = header.chunk_count.max(1) as f64;
+    // The crate's block reader validates the headers, which refuses subsampling: the offset
+    // tables and chunks are read here (OpenEXR file layout: after the headers, one table of u64
+    // chunk positions per part; a chunk is [part number if multi-part], y, size, bytes).
+    let mut reader = reader;
+    let io = |source| ExrError::Io { path: path.to_path_buf(), source };
+    let file_len = reader.seek(SeekFrom::End(0)).map_err(io)?;
+    let offsets = chunk_offsets(&mut reader, path, headers, part)?;
+    let total = offsets.len().max(1) as f64;
     let mut done = 0usize;
     let mut sized = header.clone();
-    for chunk in chunks {
-        let chunk = chunk.map_err(|e| map_exr_error(path, e, false))?;
-        if chunk.layer_index != part {
-            continue;
-        }
-        let exr::block::chunk::CompressedBlock::ScanLine(block) = chunk.compressed_block else {
-            return Err(unsupported("a tile chunk in a scan-line part".into()));
+    for offset in offsets {
+        reader.seek(SeekFrom::Start(offset)).map_err(io)?;
+        let mut int = || -> Result<i32, ExrError> {
+            let mut b = [0u8; 4];
+            reader.read_exact(&mut b).map_err(|e| map_exr_error(path, e.into(), false))?;
+            Ok(i32::from_le_bytes(b))
         };
-        let y0 = i64::from(block.y_coordinate);
+        if headers.len() > 1 && int()? as i64 != part as i64 {
+            return Err(invalid(path, format!("the chunk at byte {offset} belongs to another part")));
+        }
+        let y_coordinate = int()?;
+        let size = int()?;
+        let y0 = i64::from(y_coordinate);
         let lines = (header.compression.scan_lines_per_block() as i64).min(origin.1 + h - y0);
         if y0 < origin.1 || lines <= 0 {
             return Err(invalid(path, format!("scan-line block at y = {y0} lies outside the data window")));
         }
         let bytes = chunk_bytes(&layout, y0, lines);
+        // OpenEXR stores a chunk raw where compressing would not shrink it.
+        if size < 0 || size as usize > bytes || offset.saturating_add(size as u64) > file_len {
+            return Err(invalid(path, format!("the scan-line block at y = {y0} claims {size} bytes")));
+        }
+        let mut compressed = vec![0u8; size as usize];
+        reader.read_exact(&mut compressed).map_err(|e| map_exr_error(path, e.into(), false))?;
         let section = exr::meta::attribute::IntegerBounds {
             position: exr::math::Vec2(0, (y0 - origin.1) as i32),
             size: exr::math::Vec2(w as usize, lines as usize),
@@ -112,7 +131,7 @@ pub(super) fn read_planes<R: Read + Seek>(
         sized.channels.bytes_per_pixel = bytes / area;
         let raw = header
             .compression
-            .decompress_image_section_from_le(&sized, block.compressed_pixels_le, section, false)
+            .decompress_image_section_from_le(&sized, compressed, section, false)
             .map_err(|e| map_exr_error(path, e, false))?;
         split_rows(&raw, &layout, wanted, &mut planes, y0, lines).ok_or_else(|| {
             invalid(path, format!("the scan-line block at y = {y0} holds {} bytes, not {bytes}", raw.len()))
@@ -137,12 +156,28 @@ struct ChannelLayout {
     sample_type: SampleType,
 }
 
+/// The chunk positions of `part`: the headers are read again to find where its table starts.
+fn chunk_offsets<R: Read + Seek>(
+    reader: &mut R,
+    path: &Path,
+    headers: &[Header],
+    part: usize,
+) -> Result<Vec<u64>, ExrError> {
+    let io = |source| ExrError::Io { path: path.to_path_buf(), source };
+    reader.seek(SeekFrom::Start(0)).map_err(io)?;
+    let mut counted = Counted { inner: &mut *reader, bytes: 0 };
+    exr::meta::MetaData::read_from_buffered(&mut counted, false).map_err(|e| map_exr_error(path, e, false))?;
+    let header_end = counted.bytes;
+    let before: u64 = headers[..part].iter().map(|h| h.chunk_count as u64 * 8).sum();
+    reader.seek(SeekFrom::Start(header_end + before)).map_err(io)?;
+    let mut table = vec![0u8; headers[part].chunk_count * 8];
+    reader.read_exact(&mut table).map_err(|e| map_exr_error(path, e.into(), false))?;
+    Ok(table.chunks_exact(8).map(|b| u64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])).collect())
+}
+
 /// The bytes of a block of `lines` rows from `y0`: each channel's samples of each row it has.
 fn chunk_bytes(layout: &[ChannelLayout], y0: i64, lines: i64) -> usize {
-    layout
-        .iter()
-        .map(|l| multiples_in(y0, lines, l.step.1) as usize * l.cols * l.sample_type.bytes_per_sample())
-        .sum()
+    layout.iter().map(|l| multiples_in(y0, lines, l.step.1) as usize * l.cols * l.sample_type.bytes_per_sample()).sum()
 }
 
 /// The bytes PIZ's decoder expects of a `w × lines` block: each channel (w / sx) × (lines / sy).

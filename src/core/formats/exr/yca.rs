@@ -55,7 +55,13 @@ impl ChromaSampling {
 const TAPS: [f32; 7] = [0.627123, -0.186077, 0.087929, -0.043159, 0.019597, -0.007540, 0.002128];
 
 /// R, G, B planes over Y's grid (the data window).
-pub(super) fn reconstruct_rgb(y: &Plane, ry: &Plane, by: &Plane, sampling: ChromaSampling, yw: [f64; 3]) -> [Vec<f32>; 3] {
+pub(super) fn reconstruct_rgb(
+    y: &Plane,
+    ry: &Plane,
+    by: &Plane,
+    sampling: ChromaSampling,
+    yw: [f64; 3],
+) -> [Vec<f32>; 3] {
     let (w, h) = (y.cols, y.rows);
     let yw = yw.map(|v| v as f32);
     match sampling {
@@ -191,7 +197,10 @@ fn fix_saturation(yw: [f32; 3], above: &[[f32; 3]], here: &[[f32; 3]], below: &[
             let left = i.saturating_sub(1);
             let right = (i + 1).min(n - 1);
             let mean = (0.25
-                * (neighbour(above, left) + neighbour(above, right) + neighbour(below, left) + neighbour(below, right)))
+                * (neighbour(above, left)
+                    + neighbour(above, right)
+                    + neighbour(below, left)
+                    + neighbour(below, right)))
             .min(1.0);
             let s = saturation(here[i]);
             let limit = (1.0 - (1.0 - mean) * 0.25).min(1.0);
