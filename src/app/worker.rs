@@ -450,6 +450,7 @@ fn process(
 mod tests {
     use super::*;
 
+    use crate::core::colour::tonemap::ToneK;
     use crate::core::pipeline::XyzOptions;
     use crate::core::spectral::scene::SeedScene;
 

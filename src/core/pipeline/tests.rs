@@ -5,6 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::*;
 use crate::core::colour::gamut::GamutStrategy;
+use crate::core::colour::tonemap::ToneK;
 use crate::core::colour::transfer::Transfer;
 use crate::core::render::display::EXPORT_INVALID;
 use crate::core::spectral::cmf::Observer;

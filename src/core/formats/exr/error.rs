@@ -1,7 +1,7 @@
 //! Why an OpenEXR file could not be read: one variant per kind of failure, each naming the file.
 
 use std::ops::Range;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
@@ -148,6 +148,20 @@ pub enum LayoutProblem {
     /// A region asked of a streamed image lies (partly) outside it.
     #[error("region {cols:?} × {rows:?} is not inside the {width}×{height} image")]
     RegionOutside { cols: Range<usize>, rows: Range<usize>, width: usize, height: usize },
+}
+
+/// The `exr` crate's error as this reader's (`cancelled`: the progress hook asked to stop).
+pub(super) fn map_exr_error(path: &Path, error: exr::error::Error, cancelled: bool) -> ExrError {
+    let path = path.to_path_buf();
+    if cancelled {
+        return ExrError::Cancelled { path };
+    }
+    match error {
+        exr::error::Error::Aborted => ExrError::Cancelled { path },
+        exr::error::Error::NotSupported(m) => ExrError::Unsupported { path, message: m.to_string() },
+        exr::error::Error::Invalid(m) => ExrError::Invalid { path, reason: InvalidContent::Decoder(m.to_string()) },
+        exr::error::Error::Io(source) => ExrError::Io { path, source },
+    }
 }
 
 /// Layer ids for messages: `` `diffuse`, `specular` ``, the unnamed layer as ``` `` (no prefix)```.

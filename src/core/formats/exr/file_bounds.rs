@@ -7,6 +7,7 @@
 //! expanded by at most the largest ratio its compression can reach. Each chunk's own size is
 //! then checked by the decoder as it is read.
 
+use std::io::Read;
 use std::path::Path;
 
 use exr::compression::Compression;
@@ -91,6 +92,20 @@ pub(super) fn check_claims(path: &Path, headers: &[Header], header_end: u64, fil
         }
     }
     Ok(())
+}
+
+/// A reader that counts the bytes it passes on (where the headers end).
+pub(super) struct Counted<R> {
+    pub(super) inner: R,
+    pub(super) bytes: u64,
+}
+
+impl<R: Read> Read for Counted<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.bytes += n as u64;
+        Ok(n)
+    }
 }
 
 #[cfg(test)]

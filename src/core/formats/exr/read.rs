@@ -17,8 +17,9 @@ use exr::prelude::{ReadChannels, ReadLayers};
 
 use super::channels::parse_channel_name;
 use super::colour_plan::{plan_colour, ColourPlan};
+use super::error::map_exr_error;
 use super::error::{ExrError, InvalidContent};
-use super::file_bounds::check_claims;
+use super::file_bounds::{check_claims, Counted};
 use super::info::{ChannelInfo, ChosenLayer, ExrInfo, Window};
 use super::options::ReadOptions;
 use super::placer::{DecodedImage, Placer};
@@ -65,33 +66,6 @@ impl<R: Read> Read for CancellableReader<R> {
 impl<R: Seek> Seek for CancellableReader<R> {
     fn seek(&mut self, pos: SeekFrom) -> std::io::Result<u64> {
         self.inner.seek(pos)
-    }
-}
-
-/// A reader that counts the bytes it passes on (where the headers end).
-pub(super) struct Counted<R> {
-    pub(super) inner: R,
-    pub(super) bytes: u64,
-}
-
-impl<R: Read> Read for Counted<R> {
-    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
-        let n = self.inner.read(buf)?;
-        self.bytes += n as u64;
-        Ok(n)
-    }
-}
-
-pub(super) fn map_exr_error(path: &Path, error: exr::error::Error, cancelled: bool) -> ExrError {
-    let path = path.to_path_buf();
-    if cancelled {
-        return ExrError::Cancelled { path };
-    }
-    match error {
-        exr::error::Error::Aborted => ExrError::Cancelled { path },
-        exr::error::Error::NotSupported(m) => ExrError::Unsupported { path, message: m.to_string() },
-        exr::error::Error::Invalid(m) => ExrError::Invalid { path, reason: InvalidContent::Decoder(m.to_string()) },
-        exr::error::Error::Io(source) => ExrError::Io { path, source },
     }
 }
 

@@ -31,10 +31,11 @@ use exr::meta::header::Header;
 use exr::meta::MetaData;
 use exr::prelude::f16;
 
+use super::error::map_exr_error;
 use super::error::{ExrError, LayoutProblem};
 use super::info::{ExrInfo, Window};
 use super::options::ReadOptions;
-use super::read::{map_exr_error, HeaderPlan, Plan};
+use super::read::{HeaderPlan, Plan};
 use super::spectral_plan::PixelLayout;
 use crate::core::spectral::bins::Bins;
 use crate::core::spectral::image::{Quantity, XyzImage};

@@ -15,10 +15,11 @@ use exr::meta::attribute::SampleType;
 use exr::meta::header::Header;
 use exr::meta::BlockDescription;
 
+use super::error::map_exr_error;
 use super::error::{ExrError, InvalidContent};
 use super::file_bounds::multiples_in;
+use super::file_bounds::Counted;
 use super::placer::Plane;
-use super::read::{map_exr_error, Counted};
 use super::ChannelRef;
 
 /// The compressions whose codec in the `exr` crate keeps subsampled rows apart (byte-wise ones,
@@ -37,7 +38,7 @@ pub(super) fn is_subsampled(header: &Header) -> bool {
 
 /// The planes of `wanted` (channels of one part), in that order, read chunk by chunk.
 pub(super) fn read_planes<R: Read + Seek>(
-    reader: R,
+    mut reader: R,
     path: &Path,
     headers: &[Header],
     wanted: &[ChannelRef],
@@ -52,96 +53,147 @@ pub(super) fn read_planes<R: Read + Seek>(
     if !handles_subsampling(header.compression) {
         return Err(unsupported(format!("subsampled channels with {:?} compression", header.compression)));
     }
-    let origin =
-        (i64::from(header.own_attributes.layer_position.x()), i64::from(header.own_attributes.layer_position.y()));
-    let (w, h) = (header.layer_size.x() as i64, header.layer_size.y() as i64);
-    let layout: Vec<ChannelLayout> = header
-        .channels
-        .list
-        .iter()
-        .map(|c| {
-            let step = (c.sampling.x().max(1), c.sampling.y().max(1));
-            let cols = multiples_in(origin.0, w, step.0) as usize;
-            let first_x = (origin.0 + step.0 as i64 - 1).div_euclid(step.0 as i64) * step.0 as i64;
-            let first_y = (origin.1 + step.1 as i64 - 1).div_euclid(step.1 as i64) * step.1 as i64;
-            ChannelLayout { step, cols, first: (first_x, first_y), sample_type: c.sample_type }
-        })
-        .collect();
-    let mut planes: Vec<Plane> = wanted
-        .iter()
-        .map(|c| {
-            let l = &layout[c.channel];
-            let rows = multiples_in(origin.1, h, l.step.1) as usize;
-            Plane { origin: l.first, step: l.step, cols: l.cols, rows, data: vec![0.0; l.cols * rows] }
-        })
-        .collect();
+    let part_layout = PartLayout::of(header);
+    let mut planes: Vec<Plane> = wanted.iter().map(|c| part_layout.empty_plane(c.channel)).collect();
     // The crate's block reader validates the headers, which refuses subsampling: the offset
     // tables and chunks are read here (OpenEXR file layout: after the headers, one table of u64
     // chunk positions per part; a chunk is [part number if multi-part], y, size, bytes).
-    let mut reader = reader;
     let io = |source| ExrError::Io { path: path.to_path_buf(), source };
     let file_len = reader.seek(SeekFrom::End(0)).map_err(io)?;
     let offsets = chunk_offsets(&mut reader, path, headers, part)?;
     let total = offsets.len().max(1) as f64;
-    let mut done = 0usize;
     let mut sized = header.clone();
-    for offset in offsets {
-        reader.seek(SeekFrom::Start(offset)).map_err(io)?;
+    for (done, offset) in offsets.into_iter().enumerate() {
+        let chunk = Chunk { offset, file_len, multi_part: headers.len() > 1, part };
+        let (y0, lines, raw) = chunk.read(&mut reader, path, &part_layout, &mut sized)?;
+        let bytes = part_layout.chunk_bytes(y0, lines);
+        split_rows(&raw, &part_layout.channels, wanted, &mut planes, y0, lines).ok_or_else(|| {
+            invalid(path, format!("the scan-line block at y = {y0} holds {} bytes, not {bytes}", raw.len()))
+        })?;
+        if on_progress((done + 1) as f64 / total).is_break() {
+            return Err(ExrError::Cancelled { path: path.to_path_buf() });
+        }
+    }
+    Ok(planes)
+}
+
+/// Where a part's samples are: its data window and each channel's layout.
+struct PartLayout {
+    origin: (i64, i64),
+    size: (i64, i64),
+    compression: Compression,
+    channels: Vec<ChannelLayout>,
+}
+
+impl PartLayout {
+    fn of(header: &Header) -> Self {
+        let origin =
+            (i64::from(header.own_attributes.layer_position.x()), i64::from(header.own_attributes.layer_position.y()));
+        let (w, h) = (header.layer_size.x() as i64, header.layer_size.y() as i64);
+        let first = |o: i64, step: usize| (o + step as i64 - 1).div_euclid(step as i64) * step as i64;
+        let channels = header
+            .channels
+            .list
+            .iter()
+            .map(|c| {
+                let step = (c.sampling.x().max(1), c.sampling.y().max(1));
+                let cols = multiples_in(origin.0, w, step.0) as usize;
+                ChannelLayout {
+                    step,
+                    cols,
+                    first: (first(origin.0, step.0), first(origin.1, step.1)),
+                    sample_type: c.sample_type,
+                }
+            })
+            .collect();
+        Self { origin, size: (w, h), compression: header.compression, channels }
+    }
+
+    /// A zeroed plane for channel `index`.
+    fn empty_plane(&self, index: usize) -> Plane {
+        let l = &self.channels[index];
+        let rows = multiples_in(self.origin.1, self.size.1, l.step.1) as usize;
+        Plane { origin: l.first, step: l.step, cols: l.cols, rows, data: vec![0.0; l.cols * rows] }
+    }
+
+    /// The bytes of a block of `lines` rows from `y0`: each channel's samples of each row it has.
+    fn chunk_bytes(&self, y0: i64, lines: i64) -> usize {
+        self.channels
+            .iter()
+            .map(|l| multiples_in(y0, lines, l.step.1) as usize * l.cols * l.sample_type.bytes_per_sample())
+            .sum()
+    }
+}
+
+/// One chunk of a part, at `offset` in a file of `file_len` bytes.
+struct Chunk {
+    offset: u64,
+    file_len: u64,
+    multi_part: bool,
+    part: usize,
+}
+
+impl Chunk {
+    /// Reads and decompresses the chunk: its first row, its row count, and its raw bytes.
+    fn read<R: Read + Seek>(
+        &self,
+        reader: &mut R,
+        path: &Path,
+        layout: &PartLayout,
+        sized: &mut Header,
+    ) -> Result<(i64, i64, Vec<u8>), ExrError> {
+        let unsupported = |message: String| ExrError::Unsupported { path: path.to_path_buf(), message };
+        let eof = |e: std::io::Error| map_exr_error(path, e.into(), false);
+        reader
+            .seek(SeekFrom::Start(self.offset))
+            .map_err(|source| ExrError::Io { path: path.to_path_buf(), source })?;
         let mut int = || -> Result<i32, ExrError> {
             let mut b = [0u8; 4];
-            reader.read_exact(&mut b).map_err(|e| map_exr_error(path, e.into(), false))?;
+            reader.read_exact(&mut b).map_err(eof)?;
             Ok(i32::from_le_bytes(b))
         };
-        if headers.len() > 1 && int()? as i64 != part as i64 {
-            return Err(invalid(path, format!("the chunk at byte {offset} belongs to another part")));
+        if self.multi_part && int()? as i64 != self.part as i64 {
+            return Err(invalid(path, format!("the chunk at byte {} belongs to another part", self.offset)));
         }
-        let y_coordinate = int()?;
+        let y0 = i64::from(int()?);
         let size = int()?;
-        let y0 = i64::from(y_coordinate);
-        let lines = (header.compression.scan_lines_per_block() as i64).min(origin.1 + h - y0);
-        if y0 < origin.1 || lines <= 0 {
+        let (w, h) = layout.size;
+        let lines = (layout.compression.scan_lines_per_block() as i64).min(layout.origin.1 + h - y0);
+        if y0 < layout.origin.1 || lines <= 0 {
             return Err(invalid(path, format!("scan-line block at y = {y0} lies outside the data window")));
         }
-        let bytes = chunk_bytes(&layout, y0, lines);
+        let bytes = layout.chunk_bytes(y0, lines);
         // OpenEXR stores a chunk raw where compressing would not shrink it.
-        if size < 0 || size as usize > bytes || offset.saturating_add(size as u64) > file_len {
+        if size < 0 || size as usize > bytes || self.offset.saturating_add(size as u64) > self.file_len {
             return Err(invalid(path, format!("the scan-line block at y = {y0} claims {size} bytes")));
         }
         let mut compressed = vec![0u8; size as usize];
-        reader.read_exact(&mut compressed).map_err(|e| map_exr_error(path, e.into(), false))?;
+        reader.read_exact(&mut compressed).map_err(eof)?;
         let section = exr::meta::attribute::IntegerBounds {
-            position: exr::math::Vec2(0, (y0 - origin.1) as i32),
+            position: exr::math::Vec2(0, (y0 - layout.origin.1) as i32),
             size: exr::math::Vec2(w as usize, lines as usize),
         };
         let area = section.size.area();
         // PIZ sizes each channel as (block size / sampling), which is the OpenEXR rule only
         // where the sampling divides the block; elsewhere it would misread.
-        if header.compression == Compression::PIZ && piz_bytes(&layout, w as usize, lines as usize) != bytes {
+        if layout.compression == Compression::PIZ && piz_bytes(&layout.channels, w as usize, lines as usize) != bytes {
             return Err(unsupported(format!(
                 "PIZ-compressed subsampled channels in a {w}×{lines} block that their sampling does not divide"
             )));
         }
         if area == 0 || bytes % area != 0 {
             return Err(unsupported(format!(
-                "subsampled channels in a {}×{lines} block whose {bytes} bytes are no whole number per pixel",
-                w
+                "subsampled channels in a {w}×{lines} block whose {bytes} bytes are no whole number per pixel"
             )));
         }
         // The codec sizes its output by bytes per pixel × area: tell it the chunk's true size.
         sized.channels.bytes_per_pixel = bytes / area;
-        let raw = header
+        let raw = layout
             .compression
-            .decompress_image_section_from_le(&sized, compressed, section, false)
+            .decompress_image_section_from_le(sized, compressed, section, false)
             .map_err(|e| map_exr_error(path, e, false))?;
-        split_rows(&raw, &layout, wanted, &mut planes, y0, lines).ok_or_else(|| {
-            invalid(path, format!("the scan-line block at y = {y0} holds {} bytes, not {bytes}", raw.len()))
-        })?;
-        done += 1;
-        if on_progress(done as f64 / total).is_break() {
-            return Err(ExrError::Cancelled { path: path.to_path_buf() });
-        }
+        Ok((y0, lines, raw))
     }
-    Ok(planes)
 }
 
 fn invalid(path: &Path, what: String) -> ExrError {
@@ -173,11 +225,6 @@ fn chunk_offsets<R: Read + Seek>(
     let mut table = vec![0u8; headers[part].chunk_count * 8];
     reader.read_exact(&mut table).map_err(|e| map_exr_error(path, e.into(), false))?;
     Ok(table.chunks_exact(8).map(|b| u64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])).collect())
-}
-
-/// The bytes of a block of `lines` rows from `y0`: each channel's samples of each row it has.
-fn chunk_bytes(layout: &[ChannelLayout], y0: i64, lines: i64) -> usize {
-    layout.iter().map(|l| multiples_in(y0, lines, l.step.1) as usize * l.cols * l.sample_type.bytes_per_sample()).sum()
 }
 
 /// The bytes PIZ's decoder expects of a `w × lines` block: each channel (w / sx) × (lines / sy).
