@@ -82,7 +82,7 @@ fn a_new_file_drops_everything() {
     let mut pipeline = Pipeline::new();
     pipeline.texture(&request(seed(16, 16), 1.0), MAGENTA).unwrap();
     pipeline.chromaticity(&seed(16, 16), &options, Primaries::Srgb).unwrap();
-    pipeline.auto_k(&seed(16, 16), &options, 0.18, Exposure::NONE).unwrap().k;
+    pipeline.auto_k(&seed(16, 16), &options, 0.18, Exposure::NONE).unwrap();
     let before = pipeline.stats();
     assert_eq!((before.opens, before.integrations, before.histograms, before.auto_ks), (1, 1, 1, 1));
 
@@ -93,7 +93,7 @@ fn a_new_file_drops_everything() {
     assert_eq!(frame.file_exposure.stops(), 3.0);
     assert_eq!(frame.settings.exposure.stops(), 3.0, "the request asked for the file's EV");
     pipeline.chromaticity(&file, &options, Primaries::Srgb).unwrap();
-    pipeline.auto_k(&file, &options, 0.18, Exposure::NONE).unwrap().k;
+    pipeline.auto_k(&file, &options, 0.18, Exposure::NONE).unwrap();
     let after = pipeline.stats();
     assert_eq!((after.opens, after.integrations, after.histograms, after.auto_ks), (2, 2, 2, 2));
     // The seed is no longer cached either.
