@@ -13,7 +13,7 @@ use pyo3::prelude::*;
 
 use spectone::core::colour::dichromacy::DichromacyModel;
 use spectone::core::colour::exposure::Exposure;
-use spectone::core::colour::tonemap::{auto_k, ToneK};
+use spectone::core::colour::tonemap::{AutoK, ToneK};
 use spectone::core::colour::vision::Vision;
 use spectone::core::formats::memory_limit::default_max_memory;
 use spectone::core::input::{Input, SEED_WORD};
@@ -220,7 +220,17 @@ fn display<'py>(
     let codes = py.detach(move || -> PyResult<Vec<u8>> {
         let k = match k {
             Some(k) => ToneK::new(k).map_err(|e| py_error(&e))?,
-            None => exposure.unscale_k(auto_k(&image, key).map_err(|e| py_error(&e))?),
+            None => {
+                let chosen = AutoK::of(&image, key).map_err(|e| py_error(&e))?;
+                if let Some(notice) = chosen.notice() {
+                    eprintln!("spectone: {notice}");
+                }
+                if chosen.black {
+                    chosen.k
+                } else {
+                    exposure.unscale_k(chosen.k)
+                }
+            }
         };
         let settings = DisplaySettings { k, exposure, primaries, gamut, transfer };
         let (shown, _) = render(&image, &settings);

@@ -12,7 +12,7 @@ use clap::Args;
 use super::human_size;
 use super::info::FileArgs;
 use super::look::{KArgs, LookArgs, SpectralArgs};
-use super::parse::{positive, size};
+use super::parse::{announced_k, positive, size};
 use crate::core::compare::error_stats::{error_stats, ErrorStats};
 use crate::core::compare::heatmap::{draw_heat_map, HeatScale};
 use crate::core::compare::metamerism::{metamerism_map, reflector_white};
@@ -167,11 +167,12 @@ fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImag
         .with_context(|| format!("comparing {a} with {b}"))?;
     let exposure = args.look.exposure(exposure_a);
     let options = args.xyz_options();
-    let k = args
+    let chosen = args
         .tone
         .k
         .resolve(&mut pipeline_a, a, &options, args.look.key, exposure)
         .with_context(|| format!("auto k of {a}"))?;
+    let k = announced_k(chosen, a);
     let settings = args.look.settings(k, exposure);
     let request_a = Request {
         input: a.clone(),

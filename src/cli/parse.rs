@@ -3,6 +3,8 @@
 use thiserror::Error;
 
 use crate::core::colour::exposure::{Exposure, ExposureError};
+use crate::core::colour::tonemap::{AutoK, ToneK};
+use crate::core::input::Input;
 use crate::core::look::{KChoice, KChoiceError};
 use crate::core::render::export::BitDepth;
 use crate::core::spectral::bins::{BinError, Bins};
@@ -49,6 +51,15 @@ pub enum ArgError {
 pub fn exposure(s: &str) -> Result<Exposure, ArgError> {
     let stops: f64 = s.trim().parse().map_err(|_| ArgError::Stops(s.to_string()))?;
     Ok(Exposure::new(stops)?)
+}
+
+/// The k of a resolved `--k`, saying on stderr (one line, naming the input) when `auto` fell
+/// back to k = 1 for a black image.
+pub fn announced_k(chosen: AutoK, input: &Input) -> ToneK {
+    if let Some(notice) = chosen.notice() {
+        eprintln!("{}: {notice}", input.name());
+    }
+    chosen.k
 }
 
 /// One k of a list, with the text it was written as (for the file name).

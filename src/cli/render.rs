@@ -9,6 +9,7 @@ use indicatif::ProgressBar;
 
 use super::batch::{say, BatchArgs};
 use super::look::{KArgs, LookArgs};
+use super::parse::announced_k;
 use super::{human_size, ImageWriteArgs, InputArgs};
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::vision::Vision;
@@ -63,7 +64,8 @@ pub fn render_file(args: &RenderArgs, input_args: &InputArgs, output: &Path, bar
     if exposure != Exposure::NONE {
         say(exposure_line(exposure, file_exposure, args.look.exposure.is_some()));
     }
-    let k = args.tone.k.resolve(&mut pipeline, &input, &input_args.xyz_options(), args.look.key, exposure)?;
+    let chosen = args.tone.k.resolve(&mut pipeline, &input, &input_args.xyz_options(), args.look.key, exposure)?;
+    let k = announced_k(chosen, &input);
     if args.tone.k == KChoice::Auto {
         say(format!("k auto: {k} (key {} / log-average Y of the exposed image)", args.look.key));
     }

@@ -11,6 +11,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 
 use super::look::LookArgs;
+use super::parse::announced_k;
 use super::render::{ensure_dir, export_options, exposure_line, report_written};
 use super::{progress, ImageWriteArgs, InputArgs};
 use crate::core::colour::exposure::Exposure;
@@ -56,7 +57,8 @@ pub fn run(args: &TableArgs) -> Result<()> {
     let bar = progress(args.k.len() as u64, "k-table");
     let mut rendered = Vec::new();
     for (label, choice) in &args.k {
-        let k = choice.resolve(&mut pipeline, &input, &args.input.xyz_options(), args.look.key, exposure)?;
+        let chosen = choice.resolve(&mut pipeline, &input, &args.input.xyz_options(), args.look.key, exposure)?;
+        let k = announced_k(chosen, &input);
         let settings = args.look.settings(k, exposure);
         let request =
             Request { input: input.clone(), xyz: args.input.xyz_options(), settings, exposure_from_file: false };

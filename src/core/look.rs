@@ -13,7 +13,7 @@ use thiserror::Error;
 use crate::core::colour::colorspace::Primaries;
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::gamut::GamutStrategy;
-use crate::core::colour::tonemap::{ToneError, ToneK};
+use crate::core::colour::tonemap::{AutoK, ToneError, ToneK};
 use crate::core::colour::transfer::Transfer;
 use crate::core::input::Input;
 use crate::core::pipeline::{Pipeline, PipelineError, XyzOptions};
@@ -67,7 +67,7 @@ pub enum KChoiceError {
 
 impl KChoice {
     /// Resolves `auto` against `input` as exposed by `exposure`, so the log-average luminance
-    /// lands on the key whatever the EV.
+    /// lands on the key whatever the EV (k = 1 for a black image, with its notice).
     pub fn resolve(
         self,
         pipeline: &mut Pipeline,
@@ -75,9 +75,9 @@ impl KChoice {
         options: &XyzOptions,
         key: f64,
         exposure: Exposure,
-    ) -> Result<ToneK, PipelineError> {
+    ) -> Result<AutoK, PipelineError> {
         match self {
-            KChoice::Fixed(k) => Ok(k),
+            KChoice::Fixed(k) => Ok(AutoK { k, black: false }),
             KChoice::Auto => pipeline.auto_k(input, options, key, exposure),
         }
     }

@@ -19,7 +19,7 @@ use super::formats::npy_stream::open_npy_stream;
 use super::formats::registry::{self, format_of, Reader};
 use super::readable::OverMemoryLimit;
 use super::spectral::bispectral::BispectralImage;
-use super::spectral::image::{Quantity, SpectralImage, XyzImage};
+use super::spectral::image::{ColourImage, Quantity, SpectralImage};
 use super::spectral::scene::SeedScene;
 use super::streamed::{StreamError, StreamedCube};
 
@@ -151,8 +151,8 @@ pub enum Source {
     Spectral(SpectralImage),
     /// A reflectance image with fluorescent (off-diagonal) reradiation terms.
     Bispectral(BispectralImage),
-    /// An image that is already CIE XYZ (from an RGB or XYZ file).
-    Colour(XyzImage),
+    /// An image that is already CIE XYZ (from an RGB, XYZ, luminance or luminance/chroma file).
+    Colour(ColourImage),
     /// A spectral (or bispectral) cube left in its file: integrated while it is read, its
     /// spectra read on demand.
     Streamed(StreamedCube),
@@ -304,7 +304,7 @@ impl Source {
             Source::Seed(s) => (s.width(), s.height()),
             Source::Spectral(s) => (s.width(), s.height()),
             Source::Bispectral(b) => (b.diagonal().width(), b.diagonal().height()),
-            Source::Colour(c) => (c.width(), c.height()),
+            Source::Colour(c) => (c.xyz.width(), c.xyz.height()),
             Source::Streamed(s) => s.size(),
         }
     }

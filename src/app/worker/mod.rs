@@ -27,7 +27,7 @@ use self::compare_job::{CompareRequest, ReferenceError, ReferenceFrame};
 use super::image_texture::{ImageTexture, NONFINITE_MARKER};
 use super::tile_source::{ImagePyramid, TileSource};
 use crate::core::colour::exposure::Exposure;
-use crate::core::colour::tonemap::{ToneError, ToneK, DEFAULT_KEY};
+use crate::core::colour::tonemap::{AutoK, ToneError, DEFAULT_KEY};
 use crate::core::fix::Fix;
 use crate::core::input::Input;
 use crate::core::pipeline::{fix_in_chain, Pipeline, PipelineError, Progress, Request, SliderSkipped, XyzStage};
@@ -93,7 +93,7 @@ pub struct Frame {
     pub chroma_after: Arc<ChromaHistogram>,
     /// k that maps the log-average luminance of the exposed image to the default key (as the
     /// slider holds it, before exposure), or why the image has none.
-    pub auto_k: Result<ToneK, ToneError>,
+    pub auto_k: Result<AutoK, ToneError>,
     /// Counts from the display stages.
     pub stats: DisplayStats,
     /// The slider cache was over its limit, so the frame took the exact path (slower).
@@ -433,7 +433,7 @@ fn process(
         None => pipeline.chromaticity_after_gamut(&request.input, &request.xyz, &frame.settings)?,
     };
     let auto_k = match pipeline.auto_k(&request.input, &request.xyz, job.key, frame.settings.exposure) {
-        Ok(k) => Ok(k),
+        Ok(chosen) => Ok(chosen),
         Err(PipelineError::Tone(e)) => Err(e),
         Err(e) => return Err(e),
     };
@@ -463,6 +463,7 @@ fn process(
 mod tests {
     use super::*;
 
+    use crate::core::colour::tonemap::ToneK;
     use crate::core::pipeline::XyzOptions;
     use crate::core::spectral::scene::SeedScene;
 

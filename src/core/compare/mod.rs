@@ -22,7 +22,7 @@ use super::pipeline::{Frame, Request};
 use super::render::display::{DisplayImage, DisplaySettings, EXPORT_INVALID};
 use super::source::Source;
 use super::spectral::bins::Bins;
-use super::spectral::image::{SpectralImage, XyzImage};
+use super::spectral::image::{Quantity, SpectralImage, XyzImage};
 
 /// Why two images cannot be compared.
 #[derive(Debug, Error, PartialEq)]

@@ -172,9 +172,9 @@ pub fn integrate_xyz(
             let (bands, terms) = (image.diagonal().bins().len(), image.entries().len());
             stage.stages.push(bispectral_stage(bands, terms, share, options, "", t));
         }
-        Source::Colour(xyz) => {
+        Source::Colour(colour) => {
             stage.skipped.push("spectral integration (the image is already colour)".into());
-            stage.xyz = xyz.clone();
+            stage.xyz = colour.xyz.clone();
         }
         Source::Streamed(cube) => streamed_xyz(cube, cmf, options, &mut stage, on_progress)?,
     }

@@ -5,6 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::*;
 use crate::core::colour::gamut::GamutStrategy;
+use crate::core::colour::tonemap::ToneK;
 use crate::core::colour::transfer::Transfer;
 use crate::core::render::display::EXPORT_INVALID;
 use crate::core::spectral::cmf::Observer;
@@ -137,13 +138,13 @@ fn histogram_and_auto_k_are_cached_per_key() {
     pipeline.chromaticity(&input, &options, Primaries::Seed).unwrap();
     assert_eq!(pipeline.stats().histograms, 2);
 
-    let k = pipeline.auto_k(&input, &options, 0.18, Exposure::NONE).unwrap();
+    let k = pipeline.auto_k(&input, &options, 0.18, Exposure::NONE).unwrap().k;
     // +1 EV doubles the light, so the k that keys the exposed image is half (no recomputation).
-    let k_exposed = pipeline.auto_k(&input, &options, 0.18, Exposure::new(1.0).unwrap()).unwrap();
+    let k_exposed = pipeline.auto_k(&input, &options, 0.18, Exposure::new(1.0).unwrap()).unwrap().k;
     assert!((k_exposed.get() - k.get() / 2.0).abs() < 1e-12 * k.get(), "{k} vs {k_exposed}");
     assert_eq!(pipeline.stats().auto_ks, 1);
     // Twice the key, twice the k.
-    let k_bright = pipeline.auto_k(&input, &options, 0.36, Exposure::NONE).unwrap();
+    let k_bright = pipeline.auto_k(&input, &options, 0.36, Exposure::NONE).unwrap().k;
     assert!((k_bright.get() - 2.0 * k.get()).abs() < 1e-12 * k.get());
     assert_eq!(pipeline.stats().auto_ks, 2);
     assert_eq!(pipeline.stats().integrations, 1);

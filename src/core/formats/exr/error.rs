@@ -1,7 +1,7 @@
 //! Why an OpenEXR file could not be read: one variant per kind of failure, each naming the file.
 
 use std::ops::Range;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
@@ -9,7 +9,7 @@ use super::bins_attribute::{BinsTextError, BINS_ATTRIBUTE};
 use super::channels::ChannelError;
 use crate::core::colour::colorspace::ColourSpaceError;
 use crate::core::fix::{Fix, OpenOption};
-use crate::core::readable::OverMemoryLimit;
+use crate::core::readable::{Bytes, OverMemoryLimit};
 use crate::core::spectral::bins::{Bin, BinError};
 use crate::core::spectral::bispectral::BispectralError;
 use crate::core::spectral::image::ImageError;
@@ -80,6 +80,18 @@ pub enum Unsupported {
     /// A channel stored at a coarser grid than the image (one sample per `x`×`y` pixels).
     #[error("channel `{channel}` is subsampled ({x}×{y})")]
     Subsampled { channel: String, x: usize, y: usize },
+    /// Subsampled channels in a tiled part (OpenEXR allows them in scan lines only).
+    #[error("subsampled channels in a tiled part (OpenEXR allows them in scan lines only)")]
+    SubsampledTiles,
+    /// Subsampled channels under a compression spectone cannot size chunk by chunk (its name).
+    #[error("subsampled channels with {0} compression")]
+    SubsampledCompression(String),
+    /// A PIZ block whose size the sampling does not divide (PIZ would misread it).
+    #[error("PIZ-compressed subsampled channels in a {width}×{lines} block that their sampling does not divide")]
+    SubsampledPizBlock { width: i64, lines: i64 },
+    /// A block whose bytes are no whole number per pixel.
+    #[error("subsampled channels in a {width}×{lines} block whose {bytes} bytes are no whole number per pixel")]
+    SubsampledBlockBytes { width: i64, lines: i64, bytes: usize },
 }
 
 /// Why a header attribute the reader interprets is unusable; [`ExrError::Attribute`] names it.
@@ -156,6 +168,18 @@ pub enum InvalidContent {
     /// A channel the header declares is absent from the decoded pixels.
     #[error("channel {channel} of part {part} has no pixel data")]
     NoPixelData { part: usize, channel: usize },
+    /// The offset tables (8 bytes per chunk) do not fit in the bytes after the headers.
+    #[error(
+        "the header declares {chunks} chunks, whose offset tables need {}, but only {} follow the headers",
+        Bytes(*.table_bytes), Bytes(*.after_headers)
+    )]
+    OffsetTablesOutsideFile { chunks: u64, table_bytes: u64, after_headers: u64 },
+    /// A part claims more pixel bytes than its stored bytes can expand to.
+    #[error(
+        "part {part} claims {} of pixels, but the file stores {} after its offset tables, which {compression} expands at most {expansion}-fold",
+        Bytes(*.claimed), Bytes(*.stored)
+    )]
+    PixelsBeyondFile { part: usize, claimed: u64, stored: u64, compression: String, expansion: u64 },
     /// A channel decoded to another number of samples than its data window holds.
     #[error("channel `{channel}` has {found} samples, expected {width}×{height}")]
     SampleCount { channel: String, found: usize, width: usize, height: usize },
@@ -204,9 +228,36 @@ pub enum LayoutProblem {
     /// The diagonal and reradiation terms make no bispectral image.
     #[error("{0}")]
     Bispectral(BispectralError),
+    /// A colour channel that must be full resolution is subsampled.
+    #[error(
+        "channel `{channel}` is sampled {x}×{y}; only the chroma RY, BY of a luminance/chroma image may be subsampled"
+    )]
+    Subsampled { channel: String, x: usize, y: usize },
+    /// The chroma channels of a luminance/chroma image are sampled otherwise than 1×1 or 2×2.
+    #[error(
+        "chroma `{channel}`: RY is sampled {}×{} and BY {}×{}; OpenEXR's luminance/chroma images sample both 2×2 (or 1×1)",
+        .ry.0, .ry.1, .by.0, .by.1
+    )]
+    ChromaSampling { channel: String, ry: (usize, usize), by: (usize, usize) },
     /// A region asked of a streamed image lies (partly) outside it.
     #[error("region {cols:?} × {rows:?} is not inside the {width}×{height} image")]
     RegionOutside { cols: Range<usize>, rows: Range<usize>, width: usize, height: usize },
+}
+
+/// The `exr` crate's error as this reader's (`cancelled`: the progress hook asked to stop).
+pub(super) fn map_exr_error(path: &Path, error: exr::error::Error, cancelled: bool) -> ExrError {
+    let path = path.to_path_buf();
+    if cancelled {
+        return ExrError::Cancelled { path };
+    }
+    match error {
+        exr::error::Error::Aborted => ExrError::Cancelled { path },
+        exr::error::Error::NotSupported(m) => {
+            ExrError::Unsupported { path, feature: Unsupported::Decoder(m.to_string()) }
+        }
+        exr::error::Error::Invalid(m) => ExrError::Invalid { path, reason: InvalidContent::Decoder(m.to_string()) },
+        exr::error::Error::Io(source) => ExrError::Io { path, source },
+    }
 }
 
 /// Layer ids for messages: `` `diffuse`, `specular` ``, the unnamed layer as ``` `` (no prefix)```.
