@@ -104,7 +104,9 @@ pub struct InputArgs {
     /// Colour-matching functions: 1931 (2°), 1964 (10°) or 2015 (2°).
     #[arg(long, default_value_t = Observer::Cie1931)]
     pub observer: Observer,
-    /// Light for reflectance images: d65, a, e or a wavelength,value FILE.csv.
+    /// Light for reflectance images: d50, d55, d65, d75, d:CCT (daylight, 4000–25000 K), a,
+    /// planck:KELVIN, e, f1…f12, led-b1…b5, led-bh1, led-rgb1, led-v1, led-v2, or a
+    /// wavelength,value FILE.csv.
     #[arg(long, default_value_t = Illuminant::D65)]
     pub illuminant: Illuminant,
     #[command(flatten)]

@@ -191,7 +191,11 @@ impl FromStr for Illuminant {
             "a" => Illuminant::A,
             "e" => Illuminant::E,
             _ if lower.ends_with(".csv") => Illuminant::File(PathBuf::from(s)),
-            _ => return CieTable::parse(&lower).map(Illuminant::Cie).ok_or_else(|| UnknownIlluminant::Name(s.to_string())),
+            _ => {
+                return CieTable::parse(&lower)
+                    .map(Illuminant::Cie)
+                    .ok_or_else(|| UnknownIlluminant::Name(s.to_string()))
+            }
         })
     }
 }
