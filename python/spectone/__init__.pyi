@@ -31,6 +31,9 @@ def display(
     transfer: str = "linear",
     exposure: float = 0.0,
     key: float = 0.18,
+    adapt: str = "bradford",
+    white_balance: Optional[str] = None,
+    observer: str = "1931",
 ) -> npt.NDArray[np.uint8]: ...
 def xyz_from_cube(
     cube: npt.ArrayLike,

@@ -13,7 +13,11 @@ use pyo3::prelude::*;
 
 use spectone::core::spectral::bins::Bins;
 use spectone::core::render::display::{render, DisplaySettings, EXPORT_INVALID};
+use spectone::core::colour::adaptation::{adapt_image, Adaptation, Cat};
+use spectone::core::colour::colorspace::Primaries;
 use spectone::core::colour::exposure::Exposure;
+use spectone::core::colour::white_balance::WhiteBalance;
+use spectone::core::spectral::cmf::Observer;
 use spectone::core::formats::exr::default_max_memory;
 use spectone::core::spectral::image::{Quantity, SpectralImage, XyzImage};
 use spectone::core::input::Input;
@@ -178,10 +182,13 @@ fn xyz_from_cube<'py>(
     xyz_array(py, &stage.xyz)
 }
 
-/// 8-bit display RGB (H, W, 3) of float32 XYZ (H, W, 3), as `spectone render` writes it.
+/// 8-bit display RGB (H, W, 3) of float32 XYZ (H, W, 3), as `spectone render` writes it. With
+/// `white_balance` (an illuminant such as `"a"`, `"x,y"`, `"COL,ROW"` or `"COL,ROW,COL,ROW"`)
+/// the XYZ is first adapted by `adapt` from that white to the primaries' white; an illuminant's
+/// white is taken for `observer`.
 #[pyfunction]
 #[expect(clippy::too_many_arguments, reason = "one Rust argument per Python keyword argument")]
-#[pyo3(signature = (xyz, k = None, gamut = "clamp", primaries = "seed", transfer = "linear", exposure = 0.0, key = 0.18))]
+#[pyo3(signature = (xyz, k = None, gamut = "clamp", primaries = "seed", transfer = "linear", exposure = 0.0, key = 0.18, adapt = "bradford", white_balance = None, observer = "1931"))]
 fn display<'py>(
     py: Python<'py>,
     xyz: PyReadonlyArray3<'py, f32>,
@@ -191,6 +198,9 @@ fn display<'py>(
     transfer: &str,
     exposure: f64,
     key: f64,
+    adapt: &str,
+    white_balance: Option<&str>,
+    observer: &str,
 ) -> PyResult<Bound<'py, PyArray3<u8>>> {
     let [h, w, c] = <[usize; 3]>::try_from(xyz.shape()).map_err(|_| value_error("xyz must be (H, W, 3)"))?;
     if c != 3 {
@@ -200,17 +210,27 @@ fn display<'py>(
     let image =
         XyzImage::new(w, h, flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()).map_err(|e| py_error(&e))?;
     let exposure = Exposure::new(exposure).map_err(|e| py_error(&e))?;
-    let (gamut, primaries, transfer) = (
+    let (gamut, primaries, transfer): (_, Primaries, _) = (
         gamut.parse().map_err(value_error)?,
         primaries.parse().map_err(value_error)?,
         transfer.parse().map_err(value_error)?,
     );
+    let cat: Cat = adapt.parse().map_err(value_error)?;
+    let observer: Observer = observer.parse().map_err(value_error)?;
+    let balance: Option<WhiteBalance> = white_balance.map(str::parse).transpose().map_err(value_error)?;
     let codes = py.detach(move || -> PyResult<Vec<u8>> {
         let k = match k {
             Some(k) => ToneK::new(k).map_err(|e| py_error(&e))?,
             None => exposure.unscale_k(auto_k(&image, key).map_err(|e| py_error(&e))?),
         };
-        let settings = DisplaySettings { k, exposure, primaries, gamut, transfer };
+        // Auto k of the XYZ as given, as the pipeline keys it; then the adaptation.
+        let source_white = balance.map(|b| b.source_white(&image, observer)).transpose().map_err(|e| py_error(&e))?;
+        let adaptation = Adaptation { cat, white_balance: None, source_white };
+        let image = match adaptation.matrix_to(&primaries.space()) {
+            Some(matrix) => adapt_image(&image, &matrix),
+            None => image,
+        };
+        let settings = DisplaySettings { k, exposure, primaries, gamut, transfer, adaptation: Adaptation::NONE };
         let (shown, _) = render(&image, &settings);
         Ok(shown.to_rgb8(EXPORT_INVALID))
     })?;

@@ -11,6 +11,7 @@ use super::spectrum_export::{spectra_of, Chosen};
 use super::state::{mapping_strategies, seed_scene_k, GamutMode, ViewState};
 use super::viewer::PixelRect;
 use super::SpectoneApp;
+use crate::core::colour::white_balance::WhiteBalance;
 use crate::core::input::Input;
 
 /// An action a panel, menu or shortcut asks for; applied after drawing.
@@ -57,6 +58,12 @@ pub enum Command {
     TogglePin((usize, usize)),
     /// Unpin every pixel.
     ClearPins,
+    /// Arm the eyedropper (the next click on the image picks the white), or disarm it.
+    ToggleEyedropper,
+    /// This pixel is white: the white balance from now on.
+    PickWhite((usize, usize)),
+    /// The region's mean is white.
+    WhiteFromRegion,
     /// Show the mean spectrum of this rectangle.
     SelectRegion(PixelRect),
     /// Forget the region.
@@ -158,6 +165,15 @@ impl SpectoneApp {
             Command::Cancel => self.worker.cancel(),
             Command::TogglePin(at) => self.ui.pins.toggle(at),
             Command::ClearPins => self.ui.pins.clear(),
+            Command::ToggleEyedropper => self.ui.eyedropper = !self.ui.eyedropper,
+            Command::PickWhite(at) => {
+                self.state.white_balance = Some(WhiteBalance::Pixels { from: at, to: at });
+                self.ui.eyedropper = false;
+            }
+            Command::WhiteFromRegion => match self.ui.region {
+                Some(rect) => self.state.white_balance = Some(WhiteBalance::Pixels { from: rect.start, to: rect.end }),
+                None => self.ui.notice = Some("shift-drag a region over the image first".into()),
+            },
             Command::SelectRegion(rect) => self.ui.region = Some(rect),
             Command::ClearRegion => self.ui.region = None,
             Command::ToggleAB => self.ui.compare.toggle_ab(),

@@ -1,10 +1,11 @@
 //! The side panel: k (log slider, typed value, the seed's seven values, auto), the gamut toggle
-//! clamp ↔ mapping with the mapping strategy, primaries, transfer, observer, the illuminant for
-//! reflective images, and the open/export buttons. Edits [`ViewState`]; actions that do I/O are
+//! clamp ↔ mapping with the mapping strategy, primaries, transfer, observer, the light and white
+//! (`light_controls`), and the open/export buttons. Edits [`ViewState`]; actions that do I/O are
 //! returned as [`Command`]s and run by the app after drawing.
 
 use super::commands::Command;
 use super::gamut_overlay::GAMUT_OVERLAY;
+use super::light_controls;
 use super::state::{mapping_strategies, GamutMode, ViewState};
 use super::worker::Frame;
 use crate::core::colour::colorspace::Primaries;
@@ -14,7 +15,6 @@ use crate::core::colour::transfer::Transfer;
 use crate::core::render::export::{BitDepth, SEED_KS};
 use crate::core::source::Source;
 use crate::core::spectral::cmf::Observer;
-use crate::core::spectral::illuminant::Illuminant;
 use crate::core::spectral::image::Quantity;
 use crate::core::spectral::method::IntegrationMethod;
 
@@ -96,7 +96,14 @@ impl ImageFacts {
 
 impl Controls {
     /// Draws the panel, one section after the other.
-    pub fn show(&mut self, ui: &mut egui::Ui, state: &mut ViewState, facts: &ImageFacts) -> Vec<Command> {
+    /// `eyedropper`: whether the next click on the image picks the white balance.
+    pub fn show(
+        &mut self,
+        ui: &mut egui::Ui,
+        state: &mut ViewState,
+        facts: &ImageFacts,
+        eyedropper: bool,
+    ) -> Vec<Command> {
         let mut commands = Vec::new();
         ui.heading("Tone map");
         k_slider(ui, state, facts.auto_k);
@@ -112,6 +119,9 @@ impl Controls {
         ui.heading("Colour");
         colour_section(ui, state);
         spectral_section(ui, state, facts);
+        ui.separator();
+        ui.heading("Light and white");
+        commands.extend(light_controls::show(ui, state, facts.reflective, eyedropper));
         ui.separator();
         ui.heading("File");
         commands.extend(file_section(ui, state, facts.exportable));
@@ -238,8 +248,7 @@ fn colour_section(ui: &mut egui::Ui, state: &mut ViewState) {
     });
 }
 
-/// The integration method (binned spectra only) with its measured cost, and the illuminant
-/// (reflectance images only).
+/// The integration method (binned spectra only) with its measured cost.
 fn spectral_section(ui: &mut egui::Ui, state: &mut ViewState, facts: &ImageFacts) {
     ui.add_enabled_ui(facts.binned, |ui| {
         egui::ComboBox::from_label("method")
@@ -256,18 +265,6 @@ fn spectral_section(ui: &mut egui::Ui, state: &mut ViewState, facts: &ImageFacts
     if let (true, Some(ms)) = (facts.binned, facts.integrate_ms) {
         ui.label(format!("cost: {ms:.1} ms to integrate this image"));
     }
-    ui.add_enabled_ui(facts.reflective, |ui| {
-        egui::ComboBox::from_label("illuminant")
-            .selected_text(state.illuminant.to_string())
-            .show_ui(ui, |ui| {
-                for i in [Illuminant::D65, Illuminant::A, Illuminant::E] {
-                    let label = i.to_string();
-                    ui.selectable_value(&mut state.illuminant, i, label);
-                }
-            })
-            .response
-            .on_disabled_hover_text("only reflectance images are lit by an illuminant");
-    });
 }
 
 /// Open, seed scene, PNG bit depth and the exports.

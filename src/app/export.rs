@@ -158,7 +158,13 @@ fn options(shown: &Shown, settings: &DisplaySettings, depth: BitDepth, force: bo
     ExportOptions {
         bit_depth: depth,
         force,
-        metadata: settings_metadata(settings, &shown.request.input.name(), depth),
+        metadata: settings_metadata(
+            settings,
+            shown.request.xyz.observer,
+            &shown.request.xyz.illuminant,
+            &shown.request.input.name(),
+            depth,
+        ),
         ..ExportOptions::default()
     }
 }

@@ -27,6 +27,7 @@ pub mod gamut_overlay;
 pub mod image_texture;
 pub mod inspector;
 pub mod legend;
+pub mod light_controls;
 pub mod menu;
 pub mod messages;
 pub mod overlays;
@@ -534,7 +535,8 @@ impl SpectoneApp {
         }
         self.ui.hovered = events.hovered;
         self.ui.last_hovered = events.hovered.or(self.ui.last_hovered);
-        let pin = events.clicked.map(Command::TogglePin);
+        let pin =
+            events.clicked.map(|at| if self.ui.eyedropper { Command::PickWhite(at) } else { Command::TogglePin(at) });
         pin.into_iter().chain(events.region.map(Command::SelectRegion)).collect()
     }
 
@@ -542,7 +544,7 @@ impl SpectoneApp {
     fn side_panel(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         let facts = ImageFacts::of(self.frame.as_deref(), self.auto_k(), self.ui.k_auto);
         let k_before = self.state.k;
-        let mut commands = self.ui.controls.show(ui, &mut self.state, &facts);
+        let mut commands = self.ui.controls.show(ui, &mut self.state, &facts, self.ui.eyedropper);
         if self.state.k != k_before {
             self.ui.k_auto = false; // the slider, a seed k or a typed number fixes k
         }

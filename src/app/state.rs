@@ -9,11 +9,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::core::spectral::method::IntegrationMethod;
 
+use crate::core::colour::adaptation::{Adaptation, Cat};
 use crate::core::colour::colorspace::Primaries;
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::gamut::GamutStrategy;
 use crate::core::colour::tonemap::ToneK;
 use crate::core::colour::transfer::Transfer;
+use crate::core::colour::white_balance::{WhiteBalance, WhiteBalanceError};
 use crate::core::pipeline::XyzOptions;
 use crate::core::render::display::DisplaySettings;
 use crate::core::render::export::BitDepth;
@@ -59,6 +61,11 @@ pub struct ViewState {
     pub method: IntegrationMethod,
     /// Light for reflectance images.
     pub illuminant: Illuminant,
+    /// Chromatic adaptation to the primaries' white.
+    pub adapt: Cat,
+    /// What is white in an emissive image (the eyedropper's pick, a light or a chromaticity);
+    /// `None`: the illuminant's white for reflective images, nothing for emissive ones.
+    pub white_balance: Option<WhiteBalance>,
     /// Zebra stripes over the pixels the gamut step changed.
     pub gamut_overlay: bool,
     /// PNG bit depth for export.
@@ -83,6 +90,8 @@ impl Default for ViewState {
             observer: Observer::Cie1931,
             method: IntegrationMethod::Exact,
             illuminant: Illuminant::D65,
+            adapt: Cat::default(),
+            white_balance: None,
             gamut_overlay: false,
             bit_depth: BitDepth::Eight,
             recent: Vec::new(),
@@ -112,14 +121,24 @@ impl ViewState {
 
     /// The display stages' settings; with `exposure_from_file` the worker replaces the exposure
     /// by the file's.
+    ///
+    /// A white balance whose white cannot be had (an illuminant file gone since it was picked)
+    /// is left out here; the controls say why ([`Self::white_balance_error`]).
     pub fn display_settings(&self) -> DisplaySettings {
+        let white_balance = self.white_balance.as_ref().and_then(|w| w.for_observer(self.observer).ok());
         DisplaySettings {
             k: self.k,
             exposure: self.exposure,
             primaries: self.primaries,
             gamut: self.gamut(),
             transfer: self.transfer,
+            adaptation: Adaptation { cat: self.adapt, white_balance, source_white: None },
         }
+    }
+
+    /// Why the chosen white balance has no white for the observer, if it has none.
+    pub fn white_balance_error(&self) -> Option<WhiteBalanceError> {
+        self.white_balance.as_ref().and_then(|w| w.for_observer(self.observer).err())
     }
 
     /// The options that decide XYZ.

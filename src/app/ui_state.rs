@@ -38,6 +38,8 @@ pub struct UiState {
     pub last_hovered: Option<(usize, usize)>,
     /// Pixels clicked to compare their spectra.
     pub pins: Pins,
+    /// The next click on the image picks the white balance instead of a pin.
+    pub eyedropper: bool,
     /// The chromaticity plot shows only the colours before gamut handling.
     pub hide_after_gamut: bool,
     /// The rectangle shift-dragged over the image.

@@ -18,6 +18,7 @@ use clap::Args;
 
 use super::progress;
 use super::render::ensure_dir;
+use crate::core::colour::adaptation::Adaptation;
 use crate::core::colour::colorspace::{mul, Primaries, RgbSpace};
 use crate::core::colour::delta_e::{delta_e_2000, lab_from_xyz};
 use crate::core::colour::exposure::Exposure;
@@ -115,6 +116,7 @@ pub fn run(args: &AccuracyArgs) -> Result<()> {
             primaries: args.primaries,
             gamut: GamutStrategy::Clamp,
             transfer: Transfer::Linear,
+            adaptation: Adaptation::NONE,
         })
     };
     let settings: Vec<DisplaySettings> = KS.iter().map(|&k| settings(k)).collect::<Result<_>>()?;

@@ -10,6 +10,7 @@ use clap::Args;
 use super::info::FileArgs;
 use super::parse::{positive, size, KChoice};
 use super::{human_size, input};
+use crate::core::colour::adaptation::Adaptation;
 use crate::core::colour::colorspace::Primaries;
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::gamut::GamutStrategy;
@@ -148,8 +149,14 @@ fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImag
     let options = args.xyz_options();
     let k =
         args.k.resolve(&mut pipeline_a, a, &options, args.key, exposure).with_context(|| format!("auto k of {a}"))?;
-    let settings =
-        DisplaySettings { k, exposure, primaries: args.primaries, gamut: args.gamut, transfer: args.transfer };
+    let settings = DisplaySettings {
+        k,
+        exposure,
+        primaries: args.primaries,
+        gamut: args.gamut,
+        transfer: args.transfer,
+        adaptation: Adaptation::default(),
+    };
     let request_a = Request { input: a.clone(), xyz: options, settings, exposure_from_file: false };
     let frame_a = pipeline_a.display_image(&request_a)?;
     let frame_b = pipeline_b.display_image(&reference_request(&request_a, frame_a.settings, b.clone()))?;
@@ -167,8 +174,9 @@ fn write_heat_map(
     let top = args.scale_max.unwrap_or(if stats.max > 0.0 { stats.max } else { 1.0 });
     let scale = HeatScale::new(top)?;
     let picture = draw_heat_map(map, scale, args.metric.label())?;
-    let mut metadata =
-        settings_metadata(settings, &format!("{} vs {}", args.a.display(), args.b.display()), BitDepth::Eight);
+    let xyz = args.xyz_options();
+    let source = format!("{} vs {}", args.a.display(), args.b.display());
+    let mut metadata = settings_metadata(settings, xyz.observer, &xyz.illuminant, &source, BitDepth::Eight);
     metadata.extend(figures(args, stats));
     metadata.push(("scale".into(), format!("0 to {top} (viridis), values above it at the top colour")));
     metadata.push(("heat map".into(), format!("{}x{} at the top left; legend below", map.width(), map.height())));

@@ -11,11 +11,13 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
 
+use crate::core::colour::adaptation::{Adaptation, Cat};
 use crate::core::colour::colorspace::Primaries;
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::gamut::GamutStrategy;
 use crate::core::colour::tonemap::{ToneK, DEFAULT_KEY};
 use crate::core::colour::transfer::Transfer;
+use crate::core::colour::white_balance::{WhiteBalance, WhiteBalanceError};
 use crate::core::formats::exr::compression::OutputCompression;
 use crate::core::formats::exr::write::WriteOptions;
 use crate::core::input::Input;
@@ -188,6 +190,16 @@ pub struct LookArgs {
     /// Overwrite existing output files.
     #[arg(long)]
     pub force: bool,
+    /// Chromatic adaptation to the primaries' white: none, von-kries (the observer's cones),
+    /// bradford (ICC's, the default) or cat16 (CIECAM16's). Reflective images adapt from their
+    /// illuminant's white; emissive ones only with --white-balance.
+    #[arg(long, default_value_t = Cat::Bradford)]
+    pub adapt: Cat,
+    /// What is white in the image: an illuminant (d50, f11, planck:3200, …), a chromaticity x,y
+    /// (0.3457,0.3585), a pixel COL,ROW or a region COL,ROW,COL,ROW. Default: the illuminant's
+    /// white for reflective images, none for emissive ones.
+    #[arg(long, value_name = "WHITE")]
+    pub white_balance: Option<WhiteBalance>,
 }
 
 impl LookArgs {
@@ -196,9 +208,23 @@ impl LookArgs {
         self.exposure.unwrap_or(file)
     }
 
-    /// Display settings for a resolved k and exposure.
-    pub fn settings(&self, k: ToneK, exposure: Exposure) -> DisplaySettings {
-        DisplaySettings { k, exposure, primaries: self.primaries, gamut: self.gamut, transfer: self.transfer }
+    /// Display settings for a resolved k and exposure (an illuminant's white balance is its
+    /// white for `observer`).
+    pub fn settings(
+        &self,
+        k: ToneK,
+        exposure: Exposure,
+        observer: Observer,
+    ) -> Result<DisplaySettings, WhiteBalanceError> {
+        let white_balance = self.white_balance.as_ref().map(|w| w.for_observer(observer)).transpose()?;
+        Ok(DisplaySettings {
+            k,
+            exposure,
+            primaries: self.primaries,
+            gamut: self.gamut,
+            transfer: self.transfer,
+            adaptation: Adaptation { cat: self.adapt, white_balance, source_white: None },
+        })
     }
 }
 

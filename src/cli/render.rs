@@ -11,7 +11,7 @@ use super::batch::{say, BatchArgs};
 use super::parse::KChoice;
 use super::{human_size, InputArgs, LookArgs};
 use crate::core::colour::exposure::Exposure;
-use crate::core::pipeline::{Pipeline, Request};
+use crate::core::pipeline::{Pipeline, Request, XyzOptions};
 use crate::core::render::display::{DisplaySettings, DisplayStats};
 use crate::core::render::export::{
     encoding_bytes_per_pixel, export_encoded, file_depth, settings_metadata, ExportOptions,
@@ -64,12 +64,13 @@ pub fn render_file(args: &RenderArgs, input_args: &InputArgs, output: &Path, bar
     if args.k == KChoice::Auto {
         say(format!("k auto: {k} (key {} / log-average Y of the exposed image)", args.look.key));
     }
-    let settings = args.look.settings(k, exposure);
+    let settings = args.look.settings(k, exposure, input_args.observer)?;
     spinner.iter().for_each(|s| s.set_message("tone map, matrix, gamut"));
-    let options = export_options(&args.look, &settings, &input.name());
+    let name = input.name();
     let request = Request { input, xyz: input_args.xyz_options(), settings, exposure_from_file: false };
     // Straight to the file's code values: the f32 display image is never held (issue 11 §2).
     let frame = pipeline.encoded_image(&request, depth)?;
+    let options = export_options(&args.look, &frame.settings, &request.xyz, &name);
     spinner.iter().for_each(|s| s.set_message(format!("writing {}", output.display())));
     let size = export_encoded(&frame.image, output, &options)?;
     if let Some(s) = own {
@@ -77,8 +78,12 @@ pub fn render_file(args: &RenderArgs, input_args: &InputArgs, output: &Path, bar
     }
     if args.explain {
         // The stages that made this image, whether this call or an earlier one ran them.
-        for stage in frame.xyz.stages.iter().chain(std::iter::once(&frame.display)) {
+        let adaptation = frame.stages.iter().filter(|s| s.stage.starts_with("chromatic adaptation"));
+        for stage in frame.xyz.stages.iter().chain(adaptation).chain(std::iter::once(&frame.display)) {
             say(format!("stage: {} — {:.2} ms", stage.stage, stage.duration.as_secs_f64() * 1e3));
+        }
+        for skipped in frame.skipped.iter().filter(|s| s.starts_with("chromatic adaptation")) {
+            say(format!("skipped: {skipped}"));
         }
         for skipped in &frame.xyz.skipped {
             say(format!("skipped: {skipped}"));
@@ -113,12 +118,12 @@ fn stage_spinner() -> ProgressBar {
 }
 
 /// Export options with the settings recorded as PNG text chunks.
-pub fn export_options(look: &LookArgs, settings: &DisplaySettings, source: &str) -> ExportOptions {
+pub fn export_options(look: &LookArgs, settings: &DisplaySettings, xyz: &XyzOptions, source: &str) -> ExportOptions {
     ExportOptions {
         bit_depth: look.bit_depth,
         jpeg_quality: look.quality,
         force: look.force,
-        metadata: settings_metadata(settings, source, look.bit_depth),
+        metadata: settings_metadata(settings, xyz.observer, &xyz.illuminant, source, look.bit_depth),
     }
 }
 

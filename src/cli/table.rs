@@ -54,11 +54,11 @@ pub fn run(args: &TableArgs) -> Result<()> {
     let mut rendered = Vec::new();
     for (label, choice) in &args.k {
         let k = choice.resolve(&mut pipeline, &input, &args.input.xyz_options(), args.look.key, exposure)?;
-        let settings = args.look.settings(k, exposure);
+        let settings = args.look.settings(k, exposure, args.input.observer)?;
         let request =
             Request { input: input.clone(), xyz: args.input.xyz_options(), settings, exposure_from_file: false };
         let frame = pipeline.display_image(&request)?;
-        let options = export_options(&args.look, &settings, &input.name());
+        let options = export_options(&args.look, &frame.settings, &request.xyz, &input.name());
         for ext in ["png", "jpg"] {
             let started = Instant::now();
             let path = k_table_file(&args.output, label, ext);

@@ -1,6 +1,7 @@
 //! Colour from XYZ: the tone map and exposure, RGB spaces, OKLab, gamut handling, transfer
 //! functions and colour differences.
 
+pub mod adaptation;
 pub mod colorspace;
 pub mod delta_e;
 pub mod exposure;
@@ -9,3 +10,4 @@ pub mod gamut_boundary;
 pub mod oklab;
 pub mod tonemap;
 pub mod transfer;
+pub mod white_balance;

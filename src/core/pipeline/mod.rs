@@ -23,11 +23,13 @@ use std::time::{Duration, Instant};
 use thiserror::Error;
 
 pub use self::stages::{compute_xyz, compute_xyz_with_progress, light_for, StageTime, XyzError, XyzOptions, XyzStage};
-use super::colour::colorspace::Primaries;
+use super::colour::adaptation::{adapt_image, Adaptation};
+use super::colour::colorspace::{Mat3, Primaries};
 use super::colour::exposure::Exposure;
 use super::colour::gamut::GamutStrategy;
 use super::colour::tonemap::{auto_k, ToneError, ToneK};
 use super::colour::transfer::Transfer;
+use super::colour::white_balance::{SourceWhite, WhiteBalanceError};
 use super::formats::exr::ExrError;
 use super::input::Input;
 use super::render::chromaticity::ChromaHistogram;
@@ -36,6 +38,7 @@ use super::render::export::{encode_xyz, BitDepth, EncodedImage};
 use super::render::slider::SliderImage;
 use super::render::texture::{render_rgba8_into, Rgba8Image};
 use super::source::{Opened, Source, SourceError};
+use super::spectral::cmf::Observer;
 use super::streamed::StreamError;
 
 /// What to show: the image, what decides its XYZ, and the display stages' settings.
@@ -80,6 +83,9 @@ pub enum PipelineError {
     /// Auto k found no luminance to key on.
     #[error(transparent)]
     Tone(#[from] ToneError),
+    /// The white balance names no white in this image.
+    #[error(transparent)]
+    WhiteBalance(#[from] WhiteBalanceError),
     /// The progress callback asked to stop.
     #[error("cancelled")]
     Cancelled,
@@ -102,6 +108,8 @@ pub struct PipelineStats {
     pub renders: u64,
     /// Slider caches built (M·XYZ and Y per pixel, once per XYZ and primaries).
     pub slider_caches: u64,
+    /// Adapted XYZ images computed (once per XYZ, transform, source white and primaries' white).
+    pub adaptations: u64,
 }
 
 /// The largest slider cache (with the planes its strategy needs, at their peak while built) the
@@ -205,6 +213,8 @@ pub struct Pipeline {
     chroma_after: Option<(DisplaySettings, Arc<ChromaHistogram>)>,
     /// Auto k of the cached XYZ, before exposure, per key (as bits, so it can be compared).
     auto_k: Option<(u64, ToneK)>,
+    /// The cached XYZ chromatically adapted by a matrix (`xyz_dst_from_xyz_src`).
+    adapted: Option<(Mat3, Arc<XyzStage>)>,
     /// The texture's per-pixel cache of the cached XYZ (identity) for one set of primaries.
     slider: Option<(Arc<XyzStage>, SliderImage)>,
     /// The largest slider cache built, in bytes; `None`: [`SLIDER_CACHE_LIMIT`].
@@ -281,6 +291,7 @@ impl Pipeline {
         self.chroma = None;
         self.chroma_after = None;
         self.auto_k = None;
+        self.adapted = None;
         self.slider = None;
     }
 
@@ -348,6 +359,7 @@ impl Pipeline {
         settings: &DisplaySettings,
     ) -> Result<Arc<ChromaHistogram>, PipelineError> {
         let xyz = self.xyz(input, options)?;
+        let xyz = self.ensure_adapted(xyz, settings, &mut Vec::new(), &mut Vec::new());
         let key = DisplaySettings { transfer: Transfer::Linear, ..*settings };
         match &self.chroma_after {
             Some((k, histogram)) if *k == key => Ok(Arc::clone(histogram)),
@@ -439,6 +451,51 @@ impl Pipeline {
         Ok(&self.slider.as_ref().expect("cached above").1)
     }
 
+    /// `xyz` adapted as `settings` say (to the primaries' white), computed unless cached; `xyz`
+    /// itself where nothing is adapted.
+    fn ensure_adapted(
+        &mut self,
+        xyz: Arc<XyzStage>,
+        settings: &DisplaySettings,
+        stages: &mut Vec<StageTime>,
+        skipped: &mut Vec<String>,
+    ) -> Arc<XyzStage> {
+        let Some(matrix) = settings.adaptation.matrix_to(&settings.primaries.space()) else {
+            skipped.push(match settings.adaptation.source_white {
+                None => "chromatic adaptation (no source white: an emissive image without a white balance)".into(),
+                Some(_) => "chromatic adaptation (--adapt none)".into(),
+            });
+            return xyz;
+        };
+        if let Some((m, adapted)) = &self.adapted {
+            if *m == matrix {
+                skipped.push("chromatic adaptation (cached)".into());
+                return Arc::clone(adapted);
+            }
+        }
+        let started = Instant::now();
+        let adapted = XyzStage {
+            xyz: adapt_image(&xyz.xyz, &matrix),
+            report: xyz.report.clone(),
+            stages: xyz.stages.clone(),
+            skipped: xyz.skipped.clone(),
+            light_white: xyz.light_white,
+        };
+        let white = settings.adaptation.source_white.map_or([0.0; 2], |w| w.xy);
+        stages.push(StageTime {
+            stage: format!(
+                "chromatic adaptation ({}, white ({:.4}, {:.4}) to the {} white)",
+                settings.adaptation.cat, white[0], white[1], settings.primaries
+            ),
+            duration: started.elapsed(),
+        });
+        self.stats.adaptations += 1;
+        self.slider = None; // it was built for other XYZ
+        let adapted = Arc::new(adapted);
+        self.adapted = Some((matrix, Arc::clone(&adapted)));
+        adapted
+    }
+
     /// Opens and integrates as needed (and builds the slider cache for [`DisplayPath::Slider`]),
     /// then runs `display` and times it.
     fn frame<P>(
@@ -465,6 +522,8 @@ impl Pipeline {
         if request.exposure_from_file {
             settings.exposure = file_exposure;
         }
+        settings.adaptation.source_white = source_white(&xyz, &settings.adaptation, request.xyz.observer)?;
+        let xyz = self.ensure_adapted(xyz, &settings, &mut stages, &mut skipped);
         let (slider, slider_skipped) = match path {
             DisplayPath::Slider => match self.ensure_slider(&xyz, &settings, &mut stages) {
                 Ok(slider) => (Some(slider), None),
@@ -544,6 +603,7 @@ impl Pipeline {
         self.chroma = None;
         self.chroma_after = None;
         self.auto_k = None;
+        self.adapted = None;
         self.slider = None;
         Ok(xyz)
     }
@@ -553,6 +613,19 @@ impl Pipeline {
             Some(ControlFlow::Break(())) => Err(PipelineError::Cancelled),
             _ => Ok(()),
         }
+    }
+}
+
+/// The white `adaptation` starts from in `xyz`: its white balance's, else the illuminant's white
+/// of a reflective or bispectral image, else none.
+fn source_white(
+    xyz: &XyzStage,
+    adaptation: &Adaptation,
+    observer: Observer,
+) -> Result<Option<SourceWhite>, WhiteBalanceError> {
+    match adaptation.white_balance {
+        Some(balance) => balance.source_white(&xyz.xyz, observer).map(Some),
+        None => Ok(xyz.light_white.and_then(|white| SourceWhite::of_xyz(white, observer).ok())),
     }
 }
 

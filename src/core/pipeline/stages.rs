@@ -84,6 +84,10 @@ pub struct XyzStage {
     pub stages: Vec<StageTime>,
     /// Stages this input did not need, with the reason.
     pub skipped: Vec<String>,
+    /// The XYZ a perfect white reflector has in this image (Σ of the bin weights under the
+    /// illuminant, so exactly what a reflectance of 1 in every band integrates to): the white
+    /// chromatic adaptation starts from. `None` for an emissive or colour image.
+    pub light_white: Option<[f64; 3]>,
 }
 
 /// Computes XYZ, running only the stages this source needs.
@@ -104,6 +108,7 @@ pub fn compute_xyz_with_progress(
         report: SampleReport::default(),
         stages: Vec::new(),
         skipped: Vec::new(),
+        light_white: None,
     };
     match source {
         Source::Seed(scene) => {
@@ -122,6 +127,7 @@ pub fn compute_xyz_with_progress(
             check_bins_overlap_cmf(image.diagonal().bins(), options)?;
             let t = Instant::now();
             let illuminant = spectrum_of(&options.illuminant)?;
+            stage.light_white = Some(diagonal_white(image.diagonal().bins(), options, &illuminant));
             let (xyz, report, share) = integrate_bispectral(image, cmf, &illuminant);
             (stage.xyz, stage.report) = (xyz, report);
             let (bands, terms) = (image.diagonal().bins().len(), image.entries().len());
@@ -157,6 +163,7 @@ fn streamed_xyz(
             check_bins_overlap_cmf(cube.bins(), options)?;
             let t = Instant::now();
             let illuminant = spectrum_of(&options.illuminant)?;
+            stage.light_white = Some(diagonal_white(cube.bins(), options, &illuminant));
             let kernel = BispectralKernel::new(cube.bins(), entries, options.observer.cmf(), &illuminant);
             let (xyz, (report, y)) = cube.integrate(&kernel, on_progress).map_err(XyzError::Stream)?;
             (stage.xyz, stage.report) = (xyz, report);
@@ -194,7 +201,16 @@ fn spectral_weights(
     stage
         .stages
         .push(StageTime { stage: format!("bin weights, {} ({what})", options.method.label()), duration: t.elapsed() });
+    if quantity == Quantity::Reflectance {
+        stage.light_white = Some(weights.of_ones());
+    }
     Ok(weights)
+}
+
+/// The white of a bispectral image: its diagonal of 1 with no fluorescence, by the exact weights
+/// its diagonal is integrated with (`bispectral::integrate_bispectral`).
+fn diagonal_white(bins: &Bins, options: &XyzOptions, illuminant: &PiecewiseLinear) -> [f64; 3] {
+    IntegrationMethod::Exact.weights_for_bins(bins, options.observer.cmf(), Some(illuminant)).of_ones()
 }
 
 /// The integration stage of `bands` bands since `t`; `how` tells a streamed file apart.

@@ -4,6 +4,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::*;
+use crate::core::colour::adaptation::Cat;
 use crate::core::colour::gamut::GamutStrategy;
 use crate::core::colour::transfer::Transfer;
 use crate::core::render::display::EXPORT_INVALID;
@@ -372,4 +373,126 @@ fn a_strategy_whose_planes_do_not_fit_the_limit_drops_the_cache() {
     pipeline.set_slider_cache_limit(2048 * 16 - 1);
     assert!(pipeline.texture(&r, MAGENTA).unwrap().slider_skipped.is_some());
     assert_eq!(pipeline.stats().slider_caches, 2);
+}
+
+/// The name of [`reflectors_opened`], which each test's pipeline adopts.
+fn reflectors() -> Input {
+    Input::File { path: "reflectors.npy".into(), options: Default::default() }
+}
+
+fn reflective_request(illuminant: &str, cat: Cat, primaries: Primaries) -> Request {
+    let mut r = request(reflectors(), 1.0);
+    r.xyz.illuminant = illuminant.parse().unwrap();
+    r.settings.primaries = primaries;
+    r.settings.adaptation.cat = cat;
+    r
+}
+
+#[test]
+fn a_perfect_white_reflector_adapted_lands_at_the_primaries_white() {
+    use crate::core::colour::colorspace::xyz_from_xy;
+    for illuminant in ["a", "f11", "d:5000", "planck:2856", "led-b3", "d65"] {
+        for cat in [Cat::VonKries, Cat::Bradford, Cat::Cat16] {
+            for primaries in Primaries::ALL {
+                let r = reflective_request(illuminant, cat, primaries);
+                let mut pipeline = Pipeline::new();
+                pipeline.adopt(r.input.clone(), reflectors_opened());
+                let frame = pipeline.display_image(&r).unwrap();
+                // The reflector's own Y (1 where the bands cover the observer's range) is kept.
+                let y = frame.xyz.light_white.unwrap()[1];
+                let white = xyz_from_xy(primaries.space().white_xy()).map(|v| v * y);
+                let got = frame.xyz.xyz.data()[0].map(f64::from);
+                for c in 0..3 {
+                    assert!((got[c] - white[c]).abs() < 2e-6, "{illuminant} {cat} {primaries}: {got:?} vs {white:?}");
+                }
+                // Grey stays grey at half the luminance (adaptation is linear and keeps neutrals).
+                let grey = frame.xyz.xyz.data()[1].map(f64::from);
+                assert!((0..3).all(|c| (grey[c] - 0.5 * white[c]).abs() < 2e-6), "{illuminant} {cat}: {grey:?}");
+                // And it shows as R = G = B.
+                let rgb = frame.image.rgb()[0];
+                assert!(
+                    (rgb[0] - rgb[1]).abs() < 1e-6 && (rgb[1] - rgb[2]).abs() < 1e-6,
+                    "{illuminant} {cat}: {rgb:?}"
+                );
+                assert!(frame.settings.adaptation.source_white.is_some());
+            }
+        }
+    }
+}
+
+/// A 2×1 reflective cube, 5 nm bins over 380–780 nm: a perfect white reflector, and a 50 % grey.
+fn reflectors_opened() -> Opened {
+    use crate::core::spectral::bins::Bins;
+    use crate::core::spectral::image::{Quantity, SpectralImage};
+    let bins = Bins::uniform(380.0, 780.0, 5.0).unwrap();
+    let n = bins.len();
+    let data = [vec![1.0; n], vec![0.5; n]].concat();
+    Opened {
+        source: Source::Spectral(SpectralImage::new(2, 1, bins, Quantity::Reflectance, data).unwrap()),
+        exposure: Exposure::NONE,
+    }
+}
+
+#[test]
+fn without_adaptation_a_white_under_a_is_orange() {
+    let r = reflective_request("a", Cat::None, Primaries::Srgb);
+    let mut pipeline = Pipeline::new();
+    pipeline.adopt(r.input.clone(), reflectors_opened());
+    let frame = pipeline.display_image(&r).unwrap();
+    let rgb = frame.image.rgb()[0];
+    assert!(rgb[0] > rgb[1] && rgb[1] > rgb[2], "{rgb:?}");
+    assert!(frame.skipped.iter().any(|s| s == "chromatic adaptation (--adapt none)"), "{:?}", frame.skipped);
+}
+
+#[test]
+fn a_new_adaptation_is_a_display_stage_and_a_new_illuminant_integrates_again() {
+    let mut r = reflective_request("a", Cat::Bradford, Primaries::Seed);
+    let mut pipeline = Pipeline::new();
+    pipeline.adopt(r.input.clone(), reflectors_opened());
+    pipeline.texture(&r, MAGENTA).unwrap();
+    assert_eq!((pipeline.stats().integrations, pipeline.stats().adaptations), (1, 1));
+    // A new k reuses the adapted XYZ and its slider cache.
+    r.settings.k = ToneK::new(0.5).unwrap();
+    let moved = pipeline.texture(&r, MAGENTA).unwrap();
+    assert!(moved.skipped.iter().any(|s| s == "chromatic adaptation (cached)"), "{:?}", moved.skipped);
+    assert_eq!(
+        (pipeline.stats().integrations, pipeline.stats().adaptations, pipeline.stats().slider_caches),
+        (1, 1, 1)
+    );
+    // A new transform adapts again without integrating.
+    r.settings.adaptation.cat = Cat::Cat16;
+    pipeline.texture(&r, MAGENTA).unwrap();
+    assert_eq!((pipeline.stats().integrations, pipeline.stats().adaptations), (1, 2));
+    // New primaries have another white: adapted again.
+    r.settings.primaries = Primaries::Srgb;
+    pipeline.texture(&r, MAGENTA).unwrap();
+    assert_eq!((pipeline.stats().integrations, pipeline.stats().adaptations), (1, 3));
+    // A new illuminant integrates again (and adapts from its own white).
+    r.xyz.illuminant = "f11".parse().unwrap();
+    pipeline.texture(&r, MAGENTA).unwrap();
+    assert_eq!((pipeline.stats().integrations, pipeline.stats().adaptations), (2, 4));
+}
+
+#[test]
+fn an_emissive_image_adapts_only_with_a_white_balance() {
+    use crate::core::colour::white_balance::WhiteFrom;
+    let mut r = request(seed(8, 4), 1.0);
+    let mut pipeline = Pipeline::new();
+    let plain = pipeline.display_image(&r).unwrap();
+    assert_eq!(pipeline.stats().adaptations, 0);
+    assert!(plain.skipped.iter().any(|s| s.contains("no source white")), "{:?}", plain.skipped);
+    // This pixel is white: afterwards it is the primaries' white (any scale).
+    r.settings.adaptation.white_balance = Some(WhiteFrom::Pixels { from: (3, 2), to: (3, 2) });
+    let balanced = pipeline.display_image(&r).unwrap();
+    assert_eq!((pipeline.stats().integrations, pipeline.stats().adaptations), (1, 1));
+    let p = balanced.xyz.xyz.pixel(3, 2).unwrap().map(f64::from);
+    let white = crate::core::colour::colorspace::xyz_from_xy(Primaries::Seed.space().white_xy());
+    for c in 0..3 {
+        assert!((p[c] / p[1] - white[c]).abs() < 1e-5, "{p:?} vs {white:?}");
+    }
+    // A pixel outside the image is a typed error that names it.
+    r.settings.adaptation.white_balance = Some(WhiteFrom::Pixels { from: (8, 0), to: (8, 0) });
+    let e = pipeline.display_image(&r).unwrap_err();
+    assert!(matches!(e, PipelineError::WhiteBalance(_)), "{e}");
+    assert!(e.to_string().contains("outside the 8×4 image"), "{e}");
 }

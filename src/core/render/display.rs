@@ -6,6 +6,7 @@
 
 use rayon::prelude::*;
 
+use crate::core::colour::adaptation::Adaptation;
 use crate::core::colour::colorspace::{mul, Primaries, RgbSpace};
 use crate::core::colour::delta_e::{mapping_delta_e, DeltaEStats};
 use crate::core::colour::exposure::Exposure;
@@ -27,6 +28,10 @@ pub struct DisplaySettings {
     pub gamut: GamutStrategy,
     /// Encoding of the written values.
     pub transfer: Transfer,
+    /// Chromatic adaptation from the image's white to the primaries' white. The pipeline applies
+    /// it to the XYZ before these stages (its adapted-XYZ stage, cached per XYZ, transform and
+    /// white), so the functions here take XYZ as given.
+    pub adaptation: Adaptation,
 }
 
 impl DisplaySettings {
@@ -39,6 +44,7 @@ impl DisplaySettings {
             primaries: Primaries::Seed,
             gamut: GamutStrategy::Clamp,
             transfer: Transfer::Linear,
+            adaptation: Adaptation::default(),
         }
     }
 

@@ -11,6 +11,8 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use super::display::{render_into, rgb16, rgb8, DisplayImage, DisplaySettings, DisplayStats, EXPORT_INVALID};
+use crate::core::spectral::cmf::Observer;
+use crate::core::spectral::illuminant::Illuminant;
 use crate::core::spectral::image::XyzImage;
 
 /// The seven k values of the original page's table, in its order.
@@ -22,12 +24,26 @@ pub fn k_table_file(folder: &Path, label: &str, extension: &str) -> PathBuf {
     folder.join(format!("k_{label}.{extension}"))
 }
 
-/// The tEXt chunks that let a PNG say how it was made: program, source, and every setting.
-pub fn settings_metadata(settings: &DisplaySettings, source: &str, depth: BitDepth) -> Vec<(String, String)> {
+/// The tEXt chunks that let a PNG say how it was made: program, source, and every setting
+/// (the observer and illuminant its XYZ was integrated with, and the adaptation as the frame
+/// resolved it: its white balance and the white it adapted from).
+pub fn settings_metadata(
+    settings: &DisplaySettings,
+    observer: Observer,
+    illuminant: &Illuminant,
+    source: &str,
+    depth: BitDepth,
+) -> Vec<(String, String)> {
     let bits = match depth {
         BitDepth::Eight => "8",
         BitDepth::Sixteen => "16",
     };
+    let adaptation = &settings.adaptation;
+    let source_white = match adaptation.source_white {
+        Some(w) => format!("{:.6},{:.6}", w.xy[0], w.xy[1]),
+        None => "none".to_string(),
+    };
+    let balance = adaptation.white_balance.map_or_else(|| "none".to_string(), |w| w.to_string());
     [
         ("Software", format!("spectone {}", env!("CARGO_PKG_VERSION"))),
         ("Source", source.to_string()),
@@ -36,6 +52,11 @@ pub fn settings_metadata(settings: &DisplaySettings, source: &str, depth: BitDep
         ("gamut", settings.gamut.to_string()),
         ("primaries", settings.primaries.to_string()),
         ("transfer", settings.transfer.to_string()),
+        ("observer", observer.id().to_string()),
+        ("illuminant", illuminant.to_string()),
+        ("adaptation", adaptation.cat.to_string()),
+        ("white balance", balance),
+        ("source white xy", source_white),
         ("bit depth", bits.to_string()),
     ]
     .into_iter()

@@ -224,7 +224,14 @@ mod tests {
                 for gamut in GamutStrategy::ALL {
                     for (k, ev) in [(1.0, 0.0), (0.01, 0.0), (100.0, 0.0), (0.01, 1.5), (1.0, -2.0)] {
                         let exposure = Exposure::new(ev).unwrap();
-                        let s = DisplaySettings { k: ToneK::new(k).unwrap(), exposure, primaries, gamut, transfer };
+                        let s = DisplaySettings {
+                            k: ToneK::new(k).unwrap(),
+                            exposure,
+                            primaries,
+                            gamut,
+                            transfer,
+                            ..DisplaySettings::seed_page(ToneK::new(1.0).unwrap())
+                        };
                         let (staged, staged_stats) = render(&img, &s);
                         let (fast, stats) = render_rgba8(&img, &s, [255, 0, 255]);
                         assert_eq!(

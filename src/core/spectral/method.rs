@@ -164,6 +164,14 @@ pub struct XyzWeights {
     pub weights: Vec<[f64; 3]>,
 }
 
+impl XyzWeights {
+    /// What a value of 1 in every band integrates to, Σ of the weights: under an illuminant, the
+    /// XYZ of a perfect white reflector in this image's bands.
+    pub fn of_ones(&self) -> [f64; 3] {
+        self.weights.iter().fold([0.0; 3], |s, w| [s[0] + w[0], s[1] + w[1], s[2] + w[2]])
+    }
+}
+
 /// Precision of each pixel's running sum.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum Accumulation {

@@ -5,7 +5,6 @@
 use proptest::prelude::*;
 
 use super::*;
-use crate::core::colour::exposure::Exposure;
 use crate::core::colour::tonemap::{auto_k, ToneK, DEFAULT_KEY};
 use crate::core::render::display::{render, trace_pixel};
 use crate::core::spectral::cmf::Observer;
@@ -18,7 +17,7 @@ const OKLCH_TOLERANCE: f64 = 0.002;
 const MARKER: [u8; 3] = [255, 0, 255];
 
 fn settings(k: f64, primaries: Primaries, gamut: GamutStrategy, transfer: Transfer) -> DisplaySettings {
-    DisplaySettings { k: ToneK::new(k).unwrap(), exposure: Exposure::NONE, primaries, gamut, transfer }
+    DisplaySettings { primaries, gamut, transfer, ..DisplaySettings::seed_page(ToneK::new(k).unwrap()) }
 }
 
 /// What one comparison found, for the failure message and the performance notes.
