@@ -38,8 +38,9 @@ fn reach(harness: &mut Harness<'_, SpectoneApp>, role: Role, label: &str) -> egu
 fn choose(harness: &mut Harness<'_, SpectoneApp>, list: &str, entry: &str) {
     let combo = reach(harness, Role::ComboBox, list);
     click_at(harness, combo);
-    let item = harness.get_by_label(entry).rect().center();
-    click_at(harness, item);
+    harness.get_by_label(entry).scroll_to_me();
+    harness.run();
+    harness.get_by_label(entry).click();
     settle(harness);
 }
 
