@@ -18,6 +18,7 @@ use spectone::app::controls::{AUTO_K_FOR_FILES, EXPOSURE_FIELD, K_AUTO_TEXT, K_F
 use spectone::app::state::{GamutMode, ViewState};
 use spectone::app::{SpectoneApp, STATE_KEY};
 use spectone::cli::{Action, Cli, Viewer};
+use spectone::core::colour::adaptation::Cat;
 use spectone::core::colour::colorspace::Primaries;
 use spectone::core::colour::gamut::GamutStrategy;
 use spectone::core::colour::tonemap::ToneK;
@@ -29,7 +30,7 @@ use spectone::core::spectral::method::IntegrationMethod;
 
 /// Every look option of `render`, each away from its default, for the 6×4 ColorChecker (a
 /// binned reflectance image, so the illuminant and the method both matter).
-const LOOK: [&str; 16] = [
+const LOOK: [&str; 18] = [
     "--k",
     "0.5",
     "--exposure",
@@ -46,6 +47,8 @@ const LOOK: [&str; 16] = [
     "a",
     "--method",
     "midpoint",
+    "--adapt",
+    "cat16",
 ];
 
 /// What `spectone ARGS…` asks the viewer to do (panics on a subcommand or a refusal).
@@ -133,6 +136,7 @@ fn every_look_option_sets_its_control_and_the_image_is_what_render_writes() {
     assert_eq!(combo(&harness, "observer"), Observer::Cie1964.label());
     assert_eq!(combo(&harness, "illuminant"), Illuminant::A.to_string());
     assert_eq!(combo(&harness, "method"), IntegrationMethod::Midpoint.id());
+    assert_eq!(combo(&harness, "adaptation"), Cat::Cat16.id());
 
     let dir = tempfile::tempdir().unwrap();
     let want = rendered(dir.path(), &args);

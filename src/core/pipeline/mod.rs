@@ -476,7 +476,7 @@ impl Pipeline {
         let started = Instant::now();
         let adapted = XyzStage {
             xyz: adapt_image(&xyz.xyz, &matrix),
-            report: xyz.report.clone(),
+            report: xyz.report,
             stages: xyz.stages.clone(),
             skipped: xyz.skipped.clone(),
             light_white: xyz.light_white,

@@ -126,7 +126,7 @@ impl Illuminant {
         let cmf = observer.cmf();
         let (lo, hi) = cmf.domain();
         let [x, y, z] = cmf.functions().each_ref().map(|c| integrate_product(c, Some(&light), lo, hi));
-        if !(y > 0.0) {
+        if y.is_nan() || y <= 0.0 {
             return Err(IlluminantError::NoLuminance { name: self.to_string(), observer: observer.label(), y });
         }
         Ok([x / y, 1.0, z / y])
