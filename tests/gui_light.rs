@@ -120,4 +120,8 @@ fn the_eyedropper_makes_the_clicked_pixel_white() {
     click_at(&mut harness, again);
     settle(&mut harness);
     assert_eq!(harness.state().view_state().white_balance, Some(WhiteBalance::Pixels { from: at, to: at }));
+    // Picked pixels belong to their image: opening another one forgets them.
+    harness.get_by_label("Seed scene").click();
+    settle(&mut harness);
+    assert_eq!(harness.state().view_state().white_balance, None);
 }

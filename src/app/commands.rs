@@ -98,12 +98,14 @@ impl SpectoneApp {
             Command::Open(path) => {
                 self.ui.notice = None;
                 self.ui.open_at_auto = self.state.auto_k_for_files;
+                self.state.forget_picked_white();
                 self.image = Input::file(path);
             }
             Command::OpenSeed => {
                 self.ui.k_auto = false;
                 self.ui.open_at_auto = false;
                 self.state.k = seed_scene_k();
+                self.state.forget_picked_white();
                 self.image = Input::default();
             }
             Command::ExportDialog => {

@@ -138,6 +138,14 @@ impl ViewState {
         }
     }
 
+    /// Drops a white balance picked from pixels: they belong to the image they were picked in
+    /// (another image may not even have them). A light or a chromaticity stays.
+    pub fn forget_picked_white(&mut self) {
+        if matches!(self.white_balance, Some(WhiteBalance::Pixels { .. })) {
+            self.white_balance = None;
+        }
+    }
+
     /// Why the chosen white balance has no white for the observer, if it has none.
     pub fn white_balance_error(&self) -> Option<WhiteBalanceError> {
         self.white_balance.as_ref().and_then(|w| w.for_observer(self.observer).err())
