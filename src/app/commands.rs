@@ -4,7 +4,8 @@
 
 use std::path::PathBuf;
 
-use super::compare_mode::CompareMode;
+use super::compare::mode::CompareMode;
+use super::compare::Asked;
 use super::export::{ExportJob, ReplaceDialog, RunningExport, Shown, ViewerExportError};
 use super::files::Purpose;
 use super::spectrum_export::{spectra_of, Chosen};
@@ -13,6 +14,7 @@ use super::viewer::PixelRect;
 use super::SpectoneApp;
 use crate::core::colour::white_balance::WhiteBalance;
 use crate::core::input::Input;
+use crate::core::readable::CauseChain;
 
 /// An action a panel, menu or shortcut asks for; applied after drawing.
 #[derive(Debug, Clone, PartialEq)]
@@ -86,6 +88,16 @@ pub enum Command {
     ToggleAB,
     /// Show this comparison mode, or A when it is shown.
     ToggleCompareMode(CompareMode),
+}
+
+impl From<Asked> for Command {
+    fn from(asked: Asked) -> Self {
+        match asked {
+            Asked::ToggleAB => Command::ToggleAB,
+            Asked::Dialog => Command::CompareDialog,
+            Asked::Stop => Command::StopComparing,
+        }
+    }
 }
 
 impl SpectoneApp {
@@ -191,7 +203,7 @@ impl SpectoneApp {
                 self.state.k = *k;
                 self.ui.k_auto = true;
             }
-            Some(Err(e)) => self.ui.error = Some(e.to_string()),
+            Some(Err(e)) => self.ui.error = Some(CauseChain(e).to_string()),
             None => {}
         }
     }
@@ -207,7 +219,7 @@ impl SpectoneApp {
                 return;
             }
             Err(e) => {
-                self.ui.error = Some(e.to_string());
+                self.ui.error = Some(CauseChain(&e).to_string());
                 return;
             }
         };
@@ -255,7 +267,7 @@ impl SpectoneApp {
     fn launch_export(&mut self, job: ExportJob, force: bool) {
         match RunningExport::start(job, force) {
             Ok(running) => self.ui.export = Some(running),
-            Err(e) => self.ui.error = Some(e.to_string()),
+            Err(e) => self.ui.error = Some(CauseChain(&e).to_string()),
         }
     }
 
@@ -263,7 +275,7 @@ impl SpectoneApp {
     pub(super) fn finish_export(&mut self, result: Option<Result<String, ViewerExportError>>) {
         match result {
             Some(Ok(line)) => self.ui.notice = Some(line),
-            Some(Err(e)) => self.ui.error = Some(e.to_string()),
+            Some(Err(e)) => self.ui.error = Some(CauseChain(&e).to_string()),
             None => self.ui.error = Some("the export did not finish".into()),
         }
     }

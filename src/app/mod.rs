@@ -14,10 +14,6 @@ pub mod band_view;
 pub mod chromaticity;
 pub mod commands;
 pub mod compare;
-pub mod compare_inspector;
-pub mod compare_job;
-pub mod compare_mode;
-pub mod compare_view;
 pub mod controls;
 pub mod derived;
 pub mod export;
@@ -53,13 +49,12 @@ use std::time::{Duration, Instant};
 use self::band_view::BandView;
 use self::chromaticity::{ChromaTextures, Densities};
 pub use self::commands::Command;
-use self::compare_job::{CompareRequest, ReferenceFrame};
 use self::controls::ImageFacts;
 use self::export::RunningExport;
 use self::frame_views::{FrameViews, Wanted};
 use self::image_texture::ImageTexture;
 use self::messages::Messages;
-use self::polarisation_view::{PolarisationImage, PolarisationView};
+use self::polarisation_view::{PolarisationImage, PolarisationView, PolarisationViewError};
 use self::right_panel::Pointed;
 use self::spectrum_reader::SpectrumReader;
 use self::state::ViewState;
@@ -67,10 +62,12 @@ use self::tile_source::TileSource;
 use self::ui_state::UiState;
 use self::viewer::Marks;
 use self::watching::Watching;
+use self::worker::compare_job::{CompareRequest, ReferenceFrame};
 use self::worker::{Frame, Reply, Worker};
 use crate::core::input::Input;
 use crate::core::look::{KChoice, Look};
 use crate::core::pipeline::Request;
+use crate::core::readable::CauseChain;
 use crate::core::render::chromaticity::ChromaHistogram;
 use crate::core::source::OpenOptions;
 use crate::core::watch::{newest_spectral_file, WatchTarget};
@@ -215,7 +212,7 @@ impl SpectoneApp {
         self.ui.watching = None;
         match target.map(|t| Watching::start(t, &self.ctx)).transpose() {
             Ok(watching) => self.ui.watching = watching,
-            Err(e) => self.ui.error = Some(e.to_string()),
+            Err(e) => self.ui.error = Some(CauseChain(&e).to_string()),
         }
     }
 
@@ -292,7 +289,7 @@ impl SpectoneApp {
     }
 
     /// The polarisation map's picture and values, or why there is none (tests).
-    pub fn polarisation_pixels(&self) -> Option<Result<&PolarisationImage, &str>> {
+    pub fn polarisation_pixels(&self) -> Option<Result<&PolarisationImage, &PolarisationViewError>> {
         self.views.polarisation().map(|r| r.map(|(_, p, _)| p))
     }
 
@@ -556,7 +553,7 @@ impl SpectoneApp {
             }
         }
         if let (true, Some(view), Some(image)) = (wiping, self.ui.viewer.view_rect, self.ui.viewer.image_rect) {
-            compare_view::wipe_handle(ui, view, image, &mut self.ui.compare.split);
+            compare::view::wipe_handle(ui, view, image, &mut self.ui.compare.split);
         }
         self.ui.hovered = events.hovered;
         self.ui.last_hovered = events.hovered.or(self.ui.last_hovered);
@@ -581,10 +578,11 @@ impl SpectoneApp {
             band_view::controls(ui, &mut self.ui.band_view, &centres, polarisation.on && !polarisation.over_luminance);
             polarisation_view::controls(ui, &mut self.ui.polarisation_view, cube.stokes().is_some());
             if let Some(Err(why)) = self.views.polarisation() {
-                ui.colored_label(egui::Color32::LIGHT_RED, why);
+                ui.colored_label(egui::Color32::LIGHT_RED, why.to_string());
             }
         }
-        commands.extend(compare::controls(ui, &mut self.ui.compare, self.frame.as_deref()));
+        commands
+            .extend(compare::controls(ui, &mut self.ui.compare, self.frame.as_deref()).into_iter().map(Command::from));
         let messages = Messages {
             loading: self.worker.busy_since().map(|since| (since, self.worker.progress())),
             dialog_open: self.ui.files.native_open(),

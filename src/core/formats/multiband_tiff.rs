@@ -12,13 +12,6 @@ use ::tiff::decoder::{Decoder, DecodingResult, Limits};
 use super::band_stack::{check_memory, stack, wavelengths_for, BandStackError, BandStackOptions, LayoutError, Plane};
 use crate::core::spectral::image::SpectralImage;
 
-/// Whether `path` is named like a TIFF.
-pub fn is_tiff_name(path: &Path) -> bool {
-    path.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"))
-}
-
 /// The sidecars tried for `path`: `x.tif.wavelengths.txt`, `x.wavelengths.txt`, `wavelengths.txt`.
 pub fn sidecars(path: &Path) -> Vec<PathBuf> {
     let mut appended = path.as_os_str().to_owned();
@@ -36,7 +29,7 @@ pub fn read_multiband_tiff(path: &Path, options: &BandStackOptions) -> Result<Sp
 
 /// The bands of every page, each page's samples split into planes.
 pub fn read_planes(path: &Path, max_memory: u64) -> Result<((usize, usize), Vec<Plane>), BandStackError> {
-    let decode = |e: ::tiff::TiffError| BandStackError::Decode { path: path.to_path_buf(), message: e.to_string() };
+    let decode = |e: ::tiff::TiffError| BandStackError::Decode { path: path.to_path_buf(), reason: e.into() };
     let file = File::open(path).map_err(|source| BandStackError::Io {
         path: path.to_path_buf(),
         action: "cannot open the TIFF file",

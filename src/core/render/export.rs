@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use super::display::{render_into, rgb16, rgb8, DisplayImage, DisplaySettings, DisplayStats, EXPORT_INVALID};
+use crate::core::fix::Fix;
 use crate::core::spectral::cmf::Observer;
 use crate::core::spectral::illuminant::Illuminant;
 use crate::core::spectral::image::XyzImage;
@@ -80,6 +81,13 @@ pub enum ExportError {
     /// The encoder refused the data.
     #[error("cannot encode {path}: {source}")]
     Encode { path: PathBuf, source: EncodeError },
+}
+
+impl ExportError {
+    /// The option that cures this error, if one does.
+    pub fn fix(&self) -> Option<Fix> {
+        matches!(self, ExportError::Exists(_)).then_some(Fix::Overwrite)
+    }
 }
 
 /// Why the bytes of a file could not be produced (the path is added by [`ExportError::Encode`]).
