@@ -162,6 +162,7 @@ fn options(shown: &Shown, settings: &DisplaySettings, depth: BitDepth, force: bo
             settings,
             shown.request.xyz.observer,
             &shown.request.xyz.illuminant,
+            shown.request.xyz.vision.as_ref(),
             &shown.request.input.name(),
             depth,
         ),

@@ -26,11 +26,13 @@ pub mod legend;
 pub mod light_controls;
 pub mod menu;
 pub mod messages;
+pub mod metamerism_panel;
 pub mod overlays;
 pub mod pins;
 pub mod polarisation_view;
 pub mod region;
 pub mod right_panel;
+pub mod see_as;
 pub mod shortcuts;
 pub mod spectrum_export;
 pub mod spectrum_reader;
@@ -304,6 +306,11 @@ impl SpectoneApp {
     /// The chromaticity histograms of the frame on screen, before and after gamut handling.
     pub fn chroma_histograms(&self) -> Option<(Arc<ChromaHistogram>, Arc<ChromaHistogram>)> {
         self.frame.as_ref().map(|f| (Arc::clone(&f.chroma), Arc::clone(&f.chroma_after)))
+    }
+
+    /// The XYZ of the frame on screen (tests: what a vision made of it).
+    pub fn frame_xyz(&self) -> Option<&crate::core::spectral::image::XyzImage> {
+        self.frame.as_ref().map(|f| &f.xyz.xyz)
     }
 
     /// The reference image B with the difference, while comparing.
@@ -606,7 +613,9 @@ impl eframe::App for SpectoneApp {
 
         egui::Panel::top("menu").show(ui, |ui| {
             let watch = menu::WatchItem { watching: self.ui.watching.is_some(), can_watch: self.showing_file() };
-            commands.extend(menu::show(ui, &self.state.recent, self.frame.is_some(), watch, &self.image_name()));
+            let name = self.image_name();
+            let (recent, vision) = (&self.state.recent, &mut self.state.vision);
+            commands.extend(menu::show(ui, recent, vision, self.frame.is_some(), watch, &name));
         });
         egui::Panel::bottom("status").show(ui, |ui| {
             if let Some(line) = compare::status_line(self.frame.as_deref()) {

@@ -16,6 +16,7 @@ use crate::core::colour::exposure::Exposure;
 use crate::core::colour::gamut::GamutStrategy;
 use crate::core::colour::tonemap::ToneK;
 use crate::core::colour::transfer::Transfer;
+use crate::core::colour::vision::Vision;
 use crate::core::colour::white_balance::{WhiteBalance, WhiteBalanceError};
 use crate::core::look::{KChoice, Look};
 use crate::core::pipeline::XyzOptions;
@@ -68,6 +69,8 @@ pub struct ViewState {
     /// What is white in an emissive image (the eyedropper's pick, a light or a chromaticity);
     /// `None`: the illuminant's white for reflective images, nothing for emissive ones.
     pub white_balance: Option<WhiteBalance>,
+    /// View ▸ See as: a colour-deficient observer, or `None` for the observer above.
+    pub vision: Option<Vision>,
     /// Zebra stripes over the pixels the gamut step changed.
     pub gamut_overlay: bool,
     /// PNG bit depth for export.
@@ -94,6 +97,7 @@ impl Default for ViewState {
             illuminant: Illuminant::D65,
             adapt: Cat::default(),
             white_balance: None,
+            vision: None,
             gamut_overlay: false,
             bit_depth: BitDepth::Eight,
             recent: Vec::new(),
@@ -153,7 +157,12 @@ impl ViewState {
 
     /// The options that decide XYZ.
     pub fn xyz_options(&self) -> XyzOptions {
-        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method }
+        XyzOptions {
+            observer: self.observer,
+            illuminant: self.illuminant.clone(),
+            method: self.method,
+            vision: self.vision,
+        }
     }
 
     /// Puts `path` first in the recent list and remembers its folder.

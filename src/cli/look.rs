@@ -22,10 +22,12 @@ use clap::{ArgMatches, Args};
 use super::parse;
 use crate::core::colour::adaptation::{Adaptation, Cat};
 use crate::core::colour::colorspace::Primaries;
+use crate::core::colour::dichromacy::DichromacyModel;
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::gamut::GamutStrategy;
 use crate::core::colour::tonemap::{ToneK, DEFAULT_KEY};
 use crate::core::colour::transfer::Transfer;
+use crate::core::colour::vision::Vision;
 use crate::core::colour::white_balance::{WhiteBalance, WhiteBalanceError};
 use crate::core::look::{KChoice, Look};
 use crate::core::pipeline::XyzOptions;
@@ -49,12 +51,26 @@ pub struct SpectralArgs {
     /// wyman-multi, wyman-single (see `spectone accuracy`).
     #[arg(long, default_value_t = IntegrationMethod::Exact)]
     pub method: IntegrationMethod,
+    /// See as a colour-deficient observer: protan, deutan or tritan, optionally :SEVERITY from 0
+    /// (normal) to 1 (dichromat, the default), e.g. deutan:0.6. Spectra are integrated against
+    /// the CIE 2006 cone fundamentals; colour images go through the matrix path (docs/colour.md).
+    #[arg(long, value_name = "KIND[:SEVERITY]")]
+    pub vision: Option<Vision>,
+    /// The dichromat's model for --vision: brettel (1997, two half-planes) or vienot (1999, one
+    /// plane).
+    #[arg(long, default_value_t = DichromacyModel::Brettel1997, requires = "vision")]
+    pub vision_model: DichromacyModel,
 }
 
 impl SpectralArgs {
     /// The core's options.
     pub fn options(&self) -> XyzOptions {
-        XyzOptions { observer: self.observer, illuminant: self.illuminant.clone(), method: self.method }
+        XyzOptions {
+            observer: self.observer,
+            illuminant: self.illuminant.clone(),
+            method: self.method,
+            vision: self.vision.map(|v| Vision { model: self.vision_model, ..v }),
+        }
     }
 }
 

@@ -130,7 +130,14 @@ pub fn export_options(
         bit_depth: write.bit_depth,
         jpeg_quality: write.quality,
         force: write.force,
-        metadata: settings_metadata(settings, xyz.observer, &xyz.illuminant, source, write.bit_depth),
+        metadata: settings_metadata(
+            settings,
+            xyz.observer,
+            &xyz.illuminant,
+            xyz.vision.as_ref(),
+            source,
+            write.bit_depth,
+        ),
     }
 }
 

@@ -7,11 +7,13 @@ use std::time::{Duration, Instant};
 use thiserror::Error;
 
 use crate::core::colour::exposure::Exposure;
+use crate::core::colour::vision::{Vision, VisionStep};
 use crate::core::render::display::DisplaySettings;
 use crate::core::source::Source;
 use crate::core::spectral::bins::Bins;
 use crate::core::spectral::bispectral::{integrate_bispectral, BispectralKernel};
-use crate::core::spectral::cmf::Observer;
+use crate::core::spectral::cmf::{Cmf, Observer};
+use crate::core::spectral::cone::ConeShift;
 use crate::core::spectral::illuminant::{Illuminant, IlluminantError};
 use crate::core::spectral::image::{Quantity, SpectralImage, XyzImage};
 use crate::core::spectral::method::{IntegrationMethod, XyzWeights};
@@ -62,6 +64,10 @@ pub struct XyzOptions {
     /// How bin weights are computed and accumulated (spectral cubes only; the seed scene is
     /// integrated in closed form).
     pub method: IntegrationMethod,
+    /// Seen as a colour-deficient observer (`None`: the observer above). For spectra it replaces
+    /// the observer by the CIE 2006 cone fundamentals (one cone shifted for an anomalous L or M
+    /// cone: a new integration), then a per-pixel step ([`see_xyz`]).
+    pub vision: Option<Vision>,
 }
 
 /// How long one stage took.
@@ -96,13 +102,52 @@ pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, Xy
 }
 
 /// [`compute_xyz`], reporting the fraction of a streamed file read to `on_progress`, which may
-/// cancel ([`StreamError::Cancelled`]).
+/// cancel ([`StreamError::Cancelled`]): [`integrate_xyz`], then [`see_xyz`].
 pub fn compute_xyz_with_progress(
     source: &Source,
     options: &XyzOptions,
     on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<XyzStage, XyzError> {
-    let cmf = options.observer.cmf();
+    let integrated = integrate_xyz(source, options, on_progress)?;
+    match options.vision {
+        None => Ok(integrated),
+        Some(_) => see_xyz(source, options, &integrated),
+    }
+}
+
+/// What decides [`integrate_xyz`]: the options with the vision reduced to the observer it
+/// integrates with. Two options with one key share their integration, so a new dichromat, a
+/// tritan's severity or any vision of a colour image reruns only [`see_xyz`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntegrationKey {
+    observer: Observer,
+    illuminant: Illuminant,
+    method: IntegrationMethod,
+    /// `None`: the observer above; `Some(shift)`: the cone fundamentals, `shift` applied.
+    cones: Option<Option<ConeShift>>,
+}
+
+impl IntegrationKey {
+    /// The key of `options` for `source`.
+    pub fn new(source: &Source, options: &XyzOptions) -> Self {
+        let cones = match source {
+            Source::Colour(_) => None,
+            _ => options.vision.map(|v| v.cone_shift()),
+        };
+        Self { observer: options.observer, illuminant: options.illuminant.clone(), method: options.method, cones }
+    }
+}
+
+/// XYZ by integration (or closed form, or as stored), with the observer of `options`: the CIE
+/// 2006 cone fundamentals when a vision is on, one cone shifted for an anomalous trichromat. The
+/// vision's per-pixel step is left to [`see_xyz`].
+pub fn integrate_xyz(
+    source: &Source,
+    options: &XyzOptions,
+    on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
+) -> Result<XyzStage, XyzError> {
+    let seen = seen_by(source, options)?;
+    let cmf = seen.observer.as_ref().unwrap_or(options.observer.cmf());
     let mut stage = XyzStage {
         xyz: XyzImage::new(1, 1, vec![[0.0; 3]]).expect("one pixel"),
         report: SampleReport::default(),
@@ -114,17 +159,17 @@ pub fn compute_xyz_with_progress(
         Source::Seed(scene) => {
             let t = Instant::now();
             stage.xyz = scene.closed_form_xyz(cmf);
-            let what = format!("closed-form XYZ of the seed scene ({})", options.observer.label());
+            let what = format!("closed-form XYZ of the seed scene ({})", observer_label(options));
             stage.stages.push(StageTime { stage: what, duration: t.elapsed() });
         }
         Source::Spectral(image) => {
-            let weights = spectral_weights(image.bins(), image.quantity(), options, &mut stage)?;
+            let weights = spectral_weights(image.bins(), image.quantity(), cmf, options, &mut stage)?;
             let t = Instant::now();
             (stage.xyz, stage.report) = integrate_with(image, &weights, options.method.accumulation());
             stage.stages.push(integrate_stage(image.bins().len(), options, "", t));
         }
         Source::Bispectral(image) => {
-            check_bins_overlap_cmf(image.diagonal().bins(), options)?;
+            check_bins_overlap_cmf(image.diagonal().bins(), cmf, options)?;
             let t = Instant::now();
             let illuminant = spectrum_of(&options.illuminant)?;
             stage.light_white = Some(diagonal_white(image.diagonal().bins(), options, &illuminant));
@@ -137,14 +182,67 @@ pub fn compute_xyz_with_progress(
             stage.skipped.push("spectral integration (the image is already colour)".into());
             stage.xyz = xyz.clone();
         }
-        Source::Streamed(cube) => streamed_xyz(cube, options, &mut stage, on_progress)?,
+        Source::Streamed(cube) => streamed_xyz(cube, cmf, options, &mut stage, on_progress)?,
     }
     Ok(stage)
+}
+
+/// The vision's per-pixel step (Brettel's or Viénot's projection, the tritan blend, or the
+/// matrix path of a colour image) on `integrated`, which [`integrate_xyz`] made for the same
+/// options; its stages are `integrated`'s and this one. Without a vision, a copy of `integrated`.
+pub fn see_xyz(source: &Source, options: &XyzOptions, integrated: &XyzStage) -> Result<XyzStage, XyzError> {
+    let Some(vision) = options.vision else { return Ok(integrated.clone()) };
+    let t = Instant::now();
+    let xyz = seen_by(source, options)?.step.apply_image(&integrated.xyz);
+    let spectral = !matches!(source, Source::Colour(_));
+    let mut stages = integrated.stages.clone();
+    stages.push(StageTime { stage: format!("seen as {}", vision.describe(spectral)), duration: t.elapsed() });
+    Ok(XyzStage {
+        xyz,
+        report: integrated.report,
+        stages,
+        skipped: integrated.skipped.clone(),
+        light_white: integrated.light_white,
+    })
+}
+
+/// How a vision changes this source's XYZ stage: the observer to integrate with (spectra) and
+/// the per-pixel step after it.
+struct Seen {
+    observer: Option<Cmf>,
+    step: VisionStep,
+}
+
+/// The vision of `options` made ready for `source`: a spectral source gets the cone observer
+/// for its white (the illuminant for reflectance, E for radiance); a colour image the matrix path.
+fn seen_by(source: &Source, options: &XyzOptions) -> Result<Seen, XyzError> {
+    let Some(vision) = options.vision else {
+        return Ok(Seen { observer: None, step: VisionStep::None });
+    };
+    let reflective = match source {
+        Source::Colour(_) => return Ok(Seen { observer: None, step: vision.for_colour() }),
+        Source::Seed(_) => false,
+        Source::Spectral(image) => image.quantity() == Quantity::Reflectance,
+        Source::Bispectral(_) => true,
+        Source::Streamed(cube) => cube.entries().is_some() || cube.quantity() == Quantity::Reflectance,
+    };
+    let white = if reflective { Some(spectrum_of(&options.illuminant)?) } else { None };
+    let prepared = vision.for_spectra(white.as_ref());
+    Ok(Seen { observer: Some(prepared.observer), step: prepared.step })
+}
+
+/// The observer's name in stage names and errors: the cone fundamentals when a vision is on.
+fn observer_label(options: &XyzOptions) -> &'static str {
+    match options.vision {
+        Some(_) => "CIE 2006 2° cone fundamentals",
+        None => options.observer.label(),
+    }
 }
 
 /// XYZ of a cube left in its file, integrated while it is read (no cube is ever held).
 fn streamed_xyz(
     cube: &StreamedCube,
+    cmf: &Cmf,
     options: &XyzOptions,
     stage: &mut XyzStage,
     on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
@@ -153,18 +251,18 @@ fn streamed_xyz(
     let streamed = " while reading the file";
     match cube.entries() {
         None => {
-            let weights = spectral_weights(cube.bins(), cube.quantity(), options, stage)?;
+            let weights = spectral_weights(cube.bins(), cube.quantity(), cmf, options, stage)?;
             let t = Instant::now();
             let kernel = PixelIntegrator::new(&weights, options.method.accumulation());
             (stage.xyz, stage.report) = cube.integrate(&kernel, on_progress).map_err(XyzError::Stream)?;
             stage.stages.push(integrate_stage(bands, options, streamed, t));
         }
         Some(entries) => {
-            check_bins_overlap_cmf(cube.bins(), options)?;
+            check_bins_overlap_cmf(cube.bins(), cmf, options)?;
             let t = Instant::now();
             let illuminant = spectrum_of(&options.illuminant)?;
             stage.light_white = Some(diagonal_white(cube.bins(), options, &illuminant));
-            let kernel = BispectralKernel::new(cube.bins(), entries, options.observer.cmf(), &illuminant);
+            let kernel = BispectralKernel::new(cube.bins(), entries, cmf, &illuminant);
             let (xyz, (report, y)) = cube.integrate(&kernel, on_progress).map_err(XyzError::Stream)?;
             (stage.xyz, stage.report) = (xyz, report);
             stage.stages.push(bispectral_stage(bands, entries.len(), y.share(), options, streamed, t));
@@ -178,20 +276,17 @@ fn streamed_xyz(
 fn spectral_weights(
     bins: &Bins,
     quantity: Quantity,
+    cmf: &Cmf,
     options: &XyzOptions,
     stage: &mut XyzStage,
 ) -> Result<XyzWeights, XyzError> {
-    check_bins_overlap_cmf(bins, options)?;
+    check_bins_overlap_cmf(bins, cmf, options)?;
     match quantity {
         Quantity::Radiance => stage.skipped.push("illuminant (emissive image: radiance is integrated as is)".into()),
         Quantity::Reflectance => stage.skipped.push("fluorescence (no off-diagonal bispectral terms)".into()),
     }
     let t = Instant::now();
-    let weights = options.method.weights_for_bins(
-        bins,
-        options.observer.cmf(),
-        light_of(quantity, &options.illuminant)?.as_ref(),
-    );
+    let weights = options.method.weights_for_bins(bins, cmf, light_of(quantity, &options.illuminant)?.as_ref());
     let what = match quantity {
         Quantity::Radiance => "K_m·∫c̄".to_string(),
         Quantity::Reflectance => {
@@ -215,7 +310,7 @@ fn diagonal_white(bins: &Bins, options: &XyzOptions, illuminant: &PiecewiseLinea
 
 /// The integration stage of `bands` bands since `t`; `how` tells a streamed file apart.
 fn integrate_stage(bands: usize, options: &XyzOptions, how: &str, t: Instant) -> StageTime {
-    StageTime { stage: format!("integrate {bands} bands ({}){how}", options.observer.label()), duration: t.elapsed() }
+    StageTime { stage: format!("integrate {bands} bands ({}){how}", observer_label(options)), duration: t.elapsed() }
 }
 
 /// The bispectral stage since `t`: reflectance plus fluorescence and its share of Y.
@@ -225,15 +320,15 @@ fn bispectral_stage(bands: usize, terms: usize, share: f64, options: &XyzOptions
             "reflectance × {} (white reflector Y = 1) + fluorescence ({terms} off-diagonal terms, {:.2}% of Y), {bands} bands ({}){how}",
             options.illuminant,
             100.0 * share,
-            options.observer.label()
+            observer_label(options)
         ),
         duration: t.elapsed(),
     }
 }
 
 /// Refuses an image whose bins all lie outside the observer's CMF table: it would be black.
-fn check_bins_overlap_cmf(bins: &Bins, options: &XyzOptions) -> Result<(), XyzError> {
-    let (lo, hi) = options.observer.cmf().domain();
+fn check_bins_overlap_cmf(bins: &Bins, cmf: &Cmf, options: &XyzOptions) -> Result<(), XyzError> {
+    let (lo, hi) = cmf.domain();
     let bins = bins.as_slice();
     if bins.iter().all(|b| b.hi() <= lo || b.lo() >= hi) {
         let first = bins.first().map_or(0.0, |b| b.lo());
@@ -242,7 +337,7 @@ fn check_bins_overlap_cmf(bins: &Bins, options: &XyzOptions) -> Result<(), XyzEr
             bands: bins.len(),
             first,
             last,
-            observer: options.observer.label(),
+            observer: observer_label(options),
             lo,
             hi,
         });

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use super::display::{render_into, rgb16, rgb8, DisplayImage, DisplaySettings, DisplayStats, EXPORT_INVALID};
+use crate::core::colour::vision::Vision;
 use crate::core::fix::Fix;
 use crate::core::spectral::cmf::Observer;
 use crate::core::spectral::illuminant::Illuminant;
@@ -26,12 +27,14 @@ pub fn k_table_file(folder: &Path, label: &str, extension: &str) -> PathBuf {
 }
 
 /// The tEXt chunks that let a PNG say how it was made: program, source, and every setting
-/// (the observer and illuminant its XYZ was integrated with, and the adaptation as the frame
-/// resolved it: its white balance and the white it adapted from).
+/// (the observer and illuminant its XYZ was integrated with; `vision`: the colour-deficient
+/// observer it was seen as, if any; the adaptation as the frame resolved it: its white balance
+/// and the white it adapted from).
 pub fn settings_metadata(
     settings: &DisplaySettings,
     observer: Observer,
     illuminant: &Illuminant,
+    vision: Option<&Vision>,
     source: &str,
     depth: BitDepth,
 ) -> Vec<(String, String)> {
@@ -59,6 +62,7 @@ pub fn settings_metadata(
         ("white balance", balance),
         ("source white xy", source_white),
         ("bit depth", bits.to_string()),
+        ("vision", vision.map_or_else(|| "normal".to_string(), |v| format!("{v} ({})", v.model))),
     ]
     .into_iter()
     .map(|(k, v)| (k.to_string(), v))

@@ -1,0 +1,143 @@
+//! Metamerism from the command line: a metameric pair built here (a grey and the grey plus a
+//! metameric black of D65), written as a two-pixel ENVI reflectance cube, through `spectone spectrum
+//! --pair` and `spectone compare --illuminant-a/-b`, each checked against colour-science.
+
+mod common;
+
+use std::ffi::OsStr;
+
+use common::metamers::{edges, pair, write_cube};
+
+/// colour-science 0.4.7 on the same step reflectances: per light, the pair's ΔE2000 in CIELAB of
+/// the light's white, and the ΔE2000 of each spectrum between D65 and this light adapted to D65
+/// (Bradford), by a 0.01 nm trapezoid of reflectance × light × CMF.
+const COLOUR_SCIENCE: &str = r#"
+import sys, json, numpy as np, colour
+edges, pair = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+cmfs = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"]
+lam = np.arange(360.0, 830.0 + 1e-9, 0.01)
+cmf = np.stack([np.interp(lam, cmfs.wavelengths, cmfs.values[:, i], left=0, right=0) for i in range(3)], 1)
+def light(name):
+    if name == "e":
+        return np.ones_like(lam)
+    sd = colour.SDS_ILLUMINANTS[name.upper()]
+    return np.interp(lam, sd.wavelengths, sd.values, left=0, right=0)
+def step(r):
+    out = np.zeros_like(lam)
+    for lo, hi, v in zip(edges[:-1], edges[1:], r):
+        out[(lam >= lo) & (lam < hi)] = v
+    return out
+def trapezoid(f):
+    return np.array([np.trapezoid(f * cmf[:, i], lam) for i in range(3)])
+def xyz(r, s):
+    return trapezoid(step(r) * s) / trapezoid(s)[1]
+d65 = light("d65")
+w_d65 = trapezoid(d65) / trapezoid(d65)[1]
+for name in sys.argv[3].split(","):
+    s = light(name)
+    w = trapezoid(s) / trapezoid(s)[1]
+    lab = [colour.XYZ_to_Lab(xyz(r, s), colour.XYZ_to_xy(w)) for r in pair]
+    shifts = []
+    for r in pair:
+        moved = colour.adaptation.chromatic_adaptation_VonKries(xyz(r, s), w, w_d65, transform="Bradford")
+        shifts.append(colour.delta_E(colour.XYZ_to_Lab(xyz(r, d65), colour.XYZ_to_xy(w_d65)),
+                                     colour.XYZ_to_Lab(moved, colour.XYZ_to_xy(w_d65)), method="CIE 2000"))
+    print(name, colour.delta_E(lab[0], lab[1], method="CIE 2000"), *shifts)
+"#;
+
+/// (light, pair ΔE2000, each spectrum's ΔE2000 between D65 and the light) by colour-science.
+fn reference(lights: &str) -> Option<Vec<(String, f64, [f64; 2])>> {
+    let python = common::python("metamerism against colour-science")?;
+    let json = |v: &[f64]| format!("[{}]", v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(","));
+    let [a, b] = pair();
+    let pair = format!("[{},{}]", json(&a), json(&b));
+    let edges = json(&edges());
+    let out =
+        common::python_output(python, COLOUR_SCIENCE, &[OsStr::new(&edges), OsStr::new(&pair), OsStr::new(lights)]);
+    Some(
+        out.lines()
+            .map(|l| {
+                let v: Vec<&str> = l.split_whitespace().collect();
+                (v[0].to_string(), v[1].parse().unwrap(), [v[2].parse().unwrap(), v[3].parse().unwrap()])
+            })
+            .collect(),
+    )
+}
+
+#[test]
+fn spectrum_pair_gives_the_pair_delta_e_and_index_under_each_light() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = write_cube(dir.path());
+    let out = common::run_ok(&[
+        "spectrum".as_ref(),
+        cube.as_os_str(),
+        "--at".as_ref(),
+        "0,0".as_ref(),
+        "--pair".as_ref(),
+        "1,0".as_ref(),
+        "--lights".as_ref(),
+        "d65,a,e".as_ref(),
+    ]);
+    assert!(out.contains("band,lo_nm,centre_nm,hi_nm,first,second"), "{out}");
+    let ours: Vec<(String, f64, f64)> = out
+        .lines()
+        .filter_map(|l| l.strip_prefix("# "))
+        .filter_map(|l| {
+            let (name, rest) = l.split_once(": ΔE2000 ")?;
+            let (de, index) = rest.split_once(", index ")?;
+            Some((name.to_string(), de.parse().ok()?, index.parse().ok()?))
+        })
+        .collect();
+    assert_eq!(ours.iter().map(|r| r.0.as_str()).collect::<Vec<_>>(), ["d65", "a", "e"], "{out}");
+    // A match under the reference (4 decimals printed), the stated values under A and E.
+    assert_eq!((ours[0].1, ours[0].2), (0.0, 0.0), "{out}");
+    assert!((ours[1].1 - 4.752).abs() < 2e-3 && (ours[2].1 - 2.448).abs() < 2e-3, "{ours:?}");
+    let Some(reference) = reference("d65,a,e") else { return };
+    // The two integrations (exact bin weights here, a 0.01 nm trapezoid there) and the two D65
+    // tables differ by ~1e-5 in XYZ: within 5e-3 in ΔE2000.
+    for (mine, theirs) in ours.iter().zip(&reference) {
+        assert!((mine.1 - theirs.1).abs() < 5e-3, "{}: ours {} colour-science {}", mine.0, mine.1, theirs.1);
+        assert!((mine.2 - theirs.1).abs() < 5e-3, "{}: index {} vs {}", mine.0, mine.2, theirs.1);
+    }
+}
+
+#[test]
+fn compare_under_two_lights_maps_how_far_each_pixel_moves() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = write_cube(dir.path());
+    let map = dir.path().join("map.png");
+    let out = common::run_ok(&[
+        "compare".as_ref(),
+        cube.as_os_str(),
+        cube.as_os_str(),
+        "--illuminant-a".as_ref(),
+        "d65".as_ref(),
+        "--illuminant-b".as_ref(),
+        "a".as_ref(),
+        "--json".as_ref(),
+        "-o".as_ref(),
+        map.as_os_str(),
+    ]);
+    let field = |name: &str| -> f64 {
+        let start = out.find(&format!("\"{name}\":")).unwrap_or_else(|| panic!("{name} in {out}")) + name.len() + 3;
+        out[start..].split([',', '}']).next().unwrap().parse().unwrap()
+    };
+    // Both pixels move with the light: the metamer by far more than the grey (which, seen only
+    // from 400 to 700 nm, is not quite the illuminant's white, so Bradford does not take it
+    // exactly to D65's). Each against colour-science.
+    let (mean, max) = (field("mean"), field("max"));
+    assert!(map.exists());
+    let Some(reference) = reference("a") else { return };
+    let [grey, metamer] = reference[0].2;
+    assert!(metamer > 10.0 * grey, "{grey} {metamer}");
+    assert!((max - metamer).abs() < 5e-3, "ours {max}, colour-science {metamer}");
+    assert!((2.0 * mean - max - grey).abs() < 5e-3, "grey: ours {}, colour-science {grey}", 2.0 * mean - max);
+}
+
+#[test]
+fn metamerism_refuses_an_emissive_image() {
+    let o = common::spectone(&["compare", "seed", "seed", "--illuminant-b", "a", "--size", "8x8"]);
+    assert!(!o.status.success());
+    let err = common::stderr(&o);
+    assert!(err.contains("metamerism needs a reflectance image") && err.contains("seed scene"), "{err}");
+}
