@@ -13,6 +13,7 @@ use super::info::FileArgs;
 use super::look::{KArgs, LookArgs, SpectralArgs};
 use super::parse::{positive, size};
 use super::{human_size, input};
+use crate::core::colour::adaptation::Adaptation;
 use crate::core::compare::error_stats::{error_stats, ErrorStats};
 use crate::core::compare::heatmap::{draw_heat_map, HeatScale};
 use crate::core::compare::metamerism::{metamerism_map, reflector_white};
@@ -171,7 +172,11 @@ fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImag
         .k
         .resolve(&mut pipeline_a, a, &options, args.look.key, exposure)
         .with_context(|| format!("auto k of {a}"))?;
-    let settings = args.look.settings(k, exposure, options.observer)?;
+    let mut settings = args.look.settings(k, exposure, options.observer)?;
+    if args.is_metamerism() {
+        // The map adapts B to A's white itself (`metamerism_map`): the frames keep their XYZ.
+        settings.adaptation = Adaptation::NONE;
+    }
     let request_a = Request {
         input: a.clone(),
         xyz: XyzOptions { illuminant: args.light(0).clone(), ..options },
