@@ -11,22 +11,20 @@ use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray3, PyUntypedArray
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 
-use spectone::core::spectral::bins::Bins;
-use spectone::core::render::display::{render, DisplaySettings, EXPORT_INVALID};
 use spectone::core::colour::adaptation::{adapt_image, Adaptation, Cat};
 use spectone::core::colour::colorspace::Primaries;
-use spectone::core::colour::white_balance::WhiteBalance;
-use spectone::core::spectral::cmf::Observer;
 use spectone::core::colour::dichromacy::DichromacyModel;
 use spectone::core::colour::exposure::Exposure;
 use spectone::core::colour::tonemap::{auto_k, ToneK};
 use spectone::core::colour::vision::Vision;
+use spectone::core::colour::white_balance::WhiteBalance;
 use spectone::core::formats::exr::default_max_memory;
 use spectone::core::input::Input;
 use spectone::core::pipeline::{compute_xyz, Pipeline, XyzOptions};
 use spectone::core::render::display::{render, DisplaySettings, EXPORT_INVALID};
 use spectone::core::source::{OpenOptions, Source};
 use spectone::core::spectral::bins::Bins;
+use spectone::core::spectral::cmf::Observer;
 use spectone::core::spectral::image::{Quantity, SpectralImage, XyzImage};
 
 /// The message of `error` and its causes, joined by ": " as the command line prints them, raised
