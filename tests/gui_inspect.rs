@@ -1,6 +1,7 @@
 //! The viewer's inspection tools under egui_kittest: the spectra CSV export, the chromaticity
 //! plot after gamut handling, and the polarisation views. Each step waits for the worker and the
 //! frame-view threads (`SpectoneApp::wait_for_worker`), so the tests are deterministic.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 use common::viewer::{click_at, harness_of, screen_point, settle, shown_error};
@@ -63,7 +64,7 @@ fn the_files_spectrum(values: &[f32], (col, row): (usize, usize)) -> Vec<f64> {
 
 /// `spectone spectrum FILE --at X,Y`'s CSV.
 fn cli_spectrum(file: &Path, at: (usize, usize)) -> Csv {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_spectone"))
+    let out = common::spectone_command()
         .args(["spectrum"])
         .arg(file)
         .args(["--wavelengths", "500,550,600", "--at", &format!("{},{}", at.0, at.1)])

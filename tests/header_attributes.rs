@@ -10,6 +10,9 @@
 //!
 //! CI runs 48 cases (a few seconds); `PROPTEST_CASES=5000 cargo test --test header_attributes`
 //! runs a long search.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
+
+mod common;
 
 use std::path::Path;
 
@@ -227,10 +230,7 @@ fn check(case: &Case) -> Result<(), TestCaseError> {
         return Ok(());
     }
     let file = path.display().to_string();
-    let options = OpenOptions {
-        exr: spectone::core::formats::exr::ReadOptions { max_memory: 64 << 20, ..Default::default() },
-        ..Default::default()
-    };
+    let options = OpenOptions { max_memory: 64 << 20, ..Default::default() };
     match Opened::open(&path, &options, &mut |_| std::ops::ControlFlow::Continue(())) {
         Ok(_) => {}
         Err(e) => {
@@ -246,7 +246,7 @@ fn check(case: &Case) -> Result<(), TestCaseError> {
             }
         }
     }
-    let out = assert_cmd::Command::cargo_bin("spectone").unwrap().args(["info", &file]).output().unwrap();
+    let out = common::spectone(&["info", &file]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     prop_assert!(matches!(out.status.code(), Some(0 | 1)), "exit {:?}: {stderr}", out.status.code());
     if out.status.code() == Some(1) {

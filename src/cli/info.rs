@@ -6,7 +6,8 @@ use clap::Args;
 
 use super::{band_formats, human_size, InputArgs};
 use crate::core::fix::OpenOption;
-use crate::core::formats::exr::{default_max_memory, read_exr, ExrContent, ExrImage, ReadOptions};
+use crate::core::formats::exr::{read_exr, ExrContent, ExrImage};
+use crate::core::formats::memory_limit::default_max_memory;
 use crate::core::formats::npy::parse_wavelengths;
 use crate::core::formats::registry::{format_of, is_named, Reader};
 use crate::core::input::Input;
@@ -30,7 +31,7 @@ pub struct FileArgs {
     pub wavelengths: Option<BandCentres>,
     /// What ENVI, TIFF and band-folder values are: radiance or reflectance (default: the ENVI
     /// header's, else radiance).
-    #[arg(long = OpenOption::Quantity.name(), value_parser = parse_quantity)]
+    #[arg(long = OpenOption::Quantity.name())]
     pub quantity: Option<Quantity>,
     /// Factor from an ENVI image's values to W·m⁻²·sr⁻¹·nm⁻¹, for `data units` spectone does not
     /// know (or to override them).
@@ -46,23 +47,13 @@ impl FileArgs {
     /// The core's options.
     pub fn open_options(&self) -> OpenOptions {
         OpenOptions {
-            exr: ReadOptions {
-                layer: self.layer.clone(),
-                max_memory: self.max_memory.unwrap_or_else(default_max_memory),
-            },
+            max_memory: self.max_memory.unwrap_or_else(default_max_memory),
+            layer: self.layer.clone(),
             wavelengths: self.wavelengths.clone(),
             quantity: self.quantity,
             units_scale: self.units_scale,
             holding: CubeHolding::Whole,
         }
-    }
-}
-
-fn parse_quantity(s: &str) -> Result<Quantity, String> {
-    match s {
-        "radiance" => Ok(Quantity::Radiance),
-        "reflectance" => Ok(Quantity::Reflectance),
-        _ => Err(format!("`{s}` is not radiance or reflectance")),
     }
 }
 
@@ -88,7 +79,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     let source = match &input {
         // The header is printed from the same read that gives the image, so it is read once.
         Input::File { path, options } if is_named(path, Reader::Exr) => {
-            let image = read_exr(path, &options.exr)?;
+            let image = read_exr(path, &options.exr())?;
             print_exr_header(&image);
             print_stokes(&image.content);
             pipeline.adopt(input.clone(), Opened::from_exr(path, image)?);
@@ -190,10 +181,7 @@ fn print_bands(image: &SpectralImage, what: &str) {
         last.hi(),
         first.centre(),
         last.centre(),
-        match image.quantity() {
-            crate::core::spectral::image::Quantity::Radiance => "radiance density per nm",
-            crate::core::spectral::image::Quantity::Reflectance => "reflectance",
-        }
+        image.quantity().unit()
     );
     let b = bins.len();
     let mut all = Stats::default();

@@ -9,6 +9,7 @@ pub mod choice;
 pub mod colour;
 pub mod compare;
 pub mod fix;
+pub mod font;
 pub mod formats;
 pub mod input;
 pub mod look;

@@ -459,7 +459,7 @@ impl Pipeline {
             self.stats.slider_caches += 1;
             self.slider = Some((Arc::clone(xyz), image));
         }
-        Ok(&self.slider.as_ref().expect("cached above").1)
+        Ok(&self.slider.as_ref().expect("the slider cache was filled just above when absent or stale").1)
     }
 
     /// `xyz` adapted as `settings` say (to the primaries' white), computed unless cached; `xyz`

@@ -149,7 +149,7 @@ pub fn integrate_xyz(
     let seen = seen_by(source, options)?;
     let cmf = seen.observer.as_ref().unwrap_or(options.observer.cmf());
     let mut stage = XyzStage {
-        xyz: XyzImage::new(1, 1, vec![[0.0; 3]]).expect("one pixel"),
+        xyz: XyzImage::new(1, 1, vec![[0.0; 3]]).expect("a 1×1 image with one triple is valid"),
         report: SampleReport::default(),
         stages: Vec::new(),
         skipped: Vec::new(),

@@ -22,6 +22,7 @@ pub use self::planck::{PlanckTemperature, PlanckTemperatureError, C2_NM_K, PLANC
 use super::cmf::Observer;
 use super::spectrum::{integrate_product, PiecewiseLinear, SpectrumError};
 use super::tabulated::{parse_table, TableError};
+use super::units::CMF_RANGE_NM;
 
 /// Why an illuminant's spectrum could not be had.
 #[derive(Debug, Error)]
@@ -74,7 +75,7 @@ pub enum Illuminant {
     D65,
     /// CIE standard illuminant A (Planckian, ≈2856 K), 300–780 nm at 5 nm.
     A,
-    /// Equal-energy illuminant E: 1 at every wavelength 360–830 nm.
+    /// Equal-energy illuminant E: 1 at every wavelength of [`CMF_RANGE_NM`] (360–830 nm).
     E,
     /// Another tabulated CIE illuminant (D50, D55, D75, F1–F12, LED-…).
     Cie(CieTable),
@@ -99,7 +100,7 @@ impl Illuminant {
         match self {
             Illuminant::D65 => from_csv("illuminant_d65.csv", include_str!("../../../data/illuminant_d65.csv")),
             Illuminant::A => from_csv("illuminant_a.csv", include_str!("../../../data/illuminant_a.csv")),
-            Illuminant::E => PiecewiseLinear::constant(360.0, 830.0, 1.0)
+            Illuminant::E => PiecewiseLinear::constant(CMF_RANGE_NM.0, CMF_RANGE_NM.1, 1.0)
                 .map_err(|reason| IlluminantError::Spectrum { name: "E".to_string(), reason }),
             Illuminant::Cie(table) => Ok(table.spectrum()),
             Illuminant::Daylight(cct) => Ok(cct.spectrum()),
