@@ -3,6 +3,7 @@
 //! adaptation), for colours and whites of every kind; and the CIE 2015 cone space, whose matrix
 //! is fitted here from colour's own tables of the CIE 2006 LMS fundamentals and the CIE 2015 XYZ
 //! functions.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

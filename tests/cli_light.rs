@@ -1,6 +1,7 @@
 //! `spectone render` with `--illuminant`, `--adapt` and `--white-balance`: what the PNG's text
 //! chunks record, that adaptation keeps the ColorChecker's white patch neutral, and the errors
 //! for a bad white.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -2,6 +2,7 @@
 //! adaptation for a reflective chart changes the texture to what the pipeline renders for those
 //! settings (and a white patch stays neutral only with adaptation), the daylight entry has a CCT
 //! field, and the eyedropper makes the clicked pixel of an emissive image white.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 use common::viewer::{click_at, harness_of, pixel, screen_point, settle, texture};

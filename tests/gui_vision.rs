@@ -1,6 +1,7 @@
 //! The viewer's View ▸ See as (a colour-deficient observer, with the image, the chromaticity
 //! plot and the inspector following) and its metamerism table for two pinned pixels, under
 //! egui_kittest.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 use common::metamers;

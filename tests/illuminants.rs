@@ -3,6 +3,7 @@
 //! (`sd_blackbody`, c₂ = 1.4388e-2 m·K as CIE 015 specifies) and of tabulated lamps
 //! (`SDS_ILLUMINANTS`), each integrated by colour's `sd_to_XYZ(method="Integration")` against
 //! its own CIE 1931 2° table; spectone integrates its spectrum exactly (linear between samples).
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! Metamerism from the command line: a metameric pair built here (a grey and the grey plus a
 //! metameric black of D65), written as a two-pixel ENVI reflectance cube, through `spectone spectrum
 //! --pair` and `spectone compare --illuminant-a/-b`, each checked against colour-science.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

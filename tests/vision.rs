@@ -1,6 +1,7 @@
 //! Colour-vision deficiencies from the command line and through the library: the matrix path
 //! against colour-science's `matrix_cvd_Machado2009`, `--vision` on a render and in its PNG
 //! metadata, and a neutral that stays neutral.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 
