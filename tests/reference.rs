@@ -46,7 +46,7 @@ fn white_reflector(observer: Observer, illuminant: Illuminant) -> [f64; 3] {
     let (lo, hi) = observer.cmf().domain();
     let bins = Bins::uniform(lo, hi, 1.0).unwrap();
     let cube = SpectralImage::new(1, 1, bins.clone(), Quantity::Reflectance, vec![1.0; bins.len()]).unwrap();
-    let options = XyzOptions { observer, illuminant, method: IntegrationMethod::Exact };
+    let options = XyzOptions { observer, illuminant, method: IntegrationMethod::Exact, vision: None };
     let stage = compute_xyz(&Source::Spectral(cube), &options).unwrap();
     stage.xyz.data()[0].map(f64::from)
 }

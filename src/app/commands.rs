@@ -12,6 +12,7 @@ use super::spectrum_export::{spectra_of, Chosen};
 use super::state::{mapping_strategies, seed_scene_k, GamutMode, ViewState};
 use super::viewer::PixelRect;
 use super::SpectoneApp;
+use crate::core::colour::white_balance::WhiteBalance;
 use crate::core::input::{Input, SEED_WORD};
 use crate::core::readable::CauseChain;
 
@@ -59,6 +60,12 @@ pub enum Command {
     TogglePin((usize, usize)),
     /// Unpin every pixel.
     ClearPins,
+    /// Arm the eyedropper (the next click on the image picks the white), or disarm it.
+    ToggleEyedropper,
+    /// This pixel is white: the white balance from now on.
+    PickWhite((usize, usize)),
+    /// The region's mean is white.
+    WhiteFromRegion,
     /// Show the mean spectrum of this rectangle.
     SelectRegion(PixelRect),
     /// Forget the region.
@@ -103,12 +110,14 @@ impl SpectoneApp {
             Command::Open(path) => {
                 self.ui.notice = None;
                 self.ui.open_at_auto = self.state.auto_k_for_files;
+                self.state.forget_picked_white();
                 self.image = Input::file(path);
             }
             Command::OpenSeed => {
                 self.ui.k_auto = false;
                 self.ui.open_at_auto = false;
                 self.state.k = seed_scene_k();
+                self.state.forget_picked_white();
                 self.image = Input::default();
             }
             Command::ExportDialog => {
@@ -170,6 +179,15 @@ impl SpectoneApp {
             Command::Cancel => self.worker.cancel(),
             Command::TogglePin(at) => self.ui.pins.toggle(at),
             Command::ClearPins => self.ui.pins.clear(),
+            Command::ToggleEyedropper => self.ui.eyedropper = !self.ui.eyedropper,
+            Command::PickWhite(at) => {
+                self.state.white_balance = Some(WhiteBalance::Pixels { from: at, to: at });
+                self.ui.eyedropper = false;
+            }
+            Command::WhiteFromRegion => match self.ui.region {
+                Some(rect) => self.state.white_balance = Some(WhiteBalance::Pixels { from: rect.start, to: rect.end }),
+                None => self.ui.notice = Some("shift-drag a region over the image first".into()),
+            },
             Command::SelectRegion(rect) => self.ui.region = Some(rect),
             Command::ClearRegion => self.ui.region = None,
             Command::ToggleAB => self.ui.compare.toggle_ab(),

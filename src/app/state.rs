@@ -10,12 +10,14 @@ use serde_json::Value;
 
 use crate::core::spectral::method::IntegrationMethod;
 
+use crate::core::colour::adaptation::{Adaptation, Cat};
 use crate::core::colour::colorspace::Primaries;
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::gamut::GamutStrategy;
 use crate::core::colour::tonemap::ToneK;
 use crate::core::colour::transfer::Transfer;
 use crate::core::colour::vision::Vision;
+use crate::core::colour::white_balance::{WhiteBalance, WhiteBalanceError};
 use crate::core::look::{KChoice, Look};
 use crate::core::pipeline::XyzOptions;
 use crate::core::render::display::DisplaySettings;
@@ -62,6 +64,11 @@ pub struct ViewState {
     pub method: IntegrationMethod,
     /// Light for reflectance images.
     pub illuminant: Illuminant,
+    /// Chromatic adaptation to the primaries' white.
+    pub adapt: Cat,
+    /// What is white in an emissive image (the eyedropper's pick, a light or a chromaticity);
+    /// `None`: the illuminant's white for reflective images, nothing for emissive ones.
+    pub white_balance: Option<WhiteBalance>,
     /// View ▸ See as: a colour-deficient observer, or `None` for the observer above.
     pub vision: Option<Vision>,
     /// Zebra stripes over the pixels the gamut step changed.
@@ -88,6 +95,8 @@ impl Default for ViewState {
             observer: Observer::Cie1931,
             method: IntegrationMethod::Exact,
             illuminant: Illuminant::D65,
+            adapt: Cat::default(),
+            white_balance: None,
             vision: None,
             gamut_overlay: false,
             bit_depth: BitDepth::Eight,
@@ -118,14 +127,32 @@ impl ViewState {
 
     /// The display stages' settings; with `exposure_from_file` the worker replaces the exposure
     /// by the file's.
+    ///
+    /// A white balance whose white cannot be had (an illuminant file gone since it was picked)
+    /// is left out here; the controls say why ([`Self::white_balance_error`]).
     pub fn display_settings(&self) -> DisplaySettings {
+        let white_balance = self.white_balance.as_ref().and_then(|w| w.for_observer(self.observer).ok());
         DisplaySettings {
             k: self.k,
             exposure: self.exposure,
             primaries: self.primaries,
             gamut: self.gamut(),
             transfer: self.transfer,
+            adaptation: Adaptation { cat: self.adapt, white_balance, source_white: None },
         }
+    }
+
+    /// Drops a white balance picked from pixels: they belong to the image they were picked in
+    /// (another image may not even have them). A light or a chromaticity stays.
+    pub fn forget_picked_white(&mut self) {
+        if matches!(self.white_balance, Some(WhiteBalance::Pixels { .. })) {
+            self.white_balance = None;
+        }
+    }
+
+    /// Why the chosen white balance has no white for the observer, if it has none.
+    pub fn white_balance_error(&self) -> Option<WhiteBalanceError> {
+        self.white_balance.as_ref().and_then(|w| w.for_observer(self.observer).err())
     }
 
     /// The options that decide XYZ.
@@ -172,6 +199,10 @@ impl ViewState {
         set(&mut self.observer, look.observer);
         set(&mut self.illuminant, look.illuminant.clone());
         set(&mut self.method, look.method);
+        set(&mut self.adapt, look.adapt);
+        if look.white_balance.is_some() {
+            self.white_balance = look.white_balance.clone();
+        }
     }
 
     /// Selects `gamut`: clamp, or the toggle on "map" with that strategy.

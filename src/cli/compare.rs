@@ -13,6 +13,7 @@ use super::human_size;
 use super::info::FileArgs;
 use super::look::{KArgs, LookArgs, SpectralArgs};
 use super::parse::{announced_k, positive, size};
+use crate::core::colour::adaptation::Adaptation;
 use crate::core::compare::error_stats::{error_stats, ErrorStats};
 use crate::core::compare::heatmap::{draw_heat_map, HeatScale};
 use crate::core::compare::metamerism::{metamerism_map, reflector_white};
@@ -173,7 +174,11 @@ fn frames(args: &CompareArgs, a: &Input, b: &Input) -> Result<(Frame<DisplayImag
         .resolve(&mut pipeline_a, a, &options, args.look.key, exposure)
         .with_context(|| format!("auto k of {a}"))?;
     let k = announced_k(chosen, a);
-    let settings = args.look.settings(k, exposure);
+    let mut settings = args.look.settings(k, exposure, options.observer)?;
+    if args.is_metamerism() {
+        // The map adapts B to A's white itself (`metamerism_map`): the frames keep their XYZ.
+        settings.adaptation = Adaptation::NONE;
+    }
     let request_a = Request {
         input: a.clone(),
         xyz: XyzOptions { illuminant: args.light(0).clone(), ..options },
@@ -198,8 +203,9 @@ fn write_heat_map(
     let top = args.scale_max.unwrap_or(if stats.max > 0.0 { stats.max } else { 1.0 });
     let scale = HeatScale::new(top)?;
     let picture = draw_heat_map(map, scale, &args.metric_label())?;
-    let mut metadata =
-        settings_metadata(settings, None, &format!("{} vs {}", args.a.display(), args.b.display()), BitDepth::Eight);
+    let xyz = args.xyz_options();
+    let source = format!("{} vs {}", args.a.display(), args.b.display());
+    let mut metadata = settings_metadata(settings, xyz.observer, &xyz.illuminant, None, &source, BitDepth::Eight);
     metadata.extend(figures(args, stats));
     metadata.push(("scale".into(), format!("0 to {top} (viridis), values above it at the top colour")));
     metadata.push(("heat map".into(), format!("{}x{} at the top left; legend below", map.width(), map.height())));

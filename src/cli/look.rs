@@ -20,6 +20,7 @@ use clap::parser::ValueSource;
 use clap::{ArgMatches, Args};
 
 use super::parse;
+use crate::core::colour::adaptation::{Adaptation, Cat};
 use crate::core::colour::colorspace::Primaries;
 use crate::core::colour::dichromacy::DichromacyModel;
 use crate::core::colour::exposure::Exposure;
@@ -27,6 +28,7 @@ use crate::core::colour::gamut::GamutStrategy;
 use crate::core::colour::tonemap::{ToneK, DEFAULT_KEY};
 use crate::core::colour::transfer::Transfer;
 use crate::core::colour::vision::Vision;
+use crate::core::colour::white_balance::{WhiteBalance, WhiteBalanceError};
 use crate::core::look::{KChoice, Look};
 use crate::core::pipeline::XyzOptions;
 use crate::core::render::display::DisplaySettings;
@@ -40,7 +42,9 @@ pub struct SpectralArgs {
     /// Colour-matching functions: 1931 (2°), 1964 (10°) or 2015 (2°).
     #[arg(long, default_value_t = Observer::Cie1931)]
     pub observer: Observer,
-    /// Light for reflectance images: d65, a, e or a wavelength,value FILE.csv.
+    /// Light for reflectance images: d50, d55, d65, d75, d:CCT (daylight, 4000–25000 K), a,
+    /// planck:KELVIN, e, f1…f12, led-b1…b5, led-bh1, led-rgb1, led-v1, led-v2, or a
+    /// wavelength,value FILE.csv.
     #[arg(long, default_value_t = Illuminant::D65)]
     pub illuminant: Illuminant,
     /// How spectral bins become XYZ: exact (reference), exact-f32, midpoint, riemann5, riemann10,
@@ -89,6 +93,16 @@ pub struct LookArgs {
     /// Key for `--k auto` (Reinhard 2002): the grey the log-average luminance maps to.
     #[arg(long, default_value_t = DEFAULT_KEY, value_parser = parse::positive)]
     pub key: f64,
+    /// Chromatic adaptation to the primaries' white: none, von-kries (the observer's cones),
+    /// bradford (ICC's, the default) or cat16 (CIECAM16's). Reflective images adapt from their
+    /// illuminant's white; emissive ones only with --white-balance.
+    #[arg(long, default_value_t = Cat::Bradford)]
+    pub adapt: Cat,
+    /// What is white in the image: an illuminant (d50, f11, planck:3200, …), a chromaticity x,y
+    /// (0.3457,0.3585), a pixel COL,ROW or a region COL,ROW,COL,ROW. Default: the illuminant's
+    /// white for reflective images, none for emissive ones.
+    #[arg(long, value_name = "WHITE")]
+    pub white_balance: Option<WhiteBalance>,
 }
 
 impl LookArgs {
@@ -97,9 +111,23 @@ impl LookArgs {
         self.exposure.unwrap_or(file)
     }
 
-    /// Display settings for a resolved k and exposure.
-    pub fn settings(&self, k: ToneK, exposure: Exposure) -> DisplaySettings {
-        DisplaySettings { k, exposure, primaries: self.primaries, gamut: self.gamut, transfer: self.transfer }
+    /// Display settings for a resolved k and exposure (an illuminant's white balance is its
+    /// white for `observer`).
+    pub fn settings(
+        &self,
+        k: ToneK,
+        exposure: Exposure,
+        observer: Observer,
+    ) -> Result<DisplaySettings, WhiteBalanceError> {
+        let white_balance = self.white_balance.as_ref().map(|w| w.for_observer(observer)).transpose()?;
+        Ok(DisplaySettings {
+            k,
+            exposure,
+            primaries: self.primaries,
+            gamut: self.gamut,
+            transfer: self.transfer,
+            adaptation: Adaptation { cat: self.adapt, white_balance, source_white: None },
+        })
     }
 }
 
@@ -135,6 +163,8 @@ pub fn typed(matches: &ArgMatches, xyz: &SpectralArgs, k: &KArgs, look: &LookArg
         gamut: given!(matches, look, gamut),
         primaries: given!(matches, look, primaries),
         transfer: given!(matches, look, transfer),
+        adapt: given!(matches, look, adapt),
+        white_balance: look.white_balance.clone(),
         observer: given!(matches, xyz, observer),
         illuminant: given!(matches, xyz, illuminant),
         method: given!(matches, xyz, method),

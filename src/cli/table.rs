@@ -59,11 +59,11 @@ pub fn run(args: &TableArgs) -> Result<()> {
     for (label, choice) in &args.k {
         let chosen = choice.resolve(&mut pipeline, &input, &args.input.xyz_options(), args.look.key, exposure)?;
         let k = announced_k(chosen, &input);
-        let settings = args.look.settings(k, exposure);
+        let settings = args.look.settings(k, exposure, args.input.xyz.observer)?;
         let request =
             Request { input: input.clone(), xyz: args.input.xyz_options(), settings, exposure_from_file: false };
         let frame = pipeline.display_image(&request)?;
-        let options = export_options(&args.write, &settings, args.input.xyz_options().vision.as_ref(), &input.name());
+        let options = export_options(&args.write, &frame.settings, &request.xyz, &input.name());
         for ext in ["png", "jpg"] {
             let started = Instant::now();
             let path = k_table_file(&args.output, label, ext);

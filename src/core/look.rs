@@ -10,11 +10,13 @@ use std::str::FromStr;
 
 use thiserror::Error;
 
+use crate::core::colour::adaptation::Cat;
 use crate::core::colour::colorspace::Primaries;
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::gamut::GamutStrategy;
 use crate::core::colour::tonemap::{AutoK, ToneError, ToneK};
 use crate::core::colour::transfer::Transfer;
+use crate::core::colour::white_balance::WhiteBalance;
 use crate::core::input::Input;
 use crate::core::pipeline::{Pipeline, PipelineError, XyzOptions};
 use crate::core::spectral::cmf::Observer;
@@ -43,6 +45,10 @@ pub struct Look {
     pub illuminant: Option<Illuminant>,
     /// How spectral bins become XYZ.
     pub method: Option<IntegrationMethod>,
+    /// Chromatic adaptation to the primaries' white.
+    pub adapt: Option<Cat>,
+    /// What is white in the image.
+    pub white_balance: Option<WhiteBalance>,
 }
 
 /// A k as given: a fixed value, or `auto`.

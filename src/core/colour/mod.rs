@@ -1,6 +1,7 @@
 //! Colour from XYZ: the tone map and exposure, RGB spaces, OKLab, gamut handling, transfer
 //! functions and colour differences.
 
+pub mod adaptation;
 pub mod colorspace;
 pub mod delta_e;
 pub mod dichromacy;
@@ -12,3 +13,4 @@ pub mod oklab;
 pub mod tonemap;
 pub mod transfer;
 pub mod vision;
+pub mod white_balance;

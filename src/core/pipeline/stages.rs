@@ -90,6 +90,10 @@ pub struct XyzStage {
     pub stages: Vec<StageTime>,
     /// Stages this input did not need, with the reason.
     pub skipped: Vec<String>,
+    /// The XYZ a perfect white reflector has in this image (Σ of the bin weights under the
+    /// illuminant, so exactly what a reflectance of 1 in every band integrates to): the white
+    /// chromatic adaptation starts from. `None` for an emissive or colour image.
+    pub light_white: Option<[f64; 3]>,
 }
 
 /// Computes XYZ, running only the stages this source needs.
@@ -149,6 +153,7 @@ pub fn integrate_xyz(
         report: SampleReport::default(),
         stages: Vec::new(),
         skipped: Vec::new(),
+        light_white: None,
     };
     match source {
         Source::Seed(scene) => {
@@ -167,6 +172,7 @@ pub fn integrate_xyz(
             check_bins_overlap_cmf(image.diagonal().bins(), cmf, options)?;
             let t = Instant::now();
             let illuminant = spectrum_of(&options.illuminant)?;
+            stage.light_white = Some(diagonal_white(image.diagonal().bins(), options, &illuminant));
             let (xyz, report, share) = integrate_bispectral(image, cmf, &illuminant);
             (stage.xyz, stage.report) = (xyz, report);
             let (bands, terms) = (image.diagonal().bins().len(), image.entries().len());
@@ -191,7 +197,13 @@ pub fn see_xyz(source: &Source, options: &XyzOptions, integrated: &XyzStage) -> 
     let spectral = !matches!(source, Source::Colour(_));
     let mut stages = integrated.stages.clone();
     stages.push(StageTime { stage: format!("seen as {}", vision.describe(spectral)), duration: t.elapsed() });
-    Ok(XyzStage { xyz, report: integrated.report, stages, skipped: integrated.skipped.clone() })
+    Ok(XyzStage {
+        xyz,
+        report: integrated.report,
+        stages,
+        skipped: integrated.skipped.clone(),
+        light_white: integrated.light_white,
+    })
 }
 
 /// How a vision changes this source's XYZ stage: the observer to integrate with (spectra) and
@@ -249,6 +261,7 @@ fn streamed_xyz(
             check_bins_overlap_cmf(cube.bins(), cmf, options)?;
             let t = Instant::now();
             let illuminant = spectrum_of(&options.illuminant)?;
+            stage.light_white = Some(diagonal_white(cube.bins(), options, &illuminant));
             let kernel = BispectralKernel::new(cube.bins(), entries, cmf, &illuminant);
             let (xyz, (report, y)) = cube.integrate(&kernel, on_progress).map_err(XyzError::Stream)?;
             (stage.xyz, stage.report) = (xyz, report);
@@ -283,7 +296,16 @@ fn spectral_weights(
     stage
         .stages
         .push(StageTime { stage: format!("bin weights, {} ({what})", options.method.label()), duration: t.elapsed() });
+    if quantity == Quantity::Reflectance {
+        stage.light_white = Some(weights.of_ones());
+    }
     Ok(weights)
+}
+
+/// The white of a bispectral image: its diagonal of 1 with no fluorescence, by the exact weights
+/// its diagonal is integrated with (`bispectral::integrate_bispectral`).
+fn diagonal_white(bins: &Bins, options: &XyzOptions, illuminant: &PiecewiseLinear) -> [f64; 3] {
+    IntegrationMethod::Exact.weights_for_bins(bins, options.observer.cmf(), Some(illuminant)).of_ones()
 }
 
 /// The integration stage of `bands` bands since `t`; `how` tells a streamed file apart.
