@@ -553,6 +553,9 @@ fn the_band_view_shows_one_band_in_grey_or_viridis_with_its_range() {
     // highest (pixel (0, 0)) #fde725, matplotlib's ends.
     harness.get_by_label(BAND_SLIDER).set_value_accesskit(1.0);
     harness.run();
+    // The View section sits below the light controls: scroll the side panel to it, as a user would.
+    harness.get_by_label(FALSE_COLOUR).scroll_to_me();
+    harness.run();
     harness.get_by_label(FALSE_COLOUR).click();
     settle(&mut harness);
     let band = harness.state().band_pixels().expect("the band is shown").clone();

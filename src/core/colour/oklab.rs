@@ -13,6 +13,7 @@
 //!
 //! For speed, [`OklabSpace`] folds RGB → XYZ → (adapted) XYZ → LMS into one matrix per space.
 
+use super::adaptation::BRADFORD;
 use super::colorspace::{invert, mat_mul, mul, xyz_from_xy, Mat3, RgbSpace, D65_WHITE_XY};
 
 /// M₁: XYZ (D65-relative) → LMS, CSS Color 4 §18 sample code (`XYZ_to_OKLab`) and colorjs.io
@@ -33,9 +34,6 @@ pub const OKLAB_FROM_LMS_PRIME: Mat3 = [
     [1.9779985324311684, -2.4285922420485799, 0.4505937096174110],
     [0.0259040424655478, 0.7827717124575296, -0.8086757549230774],
 ];
-
-/// The Bradford cone response matrix (Lam 1985; CIE 160:2004 eq. 2), XYZ → ρ, γ, β.
-pub const BRADFORD: Mat3 = [[0.8951, 0.2664, -0.1614], [-0.7502, 1.7135, 0.0367], [0.0389, -0.0685, 1.0296]];
 
 /// A colour in OKLab.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,7 +80,8 @@ impl Oklch {
 }
 
 /// The von Kries/Bradford matrix that adapts XYZ seen under `source_white` to `target_white`
-/// (both XYZ, any scale): M⁻¹·diag(ργβ_target / ργβ_source)·M with M = [`BRADFORD`].
+/// (both XYZ, any scale): M⁻¹·diag(ργβ_target / ργβ_source)·M with M = the Bradford matrix of
+/// [`super::adaptation`] (its one definition).
 ///
 /// Example: E (1, 1, 1) → D65 (0.3127, 0.3290) gives a first row (0.953147, −0.026611,
 /// 0.023919), as colour-science's `matrix_chromatic_adaptation_VonKries(..., "Bradford")`.
