@@ -21,7 +21,7 @@ cmf = np.stack([np.interp(lam, cmfs.wavelengths, cmfs.values[:, i], left=0, righ
 def light(name):
     if name == "e":
         return np.ones_like(lam)
-    sd = colour.SDS_ILLUMINANTS[name.upper()]
+    sd = colour.SDS_ILLUMINANTS[{"f11": "FL11"}.get(name, name.upper())]
     return np.interp(lam, sd.wavelengths, sd.values, left=0, right=0)
 def step(r):
     out = np.zeros_like(lam)
@@ -65,6 +65,10 @@ fn reference(lights: &str) -> Option<Vec<(String, f64, [f64; 2])>> {
     )
 }
 
+/// The pair's ΔE2000 under F11, as spectone prints it (4 decimals) and colour-science computes it
+/// by its own integration below.
+const F11_STATED: f64 = 8.352;
+
 #[test]
 fn spectrum_pair_gives_the_pair_delta_e_and_index_under_each_light() {
     let dir = tempfile::tempdir().unwrap();
@@ -77,7 +81,7 @@ fn spectrum_pair_gives_the_pair_delta_e_and_index_under_each_light() {
         "--pair".as_ref(),
         "1,0".as_ref(),
         "--lights".as_ref(),
-        "d65,a,e".as_ref(),
+        "d65,a,f11,e".as_ref(),
     ]);
     assert!(out.contains("band,lo_nm,centre_nm,hi_nm,first,second"), "{out}");
     let ours: Vec<(String, f64, f64)> = out
@@ -89,16 +93,21 @@ fn spectrum_pair_gives_the_pair_delta_e_and_index_under_each_light() {
             Some((name.to_string(), de.parse().ok()?, index.parse().ok()?))
         })
         .collect();
-    assert_eq!(ours.iter().map(|r| r.0.as_str()).collect::<Vec<_>>(), ["d65", "a", "e"], "{out}");
-    // A match under the reference (4 decimals printed), the stated values under A and E.
+    assert_eq!(ours.iter().map(|r| r.0.as_str()).collect::<Vec<_>>(), ["d65", "a", "f11", "e"], "{out}");
+    // A match under the reference (4 decimals printed), the stated values under A, F11 and E.
     assert_eq!((ours[0].1, ours[0].2), (0.0, 0.0), "{out}");
-    assert!((ours[1].1 - 4.752).abs() < 2e-3 && (ours[2].1 - 2.448).abs() < 2e-3, "{ours:?}");
-    let Some(reference) = reference("d65,a,e") else { return };
+    let stated = [4.752, F11_STATED, 2.448];
+    for (row, want) in ours[1..].iter().zip(stated) {
+        assert!((row.1 - want).abs() < 2e-3, "{}: {} (stated {want}); {ours:?}", row.0, row.1);
+    }
+    let Some(reference) = reference("d65,a,f11,e") else { return };
     // The two integrations (exact bin weights here, a 0.01 nm trapezoid there) and the two D65
-    // tables differ by ~1e-5 in XYZ: within 5e-3 in ΔE2000.
+    // tables differ by ~1e-5 in XYZ: within 5e-3 in ΔE2000, and 1e-2 under F11, whose 5 nm
+    // spikes the trapezoid's half-sample error at each bin edge weighs most (0.07 % of 8.35).
     for (mine, theirs) in ours.iter().zip(&reference) {
-        assert!((mine.1 - theirs.1).abs() < 5e-3, "{}: ours {} colour-science {}", mine.0, mine.1, theirs.1);
-        assert!((mine.2 - theirs.1).abs() < 5e-3, "{}: index {} vs {}", mine.0, mine.2, theirs.1);
+        let tolerance = if mine.0 == "f11" { 1e-2 } else { 5e-3 };
+        assert!((mine.1 - theirs.1).abs() < tolerance, "{}: ours {} colour-science {}", mine.0, mine.1, theirs.1);
+        assert!((mine.2 - theirs.1).abs() < tolerance, "{}: index {} vs {}", mine.0, mine.2, theirs.1);
     }
 }
 

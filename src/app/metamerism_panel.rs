@@ -3,25 +3,36 @@
 //! special metamerism index from the image's illuminant (`core::compare::metamerism`). Two
 //! spectra and a few lights are a few thousand multiplies: computed as the panel is drawn.
 
+use thiserror::Error;
+
 use super::pins::{pin_name, Pins};
 use super::region::RegionReport;
 use crate::core::compare::metamerism::{default_lights, pair_metamerism, PairUnderLight};
 use crate::core::pipeline::XyzOptions;
 use crate::core::source::Source;
+use crate::core::spectral::illuminant::IlluminantError;
 use crate::core::spectral::image::Quantity;
 
 /// Heading of the section (for tests and screen readers).
 pub const METAMERISM_HEADING: &str = "Metamerism";
 
-/// The two spectra compared, with their names; `None` (and why) when there is no pair.
-fn pair(
-    source: &Source,
-    pins: &Pins,
-    region: Option<&RegionReport>,
-) -> Result<([Vec<f64>; 2], [String; 2]), &'static str> {
-    let cube = source.cube().filter(|c| c.quantity() == Quantity::Reflectance).ok_or(
-        "for a reflectance cube held in memory: how two surfaces match under one light and part under another",
-    )?;
+/// Why the section shows no table.
+#[derive(Debug, Error)]
+pub enum NoTable {
+    /// The image is no reflectance cube held in memory.
+    #[error("for a reflectance cube held in memory: how two surfaces match under one light and part under another")]
+    NotReflectance,
+    /// Fewer than two spectra are chosen.
+    #[error("pin two pixels (or one and a region) to compare them under several lights")]
+    NoPair,
+    /// A light has no spectrum (a CSV that cannot be read, or no luminance).
+    #[error(transparent)]
+    Light(#[from] IlluminantError),
+}
+
+/// The two spectra compared, with their names, or why there is no pair.
+fn pair(source: &Source, pins: &Pins, region: Option<&RegionReport>) -> Result<([Vec<f64>; 2], [String; 2]), NoTable> {
+    let cube = source.cube().filter(|c| c.quantity() == Quantity::Reflectance).ok_or(NoTable::NotReflectance)?;
     let spectrum = |at: (usize, usize)| cube.pixel(at.0, at.1).map(|s| s.iter().map(|v| f64::from(*v)).collect());
     let mut named: Vec<(Vec<f64>, String)> =
         pins.coloured().filter_map(|(at, _)| Some((spectrum(at)?, pin_name(at)))).take(2).collect();
@@ -30,7 +41,7 @@ fn pair(
     }
     match <[(Vec<f64>, String); 2]>::try_from(named.into_iter().take(2).collect::<Vec<_>>()) {
         Ok([(a, na), (b, nb)]) => Ok(([a, b], [na, nb])),
-        Err(_) => Err("pin two pixels (or one and a region) to compare them under several lights"),
+        Err(_) => Err(NoTable::NoPair),
     }
 }
 
@@ -40,13 +51,12 @@ pub fn rows(
     options: &XyzOptions,
     pins: &Pins,
     region: Option<&RegionReport>,
-) -> Result<(Vec<PairUnderLight>, [String; 2]), String> {
-    let ([a, b], names) = pair(source, pins, region).map_err(str::to_string)?;
-    let cube = source.cube().ok_or("no cube")?;
+) -> Result<(Vec<PairUnderLight>, [String; 2]), NoTable> {
+    let ([a, b], names) = pair(source, pins, region)?;
+    let cube = source.cube().ok_or(NoTable::NotReflectance)?;
     let mut lights = vec![options.illuminant.clone()];
     lights.extend(default_lights().into_iter().filter(|l| *l != options.illuminant));
-    let rows = pair_metamerism(cube.bins(), [&a, &b], options.observer.cmf(), options.method, &lights)
-        .map_err(|e| e.to_string())?;
+    let rows = pair_metamerism(cube.bins(), [&a, &b], options.observer.cmf(), options.method, &lights)?;
     Ok((rows, names))
 }
 
@@ -56,7 +66,7 @@ pub fn show(ui: &mut egui::Ui, source: &Source, options: &XyzOptions, pins: &Pin
     let (rows, [a, b]) = match rows(source, options, pins, region) {
         Ok(found) => found,
         Err(why) => {
-            ui.weak(why);
+            ui.weak(why.to_string());
             return;
         }
     };

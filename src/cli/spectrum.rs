@@ -53,7 +53,7 @@ pub struct SpectrumArgs {
     #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_region)]
     pair_region: Option<Corners>,
     /// The lights a pair is compared under, the first being the reference of the metamerism
-    /// index (default: d65,a).
+    /// index (default: d65,a,f11).
     #[arg(long, value_delimiter = ',', value_name = "LIGHT,…")]
     lights: Vec<Illuminant>,
     /// Colour-matching functions for the pair's colours: 1931, 1964 or 2015.

@@ -16,15 +16,15 @@ use crate::core::colour::delta_e::{delta_e_2000, lab_from_xyz};
 use crate::core::colour::oklab::bradford_adaptation;
 use crate::core::spectral::bins::Bins;
 use crate::core::spectral::cmf::Cmf;
-use crate::core::spectral::illuminant::{Illuminant, IlluminantError};
+use crate::core::spectral::illuminant::{CieTable, Fluorescent, Illuminant, IlluminantError};
 use crate::core::spectral::image::XyzImage;
 use crate::core::spectral::method::IntegrationMethod;
 use crate::core::spectral::spectrum::{integrate_product, PiecewiseLinear};
 
 /// The lights a pair is compared under when none are named: the reference D65 first, then
-/// incandescent A.
+/// incandescent A and the narrow-band fluorescent F11 (a shop light, where metamers part most).
 pub fn default_lights() -> Vec<Illuminant> {
-    vec![Illuminant::D65, Illuminant::A]
+    vec![Illuminant::D65, Illuminant::A, Illuminant::Cie(CieTable::F(Fluorescent::F11))]
 }
 
 /// XYZ of the perfect reflecting diffuser under `light`, on the pipeline's reflectance scale

@@ -30,6 +30,11 @@ pub enum CieTable {
 #[cfg_attr(feature = "gui", derive(serde::Serialize, serde::Deserialize))]
 pub struct Fluorescent(u8);
 
+impl Fluorescent {
+    /// F11, the narrow-band triphosphor lamp of shops and offices (CIE 015:2018 Table 10.3).
+    pub const F11: Fluorescent = Fluorescent(11);
+}
+
 /// CIE LED illuminants.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "gui", derive(serde::Serialize, serde::Deserialize))]
