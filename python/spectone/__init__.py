@@ -29,20 +29,27 @@ def open(path, wavelengths: Optional[Sequence[float]] = None, quantity: Optional
 
 
 def display(xyz, k: Union[str, float] = "auto", gamut: str = "clamp", primaries: str = "seed",
-            transfer: str = "linear", exposure: float = 0.0, key: float = 0.18) -> np.ndarray:
-    """8-bit display RGB (H, W, 3) of XYZ (H, W, 3), byte for byte what `spectone render` writes."""
+            transfer: str = "linear", exposure: float = 0.0, key: float = 0.18, adapt: str = "bradford",
+            white_balance: Optional[str] = None, observer: str = "1931") -> np.ndarray:
+    """8-bit display RGB (H, W, 3) of XYZ (H, W, 3), byte for byte what `spectone render` writes.
+
+    `adapt` and `white_balance` are `--adapt` and `--white-balance` (an illuminant or x,y; an
+    emissive image is adapted only when a white balance is given); `observer` sets the cone
+    space of von Kries adaptation."""
     if isinstance(k, str):
         if k != "auto":
             raise ValueError(f"`{k}` is not a number (or `auto`)")
         k = None
     array = np.ascontiguousarray(xyz, dtype=np.float32)
     return _spectone.display(array, None if k is None else float(k), gamut, primaries, transfer,
-                             float(exposure), float(key))
+                             float(exposure), float(key), adapt, white_balance, observer)
 
 
 def xyz_from_cube(cube, bins: Sequence[Tuple[float, float]], quantity: str = "radiance",
-                  observer: str = "1931", illuminant: str = "d65", method: str = "exact") -> np.ndarray:
-    """XYZ float32 (H, W, 3) of an (H, W, B) cube of band densities in the bins (lo, hi) nm."""
+                  observer: str = "1931", illuminant: str = "d65", method: str = "exact",
+                  vision: Optional[str] = None, vision_model: str = "brettel") -> np.ndarray:
+    """XYZ float32 (H, W, 3) of an (H, W, B) cube of band densities in the bins (lo, hi) nm;
+    `vision` is `--vision` (`"deutan"`, `"protan:0.6"`), `vision_model` `--vision-model`."""
     array = np.ascontiguousarray(cube, dtype=np.float32)
     pairs = [(float(lo), float(hi)) for lo, hi in bins]
-    return _spectone.xyz_from_cube(array, pairs, quantity, observer, illuminant, method)
+    return _spectone.xyz_from_cube(array, pairs, quantity, observer, illuminant, method, vision, vision_model)
