@@ -4,6 +4,7 @@
 //! convention; a header that claims more than its file holds; a black image under `--k auto`.
 //! Reference values come from OpenEXR's reading of the same file and from the documented
 //! formulas computed in Python (numpy, colour-science), never from spectone itself.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
 

@@ -176,10 +176,10 @@ impl Chunk {
         // PIZ sizes each channel as (block size / sampling), which is the OpenEXR rule only
         // where the sampling divides the block; elsewhere it would misread.
         if layout.compression == Compression::PIZ && piz_bytes(&layout.channels, w as usize, lines as usize) != bytes {
-            return Err(unsupported(Unsupported::SubsampledPizBlock { width: w.into(), lines: lines.into() }));
+            return Err(unsupported(Unsupported::SubsampledPizBlock { width: w, lines }));
         }
         if area == 0 || bytes % area != 0 {
-            return Err(unsupported(Unsupported::SubsampledBlockBytes { width: w.into(), lines: lines.into(), bytes }));
+            return Err(unsupported(Unsupported::SubsampledBlockBytes { width: w, lines, bytes }));
         }
         // The codec sizes its output by bytes per pixel × area: tell it the chunk's true size.
         sized.channels.bytes_per_pixel = bytes / area;
