@@ -136,3 +136,15 @@ def test_the_large_file_generator_writes_the_scene_it_documents(tmp_path):
     # Mid-image, the line at about 590 nm is bright and yellow-orange: X > Y > Z.
     X, Y, Z = expected[height // 2, width // 2]
     assert X > Y > 10 * Z > 0
+
+
+def test_display_white_balance_takes_the_source_white_to_neutral():
+    # The white of illuminant A, by colour-science's own integration, balanced from "a" under
+    # each transform: a neutral grey (R = G = B within one code); without the balance it is orange.
+    white = colour.sd_to_XYZ(colour.SDS_ILLUMINANTS["A"]) / 100.0
+    xyz = np.tile(np.asarray(white, dtype=np.float32) * 0.5, (2, 2, 1))
+    for adapt in ("bradford", "cat16", "von-kries"):
+        rgb = spectone.display(xyz, k=1.0, primaries="srgb", transfer="srgb", adapt=adapt, white_balance="a")
+        assert int(rgb.max()) - int(rgb.min()) <= 1, (adapt, rgb[0, 0])
+    plain = spectone.display(xyz, k=1.0, primaries="srgb", transfer="srgb")
+    assert int(plain[0, 0, 0]) - int(plain[0, 0, 2]) > 40, plain[0, 0]
