@@ -112,10 +112,17 @@ impl Cat {
         if f.iter().chain(&t).any(|v| !v.is_finite() || v.abs() < 1e-12) {
             return None;
         }
-        let gain = [t[0] / f[0], t[1] / f[1], t[2] / f[2]];
-        let scaled = [0, 1, 2].map(|r| cone[r].map(|v| v * gain[r]));
-        Some(mat_mul(&xyz_from_cone, &scaled))
+        Some(von_kries_scaling(&cone, &xyz_from_cone, f, t))
     }
+}
+
+/// M⁻¹·diag(t / f)·M: von Kries scaling of the cone responses `f` (of the source white) to `t`
+/// (of the target white) in the cone space `cone` = M. Unguarded: [`Cat::matrix`] refuses a zero
+/// response first; `oklab::bradford_adaptation` takes a display white, which has none.
+pub fn von_kries_scaling(cone: &Mat3, xyz_from_cone: &Mat3, f: [f64; 3], t: [f64; 3]) -> Mat3 {
+    let gain = [t[0] / f[0], t[1] / f[1], t[2] / f[2]];
+    let scaled = [0, 1, 2].map(|r| cone[r].map(|v| v * gain[r]));
+    mat_mul(xyz_from_cone, &scaled)
 }
 
 named_choice!(Cat, "chromatic adaptation");

@@ -13,7 +13,7 @@
 //!
 //! For speed, [`OklabSpace`] folds RGB → XYZ → (adapted) XYZ → LMS into one matrix per space.
 
-use super::adaptation::BRADFORD;
+use super::adaptation::{von_kries_scaling, BRADFORD};
 use super::colorspace::{invert, mat_mul, mul, xyz_from_xy, Mat3, RgbSpace, D65_WHITE_XY};
 
 /// M₁: XYZ (D65-relative) → LMS, CSS Color 4 §18 sample code (`XYZ_to_OKLab`) and colorjs.io
@@ -86,11 +86,8 @@ impl Oklch {
 /// Example: E (1, 1, 1) → D65 (0.3127, 0.3290) gives a first row (0.953147, −0.026611,
 /// 0.023919), as colour-science's `matrix_chromatic_adaptation_VonKries(..., "Bradford")`.
 pub fn bradford_adaptation(source_white: [f64; 3], target_white: [f64; 3]) -> Mat3 {
-    let src = mul(&BRADFORD, source_white);
-    let dst = mul(&BRADFORD, target_white);
-    let scale = [[dst[0] / src[0], 0.0, 0.0], [0.0, dst[1] / src[1], 0.0], [0.0, 0.0, dst[2] / src[2]]];
-    let inverse = invert(&BRADFORD).expect("the Bradford matrix is invertible");
-    mat_mul(&inverse, &mat_mul(&scale, &BRADFORD))
+    let inverse = invert(&BRADFORD).expect("the Bradford matrix is invertible (det ≈ 1.79)");
+    von_kries_scaling(&BRADFORD, &inverse, mul(&BRADFORD, source_white), mul(&BRADFORD, target_white))
 }
 
 /// OKLab ↔ linear RGB for one RGB space, with the white adapted to D65 (Bradford). The fields
