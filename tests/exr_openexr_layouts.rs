@@ -57,12 +57,17 @@ cy, cx = np.mgrid[0 : h // 2, 0 : w // 2]
 RY = (0.09 + 0.03 * np.sin(cx / 3.0) + 0.002 * rng.integers(0, 2, cx.shape)).astype(np.float16)
 BY = (0.09 + 0.03 * np.cos(cy / 2.0) - 0.002 * rng.integers(0, 2, cx.shape)).astype(np.float16)
 def subsampled(s):
-    # The bindings take a subsampled channel's samples from the start of the array's buffer.
+    # The bindings take a subsampled channel's samples from the start of the array's buffer
+    # (3.4; 3.5.5 refuses both this and the subsampled array, hence the pin in
+    # scripts/python-requirements.txt).
     full = np.zeros((h, w), np.float16); full.flat[: s.size] = s.ravel(); return full
-for name, comp in (("yc_zip.exr", OpenEXR.ZIP_COMPRESSION), ("yc_piz.exr", OpenEXR.PIZ_COMPRESSION)):
-    chans = {"Y": OpenEXR.Channel(Y), "RY": OpenEXR.Channel(subsampled(RY), 2, 2), "BY": OpenEXR.Channel(subsampled(BY), 2, 2)}
+def write_yc(path, comp, Y=Y, p_linear=False):
+    chroma = lambda c: OpenEXR.Channel(subsampled(c), 2, 2, p_linear)
+    chans = {"Y": OpenEXR.Channel(Y), "RY": chroma(RY), "BY": chroma(BY)}
     with OpenEXR.File({"compression": comp, "type": OpenEXR.scanlineimage}, chans) as f:
-        f.write(out + "/" + name)
+        f.write(path)
+for name, comp in (("yc_zip.exr", OpenEXR.ZIP_COMPRESSION), ("yc_piz.exr", OpenEXR.PIZ_COMPRESSION)):
+    write_yc(out + "/" + name, comp)
     import os
     assert os.path.getsize(out + "/" + name) < h * w * 3, "stored compressed"
     with OpenEXR.File(out + "/" + name) as f:
@@ -79,33 +84,45 @@ def horiz(samples):
         i = j + 13
         o[j] = t[i] if j % 2 == 0 else sum(c * (t[i - k] + t[i + k]) for c, k in zip(taps, range(13, 0, -2)))
     return o
-hr = [horiz(RY[r].astype(np.float64)) for r in range(h // 2)]
-hb = [horiz(BY[r].astype(np.float64)) for r in range(h // 2)]
 clamp = lambda v: 0 if v < 0 else (h - 2 if v > h - 1 else v)
 def chroma(rows, v):
     if v % 2 == 0: return rows[clamp(v) // 2]
     return sum(c * (rows[clamp(v - k) // 2] + rows[clamp(v + k) // 2]) for c, k in zip(taps, range(13, 0, -2)))
 M = colour.models.RGB_COLOURSPACE_BT709.matrix_RGB_to_XYZ
 yw = M[1] / M[1].sum()
-xyz = []
-for v in range(h):
-    y = Y[v].astype(np.float64); r = (chroma(hr, v) + 1) * y; b = (chroma(hb, v) + 1) * y
-    g = (y - r * yw[0] - b * yw[2]) / yw[1]
-    rgb = np.stack([r, g, b], -1)
-    assert (1 - rgb.min(-1) / rgb.max(-1)).max() < 0.7
-    xyz.append(rgb @ M.T)
-print(" ".join(repr(float(v)) for v in np.array(xyz).ravel()))
+def reference(Y, RY, BY):
+    hr = [horiz(RY[r].astype(np.float64)) for r in range(h // 2)]
+    hb = [horiz(BY[r].astype(np.float64)) for r in range(h // 2)]
+    xyz = []
+    for v in range(h):
+        y = Y[v].astype(np.float64); r = (chroma(hr, v) + 1) * y; b = (chroma(hb, v) + 1) * y
+        g = (y - r * yw[0] - b * yw[2]) / yw[1]
+        rgb = np.stack([r, g, b], -1)
+        assert (1 - rgb.min(-1) / rgb.max(-1)).max() < 0.7
+        xyz.append(rgb @ M.T)
+    return np.array(xyz).ravel()
+# B44 (lossy, 4x4 blocks of each channel at its own sampling, the chroma flagged pLinear as the
+# RGBA interface writes it: how CrissyField and Flowers are stored): the reference is the
+# reconstruction of the samples OpenEXR decodes from the file.
+# Y with noise across binades, which B44's 6-bit differences cannot all keep.
+Y_noisy = (Y * (1 + 0.5 * rng.random((h, w)))).astype(np.float16)
+write_yc(out + "/yc_b44.exr", OpenEXR.B44_COMPRESSION, Y_noisy, p_linear=True)
+with OpenEXR.File(out + "/yc_b44.exr") as f:
+    b44 = {n: c.pixels for n, c in f.channels().items()}
+assert not np.array_equal(b44["Y"], Y_noisy), "B44 is lossy: the file's samples are its own"
+print(" ".join(repr(float(v)) for v in np.concatenate([reference(Y, RY, BY), reference(b44["Y"], b44["RY"], b44["BY"])])))
 "#;
 
 #[test]
 fn luminance_chroma_images_are_reconstructed_as_openexr_reads_them() {
     let dir = tempfile::tempdir().unwrap();
     let Some(want) = numbers("luminance/chroma reference", YC_SCRIPT, dir.path()) else { return };
-    for name in ["yc_zip.exr", "yc_piz.exr"] {
+    let (lossless, b44) = want.split_at(want.len() / 2);
+    for (name, want) in [("yc_zip.exr", lossless), ("yc_piz.exr", lossless), ("yc_b44.exr", b44)] {
         let path = dir.path().join(name);
         let image = colour(&path, None);
         assert_eq!((image.xyz.width(), image.xyz.height()), (96, 64));
-        assert_close(&flat(&image), &want, 1e-4, name);
+        assert_close(&flat(&image), want, 1e-4, name);
         let info = run_ok(&["info", path.to_str().unwrap()]);
         assert!(info.contains("layout: luminance/chroma (Y, RY, BY; chroma sampled 2×2)"), "{info}");
         let png = dir.path().join(format!("{name}.png"));

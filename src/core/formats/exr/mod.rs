@@ -27,6 +27,7 @@
 //! holds the header facts, [`write`] writes (with a [`compression::OutputCompression`]), and `bins_attribute` is the `spectoneBins`
 //! attribute by which spectone's own files keep their exact bin limits.
 
+mod b44;
 mod bins_attribute;
 pub mod channels;
 mod colour_plan;

@@ -15,18 +15,25 @@ use exr::meta::attribute::SampleType;
 use exr::meta::header::Header;
 use exr::meta::BlockDescription;
 
+use super::b44::{undo_b44, B44Channel};
 use super::error::{map_exr_error, ExrError, InvalidContent, Unsupported};
 use super::file_bounds::multiples_in;
 use super::file_bounds::Counted;
 use super::placer::Plane;
 use super::ChannelRef;
 
-/// The compressions whose codec in the `exr` crate keeps subsampled rows apart (byte-wise ones,
-/// and PIZ, which sizes each channel by its sampling).
+/// The compressions whose codec keeps subsampled rows apart: the `exr` crate's byte-wise ones
+/// and PIZ (which sizes each channel by its sampling), and B44/B44A decoded here ([`super::b44`]).
 fn handles_subsampling(c: Compression) -> bool {
     matches!(
         c,
-        Compression::Uncompressed | Compression::RLE | Compression::ZIP1 | Compression::ZIP16 | Compression::PIZ
+        Compression::Uncompressed
+            | Compression::RLE
+            | Compression::ZIP1
+            | Compression::ZIP16
+            | Compression::PIZ
+            | Compression::B44
+            | Compression::B44A
     )
 }
 
@@ -102,6 +109,7 @@ impl PartLayout {
                     cols,
                     first: (first(origin.0, step.0), first(origin.1, step.1)),
                     sample_type: c.sample_type,
+                    p_linear: c.quantize_linearly,
                 }
             })
             .collect();
@@ -113,6 +121,17 @@ impl PartLayout {
         let l = &self.channels[index];
         let rows = multiples_in(self.origin.1, self.size.1, l.step.1) as usize;
         Plane { origin: l.first, step: l.step, cols: l.cols, rows, data: vec![0.0; l.cols * rows] }
+    }
+
+    /// The channels as B44 decodes them.
+    fn b44_channels(&self) -> Vec<B44Channel> {
+        let channel = |l: &ChannelLayout| B44Channel {
+            cols: l.cols,
+            y_step: l.step.1,
+            sample_bytes: l.sample_type.bytes_per_sample(),
+            p_linear: l.p_linear,
+        };
+        self.channels.iter().map(channel).collect()
     }
 
     /// The bytes of a block of `lines` rows from `y0`: each channel's samples of each row it has.
@@ -168,6 +187,15 @@ impl Chunk {
         }
         let mut compressed = vec![0u8; size as usize];
         reader.read_exact(&mut compressed).map_err(eof)?;
+        if matches!(layout.compression, Compression::B44 | Compression::B44A) && compressed.len() < bytes {
+            let raw = undo_b44(&compressed, &layout.b44_channels(), y0, lines).ok_or_else(|| {
+                invalid(
+                    path,
+                    format!("the B44 block at y = {y0} ends before its {} channels do", layout.channels.len()),
+                )
+            })?;
+            return Ok((y0, lines, raw));
+        }
         let section = exr::meta::attribute::IntegerBounds {
             position: exr::math::Vec2(0, (y0 - layout.origin.1) as i32),
             size: exr::math::Vec2(w as usize, lines as usize),
@@ -201,6 +229,8 @@ struct ChannelLayout {
     cols: usize,
     first: (i64, i64),
     sample_type: SampleType,
+    /// OpenEXR's `pLinear` flag, which B44 uses.
+    p_linear: bool,
 }
 
 /// The chunk positions of `part`: the headers are read again to find where its table starts.
