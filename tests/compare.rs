@@ -212,6 +212,18 @@ fn the_heat_map_of_a_constant_pair_is_one_colour_with_the_figures_in_its_text() 
     }
 }
 
+#[test]
+fn the_heat_map_records_the_vision_both_images_were_seen_with() {
+    let dir = tempfile::tempdir().unwrap();
+    let (lab1, lab2, _) = SHARMA_2005[16];
+    let a = xyz_exr(dir.path(), "a.exr", (2, 2), untone(xyz_from_lab(lab1, D65)));
+    let b = xyz_exr(dir.path(), "b.exr", (2, 2), untone(xyz_from_lab(lab2, D65)));
+    let out = dir.path().join("deutan.png");
+    run_ok(&["compare", a.to_str().unwrap(), b.to_str().unwrap(), "--vision", "deutan", "-o", out.to_str().unwrap()]);
+    let png = HeatMapPng::decode(&out);
+    assert!(png.chunk("vision").starts_with("deutan"), "{}", png.chunk("vision"));
+}
+
 /// Band centres 400, 420, …, 480 nm; 3×2 pixels.
 const CENTRES: &str = "400:480:20";
 

@@ -1,7 +1,9 @@
 //! The viewer's light and white controls under egui_kittest: picking an illuminant and an
 //! adaptation for a reflective chart changes the texture to what the pipeline renders for those
 //! settings (and a white patch stays neutral only with adaptation), the daylight entry has a CCT
-//! field, and the eyedropper makes the clicked pixel of an emissive image white.
+//! field, a CSV file lights the chart as the equal-energy light it tabulates (a bad one is refused
+//! in the panel), and the eyedropper or a typed chromaticity makes a pixel of an emissive image
+//! white.
 #![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
@@ -10,14 +12,17 @@ use common::viewer::{click_at, harness_of, pixel, screen_point, settle, texture}
 use egui::accesskit::Role;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
-use spectone::app::light_controls::{ADAPT_LIST, CCT_FIELD, EYEDROPPER, ILLUMINANT_LIST};
+use spectone::app::light_controls::{
+    ADAPT_LIST, CCT_FIELD, EYEDROPPER, FROM_FILE, ILLUMINANT_LIST, WHITE_BALANCE_LIST, XY_ENTRY, XY_FIELD,
+};
 use spectone::app::state::ViewState;
 use spectone::app::SpectoneApp;
 use spectone::core::colour::adaptation::Cat;
-use spectone::core::colour::white_balance::WhiteBalance;
+use spectone::core::colour::white_balance::{WhiteBalance, WhiteFrom};
 use spectone::core::input::Input;
-use spectone::core::pipeline::{Pipeline, Request};
+use spectone::core::pipeline::{Pipeline, Request, XyzOptions};
 use spectone::core::source::OpenOptions;
+use spectone::core::spectral::cmf::Observer;
 use spectone::core::spectral::illuminant::Illuminant;
 
 /// The white patch of the ColorChecker (Ohta 1997, 6×4): column 0 of the bottom row.
@@ -25,7 +30,23 @@ const WHITE_PATCH: (usize, usize) = (0, 3);
 
 fn harness_on_chart() -> Harness<'static, SpectoneApp> {
     let file = common::sample("Ohta1997.exr");
-    harness_of(move |ctx| SpectoneApp::with_state(ctx, ViewState::default(), Some(file)).expect("worker starts"))
+    harness_of(move |ctx| {
+        SpectoneApp::with_state(ctx, ViewState::default(), Some(file))
+            .expect("worker starts")
+            .without_native_dialogs("tests type paths".into())
+    })
+}
+
+/// Replaces the text of the field labelled `label` by `text` and presses Enter.
+fn type_into(harness: &mut Harness<'_, SpectoneApp>, label: &str, text: &str) {
+    harness.get_by_label(label).focus();
+    harness.run();
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    harness.run();
+    harness.get_by_label(label).type_text(text);
+    harness.run();
+    harness.key_press(egui::Key::Enter);
+    settle(harness);
 }
 
 /// The centre of the widget `role` labelled `label`, scrolled into view.
@@ -47,10 +68,15 @@ fn choose(harness: &mut Harness<'_, SpectoneApp>, list: &str, entry: &str) {
 
 /// The texture the pipeline renders for the app's current settings, pixel `at`.
 fn pipeline_pixel(harness: &Harness<'_, SpectoneApp>, at: (usize, usize)) -> [u8; 3] {
+    pipeline_pixel_under(harness, at, harness.state().view_state().illuminant.clone())
+}
+
+/// The same under another `illuminant`.
+fn pipeline_pixel_under(harness: &Harness<'_, SpectoneApp>, at: (usize, usize), illuminant: Illuminant) -> [u8; 3] {
     let state = harness.state().view_state();
     let input = Input::File { path: common::sample("Ohta1997.exr"), options: OpenOptions::default() };
-    let request =
-        Request { input, xyz: state.xyz_options(), settings: state.display_settings(), exposure_from_file: true };
+    let xyz = XyzOptions { illuminant, ..state.xyz_options() };
+    let request = Request { input, xyz, settings: state.display_settings(), exposure_from_file: true };
     let frame = Pipeline::new().texture(&request, [255, 0, 255]).unwrap();
     let (w, i) = (frame.image.width(), at.1 * frame.image.width() + at.0);
     assert!(i < w * frame.image.height());
@@ -125,4 +151,67 @@ fn the_eyedropper_makes_the_clicked_pixel_white() {
     harness.get_by_label("Seed scene").click();
     settle(&mut harness);
     assert_eq!(harness.state().view_state().white_balance, None);
+}
+
+#[test]
+fn an_illuminant_from_a_csv_file_lights_the_chart_and_a_bad_file_is_refused_in_the_panel() {
+    let dir = tempfile::tempdir().unwrap();
+    let flat = dir.path().join("flat.csv");
+    // 1 from 360 to 830 nm, linear between: the equal-energy light E over the observer's range.
+    std::fs::write(&flat, "wavelength,value\n360,1\n830,1\n").unwrap();
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "wavelength,value\n400,bright\n500,1\n").unwrap();
+    let mut harness = harness_on_chart();
+    let choose_file = |harness: &mut Harness<'_, SpectoneApp>, path: &std::path::Path| {
+        choose(harness, ILLUMINANT_LIST, FROM_FILE);
+        assert!(harness.query_by_label("Open an illuminant (wavelength,value CSV)").is_some(), "the typed-path window");
+        harness.get_by_label("path").focus();
+        harness.run();
+        harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+        harness.run();
+        harness.get_by_label("path").type_text(&path.display().to_string());
+        harness.run();
+        harness.get_by_role_and_label(Role::Button, "Open").click();
+        settle(harness);
+    };
+    choose_file(&mut harness, &flat);
+    assert_eq!(harness.state().view_state().illuminant, Illuminant::File(flat.clone()));
+    for at in [WHITE_PATCH, (3, 1), (5, 0)] {
+        let got = pixel(&texture(&harness), at.0, at.1);
+        let want = pipeline_pixel_under(&harness, at, Illuminant::E);
+        assert!(got.iter().zip(want).all(|(a, w)| a.abs_diff(w) <= 1), "{at:?}: file {got:?}, E {want:?}");
+    }
+    let lit = texture(&harness);
+
+    choose_file(&mut harness, &bad);
+    let error = harness.query_by_label_contains("bad.csv").and_then(|n| n.value()).unwrap_or_default();
+    assert!(error.contains("bad.csv") && error.contains("line 2"), "the panel names the file and line: {error}");
+    assert_eq!(harness.state().view_state().illuminant, Illuminant::File(flat), "the light stays");
+    assert_eq!(texture(&harness).pixels, lit.pixels);
+}
+
+#[test]
+fn a_typed_chromaticity_makes_a_pixel_of_that_colour_white() {
+    let mut harness =
+        harness_of(|ctx| SpectoneApp::with_state(ctx, ViewState::default(), None).expect("worker starts"));
+    choose(&mut harness, WHITE_BALANCE_LIST, XY_ENTRY);
+    // The entry starts at D65's white for the observer.
+    let Ok(WhiteFrom::Xy(d65)) = WhiteBalance::Illuminant(Illuminant::D65).for_observer(Observer::Cie1931) else {
+        panic!("D65 has a white")
+    };
+    assert_eq!(harness.state().view_state().white_balance, Some(WhiteBalance::Xy(d65)));
+    // The chromaticity of a coloured pixel of the seed scene, typed: that pixel turns neutral.
+    let at = (300, 400);
+    assert!(spread(pixel(&texture(&harness), at.0, at.1)) > 20);
+    let [x, y, z] = harness.state().frame_xyz().unwrap().pixel(at.0, at.1).unwrap().map(f64::from);
+    let typed = format!("{:.6},{:.6}", x / (x + y + z), y / (x + y + z));
+    type_into(&mut harness, XY_FIELD, &typed);
+    assert_eq!(harness.state().view_state().white_balance, Some(typed.parse::<WhiteBalance>().unwrap()));
+    let after = pixel(&texture(&harness), at.0, at.1);
+    assert!(spread(after) <= 2, "the pixel of the typed white is neutral: {after:?}");
+
+    // No chromaticity: refused with the reason, the white stays.
+    type_into(&mut harness, XY_FIELD, "0.7,0.4");
+    assert!(harness.query_by_label_contains("the white (0.7, 0.4) is not a chromaticity").is_some());
+    assert_eq!(harness.state().view_state().white_balance, Some(typed.parse::<WhiteBalance>().unwrap()));
 }

@@ -5,65 +5,7 @@
 
 mod common;
 
-use std::ffi::OsStr;
-
-use common::metamers::{edges, pair, write_cube};
-
-/// colour-science 0.4.7 on the same step reflectances: per light, the pair's ΔE2000 in CIELAB of
-/// the light's white, and the ΔE2000 of each spectrum between D65 and this light adapted to D65
-/// (Bradford), by a 0.01 nm trapezoid of reflectance × light × CMF.
-const COLOUR_SCIENCE: &str = r#"
-import sys, json, numpy as np, colour
-edges, pair = json.loads(sys.argv[1]), json.loads(sys.argv[2])
-cmfs = colour.MSDS_CMFS["CIE 1931 2 Degree Standard Observer"]
-lam = np.arange(360.0, 830.0 + 1e-9, 0.01)
-cmf = np.stack([np.interp(lam, cmfs.wavelengths, cmfs.values[:, i], left=0, right=0) for i in range(3)], 1)
-def light(name):
-    if name == "e":
-        return np.ones_like(lam)
-    sd = colour.SDS_ILLUMINANTS[{"f11": "FL11"}.get(name, name.upper())]
-    return np.interp(lam, sd.wavelengths, sd.values, left=0, right=0)
-def step(r):
-    out = np.zeros_like(lam)
-    for lo, hi, v in zip(edges[:-1], edges[1:], r):
-        out[(lam >= lo) & (lam < hi)] = v
-    return out
-def trapezoid(f):
-    return np.array([np.trapezoid(f * cmf[:, i], lam) for i in range(3)])
-def xyz(r, s):
-    return trapezoid(step(r) * s) / trapezoid(s)[1]
-d65 = light("d65")
-w_d65 = trapezoid(d65) / trapezoid(d65)[1]
-for name in sys.argv[3].split(","):
-    s = light(name)
-    w = trapezoid(s) / trapezoid(s)[1]
-    lab = [colour.XYZ_to_Lab(xyz(r, s), colour.XYZ_to_xy(w)) for r in pair]
-    shifts = []
-    for r in pair:
-        moved = colour.adaptation.chromatic_adaptation_VonKries(xyz(r, s), w, w_d65, transform="Bradford")
-        shifts.append(colour.delta_E(colour.XYZ_to_Lab(xyz(r, d65), colour.XYZ_to_xy(w_d65)),
-                                     colour.XYZ_to_Lab(moved, colour.XYZ_to_xy(w_d65)), method="CIE 2000"))
-    print(name, colour.delta_E(lab[0], lab[1], method="CIE 2000"), *shifts)
-"#;
-
-/// (light, pair ΔE2000, each spectrum's ΔE2000 between D65 and the light) by colour-science.
-fn reference(lights: &str) -> Option<Vec<(String, f64, [f64; 2])>> {
-    let python = common::python("metamerism against colour-science")?;
-    let json = |v: &[f64]| format!("[{}]", v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(","));
-    let [a, b] = pair();
-    let pair = format!("[{},{}]", json(&a), json(&b));
-    let edges = json(&edges());
-    let out =
-        common::python_output(python, COLOUR_SCIENCE, &[OsStr::new(&edges), OsStr::new(&pair), OsStr::new(lights)]);
-    Some(
-        out.lines()
-            .map(|l| {
-                let v: Vec<&str> = l.split_whitespace().collect();
-                (v[0].to_string(), v[1].parse().unwrap(), [v[2].parse().unwrap(), v[3].parse().unwrap()])
-            })
-            .collect(),
-    )
-}
+use common::metamers::{reference, write_cube};
 
 /// The pair's ΔE2000 under F11, as spectone prints it (4 decimals) and colour-science computes it
 /// by its own integration below.

@@ -4,10 +4,12 @@
 
 use std::path::PathBuf;
 
+use thiserror::Error;
+
 use super::compare::mode::CompareMode;
 use super::compare::Asked;
 use super::export::{ExportJob, ReplaceDialog, RunningExport, Shown, ViewerExportError};
-use super::files::Purpose;
+use super::files::{LightSlot, Purpose};
 use super::spectrum_export::{spectra_of, Chosen};
 use super::state::{mapping_strategies, seed_scene_k, GamutMode, ViewState};
 use super::viewer::PixelRect;
@@ -15,6 +17,8 @@ use super::SpectoneApp;
 use crate::core::colour::white_balance::WhiteBalance;
 use crate::core::input::{Input, SEED_WORD};
 use crate::core::readable::CauseChain;
+use crate::core::spectral::cmf::Observer;
+use crate::core::spectral::illuminant::{Illuminant, IlluminantError, UnknownIlluminant};
 
 /// An action a panel, menu or shortcut asks for; applied after drawing.
 #[derive(Debug, Clone, PartialEq)]
@@ -66,6 +70,10 @@ pub enum Command {
     PickWhite((usize, usize)),
     /// The region's mean is white.
     WhiteFromRegion,
+    /// Ask for a CSV to light the image with (or to be the metamerism view's second light).
+    LightFileDialog(LightSlot),
+    /// Light with the CSV here, once it reads as a light.
+    LightFile(LightSlot, PathBuf),
     /// Show the mean spectrum of this rectangle.
     SelectRegion(PixelRect),
     /// Forget the region.
@@ -88,6 +96,27 @@ pub enum Command {
     ToggleAB,
     /// Show this comparison mode, or A when it is shown.
     ToggleCompareMode(CompareMode),
+}
+
+/// Why a chosen file is no illuminant.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum LightFileError {
+    /// Its name is no illuminant (a light file is a `.csv`).
+    #[error(transparent)]
+    Name(#[from] UnknownIlluminant),
+    /// It cannot be read, is no `wavelength,value` table, or has no white.
+    #[error(transparent)]
+    Spectrum(#[from] IlluminantError),
+}
+
+/// The light in the CSV at `path`, read as `--illuminant FILE.csv` reads it (the same parser),
+/// and checked to have a white for `observer`, so that a bad file is refused here with its reason
+/// rather than when the image is lit.
+pub fn light_from_file(path: &std::path::Path, observer: Observer) -> Result<Illuminant, LightFileError> {
+    let light: Illuminant = path.display().to_string().parse()?;
+    light.white(observer)?;
+    Ok(light)
 }
 
 impl From<Asked> for Command {
@@ -144,6 +173,10 @@ impl SpectoneApp {
                 self.ui.files.ask(Purpose::Compare, self.state.last_folder.clone(), String::new());
             }
             Command::CompareWith(path) => self.ui.compare.set(path),
+            Command::LightFileDialog(slot) => {
+                self.ui.files.ask(Purpose::LightFile(slot), self.state.last_folder.clone(), String::new());
+            }
+            Command::LightFile(slot, path) => self.use_light_file(slot, &path),
             Command::StopComparing => self.ui.compare.stop(),
             command => self.run_view_command(command),
         }
@@ -194,6 +227,19 @@ impl SpectoneApp {
             Command::ToggleCompareMode(mode) => self.ui.compare.toggle_mode(mode),
             _ => {}
         }
+    }
+
+    /// The light in the CSV at `path` becomes the light of `slot`, or the panel says why not.
+    fn use_light_file(&mut self, slot: LightSlot, path: &std::path::Path) {
+        let (light, error) = match slot {
+            LightSlot::Illuminant => (&mut self.state.illuminant, &mut self.ui.controls.lights.file_error),
+            LightSlot::MetamerismB => (&mut self.ui.metamerism.light_b, &mut self.ui.metamerism.file_error),
+        };
+        match light_from_file(path, self.state.observer) {
+            Ok(read) => (*light, *error) = (read, None),
+            Err(why) => *error = Some(CauseChain(&why).to_string()),
+        }
+        self.state.remember_folder(path);
     }
 
     /// k follows the image's auto k from now on (until the user fixes one).

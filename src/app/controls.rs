@@ -52,6 +52,8 @@ pub struct Controls {
     k_text_error: Option<String>,
     /// The k (and whether it was auto) the text was last synchronised with.
     k_shown: Option<(ToneK, bool)>,
+    /// The light controls' typed white and messages.
+    pub lights: light_controls::LightFields,
 }
 
 /// What the panel needs to know about the current image.
@@ -121,7 +123,7 @@ impl Controls {
         spectral_section(ui, state, facts);
         ui.separator();
         ui.heading("Light and white");
-        commands.extend(light_controls::show(ui, state, facts.reflective, eyedropper));
+        commands.extend(light_controls::show(ui, state, &mut self.lights, facts.reflective, eyedropper));
         ui.separator();
         ui.heading("File");
         commands.extend(file_section(ui, state, facts.exportable));

@@ -21,6 +21,17 @@ pub enum Purpose {
     ExportSpectra,
     /// A reference image to compare with.
     Compare,
+    /// A `wavelength,value` CSV to light the image with.
+    LightFile(LightSlot),
+}
+
+/// Which light a CSV chosen in a dialog becomes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LightSlot {
+    /// The illuminant of the image (the light controls).
+    Illuminant,
+    /// The metamerism view's second light.
+    MetamerismB,
 }
 
 impl Purpose {
@@ -31,11 +42,12 @@ impl Purpose {
             Purpose::ExportTable => "Export the k-table (one PNG per k)",
             Purpose::ExportSpectra => "Save spectra as CSV",
             Purpose::Compare => "Compare with a reference image",
+            Purpose::LightFile(_) => "Open an illuminant (wavelength,value CSV)",
         }
     }
     fn action(self) -> &'static str {
         match self {
-            Purpose::Open => "Open",
+            Purpose::Open | Purpose::LightFile(_) => "Open",
             Purpose::Compare => "Compare",
             Purpose::ExportPng | Purpose::ExportTable | Purpose::ExportSpectra => "Export",
         }
@@ -105,6 +117,7 @@ impl FileDialogs {
                 Purpose::ExportPng => dialog.add_filter("PNG", &["png"]).set_file_name(suggested).save_file(),
                 Purpose::ExportTable => dialog.pick_folder(),
                 Purpose::ExportSpectra => dialog.add_filter("CSV", &["csv"]).set_file_name(suggested).save_file(),
+                Purpose::LightFile(_) => dialog.add_filter("illuminant CSV", &["csv"]).pick_file(),
             };
             // The UI may have gone; then nobody needs the answer.
             let _ = tx.send(answer);

@@ -27,6 +27,7 @@ pub mod light_controls;
 pub mod menu;
 pub mod messages;
 pub mod metamerism_panel;
+pub mod metamerism_view;
 pub mod overlays;
 pub mod pins;
 pub mod polarisation_view;
@@ -64,8 +65,8 @@ use self::tile_source::TileSource;
 use self::ui_state::UiState;
 use self::viewer::Marks;
 use self::watching::Watching;
-use self::worker::compare_job::{CompareRequest, ReferenceFrame};
-use self::worker::{Frame, Reply, Worker};
+use self::worker::compare_job::{Difference, ReferenceFrame};
+use self::worker::{Extras, Frame, Reply, Worker};
 use crate::core::input::Input;
 use crate::core::look::{KChoice, Look};
 use crate::core::pipeline::Request;
@@ -95,8 +96,8 @@ pub struct SpectoneApp {
     image: Input,
     /// How files are opened: `--layer`, `--max-memory`, `--wavelengths` from the command line.
     open_options: OpenOptions,
-    /// The last request sent, with the comparison it asked for.
-    last_request: Option<(Request, Option<CompareRequest>)>,
+    /// The last request sent, with the comparison and metamerism map it asked for.
+    last_request: Option<(Request, Extras)>,
     /// The zebra, region figures and band picture of the frame on screen.
     views: FrameViews,
     /// Spectra of an image left in its file, read on their own thread.
@@ -233,9 +234,9 @@ impl SpectoneApp {
             self.ui.open_at_auto = self.state.auto_k_for_files;
         }
         self.image = Input::File { path, options: self.open_options.clone() };
-        let (request, compare) = self.wanted();
-        self.worker.submit_compared(request.clone(), compare.clone(), true);
-        self.last_request = Some((request, compare));
+        let (request, extras) = self.wanted();
+        self.worker.submit_compared(request.clone(), extras.clone(), true);
+        self.last_request = Some((request, extras));
     }
 
     /// Never tries the native file dialog; the typed-path window says `why` instead.
@@ -318,6 +319,11 @@ impl SpectoneApp {
         self.frame.as_ref()?.reference.as_ref()?.as_ref().ok()
     }
 
+    /// The metamerism view's map of the frame on screen, while the view is on.
+    pub fn metamerism_map(&self) -> Option<&Difference> {
+        self.frame.as_ref()?.metamerism.as_ref()?.as_ref().ok()
+    }
+
     /// How often the spectra of a streamed image were read from its file (on the reader's
     /// thread; tests: a read spectrum is not read again, and no frame reads the file).
     pub fn spectrum_reads(&self) -> u64 {
@@ -384,9 +390,11 @@ impl SpectoneApp {
         }
     }
 
-    /// What the window should show now, and what it compares it with.
-    fn wanted(&self) -> (Request, Option<CompareRequest>) {
-        (self.wanted_request(), self.ui.compare.request(&self.open_options))
+    /// What the window should show now, what it compares it with and the second light of the
+    /// metamerism view.
+    fn wanted(&self) -> (Request, Extras) {
+        let compare = self.ui.compare.request(&self.open_options);
+        (self.wanted_request(), Extras { compare, metamerism: self.ui.metamerism.request() })
     }
 
     fn submit_if_changed(&mut self) {
@@ -460,6 +468,7 @@ impl SpectoneApp {
             self.ui.error = None;
         }
         self.ui.compare.arrived(&self.texture, &self.ctx, &mut frame, self.frame.as_deref(), &mut self.ui.error);
+        self.ui.metamerism.arrived(&self.texture, &self.ctx, &frame);
         self.frame = Some(frame);
     }
 
@@ -540,7 +549,8 @@ impl SpectoneApp {
     /// selects a region. While comparing, B, the wipe or the difference replace A.
     fn image_view(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
         let pins: Vec<_> = self.ui.pins.coloured().collect();
-        let compared = self.ui.compare.on_screen(self.frame.as_deref(), &self.texture);
+        let frame = self.frame.as_deref();
+        let compared = self.ui.compare.on_screen(frame, &self.texture).or_else(|| self.ui.metamerism.on_screen(frame));
         let polarisation = self.views.polarisation().and_then(Result::ok).filter(|_| compared.is_none());
         let band = self.views.band().filter(|_| polarisation.is_none() && compared.is_none());
         let zebra = self.views.zebra(self.frame.as_deref()).map(|(t, _)| t).filter(|_| compared.is_none());
@@ -590,6 +600,7 @@ impl SpectoneApp {
             if let Some(Err(why)) = self.views.polarisation() {
                 ui.colored_label(egui::Color32::LIGHT_RED, why.to_string());
             }
+            commands.extend(metamerism_view::controls(ui, &mut self.ui.metamerism, self.frame.as_deref()));
         }
         commands
             .extend(compare::controls(ui, &mut self.ui.compare, self.frame.as_deref()).into_iter().map(Command::from));
@@ -621,11 +632,13 @@ impl eframe::App for SpectoneApp {
             commands.extend(menu::show(ui, recent, vision, self.frame.is_some(), watch, &name));
         });
         egui::Panel::bottom("status").show(ui, |ui| {
-            if let Some(line) = compare::status_line(self.frame.as_deref()) {
+            let frame = self.frame.as_deref();
+            let figures =
+                compare::status_line(frame).or_else(|| metamerism_view::status_line(&self.ui.metamerism, frame));
+            if let Some(line) = figures {
                 ui.label(line);
             }
             let watch = self.ui.watching.as_ref().map(Watching::status);
-            let frame = self.frame.as_deref();
             self.ui.status_rect = Some(status::show(ui, frame, &self.ui.measured, watch.as_deref()));
         });
         egui::Panel::left("controls").resizable(false).exact_size(270.0).show(ui, |ui| {

@@ -42,6 +42,7 @@ pub fn path_command(purpose: Purpose, path: PathBuf) -> Command {
         Purpose::ExportTable => Command::ExportTable(path),
         Purpose::ExportSpectra => Command::ExportSpectra(path),
         Purpose::Compare => Command::CompareWith(path),
+        Purpose::LightFile(slot) => Command::LightFile(slot, path),
     }
 }
 

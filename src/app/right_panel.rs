@@ -7,6 +7,7 @@ use super::commands::Command;
 use super::compare::inspector as compare_inspector;
 use super::inspector::{self, PixelReport};
 use super::metamerism_panel;
+use super::metamerism_view;
 use super::pins::{self, Pins};
 use super::region::{self, RegionReport};
 use super::see_as;
@@ -92,24 +93,34 @@ pub fn show(
             Some(reference) => compare_inspector::show(ui, f, reference, hovered, pointed.spectra),
             None => inspector::show(ui, &f.source, report.as_ref(), pointed.spectra),
         }
-        ui.separator();
-        if pins::show(ui, &f.source, pointed.pins, pointed.spectra) {
-            commands.push(Command::ClearPins);
+        if let Some(line) = hovered.and_then(|at| metamerism_view::pixel_line(f, at)) {
+            ui.monospace(line);
         }
-        ui.separator();
-        if region::show(ui, pointed.region) {
-            commands.push(Command::ClearRegion);
-        }
-        ui.separator();
-        metamerism_panel::show(ui, &f.source, &f.job.request.xyz, pointed.pins, pointed.region);
-        ui.separator();
-        let chosen = Chosen { hovered: pointed.last_hovered, pins: pointed.pins, region: pointed.region };
-        let pointed_at = chosen.hovered.is_some() || !chosen.pins.is_empty() || chosen.region.is_some();
-        let available = pointed_at && f.source.spectra_origin().is_some();
-        commands.extend(spectrum_export::show(ui, &chosen, available).map(|action| match action {
-            SpectraAction::Copy => Command::CopySpectra,
-            SpectraAction::Save => Command::ExportSpectraDialog,
-        }));
+        commands.extend(chosen_spectra(ui, f, pointed));
     }
+    commands
+}
+
+/// The pinned pixels, the region, the metamerism of two of them and the spectra export.
+fn chosen_spectra(ui: &mut egui::Ui, f: &Frame, pointed: &Pointed<'_>) -> Vec<Command> {
+    let mut commands = Vec::new();
+    ui.separator();
+    if pins::show(ui, &f.source, pointed.pins, pointed.spectra) {
+        commands.push(Command::ClearPins);
+    }
+    ui.separator();
+    if region::show(ui, pointed.region) {
+        commands.push(Command::ClearRegion);
+    }
+    ui.separator();
+    metamerism_panel::show(ui, &f.source, &f.job.request.xyz, pointed.pins, pointed.region);
+    ui.separator();
+    let chosen = Chosen { hovered: pointed.last_hovered, pins: pointed.pins, region: pointed.region };
+    let pointed_at = chosen.hovered.is_some() || !chosen.pins.is_empty() || chosen.region.is_some();
+    let available = pointed_at && f.source.spectra_origin().is_some();
+    commands.extend(spectrum_export::show(ui, &chosen, available).map(|action| match action {
+        SpectraAction::Copy => Command::CopySpectra,
+        SpectraAction::Save => Command::ExportSpectraDialog,
+    }));
     commands
 }

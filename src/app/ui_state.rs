@@ -7,6 +7,7 @@ use super::compare::Comparison;
 use super::controls::Controls;
 use super::export::{ReplaceDialog, RunningExport};
 use super::files::FileDialogs;
+use super::metamerism_view::MetamerismView;
 use super::pins::Pins;
 use super::polarisation_view::PolarisationView;
 use super::status::Measured;
@@ -48,6 +49,8 @@ pub struct UiState {
     pub band_view: BandView,
     /// A polarisation map instead of the colour image.
     pub polarisation_view: PolarisationView,
+    /// The metamerism map under a second light instead of the colour image.
+    pub metamerism: MetamerismView,
     /// Times shown in the status bar.
     pub measured: Measured,
     /// Where the status bar was drawn.

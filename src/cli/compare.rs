@@ -16,7 +16,7 @@ use super::parse::{announced_k, positive, size};
 use crate::core::colour::adaptation::Adaptation;
 use crate::core::compare::error_stats::{error_stats, ErrorStats};
 use crate::core::compare::heatmap::{draw_heat_map, HeatScale};
-use crate::core::compare::metamerism::{metamerism_map, reflector_white};
+use crate::core::compare::metamerism::{lit_twice, metamerism_label};
 use crate::core::compare::{compare_frames, reference_request, reflective, ErrorMap, Metric, FLIP_PIXELS_PER_DEGREE};
 use crate::core::input::Input;
 use crate::core::pipeline::{Frame, Pipeline, Request, XyzOptions};
@@ -142,7 +142,7 @@ impl CompareArgs {
     /// The heat map's title and the figures' name for the metric.
     fn metric_label(&self) -> String {
         if self.is_metamerism() {
-            format!("ΔE2000, {} vs {} (adapted, Bradford)", self.light(0), self.light(1))
+            metamerism_label(self.light(0), self.light(1))
         } else {
             self.metric.label().to_string()
         }
@@ -155,8 +155,7 @@ fn metamerism(args: &CompareArgs, a: &Frame<DisplayImage>, b: &Frame<DisplayImag
         reflective(&frame.source).with_context(|| format!("{which} cannot be lit by another light"))?;
     }
     let cmf = args.spectral.observer.cmf();
-    let white = |which| -> Result<[f64; 3]> { Ok(reflector_white(cmf, &args.light(which).spectrum()?)) };
-    Ok(metamerism_map(&a.xyz.xyz, white(0)?, &b.xyz.xyz, white(1)?)?)
+    Ok(lit_twice(&a.source, cmf, (&a.xyz.xyz, args.light(0)), (&b.xyz.xyz, args.light(1)))?)
 }
 
 /// Both images through one set of settings: the exposure and an automatic k come from A.
@@ -205,7 +204,8 @@ fn write_heat_map(
     let picture = draw_heat_map(map, scale, &args.metric_label())?;
     let xyz = args.xyz_options();
     let source = format!("{} vs {}", args.a.display(), args.b.display());
-    let mut metadata = settings_metadata(settings, xyz.observer, &xyz.illuminant, None, &source, BitDepth::Eight);
+    let vision = xyz.vision.as_ref();
+    let mut metadata = settings_metadata(settings, xyz.observer, &xyz.illuminant, vision, &source, BitDepth::Eight);
     metadata.extend(figures(args, stats));
     metadata.push(("scale".into(), format!("0 to {top} (viridis), values above it at the top colour")));
     metadata.push(("heat map".into(), format!("{}x{} at the top left; legend below", map.width(), map.height())));

@@ -183,8 +183,8 @@ impl Comparison {
 }
 
 /// Sets `texture` to `pyramid` (or clears it), allocating it named `name` in `a`'s tiles the
-/// first time.
-fn set_texture(
+/// first time (the comparison's textures and the metamerism view's heat map).
+pub fn set_texture(
     ctx: &egui::Context,
     a: &ImageTexture,
     texture: &mut Option<Arc<ImageTexture>>,
@@ -261,7 +261,11 @@ fn metric_choice(ui: &mut egui::Ui, metric: &mut Metric, images: Option<(&Frame,
 /// The difference's figures for the status bar, while comparing.
 pub fn status_line(frame: Option<&Frame>) -> Option<String> {
     let reference = frame?.reference.as_ref()?.as_ref().ok()?;
-    let d = reference.difference.as_ref().ok()?;
+    Some(figures_line("A vs B", reference.difference.as_ref().ok()?))
+}
+
+/// The figures of the heat map `d` for the status bar, after `what` it compares.
+pub fn figures_line(what: &str, d: &Difference) -> String {
     let share = match d.stats.share_line() {
         Some(share) => format!("{share} (JND)"),
         None => format!("{} pixels (no published JND)", d.stats.compared()),
@@ -271,7 +275,7 @@ pub fn status_line(frame: Option<&Frame>) -> Option<String> {
     } else {
         String::new()
     };
-    Some(format!("A vs B, {}: {}; {share}{invalid}", d.metric.label(), d.stats.figures_line()))
+    format!("{what}, {}: {}; {share}{invalid}", d.title, d.stats.figures_line())
 }
 
 /// The heat map's legend in the bottom-left corner of `view`: the metric, the colour bar from 0
@@ -281,7 +285,7 @@ pub fn legend(ctx: &egui::Context, view: egui::Rect, difference: &Difference) {
     egui::Area::new(egui::Id::unique("difference legend")).fixed_pos(at).show(ctx, |ui| {
         egui::Frame::popup(ui.style()).show(ui, |ui| {
             let top = difference.scale.max();
-            ui.label(format!("{}, 0 to {}", difference.metric.label(), short_figure(top)));
+            ui.label(format!("{}, 0 to {}", difference.title, short_figure(top)));
             let (bar, _) = ui.allocate_exact_size(egui::vec2(260.0, 12.0), egui::Sense::hover());
             let steps = 64;
             for s in 0..steps {

@@ -87,6 +87,9 @@ pub struct MetricRefused {
 pub struct Difference {
     /// The metric.
     pub metric: Metric,
+    /// What the map shows, as the legend and the status bar name it (the metric's label, or
+    /// the metamerism view's two lights).
+    pub title: String,
     /// One value per pixel (NaN: not compared), for the inspector.
     pub map: Arc<ErrorMap>,
     /// Mean, median, p95, p99, max and the share above the metric's published JND.
@@ -133,7 +136,7 @@ pub fn process(
     let texture = Arc::new(ColorImage::from_rgba_unmultiplied([frame_b.image.width(), frame_b.image.height()], &rgba));
     let difference = error_map(compare.metric, &frame_a, &frame_b)
         .map_err(|source| Arc::new(MetricRefused { metric: compare.metric, source }))
-        .map(|map| difference(compare.metric, map, started, tile_side));
+        .map(|map| difference(compare.metric, compare.metric.label().to_string(), map, started, tile_side));
     let pyramid = ImagePyramid::build(Arc::clone(&texture), tile_side).map(Arc::new);
     Ok(ReferenceFrame {
         input: reference.clone(),
@@ -158,13 +161,20 @@ fn error_map(metric: Metric, a: &Frame<DisplayImage>, b: &Frame<DisplayImage>) -
     compare_frames(metric, b, a)
 }
 
-/// The figures and the picture of `map`.
-fn difference(metric: Metric, map: ErrorMap, started: Instant, tile_side: usize) -> Difference {
+/// The figures and the picture of `map`, a map of `metric` showing `title`: every heat map the
+/// window draws (a comparison's, the metamerism view's) is made here.
+pub(super) fn difference(
+    metric: Metric,
+    title: String,
+    map: ErrorMap,
+    started: Instant,
+    tile_side: usize,
+) -> Difference {
     let stats = error_stats(&map, metric.published_jnd());
     let scale = HeatScale::new(stats.max).or_else(|_| HeatScale::new(1.0)).expect("1 is a positive finite scale");
     let texture = Arc::new(heat_texture(&map, scale));
     let pyramid = ImagePyramid::build(Arc::clone(&texture), tile_side).map(Arc::new);
-    Difference { metric, map: Arc::new(map), stats, scale, texture, pyramid, duration: started.elapsed() }
+    Difference { metric, title, map: Arc::new(map), stats, scale, texture, pyramid, duration: started.elapsed() }
 }
 
 /// `map` in the colours of `scale` (viridis; white where not compared).

@@ -22,8 +22,10 @@ use std::time::{Duration, Instant};
 use egui::Color32;
 
 pub mod compare_job;
+pub mod metamerism_job;
 
-use self::compare_job::{CompareRequest, ReferenceError, ReferenceFrame};
+use self::compare_job::{CompareRequest, Difference, ReferenceError, ReferenceFrame};
+use self::metamerism_job::{MetamerismRefused, MetamerismRequest};
 use super::image_texture::{ImageTexture, NONFINITE_MARKER};
 use super::tile_source::{ImagePyramid, TileSource};
 use crate::core::colour::exposure::Exposure;
@@ -50,8 +52,19 @@ pub struct Job {
     pub reload: bool,
     /// The reference image to show and compare with, through the second pipeline.
     pub compare: Option<CompareRequest>,
+    /// The metamerism view's second light, through the third pipeline.
+    pub metamerism: Option<MetamerismRequest>,
     /// The key auto k maps the log-average luminance to (`--key`).
     pub key: f64,
+}
+
+/// What a job asks for beside the image: a comparison, a metamerism map.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Extras {
+    /// The reference image to compare with.
+    pub compare: Option<CompareRequest>,
+    /// The metamerism view's second light.
+    pub metamerism: Option<MetamerismRequest>,
 }
 
 /// How long each stage of one frame took.
@@ -102,6 +115,8 @@ pub struct Frame {
     pub timings: Timings,
     /// The reference B with the difference, when the job asked for a comparison, or why not.
     pub reference: Option<Result<ReferenceFrame, Arc<ReferenceError>>>,
+    /// The metamerism map under the job's second light, when it asked for one, or why not.
+    pub metamerism: Option<Result<Difference, Arc<MetamerismRefused>>>,
 }
 
 impl Frame {
@@ -203,18 +218,16 @@ impl Worker {
 
     /// Sends a request; any older request not yet started is dropped by the worker.
     pub fn submit(&mut self, request: Request) -> u64 {
-        self.submit_compared(request, None, false)
+        self.submit_compared(request, Extras::default(), false)
     }
 
-    /// Sends a request compared with a reference when `compare` says so; with `reload` the file
-    /// is read again from disk (on failure the cached image stays).
-    pub fn submit_compared(&mut self, request: Request, compare: Option<CompareRequest>, reload: bool) -> u64 {
-        self.send(request, compare, reload)
-    }
-
-    fn send(&mut self, request: Request, compare: Option<CompareRequest>, reload: bool) -> u64 {
+    /// Sends a request compared with a reference or lit by a second light when `extras` says so;
+    /// with `reload` the file is read again from disk (on failure the cached image stays).
+    pub fn submit_compared(&mut self, request: Request, extras: Extras, reload: bool) -> u64 {
         self.next_id += 1;
-        let job = Job { id: self.next_id, request, requested: Instant::now(), reload, compare, key: self.key };
+        let Extras { compare, metamerism } = extras;
+        let (requested, key) = (Instant::now(), self.key);
+        let job = Job { id: self.next_id, request, requested, reload, compare, metamerism, key };
         self.shared.cancel.store(false, Ordering::SeqCst);
         let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
         if sent {
@@ -299,6 +312,8 @@ fn run(
     let mut pipeline = new_pipeline(&shared, &repaint);
     // The reference image of a comparison keeps its own stage cache.
     let mut reference = new_pipeline(&shared, &repaint);
+    // The metamerism view's second light: the window's source, lit again.
+    let mut lit_b = Pipeline::new();
     let mut on_screen: Option<Input> = None;
     // A job that arrived while the previous one ran (seen by `newer_job_waiting`).
     let mut pending: Option<Job> = None;
@@ -315,7 +330,7 @@ fn run(
             }
             pending.is_some()
         };
-        let pipelines = (&mut pipeline, &mut reference);
+        let pipelines = (&mut pipeline, &mut reference, &mut lit_b);
         let outcome = catch_unwind(AssertUnwindSafe(|| {
             process(&job, pipelines, texture.as_deref(), &mut on_screen, &mut newer_job_waiting)
         }));
@@ -327,6 +342,7 @@ fn run(
             Err(panic) => {
                 pipeline = new_pipeline(&shared, &repaint);
                 reference = new_pipeline(&shared, &repaint);
+                lit_b = Pipeline::new();
                 let what = panic
                     .downcast_ref::<&str>()
                     .map(|s| s.to_string())
@@ -390,10 +406,11 @@ impl AsMut<[u8]> for TexturePixels {
 }
 
 /// Runs one job: the texture first (straight into the texture for an image already on screen),
-/// then the histogram and auto k, both cached by the pipeline, then the reference, if any.
+/// then the histogram and auto k, both cached by the pipeline, then the reference and the
+/// metamerism map, if asked for.
 fn process(
     job: &Job,
-    (pipeline, reference): (&mut Pipeline, &mut Pipeline),
+    (pipeline, reference, lit_b): (&mut Pipeline, &mut Pipeline, &mut Pipeline),
     texture: Option<&ImageTexture>,
     on_screen: &mut Option<Input>,
     newer_job_waiting: &mut dyn FnMut() -> bool,
@@ -441,6 +458,7 @@ fn process(
     let compared = job.compare.as_ref();
     let reference =
         compared.map(|c| compare_job::process(c, (request, frame.settings), (pipeline, reference), tile_side));
+    let metamerism = job.metamerism.as_ref().map(|m| metamerism_job::process(m, request, (pipeline, lit_b), tile_side));
     Ok(Frame {
         job: job.clone(),
         settings: frame.settings,
@@ -456,6 +474,7 @@ fn process(
         slider_skipped: frame.slider_skipped,
         timings,
         reference,
+        metamerism,
     })
 }
 

@@ -9,11 +9,13 @@
 //! multiplicative correction when the pair does not match exactly under the reference.
 
 use rayon::prelude::*;
+use thiserror::Error;
 
-use super::{check_sizes, CompareError, ErrorMap};
+use super::{check_sizes, reflective, CompareError, ErrorMap};
 use crate::core::colour::colorspace::mul;
 use crate::core::colour::delta_e::{delta_e_2000, lab_from_xyz};
 use crate::core::colour::oklab::bradford_adaptation;
+use crate::core::source::Source;
 use crate::core::spectral::bins::Bins;
 use crate::core::spectral::cmf::Cmf;
 use crate::core::spectral::illuminant::{CieTable, Fluorescent, Illuminant, IlluminantError};
@@ -72,6 +74,40 @@ pub fn metamerism_map(
         })
         .collect();
     Ok(ErrorMap::new(a.width(), a.height(), values).expect("one value per pixel"))
+}
+
+/// Why an image has no metamerism map.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum MetamerismError {
+    /// The image is not lit by a light, or the two images differ in size.
+    #[error(transparent)]
+    Compare(#[from] CompareError),
+    /// A light has no spectrum (a CSV that cannot be read).
+    #[error(transparent)]
+    Light(#[from] IlluminantError),
+}
+
+/// What the map of [`lit_twice`] shows, as its legend and figures name it, e.g. "ΔE2000, d65 vs
+/// f11 (adapted, Bradford)".
+pub fn metamerism_label(light_a: &Illuminant, light_b: &Illuminant) -> String {
+    format!("ΔE2000, {light_a} vs {light_b} (adapted, Bradford)")
+}
+
+/// The metamerism map of a reflective `source` whose XYZ is `a` under `light_a` and `b` under
+/// `light_b` (both integrated with `cmf`): [`metamerism_map`] with each light's
+/// [`reflector_white`]. The one path of `spectone compare --illuminant-a/-b` and the viewer's
+/// metamerism view. An emissive or colour image is refused, naming what it is.
+pub fn lit_twice(
+    source: &Source,
+    cmf: &Cmf,
+    (a, light_a): (&XyzImage, &Illuminant),
+    (b, light_b): (&XyzImage, &Illuminant),
+) -> Result<ErrorMap, MetamerismError> {
+    reflective(source)?;
+    let white_a = reflector_white(cmf, &light_a.spectrum()?);
+    let white_b = reflector_white(cmf, &light_b.spectrum()?);
+    Ok(metamerism_map(a, white_a, b, white_b)?)
 }
 
 /// Two spectra under one light.

@@ -1,6 +1,7 @@
 use super::*;
 use crate::core::colour::colorspace::invert;
 use crate::core::spectral::cmf::Observer;
+use crate::core::spectral::image::{Quantity, SpectralImage};
 
 /// 30 bins of 10 nm, 400–700 nm.
 fn bins() -> Bins {
@@ -79,4 +80,23 @@ fn the_map_is_zero_for_the_same_light_and_adapts_a_grey_to_zero() {
     assert!(same.values()[1].is_nan());
     let small = XyzImage::new(1, 1, vec![[0.0; 3]]).unwrap();
     assert!(matches!(metamerism_map(&colours, white_d65, &small, white_a), Err(CompareError::SizeMismatch { .. })));
+}
+
+#[test]
+fn lit_twice_takes_each_light_s_white_and_refuses_what_no_light_changes() {
+    let cmf = Observer::Cie1931.cmf();
+    let white = |light: &Illuminant| reflector_white(cmf, &light.spectrum().unwrap());
+    let grey = |w: [f64; 3]| XyzImage::new(1, 1, vec![w.map(|v| (0.2 * v) as f32)]).unwrap();
+    let (a_xyz, f11) = (grey(white(&Illuminant::D65)), Illuminant::Cie(CieTable::F(Fluorescent::F11)));
+    let b_xyz = grey(white(&f11));
+    let reflectance = SpectralImage::new(1, 1, bins(), Quantity::Reflectance, vec![0.2; 30]).unwrap();
+    let map = lit_twice(&Source::Spectral(reflectance), cmf, (&a_xyz, &Illuminant::D65), (&b_xyz, &f11)).unwrap();
+    assert!(map.values()[0].abs() < 1e-4, "a grey adapts to a grey: {}", map.values()[0]);
+    let radiance = SpectralImage::new(1, 1, bins(), Quantity::Radiance, vec![0.2; 30]).unwrap();
+    let refused = lit_twice(&Source::Spectral(radiance), cmf, (&a_xyz, &Illuminant::D65), (&b_xyz, &f11)).unwrap_err();
+    assert_eq!(
+        refused.to_string(),
+        "metamerism needs a reflectance image, but this is a radiance image (it emits its own light)"
+    );
+    assert_eq!(metamerism_label(&Illuminant::D65, &f11), "ΔE2000, d65 vs f11 (adapted, Bradford)");
 }
