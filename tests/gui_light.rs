@@ -2,8 +2,8 @@
 //! adaptation for a reflective chart changes the texture to what the pipeline renders for those
 //! settings (and a white patch stays neutral only with adaptation), the daylight entry has a CCT
 //! field, a CSV file lights the chart as the equal-energy light it tabulates (a bad one is refused
-//! in the panel), and the eyedropper or a typed chromaticity makes a pixel of an emissive image
-//! white.
+//! in the panel), and the eyedropper makes a pixel of an emissive image white, as typing its
+//! chromaticity does.
 #![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
@@ -16,7 +16,7 @@ use spectone::app::light_controls::{
     ADAPT_LIST, CCT_FIELD, EYEDROPPER, FROM_FILE, ILLUMINANT_LIST, WHITE_BALANCE_LIST, XY_ENTRY, XY_FIELD,
 };
 use spectone::app::state::ViewState;
-use spectone::app::SpectoneApp;
+use spectone::app::{Command, SpectoneApp};
 use spectone::core::colour::adaptation::Cat;
 use spectone::core::colour::white_balance::{WhiteBalance, WhiteFrom};
 use spectone::core::input::Input;
@@ -37,7 +37,7 @@ fn harness_on_chart() -> Harness<'static, SpectoneApp> {
     })
 }
 
-/// Replaces the text of the field labelled `label` by `text` and presses Enter.
+/// Replaces the text of the field labelled `label` by `text` and moves the focus on (Tab).
 fn type_into(harness: &mut Harness<'_, SpectoneApp>, label: &str, text: &str) {
     harness.get_by_label(label).focus();
     harness.run();
@@ -45,7 +45,7 @@ fn type_into(harness: &mut Harness<'_, SpectoneApp>, label: &str, text: &str) {
     harness.run();
     harness.get_by_label(label).type_text(text);
     harness.run();
-    harness.key_press(egui::Key::Enter);
+    harness.key_press(egui::Key::Tab);
     settle(harness);
 }
 
@@ -191,26 +191,44 @@ fn an_illuminant_from_a_csv_file_lights_the_chart_and_a_bad_file_is_refused_in_t
 }
 
 #[test]
-fn a_typed_chromaticity_makes_a_pixel_of_that_colour_white() {
+fn a_typed_chromaticity_balances_as_the_pixel_of_that_colour_picked() {
     let mut harness =
         harness_of(|ctx| SpectoneApp::with_state(ctx, ViewState::default(), None).expect("worker starts"));
+    // The chromaticity of a coloured pixel of the seed scene (one with a positive XYZ, which
+    // has a chromaticity), as integrated: no white balance yet.
+    let xyz_at = |harness: &Harness<'_, SpectoneApp>, at: (usize, usize)| {
+        harness.state().frame_xyz().unwrap().pixel(at.0, at.1).unwrap().map(f64::from)
+    };
+    let at = [(300, 400), (200, 300), (100, 200), (400, 100)]
+        .into_iter()
+        .find(|at| xyz_at(&harness, *at).iter().all(|v| *v > 0.0) && spread(pixel(&texture(&harness), at.0, at.1)) > 20)
+        .expect("a coloured pixel with a positive XYZ");
+    let [x, y, z] = xyz_at(&harness, at);
+    let before = texture(&harness);
     choose(&mut harness, WHITE_BALANCE_LIST, XY_ENTRY);
     // The entry starts at D65's white for the observer.
     let Ok(WhiteFrom::Xy(d65)) = WhiteBalance::Illuminant(Illuminant::D65).for_observer(Observer::Cie1931) else {
         panic!("D65 has a white")
     };
     assert_eq!(harness.state().view_state().white_balance, Some(WhiteBalance::Xy(d65)));
-    // The chromaticity of a coloured pixel of the seed scene, typed: that pixel turns neutral.
-    let at = (300, 400);
-    assert!(spread(pixel(&texture(&harness), at.0, at.1)) > 20);
-    let [x, y, z] = harness.state().frame_xyz().unwrap().pixel(at.0, at.1).unwrap().map(f64::from);
-    let typed = format!("{:.6},{:.6}", x / (x + y + z), y / (x + y + z));
+    // In full (the adaptation divides by the white's cone responses, so a saturated white
+    // rounded to a few decimals would move the colours of the most saturated pixels visibly).
+    let typed = format!("{:?},{:?}", x / (x + y + z), y / (x + y + z));
     type_into(&mut harness, XY_FIELD, &typed);
     assert_eq!(harness.state().view_state().white_balance, Some(typed.parse::<WhiteBalance>().unwrap()));
-    let after = pixel(&texture(&harness), at.0, at.1);
-    assert!(spread(after) <= 2, "the pixel of the typed white is neutral: {after:?}");
+    // The same image as that pixel picked with the eyedropper (the white from its XYZ).
+    let got = texture(&harness);
+    harness.state_mut().run_command(Command::PickWhite(at));
+    settle(&mut harness);
+    assert_eq!(harness.state().view_state().white_balance, Some(WhiteBalance::Pixels { from: at, to: at }));
+    let differ =
+        |a: &egui::ColorImage, b: &egui::ColorImage| a.pixels.iter().zip(&b.pixels).filter(|(p, q)| p != q).count();
+    assert_eq!(differ(&got, &texture(&harness)), 0, "typed x,y and the picked pixel give one image");
+    assert!(differ(&got, &before) > 0, "the white balance changed the image");
 
     // No chromaticity: refused with the reason, the white stays.
+    choose(&mut harness, WHITE_BALANCE_LIST, XY_ENTRY);
+    type_into(&mut harness, XY_FIELD, &typed);
     type_into(&mut harness, XY_FIELD, "0.7,0.4");
     assert!(harness.query_by_label_contains("the white (0.7, 0.4) is not a chromaticity").is_some());
     assert_eq!(harness.state().view_state().white_balance, Some(typed.parse::<WhiteBalance>().unwrap()));

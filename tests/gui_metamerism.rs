@@ -10,7 +10,7 @@ use common::metamers;
 use common::viewer::{click_at, harness_of, hover, pixel, rendered_at, screen_point, settle};
 
 use egui::accesskit::Role;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 use egui_kittest::Harness;
 use spectone::app::metamerism_view::{LIGHT_B_LIST, METAMERISM_VIEW};
 use spectone::app::state::ViewState;
@@ -103,7 +103,7 @@ fn the_view_maps_each_pixel_s_delta_e_between_the_two_lights() {
 
 #[test]
 fn an_emissive_image_greys_the_view_out_and_says_why() {
-    let mut harness = viewer_on(common::sample("D65.exr"));
+    let harness = viewer_on(common::sample("D65.exr"));
     let switch = harness.get_by_role_and_label(Role::CheckBox, METAMERISM_VIEW);
     assert!(switch.accesskit_node().is_disabled(), "no metamerism view of a radiance image");
     let why =

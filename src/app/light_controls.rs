@@ -51,6 +51,8 @@ pub struct ListLabels {
 pub struct LightFields {
     /// The typed chromaticity of the white balance.
     xy_text: String,
+    /// The chromaticity the text was last set from.
+    xy_shown: Option<[f64; 2]>,
     /// Why the typed text is no white.
     xy_error: Option<String>,
     /// Why the illuminant file chosen last was refused.
@@ -181,8 +183,8 @@ impl LightFields {
             return;
         };
         let id = egui::Id::unique(XY_FIELD);
-        if self.xy_error.is_none() && !ui.memory(|m| m.has_focus(id)) {
-            self.xy_text = WhiteBalance::Xy(xy).to_string();
+        if self.xy_shown != Some(xy) && !ui.memory(|m| m.has_focus(id)) {
+            (self.xy_text, self.xy_shown) = (WhiteBalance::Xy(xy).to_string(), Some(xy));
         }
         let edited = ui.horizontal(|ui| {
             let field = egui::TextEdit::singleline(&mut self.xy_text).id(id).desired_width(140.0);

@@ -457,7 +457,7 @@ fn process(
     let timings = Timings { integrate: frame.before_display(), display: frame.display.duration, pack, upload, latency };
     let compared = job.compare.as_ref();
     let reference =
-        compared.map(|c| compare_job::process(c, (request, frame.settings), (pipeline, reference), tile_side));
+        compared.map(|c| compare_job::process(c, (request, frame.settings), (&mut *pipeline, reference), tile_side));
     let metamerism = job.metamerism.as_ref().map(|m| metamerism_job::process(m, request, (pipeline, lit_b), tile_side));
     Ok(Frame {
         job: job.clone(),
