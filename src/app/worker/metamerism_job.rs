@@ -82,6 +82,39 @@ mod tests {
     use crate::core::render::display::DisplaySettings;
     use crate::core::spectral::scene::SeedScene;
 
+    /// A 2×1 reflectance EXR (bands `T.<nm>`) at `dir/paint.exr`.
+    fn reflective_exr(dir: &std::path::Path) -> Input {
+        use exr::prelude::*;
+        let path = dir.join("paint.exr");
+        let band = |nm: u32, v: [f32; 2]| {
+            AnyChannel::new(Text::from(format!("T.{nm},0nm").as_str()), FlatSamples::F32(v.to_vec()))
+        };
+        let bands = (0..7).map(|i| band(400 + 50 * i, [0.5, 0.1 + 0.1 * i as f32])).collect();
+        let layer = Layer::new((2, 1), LayerAttributes::default(), Encoding::UNCOMPRESSED, AnyChannels::sort(bands));
+        Image::from_layer(layer).write().to_file(&path).unwrap();
+        Input::file(path)
+    }
+
+    #[test]
+    fn light_b_integrates_once_and_a_new_k_integrates_neither_light() {
+        let dir = tempfile::tempdir().unwrap();
+        let settings = |k| DisplaySettings::seed_page(ToneK::new(k).unwrap());
+        let input = reflective_exr(dir.path());
+        let request = Request { input, xyz: XyzOptions::default(), settings: settings(1.0), exposure_from_file: true };
+        let (mut a, mut b) = (Pipeline::new(), Pipeline::new());
+        let f11 = MetamerismRequest { light_b: "f11".parse().unwrap() };
+        let first = process(&f11, &request, (&mut a, &mut b), 64).unwrap();
+        assert_eq!(first.title, "ΔE2000, d65 vs f11 (adapted, Bradford)");
+        assert!(first.map.values()[1] > first.map.values()[0], "the sloped paint moves more than the grey");
+        let again = Request { settings: settings(0.1), ..request.clone() };
+        let second = process(&f11, &again, (&mut a, &mut b), 64).unwrap();
+        assert_eq!(first.map.values(), second.map.values());
+        assert_eq!((a.stats().opens, a.stats().integrations, b.stats().opens, b.stats().integrations), (1, 1, 0, 1));
+        let lamp = MetamerismRequest { light_b: Illuminant::A };
+        process(&lamp, &again, (&mut a, &mut b), 64).unwrap();
+        assert_eq!((a.stats().integrations, b.stats().integrations), (1, 2), "a new light B integrates B only");
+    }
+
     #[test]
     fn an_emissive_image_is_refused_naming_what_it_is() {
         let input = Input::Seed { size: SeedScene::new(4, 4).unwrap() };
