@@ -206,11 +206,14 @@ fn a_typed_chromaticity_balances_as_the_pixel_of_that_colour_picked() {
     let [x, y, z] = xyz_at(&harness, at);
     let before = texture(&harness);
     choose(&mut harness, WHITE_BALANCE_LIST, XY_ENTRY);
-    // The entry starts at D65's white for the observer.
+    // The entry starts at D65's white for the observer, to four decimals: (0.3127, 0.3290) (CIE
+    // 015:2018 Table T.3).
     let Ok(WhiteFrom::Xy(d65)) = WhiteBalance::Illuminant(Illuminant::D65).for_observer(Observer::Cie1931) else {
         panic!("D65 has a white")
     };
-    assert_eq!(harness.state().view_state().white_balance, Some(WhiteBalance::Xy(d65)));
+    assert!((d65[0] - 0.3127).abs() < 5e-5 && (d65[1] - 0.3290).abs() < 5e-5, "{d65:?}");
+    assert_eq!(harness.state().view_state().white_balance, Some(WhiteBalance::Xy([0.3127, 0.329])));
+    assert_eq!(harness.get_by_label(XY_FIELD).value().as_deref(), Some("0.3127,0.329"));
     // In full (the adaptation divides by the white's cone responses, so a saturated white
     // rounded to a few decimals would move the colours of the most saturated pixels visibly).
     let typed = format!("{:?},{:?}", x / (x + y + z), y / (x + y + z));

@@ -141,7 +141,12 @@ pub fn illuminant_list(ui: &mut egui::Ui, labels: ListLabels, light: &mut Illumi
 /// The white balance: none (the illuminant's white), a named light, a typed chromaticity, or a
 /// picked pixel or region.
 fn white_balance_row(ui: &mut egui::Ui, state: &mut ViewState, commands: &mut Vec<Command>, eyedropper: bool) {
-    let shown = state.white_balance.as_ref().map_or_else(|| "none".to_string(), |w| w.to_string());
+    let shown = match &state.white_balance {
+        None => "none".to_string(),
+        // The list is narrow: the field below holds the whole text.
+        Some(WhiteBalance::Xy([x, y])) => format!("{x:.4}, {y:.4}"),
+        Some(w) => w.to_string(),
+    };
     let typed = matches!(state.white_balance, Some(WhiteBalance::Xy(_)));
     egui::ComboBox::from_label(WHITE_BALANCE_LIST)
         .selected_text(shown)
@@ -152,10 +157,10 @@ fn white_balance_row(ui: &mut egui::Ui, state: &mut ViewState, commands: &mut Ve
                 ui.selectable_value(&mut state.white_balance, Some(WhiteBalance::Illuminant(light)), label);
             }
             if ui.selectable_label(typed, XY_ENTRY).clicked() && !typed {
-                // A start the user edits: D65's white for the observer.
+                // A start the user edits: D65's white for the observer, to four decimals.
                 let d65 = WhiteBalance::Illuminant(Illuminant::D65).for_observer(state.observer);
                 if let Ok(WhiteFrom::Xy(xy)) = d65 {
-                    state.white_balance = Some(WhiteBalance::Xy(xy));
+                    state.white_balance = Some(WhiteBalance::Xy(xy.map(|v| (v * 1e4).round() / 1e4)));
                 }
             }
         })
