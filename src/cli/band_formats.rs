@@ -1,6 +1,6 @@
-//! The command line's side of ENVI images and band folders: `info`'s description of them (the
-//! header's fields, what reading ignored or converted, the band order), and the printed band
-//! order.
+//! The command line's side of ENVI images, TIFFs, EnMAP products and band folders: `info`'s
+//! description of them (the header's fields, where the wavelengths, values and no-data came from,
+//! what reading ignored or converted, the band order), and the printed band order.
 
 use std::path::Path;
 
@@ -9,14 +9,19 @@ use anyhow::Result;
 use super::human_size;
 use crate::core::colour::exposure::Exposure;
 use crate::core::formats::band_folder::{band_files, read_band_folder};
+use crate::core::formats::enmap::read_enmap;
 use crate::core::formats::envi::{read_envi, EnviReport};
-use crate::core::formats::registry::{format_of, Reader};
+use crate::core::formats::multiband_tiff::{read_multiband_tiff, TiffReport};
+use crate::core::formats::registry::{enmap_product, format_of, Reader};
 use crate::core::source::{OpenOptions, Opened, Source};
+use crate::core::spectral::bins::Bin;
 use crate::core::spectral::units::CMF_RANGE_NM;
 
-/// Whether `info` describes `path` here: a folder of band images or an ENVI file.
+/// Whether `info` describes `path` here: a folder of band images, an ENVI file, a TIFF or an
+/// EnMAP product.
 pub fn describes(path: &Path) -> bool {
-    format_of(path).is_some_and(|f| matches!(f.reader, Reader::BandFolder | Reader::Envi))
+    format_of(path)
+        .is_some_and(|f| matches!(f.reader, Reader::BandFolder | Reader::Envi | Reader::MultibandTiff | Reader::Enmap))
 }
 
 /// Prints what `info` knows of `path` beyond its bands, and returns its image (read once).
@@ -26,6 +31,17 @@ pub fn describe(path: &Path, options: &OpenOptions) -> Result<Opened> {
         let folder = read_band_folder(path, &options.band_stack())?;
         println!("{}", order_line(&folder.order));
         return Ok(opened(folder.image));
+    }
+    if let Some(product) = enmap_product(path) {
+        let enmap = read_enmap(path, &product, options.max_memory)?;
+        println!("EnMAP {:?} metadata: {}", enmap.metadata.level, enmap.metadata_path.display());
+        print_tiff_report(&enmap.report);
+        return Ok(opened(enmap.image));
+    }
+    if format_of(path).is_some_and(|f| f.reader == Reader::MultibandTiff) {
+        let tiff = read_multiband_tiff(path, &options.band_stack())?;
+        print_tiff_report(&tiff.report);
+        return Ok(opened(tiff.image));
     }
     let envi = read_envi(path, &options.envi())?;
     let size = std::fs::metadata(&envi.pair.data).map(|m| human_size(m.len())).unwrap_or_default();
@@ -43,20 +59,42 @@ fn print_report(report: &EnviReport) {
     if report.ignored_pixels > 0 {
         println!("ignored pixels: {} (equal to `data ignore value`; not integrated)", report.ignored_pixels);
     }
-    if let (Some(first), Some(last)) = (report.invisible_bands.first(), report.invisible_bands.last()) {
+    print_bands_left(&report.invisible_bands, report.overlapping_bands);
+}
+
+fn print_tiff_report(report: &TiffReport) {
+    println!("wavelengths: {}", report.wavelengths);
+    if let Some((sidecar, agrees)) = &report.sidecar_not_used {
+        let how =
+            if *agrees { "agrees; not needed" } else { "DISAGREES and was not used (give --wavelengths to choose)" };
+        println!("wavelength sidecar: {} {how}", sidecar.display());
+    }
+    println!("values: {}", report.scaling);
+    match &report.nodata {
+        Some((value, source)) => println!(
+            "no-data: {value} ({source}): {} pixels, counted as not finite (not integrated)",
+            report.nodata_pixels
+        ),
+        None => println!("no-data: none"),
+    }
+    print_bands_left(&report.invisible_bands, report.overlapping_bands);
+}
+
+/// The bands left out as invisible, and the overlapping neighbours whose edge moved.
+fn print_bands_left(invisible_bands: &[Bin], overlapping_bands: usize) {
+    if let (Some(first), Some(last)) = (invisible_bands.first(), invisible_bands.last()) {
         println!(
             "bands outside {}–{} nm: {} ({:.1}–{:.1} nm), ignored for colour",
             CMF_RANGE_NM.0,
             CMF_RANGE_NM.1,
-            report.invisible_bands.len(),
+            invisible_bands.len(),
             first.lo(),
             last.hi()
         );
     }
-    if report.overlapping_bands > 0 {
+    if overlapping_bands > 0 {
         println!(
-            "overlapping bands: {} neighbouring pairs overlapped at ± fwhm/2; their shared edge is the midpoint of their centres",
-            report.overlapping_bands
+            "overlapping bands: {overlapping_bands} neighbouring pairs overlapped at ± fwhm/2; their shared edge is the midpoint of their centres"
         );
     }
 }

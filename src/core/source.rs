@@ -10,13 +10,14 @@ use super::colour::exposure::{Exposure, ExposureError};
 use super::fix::{Fix, OpenOption};
 use super::formats::band_folder::read_band_folder;
 use super::formats::band_stack::{BandStackError, BandStackOptions};
+use super::formats::enmap::{read_enmap, EnmapError};
 use super::formats::envi::{read_envi, EnviError, EnviOptions};
 use super::formats::exr::{open_exr_stream, read_exr_with_progress, ExrContent, ExrError, ExrImage, ReadOptions};
 use super::formats::memory_limit::default_max_memory;
 use super::formats::multiband_tiff::read_multiband_tiff;
 use super::formats::npy::{read_npy_cube, NpyError};
 use super::formats::npy_stream::open_npy_stream;
-use super::formats::registry::{self, format_of, Reader};
+use super::formats::registry::{self, enmap_product, format_of, Reader};
 use super::readable::OverMemoryLimit;
 use super::spectral::bispectral::BispectralImage;
 use super::spectral::image::{ColourImage, Quantity, SpectralImage};
@@ -48,6 +49,9 @@ pub enum SourceError {
     /// A multi-band TIFF or a folder of band images could not be read.
     #[error(transparent)]
     BandStack(#[from] BandStackError),
+    /// An EnMAP product could not be read.
+    #[error(transparent)]
+    Enmap(#[from] EnmapError),
     /// A cube left in its file could not be read, or cannot do what was asked.
     #[error(transparent)]
     Stream(#[from] StreamError),
@@ -62,6 +66,7 @@ impl SourceError {
             SourceError::Npy(e) => e.fix(),
             SourceError::Envi(e) => e.fix(),
             SourceError::BandStack(e) => e.fix(),
+            SourceError::Enmap(e) => e.fix(),
             SourceError::Stream(e) => e.fix(),
             SourceError::UnsupportedFormat(_) | SourceError::Exposure { .. } => None,
         }
@@ -184,7 +189,11 @@ impl Opened {
             Reader::Exr => Self::open_exr(path, options, on_progress),
             Reader::Npy => Self::open_npy(path, options),
             Reader::Envi => spectral(read_envi(path, &options.envi())?.image),
-            Reader::MultibandTiff => spectral(read_multiband_tiff(path, &options.band_stack())?),
+            Reader::MultibandTiff => spectral(read_multiband_tiff(path, &options.band_stack())?.image),
+            Reader::Enmap => {
+                let product = enmap_product(path).ok_or_else(|| SourceError::UnsupportedFormat(path.to_path_buf()))?;
+                spectral(read_enmap(path, &product, options.max_memory)?.image)
+            }
             Reader::BandFolder => spectral(read_band_folder(path, &options.band_stack())?.image),
         }
     }

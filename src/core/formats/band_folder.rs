@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use super::band_stack::{
     check_memory, stack, wavelengths_for, BandStackError, BandStackOptions, BandWavelengthError, LayoutError, Plane,
 };
-use super::multiband_tiff::read_planes;
+use super::multiband_tiff::{read_planes, SampleScale};
 use super::registry::{is_band_image, is_named, Reader};
 use crate::core::spectral::image::SpectralImage;
 
@@ -81,11 +81,11 @@ pub fn read_band_folder(dir: &Path, options: &BandStackOptions) -> Result<BandFo
 fn read_grey(path: &Path, max_memory: u64) -> Result<((usize, usize), Plane), BandStackError> {
     let layout = |reason| BandStackError::Layout { path: path.to_path_buf(), reason };
     if is_named(path, Reader::MultibandTiff) {
-        let (size, mut planes) = read_planes(path, max_memory)?;
-        if planes.len() != 1 {
-            return Err(layout(LayoutError::NotOneBand(planes.len())));
+        let (mut read, _) = read_planes(path, max_memory, SampleScale::UnitRange)?;
+        if read.planes.len() != 1 {
+            return Err(layout(LayoutError::NotOneBand(read.planes.len())));
         }
-        return Ok((size, planes.remove(0)));
+        return Ok((read.size, read.planes.remove(0)));
     }
     let decoded = image::ImageReader::open(path)
         .map_err(|source| BandStackError::Io {

@@ -10,6 +10,8 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use super::envi::BandsError;
+use super::gdal_metadata::GdalMetadataError;
 use super::npy::{parse_wavelengths, WavelengthsError};
 use crate::core::fix::{Fix, OpenOption};
 use crate::core::readable::OverMemoryLimit;
@@ -35,6 +37,12 @@ pub enum BandStackError {
     /// The image would take more memory than allowed.
     #[error("{path}: {memory}")]
     TooLarge { path: PathBuf, memory: OverMemoryLimit },
+    /// GDAL's metadata or no-data tag was refused.
+    #[error("{path}: tag {tag}: {reason}")]
+    GdalTag { path: PathBuf, tag: &'static str, reason: GdalMetadataError },
+    /// The bands' centres and widths do not make bins with a visible one.
+    #[error("{path}: {reason}")]
+    Bands { path: PathBuf, reason: BandsError },
 }
 
 impl BandStackError {
@@ -173,6 +181,17 @@ pub fn stack(
         return Err(wavelengths_error(BandWavelengthError::NotIncreasing));
     }
     let bins = Bins::from_centres(wavelengths, None).map_err(|e| wavelengths_error(e.into()))?;
+    stack_bins(path, (width, height), planes, bins, quantity)
+}
+
+/// Band planes of equal size, one per bin of `bins`, into a band-interleaved [`SpectralImage`].
+pub fn stack_bins(
+    path: &Path,
+    (width, height): (usize, usize),
+    planes: &[Plane],
+    bins: Bins,
+    quantity: Quantity,
+) -> Result<SpectralImage, BandStackError> {
     let bands = planes.len();
     let mut data = vec![0.0f32; width * height * bands];
     for (b, plane) in planes.iter().enumerate() {

@@ -1,6 +1,11 @@
 //! Multi-band TIFF: one greyscale page per band, or one page whose samples per pixel are the
 //! bands (chunky or planar); 8-, 16-, 32- and 64-bit integers and 32/64-bit floats, decoded by
-//! the `tiff` crate (TIFF 6.0, Adobe 1992). Wavelengths come from the caller or from
+//! the `tiff` crate (TIFF 6.0, Adobe 1992).
+//!
+//! A GeoTIFF that GDAL wrote may describe its bands in GDAL's metadata tags
+//! ([`gdal_metadata`](super::gdal_metadata)): then its values are GDAL's, raw × scale + offset,
+//! its wavelengths and widths come from the tag, and its `GDAL_NODATA` samples are not finite.
+//! Otherwise integer samples are scaled to 0…1 and the wavelengths come from the caller or from
 //! `NAME.wavelengths.txt` / `wavelengths.txt` beside the file.
 
 use std::fs::File;
@@ -8,9 +13,16 @@ use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
 use ::tiff::decoder::{Decoder, DecodingResult, Limits};
+use ::tiff::tags::Tag;
 
-use super::band_stack::{check_memory, stack, wavelengths_for, BandStackError, BandStackOptions, LayoutError, Plane};
-use crate::core::spectral::image::SpectralImage;
+use super::band_stack::{
+    check_memory, stack, stack_bins, wavelengths_for, BandStackError, BandStackOptions, LayoutError, Plane,
+};
+use super::envi::band_plan::{plan_bands, BandPlan};
+use super::envi::units::WavelengthUnit;
+use super::gdal_metadata::{nodata, GdalMetadata, GDAL_METADATA_TAG, GDAL_NODATA_TAG};
+use crate::core::spectral::bins::Bin;
+use crate::core::spectral::image::{Quantity, SpectralImage};
 
 /// The sidecars tried for `path`: `x.tif.wavelengths.txt`, `x.wavelengths.txt`, `wavelengths.txt`.
 pub fn sidecars(path: &Path) -> Vec<PathBuf> {
@@ -20,26 +32,237 @@ pub fn sidecars(path: &Path) -> Vec<PathBuf> {
     vec![PathBuf::from(appended), path.with_extension("wavelengths.txt"), dir.join("wavelengths.txt")]
 }
 
-/// Reads every band of the TIFF at `path`.
-pub fn read_multiband_tiff(path: &Path, options: &BandStackOptions) -> Result<SpectralImage, BandStackError> {
-    let (size, planes) = read_planes(path, options.max_memory)?;
-    let wavelengths = wavelengths_for(path, options.wavelengths.as_deref(), &sidecars(path))?;
-    stack(path, size, &planes, &wavelengths, options.quantity)
+/// How samples become values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SampleScale {
+    /// Integers ÷ their type's maximum (an image's 0…1), floats as they are.
+    UnitRange,
+    /// Every sample as stored (a calibrated product's digital numbers).
+    AsStored,
 }
 
-/// The bands of every page, each page's samples split into planes.
-pub fn read_planes(path: &Path, max_memory: u64) -> Result<((usize, usize), Vec<Plane>), BandStackError> {
+/// A TIFF's bands as read: their size and one plane per band.
+#[derive(Debug, Clone)]
+pub struct Planes {
+    /// Width and height.
+    pub size: (usize, usize),
+    /// One plane per band, in file order.
+    pub planes: Vec<Plane>,
+}
+
+/// What reading a TIFF (or a product made of one) found beyond its image, for `info`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TiffReport {
+    /// Where the band centres (and widths) came from.
+    pub wavelengths: String,
+    /// How samples became values.
+    pub scaling: String,
+    /// The no-data value and where it came from, if there is one.
+    pub nodata: Option<(f64, String)>,
+    /// Pixels with a no-data sample in a band read: not finite, never a colour.
+    pub nodata_pixels: usize,
+    /// Bins (nm) of the bands wholly outside the visible range, not read.
+    pub invisible_bands: Vec<Bin>,
+    /// Neighbouring bands whose ± fwhm/2 overlapped (their edge moved to the midpoint).
+    pub overlapping_bands: usize,
+    /// A wavelength sidecar beside the file whose list was not used, and whether it agreed.
+    pub sidecar_not_used: Option<(PathBuf, bool)>,
+}
+
+/// A read TIFF: its image and what reading found.
+#[derive(Debug, Clone)]
+pub struct TiffImage {
+    /// The visible bands as values.
+    pub image: SpectralImage,
+    /// Where its wavelengths, values and no-data came from.
+    pub report: TiffReport,
+}
+
+/// One band's gain and offset: value = raw·gain + offset (before a product's unit factor).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Calibration {
+    /// Per-band gain.
+    pub gain: f64,
+    /// Per-band offset.
+    pub offset: f64,
+}
+
+/// Reads every band of the TIFF at `path`.
+pub fn read_multiband_tiff(path: &Path, options: &BandStackOptions) -> Result<TiffImage, BandStackError> {
+    let (metadata, nodata_text) = gdal_tags(path)?;
+    let tag_error = |tag, reason| BandStackError::GdalTag { path: path.to_path_buf(), tag, reason };
+    let metadata =
+        metadata.map(|xml| GdalMetadata::parse(&xml)).transpose().map_err(|e| tag_error("GDAL_METADATA", e))?;
+    let nodata = nodata_text.as_deref().map(nodata).transpose().map_err(|e| tag_error("GDAL_NODATA", e))?;
+    match metadata.filter(GdalMetadata::describes_bands) {
+        Some(metadata) => read_gdal(path, options, &metadata, nodata),
+        None => read_plain(path, options, nodata),
+    }
+}
+
+/// A TIFF without GDAL's band metadata: samples scaled to 0…1, wavelengths given or in a sidecar.
+fn read_plain(path: &Path, options: &BandStackOptions, nodata: Option<f64>) -> Result<TiffImage, BandStackError> {
+    let (planes, max) = read_planes(path, options.max_memory, SampleScale::UnitRange)?;
+    let given = options.wavelengths.as_deref();
+    let wavelengths = wavelengths_for(path, given, &sidecars(path))?;
+    let mut cube = planes.planes;
+    // The no-data value, scaled as the samples were (÷ the page's maximum).
+    let nodata_pixels = nodata.map_or(0, |v| mark_nodata(&mut cube, (v / max.unwrap_or(1.0)) as f32));
+    let image = stack(path, planes.size, &cube, &wavelengths, options.quantity)?;
+    let source = match (given, sidecars(path).into_iter().find(|p| p.is_file())) {
+        (Some(_), _) | (None, None) => "--wavelengths".to_string(),
+        (None, Some(sidecar)) => format!("{} (nm)", sidecar.display()),
+    };
+    let scaling = match max {
+        Some(max) => format!("integer samples ÷ {max} (0…1)"),
+        None => "float samples as stored".to_string(),
+    };
+    let nodata = nodata.map(|v| (v, "tag GDAL_NODATA".to_string()));
+    Ok(TiffImage {
+        image,
+        report: TiffReport { wavelengths: source, scaling, nodata, nodata_pixels, ..Default::default() },
+    })
+}
+
+/// A GeoTIFF with GDAL's band metadata: raw × scale + offset, wavelengths from the tag unless given.
+fn read_gdal(
+    path: &Path,
+    options: &BandStackOptions,
+    metadata: &GdalMetadata,
+    nodata: Option<f64>,
+) -> Result<TiffImage, BandStackError> {
+    let (planes, _) = read_planes(path, options.max_memory, SampleScale::AsStored)?;
+    let bands = planes.planes.len();
+    let tag_error = |reason| BandStackError::GdalTag { path: path.to_path_buf(), tag: "GDAL_METADATA", reason };
+    let spectra = metadata.spectra(bands).map_err(tag_error)?;
+    let scaling = metadata.scaling(bands).map_err(tag_error)?;
+    let bands_error = |reason| BandStackError::Bands { path: path.to_path_buf(), reason };
+    let (plan, wavelengths, sidecar_not_used) = match (&options.wavelengths, &spectra) {
+        (Some(given), _) => (
+            plan_bands(given, None, WavelengthUnit::Nanometres).map_err(bands_error)?,
+            "--wavelengths".to_string(),
+            None,
+        ),
+        (None, Some(s)) => {
+            let plan = plan_bands(&s.centres, s.fwhm.as_deref(), s.unit).map_err(bands_error)?;
+            let nm: Vec<f64> = s.centres.iter().map(|&c| s.unit.to_nm(c)).collect();
+            (plan, s.describe(), sidecar_note(path, &nm))
+        }
+        (None, None) => {
+            let listed = wavelengths_for(path, None, &sidecars(path))?;
+            (
+                plan_bands(&listed, None, WavelengthUnit::Nanometres).map_err(bands_error)?,
+                "a sidecar (nm)".to_string(),
+                None,
+            )
+        }
+    };
+    let calibrations: Vec<Calibration> = match &scaling {
+        Some(pairs) => pairs.iter().map(|&(gain, offset)| Calibration { gain, offset }).collect(),
+        None => vec![Calibration { gain: 1.0, offset: 0.0 }; bands],
+    };
+    let scaling_line = match scaling {
+        Some(_) => "samples × scale + offset (GDAL_METADATA's `scale` and `offset` of each band)".to_string(),
+        None => "samples as stored (GDAL_METADATA gives no scale or offset)".to_string(),
+    };
+    let (image, nodata_pixels) = calibrate(path, planes, &plan, &calibrations, 1.0, nodata, options.quantity)?;
+    let nodata = nodata.map(|v| (v, "tag GDAL_NODATA".to_string()));
+    let report = TiffReport {
+        wavelengths,
+        scaling: scaling_line,
+        nodata,
+        nodata_pixels,
+        invisible_bands: plan.invisible,
+        overlapping_bands: plan.overlapping,
+        sidecar_not_used,
+    };
+    Ok(TiffImage { image, report })
+}
+
+/// The first wavelength sidecar beside `path`, which the metadata's `nm` centres override, and
+/// whether its list agrees with them (an unreadable list does not).
+fn sidecar_note(path: &Path, nm: &[f64]) -> Option<(PathBuf, bool)> {
+    let sidecar = sidecars(path).into_iter().find(|p| p.is_file())?;
+    let listed = wavelengths_for(path, None, std::slice::from_ref(&sidecar)).ok();
+    let agrees =
+        listed.is_some_and(|l| l.len() == nm.len() && l.iter().zip(nm).all(|(a, b)| (a - b).abs() <= 1e-6 * b.abs()));
+    Some((sidecar, agrees))
+}
+
+/// The bands `plan` keeps, each `(raw·gain + offset)·factor` with raw no-data samples made NaN,
+/// stacked into an image of `quantity`; and the count of pixels with a no-data sample.
+pub fn calibrate(
+    path: &Path,
+    planes: Planes,
+    plan: &BandPlan,
+    calibrations: &[Calibration],
+    factor: f64,
+    nodata: Option<f64>,
+    quantity: Quantity,
+) -> Result<(SpectralImage, usize), BandStackError> {
+    let mut all = planes.planes;
+    let mut kept: Vec<Plane> = plan.file_bands.iter().map(|&b| std::mem::take(&mut all[b])).collect();
+    drop(all);
+    let nodata_pixels = nodata.map_or(0, |v| mark_nodata(&mut kept, v as f32));
+    for (plane, &b) in kept.iter_mut().zip(&plan.file_bands) {
+        let Calibration { gain, offset } = calibrations[b];
+        for v in plane.iter_mut() {
+            *v = ((f64::from(*v) * gain + offset) * factor) as f32;
+        }
+    }
+    let image = stack_bins(path, planes.size, &kept, plan.bins.clone(), quantity)?;
+    Ok((image, nodata_pixels))
+}
+
+/// Sets every sample equal to `nodata` (or NaN, for a NaN no-data) to NaN; returns how many
+/// pixels had one in any band.
+fn mark_nodata(planes: &mut [Plane], nodata: f32) -> usize {
+    let pixels = planes.first().map_or(0, Vec::len);
+    let mut marked = vec![false; pixels];
+    for plane in planes.iter_mut() {
+        for (v, m) in plane.iter_mut().zip(marked.iter_mut()) {
+            if *v == nodata || (nodata.is_nan() && v.is_nan()) {
+                *v = f32::NAN;
+                *m = true;
+            }
+        }
+    }
+    marked.into_iter().filter(|&m| m).count()
+}
+
+/// The texts of page 1's `GDAL_METADATA` and `GDAL_NODATA` tags, where present.
+pub fn gdal_tags(path: &Path) -> Result<(Option<String>, Option<String>), BandStackError> {
     let decode = |e: ::tiff::TiffError| BandStackError::Decode { path: path.to_path_buf(), reason: e.into() };
+    let mut decoder = decoder(path, Limits::default())?;
+    let mut text = |tag: u16| -> Result<Option<String>, BandStackError> {
+        match decoder.find_tag(Tag::from_u16_exhaustive(tag)).map_err(decode)? {
+            None => Ok(None),
+            Some(value) => value.into_string().map(Some).map_err(decode),
+        }
+    };
+    Ok((text(GDAL_METADATA_TAG)?, text(GDAL_NODATA_TAG)?))
+}
+
+fn decoder(path: &Path, limits: Limits) -> Result<Decoder<BufReader<File>>, BandStackError> {
     let file = File::open(path).map_err(|source| BandStackError::Io {
         path: path.to_path_buf(),
         action: "cannot open the TIFF file",
         source,
     })?;
+    let decode = |e: ::tiff::TiffError| BandStackError::Decode { path: path.to_path_buf(), reason: e.into() };
+    Ok(Decoder::new(BufReader::new(file)).map_err(decode)?.with_limits(limits))
+}
+
+/// The bands of every page, each page's samples split into planes, converted by `scale`; and
+/// page 1's integer maximum (`None` for floats, or as stored), which [`SampleScale::UnitRange`]
+/// divided by.
+pub fn read_planes(path: &Path, max_memory: u64, scale: SampleScale) -> Result<(Planes, Option<f64>), BandStackError> {
+    let decode = |e: ::tiff::TiffError| BandStackError::Decode { path: path.to_path_buf(), reason: e.into() };
     let mut limits = Limits::default();
     limits.decoding_buffer_size = usize::try_from(max_memory).unwrap_or(usize::MAX);
-    let mut decoder = Decoder::new(BufReader::new(file)).map_err(decode)?.with_limits(limits);
+    let mut decoder = decoder(path, limits)?;
     let mut planes: Vec<Plane> = Vec::new();
-    let mut size = None;
+    let (mut size, mut first_max) = (None, None);
     for page in 1.. {
         let (w, h) = decoder.dimensions().map_err(decode)?;
         let page_size = (w as usize, h as usize);
@@ -64,14 +287,18 @@ pub fn read_planes(path: &Path, max_memory: u64) -> Result<((usize, usize), Vec<
         if buffer.planes > 1 && result.as_buffer(0).as_bytes().len() < buffer.complete_len {
             return Err(layout(path, LayoutError::PlanesTooLarge(page)));
         }
-        let values = as_unit_floats(result);
+        let (values, max) = match scale {
+            SampleScale::UnitRange => as_unit_floats(result),
+            SampleScale::AsStored => (as_stored(result), None),
+        };
+        first_max = first_max.or(Some(max));
         planes.extend(split_samples(&values, page_size.0 * page_size.1, samples, buffer.planes > 1));
         if !decoder.more_images() {
             break;
         }
         decoder.next_image().map_err(decode)?;
     }
-    Ok((size.unwrap_or((0, 0)), planes))
+    Ok((Planes { size: size.unwrap_or((0, 0)), planes }, first_max.flatten()))
 }
 
 fn layout(path: &Path, reason: LayoutError) -> BandStackError {
@@ -79,20 +306,42 @@ fn layout(path: &Path, reason: LayoutError) -> BandStackError {
 }
 
 /// Samples as f32: unsigned integers ÷ their maximum, signed ÷ their positive maximum, floats
-/// as they are.
-fn as_unit_floats(result: DecodingResult) -> Vec<f32> {
-    fn scaled<T: Copy + Into<f64>>(v: Vec<T>, max: f64) -> Vec<f32> {
-        v.into_iter().map(|x| (x.into() / max) as f32).collect()
+/// as they are; and the maximum divided by (`None` for floats).
+fn as_unit_floats(result: DecodingResult) -> (Vec<f32>, Option<f64>) {
+    fn scaled<T: Copy + Into<f64>>(v: Vec<T>, max: f64) -> (Vec<f32>, Option<f64>) {
+        (v.into_iter().map(|x| (x.into() / max) as f32).collect(), Some(max))
     }
     match result {
         DecodingResult::U8(v) => scaled(v, u8::MAX.into()),
         DecodingResult::U16(v) => scaled(v, u16::MAX.into()),
         DecodingResult::U32(v) => scaled(v, u32::MAX.into()),
-        DecodingResult::U64(v) => v.into_iter().map(|x| (x as f64 / u64::MAX as f64) as f32).collect(),
+        DecodingResult::U64(v) => {
+            (v.into_iter().map(|x| (x as f64 / u64::MAX as f64) as f32).collect(), Some(u64::MAX as f64))
+        }
         DecodingResult::I8(v) => scaled(v, i8::MAX.into()),
         DecodingResult::I16(v) => scaled(v, i16::MAX.into()),
         DecodingResult::I32(v) => scaled(v, i32::MAX.into()),
-        DecodingResult::I64(v) => v.into_iter().map(|x| (x as f64 / i64::MAX as f64) as f32).collect(),
+        DecodingResult::I64(v) => {
+            (v.into_iter().map(|x| (x as f64 / i64::MAX as f64) as f32).collect(), Some(i64::MAX as f64))
+        }
+        other => (as_stored(other), None),
+    }
+}
+
+/// Samples as f32, as stored (exact for 8- and 16-bit integers and floats).
+fn as_stored(result: DecodingResult) -> Vec<f32> {
+    fn cast<T: Copy + Into<f64>>(v: Vec<T>) -> Vec<f32> {
+        v.into_iter().map(|x| x.into() as f32).collect()
+    }
+    match result {
+        DecodingResult::U8(v) => cast(v),
+        DecodingResult::U16(v) => cast(v),
+        DecodingResult::U32(v) => cast(v),
+        DecodingResult::U64(v) => v.into_iter().map(|x| x as f32).collect(),
+        DecodingResult::I8(v) => cast(v),
+        DecodingResult::I16(v) => cast(v),
+        DecodingResult::I32(v) => cast(v),
+        DecodingResult::I64(v) => v.into_iter().map(|x| x as f32).collect(),
         DecodingResult::F16(v) => v.into_iter().map(f32::from).collect(),
         DecodingResult::F32(v) => v,
         DecodingResult::F64(v) => v.into_iter().map(|x| x as f32).collect(),
@@ -110,4 +359,10 @@ fn split_samples(values: &[f32], pixels: usize, samples: usize, planar: bool) ->
             }
         })
         .collect()
+}
+
+impl From<TiffImage> for SpectralImage {
+    fn from(tiff: TiffImage) -> SpectralImage {
+        tiff.image
+    }
 }

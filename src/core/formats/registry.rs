@@ -23,8 +23,11 @@ pub enum Reader {
     Npy,
     /// An ENVI header and its raw data file (`formats::envi`).
     Envi,
-    /// A multi-band TIFF (`formats::multiband_tiff`).
+    /// A multi-band TIFF, or a GeoTIFF with GDAL's band metadata (`formats::multiband_tiff`).
     MultibandTiff,
+    /// An EnMAP L1B, L1C or L2A product: its spectral image TIFF and its `METADATA.XML`
+    /// (`formats::enmap`).
+    Enmap,
     /// A folder of greyscale band images (`formats::band_folder`).
     BandFolder,
 }
@@ -71,8 +74,15 @@ const TIFF_EXTENSIONS: [&str; 2] = ["tif", "tiff"];
 /// Extensions of the band images of a band folder: PNG, and TIFF pages read as a multi-band TIFF.
 const BAND_IMAGE_EXTENSIONS: [&str; 3] = ["png", TIFF_EXTENSIONS[0], TIFF_EXTENSIONS[1]];
 
+/// The ends of the names of EnMAP's spectral images (before `.TIF`, any case): L1C and L2A's
+/// one cube, and L1B's visible-and-near-infrared detector (its SWIR cube holds no visible band).
+/// Source: DLR, "EnMAP HSI Level 1 Product Specification" and "Level 2A Product Specification".
+const ENMAP_IMAGES: [&str; 2] = ["-SPECTRAL_IMAGE", "-SPECTRAL_IMAGE_VNIR"];
+/// The end of the name of an EnMAP product's metadata, beside its images.
+const ENMAP_METADATA: &str = "-METADATA";
+
 /// Every format spectone reads, in the order messages list them.
-pub const FORMATS: [Format; 5] = [
+pub const FORMATS: [Format; 6] = [
     Format {
         name: "spectral or colour OpenEXR (.exr)",
         extensions: &["exr"],
@@ -104,13 +114,23 @@ pub const FORMATS: [Format; 5] = [
         written: true,
     },
     Format {
-        name: "multi-band TIFF (.tif)",
+        name: "multi-band TIFF or GeoTIFF (.tif)",
         extensions: &TIFF_EXTENSIONS,
         reader: Reader::MultibandTiff,
         streams: false,
         watchable: true,
         memory: WholeMemory::TwiceOnDisk,
         options: &[OpenOption::Wavelengths, OpenOption::Quantity, OpenOption::MaxMemory],
+        written: false,
+    },
+    Format {
+        name: "EnMAP L1B/L1C/L2A product (its SPECTRAL_IMAGE .tif beside its METADATA.XML)",
+        extensions: &[],
+        reader: Reader::Enmap,
+        streams: false,
+        watchable: false,
+        memory: WholeMemory::TwiceOnDisk,
+        options: &[OpenOption::MaxMemory],
         written: false,
     },
     Format {
@@ -140,6 +160,9 @@ pub fn format_of(path: &Path) -> Option<&'static Format> {
     if path.is_dir() {
         return Some(format(Reader::BandFolder));
     }
+    if enmap_product(path).is_some() {
+        return Some(format(Reader::Enmap));
+    }
     named(path).or_else(|| companions(path, ENVI_HEADER).iter().any(|p| p.is_file()).then(|| format(Reader::Envi)))
 }
 
@@ -151,6 +174,33 @@ pub fn named(path: &Path) -> Option<&'static Format> {
 /// Whether `path`'s extension names `reader`'s format.
 pub fn is_named(path: &Path, reader: Reader) -> bool {
     has_extension(path, format(reader).extensions)
+}
+
+/// An EnMAP image named by `path`, and its metadata file beside it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EnmapProduct {
+    /// The `…-METADATA.XML` beside the image.
+    pub metadata: PathBuf,
+    /// Whether the image holds only the product's first detector (L1B's `_VNIR`), so the first of
+    /// the metadata's bands.
+    pub first_detector: bool,
+}
+
+/// The EnMAP product of `path`: a TIFF named `…-SPECTRAL_IMAGE.TIF` or `…-SPECTRAL_IMAGE_VNIR.TIF`
+/// (any case) with `…-METADATA.XML` (or `.xml`) beside it.
+pub fn enmap_product(path: &Path) -> Option<EnmapProduct> {
+    if !is_named(path, Reader::MultibandTiff) {
+        return None;
+    }
+    let stem = path.file_stem()?.to_str()?;
+    let upper = stem.to_ascii_uppercase();
+    let (index, end) = ENMAP_IMAGES.iter().enumerate().rev().find(|(_, e)| upper.ends_with(*e))?;
+    let product = &stem[..stem.len() - end.len()];
+    let metadata = ["XML", "xml"]
+        .iter()
+        .map(|ext| path.with_file_name(format!("{product}{ENMAP_METADATA}.{ext}")))
+        .find(|p| p.is_file())?;
+    Some(EnmapProduct { metadata, first_detector: index == 1 })
 }
 
 /// Whether `path` is named like an ENVI header (`.hdr`, any case).
@@ -208,7 +258,8 @@ mod tests {
 
     #[test]
     fn every_reader_has_one_entry_and_every_extension_one_format() {
-        for reader in [Reader::Exr, Reader::Npy, Reader::Envi, Reader::MultibandTiff, Reader::BandFolder] {
+        for reader in [Reader::Exr, Reader::Npy, Reader::Envi, Reader::MultibandTiff, Reader::Enmap, Reader::BandFolder]
+        {
             assert_eq!(FORMATS.iter().filter(|f| f.reader == reader).count(), 1, "{reader:?}");
             assert_eq!(format(reader).reader, reader);
         }
@@ -246,6 +297,22 @@ mod tests {
     }
 
     #[test]
+    fn an_enmap_image_is_known_by_its_metadata_beside_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let product = "ENMAP01-____L2A-DT0000001867_20220724T104526Z_008_V010302_20230628T165614Z";
+        let image = dir.path().join(format!("{product}-SPECTRAL_IMAGE.TIF"));
+        let vnir = dir.path().join(format!("{product}-SPECTRAL_IMAGE_VNIR.tif"));
+        std::fs::write(&image, [0u8; 4]).unwrap();
+        assert_eq!(format_of(&image).map(|f| f.reader), Some(Reader::MultibandTiff));
+        std::fs::write(dir.path().join(format!("{product}-METADATA.XML")), "<level_X/>").unwrap();
+        assert_eq!(format_of(&image).map(|f| f.reader), Some(Reader::Enmap));
+        let found = enmap_product(&vnir).unwrap();
+        assert!(found.first_detector && found.metadata.ends_with(format!("{product}-METADATA.XML")));
+        assert!(!enmap_product(&image).unwrap().first_detector);
+        assert_eq!(enmap_product(&dir.path().join(format!("{product}-QL_VNIR.TIF"))), None);
+    }
+
+    #[test]
     fn a_watch_follows_the_envi_data_files_and_skips_hidden_ones() {
         assert!(is_watchable(Path::new("out/frame_003.exr")));
         assert!(is_watchable(Path::new("out/scene.img")));
@@ -266,7 +333,8 @@ mod tests {
         assert_eq!(
             list(),
             "spectral or colour OpenEXR (.exr), NumPy H×W×B cube (.npy), ENVI header (.hdr) or its data file, \
-             multi-band TIFF (.tif) or folder of band images"
+             multi-band TIFF or GeoTIFF (.tif), EnMAP L1B/L1C/L2A product (its SPECTRAL_IMAGE .tif beside its \
+             METADATA.XML) or folder of band images"
         );
     }
 }

@@ -6,6 +6,7 @@
 //! Source: "ENVI Header Files" and "ENVI Raster Data Formats", ENVI documentation
 //! (L3Harris Geospatial / NV5).
 
+pub mod band_plan;
 pub mod header;
 pub mod read;
 pub mod units;
@@ -158,6 +159,12 @@ pub enum BandsError {
     /// Neither the header nor the caller gave band centres.
     #[error("field `wavelength` is missing: the band centres are needed")]
     NoWavelengths,
+    /// Band centres that do not strictly increase (`band` counts from 1).
+    #[error("band centres must increase, but band {band} is {} after {}", Readable(*.value), Readable(*.previous))]
+    NotIncreasing { band: usize, value: f64, previous: f64 },
+    /// Not one width per band.
+    #[error("{widths} band widths for {bands} bands")]
+    WidthCount { widths: usize, bands: usize },
     /// The centres and widths do not make valid bins.
     #[error(transparent)]
     Bins(#[from] BinError),

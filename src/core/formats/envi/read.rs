@@ -7,14 +7,14 @@ use std::path::Path;
 
 use rayon::prelude::*;
 
+use super::band_plan::{plan_bands, BandPlan};
 use super::header::{ByteOrder, DataType, EnviHeader, Interleave};
 use super::units::{RadianceUnits, WavelengthUnit};
 use super::{BandsError, EnviError, EnviPair};
 use crate::core::formats::memory_limit::default_max_memory;
 use crate::core::readable::OverMemoryLimit;
-use crate::core::spectral::bins::{checked, Bin, BinError, Bins};
+use crate::core::spectral::bins::Bin;
 use crate::core::spectral::image::{Quantity, SpectralImage};
-use crate::core::spectral::units::CMF_RANGE_NM;
 
 /// Headers larger than this are refused before being read (real ones are a few KiB; a band-name
 /// list for 10 000 bands is under 1 MiB).
@@ -45,7 +45,7 @@ impl Default for EnviOptions {
 pub struct EnviReport {
     /// Pixels with a band equal to `data ignore value`: NaN in the image, never integrated.
     pub ignored_pixels: usize,
-    /// Bins (nm) of the bands wholly outside [`CMF_RANGE_NM`], which carry no colour and were not read.
+    /// Bins (nm) of the bands wholly outside [`CMF_RANGE_NM`](crate::core::spectral::units::CMF_RANGE_NM), which carry no colour and were not read.
     pub invisible_bands: Vec<Bin>,
     /// Pairs of neighbouring bands whose wavelength ± fwhm/2 overlapped; their shared edge was
     /// put at the midpoint of their centres.
@@ -67,14 +67,6 @@ pub struct EnviImage {
     pub report: EnviReport,
 }
 
-/// The bands to read, sorted by wavelength: their bins and their index in the file.
-struct BandPlan {
-    bins: Bins,
-    file_bands: Vec<usize>,
-    invisible: Vec<Bin>,
-    overlapping: usize,
-}
-
 /// How raw values become densities: `(raw·gain + offset)·scale`.
 struct ValueMap {
     gains: Vec<f64>,
@@ -89,7 +81,7 @@ pub fn read_envi(path: &Path, options: &EnviOptions) -> Result<EnviImage, EnviEr
     let header = read_header(&pair.header)?;
     let data_len = file_len(&pair.data)?;
     check_size(&pair, &header, data_len)?;
-    let plan = plan_bands(&pair.header, &header, options)?;
+    let plan = header_bands(&pair.header, &header, options)?;
     let (quantity, scale, scaling) = value_scale(&pair.header, &header, options)?;
     let (width, height) = (header.samples(), header.lines());
     let pixels = (width as u64).saturating_mul(height as u64);
@@ -161,8 +153,9 @@ fn check_size(pair: &EnviPair, header: &EnviHeader, found: u64) -> Result<(), En
     })
 }
 
-/// Band centres and widths in the file's unit, made into sorted bins in nm; the visible ones kept.
-fn plan_bands(path: &Path, header: &EnviHeader, options: &EnviOptions) -> Result<BandPlan, EnviError> {
+/// The band centres and widths to read, the caller's (`--wavelengths`, in nm) or the header's,
+/// planned by [`plan_bands`].
+fn header_bands(path: &Path, header: &EnviHeader, options: &EnviOptions) -> Result<BandPlan, EnviError> {
     let bands_error = |reason: BandsError| EnviError::Bands { path: path.to_path_buf(), reason };
     let (centres, fwhm, unit) = match (&options.wavelengths, header.wavelengths()) {
         (Some(given), _) => {
@@ -177,60 +170,7 @@ fn plan_bands(path: &Path, header: &EnviHeader, options: &EnviOptions) -> Result
         (None, Some((values, unit))) => (values, header.fwhm(), unit),
         (None, None) => return Err(bands_error(BandsError::NoWavelengths)),
     };
-    let mut bins = band_bins(centres, fwhm, unit).map_err(|e| bands_error(e.into()))?;
-    if !unit.increases_with_wavelength() {
-        bins.reverse();
-    }
-    let mut overlapping = 0;
-    let centres: Vec<f64> = bins.iter().map(|(b, _)| b.centre()).collect();
-    for i in 1..bins.len() {
-        let (prev, next) = (bins[i - 1].0, bins[i].0);
-        if next.lo() < prev.hi() {
-            let edge = 0.5 * (centres[i - 1] + centres[i]);
-            let meet = |index, lo, hi| Bin::new(lo, hi).map_err(|edges| BinError::Band { index, edges });
-            bins[i - 1].0 = meet(i - 1, prev.lo(), edge).map_err(|e| bands_error(e.into()))?;
-            bins[i].0 = meet(i, edge, next.hi()).map_err(|e| bands_error(e.into()))?;
-            // Edges that meet up to rounding (0.5 + 0.025 vs 0.55 − 0.025 µm) are not an overlap.
-            overlapping += usize::from(prev.hi() - next.lo() > 1e-6);
-        }
-    }
-    let (visible, invisible): (Vec<_>, Vec<_>) =
-        bins.into_iter().partition(|(b, _)| b.hi() > CMF_RANGE_NM.0 && b.lo() < CMF_RANGE_NM.1);
-    if let ([], Some(first), Some(last)) = (visible.as_slice(), invisible.first(), invisible.last()) {
-        return Err(bands_error(BandsError::NoneVisible { lo: first.0.lo(), hi: last.0.hi() }));
-    }
-    let (bins, file_bands): (Vec<Bin>, Vec<usize>) = visible.into_iter().unzip();
-    Ok(BandPlan {
-        bins: Bins::new(bins).map_err(|e| bands_error(e.into()))?,
-        file_bands,
-        invisible: invisible.into_iter().map(|(b, _)| b).collect(),
-        overlapping,
-    })
-}
-
-/// Each band's bin in nm with its file index, in file order: centre ± fwhm/2 when the widths are
-/// known, else between the midpoints of neighbouring centres (as for EXR band centres).
-fn band_bins(centres: &[f64], fwhm: Option<&[f64]>, unit: WavelengthUnit) -> Result<Vec<(Bin, usize)>, BinError> {
-    let limits = |a: f64, b: f64| {
-        let (a, b) = (unit.to_nm(a), unit.to_nm(b));
-        (a.min(b), a.max(b))
-    };
-    let bins: Vec<Bin> = match fwhm {
-        Some(widths) => checked(centres.iter().zip(widths).map(|(&c, &w)| limits(c - 0.5 * w, c + 0.5 * w)))?,
-        None => {
-            let mut nm: Vec<f64> = centres.iter().map(|&c| unit.to_nm(c)).collect();
-            let reversed = !unit.increases_with_wavelength();
-            if reversed {
-                nm.reverse();
-            }
-            let mut bins = Bins::from_centres(&nm, None)?.as_slice().to_vec();
-            if reversed {
-                bins.reverse();
-            }
-            bins
-        }
-    };
-    Ok(bins.into_iter().zip(0..).collect())
+    plan_bands(centres, fwhm, unit).map_err(bands_error)
 }
 
 /// The quantity, the factor to densities, and a line saying how it was chosen.
