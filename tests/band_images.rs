@@ -50,7 +50,7 @@ fn one_page_per_band_in_every_sample_type() {
     encoder.write_image::<colortype::Gray32>(W, H, &band::<u32>(2)).unwrap();
     encoder.write_image::<colortype::Gray32Float>(W, H, &band::<f32>(3)).unwrap();
     drop(encoder);
-    let image = read_multiband_tiff(&path, &options(Some(vec![400.0, 500.0, 600.0, 700.0]))).unwrap();
+    let image = read_multiband_tiff(&path, &options(Some(vec![400.0, 500.0, 600.0, 700.0]))).unwrap().image;
     for r in 0..H {
         for c in 0..W {
             let want = [
@@ -86,7 +86,7 @@ fn samples_per_pixel_are_bands_with_a_sidecar() {
     let none = read_multiband_tiff(&path, &options(None)).unwrap_err().to_string();
     assert!(none.contains("the band wavelengths are needed: none were given and there is no"), "{none}");
     std::fs::write(dir.path().join("wavelengths.txt"), "# CAVE-like\n400\n450\n500\n550\n600\n").unwrap();
-    let image = read_multiband_tiff(&path, &options(None)).unwrap();
+    let image = read_multiband_tiff(&path, &options(None)).unwrap().image;
     check(&image, 5, 65535.0);
     let edges: Vec<f64> = image.bins().as_slice().iter().map(|b| b.lo()).collect();
     assert_eq!(edges, [375.0, 425.0, 475.0, 525.0, 575.0]);

@@ -81,7 +81,7 @@ pub fn read_band_folder(dir: &Path, options: &BandStackOptions) -> Result<BandFo
 fn read_grey(path: &Path, max_memory: u64) -> Result<((usize, usize), Plane), BandStackError> {
     let layout = |reason| BandStackError::Layout { path: path.to_path_buf(), reason };
     if is_named(path, Reader::MultibandTiff) {
-        let (mut read, _) = read_planes(path, max_memory, SampleScale::UnitRange)?;
+        let mut read = read_planes(path, max_memory, SampleScale::UnitRange)?;
         if read.planes.len() != 1 {
             return Err(layout(LayoutError::NotOneBand(read.planes.len())));
         }

@@ -41,9 +41,15 @@ pub enum EnmapError {
     /// The metadata file could not be read.
     #[error("{path}: {action}")]
     Io { path: PathBuf, action: &'static str, source: std::io::Error },
-    /// The metadata is not a whole XML document, or not EnMAP's.
+    /// The metadata is not a whole XML document.
     #[error("{path}: {reason}")]
     Xml { path: PathBuf, reason: XmlError },
+    /// The metadata is larger than any EnMAP product's.
+    #[error("{path}: {bytes} bytes is more than EnMAP metadata holds (at most {MAX_METADATA_BYTES} bytes are read)")]
+    TooLarge { path: PathBuf, bytes: u64 },
+    /// The metadata's root element is not EnMAP's.
+    #[error("{path}: the root element is <{root}>, not <{ROOT}>: not EnMAP metadata")]
+    NotEnmap { path: PathBuf, root: String },
     /// An element the reader needs is missing.
     #[error("{path}: element `{element}` is missing")]
     Missing { path: PathBuf, element: String },
@@ -123,7 +129,7 @@ pub struct EnmapImage {
 pub fn read_enmap(path: &Path, product: &EnmapProduct, max_memory: u64) -> Result<EnmapImage, EnmapError> {
     let metadata_path = product.metadata.clone();
     let metadata = read_metadata(&metadata_path)?;
-    let (planes, _) = read_planes(path, max_memory, SampleScale::AsStored)?;
+    let planes = read_planes(path, max_memory, SampleScale::AsStored)?;
     let described = metadata.bands.len();
     let image_bands = planes.planes.len();
     let fits = if product.first_detector { image_bands <= described } else { image_bands == described };
@@ -182,8 +188,7 @@ pub fn read_metadata(path: &Path) -> Result<EnmapMetadata, EnmapError> {
     let io = |action, source| EnmapError::Io { path: path.to_path_buf(), action, source };
     let len = std::fs::metadata(path).map_err(|e| io("cannot read the metadata file's size", e))?.len();
     if len > MAX_METADATA_BYTES {
-        let reason = XmlError::Syntax { position: 0, reason: format!("a {len}-byte file is not EnMAP metadata") };
-        return Err(EnmapError::Xml { path: path.to_path_buf(), reason });
+        return Err(EnmapError::TooLarge { path: path.to_path_buf(), bytes: len });
     }
     let bytes = std::fs::read(path).map_err(|e| io("cannot read the metadata file", e))?;
     parse_metadata(path, &String::from_utf8_lossy(&bytes))
@@ -194,8 +199,7 @@ pub fn parse_metadata(path: &Path, xml: &str) -> Result<EnmapMetadata, EnmapErro
     let xml_error = |reason| EnmapError::Xml { path: path.to_path_buf(), reason };
     let (root, leaves) = leaves(xml).map_err(xml_error)?;
     if root != ROOT {
-        let reason = XmlError::Syntax { position: 0, reason: format!("the root element is <{root}>, not <{ROOT}>") };
-        return Err(xml_error(reason));
+        return Err(EnmapError::NotEnmap { path: path.to_path_buf(), root });
     }
     let missing = |element: &str| EnmapError::Missing { path: path.to_path_buf(), element: element.to_string() };
     let find = |names: &[&str]| leaves.iter().find(|l| l.is_at(names));

@@ -4,8 +4,8 @@
 //! the no-data value of tag 42113 (`GDAL_NODATA`, ASCII).
 //!
 //! Read from it, per band: the wavelength and FWHM, from the `IMAGERY` domain's
-//! `CENTRAL_WAVELENGTH_UM` and `FWHM_UM` (GDAL's "IMAGERY metadata domain", RFC 100, in µm), else
-//! from the `wavelength`, `fwhm` and `wavelength_units` items GDAL's ENVI driver gives each band
+//! `CENTRAL_WAVELENGTH_UM` and `FWHM_UM` (in µm; the band-level "IMAGERY domain" of GDAL's Raster
+//! Data Model, GDAL ≥ 3.10), else from the `wavelength`, `fwhm` and `wavelength_units` items GDAL's ENVI driver gives each band
 //! (a dataset-level `wavelength_units` stands in for a band's own); and the `scale` and `offset`
 //! roles (GDAL's data model: value = raw × scale + offset).
 

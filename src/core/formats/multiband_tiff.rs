@@ -48,6 +48,9 @@ pub struct Planes {
     pub size: (usize, usize),
     /// One plane per band, in file order.
     pub planes: Vec<Plane>,
+    /// What each plane's samples were divided by ([`SampleScale::UnitRange`]'s integer maximum
+    /// of the plane's page), or `None` where they are as stored.
+    pub divisors: Vec<Option<f64>>,
 }
 
 /// What reading a TIFF (or a product made of one) found beyond its image, for `info`.
@@ -102,21 +105,21 @@ pub fn read_multiband_tiff(path: &Path, options: &BandStackOptions) -> Result<Ti
 
 /// A TIFF without GDAL's band metadata: samples scaled to 0…1, wavelengths given or in a sidecar.
 fn read_plain(path: &Path, options: &BandStackOptions, nodata: Option<f64>) -> Result<TiffImage, BandStackError> {
-    let (planes, max) = read_planes(path, options.max_memory, SampleScale::UnitRange)?;
-    let given = options.wavelengths.as_deref();
-    let wavelengths = wavelengths_for(path, given, &sidecars(path))?;
+    let planes = read_planes(path, options.max_memory, SampleScale::UnitRange)?;
+    let (wavelengths, source) = listed_wavelengths(path, options.wavelengths.as_deref())?;
     let mut cube = planes.planes;
-    // The no-data value, scaled as the samples were (÷ the page's maximum).
-    let nodata_pixels = nodata.map_or(0, |v| mark_nodata(&mut cube, (v / max.unwrap_or(1.0)) as f32));
+    // The no-data value, scaled as each plane's samples were (÷ its page's maximum).
+    let nodata_pixels = nodata.map_or(0, |v| {
+        let scaled: Vec<f32> = planes.divisors.iter().map(|d| (v / d.unwrap_or(1.0)) as f32).collect();
+        mark_nodata(&mut cube, &scaled)
+    });
     let image = stack(path, planes.size, &cube, &wavelengths, options.quantity)?;
-    let source = match (given, sidecars(path).into_iter().find(|p| p.is_file())) {
-        (Some(_), _) | (None, None) => "--wavelengths".to_string(),
-        (None, Some(sidecar)) => format!("{} (nm)", sidecar.display()),
-    };
-    let scaling = match max {
-        Some(max) => format!("integer samples ÷ {max} (0…1)"),
-        None => "float samples as stored".to_string(),
-    };
+    let scaling = match (planes.divisors.iter().any(|d| d.is_some()), planes.divisors.iter().all(|d| d.is_some())) {
+        (_, true) => "integer samples ÷ their type's maximum (0…1)",
+        (true, false) => "integer samples ÷ their type's maximum (0…1), float samples as stored",
+        (false, _) => "float samples as stored",
+    }
+    .to_string();
     let nodata = nodata.map(|v| (v, "tag GDAL_NODATA".to_string()));
     Ok(TiffImage {
         image,
@@ -131,30 +134,21 @@ fn read_gdal(
     metadata: &GdalMetadata,
     nodata: Option<f64>,
 ) -> Result<TiffImage, BandStackError> {
-    let (planes, _) = read_planes(path, options.max_memory, SampleScale::AsStored)?;
+    let planes = read_planes(path, options.max_memory, SampleScale::AsStored)?;
     let bands = planes.planes.len();
     let tag_error = |reason| BandStackError::GdalTag { path: path.to_path_buf(), tag: "GDAL_METADATA", reason };
     let spectra = metadata.spectra(bands).map_err(tag_error)?;
     let scaling = metadata.scaling(bands).map_err(tag_error)?;
     let bands_error = |reason| BandStackError::Bands { path: path.to_path_buf(), reason };
     let (plan, wavelengths, sidecar_not_used) = match (&options.wavelengths, &spectra) {
-        (Some(given), _) => (
-            plan_bands(given, None, WavelengthUnit::Nanometres).map_err(bands_error)?,
-            "--wavelengths".to_string(),
-            None,
-        ),
         (None, Some(s)) => {
             let plan = plan_bands(&s.centres, s.fwhm.as_deref(), s.unit).map_err(bands_error)?;
             let nm: Vec<f64> = s.centres.iter().map(|&c| s.unit.to_nm(c)).collect();
             (plan, s.describe(), sidecar_note(path, &nm))
         }
-        (None, None) => {
-            let listed = wavelengths_for(path, None, &sidecars(path))?;
-            (
-                plan_bands(&listed, None, WavelengthUnit::Nanometres).map_err(bands_error)?,
-                "a sidecar (nm)".to_string(),
-                None,
-            )
+        (given, _) => {
+            let (listed, source) = listed_wavelengths(path, given.as_deref())?;
+            (plan_bands(&listed, None, WavelengthUnit::Nanometres).map_err(bands_error)?, source, None)
         }
     };
     let calibrations: Vec<Calibration> = match &scaling {
@@ -177,6 +171,16 @@ fn read_gdal(
         sidecar_not_used,
     };
     Ok(TiffImage { image, report })
+}
+
+/// The band centres (nm) given, else those of the first sidecar beside `path`; and which, for `info`.
+fn listed_wavelengths(path: &Path, given: Option<&[f64]>) -> Result<(Vec<f64>, String), BandStackError> {
+    let wavelengths = wavelengths_for(path, given, &sidecars(path))?;
+    let source = match (given, sidecars(path).into_iter().find(|p| p.is_file())) {
+        (Some(_), _) | (None, None) => "--wavelengths".to_string(),
+        (None, Some(sidecar)) => format!("{} (nm)", sidecar.display()),
+    };
+    Ok((wavelengths, source))
 }
 
 /// The first wavelength sidecar beside `path`, which the metadata's `nm` centres override, and
@@ -203,7 +207,7 @@ pub fn calibrate(
     let mut all = planes.planes;
     let mut kept: Vec<Plane> = plan.file_bands.iter().map(|&b| std::mem::take(&mut all[b])).collect();
     drop(all);
-    let nodata_pixels = nodata.map_or(0, |v| mark_nodata(&mut kept, v as f32));
+    let nodata_pixels = nodata.map_or(0, |v| mark_nodata(&mut kept, &vec![v as f32; plan.file_bands.len()]));
     for (plane, &b) in kept.iter_mut().zip(&plan.file_bands) {
         let Calibration { gain, offset } = calibrations[b];
         for v in plane.iter_mut() {
@@ -214,12 +218,12 @@ pub fn calibrate(
     Ok((image, nodata_pixels))
 }
 
-/// Sets every sample equal to `nodata` (or NaN, for a NaN no-data) to NaN; returns how many
-/// pixels had one in any band.
-fn mark_nodata(planes: &mut [Plane], nodata: f32) -> usize {
+/// Sets every sample of a plane equal to its `nodata` value (or NaN, for a NaN no-data) to NaN;
+/// returns how many pixels had one in any band.
+fn mark_nodata(planes: &mut [Plane], nodata: &[f32]) -> usize {
     let pixels = planes.first().map_or(0, Vec::len);
     let mut marked = vec![false; pixels];
-    for plane in planes.iter_mut() {
+    for (plane, &nodata) in planes.iter_mut().zip(nodata) {
         for (v, m) in plane.iter_mut().zip(marked.iter_mut()) {
             if *v == nodata || (nodata.is_nan() && v.is_nan()) {
                 *v = f32::NAN;
@@ -253,16 +257,14 @@ fn decoder(path: &Path, limits: Limits) -> Result<Decoder<BufReader<File>>, Band
     Ok(Decoder::new(BufReader::new(file)).map_err(decode)?.with_limits(limits))
 }
 
-/// The bands of every page, each page's samples split into planes, converted by `scale`; and
-/// page 1's integer maximum (`None` for floats, or as stored), which [`SampleScale::UnitRange`]
-/// divided by.
-pub fn read_planes(path: &Path, max_memory: u64, scale: SampleScale) -> Result<(Planes, Option<f64>), BandStackError> {
+/// The bands of every page, each page's samples split into planes, converted by `scale`.
+pub fn read_planes(path: &Path, max_memory: u64, scale: SampleScale) -> Result<Planes, BandStackError> {
     let decode = |e: ::tiff::TiffError| BandStackError::Decode { path: path.to_path_buf(), reason: e.into() };
     let mut limits = Limits::default();
     limits.decoding_buffer_size = usize::try_from(max_memory).unwrap_or(usize::MAX);
     let mut decoder = decoder(path, limits)?;
     let mut planes: Vec<Plane> = Vec::new();
-    let (mut size, mut first_max) = (None, None);
+    let (mut size, mut divisors) = (None, Vec::new());
     for page in 1.. {
         let (w, h) = decoder.dimensions().map_err(decode)?;
         let page_size = (w as usize, h as usize);
@@ -291,14 +293,14 @@ pub fn read_planes(path: &Path, max_memory: u64, scale: SampleScale) -> Result<(
             SampleScale::UnitRange => as_unit_floats(result),
             SampleScale::AsStored => (as_stored(result), None),
         };
-        first_max = first_max.or(Some(max));
+        divisors.extend(std::iter::repeat_n(max, samples));
         planes.extend(split_samples(&values, page_size.0 * page_size.1, samples, buffer.planes > 1));
         if !decoder.more_images() {
             break;
         }
         decoder.next_image().map_err(decode)?;
     }
-    Ok((Planes { size: size.unwrap_or((0, 0)), planes }, first_max.flatten()))
+    Ok(Planes { size: size.unwrap_or((0, 0)), planes, divisors })
 }
 
 fn layout(path: &Path, reason: LayoutError) -> BandStackError {
@@ -359,10 +361,4 @@ fn split_samples(values: &[f32], pixels: usize, samples: usize, planar: bool) ->
             }
         })
         .collect()
-}
-
-impl From<TiffImage> for SpectralImage {
-    fn from(tiff: TiffImage) -> SpectralImage {
-        tiff.image
-    }
 }

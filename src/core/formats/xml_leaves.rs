@@ -3,8 +3,9 @@
 //! EnMAP's `METADATA.XML`). Parsed by `quick-xml` (XML 1.0, W3C 2008); an element left open at the
 //! end of the text (a truncated file) is an error, not a shorter document.
 
+use quick_xml::errors::SyntaxError;
 use quick_xml::events::{BytesStart, Event};
-use quick_xml::Reader;
+use quick_xml::{Reader, XmlVersion};
 use thiserror::Error;
 
 /// Why a text is not a whole XML document.
@@ -80,8 +81,10 @@ pub fn leaves(xml: &str) -> Result<(String, Vec<Leaf>), XmlError> {
             |reader: &Reader<&[u8]>, reason: String| XmlError::Syntax { position: reader.error_position(), reason };
         let event = match reader.read_event() {
             Ok(event) => event,
-            // quick-xml's syntax errors all say that the text ended inside a tag or comment.
-            Err(quick_xml::Error::Syntax(_)) => return Err(XmlError::Unclosed(open_path(&open))),
+            // Every syntax error but a bad `<!` says that the text ended inside a tag, comment or CDATA.
+            Err(quick_xml::Error::Syntax(e)) if e != SyntaxError::InvalidBangMarkup => {
+                return Err(XmlError::Unclosed(open_path(&open)))
+            }
             Err(e) => return Err(syntax(&reader, e.to_string())),
         };
         match event {
@@ -139,7 +142,7 @@ fn element(start: &BytesStart) -> Result<Element, String> {
     for attribute in start.attributes() {
         let attribute = attribute.map_err(|e| e.to_string())?;
         let key = String::from_utf8_lossy(attribute.key.as_ref()).into_owned();
-        let value = attribute.unescape_value().map_err(|e| e.to_string())?.into_owned();
+        let value = attribute.normalized_value(XmlVersion::Implicit1_0).map_err(|e| e.to_string())?.into_owned();
         attributes.push((key, value));
     }
     Ok(Element { name, attributes })
