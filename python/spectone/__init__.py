@@ -23,7 +23,7 @@ __all__ = ["Image", "open", "display", "xyz_from_cube"]
 def open(path, wavelengths: Optional[Sequence[float]] = None, quantity: Optional[str] = None,
          units_scale: Optional[float] = None, layer: Optional[str] = None,
          max_memory: Optional[int] = None) -> Image:
-    """Opens a spectral EXR, .npy cube, ENVI image, multi-band TIFF, band folder, or "seed"."""
+    """Opens a spectral EXR, .npy cube, ENVI image, multi-band TIFF or GeoTIFF, EnMAP product, band folder, or "seed"."""
     wl = None if wavelengths is None else [float(w) for w in wavelengths]
     return _spectone.open(str(path), wl, quantity, units_scale, layer, max_memory)
 
