@@ -84,9 +84,12 @@ for (px, py) in [(0, 0), (5, 4), (7, 5)]:
     print(px, py, repr(X), repr(Y), repr(Z))
 "#;
 
-/// The files in a temporary folder, and the expected (x, y, XYZ); `None` when the cross-check
-/// cannot run (see `common::python`).
-fn written() -> Option<(tempfile::TempDir, Vec<(usize, usize, [f64; 3])>)> {
+/// The pixels to check: (x, y, XYZ).
+type Expected = Vec<(usize, usize, [f64; 3])>;
+
+/// The files in a temporary folder, and the expected pixels; `None` when the cross-check cannot
+/// run (see `common::python`).
+fn written() -> Option<(tempfile::TempDir, Expected)> {
     let dir = tempfile::tempdir().unwrap();
     let out = python_output(python("GeoTIFFs written by tifffile")?, WRITE, &[dir.path().as_os_str()]);
     let pixels = out
