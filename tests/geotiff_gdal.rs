@@ -72,6 +72,13 @@ write('more_bands.tif', imagery(B + 1))
 write('unknown_units.tif', envi('Furlongs'))
 write('nan_scale.tif', imagery(s0='nan'))
 
+# No GDAL_METADATA: samples scaled to 0…1 page by page (8 then 16 bits), GDAL_NODATA 255 in either.
+with tifffile.TiffWriter(f'{out}/plain.tif') as t:
+    page8, page16 = np.full((H, W), 100, np.uint8), np.full((H, W), 1000, np.uint16)
+    page8[0, 0], page16[0, 1] = 255, 255
+    t.write(page8, photometric='minisblack', extratags=[(42113, 's', 0, '255', True)])
+    t.write(page16, photometric='minisblack')
+
 cmfs = colour.MSDS_CMFS['CIE 1931 2 Degree Standard Observer']
 wl = cmfs.wavelengths
 def band_integral(lo, hi):
@@ -173,4 +180,16 @@ fn bad_tags_name_the_tag_and_the_item() {
         let o = spectone(&[OsStr::new("info"), path.as_os_str()]);
         assert!(!o.status.success() && common::stderr(&o).contains(want), "{name}: {}", common::stderr(&o));
     }
+}
+
+#[test]
+fn without_band_metadata_no_data_is_matched_page_by_page() {
+    let Some((dir, _)) = written() else { return };
+    let given = BandStackOptions { wavelengths: Some(vec![500.0, 600.0]), ..options() };
+    let tiff = read_multiband_tiff(&dir.path().join("plain.tif"), &given).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(tiff.report.nodata_pixels, 2, "255 in the 8-bit page at (0, 0) and in the 16-bit one at (1, 0)");
+    let image = &tiff.image;
+    assert!(image.pixel(0, 0).unwrap()[0].is_nan() && image.pixel(1, 0).unwrap()[1].is_nan());
+    assert_eq!(image.pixel(2, 0).unwrap(), &[(100.0f64 / 255.0) as f32, (1000.0f64 / 65535.0) as f32][..]);
+    assert_eq!(tiff.report.scaling, "integer samples ÷ their type's maximum (0…1)");
 }
