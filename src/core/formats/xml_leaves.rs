@@ -66,9 +66,9 @@ impl Leaf {
 ///
 /// ```
 /// use spectone::core::formats::xml_leaves::leaves;
-/// let (root, leaves) = leaves(r#"<a><b n="1"> 2 </b></a>"#).unwrap();
-/// assert_eq!((root.as_str(), leaves[0].text.as_str()), ("a", "2"));
-/// assert!(leaves[0].is_at(&["a", "b"]) && leaves[0].element().attribute("n") == Some("1"));
+/// let (root, found) = leaves(r#"<a><b n="1"> 2 </b></a>"#).unwrap();
+/// assert_eq!((root.as_str(), found[0].text.as_str()), ("a", "2"));
+/// assert!(found[0].is_at(&["a", "b"]) && found[0].element().attribute("n") == Some("1"));
 /// assert!(leaves("<a><b>2</b>").is_err());
 /// ```
 pub fn leaves(xml: &str) -> Result<(String, Vec<Leaf>), XmlError> {
