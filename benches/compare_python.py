@@ -5,6 +5,7 @@
     "$(scripts/python-env)" benches/compare_python.py            # in-memory kernels on a 512x512x31 cube
     "$(scripts/python-env)" benches/compare_python.py job IN.exr OUT.exr   # the whole Python job, one process
     "$(scripts/python-env)" benches/compare_python.py make-exr cube.exr    # a 1024x1024x31 FLOAT spectral EXR
+    "$(scripts/python-env)" benches/compare_python.py zip-write SPECTONE cube.exr  # ZIP output: spectone vs OpenEXR
 
 The cube is 31 bins of 10 nm centred on 400, 410, ..., 700 nm (float32 densities). The weights
 are the exact bin integrals of the piecewise-linear CIE 1931 table times 683, as
@@ -106,9 +107,50 @@ def job(src, dst):
         f.write(dst)
 
 
+def zip_write(spectone, cube_path, repeats):
+    """The cost of ZIP output, spectone against OpenEXR, alternating in one run.
+
+    spectone: `xyz --compression zip` minus `xyz --compression none` on the same input (the read
+    and the integration cancel). OpenEXR: writing the same X, Y, Z arrays with ZIP minus without,
+    timed inside this process (its bindings; OpenEXR's default thread count).
+    """
+    import subprocess
+    import tempfile
+
+    import OpenEXR
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "xyz.exr")
+
+        def spectone_xyz(compression):
+            subprocess.run([spectone, "xyz", cube_path, "-o", out, "--compression", compression, "--force"], check=True)
+
+        spectone_xyz("none")
+        with OpenEXR.File(out) as f:
+            xyz = {n: np.ascontiguousarray(c.pixels) for n, c in f.channels().items()}
+
+        def openexr_write(compression):
+            with OpenEXR.File({"compression": compression, "type": OpenEXR.scanlineimage}, xyz) as f:
+                f.write(os.path.join(tmp, "openexr.exr"))
+
+        rows = {"spectone": [], "openexr": []}
+        for _ in range(repeats):
+            for name, write, zip_, none in (
+                ("spectone", spectone_xyz, "zip", "none"),
+                ("openexr", openexr_write, OpenEXR.ZIP_COMPRESSION, OpenEXR.NO_COMPRESSION),
+            ):
+                rows[name].append(median_ms(lambda: write(zip_), 1) - median_ms(lambda: write(none), 1))
+        mb = sum(a.nbytes for a in xyz.values()) / 1e6
+        spectone_ms, openexr_ms = (statistics.median(rows[n]) for n in ("spectone", "openexr"))
+        print(f"ZIP output of {mb:.1f} MB of XYZ, median of {repeats} alternating rounds:")
+        print(f"  spectone xyz, zip minus none: {spectone_ms:8.1f} ms  (rounds: {', '.join(f'{v:.0f}' for v in rows['spectone'])})")
+        print(f"  OpenEXR write, ZIP minus none: {openexr_ms:8.1f} ms  (rounds: {', '.join(f'{v:.0f}' for v in rows['openexr'])})")
+        print(f"  ratio spectone / OpenEXR: {spectone_ms / openexr_ms:.2f}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("command", nargs="?", default="kernels", choices=["kernels", "job", "make-exr"])
+    parser.add_argument("command", nargs="?", default="kernels", choices=["kernels", "job", "make-exr", "zip-write"])
     parser.add_argument("paths", nargs="*")
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
@@ -116,6 +158,8 @@ def main():
         kernels(args.repeats)
     elif args.command == "make-exr":
         make_exr(args.paths[0])
+    elif args.command == "zip-write":
+        zip_write(args.paths[0], args.paths[1], args.repeats)
     else:
         job(args.paths[0], args.paths[1])
 

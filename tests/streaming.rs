@@ -402,3 +402,73 @@ fn the_planar_path_runs_for_plain_layers_and_not_for_bispectral_ones() {
     let (_, _, paths) = stream.integrate_counting(&kernel, &mut |_| std::ops::ControlFlow::Continue(())).unwrap();
     assert_eq!(paths, spectone::core::formats::exr::BlockPaths { planar: 0, interleaved: 1 });
 }
+
+/// Where the offset table of a single-part file with `chunks` chunks starts: the first place
+/// whose first entry points just past the table (OpenEXR file layout: headers, table, chunks).
+fn offset_table_start(bytes: &[u8], chunks: usize) -> usize {
+    let entry = |at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap()) as usize;
+    (8..bytes.len() - 8 * chunks).find(|&at| entry(at) == at + 8 * chunks).unwrap()
+}
+
+/// The error the streamed XYZ of `bytes` (written to `dir/name`) gives.
+fn streamed_error(dir: &Path, name: &str, bytes: &[u8]) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, bytes).unwrap();
+    let source = match Source::open_with(&path, &options(CubeHolding::Streamed)) {
+        Ok(source) => source,
+        Err(e) => return e.to_string(),
+    };
+    match compute_xyz(&source, &XyzOptions::default()) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("{name}: a damaged file was read"),
+    }
+}
+
+#[test]
+fn a_damaged_offset_table_or_chunk_prefix_names_the_block_and_never_panics() {
+    let dir = tempfile::tempdir().unwrap();
+    // 40 rows in ZIP blocks of 16: three chunks, each read by its table entry.
+    let size = (32, 40);
+    let l = layer(size, plain_bands(7, size.0 * size.1, 70), Encoding::SMALL_LOSSLESS);
+    let good = std::fs::read(write_layer(&dir.path().join("good.exr"), l)).unwrap();
+    let table = offset_table_start(&good, 3);
+    let entry =
+        |bytes: &[u8], k: usize| u64::from_le_bytes(bytes[table + 8 * k..table + 8 * k + 8].try_into().unwrap());
+    let with_entry = |k: usize, value: u64| {
+        let mut bytes = good.clone();
+        bytes[table + 8 * k..table + 8 * k + 8].copy_from_slice(&value.to_le_bytes());
+        bytes
+    };
+    // Entries 0 and 1 swapped: block 1 (in file order) is not the chunk its entry stands for.
+    let mut swapped = with_entry(0, entry(&good, 1));
+    swapped[table + 8..table + 16].copy_from_slice(&entry(&good, 0).to_le_bytes());
+    let e = streamed_error(dir.path(), "swapped.exr", &swapped);
+    assert!(e.contains("block 1 of 3") && e.contains("the chunk holds y = 0"), "{e}");
+    assert!(e.contains("but the offset table stands for y = 16 here"), "{e}");
+    // An entry past the end of the file: the file ends before that block.
+    let e = streamed_error(dir.path(), "past.exr", &with_entry(2, good.len() as u64 + 100));
+    assert!(e.contains("block 3 of 3") && e.contains("the file ends before this block does"), "{e}");
+    // An entry into the headers, and two entries at one byte: the table itself is refused.
+    let e = streamed_error(dir.path(), "headers.exr", &with_entry(2, 10));
+    assert!(e.contains("the offset table places a chunk at byte 10, before the chunks start"), "{e}");
+    let e = streamed_error(dir.path(), "twice.exr", &with_entry(2, entry(&good, 1)));
+    assert!(e.contains("the offset table places two chunks at byte"), "{e}");
+    // A chunk that claims more bytes than its block can take.
+    let mut huge = good.clone();
+    let count_at = entry(&good, 0) as usize + 4;
+    huge[count_at..count_at + 4].copy_from_slice(&i32::MAX.to_le_bytes());
+    let e = streamed_error(dir.path(), "huge.exr", &huge);
+    assert!(e.contains("block 1 of 3") && e.contains("the chunk claims 2147483647 bytes"), "{e}");
+    // Every byte of the table and of the chunk prefixes set to 0xff, one at a time: an error or
+    // a read, never a panic.
+    let prefixes = (0..3).flat_map(|k| entry(&good, k) as usize..entry(&good, k) as usize + 8);
+    for at in (table..table + 24).chain(prefixes) {
+        let mut bytes = good.clone();
+        bytes[at] = 0xff;
+        let path = dir.path().join("one-byte.exr");
+        std::fs::write(&path, &bytes).unwrap();
+        if let Ok(source) = Source::open_with(&path, &options(CubeHolding::Streamed)) {
+            let _ = compute_xyz(&source, &XyzOptions::default());
+        }
+    }
+}

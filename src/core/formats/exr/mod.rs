@@ -29,6 +29,7 @@
 
 mod bins_attribute;
 pub mod channels;
+mod chunk_table;
 mod colour_plan;
 pub mod compression;
 mod error;
@@ -42,6 +43,7 @@ mod stream;
 mod subsampled;
 pub mod write;
 mod yca;
+mod zip_blocks;
 
 pub use error::{AttributeProblem, BlockAt, BlockProblem, ExrError, InvalidContent, LayoutProblem, Unsupported};
 pub use info::{ChannelInfo, ExrInfo, LayoutKind, Window};

@@ -92,6 +92,8 @@ pub(super) struct HeaderPlan {
     pub(super) channels: Vec<ChannelInfo>,
     pub(super) layer_ids: Vec<String>,
     pub(super) plan: Plan,
+    /// Where the offset tables start: the byte after the headers.
+    pub(super) tables_start: u64,
 }
 
 impl HeaderPlan {
@@ -114,7 +116,7 @@ impl HeaderPlan {
             Some((layer, chans)) => Plan::Spectral(plan_spectral(path, headers, layer, chans)?),
             None => Plan::Colour(plan_colour(path, headers, &channels, options.layer.as_deref(), &layer_ids)?),
         };
-        Ok(Self { meta, display, channels, layer_ids, plan })
+        Ok(Self { meta, display, channels, layer_ids, plan, tables_start: header_end })
     }
 
     /// What the plan chose, for [`ExrInfo::gather`].

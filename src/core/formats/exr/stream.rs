@@ -3,8 +3,9 @@
 //! blocks in flight are ever held; and a pixel's or a region's values are read on demand by
 //! random access to the blocks that hold them.
 //!
-//! The main thread reads the chosen part's chunks in file order (level 0 only) into a bounded
-//! queue; one worker per core decompresses a chunk (`UncompressedBlock::decompress_chunk`),
+//! One worker per core takes the next of the chosen part's level-0 chunks in file order, reads
+//! it by its position into its own buffer ([`super::chunk_table`]), decompresses it
+//! (`UncompressedBlock::decompress_chunk`),
 //! spreads its lines into band-interleaved pixels exactly as the whole-cube reader's `Placer`
 //! does (same display window, same HALF/UINT → f32 conversion, 0 where no channel fills a
 //! value), integrates each row with the caller's [`RowKernel`], and copies the rows into the
@@ -19,11 +20,10 @@ use std::fs::File;
 use std::io::BufReader;
 use std::ops::{ControlFlow, Range};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{mpsc, Mutex};
 
-use exr::block::chunk::{Chunk, CompressedBlock};
-use exr::block::reader::{ChunksReader, FilteredChunksReader, Reader};
+use exr::block::chunk::Chunk;
 use exr::block::{BlockIndex, UncompressedBlock};
 use exr::math::Vec2;
 use exr::meta::attribute::SampleType;
@@ -31,6 +31,7 @@ use exr::meta::header::Header;
 use exr::meta::MetaData;
 use exr::prelude::f16;
 
+use super::chunk_table::ChunkTable;
 use super::error::{map_exr_error, BlockAt, BlockProblem, ExrError, LayoutProblem};
 use super::info::{ExrInfo, Window};
 use super::options::ReadOptions;
@@ -50,6 +51,7 @@ pub struct ExrStream {
     layout: PixelLayout,
     info: ExrInfo,
     whole_read_bytes: u64,
+    tables_start: u64,
 }
 
 /// Reads the header of `path` and plans its chosen layer; `None` when that layer cannot be
@@ -61,8 +63,8 @@ pub fn open_exr_stream(path: &Path, options: &ReadOptions) -> Result<Option<ExrS
     let Some(layout) = plan.pixel_layout(path, &header.meta.headers)? else { return Ok(None) };
     let info = header.info(path)?;
     let whole_read_bytes = header.whole_read_bytes();
-    let HeaderPlan { meta, display, .. } = header;
-    Ok(Some(ExrStream { path: path.to_path_buf(), meta, display, layout, info, whole_read_bytes }))
+    let HeaderPlan { meta, display, tables_start, .. } = header;
+    Ok(Some(ExrStream { path: path.to_path_buf(), meta, display, layout, info, whole_read_bytes, tables_start }))
 }
 
 impl ExrStream {
@@ -107,8 +109,9 @@ impl ExrStream {
         self.whole_read_bytes
     }
 
-    /// Bytes [`Self::integrate`] holds: the XYZ image, and per worker and per queued chunk one
-    /// block at its decoded size, plus one row of f32 pixel values per worker.
+    /// Bytes [`Self::integrate`] holds: the XYZ image, and per worker its read buffer, one
+    /// decoded block and its integrated rows (each at most a block's decoded size), plus one row
+    /// of f32 pixel values.
     pub fn streaming_bytes(&self) -> u64 {
         let (w, h) = self.display.size;
         let xyz = (w as u64).saturating_mul(h as u64).saturating_mul(12);
@@ -116,8 +119,7 @@ impl ExrStream {
         let block = header.max_block_byte_size() as u64;
         let row = (header.max_block_pixel_size().x() as u64).saturating_mul(self.layout.values_per_pixel as u64 * 4);
         let workers = worker_count() as u64;
-        // Queued chunks (at most their decoded size), one decoded block and one output per worker.
-        let in_flight = (QUEUED_PER_WORKER as u64 + 2).saturating_mul(workers).saturating_mul(block);
+        let in_flight = BLOCKS_PER_WORKER.saturating_mul(workers).saturating_mul(block);
         xyz.saturating_add(in_flight).saturating_add(workers.saturating_mul(row))
     }
 
@@ -141,55 +143,57 @@ impl ExrStream {
         let (w, h) = self.display.size;
         let planes = kernel.bands_only().filter(|_| self.lines_are_band_planes());
         let image = Mutex::new((self.blank_image(kernel), K::Totals::default(), BlockPaths::default()));
-        let chunks = self.chunks(|_| true)?;
-        let total = chunks.expected_chunk_count();
-        let failure: Mutex<Option<ExrError>> = Mutex::new(None);
+        let (file, table) = self.table(|_| true)?;
+        let total = table.len();
+        let next = AtomicUsize::new(0);
+        // The error of the first block in file order that failed (or of the cancel, after all).
+        let failure: Mutex<Option<(usize, ExrError)>> = Mutex::new(None);
         let stop = AtomicBool::new(false);
-        let fail = |error: ExrError| {
+        let fail = |k: usize, error: ExrError| {
             stop.store(true, Ordering::Relaxed);
-            failure.lock().expect("no panics while held").get_or_insert(error);
+            let mut first = failure.lock().expect("no panics while held");
+            if first.as_ref().is_none_or(|(j, _)| k < *j) {
+                *first = Some((k, error));
+            }
         };
-        let workers = worker_count();
-        let (send, receive) = mpsc::sync_channel::<(usize, Chunk)>(QUEUED_PER_WORKER * workers);
-        let receive = Mutex::new(receive);
+        let planes = planes.as_ref();
+        let (done, finished) = mpsc::channel::<()>();
         std::thread::scope(|scope| {
-            for _ in 0..workers {
-                scope.spawn(|| loop {
-                    // The lock is released at the end of this statement, before the block is worked on.
-                    let next = receive.lock().expect("no panics while held").recv();
-                    let Ok((k, chunk)) = next else { break };
-                    if !stop.load(Ordering::Relaxed) {
-                        match self.integrate_chunk(kernel, planes.as_ref(), chunk) {
-                            Ok(Some(rows)) => rows.copy_into(&image, w, K::merge),
-                            Ok(None) => {}
-                            Err(e) => fail(self.block_error(k, total, &e.0, e.1)),
+            for _ in 0..worker_count() {
+                let done = done.clone();
+                let (file, table, next, stop, fail, image) = (&file, &table, &next, &stop, &fail, &image);
+                scope.spawn(move || {
+                    let mut buffer = Vec::new();
+                    while !stop.load(Ordering::Relaxed) {
+                        let k = next.fetch_add(1, Ordering::Relaxed);
+                        if k >= total {
+                            break;
                         }
+                        let integrated =
+                            table.read_chunk(file, k, buffer).and_then(|c| self.integrate_chunk(kernel, planes, c));
+                        match integrated {
+                            Ok((rows, data)) => {
+                                buffer = data;
+                                if let Some(rows) = rows {
+                                    rows.copy_into(image, w, K::merge);
+                                }
+                            }
+                            Err(e) => return fail(k, self.block_error(k, total, &table.describe(k), e)),
+                        }
+                        // The receiver is gone only once the scope ends.
+                        let _ = done.send(());
                     }
                 });
             }
-            for (k, chunk) in chunks.enumerate() {
-                if stop.load(Ordering::Relaxed) {
-                    break;
-                }
-                let chunk = match chunk {
-                    Ok(chunk) => chunk,
-                    Err(e) => {
-                        fail(self.block_error(k, total, "", e));
-                        break;
-                    }
-                };
-                if send.send((k, chunk)).is_err() {
-                    break;
-                }
-                if on_progress((k + 1) as f64 / total.max(1) as f64).is_break() {
-                    fail(ExrError::Cancelled { path: self.path.clone() });
+            drop(done);
+            for (blocks, ()) in finished.iter().enumerate() {
+                if on_progress((blocks + 1) as f64 / total.max(1) as f64).is_break() {
+                    fail(total, ExrError::Cancelled { path: self.path.clone() });
                     break;
                 }
             }
-            // The workers finish the queue, then see the channel closed.
-            drop(send);
         });
-        if let Some(error) = failure.into_inner().expect("no panics while held") {
+        if let Some((_, error)) = failure.into_inner().expect("no panics while held") {
             return Err(error);
         }
         let (data, totals, paths) = image.into_inner().expect("no panics while held");
@@ -232,14 +236,14 @@ impl ExrStream {
         let vpp = self.layout.values_per_pixel;
         let mut values = vec![0.0f32; cols.len() * rows.len() * vpp];
         let wanted = self.data_rect(&cols, &rows);
-        let chunks = self.chunks(|block| overlaps(block, &wanted))?;
-        let total = chunks.expected_chunk_count();
+        let (file, table) = self.table(|block| overlaps(block, &wanted))?;
+        let total = table.len();
         let header = &self.meta.headers[self.layout.part];
-        for (k, chunk) in chunks.enumerate() {
-            let chunk = chunk.map_err(|e| self.block_error(k, total, "", e))?;
-            let at = describe_chunk(&chunk);
-            let block = UncompressedBlock::decompress_chunk(chunk, &self.meta, false)
-                .map_err(|e| self.block_error(k, total, &at, e))?;
+        for k in 0..total {
+            let block = table
+                .read_chunk(&file, k, Vec::new())
+                .and_then(|chunk| UncompressedBlock::decompress_chunk(chunk, &self.meta, false))
+                .map_err(|e| self.block_error(k, total, &table.describe(k), e))?;
             let Some(place) = self.placement(block.index) else { continue };
             let mut row = vec![0.0f32; place.cols.len() * vpp];
             let spread = |row: &mut Vec<f32>, slot, (bytes, sample_type)| {
@@ -262,32 +266,24 @@ impl ExrStream {
         Ok(values)
     }
 
-    /// The chosen part's level-0 chunks whose block passes `keep`, in file order.
-    fn chunks(
-        &self,
-        mut keep: impl FnMut(&BlockIndex) -> bool,
-    ) -> Result<FilteredChunksReader<BufReader<File>>, ExrError> {
+    /// The file, and the chosen part's level-0 chunks whose block passes `keep`, in file order.
+    fn table(&self, keep: impl FnMut(&BlockIndex) -> bool) -> Result<(File, ChunkTable), ExrError> {
         let file = File::open(&self.path).map_err(|source| ExrError::Io { path: self.path.clone(), source })?;
-        let reader =
-            Reader::read_from_buffered(BufReader::new(file), false).map_err(|e| map_exr_error(&self.path, e, false))?;
-        let part = self.layout.part;
-        reader
-            .filter_chunks(false, |_, tile, block| {
-                block.layer == part && tile.level_index == Vec2(0, 0) && keep(&block)
-            })
-            .map_err(|e| map_exr_error(&self.path, e, false))
+        let table = ChunkTable::read(&file, &self.meta, self.tables_start, self.layout.part, keep)
+            .map_err(|e| map_exr_error(&self.path, e, false))?;
+        Ok((file, table))
     }
 
-    /// Decompresses one chunk and integrates the rows of it that fall in the display window.
+    /// Decompresses one chunk and integrates the rows of it that fall in the display window;
+    /// hands back the decoded bytes' buffer for the next chunk.
     fn integrate_chunk<K: RowKernel>(
         &self,
         kernel: &K,
         planes: Option<&BandKernel<K::Totals>>,
         chunk: Chunk,
-    ) -> Result<Option<BlockRows<K::Totals>>, (String, exr::error::Error)> {
-        let at = describe_chunk(&chunk);
-        let block = UncompressedBlock::decompress_chunk(chunk, &self.meta, false).map_err(|e| (at, e))?;
-        let Some(place) = self.placement(block.index) else { return Ok(None) };
+    ) -> Result<Integrated<K::Totals>, exr::error::Error> {
+        let block = UncompressedBlock::decompress_chunk(chunk, &self.meta, false)?;
+        let Some(place) = self.placement(block.index) else { return Ok((None, block.data)) };
         let header = &self.meta.headers[self.layout.part];
         let n = place.cols.len();
         let mut xyz = vec![[0.0f32; 3]; n * place.rows.len()];
@@ -321,7 +317,8 @@ impl ExrStream {
             });
         }
         let (x0, y0) = (place.display_x0, place.display_row(first));
-        Ok(Some(BlockRows { x0, y0, width: n, xyz, totals, from_planes: planes.is_some() }))
+        let rows = BlockRows { x0, y0, width: n, xyz, totals, from_planes: planes.is_some() };
+        Ok((Some(rows), block.data))
     }
 
     /// Goes through the lines of each block row that lands in the display window, handing each
@@ -402,8 +399,8 @@ impl ExrStream {
     }
 }
 
-/// Chunks queued per worker: enough to keep every core busy while the main thread reads.
-const QUEUED_PER_WORKER: usize = 2;
+/// Blocks a worker holds at most at once: its read buffer, the decoded block, its XYZ rows.
+const BLOCKS_PER_WORKER: u64 = 3;
 
 /// One worker per core rayon would use (`RAYON_NUM_THREADS` is respected).
 fn worker_count() -> usize {
@@ -433,6 +430,10 @@ fn overlaps(block: &BlockIndex, (cols, rows): &(Range<i64>, Range<i64>)) -> bool
     let (w, h) = (block.pixel_size.x() as i64, block.pixel_size.y() as i64);
     x < cols.end && cols.start < x + w && y < rows.end && rows.start < y + h
 }
+
+/// A block's integrated rows (none when it lies outside the display window), and the buffer of
+/// its decoded bytes for the next chunk to be read into.
+type Integrated<T> = (Option<BlockRows<T>>, Vec<u8>);
 
 /// The integrated rows of one block, for the display window at (`x0`, `y0`).
 struct BlockRows<T> {
@@ -511,16 +512,5 @@ fn scatter(bytes: &[u8], sample_type: SampleType, cols: Range<usize>, row: &mut 
                 pixel[slot] = u32::from_ne_bytes([b[0], b[1], b[2], b[3]]) as f32;
             }
         }
-    }
-}
-
-/// Which pixels a chunk holds, for messages: `scanlines from y = 16` or `tile (2, 0)`.
-fn describe_chunk(chunk: &Chunk) -> String {
-    match &chunk.compressed_block {
-        CompressedBlock::ScanLine(block) => format!("scanlines from y = {}", block.y_coordinate),
-        CompressedBlock::Tile(tile) => {
-            format!("tile ({}, {})", tile.coordinates.tile_index.x(), tile.coordinates.tile_index.y())
-        }
-        CompressedBlock::DeepScanLine(_) | CompressedBlock::DeepTile(_) => "deep data".to_string(),
     }
 }

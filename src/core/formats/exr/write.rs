@@ -3,9 +3,10 @@
 //! with the XYZ `chromaticities` of OpenEXR's `ImfChromaticities.h` convention (red (1, 0),
 //! green (0, 1), blue (0, 0), white (1/3, 1/3)).
 //!
-//! Blocks are cut straight from the image with the `exr` crate's block API and compressed on
-//! every core (`ChunksWriter::compress_all_blocks_parallel`), so writing never copies the image
-//! into per-channel planes first: the extra memory is the blocks in flight.
+//! Blocks are cut straight from the image and compressed on every core, so writing never copies
+//! the image into per-channel planes first: the extra memory is the blocks in flight. ZIP and
+//! ZIPS blocks are deflated by libdeflate ([`super::zip_blocks`]), the others by the `exr`
+//! crate's block API (`ChunksWriter::compress_all_blocks_parallel`).
 
 use std::path::Path;
 
@@ -19,6 +20,7 @@ use exr::prelude::SmallVec;
 
 use super::bins_attribute::{bins_text, BINS_ATTRIBUTE};
 use super::compression::OutputCompression;
+use super::zip_blocks::write_zip_blocks;
 use crate::core::render::export::{write_atomically, EncodeError, ExportError};
 use crate::core::spectral::bins::Bins;
 use crate::core::spectral::bispectral::BispectralImage;
@@ -150,6 +152,18 @@ fn write_float_exr(
     let width = planes.size.0;
     write_atomically(path, options.force, |writer| {
         exr::block::write(writer, std::iter::once(header).collect(), true, |meta, chunks| {
+            if options.compression.is_zip() {
+                let lines_per_block = options.compression.to_exr().scan_lines_per_block();
+                let fill = |lines: std::ops::Range<usize>, bytes: &mut Vec<u8>| {
+                    for y in lines {
+                        for &plane in &order {
+                            let row = (y * width..(y + 1) * width).map(|i| (planes.sample)(plane, i));
+                            bytes.extend(row.flat_map(f32::to_le_bytes));
+                        }
+                    }
+                };
+                return write_zip_blocks(chunks, planes.size.1, lines_per_block, &fill);
+            }
             let channels = &meta.headers[0].channels;
             let mut line_buffer = Vec::new();
             let blocks = meta.collect_ordered_block_data(|index| {

@@ -1,0 +1,137 @@
+//! ZIP-compressed scanline blocks, deflated by libdeflate on every core.
+//!
+//! OpenEXR's ZIP compressor (`ImfZip.cpp`, `Zip::compress`; OpenEXRCore `internal_zip.c`): a
+//! block's bytes (for each line, for each channel in name order, that line's samples in
+//! little-endian) are split into the bytes at even and at odd positions, the two halves put one
+//! after the other, each byte replaced by its difference to the byte before plus 128 (mod 256),
+//! and the result deflated into a zlib stream at level 4 (`EXR_DEFAULT_ZLIB_COMPRESS_LEVEL`,
+//! OpenEXRCore `compression.c`). A block that deflate cannot make smaller is stored as it is;
+//! readers know it by its size (OpenEXR Technical Introduction, "Data Compression").
+//!
+//! The `exr` crate does the same with miniz_oxide, half as fast as libdeflate, the library that
+//! OpenEXR itself compresses with since 3.2; the crate's compressor cannot be exchanged, so
+//! spectone deflates the blocks and hands the crate finished chunks to place in the file.
+
+use std::ops::Range;
+
+use exr::block::chunk::{Chunk, CompressedBlock, CompressedScanLineBlock};
+use exr::block::writer::ChunksWriter;
+use exr::error::UnitResult;
+use libdeflater::{CompressionLvl, Compressor};
+use rayon::prelude::*;
+
+/// OpenEXR's zlib level for ZIP and ZIPS (`EXR_DEFAULT_ZLIB_COMPRESS_LEVEL`).
+const ZLIB_LEVEL: i32 = 4;
+
+/// Blocks compressed together before they are written, per core: enough to keep every core
+/// busy, few enough that only a sliver of the output is held at once.
+const BLOCKS_IN_FLIGHT_PER_CORE: usize = 8;
+
+/// One thread's compressor and its scratch buffers, reused from block to block.
+struct Deflater {
+    compressor: Compressor,
+    raw: Vec<u8>,
+    predicted: Vec<u8>,
+}
+
+impl Deflater {
+    fn new() -> Self {
+        let level = CompressionLvl::new(ZLIB_LEVEL).expect("4 is one of libdeflate's levels (0–12)");
+        Self { compressor: Compressor::new(level), raw: Vec::new(), predicted: Vec::new() }
+    }
+
+    /// The stored bytes of the block whose little-endian bytes `fill` writes into its buffer.
+    fn block(&mut self, fill: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
+        self.raw.clear();
+        fill(&mut self.raw);
+        reorder_and_predict(&self.raw, &mut self.predicted);
+        let mut deflated = vec![0; self.compressor.zlib_compress_bound(self.predicted.len())];
+        match self.compressor.zlib_compress(&self.predicted, &mut deflated) {
+            Ok(length) if length < self.raw.len() => {
+                deflated.truncate(length);
+                deflated
+            }
+            _ => self.raw.clone(),
+        }
+    }
+}
+
+/// OpenEXR's byte transform before deflate: the bytes at even positions, then those at odd
+/// positions, then each byte as its difference to the previous one plus 128.
+///
+/// ```text
+/// [1, 2, 3, 4, 5] → reordered [1, 3, 5, 2, 4] → predicted [1, 130, 130, 125, 130]
+/// ```
+fn reorder_and_predict(raw: &[u8], out: &mut Vec<u8>) {
+    out.clear();
+    out.extend(raw.iter().step_by(2));
+    out.extend(raw.iter().skip(1).step_by(2));
+    let mut previous = out.first().copied().unwrap_or(0);
+    for byte in out.iter_mut().skip(1) {
+        let current = *byte;
+        *byte = current.wrapping_sub(previous).wrapping_add(128);
+        previous = current;
+    }
+}
+
+/// Writes the `height` lines of a single-part scanline file whose data window starts at (0, 0),
+/// `lines_per_block` lines per chunk (1 for ZIPS, 16 for ZIP), in increasing y.
+/// `fill(lines, bytes)` appends the little-endian bytes of `lines` as OpenEXR lays out a block.
+pub(super) fn write_zip_blocks(
+    chunks: &mut impl ChunksWriter,
+    height: usize,
+    lines_per_block: usize,
+    fill: &(dyn Fn(Range<usize>, &mut Vec<u8>) + Sync),
+) -> UnitResult {
+    let block_count = height.div_ceil(lines_per_block);
+    let batch = rayon::current_num_threads() * BLOCKS_IN_FLIGHT_PER_CORE;
+    for first in (0..block_count).step_by(batch) {
+        let indices = first..(first + batch).min(block_count);
+        let stored: Vec<Vec<u8>> = indices
+            .clone()
+            .into_par_iter()
+            .map_init(Deflater::new, |deflater, index| {
+                let lines = index * lines_per_block..((index + 1) * lines_per_block).min(height);
+                deflater.block(|bytes| fill(lines, bytes))
+            })
+            .collect();
+        for (index, compressed_pixels_le) in indices.zip(stored) {
+            let y_coordinate = i32::try_from(index * lines_per_block).expect("the header's height fits an i32");
+            let block = CompressedBlock::ScanLine(CompressedScanLineBlock { y_coordinate, compressed_pixels_le });
+            chunks.write_chunk(index, Chunk { layer_index: 0, compressed_block: block })?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_transform_reorders_then_predicts() {
+        let mut out = Vec::new();
+        reorder_and_predict(&[1, 2, 3, 4, 5], &mut out);
+        assert_eq!(out, [1, 130, 130, 125, 130]);
+        reorder_and_predict(&[], &mut out);
+        assert!(out.is_empty());
+    }
+
+    #[test]
+    fn flat_blocks_deflate_and_noise_is_stored_raw() {
+        let mut deflater = Deflater::new();
+        let flat = deflater.block(|b| b.extend(std::iter::repeat_n(7u8, 4096)));
+        assert!(flat.len() < 100, "{}", flat.len());
+        // A xorshift sequence: deflate cannot shrink it, so the raw bytes are stored.
+        let mut state = 0x2545_f491_u32;
+        let noise: Vec<u8> = (0..4096)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 17;
+                state ^= state << 5;
+                state as u8
+            })
+            .collect();
+        assert_eq!(deflater.block(|b| b.extend_from_slice(&noise)), noise);
+    }
+}
