@@ -30,6 +30,7 @@
 mod b44;
 mod bins_attribute;
 pub mod channels;
+mod chunk_table;
 mod colour_plan;
 pub mod compression;
 mod error;
@@ -43,6 +44,7 @@ mod stream;
 mod subsampled;
 pub mod write;
 mod yca;
+mod zip_blocks;
 
 pub use error::{AttributeProblem, BlockAt, BlockProblem, ExrError, InvalidContent, LayoutProblem, Unsupported};
 pub use info::{ChannelInfo, ExrInfo, LayoutKind, Window};
