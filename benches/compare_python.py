@@ -130,7 +130,9 @@ def zip_write(spectone, cube_path, repeats):
             xyz = {n: np.ascontiguousarray(c.pixels) for n, c in f.channels().items()}
 
         def openexr_write(compression):
-            with OpenEXR.File({"compression": compression, "type": OpenEXR.scanlineimage}, xyz) as f:
+            # A new dict of new arrays each time: the bindings' File keeps the header it was given.
+            channels = {n: a.copy() for n, a in xyz.items()}
+            with OpenEXR.File({"compression": compression, "type": OpenEXR.scanlineimage}, channels) as f:
                 f.write(os.path.join(tmp, "openexr.exr"))
 
         rows = {"spectone": [], "openexr": []}
