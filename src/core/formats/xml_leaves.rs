@@ -89,12 +89,12 @@ pub fn leaves(xml: &str) -> Result<(String, Vec<Leaf>), XmlError> {
         };
         match event {
             Event::Start(start) => {
-                let element = element(&start).map_err(|reason| syntax(&reader, reason))?;
+                let element = element(&start, reader.error_position())?;
                 root.get_or_insert_with(|| element.name.clone());
                 open.push((element, String::new()));
             }
             Event::Empty(start) => {
-                let element = element(&start).map_err(|reason| syntax(&reader, reason))?;
+                let element = element(&start, reader.error_position())?;
                 root.get_or_insert(element.name);
             }
             Event::Text(text) => append(&mut open, &text.decode().map_err(|e| syntax(&reader, e.to_string()))?),
@@ -136,13 +136,15 @@ fn append(open: &mut [(Element, String)], text: &str) {
     }
 }
 
-fn element(start: &BytesStart) -> Result<Element, String> {
+/// The element that `start` opens; a bad attribute is a syntax error at `position`.
+fn element(start: &BytesStart, position: u64) -> Result<Element, XmlError> {
+    let syntax = |e: &dyn std::fmt::Display| XmlError::Syntax { position, reason: e.to_string() };
     let name = String::from_utf8_lossy(start.name().as_ref()).into_owned();
     let mut attributes = Vec::new();
     for attribute in start.attributes() {
-        let attribute = attribute.map_err(|e| e.to_string())?;
+        let attribute = attribute.map_err(|e| syntax(&e))?;
         let key = String::from_utf8_lossy(attribute.key.as_ref()).into_owned();
-        let value = attribute.normalized_value(XmlVersion::Implicit1_0).map_err(|e| e.to_string())?.into_owned();
+        let value = attribute.normalized_value(XmlVersion::Implicit1_0).map_err(|e| syntax(&e))?.into_owned();
         attributes.push((key, value));
     }
     Ok(Element { name, attributes })
