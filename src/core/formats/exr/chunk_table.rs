@@ -14,11 +14,12 @@
 //! block hands back is the next chunk's, so a chunk's bytes are neither zeroed nor faulted in.
 
 use std::fs::File;
-use std::io::ErrorKind;
+use std::io::{ErrorKind, Read, Seek, SeekFrom};
 
 use exr::block::chunk::{Chunk, CompressedBlock, CompressedScanLineBlock, CompressedTileBlock, TileCoordinates};
 use exr::block::BlockIndex;
 use exr::error::Error;
+use exr::meta::header::Header;
 use exr::meta::MetaData;
 
 /// Bytes of one offset-table entry.
@@ -54,15 +55,12 @@ impl ChunkTable {
         mut keep: impl FnMut(&BlockIndex) -> bool,
     ) -> Result<Self, Error> {
         let file_len = file.metadata()?.len();
-        let before: usize = meta.headers[..part].iter().map(|h| h.chunk_count).sum();
         let header = &meta.headers[part];
         let all: usize = meta.headers.iter().map(|h| h.chunk_count).sum();
         let tables_end = tables_start + (all * OFFSET_BYTES) as u64;
-        let mut table = vec![0u8; header.chunk_count * OFFSET_BYTES];
-        read_at(file, &mut table, tables_start + (before * OFFSET_BYTES) as u64)?;
-        let offsets = table.chunks_exact(OFFSET_BYTES).map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")));
+        let offsets = part_offsets(&mut &*file, &meta.headers, tables_start, part)?;
         let mut chunks = Vec::new();
-        for (offset, tile) in offsets.zip(header.blocks_increasing_y_order()) {
+        for (offset, tile) in offsets.into_iter().zip(header.blocks_increasing_y_order()) {
             if tile.location.level_index != exr::math::Vec2(0, 0) {
                 continue;
             }
@@ -177,6 +175,21 @@ impl ChunkTable {
             [0, i32::try_from(y).unwrap_or(i32::MAX), 0, 0]
         }
     }
+}
+
+/// The offset table of `part`, one file position per chunk in the order of
+/// `Header::blocks_increasing_y_order`: the parts' tables follow one another from `tables_start`.
+pub(super) fn part_offsets<R: Read + Seek>(
+    reader: &mut R,
+    headers: &[Header],
+    tables_start: u64,
+    part: usize,
+) -> std::io::Result<Vec<u64>> {
+    let before: usize = headers[..part].iter().map(|h| h.chunk_count).sum();
+    reader.seek(SeekFrom::Start(tables_start + (before * OFFSET_BYTES) as u64))?;
+    let mut table = vec![0u8; headers[part].chunk_count * OFFSET_BYTES];
+    reader.read_exact(&mut table)?;
+    Ok(table.chunks_exact(OFFSET_BYTES).map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes"))).collect())
 }
 
 /// The `exr` crate's error for damaged bytes, in these words.

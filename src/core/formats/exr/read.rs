@@ -187,7 +187,7 @@ fn read_exr_from<R: Read + Seek + Send>(
         Plan::Colour(plan) => {
             let refs = plan.channels.refs();
             let planes = if is_subsampled(&headers[plan.part]) {
-                read_planes(reader, path, headers, &refs, on_progress)?
+                read_planes(reader, path, headers, header.tables_start, &refs, on_progress)?
             } else {
                 let decoded = decode(reader, path, on_progress)?;
                 let placer = Placer::new(&decoded, headers, header.display);

@@ -16,9 +16,9 @@ use exr::meta::header::Header;
 use exr::meta::BlockDescription;
 
 use super::b44::{undo_b44, B44Channel};
+use super::chunk_table::part_offsets;
 use super::error::{map_exr_error, ExrError, InvalidContent, Unsupported};
 use super::file_bounds::multiples_in;
-use super::file_bounds::Counted;
 use super::placer::Plane;
 use super::ChannelRef;
 
@@ -42,11 +42,13 @@ pub(super) fn is_subsampled(header: &Header) -> bool {
     header.channels.list.iter().any(|c| c.sampling.x() != 1 || c.sampling.y() != 1)
 }
 
-/// The planes of `wanted` (channels of one part), in that order, read chunk by chunk.
+/// The planes of `wanted` (channels of one part), in that order, read chunk by chunk; the
+/// offset tables start at `tables_start`.
 pub(super) fn read_planes<R: Read + Seek>(
     mut reader: R,
     path: &Path,
     headers: &[Header],
+    tables_start: u64,
     wanted: &[ChannelRef],
     on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
 ) -> Result<Vec<Plane>, ExrError> {
@@ -66,7 +68,8 @@ pub(super) fn read_planes<R: Read + Seek>(
     // chunk positions per part; a chunk is [part number if multi-part], y, size, bytes).
     let io = |source| ExrError::Io { path: path.to_path_buf(), source };
     let file_len = reader.seek(SeekFrom::End(0)).map_err(io)?;
-    let offsets = chunk_offsets(&mut reader, path, headers, part)?;
+    let offsets =
+        part_offsets(&mut reader, headers, tables_start, part).map_err(|e| map_exr_error(path, e.into(), false))?;
     let total = offsets.len().max(1) as f64;
     let mut sized = header.clone();
     for (done, offset) in offsets.into_iter().enumerate() {
@@ -231,25 +234,6 @@ struct ChannelLayout {
     sample_type: SampleType,
     /// OpenEXR's `pLinear` flag, which B44 uses.
     p_linear: bool,
-}
-
-/// The chunk positions of `part`: the headers are read again to find where its table starts.
-fn chunk_offsets<R: Read + Seek>(
-    reader: &mut R,
-    path: &Path,
-    headers: &[Header],
-    part: usize,
-) -> Result<Vec<u64>, ExrError> {
-    let io = |source| ExrError::Io { path: path.to_path_buf(), source };
-    reader.seek(SeekFrom::Start(0)).map_err(io)?;
-    let mut counted = Counted { inner: &mut *reader, bytes: 0 };
-    exr::meta::MetaData::read_from_buffered(&mut counted, false).map_err(|e| map_exr_error(path, e, false))?;
-    let header_end = counted.bytes;
-    let before: u64 = headers[..part].iter().map(|h| h.chunk_count as u64 * 8).sum();
-    reader.seek(SeekFrom::Start(header_end + before)).map_err(io)?;
-    let mut table = vec![0u8; headers[part].chunk_count * 8];
-    reader.read_exact(&mut table).map_err(|e| map_exr_error(path, e.into(), false))?;
-    Ok(table.chunks_exact(8).map(|b| u64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])).collect())
 }
 
 /// The bytes PIZ's decoder expects of a `w × lines` block: each channel (w / sx) × (lines / sy).
