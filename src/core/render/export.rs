@@ -271,6 +271,10 @@ pub fn export_encoded(image: &EncodedImage, path: &Path, options: &ExportOptions
     })
 }
 
+/// What a written file is handed to the kernel in: one call per MiB instead of two per EXR
+/// block (`BufWriter`'s 8 KiB passes every larger write straight through).
+const WRITE_BUFFER: usize = 1 << 20;
+
 /// Runs `write` on a temporary file beside `path`, then renames it to `path`.
 ///
 /// Without `force` an existing `path` is an error before anything is written, and the final
@@ -290,7 +294,7 @@ pub fn write_atomically(
     };
     let temp = tempfile::Builder::new().prefix(".spectone-").suffix(".tmp").tempfile_in(&dir).map_err(io)?;
     let (file, temp_path) = temp.into_parts();
-    let mut writer = BufWriter::new(file);
+    let mut writer = BufWriter::with_capacity(WRITE_BUFFER, file);
     write(&mut writer).map_err(|source| ExportError::Encode { path: path.to_path_buf(), source })?;
     writer.flush().map_err(io)?;
     let file = writer.into_inner().map_err(|e| io(e.into_error()))?;

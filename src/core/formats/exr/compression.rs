@@ -46,12 +46,6 @@ impl OutputCompression {
         }
     }
 
-    /// Whether blocks are deflated the ZIP way (ZIP and ZIPS), which spectone does itself
-    /// ([`super::zip_blocks`]).
-    pub fn is_zip(self) -> bool {
-        matches!(self, Self::Zip | Self::Zips)
-    }
-
     /// The `exr` crate's compression.
     pub fn to_exr(self) -> Compression {
         match self {

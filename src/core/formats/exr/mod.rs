@@ -39,12 +39,12 @@ mod info;
 mod options;
 mod placer;
 mod read;
+mod scanline_blocks;
 mod spectral_plan;
 mod stream;
 mod subsampled;
 pub mod write;
 mod yca;
-mod zip_blocks;
 
 pub use error::{AttributeProblem, BlockAt, BlockProblem, ExrError, InvalidContent, LayoutProblem, Unsupported};
 pub use info::{ChannelInfo, ExrInfo, LayoutKind, Window};

@@ -145,7 +145,10 @@ impl ExrStream {
         let image = Mutex::new((self.blank_image(kernel), K::Totals::default(), BlockPaths::default()));
         let (file, table) = self.table(|_| true)?;
         let total = table.len();
-        let next = AtomicUsize::new(0);
+        let (next, finished_blocks) = (AtomicUsize::new(0), AtomicUsize::new(0));
+        // Waking the progress thread costs a context switch on a core a worker wants: a worker
+        // reports every `stride` blocks (about 200 reports per file), and the last block.
+        let stride = total.div_ceil(PROGRESS_REPORTS).max(1);
         // The error of the first block in file order that failed (or of the cancel, after all).
         let failure: Mutex<Option<(usize, ExrError)>> = Mutex::new(None);
         let stop = AtomicBool::new(false);
@@ -161,7 +164,8 @@ impl ExrStream {
         std::thread::scope(|scope| {
             for _ in 0..worker_count() {
                 let done = done.clone();
-                let (file, table, next, stop, fail, image) = (&file, &table, &next, &stop, &fail, &image);
+                let (file, table, next, finished_blocks, stop, fail, image) =
+                    (&file, &table, &next, &finished_blocks, &stop, &fail, &image);
                 scope.spawn(move || {
                     let mut buffer = Vec::new();
                     while !stop.load(Ordering::Relaxed) {
@@ -180,14 +184,18 @@ impl ExrStream {
                             }
                             Err(e) => return fail(k, self.block_error(k, total, &table.describe(k), e)),
                         }
-                        // The receiver is gone only once the scope ends.
-                        let _ = done.send(());
+                        let count = finished_blocks.fetch_add(1, Ordering::Relaxed) + 1;
+                        if count % stride == 0 || count == total {
+                            // The receiver is gone only once the scope ends.
+                            let _ = done.send(());
+                        }
                     }
                 });
             }
             drop(done);
-            for (blocks, ()) in finished.iter().enumerate() {
-                if on_progress((blocks + 1) as f64 / total.max(1) as f64).is_break() {
+            for () in finished.iter() {
+                let blocks = finished_blocks.load(Ordering::Relaxed);
+                if on_progress(blocks as f64 / total.max(1) as f64).is_break() {
                     fail(total, ExrError::Cancelled { path: self.path.clone() });
                     break;
                 }
@@ -401,6 +409,9 @@ impl ExrStream {
 
 /// Blocks a worker holds at most at once: its read buffer, the decoded block, its XYZ rows.
 const BLOCKS_PER_WORKER: u64 = 3;
+
+/// How many times, at most, a file's integration reports its progress (besides the end).
+const PROGRESS_REPORTS: usize = 200;
 
 /// One worker per core rayon would use (`RAYON_NUM_THREADS` is respected).
 fn worker_count() -> usize {

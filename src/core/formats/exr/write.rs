@@ -4,10 +4,11 @@
 //! green (0, 1), blue (0, 0), white (1/3, 1/3)).
 //!
 //! Blocks are cut straight from the image and compressed on every core, so writing never copies
-//! the image into per-channel planes first: the extra memory is the blocks in flight. ZIP and
-//! ZIPS blocks are deflated by libdeflate ([`super::zip_blocks`]), the others by the `exr`
-//! crate's block API (`ChunksWriter::compress_all_blocks_parallel`).
+//! the image into per-channel planes first: the extra memory is the blocks in flight.
+//! Uncompressed, ZIP and ZIPS blocks are encoded by spectone ([`super::scanline_blocks`], ZIP by
+//! libdeflate), the others by the `exr` crate's block API (`ChunksWriter::compress_all_blocks_parallel`).
 
+use std::ops::Range;
 use std::path::Path;
 
 use exr::block::writer::ChunksWriter;
@@ -20,7 +21,7 @@ use exr::prelude::SmallVec;
 
 use super::bins_attribute::{bins_text, BINS_ATTRIBUTE};
 use super::compression::OutputCompression;
-use super::zip_blocks::write_zip_blocks;
+use super::scanline_blocks::{encodes, write_scanline_blocks};
 use crate::core::render::export::{write_atomically, EncodeError, ExportError};
 use crate::core::spectral::bins::Bins;
 use crate::core::spectral::bispectral::BispectralImage;
@@ -55,7 +56,10 @@ pub fn write_spectral_exr(image: &SpectralImage, path: &Path, options: WriteOpti
     let (w, b, data) = (image.width(), image.bins().len(), image.data());
     let emissive = image.quantity() == Quantity::Radiance;
     let layout = FileLayout::Spectral { emissive, bins: image.bins() };
-    let planes = Planes { size: (w, image.height()), names, sample: &|band, i| data[i * b + band] };
+    let line = |band: usize, pixels: Range<usize>, bytes: &mut Vec<u8>| {
+        append_le(bytes, data[pixels.start * b..pixels.end * b].iter().skip(band).step_by(b).copied());
+    };
+    let planes = Planes { size: (w, image.height()), names, line: &line };
     write_float_exr(path, options, planes, layout)
 }
 
@@ -71,15 +75,15 @@ pub fn write_bispectral_exr(image: &BispectralImage, path: &Path, options: Write
     }
     let e = image.entries().len();
     let (diagonal, values) = (diag.data(), image.values());
-    let sample = |channel: usize, i: usize| {
-        if channel < b {
-            diagonal[i * b + channel]
-        } else {
-            values[i * e + channel - b]
-        }
+    let line = |channel: usize, pixels: Range<usize>, bytes: &mut Vec<u8>| {
+        let (samples, stride, slot) = if channel < b { (diagonal, b, channel) } else { (values, e, channel - b) };
+        append_le(
+            bytes,
+            samples[pixels.start * stride..pixels.end * stride].iter().skip(slot).step_by(stride).copied(),
+        );
     };
     let layout = FileLayout::Spectral { emissive: false, bins: diag.bins() };
-    write_float_exr(path, options, Planes { size: (diag.width(), diag.height()), names, sample: &sample }, layout)
+    write_float_exr(path, options, Planes { size: (diag.width(), diag.height()), names, line: &line }, layout)
 }
 
 /// Writes float `X`, `Y`, `Z` channels with the XYZ chromaticities.
@@ -92,7 +96,9 @@ pub fn write_xyz_exr(xyz: &XyzImage, path: &Path, options: WriteOptions) -> Resu
     };
     let names = ["X", "Y", "Z"].map(String::from).to_vec();
     let data = xyz.data();
-    let planes = Planes { size: (xyz.width(), xyz.height()), names, sample: &|c, i| data[i][c] };
+    let line =
+        |c: usize, pixels: Range<usize>, bytes: &mut Vec<u8>| append_le(bytes, data[pixels].iter().map(|p| p[c]));
+    let planes = Planes { size: (xyz.width(), xyz.height()), names, line: &line };
     write_float_exr(path, options, planes, FileLayout::Xyz(chromaticities))
 }
 
@@ -104,11 +110,23 @@ enum FileLayout<'a> {
     Xyz(Chromaticities),
 }
 
-/// An image seen as float planes: `sample(channel, pixel index y·width + x)`.
+/// `line(channel, pixels, bytes)` appends the little-endian samples of `channel` at the pixel
+/// indices (y·width + x) `pixels`, which lie on one line.
+type LineBytes<'a> = &'a (dyn Fn(usize, Range<usize>, &mut Vec<u8>) + Sync);
+
+/// An image seen as float planes, a line of a channel at a time.
 struct Planes<'a> {
     size: (usize, usize),
     names: Vec<String>,
-    sample: &'a (dyn Fn(usize, usize) -> f32 + Sync),
+    line: LineBytes<'a>,
+}
+
+/// Appends `samples` to `bytes` as little-endian f32, as OpenEXR stores FLOAT samples.
+fn append_le(bytes: &mut Vec<u8>, samples: impl ExactSizeIterator<Item = f32>) {
+    bytes.reserve(4 * samples.len());
+    for sample in samples {
+        bytes.extend_from_slice(&sample.to_le_bytes());
+    }
 }
 
 /// The one header of a FLOAT scanline file with `planes`' channels sorted by name (as OpenEXR
@@ -152,28 +170,29 @@ fn write_float_exr(
     let width = planes.size.0;
     write_atomically(path, options.force, |writer| {
         exr::block::write(writer, std::iter::once(header).collect(), true, |meta, chunks| {
-            if options.compression.is_zip() {
-                let lines_per_block = options.compression.to_exr().scan_lines_per_block();
-                let fill = |lines: std::ops::Range<usize>, bytes: &mut Vec<u8>| {
+            if encodes(options.compression) {
+                let fill = |lines: Range<usize>, bytes: &mut Vec<u8>| {
                     for y in lines {
                         for &plane in &order {
-                            let row = (y * width..(y + 1) * width).map(|i| (planes.sample)(plane, i));
-                            bytes.extend(row.flat_map(f32::to_le_bytes));
+                            (planes.line)(plane, y * width..(y + 1) * width, bytes);
                         }
                     }
                 };
-                return write_zip_blocks(chunks, planes.size.1, lines_per_block, &fill);
+                return write_scanline_blocks(chunks, planes.size.1, options.compression, &fill);
             }
             let channels = &meta.headers[0].channels;
-            let mut line_buffer = Vec::new();
+            let mut line_bytes = Vec::new();
             let blocks = meta.collect_ordered_block_data(|index| {
                 UncompressedBlock::collect_block_data_from_lines(channels, index, |line| {
                     let (x, y) = (line.location.position.x(), line.location.position.y());
-                    let plane = order[line.location.channel];
                     let start = y * width + x;
-                    line_buffer.clear();
-                    line_buffer.extend((start..start + line.location.sample_count).map(|i| (planes.sample)(plane, i)));
-                    line.write_samples_from_slice(&line_buffer).expect("a line holds sample_count samples");
+                    line_bytes.clear();
+                    (planes.line)(
+                        order[line.location.channel],
+                        start..start + line.location.sample_count,
+                        &mut line_bytes,
+                    );
+                    line.value.copy_from_slice(&line_bytes);
                 })
             });
             chunks.on_progress(|_| ()).compress_all_blocks_parallel(&meta, blocks)

@@ -1,12 +1,13 @@
 //! The per-pixel kernel run straight from band planes (one line of samples per band), for a
 //! reader whose decoded blocks hold each band as its own line: no interleaving copy first.
 //!
-//! Bit for bit the interleaved kernel by construction: a tile of [`TILE`] pixels keeps, per
-//! channel, the same [`LANES`] partial sums each pixel's `dot_f64`/`dot_f32` keeps (band `b`
-//! into lane `b % LANES`, bands in ascending order, the same products and additions), then
-//! reduces each pixel's lanes with the same `iter().sum()`, adds the tail bands one by one in
-//! order, and stores and checks the sum as the interleaved kernel does. Only the loop nest
-//! differs: the inner loop runs over the pixels of a tile, which the compiler vectorises.
+//! Bit for bit the interleaved kernel by construction: each pixel keeps, per channel, the same
+//! [`LANES`] partial sums its `dot_f64`/`dot_f32` keeps (band `b` into lane `b % LANES`, bands in
+//! ascending order, the same products and additions), reduces them in lane order as
+//! `iter().sum()` does, adds the tail bands one by one in order, and stores and checks the sum as
+//! the interleaved kernel does. Only the loop nest differs: a tile's samples are loaded band by
+//! band, then [`GROUP`] pixels at a time keep one lane's sums in registers over that lane's bands,
+//! so the inner loop runs over pixels (which the compiler vectorises) and reads each sample once.
 
 use std::iter::Sum;
 use std::ops::{Add, Mul};
@@ -14,33 +15,71 @@ use std::ops::{Add, Mul};
 use super::{to_f32_keeping_chromaticity, PlanarWeights, SampleReport, LANES};
 use crate::core::spectral::method::Accumulation;
 
-/// Pixels per tile: the partial sums (3 × [`LANES`] × `TILE` f64, 24 KiB) stay in L1 cache.
-/// On the 1024²×31 job 64, 128 and 256 were within the machine's noise.
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
+/// Pixels per tile: a tile's samples (`TILE` f32 per band, 16 KiB at 31 bands) stay in cache.
 const TILE: usize = 128;
 
+/// Pixels whose sums one pass keeps in registers: one AVX2 register of f64 per channel.
+const GROUP: usize = 4;
+
 /// XYZ of `out.len()` pixels; `load(b, x, samples)` writes band `b` of pixels `x..x + samples.len()`.
+///
+/// On an x86-64 CPU with AVX2, f64 sums are kept four pixels to a register ([`avx2`]): the same
+/// additions and multiplications in the same order, so the same bits.
 pub(super) fn integrate_planes(
     weights: &PlanarWeights,
     accumulation: Accumulation,
     mut load: impl FnMut(usize, usize, &mut [f32]),
     out: &mut [[f32; 3]],
 ) -> SampleReport {
+    #[cfg(target_arch = "x86_64")]
+    if accumulation == Accumulation::F64 && std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked on the line above.
+        let sums = |samples: &[f32], w: &[Vec<f64>; 3], x| unsafe { avx2::group_sums(samples, w, x) };
+        return integrate_tiles(&weights.f64s, &mut load, out, sums);
+    }
+    integrate_portable(weights, accumulation, &mut load, out)
+}
+
+/// [`integrate_planes`] without CPU-specific code.
+fn integrate_portable(
+    weights: &PlanarWeights,
+    accumulation: Accumulation,
+    load: &mut impl FnMut(usize, usize, &mut [f32]),
+    out: &mut [[f32; 3]],
+) -> SampleReport {
     match accumulation {
-        Accumulation::F64 => integrate_tiles(&weights.f64s, &mut load, out),
-        Accumulation::F32 => integrate_tiles(&weights.f32s, &mut load, out),
+        Accumulation::F64 => integrate_tiles(&weights.f64s, load, out, group_sums),
+        Accumulation::F32 => integrate_tiles(&weights.f32s, load, out, group_sums),
     }
 }
 
-/// [`integrate_planes`] in precision `A`, tile by tile, with one set of partial sums.
+/// [`integrate_planes`] in precision `A`, tile by tile, with one buffer of samples; `sums` gives
+/// a group's sums as [`group_sums`] does.
 fn integrate_tiles<A: Accumulator>(
     w: &[Vec<A>; 3],
     load: &mut impl FnMut(usize, usize, &mut [f32]),
     out: &mut [[f32; 3]],
+    sums: impl Fn(&[f32], &[Vec<A>; 3], usize) -> [[A; GROUP]; 3],
 ) -> SampleReport {
-    let mut tile = Tile { lanes: [[[A::default(); TILE]; LANES]; 3] };
+    let mut samples = vec![0.0; w[0].len() * TILE];
     let mut report = SampleReport::default();
     for (t, out) in out.chunks_mut(TILE).enumerate() {
-        report = report.merge(tile.integrate(w, load, t * TILE, out));
+        let mut negative = 0;
+        for (b, band) in samples.chunks_exact_mut(TILE).enumerate() {
+            load(b, t * TILE, &mut band[..out.len()]);
+            negative += count_negative(&band[..out.len()]);
+        }
+        let mut tile = SampleReport { nonfinite_pixels: 0, negative_samples: negative };
+        for (g, out) in out.chunks_mut(GROUP).enumerate() {
+            let sums = sums(&samples, w, g * GROUP);
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = tile.checked(A::store([sums[0][i], sums[1][i], sums[2][i]]));
+            }
+        }
+        report = report.merge(tile);
     }
     report
 }
@@ -71,74 +110,40 @@ impl Accumulator for f32 {
     }
 }
 
-/// The partial sums of one tile: `lanes[c][l][x]` is lane `l` of channel `c` of pixel `x`.
-/// Bands `0..LANES` set the lanes (as `0 + w·s`, the interleaved kernel's first addition), so
-/// the sums need no clearing between tiles.
-struct Tile<A> {
-    lanes: [[[A; TILE]; LANES]; 3],
+/// The sums of the [`GROUP`] pixels from pixel `x` of a tile's `samples` (band-major,
+/// `samples[b * TILE + x]`; slots past the tile's pixels hold stale values, whose sums are never
+/// stored): each lane over its bands (from `0 + w·s`, as `+=` on a zeroed lane does), folded in
+/// lane order from the start value of `Iterator::sum`, then the tail bands in order.
+fn group_sums<A: Accumulator>(samples: &[f32], w: &[Vec<A>; 3], x: usize) -> [[A; GROUP]; 3] {
+    let bands = w[0].len();
+    let chunks = bands / LANES * LANES;
+    let group =
+        |b: usize| -> &[f32; GROUP] { samples[b * TILE + x..][..GROUP].try_into().expect("GROUP divides TILE") };
+    let mut sums = [[std::iter::empty::<&A>().sum::<A>(); GROUP]; 3];
+    for l in 0..LANES {
+        let mut lane = [[A::default(); GROUP]; 3];
+        for b in (l..chunks).step_by(LANES) {
+            add_products(&mut lane, [w[0][b], w[1][b], w[2][b]], group(b));
+        }
+        for (sum, lane) in sums.iter_mut().zip(&lane) {
+            for (s, &l) in sum.iter_mut().zip(lane) {
+                *s = *s + l;
+            }
+        }
+    }
+    let tail = w[0].iter().zip(&w[1]).zip(&w[2]).enumerate().skip(chunks);
+    for (b, ((&wx, &wy), &wz)) in tail {
+        add_products(&mut sums, [wx, wy, wz], group(b));
+    }
+    sums
 }
 
-impl<A: Accumulator> Tile<A> {
-    /// XYZ of the pixels `x0..x0 + out.len()` (at most [`TILE`]) and their sample report.
-    fn integrate(
-        &mut self,
-        w: &[Vec<A>; 3],
-        load: &mut impl FnMut(usize, usize, &mut [f32]),
-        x0: usize,
-        out: &mut [[f32; 3]],
-    ) -> SampleReport {
-        let n = out.len();
-        let bands = w[0].len();
-        let chunks = bands / LANES * LANES;
-        let mut samples = [0.0f32; TILE];
-        let samples = &mut samples[..n];
-        let mut negative = 0;
-        for b in 0..chunks {
-            load(b, x0, samples);
-            negative += count_negative(samples);
-            let [x, y, z] = &mut self.lanes;
-            let (x, y, z) = (&mut x[b % LANES][..n], &mut y[b % LANES][..n], &mut z[b % LANES][..n]);
-            let (wx, wy, wz) = (w[0][b], w[1][b], w[2][b]);
-            if b < LANES {
-                for i in 0..n {
-                    let s = A::of(samples[i]);
-                    x[i] = A::default() + wx * s;
-                    y[i] = A::default() + wy * s;
-                    z[i] = A::default() + wz * s;
-                }
-            } else {
-                for i in 0..n {
-                    let s = A::of(samples[i]);
-                    x[i] = x[i] + wx * s;
-                    y[i] = y[i] + wy * s;
-                    z[i] = z[i] + wz * s;
-                }
-            }
+/// `acc[c][i] += w[c]·s[i]` for the three channels.
+fn add_products<A: Accumulator>(acc: &mut [[A; GROUP]; 3], w: [A; 3], s: &[f32; GROUP]) {
+    for (acc, w) in acc.iter_mut().zip(w) {
+        for (a, &s) in acc.iter_mut().zip(s) {
+            *a = *a + w * A::of(s);
         }
-        // Each pixel's lanes summed in lane order, as `dot_f64` does (all 0 below LANES bands).
-        let mut sums = [[A::default(); TILE]; 3];
-        for (c, sums) in sums.iter_mut().enumerate() {
-            for (i, sum) in sums[..n].iter_mut().enumerate() {
-                let lanes: [A; LANES] =
-                    std::array::from_fn(|l| if chunks == 0 { A::default() } else { self.lanes[c][l][i] });
-                *sum = lanes.iter().sum();
-            }
-        }
-        let tail = w[0].iter().zip(&w[1]).zip(&w[2]).enumerate().skip(chunks);
-        for (b, ((&wx, &wy), &wz)) in tail {
-            load(b, x0, samples);
-            negative += count_negative(samples);
-            for (sums, w) in sums.iter_mut().zip([wx, wy, wz]) {
-                for (sum, &s) in sums[..n].iter_mut().zip(samples.iter()) {
-                    *sum = *sum + w * A::of(s);
-                }
-            }
-        }
-        let mut report = SampleReport { nonfinite_pixels: 0, negative_samples: negative };
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = report.checked(A::store([sums[0][i], sums[1][i], sums[2][i]]));
-        }
-        report
     }
 }
 
@@ -156,7 +161,7 @@ mod tests {
     use crate::core::spectral::method::IntegrationMethod;
     use crate::core::spectral::xyz::PixelIntegrator;
 
-    /// Pseudo-random samples with negatives, huge values, NaN and ±∞ sprinkled in.
+    /// Pseudo-random samples with negatives, huge values of both signs, NaN and ±∞ sprinkled in.
     fn samples(n: usize) -> Vec<f32> {
         let mut state = 0x2545_f491_4f6c_dd1du64;
         (0..n)
@@ -168,6 +173,9 @@ mod tests {
                     77 => f32::INFINITY,
                     150 => f32::NEG_INFINITY,
                     199 => 3.0e38,
+                    // Huge products of both signs in neighbouring lanes.
+                    _ if i % 7 == 0 => 1.0e20,
+                    _ if i % 7 == 1 => -1.0e20,
                     _ => v,
                 }
             })
@@ -189,16 +197,24 @@ mod tests {
                     let kernel = PixelIntegrator::new(&weights, accumulation);
                     let mut want = vec![[0.0f32; 3]; width];
                     let want_report = kernel.integrate_pixels(&pixels, bands, &mut want);
-                    let mut got = vec![[1.0f32; 3]; width];
-                    let load = |b: usize, x: usize, out: &mut [f32]| {
+                    let mut load = |b: usize, x: usize, out: &mut [f32]| {
                         for (i, o) in out.iter_mut().enumerate() {
                             *o = pixels[(x + i) * bands + b];
                         }
                     };
-                    let got_report = kernel.integrate_planes(load, &mut got);
-                    let bits = |p: &[[f32; 3]]| p.iter().map(|v| v.map(f32::to_bits)).collect::<Vec<_>>();
-                    assert!(bits(&got) == bits(&want), "{bands} bands, width {width}, {accumulation:?}");
-                    assert_eq!(got_report, want_report, "{bands} bands, width {width}, {accumulation:?}");
+                    // Both the dispatched kernel (AVX2 where the CPU has it) and the portable one.
+                    for portable in [false, true] {
+                        let mut got = vec![[1.0f32; 3]; width];
+                        let got_report = if portable {
+                            integrate_portable(&kernel.planar, accumulation, &mut load, &mut got)
+                        } else {
+                            kernel.integrate_planes(&mut load, &mut got)
+                        };
+                        let bits = |p: &[[f32; 3]]| p.iter().map(|v| v.map(f32::to_bits)).collect::<Vec<_>>();
+                        let case = format!("{bands} bands, width {width}, {accumulation:?}, portable {portable}");
+                        assert!(bits(&got) == bits(&want), "{case}");
+                        assert_eq!(got_report, want_report, "{case}");
+                    }
                     assert!(want_report.nonfinite_pixels > 0 || width * bands < 211);
                 }
             }

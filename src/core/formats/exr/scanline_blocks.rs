@@ -1,4 +1,5 @@
-//! ZIP-compressed scanline blocks, deflated by libdeflate on every core.
+//! The scanline blocks spectone encodes itself, on every core: uncompressed blocks (their bytes
+//! as they are) and ZIP/ZIPS blocks deflated by libdeflate.
 //!
 //! OpenEXR's ZIP compressor (`ImfZip.cpp`, `Zip::compress`; OpenEXRCore `internal_zip.c`): a
 //! block's bytes (for each line, for each channel in name order, that line's samples in
@@ -10,7 +11,9 @@
 //!
 //! The `exr` crate does the same with miniz_oxide, half as fast as libdeflate, the library that
 //! OpenEXR itself compresses with since 3.2; the crate's compressor cannot be exchanged, so
-//! spectone deflates the blocks and hands the crate finished chunks to place in the file.
+//! spectone deflates the blocks and hands the crate finished chunks to place in the file. The crate
+//! lays out uncompressed blocks one line at a time through a per-line callback on one thread;
+//! here they are filled on every core like the ZIP ones.
 
 use std::ops::Range;
 
@@ -20,6 +23,8 @@ use exr::error::UnitResult;
 use libdeflater::{CompressionLvl, Compressor};
 use rayon::prelude::*;
 
+use super::compression::OutputCompression;
+
 /// OpenEXR's zlib level for ZIP and ZIPS (`EXR_DEFAULT_ZLIB_COMPRESS_LEVEL`).
 const ZLIB_LEVEL: i32 = 4;
 
@@ -27,26 +32,29 @@ const ZLIB_LEVEL: i32 = 4;
 /// busy, few enough that only a sliver of the output is held at once.
 const BLOCKS_IN_FLIGHT_PER_CORE: usize = 8;
 
-/// One thread's compressor and its scratch buffers, reused from block to block.
-struct Deflater {
-    compressor: Compressor,
+/// One thread's encoder and its scratch buffers, reused from block to block; `compressor` is
+/// `None` for uncompressed blocks.
+struct Encoder {
+    compressor: Option<Compressor>,
     raw: Vec<u8>,
     predicted: Vec<u8>,
 }
 
-impl Deflater {
-    fn new() -> Self {
+impl Encoder {
+    fn new(deflate: bool) -> Self {
         let level = CompressionLvl::new(ZLIB_LEVEL).expect("4 is one of libdeflate's levels (0–12)");
-        Self { compressor: Compressor::new(level), raw: Vec::new(), predicted: Vec::new() }
+        let compressor = deflate.then(|| Compressor::new(level));
+        Self { compressor, raw: Vec::new(), predicted: Vec::new() }
     }
 
     /// The stored bytes of the block whose little-endian bytes `fill` writes into its buffer.
     fn block(&mut self, fill: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
         self.raw.clear();
         fill(&mut self.raw);
+        let Some(compressor) = &mut self.compressor else { return std::mem::take(&mut self.raw) };
         reorder_and_predict(&self.raw, &mut self.predicted);
-        let mut deflated = vec![0; self.compressor.zlib_compress_bound(self.predicted.len())];
-        match self.compressor.zlib_compress(&self.predicted, &mut deflated) {
+        let mut deflated = vec![0; compressor.zlib_compress_bound(self.predicted.len())];
+        match compressor.zlib_compress(&self.predicted, &mut deflated) {
             Ok(length) if length < self.raw.len() => {
                 deflated.truncate(length);
                 deflated
@@ -74,32 +82,57 @@ fn reorder_and_predict(raw: &[u8], out: &mut Vec<u8>) {
     }
 }
 
+/// Whether spectone encodes blocks of `compression` itself (see the module's documentation).
+pub(super) fn encodes(compression: OutputCompression) -> bool {
+    matches!(compression, OutputCompression::None | OutputCompression::Zip | OutputCompression::Zips)
+}
+
 /// Writes the `height` lines of a single-part scanline file whose data window starts at (0, 0),
-/// `lines_per_block` lines per chunk (1 for ZIPS, 16 for ZIP), in increasing y.
+/// in `compression`'s blocks (one for which [`encodes`] holds) in increasing y.
 /// `fill(lines, bytes)` appends the little-endian bytes of `lines` as OpenEXR lays out a block.
-pub(super) fn write_zip_blocks(
-    chunks: &mut impl ChunksWriter,
+pub(super) fn write_scanline_blocks(
+    chunks: &mut (impl ChunksWriter + Send),
     height: usize,
-    lines_per_block: usize,
+    compression: OutputCompression,
     fill: &(dyn Fn(Range<usize>, &mut Vec<u8>) + Sync),
 ) -> UnitResult {
+    debug_assert!(encodes(compression), "{compression} blocks are the exr crate's to encode");
+    let lines_per_block = compression.to_exr().scan_lines_per_block();
+    let deflate = compression != OutputCompression::None;
     let block_count = height.div_ceil(lines_per_block);
     let batch = rayon::current_num_threads() * BLOCKS_IN_FLIGHT_PER_CORE;
-    for first in (0..block_count).step_by(batch) {
-        let indices = first..(first + batch).min(block_count);
-        let stored: Vec<Vec<u8>> = indices
-            .clone()
+    let encode = |first: usize| -> Vec<(usize, Vec<u8>)> {
+        (first..(first + batch).min(block_count))
             .into_par_iter()
-            .map_init(Deflater::new, |deflater, index| {
-                let lines = index * lines_per_block..((index + 1) * lines_per_block).min(height);
-                deflater.block(|bytes| fill(lines, bytes))
-            })
-            .collect();
-        for (index, compressed_pixels_le) in indices.zip(stored) {
-            let y_coordinate = i32::try_from(index * lines_per_block).expect("the header's height fits an i32");
-            let block = CompressedBlock::ScanLine(CompressedScanLineBlock { y_coordinate, compressed_pixels_le });
-            chunks.write_chunk(index, Chunk { layer_index: 0, compressed_block: block })?;
-        }
+            .map_init(
+                || Encoder::new(deflate),
+                |encoder, index| {
+                    let lines = index * lines_per_block..((index + 1) * lines_per_block).min(height);
+                    (index, encoder.block(|bytes| fill(lines, bytes)))
+                },
+            )
+            .collect()
+    };
+    // Each batch is written while the next one is encoded.
+    let mut encoded = Vec::new();
+    for first in (0..block_count).step_by(batch) {
+        let (written, next) = rayon::join(|| write_blocks(chunks, lines_per_block, encoded), || encode(first));
+        written?;
+        encoded = next;
+    }
+    write_blocks(chunks, lines_per_block, encoded)
+}
+
+/// Hands encoded blocks, `(index, stored bytes)` in increasing index, to the file.
+fn write_blocks(
+    chunks: &mut (impl ChunksWriter + Send),
+    lines_per_block: usize,
+    blocks: Vec<(usize, Vec<u8>)>,
+) -> UnitResult {
+    for (index, compressed_pixels_le) in blocks {
+        let y_coordinate = i32::try_from(index * lines_per_block).expect("the header's height fits an i32");
+        let block = CompressedBlock::ScanLine(CompressedScanLineBlock { y_coordinate, compressed_pixels_le });
+        chunks.write_chunk(index, Chunk { layer_index: 0, compressed_block: block })?;
     }
     Ok(())
 }
@@ -119,7 +152,7 @@ mod tests {
 
     #[test]
     fn flat_blocks_deflate_and_noise_is_stored_raw() {
-        let mut deflater = Deflater::new();
+        let mut deflater = Encoder::new(true);
         let flat = deflater.block(|b| b.extend(std::iter::repeat_n(7u8, 4096)));
         assert!(flat.len() < 100, "{}", flat.len());
         // A xorshift sequence: deflate cannot shrink it, so the raw bytes are stored.
