@@ -1,4 +1,4 @@
-//! The command line's side of ENVI images, TIFFs, EnMAP products and band folders: `info`'s
+//! The command line's side of ENVI images, TIFFs, EnMAP products, HDF5 products and band folders: `info`'s
 //! description of them (the header's fields, where the wavelengths, values and no-data came from,
 //! what reading ignored or converted, the band order), and the printed band order.
 
@@ -11,17 +11,19 @@ use crate::core::colour::exposure::Exposure;
 use crate::core::formats::band_folder::{band_files, read_band_folder};
 use crate::core::formats::enmap::read_enmap;
 use crate::core::formats::envi::{read_envi, EnviReport};
+use crate::core::formats::hdf::read_hdf;
 use crate::core::formats::multiband_tiff::{read_multiband_tiff, TiffReport};
 use crate::core::formats::registry::{enmap_product, format_of, Reader};
 use crate::core::source::{OpenOptions, Opened, Source};
 use crate::core::spectral::bins::Bin;
 use crate::core::spectral::units::CMF_RANGE_NM;
 
-/// Whether `info` describes `path` here: a folder of band images, an ENVI file, a TIFF or an
-/// EnMAP product.
+/// Whether `info` describes `path` here: a folder of band images, an ENVI file, a TIFF, an
+/// EnMAP product or an HDF5 product.
 pub fn describes(path: &Path) -> bool {
-    format_of(path)
-        .is_some_and(|f| matches!(f.reader, Reader::BandFolder | Reader::Envi | Reader::MultibandTiff | Reader::Enmap))
+    format_of(path).is_some_and(|f| {
+        matches!(f.reader, Reader::BandFolder | Reader::Envi | Reader::MultibandTiff | Reader::Enmap | Reader::Hdf)
+    })
 }
 
 /// Prints what `info` knows of `path` beyond its bands, and returns its image (read once).
@@ -37,6 +39,15 @@ pub fn describe(path: &Path, options: &OpenOptions) -> Result<Opened> {
         println!("EnMAP {:?} metadata: {}", enmap.metadata.level, enmap.metadata_path.display());
         print_tiff_report(&enmap.report);
         return Ok(opened(enmap.image));
+    }
+    if format_of(path).is_some_and(|f| f.reader == Reader::Hdf) {
+        let hdf = read_hdf(path, &options.hdf())?;
+        println!("product: {} (dataset `{}`)", hdf.product.name(), hdf.dataset);
+        print_tiff_report(&hdf.report);
+        for note in &hdf.notes {
+            println!("{note}");
+        }
+        return Ok(opened(hdf.image));
     }
     if format_of(path).is_some_and(|f| f.reader == Reader::MultibandTiff) {
         let tiff = read_multiband_tiff(path, &options.band_stack())?;

@@ -35,6 +35,7 @@ fn hint(fix: Fix) -> String {
         // Ends the core's "(give the factor to it)".
         Fix::Open(OpenOption::UnitsScale) => format!(" with {flag} F"),
         Fix::Open(OpenOption::Quantity) => format!(" (with {flag} radiance or reflectance)"),
+        Fix::Open(OpenOption::Ortho) => format!(" (with {flag})"),
         Fix::Overwrite => format!(" (use {flag} to overwrite)"),
     }
 }

@@ -37,6 +37,10 @@ pub struct FileArgs {
     /// know (or to override them).
     #[arg(long = OpenOption::UnitsScale.name(), value_name = "F", value_parser = parse_units_scale)]
     pub units_scale: Option<f64>,
+    /// Show an EMIT product on its orthorectified grid (its geometry lookup table) instead of the
+    /// sensor's.
+    #[arg(long = OpenOption::Ortho.name())]
+    pub ortho: bool,
 }
 
 /// Band centres in nm. A named alias, because clap's derive would read a literal `Vec<f64>` as
@@ -53,6 +57,7 @@ impl FileArgs {
             quantity: self.quantity,
             units_scale: self.units_scale,
             holding: CubeHolding::Whole,
+            ortho: self.ortho,
         }
     }
 }

@@ -16,6 +16,8 @@ pub enum OpenOption {
     UnitsScale,
     /// The most memory a read may hold.
     MaxMemory,
+    /// Show a product's orthorectified grid (EMIT's GLT) instead of the sensor's.
+    Ortho,
 }
 
 impl OpenOption {
@@ -28,6 +30,7 @@ impl OpenOption {
             OpenOption::Quantity => "quantity",
             OpenOption::UnitsScale => "units-scale",
             OpenOption::MaxMemory => "max-memory",
+            OpenOption::Ortho => "ortho",
         }
     }
 }

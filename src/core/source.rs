@@ -13,6 +13,7 @@ use super::formats::band_stack::{BandStackError, BandStackOptions};
 use super::formats::enmap::{read_enmap, EnmapError};
 use super::formats::envi::{read_envi, EnviError, EnviOptions};
 use super::formats::exr::{open_exr_stream, read_exr_with_progress, ExrContent, ExrError, ExrImage, ReadOptions};
+use super::formats::hdf::{read_hdf, HdfError, HdfOptions};
 use super::formats::memory_limit::default_max_memory;
 use super::formats::multiband_tiff::read_multiband_tiff;
 use super::formats::npy::{read_npy_cube, NpyError};
@@ -52,6 +53,9 @@ pub enum SourceError {
     /// An EnMAP product could not be read.
     #[error(transparent)]
     Enmap(#[from] EnmapError),
+    /// An HDF5 product (EMIT, AVIRIS-3/5, PRISMA) could not be read.
+    #[error(transparent)]
+    Hdf(#[from] HdfError),
     /// A cube left in its file could not be read, or cannot do what was asked.
     #[error(transparent)]
     Stream(#[from] StreamError),
@@ -67,6 +71,7 @@ impl SourceError {
             SourceError::Envi(e) => e.fix(),
             SourceError::BandStack(e) => e.fix(),
             SourceError::Enmap(e) => e.fix(),
+            SourceError::Hdf(e) => e.fix(),
             SourceError::Stream(e) => e.fix(),
             SourceError::UnsupportedFormat(_) | SourceError::Exposure { .. } => None,
         }
@@ -106,6 +111,8 @@ pub struct OpenOptions {
     pub units_scale: Option<f64>,
     /// Whether the cube is read whole or left in its file.
     pub holding: CubeHolding,
+    /// Show an EMIT product on its orthorectified grid (through its GLT) instead of the sensor's.
+    pub ortho: bool,
 }
 
 impl Default for OpenOptions {
@@ -117,6 +124,7 @@ impl Default for OpenOptions {
             quantity: None,
             units_scale: None,
             holding: CubeHolding::default(),
+            ortho: false,
         }
     }
 }
@@ -135,6 +143,11 @@ impl OpenOptions {
             units_scale: self.units_scale,
             wavelengths: self.wavelengths.clone(),
         }
+    }
+
+    /// The HDF5 products' reader's share of these options.
+    pub fn hdf(&self) -> HdfOptions {
+        HdfOptions { max_memory: self.max_memory, ortho: self.ortho }
     }
 
     /// The TIFF and band-folder readers' share of these options.
@@ -194,6 +207,7 @@ impl Opened {
                 let product = enmap_product(path).ok_or_else(|| SourceError::UnsupportedFormat(path.to_path_buf()))?;
                 spectral(read_enmap(path, &product, options.max_memory)?.image)
             }
+            Reader::Hdf => spectral(read_hdf(path, &options.hdf())?.image),
             Reader::BandFolder => spectral(read_band_folder(path, &options.band_stack())?.image),
         }
     }

@@ -121,7 +121,7 @@ fn streamed_memory(input: &Path, seed: SeedScene, output_per_pixel: u64, options
                 let stream = open_npy_stream(input, options.wavelengths.as_deref()?).ok()?;
                 (stream.streaming_bytes(), stream.size())
             }
-            Reader::Envi | Reader::MultibandTiff | Reader::Enmap | Reader::BandFolder => return None,
+            Reader::Envi | Reader::MultibandTiff | Reader::Enmap | Reader::Hdf | Reader::BandFolder => return None,
         };
         Some(bytes.saturating_add(output(size)))
     }

@@ -30,6 +30,9 @@ pub enum Reader {
     Enmap,
     /// A folder of greyscale band images (`formats::band_folder`).
     BandFolder,
+    /// An HDF5 (NetCDF4, HDF-EOS5) product of EMIT, AVIRIS-3/5 or PRISMA, known by what it holds
+    /// (`formats::hdf`).
+    Hdf,
 }
 
 /// What a batch job holding a whole cube of the format counts in memory (its output aside).
@@ -82,7 +85,7 @@ const ENMAP_IMAGES: [&str; 2] = ["-SPECTRAL_IMAGE", "-SPECTRAL_IMAGE_VNIR"];
 const ENMAP_METADATA: &str = "-METADATA";
 
 /// Every format spectone reads, in the order messages list them.
-pub const FORMATS: [Format; 6] = [
+pub const FORMATS: [Format; 7] = [
     Format {
         name: "spectral or colour OpenEXR (.exr)",
         extensions: &["exr"],
@@ -131,6 +134,16 @@ pub const FORMATS: [Format; 6] = [
         watchable: false,
         memory: WholeMemory::TwiceOnDisk,
         options: &[OpenOption::MaxMemory],
+        written: false,
+    },
+    Format {
+        name: "EMIT, AVIRIS-3/5 or PRISMA L2D product (HDF5/NetCDF4: .nc, .h5, .he5)",
+        extensions: &["nc", "h5", "he5"],
+        reader: Reader::Hdf,
+        streams: false,
+        watchable: false,
+        memory: WholeMemory::TwiceOnDisk,
+        options: &[OpenOption::Ortho, OpenOption::MaxMemory],
         written: false,
     },
     Format {
@@ -258,8 +271,15 @@ mod tests {
 
     #[test]
     fn every_reader_has_one_entry_and_every_extension_one_format() {
-        for reader in [Reader::Exr, Reader::Npy, Reader::Envi, Reader::MultibandTiff, Reader::Enmap, Reader::BandFolder]
-        {
+        for reader in [
+            Reader::Exr,
+            Reader::Npy,
+            Reader::Envi,
+            Reader::MultibandTiff,
+            Reader::Enmap,
+            Reader::Hdf,
+            Reader::BandFolder,
+        ] {
             assert_eq!(FORMATS.iter().filter(|f| f.reader == reader).count(), 1, "{reader:?}");
             assert_eq!(format(reader).reader, reader);
         }
@@ -279,6 +299,8 @@ mod tests {
         assert_eq!(reader("scene.hdr"), Some(Reader::Envi));
         assert_eq!(reader("scene.BIL"), Some(Reader::Envi));
         assert_eq!(reader("t.Tiff"), Some(Reader::MultibandTiff));
+        assert_eq!(reader("EMIT_L2A_RFL_001_20230101T000000_2300100_001.nc"), Some(Reader::Hdf));
+        assert_eq!(reader("PRS_L2D_STD_20200101000000_20200101000004_0001.HE5"), Some(Reader::Hdf));
         assert_eq!(reader("photo.png"), None);
         assert_eq!(reader("noextension"), None);
         assert!(is_envi_header(Path::new("x.HDR")));
@@ -334,7 +356,8 @@ mod tests {
             list(),
             "spectral or colour OpenEXR (.exr), NumPy H×W×B cube (.npy), ENVI header (.hdr) or its data file, \
              multi-band TIFF or GeoTIFF (.tif), EnMAP L1B/L1C/L2A product (its SPECTRAL_IMAGE .tif beside its \
-             METADATA.XML) or folder of band images"
+             METADATA.XML), EMIT, AVIRIS-3/5 or PRISMA L2D product (HDF5/NetCDF4: .nc, .h5, .he5) or folder of band \
+             images"
         );
     }
 }

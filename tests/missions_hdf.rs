@@ -1,0 +1,333 @@
+//! The HDF5 products of imaging spectrometers: NASA EMIT L1B radiance and L2A reflectance and
+//! AVIRIS-3/5 L2A reflectance written by netCDF4, and PRISMA L2D written by h5py, each in its
+//! product's layout (docs/formats.md names the documents). Each holds the 24 patches of the
+//! ColorChecker (BabelColor's average spectra, as colour-science ships them), lit by D65 (EMIT's
+//! radiance is those spectra × D65): rendered by spectone, every patch must be within ΔE2000 2 of
+//! the chart's published colour (BabelColor's average xyY under D50, Bradford-adapted to D65, in
+//! sRGB), computed by colour-science. Fill values must be counted by `info` and rendered black,
+//! EMIT's bad band (filled with 50, far from any reflectance) must not be a colour, `--ortho` must
+//! place the patches where EMIT's GLT says, and mutated files must give errors naming the file
+//! and the dataset.
+#![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
+
+mod common;
+
+use std::ffi::{OsStr, OsString};
+use std::path::{Path, PathBuf};
+
+use common::{python, python_output, run_ok, spectone, stderr};
+
+const EMIT_L2A: &str = "EMIT_L2A_RFL_001_20240101T000000_2400100_001.nc";
+const EMIT_L1B: &str = "EMIT_L1B_RAD_001_20240101T000000_2400100_001.nc";
+const AVIRIS: &str = "AV320240101t000000_000_L2A_OE_00000000_RFL_ORT.nc";
+const PRISMA: &str = "PRS_L2D_STD_20240101000000_20240101000004_0001.he5";
+
+/// Writes the four products and the mutated files into argv[1]: a 6×5 image whose rows 0–3 hold
+/// the 24 patches (patch i at column i % 6, row i // 6) and whose row 4 repeats row 0 with fill
+/// values at (1, 4) and (4, 4) (EMIT) or (2, 4) (AVIRIS).
+const WRITE: &str = r#"
+import os, sys, numpy as np, netCDF4, h5py, colour
+out = sys.argv[1]
+cmfs = colour.MSDS_CMFS['CIE 1931 2 Degree Standard Observer']
+d65 = colour.SDS_ILLUMINANTS['D65']
+chart = colour.SDS_COLOURCHECKERS['BabelColor Average']
+W, H = 6, 5  # 24 patches in rows 0-3; row 4 holds the fill pixels
+
+def reflectances(centres):
+    shape = colour.SpectralShape(360, 830, 1)
+    table = np.array([sd.copy().align(shape).values for sd in chart.values()])
+    return np.array([np.interp(centres, shape.wavelengths, r) for r in table])  # 24 × B
+
+def cube(centres):
+    """H × W × B reflectance: patch i at (i % 6, i // 6); row 4 repeats row 0."""
+    r = reflectances(centres)
+    c = np.zeros((H, W, len(centres)), np.float64)
+    for i in range(24):
+        c[i // 6, i % 6] = r[i]
+    c[4] = c[0]
+    return c
+
+def radiance_scale(centres):
+    """W m-2 sr-1 nm-1 per unit reflectance: D65 at the band centres, a perfect white at Y = 1 cd/m²."""
+    d = np.interp(centres, d65.wavelengths, d65.values)
+    ybar = np.interp(cmfs.wavelengths, cmfs.wavelengths, cmfs.values[:, 1])
+    white = 683.0 * np.trapezoid(np.interp(cmfs.wavelengths, d65.wavelengths, d65.values) * ybar, cmfs.wavelengths)
+    return d / white
+
+def emit(name, quantity, bands=None, units=None, drop=None, rank2=False, fwhm_short=False, good=True, glt=True):
+    centres = np.arange(381.0, 1000.0, 7.4)
+    fwhm = np.full(len(centres), 8.5)
+    values = cube(centres)
+    bad = int(np.argmin(np.abs(centres - 700.0)))
+    if quantity == 'radiance':
+        values = values * radiance_scale(centres) * 100.0  # W m-2 → µW cm-2
+    else:
+        values[:, :, bad] = 50.0  # a bad band (good_wavelengths 0): never a colour
+    values[4, 1] = -9999.0
+    values[4, 4] = -9999.0
+    ds = netCDF4.Dataset(os.path.join(out, name), 'w', format='NETCDF4')
+    ds.title = 'EMIT L1B At-Sensor Calibrated Radiance' if quantity == 'radiance' else 'EMIT L2A Estimated Surface Reflectance'
+    ds.createDimension('downtrack', H); ds.createDimension('crosstrack', W); ds.createDimension('bands', len(centres))
+    if drop != quantity:
+        dims = ('downtrack', 'crosstrack') if rank2 else ('downtrack', 'crosstrack', 'bands')
+        v = ds.createVariable(quantity, 'f4', dims, fill_value=np.float32(-9999.0))
+        v.units = units or ('uW/cm^2/SR/nm' if quantity == 'radiance' else 'unitless')
+        v[:] = values[:, :, 0] if rank2 else values
+    g = ds.createGroup('sensor_band_parameters')
+    w = g.createVariable('wavelengths', 'f4', ('bands',)); w.units = 'nm'; w[:] = centres
+    if drop != 'fwhm':
+        if fwhm_short:
+            g.createDimension('short', len(centres) - 1)
+            f = g.createVariable('fwhm', 'f4', ('short',)); f[:] = fwhm[:-1]
+        else:
+            f = g.createVariable('fwhm', 'f4', ('bands',)); f.units = 'nm'; f[:] = fwhm
+    if quantity == 'reflectance' and good:
+        gw = g.createVariable('good_wavelengths', 'f4', ('bands',))
+        flags = np.ones(len(centres)); flags[bad] = 0
+        gw[:] = flags
+    if glt:
+        loc = ds.createGroup('location')
+        loc.createDimension('ortho_y', H + 1); loc.createDimension('ortho_x', W)
+        gx = loc.createVariable('glt_x', 'i4', ('ortho_y', 'ortho_x'))
+        gy = loc.createVariable('glt_y', 'i4', ('ortho_y', 'ortho_x'))
+        # The ortho grid is the sensor grid turned upside down (row r shows sensor row H-1-r),
+        # with a last row of no pixel (0).
+        xs = np.zeros((H + 1, W), np.int32); ys = np.zeros((H + 1, W), np.int32)
+        for r in range(H):
+            xs[r] = np.arange(1, W + 1); ys[r] = H - r
+        gx[:] = xs; gy[:] = ys
+    ds.close()
+
+def aviris(name):
+    centres = np.arange(377.0, 1000.0, 7.5)
+    fwhm = np.full(len(centres), 8.0)
+    values = cube(centres)
+    values[4, 2] = -9999.0
+    ds = netCDF4.Dataset(os.path.join(out, name), 'w', format='NETCDF4')
+    ds.createDimension('wavelength', len(centres)); ds.createDimension('northing', H); ds.createDimension('easting', W)
+    g = ds.createGroup('reflectance')
+    v = g.createVariable('reflectance', 'f4', ('wavelength', 'northing', 'easting'), fill_value=np.float32(-9999.0))
+    v.units = 'unitless'
+    v[:] = np.transpose(values, (2, 0, 1))
+    w = g.createVariable('wavelength', 'f4', ('wavelength',)); w.units = 'nm'; w[:] = centres
+    f = g.createVariable('fwhm', 'f4', ('wavelength',)); f.units = 'nm'; f[:] = fwhm
+    ds.close()
+
+def prisma(name, scale_max=1.0):
+    # 66 VNIR bands listed from long to short, three unused (0) among them, as L2D lists them.
+    used = np.linspace(1010.0, 402.0, 63)
+    centres = np.concatenate([[0.0], used[:30], [0.0], used[30:], [0.0]])
+    fwhm = np.where(centres > 0, 10.5, 0.0)  # PRISMA VNIR: FWHM ≥ the spacing (9.8 nm here)
+    lo, hi = 0.0, 1.0
+    values = cube(np.where(centres > 0, centres, 500.0))
+    dn = np.clip(np.round((values - lo) / (hi - lo) * 65535.0), 0, 65535).astype(np.uint16)
+    with h5py.File(os.path.join(out, name), 'w') as f:
+        f.attrs['List_Cw_Vnir'] = centres.astype(np.float32)
+        f.attrs['List_Fwhm_Vnir'] = fwhm.astype(np.float32)
+        f.attrs['List_Cw_Vnir_Flags'] = (centres > 0).astype(np.int8)
+        f.attrs['L2ScaleVnirMin'] = np.float32(lo)
+        f.attrs['L2ScaleVnirMax'] = np.float32(scale_max)
+        f.attrs['Processing_Level'] = np.bytes_('2D')
+        f.create_group('HDFEOS INFORMATION').create_dataset('StructMetadata.0', data=np.bytes_('GROUP=SwathStructure'))
+        fields = f.create_group('HDFEOS/SWATHS/PRS_L2D_HCO/Data Fields')
+        fields.create_dataset('VNIR_Cube', data=np.transpose(dn, (0, 2, 1)))  # rows × bands × columns
+
+emit('EMIT_L2A_RFL_001_20240101T000000_2400100_001.nc', 'reflectance')
+emit('EMIT_L1B_RAD_001_20240101T000000_2400100_001.nc', 'radiance')
+aviris('AV320240101t000000_000_L2A_OE_00000000_RFL_ORT.nc')
+prisma('PRS_L2D_STD_20240101000000_20240101000004_0001.he5')
+# Mutations, each giving one error.
+emit('missing_fwhm.nc', 'reflectance', drop='fwhm')
+emit('missing_cube.nc', 'reflectance', drop='reflectance')
+emit('rank2.nc', 'radiance', rank2=True)
+emit('band_mismatch.nc', 'reflectance', fwhm_short=True)
+emit('unknown_unit.nc', 'radiance', units='furlongs per fortnight')
+emit('no_glt.nc', 'reflectance', glt=False)
+prisma('nan_scale.he5', scale_max=np.nan)
+whole = open(os.path.join(out, 'EMIT_L2A_RFL_001_20240101T000000_2400100_001.nc'), 'rb').read()
+open(os.path.join(out, 'truncated.nc'), 'wb').write(whole[: len(whole) // 2])
+with h5py.File(os.path.join(out, 'unknown.h5'), 'w') as f:
+    f['temperature'] = np.zeros((2, 2))
+"#;
+
+/// Prints the largest ΔE2000 between the 16-bit sRGB PNG argv[1] and the chart's published
+/// colours, after undoing spectone's tone map (k = 1: Y₀ = Y/(1+Y), so XYZ = XYZ₀/(1 − Y₀));
+/// argv[2] = "flipped" reads the patches from the orthorectified grid of the EMIT file (sensor row
+/// 4 − r at grid row r); argv[3] lists the pixels that must be black, "x,y;x,y".
+const CHECK: &str = r#"
+import sys, numpy as np, png, colour
+path, grid, black = sys.argv[1], sys.argv[2], sys.argv[3]
+w, h, rows, info = png.Reader(filename=path).asDirect()
+assert info['bitdepth'] == 16, info
+rgb = np.vstack([np.asarray(r, np.float64) for r in rows]).reshape(h, w, info['planes'])[..., :3] / 65535.0
+for p in filter(None, black.split(';')):
+    x, y = map(int, p.split(','))
+    assert (rgb[y, x] == 0).all(), f'pixel ({x}, {y}) should be black (fill / no GLT pixel), is {rgb[y, x]}'
+srgb = colour.RGB_COLOURSPACES['sRGB']
+d65 = colour.CCS_ILLUMINANTS['CIE 1931 2 Degree Standard Observer']['D65']
+shown = colour.cctf_decoding(rgb, 'sRGB') @ srgb.matrix_RGB_to_XYZ.T
+shown = shown / (1.0 - shown[..., 1:2])
+chart = colour.CCS_COLOURCHECKERS['BabelColor Average']
+worst = 0.0
+for i, xyY in enumerate(chart.data.values()):
+    XYZ = colour.adaptation.chromatic_adaptation_VonKries(
+        colour.xyY_to_XYZ(xyY), colour.xy_to_XYZ(chart.illuminant), colour.xy_to_XYZ(d65), transform='Bradford')
+    published = np.clip(XYZ @ srgb.matrix_XYZ_to_RGB.T, 0, 1) @ srgb.matrix_RGB_to_XYZ.T
+    row = i // 6 if grid == 'sensor' else 4 - i // 6
+    places = [(i % 6, row)] + ([(i % 6, 4 if grid == 'sensor' else 0)] if i < 6 else [])
+    for x, y in places:
+        if f'{x},{y}' in black.split(';'):
+            continue
+        de = float(colour.delta_E(colour.XYZ_to_Lab(shown[y, x], d65), colour.XYZ_to_Lab(published, d65), method='CIE 2000'))
+        worst = max(worst, de)
+print(worst)
+"#;
+
+/// The products in a temporary folder; `None` when the test environment's Python is not set
+/// (see `common::python`).
+fn written() -> Option<tempfile::TempDir> {
+    let dir = tempfile::tempdir().unwrap();
+    python_output(python("HDF5 products written by netCDF4 and h5py")?, WRITE, &[dir.path().as_os_str()]);
+    Some(dir)
+}
+
+/// `spectone render` of `name` as a 16-bit sRGB PNG, with `extra` arguments.
+fn render(dir: &Path, name: &str, extra: &[&str]) -> PathBuf {
+    let out = dir.join(format!("{name}{}.png", extra.join("")));
+    let mut args: Vec<OsString> = vec!["render".into(), dir.join(name).into()];
+    args.extend(["--primaries", "srgb", "--transfer", "srgb", "--bit-depth", "16", "-o"].map(OsString::from));
+    args.push(out.clone().into());
+    args.extend(extra.iter().map(OsString::from));
+    run_ok(&args);
+    out
+}
+
+/// colour-science's largest ΔE2000 of the patches in `png` (see [`CHECK`]).
+fn worst_delta_e(png: &Path, grid: &str, black: &str) -> f64 {
+    let python = python("the ΔE2000 of the rendered chart").unwrap();
+    let args = [png.as_os_str(), OsStr::new(grid), OsStr::new(black)];
+    python_output(python, CHECK, &args).trim().parse().unwrap()
+}
+
+#[test]
+fn every_product_shows_the_chart_in_true_colour() {
+    let Some(dir) = written() else { return };
+    for (name, black) in [(EMIT_L2A, "1,4;4,4"), (EMIT_L1B, "1,4;4,4"), (AVIRIS, "2,4"), (PRISMA, "")] {
+        let png = render(dir.path(), name, &[]);
+        let worst = worst_delta_e(&png, "sensor", black);
+        assert!(worst <= 2.0, "{name}: a patch is ΔE2000 {worst} from the chart's published colour");
+    }
+}
+
+#[test]
+fn ortho_places_the_pixels_where_the_glt_says() {
+    let Some(dir) = written() else { return };
+    let png = render(dir.path(), EMIT_L2A, &["--ortho"]);
+    assert_eq!(common::decode_png(&png).size, (6, 6), "the GLT's grid");
+    // Sensor fill pixels (1, 4) and (4, 4) are at grid row 0; grid row 5 has no sensor pixel.
+    let worst = worst_delta_e(&png, "flipped", "1,0;4,0;0,5;1,5;2,5;3,5;4,5;5,5");
+    assert!(worst <= 2.0, "ortho: a patch is ΔE2000 {worst} from the chart's published colour");
+    let info = run_ok(&["info".as_ref(), "--ortho".as_ref(), dir.path().join(EMIT_L2A).as_os_str()]);
+    assert!(info.contains("6×6 pixels, 6 with no sensor pixel (GLT index 0, not finite)"), "{info}");
+    assert!(info.contains("no-data: -9999 (`reflectance@_FillValue`): 2 pixels"), "{info}");
+}
+
+#[test]
+fn info_says_where_each_value_came_from() {
+    let Some(dir) = written() else { return };
+    let info = |name: &str| run_ok(&["info".as_ref(), dir.path().join(name).as_os_str()]);
+    let cases: [(&str, &[&str]); 4] = [
+        (
+            EMIT_L2A,
+            &[
+                "product: NASA EMIT L2A reflectance (dataset `reflectance`)",
+                "wavelengths: `sensor_band_parameters/wavelengths` ± `sensor_band_parameters/fwhm`/2 (nm)",
+                "no-data: -9999 (`reflectance@_FillValue`): 2 pixels, counted as not finite",
+                "bad bands: 1 (`sensor_band_parameters/good_wavelengths` = 0), left out",
+                "grid: the sensor's (downtrack × crosstrack)",
+            ],
+        ),
+        (
+            EMIT_L1B,
+            &[
+                "product: NASA EMIT L1B radiance (dataset `radiance`)",
+                "values: radiance: `radiance` × 0.01 from uW/cm^2/SR/nm to W·m⁻²·sr⁻¹·nm⁻¹",
+                "no-data: -9999 (`radiance@_FillValue`): 2 pixels",
+            ],
+        ),
+        (
+            AVIRIS,
+            &[
+                "product: AVIRIS-3/5 L2A orthorectified reflectance (dataset `reflectance/reflectance`)",
+                "wavelengths: `reflectance/wavelength` ± `reflectance/fwhm`/2 (nm)",
+                "no-data: -9999 (`reflectance/reflectance@_FillValue`): 1 pixels",
+            ],
+        ),
+        (
+            PRISMA,
+            &[
+                "product: PRISMA L2D reflectance (VNIR cube)",
+                "values: reflectance: L2ScaleVnirMin + DN·(L2ScaleVnirMax − L2ScaleVnirMin)/65535 = 0 + DN·",
+                "unused bands: 3 (centre 0), left out",
+                "no-data: none",
+            ],
+        ),
+    ];
+    for (name, lines) in cases {
+        let text = info(name);
+        for line in lines {
+            assert!(text.contains(line), "{name}: no `{line}` in\n{text}");
+        }
+    }
+}
+
+#[test]
+fn bad_files_name_the_file_and_the_dataset() {
+    let Some(dir) = written() else { return };
+    let file = |name: &str| dir.path().join(name).display().to_string();
+    let cases = [
+        ("missing_fwhm.nc", format!("{}: dataset `sensor_band_parameters/fwhm` is missing", file("missing_fwhm.nc"))),
+        (
+            "missing_cube.nc",
+            format!("{}: EMIT's cube (dataset `radiance` or `reflectance`) is missing", file("missing_cube.nc")),
+        ),
+        ("rank2.nc", format!("{}: dataset `radiance` has shape [5, 6]; expected a 3-D cube", file("rank2.nc"))),
+        (
+            "band_mismatch.nc",
+            format!(
+                "{}: dataset `sensor_band_parameters/fwhm` has 83 values, but the cube `reflectance` has 84 bands",
+                file("band_mismatch.nc")
+            ),
+        ),
+        (
+            "unknown_unit.nc",
+            format!(
+                "{}: dataset `radiance`: unit `furlongs per fortnight` is not a spectral radiance unit",
+                file("unknown_unit.nc")
+            ),
+        ),
+        (
+            "nan_scale.he5",
+            format!("{}: attribute `@L2ScaleVnirMax`: value 1 = NaN is not a finite number", file("nan_scale.he5")),
+        ),
+        ("truncated.nc", format!("{}: cannot open as HDF5 (NetCDF4): ", file("truncated.nc"))),
+        ("unknown.h5", format!("{}: an HDF5 file of no known layout", file("unknown.h5"))),
+    ];
+    for (name, want) in cases {
+        let o = spectone(&[
+            OsStr::new("render"),
+            dir.path().join(name).as_os_str(),
+            OsStr::new("-o"),
+            dir.path().join("x.png").as_os_str(),
+        ]);
+        assert!(!o.status.success() && stderr(&o).contains(&want), "{name}: {}", stderr(&o));
+    }
+    let o = spectone(&[
+        OsStr::new("render"),
+        OsStr::new("--ortho"),
+        dir.path().join("no_glt.nc").as_os_str(),
+        OsStr::new("-o"),
+        dir.path().join("y.png").as_os_str(),
+    ]);
+    assert!(stderr(&o).contains("dataset `location/glt_x` is missing"), "{}", stderr(&o));
+}
