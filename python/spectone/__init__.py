@@ -22,10 +22,11 @@ __all__ = ["Image", "open", "display", "xyz_from_cube"]
 
 def open(path, wavelengths: Optional[Sequence[float]] = None, quantity: Optional[str] = None,
          units_scale: Optional[float] = None, layer: Optional[str] = None,
-         max_memory: Optional[int] = None) -> Image:
-    """Opens a spectral EXR, .npy cube, ENVI image, multi-band TIFF or GeoTIFF, EnMAP product, band folder, or "seed"."""
+         max_memory: Optional[int] = None, ortho: bool = False) -> Image:
+    """Opens a spectral EXR, .npy cube, ENVI image, multi-band TIFF or GeoTIFF, EnMAP product, EMIT,
+    AVIRIS-3/5 or PRISMA product (ortho: EMIT's orthorectified grid), band folder, or "seed"."""
     wl = None if wavelengths is None else [float(w) for w in wavelengths]
-    return _spectone.open(str(path), wl, quantity, units_scale, layer, max_memory)
+    return _spectone.open(str(path), wl, quantity, units_scale, layer, max_memory, bool(ortho))
 
 
 def display(xyz, k: Union[str, float] = "auto", gamut: str = "clamp", primaries: str = "seed",

@@ -29,6 +29,7 @@ def open(
     units_scale: Optional[float] = None,
     layer: Optional[str] = None,
     max_memory: Optional[int] = None,
+    ortho: bool = False,
 ) -> Image: ...
 def display(
     xyz: npt.ArrayLike,

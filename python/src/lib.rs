@@ -146,9 +146,11 @@ impl Image {
     }
 }
 
-/// Opens any input spectone reads (`"seed"` is the built-in scene).
+/// Opens any input spectone reads (`"seed"` is the built-in scene); `ortho` shows an EMIT
+/// product on its orthorectified grid (`--ortho`).
 #[pyfunction]
-#[pyo3(signature = (path, wavelengths = None, quantity = None, units_scale = None, layer = None, max_memory = None))]
+#[pyo3(signature = (path, wavelengths = None, quantity = None, units_scale = None, layer = None, max_memory = None, ortho = false))]
+#[expect(clippy::too_many_arguments, reason = "one Rust argument per Python keyword argument")]
 fn open(
     py: Python<'_>,
     path: PathBuf,
@@ -157,6 +159,7 @@ fn open(
     units_scale: Option<f64>,
     layer: Option<String>,
     max_memory: Option<u64>,
+    ortho: bool,
 ) -> PyResult<Image> {
     let input = if Input::names_seed(&path) {
         Input::default()
@@ -165,6 +168,7 @@ fn open(
         options.quantity = quantity.map(str::parse::<Quantity>).transpose().map_err(value_error)?;
         options.layer = layer;
         options.max_memory = max_memory.unwrap_or_else(default_max_memory);
+        options.ortho = ortho;
         Input::File { path, options }
     };
     let (source, _) = py.detach(move || Pipeline::new().source(&input)).map_err(|e| py_error(&e))?;

@@ -240,7 +240,7 @@ fn orthorectify(file: &H5, sensor: &SpectralImage, glt: &Glt) -> Result<(Spectra
     Ok((image, outside))
 }
 
-/// The grid pixels showing a sensor pixel that had a fill sample (all NaN), beside those showing
+/// The grid pixels showing a sensor pixel with a NaN sample (a fill value), beside those showing
 /// none (`outside`), which are counted in their own line.
 fn ortho_nodata(ortho: &SpectralImage, outside: usize) -> usize {
     let bands = ortho.bins().len();
