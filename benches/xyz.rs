@@ -139,7 +139,11 @@ fn streaming(c: &mut Criterion) {
     let dir = tempfile::tempdir().expect("temp dir");
     let plain = streaming_input(dir.path(), OutputCompression::None);
     let zip = streaming_input(dir.path(), OutputCompression::Zip);
-    let out = dir.path().join("xyz.exr");
+    // On a RAM file system when the machine has one: `cat` writes nothing, so the pair then
+    // compares the work, not the disk's flush of the 12 MB written (docs/performance.md has both).
+    let out_dir = tempfile::tempdir_in("/dev/shm").unwrap_or_else(|_| tempfile::tempdir().expect("temp dir"));
+    eprintln!("streaming/spectone-xyz-job writes into {}", out_dir.path().display());
+    let out = out_dir.path().join("xyz.exr");
     let spectone = env!("CARGO_BIN_EXE_spectone");
     let mut group = c.benchmark_group("streaming");
     group.throughput(Throughput::Elements(1024 * 1024));

@@ -109,6 +109,12 @@ impl PixelIntegrator {
     pub fn integrate_planes(&self, load: impl FnMut(usize, usize, &mut [f32]), out: &mut [[f32; 3]]) -> SampleReport {
         planar::integrate_planes(&self.planar, self.accumulation, load, out)
     }
+
+    /// [`Self::integrate_planes`] of pixels whose band `b` is `rows[b]`, `out.len()` samples
+    /// each: read in place, the same bits.
+    pub fn integrate_rows(&self, rows: &[&[f32]], out: &mut [[f32; 3]]) -> SampleReport {
+        planar::integrate_rows(&self.planar, self.accumulation, rows, out)
+    }
 }
 
 impl SampleReport {

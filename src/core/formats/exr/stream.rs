@@ -310,8 +310,14 @@ impl ExrStream {
                 &mut lines,
                 |lines, band, line| lines[band] = line,
                 |y, lines| {
-                    let load = |b: usize, x: usize, samples: &mut [f32]| load(lines[b], place.cols.start + x, samples);
-                    add(y, &mut |out| (planes.totals)(planes.integrator.integrate_planes(load, out)));
+                    let rows: Option<Vec<&[f32]>> = lines.iter().map(|&line| f32_row(line, &place.cols)).collect();
+                    if let Some(rows) = rows {
+                        add(y, &mut |out| (planes.totals)(planes.integrator.integrate_rows(&rows, out)));
+                    } else {
+                        let load =
+                            |b: usize, x: usize, samples: &mut [f32]| load(lines[b], place.cols.start + x, samples);
+                        add(y, &mut |out| (planes.totals)(planes.integrator.integrate_planes(load, out)));
+                    }
                 },
             );
         } else {
@@ -481,6 +487,15 @@ pub struct BlockPaths {
     pub planar: usize,
     /// Blocks whose lines were first spread into band-interleaved pixels.
     pub interleaved: usize,
+}
+
+/// The FLOAT samples of `line` in `cols`, read in place: `None` for another sample type, a line
+/// shorter than `cols`, or bytes not aligned for f32 (then [`load`] copies them).
+fn f32_row<'a>((bytes, sample_type): (&'a [u8], SampleType), cols: &Range<usize>) -> Option<&'a [f32]> {
+    if sample_type != SampleType::F32 {
+        return None;
+    }
+    bytemuck::try_cast_slice(bytes.get(cols.start * 4..cols.end * 4)?).ok()
 }
 
 /// Writes the samples of `line` from column `from` on into `samples`, as f32 (HALF and UINT

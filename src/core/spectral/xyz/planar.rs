@@ -37,10 +37,30 @@ pub(super) fn integrate_planes(
     #[cfg(target_arch = "x86_64")]
     if accumulation == Accumulation::F64 && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, checked on the line above.
-        let sums = |samples: &[f32], w: &[Vec<f64>; 3], x| unsafe { avx2::group_sums(samples, w, x) };
+        let sums = |tile: &Copied, w: &[Vec<f64>; 3], x| unsafe { avx2::group_sums(tile, w, x) };
         return integrate_tiles(&weights.f64s, &mut load, out, sums);
     }
     integrate_portable(weights, accumulation, &mut load, out)
+}
+
+/// [`integrate_planes`] of pixels whose band `b` is `rows[b]` (`out.len()` samples each), read
+/// where they lie instead of copied into tiles first.
+pub(super) fn integrate_rows(
+    weights: &PlanarWeights,
+    accumulation: Accumulation,
+    rows: &[&[f32]],
+    out: &mut [[f32; 3]],
+) -> SampleReport {
+    #[cfg(target_arch = "x86_64")]
+    if accumulation == Accumulation::F64 && std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked on the line above.
+        let sums = |rows: &Rows, w: &[Vec<f64>; 3], x| unsafe { avx2::group_sums(rows, w, x) };
+        return integrate_rows_with(&weights.f64s, rows, out, sums);
+    }
+    match accumulation {
+        Accumulation::F64 => integrate_rows_with(&weights.f64s, rows, out, |r: &Rows, w, x| group_sums(r, w, x)),
+        Accumulation::F32 => integrate_rows_with(&weights.f32s, rows, out, |r: &Rows, w, x| group_sums(r, w, x)),
+    }
 }
 
 /// [`integrate_planes`] without CPU-specific code.
@@ -51,8 +71,8 @@ fn integrate_portable(
     out: &mut [[f32; 3]],
 ) -> SampleReport {
     match accumulation {
-        Accumulation::F64 => integrate_tiles(&weights.f64s, load, out, group_sums),
-        Accumulation::F32 => integrate_tiles(&weights.f32s, load, out, group_sums),
+        Accumulation::F64 => integrate_tiles(&weights.f64s, load, out, |t: &Copied, w, x| group_sums(t, w, x)),
+        Accumulation::F32 => integrate_tiles(&weights.f32s, load, out, |t: &Copied, w, x| group_sums(t, w, x)),
     }
 }
 
@@ -62,7 +82,7 @@ fn integrate_tiles<A: Accumulator>(
     w: &[Vec<A>; 3],
     load: &mut impl FnMut(usize, usize, &mut [f32]),
     out: &mut [[f32; 3]],
-    sums: impl Fn(&[f32], &[Vec<A>; 3], usize) -> [[A; GROUP]; 3],
+    sums: impl Fn(&Copied, &[Vec<A>; 3], usize) -> [[A; GROUP]; 3],
 ) -> SampleReport {
     let mut samples = vec![0.0; w[0].len() * TILE];
     let mut report = SampleReport::default();
@@ -73,15 +93,47 @@ fn integrate_tiles<A: Accumulator>(
             negative += count_negative(&band[..out.len()]);
         }
         let mut tile = SampleReport { nonfinite_pixels: 0, negative_samples: negative };
+        let tile_samples = Copied(&samples);
         for (g, out) in out.chunks_mut(GROUP).enumerate() {
-            let sums = sums(&samples, w, g * GROUP);
-            for (i, o) in out.iter_mut().enumerate() {
-                *o = tile.checked(A::store([sums[0][i], sums[1][i], sums[2][i]]));
-            }
+            store_group(&mut tile, sums(&tile_samples, w, g * GROUP), out);
         }
         report = report.merge(tile);
     }
     report
+}
+
+/// [`integrate_rows`] in precision `A`: whole groups straight from the rows, the last few pixels
+/// from a copy padded to a group.
+fn integrate_rows_with<A: Accumulator>(
+    w: &[Vec<A>; 3],
+    rows: &[&[f32]],
+    out: &mut [[f32; 3]],
+    sums: impl Fn(&Rows, &[Vec<A>; 3], usize) -> [[A; GROUP]; 3],
+) -> SampleReport {
+    let n = out.len();
+    let negative = rows.iter().map(|row| count_negative(&row[..n])).sum();
+    let mut report = SampleReport { nonfinite_pixels: 0, negative_samples: negative };
+    let whole = n / GROUP * GROUP;
+    let (head, tail) = out.split_at_mut(whole);
+    for (g, out) in head.chunks_exact_mut(GROUP).enumerate() {
+        store_group(&mut report, sums(&Rows(rows), w, g * GROUP), out);
+    }
+    if !tail.is_empty() {
+        let mut padded = vec![0.0; rows.len() * GROUP];
+        for (group, row) in padded.chunks_exact_mut(GROUP).zip(rows) {
+            group[..tail.len()].copy_from_slice(&row[whole..n]);
+        }
+        let padded: Vec<&[f32]> = padded.chunks_exact(GROUP).collect();
+        store_group(&mut report, sums(&Rows(&padded), w, 0), tail);
+    }
+    report
+}
+
+/// Stores a group's sums (as many pixels as `out` holds) and counts the pixels that are not finite.
+fn store_group<A: Accumulator>(report: &mut SampleReport, sums: [[A; GROUP]; 3], out: &mut [[f32; 3]]) {
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = report.checked(A::store([sums[0][i], sums[1][i], sums[2][i]]));
+    }
 }
 
 /// An accumulator precision: how a sample enters the sum and how the sum is stored.
@@ -110,20 +162,43 @@ impl Accumulator for f32 {
     }
 }
 
-/// The sums of the [`GROUP`] pixels from pixel `x` of a tile's `samples` (band-major,
-/// `samples[b * TILE + x]`; slots past the tile's pixels hold stale values, whose sums are never
-/// stored): each lane over its bands (from `0 + w·s`, as `+=` on a zeroed lane does), folded in
-/// lane order from the start value of `Iterator::sum`, then the tail bands in order.
-fn group_sums<A: Accumulator>(samples: &[f32], w: &[Vec<A>; 3], x: usize) -> [[A; GROUP]; 3] {
+/// Where a group's samples are read: `group(b, x)` is band `b` of the [`GROUP`] pixels from `x`.
+trait GroupSource {
+    fn group(&self, b: usize, x: usize) -> &[f32; GROUP];
+}
+
+/// A tile's samples copied band-major: band `b` of pixel `x` at `b * TILE + x`. Slots past the
+/// tile's pixels hold stale values, whose sums are computed and never stored.
+struct Copied<'a>(&'a [f32]);
+
+impl GroupSource for Copied<'_> {
+    #[inline]
+    fn group(&self, b: usize, x: usize) -> &[f32; GROUP] {
+        self.0[b * TILE + x..][..GROUP].try_into().expect("GROUP divides TILE")
+    }
+}
+
+/// Each band's own row of samples.
+struct Rows<'a>(&'a [&'a [f32]]);
+
+impl GroupSource for Rows<'_> {
+    #[inline]
+    fn group(&self, b: usize, x: usize) -> &[f32; GROUP] {
+        self.0[b][x..][..GROUP].try_into().expect("a whole group lies in the row")
+    }
+}
+
+/// The sums of the [`GROUP`] pixels from pixel `x` of `source`: each lane over its bands (from
+/// `0 + w·s`, as `+=` on a zeroed lane does), folded in lane order from the start value of
+/// `Iterator::sum`, then the tail bands in order.
+fn group_sums<A: Accumulator, S: GroupSource>(source: &S, w: &[Vec<A>; 3], x: usize) -> [[A; GROUP]; 3] {
     let bands = w[0].len();
     let chunks = bands / LANES * LANES;
-    let group =
-        |b: usize| -> &[f32; GROUP] { samples[b * TILE + x..][..GROUP].try_into().expect("GROUP divides TILE") };
     let mut sums = [[std::iter::empty::<&A>().sum::<A>(); GROUP]; 3];
     for l in 0..LANES {
         let mut lane = [[A::default(); GROUP]; 3];
         for b in (l..chunks).step_by(LANES) {
-            add_products(&mut lane, [w[0][b], w[1][b], w[2][b]], group(b));
+            add_products(&mut lane, [w[0][b], w[1][b], w[2][b]], source.group(b, x));
         }
         for (sum, lane) in sums.iter_mut().zip(&lane) {
             for (s, &l) in sum.iter_mut().zip(lane) {
@@ -133,7 +208,7 @@ fn group_sums<A: Accumulator>(samples: &[f32], w: &[Vec<A>; 3], x: usize) -> [[A
     }
     let tail = w[0].iter().zip(&w[1]).zip(&w[2]).enumerate().skip(chunks);
     for (b, ((&wx, &wy), &wz)) in tail {
-        add_products(&mut sums, [wx, wy, wz], group(b));
+        add_products(&mut sums, [wx, wy, wz], source.group(b, x));
     }
     sums
 }
@@ -202,16 +277,27 @@ mod tests {
                             *o = pixels[(x + i) * bands + b];
                         }
                     };
-                    // Both the dispatched kernel (AVX2 where the CPU has it) and the portable one.
-                    for portable in [false, true] {
+                    let rows: Vec<Vec<f32>> =
+                        (0..bands).map(|b| (0..width).map(|x| pixels[x * bands + b]).collect()).collect();
+                    let rows: Vec<&[f32]> = rows.iter().map(Vec::as_slice).collect();
+                    let planar = &kernel.planar;
+                    // The dispatched kernels (AVX2 where the CPU has it) and the portable ones, from
+                    // tiles and from rows.
+                    for route in ["tiles", "portable tiles", "rows", "portable rows"] {
                         let mut got = vec![[1.0f32; 3]; width];
-                        let got_report = if portable {
-                            integrate_portable(&kernel.planar, accumulation, &mut load, &mut got)
-                        } else {
-                            kernel.integrate_planes(&mut load, &mut got)
+                        let got_report = match (route, accumulation) {
+                            ("tiles", _) => kernel.integrate_planes(&mut load, &mut got),
+                            ("portable tiles", _) => integrate_portable(planar, accumulation, &mut load, &mut got),
+                            ("rows", _) => kernel.integrate_rows(&rows, &mut got),
+                            (_, Accumulation::F64) => {
+                                integrate_rows_with(&planar.f64s, &rows, &mut got, |r: &Rows, w, x| group_sums(r, w, x))
+                            }
+                            (_, Accumulation::F32) => {
+                                integrate_rows_with(&planar.f32s, &rows, &mut got, |r: &Rows, w, x| group_sums(r, w, x))
+                            }
                         };
                         let bits = |p: &[[f32; 3]]| p.iter().map(|v| v.map(f32::to_bits)).collect::<Vec<_>>();
-                        let case = format!("{bands} bands, width {width}, {accumulation:?}, portable {portable}");
+                        let case = format!("{bands} bands, width {width}, {accumulation:?}, {route}");
                         assert!(bits(&got) == bits(&want), "{case}");
                         assert_eq!(got_report, want_report, "{case}");
                     }

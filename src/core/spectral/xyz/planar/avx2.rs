@@ -9,19 +9,19 @@ use std::arch::x86_64::{
     _mm_loadu_ps,
 };
 
-use super::{GROUP, LANES, TILE};
+use super::{GroupSource, GROUP, LANES};
 
-/// The sums of the four pixels from pixel `x` of a tile's band-major `samples`.
+/// The sums of the four pixels from pixel `x` of `source`.
 ///
 /// # Safety
 /// The CPU must support AVX2.
 #[target_feature(enable = "avx2")]
-pub(super) unsafe fn group_sums(samples: &[f32], w: &[Vec<f64>; 3], x: usize) -> [[f64; GROUP]; 3] {
+pub(super) unsafe fn group_sums<S: GroupSource>(source: &S, w: &[Vec<f64>; 3], x: usize) -> [[f64; GROUP]; 3] {
     const { assert!(GROUP == 4, "one __m256d holds four f64") };
     let bands = w[0].len();
     let chunks = bands / LANES * LANES;
     let group = |b: usize| -> __m256d {
-        let four: &[f32; 4] = samples[b * TILE + x..][..4].try_into().expect("GROUP divides TILE");
+        let four = source.group(b, x);
         // SAFETY: `four` is four readable f32; the load has no alignment requirement.
         _mm256_cvtps_pd(unsafe { _mm_loadu_ps(four.as_ptr()) })
     };
