@@ -7,6 +7,8 @@ of the spectone command line, through its Rust core (no formula is copied here):
     img = spectone.open("render.exr")          # any input spectone reads
     xyz = img.xyz(observer="1931")              # float32 (H, W, 3)
     rgb = spectone.display(xyz, k="auto", gamut="oklch", primaries="srgb", transfer="srgb")
+
+`spectone.dask` (needs dask) runs the same calls on the blocks of a Dask array.
 """
 from __future__ import annotations
 
@@ -17,7 +19,7 @@ import numpy as np
 from . import _spectone
 from ._spectone import Image
 
-__all__ = ["Image", "open", "display", "xyz_from_cube"]
+__all__ = ["Image", "open", "display", "auto_k", "xyz_from_cube"]
 
 
 def open(path, wavelengths: Optional[Sequence[float]] = None, quantity: Optional[str] = None,
@@ -43,6 +45,13 @@ def display(xyz, k: Union[str, float] = "auto", gamut: str = "clamp", primaries:
     array = np.ascontiguousarray(xyz, dtype=np.float32)
     return _spectone.display(array, None if k is None else float(k), gamut, primaries, transfer,
                              float(exposure), float(key), adapt, white_balance, observer)
+
+
+def auto_k(xyz, key: float = 0.18, exposure: float = 0.0) -> float:
+    """The k that `display(xyz, k="auto", key=key, exposure=exposure)` renders with: computed once
+    on the whole image and given to `display` for each part, the parts render as the whole does."""
+    array = np.ascontiguousarray(xyz, dtype=np.float32)
+    return _spectone.auto_k(array, float(key), float(exposure))
 
 
 def xyz_from_cube(cube, bins: Sequence[Tuple[float, float]], quantity: str = "radiance",

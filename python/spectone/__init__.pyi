@@ -42,6 +42,7 @@ def display(
     white_balance: Optional[str] = None,
     observer: str = "1931",
 ) -> npt.NDArray[np.uint8]: ...
+def auto_k(xyz: npt.ArrayLike, key: float = 0.18, exposure: float = 0.0) -> float: ...
 def xyz_from_cube(
     cube: npt.ArrayLike,
     bins: Sequence[Tuple[float, float]],

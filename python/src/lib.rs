@@ -194,6 +194,36 @@ fn xyz_from_cube<'py>(
     xyz_array(py, &stage.xyz)
 }
 
+/// The `XyzImage` of a float32 (H, W, 3) array.
+fn xyz_image(xyz: &PyReadonlyArray3<'_, f32>) -> PyResult<XyzImage> {
+    let [h, w, c] = <[usize; 3]>::try_from(xyz.shape()).map_err(|_| value_error("xyz must be (H, W, 3)"))?;
+    if c != 3 {
+        return Err(value_error(format!("xyz must be (H, W, 3), got {c} channels")));
+    }
+    let flat = xyz.as_slice().map_err(|_| value_error("xyz must be C-contiguous"))?;
+    XyzImage::new(w, h, flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()).map_err(|e| py_error(&e))
+}
+
+/// The k `--k auto` renders `image` with at `exposure` (the pipeline's rule, `Exposure::unscale_auto`),
+/// printing the command line's notice when the image is black.
+fn chosen_auto_k(image: &XyzImage, key: f64, exposure: Exposure) -> PyResult<ToneK> {
+    let chosen = exposure.unscale_auto(AutoK::of(image, key).map_err(|e| py_error(&e))?);
+    if let Some(notice) = chosen.notice() {
+        eprintln!("spectone: {notice}");
+    }
+    Ok(chosen.k)
+}
+
+/// The k that `display(xyz, k=None, key=key, exposure=exposure)` chooses, as a number: computed
+/// once on a whole image, it renders any part of it as the whole image renders there.
+#[pyfunction]
+#[pyo3(signature = (xyz, key = 0.18, exposure = 0.0))]
+fn auto_k(py: Python<'_>, xyz: PyReadonlyArray3<'_, f32>, key: f64, exposure: f64) -> PyResult<f64> {
+    let image = xyz_image(&xyz)?;
+    let exposure = Exposure::new(exposure).map_err(|e| py_error(&e))?;
+    py.detach(move || chosen_auto_k(&image, key, exposure)).map(ToneK::get)
+}
+
 /// 8-bit display RGB (H, W, 3) of float32 XYZ (H, W, 3), as `spectone render` writes it. With
 /// `white_balance` (an illuminant such as `"a"`, `"x,y"`, `"COL,ROW"` or `"COL,ROW,COL,ROW"`)
 /// the XYZ is first adapted by `adapt` from that white to the primaries' white; an illuminant's
@@ -214,13 +244,8 @@ fn display<'py>(
     white_balance: Option<&str>,
     observer: &str,
 ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-    let [h, w, c] = <[usize; 3]>::try_from(xyz.shape()).map_err(|_| value_error("xyz must be (H, W, 3)"))?;
-    if c != 3 {
-        return Err(value_error(format!("xyz must be (H, W, 3), got {c} channels")));
-    }
-    let flat = xyz.as_slice().map_err(|_| value_error("xyz must be C-contiguous"))?;
-    let image =
-        XyzImage::new(w, h, flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()).map_err(|e| py_error(&e))?;
+    let image = xyz_image(&xyz)?;
+    let (h, w) = (image.height(), image.width());
     let exposure = Exposure::new(exposure).map_err(|e| py_error(&e))?;
     let (gamut, primaries, transfer): (_, Primaries, _) = (
         gamut.parse().map_err(value_error)?,
@@ -233,17 +258,7 @@ fn display<'py>(
     let codes = py.detach(move || -> PyResult<Vec<u8>> {
         let k = match k {
             Some(k) => ToneK::new(k).map_err(|e| py_error(&e))?,
-            None => {
-                let chosen = AutoK::of(&image, key).map_err(|e| py_error(&e))?;
-                if let Some(notice) = chosen.notice() {
-                    eprintln!("spectone: {notice}");
-                }
-                if chosen.black {
-                    chosen.k
-                } else {
-                    exposure.unscale_k(chosen.k)
-                }
-            }
+            None => chosen_auto_k(&image, key, exposure)?,
         };
         // Auto k of the XYZ as given, as the pipeline keys it; then the adaptation.
         let source_white = balance.map(|b| b.source_white(&image, observer)).transpose().map_err(|e| py_error(&e))?;
@@ -265,5 +280,6 @@ fn _spectone(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(open, m)?)?;
     m.add_function(wrap_pyfunction!(xyz_from_cube, m)?)?;
     m.add_function(wrap_pyfunction!(display, m)?)?;
+    m.add_function(wrap_pyfunction!(auto_k, m)?)?;
     Ok(())
 }

@@ -14,7 +14,7 @@ use std::fmt;
 
 use thiserror::Error;
 
-use super::tonemap::ToneK;
+use super::tonemap::{AutoK, ToneK};
 use crate::core::readable::Readable;
 
 /// Largest |EV| accepted: 2^64 ≈ 1.8e19 already spans any real exposure range.
@@ -82,6 +82,17 @@ impl Exposure {
     pub fn unscale_k(self, exposed_k: ToneK) -> ToneK {
         Exposure(-self.0).scale_k(exposed_k)
     }
+
+    /// The k to render with for `--k auto` at this exposure: `chosen` (picked on the image as
+    /// exposed) unscaled, except a black image's fallback k = 1, which is kept as it is (any k
+    /// renders it black). The pipeline and the Python module both ask here.
+    pub fn unscale_auto(self, chosen: AutoK) -> AutoK {
+        if chosen.black {
+            chosen
+        } else {
+            AutoK { k: self.unscale_k(chosen.k), black: false }
+        }
+    }
 }
 
 impl fmt::Display for Exposure {
@@ -134,6 +145,17 @@ mod tests {
     fn unscale_undoes_scale() {
         let e = Exposure::new(5.0).unwrap();
         assert_eq!(e.unscale_k(e.scale_k(k(0.001))), k(0.001));
+    }
+
+    #[test]
+    fn auto_k_is_unscaled_unless_black() {
+        // +2 EV multiplies k by 4 at render time, so the auto k 0.04 is given as 0.01; a black
+        // image's k = 1 stays 1.
+        let e = Exposure::new(2.0).unwrap();
+        let lit = e.unscale_auto(AutoK { k: k(0.04), black: false });
+        assert_eq!(lit, AutoK { k: k(0.01), black: false });
+        let black = AutoK { k: k(1.0), black: true };
+        assert_eq!(e.unscale_auto(black), black);
     }
 
     #[test]

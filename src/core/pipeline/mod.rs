@@ -332,7 +332,7 @@ impl Pipeline {
                 chosen
             }
         };
-        Ok(if chosen.black { chosen } else { AutoK { k: exposure.unscale_k(chosen.k), black: false } })
+        Ok(exposure.unscale_auto(chosen))
     }
 
     /// The chromaticity histogram of the image against `primaries`; cached per primaries.
