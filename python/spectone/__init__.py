@@ -32,33 +32,45 @@ def open(path, wavelengths: Optional[Sequence[float]] = None, quantity: Optional
 
 def display(xyz, k: Union[str, float] = "auto", gamut: str = "clamp", primaries: str = "seed",
             transfer: str = "linear", exposure: float = 0.0, key: float = 0.18, adapt: str = "bradford",
-            white_balance: Optional[str] = None, observer: str = "1931") -> np.ndarray:
+            white_balance: Optional[str] = None, observer: str = "1931",
+            threads: Optional[int] = None) -> np.ndarray:
     """8-bit display RGB (H, W, 3) of XYZ (H, W, 3), byte for byte what `spectone render` writes.
 
     `adapt` and `white_balance` are `--adapt` and `--white-balance` (an illuminant or x,y; an
     emissive image is adapted only when a white balance is given); `observer` sets the cone
-    space of von Kries adaptation."""
+    space of von Kries adaptation. `threads`: None works on every core, n on n threads of this
+    call's own (1 where many calls run at once, as Dask's blocks do)."""
     if isinstance(k, str):
         if k != "auto":
             raise ValueError(f"`{k}` is not a number (or `auto`)")
         k = None
-    array = np.ascontiguousarray(xyz, dtype=np.float32)
+    array = _native(xyz)
     return _spectone.display(array, None if k is None else float(k), gamut, primaries, transfer,
-                             float(exposure), float(key), adapt, white_balance, observer)
+                             float(exposure), float(key), adapt, white_balance, observer, threads)
 
 
 def auto_k(xyz, key: float = 0.18, exposure: float = 0.0) -> float:
     """The k that `display(xyz, k="auto", key=key, exposure=exposure)` renders with: computed once
     on the whole image and given to `display` for each part, the parts render as the whole does."""
-    array = np.ascontiguousarray(xyz, dtype=np.float32)
+    array = _native(xyz)
     return _spectone.auto_k(array, float(key), float(exposure))
 
 
 def xyz_from_cube(cube, bins: Sequence[Tuple[float, float]], quantity: str = "radiance",
                   observer: str = "1931", illuminant: str = "d65", method: str = "exact",
-                  vision: Optional[str] = None, vision_model: str = "brettel") -> np.ndarray:
+                  vision: Optional[str] = None, vision_model: str = "brettel",
+                  threads: Optional[int] = None) -> np.ndarray:
     """XYZ float32 (H, W, 3) of an (H, W, B) cube of band densities in the bins (lo, hi) nm;
-    `vision` is `--vision` (`"deutan"`, `"protan:0.6"`), `vision_model` `--vision-model`."""
-    array = np.ascontiguousarray(cube, dtype=np.float32)
+    `vision` is `--vision` (`"deutan"`, `"protan:0.6"`), `vision_model` `--vision-model`;
+    `threads` as for `display`."""
+    array = _native(cube)
     pairs = [(float(lo), float(hi)) for lo, hi in bins]
-    return _spectone.xyz_from_cube(array, pairs, quantity, observer, illuminant, method, vision, vision_model)
+    return _spectone.xyz_from_cube(array, pairs, quantity, observer, illuminant, method, vision, vision_model,
+                                   threads)
+
+
+def _native(array) -> np.ndarray:
+    """`array` as the native calls read it: C-contiguous, aligned float32, copied only when it is
+    not (a strided view, another dtype, or an unaligned buffer such as dask.distributed hands a
+    worker after moving a block)."""
+    return np.require(array, dtype=np.float32, requirements=["C_CONTIGUOUS", "ALIGNED"])

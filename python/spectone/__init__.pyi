@@ -41,6 +41,7 @@ def display(
     adapt: str = "bradford",
     white_balance: Optional[str] = None,
     observer: str = "1931",
+    threads: Optional[int] = None,
 ) -> npt.NDArray[np.uint8]: ...
 def auto_k(xyz: npt.ArrayLike, key: float = 0.18, exposure: float = 0.0) -> float: ...
 def xyz_from_cube(
@@ -52,4 +53,5 @@ def xyz_from_cube(
     method: str = "exact",
     vision: Optional[str] = None,
     vision_model: str = "brettel",
+    threads: Optional[int] = None,
 ) -> npt.NDArray[np.float32]: ...

@@ -3,6 +3,7 @@
 //! the command line uses. Long work runs with the GIL released; errors carry the command line's
 //! messages, as `OSError` when a file could not be read and `ValueError` otherwise.
 
+use std::cell::RefCell;
 use std::error::Error as StdError;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -50,6 +51,37 @@ fn py_error(error: &(dyn StdError + 'static)) -> PyErr {
 
 fn value_error(message: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(message.to_string())
+}
+
+thread_local! {
+    /// The pool a calling thread's `threads = n` work runs on, kept for its next call (Dask's
+    /// worker threads call once a block).
+    static POOL: RefCell<Option<(usize, rayon::ThreadPool)>> = const { RefCell::new(None) };
+}
+
+/// Runs `work` with the GIL released: on rayon's pool of every core when `threads` is `None`,
+/// else on a pool of that many threads of this calling thread's own, so that callers who run
+/// many calls at once (Dask's threads or processes) use one core each instead of sharing one
+/// pool of every core between them.
+fn detached<T: Send>(
+    py: Python<'_>,
+    threads: Option<usize>,
+    work: impl FnOnce() -> PyResult<T> + Send,
+) -> PyResult<T> {
+    let Some(n) = threads else { return py.detach(work) };
+    if n == 0 {
+        return Err(value_error("threads must be at least 1, got 0"));
+    }
+    py.detach(move || {
+        POOL.with_borrow_mut(|kept| {
+            let pool = match kept.take() {
+                Some((size, pool)) if size == n => pool,
+                _ => rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| py_error(&e))?,
+            };
+            let (_, pool) = kept.insert((n, pool));
+            pool.install(work)
+        })
+    })
 }
 
 /// The options that decide XYZ, from the command line's strings; `vision` is `--vision`'s text
@@ -173,7 +205,8 @@ fn open(
 
 /// XYZ of a NumPy cube: float32 (H, W, B) band densities and B (lo, hi) bins in nm.
 #[pyfunction]
-#[pyo3(signature = (cube, bins, quantity = "radiance", observer = "1931", illuminant = "d65", method = "exact", vision = None, vision_model = "brettel"))]
+#[expect(clippy::too_many_arguments, reason = "one Rust argument per Python keyword argument")]
+#[pyo3(signature = (cube, bins, quantity = "radiance", observer = "1931", illuminant = "d65", method = "exact", vision = None, vision_model = "brettel", threads = None))]
 fn xyz_from_cube<'py>(
     py: Python<'py>,
     cube: PyReadonlyArray3<'py, f32>,
@@ -184,14 +217,25 @@ fn xyz_from_cube<'py>(
     method: &str,
     vision: Option<&str>,
     vision_model: &str,
+    threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyArray3<f32>>> {
     let [h, w, _] = <[usize; 3]>::try_from(cube.shape()).map_err(|_| value_error("cube must be (H, W, B)"))?;
-    let data = cube.as_slice().map_err(|_| value_error("cube must be C-contiguous"))?.to_vec();
+    let data = c_order(&cube, "cube")?.to_vec();
     let bins = Bins::from_limits(bins).map_err(|e| py_error(&e))?;
     let image = SpectralImage::new(w, h, bins, quantity.parse::<Quantity>().map_err(value_error)?, data).map_err(|e| py_error(&e))?;
     let options = xyz_options(observer, illuminant, method, vision, vision_model)?;
-    let stage = py.detach(move || compute_xyz(&Source::Spectral(image), &options)).map_err(|e| py_error(&e))?;
+    let stage = detached(py, threads, move || compute_xyz(&Source::Spectral(image), &options).map_err(|e| py_error(&e)))?;
     xyz_array(py, &stage.xyz)
+}
+
+/// The values of `array` in row-major order: rust-numpy's `as_slice` also takes a Fortran-order
+/// array, whose slice is column-major, so C order is checked here.
+fn c_order<'a>(array: &'a PyReadonlyArray3<'_, f32>, name: &str) -> PyResult<&'a [f32]> {
+    let refused = || value_error(format!("{name} must be a C-contiguous, aligned float32 array"));
+    if !array.is_c_contiguous() {
+        return Err(refused());
+    }
+    array.as_slice().map_err(|_| refused())
 }
 
 /// The `XyzImage` of a float32 (H, W, 3) array.
@@ -200,7 +244,7 @@ fn xyz_image(xyz: &PyReadonlyArray3<'_, f32>) -> PyResult<XyzImage> {
     if c != 3 {
         return Err(value_error(format!("xyz must be (H, W, 3), got {c} channels")));
     }
-    let flat = xyz.as_slice().map_err(|_| value_error("xyz must be C-contiguous"))?;
+    let flat = c_order(xyz, "xyz")?;
     XyzImage::new(w, h, flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()).map_err(|e| py_error(&e))
 }
 
@@ -230,7 +274,7 @@ fn auto_k(py: Python<'_>, xyz: PyReadonlyArray3<'_, f32>, key: f64, exposure: f6
 /// white is taken for `observer`.
 #[pyfunction]
 #[expect(clippy::too_many_arguments, reason = "one Rust argument per Python keyword argument")]
-#[pyo3(signature = (xyz, k = None, gamut = "clamp", primaries = "seed", transfer = "linear", exposure = 0.0, key = 0.18, adapt = "bradford", white_balance = None, observer = "1931"))]
+#[pyo3(signature = (xyz, k = None, gamut = "clamp", primaries = "seed", transfer = "linear", exposure = 0.0, key = 0.18, adapt = "bradford", white_balance = None, observer = "1931", threads = None))]
 fn display<'py>(
     py: Python<'py>,
     xyz: PyReadonlyArray3<'py, f32>,
@@ -243,6 +287,7 @@ fn display<'py>(
     adapt: &str,
     white_balance: Option<&str>,
     observer: &str,
+    threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyArray3<u8>>> {
     let image = xyz_image(&xyz)?;
     let (h, w) = (image.height(), image.width());
@@ -255,7 +300,7 @@ fn display<'py>(
     let cat: Cat = adapt.parse().map_err(value_error)?;
     let observer: Observer = observer.parse().map_err(value_error)?;
     let balance: Option<WhiteBalance> = white_balance.map(str::parse).transpose().map_err(value_error)?;
-    let codes = py.detach(move || -> PyResult<Vec<u8>> {
+    let codes = detached(py, threads, move || -> PyResult<Vec<u8>> {
         let k = match k {
             Some(k) => ToneK::new(k).map_err(|e| py_error(&e))?,
             None => chosen_auto_k(&image, key, exposure)?,
