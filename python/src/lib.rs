@@ -63,11 +63,7 @@ thread_local! {
 /// else on a pool of that many threads of this calling thread's own, so that callers who run
 /// many calls at once (Dask's threads or processes) use one core each instead of sharing one
 /// pool of every core between them.
-fn detached<T: Send>(
-    py: Python<'_>,
-    threads: Option<usize>,
-    work: impl FnOnce() -> PyResult<T> + Send,
-) -> PyResult<T> {
+fn detached<T: Send>(py: Python<'_>, threads: Option<usize>, work: impl FnOnce() -> PyResult<T> + Send) -> PyResult<T> {
     let Some(n) = threads else { return py.detach(work) };
     if n == 0 {
         return Err(value_error("threads must be at least 1, got 0"));
@@ -222,9 +218,11 @@ fn xyz_from_cube<'py>(
     let [h, w, _] = <[usize; 3]>::try_from(cube.shape()).map_err(|_| value_error("cube must be (H, W, B)"))?;
     let data = c_order(&cube, "cube")?.to_vec();
     let bins = Bins::from_limits(bins).map_err(|e| py_error(&e))?;
-    let image = SpectralImage::new(w, h, bins, quantity.parse::<Quantity>().map_err(value_error)?, data).map_err(|e| py_error(&e))?;
+    let image = SpectralImage::new(w, h, bins, quantity.parse::<Quantity>().map_err(value_error)?, data)
+        .map_err(|e| py_error(&e))?;
     let options = xyz_options(observer, illuminant, method, vision, vision_model)?;
-    let stage = detached(py, threads, move || compute_xyz(&Source::Spectral(image), &options).map_err(|e| py_error(&e)))?;
+    let stage =
+        detached(py, threads, move || compute_xyz(&Source::Spectral(image), &options).map_err(|e| py_error(&e)))?;
     xyz_array(py, &stage.xyz)
 }
 

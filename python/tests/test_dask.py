@@ -189,3 +189,11 @@ def test_the_documented_zarr_example_runs_and_writes_the_whole_image(tmp_path):
     xyz = spectone.xyz_from_cube(group["radiance"][:], [tuple(b) for b in group.attrs["bins"]])
     assert same_bits(da.from_zarr(str(tmp_path / "scene_xyz.zarr")).compute(), xyz)
     assert same_bits(written, spectone.display(xyz, gamut="oklch", primaries="srgb", transfer="srgb"))
+
+def test_spectone_imports_without_dask():
+    # dask is optional: with it unimportable, spectone imports and only spectone.dask fails.
+    code = ("import sys; sys.modules['dask'] = None\n"
+            "import spectone\n"
+            "try:\n    import spectone.dask\nexcept ImportError:\n    print('no dask')\n")
+    done = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    assert done.stdout == "no dask\n"
