@@ -86,6 +86,15 @@ impl Exposure {
     /// The k to render with for `--k auto` at this exposure: `chosen` (picked on the image as
     /// exposed) unscaled, except a black image's fallback k = 1, which is kept as it is (any k
     /// renders it black). The pipeline and the Python module both ask here.
+    ///
+    /// Example: at +2 EV the render multiplies k by 4, so an auto k of 0.04 is given as 0.01.
+    ///
+    /// ```
+    /// use spectone::core::colour::exposure::Exposure;
+    /// use spectone::core::colour::tonemap::{AutoK, ToneK};
+    /// let chosen = AutoK { k: ToneK::new(0.04).unwrap(), black: false };
+    /// assert_eq!(Exposure::new(2.0).unwrap().unscale_auto(chosen).k.get(), 0.01);
+    /// ```
     pub fn unscale_auto(self, chosen: AutoK) -> AutoK {
         if chosen.black {
             chosen
