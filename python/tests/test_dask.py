@@ -165,15 +165,14 @@ def test_threaded_scheduler_uses_two_cores():
     # Held GIL would serialise the calls: their union would be (almost) their sum.
     assert busy_at_once(intervals) > 0.3, intervals
 
-    def best_of_3(workers):
-        times = []
-        for _ in range(3):
-            start = time.perf_counter()
-            xyz.compute(scheduler="threads", num_workers=workers)
-            times.append(time.perf_counter() - start)
-        return min(times)
+    def seconds(workers):
+        start = time.perf_counter()
+        xyz.compute(scheduler="threads", num_workers=workers)
+        return time.perf_counter() - start
 
-    one, two = best_of_3(1), best_of_3(2)
+    # Best of 3 each, taken in turns so that a change of load weighs on both.
+    times = [(seconds(1), seconds(2)) for _ in range(3)]
+    one, two = min(t[0] for t in times), min(t[1] for t in times)
     assert two <= 0.7 * one, f"2 threads {two:.3f} s, 1 thread {one:.3f} s: ratio {two / one:.2f}"
 
 
