@@ -19,7 +19,7 @@ import numpy as np
 from . import _spectone
 from ._spectone import Image
 
-__all__ = ["Image", "open", "display", "auto_k", "xyz_from_cube"]
+__all__ = ["Image", "open", "display", "auto_k", "white_point", "xyz_from_cube"]
 
 
 def open(path, wavelengths: Optional[Sequence[float]] = None, quantity: Optional[str] = None,
@@ -54,6 +54,15 @@ def auto_k(xyz, key: float = 0.18, exposure: float = 0.0) -> float:
     on the whole image and given to `display` for each part, the parts render as the whole does."""
     array = _native(xyz)
     return _spectone.auto_k(array, float(key), float(exposure))
+
+
+def white_point(white_balance: str, observer: str = "1931", pixels=None) -> Tuple[float, float]:
+    """The chromaticity (x, y) of the white that `display(..., white_balance=...)` adapts from:
+    an illuminant's (for `observer`) or an x,y as it is; a pixel or region (`"COL,ROW"`,
+    `"COL,ROW,COL,ROW"`) needs `pixels`, the XYZ of exactly those pixels. Given as `f"{x!r},{y!r}"`,
+    it balances any part of the image as the original balances the whole."""
+    array = None if pixels is None else _native(pixels)
+    return _spectone.white_point(white_balance, observer, array)
 
 
 def xyz_from_cube(cube, bins: Sequence[Tuple[float, float]], quantity: str = "radiance",

@@ -44,6 +44,9 @@ def display(
     threads: Optional[int] = None,
 ) -> npt.NDArray[np.uint8]: ...
 def auto_k(xyz: npt.ArrayLike, key: float = 0.18, exposure: float = 0.0) -> float: ...
+def white_point(
+    white_balance: str, observer: str = "1931", pixels: Optional[npt.ArrayLike] = None
+) -> Tuple[float, float]: ...
 def xyz_from_cube(
     cube: npt.ArrayLike,
     bins: Sequence[Tuple[float, float]],

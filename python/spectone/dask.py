@@ -45,11 +45,17 @@ def display(xyz, k: Union[str, float] = "auto", key: float = 0.18, exposure: flo
     """Lazy 8-bit display RGB (H, W, 3) of an (H, W, 3) XYZ array, each block what
     `spectone.display` gives for the whole image there. `k="auto"` computes the XYZ once to
     choose k (`spectone.auto_k`, 12 bytes a pixel in this process); give a number to avoid it.
-    The other keywords are `spectone.display`'s (`threads` as for `xyz`); a `white_balance` naming pixels (`"COL,ROW"`)
-    would name each block's own pixels, so give such a white as `"x,y"` instead."""
+    The other keywords are `spectone.display`'s (`threads` as for `xyz`). A `white_balance` is
+    turned into its x,y here (`spectone.white_point`), so the workers need no illuminant file; one
+    naming pixels would name each block's own, so it is refused with the slice whose XYZ
+    `spectone.white_point(..., pixels=...)` takes instead."""
     xyz = _whole_last_axis(xyz, "xyz", "(H, W, 3)")
     if isinstance(k, str) and k == "auto":
         k = spectone.auto_k(xyz.compute(), key, exposure)
+    white = options.pop("white_balance", None)
+    if white is not None:
+        x, y = spectone.white_point(white, options.get("observer", "1931"))
+        options["white_balance"] = f"{x!r},{y!r}"
     return xyz.map_blocks(spectone.display, k=k, key=key, exposure=exposure, threads=threads, **options,
                           dtype=np.uint8, meta=np.empty((0, 0, 0), np.uint8))
 

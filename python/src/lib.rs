@@ -18,7 +18,7 @@ use spectone::core::colour::dichromacy::DichromacyModel;
 use spectone::core::colour::exposure::Exposure;
 use spectone::core::colour::tonemap::{AutoK, ToneK};
 use spectone::core::colour::vision::Vision;
-use spectone::core::colour::white_balance::WhiteBalance;
+use spectone::core::colour::white_balance::{SourceWhite, WhiteBalance, WhiteFrom};
 use spectone::core::formats::memory_limit::default_max_memory;
 use spectone::core::input::{Input, SEED_WORD};
 use spectone::core::pipeline::{compute_xyz, Pipeline, XyzOptions};
@@ -266,6 +266,57 @@ fn auto_k(py: Python<'_>, xyz: PyReadonlyArray3<'_, f32>, key: f64, exposure: f6
     py.detach(move || chosen_auto_k(&image, key, exposure)).map(ToneK::get)
 }
 
+/// The chromaticity (x, y) of the white `white_balance` names, for `observer`: an illuminant's
+/// or an x,y as it is; a pixel or region (`"COL,ROW"`, `"COL,ROW,COL,ROW"`) takes `pixels`, the
+/// XYZ of exactly those pixels. As `"x,y"`, it balances any part of an image as it balances the
+/// whole (`spectone.dask.display`).
+#[pyfunction]
+#[pyo3(signature = (white_balance, observer = "1931", pixels = None))]
+fn white_point(white_balance: &str, observer: &str, pixels: Option<PyReadonlyArray3<'_, f32>>) -> PyResult<(f64, f64)> {
+    let observer: Observer = observer.parse().map_err(value_error)?;
+    let balance: WhiteBalance = white_balance.parse().map_err(value_error)?;
+    let white = match balance.for_observer(observer).map_err(|e| py_error(&e))? {
+        WhiteFrom::Xy(xy) => SourceWhite::new(xy, observer).map_err(|e| py_error(&e))?,
+        WhiteFrom::Pixels { from, to } => {
+            let pixels = pixels.ok_or_else(|| {
+                value_error(format!(
+                    "white balance `{white_balance}` takes its white from pixels: give their XYZ, pixels=xyz[{}:{}, {}:{}]",
+                    from.1,
+                    to.1 + 1,
+                    from.0,
+                    to.0 + 1
+                ))
+            })?;
+            white_of_pixels(white_balance, from, to, &xyz_image(&pixels)?, observer)?
+        }
+    };
+    Ok((white.xy[0], white.xy[1]))
+}
+
+/// The white of `pixels`, the XYZ of the pixels `from`–`to` (column, row) of an image.
+fn white_of_pixels(
+    given: &str,
+    from: (usize, usize),
+    to: (usize, usize),
+    pixels: &XyzImage,
+    observer: Observer,
+) -> PyResult<SourceWhite> {
+    let size = (to.0.checked_sub(from.0), to.1.checked_sub(from.1));
+    let (Some(w), Some(h)) = size else {
+        return Err(value_error(format!("white balance `{given}`: its second corner is above or left of its first")));
+    };
+    if (pixels.width(), pixels.height()) != (w + 1, h + 1) {
+        return Err(value_error(format!(
+            "white balance `{given}` names {} × {} pixels; pixels has {} × {}",
+            w + 1,
+            h + 1,
+            pixels.width(),
+            pixels.height()
+        )));
+    }
+    WhiteFrom::Pixels { from: (0, 0), to: (w, h) }.source_white(pixels, observer).map_err(|e| py_error(&e))
+}
+
 /// 8-bit display RGB (H, W, 3) of float32 XYZ (H, W, 3), as `spectone render` writes it. With
 /// `white_balance` (an illuminant such as `"a"`, `"x,y"`, `"COL,ROW"` or `"COL,ROW,COL,ROW"`)
 /// the XYZ is first adapted by `adapt` from that white to the primaries' white; an illuminant's
@@ -324,5 +375,6 @@ fn _spectone(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(xyz_from_cube, m)?)?;
     m.add_function(wrap_pyfunction!(display, m)?)?;
     m.add_function(wrap_pyfunction!(auto_k, m)?)?;
+    m.add_function(wrap_pyfunction!(white_point, m)?)?;
     Ok(())
 }

@@ -113,6 +113,24 @@ def test_auto_k_is_the_k_display_chooses():
     assert spectone.auto_k(np.zeros((2, 2, 3), np.float32)) == 1.0  # black: k = 1, as render does
 
 
+def test_a_white_balance_by_pixels_is_taken_once_as_x_y():
+    cube = scene(30, 40, 5)
+    xyz = spectone.xyz_from_cube(cube, BINS)
+    by_pixels = spectone.display(xyz, k=0.5, primaries="srgb", white_balance="12,3,15,6")
+    x, y = spectone.white_point("12,3,15,6", pixels=xyz[3:7, 12:16])
+    assert same_bits(spectone.display(xyz, k=0.5, primaries="srgb", white_balance=f"{x!r},{y!r}"), by_pixels)
+    lazy = da.from_array(xyz, chunks=(8, 8, 3))
+    got = spectone.dask.display(lazy, k=0.5, primaries="srgb", white_balance=f"{x!r},{y!r}")
+    assert same_bits(got.compute(scheduler="threads"), by_pixels)
+    # Each block would take its own pixels 12..15, 3..6: refused, naming the slice to give.
+    with pytest.raises(ValueError, match=r"takes its white from pixels: give their XYZ, pixels=xyz\[3:7, 12:16\]"):
+        spectone.dask.display(lazy, k=0.5, white_balance="12,3,15,6")
+    with pytest.raises(ValueError, match="names 4 × 4 pixels; pixels has 3 × 4"):
+        spectone.white_point("12,3,15,6", pixels=xyz[3:7, 12:15])
+    # An illuminant's white is the same whatever the pixels: CIE 015:2018 Table 11.3, A (2°).
+    assert spectone.white_point("a") == pytest.approx((0.44758, 0.40745), abs=2e-4)
+
+
 def test_bad_arrays_and_threads_are_refused():
     with pytest.raises(ValueError, match=r"cube must be \(H, W, B\), got 2 axes"):
         spectone.dask.xyz(da.zeros((4, 4), dtype=np.float32), BINS)
