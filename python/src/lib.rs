@@ -282,9 +282,9 @@ fn white_point(white_balance: &str, observer: &str, pixels: Option<PyReadonlyArr
                 value_error(format!(
                     "white balance `{white_balance}` takes its white from pixels: give their XYZ, pixels=xyz[{}:{}, {}:{}]",
                     from.1,
-                    to.1 + 1,
+                    to.1.saturating_add(1),
                     from.0,
-                    to.0 + 1
+                    to.0.saturating_add(1)
                 ))
             })?;
             white_of_pixels(white_balance, from, to, &xyz_image(&pixels)?, observer)?
@@ -301,20 +301,18 @@ fn white_of_pixels(
     pixels: &XyzImage,
     observer: Observer,
 ) -> PyResult<SourceWhite> {
-    let size = (to.0.checked_sub(from.0), to.1.checked_sub(from.1));
-    let (Some(w), Some(h)) = size else {
-        return Err(value_error(format!("white balance `{given}`: its second corner is above or left of its first")));
+    let count = |first: usize, last: usize| last.checked_sub(first).and_then(|d| d.checked_add(1));
+    let (Some(w), Some(h)) = (count(from.0, to.0), count(from.1, to.1)) else {
+        return Err(value_error(format!("white balance `{given}`: no region of pixels lies between its corners (the second is left of or above the first, or too far)")));
     };
-    if (pixels.width(), pixels.height()) != (w + 1, h + 1) {
+    if (pixels.width(), pixels.height()) != (w, h) {
         return Err(value_error(format!(
-            "white balance `{given}` names {} × {} pixels; pixels has {} × {}",
-            w + 1,
-            h + 1,
+            "white balance `{given}` names {w} × {h} pixels; pixels has {} × {}",
             pixels.width(),
             pixels.height()
         )));
     }
-    WhiteFrom::Pixels { from: (0, 0), to: (w, h) }.source_white(pixels, observer).map_err(|e| py_error(&e))
+    WhiteFrom::Pixels { from: (0, 0), to: (w - 1, h - 1) }.source_white(pixels, observer).map_err(|e| py_error(&e))
 }
 
 /// 8-bit display RGB (H, W, 3) of float32 XYZ (H, W, 3), as `spectone render` writes it. With

@@ -127,6 +127,14 @@ def test_a_white_balance_by_pixels_is_taken_once_as_x_y():
         spectone.dask.display(lazy, k=0.5, white_balance="12,3,15,6")
     with pytest.raises(ValueError, match="names 4 × 4 pixels; pixels has 3 × 4"):
         spectone.white_point("12,3,15,6", pixels=xyz[3:7, 12:15])
+    with pytest.raises(ValueError, match="no region of pixels lies between its corners"):
+        spectone.white_point("15,6,12,3", pixels=xyz[3:7, 12:16])
+    # Corners at the end of the integers are refused, not overflowed.
+    huge = f"0,0,{2**64 - 1},0"
+    with pytest.raises(ValueError, match=rf"pixels=xyz\[0:1, 0:{2**64 - 1}\]"):
+        spectone.white_point(huge)
+    with pytest.raises(ValueError, match="no region of pixels lies between its corners"):
+        spectone.white_point(huge, pixels=xyz[:1, :1])
     # An illuminant's white is the same whatever the pixels: CIE 015:2018 Table 11.3, A (2°).
     assert spectone.white_point("a") == pytest.approx((0.44758, 0.40745), abs=2e-4)
 
