@@ -9,9 +9,9 @@
 
 Each block is integrated and displayed on its own, with the GIL released, so the blocks give
 exactly the whole-array result: both calls are per pixel once all bands (or all three channels)
-are in one chunk, and the one number that depends on the whole image, auto k, is chosen once
-(`spectone.auto_k`) and given to every block. Needs dask (the `dask` extra: `pip install "spectone[dask]"`);
-the rest of spectone does not.
+are in one chunk, and what depends on the whole image, auto k (`spectone.auto_k`) and a white
+balance's white (`spectone.white_point`), is found once and given to every block. Needs dask
+(the `dask` extra: `pip install "spectone[dask]"`); the rest of spectone does not.
 """
 from __future__ import annotations
 
