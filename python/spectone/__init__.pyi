@@ -42,7 +42,12 @@ def display(
     adapt: str = "bradford",
     white_balance: Optional[str] = None,
     observer: str = "1931",
+    threads: Optional[int] = None,
 ) -> npt.NDArray[np.uint8]: ...
+def auto_k(xyz: npt.ArrayLike, key: float = 0.18, exposure: float = 0.0) -> float: ...
+def white_point(
+    white_balance: str, observer: str = "1931", pixels: Optional[npt.ArrayLike] = None
+) -> Tuple[float, float]: ...
 def xyz_from_cube(
     cube: npt.ArrayLike,
     bins: Sequence[Tuple[float, float]],
@@ -52,4 +57,5 @@ def xyz_from_cube(
     method: str = "exact",
     vision: Optional[str] = None,
     vision_model: str = "brettel",
+    threads: Optional[int] = None,
 ) -> npt.NDArray[np.float32]: ...

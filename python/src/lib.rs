@@ -3,6 +3,7 @@
 //! the command line uses. Long work runs with the GIL released; errors carry the command line's
 //! messages, as `OSError` when a file could not be read and `ValueError` otherwise.
 
+use std::cell::RefCell;
 use std::error::Error as StdError;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -17,7 +18,7 @@ use spectone::core::colour::dichromacy::DichromacyModel;
 use spectone::core::colour::exposure::Exposure;
 use spectone::core::colour::tonemap::{AutoK, ToneK};
 use spectone::core::colour::vision::Vision;
-use spectone::core::colour::white_balance::WhiteBalance;
+use spectone::core::colour::white_balance::{SourceWhite, WhiteBalance, WhiteFrom};
 use spectone::core::formats::memory_limit::default_max_memory;
 use spectone::core::input::{Input, SEED_WORD};
 use spectone::core::pipeline::{compute_xyz, Pipeline, XyzOptions};
@@ -50,6 +51,33 @@ fn py_error(error: &(dyn StdError + 'static)) -> PyErr {
 
 fn value_error(message: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(message.to_string())
+}
+
+thread_local! {
+    /// The pool a calling thread's `threads = n` work runs on, kept for its next call (Dask's
+    /// worker threads call once a block).
+    static POOL: RefCell<Option<(usize, rayon::ThreadPool)>> = const { RefCell::new(None) };
+}
+
+/// Runs `work` with the GIL released: on rayon's pool of every core when `threads` is `None`,
+/// else on a pool of that many threads of this calling thread's own, so that callers who run
+/// many calls at once (Dask's threads or processes) use one core each instead of sharing one
+/// pool of every core between them.
+fn detached<T: Send>(py: Python<'_>, threads: Option<usize>, work: impl FnOnce() -> PyResult<T> + Send) -> PyResult<T> {
+    let Some(n) = threads else { return py.detach(work) };
+    if n == 0 {
+        return Err(value_error("threads must be at least 1, got 0"));
+    }
+    py.detach(move || {
+        POOL.with_borrow_mut(|kept| {
+            let pool = match kept.take() {
+                Some((size, pool)) if size == n => pool,
+                _ => rayon::ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| py_error(&e))?,
+            };
+            let (_, pool) = kept.insert((n, pool));
+            pool.install(work)
+        })
+    })
 }
 
 /// The options that decide XYZ, from the command line's strings; `vision` is `--vision`'s text
@@ -177,7 +205,8 @@ fn open(
 
 /// XYZ of a NumPy cube: float32 (H, W, B) band densities and B (lo, hi) bins in nm.
 #[pyfunction]
-#[pyo3(signature = (cube, bins, quantity = "radiance", observer = "1931", illuminant = "d65", method = "exact", vision = None, vision_model = "brettel"))]
+#[expect(clippy::too_many_arguments, reason = "one Rust argument per Python keyword argument")]
+#[pyo3(signature = (cube, bins, quantity = "radiance", observer = "1931", illuminant = "d65", method = "exact", vision = None, vision_model = "brettel", threads = None))]
 fn xyz_from_cube<'py>(
     py: Python<'py>,
     cube: PyReadonlyArray3<'py, f32>,
@@ -188,14 +217,106 @@ fn xyz_from_cube<'py>(
     method: &str,
     vision: Option<&str>,
     vision_model: &str,
+    threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyArray3<f32>>> {
     let [h, w, _] = <[usize; 3]>::try_from(cube.shape()).map_err(|_| value_error("cube must be (H, W, B)"))?;
-    let data = cube.as_slice().map_err(|_| value_error("cube must be C-contiguous"))?.to_vec();
+    let data = c_order(&cube, "cube")?.to_vec();
     let bins = Bins::from_limits(bins).map_err(|e| py_error(&e))?;
-    let image = SpectralImage::new(w, h, bins, quantity.parse::<Quantity>().map_err(value_error)?, data).map_err(|e| py_error(&e))?;
+    let image = SpectralImage::new(w, h, bins, quantity.parse::<Quantity>().map_err(value_error)?, data)
+        .map_err(|e| py_error(&e))?;
     let options = xyz_options(observer, illuminant, method, vision, vision_model)?;
-    let stage = py.detach(move || compute_xyz(&Source::Spectral(image), &options)).map_err(|e| py_error(&e))?;
+    let stage =
+        detached(py, threads, move || compute_xyz(&Source::Spectral(image), &options).map_err(|e| py_error(&e)))?;
     xyz_array(py, &stage.xyz)
+}
+
+/// The values of `array` in row-major order: rust-numpy's `as_slice` also takes a Fortran-order
+/// array, whose slice is column-major, so C order is checked here.
+fn c_order<'a>(array: &'a PyReadonlyArray3<'_, f32>, name: &str) -> PyResult<&'a [f32]> {
+    let refused = || value_error(format!("{name} must be a C-contiguous, aligned float32 array"));
+    if !array.is_c_contiguous() {
+        return Err(refused());
+    }
+    array.as_slice().map_err(|_| refused())
+}
+
+/// The `XyzImage` of a float32 (H, W, 3) array.
+fn xyz_image(xyz: &PyReadonlyArray3<'_, f32>) -> PyResult<XyzImage> {
+    let [h, w, c] = <[usize; 3]>::try_from(xyz.shape()).map_err(|_| value_error("xyz must be (H, W, 3)"))?;
+    if c != 3 {
+        return Err(value_error(format!("xyz must be (H, W, 3), got {c} channels")));
+    }
+    let flat = c_order(xyz, "xyz")?;
+    XyzImage::new(w, h, flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()).map_err(|e| py_error(&e))
+}
+
+/// The k `--k auto` renders `image` with at `exposure` (the pipeline's rule, `Exposure::unscale_auto`),
+/// printing the command line's notice when the image is black.
+fn chosen_auto_k(image: &XyzImage, key: f64, exposure: Exposure) -> PyResult<ToneK> {
+    let chosen = exposure.unscale_auto(AutoK::of(image, key).map_err(|e| py_error(&e))?);
+    if let Some(notice) = chosen.notice() {
+        eprintln!("spectone: {notice}");
+    }
+    Ok(chosen.k)
+}
+
+/// The k that `display(xyz, k=None, key=key, exposure=exposure)` chooses, as a number: computed
+/// once on a whole image, it renders any part of it as the whole image renders there.
+#[pyfunction]
+#[pyo3(signature = (xyz, key = 0.18, exposure = 0.0))]
+fn auto_k(py: Python<'_>, xyz: PyReadonlyArray3<'_, f32>, key: f64, exposure: f64) -> PyResult<f64> {
+    let image = xyz_image(&xyz)?;
+    let exposure = Exposure::new(exposure).map_err(|e| py_error(&e))?;
+    py.detach(move || chosen_auto_k(&image, key, exposure)).map(ToneK::get)
+}
+
+/// The chromaticity (x, y) of the white `white_balance` names, for `observer`: an illuminant's
+/// or an x,y as it is; a pixel or region (`"COL,ROW"`, `"COL,ROW,COL,ROW"`) takes `pixels`, the
+/// XYZ of exactly those pixels. As `"x,y"`, it balances any part of an image as it balances the
+/// whole (`spectone.dask.display`).
+#[pyfunction]
+#[pyo3(signature = (white_balance, observer = "1931", pixels = None))]
+fn white_point(white_balance: &str, observer: &str, pixels: Option<PyReadonlyArray3<'_, f32>>) -> PyResult<(f64, f64)> {
+    let observer: Observer = observer.parse().map_err(value_error)?;
+    let balance: WhiteBalance = white_balance.parse().map_err(value_error)?;
+    let white = match balance.for_observer(observer).map_err(|e| py_error(&e))? {
+        WhiteFrom::Xy(xy) => SourceWhite::new(xy, observer).map_err(|e| py_error(&e))?,
+        WhiteFrom::Pixels { from, to } => {
+            let pixels = pixels.ok_or_else(|| {
+                value_error(format!(
+                    "white balance `{white_balance}` takes its white from pixels: give their XYZ, pixels=xyz[{}:{}, {}:{}]",
+                    from.1,
+                    to.1.saturating_add(1),
+                    from.0,
+                    to.0.saturating_add(1)
+                ))
+            })?;
+            white_of_pixels(white_balance, from, to, &xyz_image(&pixels)?, observer)?
+        }
+    };
+    Ok((white.xy[0], white.xy[1]))
+}
+
+/// The white of `pixels`, the XYZ of the pixels `from`–`to` (column, row) of an image.
+fn white_of_pixels(
+    given: &str,
+    from: (usize, usize),
+    to: (usize, usize),
+    pixels: &XyzImage,
+    observer: Observer,
+) -> PyResult<SourceWhite> {
+    let count = |first: usize, last: usize| last.checked_sub(first).and_then(|d| d.checked_add(1));
+    let (Some(w), Some(h)) = (count(from.0, to.0), count(from.1, to.1)) else {
+        return Err(value_error(format!("white balance `{given}`: no region of pixels lies between its corners (the second is left of or above the first, or too far)")));
+    };
+    if (pixels.width(), pixels.height()) != (w, h) {
+        return Err(value_error(format!(
+            "white balance `{given}` names {w} × {h} pixels; pixels has {} × {}",
+            pixels.width(),
+            pixels.height()
+        )));
+    }
+    WhiteFrom::Pixels { from: (0, 0), to: (w - 1, h - 1) }.source_white(pixels, observer).map_err(|e| py_error(&e))
 }
 
 /// 8-bit display RGB (H, W, 3) of float32 XYZ (H, W, 3), as `spectone render` writes it. With
@@ -204,7 +325,7 @@ fn xyz_from_cube<'py>(
 /// white is taken for `observer`.
 #[pyfunction]
 #[expect(clippy::too_many_arguments, reason = "one Rust argument per Python keyword argument")]
-#[pyo3(signature = (xyz, k = None, gamut = "clamp", primaries = "seed", transfer = "linear", exposure = 0.0, key = 0.18, adapt = "bradford", white_balance = None, observer = "1931"))]
+#[pyo3(signature = (xyz, k = None, gamut = "clamp", primaries = "seed", transfer = "linear", exposure = 0.0, key = 0.18, adapt = "bradford", white_balance = None, observer = "1931", threads = None))]
 fn display<'py>(
     py: Python<'py>,
     xyz: PyReadonlyArray3<'py, f32>,
@@ -217,14 +338,10 @@ fn display<'py>(
     adapt: &str,
     white_balance: Option<&str>,
     observer: &str,
+    threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-    let [h, w, c] = <[usize; 3]>::try_from(xyz.shape()).map_err(|_| value_error("xyz must be (H, W, 3)"))?;
-    if c != 3 {
-        return Err(value_error(format!("xyz must be (H, W, 3), got {c} channels")));
-    }
-    let flat = xyz.as_slice().map_err(|_| value_error("xyz must be C-contiguous"))?;
-    let image =
-        XyzImage::new(w, h, flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()).map_err(|e| py_error(&e))?;
+    let image = xyz_image(&xyz)?;
+    let (h, w) = (image.height(), image.width());
     let exposure = Exposure::new(exposure).map_err(|e| py_error(&e))?;
     let (gamut, primaries, transfer): (_, Primaries, _) = (
         gamut.parse().map_err(value_error)?,
@@ -234,20 +351,10 @@ fn display<'py>(
     let cat: Cat = adapt.parse().map_err(value_error)?;
     let observer: Observer = observer.parse().map_err(value_error)?;
     let balance: Option<WhiteBalance> = white_balance.map(str::parse).transpose().map_err(value_error)?;
-    let codes = py.detach(move || -> PyResult<Vec<u8>> {
+    let codes = detached(py, threads, move || -> PyResult<Vec<u8>> {
         let k = match k {
             Some(k) => ToneK::new(k).map_err(|e| py_error(&e))?,
-            None => {
-                let chosen = AutoK::of(&image, key).map_err(|e| py_error(&e))?;
-                if let Some(notice) = chosen.notice() {
-                    eprintln!("spectone: {notice}");
-                }
-                if chosen.black {
-                    chosen.k
-                } else {
-                    exposure.unscale_k(chosen.k)
-                }
-            }
+            None => chosen_auto_k(&image, key, exposure)?,
         };
         // Auto k of the XYZ as given, as the pipeline keys it; then the adaptation.
         let source_white = balance.map(|b| b.source_white(&image, observer)).transpose().map_err(|e| py_error(&e))?;
@@ -269,5 +376,7 @@ fn _spectone(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(open, m)?)?;
     m.add_function(wrap_pyfunction!(xyz_from_cube, m)?)?;
     m.add_function(wrap_pyfunction!(display, m)?)?;
+    m.add_function(wrap_pyfunction!(auto_k, m)?)?;
+    m.add_function(wrap_pyfunction!(white_point, m)?)?;
     Ok(())
 }
