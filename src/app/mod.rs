@@ -20,6 +20,7 @@ pub mod export;
 pub mod files;
 pub mod frame_views;
 pub mod gamut_overlay;
+pub mod gpu;
 pub mod image_texture;
 pub mod inspector;
 pub mod legend;

@@ -303,9 +303,16 @@ pub fn aces_compress_distance(d: f64, lim: f64, thr: f64, power: f64) -> f64 {
     if d < thr {
         return d;
     }
-    let scale = (lim - thr) / (((1.0 - thr) / (lim - thr)).powf(-power) - 1.0).powf(1.0 / power);
+    let scale = aces_scale(lim, thr, power);
     let n = (d - thr) / scale;
     thr + scale * n / (1.0 + n.powf(power)).powf(1.0 / power)
+}
+
+/// The scale s of [`aces_compress_distance`] that maps the limit `lim` to 1 (the CTL's `scl`):
+/// (lim − thr) / (((1 − thr)/(lim − thr))^−p − 1)^(1/p). Example: cyan (1.147, 0.815, 1.2) gives
+/// s with thr + s·n/(1 + nᵖ)^(1/p) = 1 at n = (lim − thr)/s.
+pub fn aces_scale(lim: f64, thr: f64, power: f64) -> f64 {
+    (lim - thr) / (((1.0 - thr) / (lim - thr)).powf(-power) - 1.0).powf(1.0 / power)
 }
 
 /// ACES 1.3 Reference Gamut Compression (Academy S-2020-001; aces-dev

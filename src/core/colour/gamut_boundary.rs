@@ -19,7 +19,9 @@
 
 use rayon::prelude::*;
 
-use super::colorspace::RgbSpace;
+use std::sync::OnceLock;
+
+use super::colorspace::{Primaries, RgbSpace};
 use super::gamut::oklch_css;
 use super::oklab::{OklabSpace, Oklch};
 
@@ -27,7 +29,8 @@ use super::oklab::{OklabSpace, Oklch};
 pub const HUES: usize = 1024;
 /// Lightness nodes between black and the cusp, and again between the cusp and white.
 pub const NODES_PER_SIDE: usize = 32;
-const NODES: usize = 2 * NODES_PER_SIDE + 1;
+/// Lightness nodes of one hue column, black to white.
+pub const NODES: usize = 2 * NODES_PER_SIDE + 1;
 /// A chroma beyond every RGB gamut spectone offers (sRGB reaches 0.32, at blue), where the
 /// search starts.
 const PROBE_CHROMA: f64 = 0.6;
@@ -73,6 +76,35 @@ impl StoppingChroma {
         table
     }
 
+    /// The table of `primaries`, built on first use and kept for the process (the slider's f32
+    /// path and the viewer's shader both read it).
+    pub fn of(primaries: Primaries) -> &'static StoppingChroma {
+        static SEED: OnceLock<StoppingChroma> = OnceLock::new();
+        static SRGB: OnceLock<StoppingChroma> = OnceLock::new();
+        let cell = match primaries {
+            Primaries::Seed => &SEED,
+            Primaries::Srgb => &SRGB,
+        };
+        cell.get_or_init(|| StoppingChroma::new(&primaries.space()))
+    }
+
+    /// The lightness of each hue column's cusp, [`HUES`] values.
+    pub fn cusp_lightness(&self) -> &[f32] {
+        &self.cusp_l
+    }
+
+    /// c* at every node, [`NODES`] per hue column, column by column.
+    pub fn node_chroma(&self) -> &[f32] {
+        &self.chroma
+    }
+
+    /// The half-width of the bracket the search must look in, per cell (hue column × node
+    /// interval, laid out as [`Self::node_chroma`]): what [`Self::at`] takes the larger of for
+    /// the two cells it reads.
+    pub fn cell_uncertainty(&self) -> Vec<f32> {
+        self.miss.iter().map(|&m| bracket(m)).collect()
+    }
+
     /// The interpolation misses of column `i`'s cells (see `miss`): at each cell's middle node in
     /// the column itself, and halfway to the next column.
     fn column_misses(&self, oklab: &OklabSpace, i: usize) -> Vec<f32> {
@@ -111,8 +143,7 @@ impl StoppingChroma {
     #[inline]
     pub fn at(&self, l: f32, hue: f32) -> TableChroma {
         let (chroma, [a, b]) = self.lookup(l, hue);
-        let miss = self.miss[a].max(self.miss[b]);
-        TableChroma { chroma, uncertainty: if miss > 0.0 { 4.0 * miss + 1e-3 } else { 0.0 } }
+        TableChroma { chroma, uncertainty: bracket(self.miss[a].max(self.miss[b])) }
     }
 
     /// c* interpolated, and the two cells (index into `miss`) it was read from.
@@ -143,6 +174,17 @@ impl StoppingChroma {
     fn in_column(&self, i: usize, j: usize, f: f32) -> f32 {
         let at = i * NODES + j;
         (1.0 - f) * self.chroma[at] + f * self.chroma[at + 1]
+    }
+}
+
+/// The half-width of the search's bracket around an interpolated c* whose cell missed by
+/// `miss`: four times the miss and a margin of 1e-3 (0 for a certain cell). Increasing in the
+/// miss, so the larger bracket of two cells is the bracket of the larger miss.
+fn bracket(miss: f32) -> f32 {
+    if miss > 0.0 {
+        4.0 * miss + 1e-3
+    } else {
+        0.0
     }
 }
 

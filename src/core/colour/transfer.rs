@@ -34,14 +34,24 @@ impl Transfer {
     }
 }
 
+/// The sRGB curve's constants (IEC 61966-2-1:1999 eq. 5): the linear segment's end and slope,
+/// and the power segment's exponent and offset (also read by the viewer's shader).
+pub const SRGB_LINEAR_END: f64 = 0.0031308;
+/// Slope of the linear segment.
+pub const SRGB_SLOPE: f64 = 12.92;
+/// Exponent γ of the power segment, 1.055·v^(1/γ) − 0.055.
+pub const SRGB_GAMMA: f64 = 2.4;
+/// Offset of the power segment.
+pub const SRGB_OFFSET: f64 = 0.055;
+
 /// sRGB OETF (IEC 61966-2-1:1999 eq. 5): 12.92·v for v ≤ 0.0031308, else 1.055·v^(1/2.4) − 0.055.
 ///
 /// Example: `srgb_encode(0.18) = 0.46135612…` (colour-science `eotf_inverse_sRGB(0.18)`).
 pub fn srgb_encode(v: f64) -> f64 {
-    if v <= 0.0031308 {
-        12.92 * v
+    if v <= SRGB_LINEAR_END {
+        SRGB_SLOPE * v
     } else {
-        1.055 * v.powf(1.0 / 2.4) - 0.055
+        (1.0 + SRGB_OFFSET) * v.powf(1.0 / SRGB_GAMMA) - SRGB_OFFSET
     }
 }
 

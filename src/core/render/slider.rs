@@ -436,7 +436,7 @@ impl<'a> Oklch<'a> {
             planes,
             y,
             k,
-            table: stopping_chroma(primaries),
+            table: StoppingChroma::of(primaries),
             lms_prime_from_oklab: f32s(*oklab.lms_prime_from_oklab()),
             rgb_from_lms: f32s(*oklab.rgb_from_lms()),
             lms_from_rgb: f32s(*oklab.lms_from_rgb()),
@@ -594,17 +594,6 @@ fn oklch_planes(xyz: &XyzImage, rgb: &[Vec<f32>; 3], space: &RgbSpace) -> OklchP
         sin: plane(2),
         hue: plane(3),
     }
-}
-
-/// The stopping-chroma table of `primaries`, built on first use.
-fn stopping_chroma(primaries: Primaries) -> &'static StoppingChroma {
-    static SEED: OnceLock<StoppingChroma> = OnceLock::new();
-    static SRGB: OnceLock<StoppingChroma> = OnceLock::new();
-    let cell = match primaries {
-        Primaries::Seed => &SEED,
-        Primaries::Srgb => &SRGB,
-    };
-    cell.get_or_init(|| StoppingChroma::new(&primaries.space()))
 }
 
 /// Linear [0, 1] (clipped here) → 8-bit code.

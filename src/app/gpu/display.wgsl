@@ -1,0 +1,289 @@
+// The display stages per pixel, in f32: what `core::render::display` does in f64 (tone map,
+// XYZ→RGB matrix, gamut strategy, transfer, 8-bit code, non-finite colour), and the
+// out-of-gamut zebra. The constants above this text are written by `gpu::shader_source` from
+// their one definition in the core (HUES, NODES, TONE_CAP, the ACES and CSS constants, the
+// strategy and transfer numbers, the flags).
+//
+// Input: XYZ tiles as Rgba32Float, read texel by texel with textureLoad (no filtering, no
+// optional feature). The tone map is written as X/(1/k + |Y|) so that no product k·Y can
+// overflow f32 (see `gpu::uniforms` for the range of k it takes).
+
+struct Settings {
+    rgb_from_xyz: array<vec4<f32>, 3>,
+    lms_from_rgb: array<vec4<f32>, 3>,
+    rgb_from_lms: array<vec4<f32>, 3>,
+    lms_prime_from_oklab: array<vec4<f32>, 3>,
+    oklab_from_lms_prime: array<vec4<f32>, 3>,
+    // Colour of a non-finite pixel, codes/255.
+    invalid: vec4<f32>,
+    // The zebra's stripe colour, premultiplied.
+    zebra: vec4<f32>,
+    // ACES scale per channel (cyan, magenta, yellow); w: 1/k with the exposure folded in.
+    aces_scale_k_inverse: vec4<f32>,
+    // gamut, transfer, flags, primaries (its table's row of cusps, HUES rows of chroma).
+    modes: vec4<u32>,
+}
+
+// Where one tile lies: the quad in clip space, framebuffer pixel → texel, the tile's texels and
+// where its first texel lies in the level, and the level (for the zebra's image coordinates).
+struct Placement {
+    clip: vec4<f32>,
+    to_texel: vec4<f32>,
+    tile: vec4<u32>,
+    level: vec4<u32>,
+}
+
+@group(0) @binding(0) var<uniform> settings: Settings;
+// c* per node (r) and the cell's search bracket (g): NODES wide, HUES rows per primaries.
+@group(0) @binding(1) var chroma_table: texture_2d<f32>;
+// The cusp's lightness per hue column: HUES wide, one row per primaries.
+@group(0) @binding(2) var cusp_table: texture_2d<f32>;
+@group(1) @binding(0) var<uniform> placement: Placement;
+@group(1) @binding(1) var xyz_tile: texture_2d<f32>;
+
+@vertex
+fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
+    // Two triangles over the tile's rectangle.
+    let corners = array<vec2<f32>, 6>(
+        vec2(0.0, 0.0), vec2(1.0, 0.0), vec2(0.0, 1.0),
+        vec2(0.0, 1.0), vec2(1.0, 0.0), vec2(1.0, 1.0),
+    );
+    let c = corners[index];
+    let p = mix(placement.clip.xy, placement.clip.zw, c);
+    return vec4(p, 0.0, 1.0);
+}
+
+@fragment
+fn fs_main(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    let size = vec2<i32>(placement.tile.xy);
+    let t = vec2<i32>(floor((position.xy - placement.to_texel.xy) * placement.to_texel.zw));
+    let texel = clamp(t, vec2(0), size - 1);
+    let xyz = textureLoad(xyz_tile, texel, 0).xyz;
+    let pixel = (vec2<u32>(texel) + placement.tile.zw) << vec2(placement.level.x);
+    return shade(xyz, pixel);
+}
+
+fn row_mul(m: array<vec4<f32>, 3>, v: vec3<f32>) -> vec3<f32> {
+    return vec3(dot(m[0].xyz, v), dot(m[1].xyz, v), dot(m[2].xyz, v));
+}
+
+// Not a number and not infinite, from the bits: WGSL has no isNan, and a compiler may assume
+// finite arithmetic.
+fn finite(v: f32) -> bool {
+    return (bitcast<u32>(v) & 0x7f800000u) != 0x7f800000u;
+}
+
+fn outside(rgb: vec3<f32>) -> bool {
+    return any(rgb < vec3(0.0)) || any(rgb > vec3(1.0));
+}
+
+// One pixel through the stages; the result is what the framebuffer holds: codes/255, or in
+// LINEAR_OUTPUT mode the mapped linear colour (for the tests' ΔEOK).
+fn shade(xyz: vec3<f32>, pixel: vec2<u32>) -> vec4<f32> {
+    let flags = settings.modes.z;
+    let stripe = (flags & FLAG_ZEBRA) != 0u && ((pixel.x + pixel.y) / STRIPE) % 2u == 0u;
+    if !(finite(xyz.x) && finite(xyz.y) && finite(xyz.z)) {
+        if (flags & FLAG_LINEAR_OUTPUT) != 0u {
+            return vec4(-1.0);
+        }
+        return with_zebra(settings.invalid.rgb, stripe);
+    }
+    let toned = tone_map(xyz);
+    let rgb = row_mul(settings.rgb_from_xyz, toned);
+    let mapped = gamut_map(rgb, toned.y);
+    if (flags & FLAG_LINEAR_OUTPUT) != 0u {
+        return vec4(mapped, 1.0);
+    }
+    let codes = floor(clamp(encode(mapped), vec3(0.0), vec3(1.0)) * 255.0 + 0.5);
+    return with_zebra(codes / 255.0, stripe && outside(rgb));
+}
+
+// The zebra's premultiplied colour over `colour`, as egui blends its overlay.
+fn with_zebra(colour: vec3<f32>, on: bool) -> vec4<f32> {
+    if on {
+        return vec4(settings.zebra.rgb + (1.0 - settings.zebra.a) * colour, 1.0);
+    }
+    return vec4(colour, 1.0);
+}
+
+// X₀ = kX/(1 + k|Y|) = X/(1/k + |Y|), likewise Y and Z (`tonemap::tone_map`), capped.
+fn tone_map(xyz: vec3<f32>) -> vec3<f32> {
+    let d = settings.aces_scale_k_inverse.w + abs(xyz.y);
+    return clamp(xyz / d, vec3(-TONE_CAP), vec3(TONE_CAP));
+}
+
+// `GamutMapper::map`: negative luminance is black, then the strategy, then the final clip.
+fn gamut_map(rgb: vec3<f32>, y: f32) -> vec3<f32> {
+    let largest = max(max(abs(rgb.x), abs(rgb.y)), abs(rgb.z));
+    if y < -1e-12 * largest {
+        return vec3(0.0);
+    }
+    var out = rgb;
+    switch settings.modes.x {
+        case GAMUT_DESATURATE: { out = desaturate(rgb, y); }
+        case GAMUT_OKLCH: { out = oklch(rgb); }
+        case GAMUT_COMPRESS: { out = compress(rgb); }
+        default: {}
+    }
+    if !(finite(out.x) && finite(out.y) && finite(out.z)) {
+        out = rgb;
+    }
+    return clamp(out, vec3(0.0), vec3(1.0));
+}
+
+// `gamut::desaturate` with the luminance y = Y₀ of the tone-mapped pixel.
+fn desaturate(rgb: vec3<f32>, y: f32) -> vec3<f32> {
+    if !outside(rgb) {
+        return rgb;
+    }
+    if y <= 0.0 {
+        return vec3(0.0);
+    }
+    if y >= 1.0 {
+        return vec3(1.0);
+    }
+    var s = 1.0;
+    for (var ch = 0; ch < 3; ch++) {
+        let c = rgb[ch];
+        if c < 0.0 {
+            s = min(s, y / (y - c));
+        } else if c > 1.0 {
+            s = min(s, (1.0 - y) / (c - y));
+        }
+    }
+    return y + s * (rgb - y);
+}
+
+// `gamut::aces_compress_distance` with the channel's scale precomputed.
+fn aces_distance(d: f32, thr: f32, scale: f32) -> f32 {
+    if d < thr {
+        return d;
+    }
+    let n = (d - thr) / scale;
+    return thr + scale * n / pow(1.0 + pow(n, ACES_POWER), 1.0 / ACES_POWER);
+}
+
+// `gamut::compress_aces`.
+fn compress(rgb: vec3<f32>) -> vec3<f32> {
+    let a = max(max(rgb.x, rgb.y), rgb.z);
+    if a <= 0.0 {
+        return vec3(0.0);
+    }
+    var out = rgb;
+    var thresholds = ACES_THRESHOLDS;
+    for (var ch = 0; ch < 3; ch++) {
+        let d = (a - rgb[ch]) / a;
+        if d >= thresholds[ch] {
+            out[ch] = a - a * aces_distance(d, thresholds[ch], settings.aces_scale_k_inverse[ch]);
+        }
+    }
+    if a > 1.0 {
+        out = out / a;
+    }
+    return clamp(out, vec3(0.0), vec3(1.0));
+}
+
+fn cbrt(v: vec3<f32>) -> vec3<f32> {
+    return sign(v) * pow(abs(v), vec3(1.0 / 3.0));
+}
+
+fn oklab_from_rgb(rgb: vec3<f32>) -> vec3<f32> {
+    return row_mul(settings.oklab_from_lms_prime, cbrt(row_mul(settings.lms_from_rgb, rgb)));
+}
+
+fn rgb_from_oklab(lab: vec3<f32>) -> vec3<f32> {
+    let lms = row_mul(settings.lms_prime_from_oklab, lab);
+    return row_mul(settings.rgb_from_lms, lms * lms * lms);
+}
+
+// CSS Color 4 oklch as `render::slider` maps it: the chroma where the CSS bisection stops, c*,
+// read from the table of `colour::gamut_boundary`, searched again where the table is uncertain;
+// a colour within c* maps to its clip, one beyond to the clip of (L, c*, h).
+fn oklch(rgb: vec3<f32>) -> vec3<f32> {
+    if !outside(rgb) {
+        return rgb;
+    }
+    let lab = oklab_from_rgb(rgb);
+    if lab.x >= 1.0 {
+        return vec3(1.0);
+    }
+    if lab.x <= 0.0 {
+        return vec3(0.0);
+    }
+    let c = length(lab.yz);
+    var dir = vec2(1.0, 0.0);
+    if c > 0.0 {
+        dir = lab.yz / c;
+    }
+    let stop = stopping_chroma(lab.x, hue_coordinate(lab.yz), dir);
+    if c <= stop {
+        return rgb;
+    }
+    return rgb_from_oklab(vec3(lab.x, stop * dir));
+}
+
+// `StoppingChroma::hue_coordinate`: h/(2π)·HUES in [0, HUES].
+fn hue_coordinate(ab: vec2<f32>) -> f32 {
+    var turn = atan2(ab.y, ab.x) / TAU;
+    if turn < 0.0 {
+        turn += 1.0;
+    }
+    return clamp(turn * f32(HUES), 0.0, f32(HUES));
+}
+
+// `StoppingChroma::at` and the bisection of `slider::Oklch::stopping` in an uncertain cell.
+fn stopping_chroma(l: f32, hue: f32, dir: vec2<f32>) -> f32 {
+    let primaries = settings.modes.w;
+    let row = primaries * HUES;
+    let i = min(u32(hue), HUES - 1u);
+    let next = select(i + 1u, 0u, i + 1u == HUES);
+    let t = hue - f32(i);
+    let cusp_i = textureLoad(cusp_table, vec2(i, primaries), 0).r;
+    let cusp_next = textureLoad(cusp_table, vec2(next, primaries), 0).r;
+    let cusp = mix(cusp_i, cusp_next, t);
+    let side = f32(NODES_PER_SIDE);
+    var node = side + (l - cusp) / (1.0 - cusp) * side;
+    if l <= cusp {
+        node = sqrt(l / cusp) * side;
+    }
+    node = clamp(node, 0.0, f32(NODES - 1u));
+    let j = min(u32(node), NODES - 2u);
+    let f = node - f32(j);
+    let a0 = textureLoad(chroma_table, vec2(j, row + i), 0).rg;
+    let a1 = textureLoad(chroma_table, vec2(j + 1u, row + i), 0).r;
+    let b0 = textureLoad(chroma_table, vec2(j, row + next), 0).rg;
+    let b1 = textureLoad(chroma_table, vec2(j + 1u, row + next), 0).r;
+    let chroma = mix(mix(a0.r, a1, f), mix(b0.r, b1, f), t);
+    let bracket = max(a0.g, b0.g);
+    if bracket == 0.0 {
+        return chroma;
+    }
+    var lo = max(chroma - bracket, 0.0);
+    var hi = chroma + bracket;
+    for (var n = 0; n < 64 && hi - lo > OKLCH_EPSILON; n++) {
+        let mid = 0.5 * (lo + hi);
+        if clip_within_jnd(l, mid, dir) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
+
+// Whether the clip of (L, c, h) is within the JND of it (`gamut::oklch_css`'s test).
+fn clip_within_jnd(l: f32, c: f32, dir: vec2<f32>) -> bool {
+    let lab = vec3(l, c * dir);
+    let clipped = clamp(rgb_from_oklab(lab), vec3(0.0), vec3(1.0));
+    let d = oklab_from_rgb(clipped) - lab;
+    return dot(d, d) < OKLCH_JND * OKLCH_JND;
+}
+
+// The sRGB curve (`transfer::srgb_encode`) or none.
+fn encode(v: vec3<f32>) -> vec3<f32> {
+    if settings.modes.y != TRANSFER_SRGB {
+        return v;
+    }
+    let power = (1.0 + SRGB_OFFSET) * pow(max(v, vec3(0.0)), vec3(1.0 / SRGB_GAMMA)) - SRGB_OFFSET;
+    return select(power, SRGB_SLOPE * v, v <= vec3(SRGB_LINEAR_END));
+}

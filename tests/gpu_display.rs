@@ -1,0 +1,221 @@
+#![allow(clippy::unwrap_used)]
+//! The display shader (`app::gpu`) against the f64 reference (`core::render::display`), rendered
+//! offscreen through wgpu (lavapipe on machines without a GPU, as the snapshot tests) and read
+//! back: within 1 code for every strategy × transfer × primaries, oklch within ΔEOK 0.002 of
+//! the CSS bisection, on the seed scene, `cornell_box_31.exr` and 10⁵ random XYZ with Y = 0,
+//! near-black, huge k·Y, negative lobes and non-finite values.
+
+mod common;
+
+use eframe::wgpu;
+use spectone::app::gpu::display_pipeline::DisplayPipeline;
+use spectone::app::gpu::offscreen;
+use spectone::app::gpu::tables::Tables;
+use spectone::app::gpu::uniforms::{on_gpu, Look, Uniforms, GPU_K};
+use spectone::core::colour::colorspace::Primaries;
+use spectone::core::colour::gamut::GamutStrategy;
+use spectone::core::colour::oklab::OklabSpace;
+use spectone::core::colour::tonemap::{auto_k, ToneK, DEFAULT_KEY};
+use spectone::core::colour::transfer::Transfer;
+use spectone::core::input::Input;
+use spectone::core::pipeline::{Pipeline, XyzOptions};
+use spectone::core::render::display::{render, trace_pixel, DisplaySettings};
+use spectone::core::render::export::SEED_KS;
+use spectone::core::spectral::cmf::Observer;
+use spectone::core::spectral::image::XyzImage;
+use spectone::core::spectral::scene::SeedScene;
+
+/// CSS Color 4 oklch through the table may differ from the bisection by this much (issue 12).
+const OKLCH_TOLERANCE: f64 = 0.002;
+const MARKER: [u8; 3] = [255, 0, 255];
+
+/// The device and the two pipelines: codes into `Rgba8Unorm`, the linear colour into
+/// `Rgba32Float`.
+struct Gpu {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    codes: DisplayPipeline,
+    linear: DisplayPipeline,
+}
+
+impl Gpu {
+    fn new() -> Self {
+        let state = egui_kittest::wgpu::create_render_state(
+            egui_kittest::wgpu::default_wgpu_setup(),
+            eframe::egui_wgpu::RendererOptions::PREDICTABLE,
+        );
+        let (device, queue) = (state.device.clone(), state.queue.clone());
+        let tables = Tables::upload(&device, &queue);
+        let codes = DisplayPipeline::new(&device, wgpu::TextureFormat::Rgba8Unorm, &tables);
+        let linear = DisplayPipeline::new(&device, wgpu::TextureFormat::Rgba32Float, &tables);
+        Self { device, queue, codes, linear }
+    }
+
+    /// The shader's RGBA8 codes of `xyz`.
+    fn codes(&self, xyz: &XyzImage, s: &DisplaySettings) -> Vec<u8> {
+        let look = Look { invalid: MARKER, zebra: None, linear_output: false };
+        let uniforms = Uniforms::new(s, &look).unwrap();
+        offscreen::render(&self.device, &self.queue, &self.codes, wgpu::TextureFormat::Rgba8Unorm, &uniforms, xyz)
+            .unwrap()
+    }
+
+    /// The shader's mapped linear colour of every pixel (before the transfer).
+    fn linear(&self, xyz: &XyzImage, s: &DisplaySettings) -> Vec<[f32; 4]> {
+        let look = Look { invalid: MARKER, zebra: None, linear_output: true };
+        let uniforms = Uniforms::new(s, &look).unwrap();
+        let bytes =
+            offscreen::render(&self.device, &self.queue, &self.linear, wgpu::TextureFormat::Rgba32Float, &uniforms, xyz)
+                .unwrap();
+        let floats: Vec<f32> = bytes.chunks_exact(4).map(|b| f32::from_le_bytes(b.try_into().unwrap())).collect();
+        floats.chunks_exact(4).map(|p| [p[0], p[1], p[2], p[3]]).collect()
+    }
+}
+
+/// What one comparison found.
+#[derive(Debug, Default)]
+struct Agreement {
+    /// Largest code difference over all pixels and channels (and where).
+    codes: (u8, usize),
+    /// Largest code difference where the reference's input was in gamut.
+    codes_in_gamut: u8,
+    /// Largest ΔEOK between the mapped linear colours (oklch only), and where.
+    delta_eok: (f64, usize),
+}
+
+fn compare(gpu: &Gpu, xyz: &XyzImage, s: &DisplaySettings) -> Agreement {
+    let shader = gpu.codes(xyz, s);
+    let staged = render(xyz, s).0.to_rgba8(MARKER);
+    let space = s.primaries.space();
+    let oklab = OklabSpace::new(&space);
+    let linear = (s.gamut == GamutStrategy::Oklch).then(|| gpu.linear(xyz, s));
+    let mut found = Agreement::default();
+    for (i, p) in xyz.data().iter().enumerate() {
+        let diff = (0..4).map(|c| shader[4 * i + c].abs_diff(staged[4 * i + c])).max().unwrap();
+        if diff > found.codes.0 {
+            found.codes = (diff, i);
+        }
+        let trace = trace_pixel(p.map(f64::from), s, &space);
+        if trace.rgb_mapped[0].is_nan() {
+            continue;
+        }
+        if trace.rgb_linear == trace.rgb_mapped {
+            found.codes_in_gamut = found.codes_in_gamut.max(diff);
+        }
+        if let Some(linear) = &linear {
+            let mapped = [0, 1, 2].map(|c| f64::from(linear[i][c]));
+            let d = oklab.oklab_from_rgb(mapped).delta_eok(oklab.oklab_from_rgb(trace.rgb_mapped));
+            if d > found.delta_eok.0 {
+                found.delta_eok = (d, i);
+            }
+        }
+    }
+    found
+}
+
+/// Every primaries × strategy × transfer at `k`.
+fn assert_agrees(gpu: &Gpu, xyz: &XyzImage, k: f64, what: &str) {
+    for primaries in Primaries::ALL {
+        for gamut in GamutStrategy::ALL {
+            for transfer in Transfer::ALL {
+                let s = DisplaySettings {
+                    primaries,
+                    gamut,
+                    transfer,
+                    ..DisplaySettings::seed_page(ToneK::new(k).unwrap())
+                };
+                let found = compare(gpu, xyz, &s);
+                let at = |i: usize| xyz.data()[i];
+                let what = format!(
+                    "{what}, k = {k}, {primaries} {gamut} {transfer}: {found:?}, worst codes at {:?}, worst ΔEOK at {:?}",
+                    at(found.codes.1),
+                    at(found.delta_eok.1)
+                );
+                if gamut == GamutStrategy::Oklch {
+                    assert!(found.delta_eok.0 <= OKLCH_TOLERANCE, "{what}");
+                    assert!(found.codes_in_gamut <= 1, "{what}");
+                } else {
+                    assert!(found.codes.0 <= 1, "{what}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn seed_scene_at_the_seven_k() {
+    let gpu = Gpu::new();
+    let xyz = SeedScene::new(512, 64).unwrap().closed_form_xyz(Observer::Cie1931.cmf());
+    for k in SEED_KS {
+        assert_agrees(&gpu, &xyz, k, "seed scene");
+    }
+}
+
+#[test]
+fn cornell_box_at_auto_k_and_far_from_it() {
+    let gpu = Gpu::new();
+    let input = Input::file(common::sample("cornell_box_31.exr"));
+    let stage = Pipeline::new().xyz(&input, &XyzOptions::default()).unwrap();
+    let auto = auto_k(&stage.xyz, DEFAULT_KEY).unwrap().get();
+    for k in [auto, auto * 1000.0, auto * 0.001] {
+        assert_agrees(&gpu, &stage.xyz, k, "cornell_box_31.exr");
+    }
+}
+
+/// A small deterministic generator (xorshift64*), so a failure names a reproducible pixel.
+struct Random(u64);
+
+impl Random {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn between(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// 10⁵ XYZ: real light over eight decades, inside and outside the spectral locus, and in equal
+/// shares Y = 0, near-black, huge Y, negative lobes and non-finite channels.
+fn random_xyz(n: usize) -> Vec<[f32; 3]> {
+    let mut r = Random(0x5eed_2026);
+    (0..n)
+        .map(|i| {
+            let (x, z) = (r.between(-0.3, 1.2), r.between(-0.3, 1.2));
+            let y = match i % 6 {
+                0 | 1 => 10f64.powf(r.between(-4.0, 4.0)),
+                2 => 0.0,
+                3 => 10f64.powf(r.between(-38.0, -8.0)),
+                4 => 10f64.powf(r.between(8.0, 37.0)),
+                _ => -10f64.powf(r.between(-4.0, 4.0)) * r.next(),
+            };
+            let scale = if y == 0.0 { r.between(0.0, 2.0) } else { y.abs() * 1.5 };
+            let mut p = [(x * scale) as f32, y as f32, (z * scale) as f32];
+            if i % 97 == 0 {
+                p[i % 3] = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY][i / 97 % 3];
+            }
+            p
+        })
+        .collect()
+}
+
+#[test]
+fn random_xyz_agree_at_every_k_the_shader_takes() {
+    let gpu = Gpu::new();
+    let xyz = XyzImage::new(500, 200, random_xyz(100_000)).unwrap();
+    for k in [1.0, 1e-3, 1e4, 1e30] {
+        assert_agrees(&gpu, &xyz, k, "random XYZ");
+    }
+}
+
+#[test]
+fn a_k_beyond_f32_is_left_to_the_cpu() {
+    for k in [1e-38, 1e38, 1e300] {
+        let s = DisplaySettings::seed_page(ToneK::new(k).unwrap());
+        assert!(!on_gpu(&s) && !GPU_K.contains(&k), "k = {k}");
+        assert!(Uniforms::new(&s, &Look { invalid: MARKER, zebra: None, linear_output: false }).is_none());
+    }
+    assert!(on_gpu(&DisplaySettings::seed_page(ToneK::new(*GPU_K.end()).unwrap())));
+}
