@@ -7,7 +7,11 @@
 
 mod common;
 
+use std::sync::Arc;
+
 use eframe::wgpu;
+use egui_kittest::Harness;
+use spectone::app::gpu::image_view::{GpuImages, XyzView};
 use spectone::app::gpu::display_pipeline::DisplayPipeline;
 use spectone::app::gpu::offscreen;
 use spectone::app::gpu::tables::Tables;
@@ -21,6 +25,9 @@ use spectone::core::input::Input;
 use spectone::core::pipeline::{Pipeline, XyzOptions};
 use spectone::core::render::display::{render, trace_pixel, DisplaySettings};
 use spectone::core::render::export::SEED_KS;
+use spectone::core::render::tiling::placement::{Placement, ScreenRect};
+use spectone::core::render::tiling::plan;
+use spectone::core::render::tiling::xyz_pyramid::XyzPyramid;
 use spectone::core::spectral::cmf::Observer;
 use spectone::core::spectral::image::XyzImage;
 use spectone::core::spectral::scene::SeedScene;
@@ -93,6 +100,9 @@ fn compare(gpu: &Gpu, xyz: &XyzImage, s: &DisplaySettings) -> Agreement {
         let diff = (0..4).map(|c| shader[4 * i + c].abs_diff(staged[4 * i + c])).max().unwrap();
         if diff > found.codes.0 {
             found.codes = (diff, i);
+        }
+        if linear.is_none() {
+            continue; // only oklch is judged on more than its codes
         }
         let trace = trace_pixel(p.map(f64::from), s, &space);
         if trace.rgb_mapped[0].is_nan() {
@@ -218,4 +228,56 @@ fn a_k_beyond_f32_is_left_to_the_cpu() {
         assert!(Uniforms::new(&s, &Look { invalid: MARKER, zebra: None, linear_output: false }).is_none());
     }
     assert!(on_gpu(&DisplaySettings::seed_page(ToneK::new(*GPU_K.end()).unwrap())));
+}
+
+/// The image view's paint callback in a kittest window at 1:1 (tiles of 64, so the view draws
+/// several): the window's pixels are `display::render`'s codes within 1; a k change after that
+/// uploads no tile, and the pixels follow it.
+#[test]
+fn the_paint_callback_draws_the_pyramid_and_a_k_change_uploads_nothing() {
+    let state = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        eframe::egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    GpuImages::install(&state);
+    let xyz = Arc::new(SeedScene::new(200, 120).unwrap().closed_form_xyz(Observer::Cie1931.cmf()));
+    let pyramid = Arc::new(XyzPyramid::build(Arc::clone(&xyz), 64).unwrap());
+    let settings = |k: f64| DisplaySettings {
+        primaries: Primaries::Srgb,
+        gamut: GamutStrategy::Desaturate,
+        transfer: Transfer::Srgb,
+        ..DisplaySettings::seed_page(ToneK::new(k).unwrap())
+    };
+    let look = Look { invalid: MARKER, zebra: None, linear_output: false };
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(200.0, 120.0))
+        .with_pixels_per_point(1.0)
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(state.clone()))
+        .build_ui_state(
+            |ui, k: &mut f64| {
+                let view = ScreenRect { min: [0.0, 0.0], max: [200.0, 120.0] };
+                let placement = Placement::fit(view, [200, 120]);
+                let grid = pyramid.grid();
+                let level = plan::level_for(grid, placement.scale);
+                let draws = plan::visible_tiles(grid, level, view)
+                    .into_iter()
+                    .filter_map(|id| plan::draw(grid, &placement, id, view))
+                    .collect();
+                let callback = XyzView { pyramid: Arc::clone(&pyramid), uniforms: Uniforms::new(&settings(*k), &look).unwrap(), draws };
+                let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(200.0, 120.0));
+                ui.painter()
+                    .add(eframe::egui_wgpu::Callback::new_paint_callback(rect, callback));
+            },
+            0.1,
+        );
+    let uploads = || state.renderer.read().callback_resources.get::<GpuImages>().unwrap().uploads();
+    for k in [0.1, 10.0] {
+        *harness.state_mut() = k;
+        harness.run();
+        let shot = harness.render().unwrap();
+        let want = render(&xyz, &settings(k)).0.to_rgba8(MARKER);
+        let worst = shot.as_raw().iter().zip(&want).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
+        assert!(worst <= 1, "k = {k}: the window differs from display::render by {worst} codes");
+        assert_eq!(uploads(), 8, "k = {k}: the 4×2 tiles of 64 uploaded once, for the first frame");
+    }
 }

@@ -115,12 +115,12 @@ fn tone_map(xyz: vec3<f32>) -> vec3<f32> {
 // `GamutMapper::map`: negative luminance is black, then the strategy, then the final clip.
 fn gamut_map(rgb: vec3<f32>, y: f32) -> vec3<f32> {
     let largest = max(max(abs(rgb.x), abs(rgb.y)), abs(rgb.z));
-    if y < -1e-12 * largest {
+    if y < -LUMINANCE_ROUNDING * largest {
         return vec3(0.0);
     }
     var out = rgb;
     switch settings.modes.x {
-        case GAMUT_DESATURATE: { out = desaturate(rgb, y); }
+        case GAMUT_DESATURATE: { out = desaturate(rgb, y, largest); }
         case GAMUT_OKLCH: { out = oklch(rgb); }
         case GAMUT_COMPRESS: { out = compress(rgb); }
         default: {}
@@ -132,11 +132,11 @@ fn gamut_map(rgb: vec3<f32>, y: f32) -> vec3<f32> {
 }
 
 // `gamut::desaturate` with the luminance y = Y₀ of the tone-mapped pixel.
-fn desaturate(rgb: vec3<f32>, y: f32) -> vec3<f32> {
+fn desaturate(rgb: vec3<f32>, y: f32, largest: f32) -> vec3<f32> {
     if !outside(rgb) {
         return rgb;
     }
-    if y <= 0.0 {
+    if y <= LUMINANCE_ROUNDING * largest {
         return vec3(0.0);
     }
     if y >= 1.0 {

@@ -19,6 +19,8 @@ pub struct Placement {
     pub rect: [f32; 4],
     /// The target's width and height, pixels.
     pub target: [f32; 2],
+    /// Where the tile's texel (0, 0) begins, target pixels (outside `rect` when it is cut).
+    pub origin: [f32; 2],
     /// Tile texels per target pixel (the tile's texels over the rectangle's width and height).
     pub texels_per_pixel: [f32; 2],
     /// The tile's first texel in its level (for the zebra's image coordinates).
@@ -31,7 +33,7 @@ impl Placement {
     /// A tile of `size` texels drawn 1:1 at the top-left of a target of the same size.
     pub fn whole(size: [u32; 2]) -> Self {
         let [w, h] = size.map(|v| v as f32);
-        Self { rect: [0.0, 0.0, w, h], target: [w, h], texels_per_pixel: [1.0; 2], first: [0; 2], level: 0 }
+        Self { rect: [0.0, 0.0, w, h], target: [w, h], origin: [0.0; 2], texels_per_pixel: [1.0; 2], first: [0; 2], level: 0 }
     }
 
     fn bytes(&self, size: [u32; 2]) -> [u8; PLACEMENT_BYTES] {
@@ -39,7 +41,7 @@ impl Placement {
         let [w, h] = self.target;
         // Target pixels to clip space: x right, y up.
         let clip = [2.0 * l / w - 1.0, 1.0 - 2.0 * t / h, 2.0 * r / w - 1.0, 1.0 - 2.0 * b / h];
-        let to_texel = [l, t, self.texels_per_pixel[0], self.texels_per_pixel[1]];
+        let to_texel = [self.origin[0], self.origin[1], self.texels_per_pixel[0], self.texels_per_pixel[1]];
         let tile = [size[0], size[1], self.first[0], self.first[1], self.level, 0, 0, 0];
         let mut out = [0u8; PLACEMENT_BYTES];
         let words = clip.iter().chain(&to_texel).map(|v| v.to_le_bytes());

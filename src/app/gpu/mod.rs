@@ -5,16 +5,20 @@
 //! One file per concept: [`uniforms`] (the settings as the shader reads them, and the k it
 //! takes), [`tables`] (the CSS oklch stopping-chroma tables as textures), [`xyz_texture`] (an
 //! XYZ tile as `Rgba32Float`), [`display_pipeline`] (the render pipeline and its bind groups),
+//! [`image_view`] (the paint callback drawing an XYZ pyramid's tiles in the image view),
 //! [`offscreen`] (a whole image rendered into a texture and read back, for tests and benches).
 //! `display.wgsl` is the shader; [`shader_source`] puts the core's constants in front of it.
 
 pub mod display_pipeline;
+pub mod image_view;
 pub mod offscreen;
 pub mod tables;
 pub mod uniforms;
 pub mod xyz_texture;
 
-use crate::core::colour::gamut::{GamutStrategy, ACES_POWER, ACES_THRESHOLDS, OKLCH_EPSILON, OKLCH_JND};
+use crate::core::colour::gamut::{
+    GamutStrategy, ACES_POWER, ACES_THRESHOLDS, LUMINANCE_ROUNDING, OKLCH_EPSILON, OKLCH_JND,
+};
 use crate::core::colour::gamut_boundary::{HUES, NODES, NODES_PER_SIDE};
 use crate::core::colour::tonemap::TONE_CAP;
 use crate::core::colour::transfer::{Transfer, SRGB_GAMMA, SRGB_LINEAR_END, SRGB_OFFSET, SRGB_SLOPE};
@@ -45,6 +49,7 @@ pub fn shader_source() -> String {
         ("NODES_PER_SIDE", format!("{NODES_PER_SIDE}u")),
         ("TONE_CAP", format!("{TONE_CAP:e}")),
         ("TAU", f(std::f64::consts::TAU)),
+        ("LUMINANCE_ROUNDING", format!("{LUMINANCE_ROUNDING:e}")),
         ("OKLCH_JND", f(OKLCH_JND)),
         ("OKLCH_EPSILON", f(OKLCH_EPSILON)),
         ("ACES_POWER", f(ACES_POWER)),

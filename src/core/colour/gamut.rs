@@ -116,11 +116,19 @@ impl GamutMapper<'_> {
     }
 }
 
-/// Whether the luminance of `rgb` is negative beyond rounding (1e-12 of the largest channel), so
-/// that Y = 0 computed back from RGB as −1e-17 still counts as zero.
+/// The rounding of a luminance computed back from RGB, relative to the largest channel: a
+/// luminance within it of 0 is taken as 0 (Y = 0 computed back as ±1e-17, or as ±1e14 beside
+/// channels at the tone map's cap of 1e30).
+pub const LUMINANCE_ROUNDING: f64 = 1e-12;
+
+/// The largest channel magnitude of `rgb`.
+fn largest(rgb: [f64; 3]) -> f64 {
+    rgb.iter().fold(0.0f64, |m, c| m.max(c.abs()))
+}
+
+/// Whether the luminance of `rgb` is negative beyond rounding ([`LUMINANCE_ROUNDING`]).
 fn negative_luminance(rgb: [f64; 3], space: &RgbSpace) -> bool {
-    let largest = rgb.iter().fold(0.0f64, |m, c| m.max(c.abs()));
-    space.luminance(rgb) < -1e-12 * largest
+    space.luminance(rgb) < -LUMINANCE_ROUNDING * largest(rgb)
 }
 
 /// Whether any channel lies outside [0, 1].
@@ -147,7 +155,8 @@ pub fn clamp(rgb: [f64; 3]) -> [f64; 3] {
 /// further rather than scale the colour down, because scaling changes the luminance while a
 /// move toward (Y, Y, Y) keeps it exactly whenever 0 < Y < 1; hue (the direction from the
 /// axis) is kept too. Only two cases cannot keep Y: Y ≥ 1 (brighter than the display white)
-/// gives white, and Y ≤ 0 (no light, or negative noise) gives black, so nothing is invented.
+/// gives white, and Y ≤ 0 (no light, or negative noise; Y within [`LUMINANCE_ROUNDING`] of 0
+/// counts as 0) gives black, so nothing is invented.
 /// The mapping of a constant-luminance line is continuous, which is why gradients stay smooth
 /// where clamp shows bands. Source: issue 3's definition of constant-luminance desaturation
 /// toward the achromatic axis (a classic gamut-clipping direction; Morovič, *Color Gamut
@@ -171,7 +180,7 @@ pub fn desaturate(rgb: [f64; 3], space: &RgbSpace) -> [f64; 3] {
         return rgb;
     }
     let y = space.luminance(rgb);
-    if y.is_nan() || y <= 0.0 {
+    if y.is_nan() || y <= LUMINANCE_ROUNDING * largest(rgb) {
         return [0.0; 3];
     }
     if y >= 1.0 {

@@ -7,9 +7,11 @@
 //! Everything here is plain arithmetic on sizes and rectangles, testable without a window:
 //! [`grid`] (levels and tiles), [`placement`] (screen points ↔ image pixels), [`plan`] (which
 //! level, which tiles, where each is drawn, which to evict) and [`downsample`] (one halving of
-//! RGBA8 pixels in linear light).
+//! RGBA8 pixels in linear light), and [`xyz_pyramid`] (the XYZ image and its halvings, averaged as
+//! radiance, that the viewer's shader reads).
 
 pub mod downsample;
 pub mod grid;
 pub mod placement;
 pub mod plan;
+pub mod xyz_pyramid;
