@@ -11,8 +11,8 @@ use std::sync::Arc;
 
 use eframe::wgpu;
 use egui_kittest::Harness;
-use spectone::app::gpu::image_view::{GpuImages, XyzView};
 use spectone::app::gpu::display_pipeline::DisplayPipeline;
+use spectone::app::gpu::image_view::{GpuImages, XyzView};
 use spectone::app::gpu::offscreen;
 use spectone::app::gpu::tables::Tables;
 use spectone::app::gpu::uniforms::{on_gpu, Look, Uniforms, GPU_K};
@@ -70,9 +70,15 @@ impl Gpu {
     fn linear(&self, xyz: &XyzImage, s: &DisplaySettings) -> Vec<[f32; 4]> {
         let look = Look { invalid: MARKER, zebra: None, linear_output: true };
         let uniforms = Uniforms::new(s, &look).unwrap();
-        let bytes =
-            offscreen::render(&self.device, &self.queue, &self.linear, wgpu::TextureFormat::Rgba32Float, &uniforms, xyz)
-                .unwrap();
+        let bytes = offscreen::render(
+            &self.device,
+            &self.queue,
+            &self.linear,
+            wgpu::TextureFormat::Rgba32Float,
+            &uniforms,
+            xyz,
+        )
+        .unwrap();
         let floats: Vec<f32> = bytes.chunks_exact(4).map(|b| f32::from_le_bytes(b.try_into().unwrap())).collect();
         floats.chunks_exact(4).map(|p| [p[0], p[1], p[2], p[3]]).collect()
     }
@@ -263,10 +269,13 @@ fn the_paint_callback_draws_the_pyramid_and_a_k_change_uploads_nothing() {
                     .into_iter()
                     .filter_map(|id| plan::draw(grid, &placement, id, view))
                     .collect();
-                let callback = XyzView { pyramid: Arc::clone(&pyramid), uniforms: Uniforms::new(&settings(*k), &look).unwrap(), draws };
+                let callback = XyzView {
+                    pyramid: Arc::clone(&pyramid),
+                    uniforms: Uniforms::new(&settings(*k), &look).unwrap(),
+                    draws,
+                };
                 let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(200.0, 120.0));
-                ui.painter()
-                    .add(eframe::egui_wgpu::Callback::new_paint_callback(rect, callback));
+                ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, callback));
             },
             0.1,
         );

@@ -4,10 +4,10 @@
 
 use eframe::wgpu;
 
+use super::shader_source;
 use super::tables::Tables;
 use super::uniforms::{Uniforms, SETTINGS_BYTES};
 use super::xyz_texture::XyzTexture;
-use super::shader_source;
 
 /// Bytes of the `Placement` struct: four vec4s.
 const PLACEMENT_BYTES: usize = 64;
@@ -33,7 +33,14 @@ impl Placement {
     /// A tile of `size` texels drawn 1:1 at the top-left of a target of the same size.
     pub fn whole(size: [u32; 2]) -> Self {
         let [w, h] = size.map(|v| v as f32);
-        Self { rect: [0.0, 0.0, w, h], target: [w, h], origin: [0.0; 2], texels_per_pixel: [1.0; 2], first: [0; 2], level: 0 }
+        Self {
+            rect: [0.0, 0.0, w, h],
+            target: [w, h],
+            origin: [0.0; 2],
+            texels_per_pixel: [1.0; 2],
+            first: [0; 2],
+            level: 0,
+        }
     }
 
     fn bytes(&self, size: [u32; 2]) -> [u8; PLACEMENT_BYTES] {
@@ -83,7 +90,8 @@ impl DisplayPipeline {
             label: Some("display stages"),
             source: wgpu::ShaderSource::Wgsl(shader_source().into()),
         });
-        let settings_layout = layout(device, "display settings", &[uniform_entry(0), texture_entry(1), texture_entry(2)]);
+        let settings_layout =
+            layout(device, "display settings", &[uniform_entry(0), texture_entry(1), texture_entry(2)]);
         let tile_layout = layout(device, "xyz tile", &[uniform_entry(0), texture_entry(1)]);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("display stages"),
@@ -171,7 +179,11 @@ fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
         count: None,
     }
 }

@@ -53,7 +53,10 @@ pub fn shader_source() -> String {
         ("OKLCH_JND", f(OKLCH_JND)),
         ("OKLCH_EPSILON", f(OKLCH_EPSILON)),
         ("ACES_POWER", f(ACES_POWER)),
-        ("ACES_THRESHOLDS", format!("array<f32, 3>({}, {}, {})", ACES_THRESHOLDS[0], ACES_THRESHOLDS[1], ACES_THRESHOLDS[2])),
+        (
+            "ACES_THRESHOLDS",
+            format!("array<f32, 3>({}, {}, {})", ACES_THRESHOLDS[0], ACES_THRESHOLDS[1], ACES_THRESHOLDS[2]),
+        ),
         ("SRGB_LINEAR_END", f(SRGB_LINEAR_END)),
         ("SRGB_SLOPE", f(SRGB_SLOPE)),
         ("SRGB_GAMMA", f(SRGB_GAMMA)),

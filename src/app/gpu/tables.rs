@@ -6,8 +6,8 @@
 
 use eframe::wgpu;
 
-use crate::core::colour::colorspace::Primaries;
 use super::xyz_texture::float_texture;
+use crate::core::colour::colorspace::Primaries;
 use crate::core::colour::gamut_boundary::{StoppingChroma, HUES, NODES};
 
 /// The two table textures' views.
@@ -35,8 +35,24 @@ impl Tables {
         }
         let rows = (tables.len() * HUES) as u32;
         Self {
-            chroma: float_texture(device, queue, "oklch stopping chroma", wgpu::TextureFormat::Rg32Float, [NODES as u32, rows], &chroma).1,
-            cusp: float_texture(device, queue, "oklch cusps", wgpu::TextureFormat::R32Float, [HUES as u32, tables.len() as u32], &cusp).1,
+            chroma: float_texture(
+                device,
+                queue,
+                "oklch stopping chroma",
+                wgpu::TextureFormat::Rg32Float,
+                [NODES as u32, rows],
+                &chroma,
+            )
+            .1,
+            cusp: float_texture(
+                device,
+                queue,
+                "oklch cusps",
+                wgpu::TextureFormat::R32Float,
+                [HUES as u32, tables.len() as u32],
+                &cusp,
+            )
+            .1,
         }
     }
 }

@@ -21,7 +21,8 @@ impl XyzTexture {
     /// Uploads `width` × `height` XYZ pixels, row-major (`pixels.len()` must be their number).
     pub fn upload(device: &wgpu::Device, queue: &wgpu::Queue, [width, height]: [u32; 2], pixels: &[[f32; 3]]) -> Self {
         let bytes: Vec<u8> = pixels.iter().flat_map(|p| [p[0], p[1], p[2], 0.0]).flat_map(f32::to_le_bytes).collect();
-        let (_, view) = float_texture(device, queue, "xyz tile", wgpu::TextureFormat::Rgba32Float, [width, height], &bytes);
+        let (_, view) =
+            float_texture(device, queue, "xyz tile", wgpu::TextureFormat::Rgba32Float, [width, height], &bytes);
         Self { view, size: [width, height] }
     }
 
