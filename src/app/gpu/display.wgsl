@@ -106,10 +106,34 @@ fn with_zebra(colour: vec3<f32>, on: bool) -> vec4<f32> {
     return vec4(colour, 1.0);
 }
 
-// X₀ = kX/(1 + k|Y|) = X/(1/k + |Y|), likewise Y and Z (`tonemap::tone_map`), capped.
+// X₀ = kX/(1 + k|Y|) = X/(1/k + |Y|), likewise Y and Z (`tonemap::tone_map`), capped. A GPU
+// may flush subnormal f32 to 0 in arithmetic (WGSL allows it), which at a large k would turn a
+// visible near-black pixel black, so such a pixel is scaled by 2⁶⁴ from its bits first, and
+// 1/k with it.
 fn tone_map(xyz: vec3<f32>) -> vec3<f32> {
-    let d = settings.aces_scale_k_inverse.w + abs(xyz.y);
-    return clamp(xyz / d, vec3(-TONE_CAP), vec3(TONE_CAP));
+    var v = xyz;
+    var k_inverse = settings.aces_scale_k_inverse.w;
+    if subnormal(xyz.x) || subnormal(xyz.y) || subnormal(xyz.z) {
+        v = vec3(scaled_up(xyz.x), scaled_up(xyz.y), scaled_up(xyz.z));
+        k_inverse = ldexp(k_inverse, 64);
+    }
+    let d = k_inverse + abs(v.y);
+    return clamp(v / d, vec3(-TONE_CAP), vec3(TONE_CAP));
+}
+
+fn subnormal(v: f32) -> bool {
+    let bits = bitcast<u32>(v);
+    return (bits & 0x7f800000u) == 0u && (bits & 0x007fffffu) != 0u;
+}
+
+// v·2⁶⁴, from the bits where v is subnormal (its mantissa times 2⁻¹⁴⁹⁺⁶⁴).
+fn scaled_up(v: f32) -> f32 {
+    let bits = bitcast<u32>(v);
+    if (bits & 0x7f800000u) != 0u {
+        return ldexp(v, 64);
+    }
+    let m = ldexp(f32(bits & 0x007fffffu), -85);
+    return select(m, -m, (bits & 0x80000000u) != 0u);
 }
 
 // `GamutMapper::map`: negative luminance is black, then the strategy, then the final clip.
