@@ -247,7 +247,7 @@ fn the_paint_callback_draws_the_pyramid_and_a_k_change_uploads_nothing() {
     );
     GpuImages::install(&state);
     let xyz = Arc::new(SeedScene::new(200, 120).unwrap().closed_form_xyz(Observer::Cie1931.cmf()));
-    let pyramid = Arc::new(XyzPyramid::build(Arc::clone(&xyz), 64).unwrap());
+    let pyramid = Arc::new(XyzPyramid::build(xyz.clone(), 64).unwrap());
     let settings = |k: f64| DisplaySettings {
         primaries: Primaries::Srgb,
         gamut: GamutStrategy::Desaturate,

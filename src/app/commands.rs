@@ -199,7 +199,7 @@ impl SpectoneApp {
             Command::Fit => self.ui.viewer.fit(),
             Command::ActualSize => {
                 if let (Some(view), Some(frame)) = (self.ui.viewer.view_rect, &self.frame) {
-                    self.ui.viewer.actual_size(view, frame.texture.size, self.ctx.pixels_per_point());
+                    self.ui.viewer.actual_size(view, frame.size(), self.ctx.pixels_per_point());
                 }
             }
             Command::ToggleHelp => self.ui.help = !self.ui.help,

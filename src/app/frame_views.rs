@@ -176,7 +176,7 @@ impl FrameViews {
     /// The zebra over `frame` and its pixels, when switched on and its mask fits the frame.
     pub fn zebra(&self, frame: Option<&Frame>) -> Option<(&ImageTexture, &ColorImage)> {
         let mask: &ColorImage = self.zebra.value()?.as_ref()?.level(0);
-        frame.filter(|f| mask.size == f.texture.size)?;
+        frame.filter(|f| mask.size == f.size())?;
         self.wanted.filter(|w| w.zebra)?;
         Some((&self.zebra_texture, mask))
     }

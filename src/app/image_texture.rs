@@ -10,16 +10,23 @@
 //! uploads again the tiles the last frame drew (so the next frame shows the new pixels
 //! everywhere at once), and an image of one tile at once; it frees the others. Drawing uploads
 //! what is missing, a few tiles a frame, showing the coarsest level in their place meanwhile.
+//!
+//! On the GPU path the texture holds an [`XyzPyramid`] instead, drawn by the display shader's
+//! paint callback ([`XyzView`]) with the settings' uniform: a settings change sets the uniform
+//! ([`ImageTexture::set_uniforms`]) and uploads nothing; the renderer keeps the XYZ tiles.
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, PoisonError};
 
 use egui::{Color32, Pos2, Rect, TextureHandle, TextureOptions};
 
+use super::gpu::image_view::XyzView;
+use super::gpu::uniforms::Uniforms;
 use super::tile_source::TileSource;
 use crate::core::render::tiling::grid::{TileId, MAX_TILE_SIDE};
 use crate::core::render::tiling::placement::{Placement, ScreenRect};
 use crate::core::render::tiling::plan::{self, Resident, TileDraw};
+use crate::core::render::tiling::xyz_pyramid::XyzPyramid;
 
 /// Colour of pixels whose XYZ is not finite (NaN/∞ input): magenta, never a plausible colour.
 pub const NONFINITE_MARKER: [u8; 3] = [255, 0, 255];
@@ -60,6 +67,20 @@ struct State {
     frame: u64,
     /// The tiles the last painted frame drew.
     drawn: Vec<TileId>,
+    /// On the GPU path: the XYZ the shader draws, instead of `source`.
+    xyz: Option<GpuSource>,
+    /// Tiles of RGBA pixels uploaded so far (set or loaded).
+    uploads: u64,
+}
+
+/// The GPU path's image: the XYZ pyramid, the settings' uniform, and when it changed.
+struct GpuSource {
+    pyramid: Arc<XyzPyramid>,
+    uniforms: Option<Uniforms>,
+    /// The frame that first paints the newest uniform (the next one when it was set).
+    changed_at: u64,
+    /// Painted frames from the newest change to the first frame that drew it, once drawn.
+    painted_after: Option<u64>,
 }
 
 /// An uploaded tile.
@@ -88,7 +109,56 @@ impl ImageTexture {
 
     /// The full-resolution size of the image held, if any.
     pub fn size(&self) -> Option<[usize; 2]> {
-        self.lock().source.as_ref().map(|s| s.grid().size())
+        let state = self.lock();
+        match &state.xyz {
+            Some(gpu) => Some(gpu.pyramid.grid().size()),
+            None => state.source.as_ref().map(|s| s.grid().size()),
+        }
+    }
+
+    /// Shows the XYZ pyramid of job `id` through the display shader, unless a newer job's pixels
+    /// are already there; says whether it did. The RGBA tiles are freed. The shader draws it once
+    /// [`Self::set_uniforms`] gave the settings.
+    pub fn set_xyz_if_newer(&self, id: u64, pyramid: Arc<XyzPyramid>) -> bool {
+        let mut state = self.lock();
+        if id <= state.id {
+            return false;
+        }
+        let uniforms = state.xyz.as_ref().and_then(|gpu| gpu.uniforms);
+        let changed_at = state.frame + 1;
+        state.xyz = Some(GpuSource { pyramid, uniforms, changed_at, painted_after: None });
+        state.source = None;
+        state.resident.clear();
+        state.drawn.clear();
+        state.id = id;
+        drop(state);
+        self.ctx.request_repaint();
+        true
+    }
+
+    /// The settings the shader draws the XYZ pyramid with (the one thing a k, gamut, primaries,
+    /// transfer or exposure change sets); nothing happens without a pyramid. Repaints on a change.
+    pub fn set_uniforms(&self, uniforms: Uniforms) {
+        let mut state = self.lock();
+        let next = state.frame + 1;
+        let Some(gpu) = state.xyz.as_mut().filter(|gpu| gpu.uniforms != Some(uniforms)) else { return };
+        gpu.uniforms = Some(uniforms);
+        gpu.changed_at = next;
+        gpu.painted_after = None;
+        drop(state);
+        self.ctx.request_repaint();
+    }
+
+    /// Whether the image is drawn by the display shader, and after how many painted frames the
+    /// newest settings were on screen (`None` until they were).
+    pub fn on_gpu(&self) -> Option<Option<u64>> {
+        self.lock().xyz.as_ref().map(|gpu| gpu.painted_after)
+    }
+
+    /// Tiles of RGBA pixels uploaded so far (the GPU path uploads none; its XYZ tiles are
+    /// counted by `GpuImages::uploads`).
+    pub fn uploads(&self) -> u64 {
+        self.lock().uploads
     }
 
     /// Sets the pixels of job `id` unless a newer job's are already there; says whether it did.
@@ -102,13 +172,14 @@ impl ImageTexture {
             return false;
         }
         let same_grid = state.source.as_ref().is_some_and(|s| s.grid() == source.grid());
-        let State { resident, drawn, .. } = &mut *state;
+        let State { resident, drawn, uploads, .. } = &mut *state;
         if same_grid {
             // The tiles on screen get the new pixels now; the rest are freed, not refreshed.
             resident.retain(|id, _| drawn.contains(id));
             for (id, tile) in resident.iter_mut() {
                 tile.handle.set(source.tile(*id), IMAGE_SAMPLING);
             }
+            *uploads += resident.len() as u64;
         } else {
             resident.clear();
             drawn.clear();
@@ -119,6 +190,7 @@ impl ImageTexture {
             self.upload(&mut state, &*source, only);
         }
         state.source = Some(source);
+        state.xyz = None;
         state.id = id;
         drop(state);
         // Paint the new pixels now, not when the worker's reply (after its histograms) wakes the UI.
@@ -136,6 +208,7 @@ impl ImageTexture {
     pub fn clear(&self) {
         let mut state = self.lock();
         state.source = None;
+        state.xyz = None;
         state.resident.clear();
         state.drawn.clear();
     }
@@ -148,6 +221,9 @@ impl ImageTexture {
     /// Draws the image placed at `placement` into `painter`'s clip rectangle, tinted by `tint`.
     pub fn paint(&self, painter: &egui::Painter, placement: &Placement, tint: Color32) {
         let mut state = self.lock();
+        if state.xyz.is_some() {
+            return paint_xyz(&mut state, painter, placement);
+        }
         let Some(source) = state.source.clone() else { return };
         let grid = *source.grid();
         state.frame += 1;
@@ -198,6 +274,7 @@ impl ImageTexture {
         let name = format!("{} tile {}/{},{}", self.name, id.level, id.col, id.row);
         let handle = self.ctx.load_texture(name, source.tile(id), IMAGE_SAMPLING);
         state.resident.insert(id, Tile { handle, used: 0, bytes });
+        state.uploads += 1;
     }
 
     /// Frees tiles off screen while over [`TEXTURE_BUDGET_BYTES`].
@@ -216,6 +293,27 @@ impl std::fmt::Debug for ImageTexture {
             .field("name", &self.name)
             .field("tile_side", &self.tile_side)
             .finish_non_exhaustive()
+    }
+}
+
+/// The GPU path's frame: the tiles the view sees at the level `plan` picks, as one paint callback
+/// (the renderer uploads a tile the first time it is drawn and keeps it, `gpu::image_view`).
+fn paint_xyz(state: &mut State, painter: &egui::Painter, placement: &Placement) {
+    state.frame += 1;
+    let now = state.frame;
+    let Some(gpu) = state.xyz.as_mut() else { return };
+    let Some(uniforms) = gpu.uniforms else { return };
+    let grid = *gpu.pyramid.grid();
+    let clip = painter.clip_rect();
+    let view =
+        ScreenRect { min: [clip.min.x, clip.min.y].map(f64::from), max: [clip.max.x, clip.max.y].map(f64::from) };
+    let level = plan::level_for(&grid, placement.scale * f64::from(painter.pixels_per_point()));
+    let seen = placement.visible(view).map(|v| plan::visible_tiles(&grid, level, v)).unwrap_or_default();
+    let draws = seen.into_iter().filter_map(|id| plan::draw(&grid, placement, id, view)).collect();
+    let callback = XyzView { pyramid: Arc::clone(&gpu.pyramid), uniforms, draws };
+    painter.add(eframe::egui_wgpu::Callback::new_paint_callback(clip, callback));
+    if gpu.painted_after.is_none() {
+        gpu.painted_after = Some(now + 1 - gpu.changed_at.min(now));
     }
 }
 

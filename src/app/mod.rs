@@ -56,12 +56,15 @@ pub use self::commands::Command;
 use self::controls::ImageFacts;
 use self::export::RunningExport;
 use self::frame_views::{FrameViews, Wanted};
-use self::image_texture::ImageTexture;
+use self::gpu::image_view::GpuImages;
+use self::gpu::uniforms::{on_gpu, Look as GpuLook, Uniforms};
+use self::image_texture::{ImageTexture, NONFINITE_MARKER};
 use self::messages::Messages;
 use self::polarisation_view::{PolarisationImage, PolarisationView, PolarisationViewError};
 use self::right_panel::Pointed;
 use self::spectrum_reader::SpectrumReader;
 use self::state::ViewState;
+pub use self::status::DisplayPath;
 use self::tile_source::TileSource;
 use self::ui_state::UiState;
 use self::viewer::Marks;
@@ -73,6 +76,7 @@ use crate::core::look::{KChoice, Look};
 use crate::core::pipeline::Request;
 use crate::core::readable::CauseChain;
 use crate::core::render::chromaticity::ChromaHistogram;
+use crate::core::render::display::DisplaySettings;
 use crate::core::source::OpenOptions;
 use crate::core::watch::{newest_spectral_file, WatchTarget};
 
@@ -89,6 +93,9 @@ pub struct SpectoneApp {
     worker: Worker,
     /// The image texture, allocated once, updated in place by the worker and by `show_frame`.
     texture: Arc<ImageTexture>,
+    /// eframe's wgpu renderer, with the display shader installed: the image is then drawn by it
+    /// whenever the settings allow ([`Self::display_path`]).
+    gpu: Option<eframe::egui_wgpu::RenderState>,
     /// The chromaticity densities, before and after gamut handling.
     chroma_textures: ChromaTextures,
     /// The frame on screen (texture pixels, cached XYZ, stats).
@@ -121,7 +128,12 @@ impl SpectoneApp {
             .unwrap_or_default();
         let gpu_limit = cc.wgpu_render_state.as_ref().map(|rs| rs.device.limits().max_texture_dimension_2d as usize);
         let max_side = gpu_limit.unwrap_or_else(|| cc.egui_ctx.input(|i| i.max_texture_side));
-        Self::with_texture_limit(&cc.egui_ctx, state, file, max_side)
+        let mut app = Self::with_texture_limit(&cc.egui_ctx, state, file, max_side)?;
+        if let Some(render_state) = &cc.wgpu_render_state {
+            GpuImages::install(render_state);
+            app.gpu = Some(render_state.clone());
+        }
+        Ok(app)
     }
 
     /// Creates the app with a given state (tests start from defaults), with egui's idea of the
@@ -151,6 +163,7 @@ impl SpectoneApp {
             ui,
             worker,
             texture,
+            gpu: None,
             chroma_textures: ChromaTextures::default(),
             frame: None,
             image,
@@ -331,9 +344,64 @@ impl SpectoneApp {
         self.spectra.reads()
     }
 
-    /// The pixels last uploaded into the image texture.
+    /// The pixels last uploaded into the image texture (`None` on the GPU path, which makes none).
     pub fn texture_pixels(&self) -> Option<&egui::ColorImage> {
-        self.frame.as_ref().map(|f| &*f.texture)
+        self.frame.as_ref()?.texture.as_deref()
+    }
+
+    /// The frame on screen (tests: its pipeline counts, its path).
+    pub fn frame(&self) -> Option<&Frame> {
+        self.frame.as_deref()
+    }
+
+    /// Tiles uploaded for the image so far: RGBA tiles into the image texture, and on the GPU
+    /// path XYZ tiles into the renderer ([`GpuImages::uploads`]).
+    pub fn texture_uploads(&self) -> u64 {
+        let renderer = self.gpu.as_ref().map(|rs| rs.renderer.read());
+        let xyz = renderer.as_ref().and_then(|r| r.callback_resources.get::<GpuImages>()).map_or(0, GpuImages::uploads);
+        self.texture.uploads() + xyz
+    }
+
+    /// Who draws the image's display stages now, and why not the shader.
+    pub fn display_path(&self) -> DisplayPath {
+        if let Some(frames) = self.texture.on_gpu() {
+            return DisplayPath::Gpu { frames };
+        }
+        let why = if self.gpu.is_none() {
+            "no wgpu renderer"
+        } else if self.ui.compare.request(&self.open_options).is_some() {
+            "compare view"
+        } else if self.ui.metamerism.request().is_some() {
+            "metamerism view"
+        } else if !on_gpu(&self.shown_settings()) {
+            "k out of the shader's range"
+        } else {
+            "no image on the GPU yet"
+        };
+        DisplayPath::Cpu(why)
+    }
+
+    /// The settings the controls hold, resolved as the frame on screen resolved them (the file's
+    /// exposure, the source white), so the shader draws what the worker would.
+    fn shown_settings(&self) -> DisplaySettings {
+        let mut settings = self.state.display_settings();
+        if let Some(frame) = &self.frame {
+            if self.state.exposure_from_file {
+                settings.exposure = frame.file_exposure;
+            }
+            settings.adaptation.source_white = frame.settings.adaptation.source_white;
+        }
+        settings
+    }
+
+    /// Gives the shader the settings the controls hold: on the GPU path the one write a k, gamut,
+    /// primaries, transfer or exposure change makes. A k the shader does not take writes nothing
+    /// (the worker's CPU frame replaces the image).
+    fn update_uniforms(&self) {
+        let look = GpuLook { invalid: NONFINITE_MARKER, zebra: None, linear_output: false };
+        if let Some(uniforms) = Uniforms::new(&self.shown_settings(), &look) {
+            self.texture.set_uniforms(uniforms);
+        }
     }
 
     /// Texture memory the image, the zebra and the band picture hold now, in bytes (tests: it
@@ -395,7 +463,10 @@ impl SpectoneApp {
     /// metamerism view.
     fn wanted(&self) -> (Request, Extras) {
         let compare = self.ui.compare.request(&self.open_options);
-        (self.wanted_request(), Extras { compare, metamerism: self.ui.metamerism.request() })
+        let metamerism = self.ui.metamerism.request();
+        // Compare and metamerism show or wipe over the CPU texture: they keep the CPU path.
+        let gpu = self.gpu.is_some() && compare.is_none() && metamerism.is_none();
+        (self.wanted_request(), Extras { compare, metamerism, gpu })
     }
 
     fn submit_if_changed(&mut self) {
@@ -483,7 +554,9 @@ impl SpectoneApp {
             }
             None => {
                 let t = Instant::now();
-                if let Some(pyramid) = &frame.pyramid {
+                if let Some(pyramid) = &frame.xyz_pyramid {
+                    self.texture.set_xyz_if_newer(frame.job.id, Arc::clone(pyramid));
+                } else if let Some(pyramid) = &frame.pyramid {
                     self.texture.set_if_newer(frame.job.id, Arc::clone(pyramid) as Arc<dyn TileSource>);
                 } else {
                     self.texture.clear(); // an empty image: nothing to draw
@@ -549,6 +622,7 @@ impl SpectoneApp {
     /// The image with the pins and region over it; a click pins or unpins a pixel, a shift-drag
     /// selects a region. While comparing, B, the wipe or the difference replace A.
     fn image_view(&mut self, ui: &mut egui::Ui) -> Vec<Command> {
+        self.update_uniforms();
         let pins: Vec<_> = self.ui.pins.coloured().collect();
         let frame = self.frame.as_deref();
         let compared = self.ui.compare.on_screen(frame, &self.texture).or_else(|| self.ui.metamerism.on_screen(frame));
@@ -640,7 +714,8 @@ impl eframe::App for SpectoneApp {
                 ui.label(line);
             }
             let watch = self.ui.watching.as_ref().map(Watching::status);
-            self.ui.status_rect = Some(status::show(ui, frame, &self.ui.measured, watch.as_deref()));
+            let path = self.display_path();
+            self.ui.status_rect = Some(status::show(ui, frame, &self.ui.measured, path, watch.as_deref()));
         });
         egui::Panel::left("controls").resizable(false).exact_size(270.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| commands.extend(self.side_panel(ui)));

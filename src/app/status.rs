@@ -11,6 +11,19 @@ use std::time::{Duration, Instant};
 use super::worker::Frame;
 use crate::core::source::Source;
 
+/// Who ran the display stages of the image on screen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DisplayPath {
+    /// The window's shader, from the XYZ pyramid; the newest settings change was on screen after
+    /// `frames` painted frames (`None`: not yet painted).
+    Gpu {
+        /// Painted frames from the change to the first frame that drew it.
+        frames: Option<u64>,
+    },
+    /// The worker, per pixel on the CPU, for this reason.
+    Cpu(&'static str),
+}
+
 /// Measured times of the UI thread, for the status bar (the worker's are in [`Frame::timings`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Measured {
@@ -73,7 +86,13 @@ fn ms(d: Duration) -> f64 {
 
 /// Draws the bar for the frame on screen, after what a running watch says; returns where it was
 /// drawn.
-pub fn show(ui: &mut egui::Ui, frame: Option<&Frame>, measured: &Measured, watch: Option<&str>) -> egui::Rect {
+pub fn show(
+    ui: &mut egui::Ui,
+    frame: Option<&Frame>,
+    measured: &Measured,
+    path: DisplayPath,
+    watch: Option<&str>,
+) -> egui::Rect {
     ui.horizontal_wrapped(|ui| {
         if let Some(watch) = watch {
             ui.label(watch);
@@ -85,9 +104,17 @@ pub fn show(ui: &mut egui::Ui, frame: Option<&Frame>, measured: &Measured, watch
         };
         ui.label(describe(&frame.source));
         ui.separator();
-        timings(ui, frame, measured);
+        match path {
+            DisplayPath::Gpu { frames } => gpu_timings(ui, frame, frames),
+            DisplayPath::Cpu(why) => timings(ui, frame, measured, why),
+        }
         ui.separator();
-        ui.label(format!("out of gamut {:.1}%", 100.0 * frame.stats.out_of_gamut_share()));
+        let out = match path {
+            // The shader counts nothing: the density's share, from the pyramid level it bins.
+            DisplayPath::Gpu { .. } => frame.chroma_after.outside_share(),
+            DisplayPath::Cpu(_) => frame.stats.out_of_gamut_share(),
+        };
+        ui.label(format!("out of gamut {:.1}%", 100.0 * out));
         if frame.stats.nonfinite > 0 {
             ui.label(format!("· {} non-finite pixels (magenta)", frame.stats.nonfinite));
         }
@@ -116,8 +143,28 @@ fn describe(source: &Source) -> String {
     format!("{w}×{h}, {bands}")
 }
 
-/// Where the last change's time went.
-fn timings(ui: &mut egui::Ui, frame: &Frame, measured: &Measured) {
+/// On the GPU path: what ran once for the XYZ, and how soon a settings change was painted.
+fn gpu_timings(ui: &mut egui::Ui, frame: &Frame, frames: Option<u64>) {
+    let integrate = frame.timings.integrate.map_or("cached".to_string(), |d| format!("{:.1} ms", ms(d)));
+    ui.label(format!("integrate {integrate} · XYZ pyramid {:.1} ms", ms(frame.timings.pack))).on_hover_text(
+        "once per XYZ: integrate = open and XYZ; XYZ pyramid = its halvings in tiles, which the \
+         display shader reads (0 when it was cached)",
+    );
+    ui.separator();
+    let painted = match frames {
+        Some(1) => "1 frame".to_string(),
+        Some(n) => format!("{n} frames"),
+        None => "waiting".to_string(),
+    };
+    ui.label(format!("change → painted: {painted}, GPU")).on_hover_text(
+        "the display stages run in a fragment shader: a k, gamut, primaries, transfer or exposure \
+         change writes one uniform buffer and is drawn by the next painted frame, with no \
+         per-pixel CPU pass and no texture upload",
+    );
+}
+
+/// Where the last change's time went, on the CPU path (and why it was not the GPU's).
+fn timings(ui: &mut egui::Ui, frame: &Frame, measured: &Measured, why: &str) {
     let integrate = frame.timings.integrate.map_or("cached".to_string(), |d| format!("{:.1} ms", ms(d)));
     ui.label(format!(
         "integrate {integrate} · tone+matrix+gamut {:.1} ms · pack {:.1} ms · upload {:.1} ms",
@@ -140,7 +187,7 @@ fn timings(ui: &mut egui::Ui, frame: &Frame, measured: &Measured) {
     ui.separator();
     let wait = measured.wait.map_or("–".to_string(), |d| format!("{:.1} ms", ms(d)));
     ui.label(format!(
-        "change → texture {:.1} ms (compute {:.1} ms · upload {:.1} ms) · wait for frame {wait}",
+        "change → texture {:.1} ms (compute {:.1} ms · upload {:.1} ms) · wait for frame {wait} · CPU ({why})",
         ms(measured.latency),
         ms(measured.compute),
         ms(measured.upload),

@@ -26,18 +26,26 @@ pub mod metamerism_job;
 
 use self::compare_job::{CompareRequest, Difference, ReferenceError, ReferenceFrame};
 use self::metamerism_job::{MetamerismRefused, MetamerismRequest};
+use super::gpu::uniforms::on_gpu;
 use super::image_texture::{ImageTexture, NONFINITE_MARKER};
 use super::tile_source::{ImagePyramid, TileSource};
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::tonemap::{AutoK, ToneError, DEFAULT_KEY};
 use crate::core::fix::Fix;
 use crate::core::input::Input;
-use crate::core::pipeline::{fix_in_chain, Pipeline, PipelineError, Progress, Request, SliderSkipped, XyzStage};
+use crate::core::pipeline::{
+    fix_in_chain, Pipeline, PipelineError, PipelineStats, Progress, Request, SliderSkipped, XyzStage,
+};
 use crate::core::readable::CauseChain;
 use crate::core::render::chromaticity::ChromaHistogram;
 use crate::core::render::display::{DisplaySettings, DisplayStats};
 use crate::core::render::tiling::grid::MAX_TILE_SIDE;
+use crate::core::render::tiling::xyz_pyramid::{FullXyz, XyzPyramid};
 use crate::core::source::Source;
+
+/// Pixels the after-gamut density bins on the GPU path: a megapixel, which resolves its 160×160
+/// cells at 39 pixels a cell on average (issue 20, point 5).
+pub const DENSITY_PIXELS: usize = 1 << 20;
 
 /// One request, numbered.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,6 +64,9 @@ pub struct Job {
     pub metamerism: Option<MetamerismRequest>,
     /// The key auto k maps the log-average luminance to (`--key`).
     pub key: f64,
+    /// The window draws the display stages with its shader when the settings allow
+    /// ([`on_gpu`]): the worker then sends the XYZ pyramid and runs no per-pixel display pass.
+    pub gpu: bool,
 }
 
 /// What a job asks for beside the image: a comparison, a metamerism map.
@@ -65,6 +76,8 @@ pub struct Extras {
     pub compare: Option<CompareRequest>,
     /// The metamerism view's second light.
     pub metamerism: Option<MetamerismRequest>,
+    /// The window can draw the display stages with its shader ([`Job::gpu`]).
+    pub gpu: bool,
 }
 
 /// How long each stage of one frame took.
@@ -74,7 +87,8 @@ pub struct Timings {
     pub integrate: Option<Duration>,
     /// Tone map + matrix + gamut + transfer.
     pub display: Duration,
-    /// Packing into the texture's pixel type.
+    /// Packing into the texture's pixel type and its halvings (on the GPU path: building the XYZ
+    /// pyramid, once per XYZ; zero when it was cached).
     pub pack: Duration,
     /// Setting the texture, when the worker did (`None`: a new image's first frame, which the UI
     /// sets while fitting the view, or a worker without a texture, as in tests).
@@ -90,10 +104,17 @@ pub struct Frame {
     pub job: Job,
     /// The display settings used (with the file's exposure when the request asked for it).
     pub settings: DisplaySettings,
-    /// Texture pixels (shared with the texture itself).
-    pub texture: Arc<egui::ColorImage>,
-    /// The same pixels and their halvings, cut into the texture's tiles (`None`: an empty image).
+    /// Texture pixels (shared with the texture itself); `None` on the GPU path, which makes none.
+    pub texture: Option<Arc<egui::ColorImage>>,
+    /// The same pixels and their halvings, cut into the texture's tiles (`None`: an empty image,
+    /// or the GPU path).
     pub pyramid: Option<Arc<ImagePyramid>>,
+    /// On the GPU path: the (adapted) XYZ and its halvings in the texture's tiles, built once per
+    /// XYZ, which the window's shader draws with the current settings.
+    pub xyz_pyramid: Option<Arc<XyzPyramid>>,
+    /// What the image's pipeline had run by the end of this frame (tests: a k change on the GPU
+    /// path runs no CPU display pass).
+    pub pipeline_stats: PipelineStats,
     /// Cached XYZ, for the inspector.
     pub xyz: Arc<XyzStage>,
     /// The opened source, for the inspector's spectrum.
@@ -107,7 +128,7 @@ pub struct Frame {
     /// k that maps the log-average luminance of the exposed image to the default key (as the
     /// slider holds it, before exposure), or why the image has none.
     pub auto_k: Result<AutoK, ToneError>,
-    /// Counts from the display stages.
+    /// Counts from the display stages (all zero on the GPU path, which counts nothing).
     pub stats: DisplayStats,
     /// The slider cache was over its limit, so the frame took the exact path (slower).
     pub slider_skipped: Option<SliderSkipped>,
@@ -123,6 +144,11 @@ impl Frame {
     /// The image shown.
     pub fn input(&self) -> &Input {
         &self.job.request.input
+    }
+
+    /// The image's width and height, pixels.
+    pub fn size(&self) -> [usize; 2] {
+        [self.xyz.xyz.width(), self.xyz.xyz.height()]
     }
 }
 
@@ -225,9 +251,9 @@ impl Worker {
     /// with `reload` the file is read again from disk (on failure the cached image stays).
     pub fn submit_compared(&mut self, request: Request, extras: Extras, reload: bool) -> u64 {
         self.next_id += 1;
-        let Extras { compare, metamerism } = extras;
+        let Extras { compare, metamerism, gpu } = extras;
         let (requested, key) = (Instant::now(), self.key);
-        let job = Job { id: self.next_id, request, requested, reload, compare, metamerism, key };
+        let job = Job { id: self.next_id, request, requested, reload, compare, metamerism, key, gpu };
         self.shared.cancel.store(false, Ordering::SeqCst);
         let sent = self.jobs.as_ref().is_some_and(|tx| tx.send(job).is_ok());
         if sent {
@@ -314,7 +340,7 @@ fn run(
     let mut reference = new_pipeline(&shared, &repaint);
     // The metamerism view's second light: the window's source, lit again.
     let mut lit_b = Pipeline::new();
-    let mut on_screen: Option<Input> = None;
+    let mut on_screen = OnScreen::default();
     // A job that arrived while the previous one ran (seen by `newer_job_waiting`).
     let mut pending: Option<Job> = None;
     while let Some(mut job) = pending.take().or_else(|| jobs.recv().ok()) {
@@ -405,14 +431,32 @@ impl AsMut<[u8]> for TexturePixels {
     }
 }
 
-/// Runs one job: the texture first (straight into the texture for an image already on screen),
-/// then the histogram and auto k, both cached by the pipeline, then the reference and the
-/// metamerism map, if asked for.
+/// What the worker keeps of the image on screen: which input it is, and its XYZ pyramid with the
+/// XYZ stage it was built from (a k change reuses it; a new XYZ stage builds another).
+#[derive(Default)]
+struct OnScreen {
+    input: Option<Input>,
+    pyramid: Option<(Arc<XyzStage>, Arc<XyzPyramid>)>,
+}
+
+/// A job's image as the window gets it: CPU texture pixels, or the XYZ pyramid for the shader.
+struct Displayed {
+    frame: crate::core::pipeline::Frame<()>,
+    texture: Option<Arc<egui::ColorImage>>,
+    pyramid: Option<Arc<ImagePyramid>>,
+    xyz_pyramid: Option<Arc<XyzPyramid>>,
+    pack: Duration,
+    upload: Option<Duration>,
+}
+
+/// Runs one job: the image first (straight into the texture for an image already on screen, or
+/// the XYZ pyramid for the window's shader), then the histograms and auto k, both cached by the
+/// pipeline, then the reference and the metamerism map, if asked for.
 fn process(
     job: &Job,
     (pipeline, reference, lit_b): (&mut Pipeline, &mut Pipeline, &mut Pipeline),
     texture: Option<&ImageTexture>,
-    on_screen: &mut Option<Input>,
+    on_screen: &mut OnScreen,
     newer_job_waiting: &mut dyn FnMut() -> bool,
 ) -> Result<Frame, PipelineError> {
     let request = &job.request;
@@ -421,34 +465,16 @@ fn process(
         let opened = request.input.open(&mut |_| ControlFlow::Continue(()))?;
         pipeline.adopt(request.input.clone(), opened);
     }
-    // Rendered straight into the texture's image: opaque, so unmultiplied and premultiplied
-    // RGBA are the same bytes, and no copy of the frame is made.
-    let frame = pipeline
-        .texture_into(request, NONFINITE_MARKER, |size| TexturePixels(egui::ColorImage::filled(size, Color32::BLACK)))?
-        .map(|pixels| Arc::new(pixels.0));
-    let t = Instant::now();
-    let image = Arc::clone(&frame.image);
     let tile_side = texture.map_or(MAX_TILE_SIDE, ImageTexture::tile_side);
-    let pyramid = ImagePyramid::build(Arc::clone(&image), tile_side).map(Arc::new);
-    let pack = t.elapsed();
-    // An update of the image on screen goes straight into the texture; a new image's first frame
-    // is left to the UI, which fits the view to it in the same frame.
-    let t = Instant::now();
-    let same_image = on_screen.as_ref() == Some(&request.input);
-    let uploaded = same_image
-        && texture
-            .zip(pyramid.as_ref())
-            .is_some_and(|(texture, p)| texture.set_if_newer(job.id, Arc::clone(p) as Arc<dyn TileSource>));
-    let upload = uploaded.then(|| t.elapsed());
-    let latency = job.requested.elapsed();
-    *on_screen = Some(request.input.clone());
-    let chroma = pipeline.chromaticity(&request.input, &request.xyz, frame.settings.primaries)?;
-    // The after-gamut density costs a whole-image pass per k; while the user drags and a newer
-    // job already waits, the last one stands in (the texture above is already up to date).
-    let chroma_after = match pipeline.last_chromaticity_after_gamut().filter(|_| newer_job_waiting()) {
-        Some(stand_in) => stand_in,
-        None => pipeline.chromaticity_after_gamut(&request.input, &request.xyz, &frame.settings)?,
+    let shown = match display_on_gpu(job, pipeline, on_screen, tile_side)? {
+        Some(shown) => shown,
+        None => display_on_cpu(job, pipeline, texture, on_screen)?,
     };
+    let latency = job.requested.elapsed();
+    on_screen.input = Some(request.input.clone());
+    let Displayed { frame, texture: image, pyramid, xyz_pyramid, pack, upload } = shown;
+    let chroma = pipeline.chromaticity(&request.input, &request.xyz, frame.settings.primaries)?;
+    let chroma_after = chroma_after(job, pipeline, &frame.settings, xyz_pyramid.as_deref(), newer_job_waiting)?;
     let auto_k = match pipeline.auto_k(&request.input, &request.xyz, job.key, frame.settings.exposure) {
         Ok(chosen) => Ok(chosen),
         Err(PipelineError::Tone(e)) => Err(e),
@@ -458,12 +484,15 @@ fn process(
     let compared = job.compare.as_ref();
     let reference =
         compared.map(|c| compare_job::process(c, (request, frame.settings), (&mut *pipeline, reference), tile_side));
+    let pipeline_stats = pipeline.stats();
     let metamerism = job.metamerism.as_ref().map(|m| metamerism_job::process(m, request, (pipeline, lit_b), tile_side));
     Ok(Frame {
         job: job.clone(),
         settings: frame.settings,
         texture: image,
         pyramid,
+        xyz_pyramid,
+        pipeline_stats,
         xyz: frame.xyz,
         source: frame.source,
         file_exposure: frame.file_exposure,
@@ -475,6 +504,91 @@ fn process(
         timings,
         reference,
         metamerism,
+    })
+}
+
+/// The job's image for the window's shader, when it asked for that and the settings (exposure
+/// resolved) allow: the XYZ stage and its pyramid, reused while the XYZ stays, and no per-pixel
+/// pass. `None`: the CPU path draws it.
+fn display_on_gpu(
+    job: &Job,
+    pipeline: &mut Pipeline,
+    on_screen: &mut OnScreen,
+    tile_side: usize,
+) -> Result<Option<Displayed>, PipelineError> {
+    if !job.gpu {
+        return Ok(None);
+    }
+    let frame = pipeline.xyz_frame(&job.request)?;
+    if !on_gpu(&frame.settings) {
+        return Ok(None);
+    }
+    let t = Instant::now();
+    let pyramid = match &on_screen.pyramid {
+        Some((xyz, pyramid)) if Arc::ptr_eq(xyz, &frame.xyz) => Arc::clone(pyramid),
+        _ => {
+            let Some(built) = XyzPyramid::build(Arc::clone(&frame.xyz) as FullXyz, tile_side) else {
+                return Ok(None); // an empty image: the CPU path says so
+            };
+            let built = Arc::new(built);
+            on_screen.pyramid = Some((Arc::clone(&frame.xyz), Arc::clone(&built)));
+            built
+        }
+    };
+    let pack = t.elapsed();
+    let xyz_pyramid = Some(pyramid);
+    Ok(Some(Displayed { frame, texture: None, pyramid: None, xyz_pyramid, pack, upload: None }))
+}
+
+/// The job's image on the CPU, rendered straight into the texture's image (opaque, so
+/// unmultiplied and premultiplied RGBA are the same bytes, and no copy of the frame is made); an
+/// update of the image on screen goes straight into the texture, a new image's first frame is
+/// left to the UI, which fits the view to it in the same frame.
+fn display_on_cpu(
+    job: &Job,
+    pipeline: &mut Pipeline,
+    texture: Option<&ImageTexture>,
+    on_screen: &mut OnScreen,
+) -> Result<Displayed, PipelineError> {
+    let request = &job.request;
+    let frame = pipeline
+        .texture_into(request, NONFINITE_MARKER, |size| TexturePixels(egui::ColorImage::filled(size, Color32::BLACK)))?
+        .map(|pixels| Arc::new(pixels.0));
+    on_screen.pyramid = None; // the CPU path holds its frame instead
+    let t = Instant::now();
+    let image = Arc::clone(&frame.image);
+    let tile_side = texture.map_or(MAX_TILE_SIDE, ImageTexture::tile_side);
+    let pyramid = ImagePyramid::build(Arc::clone(&image), tile_side).map(Arc::new);
+    let pack = t.elapsed();
+    let t = Instant::now();
+    let same_image = on_screen.input.as_ref() == Some(&request.input);
+    let uploaded = same_image
+        && texture
+            .zip(pyramid.as_ref())
+            .is_some_and(|(texture, p)| texture.set_if_newer(job.id, Arc::clone(p) as Arc<dyn TileSource>));
+    let upload = uploaded.then(|| t.elapsed());
+    let frame = frame.map(|_| ());
+    Ok(Displayed { frame, texture: Some(image), pyramid, xyz_pyramid: None, pack, upload })
+}
+
+/// The chromaticities after gamut handling. On the GPU path from the pyramid level nearest
+/// [`DENSITY_PIXELS`] (the plot says so), so a k change is no whole-image pass; on the CPU path
+/// from every pixel, except that while the user drags and a newer job already waits, the last
+/// one stands in (the texture is already up to date).
+fn chroma_after(
+    job: &Job,
+    pipeline: &mut Pipeline,
+    settings: &DisplaySettings,
+    xyz_pyramid: Option<&XyzPyramid>,
+    newer_job_waiting: &mut dyn FnMut() -> bool,
+) -> Result<Arc<ChromaHistogram>, PipelineError> {
+    if let Some(pyramid) = xyz_pyramid {
+        let level = pyramid.level(pyramid.level_nearest(DENSITY_PIXELS));
+        return Ok(pipeline.chromaticity_after_gamut_of(level, settings));
+    }
+    Ok(match pipeline.last_chromaticity_after_gamut().filter(|_| newer_job_waiting()) {
+        Some(stand_in) => stand_in,
+        None => pipeline.chromaticity_after_gamut(&job.request.input, &job.request.xyz, settings)?,
     })
 }
 
@@ -564,7 +678,8 @@ mod tests {
         let Some(Reply::Frame(own)) = worker.wait(Duration::from_secs(60)).pop() else { panic!("a frame") };
         assert_eq!(own.settings.exposure.stops(), -1.0);
         // 16× less light on screen: the exposed pixel is darker.
-        assert!(own.texture.pixels[0].g() < from_file.texture.pixels[0].g());
+        let green = |f: &Frame| f.texture.as_ref().unwrap().pixels[0].g();
+        assert!(green(&own) < green(&from_file));
     }
 
     #[test]

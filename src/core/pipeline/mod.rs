@@ -111,7 +111,8 @@ pub struct PipelineStats {
     pub histograms_after_gamut: u64,
     /// Auto k computations.
     pub auto_ks: u64,
-    /// Display-stage runs (every frame).
+    /// CPU display passes: the display stages run per pixel over a whole image (every frame but
+    /// [`Pipeline::xyz_frame`]'s, whose display stages the viewer's shader runs).
     pub renders: u64,
     /// Slider caches built (M·XYZ and Y per pixel, once per XYZ and primaries).
     pub slider_caches: u64,
@@ -200,6 +201,8 @@ enum DisplayPath {
     Staged,
     /// The slider's cached f32 path (the viewer's texture).
     Slider,
+    /// None on the CPU: the caller runs them elsewhere (the viewer's shader).
+    Elsewhere,
 }
 
 /// The opened input and its key.
@@ -219,8 +222,9 @@ pub struct Pipeline {
     /// a colour image) reruns only the vision's per-pixel step ([`see_xyz`]).
     integrated: Option<(IntegrationKey, Arc<XyzStage>)>,
     chroma: Option<(Primaries, Arc<ChromaHistogram>)>,
-    /// After gamut handling, per display settings (the transfer set to linear: it plays no part).
-    chroma_after: Option<(DisplaySettings, Arc<ChromaHistogram>)>,
+    /// After gamut handling, per display settings (the transfer set to linear: it plays no part)
+    /// and number of pixels binned (the whole image, or a pyramid level).
+    chroma_after: Option<((DisplaySettings, usize), Arc<ChromaHistogram>)>,
     /// Auto k of the cached XYZ, before exposure, per key (as bits, so it can be compared).
     auto_k: Option<(u64, AutoK)>,
     /// The cached XYZ chromatically adapted by a matrix (`xyz_dst_from_xyz_src`).
@@ -372,14 +376,30 @@ impl Pipeline {
     ) -> Result<Arc<ChromaHistogram>, PipelineError> {
         let xyz = self.xyz(input, options)?;
         let xyz = self.ensure_adapted(xyz, settings, &mut Vec::new(), &mut Vec::new());
-        let key = DisplaySettings { transfer: Transfer::Linear, ..*settings };
+        Ok(self.after_gamut_cached(settings, xyz.xyz.data()))
+    }
+
+    /// As [`Self::chromaticity_after_gamut`], of `pixels` instead of the whole image: a level of
+    /// the cached (adapted) XYZ's pyramid, so the density is not a whole-image pass per k (the
+    /// viewer's GPU path bins the level nearest a megapixel, issue 20). Cached per settings and
+    /// pixel count.
+    pub fn chromaticity_after_gamut_of(
+        &mut self,
+        pixels: &[[f32; 3]],
+        settings: &DisplaySettings,
+    ) -> Arc<ChromaHistogram> {
+        self.after_gamut_cached(settings, pixels)
+    }
+
+    fn after_gamut_cached(&mut self, settings: &DisplaySettings, pixels: &[[f32; 3]]) -> Arc<ChromaHistogram> {
+        let key = (DisplaySettings { transfer: Transfer::Linear, ..*settings }, pixels.len());
         match &self.chroma_after {
-            Some((k, histogram)) if *k == key => Ok(Arc::clone(histogram)),
+            Some((k, histogram)) if *k == key => Arc::clone(histogram),
             _ => {
                 self.stats.histograms_after_gamut += 1;
-                let histogram = Arc::new(ChromaHistogram::after_gamut(&xyz.xyz, &key));
+                let histogram = Arc::new(ChromaHistogram::after_gamut(pixels, &key.0));
                 self.chroma_after = Some((key, Arc::clone(&histogram)));
-                Ok(histogram)
+                histogram
             }
         }
     }
@@ -413,6 +433,13 @@ impl Pipeline {
             };
             (pixels, stats)
         })
+    }
+
+    /// The frame of `request` up to its display stages, which the caller runs itself (the
+    /// viewer's shader reads [`Frame::xyz`]): opens, integrates and adapts as needed, resolves the
+    /// settings (the file's exposure, the source white), and runs no per-pixel pass.
+    pub fn xyz_frame(&mut self, request: &Request) -> Result<Frame<()>, PipelineError> {
+        self.frame(request, DisplayPath::Elsewhere, |_, _, _| ((), DisplayStats::default()))
     }
 
     /// The full display image of `request` with every stage's values and ΔE statistics (for
@@ -541,7 +568,7 @@ impl Pipeline {
                 Ok(slider) => (Some(slider), None),
                 Err(skipped) => (None, Some(skipped)),
             },
-            DisplayPath::Staged => (None, None),
+            DisplayPath::Staged | DisplayPath::Elsewhere => (None, None),
         };
         let mut name = stages::display_stage_name(&settings);
         if slider.is_some_and(|s| s.takes_f32_path(&settings)) {
@@ -551,10 +578,13 @@ impl Pipeline {
             name.push_str(&format!(" ({why})"));
             skipped.push(why.to_string());
         }
+        if matches!(path, DisplayPath::Elsewhere) {
+            name.push_str(" (in the viewer's shader)");
+        }
         let started = Instant::now();
         let (image, stats) = display(&xyz, slider, &settings);
         let display = StageTime { stage: name, duration: started.elapsed() };
-        self.stats.renders += 1;
+        self.stats.renders += u64::from(!matches!(path, DisplayPath::Elsewhere));
         Ok(Frame { image, settings, source, file_exposure, xyz, stats, stages, display, skipped, slider_skipped })
     }
 

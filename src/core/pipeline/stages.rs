@@ -96,6 +96,13 @@ pub struct XyzStage {
     pub light_white: Option<[f64; 3]>,
 }
 
+/// The stage's image, so a viewer's XYZ pyramid shares it instead of copying it.
+impl AsRef<XyzImage> for XyzStage {
+    fn as_ref(&self) -> &XyzImage {
+        &self.xyz
+    }
+}
+
 /// Computes XYZ, running only the stages this source needs.
 pub fn compute_xyz(source: &Source, options: &XyzOptions) -> Result<XyzStage, XyzError> {
     compute_xyz_with_progress(source, options, &mut |_| ControlFlow::Continue(()))

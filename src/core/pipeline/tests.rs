@@ -537,3 +537,26 @@ fn an_emissive_image_adapts_only_with_a_white_balance() {
     assert!(matches!(e, PipelineError::WhiteBalance(_)), "{e}");
     assert!(e.to_string().contains("outside the 8×4 image"), "{e}");
 }
+
+#[test]
+fn an_xyz_frame_runs_no_display_pass_and_bins_the_pixels_it_is_given() {
+    let mut pipeline = Pipeline::new();
+    let mut r = request(seed(64, 32), 1.0);
+    r.settings.exposure = Exposure::new(2.0).unwrap();
+    let frame = pipeline.xyz_frame(&r).unwrap();
+    assert_eq!(pipeline.stats().renders, 0, "no CPU display pass");
+    assert!(frame.display.stage.contains("in the viewer's shader"), "{}", frame.display.stage);
+    assert_eq!(frame.settings.exposure, Exposure::NONE, "resolved from the seed's (absent) EV");
+    // A k change reuses the XYZ; the density of a quarter of the pixels is its own cache entry.
+    r.settings.k = ToneK::new(4.0).unwrap();
+    let again = pipeline.xyz_frame(&r).unwrap();
+    assert!(Arc::ptr_eq(&frame.xyz, &again.xyz));
+    let whole = pipeline.chromaticity_after_gamut(&r.input, &r.xyz, &again.settings).unwrap();
+    let part = pipeline.chromaticity_after_gamut_of(&again.xyz.xyz.data()[..512], &again.settings);
+    let first_rows = ChromaHistogram::after_gamut(&again.xyz.xyz.data()[..512], &again.settings);
+    assert_eq!(part.counts, first_rows.counts, "the pixels given, not the image's");
+    assert!(whole.with_chromaticity > part.with_chromaticity);
+    assert_eq!(pipeline.stats().histograms_after_gamut, 2);
+    pipeline.chromaticity_after_gamut_of(&again.xyz.xyz.data()[..512], &again.settings);
+    assert_eq!((pipeline.stats().histograms_after_gamut, pipeline.stats().renders), (2, 0));
+}

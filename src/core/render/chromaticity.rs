@@ -86,14 +86,15 @@ impl ChromaHistogram {
     /// Bins every pixel of `xyz` and classifies it against `space`'s triangle.
     pub fn compute(xyz: &XyzImage, space: &RgbSpace) -> Self {
         let triangle = space.primaries_xy();
-        Self::binned(xyz, |p| chromaticity(p.map(f64::from)).map(|xy| (xy, !inside_triangle(xy, &triangle))))
+        Self::binned(xyz.data(), |p| chromaticity(p.map(f64::from)).map(|xy| (xy, !inside_triangle(xy, &triangle))))
     }
 
-    /// The chromaticities of `xyz` after the display stages of `settings` (tone map, matrix,
+    /// The chromaticities of the XYZ pixels `xyz` (an image's, or a level of its pyramid: the
+    /// density need not see every pixel) after the display stages of `settings` (tone map, matrix,
     /// gamut handling), taken back to XYZ by the primaries' matrix. A colour is outside the
     /// triangle when a channel of its mapped RGB is negative: mapped colours often lie on an edge
     /// (a clamped channel is 0), where the xy test would decide by rounding.
-    pub fn after_gamut(xyz: &XyzImage, settings: &DisplaySettings) -> Self {
+    pub fn after_gamut(xyz: &[[f32; 3]], settings: &DisplaySettings) -> Self {
         let space = settings.primaries.space();
         let exposed = settings.exposure_in_k();
         let gamut = settings.gamut.mapper(&space);
@@ -107,7 +108,7 @@ impl ChromaHistogram {
     /// Bins every pixel by `xy_of` (its xy and whether it lies outside the triangle; chunks in
     /// parallel, each folded into its own histogram, then summed: the counts do not depend on
     /// the split).
-    fn binned(xyz: &XyzImage, xy_of: impl Fn(&[f32; 3]) -> Option<([f64; 2], bool)> + Sync) -> Self {
+    fn binned(xyz: &[[f32; 3]], xy_of: impl Fn(&[f32; 3]) -> Option<([f64; 2], bool)> + Sync) -> Self {
         let add = |mut part: Self, chunk: &[[f32; 3]]| {
             for p in chunk {
                 let Some((xy, out)) = xy_of(p) else { continue };
@@ -120,7 +121,7 @@ impl ChromaHistogram {
             }
             part
         };
-        xyz.data().par_chunks(PIXELS_PER_TASK).fold(Self::empty, add).reduce(Self::empty, Self::merged)
+        xyz.par_chunks(PIXELS_PER_TASK).fold(Self::empty, add).reduce(Self::empty, Self::merged)
     }
 
     /// The sum of two histograms.
@@ -203,7 +204,7 @@ mod tests {
             ..DisplaySettings::seed_page(crate::core::colour::tonemap::ToneK::new(1.0).unwrap())
         };
         let before = ChromaHistogram::compute(&image, &Primaries::Srgb.space());
-        let after = ChromaHistogram::after_gamut(&image, &settings);
+        let after = ChromaHistogram::after_gamut(image.data(), &settings);
         // All channels positive: inside the triangle before and after, but not at the same xy.
         assert_eq!((before.outside_triangle, after.outside_triangle, after.with_chromaticity), (0, 0, 1));
         let clamped = srgb_xyz([1.0, 0.3, 0.1]);

@@ -200,6 +200,13 @@ pub struct XyzImage {
     data: Vec<[f32; 3]>,
 }
 
+/// An image is its own XYZ (for holders of either, such as `tiling::xyz_pyramid::FullXyz`).
+impl AsRef<XyzImage> for XyzImage {
+    fn as_ref(&self) -> &XyzImage {
+        self
+    }
+}
+
 impl XyzImage {
     /// Builds from row-major XYZ triples.
     pub fn new(width: usize, height: usize, data: Vec<[f32; 3]>) -> Result<Self, ImageError> {

@@ -13,19 +13,23 @@ use super::downsample::halved_size;
 use super::grid::{TileGrid, TileId};
 use crate::core::spectral::image::XyzImage;
 
+/// The image a pyramid's level 0 is: an [`XyzImage`] or whatever holds one (the pipeline's
+/// `XyzStage`), shared, so the full resolution is never copied.
+pub type FullXyz = Arc<dyn AsRef<XyzImage> + Send + Sync>;
+
 /// An XYZ image and every halving down to one tile, row-major levels.
-#[derive(Debug)]
 pub struct XyzPyramid {
     grid: TileGrid,
     /// Level 0 is the image itself (shared, not copied).
-    full: Arc<XyzImage>,
+    full: FullXyz,
     /// Levels 1 and up.
     halvings: Vec<Vec<[f32; 3]>>,
 }
 
 impl XyzPyramid {
     /// The pyramid of `xyz` in tiles of `side`; `None` for a side of 0.
-    pub fn build(xyz: Arc<XyzImage>, side: usize) -> Option<Self> {
+    pub fn build(full: FullXyz, side: usize) -> Option<Self> {
+        let xyz = (*full).as_ref();
         let grid = TileGrid::new([xyz.width(), xyz.height()], side)?;
         let mut halvings: Vec<Vec<[f32; 3]>> = Vec::new();
         for level in 1..grid.levels() {
@@ -33,7 +37,7 @@ impl XyzPyramid {
             let above = halvings.last().map_or(xyz.data(), Vec::as_slice);
             halvings.push(halve_xyz(w, h, above));
         }
-        Some(Self { grid, full: xyz, halvings })
+        Some(Self { grid, full, halvings })
     }
 
     /// The grid of levels and tiles.
@@ -44,7 +48,7 @@ impl XyzPyramid {
     /// The pixels of `level`, row-major, [`TileGrid::level_size`] of them.
     pub fn level(&self, level: usize) -> &[[f32; 3]] {
         match level {
-            0 => self.full.data(),
+            0 => (*self.full).as_ref().data(),
             l => &self.halvings[(l - 1).min(self.halvings.len() - 1)],
         }
     }
@@ -70,6 +74,12 @@ impl XyzPyramid {
                 d(a).total_cmp(&d(b))
             })
             .unwrap_or(0)
+    }
+}
+
+impl std::fmt::Debug for XyzPyramid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("XyzPyramid").field("grid", &self.grid).finish_non_exhaustive()
     }
 }
 
@@ -111,7 +121,7 @@ mod tests {
         // 5×3 in tiles of 2: levels 5×3, 3×2, 2×1 (the first to fit one tile).
         let pixels = (0..15).map(|i| [i as f32, 1.0, 2.0 * i as f32]).collect();
         let xyz = Arc::new(XyzImage::new(5, 3, pixels).unwrap());
-        let pyramid = XyzPyramid::build(Arc::clone(&xyz), 2).unwrap();
+        let pyramid = XyzPyramid::build(xyz.clone(), 2).unwrap();
         assert_eq!(pyramid.grid().levels(), 3);
         // Level 1 (0, 0) is the mean of X 0, 1, 5, 6 = 3; (2, 1) is pixel 14 alone.
         assert_eq!(pyramid.level(1)[0], [3.0, 1.0, 6.0]);
