@@ -109,12 +109,14 @@ pub fn show(
             DisplayPath::Cpu(why) => timings(ui, frame, measured, why),
         }
         ui.separator();
-        let out = match path {
-            // The shader counts nothing: the density's share, from the pyramid level it bins.
-            DisplayPath::Gpu { .. } => frame.chroma_after.outside_share(),
-            DisplayPath::Cpu(_) => frame.stats.out_of_gamut_share(),
+        match path {
+            // The shader counts nothing: the share outside the primaries' triangle, from the
+            // chromaticity histogram (whole image, once per primaries) instead.
+            DisplayPath::Gpu { .. } => {
+                ui.label(format!("outside the triangle {:.1}%", 100.0 * frame.chroma.outside_share()))
+            }
+            DisplayPath::Cpu(_) => ui.label(format!("out of gamut {:.1}%", 100.0 * frame.stats.out_of_gamut_share())),
         };
-        ui.label(format!("out of gamut {:.1}%", 100.0 * out));
         if frame.stats.nonfinite > 0 {
             ui.label(format!("· {} non-finite pixels (magenta)", frame.stats.nonfinite));
         }
