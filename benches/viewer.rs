@@ -129,11 +129,16 @@ fn gpu_frame(ctx: &egui::Context, state: &egui_wgpu::RenderState, texture: &Imag
     });
     let view = target.create_view(&wgpu::TextureViewDescriptor::default());
     let mut renderer = state.renderer.write();
-    for (id, deltas) in &output.textures_delta.set {
+    let mut textures = output.textures_delta;
+    for (id, deltas) in &textures.set {
         for delta in deltas {
             renderer.update_texture(device, queue, *id, delta);
         }
     }
+    for id in &textures.free {
+        renderer.free_texture(id);
+    }
+    textures.clear(); // applied
     let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("window") });
     let mut commands = renderer.update_buffers(device, queue, &mut encoder, &jobs, &screen);
     {
