@@ -102,9 +102,15 @@ fn round_trip(c: &mut Criterion) {
 /// The window the GPU path's frame is drawn into, pixels (1 pixel a point).
 const WINDOW: [u32; 2] = [1280, 800];
 
-/// One frame of a window showing `texture` fit to it, as eframe draws it on wgpu; returns when
-/// its commands are submitted, with the submission to wait for.
-fn gpu_frame(ctx: &egui::Context, state: &egui_wgpu::RenderState, texture: &ImageTexture) -> wgpu::SubmissionIndex {
+/// One frame of a window (drawn into `window`, which eframe's surface is) showing `texture` fit
+/// to it, as eframe draws it on wgpu; returns when its commands are submitted, with the
+/// submission to wait for.
+fn gpu_frame(
+    ctx: &egui::Context,
+    state: &egui_wgpu::RenderState,
+    window: &wgpu::TextureView,
+    texture: &ImageTexture,
+) -> wgpu::SubmissionIndex {
     let size = egui::vec2(WINDOW[0] as f32, WINDOW[1] as f32);
     let input =
         egui::RawInput { screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, size)), ..Default::default() };
@@ -117,17 +123,6 @@ fn gpu_frame(ctx: &egui::Context, state: &egui_wgpu::RenderState, texture: &Imag
     let jobs = ctx.tessellate(output.shapes, output.pixels_per_point);
     let screen = egui_wgpu::ScreenDescriptor { size_in_pixels: WINDOW, pixels_per_point: output.pixels_per_point };
     let (device, queue) = (&state.device, &state.queue);
-    let target = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("window"),
-        size: wgpu::Extent3d { width: WINDOW[0], height: WINDOW[1], depth_or_array_layers: 1 },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: state.target_format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-        view_formats: &[],
-    });
-    let view = target.create_view(&wgpu::TextureViewDescriptor::default());
     let mut renderer = state.renderer.write();
     let mut textures = output.textures_delta;
     for (id, deltas) in &textures.set {
@@ -146,7 +141,7 @@ fn gpu_frame(ctx: &egui::Context, state: &egui_wgpu::RenderState, texture: &Imag
             .begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("window"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
+                    view: window,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
@@ -166,12 +161,28 @@ fn gpu_frame(ctx: &egui::Context, state: &egui_wgpu::RenderState, texture: &Imag
     queue.submit(commands)
 }
 
+/// The window's colour target, made once, as eframe's surface is.
+fn window_target(state: &egui_wgpu::RenderState) -> wgpu::TextureView {
+    let target = state.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("window"),
+        size: wgpu::Extent3d { width: WINDOW[0], height: WINDOW[1], depth_or_array_layers: 1 },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: state.target_format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    });
+    target.create_view(&wgpu::TextureViewDescriptor::default())
+}
+
 fn k_change(c: &mut Criterion) {
     let state = egui_kittest::wgpu::create_render_state(
         egui_kittest::wgpu::default_wgpu_setup(),
         egui_wgpu::RendererOptions::PREDICTABLE,
     );
     GpuImages::install(&state);
+    let window = window_target(&state);
     let max_side = (state.device.limits().max_texture_dimension_2d as usize).min(MAX_TILE_SIDE);
     let look = Look { invalid: NONFINITE_MARKER, zebra: None, linear_output: false };
     let mut group = c.benchmark_group("viewer");
@@ -189,7 +200,7 @@ fn k_change(c: &mut Criterion) {
             let uniforms = [0.1, 1.0].map(|k| Uniforms::new(&settings(k), &look).expect("k on the GPU"));
             // The first frame uploads the tiles it draws; the measured ones upload nothing.
             texture.set_uniforms(uniforms[1]);
-            let first = gpu_frame(&ctx, &state, &texture);
+            let first = gpu_frame(&ctx, &state, &window, &texture);
             state.device.poll(wgpu::PollType::Wait { submission_index: Some(first), timeout: None }).expect("device");
             let mut flip = false;
             group.bench_function(format!("k_change/{}/{w}x{h}", gamut.id()), |b| {
@@ -199,7 +210,7 @@ fn k_change(c: &mut Criterion) {
                         flip = !flip;
                         let t = Instant::now();
                         texture.set_uniforms(uniforms[usize::from(flip)]);
-                        let submitted = gpu_frame(&ctx, &state, &texture);
+                        let submitted = gpu_frame(&ctx, &state, &window, &texture);
                         spent += t.elapsed();
                         let wait = wgpu::PollType::Wait { submission_index: Some(submitted), timeout: None };
                         state.device.poll(wait).expect("the device finished the frame");

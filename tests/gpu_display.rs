@@ -95,51 +95,68 @@ struct Agreement {
     delta_eok: (f64, usize),
 }
 
-fn compare(gpu: &Gpu, xyz: &XyzImage, s: &DisplaySettings) -> Agreement {
+/// What oklch is judged by beside its codes, which no transfer changes, so it is computed once
+/// per primaries and k: the ΔEOK between the shader's and the bisection's mapped linear colour
+/// of every finite pixel, and whether the pixel was in gamut.
+struct OklchJudged {
+    /// Per pixel: `None` for a non-finite one, else (ΔEOK, in gamut).
+    pixels: Vec<Option<(f64, bool)>>,
+}
+
+impl OklchJudged {
+    fn new(gpu: &Gpu, xyz: &XyzImage, s: &DisplaySettings) -> Self {
+        let space = s.primaries.space();
+        let oklab = OklabSpace::new(&space);
+        let linear = gpu.linear(xyz, s);
+        let pixels = xyz
+            .data()
+            .iter()
+            .zip(&linear)
+            .map(|(p, shader)| {
+                let trace = trace_pixel(p.map(f64::from), s, &space);
+                if trace.rgb_mapped[0].is_nan() {
+                    return None;
+                }
+                let mapped = [0, 1, 2].map(|c| f64::from(shader[c]));
+                let d = oklab.oklab_from_rgb(mapped).delta_eok(oklab.oklab_from_rgb(trace.rgb_mapped));
+                Some((d, trace.rgb_linear == trace.rgb_mapped))
+            })
+            .collect();
+        Self { pixels }
+    }
+}
+
+fn compare(gpu: &Gpu, xyz: &XyzImage, s: &DisplaySettings, oklch: Option<&OklchJudged>) -> Agreement {
     let shader = gpu.codes(xyz, s);
     let staged = render(xyz, s).0.to_rgba8(MARKER);
-    let space = s.primaries.space();
-    let oklab = OklabSpace::new(&space);
-    let linear = (s.gamut == GamutStrategy::Oklch).then(|| gpu.linear(xyz, s));
     let mut found = Agreement::default();
-    for (i, p) in xyz.data().iter().enumerate() {
+    for i in 0..xyz.data().len() {
         let diff = (0..4).map(|c| shader[4 * i + c].abs_diff(staged[4 * i + c])).max().unwrap();
         if diff > found.codes.0 {
             found.codes = (diff, i);
         }
-        if linear.is_none() {
-            continue; // only oklch is judged on more than its codes
-        }
-        let trace = trace_pixel(p.map(f64::from), s, &space);
-        if trace.rgb_mapped[0].is_nan() {
-            continue;
-        }
-        if trace.rgb_linear == trace.rgb_mapped {
+        // Only oklch is judged on more than its codes.
+        let Some((d, in_gamut)) = oklch.and_then(|o| o.pixels[i]) else { continue };
+        if in_gamut {
             found.codes_in_gamut = found.codes_in_gamut.max(diff);
         }
-        if let Some(linear) = &linear {
-            let mapped = [0, 1, 2].map(|c| f64::from(linear[i][c]));
-            let d = oklab.oklab_from_rgb(mapped).delta_eok(oklab.oklab_from_rgb(trace.rgb_mapped));
-            if d > found.delta_eok.0 {
-                found.delta_eok = (d, i);
-            }
+        if d > found.delta_eok.0 {
+            found.delta_eok = (d, i);
         }
     }
     found
 }
 
-/// Every primaries × strategy × transfer at `k`.
+/// Every primaries × strategy × transfer at `k` (oklch's ΔEOK once per primaries: the transfer
+/// comes after it).
 fn assert_agrees(gpu: &Gpu, xyz: &XyzImage, k: f64, what: &str) {
     for primaries in Primaries::ALL {
         for gamut in GamutStrategy::ALL {
+            let base = DisplaySettings { primaries, gamut, ..DisplaySettings::seed_page(ToneK::new(k).unwrap()) };
+            let oklch = (gamut == GamutStrategy::Oklch).then(|| OklchJudged::new(gpu, xyz, &base));
             for transfer in Transfer::ALL {
-                let s = DisplaySettings {
-                    primaries,
-                    gamut,
-                    transfer,
-                    ..DisplaySettings::seed_page(ToneK::new(k).unwrap())
-                };
-                let found = compare(gpu, xyz, &s);
+                let s = DisplaySettings { transfer, ..base };
+                let found = compare(gpu, xyz, &s, oklch.as_ref());
                 let at = |i: usize| xyz.data()[i];
                 let what = format!(
                     "{what}, k = {k}, {primaries} {gamut} {transfer}: {found:?}, worst codes at {:?}, worst ΔEOK at {:?}",
