@@ -102,10 +102,15 @@ fn xyz_options(
     })
 }
 
-/// An (H, W, 3) float32 array of `xyz`.
-fn xyz_array<'py>(py: Python<'py>, xyz: &XyzImage) -> PyResult<Bound<'py, PyArray3<f32>>> {
-    let flat: Vec<f32> = xyz.data().iter().flatten().copied().collect();
-    PyArray1::from_vec(py, flat).reshape([xyz.height(), xyz.width(), 3])
+/// The values of `xyz` in row-major order, with its height and width: made with the GIL
+/// released (a whole image's copy, which would otherwise serialise Dask's threads).
+fn xyz_values(xyz: &XyzImage) -> (Vec<f32>, [usize; 2]) {
+    (xyz.data().iter().flatten().copied().collect(), [xyz.height(), xyz.width()])
+}
+
+/// An (H, W, 3) float32 array of the values [`xyz_values`] gave, taking them without a copy.
+fn xyz_array<'py>(py: Python<'py>, (flat, [h, w]): (Vec<f32>, [usize; 2])) -> PyResult<Bound<'py, PyArray3<f32>>> {
+    PyArray1::from_vec(py, flat).reshape([h, w, 3])
 }
 
 /// An opened image: a spectral cube, a colour image, or the seed scene.
@@ -169,8 +174,8 @@ impl Image {
     ) -> PyResult<Bound<'py, PyArray3<f32>>> {
         let options = xyz_options(observer, illuminant, method, vision, vision_model)?;
         let source = Arc::clone(&self.source);
-        let stage = py.detach(move || compute_xyz(&source, &options)).map_err(|e| py_error(&e))?;
-        xyz_array(py, &stage.xyz)
+        let values = py.detach(move || compute_xyz(&source, &options).map(|stage| xyz_values(&stage.xyz)));
+        xyz_array(py, values.map_err(|e| py_error(&e))?)
     }
 }
 
@@ -220,14 +225,17 @@ fn xyz_from_cube<'py>(
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyArray3<f32>>> {
     let [h, w, _] = <[usize; 3]>::try_from(cube.shape()).map_err(|_| value_error("cube must be (H, W, B)"))?;
-    let data = c_order(&cube, "cube")?.to_vec();
+    let data = c_order(&cube, "cube")?;
     let bins = Bins::from_limits(bins).map_err(|e| py_error(&e))?;
-    let image = SpectralImage::new(w, h, bins, quantity.parse::<Quantity>().map_err(value_error)?, data)
-        .map_err(|e| py_error(&e))?;
+    let quantity = quantity.parse::<Quantity>().map_err(value_error)?;
     let options = xyz_options(observer, illuminant, method, vision, vision_model)?;
-    let stage =
-        detached(py, threads, move || compute_xyz(&Source::Spectral(image), &options).map_err(|e| py_error(&e)))?;
-    xyz_array(py, &stage.xyz)
+    // The cube's copy and the result's are made with the GIL released, like the integration.
+    let values = detached(py, threads, move || {
+        let image = SpectralImage::new(w, h, bins, quantity, data.to_vec()).map_err(|e| py_error(&e))?;
+        let stage = compute_xyz(&Source::Spectral(image), &options).map_err(|e| py_error(&e))?;
+        Ok(xyz_values(&stage.xyz))
+    })?;
+    xyz_array(py, values)
 }
 
 /// The values of `array` in row-major order: rust-numpy's `as_slice` also takes a Fortran-order
@@ -240,14 +248,27 @@ fn c_order<'a>(array: &'a PyReadonlyArray3<'_, f32>, name: &str) -> PyResult<&'a
     array.as_slice().map_err(|_| refused())
 }
 
-/// The `XyzImage` of a float32 (H, W, 3) array.
-fn xyz_image(xyz: &PyReadonlyArray3<'_, f32>) -> PyResult<XyzImage> {
-    let [h, w, c] = <[usize; 3]>::try_from(xyz.shape()).map_err(|_| value_error("xyz must be (H, W, 3)"))?;
-    if c != 3 {
-        return Err(value_error(format!("xyz must be (H, W, 3), got {c} channels")));
+/// A float32 (H, W, 3) array's values, checked and borrowed: [`XyzValues::image`] copies them,
+/// with the GIL released.
+struct XyzValues<'a> {
+    width: usize,
+    height: usize,
+    flat: &'a [f32],
+}
+
+impl<'a> XyzValues<'a> {
+    fn of(xyz: &'a PyReadonlyArray3<'_, f32>) -> PyResult<Self> {
+        let [h, w, c] = <[usize; 3]>::try_from(xyz.shape()).map_err(|_| value_error("xyz must be (H, W, 3)"))?;
+        if c != 3 {
+            return Err(value_error(format!("xyz must be (H, W, 3), got {c} channels")));
+        }
+        Ok(Self { width: w, height: h, flat: c_order(xyz, "xyz")? })
     }
-    let flat = c_order(xyz, "xyz")?;
-    XyzImage::new(w, h, flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()).map_err(|e| py_error(&e))
+
+    fn image(&self) -> PyResult<XyzImage> {
+        let pixels = self.flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
+        XyzImage::new(self.width, self.height, pixels).map_err(|e| py_error(&e))
+    }
 }
 
 /// The k `--k auto` renders `image` with at `exposure` (the pipeline's rule, `Exposure::unscale_auto`),
@@ -265,9 +286,9 @@ fn chosen_auto_k(image: &XyzImage, key: f64, exposure: Exposure) -> PyResult<Ton
 #[pyfunction]
 #[pyo3(signature = (xyz, key = 0.18, exposure = 0.0))]
 fn auto_k(py: Python<'_>, xyz: PyReadonlyArray3<'_, f32>, key: f64, exposure: f64) -> PyResult<f64> {
-    let image = xyz_image(&xyz)?;
+    let values = XyzValues::of(&xyz)?;
     let exposure = Exposure::new(exposure).map_err(|e| py_error(&e))?;
-    py.detach(move || chosen_auto_k(&image, key, exposure)).map(ToneK::get)
+    py.detach(move || chosen_auto_k(&values.image()?, key, exposure)).map(ToneK::get)
 }
 
 /// The chromaticity (x, y) of the white `white_balance` names, for `observer`: an illuminant's
@@ -291,7 +312,7 @@ fn white_point(white_balance: &str, observer: &str, pixels: Option<PyReadonlyArr
                     to.0.saturating_add(1)
                 ))
             })?;
-            white_of_pixels(white_balance, from, to, &xyz_image(&pixels)?, observer)?
+            white_of_pixels(white_balance, from, to, &XyzValues::of(&pixels)?.image()?, observer)?
         }
     };
     Ok((white.xy[0], white.xy[1]))
@@ -340,8 +361,8 @@ fn display<'py>(
     observer: &str,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-    let image = xyz_image(&xyz)?;
-    let (h, w) = (image.height(), image.width());
+    let values = XyzValues::of(&xyz)?;
+    let (h, w) = (values.height, values.width);
     let exposure = Exposure::new(exposure).map_err(|e| py_error(&e))?;
     let (gamut, primaries, transfer): (_, Primaries, _) = (
         gamut.parse().map_err(value_error)?,
@@ -352,6 +373,7 @@ fn display<'py>(
     let observer: Observer = observer.parse().map_err(value_error)?;
     let balance: Option<WhiteBalance> = white_balance.map(str::parse).transpose().map_err(value_error)?;
     let codes = detached(py, threads, move || -> PyResult<Vec<u8>> {
+        let image = values.image()?;
         let k = match k {
             Some(k) => ToneK::new(k).map_err(|e| py_error(&e))?,
             None => chosen_auto_k(&image, key, exposure)?,

@@ -165,12 +165,13 @@ def busy_at_once(intervals):
     return 1.0 - union / total
 
 
-def test_threaded_scheduler_runs_two_blocks_at_once():
+def test_threaded_scheduler_uses_two_cores():
     # 2048 × 1024 × 31 float32: 260 MB in 16 blocks of 128 rows (16 MB each, far above Dask's
-    # per-task overhead). Each block works on its own thread (spectone.dask's threads=1); with
-    # the GIL held the two scheduler threads' calls could not overlap. (The wall-time ratio of
-    # two threads to one, which the issue also asks for, measured 0.90 on an idle 2-core
-    # machine: it is not asserted until the serial part is found.)
+    # per-task overhead). Each block works on its own thread (spectone.dask's threads=1), so two
+    # scheduler threads can only be faster than one if both run spectone at once: the GIL is
+    # released for the integration and for the copies in and out (0.90 when the copies held it,
+    # 0.52-0.54 since, on an idle 2-core machine). Wall time needs the two cores free: on a
+    # machine busy with other work the ratio tends to 1 while the overlap still holds.
     cube = np.random.default_rng(4).random((2048, 1024, len(BINS)), dtype=np.float32)
     lazy = da.from_array(cube, chunks=(128, 1024, len(BINS)))
     xyz = spectone.dask.xyz(lazy, BINS)
@@ -190,6 +191,15 @@ def test_threaded_scheduler_runs_two_blocks_at_once():
     # Held GIL would serialise the calls: their union would be (almost) their sum.
     assert busy_at_once(intervals) > 0.3, intervals
 
+    def seconds(workers):
+        start = time.perf_counter()
+        xyz.compute(scheduler="threads", num_workers=workers)
+        return time.perf_counter() - start
+
+    # Best of 3 each, taken in turns so that a change of load weighs on both.
+    times = [(seconds(1), seconds(2)) for _ in range(3)]
+    one, two = min(t[0] for t in times), min(t[1] for t in times)
+    assert two <= 0.7 * one, f"2 threads {two:.3f} s, 1 thread {one:.3f} s: ratio {two / one:.2f}"
 
 
 def test_the_documented_zarr_example_runs_and_writes_the_whole_image(tmp_path):
