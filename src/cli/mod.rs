@@ -99,8 +99,9 @@ pub enum Command {
 /// The input image: a file, or the seed scene when absent or `seed`.
 #[derive(Debug, Clone, Args)]
 pub struct InputArgs {
-    /// Input file (spectral .exr, .npy, ENVI .hdr or data file, multi-band .tif, or a folder of
-    /// band images); omit or write `seed` for the built-in scene.
+    /// Input file (any format spectone reads: see `--help`); omit or write `seed` for the
+    /// built-in scene.
+    #[arg(long_help = input_help("Input file", "; omit or write `seed` for the built-in scene"))]
     pub input: Option<PathBuf>,
     /// Size of the seed scene, WIDTHxHEIGHT.
     #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse::size)]
@@ -295,4 +296,10 @@ fn watch_target(path: PathBuf) -> WatchTarget {
     } else {
         WatchTarget::File(path)
     }
+}
+
+/// The long help of an input argument: `what`, the formats spectone reads (the registry's
+/// list, so that a new format is named here too), then `tail`.
+pub(super) fn input_help(what: &str, tail: &str) -> String {
+    format!("{what}: a {}{tail}", crate::core::formats::registry::list())
 }

@@ -37,7 +37,8 @@ type Corners = ((usize, usize), (usize, usize));
   spectone spectrum cornell_box_31.exr --region 10,10,40,30 -o wall.csv
   spectone spectrum paints.npy --at 3,4 --pair 40,4 --lights d65,a      metamerism of two pixels")]
 pub struct SpectrumArgs {
-    /// Spectral image (.exr or .npy).
+    /// Spectral image (any spectral format spectone reads: see `--help`).
+    #[arg(long_help = super::input_help("Spectral image", ""))]
     file: PathBuf,
     /// The pixel: column, row (0, 0 is the top left).
     #[arg(long, value_name = "X,Y", value_parser = parse_point, conflicts_with = "region", required_unless_present = "region")]
