@@ -1,17 +1,18 @@
 //! The command line's side of ENVI images, TIFFs, EnMAP products, HDF5 products and band folders: `info`'s
 //! description of them (the header's fields, where the wavelengths, values and no-data came from,
-//! what reading ignored or converted, the band order), and the printed band order.
+//! what reading ignored or converted, the band order), `spectrum`'s unit of their values, and the
+//! printed band order.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 
 use super::human_size;
 use crate::core::colour::exposure::Exposure;
 use crate::core::formats::band_folder::{band_files, read_band_folder};
-use crate::core::formats::enmap::read_enmap;
-use crate::core::formats::envi::{read_envi, EnviReport};
-use crate::core::formats::hdf::read_hdf;
+use crate::core::formats::enmap::{read_enmap, Level};
+use crate::core::formats::envi::{read_envi, EnviHeader, EnviPair, EnviReport};
+use crate::core::formats::hdf::{read_hdf, Product};
 use crate::core::formats::multiband_tiff::{read_multiband_tiff, TiffReport};
 use crate::core::formats::registry::{enmap_product, format_of, Reader};
 use crate::core::source::{OpenOptions, Opened, Source};
@@ -26,43 +27,85 @@ pub fn describes(path: &Path) -> bool {
     })
 }
 
-/// Prints what `info` knows of `path` beyond its bands, and returns its image (read once).
-pub fn describe(path: &Path, options: &OpenOptions) -> Result<Opened> {
+/// A band format's image and what reading it found: `info` prints it, `spectrum` states the
+/// values' unit from it.
+pub struct BandRead {
+    /// The image, as the pipeline adopts it.
+    pub opened: Opened,
+    found: Found,
+}
+
+/// What reading each band format found, beside the image.
+enum Found {
+    Folder(Vec<PathBuf>),
+    Enmap { level: Level, metadata_path: PathBuf, report: TiffReport },
+    Hdf { product: Product, dataset: String, report: TiffReport, notes: Vec<String> },
+    Tiff(TiffReport),
+    Envi { pair: EnviPair, header: Box<EnviHeader>, report: EnviReport },
+}
+
+/// Reads `path`, a format [`describes`] answers for, once.
+pub fn read(path: &Path, options: &OpenOptions) -> Result<BandRead> {
     let opened = |image| Opened { source: Source::Spectral(image), exposure: Exposure::NONE };
-    if path.is_dir() {
+    let (image, found) = if path.is_dir() {
         let folder = read_band_folder(path, &options.band_stack())?;
-        println!("{}", order_line(&folder.order));
-        return Ok(opened(folder.image));
-    }
-    if let Some(product) = enmap_product(path) {
-        let enmap = read_enmap(path, &product, options.max_memory)?;
-        println!("EnMAP {:?} metadata: {}", enmap.metadata.level, enmap.metadata_path.display());
-        print_tiff_report(&enmap.report);
-        return Ok(opened(enmap.image));
-    }
-    if format_of(path).is_some_and(|f| f.reader == Reader::Hdf) {
-        let hdf = read_hdf(path, &options.hdf())?;
-        println!("product: {} (dataset `{}`)", hdf.product.name(), hdf.dataset);
-        print_tiff_report(&hdf.report);
-        for note in &hdf.notes {
-            println!("{note}");
-        }
-        return Ok(opened(hdf.image));
-    }
-    if format_of(path).is_some_and(|f| f.reader == Reader::MultibandTiff) {
+        (folder.image, Found::Folder(folder.order))
+    } else if let Some(product) = enmap_product(path) {
+        let e = read_enmap(path, &product, options.max_memory)?;
+        (e.image, Found::Enmap { level: e.metadata.level, metadata_path: e.metadata_path, report: e.report })
+    } else if format_of(path).is_some_and(|f| f.reader == Reader::Hdf) {
+        let h = read_hdf(path, &options.hdf())?;
+        (h.image, Found::Hdf { product: h.product, dataset: h.dataset, report: h.report, notes: h.notes })
+    } else if format_of(path).is_some_and(|f| f.reader == Reader::MultibandTiff) {
         let tiff = read_multiband_tiff(path, &options.band_stack())?;
-        print_tiff_report(&tiff.report);
-        return Ok(opened(tiff.image));
+        (tiff.image, Found::Tiff(tiff.report))
+    } else {
+        let envi = read_envi(path, &options.envi())?;
+        (envi.image, Found::Envi { pair: envi.pair, header: Box::new(envi.header), report: envi.report })
+    };
+    Ok(BandRead { opened: opened(image), found })
+}
+
+impl BandRead {
+    /// Prints what `info` knows beyond the bands.
+    pub fn print(&self) {
+        match &self.found {
+            Found::Folder(order) => println!("{}", order_line(order)),
+            Found::Enmap { level, metadata_path, report } => {
+                println!("EnMAP {level:?} metadata: {}", metadata_path.display());
+                print_tiff_report(report);
+            }
+            Found::Hdf { product, dataset, report, notes } => {
+                println!("product: {} (dataset `{dataset}`)", product.name());
+                print_tiff_report(report);
+                for note in notes {
+                    println!("{note}");
+                }
+            }
+            Found::Tiff(report) => print_tiff_report(report),
+            Found::Envi { pair, header, report } => {
+                let size = std::fs::metadata(&pair.data).map(|m| human_size(m.len())).unwrap_or_default();
+                println!("ENVI header: {}", pair.header.display());
+                println!("data file: {} ({size})", pair.data.display());
+                for (field, value) in header.summary() {
+                    println!("  {field}: {value}");
+                }
+                print_report(report);
+            }
+        }
     }
-    let envi = read_envi(path, &options.envi())?;
-    let size = std::fs::metadata(&envi.pair.data).map(|m| human_size(m.len())).unwrap_or_default();
-    println!("ENVI header: {}", envi.pair.header.display());
-    println!("data file: {} ({size})", envi.pair.data.display());
-    for (field, value) in envi.header.summary() {
-        println!("  {field}: {value}");
+
+    /// The unit of the band values, with how reading made them (a reflectance cube's unit is
+    /// the caller's to state).
+    pub fn unit(&self) -> String {
+        const SI: &str = "W·m⁻²·sr⁻¹·nm⁻¹";
+        match &self.found {
+            Found::Folder(_) => "as stored (the files record no unit)".to_string(),
+            Found::Tiff(report) => format!("as stored (the file records no unit): {}", report.scaling),
+            Found::Enmap { report, .. } | Found::Hdf { report, .. } => format!("{SI} ({})", report.scaling),
+            Found::Envi { report, .. } => format!("{SI} (read from the ENVI file: {})", report.scaling),
+        }
     }
-    print_report(&envi.report);
-    Ok(opened(envi.image))
 }
 
 fn print_report(report: &EnviReport) {

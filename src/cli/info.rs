@@ -91,7 +91,9 @@ pub fn run(args: &InfoArgs) -> Result<()> {
             pipeline.source(&input)?.0
         }
         Input::File { path, options } if band_formats::describes(path) => {
-            pipeline.adopt(input.clone(), band_formats::describe(path, options)?);
+            let read = band_formats::read(path, options)?;
+            read.print();
+            pipeline.adopt(input.clone(), read.opened);
             pipeline.source(&input)?.0
         }
         _ => pipeline.source(&input)?.0,

@@ -10,10 +10,9 @@ use std::sync::Arc;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
+use super::band_formats;
 use super::info::FileArgs;
-use crate::core::colour::exposure::Exposure;
 use crate::core::compare::metamerism::{default_lights, pair_metamerism};
-use crate::core::formats::envi::read_envi;
 use crate::core::formats::exr::read_exr;
 use crate::core::formats::registry::{format_of, Reader};
 use crate::core::formats::spectrum_csv::{spectra_csv, SpectrumColumn};
@@ -111,8 +110,9 @@ pub fn run(args: &SpectrumArgs) -> Result<()> {
 }
 
 /// The opened image and the unit of its band values: an EXR's `emissiveUnits` (or the layout's
-/// default), ENVI's radiance as converted on reading, "reflectance (unitless)", or, for formats
-/// that record none (`.npy`, TIFF, band folders), the values as stored.
+/// default), the band formats' as reading made it (ENVI's, EnMAP's and the HDF5 products'
+/// radiance converted, TIFF's and band folders' as stored), "reflectance (unitless)", or, for
+/// `.npy`, the values as stored.
 fn open_with_unit(input: &Input) -> Result<(Arc<Source>, String)> {
     let mut pipeline = Pipeline::new();
     let Input::File { path, options } = input else { bail!("the seed scene has no stored bands") };
@@ -123,10 +123,10 @@ fn open_with_unit(input: &Input) -> Result<(Arc<Source>, String)> {
             let units = image.info.emissive_units.clone();
             (Opened::from_exr(path, image)?, units)
         }
-        Some(Reader::Envi) => {
-            let envi = read_envi(path, &options.envi())?;
-            let unit = format!("W·m⁻²·sr⁻¹·nm⁻¹ (read from the ENVI file: {})", envi.report.scaling);
-            (Opened { source: Source::Spectral(envi.image), exposure: Exposure::NONE }, Some(unit))
+        _ if band_formats::describes(path) => {
+            let read = band_formats::read(path, options)?;
+            let unit = read.unit();
+            (read.opened, Some(unit))
         }
         _ => {
             let source = pipeline.source(input)?.0;
