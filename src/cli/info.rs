@@ -9,7 +9,7 @@ use crate::core::fix::OpenOption;
 use crate::core::formats::exr::{read_exr, ExrContent, ExrImage};
 use crate::core::formats::memory_limit::default_max_memory;
 use crate::core::formats::npy::parse_wavelengths;
-use crate::core::formats::registry::{format_of, is_named, Reader};
+use crate::core::formats::registry::{format_of, Reader};
 use crate::core::input::Input;
 use crate::core::pipeline::Pipeline;
 use crate::core::source::{CubeHolding, OpenOptions, Opened, Source};
@@ -83,7 +83,7 @@ pub fn run(args: &InfoArgs) -> Result<()> {
     let mut pipeline = Pipeline::new();
     let source = match &input {
         // The header is printed from the same read that gives the image, so it is read once.
-        Input::File { path, options } if is_named(path, Reader::Exr) => {
+        Input::File { path, options } if format_of(path).is_some_and(|f| f.reader == Reader::Exr) => {
             let image = read_exr(path, &options.exr())?;
             print_exr_header(&image);
             print_stokes(&image.content);

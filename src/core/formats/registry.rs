@@ -1,7 +1,7 @@
 //! The one table of the file formats spectone reads (and the spectral ones `convert` writes):
 //! each format's extensions, its reader, whether its cube can stay in the file, whether a folder
 //! watch follows it, what a batch job holding it counts in memory, and the open options it reads.
-//! Every caller that decides by a file's name asks here (`source`, `watch`, the viewer's open
+//! Every caller that decides by a file's name (or, failing it, its first bytes) asks here (`source`, `watch`, the viewer's open
 //! dialog, `info`, `spectrum`, `batch`, `convert`); no other module compares extensions of
 //! spectral files. Adding a format is one entry in [`FORMATS`] plus its reader module (and the
 //! reader's arm in `source::Opened::open`, which the compiler asks for).
@@ -166,9 +166,25 @@ pub fn format(reader: Reader) -> &'static Format {
         .expect("every reader has an entry (the test `every_reader_has_one_entry_…` keeps it so)")
 }
 
+/// The first bytes that name a format whatever its file is called, for a file whose extension
+/// names none (a render saved as `frame.0001`, a product renamed): OpenEXR's magic number
+/// 20000630 little-endian ("The OpenEXR File Layout"), NumPy's `\x93NUMPY` (NEP 1), TIFF's byte
+/// order mark and 42, or 43 for BigTIFF (TIFF 6.0 §2; BigTIFF), and the HDF5 format signature
+/// at the file's start (HDF5 File Format Specification III.A, "Format Signature"; a NetCDF4
+/// file is HDF5). A signature after a user block (512, 1024, … bytes in) is not looked for.
+const SIGNATURES: [(&[u8], Reader); 7] = [
+    (&[0x76, 0x2f, 0x31, 0x01], Reader::Exr),
+    (b"\x93NUMPY", Reader::Npy),
+    (b"II*\0", Reader::MultibandTiff),
+    (b"MM\0*", Reader::MultibandTiff),
+    (b"II+\0", Reader::MultibandTiff),
+    (b"MM\0+", Reader::MultibandTiff),
+    (b"\x89HDF\r\n\x1a\n", Reader::Hdf),
+];
+
 /// The format of the file or folder at `path`: a folder is a band folder; a file by its
 /// extension (any case), or, with none that names a format, ENVI data when a header lies
-/// beside it (`x` with `x.hdr`).
+/// beside it (`x` with `x.hdr`), else by its first bytes ([`SIGNATURES`]).
 pub fn format_of(path: &Path) -> Option<&'static Format> {
     if path.is_dir() {
         return Some(format(Reader::BandFolder));
@@ -176,7 +192,18 @@ pub fn format_of(path: &Path) -> Option<&'static Format> {
     if enmap_product(path).is_some() {
         return Some(format(Reader::Enmap));
     }
-    named(path).or_else(|| companions(path, ENVI_HEADER).iter().any(|p| p.is_file()).then(|| format(Reader::Envi)))
+    named(path)
+        .or_else(|| companions(path, ENVI_HEADER).iter().any(|p| p.is_file()).then(|| format(Reader::Envi)))
+        .or_else(|| signed(path))
+}
+
+/// The format whose signature `path` starts with; `None` when none does or it cannot be read.
+fn signed(path: &Path) -> Option<&'static Format> {
+    use std::io::Read;
+    let longest = SIGNATURES.iter().map(|(s, _)| s.len()).max().unwrap_or(0);
+    let mut start = Vec::with_capacity(longest);
+    std::fs::File::open(path).ok()?.take(longest as u64).read_to_end(&mut start).ok()?;
+    SIGNATURES.iter().find(|(signature, _)| start.starts_with(signature)).map(|&(_, reader)| format(reader))
 }
 
 /// The format `path`'s extension names, without looking at the disk (an output not yet written).
@@ -316,6 +343,29 @@ mod tests {
         assert_eq!(format_of(&data), None);
         std::fs::write(dir.path().join("scene.hdr"), "ENVI\n").unwrap();
         assert_eq!(format_of(&data).map(|f| f.reader), Some(Reader::Envi));
+    }
+
+    #[test]
+    fn a_file_without_a_known_extension_is_known_by_its_first_bytes() {
+        let dir = tempfile::tempdir().unwrap();
+        let cases: [(&str, &[u8], Option<Reader>); 6] = [
+            ("frame.0001", &[0x76, 0x2f, 0x31, 0x01, 2, 0, 0, 0], Some(Reader::Exr)),
+            ("cube.data", b"\x93NUMPY\x01\x00", Some(Reader::Npy)),
+            ("bands", b"MM\0*\0\0\0\x08", Some(Reader::MultibandTiff)),
+            ("product.nc4", b"\x89HDF\r\n\x1a\n\0", Some(Reader::Hdf)),
+            ("short", &[0x76, 0x2f], None),
+            ("notes.txt", b"\x89HDF but text", None),
+        ];
+        for (name, bytes, reader) in cases {
+            let path = dir.path().join(name);
+            std::fs::write(&path, bytes).unwrap();
+            assert_eq!(format_of(&path).map(|f| f.reader), reader, "{name}");
+        }
+        // The extension decides when it names a format, whatever the bytes.
+        let named_npy = dir.path().join("really.npy");
+        std::fs::write(&named_npy, [0x76, 0x2f, 0x31, 0x01]).unwrap();
+        assert_eq!(format_of(&named_npy).map(|f| f.reader), Some(Reader::Npy));
+        assert_eq!(format_of(&dir.path().join("absent")), None);
     }
 
     #[test]
