@@ -22,7 +22,7 @@ use spectone::core::spectral::bins::Bins;
 use spectone::core::spectral::cmf::Observer;
 use spectone::core::spectral::image::{Quantity, SpectralImage};
 use spectone::core::spectral::method::{Accumulation, IntegrationMethod};
-use spectone::core::spectral::xyz::integrate_with;
+use spectone::core::spectral::xyz::{integrate_with, PixelIntegrator};
 
 /// A deterministic cube of positive densities (a cheap LCG; the values do not matter for speed,
 /// but must not be all zero or denormal).
@@ -94,6 +94,17 @@ fn layout(c: &mut Criterion) {
     });
     group.bench_function("planar-tiled-f64/512x512x31", |b| {
         b.iter(|| integrate_planar(&planes, &weights.weights, &mut out))
+    });
+    // spectone's own planar kernel as the streamed EXR job runs it: each image row's bands read
+    // where they lie (`PixelIntegrator::integrate_rows`), rows on every core.
+    let integrator = PixelIntegrator::new(&weights, Accumulation::F64);
+    group.bench_function("spectone-rows-f64/512x512x31", |b| {
+        b.iter(|| {
+            out.par_chunks_mut(width).enumerate().for_each(|(y, out)| {
+                let rows: Vec<&[f32]> = planes.iter().map(|p| &p[y * width..(y + 1) * width]).collect();
+                integrator.integrate_rows(&rows, out);
+            })
+        })
     });
     group.finish();
 }

@@ -37,8 +37,10 @@ pub(super) fn integrate_planes(
     #[cfg(target_arch = "x86_64")]
     if accumulation == Accumulation::F64 && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, checked on the line above.
-        let sums = |tile: &Copied, w: &[Vec<f64>; 3], x| unsafe { avx2::group_sums(tile, w, x) };
-        return integrate_tiles(&weights.f64s, &mut load, out, sums);
+        let each = |tile: &Copied, w: &[Vec<f64>; 3], n, store: &mut Store<f64>| unsafe {
+            avx2::each_group(tile, w, n, store)
+        };
+        return integrate_tiles(&weights.f64s, &mut load, out, each);
     }
     integrate_portable(weights, accumulation, &mut load, out)
 }
@@ -54,12 +56,17 @@ pub(super) fn integrate_rows(
     #[cfg(target_arch = "x86_64")]
     if accumulation == Accumulation::F64 && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, checked on the line above.
-        let sums = |rows: &Rows, w: &[Vec<f64>; 3], x| unsafe { avx2::group_sums(rows, w, x) };
-        return integrate_rows_with(&weights.f64s, rows, out, sums);
+        let each =
+            |rows: &Rows, w: &[Vec<f64>; 3], n, store: &mut Store<f64>| unsafe { avx2::each_group(rows, w, n, store) };
+        return integrate_rows_with(&weights.f64s, rows, out, each);
     }
     match accumulation {
-        Accumulation::F64 => integrate_rows_with(&weights.f64s, rows, out, |r: &Rows, w, x| group_sums(r, w, x)),
-        Accumulation::F32 => integrate_rows_with(&weights.f32s, rows, out, |r: &Rows, w, x| group_sums(r, w, x)),
+        Accumulation::F64 => {
+            integrate_rows_with(&weights.f64s, rows, out, |r: &Rows, w, n, s: &mut Store<_>| each_group(r, w, n, s))
+        }
+        Accumulation::F32 => {
+            integrate_rows_with(&weights.f32s, rows, out, |r: &Rows, w, n, s: &mut Store<_>| each_group(r, w, n, s))
+        }
     }
 }
 
@@ -71,18 +78,22 @@ fn integrate_portable(
     out: &mut [[f32; 3]],
 ) -> SampleReport {
     match accumulation {
-        Accumulation::F64 => integrate_tiles(&weights.f64s, load, out, |t: &Copied, w, x| group_sums(t, w, x)),
-        Accumulation::F32 => integrate_tiles(&weights.f32s, load, out, |t: &Copied, w, x| group_sums(t, w, x)),
+        Accumulation::F64 => {
+            integrate_tiles(&weights.f64s, load, out, |t: &Copied, w, n, s: &mut Store<_>| each_group(t, w, n, s))
+        }
+        Accumulation::F32 => {
+            integrate_tiles(&weights.f32s, load, out, |t: &Copied, w, n, s: &mut Store<_>| each_group(t, w, n, s))
+        }
     }
 }
 
-/// [`integrate_planes`] in precision `A`, tile by tile, with one buffer of samples; `sums` gives
-/// a group's sums as [`group_sums`] does.
+/// [`integrate_planes`] in precision `A`, tile by tile, with one buffer of samples; `each` hands
+/// groups' sums over as [`each_group`] does.
 fn integrate_tiles<A: Accumulator>(
     w: &[Vec<A>; 3],
     load: &mut impl FnMut(usize, usize, &mut [f32]),
     out: &mut [[f32; 3]],
-    sums: impl Fn(&Copied, &[Vec<A>; 3], usize) -> [[A; GROUP]; 3],
+    each: impl Fn(&Copied, &[Vec<A>; 3], usize, &mut Store<A>),
 ) -> SampleReport {
     let mut samples = vec![0.0; w[0].len() * TILE];
     let mut report = SampleReport::default();
@@ -93,10 +104,8 @@ fn integrate_tiles<A: Accumulator>(
             negative += count_negative(&band[..out.len()]);
         }
         let mut tile = SampleReport { nonfinite_pixels: 0, negative_samples: negative };
-        let tile_samples = Copied(&samples);
-        for (g, out) in out.chunks_mut(GROUP).enumerate() {
-            store_group(&mut tile, sums(&tile_samples, w, g * GROUP), out);
-        }
+        let groups = out.len().div_ceil(GROUP);
+        each(&Copied(&samples), w, groups, &mut |g, sums| store_group(&mut tile, sums, group_of(out, g)));
         report = report.merge(tile);
     }
     report
@@ -108,25 +117,39 @@ fn integrate_rows_with<A: Accumulator>(
     w: &[Vec<A>; 3],
     rows: &[&[f32]],
     out: &mut [[f32; 3]],
-    sums: impl Fn(&Rows, &[Vec<A>; 3], usize) -> [[A; GROUP]; 3],
+    each: impl Fn(&Rows, &[Vec<A>; 3], usize, &mut Store<A>),
 ) -> SampleReport {
     let n = out.len();
     let negative = rows.iter().map(|row| count_negative(&row[..n])).sum();
     let mut report = SampleReport { nonfinite_pixels: 0, negative_samples: negative };
     let whole = n / GROUP * GROUP;
     let (head, tail) = out.split_at_mut(whole);
-    for (g, out) in head.chunks_exact_mut(GROUP).enumerate() {
-        store_group(&mut report, sums(&Rows(rows), w, g * GROUP), out);
-    }
+    each(&Rows(rows), w, whole / GROUP, &mut |g, sums| store_group(&mut report, sums, group_of(head, g)));
     if !tail.is_empty() {
         let mut padded = vec![0.0; rows.len() * GROUP];
         for (group, row) in padded.chunks_exact_mut(GROUP).zip(rows) {
             group[..tail.len()].copy_from_slice(&row[whole..n]);
         }
         let padded: Vec<&[f32]> = padded.chunks_exact(GROUP).collect();
-        store_group(&mut report, sums(&Rows(&padded), w, 0), tail);
+        each(&Rows(&padded), w, 1, &mut |_, sums| store_group(&mut report, sums, tail));
     }
     report
+}
+
+/// Takes the sums of group `g` (the group's index and its [`GROUP`] pixels' sums per channel).
+type Store<'a, A> = dyn FnMut(usize, [[A; GROUP]; 3]) + 'a;
+
+/// The pixels of group `g` of `out` (fewer than [`GROUP`] at its end).
+fn group_of(out: &mut [[f32; 3]], g: usize) -> &mut [[f32; 3]] {
+    let (start, len) = (g * GROUP, out.len());
+    &mut out[start..(start + GROUP).min(len)]
+}
+
+/// The sums of groups `0..groups` of `source`, each handed to `store` with its index, in order.
+fn each_group<A: Accumulator, S: GroupSource>(source: &S, w: &[Vec<A>; 3], groups: usize, store: &mut Store<A>) {
+    for g in 0..groups {
+        store(g, group_sums(source, w, g * GROUP));
+    }
 }
 
 /// Stores a group's sums (as many pixels as `out` holds) and counts the pixels that are not finite.
@@ -289,12 +312,18 @@ mod tests {
                             ("tiles", _) => kernel.integrate_planes(&mut load, &mut got),
                             ("portable tiles", _) => integrate_portable(planar, accumulation, &mut load, &mut got),
                             ("rows", _) => kernel.integrate_rows(&rows, &mut got),
-                            (_, Accumulation::F64) => {
-                                integrate_rows_with(&planar.f64s, &rows, &mut got, |r: &Rows, w, x| group_sums(r, w, x))
-                            }
-                            (_, Accumulation::F32) => {
-                                integrate_rows_with(&planar.f32s, &rows, &mut got, |r: &Rows, w, x| group_sums(r, w, x))
-                            }
+                            (_, Accumulation::F64) => integrate_rows_with(
+                                &planar.f64s,
+                                &rows,
+                                &mut got,
+                                |r: &Rows, w, n, s: &mut Store<_>| each_group(r, w, n, s),
+                            ),
+                            (_, Accumulation::F32) => integrate_rows_with(
+                                &planar.f32s,
+                                &rows,
+                                &mut got,
+                                |r: &Rows, w, n, s: &mut Store<_>| each_group(r, w, n, s),
+                            ),
                         };
                         let bits = |p: &[[f32; 3]]| p.iter().map(|v| v.map(f32::to_bits)).collect::<Vec<_>>();
                         let case = format!("{bands} bands, width {width}, {accumulation:?}, {route}");
