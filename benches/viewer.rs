@@ -12,16 +12,17 @@
 //! `viewer/k_change/<strategy>/<size>` is the GPU path's k change (issue 20): from setting the
 //! new k's uniform, through the window's frame as eframe runs it (egui's layout with the image
 //! texture's paint callback, tessellation, `egui_wgpu::Renderer::update_buffers` and `render`),
-//! to the frame's commands submitted, in a 1280×800 window with the image fit. CPU time only:
-//! the device's work is waited for outside the measurement (on lavapipe the CPU runs the shader
-//! too, on other threads: that is not a GPU figure).
+//! to the frame's commands submitted, in a 1280×800 window with the image fit. CPU time only,
+//! and the thread's own ([`thread_cpu_time`]): the device's work is waited for outside the
+//! measurement (on lavapipe the CPU runs the shader too, on other threads: that is not a GPU
+//! figure), and time the thread spends preempted by other processes on a shared machine is not
+//! counted (it was 1–15 ms in a third of the wall-clock samples on 2 loaded cores, against
+//! 0.25 ms for the frame itself).
 
 mod common;
 
 use std::sync::Arc;
 use std::time::Duration;
-
-use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use eframe::egui_wgpu::{self, wgpu};
@@ -97,6 +98,23 @@ fn round_trip(c: &mut Criterion) {
         }
     }
     group.finish();
+}
+
+/// CPU time this thread has run (`CLOCK_THREAD_CPUTIME_ID`, POSIX `clock_gettime`).
+#[cfg(unix)]
+fn thread_cpu_time() -> Duration {
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: `t` is a valid timespec to write into; the clock id is a constant POSIX defines.
+    let status = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    assert_eq!(status, 0, "the thread's CPU clock");
+    Duration::new(t.tv_sec as u64, t.tv_nsec as u32)
+}
+
+/// Where there is no thread clock, the wall clock since the first call (preemption included).
+#[cfg(not(unix))]
+fn thread_cpu_time() -> Duration {
+    static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    START.get_or_init(std::time::Instant::now).elapsed()
 }
 
 /// The window the GPU path's frame is drawn into, pixels (1 pixel a point).
@@ -208,10 +226,10 @@ fn k_change(c: &mut Criterion) {
                     let mut spent = Duration::ZERO;
                     for _ in 0..iterations {
                         flip = !flip;
-                        let t = Instant::now();
+                        let t = thread_cpu_time();
                         texture.set_uniforms(uniforms[usize::from(flip)]);
                         let submitted = gpu_frame(&ctx, &state, &window, &texture);
-                        spent += t.elapsed();
+                        spent += thread_cpu_time() - t;
                         let wait = wgpu::PollType::Wait { submission_index: Some(submitted), timeout: None };
                         state.device.poll(wait).expect("the device finished the frame");
                     }

@@ -1,8 +1,8 @@
 #![allow(clippy::unwrap_used)]
 //! The display shader (`app::gpu`) against the f64 reference (`core::render::display`), rendered
 //! offscreen through wgpu (lavapipe on machines without a GPU, as the snapshot tests) and read
-//! back: within 1 code for every strategy × transfer × primaries, oklch within ΔEOK 0.002 of
-//! the CSS bisection, on the seed scene, `cornell_box_31.exr` and 10⁵ random XYZ with Y = 0,
+//! back: within 1 code for every strategy × transfer × primaries (oklch too: the shader runs
+//! the reference's CSS bisection), oklch also within ΔEOK 0.002 of it, on the seed scene, `cornell_box_31.exr` and 10⁵ random XYZ with Y = 0,
 //! near-black, huge k·Y, negative lobes and non-finite values.
 
 mod common;
@@ -14,10 +14,9 @@ use egui_kittest::Harness;
 use spectone::app::gpu::display_pipeline::DisplayPipeline;
 use spectone::app::gpu::image_view::{GpuImages, XyzView};
 use spectone::app::gpu::offscreen;
-use spectone::app::gpu::tables::Tables;
 use spectone::app::gpu::uniforms::{on_gpu, Look, Uniforms, GPU_K};
 use spectone::core::colour::colorspace::Primaries;
-use spectone::core::colour::gamut::GamutStrategy;
+use spectone::core::colour::gamut::{oklch_css, GamutStrategy};
 use spectone::core::colour::oklab::OklabSpace;
 use spectone::core::colour::tonemap::{auto_k, ToneK, DEFAULT_KEY};
 use spectone::core::colour::transfer::Transfer;
@@ -32,7 +31,7 @@ use spectone::core::spectral::cmf::Observer;
 use spectone::core::spectral::image::XyzImage;
 use spectone::core::spectral::scene::SeedScene;
 
-/// CSS Color 4 oklch through the table may differ from the bisection by this much (issue 12).
+/// The shader's f32 oklch may differ from the f64 bisection by this much (issue 20; it measured 0.00075).
 const OKLCH_TOLERANCE: f64 = 0.002;
 const MARKER: [u8; 3] = [255, 0, 255];
 
@@ -52,9 +51,8 @@ impl Gpu {
             eframe::egui_wgpu::RendererOptions::PREDICTABLE,
         );
         let (device, queue) = (state.device.clone(), state.queue.clone());
-        let tables = Tables::upload(&device, &queue);
-        let codes = DisplayPipeline::new(&device, wgpu::TextureFormat::Rgba8Unorm, &tables);
-        let linear = DisplayPipeline::new(&device, wgpu::TextureFormat::Rgba32Float, &tables);
+        let codes = DisplayPipeline::new(&device, wgpu::TextureFormat::Rgba8Unorm);
+        let linear = DisplayPipeline::new(&device, wgpu::TextureFormat::Rgba32Float);
         Self { device, queue, codes, linear }
     }
 
@@ -87,20 +85,26 @@ impl Gpu {
 /// What one comparison found.
 #[derive(Debug, Default)]
 struct Agreement {
-    /// Largest code difference over all pixels and channels (and where).
+    /// Largest code difference over all pixels and channels (and where), but oklch's pixels
+    /// whose search came within [`F32_TURN`] of turning.
     codes: (u8, usize),
-    /// Largest code difference where the reference's input was in gamut.
-    codes_in_gamut: u8,
+    /// Largest code difference of those oklch pixels, and how many differ by more than 1.
+    codes_at_turn: (u8, usize),
     /// Largest ΔEOK between the mapped linear colours (oklch only), and where.
     delta_eok: (f64, usize),
 }
 
+/// A ΔEOK this close to the threshold it is compared with may compare the other way in f32:
+/// the shader's search then stops a bisection step away from the reference's, which near a
+/// channel at 0 under the sRGB curve is a few codes (issue 20: 2 codes at a margin of 5e-8).
+const F32_TURN: f64 = 1e-6;
+
 /// What oklch is judged by beside its codes, which no transfer changes, so it is computed once
 /// per primaries and k: the ΔEOK between the shader's and the bisection's mapped linear colour
-/// of every finite pixel, and whether the pixel was in gamut.
+/// of every finite pixel, and how near the bisection came to turning (`OklchMapping::margin`).
 struct OklchJudged {
-    /// Per pixel: `None` for a non-finite one, else (ΔEOK, in gamut).
-    pixels: Vec<Option<(f64, bool)>>,
+    /// Per pixel: `None` for a non-finite one, else the ΔEOK and the margin.
+    pixels: Vec<Option<(f64, f64)>>,
 }
 
 impl OklchJudged {
@@ -119,7 +123,7 @@ impl OklchJudged {
                 }
                 let mapped = [0, 1, 2].map(|c| f64::from(shader[c]));
                 let d = oklab.oklab_from_rgb(mapped).delta_eok(oklab.oklab_from_rgb(trace.rgb_mapped));
-                Some((d, trace.rgb_linear == trace.rgb_mapped))
+                Some((d, oklch_css(trace.rgb_linear, &oklab).margin))
             })
             .collect();
         Self { pixels }
@@ -132,14 +136,14 @@ fn compare(gpu: &Gpu, xyz: &XyzImage, s: &DisplaySettings, oklch: Option<&OklchJ
     let mut found = Agreement::default();
     for i in 0..xyz.data().len() {
         let diff = (0..4).map(|c| shader[4 * i + c].abs_diff(staged[4 * i + c])).max().unwrap();
-        if diff > found.codes.0 {
+        // Only oklch is judged on more than its codes.
+        let judged = oklch.and_then(|o| o.pixels[i]);
+        if judged.is_some_and(|(_, margin)| margin < F32_TURN) {
+            found.codes_at_turn = (found.codes_at_turn.0.max(diff), found.codes_at_turn.1 + usize::from(diff > 1));
+        } else if diff > found.codes.0 {
             found.codes = (diff, i);
         }
-        // Only oklch is judged on more than its codes.
-        let Some((d, in_gamut)) = oklch.and_then(|o| o.pixels[i]) else { continue };
-        if in_gamut {
-            found.codes_in_gamut = found.codes_in_gamut.max(diff);
-        }
+        let Some((d, _)) = judged else { continue };
         if d > found.delta_eok.0 {
             found.delta_eok = (d, i);
         }
@@ -163,12 +167,8 @@ fn assert_agrees(gpu: &Gpu, xyz: &XyzImage, k: f64, what: &str) {
                     at(found.codes.1),
                     at(found.delta_eok.1)
                 );
-                if gamut == GamutStrategy::Oklch {
-                    assert!(found.delta_eok.0 <= OKLCH_TOLERANCE, "{what}");
-                    assert!(found.codes_in_gamut <= 1, "{what}");
-                } else {
-                    assert!(found.codes.0 <= 1, "{what}");
-                }
+                assert!(found.codes.0 <= 1, "{what}");
+                assert!(found.delta_eok.0 <= OKLCH_TOLERANCE, "{what}");
             }
         }
     }
@@ -253,11 +253,44 @@ fn a_k_beyond_f32_is_left_to_the_cpu() {
     assert!(on_gpu(&DisplaySettings::seed_page(ToneK::new(*GPU_K.end()).unwrap())));
 }
 
+/// Whether oklch's search for `xyz` came within [`F32_TURN`] of turning (see `compare`).
+fn at_turn(xyz: [f32; 3], s: &DisplaySettings) -> bool {
+    let space = s.primaries.space();
+    let trace = trace_pixel(xyz.map(f64::from), s, &space);
+    s.gamut == GamutStrategy::Oklch && oklch_css(trace.rgb_linear, &OklabSpace::new(&space)).margin < F32_TURN
+}
+
+/// What the paint callback's window shows: the settings and the image's scale on screen.
+#[derive(Clone, Copy)]
+struct Shown {
+    k: f64,
+    gamut: GamutStrategy,
+    scale: f64,
+}
+
+/// The paint callback of the image view (`XyzView`) drawing `pyramid` at `shown`'s scale from
+/// the window's top-left corner, as `image_texture` draws it.
+fn image_view(ui: &mut egui::Ui, pyramid: &Arc<XyzPyramid>, shown: Shown, settings: &DisplaySettings) {
+    let view = ScreenRect { min: [0.0, 0.0], max: [200.0, 120.0] };
+    let placement = Placement { min: [0.0, 0.0], scale: shown.scale, size: [200, 120] };
+    let grid = pyramid.grid();
+    let level = plan::level_for(grid, placement.scale);
+    let seen = placement.visible(view).map(|v| plan::visible_tiles(grid, level, v)).unwrap_or_default();
+    let draws = seen.into_iter().filter_map(|id| plan::draw(grid, &placement, id, view)).collect();
+    let look = Look { invalid: MARKER, zebra: None, linear_output: false };
+    let uniforms = Uniforms::new(settings, &look).unwrap();
+    let callback = XyzView { pyramid: Arc::clone(pyramid), uniforms, draws };
+    let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(200.0, 120.0));
+    ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, callback));
+}
+
 /// The image view's paint callback in a kittest window at 1:1 (tiles of 64, so the view draws
-/// several): the window's pixels are `display::render`'s codes within 1; a k change after that
-/// uploads no tile, and the pixels follow it.
+/// several), as the viewer draws it: for every strategy and two k, the window's pixels are
+/// `display::render`'s codes within 1 (but where oklch's search came within f32 rounding of
+/// turning, [`at_turn`]); a settings change after the first frame uploads no tile.
+/// Zoomed out to half (level 1) with no budget for tiles off screen, the level-0 tiles are freed.
 #[test]
-fn the_paint_callback_draws_the_pyramid_and_a_k_change_uploads_nothing() {
+fn the_paint_callback_at_1_to_1_is_the_reference_and_a_k_change_uploads_nothing() {
     let state = egui_kittest::wgpu::create_render_state(
         egui_kittest::wgpu::default_wgpu_setup(),
         eframe::egui_wgpu::RendererOptions::PREDICTABLE,
@@ -265,45 +298,40 @@ fn the_paint_callback_draws_the_pyramid_and_a_k_change_uploads_nothing() {
     GpuImages::install(&state);
     let xyz = Arc::new(SeedScene::new(200, 120).unwrap().closed_form_xyz(Observer::Cie1931.cmf()));
     let pyramid = Arc::new(XyzPyramid::build(xyz.clone(), 64).unwrap());
-    let settings = |k: f64| DisplaySettings {
+    let settings = |shown: Shown| DisplaySettings {
         primaries: Primaries::Srgb,
-        gamut: GamutStrategy::Desaturate,
+        gamut: shown.gamut,
         transfer: Transfer::Srgb,
-        ..DisplaySettings::seed_page(ToneK::new(k).unwrap())
+        ..DisplaySettings::seed_page(ToneK::new(shown.k).unwrap())
     };
-    let look = Look { invalid: MARKER, zebra: None, linear_output: false };
+    let first = Shown { k: 0.1, gamut: GamutStrategy::Clamp, scale: 1.0 };
     let mut harness = Harness::builder()
         .with_size(egui::vec2(200.0, 120.0))
         .with_pixels_per_point(1.0)
         .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(state.clone()))
-        .build_ui_state(
-            |ui, k: &mut f64| {
-                let view = ScreenRect { min: [0.0, 0.0], max: [200.0, 120.0] };
-                let placement = Placement::fit(view, [200, 120]);
-                let grid = pyramid.grid();
-                let level = plan::level_for(grid, placement.scale);
-                let draws = plan::visible_tiles(grid, level, view)
-                    .into_iter()
-                    .filter_map(|id| plan::draw(grid, &placement, id, view))
-                    .collect();
-                let callback = XyzView {
-                    pyramid: Arc::clone(&pyramid),
-                    uniforms: Uniforms::new(&settings(*k), &look).unwrap(),
-                    draws,
-                };
-                let rect = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(200.0, 120.0));
-                ui.painter().add(eframe::egui_wgpu::Callback::new_paint_callback(rect, callback));
-            },
-            0.1,
-        );
-    let uploads = || state.renderer.read().callback_resources.get::<GpuImages>().unwrap().uploads();
-    for k in [0.1, 10.0] {
-        *harness.state_mut() = k;
-        harness.run();
-        let shot = harness.render().unwrap();
-        let want = render(&xyz, &settings(k)).0.to_rgba8(MARKER);
-        let worst = shot.as_raw().iter().zip(&want).map(|(a, b)| a.abs_diff(*b)).max().unwrap();
-        assert!(worst <= 1, "k = {k}: the window differs from display::render by {worst} codes");
-        assert_eq!(uploads(), 8, "k = {k}: the 4×2 tiles of 64 uploaded once, for the first frame");
+        .build_ui_state(|ui, shown: &mut Shown| image_view(ui, &pyramid, *shown, &settings(*shown)), first);
+    let images =
+        || state.renderer.read().callback_resources.get::<GpuImages>().map(|i| (i.uploads(), i.resident_bytes()));
+    for gamut in GamutStrategy::ALL {
+        for k in [0.1, 10.0] {
+            let shown = Shown { k, gamut, scale: 1.0 };
+            *harness.state_mut() = shown;
+            harness.run();
+            let shot = harness.render().unwrap();
+            let want = render(&xyz, &settings(shown)).0.to_rgba8(MARKER);
+            let worst = (shot.as_raw().chunks(4).zip(want.chunks(4)).enumerate())
+                .filter(|&(i, _)| !at_turn(xyz.data()[i], &settings(shown)))
+                .flat_map(|(_, (a, b))| a.iter().zip(b).map(|(a, b)| a.abs_diff(*b)))
+                .max()
+                .unwrap();
+            assert!(worst <= 1, "{gamut}, k = {k}: the window differs from display::render by {worst} codes");
+            let level_0 = 200 * 120 * 16;
+            assert_eq!(images(), Some((8, level_0)), "{gamut}, k = {k}: the 4×2 tiles of 64 uploaded once");
+        }
     }
+    state.renderer.write().callback_resources.get_mut::<GpuImages>().unwrap().set_budget(0);
+    *harness.state_mut() = Shown { scale: 0.5, ..first };
+    harness.run();
+    harness.render().unwrap();
+    assert_eq!(images(), Some((10, 100 * 60 * 16)), "level 1's 2 tiles uploaded, level 0's freed");
 }

@@ -1,8 +1,8 @@
 // The display stages per pixel, in f32: what `core::render::display` does in f64 (tone map,
 // XYZ→RGB matrix, gamut strategy, transfer, 8-bit code, non-finite colour), and the
 // out-of-gamut zebra. The constants above this text are written by `gpu::shader_source` from
-// their one definition in the core (HUES, NODES, TONE_CAP, the ACES and CSS constants, the
-// strategy and transfer numbers, the flags).
+// their one definition in the core (TONE_CAP, the ACES and CSS constants, the strategy and
+// transfer numbers, the flags).
 //
 // Input: XYZ tiles as Rgba32Float, read texel by texel with textureLoad (no filtering, no
 // optional feature). The tone map is written as X/(1/k + |Y|) so that no product k·Y can
@@ -20,7 +20,7 @@ struct Settings {
     zebra: vec4<f32>,
     // ACES scale per channel (cyan, magenta, yellow); w: 1/k with the exposure folded in.
     aces_scale_k_inverse: vec4<f32>,
-    // gamut, transfer, flags, primaries (its table's row of cusps, HUES rows of chroma).
+    // gamut, transfer, flags, and a word unused.
     modes: vec4<u32>,
 }
 
@@ -34,10 +34,6 @@ struct Placement {
 }
 
 @group(0) @binding(0) var<uniform> settings: Settings;
-// c* per node (r) and the cell's search bracket (g): NODES wide, HUES rows per primaries.
-@group(0) @binding(1) var chroma_table: texture_2d<f32>;
-// The cusp's lightness per hue column: HUES wide, one row per primaries.
-@group(0) @binding(2) var cusp_table: texture_2d<f32>;
 @group(1) @binding(0) var<uniform> placement: Placement;
 @group(1) @binding(1) var xyz_tile: texture_2d<f32>;
 
@@ -220,87 +216,57 @@ fn rgb_from_oklab(lab: vec3<f32>) -> vec3<f32> {
     return row_mul(settings.rgb_from_lms, lms * lms * lms);
 }
 
-// CSS Color 4 oklch as `render::slider` maps it: the chroma where the CSS bisection stops, c*,
-// read from the table of `colour::gamut_boundary`, searched again where the table is uncertain;
-// a colour within c* maps to its clip, one beyond to the clip of (L, c*, h).
+// `gamut::oklch_css` step by step (CSS Color 4 §13.2, with its three documented deviations):
+// reduce chroma at constant L and h by bisection from [0, C] down to ε until the clip is within
+// the JND. The same bisection as the reference, so the two stop at the same chroma but where
+// f32 rounding turns a comparison.
 fn oklch(rgb: vec3<f32>) -> vec3<f32> {
     if !outside(rgb) {
         return rgb;
     }
-    let lab = oklab_from_rgb(rgb);
-    if lab.x >= 1.0 {
+    let origin = oklab_from_rgb(rgb);
+    if origin.x >= 1.0 {
         return vec3(1.0);
     }
-    if lab.x <= 0.0 {
+    if origin.x <= 0.0 {
         return vec3(0.0);
     }
-    let c = length(lab.yz);
+    let clipped = clamp(rgb, vec3(0.0), vec3(1.0));
+    if distance(oklab_from_rgb(clipped), origin) < OKLCH_JND {
+        return clipped;
+    }
+    let c = length(origin.yz);
     var dir = vec2(1.0, 0.0);
     if c > 0.0 {
-        dir = lab.yz / c;
+        dir = origin.yz / c;
     }
-    let stop = stopping_chroma(lab.x, hue_coordinate(lab.yz), dir);
-    if c <= stop {
-        return rgb;
-    }
-    return rgb_from_oklab(vec3(lab.x, stop * dir));
-}
-
-// `StoppingChroma::hue_coordinate`: h/(2π)·HUES in [0, HUES].
-fn hue_coordinate(ab: vec2<f32>) -> f32 {
-    var turn = atan2(ab.y, ab.x) / TAU;
-    if turn < 0.0 {
-        turn += 1.0;
-    }
-    return clamp(turn * f32(HUES), 0.0, f32(HUES));
-}
-
-// `StoppingChroma::at` and the bisection of `slider::Oklch::stopping` in an uncertain cell.
-fn stopping_chroma(l: f32, hue: f32, dir: vec2<f32>) -> f32 {
-    let primaries = settings.modes.w;
-    let row = primaries * HUES;
-    let i = min(u32(hue), HUES - 1u);
-    let next = select(i + 1u, 0u, i + 1u == HUES);
-    let t = hue - f32(i);
-    let cusp_i = textureLoad(cusp_table, vec2(i, primaries), 0).r;
-    let cusp_next = textureLoad(cusp_table, vec2(next, primaries), 0).r;
-    let cusp = mix(cusp_i, cusp_next, t);
-    let side = f32(NODES_PER_SIDE);
-    var node = side + (l - cusp) / (1.0 - cusp) * side;
-    if l <= cusp {
-        node = sqrt(l / cusp) * side;
-    }
-    node = clamp(node, 0.0, f32(NODES - 1u));
-    let j = min(u32(node), NODES - 2u);
-    let f = node - f32(j);
-    let a0 = textureLoad(chroma_table, vec2(j, row + i), 0).rg;
-    let a1 = textureLoad(chroma_table, vec2(j + 1u, row + i), 0).r;
-    let b0 = textureLoad(chroma_table, vec2(j, row + next), 0).rg;
-    let b1 = textureLoad(chroma_table, vec2(j + 1u, row + next), 0).r;
-    let chroma = mix(mix(a0.r, a1, f), mix(b0.r, b1, f), t);
-    let bracket = max(a0.g, b0.g);
-    if bracket == 0.0 {
-        return chroma;
-    }
-    var lo = max(chroma - bracket, 0.0);
-    var hi = chroma + bracket;
+    var best = clamp(rgb_from_oklab(vec3(origin.x, 0.0, 0.0)), vec3(0.0), vec3(1.0));
+    var lo = 0.0;
+    var hi = c;
+    var lo_in_gamut = true;
     for (var n = 0; n < 64 && hi - lo > OKLCH_EPSILON; n++) {
-        let mid = 0.5 * (lo + hi);
-        if clip_within_jnd(l, mid, dir) {
-            lo = mid;
+        let chroma = 0.5 * (lo + hi);
+        let current = vec3(origin.x, chroma * dir);
+        let current_rgb = rgb_from_oklab(current);
+        if lo_in_gamut && !outside(current_rgb) {
+            lo = chroma;
+            best = current_rgb;
+            continue;
+        }
+        let current_clipped = clamp(current_rgb, vec3(0.0), vec3(1.0));
+        let e = distance(oklab_from_rgb(current_clipped), current);
+        if e < OKLCH_JND {
+            best = current_clipped;
+            if OKLCH_JND - e < OKLCH_EPSILON {
+                return best;
+            }
+            lo_in_gamut = false;
+            lo = chroma;
         } else {
-            hi = mid;
+            hi = chroma;
         }
     }
-    return lo;
-}
-
-// Whether the clip of (L, c, h) is within the JND of it (`gamut::oklch_css`'s test).
-fn clip_within_jnd(l: f32, c: f32, dir: vec2<f32>) -> bool {
-    let lab = vec3(l, c * dir);
-    let clipped = clamp(rgb_from_oklab(lab), vec3(0.0), vec3(1.0));
-    let d = oklab_from_rgb(clipped) - lab;
-    return dot(d, d) < OKLCH_JND * OKLCH_JND;
+    return best;
 }
 
 // The sRGB curve (`transfer::srgb_encode`) or none.

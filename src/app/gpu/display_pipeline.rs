@@ -1,11 +1,10 @@
-//! The render pipeline of `display.wgsl`: group 0 holds the settings uniform and the oklch
-//! tables (one per device and target format), group 1 one XYZ tile and where it lies
-//! ([`GpuTile`]). Drawing a tile is six vertices of a quad over its rectangle.
+//! The render pipeline of `display.wgsl`: group 0 holds the settings uniform (one per device and
+//! target format), group 1 one XYZ tile and where it lies ([`GpuTile`], made once per tile).
+//! Drawing a tile is six vertices of a quad over its rectangle.
 
 use eframe::wgpu;
 
 use super::shader_source;
-use super::tables::Tables;
 use super::uniforms::{Uniforms, SETTINGS_BYTES};
 use super::xyz_texture::XyzTexture;
 
@@ -60,7 +59,7 @@ impl Placement {
     }
 }
 
-/// The pipeline, its settings buffer and the bind group of settings and tables.
+/// The pipeline, its settings buffer and the settings' bind group.
 pub struct DisplayPipeline {
     pipeline: wgpu::RenderPipeline,
     settings: wgpu::Buffer,
@@ -80,18 +79,22 @@ impl GpuTile {
     pub fn place(&self, queue: &wgpu::Queue, placement: &Placement) {
         queue.write_buffer(&self.placement, 0, &placement.bytes(self.size));
     }
+
+    /// GPU bytes of its texture.
+    pub fn bytes(&self) -> usize {
+        XyzTexture::bytes_for(self.size)
+    }
 }
 
 impl DisplayPipeline {
     /// The pipeline drawing into targets of `format` (`Rgba8Unorm`-like for codes, a float format
-    /// for [`super::uniforms::Look::linear_output`]), with `tables` bound.
-    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, tables: &Tables) -> Self {
+    /// for [`super::uniforms::Look::linear_output`]).
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("display stages"),
             source: wgpu::ShaderSource::Wgsl(shader_source().into()),
         });
-        let settings_layout =
-            layout(device, "display settings", &[uniform_entry(0), texture_entry(1), texture_entry(2)]);
+        let settings_layout = layout(device, "display settings", &[uniform_entry(0)]);
         let tile_layout = layout(device, "xyz tile", &[uniform_entry(0), texture_entry(1)]);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("display stages"),
@@ -123,11 +126,7 @@ impl DisplayPipeline {
         let settings_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("display settings"),
             layout: &settings_layout,
-            entries: &[
-                wgpu::BindGroupEntry { binding: 0, resource: settings.as_entire_binding() },
-                wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&tables.chroma) },
-                wgpu::BindGroupEntry { binding: 2, resource: wgpu::BindingResource::TextureView(&tables.cusp) },
-            ],
+            entries: &[wgpu::BindGroupEntry { binding: 0, resource: settings.as_entire_binding() }],
         });
         Self { pipeline, settings, settings_group, tile_layout }
     }
@@ -137,7 +136,8 @@ impl DisplayPipeline {
         queue.write_buffer(&self.settings, 0, uniforms.bytes());
     }
 
-    /// A bind group for `xyz`, placed by [`GpuTile::place`].
+    /// A bind group for `xyz` and its placement buffer, made once per tile and placed by
+    /// [`GpuTile::place`] every frame.
     pub fn tile(&self, device: &wgpu::Device, xyz: &XyzTexture) -> GpuTile {
         let placement = uniform_buffer(device, "tile placement", PLACEMENT_BYTES);
         let group = device.create_bind_group(&wgpu::BindGroupDescriptor {

@@ -3,8 +3,7 @@
 //! transfer or exposure change writes one uniform buffer and nothing else (issue 20).
 //!
 //! One file per concept: [`uniforms`] (the settings as the shader reads them, and the k it
-//! takes), [`tables`] (the CSS oklch stopping-chroma tables as textures), [`xyz_texture`] (an
-//! XYZ tile as `Rgba32Float`), [`display_pipeline`] (the render pipeline and its bind groups),
+//! takes), [`xyz_texture`] (an XYZ tile as `Rgba32Float`), [`display_pipeline`] (the render pipeline and its bind groups),
 //! [`image_view`] (the paint callback drawing an XYZ pyramid's tiles in the image view),
 //! [`offscreen`] (a whole image rendered into a texture and read back, for tests and benches).
 //! `display.wgsl` is the shader; [`shader_source`] puts the core's constants in front of it.
@@ -12,14 +11,12 @@
 pub mod display_pipeline;
 pub mod image_view;
 pub mod offscreen;
-pub mod tables;
 pub mod uniforms;
 pub mod xyz_texture;
 
 use crate::core::colour::gamut::{
     GamutStrategy, ACES_POWER, ACES_THRESHOLDS, LUMINANCE_ROUNDING, OKLCH_EPSILON, OKLCH_JND,
 };
-use crate::core::colour::gamut_boundary::{HUES, NODES, NODES_PER_SIDE};
 use crate::core::colour::tonemap::TONE_CAP;
 use crate::core::colour::transfer::{Transfer, SRGB_GAMMA, SRGB_LINEAR_END, SRGB_OFFSET, SRGB_SLOPE};
 
@@ -44,11 +41,7 @@ pub fn transfer_number(transfer: Transfer) -> u32 {
 pub fn shader_source() -> String {
     let f = |v: f64| format!("{v:?}");
     let consts = [
-        ("HUES", format!("{HUES}u")),
-        ("NODES", format!("{NODES}u")),
-        ("NODES_PER_SIDE", format!("{NODES_PER_SIDE}u")),
         ("TONE_CAP", format!("{TONE_CAP:e}")),
-        ("TAU", f(std::f64::consts::TAU)),
         ("LUMINANCE_ROUNDING", format!("{LUMINANCE_ROUNDING:e}")),
         ("OKLCH_JND", f(OKLCH_JND)),
         ("OKLCH_EPSILON", f(OKLCH_EPSILON)),

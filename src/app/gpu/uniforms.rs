@@ -8,7 +8,7 @@
 
 use std::ops::RangeInclusive;
 
-use crate::core::colour::colorspace::{Mat3, Primaries};
+use crate::core::colour::colorspace::Mat3;
 use crate::core::colour::gamut::{aces_scale, ACES_LIMITS, ACES_POWER, ACES_THRESHOLDS};
 use crate::core::colour::oklab::{OklabSpace, OKLAB_FROM_LMS_PRIME};
 use crate::core::render::display::DisplaySettings;
@@ -66,8 +66,7 @@ impl Uniforms {
         let scale = |ch: usize| aces_scale(ACES_LIMITS[ch], ACES_THRESHOLDS[ch], ACES_POWER) as f32;
         words.floats([scale(0), scale(1), scale(2), (1.0 / k) as f32]);
         let flags = u32::from(look.zebra.is_some()) * FLAG_ZEBRA + u32::from(look.linear_output) * FLAG_LINEAR_OUTPUT;
-        let primaries = Primaries::ALL.iter().position(|&p| p == settings.primaries).unwrap_or(0) as u32;
-        words.uints([gamut_number(settings.gamut), transfer_number(settings.transfer), flags, primaries]);
+        words.uints([gamut_number(settings.gamut), transfer_number(settings.transfer), flags, 0]);
         Some(Self { bytes: words.bytes() })
     }
 

@@ -209,6 +209,11 @@ pub struct OklchMapping {
     pub rgb: [f64; 3],
     /// The constant-lightness, constant-hue point whose clip is `rgb` (ΔEOK < JND from it).
     pub search_point: Oklch,
+    /// How close the search came to turning the other way: the smallest distance of a ΔEOK it
+    /// compared from the threshold it compared it with (∞ when it compared none). The result
+    /// jumps by a bisection step where a comparison turns, so a search in f32 (the viewer's
+    /// shader) may stop elsewhere where this is within f32 rounding.
+    pub margin: f64,
 }
 
 /// CSS Color Module Level 4 §13.2 ("binary search gamut mapping with local MINDE"): reduce
@@ -233,31 +238,36 @@ pub struct OklchMapping {
 /// use spectone::core::colour::colorspace::Primaries;
 /// use spectone::core::colour::gamut::oklch_css;
 /// use spectone::core::colour::oklab::OklabSpace;
-/// let mapped = oklch_css([1.2, 0.5, -0.1], &OklabSpace::new(&Primaries::Srgb.space())).rgb;
+/// let mapping = oklch_css([1.2, 0.5, -0.1], &OklabSpace::new(&Primaries::Srgb.space()));
+/// assert!(mapping.margin > 0.0 && mapping.margin < 0.02); // it compared, none at the threshold
+/// let mapped = mapping.rgb;
 /// for (got, want) in mapped.iter().zip([1.0, 0.5259412049220714, 0.0]) {
 ///     assert!((got - want).abs() < 1e-3, "{mapped:?}");
 /// }
 /// ```
 pub fn oklch_css(rgb: [f64; 3], oklab: &OklabSpace) -> OklchMapping {
     let origin = oklab.oklab_from_rgb(rgb).to_lch();
+    let done = |rgb, search_point| OklchMapping { rgb, search_point, margin: f64::INFINITY };
     if !out_of_gamut(rgb) {
-        return OklchMapping { rgb, search_point: origin };
+        return done(rgb, origin);
     }
     if origin.l >= 1.0 {
-        return OklchMapping { rgb: [1.0; 3], search_point: Oklch { l: 1.0, c: 0.0, h: origin.h } };
+        return done([1.0; 3], Oklch { l: 1.0, c: 0.0, h: origin.h });
     }
     if origin.l <= 0.0 {
-        return OklchMapping { rgb: [0.0; 3], search_point: Oklch { l: 0.0, c: 0.0, h: origin.h } };
+        return done([0.0; 3], Oklch { l: 0.0, c: 0.0, h: origin.h });
     }
     let delta = |clipped: [f64; 3], point: Oklch| oklab.oklab_from_rgb(clipped).delta_eok(point.to_lab());
     let clipped = clamp(rgb);
-    if delta(clipped, origin) < OKLCH_JND {
-        return OklchMapping { rgb: clipped, search_point: origin };
+    let e = delta(clipped, origin);
+    if e < OKLCH_JND {
+        return OklchMapping { margin: (e - OKLCH_JND).abs(), ..done(clipped, origin) };
     }
     let at = |c: f64| Oklch { c, ..origin };
     // Chroma 0 is the grey of lightness L: in gamut up to matrix rounding, so its clip is the
     // first accepted answer.
-    let mut best = OklchMapping { rgb: clamp(oklab.rgb_from_oklab(at(0.0).to_lab())), search_point: at(0.0) };
+    let mut best = done(clamp(oklab.rgb_from_oklab(at(0.0).to_lab())), at(0.0));
+    let mut margin = (e - OKLCH_JND).abs();
     let (mut min, mut max) = (0.0, origin.c);
     let mut min_in_gamut = true;
     while max - min > OKLCH_EPSILON {
@@ -266,15 +276,17 @@ pub fn oklch_css(rgb: [f64; 3], oklab: &OklabSpace) -> OklchMapping {
         let current_rgb = oklab.rgb_from_oklab(current.to_lab());
         if min_in_gamut && !out_of_gamut(current_rgb) {
             min = chroma;
-            best = OklchMapping { rgb: current_rgb, search_point: current };
+            best = done(current_rgb, current);
             continue;
         }
         let clipped = clamp(current_rgb);
         let e = delta(clipped, current);
+        margin = margin.min((e - OKLCH_JND).abs());
         if e < OKLCH_JND {
-            best = OklchMapping { rgb: clipped, search_point: current };
+            best = done(clipped, current);
+            margin = margin.min((OKLCH_JND - e - OKLCH_EPSILON).abs());
             if OKLCH_JND - e < OKLCH_EPSILON {
-                return best;
+                return OklchMapping { margin, ..best };
             }
             min_in_gamut = false;
             min = chroma;
@@ -282,7 +294,7 @@ pub fn oklch_css(rgb: [f64; 3], oklab: &OklabSpace) -> OklchMapping {
             max = chroma;
         }
     }
-    best
+    OklchMapping { margin, ..best }
 }
 
 /// ACES 1.3 distance limits (cyan, magenta, yellow): the distance that is compressed onto the

@@ -77,7 +77,7 @@ impl StoppingChroma {
     }
 
     /// The table of `primaries`, built on first use and kept for the process (the slider's f32
-    /// path and the viewer's shader both read it).
+    /// path reads it).
     pub fn of(primaries: Primaries) -> &'static StoppingChroma {
         static SEED: OnceLock<StoppingChroma> = OnceLock::new();
         static SRGB: OnceLock<StoppingChroma> = OnceLock::new();
@@ -86,23 +86,6 @@ impl StoppingChroma {
             Primaries::Srgb => &SRGB,
         };
         cell.get_or_init(|| StoppingChroma::new(&primaries.space()))
-    }
-
-    /// The lightness of each hue column's cusp, [`HUES`] values.
-    pub fn cusp_lightness(&self) -> &[f32] {
-        &self.cusp_l
-    }
-
-    /// c* at every node, [`NODES`] per hue column, column by column.
-    pub fn node_chroma(&self) -> &[f32] {
-        &self.chroma
-    }
-
-    /// The half-width of the bracket the search must look in, per cell (hue column × node
-    /// interval, laid out as [`Self::node_chroma`]): what [`Self::at`] takes the larger of for
-    /// the two cells it reads.
-    pub fn cell_uncertainty(&self) -> Vec<f32> {
-        self.miss.iter().map(|&m| bracket(m)).collect()
     }
 
     /// The interpolation misses of column `i`'s cells (see `miss`): at each cell's middle node in
