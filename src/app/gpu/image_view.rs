@@ -5,7 +5,9 @@
 //! made at its upload; a frame with other settings writes the uniform and the tiles'
 //! placements, and uploads and creates nothing. Tiles off screen are kept up to
 //! [`XYZ_BUDGET_BYTES`] (least recently drawn freed first), so GPU memory is bounded by the
-//! tiles the view draws plus that budget. [`GpuImages::uploads`] counts the tile uploads.
+//! tiles the view draws plus that budget. [`GpuImages::uploads`] counts the tile uploads. A
+//! tile has one placement buffer, so the image is drawn by one [`XyzView`] a frame (the
+//! viewer's one image view).
 
 use std::collections::HashMap;
 use std::sync::Arc;
