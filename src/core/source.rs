@@ -13,6 +13,7 @@ use super::formats::band_stack::{BandStackError, BandStackOptions};
 use super::formats::enmap::{read_enmap, EnmapError};
 use super::formats::envi::{read_envi, EnviError, EnviOptions};
 use super::formats::exr::{open_exr_stream, read_exr_with_progress, ExrContent, ExrError, ExrImage, ReadOptions};
+use super::formats::hdf::stream::open_hdf_stream;
 use super::formats::hdf::{read_hdf, HdfError, HdfOptions};
 use super::formats::memory_limit::default_max_memory;
 use super::formats::multiband_tiff::read_multiband_tiff;
@@ -79,7 +80,7 @@ impl SourceError {
 }
 
 /// Whether opening a spectral file reads its whole cube into memory, or leaves it in the file
-/// (OpenEXR spectral layers whose channels share one part, and `.npy` cubes; other formats and
+/// (OpenEXR spectral layers whose channels share one part, `.npy` cubes and HDF5 products; other formats and
 /// colour images are always read whole).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum CubeHolding {
@@ -207,7 +208,7 @@ impl Opened {
                 let product = enmap_product(path).ok_or_else(|| SourceError::UnsupportedFormat(path.to_path_buf()))?;
                 spectral(read_enmap(path, &product, options.max_memory)?.image)
             }
-            Reader::Hdf => spectral(read_hdf(path, &options.hdf())?.image),
+            Reader::Hdf => Self::open_hdf(path, options),
             Reader::BandFolder => spectral(read_band_folder(path, &options.band_stack())?.image),
         }
     }
@@ -260,6 +261,26 @@ impl Opened {
                     OverMemoryLimit::check(streaming, limit)
                         .map_err(|memory| NpyError::TooLarge { path: path.to_path_buf(), memory })?;
                     Source::Streamed(StreamedCube::npy(stream, limit))
+                }
+            }
+        };
+        Ok(Opened { source, exposure: Exposure::NONE })
+    }
+
+    /// An HDF5 product: read whole, or left in the file as [`OpenOptions::holding`] asks.
+    fn open_hdf(path: &Path, options: &OpenOptions) -> Result<Opened, SourceError> {
+        let whole = || -> Result<Source, SourceError> { Ok(Source::Spectral(read_hdf(path, &options.hdf())?.image)) };
+        let limit = options.max_memory;
+        let source = match options.holding {
+            CubeHolding::Whole => whole()?,
+            holding => {
+                let stream = open_hdf_stream(path, &options.hdf())?;
+                if holding == CubeHolding::WholeIfItFits && stream.whole_read_bytes() <= limit {
+                    whole()?
+                } else {
+                    OverMemoryLimit::check(stream.streaming_bytes(), limit)
+                        .map_err(|memory| HdfError::TooLarge { path: path.to_path_buf(), memory })?;
+                    Source::Streamed(StreamedCube::hdf(stream, limit))
                 }
             }
         };

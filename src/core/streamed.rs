@@ -11,6 +11,8 @@ use thiserror::Error;
 
 use super::fix::{Fix, OpenOption};
 use super::formats::exr::{ExrError, ExrStream, LayoutProblem};
+use super::formats::hdf::stream::HdfStream;
+use super::formats::hdf::HdfError;
 use super::formats::npy::NpyError;
 use super::formats::npy_stream::NpyStream;
 use super::readable::{Bytes, OverMemoryLimit};
@@ -28,6 +30,9 @@ pub enum StreamError {
     /// Reading the `.npy` file failed (the message names the rows).
     #[error(transparent)]
     Npy(#[from] NpyError),
+    /// Reading the HDF5 product failed (the message names the dataset).
+    #[error(transparent)]
+    Hdf(#[from] HdfError),
     /// The progress callback asked to stop.
     #[error("{0}: reading was cancelled")]
     Cancelled(PathBuf),
@@ -46,6 +51,7 @@ impl StreamError {
         match self {
             StreamError::Exr(e) => e.fix(),
             StreamError::Npy(e) => e.fix(),
+            StreamError::Hdf(e) => e.fix(),
             StreamError::NeedsWholeCube { .. } => Some(Fix::Open(OpenOption::MaxMemory)),
             StreamError::Cancelled(_) => None,
         }
@@ -74,6 +80,7 @@ pub struct StreamedCube {
 enum StreamedFile {
     Exr(Box<ExrStream>),
     Npy(NpyStream),
+    Hdf(Box<HdfStream>),
 }
 
 impl StreamedCube {
@@ -87,11 +94,17 @@ impl StreamedCube {
         Self { file: Arc::new(StreamedFile::Npy(stream)), limit }
     }
 
+    /// An HDF5 product's cube left in its file, opened under the memory budget `limit`.
+    pub fn hdf(stream: HdfStream, limit: u64) -> Self {
+        Self { file: Arc::new(StreamedFile::Hdf(Box::new(stream))), limit }
+    }
+
     /// The file.
     pub fn path(&self) -> &Path {
         match &*self.file {
             StreamedFile::Exr(s) => s.path(),
             StreamedFile::Npy(s) => s.path(),
+            StreamedFile::Hdf(s) => s.path(),
         }
     }
 
@@ -100,6 +113,7 @@ impl StreamedCube {
         match &*self.file {
             StreamedFile::Exr(s) => s.size(),
             StreamedFile::Npy(s) => s.size(),
+            StreamedFile::Hdf(s) => s.size(),
         }
     }
 
@@ -108,6 +122,7 @@ impl StreamedCube {
         match &*self.file {
             StreamedFile::Exr(s) => s.bins(),
             StreamedFile::Npy(s) => s.bins(),
+            StreamedFile::Hdf(s) => s.bins(),
         }
     }
 
@@ -116,6 +131,7 @@ impl StreamedCube {
         match &*self.file {
             StreamedFile::Exr(s) => s.quantity(),
             StreamedFile::Npy(_) => Quantity::Radiance,
+            StreamedFile::Hdf(s) => s.quantity(),
         }
     }
 
@@ -123,7 +139,7 @@ impl StreamedCube {
     pub fn entries(&self) -> Option<&[(usize, usize)]> {
         match &*self.file {
             StreamedFile::Exr(s) => s.entries(),
-            StreamedFile::Npy(_) => None,
+            StreamedFile::Npy(_) | StreamedFile::Hdf(_) => None,
         }
     }
 
@@ -132,6 +148,7 @@ impl StreamedCube {
         match &*self.file {
             StreamedFile::Exr(s) => s.streaming_bytes(),
             StreamedFile::Npy(s) => s.streaming_bytes(),
+            StreamedFile::Hdf(s) => s.streaming_bytes(),
         }
     }
 
@@ -144,6 +161,7 @@ impl StreamedCube {
             match &*self.file {
                 StreamedFile::Exr(_) => ExrError::TooLarge { path, memory }.into(),
                 StreamedFile::Npy(_) => NpyError::TooLarge { path, memory }.into(),
+                StreamedFile::Hdf(_) => HdfError::TooLarge { path, memory }.into(),
             }
         })
     }
@@ -153,6 +171,7 @@ impl StreamedCube {
         match &*self.file {
             StreamedFile::Exr(s) => s.whole_read_bytes(),
             StreamedFile::Npy(s) => s.whole_read_bytes(),
+            StreamedFile::Hdf(s) => s.whole_read_bytes(),
         }
     }
 
@@ -178,6 +197,9 @@ impl StreamedCube {
             StreamedFile::Npy(s) => {
                 s.integrate(kernel, on_progress)?.ok_or_else(|| StreamError::Cancelled(s.path().to_path_buf()))
             }
+            StreamedFile::Hdf(s) => {
+                s.integrate(kernel, on_progress)?.ok_or_else(|| StreamError::Cancelled(s.path().to_path_buf()))
+            }
         }
     }
 
@@ -188,6 +210,7 @@ impl StreamedCube {
         let (values, stride) = match &*self.file {
             StreamedFile::Exr(s) => (s.read_region(cols, rows)?, s.values_per_pixel()),
             StreamedFile::Npy(s) => (s.read_region(cols, rows)?, s.bins().len()),
+            StreamedFile::Hdf(s) => (s.read_region(cols, rows)?, s.bins().len()),
         };
         let bands = self.bins().len();
         let data: Vec<f32> = values.chunks_exact(stride).flat_map(|p| p[..bands].iter().copied()).collect();

@@ -6,6 +6,7 @@ use std::num::NonZeroUsize;
 use std::path::Path;
 
 use crate::core::formats::exr::open_exr_stream;
+use crate::core::formats::hdf::stream::open_hdf_stream;
 use crate::core::formats::npy_stream::open_npy_stream;
 use crate::core::formats::registry::{format_of, Reader, WholeMemory};
 use crate::core::input::Input;
@@ -76,31 +77,33 @@ pub fn available_cores() -> usize {
 /// An upper bound of the memory one job on `input` holds, opened with `options`.
 ///
 /// [`JobHolding::WholeCube`]: the decoded samples and their f32 cube, as the whole-cube reader
-/// keeps them, plus the XYZ and display images. An EXR's size comes from its header (cheap: no
-/// pixels are read); any other file counts twice its size on disk (a folder the sum of its
-/// files), the seed scene its pixels. [`JobHolding::Streamed`]: a spectral EXR or `.npy` that
-/// streams counts what streaming holds (from its header and offset tables) and its output; the
+/// keeps them, plus the XYZ and display images. An EXR's size comes from its header, an HDF5
+/// product's from its datasets' shapes (cheap: no pixels are read); any other file counts twice its size on disk (a folder the sum of its
+/// files), the seed scene its pixels. [`JobHolding::Streamed`]: a spectral EXR, `.npy` or HDF5 product
+/// that streams counts what streaming holds (from its header and offset tables) and its output; the
 /// seed scene its XYZ image and output; any other input, or an EXR that is read whole (colour,
 /// several spectral parts), the whole-cube figure. An unreadable input counts only the
 /// overhead: its job will fail on its own.
 pub fn job_memory(input: &Path, seed: SeedScene, holding: JobHolding, options: &OpenOptions) -> u64 {
     let bytes = match holding {
-        JobHolding::WholeCube => whole_cube_memory(input, seed),
-        JobHolding::Streamed { output_per_pixel } => {
-            streamed_memory(input, seed, output_per_pixel, options).unwrap_or_else(|| whole_cube_memory(input, seed))
-        }
+        JobHolding::WholeCube => whole_cube_memory(input, seed, options),
+        JobHolding::Streamed { output_per_pixel } => streamed_memory(input, seed, output_per_pixel, options)
+            .unwrap_or_else(|| whole_cube_memory(input, seed, options)),
     };
     bytes.saturating_add(PER_JOB_OVERHEAD)
 }
 
 /// The whole-cube estimate of [`job_memory`], without the overhead: by the rule of the input's
 /// entry in the format registry ([`WholeMemory`]).
-fn whole_cube_memory(input: &Path, seed: SeedScene) -> u64 {
+fn whole_cube_memory(input: &Path, seed: SeedScene, options: &OpenOptions) -> u64 {
     if Input::names_seed(input) {
         return pixels(seed.width(), seed.height()).saturating_mul(PER_PIXEL_OUTPUT);
     }
     let from_header = match format_of(input) {
-        Some(f) if f.memory == WholeMemory::FromHeader => exr_memory(input),
+        Some(f) if f.memory == WholeMemory::FromHeader => match f.reader {
+            Reader::Hdf => hdf_memory(input, options),
+            _ => exr_memory(input),
+        },
         _ => None,
     };
     from_header.unwrap_or_else(|| disk_size(input).saturating_mul(2))
@@ -121,7 +124,11 @@ fn streamed_memory(input: &Path, seed: SeedScene, output_per_pixel: u64, options
                 let stream = open_npy_stream(input, options.wavelengths.as_deref()?).ok()?;
                 (stream.streaming_bytes(), stream.size())
             }
-            Reader::Envi | Reader::MultibandTiff | Reader::Enmap | Reader::Hdf | Reader::BandFolder => return None,
+            Reader::Hdf => {
+                let stream = open_hdf_stream(input, &options.hdf()).ok()?;
+                (stream.streaming_bytes(), stream.size())
+            }
+            Reader::Envi | Reader::MultibandTiff | Reader::Enmap | Reader::BandFolder => return None,
         };
         Some(bytes.saturating_add(output(size)))
     }
@@ -142,6 +149,13 @@ fn exr_memory(path: &Path) -> Option<u64> {
         total = total.saturating_add(area.saturating_mul(decoded + cube + PER_PIXEL_OUTPUT));
     }
     Some(total)
+}
+
+/// What reading an HDF5 product whole holds (from its datasets' shapes) + outputs.
+fn hdf_memory(path: &Path, options: &OpenOptions) -> Option<u64> {
+    let stream = open_hdf_stream(path, &options.hdf()).ok()?;
+    let (w, h) = stream.size();
+    Some(stream.whole_read_bytes().saturating_add(pixels(w, h).saturating_mul(PER_PIXEL_OUTPUT)))
 }
 
 /// A file's length, or the sum of a folder's files (one level: band folders are flat).

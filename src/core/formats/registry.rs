@@ -38,8 +38,10 @@ pub enum Reader {
 /// What a batch job holding a whole cube of the format counts in memory (its output aside).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum WholeMemory {
-    /// The decoded samples and their f32 cube, from the header of every part (cheap: no pixel
-    /// is read).
+    /// What the reader holds, from the file's header (cheap: no pixel is read): an OpenEXR's
+    /// decoded samples and f32 cube of every part; an HDF5 product's cube of the bands kept, a
+    /// block of samples and the XYZ image (its samples may be compressed, so the bytes on disk
+    /// say little).
     FromHeader,
     /// Twice the bytes on disk (a folder: the sum of its files): the file's samples and the
     /// cube made of them.
@@ -140,9 +142,9 @@ pub const FORMATS: [Format; 7] = [
         name: "EMIT, AVIRIS-3/5 or PRISMA L2D product (HDF5/NetCDF4: .nc, .h5, .he5)",
         extensions: &["nc", "h5", "he5"],
         reader: Reader::Hdf,
-        streams: false,
+        streams: true,
         watchable: false,
-        memory: WholeMemory::TwiceOnDisk,
+        memory: WholeMemory::FromHeader,
         options: &[OpenOption::Ortho, OpenOption::MaxMemory],
         written: false,
     },

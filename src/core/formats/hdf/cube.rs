@@ -4,8 +4,6 @@
 //! `raw·gain + offset` with the fill value made NaN; and, for EMIT's `--ortho`, placed on the
 //! orthorectified grid by its geometry lookup table.
 
-use std::ops::Range;
-
 use super::file::H5;
 use super::{HdfError, HdfImage, Product};
 use crate::core::formats::envi::band_plan::{plan_bands, BandPlan};
@@ -82,8 +80,23 @@ pub struct Layout {
     pub glt: Option<Glt>,
 }
 
-/// Reads the cube `layout` describes from `file`.
-pub fn read(file: &H5, product: Product, mut layout: Layout, max_memory: u64) -> Result<HdfImage, HdfError> {
+/// A layout checked against its cube: the dataset's shape, the band plan, and the sensor
+/// image's width and height.
+#[derive(Debug, Clone)]
+pub struct Planned {
+    /// The dataset's shape, in its axis order.
+    pub shape: Vec<usize>,
+    /// The visible bands of the used ones, sorted by wavelength.
+    pub plan: BandPlan,
+    /// The sensor image's width and height.
+    pub size: (usize, usize),
+    /// Rows of one chunk of the dataset, if it is chunked.
+    pub chunk_rows: Option<usize>,
+}
+
+/// Checks `layout`'s cube in `file` (three dimensions, one centre and width per band) and plans
+/// its bands; what both the whole read and the streamed one start from.
+pub fn prepare(file: &H5, layout: &Layout) -> Result<Planned, HdfError> {
     let shape = file.shape(&layout.dataset, 3, "a 3-D cube (rows, columns and bands)")?;
     let bands = shape[layout.axes.bands];
     for (list, name) in [(&layout.centres.0, &layout.centres.1), (&layout.fwhm.0, &layout.fwhm.1)] {
@@ -97,10 +110,19 @@ pub fn read(file: &H5, product: Product, mut layout: Layout, max_memory: u64) ->
             });
         }
     }
-    let plan = plan(file, &layout)?;
+    let plan = plan(file, layout)?;
     let size = (shape[layout.axes.cols], shape[layout.axes.rows]);
-    let rows_per_block = check_memory(file, &shape, &layout, plan.bins.len(), max_memory)?;
-    let (mut image, mut nodata_pixels) = read_cube(file, &layout, &shape, &plan, size, rows_per_block)?;
+    let chunk_rows = file.chunk(&layout.dataset)?.and_then(|c| c.get(layout.axes.rows).copied());
+    Ok(Planned { shape, plan, size, chunk_rows })
+}
+
+/// Reads the cube `layout` describes from `file`.
+pub fn read(file: &H5, product: Product, mut layout: Layout, max_memory: u64) -> Result<HdfImage, HdfError> {
+    let planned = prepare(file, &layout)?;
+    let needed = whole_read_bytes(&planned, &layout, max_memory);
+    OverMemoryLimit::check(needed, max_memory)
+        .map_err(|memory| HdfError::TooLarge { path: file.path().to_path_buf(), memory })?;
+    let (mut image, mut nodata_pixels) = read_cube(file, &layout, &planned, max_memory)?;
     if let Some(glt) = &layout.glt {
         let (ortho, outside) = orthorectify(file, &image, glt)?;
         nodata_pixels = ortho_nodata(&ortho, outside);
@@ -111,8 +133,8 @@ pub fn read(file: &H5, product: Product, mut layout: Layout, max_memory: u64) ->
         image = ortho;
     }
     layout.report.nodata_pixels = nodata_pixels;
-    layout.report.invisible_bands = plan.invisible;
-    layout.report.overlapping_bands = plan.overlapping;
+    layout.report.invisible_bands = planned.plan.invisible;
+    layout.report.overlapping_bands = planned.plan.overlapping;
     Ok(HdfImage { product, dataset: layout.dataset, image, report: layout.report, notes: layout.notes })
 }
 
@@ -132,65 +154,73 @@ fn plan(file: &H5, layout: &Layout) -> Result<BandPlan, HdfError> {
     Ok(plan)
 }
 
-/// Refuses a read beyond `limit` (the cube, a block of samples, the XYZ image and, with a GLT,
-/// the orthorectified cube); returns the rows to read per block.
-fn check_memory(file: &H5, shape: &[usize], layout: &Layout, kept: usize, limit: u64) -> Result<usize, HdfError> {
+/// Bytes of one row of the file's samples as f32 (every band, used or not: a hyperslab reads them all).
+pub fn row_bytes(shape: &[usize], axes: Axes) -> u64 {
+    (shape.iter().product::<usize>() / shape[axes.rows].max(1)) as u64 * 4
+}
+
+/// Rows read per block: [`BLOCK_BYTES`] of samples, or an eighth of `limit` if less, at least
+/// one; a whole number of chunks where one fits, so that no chunk is decompressed twice (the
+/// library's chunk cache, 1 MiB by default, holds far less than a block's row of chunks).
+pub fn rows_per_block(planned: &Planned, axes: Axes, limit: u64) -> usize {
+    let rows = BLOCK_BYTES.min(limit / 8) / row_bytes(&planned.shape, axes).max(1);
+    let rows = usize::try_from(rows).unwrap_or(usize::MAX).max(1);
+    match planned.chunk_rows {
+        Some(c) if c > 0 && rows >= c => rows - rows % c,
+        _ => rows,
+    }
+}
+
+/// Bytes a whole read under `limit` holds: the cube, a block of samples, the XYZ image and, with
+/// a GLT, the orthorectified cube.
+pub fn whole_read_bytes(planned: &Planned, layout: &Layout, limit: u64) -> u64 {
     let pixels = |(w, h): (usize, usize)| (w as u64).saturating_mul(h as u64);
-    let sensor = pixels((shape[layout.axes.cols], shape[layout.axes.rows]));
-    let row_bytes = (shape.iter().product::<usize>() / shape[layout.axes.rows].max(1)) as u64 * 4;
-    let rows_per_block = (BLOCK_BYTES.min(limit / 8) / row_bytes.max(1)).max(1);
-    let cube = |p: u64| p.saturating_mul(kept as u64).saturating_mul(4);
+    let sensor = pixels(planned.size);
+    let block =
+        (rows_per_block(planned, layout.axes, limit) as u64).saturating_mul(row_bytes(&planned.shape, layout.axes));
+    let cube = |p: u64| p.saturating_mul(planned.plan.file_bands.len() as u64).saturating_mul(4);
     let ortho = layout.glt.as_ref().map_or(0, |g| pixels(g.size));
-    let needed = cube(sensor)
-        .saturating_add(rows_per_block.saturating_mul(row_bytes))
-        .saturating_add(cube(ortho))
-        .saturating_add(sensor.max(ortho).saturating_mul(12));
-    OverMemoryLimit::check(needed, limit)
-        .map_err(|memory| HdfError::TooLarge { path: file.path().to_path_buf(), memory })?;
-    Ok(usize::try_from(rows_per_block).unwrap_or(usize::MAX))
+    cube(sensor).saturating_add(block).saturating_add(cube(ortho)).saturating_add(sensor.max(ortho).saturating_mul(12))
 }
 
 /// The planned bands of every pixel, block of rows by block; and the pixels with a fill sample.
-fn read_cube(
-    file: &H5,
-    layout: &Layout,
-    shape: &[usize],
-    plan: &BandPlan,
-    (width, height): (usize, usize),
-    rows_per_block: usize,
-) -> Result<(SpectralImage, usize), HdfError> {
-    let kept = plan.file_bands.len();
+fn read_cube(file: &H5, layout: &Layout, planned: &Planned, limit: u64) -> Result<(SpectralImage, usize), HdfError> {
+    let (width, height) = planned.size;
+    let kept = planned.plan.file_bands.len();
     let mut data = vec![0.0f32; width * height * kept];
     let mut nodata_pixels = 0;
-    for start in (0..height).step_by(rows_per_block.max(1)) {
+    let rows_per_block = rows_per_block(planned, layout.axes, limit);
+    for start in (0..height).step_by(rows_per_block) {
         let rows = start..(start + rows_per_block).min(height);
-        let raw = file.rows(&layout.dataset, layout.axes.rows, rows.clone())?;
+        let raw = file.block(&layout.dataset, [layout.axes.rows, layout.axes.cols], rows.clone(), 0..width)?;
+        let dims = block_dims(&planned.shape, layout.axes, rows.len(), width);
         let out = &mut data[start * width * kept..rows.end * width * kept];
-        nodata_pixels += calibrate_block(&raw, shape, layout, &plan.file_bands, rows, out);
+        nodata_pixels += calibrate_block(&raw, dims, layout, &planned.plan.file_bands, out);
     }
-    let image = SpectralImage::new(width, height, plan.bins.clone(), layout.values.quantity, data)
+    let image = SpectralImage::new(width, height, planned.plan.bins.clone(), layout.values.quantity, data)
         .map_err(|reason| HdfError::Image { path: file.path().to_path_buf(), reason })?;
     Ok((image, nodata_pixels))
 }
 
-/// One block's samples (the dataset's axis order, its rows `rows`) into band-interleaved values
-/// in `out`; returns how many of its pixels had a fill sample in a kept band.
-fn calibrate_block(
-    raw: &[f32],
-    shape: &[usize],
-    layout: &Layout,
-    file_bands: &[usize],
-    rows: Range<usize>,
-    out: &mut [f32],
-) -> usize {
-    let mut dims = shape.to_vec();
-    dims[layout.axes.rows] = rows.len();
+/// The shape of a block of `rows` × `cols` pixels of a dataset of `shape`, in its axis order.
+pub fn block_dims(shape: &[usize], axes: Axes, rows: usize, cols: usize) -> [usize; 3] {
+    let mut dims = [shape[0], shape[1], shape[2]];
+    dims[axes.rows] = rows;
+    dims[axes.cols] = cols;
+    dims
+}
+
+/// One block's samples (`raw`, of shape `dims` in the dataset's axis order) into band-interleaved
+/// values in `out`, row-major over the block's pixels: `raw·gain + offset`, a fill sample NaN.
+/// Returns how many of its pixels had a fill sample in a kept band. The one conversion of the
+/// file's samples: the whole read and the streamed one both call it, so they give the same bits.
+pub fn calibrate_block(raw: &[f32], dims: [usize; 3], layout: &Layout, file_bands: &[usize], out: &mut [f32]) -> usize {
     let stride = |axis: usize| dims[axis + 1..].iter().product::<usize>();
     let (row_stride, col_stride, band_stride) =
         (stride(layout.axes.rows), stride(layout.axes.cols), stride(layout.axes.bands));
     let Values { gain, offset, fill, .. } = layout.values;
     let fill = fill.map(|f| f as f32);
-    let width = shape[layout.axes.cols];
+    let width = dims[layout.axes.cols];
     let kept = file_bands.len();
     let mut nodata_pixels = 0;
     for (p, pixel) in out.chunks_exact_mut(kept).enumerate() {
@@ -210,30 +240,39 @@ fn calibrate_block(
     nodata_pixels
 }
 
-/// The sensor image placed on the GLT's grid (ENVI's GLT convention, which EMIT follows: 1-based
-/// sensor column and row, 0 = no pixel, a negative index a neighbour's pixel repeated, so its
-/// magnitude is used); and how many grid pixels show none.
+/// The sensor pixel (column, row) the GLT shows at its grid pixel `i` (ENVI's GLT convention,
+/// which EMIT follows: 1-based sensor column and row, 0 = no pixel, a negative index a
+/// neighbour's pixel repeated, so its magnitude is used); `None` for no pixel, an error for one
+/// outside the `sensor` image's width and height.
+pub fn glt_pixel(file: &H5, glt: &Glt, i: usize, sensor: (usize, usize)) -> Result<Option<(usize, usize)>, HdfError> {
+    let (x, y) = (glt.x[i].unsigned_abs(), glt.y[i].unsigned_abs());
+    if x == 0 || y == 0 {
+        return Ok(None);
+    }
+    let from = usize::try_from(x - 1).ok().zip(usize::try_from(y - 1).ok());
+    match from {
+        Some((c, r)) if c < sensor.0 && r < sensor.1 => Ok(Some((c, r))),
+        _ => Err(HdfError::Value {
+            path: file.path().to_path_buf(),
+            object: format!("GLT ({})", glt.source),
+            text: format!("sensor pixel ({x}, {y}) at grid pixel ({}, {})", i % glt.size.0, i / glt.size.0),
+            reason: "lies outside the sensor image",
+        }),
+    }
+}
+
+/// The sensor image placed on the GLT's grid ([`glt_pixel`]); and how many grid pixels show none.
 fn orthorectify(file: &H5, sensor: &SpectralImage, glt: &Glt) -> Result<(SpectralImage, usize), HdfError> {
     let bands = sensor.bins().len();
     let (width, height) = glt.size;
     let mut data = vec![f32::NAN; width * height * bands];
     let mut outside = 0;
     for (i, pixel) in data.chunks_exact_mut(bands).enumerate() {
-        let (x, y) = (glt.x[i].unsigned_abs(), glt.y[i].unsigned_abs());
-        if x == 0 || y == 0 {
-            outside += 1;
-            continue;
+        // `glt_pixel` checked that (c, r) lies in the image, so `pixel` finds it.
+        match glt_pixel(file, glt, i, (sensor.width(), sensor.height()))?.and_then(|(c, r)| sensor.pixel(c, r)) {
+            None => outside += 1,
+            Some(spectrum) => pixel.copy_from_slice(spectrum),
         }
-        let from = usize::try_from(x - 1).ok().zip(usize::try_from(y - 1).ok());
-        let Some(spectrum) = from.and_then(|(c, r)| sensor.pixel(c, r)) else {
-            return Err(HdfError::Value {
-                path: file.path().to_path_buf(),
-                object: format!("GLT ({})", glt.source),
-                text: format!("sensor pixel ({x}, {y}) at grid pixel ({}, {})", i % width, i / width),
-                reason: "lies outside the sensor image",
-            });
-        };
-        pixel.copy_from_slice(spectrum);
     }
     let image = SpectralImage::new(width, height, sensor.bins().clone(), sensor.quantity(), data)
         .map_err(|reason| HdfError::Image { path: file.path().to_path_buf(), reason })?;

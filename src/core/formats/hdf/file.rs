@@ -3,6 +3,7 @@
 //! names the file and the object. NetCDF4 files are HDF5 files: a NetCDF variable is a dataset,
 //! a NetCDF group a group, and a NetCDF attribute an HDF5 attribute.
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use hdf5_metno::types::{FixedAscii, FixedUnicode, TypeDescriptor, VarLenAscii, VarLenUnicode};
@@ -96,17 +97,30 @@ impl H5 {
         Ok((values, (shape[0], shape[1])))
     }
 
-    /// Rows `rows` of the 3-D dataset `name` whose row axis is `row_axis`, as f32 in the
-    /// dataset's axis order (the library converts integers and doubles).
-    pub fn rows(&self, name: &str, row_axis: usize, rows: std::ops::Range<usize>) -> Result<Vec<f32>, HdfError> {
+    /// The samples of rows `rows` and columns `cols` (all bands) of the 3-D dataset `name` whose
+    /// row and column axes are `axes`, as f32 in the dataset's axis order (the library converts integers and
+    /// doubles): one hyperslab, so only the chunks it touches are read.
+    pub fn block(
+        &self,
+        name: &str,
+        axes: [usize; 2],
+        rows: Range<usize>,
+        cols: Range<usize>,
+    ) -> Result<Vec<f32>, HdfError> {
         let mut slices = vec![SliceOrIndex::from(..); 3];
-        slices[row_axis] = SliceOrIndex::from(rows);
+        slices[axes[0]] = SliceOrIndex::from(rows);
+        slices[axes[1]] = SliceOrIndex::from(cols);
         let selection = Selection::new(Hyperslab::from(slices));
         let block = self
             .dataset(name)?
             .read_slice::<f32, _, ndarray::IxDyn>(selection)
             .map_err(|e| self.read_error(name, &e))?;
         Ok(block.into_raw_vec_and_offset().0)
+    }
+
+    /// The chunk shape of the dataset at `name`, if it is chunked (for reading whole chunks).
+    pub fn chunk(&self, name: &str) -> Result<Option<Vec<usize>>, HdfError> {
+        Ok(self.dataset(name)?.chunk())
     }
 
     /// The numeric attribute `attribute` of the object at `object` ("" for the root): all its

@@ -2,13 +2,15 @@
 //! radiance and L2A reflectance ([`emit`]), AVIRIS-3/5 L2A reflectance ([`aviris`]) and PRISMA
 //! L2D reflectance ([`prisma`]). A file is known by what it holds, not by its name
 //! ([`detect`]); each product's module says where its cube, band centres, widths, units,
-//! fill value and scaling are ([`Layout`]), and [`cube`] reads any layout the same way.
+//! fill value and scaling are ([`Layout`]), and [`cube`] reads any layout the same way, whole or
+//! streamed ([`stream`]).
 
 pub mod aviris;
 pub mod cube;
 pub mod emit;
 pub mod file;
 pub mod prisma;
+pub mod stream;
 pub mod units;
 
 use std::path::{Path, PathBuf};
@@ -153,11 +155,17 @@ pub fn detect(file: &H5) -> Result<Product, HdfError> {
 /// Reads the HDF5 product at `path`.
 pub fn read_hdf(path: &Path, options: &HdfOptions) -> Result<HdfImage, HdfError> {
     let file = H5::open(path)?;
-    let product = detect(&file)?;
-    let layout = match product {
-        Product::EmitL1bRadiance | Product::EmitL2aReflectance => emit::layout(&file, product, options.ortho)?,
-        Product::AvirisReflectance => aviris::layout(&file)?,
-        Product::PrismaL2d => prisma::layout(&file)?,
-    };
+    let (product, layout) = product_layout(&file, options)?;
     cube::read(&file, product, layout, options.max_memory)
+}
+
+/// The product `file` holds and its layout, as `options` ask for it (EMIT's grid).
+pub fn product_layout(file: &H5, options: &HdfOptions) -> Result<(Product, Layout), HdfError> {
+    let product = detect(file)?;
+    let layout = match product {
+        Product::EmitL1bRadiance | Product::EmitL2aReflectance => emit::layout(file, product, options.ortho)?,
+        Product::AvirisReflectance => aviris::layout(file)?,
+        Product::PrismaL2d => prisma::layout(file)?,
+    };
+    Ok((product, layout))
 }
