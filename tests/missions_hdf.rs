@@ -7,7 +7,9 @@
 //! sRGB), computed by colour-science. Fill values must be counted by `info` and rendered black,
 //! EMIT's bad band (filled with 50, far from any reflectance) must not be a colour, `--ortho` must
 //! place the patches where EMIT's GLT says, and mutated files must give errors naming the file
-//! and the dataset.
+//! and the dataset. Streamed (`xyz`, `render`, the viewer's large files), every product and grid
+//! gives the whole read's XYZ bits, its regions the whole cube's samples, under a budget the
+//! whole cube exceeds; a corrupt chunk or a cut file is one line of error and no output.
 #![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
@@ -16,6 +18,10 @@ use std::ffi::{OsStr, OsString};
 use std::path::{Path, PathBuf};
 
 use common::{python, python_output, run_ok, spectone, stderr};
+use spectone::core::pipeline::{compute_xyz, XyzOptions};
+use spectone::core::source::{CubeHolding, OpenOptions, Source};
+use spectone::core::spectral::illuminant::Illuminant;
+use spectone::core::spectral::xyz::SampleReport;
 
 const EMIT_L2A: &str = "EMIT_L2A_RFL_001_20240101T000000_2400100_001.nc";
 const EMIT_L1B: &str = "EMIT_L1B_RAD_001_20240101T000000_2400100_001.nc";
@@ -144,6 +150,84 @@ emit('band_mismatch.nc', 'reflectance', fwhm_short=True)
 emit('unknown_unit.nc', 'radiance', units='furlongs per fortnight')
 emit('no_glt.nc', 'reflectance', glt=False)
 prisma('nan_scale.he5', scale_max=np.nan)
+
+# Larger products, read in many blocks under a small --max-memory: random values (negatives,
+# fill pixels and single fill samples), each in its product's axis order and storage (EMIT
+# deflated in chunks of 10 rows, AVIRIS contiguous, PRISMA deflated in chunks of 8 rows); EMIT's
+# GLT shows sensor pixels in random order, some twice, some by a negative index, some not at all.
+rng = np.random.default_rng(23)
+BH, BW = 300, 64
+
+def noisy(shape):
+    v = rng.uniform(-0.05, 1.0, shape)
+    v[rng.random(shape[:2]) < 0.01] = -9999.0
+    v[rng.random(shape) < 0.001] = -9999.0
+    return v.astype(np.float32)
+
+def big_emit(name):
+    centres = np.arange(381.0, 1000.0, 7.4)
+    ds = netCDF4.Dataset(os.path.join(out, name), 'w', format='NETCDF4')
+    ds.createDimension('downtrack', BH); ds.createDimension('crosstrack', BW); ds.createDimension('bands', len(centres))
+    v = ds.createVariable('reflectance', 'f4', ('downtrack', 'crosstrack', 'bands'), fill_value=np.float32(-9999.0),
+                          zlib=True, chunksizes=(10, BW, len(centres)))
+    v.units = 'unitless'
+    v[:] = noisy((BH, BW, len(centres)))
+    g = ds.createGroup('sensor_band_parameters')
+    w = g.createVariable('wavelengths', 'f4', ('bands',)); w.units = 'nm'; w[:] = centres
+    f = g.createVariable('fwhm', 'f4', ('bands',)); f.units = 'nm'; f[:] = np.full(len(centres), 8.5)
+    flags = np.ones(len(centres)); flags[40] = 0
+    g.createVariable('good_wavelengths', 'f4', ('bands',))[:] = flags
+    loc = ds.createGroup('location')
+    GH, GW = BH + 10, BW + 6
+    loc.createDimension('ortho_y', GH); loc.createDimension('ortho_x', GW)
+    xs = rng.integers(-BW, BW + 1, (GH, GW)).astype(np.int32)
+    ys = rng.integers(-BH, BH + 1, (GH, GW)).astype(np.int32)
+    xs[:4] = 0
+    loc.createVariable('glt_x', 'i4', ('ortho_y', 'ortho_x'))[:] = xs
+    loc.createVariable('glt_y', 'i4', ('ortho_y', 'ortho_x'))[:] = ys
+    ds.close()
+
+def big_aviris(name):
+    centres = np.arange(377.0, 1000.0, 7.5)
+    ds = netCDF4.Dataset(os.path.join(out, name), 'w', format='NETCDF4')
+    ds.createDimension('wavelength', len(centres)); ds.createDimension('northing', BH); ds.createDimension('easting', BW)
+    g = ds.createGroup('reflectance')
+    v = g.createVariable('reflectance', 'f4', ('wavelength', 'northing', 'easting'), fill_value=np.float32(-9999.0),
+                         contiguous=True)
+    v.units = 'unitless'
+    v[:] = np.transpose(noisy((BH, BW, len(centres))), (2, 0, 1))
+    g.createVariable('wavelength', 'f4', ('wavelength',))[:] = centres
+    g['wavelength'].units = 'nm'
+    g.createVariable('fwhm', 'f4', ('wavelength',))[:] = np.full(len(centres), 8.0)
+    g['fwhm'].units = 'nm'
+    ds.close()
+
+def big_prisma(name):
+    used = np.linspace(1010.0, 402.0, 63)
+    centres = np.concatenate([[0.0], used[:30], [0.0], used[30:], [0.0]])
+    with h5py.File(os.path.join(out, name), 'w') as f:
+        f.attrs['List_Cw_Vnir'] = centres.astype(np.float32)
+        f.attrs['List_Fwhm_Vnir'] = np.where(centres > 0, 10.5, 0.0).astype(np.float32)
+        f.attrs['L2ScaleVnirMin'] = np.float32(0.0)
+        f.attrs['L2ScaleVnirMax'] = np.float32(1.0)
+        fields = f.create_group('HDFEOS/SWATHS/PRS_L2D_HCO/Data Fields')
+        dn = rng.integers(0, 65536, (BH, len(centres), BW)).astype(np.uint16)
+        fields.create_dataset('VNIR_Cube', data=dn, chunks=(8, len(centres), BW), compression='gzip')
+
+big_emit('big_emit.nc')
+big_aviris('big_aviris.nc')
+big_prisma('big_prisma.he5')
+# Damage to the deflated EMIT cube: 64 bytes zeroed inside its sixth chunk, and the file cut
+# inside that chunk, at a third, at two thirds, and one byte short.
+with h5py.File(os.path.join(out, 'big_emit.nc'), 'r') as f:
+    chunk = f['reflectance'].id.get_chunk_info(5)
+big = open(os.path.join(out, 'big_emit.nc'), 'rb').read()
+middle = chunk.byte_offset + chunk.size // 2
+damaged = bytearray(big); damaged[middle:middle + 64] = bytes(64)
+open(os.path.join(out, 'corrupt_chunk.nc'), 'wb').write(bytes(damaged))
+for k, end in enumerate([middle, len(big) // 3, 2 * len(big) // 3, len(big) - 1]):
+    open(os.path.join(out, f'cut_{k}.nc'), 'wb').write(big[:end])
+
 whole = open(os.path.join(out, 'EMIT_L2A_RFL_001_20240101T000000_2400100_001.nc'), 'rb').read()
 open(os.path.join(out, 'truncated.nc'), 'wb').write(whole[: len(whole) // 2])
 with h5py.File(os.path.join(out, 'unknown.h5'), 'w') as f:
@@ -330,4 +414,130 @@ fn bad_files_name_the_file_and_the_dataset() {
         dir.path().join("y.png").as_os_str(),
     ]);
     assert!(stderr(&o).contains("dataset `location/glt_x` is missing"), "{}", stderr(&o));
+}
+
+/// A budget under which every larger product streams and none can be read whole.
+const SMALL_BUDGET: u64 = 3 << 20;
+/// The larger products (see [`WRITE`]), read in many blocks under [`SMALL_BUDGET`].
+const BIG: [&str; 3] = ["big_emit.nc", "big_aviris.nc", "big_prisma.he5"];
+
+/// The XYZ bits and sample report of `source` by `options`.
+fn xyz_of(source: &Source, options: &XyzOptions) -> (usize, usize, Vec<[u32; 3]>, SampleReport) {
+    let stage = compute_xyz(source, options).unwrap_or_else(|e| panic!("{e}"));
+    let bits = stage.xyz.data().iter().map(|p| p.map(f32::to_bits)).collect();
+    (stage.xyz.width(), stage.xyz.height(), bits, stage.report)
+}
+
+/// The whole read of `path` and its streamed read under `budget`, `--ortho` or not.
+fn whole_and_streamed(path: &Path, ortho: bool, budget: u64) -> (Source, Source) {
+    let open = |holding, max_memory| {
+        let options = OpenOptions { holding, ortho, max_memory, ..OpenOptions::default() };
+        Source::open_with(path, &options).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let streamed = open(CubeHolding::Streamed, budget);
+    assert!(matches!(streamed, Source::Streamed(_)), "{} did not stream", path.display());
+    (open(CubeHolding::Whole, OpenOptions::default().max_memory), streamed)
+}
+
+#[test]
+fn streamed_xyz_is_the_whole_reads_bits_for_every_product_and_grid() {
+    let Some(dir) = written() else { return };
+    let cases = [EMIT_L2A, EMIT_L1B, AVIRIS, PRISMA].into_iter().chain(BIG).map(|n| (n, false));
+    for (name, ortho) in cases.chain([(EMIT_L2A, true), (EMIT_L1B, true), (BIG[0], true)]) {
+        let (whole, streamed) = whole_and_streamed(&dir.path().join(name), ortho, SMALL_BUDGET);
+        for options in [
+            XyzOptions::default(),
+            XyzOptions { illuminant: Illuminant::A, ..XyzOptions::default() },
+            XyzOptions { method: "exact-f32".parse().unwrap(), ..XyzOptions::default() },
+            XyzOptions { method: "wyman-multi".parse().unwrap(), ..XyzOptions::default() },
+        ] {
+            let (a, b) = (xyz_of(&whole, &options), xyz_of(&streamed, &options));
+            assert_eq!((a.0, a.1), (b.0, b.1), "{name} (ortho {ortho}): size");
+            assert!(a.2 == b.2, "{name} (ortho {ortho}): XYZ differs with {options:?}");
+            assert_eq!(a.3, b.3, "{name} (ortho {ortho}): sample report");
+            assert!(name.ends_with(".he5") || a.3.nonfinite_pixels > 0, "{name}: the fixture has fill pixels");
+        }
+    }
+}
+
+#[test]
+fn regions_read_on_demand_are_the_whole_cubes_pixels() {
+    let Some(dir) = written() else { return };
+    for (name, ortho) in [(BIG[0], false), (BIG[0], true), (BIG[1], false), (BIG[2], false), (EMIT_L2A, true)] {
+        let (whole, streamed) = whole_and_streamed(&dir.path().join(name), ortho, SMALL_BUDGET);
+        let (Source::Spectral(cube), Source::Streamed(file)) = (&whole, &streamed) else { panic!("kinds") };
+        let (w, h) = (cube.width(), cube.height());
+        assert_eq!(file.size(), (w, h), "{name}");
+        // The first rows whole (one hyperslab, or with a random GLT one read a pixel), a corner,
+        // a small square and one pixel.
+        for (cols, rows) in [(0..w, 0..h.min(10)), (w - 1..w, h - 1..h), (1..4, 2..5), (0..1, 0..1)] {
+            let region = file.region(cols.clone(), rows.clone()).unwrap();
+            assert_eq!(region.bins(), cube.bins(), "{name}");
+            let want: Vec<u32> = rows
+                .clone()
+                .flat_map(|r| cols.clone().flat_map(move |c| cube.pixel(c, r).unwrap().iter().map(|v| v.to_bits())))
+                .collect();
+            let got: Vec<u32> = region.data().iter().map(|v| v.to_bits()).collect();
+            assert!(got == want, "{name} (ortho {ortho}): region {cols:?} × {rows:?} differs from the cube's");
+        }
+        let outside = file.region(0..w + 1, 0..1).unwrap_err().to_string();
+        assert!(outside.contains("does not lie in the image"), "{outside}");
+        if name.starts_with("big") {
+            let whole_region = file.region(0..w, 0..h).unwrap_err().to_string();
+            assert!(whole_region.contains("more than the limit of 3 MiB"), "{whole_region}");
+        }
+    }
+}
+
+#[test]
+fn xyz_streams_under_a_budget_the_whole_cube_would_exceed() {
+    let Some(dir) = written() else { return };
+    let budget = SMALL_BUDGET.to_string();
+    for (name, extra) in BIG.map(|n| (n, None)).into_iter().chain([(BIG[0], Some("--ortho"))]) {
+        let path = dir.path().join(name);
+        let mut info: Vec<&OsStr> = vec!["info".as_ref(), path.as_os_str(), "--max-memory".as_ref(), budget.as_ref()];
+        info.extend(extra.map(OsStr::new));
+        let o = spectone(&info);
+        assert!(!o.status.success() && stderr(&o).contains("more than the limit of 3 MiB"), "{name}: {}", stderr(&o));
+        let out = dir.path().join(format!("{name}{}.exr", extra.unwrap_or("")));
+        let mut xyz: Vec<&OsStr> = vec!["xyz".as_ref(), path.as_os_str(), "--max-memory".as_ref(), budget.as_ref()];
+        xyz.extend(["-o".as_ref(), out.as_os_str()]);
+        xyz.extend(extra.map(OsStr::new));
+        run_ok(&xyz);
+        let (whole, _) = whole_and_streamed(&path, extra.is_some(), SMALL_BUDGET);
+        let (w, h, want, _) = xyz_of(&whole, &XyzOptions::default());
+        let image = exr::prelude::read_first_flat_layer_from_file(&out).unwrap().layer_data;
+        assert_eq!((image.size.x(), image.size.y()), (w, h), "{name}");
+        let planes: Vec<Vec<f32>> =
+            image.channel_data.list.iter().map(|c| c.sample_data.values_as_f32().collect()).collect();
+        let got: Vec<[u32; 3]> =
+            (0..w * h).map(|i| [planes[0][i], planes[1][i], planes[2][i]].map(f32::to_bits)).collect();
+        assert!(got == want, "{name} {extra:?}: the written XYZ is not the whole read's");
+    }
+}
+
+#[test]
+fn a_corrupt_chunk_or_a_cut_file_is_a_typed_error_never_a_panic_nor_an_output() {
+    let Some(dir) = written() else { return };
+    let cases = [
+        ("corrupt_chunk.nc", "cannot read `reflectance`: "),
+        ("cut_0.nc", "cannot open as HDF5 (NetCDF4): "),
+        ("cut_1.nc", "cannot open as HDF5 (NetCDF4): "),
+        ("cut_2.nc", "cannot open as HDF5 (NetCDF4): "),
+        ("cut_3.nc", "cannot open as HDF5 (NetCDF4): "),
+    ];
+    for (name, want) in cases {
+        let path = dir.path().join(name);
+        for (command, extra) in [("xyz", None), ("render", None), ("xyz", Some("--ortho"))] {
+            let out = dir.path().join(format!("{name}.{command}.{}", if command == "xyz" { "exr" } else { "png" }));
+            let mut args: Vec<&OsStr> = vec![command.as_ref(), path.as_os_str(), "-o".as_ref(), out.as_os_str()];
+            args.extend(extra.map(OsStr::new));
+            let o = spectone(&args);
+            let err = stderr(&o);
+            assert_eq!(o.status.code(), Some(1), "{name} {command}: {err}");
+            assert!(err.contains(&format!("{}: {want}", path.display())), "{name} {command}: {err}");
+            assert_eq!(err.lines().count(), 1, "{name} {command}: one line, no HDF5 diagnostics: {err}");
+            assert!(!out.exists(), "{name} {command}: a damaged file left an output");
+        }
+    }
 }

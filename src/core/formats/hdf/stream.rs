@@ -173,7 +173,8 @@ impl HdfStream {
             .collect()
     }
 
-    /// The values of `cols` × `rows` of the image shown, band-interleaved, row-major.
+    /// The values of `cols` × `rows` of the image shown, band-interleaved, row-major; refused
+    /// when reading them would hold more than the budget.
     pub fn read_region(&self, cols: Range<usize>, rows: Range<usize>) -> Result<Vec<f32>, HdfError> {
         let (w, h) = self.size();
         if cols.start >= cols.end || rows.start >= rows.end || cols.end > w || rows.end > h {
@@ -184,6 +185,8 @@ impl HdfStream {
                 reason: "does not lie in the image",
             });
         }
+        OverMemoryLimit::check(self.region_bytes(cols.len() * rows.len()), self.limit)
+            .map_err(|memory| HdfError::TooLarge { path: self.path.clone(), memory })?;
         let file = H5::open(&self.path)?;
         match &self.layout.glt {
             None => self.values(&file, rows, cols),
@@ -191,8 +194,14 @@ impl HdfStream {
         }
     }
 
-    /// A region of the GLT's grid: the sensor pixels it shows read as one hyperslab (their
-    /// bounding box), NaN where it shows none.
+    /// Bytes reading `pixels` sensor pixels holds: their samples as stored and as values.
+    fn region_bytes(&self, pixels: usize) -> u64 {
+        let stored = cube::row_bytes(&self.planned.shape, self.layout.axes) / self.planned.size.0.max(1) as u64;
+        (pixels as u64).saturating_mul(stored + self.bins().len() as u64 * 4)
+    }
+
+    /// A region of the GLT's grid, NaN where it shows no sensor pixel: the sensor pixels it shows
+    /// read as one hyperslab, their bounding box, where that fits the budget, else one by one.
     fn ortho_region(&self, file: &H5, glt: &Glt, cols: Range<usize>, rows: Range<usize>) -> Result<Vec<f32>, HdfError> {
         let bands = self.bins().len();
         let mut shown = Vec::with_capacity(cols.len() * rows.len());
@@ -210,14 +219,20 @@ impl HdfStream {
         ) else {
             return Ok(out);
         };
-        let boxed = ((c1 - c0 + 1) as u64).saturating_mul((r1 - r0 + 1) as u64).saturating_mul(bands as u64 * 4);
-        OverMemoryLimit::check(boxed, self.limit)
-            .map_err(|memory| HdfError::TooLarge { path: self.path.clone(), memory })?;
-        let values = self.values(file, r0..r1 + 1, c0..c1 + 1)?;
+        let boxed = (c1 - c0 + 1).saturating_mul(r1 - r0 + 1);
+        let values = if self.region_bytes(boxed) <= self.limit {
+            Some(self.values(file, r0..r1 + 1, c0..c1 + 1)?)
+        } else {
+            None
+        };
         for (pixel, from) in out.chunks_exact_mut(bands).zip(&shown) {
-            if let Some((c, r)) = from {
-                let at = ((r - r0) * (c1 - c0 + 1) + (c - c0)) * bands;
-                pixel.copy_from_slice(&values[at..at + bands]);
+            let Some((c, r)) = *from else { continue };
+            match &values {
+                Some(values) => {
+                    let at = ((r - r0) * (c1 - c0 + 1) + (c - c0)) * bands;
+                    pixel.copy_from_slice(&values[at..at + bands]);
+                }
+                None => pixel.copy_from_slice(&self.values(file, r..r + 1, c..c + 1)?),
             }
         }
         Ok(out)
