@@ -25,8 +25,9 @@ const XYZ_PER_PIXEL: u64 = 12;
 pub enum JobHolding {
     /// The whole cube, decoded, and its outputs (`convert`; and any input that cannot stream).
     WholeCube,
-    /// A spectral EXR or `.npy` integrated while it is decoded: the XYZ image and the blocks
-    /// in flight (`ExrStream::streaming_bytes`, `NpyStream::streaming_bytes`), plus what the
+    /// A spectral EXR, `.npy` or HDF5 product integrated while it is decoded: the XYZ image and
+    /// the blocks in flight (`ExrStream::streaming_bytes`, `NpyStream::streaming_bytes`,
+    /// `HdfStream::streaming_bytes`), plus what the
     /// output holds beside the XYZ image: `output_per_pixel` bytes a pixel (`xyz`: 0, its EXR
     /// is cut into blocks straight from the XYZ image; `render`:
     /// [`encoding_bytes_per_pixel`](crate::core::render::export::encoding_bytes_per_pixel)).
