@@ -15,10 +15,11 @@
 mod common;
 
 use std::ffi::{OsStr, OsString};
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use common::{python, python_output, run_ok, spectone, stderr};
-use spectone::core::pipeline::{compute_xyz, XyzOptions};
+use spectone::core::pipeline::{compute_xyz, compute_xyz_with_progress, XyzOptions};
 use spectone::core::source::{CubeHolding, OpenOptions, Source};
 use spectone::core::spectral::illuminant::Illuminant;
 use spectone::core::spectral::xyz::SampleReport;
@@ -230,6 +231,13 @@ for k, end in enumerate([middle, len(big) // 3, 2 * len(big) // 3, len(big) - 1]
 
 whole = open(os.path.join(out, 'EMIT_L2A_RFL_001_20240101T000000_2400100_001.nc'), 'rb').read()
 open(os.path.join(out, 'truncated.nc'), 'wb').write(whole[: len(whole) // 2])
+ds = netCDF4.Dataset(os.path.join(out, 'empty.nc'), 'w', format='NETCDF4')
+ds.createDimension('downtrack', 5); ds.createDimension('crosstrack', None); ds.createDimension('bands', 3)
+ds.createVariable('radiance', 'f4', ('downtrack', 'crosstrack', 'bands'))
+g = ds.createGroup('sensor_band_parameters')
+g.createVariable('wavelengths', 'f4', ('bands',))[:] = [450.0, 550.0, 650.0]; g['wavelengths'].units = 'nm'
+g.createVariable('fwhm', 'f4', ('bands',))[:] = [10.0, 10.0, 10.0]; g['fwhm'].units = 'nm'
+ds.close()
 with h5py.File(os.path.join(out, 'unknown.h5'), 'w') as f:
     f['temperature'] = np.zeros((2, 2))
 "#;
@@ -395,9 +403,11 @@ fn bad_files_name_the_file_and_the_dataset() {
             format!("{}: attribute `@L2ScaleVnirMax`: value 1 = NaN is not a finite number", file("nan_scale.he5")),
         ),
         ("truncated.nc", format!("{}: cannot open as HDF5 (NetCDF4): ", file("truncated.nc"))),
+        ("empty.nc", format!("{}: dataset `radiance`: shape [5, 0, 3] holds no pixels", file("empty.nc"))),
         ("unknown.h5", format!("{}: an HDF5 file of no known layout", file("unknown.h5"))),
     ];
     for (name, want) in cases {
+        // `render` streams the cube, `info` reads it whole: the same checks, the same message.
         let o = spectone(&[
             OsStr::new("render"),
             dir.path().join(name).as_os_str(),
@@ -405,6 +415,8 @@ fn bad_files_name_the_file_and_the_dataset() {
             dir.path().join("x.png").as_os_str(),
         ]);
         assert!(!o.status.success() && stderr(&o).contains(&want), "{name}: {}", stderr(&o));
+        let o = spectone(&[OsStr::new("info"), dir.path().join(name).as_os_str()]);
+        assert!(!o.status.success() && stderr(&o).contains(&want), "{name} (info): {}", stderr(&o));
     }
     let o = spectone(&[
         OsStr::new("render"),
@@ -540,4 +552,31 @@ fn a_corrupt_chunk_or_a_cut_file_is_a_typed_error_never_a_panic_nor_an_output() 
             assert!(!out.exists(), "{name} {command}: a damaged file left an output");
         }
     }
+}
+
+#[test]
+fn streaming_reports_its_progress_block_by_block_and_can_be_cancelled() {
+    let Some(dir) = written() else { return };
+    let (_, streamed) = whole_and_streamed(&dir.path().join(BIG[0]), false, SMALL_BUDGET);
+    let mut seen = Vec::new();
+    compute_xyz_with_progress(&streamed, &XyzOptions::default(), &mut |f| {
+        seen.push(f);
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    // 300 rows under 3 MiB: blocks of 10 rows (a whole number of the file's 10-row chunks).
+    assert_eq!(seen.len(), 30, "{seen:?}");
+    assert!(seen.windows(2).all(|w| w[0] < w[1]) && seen.last() == Some(&1.0), "{seen:?}");
+    let mut calls = 0;
+    let cancelled = compute_xyz_with_progress(&streamed, &XyzOptions::default(), &mut |_| {
+        calls += 1;
+        if calls == 3 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    });
+    let error = cancelled.err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(error.ends_with("big_emit.nc: reading was cancelled"), "{error}");
+    assert_eq!(calls, 3, "no block is read after the cancel");
 }

@@ -110,8 +110,16 @@ pub fn prepare(file: &H5, layout: &Layout) -> Result<Planned, HdfError> {
             });
         }
     }
-    let plan = plan(file, layout)?;
     let size = (shape[layout.axes.cols], shape[layout.axes.rows]);
+    if size.0 == 0 || size.1 == 0 {
+        return Err(HdfError::Value {
+            path: file.path().to_path_buf(),
+            object: format!("dataset `{}`", layout.dataset),
+            text: format!("shape {shape:?}"),
+            reason: "holds no pixels",
+        });
+    }
+    let plan = plan(file, layout)?;
     let chunk_rows = file.chunk(&layout.dataset)?.and_then(|c| c.get(layout.axes.rows).copied());
     Ok(Planned { shape, plan, size, chunk_rows })
 }
