@@ -1,6 +1,7 @@
 //! Peak memory of `spectone xyz` and `render` on a cube far larger than its XYZ image: the job
 //! holds the XYZ image plus blocks in flight (≤ XYZ + 64 MiB, issue 11 §2), never the cube, and
-//! `--max-memory` is compared with that. Peak RSS is the child's `ru_maxrss` from `wait4`.
+//! `--max-memory` is compared with that, for OpenEXR and HDF5 (NetCDF4) inputs. Peak RSS is the
+//! child's `ru_maxrss` from `wait4`.
 #![allow(clippy::unwrap_used)] // test code: an unwrap is an assertion
 
 mod common;
@@ -177,4 +178,41 @@ fn render_counts_its_code_values_against_max_memory() {
         assert!((needed - streaming - more).abs() <= 0.1 + 1e-9, "render {flags:?}: {needed} MiB, xyz {streaming} MiB");
         assert_eq!(run("render", flags, "out.png", &kib(streaming + more + 0.3)), None, "fits");
     }
+}
+
+/// Writes argv[1]: an EMIT L1B-like NetCDF4 radiance cube of 512 × 1024 pixels × 64 bands
+/// (128 MiB as f32), deflated in chunks of 16 rows, written 64 rows at a time.
+const WRITE_HDF: &str = r#"
+import sys, numpy as np, netCDF4
+H, W, B = 512, 1024, 64
+ds = netCDF4.Dataset(sys.argv[1], 'w', format='NETCDF4')
+ds.createDimension('downtrack', H); ds.createDimension('crosstrack', W); ds.createDimension('bands', B)
+v = ds.createVariable('radiance', 'f4', ('downtrack', 'crosstrack', 'bands'), zlib=True, complevel=1,
+                      chunksizes=(16, W, B))
+rng = np.random.default_rng(1)
+for r in range(0, H, 64):
+    v[r:r + 64] = rng.uniform(0, 10, (64, W, B)).astype(np.float32)
+g = ds.createGroup('sensor_band_parameters')
+g.createVariable('wavelengths', 'f4', ('bands',))[:] = np.linspace(400, 700, B); g['wavelengths'].units = 'nm'
+g.createVariable('fwhm', 'f4', ('bands',))[:] = np.full(B, 5.0); g['fwhm'].units = 'nm'
+ds.close()
+"#;
+
+#[test]
+fn xyz_and_render_of_an_hdf5_product_hold_the_xyz_image_not_the_cube() {
+    let Some(python) = common::python("an HDF5 cube written by netCDF4") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("EMIT_L1B_RAD_big.nc");
+    common::python_output(python, WRITE_HDF, &[input.as_os_str()]);
+    let (w, h, b) = (1024u64, 512u64, 64u64);
+    let (cube, xyz) = (w * h * b * 4, w * h * 12);
+    let out = dir.path().join("xyz.exr");
+    let (ok, err, peak) = run_measured(&[os("xyz"), input.as_os_str(), os("-o"), out.as_os_str()]);
+    assert!(ok, "{err}");
+    assert!(peak <= xyz + 64 * MIB, "xyz on HDF5: peak RSS {} MiB", peak / MIB);
+    assert!(peak < cube, "the cube is {} MiB", cube / MIB);
+    let png = dir.path().join("render.png");
+    let (ok, err, peak) = run_measured(&[os("render"), input.as_os_str(), os("-o"), png.as_os_str()]);
+    assert!(ok, "{err}");
+    assert!(peak <= xyz + 64 * MIB, "render on HDF5: peak RSS {} MiB", peak / MIB);
 }

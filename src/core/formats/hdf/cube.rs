@@ -12,8 +12,8 @@ use crate::core::formats::multiband_tiff::TiffReport;
 use crate::core::readable::OverMemoryLimit;
 use crate::core::spectral::image::{Quantity, SpectralImage};
 
-/// At most this many bytes of the file's samples are read at once (fewer under a low
-/// `--max-memory`).
+/// At most this many bytes of the file's samples are read at once by a whole read (fewer under
+/// a low `--max-memory`), beside the cube it fills.
 const BLOCK_BYTES: u64 = 64 << 20;
 
 /// Which axis of a 3-D cube dataset is which.
@@ -167,11 +167,11 @@ pub fn row_bytes(shape: &[usize], axes: Axes) -> u64 {
     (shape.iter().product::<usize>() / shape[axes.rows].max(1)) as u64 * 4
 }
 
-/// Rows read per block: [`BLOCK_BYTES`] of samples, or an eighth of `limit` if less, at least
+/// Rows read per block: `block_bytes` of samples, or an eighth of `limit` if less, at least
 /// one; a whole number of chunks where one fits, so that no chunk is decompressed twice (the
 /// library's chunk cache, 1 MiB by default, holds far less than a block's row of chunks).
-pub fn rows_per_block(planned: &Planned, axes: Axes, limit: u64) -> usize {
-    let rows = BLOCK_BYTES.min(limit / 8) / row_bytes(&planned.shape, axes).max(1);
+pub fn rows_per_block(planned: &Planned, axes: Axes, block_bytes: u64, limit: u64) -> usize {
+    let rows = block_bytes.min(limit / 8) / row_bytes(&planned.shape, axes).max(1);
     let rows = usize::try_from(rows).unwrap_or(usize::MAX).max(1);
     match planned.chunk_rows {
         Some(c) if c > 0 && rows >= c => rows - rows % c,
@@ -184,8 +184,8 @@ pub fn rows_per_block(planned: &Planned, axes: Axes, limit: u64) -> usize {
 pub fn whole_read_bytes(planned: &Planned, layout: &Layout, limit: u64) -> u64 {
     let pixels = |(w, h): (usize, usize)| (w as u64).saturating_mul(h as u64);
     let sensor = pixels(planned.size);
-    let block =
-        (rows_per_block(planned, layout.axes, limit) as u64).saturating_mul(row_bytes(&planned.shape, layout.axes));
+    let block = (rows_per_block(planned, layout.axes, BLOCK_BYTES, limit) as u64)
+        .saturating_mul(row_bytes(&planned.shape, layout.axes));
     let cube = |p: u64| p.saturating_mul(planned.plan.file_bands.len() as u64).saturating_mul(4);
     let ortho = layout.glt.as_ref().map_or(0, |g| pixels(g.size));
     cube(sensor).saturating_add(block).saturating_add(cube(ortho)).saturating_add(sensor.max(ortho).saturating_mul(12))
@@ -197,7 +197,7 @@ fn read_cube(file: &H5, layout: &Layout, planned: &Planned, limit: u64) -> Resul
     let kept = planned.plan.file_bands.len();
     let mut data = vec![0.0f32; width * height * kept];
     let mut nodata_pixels = 0;
-    let rows_per_block = rows_per_block(planned, layout.axes, limit);
+    let rows_per_block = rows_per_block(planned, layout.axes, BLOCK_BYTES, limit);
     for start in (0..height).step_by(rows_per_block) {
         let rows = start..(start + rows_per_block).min(height);
         let raw = file.block(&layout.dataset, [layout.axes.rows, layout.axes.cols], rows.clone(), 0..width)?;

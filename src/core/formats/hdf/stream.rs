@@ -1,5 +1,5 @@
 //! An HDF5 product's cube integrated block of rows by block from its file, never held whole:
-//! each block is one hyperslab (every band of the rows [`cube::rows_per_block`] gives), turned
+//! each block is one hyperslab (every band of about [`GROUP_BYTES`] of rows), turned
 //! into values by the whole read's own [`cube::calibrate_block`] and its rows integrated in
 //! parallel, so both paths give the same bits. With `--ortho` the sensor grid's XYZ is streamed
 //! and then placed on the GLT's grid (3 floats a pixel, where placing the cube would hold it
@@ -23,6 +23,11 @@ use crate::core::spectral::xyz::RowKernel;
 /// The HDF5 library's default chunk cache of an open dataset (`H5Pset_chunk_cache`'s
 /// `rdcc_nbytes`, 1 MiB; HDF5 User's Guide, "Chunking in HDF5"), which streaming holds too.
 const CHUNK_CACHE_BYTES: u64 = 1 << 20;
+
+/// About this many bytes of the file's samples are read and integrated between two progress
+/// reports (fewer under a low `--max-memory`): the block is held twice, as stored and as values,
+/// so streaming holds about twice this beside the XYZ image, whatever the file's size.
+const GROUP_BYTES: u64 = 8 << 20;
 
 /// Pixels of the NaN row that stands for the GLT's grid pixels with no sensor pixel.
 const EMPTY_ROW: usize = 1024;
@@ -99,7 +104,7 @@ impl HdfStream {
     }
 
     fn rows_per_block(&self) -> usize {
-        cube::rows_per_block(&self.planned, self.layout.axes, self.limit).min(self.planned.size.1.max(1))
+        cube::rows_per_block(&self.planned, self.layout.axes, GROUP_BYTES, self.limit).min(self.planned.size.1.max(1))
     }
 
     /// XYZ of every pixel shown by `kernel`, a block of rows at a time (rows in parallel);
