@@ -16,8 +16,9 @@ use spectone::core::formats::band_stack::BandStackOptions;
 use spectone::core::formats::memory_limit::default_max_memory;
 use spectone::core::formats::multiband_tiff::{read_multiband_tiff, TiffImage};
 use spectone::core::pipeline::{compute_xyz, XyzOptions};
-use spectone::core::source::Source;
+use spectone::core::source::{CubeHolding, OpenOptions, Source};
 use spectone::core::spectral::image::Quantity;
+use spectone::core::spectral::xyz::SampleReport;
 
 /// Writes `imagery.tif`, `envi.tif` and the mutated files into argv[1]; prints, per line,
 /// `x y X Y Z` of the pixels to check (radiance: XYZ = 683·Σ L_b·∫_bin c̄, bins centre ± fwhm/2).
@@ -78,6 +79,28 @@ with tifffile.TiffWriter(f'{out}/plain.tif') as t:
     page8[0, 0], page16[0, 1] = 255, 255
     t.write(page8, photometric='minisblack', extratags=[(42113, 's', 0, '255', True)])
     t.write(page16, photometric='minisblack')
+
+# Larger files for streaming, 37 × 29 pixels of random int16 with no-data samples, in each
+# storage: planar or chunky, strips or 16 × 16 tiles, raw or deflated; and cut copies of one.
+SH, SW = 29, 37
+big = rng.integers(-300, 30000, size=(B, SH, SW)).astype(np.int16)
+big[rng.random((B, SH, SW)) < 0.01] = -9999
+tags = [(42112, 's', 0, imagery(), True), (42113, 's', 0, '-9999', True)]
+for name, planar, extra in [
+    ('planar_strips.tif', True, dict(rowsperstrip=5)),
+    ('chunky_strips.tif', False, dict(rowsperstrip=4, compression='zlib')),
+    ('chunky_tiles.tif', False, dict(tile=(16, 16))),
+    ('planar_tiles.tif', True, dict(tile=(16, 16), compression='zlib')),
+    ('one_strip.tif', False, dict(rowsperstrip=SH)),
+]:
+    data = big if planar else np.moveaxis(big, 0, -1)
+    tifffile.imwrite(f'{out}/{name}', data, photometric='minisblack', planarconfig='separate' if planar else 'contig',
+                     extratags=tags, **extra)
+whole = open(f'{out}/planar_tiles.tif', 'rb').read()
+for k, end in enumerate([len(whole) // 4, len(whole) // 2, len(whole) - 100, len(whole) - 1]):
+    open(f'{out}/cut_{k}.tif', 'wb').write(whole[:end])
+damaged = bytearray(whole); damaged[len(whole) // 2:len(whole) // 2 + 64] = bytes(64)
+open(f'{out}/corrupt_tile.tif', 'wb').write(bytes(damaged))
 
 cmfs = colour.MSDS_CMFS['CIE 1931 2 Degree Standard Observer']
 wl = cmfs.wavelengths
@@ -192,4 +215,69 @@ fn without_band_metadata_no_data_is_matched_page_by_page() {
     assert!(image.pixel(0, 0).unwrap()[0].is_nan() && image.pixel(1, 0).unwrap()[1].is_nan());
     assert_eq!(image.pixel(2, 0).unwrap(), &[(100.0f64 / 255.0) as f32, (1000.0f64 / 65535.0) as f32][..]);
     assert_eq!(tiff.report.scaling, "integer samples ÷ their type's maximum (0…1)");
+}
+
+/// The streamed layouts of [`WRITE`].
+const STREAMED: [&str; 5] =
+    ["planar_strips.tif", "chunky_strips.tif", "chunky_tiles.tif", "planar_tiles.tif", "one_strip.tif"];
+
+fn open_as(path: &Path, holding: CubeHolding) -> Source {
+    let options = OpenOptions { holding, ..OpenOptions::default() };
+    Source::open_with(path, &options).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn xyz_bits(source: &Source, options: &XyzOptions) -> (Vec<[u32; 3]>, SampleReport) {
+    let stage = compute_xyz(source, options).unwrap_or_else(|e| panic!("{e}"));
+    (stage.xyz.data().iter().map(|p| p.map(f32::to_bits)).collect(), stage.report)
+}
+
+#[test]
+fn every_storage_streams_to_the_whole_reads_bits_and_regions() {
+    let Some((dir, _)) = written() else { return };
+    // Every file holds the same samples; the whole read of planar tiles whose width is not a
+    // whole number of tiles panics inside the `tiff` crate (0.11.3, `read_image_to_buffer`), so
+    // the whole read of the planar strips stands for all of them.
+    let whole = open_as(&dir.path().join(STREAMED[0]), CubeHolding::Whole);
+    let Source::Spectral(cube) = &whole else { panic!("kinds") };
+    for name in STREAMED {
+        let path = dir.path().join(name);
+        let streamed = open_as(&path, CubeHolding::Streamed);
+        let Source::Streamed(file) = &streamed else { panic!("{name}: did not stream") };
+        for options in [
+            XyzOptions::default(),
+            XyzOptions { method: "exact-f32".parse().unwrap(), ..XyzOptions::default() },
+            XyzOptions { method: "wyman-multi".parse().unwrap(), ..XyzOptions::default() },
+        ] {
+            let (a, b) = (xyz_bits(&whole, &options), xyz_bits(&streamed, &options));
+            assert!(a.0 == b.0, "{name}: XYZ differs with {options:?}");
+            assert_eq!(a.1, b.1, "{name}: sample report");
+            assert!(a.1.nonfinite_pixels > 0, "{name}: the fixture has no-data samples");
+        }
+        for (cols, rows) in [(0..37, 0..29), (15..18, 14..19), (36..37, 28..29), (0..1, 3..4)] {
+            let region = file.region(cols.clone(), rows.clone()).unwrap();
+            let want: Vec<u32> = rows
+                .clone()
+                .flat_map(|r| cols.clone().flat_map(move |c| cube.pixel(c, r).unwrap().iter().map(|v| v.to_bits())))
+                .collect();
+            let got: Vec<u32> = region.data().iter().map(|v| v.to_bits()).collect();
+            assert!(got == want, "{name}: region {cols:?} × {rows:?} differs from the cube's");
+        }
+        let outside = file.region(0..38, 0..1).unwrap_err().to_string();
+        assert!(outside.contains("do not lie in the 37×29 image"), "{outside}");
+    }
+}
+
+#[test]
+fn a_cut_or_corrupt_tiff_is_a_typed_error_never_a_panic_nor_an_output() {
+    let Some((dir, _)) = written() else { return };
+    for name in ["cut_0.tif", "cut_1.tif", "cut_2.tif", "cut_3.tif", "corrupt_tile.tif"] {
+        let path = dir.path().join(name);
+        let out = dir.path().join(format!("{name}.exr"));
+        let o = spectone(&[OsStr::new("xyz"), path.as_os_str(), OsStr::new("-o"), out.as_os_str()]);
+        let err = common::stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+        assert!(err.starts_with(&format!("spectone: error: {}: ", path.display())), "{name}: {err}");
+        assert_eq!(err.lines().count(), 1, "{name}: {err}");
+        assert!(!out.exists(), "{name}: a damaged file left an output");
+    }
 }

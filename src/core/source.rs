@@ -20,6 +20,7 @@ use super::formats::multiband_tiff::read_multiband_tiff;
 use super::formats::npy::{read_npy_cube, NpyError};
 use super::formats::npy_stream::open_npy_stream;
 use super::formats::registry::{self, enmap_product, format_of, Reader};
+use super::formats::tiff_stream::open_tiff_stream;
 use super::readable::OverMemoryLimit;
 use super::spectral::bispectral::BispectralImage;
 use super::spectral::image::{ColourImage, Quantity, SpectralImage};
@@ -203,7 +204,7 @@ impl Opened {
             Reader::Exr => Self::open_exr(path, options, on_progress),
             Reader::Npy => Self::open_npy(path, options),
             Reader::Envi => spectral(read_envi(path, &options.envi())?.image),
-            Reader::MultibandTiff => spectral(read_multiband_tiff(path, &options.band_stack())?.image),
+            Reader::MultibandTiff => Self::open_tiff(path, options),
             Reader::Enmap => {
                 let product = enmap_product(path).ok_or_else(|| SourceError::UnsupportedFormat(path.to_path_buf()))?;
                 spectral(read_enmap(path, &product, options.max_memory)?.image)
@@ -263,6 +264,28 @@ impl Opened {
                     Source::Streamed(StreamedCube::npy(stream, limit))
                 }
             }
+        };
+        Ok(Opened { source, exposure: Exposure::NONE })
+    }
+
+    /// A multi-band TIFF: read whole, or (a one-page GeoTIFF with GDAL's band metadata) left in
+    /// the file as [`OpenOptions::holding`] asks.
+    fn open_tiff(path: &Path, options: &OpenOptions) -> Result<Opened, SourceError> {
+        let whole = || -> Result<Source, SourceError> {
+            Ok(Source::Spectral(read_multiband_tiff(path, &options.band_stack())?.image))
+        };
+        let limit = options.max_memory;
+        let source = match options.holding {
+            CubeHolding::Whole => whole()?,
+            holding => match open_tiff_stream(path, &options.band_stack())? {
+                None => whole()?,
+                Some(stream) if holding == CubeHolding::WholeIfItFits && stream.whole_read_bytes() <= limit => whole()?,
+                Some(stream) => {
+                    OverMemoryLimit::check(stream.streaming_bytes(), limit)
+                        .map_err(|memory| BandStackError::TooLarge { path: path.to_path_buf(), memory })?;
+                    Source::Streamed(StreamedCube::tiff(stream, limit))
+                }
+            },
         };
         Ok(Opened { source, exposure: Exposure::NONE })
     }

@@ -10,11 +10,13 @@ use std::sync::Arc;
 use thiserror::Error;
 
 use super::fix::{Fix, OpenOption};
+use super::formats::band_stack::BandStackError;
 use super::formats::exr::{ExrError, ExrStream, LayoutProblem};
 use super::formats::hdf::stream::HdfStream;
 use super::formats::hdf::HdfError;
 use super::formats::npy::NpyError;
 use super::formats::npy_stream::NpyStream;
+use super::formats::tiff_stream::TiffStream;
 use super::readable::{Bytes, OverMemoryLimit};
 use super::spectral::bins::Bins;
 use super::spectral::image::{Quantity, SpectralImage, XyzImage};
@@ -33,6 +35,9 @@ pub enum StreamError {
     /// Reading the HDF5 product failed (the message names the dataset).
     #[error(transparent)]
     Hdf(#[from] HdfError),
+    /// Reading the GeoTIFF failed (the message names the strip or tile).
+    #[error(transparent)]
+    Tiff(#[from] BandStackError),
     /// The progress callback asked to stop.
     #[error("{0}: reading was cancelled")]
     Cancelled(PathBuf),
@@ -52,6 +57,7 @@ impl StreamError {
             StreamError::Exr(e) => e.fix(),
             StreamError::Npy(e) => e.fix(),
             StreamError::Hdf(e) => e.fix(),
+            StreamError::Tiff(e) => e.fix(),
             StreamError::NeedsWholeCube { .. } => Some(Fix::Open(OpenOption::MaxMemory)),
             StreamError::Cancelled(_) => None,
         }
@@ -81,6 +87,7 @@ enum StreamedFile {
     Exr(Box<ExrStream>),
     Npy(NpyStream),
     Hdf(Box<HdfStream>),
+    Tiff(Box<TiffStream>),
 }
 
 impl StreamedCube {
@@ -99,12 +106,18 @@ impl StreamedCube {
         Self { file: Arc::new(StreamedFile::Hdf(Box::new(stream))), limit }
     }
 
+    /// A GeoTIFF's cube left in its file, opened under the memory budget `limit`.
+    pub fn tiff(stream: TiffStream, limit: u64) -> Self {
+        Self { file: Arc::new(StreamedFile::Tiff(Box::new(stream))), limit }
+    }
+
     /// The file.
     pub fn path(&self) -> &Path {
         match &*self.file {
             StreamedFile::Exr(s) => s.path(),
             StreamedFile::Npy(s) => s.path(),
             StreamedFile::Hdf(s) => s.path(),
+            StreamedFile::Tiff(s) => s.path(),
         }
     }
 
@@ -114,6 +127,7 @@ impl StreamedCube {
             StreamedFile::Exr(s) => s.size(),
             StreamedFile::Npy(s) => s.size(),
             StreamedFile::Hdf(s) => s.size(),
+            StreamedFile::Tiff(s) => s.size(),
         }
     }
 
@@ -123,6 +137,7 @@ impl StreamedCube {
             StreamedFile::Exr(s) => s.bins(),
             StreamedFile::Npy(s) => s.bins(),
             StreamedFile::Hdf(s) => s.bins(),
+            StreamedFile::Tiff(s) => s.bins(),
         }
     }
 
@@ -132,6 +147,7 @@ impl StreamedCube {
             StreamedFile::Exr(s) => s.quantity(),
             StreamedFile::Npy(_) => Quantity::Radiance,
             StreamedFile::Hdf(s) => s.quantity(),
+            StreamedFile::Tiff(s) => s.quantity(),
         }
     }
 
@@ -139,7 +155,7 @@ impl StreamedCube {
     pub fn entries(&self) -> Option<&[(usize, usize)]> {
         match &*self.file {
             StreamedFile::Exr(s) => s.entries(),
-            StreamedFile::Npy(_) | StreamedFile::Hdf(_) => None,
+            StreamedFile::Npy(_) | StreamedFile::Hdf(_) | StreamedFile::Tiff(_) => None,
         }
     }
 
@@ -149,6 +165,7 @@ impl StreamedCube {
             StreamedFile::Exr(s) => s.streaming_bytes(),
             StreamedFile::Npy(s) => s.streaming_bytes(),
             StreamedFile::Hdf(s) => s.streaming_bytes(),
+            StreamedFile::Tiff(s) => s.streaming_bytes(),
         }
     }
 
@@ -162,6 +179,7 @@ impl StreamedCube {
                 StreamedFile::Exr(_) => ExrError::TooLarge { path, memory }.into(),
                 StreamedFile::Npy(_) => NpyError::TooLarge { path, memory }.into(),
                 StreamedFile::Hdf(_) => HdfError::TooLarge { path, memory }.into(),
+                StreamedFile::Tiff(_) => BandStackError::TooLarge { path, memory }.into(),
             }
         })
     }
@@ -172,6 +190,7 @@ impl StreamedCube {
             StreamedFile::Exr(s) => s.whole_read_bytes(),
             StreamedFile::Npy(s) => s.whole_read_bytes(),
             StreamedFile::Hdf(s) => s.whole_read_bytes(),
+            StreamedFile::Tiff(s) => s.whole_read_bytes(),
         }
     }
 
@@ -200,6 +219,9 @@ impl StreamedCube {
             StreamedFile::Hdf(s) => {
                 s.integrate(kernel, on_progress)?.ok_or_else(|| StreamError::Cancelled(s.path().to_path_buf()))
             }
+            StreamedFile::Tiff(s) => {
+                s.integrate(kernel, on_progress)?.ok_or_else(|| StreamError::Cancelled(s.path().to_path_buf()))
+            }
         }
     }
 
@@ -211,6 +233,7 @@ impl StreamedCube {
             StreamedFile::Exr(s) => (s.read_region(cols, rows)?, s.values_per_pixel()),
             StreamedFile::Npy(s) => (s.read_region(cols, rows)?, s.bins().len()),
             StreamedFile::Hdf(s) => (s.read_region(cols, rows)?, s.bins().len()),
+            StreamedFile::Tiff(s) => (s.read_region(cols, rows)?, s.bins().len()),
         };
         let bands = self.bins().len();
         let data: Vec<f32> = values.chunks_exact(stride).flat_map(|p| p[..bands].iter().copied()).collect();

@@ -9,6 +9,7 @@ use crate::core::formats::exr::open_exr_stream;
 use crate::core::formats::hdf::stream::open_hdf_stream;
 use crate::core::formats::npy_stream::open_npy_stream;
 use crate::core::formats::registry::{format_of, Reader, WholeMemory};
+use crate::core::formats::tiff_stream::open_tiff_stream;
 use crate::core::input::Input;
 use crate::core::source::OpenOptions;
 use crate::core::spectral::scene::SeedScene;
@@ -27,7 +28,7 @@ pub enum JobHolding {
     WholeCube,
     /// A spectral EXR, `.npy` or HDF5 product integrated while it is decoded: the XYZ image and
     /// the blocks in flight (`ExrStream::streaming_bytes`, `NpyStream::streaming_bytes`,
-    /// `HdfStream::streaming_bytes`), plus what the
+    /// `HdfStream::streaming_bytes`, `TiffStream::streaming_bytes`), plus what the
     /// output holds beside the XYZ image: `output_per_pixel` bytes a pixel (`xyz`: 0, its EXR
     /// is cut into blocks straight from the XYZ image; `render`:
     /// [`encoding_bytes_per_pixel`](crate::core::render::export::encoding_bytes_per_pixel)).
@@ -129,7 +130,11 @@ fn streamed_memory(input: &Path, seed: SeedScene, output_per_pixel: u64, options
                 let stream = open_hdf_stream(input, &options.hdf()).ok()?;
                 (stream.streaming_bytes(), stream.size())
             }
-            Reader::Envi | Reader::MultibandTiff | Reader::Enmap | Reader::BandFolder => return None,
+            Reader::MultibandTiff => {
+                let stream = open_tiff_stream(input, &options.band_stack()).ok()??;
+                (stream.streaming_bytes(), stream.size())
+            }
+            Reader::Envi | Reader::Enmap | Reader::BandFolder => return None,
         };
         Some(bytes.saturating_add(output(size)))
     }

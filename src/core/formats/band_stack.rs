@@ -43,6 +43,12 @@ pub enum BandStackError {
     /// The bands' centres and widths do not make bins with a visible one.
     #[error("{path}: {reason}")]
     Bands { path: PathBuf, reason: BandsError },
+    /// The file ends before the strips or tiles its tags place in it.
+    #[error("{path}: the file ends at byte {length}, but its strips or tiles run to byte {needed} (truncated)")]
+    Truncated { path: PathBuf, length: u64, needed: u64 },
+    /// A strip or tile of a streamed TIFF could not be decoded.
+    #[error("{path}: strip or tile {chunk}: {reason}")]
+    Chunk { path: PathBuf, chunk: usize, reason: DecodeError },
 }
 
 impl BandStackError {
@@ -106,6 +112,15 @@ pub enum LayoutError {
     /// Planar samples the decoder could not hold within the memory limit.
     #[error("page {0}: the planes do not fit the memory limit")]
     PlanesTooLarge(usize),
+    /// A decoded strip or tile holds fewer samples than its size needs.
+    #[error("strip or tile {chunk} holds {found} samples, {needed} expected")]
+    ShortChunk { chunk: usize, found: usize, needed: usize },
+    /// A region asked of a streamed image that does not lie in it.
+    #[error("columns {cols:?} × rows {rows:?} do not lie in the {width}×{height} image")]
+    RegionOutside { cols: std::ops::Range<usize>, rows: std::ops::Range<usize>, width: usize, height: usize },
+    /// A TIFF of no pixels, or whose strips or tiles have none.
+    #[error("{width}×{height} pixels in chunks of {chunk_width}×{chunk_height}: no pixels to read")]
+    NoPixels { width: u32, height: u32, chunk_width: u32, chunk_height: u32 },
     /// The stacked samples do not fit the image's size.
     #[error(transparent)]
     Image(#[from] ImageError),

@@ -16,4 +16,5 @@ pub mod npy;
 pub mod npy_stream;
 pub mod registry;
 pub mod spectrum_csv;
+pub mod tiff_stream;
 pub mod xml_leaves;

@@ -135,7 +135,48 @@ fn read_gdal(
     nodata: Option<f64>,
 ) -> Result<TiffImage, BandStackError> {
     let planes = read_planes(path, options.max_memory, SampleScale::AsStored)?;
-    let bands = planes.planes.len();
+    let conversion = gdal_conversion(path, options, metadata, planes.planes.len())?;
+    let (image, nodata_pixels) =
+        calibrate(path, planes, &conversion.plan, &conversion.calibrations, 1.0, nodata, options.quantity)?;
+    Ok(TiffImage { image, report: conversion.report(nodata, nodata_pixels) })
+}
+
+/// How the `bands` of a GeoTIFF with GDAL's band metadata become values: the bands kept, their
+/// calibrations, and where they came from, for `info`.
+#[derive(Debug, Clone)]
+pub struct GdalConversion {
+    /// The visible bands and their bins.
+    pub plan: BandPlan,
+    /// Each file band's scale and offset.
+    pub calibrations: Vec<Calibration>,
+    wavelengths: String,
+    scaling: String,
+    sidecar_not_used: Option<(PathBuf, bool)>,
+}
+
+impl GdalConversion {
+    /// `info`'s report of a read with the no-data value `nodata` found in `nodata_pixels` pixels.
+    pub fn report(self, nodata: Option<f64>, nodata_pixels: usize) -> TiffReport {
+        TiffReport {
+            wavelengths: self.wavelengths,
+            scaling: self.scaling,
+            nodata: nodata.map(|v| (v, "tag GDAL_NODATA".to_string())),
+            nodata_pixels,
+            invisible_bands: self.plan.invisible,
+            overlapping_bands: self.plan.overlapping,
+            sidecar_not_used: self.sidecar_not_used,
+        }
+    }
+}
+
+/// The band plan and calibrations of a GeoTIFF of `bands` bands from GDAL's metadata (its
+/// wavelengths unless `--wavelengths` gives them).
+pub fn gdal_conversion(
+    path: &Path,
+    options: &BandStackOptions,
+    metadata: &GdalMetadata,
+    bands: usize,
+) -> Result<GdalConversion, BandStackError> {
     let tag_error = |reason| BandStackError::GdalTag { path: path.to_path_buf(), tag: "GDAL_METADATA", reason };
     let spectra = metadata.spectra(bands).map_err(tag_error)?;
     let scaling = metadata.scaling(bands).map_err(tag_error)?;
@@ -155,22 +196,11 @@ fn read_gdal(
         Some(pairs) => pairs.iter().map(|&(gain, offset)| Calibration { gain, offset }).collect(),
         None => vec![Calibration { gain: 1.0, offset: 0.0 }; bands],
     };
-    let scaling_line = match scaling {
+    let scaling = match scaling {
         Some(_) => "samples × scale + offset (GDAL_METADATA's `scale` and `offset` of each band)".to_string(),
         None => "samples as stored (GDAL_METADATA gives no scale or offset)".to_string(),
     };
-    let (image, nodata_pixels) = calibrate(path, planes, &plan, &calibrations, 1.0, nodata, options.quantity)?;
-    let nodata = nodata.map(|v| (v, "tag GDAL_NODATA".to_string()));
-    let report = TiffReport {
-        wavelengths,
-        scaling: scaling_line,
-        nodata,
-        nodata_pixels,
-        invisible_bands: plan.invisible,
-        overlapping_bands: plan.overlapping,
-        sidecar_not_used,
-    };
-    Ok(TiffImage { image, report })
+    Ok(GdalConversion { plan, calibrations, wavelengths, scaling, sidecar_not_used })
 }
 
 /// The band centres (nm) given, else those of the first sidecar beside `path`; and which, for `info`.
@@ -193,8 +223,8 @@ fn sidecar_note(path: &Path, nm: &[f64]) -> Option<(PathBuf, bool)> {
     Some((sidecar, agrees))
 }
 
-/// The bands `plan` keeps, each `(raw·gain + offset)·factor` with raw no-data samples made NaN,
-/// stacked into an image of `quantity`; and the count of pixels with a no-data sample.
+/// The bands `plan` keeps, each sample [`calibrated`], stacked into an image of `quantity`; and
+/// the count of pixels with a no-data sample.
 pub fn calibrate(
     path: &Path,
     planes: Planes,
@@ -207,15 +237,34 @@ pub fn calibrate(
     let mut all = planes.planes;
     let mut kept: Vec<Plane> = plan.file_bands.iter().map(|&b| std::mem::take(&mut all[b])).collect();
     drop(all);
-    let nodata_pixels = nodata.map_or(0, |v| mark_nodata(&mut kept, &vec![v as f32; plan.file_bands.len()]));
+    let mut marked = vec![false; kept.first().map_or(0, Vec::len)];
+    let nodata = nodata.map(|v| v as f32);
     for (plane, &b) in kept.iter_mut().zip(&plan.file_bands) {
-        let Calibration { gain, offset } = calibrations[b];
-        for v in plane.iter_mut() {
-            *v = ((f64::from(*v) * gain + offset) * factor) as f32;
+        for (v, m) in plane.iter_mut().zip(marked.iter_mut()) {
+            let value = calibrated(*v, nodata, calibrations[b], factor);
+            *m |= value.is_none();
+            *v = value.unwrap_or(f32::NAN);
         }
     }
     let image = stack_bins(path, planes.size, &kept, plan.bins.clone(), quantity)?;
-    Ok((image, nodata_pixels))
+    Ok((image, marked.into_iter().filter(|&m| m).count()))
+}
+
+/// One stored sample as a value, `(raw·gain + offset)·factor`; `None` for the no-data value
+/// (equal to it, or NaN for a NaN no-data). The one conversion of a calibrated TIFF's samples:
+/// the whole read and the streamed one both call it, so they give the same bits.
+///
+/// ```
+/// use spectone::core::formats::multiband_tiff::{calibrated, Calibration};
+/// let c = Calibration { gain: 0.5, offset: 1.0 };
+/// assert_eq!(calibrated(4.0, Some(-9999.0), c, 2.0), Some(6.0));
+/// assert_eq!(calibrated(-9999.0, Some(-9999.0), c, 2.0), None);
+/// ```
+pub fn calibrated(raw: f32, nodata: Option<f32>, c: Calibration, factor: f64) -> Option<f32> {
+    if nodata.is_some_and(|n| raw == n || (n.is_nan() && raw.is_nan())) {
+        return None;
+    }
+    Some(((f64::from(raw) * c.gain + c.offset) * factor) as f32)
 }
 
 /// Sets every sample of a plane equal to its `nodata` value (or NaN, for a NaN no-data) to NaN;
@@ -247,7 +296,8 @@ pub fn gdal_tags(path: &Path) -> Result<(Option<String>, Option<String>), BandSt
     Ok((text(GDAL_METADATA_TAG)?, text(GDAL_NODATA_TAG)?))
 }
 
-fn decoder(path: &Path, limits: Limits) -> Result<Decoder<BufReader<File>>, BandStackError> {
+/// A decoder of the TIFF at `path` under `limits`.
+pub fn decoder(path: &Path, limits: Limits) -> Result<Decoder<BufReader<File>>, BandStackError> {
     let file = File::open(path).map_err(|source| BandStackError::Io {
         path: path.to_path_buf(),
         action: "cannot open the TIFF file",
@@ -331,7 +381,7 @@ fn as_unit_floats(result: DecodingResult) -> (Vec<f32>, Option<f64>) {
 }
 
 /// Samples as f32, as stored (exact for 8- and 16-bit integers and floats).
-fn as_stored(result: DecodingResult) -> Vec<f32> {
+pub fn as_stored(result: DecodingResult) -> Vec<f32> {
     fn cast<T: Copy + Into<f64>>(v: Vec<T>) -> Vec<f32> {
         v.into_iter().map(|x| x.into() as f32).collect()
     }

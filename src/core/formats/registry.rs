@@ -122,7 +122,7 @@ pub const FORMATS: [Format; 7] = [
         name: "multi-band TIFF or GeoTIFF (.tif)",
         extensions: &TIFF_EXTENSIONS,
         reader: Reader::MultibandTiff,
-        streams: false,
+        streams: true,
         watchable: true,
         memory: WholeMemory::TwiceOnDisk,
         options: &[OpenOption::Wavelengths, OpenOption::Quantity, OpenOption::MaxMemory],
