@@ -278,6 +278,8 @@ fn a_cut_or_corrupt_tiff_is_a_typed_error_never_a_panic_nor_an_output() {
         assert_eq!(o.status.code(), Some(1), "{name}: {err}");
         assert!(err.starts_with(&format!("spectone: error: {}: ", path.display())), "{name}: {err}");
         assert_eq!(err.lines().count(), 1, "{name}: {err}");
+        let why = if name.starts_with("cut") { "(truncated)" } else { "strip or tile " };
+        assert!(err.contains(why), "{name}: {err}");
         assert!(!out.exists(), "{name}: a damaged file left an output");
     }
 }

@@ -81,8 +81,9 @@ impl SourceError {
 }
 
 /// Whether opening a spectral file reads its whole cube into memory, or leaves it in the file
-/// (OpenEXR spectral layers whose channels share one part, `.npy` cubes and HDF5 products; other formats and
-/// colour images are always read whole).
+/// (OpenEXR spectral layers whose channels share one part, `.npy` cubes, HDF5 products and
+/// one-page GeoTIFFs with GDAL's band metadata; other files and colour images are always read
+/// whole).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum CubeHolding {
     /// Read the whole cube (what `convert`, `accuracy` and `spectrum` need); refused when it
