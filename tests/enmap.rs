@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 
 use common::{close, python, python_output, run_ok, spectone};
 use spectone::core::pipeline::{compute_xyz, XyzOptions};
-use spectone::core::source::{OpenOptions, Source};
+use spectone::core::source::{CubeHolding, OpenOptions, Source};
 use spectone::core::spectral::image::Quantity;
 
 const PRODUCT: &str = "ENMAP01-____L2A-DT0000000001_20240601T101010Z_001_V010400_20240602T000000Z";
@@ -181,4 +181,47 @@ fn bad_metadata_names_the_file_and_the_element() {
         ]);
         assert!(!o.status.success() && common::stderr(&o).contains(&want), "{case}: {}", common::stderr(&o));
     }
+}
+
+#[test]
+fn l2a_and_l1b_images_stream_to_the_whole_reads_bits_and_a_cut_one_is_refused() {
+    let Some((dir, _)) = written() else { return };
+    let open = |path: &Path, holding| {
+        Source::open_with(path, &OpenOptions { holding, ..OpenOptions::default() }).unwrap_or_else(|e| panic!("{e}"))
+    };
+    for case in ["l2a", "l1b"] {
+        let path = image(dir.path(), case);
+        let (whole, streamed) = (open(&path, CubeHolding::Whole), open(&path, CubeHolding::Streamed));
+        let (Source::Spectral(cube), Source::Streamed(file)) = (&whole, &streamed) else { panic!("{case}: kinds") };
+        for options in
+            [XyzOptions::default(), XyzOptions { method: "wyman-multi".parse().unwrap(), ..XyzOptions::default() }]
+        {
+            let (a, b) = (compute_xyz(&whole, &options).unwrap(), compute_xyz(&streamed, &options).unwrap());
+            let bits = |s: &spectone::core::pipeline::XyzStage| -> Vec<[u32; 3]> {
+                s.xyz.data().iter().map(|p| p.map(f32::to_bits)).collect()
+            };
+            assert!(bits(&a) == bits(&b), "{case}: XYZ differs with {options:?}");
+            assert_eq!(a.report, b.report, "{case}");
+        }
+        let region = file.region(0..cube.width(), 0..cube.height()).unwrap();
+        let same = region.data().iter().zip(cube.data()).all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same && region.data().len() == cube.data().len(), "{case}: the region is not the cube");
+    }
+    // The L2A image cut 10 bytes short, beside its metadata.
+    let cut = dir.path().join("cut");
+    std::fs::create_dir(&cut).unwrap();
+    let metadata = format!("{PRODUCT}-METADATA.XML");
+    std::fs::copy(dir.path().join("l2a").join(&metadata), cut.join(&metadata)).unwrap();
+    let bytes = std::fs::read(image(dir.path(), "l2a")).unwrap();
+    let path = image(dir.path(), "cut");
+    std::fs::write(&path, &bytes[..bytes.len() - 10]).unwrap();
+    let out = dir.path().join("cut.exr");
+    let o = spectone(&[OsStr::new("xyz"), path.as_os_str(), OsStr::new("-o"), out.as_os_str()]);
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(&format!("{}: the file ends at byte", path.display())) && err.contains("(truncated)"),
+        "{err}"
+    );
+    assert!(!out.exists());
 }

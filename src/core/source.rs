@@ -10,7 +10,7 @@ use super::colour::exposure::{Exposure, ExposureError};
 use super::fix::{Fix, OpenOption};
 use super::formats::band_folder::read_band_folder;
 use super::formats::band_stack::{BandStackError, BandStackOptions};
-use super::formats::enmap::{read_enmap, EnmapError};
+use super::formats::enmap::{open_enmap_stream, read_enmap, EnmapError};
 use super::formats::envi::{read_envi, EnviError, EnviOptions};
 use super::formats::exr::{open_exr_stream, read_exr_with_progress, ExrContent, ExrError, ExrImage, ReadOptions};
 use super::formats::hdf::stream::open_hdf_stream;
@@ -20,7 +20,7 @@ use super::formats::multiband_tiff::read_multiband_tiff;
 use super::formats::npy::{read_npy_cube, NpyError};
 use super::formats::npy_stream::open_npy_stream;
 use super::formats::registry::{self, enmap_product, format_of, Reader};
-use super::formats::tiff_stream::open_tiff_stream;
+use super::formats::tiff_stream::{open_tiff_stream, TiffStream};
 use super::readable::OverMemoryLimit;
 use super::spectral::bispectral::BispectralImage;
 use super::spectral::image::{ColourImage, Quantity, SpectralImage};
@@ -82,7 +82,7 @@ impl SourceError {
 
 /// Whether opening a spectral file reads its whole cube into memory, or leaves it in the file
 /// (OpenEXR spectral layers whose channels share one part, `.npy` cubes, HDF5 products and
-/// one-page GeoTIFFs with GDAL's band metadata; other files and colour images are always read
+/// one-page GeoTIFFs with GDAL's band metadata and EnMAP images; other files and colour images are always read
 /// whole).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum CubeHolding {
@@ -206,10 +206,7 @@ impl Opened {
             Reader::Npy => Self::open_npy(path, options),
             Reader::Envi => spectral(read_envi(path, &options.envi())?.image),
             Reader::MultibandTiff => Self::open_tiff(path, options),
-            Reader::Enmap => {
-                let product = enmap_product(path).ok_or_else(|| SourceError::UnsupportedFormat(path.to_path_buf()))?;
-                spectral(read_enmap(path, &product, options.max_memory)?.image)
-            }
+            Reader::Enmap => Self::open_enmap(path, options),
             Reader::Hdf => Self::open_hdf(path, options),
             Reader::BandFolder => spectral(read_band_folder(path, &options.band_stack())?.image),
         }
@@ -281,14 +278,34 @@ impl Opened {
             holding => match open_tiff_stream(path, &options.band_stack())? {
                 None => whole()?,
                 Some(stream) if holding == CubeHolding::WholeIfItFits && stream.whole_read_bytes() <= limit => whole()?,
-                Some(stream) => {
-                    OverMemoryLimit::check(stream.streaming_bytes(), limit)
-                        .map_err(|memory| BandStackError::TooLarge { path: path.to_path_buf(), memory })?;
-                    Source::Streamed(StreamedCube::tiff(stream, limit))
-                }
+                Some(stream) => Self::streamed_tiff(path, stream, limit)?,
             },
         };
         Ok(Opened { source, exposure: Exposure::NONE })
+    }
+
+    /// An EnMAP image: read whole, or (one page) left in the file as [`OpenOptions::holding`] asks.
+    fn open_enmap(path: &Path, options: &OpenOptions) -> Result<Opened, SourceError> {
+        let product = enmap_product(path).ok_or_else(|| SourceError::UnsupportedFormat(path.to_path_buf()))?;
+        let limit = options.max_memory;
+        let whole =
+            || -> Result<Source, SourceError> { Ok(Source::Spectral(read_enmap(path, &product, limit)?.image)) };
+        let source = match options.holding {
+            CubeHolding::Whole => whole()?,
+            holding => match open_enmap_stream(path, &product, limit)? {
+                None => whole()?,
+                Some(stream) if holding == CubeHolding::WholeIfItFits && stream.whole_read_bytes() <= limit => whole()?,
+                Some(stream) => Self::streamed_tiff(path, stream, limit)?,
+            },
+        };
+        Ok(Opened { source, exposure: Exposure::NONE })
+    }
+
+    /// A TIFF left in its file, refused when what streaming holds exceeds `limit`.
+    fn streamed_tiff(path: &Path, stream: TiffStream, limit: u64) -> Result<Source, SourceError> {
+        OverMemoryLimit::check(stream.streaming_bytes(), limit)
+            .map_err(|memory| BandStackError::TooLarge { path: path.to_path_buf(), memory })?;
+        Ok(Source::Streamed(StreamedCube::tiff(stream, limit)))
     }
 
     /// An HDF5 product: read whole, or left in the file as [`OpenOptions::holding`] asks.

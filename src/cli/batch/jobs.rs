@@ -5,10 +5,11 @@
 use std::num::NonZeroUsize;
 use std::path::Path;
 
+use crate::core::formats::enmap::open_enmap_stream;
 use crate::core::formats::exr::open_exr_stream;
 use crate::core::formats::hdf::stream::open_hdf_stream;
 use crate::core::formats::npy_stream::open_npy_stream;
-use crate::core::formats::registry::{format_of, Reader, WholeMemory};
+use crate::core::formats::registry::{enmap_product, format_of, Reader, WholeMemory};
 use crate::core::formats::tiff_stream::open_tiff_stream;
 use crate::core::input::Input;
 use crate::core::source::OpenOptions;
@@ -134,7 +135,12 @@ fn streamed_memory(input: &Path, seed: SeedScene, output_per_pixel: u64, options
                 let stream = open_tiff_stream(input, &options.band_stack()).ok()??;
                 (stream.streaming_bytes(), stream.size())
             }
-            Reader::Envi | Reader::Enmap | Reader::BandFolder => return None,
+            Reader::Enmap => {
+                let product = enmap_product(input)?;
+                let stream = open_enmap_stream(input, &product, options.max_memory).ok()??;
+                (stream.streaming_bytes(), stream.size())
+            }
+            Reader::Envi | Reader::BandFolder => return None,
         };
         Some(bytes.saturating_add(output(size)))
     }

@@ -19,6 +19,7 @@ use super::envi::units::{RadianceUnits, WavelengthUnit};
 use super::envi::BandsError;
 use super::multiband_tiff::{calibrate, read_planes, Calibration, SampleScale, TiffReport};
 use super::registry::EnmapProduct;
+use super::tiff_stream::{Chunks, Conversion, TiffStream};
 use super::xml_leaves::{leaves, Leaf, XmlError};
 use crate::core::fix::Fix;
 use crate::core::spectral::image::{Quantity, SpectralImage};
@@ -130,14 +131,50 @@ pub fn read_enmap(path: &Path, product: &EnmapProduct, max_memory: u64) -> Resul
     let metadata_path = product.metadata.clone();
     let metadata = read_metadata(&metadata_path)?;
     let planes = read_planes(path, max_memory, SampleScale::AsStored)?;
+    let EnmapValues { conversion, scaling, nodata } = conversion(path, product, &metadata, planes.planes.len())?;
+    let Conversion { plan, calibrations, factor, quantity, .. } = &conversion;
+    let (image, nodata_pixels) = calibrate(path, planes, plan, calibrations, *factor, conversion.nodata, *quantity)?;
+    let report = TiffReport {
+        wavelengths: "METADATA.XML's wavelengthCenterOfBand ± FWHMOfBand/2 (nm)".to_string(),
+        scaling,
+        nodata,
+        nodata_pixels,
+        invisible_bands: conversion.plan.invisible,
+        overlapping_bands: conversion.plan.overlapping,
+        sidecar_not_used: None,
+    };
+    Ok(EnmapImage { metadata_path, metadata, image, report })
+}
+
+/// Opens the EnMAP image at `path` for streaming (`tiff_stream`), checking what [`read_enmap`]
+/// checks before it reads a sample; `None` for an image that is read whole (several pages).
+pub fn open_enmap_stream(
+    path: &Path,
+    product: &EnmapProduct,
+    max_memory: u64,
+) -> Result<Option<TiffStream>, EnmapError> {
+    let metadata = read_metadata(&product.metadata)?;
+    let Some(chunks) = Chunks::probe(path)? else { return Ok(None) };
+    let values = conversion(path, product, &metadata, chunks.samples)?;
+    Ok(Some(TiffStream::new(path, chunks, values.conversion, max_memory)))
+}
+
+/// How the `image_bands` of the image at `path` become values by `metadata`: the band plan, each
+/// band's gain and offset, the level's unit factor, quantity and `info` line, and the no-data
+/// value and where it came from.
+fn conversion(
+    path: &Path,
+    product: &EnmapProduct,
+    metadata: &EnmapMetadata,
+    image_bands: usize,
+) -> Result<EnmapValues, EnmapError> {
     let described = metadata.bands.len();
-    let image_bands = planes.planes.len();
     let fits = if product.first_detector { image_bands <= described } else { image_bands == described };
     if !fits || image_bands == 0 {
         return Err(EnmapError::BandCount {
             path: path.to_path_buf(),
             image: image_bands,
-            metadata: metadata_path,
+            metadata: product.metadata.clone(),
             described,
         });
     }
@@ -145,7 +182,7 @@ pub fn read_enmap(path: &Path, product: &EnmapProduct, max_memory: u64) -> Resul
     let centres: Vec<f64> = bands.iter().map(|b| b.centre).collect();
     let fwhm: Vec<f64> = bands.iter().map(|b| b.fwhm).collect();
     let plan = plan_bands(&centres, Some(&fwhm), WavelengthUnit::Nanometres)
-        .map_err(|reason| EnmapError::Bands { path: metadata_path.clone(), reason })?;
+        .map_err(|reason| EnmapError::Bands { path: product.metadata.clone(), reason })?;
     let calibrations: Vec<Calibration> = bands.iter().map(|b| Calibration { gain: b.gain, offset: b.offset }).collect();
     let (quantity, factor, scaling) = values(metadata.level);
     let nodata = match (metadata.background, metadata.level) {
@@ -153,18 +190,16 @@ pub fn read_enmap(path: &Path, product: &EnmapProduct, max_memory: u64) -> Resul
         (None, Level::L2A) => Some((L2A_BACKGROUND, "the L2A specification's background −32768".to_string())),
         (None, _) => None,
     };
-    let (image, nodata_pixels) =
-        calibrate(path, planes, &plan, &calibrations, factor, nodata.as_ref().map(|n| n.0), quantity)?;
-    let report = TiffReport {
-        wavelengths: "METADATA.XML's wavelengthCenterOfBand ± FWHMOfBand/2 (nm)".to_string(),
-        scaling,
-        nodata,
-        nodata_pixels,
-        invisible_bands: plan.invisible,
-        overlapping_bands: plan.overlapping,
-        sidecar_not_used: None,
-    };
-    Ok(EnmapImage { metadata_path, metadata, image, report })
+    let conversion = Conversion { plan, calibrations, factor, nodata: nodata.as_ref().map(|n| n.0), quantity };
+    Ok(EnmapValues { conversion, scaling, nodata })
+}
+
+/// What [`conversion`] finds: how samples become values, and for `info` the scaling's line and
+/// the no-data value with where it came from.
+struct EnmapValues {
+    conversion: Conversion,
+    scaling: String,
+    nodata: Option<(f64, String)>,
 }
 
 /// The quantity of a level, the factor from gain·DN + offset to spectone's unit, and a line for `info`.

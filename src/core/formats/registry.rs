@@ -132,7 +132,7 @@ pub const FORMATS: [Format; 7] = [
         name: "EnMAP L1B/L1C/L2A product (its SPECTRAL_IMAGE .tif beside its METADATA.XML)",
         extensions: &[],
         reader: Reader::Enmap,
-        streams: false,
+        streams: true,
         watchable: false,
         memory: WholeMemory::TwiceOnDisk,
         options: &[OpenOption::MaxMemory],

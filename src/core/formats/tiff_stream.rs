@@ -1,5 +1,5 @@
-//! A one-page GeoTIFF with GDAL's band metadata integrated from its file a row of chunks at a
-//! time, never held whole: the `tiff` crate decodes one strip or tile at a time
+//! A one-page calibrated TIFF (a GeoTIFF with GDAL's band metadata, an EnMAP image) integrated
+//! from its file a row of chunks at a time, never held whole: the `tiff` crate decodes one strip or tile at a time
 //! (`Decoder::read_chunk`); chunky chunks hold every band, planar ones one band each (TIFF 6.0,
 //! PlanarConfiguration 2: all of band 0's chunks, then band 1's, …), so only the kept bands'
 //! chunks are read. Each sample goes through the whole read's own conversion
@@ -17,6 +17,7 @@ use ::tiff::tags::Tag;
 use rayon::prelude::*;
 
 use super::band_stack::{BandStackError, BandStackOptions, LayoutError};
+use super::envi::band_plan::BandPlan;
 use super::gdal_metadata::{nodata, GdalMetadata};
 use super::multiband_tiff::{self, as_stored, calibrated, gdal_conversion, gdal_tags, Calibration};
 use crate::core::readable::OverMemoryLimit;
@@ -39,6 +40,8 @@ pub struct TiffStream {
     file_bands: Vec<usize>,
     /// The calibration of each kept band.
     calibrations: Vec<Calibration>,
+    /// The unit factor after the calibration.
+    factor: f64,
     /// The raw no-data value.
     nodata: Option<f32>,
     /// Bands per pixel in the file.
@@ -55,43 +58,73 @@ pub struct TiffStream {
 /// checks before it reads a sample; `None` for a TIFF that is read whole (several pages, no
 /// GDAL band metadata).
 pub fn open_tiff_stream(path: &Path, options: &BandStackOptions) -> Result<Option<TiffStream>, BandStackError> {
-    let p = || path.to_path_buf();
     let (metadata, nodata_text) = gdal_tags(path)?;
-    let tag_error = |tag, reason| BandStackError::GdalTag { path: p(), tag, reason };
+    let tag_error = |tag, reason| BandStackError::GdalTag { path: path.to_path_buf(), tag, reason };
     let metadata =
         metadata.map(|xml| GdalMetadata::parse(&xml)).transpose().map_err(|e| tag_error("GDAL_METADATA", e))?;
     let nodata = nodata_text.as_deref().map(nodata).transpose().map_err(|e| tag_error("GDAL_NODATA", e))?;
     let Some(metadata) = metadata.filter(GdalMetadata::describes_bands) else { return Ok(None) };
-    let mut decoder = open_decoder(path)?;
-    let decode = |e: ::tiff::TiffError| BandStackError::Decode { path: p(), reason: e.into() };
-    let colour = decoder.colortype().map_err(decode)?;
-    if decoder.more_images() || matches!(colour, ::tiff::ColorType::Palette(_)) {
-        return Ok(None);
-    }
-    let (w, h) = decoder.dimensions().map_err(decode)?;
-    let samples = usize::from(colour.num_samples());
-    let planar = decoder.find_tag_unsigned::<u16>(Tag::PlanarConfiguration).map_err(decode)? == Some(PLANAR);
-    let (cw, ch) = decoder.chunk_dimensions();
-    if w == 0 || h == 0 || cw == 0 || ch == 0 {
-        let reason = LayoutError::NoPixels { width: w, height: h, chunk_width: cw, chunk_height: ch };
-        return Err(BandStackError::Layout { path: p(), reason });
-    }
-    check_length(path, &mut decoder)?;
-    let conversion = gdal_conversion(path, options, &metadata, samples)?;
-    let calibrations = conversion.plan.file_bands.iter().map(|&b| conversion.calibrations[b]).collect();
-    Ok(Some(TiffStream {
-        path: p(),
-        size: (w as usize, h as usize),
-        bins: conversion.plan.bins.clone(),
+    let Some(chunks) = Chunks::probe(path)? else { return Ok(None) };
+    let conversion = gdal_conversion(path, options, &metadata, chunks.samples)?;
+    let values = Conversion {
+        plan: conversion.plan,
+        calibrations: conversion.calibrations,
+        factor: 1.0,
+        nodata,
         quantity: options.quantity,
-        file_bands: conversion.plan.file_bands,
-        calibrations,
-        nodata: nodata.map(|v| v as f32),
-        samples,
-        planar,
-        chunk: (cw as usize, ch as usize),
-        limit: options.max_memory,
-    }))
+    };
+    Ok(Some(TiffStream::new(path, chunks, values, options.max_memory)))
+}
+
+/// How a calibrated TIFF's samples become values (as [`multiband_tiff::calibrate`] takes them).
+#[derive(Debug, Clone)]
+pub struct Conversion {
+    /// The bands kept and their bins.
+    pub plan: BandPlan,
+    /// Each file band's calibration.
+    pub calibrations: Vec<Calibration>,
+    /// The unit factor after the calibration.
+    pub factor: f64,
+    /// The raw no-data value.
+    pub nodata: Option<f64>,
+    /// Radiance or reflectance.
+    pub quantity: Quantity,
+}
+
+/// How a one-page TIFF stores its samples.
+#[derive(Debug, Clone, Copy)]
+pub struct Chunks {
+    /// Width and height.
+    size: (usize, usize),
+    /// Bands per pixel.
+    pub samples: usize,
+    /// Whether each chunk holds one band.
+    planar: bool,
+    /// A chunk's width and height.
+    chunk: (usize, usize),
+}
+
+impl Chunks {
+    /// The layout of the TIFF at `path`, its length checked against its chunks; `None` for one
+    /// of several pages or a palette (read whole).
+    pub fn probe(path: &Path) -> Result<Option<Chunks>, BandStackError> {
+        let mut decoder = open_decoder(path)?;
+        let decode = |e: ::tiff::TiffError| BandStackError::Decode { path: path.to_path_buf(), reason: e.into() };
+        let colour = decoder.colortype().map_err(decode)?;
+        if decoder.more_images() || matches!(colour, ::tiff::ColorType::Palette(_)) {
+            return Ok(None);
+        }
+        let (w, h) = decoder.dimensions().map_err(decode)?;
+        let planar = decoder.find_tag_unsigned::<u16>(Tag::PlanarConfiguration).map_err(decode)? == Some(PLANAR);
+        let (cw, ch) = decoder.chunk_dimensions();
+        if w == 0 || h == 0 || cw == 0 || ch == 0 {
+            let reason = LayoutError::NoPixels { width: w, height: h, chunk_width: cw, chunk_height: ch };
+            return Err(BandStackError::Layout { path: path.to_path_buf(), reason });
+        }
+        check_length(path, &mut decoder)?;
+        let samples = usize::from(colour.num_samples());
+        Ok(Some(Chunks { size: (w as usize, h as usize), samples, planar, chunk: (cw as usize, ch as usize) }))
+    }
 }
 
 /// Refuses a file that ends before the last byte of a strip or tile its offset and byte-count
@@ -123,6 +156,26 @@ fn open_decoder(path: &Path) -> Result<Decoder<BufReader<File>>, BandStackError>
 }
 
 impl TiffStream {
+    /// The TIFF at `path`, stored as `chunks`, its samples made values by `conversion`, under the
+    /// memory budget `limit`.
+    pub fn new(path: &Path, chunks: Chunks, conversion: Conversion, limit: u64) -> Self {
+        let calibrations = conversion.plan.file_bands.iter().map(|&b| conversion.calibrations[b]).collect();
+        TiffStream {
+            path: path.to_path_buf(),
+            size: chunks.size,
+            bins: conversion.plan.bins,
+            quantity: conversion.quantity,
+            file_bands: conversion.plan.file_bands,
+            calibrations,
+            factor: conversion.factor,
+            nodata: conversion.nodata.map(|v| v as f32),
+            samples: chunks.samples,
+            planar: chunks.planar,
+            chunk: chunks.chunk,
+            limit,
+        }
+    }
+
     /// The file.
     pub fn path(&self) -> &Path {
         &self.path
@@ -272,7 +325,7 @@ impl TiffStream {
                         (true, plane) if plane == b => pixel[0],
                         (true, _) => continue,
                     };
-                    out[k] = calibrated(sample, self.nodata, self.calibrations[k], 1.0).unwrap_or(f32::NAN);
+                    out[k] = calibrated(sample, self.nodata, self.calibrations[k], self.factor).unwrap_or(f32::NAN);
                 }
             }
         }
