@@ -168,11 +168,12 @@ pub fn row_bytes(shape: &[usize], axes: Axes) -> u64 {
 }
 
 /// Rows read per block: `block_bytes` of samples, or an eighth of `limit` if less, at least
-/// one; a whole number of chunks where one fits, so that no chunk is decompressed twice (the
-/// library's chunk cache, 1 MiB by default, holds far less than a block's row of chunks).
+/// one and at most the image's; a whole number of chunks where one fits, so that no chunk is
+/// decompressed twice (the library's chunk cache, 1 MiB by default, holds far less than a
+/// block's row of chunks).
 pub fn rows_per_block(planned: &Planned, axes: Axes, block_bytes: u64, limit: u64) -> usize {
     let rows = block_bytes.min(limit / 8) / row_bytes(&planned.shape, axes).max(1);
-    let rows = usize::try_from(rows).unwrap_or(usize::MAX).max(1);
+    let rows = usize::try_from(rows).unwrap_or(usize::MAX).clamp(1, planned.size.1.max(1));
     match planned.chunk_rows {
         Some(c) if c > 0 && rows >= c => rows - rows % c,
         _ => rows,

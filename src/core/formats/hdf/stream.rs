@@ -104,7 +104,7 @@ impl HdfStream {
     }
 
     fn rows_per_block(&self) -> usize {
-        cube::rows_per_block(&self.planned, self.layout.axes, GROUP_BYTES, self.limit).min(self.planned.size.1.max(1))
+        cube::rows_per_block(&self.planned, self.layout.axes, GROUP_BYTES, self.limit)
     }
 
     /// XYZ of every pixel shown by `kernel`, a block of rows at a time (rows in parallel);
