@@ -38,8 +38,10 @@ pub enum Reader {
 /// What a batch job holding a whole cube of the format counts in memory (its output aside).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum WholeMemory {
-    /// The decoded samples and their f32 cube, from the header of every part (cheap: no pixel
-    /// is read).
+    /// What the reader holds, from the file's header (cheap: no pixel is read): an OpenEXR's
+    /// decoded samples and f32 cube of every part; an HDF5 product's cube of the bands kept, a
+    /// block of samples and the XYZ image (its samples may be compressed, so the bytes on disk
+    /// say little).
     FromHeader,
     /// Twice the bytes on disk (a folder: the sum of its files): the file's samples and the
     /// cube made of them.
@@ -120,7 +122,7 @@ pub const FORMATS: [Format; 7] = [
         name: "multi-band TIFF or GeoTIFF (.tif)",
         extensions: &TIFF_EXTENSIONS,
         reader: Reader::MultibandTiff,
-        streams: false,
+        streams: true,
         watchable: true,
         memory: WholeMemory::TwiceOnDisk,
         options: &[OpenOption::Wavelengths, OpenOption::Quantity, OpenOption::MaxMemory],
@@ -130,7 +132,7 @@ pub const FORMATS: [Format; 7] = [
         name: "EnMAP L1B/L1C/L2A product (its SPECTRAL_IMAGE .tif beside its METADATA.XML)",
         extensions: &[],
         reader: Reader::Enmap,
-        streams: false,
+        streams: true,
         watchable: false,
         memory: WholeMemory::TwiceOnDisk,
         options: &[OpenOption::MaxMemory],
@@ -140,9 +142,9 @@ pub const FORMATS: [Format; 7] = [
         name: "EMIT, AVIRIS-3/5 or PRISMA L2D product (HDF5/NetCDF4: .nc, .h5, .he5)",
         extensions: &["nc", "h5", "he5"],
         reader: Reader::Hdf,
-        streams: false,
+        streams: true,
         watchable: false,
-        memory: WholeMemory::TwiceOnDisk,
+        memory: WholeMemory::FromHeader,
         options: &[OpenOption::Ortho, OpenOption::MaxMemory],
         written: false,
     },
