@@ -265,6 +265,12 @@ fn every_storage_streams_to_the_whole_reads_bits_and_regions() {
         let outside = file.region(0..38, 0..1).unwrap_err().to_string();
         assert!(outside.contains("do not lie in the 37×29 image"), "{outside}");
     }
+    // The whole read of the planar tiles is an error that says what failed, not a panic.
+    let tiles = dir.path().join("planar_tiles.tif");
+    let info = spectone(&[OsStr::new("info"), tiles.as_os_str()]);
+    let err = common::stderr(&info);
+    assert_eq!(info.status.code(), Some(1), "{err}");
+    assert!(err.contains("the tiff crate failed on page 1 ("), "{err}");
 }
 
 #[test]

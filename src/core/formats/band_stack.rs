@@ -76,6 +76,10 @@ pub enum DecodeError {
     /// The `image` crate refused a band PNG (or TIFF).
     #[error(transparent)]
     Image(#[from] image::ImageError),
+    /// The `tiff` crate panicked decoding a page whole (0.11.3 does on planar tiles whose width
+    /// is not a whole number of tiles); `spectone xyz` and `render` stream such a file.
+    #[error("the tiff crate failed on page {page} ({message}); `spectone xyz` and `render` read it tile by tile")]
+    Panicked { page: usize, message: String },
 }
 
 /// Why band rasters do not form one cube; [`BandStackError::Layout`] adds the file.

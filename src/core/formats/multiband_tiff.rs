@@ -10,13 +10,14 @@
 
 use std::fs::File;
 use std::io::BufReader;
+use std::panic::AssertUnwindSafe;
 use std::path::{Path, PathBuf};
 
-use ::tiff::decoder::{Decoder, DecodingResult, Limits};
+use ::tiff::decoder::{BufferLayoutPreference, Decoder, DecodingResult, Limits};
 use ::tiff::tags::Tag;
 
 use super::band_stack::{
-    check_memory, stack, stack_bins, wavelengths_for, BandStackError, BandStackOptions, LayoutError, Plane,
+    check_memory, stack, stack_bins, wavelengths_for, BandStackError, BandStackOptions, DecodeError, LayoutError, Plane,
 };
 use super::envi::band_plan::{plan_bands, BandPlan};
 use super::envi::units::WavelengthUnit;
@@ -307,6 +308,28 @@ pub fn decoder(path: &Path, limits: Limits) -> Result<Decoder<BufReader<File>>, 
     Ok(Decoder::new(BufReader::new(file)).map_err(decode)?.with_limits(limits))
 }
 
+/// Decodes the current page whole into `result`; a panic inside the `tiff` crate (on a layout
+/// it mis-sizes) becomes [`DecodeError::Panicked`], not the end of the program.
+fn read_page(
+    path: &Path,
+    page: usize,
+    decoder: &mut Decoder<BufReader<File>>,
+    result: &mut DecodingResult,
+) -> Result<BufferLayoutPreference, BandStackError> {
+    let error = |reason| BandStackError::Decode { path: path.to_path_buf(), reason };
+    match std::panic::catch_unwind(AssertUnwindSafe(|| decoder.read_image_to_buffer(result))) {
+        Ok(decoded) => decoded.map_err(|e| error(e.into())),
+        Err(panic) => {
+            let message = panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("no message");
+            Err(error(DecodeError::Panicked { page, message: message.to_string() }))
+        }
+    }
+}
+
 /// The bands of every page, each page's samples split into planes, converted by `scale`.
 pub fn read_planes(path: &Path, max_memory: u64, scale: SampleScale) -> Result<Planes, BandStackError> {
     let decode = |e: ::tiff::TiffError| BandStackError::Decode { path: path.to_path_buf(), reason: e.into() };
@@ -335,7 +358,7 @@ pub fn read_planes(path: &Path, max_memory: u64, scale: SampleScale) -> Result<P
         }
         check_memory(path, page_size, planes.len() + samples, max_memory)?;
         let mut result = DecodingResult::U8(Vec::new());
-        let buffer = decoder.read_image_to_buffer(&mut result).map_err(decode)?;
+        let buffer = read_page(path, page, &mut decoder, &mut result)?;
         if buffer.planes > 1 && result.as_buffer(0).as_bytes().len() < buffer.complete_len {
             return Err(layout(path, LayoutError::PlanesTooLarge(page)));
         }
