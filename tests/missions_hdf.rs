@@ -1,5 +1,5 @@
 //! The HDF5 products of imaging spectrometers: NASA EMIT L1B radiance and L2A reflectance and
-//! AVIRIS-3/5 L2A reflectance written by netCDF4, and PRISMA L2D written by h5py, each in its
+//! AVIRIS-3/5 L2A reflectance written by netCDF4, and PRISMA L1 and L2D written by h5py, each in its
 //! product's layout (docs/formats.md names the documents). Each holds the 24 patches of the
 //! ColorChecker (BabelColor's average spectra, as colour-science ships them), lit by D65 (EMIT's
 //! radiance is those spectra × D65): rendered by spectone, every patch must be within ΔE2000 2 of
@@ -28,6 +28,7 @@ const EMIT_L2A: &str = "EMIT_L2A_RFL_001_20240101T000000_2400100_001.nc";
 const EMIT_L1B: &str = "EMIT_L1B_RAD_001_20240101T000000_2400100_001.nc";
 const AVIRIS: &str = "AV320240101t000000_000_L2A_OE_00000000_RFL_ORT.nc";
 const PRISMA: &str = "PRS_L2D_STD_20240101000000_20240101000004_0001.he5";
+const PRISMA_L1: &str = "PRS_L1_STD_OFFL_20240101000000_20240101000004_0001.he5";
 
 /// Writes the four products and the mutated files into argv[1]: a 6×5 image whose rows 0–3 hold
 /// the 24 patches (patch i at column i % 6, row i // 6) and whose row 4 repeats row 0 with fill
@@ -139,10 +140,32 @@ def prisma(name, scale_max=1.0):
         fields = f.create_group('HDFEOS/SWATHS/PRS_L2D_HCO/Data Fields')
         fields.create_dataset('VNIR_Cube', data=np.transpose(dn, (0, 2, 1)))  # rows × bands × columns
 
+def prisma_l1(name):
+    # L1 radiance, W m-2 sr-1 um-1 = DN / ScaleFactor_Vnir - Offset_Vnir: the chart lit as EMIT's
+    # radiance is, per micrometre, scaled so that the brightest sample is DN 60000.
+    used = np.linspace(1010.0, 402.0, 63)
+    centres = np.concatenate([[0.0], used[:30], [0.0], used[30:], [0.0]])
+    fwhm = np.where(centres > 0, 10.5, 0.0)
+    c = np.where(centres > 0, centres, 500.0)
+    per_um = cube(c) * radiance_scale(c) * 1000.0
+    scale = np.float32(60000.0 / per_um.max())
+    dn = np.clip(np.round(per_um * scale), 0, 65535).astype(np.uint16)
+    with h5py.File(os.path.join(out, name), 'w') as f:
+        f.attrs['List_Cw_Vnir'] = centres.astype(np.float32)
+        f.attrs['List_Fwhm_Vnir'] = fwhm.astype(np.float32)
+        f.attrs['List_Cw_Vnir_Flags'] = (centres > 0).astype(np.int8)
+        f.attrs['ScaleFactor_Vnir'] = scale
+        f.attrs['Offset_Vnir'] = np.float32(0.0)
+        f.attrs['Processing_Level'] = np.bytes_('1')
+        f.create_group('HDFEOS INFORMATION').create_dataset('StructMetadata.0', data=np.bytes_('GROUP=SwathStructure'))
+        fields = f.create_group('HDFEOS/SWATHS/PRS_L1_HCO/Data Fields')
+        fields.create_dataset('VNIR_Cube', data=np.transpose(dn, (0, 2, 1)))  # rows × bands × columns
+
 emit('EMIT_L2A_RFL_001_20240101T000000_2400100_001.nc', 'reflectance')
 emit('EMIT_L1B_RAD_001_20240101T000000_2400100_001.nc', 'radiance')
 aviris('AV320240101t000000_000_L2A_OE_00000000_RFL_ORT.nc')
 prisma('PRS_L2D_STD_20240101000000_20240101000004_0001.he5')
+prisma_l1('PRS_L1_STD_OFFL_20240101000000_20240101000004_0001.he5')
 # Mutations, each giving one error.
 emit('missing_fwhm.nc', 'reflectance', drop='fwhm')
 emit('missing_cube.nc', 'reflectance', drop='reflectance')
@@ -304,7 +327,8 @@ fn worst_delta_e(png: &Path, grid: &str, black: &str) -> f64 {
 #[test]
 fn every_product_shows_the_chart_in_true_colour() {
     let Some(dir) = written() else { return };
-    for (name, black) in [(EMIT_L2A, "1,4;4,4"), (EMIT_L1B, "1,4;4,4"), (AVIRIS, "2,4"), (PRISMA, "")] {
+    let products = [(EMIT_L2A, "1,4;4,4"), (EMIT_L1B, "1,4;4,4"), (AVIRIS, "2,4"), (PRISMA, ""), (PRISMA_L1, "")];
+    for (name, black) in products {
         let png = render(dir.path(), name, &[]);
         let worst = worst_delta_e(&png, "sensor", black);
         assert!(worst <= 2.0, "{name}: a patch is ΔE2000 {worst} from the chart's published colour");
@@ -328,7 +352,7 @@ fn ortho_places_the_pixels_where_the_glt_says() {
 fn info_says_where_each_value_came_from() {
     let Some(dir) = written() else { return };
     let info = |name: &str| run_ok(&["info".as_ref(), dir.path().join(name).as_os_str()]);
-    let cases: [(&str, &[&str]); 4] = [
+    let cases: [(&str, &[&str]); 5] = [
         (
             EMIT_L2A,
             &[
@@ -362,6 +386,14 @@ fn info_says_where_each_value_came_from() {
                 "values: reflectance: L2ScaleVnirMin + DN·(L2ScaleVnirMax − L2ScaleVnirMin)/65535 = 0 + DN·",
                 "unused bands: 3 (centre 0), left out",
                 "no-data: none",
+            ],
+        ),
+        (
+            PRISMA_L1,
+            &[
+                "product: PRISMA L1 radiance (VNIR cube) (dataset `HDFEOS/SWATHS/PRS_L1_HCO/Data Fields/VNIR_Cube`)",
+                "values: radiance: (DN / ScaleFactor_Vnir − Offset_Vnir) × 0.001 from W m-2 sr-1 um-1 to W·m⁻²·sr⁻¹·nm⁻¹",
+                "radiance per nm",
             ],
         ),
     ];
@@ -454,7 +486,7 @@ fn whole_and_streamed(path: &Path, ortho: bool, budget: u64) -> (Source, Source)
 #[test]
 fn streamed_xyz_is_the_whole_reads_bits_for_every_product_and_grid() {
     let Some(dir) = written() else { return };
-    let cases = [EMIT_L2A, EMIT_L1B, AVIRIS, PRISMA].into_iter().chain(BIG).map(|n| (n, false));
+    let cases = [EMIT_L2A, EMIT_L1B, AVIRIS, PRISMA, PRISMA_L1].into_iter().chain(BIG).map(|n| (n, false));
     for (name, ortho) in cases.chain([(EMIT_L2A, true), (EMIT_L1B, true), (BIG[0], true)]) {
         let (whole, streamed) = whole_and_streamed(&dir.path().join(name), ortho, SMALL_BUDGET);
         for options in [

@@ -139,7 +139,7 @@ pub const FORMATS: [Format; 7] = [
         written: false,
     },
     Format {
-        name: "EMIT, AVIRIS-3/5 or PRISMA L2D product (HDF5/NetCDF4: .nc, .h5, .he5)",
+        name: "EMIT, AVIRIS-3/5 or PRISMA L1/L2D product (HDF5/NetCDF4: .nc, .h5, .he5)",
         extensions: &["nc", "h5", "he5"],
         reader: Reader::Hdf,
         streams: true,
@@ -408,7 +408,7 @@ mod tests {
             list(),
             "spectral or colour OpenEXR (.exr), NumPy H×W×B cube (.npy), ENVI header (.hdr) or its data file, \
              multi-band TIFF or GeoTIFF (.tif), EnMAP L1B/L1C/L2A product (its SPECTRAL_IMAGE .tif beside its \
-             METADATA.XML), EMIT, AVIRIS-3/5 or PRISMA L2D product (HDF5/NetCDF4: .nc, .h5, .he5) or folder of band \
+             METADATA.XML), EMIT, AVIRIS-3/5 or PRISMA L1/L2D product (HDF5/NetCDF4: .nc, .h5, .he5) or folder of band \
              images"
         );
     }

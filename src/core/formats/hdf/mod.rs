@@ -85,6 +85,8 @@ pub enum Product {
     EmitL2aReflectance,
     /// AVIRIS-3 or AVIRIS-5 L2A orthorectified reflectance (`…_RFL_ORT.nc`).
     AvirisReflectance,
+    /// PRISMA L1 top-of-atmosphere radiance, its VNIR cube (`PRS_L1_STD_OFFL_…he5`).
+    PrismaL1,
     /// PRISMA L2D geocoded surface reflectance, its VNIR cube (`PRS_L2D_STD_…he5`).
     PrismaL2d,
 }
@@ -92,7 +94,8 @@ pub enum Product {
 impl Product {
     /// What [`detect`] looks for, as its error says it.
     const EXPECTED: &'static str = "EMIT's `radiance` or `reflectance` beside `sensor_band_parameters/wavelengths`, \
-         AVIRIS-3/5's `reflectance/reflectance`, or PRISMA L2D's `HDFEOS/SWATHS/PRS_L2D_HCO/Data Fields/VNIR_Cube`";
+         AVIRIS-3/5's `reflectance/reflectance`, or PRISMA's `HDFEOS/SWATHS/PRS_L1_HCO/Data Fields/VNIR_Cube` \
+         (L1) or `HDFEOS/SWATHS/PRS_L2D_HCO/Data Fields/VNIR_Cube` (L2D)";
 
     /// Its name in `info`.
     pub fn name(self) -> &'static str {
@@ -100,6 +103,7 @@ impl Product {
             Product::EmitL1bRadiance => "NASA EMIT L1B radiance",
             Product::EmitL2aReflectance => "NASA EMIT L2A reflectance",
             Product::AvirisReflectance => "AVIRIS-3/5 L2A orthorectified reflectance",
+            Product::PrismaL1 => "PRISMA L1 radiance (VNIR cube)",
             Product::PrismaL2d => "PRISMA L2D reflectance (VNIR cube)",
         }
     }
@@ -134,6 +138,9 @@ pub fn detect(file: &H5) -> Result<Product, HdfError> {
     if file.has(prisma::VNIR_CUBE) {
         return Ok(Product::PrismaL2d);
     }
+    if file.has(prisma::L1_VNIR_CUBE) {
+        return Ok(Product::PrismaL1);
+    }
     if file.has(aviris::CUBE) {
         return Ok(Product::AvirisReflectance);
     }
@@ -165,7 +172,8 @@ pub fn product_layout(file: &H5, options: &HdfOptions) -> Result<(Product, Layou
     let layout = match product {
         Product::EmitL1bRadiance | Product::EmitL2aReflectance => emit::layout(file, product, options.ortho)?,
         Product::AvirisReflectance => aviris::layout(file)?,
-        Product::PrismaL2d => prisma::layout(file)?,
+        Product::PrismaL1 => prisma::layout(file, prisma::Level::L1)?,
+        Product::PrismaL2d => prisma::layout(file, prisma::Level::L2d)?,
     };
     Ok((product, layout))
 }
