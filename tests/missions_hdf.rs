@@ -612,3 +612,25 @@ fn streaming_reports_its_progress_block_by_block_and_can_be_cancelled() {
     assert!(error.ends_with("big_emit.nc: reading was cancelled"), "{error}");
     assert_eq!(calls, 3, "no block is read after the cancel");
 }
+
+#[cfg(feature = "gui")]
+#[test]
+fn the_viewer_opens_every_product() {
+    use spectone::app::state::ViewState;
+    use spectone::app::{Command, SpectoneApp};
+    let Some(dir) = written() else { return };
+    let mut harness = common::viewer::harness_of(|ctx| {
+        SpectoneApp::with_state(ctx, ViewState::default(), None).expect("worker thread starts")
+    });
+    for name in [EMIT_L2A, EMIT_L1B, AVIRIS, PRISMA, PRISMA_L1] {
+        harness.state_mut().run_command(Command::Open(dir.path().join(name)));
+        common::viewer::settle(&mut harness);
+        assert_eq!(common::viewer::shown_error(&harness), None, "{name}");
+        let shown = common::viewer::texture(&harness);
+        assert_eq!(shown.size, [6, 5], "{name}");
+        // Patch 18, the chart's white, is the brightest pixel: no channel near black (linear
+        // transfer at auto k puts it near a third of full scale).
+        let white = common::viewer::pixel(&shown, 0, 3);
+        assert!(white.iter().all(|&c| c > 40), "{name}: white patch shown as {white:?}");
+    }
+}
