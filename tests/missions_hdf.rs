@@ -1,8 +1,9 @@
 //! The HDF5 products of imaging spectrometers: NASA EMIT L1B radiance and L2A reflectance and
 //! AVIRIS-3/5 L2A reflectance written by netCDF4, and PRISMA L1 and L2D written by h5py, each in its
-//! product's layout (docs/formats.md names the documents). Each holds the 24 patches of the
-//! ColorChecker (BabelColor's average spectra, as colour-science ships them), lit by D65 (EMIT's
-//! radiance is those spectra × D65): rendered by spectone, every patch must be within ΔE2000 2 of
+//! product's layout (docs/formats.md names the documents), and beside them an EnMAP L2A product
+//! and a GeoTIFF with GDAL's band metadata written by tifffile. Each holds the 24 patches of the
+//! ColorChecker (BabelColor's average spectra, as colour-science ships them), lit by D65 (the
+//! radiances are those spectra × D65): rendered by spectone, every patch must be within ΔE2000 2 of
 //! the chart's published colour (BabelColor's average xyY under D50, Bradford-adapted to D65, in
 //! sRGB), computed by colour-science. Fill values must be counted by `info` and rendered black,
 //! EMIT's bad band (filled with 50, far from any reflectance) must not be a colour, `--ortho` must
@@ -29,12 +30,15 @@ const EMIT_L1B: &str = "EMIT_L1B_RAD_001_20240101T000000_2400100_001.nc";
 const AVIRIS: &str = "AV320240101t000000_000_L2A_OE_00000000_RFL_ORT.nc";
 const PRISMA: &str = "PRS_L2D_STD_20240101000000_20240101000004_0001.he5";
 const PRISMA_L1: &str = "PRS_L1_STD_OFFL_20240101000000_20240101000004_0001.he5";
+/// The two TIFF products beside them, for the same true-colour check.
+const ENMAP: &str = "ENMAP01-____L2A-DT0000000001_20240601T101010Z_001_V010400_20240602T000000Z-SPECTRAL_IMAGE.TIF";
+const GDAL_TIFF: &str = "chart_gdal.tif";
 
 /// Writes the four products and the mutated files into argv[1]: a 6×5 image whose rows 0–3 hold
 /// the 24 patches (patch i at column i % 6, row i // 6) and whose row 4 repeats row 0 with fill
 /// values at (1, 4) and (4, 4) (EMIT) or (2, 4) (AVIRIS).
 const WRITE: &str = r#"
-import os, sys, numpy as np, netCDF4, h5py, colour
+import os, sys, numpy as np, netCDF4, h5py, tifffile, colour
 out = sys.argv[1]
 cmfs = colour.MSDS_CMFS['CIE 1931 2 Degree Standard Observer']
 d65 = colour.SDS_ILLUMINANTS['D65']
@@ -166,6 +170,39 @@ emit('EMIT_L1B_RAD_001_20240101T000000_2400100_001.nc', 'radiance')
 aviris('AV320240101t000000_000_L2A_OE_00000000_RFL_ORT.nc')
 prisma('PRS_L2D_STD_20240101000000_20240101000004_0001.he5')
 prisma_l1('PRS_L1_STD_OFFL_20240101000000_20240101000004_0001.he5')
+
+# EnMAP L2A (DLR's L2A Product Specification: int16 DN, reflectance = GainOfBand·DN +
+# OffsetOfBand from METADATA.XML, backgroundValue −32768, here at (3, 4)) and a GeoTIFF with
+# GDAL's band metadata (`wavelength`, `fwhm`, `wavelength_units` per band, as GDAL writes an
+# ENVI file's; float radiance, GDAL_NODATA −9999 at (5, 4)), both written by tifffile.
+def enmap(product):
+    centres = np.arange(418.0, 1000.0, 6.5)
+    fwhm = np.full(len(centres), 8.0)
+    dn = np.round(cube(centres) / 1e-4).astype(np.int16)
+    dn[4, 3] = -32768
+    rows = ''.join(f'<bandID number="{b + 1}"><wavelengthCenterOfBand>{c!r}</wavelengthCenterOfBand>'
+                   f'<FWHMOfBand>{f!r}</FWHMOfBand><GainOfBand>0.0001</GainOfBand><OffsetOfBand>0.0</OffsetOfBand></bandID>\n'
+                   for b, (c, f) in enumerate(zip(centres.tolist(), fwhm.tolist())))
+    xml = ('<?xml version="1.0" encoding="UTF-8"?>\n<level_X><metadata><name>' + product + '</name></metadata>'
+           '<base><level>L2A</level></base><specific><bandCharacterisation>\n' + rows
+           + '</bandCharacterisation><backgroundValue>-32768</backgroundValue></specific></level_X>\n')
+    tifffile.imwrite(os.path.join(out, f'{product}-SPECTRAL_IMAGE.TIF'), np.transpose(dn, (2, 0, 1)),
+                     photometric='minisblack', planarconfig='separate')
+    with open(os.path.join(out, f'{product}-METADATA.XML'), 'w') as f:
+        f.write(xml)
+
+def gdal_geotiff(name):
+    centres = np.arange(400.0, 1001.0, 10.0)
+    radiance = (cube(centres) * radiance_scale(centres)).astype(np.float32)
+    radiance[4, 5] = -9999.0
+    items = ''.join(f'  <Item name="wavelength" sample="{b}">{c!r}</Item>\n  <Item name="fwhm" sample="{b}">10.0</Item>\n'
+                    f'  <Item name="wavelength_units" sample="{b}">Nanometers</Item>\n' for b, c in enumerate(centres.tolist()))
+    tags = [(42112, 's', 0, '<GDALMetadata>\n' + items + '</GDALMetadata>\n', True), (42113, 's', 0, '-9999', True)]
+    tifffile.imwrite(os.path.join(out, name), np.transpose(radiance, (2, 0, 1)), photometric='minisblack',
+                     planarconfig='separate', extratags=tags)
+
+enmap('ENMAP01-____L2A-DT0000000001_20240601T101010Z_001_V010400_20240602T000000Z')
+gdal_geotiff('chart_gdal.tif')
 # Mutations, each giving one error.
 emit('missing_fwhm.nc', 'reflectance', drop='fwhm')
 emit('missing_cube.nc', 'reflectance', drop='reflectance')
@@ -327,7 +364,15 @@ fn worst_delta_e(png: &Path, grid: &str, black: &str) -> f64 {
 #[test]
 fn every_product_shows_the_chart_in_true_colour() {
     let Some(dir) = written() else { return };
-    let products = [(EMIT_L2A, "1,4;4,4"), (EMIT_L1B, "1,4;4,4"), (AVIRIS, "2,4"), (PRISMA, ""), (PRISMA_L1, "")];
+    let products = [
+        (EMIT_L2A, "1,4;4,4"),
+        (EMIT_L1B, "1,4;4,4"),
+        (AVIRIS, "2,4"),
+        (PRISMA, ""),
+        (PRISMA_L1, ""),
+        (ENMAP, "3,4"),
+        (GDAL_TIFF, "5,4"),
+    ];
     for (name, black) in products {
         let png = render(dir.path(), name, &[]);
         let worst = worst_delta_e(&png, "sensor", black);
