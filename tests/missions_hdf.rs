@@ -679,3 +679,26 @@ fn the_viewer_opens_every_product() {
         assert!(white.iter().all(|&c| c > 40), "{name}: white patch shown as {white:?}");
     }
 }
+
+#[test]
+fn spectrum_reads_every_product_with_its_unit() {
+    let Some(dir) = written() else { return };
+    let reflectance = "reflectance (unitless)";
+    let cases = [
+        (EMIT_L2A, reflectance),
+        (EMIT_L1B, "W·m⁻²·sr⁻¹·nm⁻¹ (radiance: `radiance` × 0.01 from uW/cm^2/SR/nm"),
+        (AVIRIS, reflectance),
+        (PRISMA, reflectance),
+        (PRISMA_L1, "W·m⁻²·sr⁻¹·nm⁻¹ (radiance: (DN / ScaleFactor_Vnir − Offset_Vnir) × 0.001"),
+        (ENMAP, reflectance),
+        (GDAL_TIFF, "as stored (the file records no unit)"),
+    ];
+    for (name, unit) in cases {
+        let path = dir.path().join(name);
+        let csv = run_ok(&["spectrum".as_ref(), path.as_os_str(), "--at".as_ref(), "0,3".as_ref()]);
+        assert!(csv.contains(&format!("# unit: {unit}")), "{name}:\n{csv}");
+        assert!(csv.contains("# pixels: 1 (0 left out"), "{name}: the white patch is finite\n{csv}");
+        let bands = csv.lines().filter(|l| !l.starts_with('#')).count() - 1;
+        assert!(bands >= 40, "{name}: {bands} bands");
+    }
+}
