@@ -19,7 +19,7 @@ use ::tiff::tags::Tag;
 use super::band_stack::{
     check_memory, stack, stack_bins, wavelengths_for, BandStackError, BandStackOptions, DecodeError, LayoutError, Plane,
 };
-use super::envi::band_plan::{plan_bands, BandPlan};
+use super::envi::band_plan::{is_no_data, plan_bands, BandPlan};
 use super::envi::units::WavelengthUnit;
 use super::gdal_metadata::{nodata, GdalMetadata, GDAL_METADATA_TAG, GDAL_NODATA_TAG};
 use crate::core::spectral::bins::Bin;
@@ -262,7 +262,7 @@ pub fn calibrate(
 /// assert_eq!(calibrated(-9999.0, Some(-9999.0), c, 2.0), None);
 /// ```
 pub fn calibrated(raw: f32, nodata: Option<f32>, c: Calibration, factor: f64) -> Option<f32> {
-    if nodata.is_some_and(|n| raw == n || (n.is_nan() && raw.is_nan())) {
+    if nodata.is_some_and(|n| is_no_data(f64::from(raw), f64::from(n))) {
         return None;
     }
     Some(((f64::from(raw) * c.gain + c.offset) * factor) as f32)
@@ -275,7 +275,7 @@ fn mark_nodata(planes: &mut [Plane], nodata: &[f32]) -> usize {
     let mut marked = vec![false; pixels];
     for (plane, &nodata) in planes.iter_mut().zip(nodata) {
         for (v, m) in plane.iter_mut().zip(marked.iter_mut()) {
-            if *v == nodata || (nodata.is_nan() && v.is_nan()) {
+            if is_no_data(f64::from(*v), f64::from(nodata)) {
                 *v = f32::NAN;
                 *m = true;
             }

@@ -9,6 +9,19 @@ use super::BandsError;
 use crate::core::spectral::bins::{checked, Bin, BinError, Bins};
 use crate::core::spectral::units::CMF_RANGE_NM;
 
+/// Whether a stored sample `raw` is the no-data (fill, ignore) value `no_data`: equal to it, or
+/// NaN where the no-data value is NaN. The one rule of ENVI's `data ignore value`, GDAL's and
+/// EnMAP's no-data and the HDF5 products' fill values (f32 samples widen to f64 exactly).
+///
+/// ```
+/// use spectone::core::formats::envi::band_plan::is_no_data;
+/// assert!(is_no_data(-9999.0, -9999.0) && is_no_data(f64::NAN, f64::NAN));
+/// assert!(!is_no_data(f64::NAN, -9999.0) && !is_no_data(0.0, f64::NAN));
+/// ```
+pub fn is_no_data(raw: f64, no_data: f64) -> bool {
+    raw == no_data || (no_data.is_nan() && raw.is_nan())
+}
+
 /// The bands to read, sorted by wavelength: their bins and their index in the file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BandPlan {

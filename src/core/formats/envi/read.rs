@@ -7,7 +7,7 @@ use std::path::Path;
 
 use rayon::prelude::*;
 
-use super::band_plan::{plan_bands, BandPlan};
+use super::band_plan::{is_no_data, plan_bands, BandPlan};
 use super::header::{ByteOrder, DataType, EnviHeader, Interleave};
 use super::units::{RadianceUnits, WavelengthUnit};
 use super::{BandsError, EnviError, EnviPair};
@@ -242,7 +242,7 @@ fn decode_as<T: Sample>(
     let (interleave, big): (Interleave, bool) = (header.interleave(), header.byte_order() == ByteOrder::Big);
     let kept = file_bands.len();
     let mut data = vec![0.0f32; width * lines * kept];
-    let is_ignored = |raw: f64| map.ignore.is_some_and(|v| raw == v || (v.is_nan() && raw.is_nan()));
+    let is_ignored = |raw: f64| map.ignore.is_some_and(|v| is_no_data(raw, v));
     let ignored = data
         .par_chunks_mut(width * kept)
         .enumerate()

@@ -8,7 +8,7 @@ use super::file::H5;
 use super::{HdfError, HdfImage, Product};
 use crate::core::formats::envi::band_plan::{plan_bands, BandPlan};
 use crate::core::formats::envi::units::WavelengthUnit;
-use crate::core::formats::multiband_tiff::TiffReport;
+use crate::core::formats::multiband_tiff::{calibrated, Calibration, TiffReport};
 use crate::core::readable::OverMemoryLimit;
 use crate::core::spectral::image::{Quantity, SpectralImage};
 
@@ -220,7 +220,8 @@ pub fn block_dims(shape: &[usize], axes: Axes, rows: usize, cols: usize) -> [usi
 }
 
 /// One block's samples (`raw`, of shape `dims` in the dataset's axis order) into band-interleaved
-/// values in `out`, row-major over the block's pixels: `raw·gain + offset`, a fill sample NaN.
+/// values in `out`, row-major over the block's pixels: `raw·gain + offset`, a fill sample NaN
+/// (`multiband_tiff::calibrated`, the calibrated TIFFs' rule too).
 /// Returns how many of its pixels had a fill sample in a kept band. The one conversion of the
 /// file's samples: the whole read and the streamed one both call it, so they give the same bits.
 pub fn calibrate_block(raw: &[f32], dims: [usize; 3], layout: &Layout, file_bands: &[usize], out: &mut [f32]) -> usize {
@@ -236,13 +237,9 @@ pub fn calibrate_block(raw: &[f32], dims: [usize; 3], layout: &Layout, file_band
         let base = (p / width) * row_stride + (p % width) * col_stride;
         let mut filled = false;
         for (v, &b) in pixel.iter_mut().zip(file_bands) {
-            let sample = raw[base + b * band_stride];
-            if fill.is_some_and(|f| sample == f || (f.is_nan() && sample.is_nan())) {
-                *v = f32::NAN;
-                filled = true;
-            } else {
-                *v = (f64::from(sample) * gain + offset) as f32;
-            }
+            let value = calibrated(raw[base + b * band_stride], fill, Calibration { gain, offset }, 1.0);
+            filled |= value.is_none();
+            *v = value.unwrap_or(f32::NAN);
         }
         nodata_pixels += usize::from(filled);
     }
