@@ -47,21 +47,29 @@ enum Found {
 /// Reads `path`, a format [`describes`] answers for, once.
 pub fn read(path: &Path, options: &OpenOptions) -> Result<BandRead> {
     let opened = |image| Opened { source: Source::Spectral(image), exposure: Exposure::NONE };
-    let (image, found) = if path.is_dir() {
-        let folder = read_band_folder(path, &options.band_stack())?;
-        (folder.image, Found::Folder(folder.order))
-    } else if let Some(product) = enmap_product(path) {
-        let e = read_enmap(path, &product, options.max_memory)?;
-        (e.image, Found::Enmap { level: e.metadata.level, metadata_path: e.metadata_path, report: e.report })
-    } else if format_of(path).is_some_and(|f| f.reader == Reader::Hdf) {
-        let h = read_hdf(path, &options.hdf())?;
-        (h.image, Found::Hdf { product: h.product, dataset: h.dataset, report: h.report, notes: h.notes })
-    } else if format_of(path).is_some_and(|f| f.reader == Reader::MultibandTiff) {
-        let tiff = read_multiband_tiff(path, &options.band_stack())?;
-        (tiff.image, Found::Tiff(tiff.report))
-    } else {
-        let envi = read_envi(path, &options.envi())?;
-        (envi.image, Found::Envi { pair: envi.pair, header: Box::new(envi.header), report: envi.report })
+    // The registry decides once (a folder, EnMAP's metadata beside its image, an extension or
+    // the first bytes); ENVI is what is left, as `describes` admits it.
+    let (image, found) = match (format_of(path).map(|f| f.reader), enmap_product(path)) {
+        (_, Some(product)) => {
+            let e = read_enmap(path, &product, options.max_memory)?;
+            (e.image, Found::Enmap { level: e.metadata.level, metadata_path: e.metadata_path, report: e.report })
+        }
+        (Some(Reader::BandFolder), _) => {
+            let folder = read_band_folder(path, &options.band_stack())?;
+            (folder.image, Found::Folder(folder.order))
+        }
+        (Some(Reader::Hdf), _) => {
+            let h = read_hdf(path, &options.hdf())?;
+            (h.image, Found::Hdf { product: h.product, dataset: h.dataset, report: h.report, notes: h.notes })
+        }
+        (Some(Reader::MultibandTiff), _) => {
+            let tiff = read_multiband_tiff(path, &options.band_stack())?;
+            (tiff.image, Found::Tiff(tiff.report))
+        }
+        _ => {
+            let envi = read_envi(path, &options.envi())?;
+            (envi.image, Found::Envi { pair: envi.pair, header: Box::new(envi.header), report: envi.report })
+        }
     };
     Ok(BandRead { opened: opened(image), found })
 }
