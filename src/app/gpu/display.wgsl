@@ -37,8 +37,18 @@ struct Placement {
 @group(1) @binding(0) var<uniform> placement: Placement;
 @group(1) @binding(1) var xyz_tile: texture_2d<f32>;
 
+// What the vertex stage hands the fragment stage: the position, and the settings' modes
+// (gamut, transfer, flags). The fragment stage branches on the modes, so it takes them as a
+// flat input, not from the uniform: lavapipe (Mesa 22.3) compiles a new copy of a fragment
+// shader whose branches test uniform values on every draw, with the values inlined, and never
+// frees it (about 0.5 MB a frame for this shader).
+struct Fragment {
+    @builtin(position) position: vec4<f32>,
+    @location(0) @interpolate(flat) modes: vec3<u32>,
+}
+
 @vertex
-fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
+fn vs_main(@builtin(vertex_index) index: u32) -> Fragment {
     // Two triangles over the tile's rectangle.
     let corners = array<vec2<f32>, 6>(
         vec2(0.0, 0.0), vec2(1.0, 0.0), vec2(0.0, 1.0),
@@ -46,17 +56,18 @@ fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
     );
     let c = corners[index];
     let p = mix(placement.clip.xy, placement.clip.zw, c);
-    return vec4(p, 0.0, 1.0);
+    return Fragment(vec4(p, 0.0, 1.0), settings.modes.xyz);
 }
 
 @fragment
-fn fs_main(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+fn fs_main(fragment: Fragment) -> @location(0) vec4<f32> {
+    let position = fragment.position;
     let size = vec2<i32>(placement.tile.xy);
     let t = vec2<i32>(floor((position.xy - placement.to_texel.xy) * placement.to_texel.zw));
     let texel = clamp(t, vec2(0), size - 1);
     let xyz = textureLoad(xyz_tile, texel, 0).xyz;
     let pixel = (vec2<u32>(texel) + placement.tile.zw) << vec2(placement.level.x);
-    return shade(xyz, pixel);
+    return shade(xyz, pixel, fragment.modes);
 }
 
 fn row_mul(m: array<vec4<f32>, 3>, v: vec3<f32>) -> vec3<f32> {
@@ -75,8 +86,8 @@ fn outside(rgb: vec3<f32>) -> bool {
 
 // One pixel through the stages; the result is what the framebuffer holds: codes/255, or in
 // LINEAR_OUTPUT mode the mapped linear colour (for the tests' ΔEOK).
-fn shade(xyz: vec3<f32>, pixel: vec2<u32>) -> vec4<f32> {
-    let flags = settings.modes.z;
+fn shade(xyz: vec3<f32>, pixel: vec2<u32>, modes: vec3<u32>) -> vec4<f32> {
+    let flags = modes.z;
     let stripe = (flags & FLAG_ZEBRA) != 0u && ((pixel.x + pixel.y) / STRIPE) % 2u == 0u;
     if !(finite(xyz.x) && finite(xyz.y) && finite(xyz.z)) {
         if (flags & FLAG_LINEAR_OUTPUT) != 0u {
@@ -86,11 +97,11 @@ fn shade(xyz: vec3<f32>, pixel: vec2<u32>) -> vec4<f32> {
     }
     let toned = tone_map(xyz);
     let rgb = row_mul(settings.rgb_from_xyz, toned);
-    let mapped = gamut_map(rgb, toned.y);
+    let mapped = gamut_map(rgb, toned.y, modes.x);
     if (flags & FLAG_LINEAR_OUTPUT) != 0u {
         return vec4(mapped, 1.0);
     }
-    let codes = floor(clamp(encode(mapped), vec3(0.0), vec3(1.0)) * 255.0 + 0.5);
+    let codes = floor(clamp(encode(mapped, modes.y), vec3(0.0), vec3(1.0)) * 255.0 + 0.5);
     return with_zebra(codes / 255.0, stripe && outside(rgb));
 }
 
@@ -133,13 +144,13 @@ fn scaled_up(v: f32) -> f32 {
 }
 
 // `GamutMapper::map`: negative luminance is black, then the strategy, then the final clip.
-fn gamut_map(rgb: vec3<f32>, y: f32) -> vec3<f32> {
+fn gamut_map(rgb: vec3<f32>, y: f32, gamut: u32) -> vec3<f32> {
     let largest = max(max(abs(rgb.x), abs(rgb.y)), abs(rgb.z));
     if y < -LUMINANCE_ROUNDING * largest {
         return vec3(0.0);
     }
     var out = rgb;
-    switch settings.modes.x {
+    switch gamut {
         case GAMUT_DESATURATE: { out = desaturate(rgb, y, largest); }
         case GAMUT_OKLCH: { out = oklch(rgb); }
         case GAMUT_COMPRESS: { out = compress(rgb); }
@@ -270,8 +281,8 @@ fn oklch(rgb: vec3<f32>) -> vec3<f32> {
 }
 
 // The sRGB curve (`transfer::srgb_encode`) or none.
-fn encode(v: vec3<f32>) -> vec3<f32> {
-    if settings.modes.y != TRANSFER_SRGB {
+fn encode(v: vec3<f32>, transfer: u32) -> vec3<f32> {
+    if transfer != TRANSFER_SRGB {
         return v;
     }
     let power = (1.0 + SRGB_OFFSET) * pow(max(v, vec3(0.0)), vec3(1.0 / SRGB_GAMMA)) - SRGB_OFFSET;

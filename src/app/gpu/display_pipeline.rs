@@ -70,14 +70,20 @@ pub struct DisplayPipeline {
 /// One XYZ tile ready to draw: its bind group and its placement buffer.
 pub struct GpuTile {
     placement: wgpu::Buffer,
+    /// Where `placement` puts it: a frame that does not move it writes nothing.
+    placed: Option<Placement>,
     group: wgpu::BindGroup,
     size: [u32; 2],
 }
 
 impl GpuTile {
-    /// Moves the tile to `placement` (a buffer write: panning and zooming upload no pixels).
-    pub fn place(&self, queue: &wgpu::Queue, placement: &Placement) {
-        queue.write_buffer(&self.placement, 0, &placement.bytes(self.size));
+    /// Moves the tile to `placement` (a buffer write: panning and zooming upload no pixels);
+    /// where it already lies, nothing is written.
+    pub fn place(&mut self, queue: &wgpu::Queue, placement: &Placement) {
+        if self.placed != Some(*placement) {
+            queue.write_buffer(&self.placement, 0, &placement.bytes(self.size));
+            self.placed = Some(*placement);
+        }
     }
 
     /// GPU bytes of its texture.
@@ -148,7 +154,7 @@ impl DisplayPipeline {
                 wgpu::BindGroupEntry { binding: 1, resource: wgpu::BindingResource::TextureView(&xyz.view) },
             ],
         });
-        GpuTile { placement, group, size: xyz.size }
+        GpuTile { placement, placed: None, group, size: xyz.size }
     }
 
     /// Draws `tiles` into `pass`.

@@ -29,6 +29,8 @@ pub const XYZ_BUDGET_BYTES: usize = 256 << 20;
 /// XYZ tiles of one pyramid.
 pub struct GpuImages {
     pipeline: DisplayPipeline,
+    /// The settings the pipeline's uniform holds: a frame with the same ones writes nothing.
+    written: Option<Uniforms>,
     /// The pyramid whose tiles are resident (by address: a new pyramid is a new image).
     pyramid: usize,
     resident: HashMap<TileId, ResidentTile>,
@@ -54,6 +56,7 @@ impl GpuImages {
         let pipeline = DisplayPipeline::new(&render_state.device, render_state.target_format);
         let images = GpuImages {
             pipeline,
+            written: None,
             pyramid: 0,
             resident: HashMap::new(),
             draws: Vec::new(),
@@ -87,7 +90,7 @@ impl GpuImages {
         queue: &wgpu::Queue,
         pyramid: &XyzPyramid,
         id: TileId,
-    ) -> &GpuTile {
+    ) -> &mut GpuTile {
         let frame = self.frame;
         let resident = self.resident.entry(id).or_insert_with(|| {
             let size = pyramid.grid().tile_box(id).size.map(|v| v as u32);
@@ -96,7 +99,7 @@ impl GpuImages {
             ResidentTile { tile: self.pipeline.tile(device, &texture), drawn: frame }
         });
         resident.drawn = frame;
-        &resident.tile
+        &mut resident.tile
     }
 
     /// Frees the least recently drawn tiles not drawn this frame while those exceed the budget.
@@ -163,7 +166,10 @@ impl egui_wgpu::CallbackTrait for XyzView {
             images.pyramid = id;
         }
         images.frame += 1;
-        images.pipeline.write_settings(queue, &self.uniforms);
+        if images.written != Some(self.uniforms) {
+            images.pipeline.write_settings(queue, &self.uniforms);
+            images.written = Some(self.uniforms);
+        }
         images.draws.clear();
         let uploads = images.uploads;
         for d in &self.draws {

@@ -51,7 +51,7 @@ pub fn render(
         return Err(OffscreenError::TooLarge { width, height, max });
     }
     let size = [width as u32, height as u32];
-    let tile = pipeline.tile(device, &XyzTexture::upload(device, queue, size, xyz.data()));
+    let mut tile = pipeline.tile(device, &XyzTexture::upload(device, queue, size, xyz.data()));
     tile.place(queue, &Placement::whole(size));
     pipeline.write_settings(queue, uniforms);
     let extent = wgpu::Extent3d { width: size[0], height: size[1], depth_or_array_layers: 1 };
