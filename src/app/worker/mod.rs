@@ -583,7 +583,7 @@ fn chroma_after(
     newer_job_waiting: &mut dyn FnMut() -> bool,
 ) -> Result<Arc<ChromaHistogram>, PipelineError> {
     if let Some(pyramid) = xyz_pyramid {
-        let level = pyramid.level(pyramid.level_nearest(DENSITY_PIXELS));
+        let (_, level) = pyramid.level_nearest(DENSITY_PIXELS);
         return Ok(pipeline.chromaticity_after_gamut_of(level, settings));
     }
     Ok(match pipeline.last_chromaticity_after_gamut().filter(|_| newer_job_waiting()) {
