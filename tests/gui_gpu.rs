@@ -56,6 +56,12 @@ fn a_k_change_on_the_gpu_path_runs_no_cpu_pass_and_uploads_nothing() {
     assert_eq!(frame.pipeline_stats.integrations, before.integrations);
     assert_eq!(harness.state().display_path(), DisplayPath::Gpu { frames: Some(1) });
     assert!(harness.query_by_label_contains("change → painted: 1 frame, GPU").is_some());
+    // The shader counts nothing: the side panel's share out of gamut comes from the density's
+    // pass (the seed scene is its own only level), and is the reference's.
+    let share = render(&frame.xyz.xyz, &frame.settings).1.out_of_gamut_share();
+    assert!(share > 0.5, "the seed scene is mostly out of gamut at k 3.5: {share}");
+    let label = format!("{:.1}% of pixels out of gamut before {}", 100.0 * share, frame.settings.gamut.id());
+    assert!(harness.query_by_label(&label).is_some(), "{label}");
 }
 
 #[test]

@@ -13,7 +13,7 @@ use super::region::{self, RegionReport};
 use super::see_as;
 use super::spectrum_export::{self, Chosen, SpectraAction};
 use super::spectrum_reader::SpectrumReader;
-use super::worker::Frame;
+use super::worker::{Frame, DENSITY_PIXELS};
 use crate::core::colour::colorspace::RgbSpace;
 use crate::core::spectral::cmf::Observer;
 
@@ -74,11 +74,7 @@ pub fn show(
         *hide_after_gamut = !show_after;
     }
     if let Some(f) = frame.filter(|_| show_after) {
-        ui.label(format!(
-            "{:.1}% of pixels out of gamut before {}",
-            100.0 * f.stats.out_of_gamut_share(),
-            f.settings.gamut.id()
-        ));
+        ui.label(out_of_gamut_label(f));
         if let Some(h) = hovered_xy {
             ui.monospace(h.text());
         }
@@ -102,6 +98,24 @@ pub fn show(
 }
 
 /// The pinned pixels, the region, the metamerism of two of them and the spectra export.
+/// The share of pixels out of gamut before gamut handling: on the CPU path from the display
+/// pass over every pixel, on the GPU path (the shader counts nothing) from the pass that bins
+/// the after-gamut density, over the pyramid level it takes.
+fn out_of_gamut_label(f: &Frame) -> String {
+    let before = f.settings.gamut.id();
+    let Some(pyramid) = &f.xyz_pyramid else {
+        return format!("{:.1}% of pixels out of gamut before {before}", 100.0 * f.stats.out_of_gamut_share());
+    };
+    let share = 100.0 * f.chroma_after.out_of_gamut_before_share();
+    match pyramid.level_nearest(DENSITY_PIXELS).0 {
+        0 => format!("{share:.1}% of pixels out of gamut before {before}"),
+        level => {
+            let [w, h] = pyramid.grid().level_size(level);
+            format!("{share:.1}% of pixels out of gamut before {before} (in the {w}×{h} halving)")
+        }
+    }
+}
+
 fn chosen_spectra(ui: &mut egui::Ui, f: &Frame, pointed: &Pointed<'_>) -> Vec<Command> {
     let mut commands = Vec::new();
     ui.separator();

@@ -17,6 +17,7 @@
 use rayon::prelude::*;
 
 use crate::core::colour::colorspace::{mul, RgbSpace};
+use crate::core::colour::gamut::out_of_gamut;
 use crate::core::colour::tonemap::chromaticity;
 use crate::core::render::display::{trace_exposed, DisplaySettings};
 use crate::core::spectral::cmf::Observer;
@@ -70,6 +71,19 @@ pub struct ChromaHistogram {
     pub with_chromaticity: usize,
     /// Of those, pixels outside the triangle.
     pub outside_triangle: usize,
+    /// Pixels with finite XYZ (black ones too).
+    pub finite: usize,
+    /// Of those, pixels with a channel outside [0, 1] before gamut handling (counted by
+    /// [`Self::after_gamut`] only; 0 in [`Self::compute`]'s histogram).
+    pub out_of_gamut_before: usize,
+}
+
+/// What binning takes from one pixel of finite XYZ: its xy (`None` for black), whether it lies
+/// outside the triangle, and whether it was out of gamut before gamut handling.
+struct Binned {
+    xy: Option<[f64; 2]>,
+    outside: bool,
+    out_of_gamut_before: bool,
 }
 
 impl ChromaHistogram {
@@ -80,13 +94,19 @@ impl ChromaHistogram {
             outside: vec![false; CELLS * CELLS],
             with_chromaticity: 0,
             outside_triangle: 0,
+            finite: 0,
+            out_of_gamut_before: 0,
         }
     }
 
     /// Bins every pixel of `xyz` and classifies it against `space`'s triangle.
     pub fn compute(xyz: &XyzImage, space: &RgbSpace) -> Self {
         let triangle = space.primaries_xy();
-        Self::binned(xyz.data(), |p| chromaticity(p.map(f64::from)).map(|xy| (xy, !inside_triangle(xy, &triangle))))
+        Self::binned(xyz.data(), |p| {
+            let xy = chromaticity(p.map(f64::from));
+            let outside = xy.is_some_and(|xy| !inside_triangle(xy, &triangle));
+            p.iter().all(|c| c.is_finite()).then_some(Binned { xy, outside, out_of_gamut_before: false })
+        })
     }
 
     /// The chromaticities of the XYZ pixels `xyz` (an image's, or a level of its pyramid: the
@@ -99,19 +119,27 @@ impl ChromaHistogram {
         let exposed = settings.exposure_in_k();
         let gamut = settings.gamut.mapper(&space);
         Self::binned(xyz, |p| {
-            let mapped = trace_exposed(p.map(f64::from), &exposed, &gamut).rgb_mapped;
-            let outside = mapped.iter().any(|c| *c < 0.0);
-            chromaticity(mul(space.xyz_from_rgb(), mapped)).map(|xy| (xy, outside))
+            let t = trace_exposed(p.map(f64::from), &exposed, &gamut);
+            if t.encoded[0].is_nan() {
+                return None; // a non-finite pixel, as `display::render` counts it
+            }
+            let mapped = t.rgb_mapped;
+            let xy = chromaticity(mul(space.xyz_from_rgb(), mapped));
+            let outside = xy.is_some() && mapped.iter().any(|c| *c < 0.0);
+            Some(Binned { xy, outside, out_of_gamut_before: out_of_gamut(t.rgb_linear) })
         })
     }
 
     /// Bins every pixel by `xy_of` (its xy and whether it lies outside the triangle; chunks in
     /// parallel, each folded into its own histogram, then summed: the counts do not depend on
     /// the split).
-    fn binned(xyz: &[[f32; 3]], xy_of: impl Fn(&[f32; 3]) -> Option<([f64; 2], bool)> + Sync) -> Self {
+    fn binned(xyz: &[[f32; 3]], sort: impl Fn(&[f32; 3]) -> Option<Binned> + Sync) -> Self {
         let add = |mut part: Self, chunk: &[[f32; 3]]| {
             for p in chunk {
-                let Some((xy, out)) = xy_of(p) else { continue };
+                let Some(binned) = sort(p) else { continue };
+                part.finite += 1;
+                part.out_of_gamut_before += usize::from(binned.out_of_gamut_before);
+                let (Some(xy), out) = (binned.xy, binned.outside) else { continue };
                 part.with_chromaticity += 1;
                 part.outside_triangle += usize::from(out);
                 if let Some(i) = cell(xy) {
@@ -134,7 +162,19 @@ impl ChromaHistogram {
         }
         self.with_chromaticity += other.with_chromaticity;
         self.outside_triangle += other.outside_triangle;
+        self.finite += other.finite;
+        self.out_of_gamut_before += other.out_of_gamut_before;
         self
+    }
+
+    /// Share of the finite pixels that were out of gamut before gamut handling, 0–1 (as
+    /// `display::DisplayStats::out_of_gamut_share`, over the pixels [`Self::after_gamut`] binned).
+    pub fn out_of_gamut_before_share(&self) -> f64 {
+        if self.finite == 0 {
+            0.0
+        } else {
+            self.out_of_gamut_before as f64 / self.finite as f64
+        }
     }
 
     /// Share of pixels (with a chromaticity) outside the triangle, 0–1.
@@ -176,6 +216,22 @@ mod tests {
                 assert!((xy[0] - want[0]).abs() < 1e-7 && (xy[1] - want[1]).abs() < 1e-7, "{observer} {nm}: {xy:?}");
             }
         }
+    }
+
+    #[test]
+    fn the_after_gamut_pass_counts_out_of_gamut_pixels_as_the_display_pass_does() {
+        use crate::core::colour::tonemap::ToneK;
+        use crate::core::render::display::render;
+        // Black, non-finite, in gamut and out of gamut (a saturated violet and a huge Y).
+        let pixels = vec![[0.0; 3], [f32::NAN, 1.0, 1.0], [0.2, 0.2, 0.2], [0.3, 0.01, 1.5], [5e3, 1e4, 2e3]];
+        let xyz = XyzImage::new(5, 1, pixels.clone()).unwrap();
+        let settings = DisplaySettings::seed_page(ToneK::new(0.8).unwrap());
+        let (_, stats) = render(&xyz, &settings);
+        let histogram = ChromaHistogram::after_gamut(&pixels, &settings);
+        assert_eq!(histogram.finite, stats.pixels - stats.nonfinite);
+        assert_eq!(histogram.out_of_gamut_before, stats.out_of_gamut);
+        assert!(stats.out_of_gamut > 0 && histogram.out_of_gamut_before_share() == stats.out_of_gamut_share());
+        assert_eq!(ChromaHistogram::compute(&xyz, &settings.primaries.space()).finite, 4);
     }
 
     #[test]
