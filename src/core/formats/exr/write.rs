@@ -123,9 +123,12 @@ struct Planes<'a> {
 
 /// Appends `samples` to `bytes` as little-endian f32, as OpenEXR stores FLOAT samples.
 fn append_le(bytes: &mut Vec<u8>, samples: impl ExactSizeIterator<Item = f32>) {
-    bytes.reserve(4 * samples.len());
-    for sample in samples {
-        bytes.extend_from_slice(&sample.to_le_bytes());
+    // Sized first and filled by slot: `extend_from_slice` per sample checks the capacity each
+    // time, and that loop was most of the time an uncompressed XYZ file took to write.
+    let start = bytes.len();
+    bytes.resize(start + 4 * samples.len(), 0);
+    for (slot, sample) in bytes[start..].chunks_exact_mut(4).zip(samples) {
+        slot.copy_from_slice(&sample.to_le_bytes());
     }
 }
 
