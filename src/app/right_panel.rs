@@ -97,25 +97,27 @@ pub fn show(
     commands
 }
 
-/// The pinned pixels, the region, the metamerism of two of them and the spectra export.
 /// The share of pixels out of gamut before gamut handling: on the CPU path from the display
 /// pass over every pixel, on the GPU path (the shader counts nothing) from the pass that bins
-/// the after-gamut density, over the pyramid level it takes.
+/// the after-gamut density, over the pyramid level it takes (named when it is a halving).
 fn out_of_gamut_label(f: &Frame) -> String {
-    let before = f.settings.gamut.id();
-    let Some(pyramid) = &f.xyz_pyramid else {
-        return format!("{:.1}% of pixels out of gamut before {before}", 100.0 * f.stats.out_of_gamut_share());
-    };
-    let share = 100.0 * f.chroma_after.out_of_gamut_before_share();
-    match pyramid.level_nearest(DENSITY_PIXELS).0 {
-        0 => format!("{share:.1}% of pixels out of gamut before {before}"),
-        level => {
-            let [w, h] = pyramid.grid().level_size(level);
-            format!("{share:.1}% of pixels out of gamut before {before} (in the {w}×{h} halving)")
+    let (share, of) = match &f.xyz_pyramid {
+        None => (f.stats.out_of_gamut_share(), String::new()),
+        Some(pyramid) => {
+            let of = match pyramid.level_nearest(DENSITY_PIXELS).0 {
+                0 => String::new(),
+                level => {
+                    let [w, h] = pyramid.grid().level_size(level);
+                    format!(" (in the {w}×{h} halving)")
+                }
+            };
+            (f.chroma_after.out_of_gamut_before_share(), of)
         }
-    }
+    };
+    format!("{:.1}% of pixels out of gamut before {}{of}", 100.0 * share, f.settings.gamut.id())
 }
 
+/// The pinned pixels, the region, the metamerism of two of them and the spectra export.
 fn chosen_spectra(ui: &mut egui::Ui, f: &Frame, pointed: &Pointed<'_>) -> Vec<Command> {
     let mut commands = Vec::new();
     ui.separator();

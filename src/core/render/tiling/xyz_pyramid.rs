@@ -29,10 +29,8 @@ pub struct XyzPyramid {
     grid: TileGrid,
     /// Level 0 is the image itself (shared, not copied).
     full: FullXyz,
-    /// The levels held whole: `first_kept` and up.
+    /// The levels held whole beside level 0: [`Self::first_kept`] to the coarsest.
     kept: Vec<Vec<[f32; 3]>>,
-    /// 1, or 2 when level 1 is not the coarsest (its tiles are then halved from level 0).
-    first_kept: usize,
 }
 
 impl XyzPyramid {
@@ -50,7 +48,18 @@ impl XyzPyramid {
                 None => halve_xyz(w, h, xyz.data()),
             });
         }
-        Some(Self { grid, full, kept, first_kept })
+        Some(Self { grid, full, kept })
+    }
+
+    /// The first level held whole after level 0: 2, or 1 when level 1 is the coarsest (or
+    /// there is none); the levels between are halved per tile.
+    fn first_kept(&self) -> usize {
+        self.grid.levels() - self.kept.len()
+    }
+
+    /// Level 0's pixels: the image itself.
+    fn full(&self) -> &[[f32; 3]] {
+        (*self.full).as_ref().data()
     }
 
     /// The grid of levels and tiles.
@@ -62,9 +71,9 @@ impl XyzPyramid {
     /// (every level but level 1 of a pyramid whose coarsest level is 2 or more).
     pub fn level(&self, level: usize) -> Option<&[[f32; 3]]> {
         match level {
-            0 => Some((*self.full).as_ref().data()),
-            l if l < self.first_kept => None,
-            l => Some(&self.kept[(l - self.first_kept).min(self.kept.len() - 1)]),
+            0 => Some(self.full()),
+            l if l < self.first_kept() => None,
+            l => Some(&self.kept[(l - self.first_kept()).min(self.kept.len() - 1)]),
         }
     }
 
@@ -74,7 +83,7 @@ impl XyzPyramid {
         let (cols, rows) = (b.origin[0]..b.origin[0] + b.size[0], b.origin[1]..b.origin[1] + b.size[1]);
         let Some(level) = self.level(id.level) else {
             let [w, h] = self.grid.level_size(0);
-            return halve_region(w, h, self.level(0).unwrap_or_default(), cols, rows);
+            return halve_region(w, h, self.full(), cols, rows);
         };
         let width = self.grid.level_size(id.level)[0];
         rows.flat_map(|y| &level[y * width + cols.start..y * width + cols.end]).copied().collect()
