@@ -154,8 +154,17 @@ fn each_group<A: Accumulator, S: GroupSource>(source: &S, w: &[Vec<A>; 3], group
 
 /// Stores a group's sums (as many pixels as `out` holds) and counts the pixels that are not finite.
 fn store_group<A: Accumulator>(report: &mut SampleReport, sums: [[A; GROUP]; 3], out: &mut [[f32; 3]]) {
+    let sum = |i: usize| [sums[0][i], sums[1][i], sums[2][i]];
+    // The common case, without the per-pixel scaling and checks: every sum finite and within
+    // f32's range, where `A::store` is the rounding alone and the check passes.
+    if (0..out.len()).all(|i| sum(i).into_iter().all(A::fits_f32)) {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = sum(i).map(A::round_to_f32);
+        }
+        return;
+    }
     for (i, o) in out.iter_mut().enumerate() {
-        *o = report.checked(A::store([sums[0][i], sums[1][i], sums[2][i]]));
+        *o = report.checked(A::store(sum(i)));
     }
 }
 
@@ -163,6 +172,10 @@ fn store_group<A: Accumulator>(report: &mut SampleReport, sums: [[A; GROUP]; 3],
 trait Accumulator: Copy + Default + Add<Output = Self> + Mul<Output = Self> + for<'a> Sum<&'a Self> {
     fn of(sample: f32) -> Self;
     fn store(sum: [Self; 3]) -> [f32; 3];
+    /// Whether the sum is finite and rounds to a finite f32 (false for NaN).
+    fn fits_f32(self) -> bool;
+    /// The nearest f32: what [`Self::store`] gives for sums that all [`Self::fits_f32`].
+    fn round_to_f32(self) -> f32;
 }
 
 impl Accumulator for f64 {
@@ -173,6 +186,14 @@ impl Accumulator for f64 {
     fn store(sum: [f64; 3]) -> [f32; 3] {
         to_f32_keeping_chromaticity(sum)
     }
+
+    fn fits_f32(self) -> bool {
+        self.abs() <= f64::from(f32::MAX)
+    }
+
+    fn round_to_f32(self) -> f32 {
+        self as f32
+    }
 }
 
 impl Accumulator for f32 {
@@ -182,6 +203,14 @@ impl Accumulator for f32 {
 
     fn store(sum: [f32; 3]) -> [f32; 3] {
         sum
+    }
+
+    fn fits_f32(self) -> bool {
+        self.is_finite()
+    }
+
+    fn round_to_f32(self) -> f32 {
+        self
     }
 }
 
