@@ -6,6 +6,7 @@
     "$(scripts/python-env)" benches/compare_python.py job IN.exr OUT.exr   # the whole Python job, one process
     "$(scripts/python-env)" benches/compare_python.py make-exr cube.exr    # a 1024x1024x31 FLOAT spectral EXR
     "$(scripts/python-env)" benches/compare_python.py zip-write SPECTONE cube.exr  # ZIP output: spectone vs OpenEXR
+    "$(scripts/python-env)" benches/compare_python.py table SPECTONE cube.exr      # issue 22's table, one run
 
 The cube is 31 bins of 10 nm centred on 400, 410, ..., 700 nm (float32 densities). The weights
 are the exact bin integrals of the piecewise-linear CIE 1931 table times 683, as
@@ -107,52 +108,124 @@ def job(src, dst):
         f.write(dst)
 
 
-def zip_write(spectone, cube_path, repeats):
-    """The cost of ZIP output, spectone against OpenEXR, alternating in one run.
+def timed_ms(f):
+    t = time.perf_counter()
+    f()
+    return 1e3 * (time.perf_counter() - t)
 
-    spectone: `xyz --compression zip` minus `xyz --compression none` on the same input (the read
-    and the integration cancel). OpenEXR: writing the same X, Y, Z arrays with ZIP minus without,
-    timed inside this process (its bindings; OpenEXR's default thread count).
-    """
+
+def run(*command):
     import subprocess
+
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def output_dir():
+    """A RAM file system when the machine has one, as the criterion bench uses: `cat` writes nothing,
+    so the rows compare the work, not the disk's flush of what spectone writes."""
     import tempfile
 
+    return tempfile.TemporaryDirectory(dir="/dev/shm" if os.path.isdir("/dev/shm") else None)
+
+
+class ZipWrite:
+    """The cost of ZIP output, spectone against OpenEXR: spectone's `xyz --compression zip` minus
+    `xyz --compression none` on the same input (the read and the integration cancel); OpenEXR
+    writing the same X, Y, Z arrays with ZIP minus without, timed inside this process (its
+    bindings; OpenEXR's default thread count)."""
+
+    def __init__(self, spectone, cube_path, tmp):
+        import OpenEXR
+
+        self.spectone, self.cube_path, self.tmp = spectone, cube_path, tmp
+        self.out = os.path.join(tmp, "xyz.exr")
+        self.spectone_xyz("none")
+        with OpenEXR.File(self.out) as f:
+            self.xyz = {n: np.ascontiguousarray(c.pixels) for n, c in f.channels().items()}
+        self.megabytes = sum(a.nbytes for a in self.xyz.values()) / 1e6
+
+    def spectone_xyz(self, compression):
+        run(self.spectone, "xyz", self.cube_path, "-o", self.out, "--compression", compression, "--force")
+
+    def openexr_write(self, compression):
+        import OpenEXR
+
+        # A new dict of new arrays each time: the bindings' File keeps the header it was given.
+        channels = {n: a.copy() for n, a in self.xyz.items()}
+        with OpenEXR.File({"compression": compression, "type": OpenEXR.scanlineimage}, channels) as f:
+            f.write(os.path.join(self.tmp, "openexr.exr"))
+
+    def round(self):
+        """One round: (spectone ms, OpenEXR ms) of ZIP output beyond uncompressed output."""
+        import OpenEXR
+
+        spectone = timed_ms(lambda: self.spectone_xyz("zip")) - timed_ms(lambda: self.spectone_xyz("none"))
+        openexr = timed_ms(lambda: self.openexr_write(OpenEXR.ZIP_COMPRESSION)) - timed_ms(
+            lambda: self.openexr_write(OpenEXR.NO_COMPRESSION)
+        )
+        return spectone, openexr
+
+
+def zip_write(spectone, cube_path, repeats):
+    """ZipWrite's rounds, alternating in one run, and their medians."""
+    with output_dir() as tmp:
+        zw = ZipWrite(spectone, cube_path, tmp)
+        rounds = [zw.round() for _ in range(repeats)]
+        spectone_ms, openexr_ms = (statistics.median(r[i] for r in rounds) for i in (0, 1))
+        print(f"ZIP output of {zw.megabytes:.1f} MB of XYZ, median of {repeats} alternating rounds:")
+        print(f"  spectone xyz, zip minus none: {spectone_ms:8.1f} ms  (rounds: {', '.join(f'{r[0]:.0f}' for r in rounds)})")
+        print(f"  OpenEXR write, ZIP minus none: {openexr_ms:8.1f} ms  (rounds: {', '.join(f'{r[1]:.0f}' for r in rounds)})")
+        print(f"  ratio spectone / OpenEXR: {spectone_ms / openexr_ms:.2f}")
+
+
+def table(spectone, cube_path, repeats):
+    """Issue 22's table in one run, every job timed in alternating rounds: the uncompressed job
+    against `cat`, the ZIP-input job against OpenEXR reading that ZIP file, the ZIP output against
+    OpenEXR writing it, and the whole job against the Python one."""
     import OpenEXR
 
-    with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "xyz.exr")
+    with output_dir() as tmp:
+        zip_cube = os.path.join(tmp, "cube-zip.exr")
+        with OpenEXR.File(cube_path) as f:
+            channels = {n: np.ascontiguousarray(c.pixels) for n, c in f.channels().items()}
+        with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, channels) as f:
+            f.write(zip_cube)
+        del channels
+        out = os.path.join(tmp, "out.exr")
 
-        def spectone_xyz(compression):
-            subprocess.run([spectone, "xyz", cube_path, "-o", out, "--compression", compression, "--force"], check=True)
+        def openexr_read():
+            with OpenEXR.File(zip_cube) as f:
+                for c in f.channels().values():
+                    c.pixels.sum(dtype=np.float64)
 
-        spectone_xyz("none")
-        with OpenEXR.File(out) as f:
-            xyz = {n: np.ascontiguousarray(c.pixels) for n, c in f.channels().items()}
-
-        def openexr_write(compression):
-            # A new dict of new arrays each time: the bindings' File keeps the header it was given.
-            channels = {n: a.copy() for n, a in xyz.items()}
-            with OpenEXR.File({"compression": compression, "type": OpenEXR.scanlineimage}, channels) as f:
-                f.write(os.path.join(tmp, "openexr.exr"))
-
-        rows = {"spectone": [], "openexr": []}
+        cat = lambda: run("cat", cube_path)
+        xyz = lambda path: run(spectone, "xyz", path, "-o", out, "--compression", "none", "--force")
+        # A process of its own, as the criterion bench runs it: start-up and imports count.
+        python = lambda: run(sys.executable, os.path.abspath(__file__), "job", cube_path, os.path.join(tmp, "python.exr"))
+        zw = ZipWrite(spectone, cube_path, tmp)
+        rows = {k: [] for k in ("cat", "xyz", "zip in", "openexr read", "zip out", "openexr zip out", "python")}
         for _ in range(repeats):
-            for name, write, zip_, none in (
-                ("spectone", spectone_xyz, "zip", "none"),
-                ("openexr", openexr_write, OpenEXR.ZIP_COMPRESSION, OpenEXR.NO_COMPRESSION),
-            ):
-                rows[name].append(median_ms(lambda: write(zip_), 1) - median_ms(lambda: write(none), 1))
-        mb = sum(a.nbytes for a in xyz.values()) / 1e6
-        spectone_ms, openexr_ms = (statistics.median(rows[n]) for n in ("spectone", "openexr"))
-        print(f"ZIP output of {mb:.1f} MB of XYZ, median of {repeats} alternating rounds:")
-        print(f"  spectone xyz, zip minus none: {spectone_ms:8.1f} ms  (rounds: {', '.join(f'{v:.0f}' for v in rows['spectone'])})")
-        print(f"  OpenEXR write, ZIP minus none: {openexr_ms:8.1f} ms  (rounds: {', '.join(f'{v:.0f}' for v in rows['openexr'])})")
-        print(f"  ratio spectone / OpenEXR: {spectone_ms / openexr_ms:.2f}")
+            rows["cat"].append(timed_ms(cat))
+            rows["xyz"].append(timed_ms(lambda: xyz(cube_path)))
+            rows["zip in"].append(timed_ms(lambda: xyz(zip_cube)))
+            rows["openexr read"].append(timed_ms(openexr_read))
+            spectone_zip, openexr_zip = zw.round()
+            rows["zip out"].append(spectone_zip)
+            rows["openexr zip out"].append(openexr_zip)
+            rows["python"].append(timed_ms(python))
+        m = {k: statistics.median(v) for k, v in rows.items()}
+        print(f"medians of {repeats} alternating rounds; output in {tmp}")
+        print("| job, 1024×1024×31 FLOAT | spectone | reference, same run | ratio | floor |")
+        print("|---|---:|---:|---:|---|")
+        print(f"| `xyz` uncompressed in and out | {m['xyz']:.1f} ms | `cat FILE > /dev/null` {m['cat']:.1f} ms | {m['xyz'] / m['cat']:.2f}× cat | ≤ 3× cat |")
+        print(f"| `xyz` ZIP in, uncompressed out | {m['zip in']:.1f} ms | OpenEXR (Python bindings) reading the ZIP file: {m['openexr read']:.1f} ms | {m['zip in'] / m['openexr read']:.2f}× | ≤ 1× |")
+        print(f"| ZIP output of {zw.megabytes:.1f} MB of XYZ: `xyz --compression zip` minus `none` | {m['zip out']:.1f} ms | OpenEXR writing it, ZIP minus none: {m['openexr zip out']:.1f} ms | {m['zip out'] / m['openexr zip out']:.2f}× | ≤ 1× |")
+        print(f"| the whole job, against Python (OpenEXR + colour-science, `job`) | {m['xyz']:.1f} ms | {m['python']:.1f} ms | {m['python'] / m['xyz']:.1f}× faster | |")
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("command", nargs="?", default="kernels", choices=["kernels", "job", "make-exr", "zip-write"])
+    parser.add_argument("command", nargs="?", default="kernels", choices=["kernels", "job", "make-exr", "zip-write", "table"])
     parser.add_argument("paths", nargs="*")
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
@@ -162,6 +235,8 @@ def main():
         make_exr(args.paths[0])
     elif args.command == "zip-write":
         zip_write(args.paths[0], args.paths[1], args.repeats)
+    elif args.command == "table":
+        table(args.paths[0], args.paths[1], args.repeats)
     else:
         job(args.paths[0], args.paths[1])
 
