@@ -203,7 +203,7 @@ def table(spectone, cube_path, repeats):
         # A process of its own, as the criterion bench runs it: start-up and imports count.
         python = lambda: run(sys.executable, os.path.abspath(__file__), "job", cube_path, os.path.join(tmp, "python.exr"))
         zw = ZipWrite(spectone, cube_path, tmp)
-        rows = {k: [] for k in ("cat", "xyz", "zip in", "openexr read", "zip out", "openexr zip out", "python")}
+        rows = {k: [] for k in ("cat", "xyz", "zip in", "openexr read", "zip out", "openexr zip out", "python job")}
         for _ in range(repeats):
             rows["cat"].append(timed_ms(cat))
             rows["xyz"].append(timed_ms(lambda: xyz(cube_path)))
@@ -212,7 +212,7 @@ def table(spectone, cube_path, repeats):
             spectone_zip, openexr_zip = zw.round()
             rows["zip out"].append(spectone_zip)
             rows["openexr zip out"].append(openexr_zip)
-            rows["python"].append(timed_ms(python))
+            rows["python job"].append(timed_ms(python))
         m = {k: statistics.median(v) for k, v in rows.items()}
         print(f"medians of {repeats} alternating rounds; output in {tmp}")
         print("| job, 1024×1024×31 FLOAT | spectone | reference, same run | ratio | floor |")
@@ -220,7 +220,7 @@ def table(spectone, cube_path, repeats):
         print(f"| `xyz` uncompressed in and out | {m['xyz']:.1f} ms | `cat FILE > /dev/null` {m['cat']:.1f} ms | {m['xyz'] / m['cat']:.2f}× cat | ≤ 3× cat |")
         print(f"| `xyz` ZIP in, uncompressed out | {m['zip in']:.1f} ms | OpenEXR (Python bindings) reading the ZIP file: {m['openexr read']:.1f} ms | {m['zip in'] / m['openexr read']:.2f}× | ≤ 1× |")
         print(f"| ZIP output of {zw.megabytes:.1f} MB of XYZ: `xyz --compression zip` minus `none` | {m['zip out']:.1f} ms | OpenEXR writing it, ZIP minus none: {m['openexr zip out']:.1f} ms | {m['zip out'] / m['openexr zip out']:.2f}× | ≤ 1× |")
-        print(f"| the whole job, against Python (OpenEXR + colour-science, `job`) | {m['xyz']:.1f} ms | {m['python']:.1f} ms | {m['python'] / m['xyz']:.1f}× faster | |")
+        print(f"| the whole job, against Python (OpenEXR + colour-science, `job`) | {m['xyz']:.1f} ms | {m['python job']:.1f} ms | {m['python job'] / m['xyz']:.1f}× faster | |")
 
 
 def main():
