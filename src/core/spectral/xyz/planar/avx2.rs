@@ -80,12 +80,14 @@ unsafe fn sums<S: GroupSource, const N: usize>(source: &S, w: &[Vec<f64>; 3], x:
     for b in chunks..bands {
         add_products(&mut total, b);
     }
-    total.map(|channels| {
-        channels.map(|sum| {
-            let mut out = [0.0; GROUP];
-            // SAFETY: `out` is four writable f64; the store has no alignment requirement.
-            unsafe { _mm256_storeu_pd(out.as_mut_ptr(), sum) };
-            out
-        })
-    })
+    // Loops rather than `array::map`: a closure handed to std's (non-AVX2) `map` is called, not
+    // inlined, once per group and channel, with its register passed through memory.
+    let mut sums = [[[0.0; GROUP]; 3]; N];
+    for (sums, total) in sums.iter_mut().zip(total) {
+        for (sum, total) in sums.iter_mut().zip(total) {
+            // SAFETY: `sum` is four writable f64; the store has no alignment requirement.
+            unsafe { _mm256_storeu_pd(sum.as_mut_ptr(), total) };
+        }
+    }
+    sums
 }
