@@ -386,12 +386,13 @@ fn parallel_jobs_write_what_one_job_writes() {
 #[test]
 fn the_default_job_count_counts_what_each_job_holds() {
     // cornell: 256 × 256 × 31 FLOAT, ZIP (16 lines a block). Streaming (`xyz`, `render`) holds the
-    // XYZ image (12 B a pixel), per worker (one per core) 3 blocks of 256·16·31·4 bytes (the
-    // chunk read, the decoded block, its XYZ rows) and a row of 256·31·4; `render` adds 3 B a pixel of 8-bit code values and
+    // XYZ image (12 B a pixel) with a lock per row (a `Mutex` of a slice, 24 B on a 64-bit
+    // target), per worker (one per core) 2 blocks of 256·16·31·4 bytes (the chunk read, the
+    // decoded block) and a row of 256·31·4; `render` adds 3 B a pixel of 8-bit code values and
     // as much of PNG's stream; `convert` holds the whole cube: 31·4 decoded + 31·4 as f32 + 40 B
     // a pixel. Every job adds 32 MiB of buffers.
     let workers = std::thread::available_parallelism().unwrap().get() as u64;
-    let streaming = 256 * 256 * 12 + 3 * workers * 507_904 + workers * 31_744;
+    let streaming = 256 * 256 * 12 + 256 * 24 + 2 * workers * 507_904 + workers * 31_744;
     let overhead = 32 << 20;
     let dir = tempfile::tempdir().unwrap();
     let inputs = [dir.path().join("a.exr"), dir.path().join("b.exr")];

@@ -220,11 +220,12 @@ mod tests {
     fn a_streaming_job_counts_the_xyz_image_the_blocks_in_flight_and_its_output() {
         // cornell: 256 × 256, 31 FLOAT channels, ZIP (16 lines a block): a block decodes to
         // 256·16·31·4 = 507 904 bytes, a row of pixel values is 256·31·4 = 31 744 bytes; per
-        // worker its read buffer, the decoded block and its XYZ rows (`ExrStream`).
+        // worker its read buffer and the decoded block (`ExrStream`); the image has a lock per
+        // row (a `Mutex` of a slice, 24 bytes on a 64-bit target).
         let cornell = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/samples/cornell_box_31.exr");
         let (seed, options) = (SeedScene::new(512, 512).unwrap(), OpenOptions::default());
         let workers = rayon::current_num_threads() as u64;
-        let streaming = 256 * 256 * 12 + 3 * workers * 507_904 + workers * 31_744;
+        let streaming = 256 * 256 * 12 + 256 * 24 + 2 * workers * 507_904 + workers * 31_744;
         let xyz = JobHolding::Streamed { output_per_pixel: 0 };
         assert_eq!(job_memory(&cornell, seed, xyz, &options), streaming + PER_JOB_OVERHEAD);
         // render at 8 bits: 3 bytes a pixel of code values and as much of PNG's stream; 16: 6 and 6.

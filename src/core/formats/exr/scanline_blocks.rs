@@ -51,7 +51,12 @@ impl Encoder {
     fn block(&mut self, fill: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
         self.raw.clear();
         fill(&mut self.raw);
-        let Some(compressor) = &mut self.compressor else { return std::mem::take(&mut self.raw) };
+        let Some(compressor) = &mut self.compressor else {
+            // The block leaves with its buffer; the next one, most likely as long, gets its own
+            // at that size at once instead of growing one by doublings.
+            let capacity = self.raw.len();
+            return std::mem::replace(&mut self.raw, Vec::with_capacity(capacity));
+        };
         reorder_and_predict(&self.raw, &mut self.predicted);
         let mut deflated = vec![0; compressor.zlib_compress_bound(self.predicted.len())];
         match compressor.zlib_compress(&self.predicted, &mut deflated) {

@@ -8,8 +8,11 @@
 //! (`UncompressedBlock::decompress_chunk`),
 //! spreads its lines into band-interleaved pixels exactly as the whole-cube reader's `Placer`
 //! does (same display window, same HALF/UINT → f32 conversion, 0 where no channel fills a
-//! value), integrates each row with the caller's [`RowKernel`], and copies the rows into the
-//! image. The kernel is the one the whole-cube path runs, so both give the same bits.
+//! value), and integrates each row with the caller's [`RowKernel`] straight into the image's
+//! row. Each image row has its own lock, so workers wait for one another only where two blocks
+//! land on the same row at once (tiles side by side, or a file whose blocks overlap), and no
+//! block's rows are held or copied apart. The kernel is the one the whole-cube path runs, so
+//! both give the same bits.
 //!
 //! When a pixel is nothing but its bands, each one channel sampled at every pixel (a plain
 //! emissive or reflective layer, whatever other channels lie beside it), and the kernel is the
@@ -109,12 +112,13 @@ impl ExrStream {
         self.whole_read_bytes
     }
 
-    /// Bytes [`Self::integrate`] holds: the XYZ image, and per worker its read buffer, one
-    /// decoded block and its integrated rows (each at most a block's decoded size), plus one row
-    /// of f32 pixel values.
+    /// Bytes [`Self::integrate`] holds: the XYZ image with a lock per row, and per worker its
+    /// read buffer and one decoded block (each at most a block's decoded size), plus one row of
+    /// f32 pixel values.
     pub fn streaming_bytes(&self) -> u64 {
         let (w, h) = self.display.size;
-        let xyz = (w as u64).saturating_mul(h as u64).saturating_mul(12);
+        let row_locks = (h as u64).saturating_mul(std::mem::size_of::<Mutex<&mut [[f32; 3]]>>() as u64);
+        let xyz = (w as u64).saturating_mul(h as u64).saturating_mul(12).saturating_add(row_locks);
         let header = &self.meta.headers[self.layout.part];
         let block = header.max_block_byte_size() as u64;
         let row = (header.max_block_pixel_size().x() as u64).saturating_mul(self.layout.values_per_pixel as u64 * 4);
@@ -142,7 +146,8 @@ impl ExrStream {
         assert_eq!(kernel.values_per_pixel(), self.layout.values_per_pixel, "kernel built for this layout");
         let (w, h) = self.display.size;
         let planes = kernel.bands_only().filter(|_| self.lines_are_band_planes());
-        let image = Mutex::new((self.blank_image(kernel), K::Totals::default(), BlockPaths::default()));
+        let mut data = self.blank_image(kernel);
+        let image: Vec<Mutex<&mut [[f32; 3]]>> = data.chunks_mut(w.max(1)).map(Mutex::new).collect();
         let (file, table) = self.table(|_| true)?;
         let total = table.len();
         let (next, finished_blocks) = (AtomicUsize::new(0), AtomicUsize::new(0));
@@ -161,37 +166,46 @@ impl ExrStream {
         };
         let planes = planes.as_ref();
         let (done, finished) = mpsc::channel::<()>();
-        std::thread::scope(|scope| {
-            for _ in 0..worker_count() {
-                let done = done.clone();
-                let (file, table, next, finished_blocks, stop, fail, image) =
-                    (&file, &table, &next, &finished_blocks, &stop, &fail, &image);
-                scope.spawn(move || {
-                    let mut buffer = Vec::new();
-                    while !stop.load(Ordering::Relaxed) {
-                        let k = next.fetch_add(1, Ordering::Relaxed);
-                        if k >= total {
-                            break;
-                        }
-                        let integrated =
-                            table.read_chunk(file, k, buffer).and_then(|c| self.integrate_chunk(kernel, planes, c));
-                        match integrated {
-                            Ok((rows, data)) => {
-                                buffer = data;
-                                if let Some(rows) = rows {
-                                    rows.copy_into(image, w, K::merge);
+        let landed = std::thread::scope(|scope| {
+            let workers: Vec<_> = (0..worker_count())
+                .map(|_| {
+                    let done = done.clone();
+                    let (file, table, next, finished_blocks, stop, fail, image) =
+                        (&file, &table, &next, &finished_blocks, &stop, &fail, &image[..]);
+                    scope.spawn(move || {
+                        // This worker's blocks that landed in the window, and their totals.
+                        let mut landed = (0, K::Totals::default());
+                        let mut buffer = Vec::new();
+                        while !stop.load(Ordering::Relaxed) {
+                            let k = next.fetch_add(1, Ordering::Relaxed);
+                            if k >= total {
+                                break;
+                            }
+                            let integrated = table
+                                .read_chunk(file, k, buffer)
+                                .and_then(|c| self.integrate_chunk(kernel, planes, c, image));
+                            match integrated {
+                                Ok((totals, data)) => {
+                                    buffer = data;
+                                    if let Some(totals) = totals {
+                                        landed = (landed.0 + 1, K::merge(landed.1, totals));
+                                    }
+                                }
+                                Err(e) => {
+                                    fail(k, self.block_error(k, total, &table.describe(k), e));
+                                    break;
                                 }
                             }
-                            Err(e) => return fail(k, self.block_error(k, total, &table.describe(k), e)),
+                            let count = finished_blocks.fetch_add(1, Ordering::Relaxed) + 1;
+                            if count % stride == 0 || count == total {
+                                // The receiver is gone only once the scope ends.
+                                let _ = done.send(());
+                            }
                         }
-                        let count = finished_blocks.fetch_add(1, Ordering::Relaxed) + 1;
-                        if count % stride == 0 || count == total {
-                            // The receiver is gone only once the scope ends.
-                            let _ = done.send(());
-                        }
-                    }
-                });
-            }
+                        landed
+                    })
+                })
+                .collect();
             drop(done);
             for () in finished.iter() {
                 let blocks = finished_blocks.load(Ordering::Relaxed);
@@ -200,11 +214,20 @@ impl ExrStream {
                     break;
                 }
             }
+            let joined =
+                workers.into_iter().map(|worker| worker.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
+            joined.fold((0, K::Totals::default()), |(n, a), (m, b)| (n + m, K::merge(a, b)))
         });
         if let Some((_, error)) = failure.into_inner().expect("no panics while held") {
             return Err(error);
         }
-        let (data, totals, paths) = image.into_inner().expect("no panics while held");
+        drop(image);
+        let (blocks, totals) = landed;
+        let paths = if planes.is_some() {
+            BlockPaths { planar: blocks, interleaved: 0 }
+        } else {
+            BlockPaths { planar: 0, interleaved: blocks }
+        };
         let xyz = XyzImage::new(w, h, data).map_err(|e| self.layout_error(LayoutProblem::Image(e)))?;
         Ok((xyz, totals, paths))
     }
@@ -282,23 +305,23 @@ impl ExrStream {
         Ok((file, table))
     }
 
-    /// Decompresses one chunk and integrates the rows of it that fall in the display window;
-    /// hands back the decoded bytes' buffer for the next chunk.
+    /// Decompresses one chunk and integrates the rows of it that fall in the display window
+    /// into their rows of `image`; hands back the decoded bytes' buffer for the next chunk.
     fn integrate_chunk<K: RowKernel>(
         &self,
         kernel: &K,
         planes: Option<&BandKernel<K::Totals>>,
         chunk: Chunk,
+        image: &[Mutex<&mut [[f32; 3]]>],
     ) -> Result<Integrated<K::Totals>, exr::error::Error> {
         let block = UncompressedBlock::decompress_chunk(chunk, &self.meta, false)?;
         let Some(place) = self.placement(block.index) else { return Ok((None, block.data)) };
         let header = &self.meta.headers[self.layout.part];
         let n = place.cols.len();
-        let mut xyz = vec![[0.0f32; 3]; n * place.rows.len()];
         let mut totals = K::Totals::default();
-        let first = place.rows.start;
         let mut add = |y: usize, integrate: &mut dyn FnMut(&mut [[f32; 3]]) -> K::Totals| {
-            let row_totals = integrate(&mut xyz[(y - first) * n..(y - first + 1) * n]);
+            let mut row = image[place.display_row(y)].lock().expect("no panics while held");
+            let row_totals = integrate(&mut row[place.display_x0..place.display_x0 + n]);
             totals = K::merge(std::mem::take(&mut totals), row_totals);
         };
         if let Some(planes) = planes {
@@ -330,9 +353,7 @@ impl ExrStream {
                 add(y, &mut |out| kernel.integrate_row(row, out));
             });
         }
-        let (x0, y0) = (place.display_x0, place.display_row(first));
-        let rows = BlockRows { x0, y0, width: n, xyz, totals, from_planes: planes.is_some() };
-        Ok((Some(rows), block.data))
+        Ok((Some(totals), block.data))
     }
 
     /// Goes through the lines of each block row that lands in the display window, handing each
@@ -413,8 +434,8 @@ impl ExrStream {
     }
 }
 
-/// Blocks a worker holds at most at once: its read buffer, the decoded block, its XYZ rows.
-const BLOCKS_PER_WORKER: u64 = 3;
+/// Blocks a worker holds at most at once: its read buffer and the decoded block.
+const BLOCKS_PER_WORKER: u64 = 2;
 
 /// How many times, at most, a file's integration reports its progress (besides the end).
 const PROGRESS_REPORTS: usize = 200;
@@ -448,37 +469,9 @@ fn overlaps(block: &BlockIndex, (cols, rows): &(Range<i64>, Range<i64>)) -> bool
     x < cols.end && cols.start < x + w && y < rows.end && rows.start < y + h
 }
 
-/// A block's integrated rows (none when it lies outside the display window), and the buffer of
-/// its decoded bytes for the next chunk to be read into.
-type Integrated<T> = (Option<BlockRows<T>>, Vec<u8>);
-
-/// The integrated rows of one block, for the display window at (`x0`, `y0`).
-struct BlockRows<T> {
-    x0: usize,
-    y0: usize,
-    width: usize,
-    xyz: Vec<[f32; 3]>,
-    totals: T,
-    from_planes: bool,
-}
-
-impl<T: Default> BlockRows<T> {
-    /// Copies the rows into the image and adds the totals by `merge`.
-    fn copy_into(self, image: &Mutex<(Vec<[f32; 3]>, T, BlockPaths)>, image_width: usize, merge: fn(T, T) -> T) {
-        let mut guard = image.lock().expect("no panics while held");
-        let (data, totals, paths) = &mut *guard;
-        if self.from_planes {
-            paths.planar += 1;
-        } else {
-            paths.interleaved += 1;
-        }
-        for (r, row) in self.xyz.chunks_exact(self.width).enumerate() {
-            let at = (self.y0 + r) * image_width + self.x0;
-            data[at..at + self.width].copy_from_slice(row);
-        }
-        *totals = merge(std::mem::take(totals), self.totals);
-    }
-}
+/// A block's totals (none when it lies outside the display window), and the buffer of its
+/// decoded bytes for the next chunk to be read into.
+type Integrated<T> = (Option<T>, Vec<u8>);
 
 /// The blocks of one [`ExrStream::integrate_counting`] by how they were integrated.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
