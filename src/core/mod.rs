@@ -11,6 +11,7 @@ pub mod compare;
 pub mod fix;
 pub mod font;
 pub mod formats;
+pub mod huge_pages;
 pub mod input;
 pub mod look;
 pub mod pipeline;

@@ -12,8 +12,9 @@
 //! The `exr` crate does the same with miniz_oxide, half as fast as libdeflate, the library that
 //! OpenEXR itself compresses with since 3.2; the crate's compressor cannot be exchanged, so
 //! spectone deflates the blocks and hands the crate finished chunks to place in the file. The crate
-//! lays out uncompressed blocks one line at a time through a per-line callback on one thread;
-//! here they are filled on every core like the ZIP ones.
+//! lays out uncompressed blocks one line at a time through a per-line callback; here each
+//! block is filled whole, on the thread that writes it (a copy of its lines, too little work to
+//! share out), and ZIP blocks on every core.
 
 use std::ops::Range;
 
@@ -105,16 +106,24 @@ pub(super) fn write_scanline_blocks(
     let lines_per_block = compression.to_exr().scan_lines_per_block();
     let deflate = compression != OutputCompression::None;
     let block_count = height.div_ceil(lines_per_block);
+    let lines_of = |index: usize| index * lines_per_block..((index + 1) * lines_per_block).min(height);
+    if !deflate {
+        // An uncompressed block is a copy of its lines: one thread fills each block and hands it
+        // to the file, which is quicker than waking other threads for so little work.
+        let mut encoder = Encoder::new(false);
+        for index in 0..block_count {
+            let block = encoder.block(|bytes| fill(lines_of(index), bytes));
+            write_blocks(chunks, lines_per_block, [(index, block)])?;
+        }
+        return Ok(());
+    }
     let batch = rayon::current_num_threads() * BLOCKS_IN_FLIGHT_PER_CORE;
     let encode = |first: usize| -> Vec<(usize, Vec<u8>)> {
         (first..(first + batch).min(block_count))
             .into_par_iter()
             .map_init(
-                || Encoder::new(deflate),
-                |encoder, index| {
-                    let lines = index * lines_per_block..((index + 1) * lines_per_block).min(height);
-                    (index, encoder.block(|bytes| fill(lines, bytes)))
-                },
+                || Encoder::new(true),
+                |encoder, index| (index, encoder.block(|bytes| fill(lines_of(index), bytes))),
             )
             .collect()
     };
@@ -132,7 +141,7 @@ pub(super) fn write_scanline_blocks(
 fn write_blocks(
     chunks: &mut (impl ChunksWriter + Send),
     lines_per_block: usize,
-    blocks: Vec<(usize, Vec<u8>)>,
+    blocks: impl IntoIterator<Item = (usize, Vec<u8>)>,
 ) -> UnitResult {
     for (index, compressed_pixels_le) in blocks {
         let y_coordinate = i32::try_from(index * lines_per_block).expect("the header's height fits an i32");

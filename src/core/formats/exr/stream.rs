@@ -40,6 +40,7 @@ use super::info::{ExrInfo, Window};
 use super::options::ReadOptions;
 use super::read::{HeaderPlan, Plan};
 use super::spectral_plan::PixelLayout;
+use crate::core::huge_pages;
 use crate::core::spectral::bins::Bins;
 use crate::core::spectral::image::{Quantity, XyzImage};
 use crate::core::spectral::xyz::{BandKernel, RowKernel};
@@ -238,7 +239,7 @@ impl ExrStream {
         let (w, h) = self.display.size;
         let mut zero = [[0.0f32; 3]];
         let _ = kernel.integrate_row(&vec![0.0; self.layout.values_per_pixel], &mut zero);
-        vec![zero[0]; w * h]
+        huge_pages::filled(w * h, zero[0])
     }
 
     /// Whether a pixel's values are nothing but its bands, each one channel sampled at every
