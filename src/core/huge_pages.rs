@@ -1,9 +1,10 @@
 //! Large buffers backed by transparent huge pages where Linux gives them only on request
-//! (`/sys/kernel/mm/transparent_hugepage/enabled` set to `madvise`, the default of Debian and
-//! Ubuntu): the kernel then maps such a buffer 2 MiB at a time, one page fault where there
-//! would be 512, and a fault is most of the cost of memory written for the first time (a
-//! virtual machine's more than most). The XYZ image of a streamed file is the buffer this is
-//! for: it is written once, row by row, from every worker (docs/performance.md, issue 22).
+//! (`/sys/kernel/mm/transparent_hugepage/enabled` set to `madvise`, as on the machines
+//! docs/performance.md measures; with `always` the advice changes nothing): the kernel then
+//! maps such a buffer 2 MiB at a time, one page fault where there would be 512, and the faults
+//! are most of the cost of memory written for the first time (a virtual machine's more than
+//! most). The XYZ image of a streamed file is the buffer this is for: filled once with the blank
+//! pixel, then written row by row from every worker (docs/performance.md, issue 22).
 
 /// The size of an x86-64 or AArch64 transparent huge page (the PMD size with 4 KiB pages).
 #[cfg(target_os = "linux")]

@@ -1,5 +1,5 @@
-//! The scanline blocks spectone encodes itself, on every core: uncompressed blocks (their bytes
-//! as they are) and ZIP/ZIPS blocks deflated by libdeflate.
+//! The scanline blocks spectone encodes itself: uncompressed blocks (their bytes as they are)
+//! and ZIP/ZIPS blocks deflated by libdeflate on every core.
 //!
 //! OpenEXR's ZIP compressor (`ImfZip.cpp`, `Zip::compress`; OpenEXRCore `internal_zip.c`): a
 //! block's bytes (for each line, for each channel in name order, that line's samples in
