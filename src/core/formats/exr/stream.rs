@@ -150,68 +150,21 @@ impl ExrStream {
         let mut data = self.blank_image(kernel);
         let image: Vec<Mutex<&mut [[f32; 3]]>> = data.chunks_mut(w.max(1)).map(Mutex::new).collect();
         let (file, table) = self.table(|_| true)?;
-        let total = table.len();
-        let (next, finished_blocks) = (AtomicUsize::new(0), AtomicUsize::new(0));
-        // Waking the progress thread costs a context switch on a core a worker wants: a worker
-        // reports every `stride` blocks (about 200 reports per file), and the last block.
-        let stride = total.div_ceil(PROGRESS_REPORTS).max(1);
-        // The error of the first block in file order that failed (or of the cancel, after all).
-        let failure: Mutex<Option<(usize, ExrError)>> = Mutex::new(None);
-        let stop = AtomicBool::new(false);
-        let fail = |k: usize, error: ExrError| {
-            stop.store(true, Ordering::Relaxed);
-            let mut first = failure.lock().expect("no panics while held");
-            if first.as_ref().is_none_or(|(j, _)| k < *j) {
-                *first = Some((k, error));
-            }
-        };
+        let turns = Turns::new(table.len());
         let planes = planes.as_ref();
         let (done, finished) = mpsc::channel::<()>();
         let landed = std::thread::scope(|scope| {
             let workers: Vec<_> = (0..worker_count())
                 .map(|_| {
                     let done = done.clone();
-                    let (file, table, next, finished_blocks, stop, fail, image) =
-                        (&file, &table, &next, &finished_blocks, &stop, &fail, &image[..]);
-                    scope.spawn(move || {
-                        // This worker's blocks that landed in the window, and their totals.
-                        let mut landed = (0, K::Totals::default());
-                        let mut buffer = Vec::new();
-                        while !stop.load(Ordering::Relaxed) {
-                            let k = next.fetch_add(1, Ordering::Relaxed);
-                            if k >= total {
-                                break;
-                            }
-                            let integrated = table
-                                .read_chunk(file, k, buffer)
-                                .and_then(|c| self.integrate_chunk(kernel, planes, c, image));
-                            match integrated {
-                                Ok((totals, data)) => {
-                                    buffer = data;
-                                    if let Some(totals) = totals {
-                                        landed = (landed.0 + 1, K::merge(landed.1, totals));
-                                    }
-                                }
-                                Err(e) => {
-                                    fail(k, self.block_error(k, total, &table.describe(k), e));
-                                    break;
-                                }
-                            }
-                            let count = finished_blocks.fetch_add(1, Ordering::Relaxed) + 1;
-                            if count % stride == 0 || count == total {
-                                // The receiver is gone only once the scope ends.
-                                let _ = done.send(());
-                            }
-                        }
-                        landed
-                    })
+                    let (file, table, turns, image) = (&file, &table, &turns, &image[..]);
+                    scope.spawn(move || self.integrate_blocks(kernel, planes, (file, table), image, turns, &done))
                 })
                 .collect();
             drop(done);
             for () in finished.iter() {
-                let blocks = finished_blocks.load(Ordering::Relaxed);
-                if on_progress(blocks as f64 / total.max(1) as f64).is_break() {
-                    fail(total, ExrError::Cancelled { path: self.path.clone() });
+                if on_progress(turns.fraction_finished()).is_break() {
+                    turns.fail(turns.total, ExrError::Cancelled { path: self.path.clone() });
                     break;
                 }
             }
@@ -219,7 +172,7 @@ impl ExrStream {
                 workers.into_iter().map(|worker| worker.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
             joined.fold((0, K::Totals::default()), |(n, a), (m, b)| (n + m, K::merge(a, b)))
         });
-        if let Some((_, error)) = failure.into_inner().expect("no panics while held") {
+        if let Some((_, error)) = turns.failure.into_inner().expect("no panics while held") {
             return Err(error);
         }
         drop(image);
@@ -231,6 +184,43 @@ impl ExrStream {
         };
         let xyz = XyzImage::new(w, h, data).map_err(|e| self.layout_error(LayoutProblem::Image(e)))?;
         Ok((xyz, totals, paths))
+    }
+
+    /// One worker of [`Self::integrate_counting`]: takes the next chunk in file order until none
+    /// is left or a block failed, integrates it into `image`, and signals `done` every
+    /// `turns.stride` blocks; the number of its blocks that landed in the window, and their totals.
+    fn integrate_blocks<K: RowKernel>(
+        &self,
+        kernel: &K,
+        planes: Option<&BandKernel<K::Totals>>,
+        (file, table): (&File, &ChunkTable),
+        image: &[Mutex<&mut [[f32; 3]]>],
+        turns: &Turns,
+        done: &mpsc::Sender<()>,
+    ) -> (usize, K::Totals) {
+        let mut landed = (0, K::Totals::default());
+        let mut buffer = Vec::new();
+        while let Some(k) = turns.take() {
+            let integrated =
+                table.read_chunk(file, k, buffer).and_then(|c| self.integrate_chunk(kernel, planes, c, image));
+            match integrated {
+                Ok((totals, data)) => {
+                    buffer = data;
+                    if let Some(totals) = totals {
+                        landed = (landed.0 + 1, K::merge(landed.1, totals));
+                    }
+                }
+                Err(e) => {
+                    turns.fail(k, self.block_error(k, turns.total, &table.describe(k), e));
+                    break;
+                }
+            }
+            if turns.finish_one() {
+                // The receiver is gone only once the scope ends.
+                let _ = done.send(());
+            }
+        }
+        landed
     }
 
     /// The image before any block: pixels no block covers are 0 in the cube, so their XYZ is
@@ -440,6 +430,57 @@ const BLOCKS_PER_WORKER: u64 = 2;
 
 /// How many times, at most, a file's integration reports its progress (besides the end).
 const PROGRESS_REPORTS: usize = 200;
+
+/// Whose turn each chunk of one integration is: the workers take chunks in file order, count
+/// the finished ones, and stop at the first failure, which keeps the error of the earliest
+/// failed block in file order (or of the cancel, after all blocks).
+struct Turns {
+    total: usize,
+    next: AtomicUsize,
+    finished: AtomicUsize,
+    /// Waking the progress thread costs a context switch on a core a worker wants: a worker
+    /// reports every `stride` blocks (about [`PROGRESS_REPORTS`] per file), and the last block.
+    stride: usize,
+    stop: AtomicBool,
+    failure: Mutex<Option<(usize, ExrError)>>,
+}
+
+impl Turns {
+    fn new(total: usize) -> Self {
+        let stride = total.div_ceil(PROGRESS_REPORTS).max(1);
+        let (next, finished, stop, failure) =
+            (AtomicUsize::new(0), AtomicUsize::new(0), AtomicBool::new(false), Mutex::new(None));
+        Self { total, next, finished, stride, stop, failure }
+    }
+
+    /// The next chunk to integrate; `None` when all are taken or one failed.
+    fn take(&self) -> Option<usize> {
+        if self.stop.load(Ordering::Relaxed) {
+            return None;
+        }
+        let k = self.next.fetch_add(1, Ordering::Relaxed);
+        (k < self.total).then_some(k)
+    }
+
+    /// Counts a finished chunk; whether progress is to be reported now.
+    fn finish_one(&self) -> bool {
+        let count = self.finished.fetch_add(1, Ordering::Relaxed) + 1;
+        count % self.stride == 0 || count == self.total
+    }
+
+    fn fraction_finished(&self) -> f64 {
+        self.finished.load(Ordering::Relaxed) as f64 / self.total.max(1) as f64
+    }
+
+    /// Stops the workers; keeps `error` if block `k` comes before any failed block kept so far.
+    fn fail(&self, k: usize, error: ExrError) {
+        self.stop.store(true, Ordering::Relaxed);
+        let mut first = self.failure.lock().expect("no panics while held");
+        if first.as_ref().is_none_or(|(j, _)| k < *j) {
+            *first = Some((k, error));
+        }
+    }
+}
 
 /// One worker per core rayon would use (`RAYON_NUM_THREADS` is respected).
 fn worker_count() -> usize {
