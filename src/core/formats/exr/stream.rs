@@ -118,7 +118,7 @@ impl ExrStream {
     /// f32 pixel values.
     pub fn streaming_bytes(&self) -> u64 {
         let (w, h) = self.display.size;
-        let row_locks = (h as u64).saturating_mul(std::mem::size_of::<Mutex<&mut [[f32; 3]]>>() as u64);
+        let row_locks = (h as u64).saturating_mul(std::mem::size_of::<RowLock>() as u64);
         let xyz = (w as u64).saturating_mul(h as u64).saturating_mul(12).saturating_add(row_locks);
         let header = &self.meta.headers[self.layout.part];
         let block = header.max_block_byte_size() as u64;
@@ -148,7 +148,7 @@ impl ExrStream {
         let (w, h) = self.display.size;
         let planes = kernel.bands_only().filter(|_| self.lines_are_band_planes());
         let mut data = self.blank_image(kernel);
-        let image: Vec<Mutex<&mut [[f32; 3]]>> = data.chunks_mut(w.max(1)).map(Mutex::new).collect();
+        let image: Vec<RowLock> = data.chunks_mut(w.max(1)).map(Mutex::new).collect();
         let (file, table) = self.table(|_| true)?;
         let turns = Turns::new(table.len());
         let planes = planes.as_ref();
@@ -194,7 +194,7 @@ impl ExrStream {
         kernel: &K,
         planes: Option<&BandKernel<K::Totals>>,
         (file, table): (&File, &ChunkTable),
-        image: &[Mutex<&mut [[f32; 3]]>],
+        image: &[RowLock],
         turns: &Turns,
         done: &mpsc::Sender<()>,
     ) -> (usize, K::Totals) {
@@ -303,7 +303,7 @@ impl ExrStream {
         kernel: &K,
         planes: Option<&BandKernel<K::Totals>>,
         chunk: Chunk,
-        image: &[Mutex<&mut [[f32; 3]]>],
+        image: &[RowLock],
     ) -> Result<Integrated<K::Totals>, exr::error::Error> {
         let block = UncompressedBlock::decompress_chunk(chunk, &self.meta, false)?;
         let Some(place) = self.placement(block.index) else { return Ok((None, block.data)) };
@@ -424,6 +424,10 @@ impl ExrStream {
         ExrError::Layout { path: self.path.clone(), reason }
     }
 }
+
+/// One row of the XYZ image being integrated, behind its own lock: the workers write rows of
+/// different blocks at once, and wait for one another only on a row two blocks share.
+type RowLock<'a> = Mutex<&'a mut [[f32; 3]]>;
 
 /// Blocks a worker holds at most at once: its read buffer and the decoded block.
 const BLOCKS_PER_WORKER: u64 = 2;
