@@ -17,6 +17,8 @@ use crate::core::spectral::method::Accumulation;
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
+#[cfg(target_arch = "x86_64")]
+mod avx512;
 
 /// Pixels per tile: a tile's samples (`TILE` f32 per band, 16 KiB at 31 bands) stay in cache.
 const TILE: usize = 128;
@@ -26,8 +28,9 @@ const GROUP: usize = 4;
 
 /// XYZ of `out.len()` pixels; `load(b, x, samples)` writes band `b` of pixels `x..x + samples.len()`.
 ///
-/// On an x86-64 CPU with AVX2, f64 sums are kept four pixels to a register ([`avx2`]): the same
-/// additions and multiplications in the same order, so the same bits.
+/// On an x86-64 CPU with AVX-512F or AVX2, f64 sums are kept eight or four pixels to a register
+/// ([`avx512`], [`avx2`]): the same additions and multiplications in the same order, so the same
+/// bits.
 pub(super) fn integrate_planes(
     weights: &PlanarWeights,
     accumulation: Accumulation,
@@ -37,9 +40,8 @@ pub(super) fn integrate_planes(
     #[cfg(target_arch = "x86_64")]
     if accumulation == Accumulation::F64 && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, checked on the line above.
-        let each = |tile: &Copied, w: &[Vec<f64>; 3], n, store: &mut Store<f64>| unsafe {
-            avx2::each_group(tile, w, n, store)
-        };
+        let each =
+            |tile: &Copied, w: &[Vec<f64>; 3], n, store: &mut Store<f64>| unsafe { simd_each_group(tile, w, n, store) };
         return integrate_tiles(&weights.f64s, &mut load, out, each);
     }
     integrate_portable(weights, accumulation, &mut load, out)
@@ -57,7 +59,7 @@ pub(super) fn integrate_rows(
     if accumulation == Accumulation::F64 && std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, checked on the line above.
         let each =
-            |rows: &Rows, w: &[Vec<f64>; 3], n, store: &mut Store<f64>| unsafe { avx2::each_group(rows, w, n, store) };
+            |rows: &Rows, w: &[Vec<f64>; 3], n, store: &mut Store<f64>| unsafe { simd_each_group(rows, w, n, store) };
         return integrate_rows_with(&weights.f64s, rows, out, each);
     }
     match accumulation {
@@ -134,6 +136,21 @@ fn integrate_rows_with<A: Accumulator>(
         each(&Rows(&padded), w, 1, &mut |_, sums| store_group(&mut report, sums, tail));
     }
     report
+}
+
+/// [`each_group`] for f64 in the widest registers this CPU has: AVX-512F's, else AVX2's.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+unsafe fn simd_each_group<S: GroupSource>(source: &S, w: &[Vec<f64>; 3], groups: usize, store: &mut Store<f64>) {
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU has AVX-512F, checked on the line above.
+        unsafe { avx512::each_group(source, w, groups, store) }
+    } else {
+        // SAFETY: this function's caller guarantees AVX2.
+        unsafe { avx2::each_group(source, w, groups, store) }
+    }
 }
 
 /// Takes the sums of group `g` (the group's index and its [`GROUP`] pixels' sums per channel).
@@ -309,6 +326,68 @@ mod tests {
             .collect()
     }
 
+    /// The f64 sums themselves, before they are rounded to f32 (where an op in another order
+    /// would mostly vanish): each register kernel this CPU has against the portable loop.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn register_kernels_give_the_portable_sums_bit_for_bit() {
+        let cmf = Observer::Cie1931.cmf();
+        for bands in [1, 7, 8, 17, 31, 81] {
+            let edges: Vec<f64> = (0..=bands).map(|i| 380.0 + 5.0 * i as f64).collect();
+            let weights = IntegrationMethod::Exact.weights_for_bins(&Bins::from_edges(&edges).unwrap(), cmf, None);
+            let w = &PixelIntegrator::new(&weights, Accumulation::F64).planar.f64s;
+            for groups in [1, 2, 3, 4, 5, 7, 75] {
+                let rows: Vec<Vec<f32>> = (0..bands).map(|b| samples(groups * GROUP + b)[b..].to_vec()).collect();
+                let rows: Vec<&[f32]> = rows.iter().map(Vec::as_slice).collect();
+                let sums = |each: &dyn Fn(&Rows, &mut Store<f64>)| {
+                    let mut all = Vec::new();
+                    // Every NaN alike: which NaN an invalid operation gives is the hardware's.
+                    let bits = |v: f64| if v.is_nan() { u64::MAX } else { v.to_bits() };
+                    each(&Rows(&rows), &mut |g, s| all.push((g, s.map(|c| c.map(bits)))));
+                    all
+                };
+                let want = sums(&|r, s| each_group(r, w, groups, s));
+                let case = format!("{bands} bands, {groups} groups");
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU has AVX2, checked on the line above.
+                    assert!(sums(&|r, s| unsafe { avx2::each_group(r, w, groups, s) }) == want, "{case}, AVX2");
+                }
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU has AVX-512F, checked on the line above.
+                    assert!(sums(&|r, s| unsafe { avx512::each_group(r, w, groups, s) }) == want, "{case}, AVX-512F");
+                }
+            }
+        }
+    }
+
+    /// Runs each x86-64 kernel this CPU has on `rows` and hands `check` its name, XYZ and
+    /// report; says which it could not run (the dispatched route above runs the widest).
+    #[cfg(target_arch = "x86_64")]
+    fn each_simd_kernel(
+        w: &[Vec<f64>; 3],
+        rows: &[&[f32]],
+        width: usize,
+        check: impl Fn(&str, Vec<[f32; 3]>, SampleReport),
+    ) {
+        let mut got = vec![[1.0f32; 3]; width];
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked on the line above.
+            let each = |r: &Rows, w: &[Vec<f64>; 3], n, s: &mut Store<f64>| unsafe { avx2::each_group(r, w, n, s) };
+            let report = integrate_rows_with(w, rows, &mut got, each);
+            check("AVX2", got.clone(), report);
+        } else {
+            eprintln!("the AVX2 kernel not run: this CPU has no AVX2");
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F, checked on the line above.
+            let each = |r: &Rows, w: &[Vec<f64>; 3], n, s: &mut Store<f64>| unsafe { avx512::each_group(r, w, n, s) };
+            let report = integrate_rows_with(w, rows, &mut got, each);
+            check("AVX-512F", got, report);
+        } else {
+            eprintln!("the AVX-512F kernel not run: this CPU has no AVX-512F");
+        }
+    }
+
     #[test]
     fn planes_give_the_interleaved_kernels_bits() {
         let cmf = Observer::Cie1931.cmf();
@@ -358,6 +437,15 @@ mod tests {
                         let case = format!("{bands} bands, width {width}, {accumulation:?}, {route}");
                         assert!(bits(&got) == bits(&want), "{case}");
                         assert_eq!(got_report, want_report, "{case}");
+                    }
+                    #[cfg(target_arch = "x86_64")]
+                    if accumulation == Accumulation::F64 {
+                        let case = format!("{bands} bands, width {width}");
+                        each_simd_kernel(&planar.f64s, &rows, width, |name, got, got_report| {
+                            let bits = |p: &[[f32; 3]]| p.iter().map(|v| v.map(f32::to_bits)).collect::<Vec<_>>();
+                            assert!(bits(&got) == bits(&want), "{case}, {name}");
+                            assert_eq!(got_report, want_report, "{case}, {name}");
+                        });
                     }
                     assert!(want_report.nonfinite_pixels > 0 || width * bands < 211);
                 }
