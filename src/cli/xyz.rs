@@ -9,7 +9,6 @@ use clap::Args;
 use super::batch::{say, BatchArgs};
 use super::{human_size, ExrWriteArgs, InputArgs};
 use crate::core::colour::exposure::Exposure;
-use crate::core::formats::exr::write::write_xyz_exr;
 use crate::core::pipeline::Pipeline;
 
 /// Arguments of `spectone xyz`.
@@ -31,14 +30,12 @@ pub fn run(args: &XyzArgs) -> Result<()> {
     let input = args.input.input().streamed();
     let mut pipeline = Pipeline::new();
     let (_, file_exposure) = pipeline.source(&input)?;
-    let xyz = pipeline.xyz(&input, &args.input.xyz_options())?;
-    let size = write_xyz_exr(&xyz.xyz, &args.output, args.write.options())?;
+    let written = pipeline.write_xyz_exr(&input, &args.input.xyz_options(), &args.output, args.write.options())?;
+    let (width, height) = written.size;
     say(format!(
-        "wrote {} ({}, {}×{} float X,Y,Z, before tone mapping)",
+        "wrote {} ({}, {width}×{height} float X,Y,Z, before tone mapping)",
         args.output.display(),
-        human_size(size),
-        xyz.xyz.width(),
-        xyz.xyz.height()
+        human_size(written.bytes),
     ));
     if file_exposure != Exposure::NONE {
         say(format!("the file's EV attribute ({file_exposure} EV) is not applied: these are the physical values"));

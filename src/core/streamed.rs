@@ -11,7 +11,8 @@ use thiserror::Error;
 
 use super::fix::{Fix, OpenOption};
 use super::formats::band_stack::BandStackError;
-use super::formats::exr::{ExrError, ExrStream, LayoutProblem};
+use super::formats::exr::write::WriteOptions;
+use super::formats::exr::{ExrError, ExrStream, LayoutProblem, XyzFileError};
 use super::formats::hdf::stream::HdfStream;
 use super::formats::hdf::HdfError;
 use super::formats::npy::NpyError;
@@ -222,6 +223,22 @@ impl StreamedCube {
             StreamedFile::Tiff(s) => {
                 s.integrate(kernel, on_progress)?.ok_or_else(|| StreamError::Cancelled(s.path().to_path_buf()))
             }
+        }
+    }
+
+    /// XYZ of every pixel by `kernel`, written to `path` as an XYZ EXR while the file is read,
+    /// without the XYZ image ([`ExrStream::write_xyz`]), with the file's size and the kernel's
+    /// totals; `None`, with nothing read or written, for a file that is not an EXR or an output
+    /// compression that is not written that way.
+    pub fn write_xyz<K: RowKernel>(
+        &self,
+        kernel: &K,
+        path: &Path,
+        options: WriteOptions,
+    ) -> Result<Option<(u64, K::Totals)>, XyzFileError> {
+        match &*self.file {
+            StreamedFile::Exr(s) => s.write_xyz(kernel, path, options),
+            StreamedFile::Npy(_) | StreamedFile::Hdf(_) | StreamedFile::Tiff(_) => Ok(None),
         }
     }
 

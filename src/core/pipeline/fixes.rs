@@ -20,6 +20,7 @@ impl PipelineError {
         match self {
             PipelineError::Source(e) => e.fix(),
             PipelineError::Xyz(e) => e.fix(),
+            PipelineError::Write(e) => e.fix(),
             PipelineError::Tone(_) | PipelineError::WhiteBalance(_) | PipelineError::Cancelled => None,
         }
     }

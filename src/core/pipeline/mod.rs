@@ -25,8 +25,8 @@ use thiserror::Error;
 
 pub use self::fixes::fix_in_chain;
 pub use self::stages::{
-    compute_xyz, compute_xyz_with_progress, integrate_xyz, light_for, see_xyz, IntegrationKey, StageTime, XyzError,
-    XyzOptions, XyzStage,
+    compute_xyz, compute_xyz_with_progress, integrate_xyz, light_for, see_xyz, write_streamed_xyz, IntegrationKey,
+    StageTime, WrittenXyz, XyzError, XyzOptions, XyzStage,
 };
 use super::colour::adaptation::{adapt_image, Adaptation};
 use super::colour::colorspace::{Mat3, Primaries};
@@ -35,11 +35,12 @@ use super::colour::gamut::GamutStrategy;
 use super::colour::tonemap::{AutoK, ToneError};
 use super::colour::transfer::Transfer;
 use super::colour::white_balance::{SourceWhite, WhiteBalanceError};
+use super::formats::exr::write::{write_xyz_exr, WriteOptions};
 use super::formats::exr::ExrError;
 use super::input::Input;
 use super::render::chromaticity::ChromaHistogram;
 use super::render::display::{DisplayImage, DisplaySettings, DisplayStats};
-use super::render::export::{encode_xyz, BitDepth, EncodedImage};
+use super::render::export::{encode_xyz, BitDepth, EncodedImage, ExportError};
 use super::render::slider::SliderImage;
 use super::render::texture::{render_rgba8_into, Rgba8Image};
 use super::source::{Opened, Source, SourceError};
@@ -91,6 +92,9 @@ pub enum PipelineError {
     /// The white balance names no white in this image.
     #[error(transparent)]
     WhiteBalance(#[from] WhiteBalanceError),
+    /// The XYZ file could not be written ([`Pipeline::write_xyz_exr`]).
+    #[error(transparent)]
+    Write(#[from] ExportError),
     /// The progress callback asked to stop.
     #[error("cancelled")]
     Cancelled,
@@ -308,6 +312,31 @@ impl Pipeline {
         self.auto_k = None;
         self.adapted = None;
         self.slider = None;
+    }
+
+    /// Writes the XYZ of `input` with `options` to `path` as float X, Y, Z OpenEXR
+    /// ([`write_xyz_exr`]). A cube left in its file whose XYZ is not cached is written while the
+    /// file is read, without the XYZ image, where it can be ([`write_streamed_xyz`]: the same
+    /// file, byte for byte); its XYZ is then not cached.
+    pub fn write_xyz_exr(
+        &mut self,
+        input: &Input,
+        options: &XyzOptions,
+        path: &std::path::Path,
+        write: WriteOptions,
+    ) -> Result<WrittenXyz, PipelineError> {
+        self.ensure_source(input, &mut Vec::new())?;
+        let cached = self.xyz.as_ref().is_some_and(|(cached, _)| cached == options);
+        if !cached {
+            let source = &self.source.as_ref().expect("a source is opened before XYZ").source;
+            if let Some(written) = write_streamed_xyz(source, options, path, write)? {
+                self.stats.integrations += 1;
+                return Ok(written);
+            }
+        }
+        let xyz = self.ensure_xyz(options, &mut Vec::new())?;
+        let bytes = write_xyz_exr(&xyz.xyz, path, write)?;
+        Ok(WrittenXyz { bytes, size: (xyz.xyz.width(), xyz.xyz.height()), report: xyz.report })
     }
 
     /// XYZ of `input` with `options`, integrating unless it is cached.

@@ -2,12 +2,16 @@
 //! bispectral, or already colour), and the display stages on XYZ, each timed.
 
 use std::ops::ControlFlow;
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 use thiserror::Error;
 
+use super::PipelineError;
 use crate::core::colour::exposure::Exposure;
 use crate::core::colour::vision::{Vision, VisionStep};
+use crate::core::formats::exr::write::WriteOptions;
+use crate::core::formats::exr::XyzFileError;
 use crate::core::render::display::DisplaySettings;
 use crate::core::source::Source;
 use crate::core::spectral::bins::Bins;
@@ -96,6 +100,55 @@ pub struct XyzStage {
     pub light_white: Option<[f64; 3]>,
 }
 
+impl XyzStage {
+    /// A stage that has not integrated yet: a 1×1 black image, nothing ran.
+    fn before_integration() -> Self {
+        XyzStage {
+            xyz: XyzImage::new(1, 1, vec![[0.0; 3]]).expect("a 1×1 image with one triple is valid"),
+            report: SampleReport::default(),
+            stages: Vec::new(),
+            skipped: Vec::new(),
+            light_white: None,
+        }
+    }
+}
+
+/// What [`write_streamed_xyz`] wrote.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WrittenXyz {
+    /// The file's size in bytes.
+    pub bytes: u64,
+    /// Width and height of the image.
+    pub size: (usize, usize),
+    /// Unusual input samples.
+    pub report: SampleReport,
+}
+
+/// [`integrate_xyz`] of a cube left in its file, written to `path` as an XYZ EXR while the file
+/// is read, without the XYZ image ([`StreamedCube::write_xyz`]: the same file
+/// [`crate::core::formats::exr::write::write_xyz_exr`] writes from the image, byte for byte),
+/// for an emissive or reflective cube seen without a vision; `None`, with nothing read or
+/// written, where it cannot be (the image is then integrated and written whole).
+pub fn write_streamed_xyz(
+    source: &Source,
+    options: &XyzOptions,
+    path: &Path,
+    write: WriteOptions,
+) -> Result<Option<WrittenXyz>, PipelineError> {
+    let Source::Streamed(cube) = source else { return Ok(None) };
+    if options.vision.is_some() || cube.entries().is_some() {
+        return Ok(None);
+    }
+    let mut stage = XyzStage::before_integration();
+    let weights = spectral_weights(cube.bins(), cube.quantity(), options.observer.cmf(), options, &mut stage)?;
+    let kernel = PixelIntegrator::new(&weights, options.method.accumulation());
+    let written = cube.write_xyz(&kernel, path, write).map_err(|e| match e {
+        XyzFileError::Read(e) => PipelineError::Xyz(XyzError::Stream(e.into())),
+        XyzFileError::Write(e) => PipelineError::Write(e),
+    })?;
+    Ok(written.map(|(bytes, report)| WrittenXyz { bytes, size: cube.size(), report }))
+}
+
 /// The stage's image, so a viewer's XYZ pyramid shares it instead of copying it.
 impl AsRef<XyzImage> for XyzStage {
     fn as_ref(&self) -> &XyzImage {
@@ -155,13 +208,7 @@ pub fn integrate_xyz(
 ) -> Result<XyzStage, XyzError> {
     let seen = seen_by(source, options)?;
     let cmf = seen.observer.as_ref().unwrap_or(options.observer.cmf());
-    let mut stage = XyzStage {
-        xyz: XyzImage::new(1, 1, vec![[0.0; 3]]).expect("a 1×1 image with one triple is valid"),
-        report: SampleReport::default(),
-        stages: Vec::new(),
-        skipped: Vec::new(),
-        light_white: None,
-    };
+    let mut stage = XyzStage::before_integration();
     match source {
         Source::Seed(scene) => {
             let t = Instant::now();

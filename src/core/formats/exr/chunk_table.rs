@@ -100,6 +100,11 @@ impl ChunkTable {
         self.chunks.len()
     }
 
+    /// The block chunk `k`'s table entry stands for.
+    pub(super) fn block(&self, k: usize) -> BlockIndex {
+        self.chunks[k].block
+    }
+
     /// Which pixels chunk `k` holds, for messages: `scanlines from y = 16` or `tile (2, 0)`.
     pub(super) fn describe(&self, k: usize) -> String {
         let chunk = &self.chunks[k];

@@ -44,6 +44,7 @@ mod spectral_plan;
 mod stream;
 mod subsampled;
 pub mod write;
+mod xyz_while_reading;
 mod yca;
 
 pub use error::{AttributeProblem, BlockAt, BlockProblem, ExrError, InvalidContent, LayoutProblem, Unsupported};
@@ -51,6 +52,7 @@ pub use info::{ChannelInfo, ExrInfo, LayoutKind, Window};
 pub use options::ReadOptions;
 pub use read::{read_exr, read_exr_bytes, read_exr_with_progress};
 pub use stream::{open_exr_stream, BlockPaths, ExrStream};
+pub use xyz_while_reading::XyzFileError;
 
 use exr::meta::header::Header;
 

@@ -35,38 +35,52 @@ const BLOCKS_IN_FLIGHT_PER_CORE: usize = 8;
 
 /// One thread's encoder and its scratch buffers, reused from block to block; `compressor` is
 /// `None` for uncompressed blocks.
-struct Encoder {
+pub(super) struct Encoder {
     compressor: Option<Compressor>,
     raw: Vec<u8>,
     predicted: Vec<u8>,
+    /// The raw bytes of the last block.
+    last_len: usize,
 }
 
 impl Encoder {
-    fn new(deflate: bool) -> Self {
+    /// An encoder of `compression`'s blocks (one for which [`encodes`] holds).
+    pub(super) fn new(compression: OutputCompression) -> Self {
+        debug_assert!(encodes(compression), "{compression} blocks are the exr crate's to encode");
         let level = CompressionLvl::new(ZLIB_LEVEL).expect("4 is one of libdeflate's levels (0–12)");
-        let compressor = deflate.then(|| Compressor::new(level));
-        Self { compressor, raw: Vec::new(), predicted: Vec::new() }
+        let compressor = (compression != OutputCompression::None).then(|| Compressor::new(level));
+        Self { compressor, raw: Vec::new(), predicted: Vec::new(), last_len: 0 }
     }
 
-    /// The stored bytes of the block whose little-endian bytes `fill` writes into its buffer.
-    fn block(&mut self, fill: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
+    /// The stored bytes of the block whose little-endian bytes `fill` writes, in a new buffer
+    /// the size of the last block's bytes (so that it is not grown by doublings).
+    pub(super) fn block(&mut self, fill: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
+        self.block_into(Vec::with_capacity(self.last_len), fill)
+    }
+
+    /// [`Self::block`] in `out` (its contents replaced): a buffer the caller chose, e.g. one
+    /// allocated by the thread that will free it, whose allocator then reuses the memory
+    /// instead of faulting in fresh pages for every block.
+    pub(super) fn block_into(&mut self, mut out: Vec<u8>, fill: impl FnOnce(&mut Vec<u8>)) -> Vec<u8> {
+        out.clear();
+        let Some(compressor) = &mut self.compressor else {
+            fill(&mut out);
+            self.last_len = out.len();
+            return out;
+        };
         self.raw.clear();
         fill(&mut self.raw);
-        let Some(compressor) = &mut self.compressor else {
-            // The block leaves with its buffer; the next one, most likely as long, gets its own
-            // at that size at once instead of growing one by doublings.
-            let capacity = self.raw.len();
-            return std::mem::replace(&mut self.raw, Vec::with_capacity(capacity));
-        };
+        self.last_len = self.raw.len();
         reorder_and_predict(&self.raw, &mut self.predicted);
-        let mut deflated = vec![0; compressor.zlib_compress_bound(self.predicted.len())];
-        match compressor.zlib_compress(&self.predicted, &mut deflated) {
-            Ok(length) if length < self.raw.len() => {
-                deflated.truncate(length);
-                deflated
+        out.resize(compressor.zlib_compress_bound(self.predicted.len()), 0);
+        match compressor.zlib_compress(&self.predicted, &mut out) {
+            Ok(length) if length < self.raw.len() => out.truncate(length),
+            _ => {
+                out.clear();
+                out.extend_from_slice(&self.raw);
             }
-            _ => self.raw.clone(),
         }
+        out
     }
 }
 
@@ -102,15 +116,13 @@ pub(super) fn write_scanline_blocks(
     compression: OutputCompression,
     fill: &(dyn Fn(Range<usize>, &mut Vec<u8>) + Sync),
 ) -> UnitResult {
-    debug_assert!(encodes(compression), "{compression} blocks are the exr crate's to encode");
-    let lines_per_block = compression.to_exr().scan_lines_per_block();
-    let deflate = compression != OutputCompression::None;
+    let lines_per_block = lines_per_block(compression);
     let block_count = height.div_ceil(lines_per_block);
     let lines_of = |index: usize| index * lines_per_block..((index + 1) * lines_per_block).min(height);
-    if !deflate {
+    if compression == OutputCompression::None {
         // An uncompressed block is a copy of its lines: one thread fills each block and hands it
         // to the file, which is quicker than waking other threads for so little work.
-        let mut encoder = Encoder::new(false);
+        let mut encoder = Encoder::new(compression);
         for index in 0..block_count {
             let block = encoder.block(|bytes| fill(lines_of(index), bytes));
             write_blocks(chunks, lines_per_block, [(index, block)])?;
@@ -122,7 +134,7 @@ pub(super) fn write_scanline_blocks(
         (first..(first + batch).min(block_count))
             .into_par_iter()
             .map_init(
-                || Encoder::new(true),
+                || Encoder::new(compression),
                 |encoder, index| (index, encoder.block(|bytes| fill(lines_of(index), bytes))),
             )
             .collect()
@@ -137,18 +149,30 @@ pub(super) fn write_scanline_blocks(
     write_blocks(chunks, lines_per_block, encoded)
 }
 
+/// Lines in one of `compression`'s blocks.
+pub(super) fn lines_per_block(compression: OutputCompression) -> usize {
+    compression.to_exr().scan_lines_per_block()
+}
+
 /// Hands encoded blocks, `(index, stored bytes)` in increasing index, to the file.
 fn write_blocks(
-    chunks: &mut (impl ChunksWriter + Send),
+    chunks: &mut impl ChunksWriter,
     lines_per_block: usize,
     blocks: impl IntoIterator<Item = (usize, Vec<u8>)>,
 ) -> UnitResult {
-    for (index, compressed_pixels_le) in blocks {
-        let y_coordinate = i32::try_from(index * lines_per_block).expect("the header's height fits an i32");
-        let block = CompressedBlock::ScanLine(CompressedScanLineBlock { y_coordinate, compressed_pixels_le });
-        chunks.write_chunk(index, Chunk { layer_index: 0, compressed_block: block })?;
-    }
-    Ok(())
+    blocks.into_iter().try_for_each(|(index, bytes)| write_block(chunks, lines_per_block, index, bytes))
+}
+
+/// Hands block `index`'s stored bytes to the file (blocks go in increasing index).
+pub(super) fn write_block(
+    chunks: &mut impl ChunksWriter,
+    lines_per_block: usize,
+    index: usize,
+    compressed_pixels_le: Vec<u8>,
+) -> UnitResult {
+    let y_coordinate = i32::try_from(index * lines_per_block).expect("the header's height fits an i32");
+    let block = CompressedBlock::ScanLine(CompressedScanLineBlock { y_coordinate, compressed_pixels_le });
+    chunks.write_chunk(index, Chunk { layer_index: 0, compressed_block: block })
 }
 
 #[cfg(test)]
@@ -166,7 +190,7 @@ mod tests {
 
     #[test]
     fn flat_blocks_deflate_and_noise_is_stored_raw() {
-        let mut deflater = Encoder::new(true);
+        let mut deflater = Encoder::new(OutputCompression::Zip);
         let flat = deflater.block(|b| b.extend(std::iter::repeat_n(7u8, 4096)));
         assert!(flat.len() < 100, "{}", flat.len());
         // A xorshift sequence: deflate cannot shrink it, so the raw bytes are stored.

@@ -144,65 +144,89 @@ impl ExrStream {
         kernel: &K,
         on_progress: &mut dyn FnMut(f64) -> ControlFlow<()>,
     ) -> Result<(XyzImage, K::Totals, BlockPaths), ExrError> {
-        assert_eq!(kernel.values_per_pixel(), self.layout.values_per_pixel, "kernel built for this layout");
         let (w, h) = self.display.size;
-        let planes = kernel.bands_only().filter(|_| self.lines_are_band_planes());
-        let mut data = self.blank_image(kernel);
+        let mut data = huge_pages::filled(w * h, self.blank_pixel(kernel));
         let image: Vec<RowLock> = data.chunks_mut(w.max(1)).map(Mutex::new).collect();
-        let (file, table) = self.table(|_| true)?;
-        let turns = Turns::new(table.len());
-        let planes = planes.as_ref();
-        let (done, finished) = mpsc::channel::<()>();
-        let landed = std::thread::scope(|scope| {
-            let workers: Vec<_> = (0..worker_count())
-                .map(|_| {
-                    let done = done.clone();
-                    let (file, table, turns, image) = (&file, &table, &turns, &image[..]);
-                    scope.spawn(move || self.integrate_blocks(kernel, planes, (file, table), image, turns, &done))
-                })
-                .collect();
-            drop(done);
+        let table = self.table(|_| true)?;
+        let workers = (0..worker_count()).map(|_| ()).collect();
+        let (totals, paths, ()) = self.run_workers(kernel, &image[..], workers, &table, |turns, finished| {
             for () in finished.iter() {
                 if on_progress(turns.fraction_finished()).is_break() {
                     turns.fail(turns.total, ExrError::Cancelled { path: self.path.clone() });
                     break;
                 }
             }
+        })?;
+        drop(image);
+        let xyz = XyzImage::new(w, h, data).map_err(|e| self.layout_error(LayoutProblem::Image(e)))?;
+        Ok((xyz, totals, paths))
+    }
+
+    /// Integrates every chunk of `table` by `kernel` into `sink`, one thread per worker state
+    /// in `workers`, while `main` runs on this thread with the workers' turns and a signal
+    /// every `turns.stride` finished blocks (it ends when the workers do); the kernel's totals,
+    /// how the blocks were integrated, and what `main` returned. The error is the earliest
+    /// failed block's in file order, or the one `main` failed the turns with.
+    pub(super) fn run_workers<K: RowKernel, S: RowSink + ?Sized, R>(
+        &self,
+        kernel: &K,
+        sink: &S,
+        workers: Vec<S::Worker>,
+        (file, table): &(File, ChunkTable),
+        main: impl FnOnce(&Turns, mpsc::Receiver<()>) -> R,
+    ) -> Result<(K::Totals, BlockPaths, R), ExrError> {
+        assert_eq!(kernel.values_per_pixel(), self.layout.values_per_pixel, "kernel built for this layout");
+        let planes = kernel.bands_only().filter(|_| self.lines_are_band_planes());
+        let turns = Turns::new(table.len());
+        let planes = planes.as_ref();
+        let (done, finished) = mpsc::channel::<()>();
+        let (landed, made) = std::thread::scope(|scope| {
+            let workers: Vec<_> = workers
+                .into_iter()
+                .map(|worker| {
+                    let done = done.clone();
+                    let turns = &turns;
+                    scope.spawn(move || {
+                        self.integrate_blocks(kernel, planes, (file, table), (sink, worker), turns, &done)
+                    })
+                })
+                .collect();
+            drop(done);
+            let made = main(&turns, finished);
             let joined =
                 workers.into_iter().map(|worker| worker.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
-            joined.fold((0, K::Totals::default()), |(n, a), (m, b)| (n + m, K::merge(a, b)))
+            (joined.fold((0, K::Totals::default()), |(n, a), (m, b)| (n + m, K::merge(a, b))), made)
         });
         if let Some((_, error)) = turns.failure.into_inner().expect("no panics while held") {
             return Err(error);
         }
-        drop(image);
         let (blocks, totals) = landed;
         let paths = if planes.is_some() {
             BlockPaths { planar: blocks, interleaved: 0 }
         } else {
             BlockPaths { planar: 0, interleaved: blocks }
         };
-        let xyz = XyzImage::new(w, h, data).map_err(|e| self.layout_error(LayoutProblem::Image(e)))?;
-        Ok((xyz, totals, paths))
+        Ok((totals, paths, made))
     }
 
-    /// One worker of [`Self::integrate_counting`]: takes the next chunk in file order until none
-    /// is left or a block failed, integrates it into `image`, and signals `done` every
+    /// One worker of [`Self::run_workers`]: takes the next chunk in file order until none is
+    /// left or a block failed, integrates it into `sink`, and signals `done` every
     /// `turns.stride` blocks; the number of its blocks that landed in the window, and their totals.
-    fn integrate_blocks<K: RowKernel>(
+    fn integrate_blocks<K: RowKernel, S: RowSink + ?Sized>(
         &self,
         kernel: &K,
         planes: Option<&BandKernel<K::Totals>>,
         (file, table): (&File, &ChunkTable),
-        image: &[RowLock],
+        (sink, mut worker): (&S, S::Worker),
         turns: &Turns,
         done: &mpsc::Sender<()>,
     ) -> (usize, K::Totals) {
         let mut landed = (0, K::Totals::default());
         let mut buffer = Vec::new();
         while let Some(k) = turns.take() {
-            let integrated =
-                table.read_chunk(file, k, buffer).and_then(|c| self.integrate_chunk(kernel, planes, c, image));
+            let integrated = table
+                .read_chunk(file, k, buffer)
+                .and_then(|c| self.integrate_chunk(kernel, planes, c, (sink, &mut worker)));
             match integrated {
                 Ok((totals, data)) => {
                     buffer = data;
@@ -216,20 +240,27 @@ impl ExrStream {
                 }
             }
             if turns.finish_one() {
-                // The receiver is gone only once the scope ends.
+                // The receiver may be gone: a caller that reports no progress drops it.
                 let _ = done.send(());
             }
         }
         landed
     }
 
-    /// The image before any block: pixels no block covers are 0 in the cube, so their XYZ is
-    /// the kernel's of a zero pixel.
-    fn blank_image<K: RowKernel>(&self, kernel: &K) -> Vec<[f32; 3]> {
-        let (w, h) = self.display.size;
+    /// The XYZ of a pixel no block covers: such pixels are 0 in the cube, so theirs is the
+    /// kernel's of a zero pixel.
+    pub(super) fn blank_pixel<K: RowKernel>(&self, kernel: &K) -> [f32; 3] {
         let mut zero = [[0.0f32; 3]];
         let _ = kernel.integrate_row(&vec![0.0; self.layout.values_per_pixel], &mut zero);
-        huge_pages::filled(w * h, zero[0])
+        zero[0]
+    }
+
+    /// The display rows block `block` lands on, and how many columns of each; `None` when it
+    /// lies outside the display window.
+    pub(super) fn placed_rows(&self, block: BlockIndex) -> Option<(Range<usize>, usize)> {
+        let place = self.placement(block)?;
+        let first = place.display_row(place.rows.start);
+        Some((first..first + place.rows.len(), place.cols.len()))
     }
 
     /// Whether a pixel's values are nothing but its bands, each one channel sampled at every
@@ -289,7 +320,7 @@ impl ExrStream {
     }
 
     /// The file, and the chosen part's level-0 chunks whose block passes `keep`, in file order.
-    fn table(&self, keep: impl FnMut(&BlockIndex) -> bool) -> Result<(File, ChunkTable), ExrError> {
+    pub(super) fn table(&self, keep: impl FnMut(&BlockIndex) -> bool) -> Result<(File, ChunkTable), ExrError> {
         let file = File::open(&self.path).map_err(|source| ExrError::Io { path: self.path.clone(), source })?;
         let table = ChunkTable::read(&file, &self.meta, self.tables_start, self.layout.part, keep)
             .map_err(|e| map_exr_error(&self.path, e, false))?;
@@ -297,22 +328,21 @@ impl ExrStream {
     }
 
     /// Decompresses one chunk and integrates the rows of it that fall in the display window
-    /// into their rows of `image`; hands back the decoded bytes' buffer for the next chunk.
-    fn integrate_chunk<K: RowKernel>(
+    /// into `sink`; hands back the decoded bytes' buffer for the next chunk.
+    fn integrate_chunk<K: RowKernel, S: RowSink + ?Sized>(
         &self,
         kernel: &K,
         planes: Option<&BandKernel<K::Totals>>,
         chunk: Chunk,
-        image: &[RowLock],
+        (sink, worker): (&S, &mut S::Worker),
     ) -> Result<Integrated<K::Totals>, exr::error::Error> {
         let block = UncompressedBlock::decompress_chunk(chunk, &self.meta, false)?;
         let Some(place) = self.placement(block.index) else { return Ok((None, block.data)) };
         let header = &self.meta.headers[self.layout.part];
-        let n = place.cols.len();
+        let cols = place.display_x0..place.display_x0 + place.cols.len();
         let mut totals = K::Totals::default();
         let mut add = |y: usize, integrate: &mut dyn FnMut(&mut [[f32; 3]]) -> K::Totals| {
-            let mut row = image[place.display_row(y)].lock().expect("no panics while held");
-            let row_totals = integrate(&mut row[place.display_x0..place.display_x0 + n]);
+            let row_totals = sink.row(worker, place.display_row(y), cols.clone(), integrate);
             totals = K::merge(std::mem::take(&mut totals), row_totals);
         };
         if let Some(planes) = planes {
@@ -336,7 +366,7 @@ impl ExrStream {
             );
         } else {
             let (vpp, cols) = (self.layout.values_per_pixel, place.cols.clone());
-            let mut row = vec![0.0f32; n * vpp];
+            let mut row = vec![0.0f32; cols.len() * vpp];
             let spread = |row: &mut Vec<f32>, slot, (bytes, sample_type)| {
                 scatter(bytes, sample_type, cols.clone(), row, vpp, slot);
             };
@@ -425,9 +455,34 @@ impl ExrStream {
     }
 }
 
+/// Where the workers' integrated rows go: the rows of the XYZ image ([`RowLock`]s), or the
+/// blocks of an XYZ file written while it is integrated ([`super::xyz_while_reading`]).
+pub(super) trait RowSink: Sync {
+    /// What one worker keeps from row to row (an encoder, its way to the writer).
+    type Worker: Send;
+
+    /// Runs `integrate`, which writes the XYZ of display row `y`'s columns `cols`, into the
+    /// place those pixels have here.
+    fn row<T>(
+        &self,
+        worker: &mut Self::Worker,
+        y: usize,
+        cols: Range<usize>,
+        integrate: impl FnOnce(&mut [[f32; 3]]) -> T,
+    ) -> T;
+}
+
 /// One row of the XYZ image being integrated, behind its own lock: the workers write rows of
 /// different blocks at once, and wait for one another only on a row two blocks share.
 type RowLock<'a> = Mutex<&'a mut [[f32; 3]]>;
+
+impl RowSink for [RowLock<'_>] {
+    type Worker = ();
+
+    fn row<T>(&self, (): &mut (), y: usize, cols: Range<usize>, integrate: impl FnOnce(&mut [[f32; 3]]) -> T) -> T {
+        integrate(&mut self[y].lock().expect("no panics while held")[cols])
+    }
+}
 
 /// Blocks a worker holds at most at once: its read buffer and the decoded block.
 const BLOCKS_PER_WORKER: u64 = 2;
@@ -438,7 +493,7 @@ const PROGRESS_REPORTS: usize = 200;
 /// Whose turn each chunk of one integration is: the workers take chunks in file order, count
 /// the finished ones, and stop at the first failure, which keeps the error of the earliest
 /// failed block in file order (or of the cancel, after all blocks).
-struct Turns {
+pub(super) struct Turns {
     total: usize,
     next: AtomicUsize,
     finished: AtomicUsize,
@@ -472,6 +527,11 @@ impl Turns {
         count % self.stride == 0 || count == self.total
     }
 
+    /// Stops the workers without an error of theirs (the caller has its own).
+    pub(super) fn halt(&self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+
     fn fraction_finished(&self) -> f64 {
         self.finished.load(Ordering::Relaxed) as f64 / self.total.max(1) as f64
     }
@@ -487,7 +547,7 @@ impl Turns {
 }
 
 /// One worker per core rayon would use (`RAYON_NUM_THREADS` is respected).
-fn worker_count() -> usize {
+pub(super) fn worker_count() -> usize {
     rayon::current_num_threads().max(1)
 }
 

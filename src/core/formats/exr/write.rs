@@ -8,15 +8,19 @@
 //! Uncompressed, ZIP and ZIPS blocks are encoded by spectone ([`super::scanline_blocks`], ZIP by
 //! libdeflate), the others by the `exr` crate's block API (`ChunksWriter::compress_all_blocks_parallel`).
 
+use std::fs::File;
+use std::io::BufWriter;
 use std::ops::Range;
 use std::path::Path;
 
-use exr::block::writer::ChunksWriter;
+use exr::block::writer::{ChunkWriter, ChunksWriter};
 use exr::block::UncompressedBlock;
+use exr::error::UnitResult;
 use exr::math::Vec2;
 use exr::meta::attribute::{AttributeValue, ChannelDescription, Chromaticities, LineOrder, SampleType, Text};
 use exr::meta::header::{Header, ImageAttributes, LayerAttributes};
 use exr::meta::BlockDescription;
+use exr::meta::MetaData;
 use exr::prelude::SmallVec;
 
 use super::bins_attribute::{bins_text, BINS_ATTRIBUTE};
@@ -88,18 +92,41 @@ pub fn write_bispectral_exr(image: &BispectralImage, path: &Path, options: Write
 
 /// Writes float `X`, `Y`, `Z` channels with the XYZ chromaticities.
 pub fn write_xyz_exr(xyz: &XyzImage, path: &Path, options: WriteOptions) -> Result<u64, ExportError> {
-    let chromaticities = Chromaticities {
+    let line = xyz_line(xyz.data());
+    let planes = Planes { size: (xyz.width(), xyz.height()), names: xyz_names(), line: &line };
+    write_float_exr(path, options, planes, xyz_layout())
+}
+
+/// The channel names of an XYZ file.
+fn xyz_names() -> Vec<String> {
+    ["X", "Y", "Z"].map(String::from).to_vec()
+}
+
+/// The XYZ file's chromaticities (see the module's documentation).
+fn xyz_layout() -> FileLayout<'static> {
+    FileLayout::Xyz(Chromaticities {
         red: Vec2(1.0, 0.0),
         green: Vec2(0.0, 1.0),
         blue: Vec2(0.0, 0.0),
         white: Vec2(1.0 / 3.0, 1.0 / 3.0),
-    };
-    let names = ["X", "Y", "Z"].map(String::from).to_vec();
-    let data = xyz.data();
-    let line =
-        |c: usize, pixels: Range<usize>, bytes: &mut Vec<u8>| append_le(bytes, data[pixels].iter().map(|p| p[c]));
-    let planes = Planes { size: (xyz.width(), xyz.height()), names, line: &line };
-    write_float_exr(path, options, planes, FileLayout::Xyz(chromaticities))
+    })
+}
+
+/// The lines of XYZ pixels `data` as float planes: X, Y or Z (channel 0, 1, 2) at `pixels`.
+fn xyz_line(data: &[[f32; 3]]) -> impl Fn(usize, Range<usize>, &mut Vec<u8>) + Sync + '_ {
+    move |c, pixels, bytes| append_le(bytes, data[pixels].iter().map(|p| p[c]))
+}
+
+/// The header [`write_xyz_exr`] writes for a `size` image in `compression`, and the order of
+/// its channels (as [`append_xyz_block`] takes it).
+pub(super) fn xyz_header(size: (usize, usize), compression: OutputCompression) -> (Header, Vec<usize>) {
+    header(size, &xyz_names(), compression, xyz_layout())
+}
+
+/// Appends the bytes of the XYZ lines `xyz` (rows of `width` pixels) as a block of an XYZ file
+/// holds them, with `order` from [`xyz_header`]: the bytes [`write_xyz_exr`] writes for them.
+pub(super) fn append_xyz_block(xyz: &[[f32; 3]], width: usize, order: &[usize], bytes: &mut Vec<u8>) {
+    block_bytes(&xyz_line(xyz), width, order, 0..xyz.len() / width.max(1), bytes);
 }
 
 /// What the header declares besides the channels.
@@ -132,20 +159,23 @@ fn append_le(bytes: &mut Vec<u8>, samples: impl ExactSizeIterator<Item = f32>) {
     }
 }
 
-/// The one header of a FLOAT scanline file with `planes`' channels sorted by name (as OpenEXR
-/// requires), and the plane index of each sorted channel.
-fn header(planes: &Planes<'_>, compression: OutputCompression, layout: FileLayout<'_>) -> (Header, Vec<usize>) {
-    let mut order: Vec<usize> = (0..planes.names.len()).collect();
-    order.sort_by(|&a, &b| planes.names[a].cmp(&planes.names[b]));
-    let channels: SmallVec<[ChannelDescription; 5]> = order
-        .iter()
-        .map(|&i| ChannelDescription::new(Text::from(planes.names[i].as_str()), SampleType::F32, true))
-        .collect();
+/// The one header of a FLOAT scanline file of `size` with channels `names` sorted by name (as
+/// OpenEXR requires), and the plane index of each sorted channel.
+fn header(
+    size: (usize, usize),
+    names: &[String],
+    compression: OutputCompression,
+    layout: FileLayout<'_>,
+) -> (Header, Vec<usize>) {
+    let mut order: Vec<usize> = (0..names.len()).collect();
+    order.sort_by(|&a, &b| names[a].cmp(&names[b]));
+    let channels: SmallVec<[ChannelDescription; 5]> =
+        order.iter().map(|&i| ChannelDescription::new(Text::from(names[i].as_str()), SampleType::F32, true)).collect();
     let mut attributes = LayerAttributes::default();
     let mut text = |name: &str, value: &str| {
         attributes.other.insert(Text::from(name), AttributeValue::Text(Text::from(value)));
     };
-    let mut shared = ImageAttributes::with_size(planes.size);
+    let mut shared = ImageAttributes::with_size(size);
     match layout {
         FileLayout::Spectral { emissive, bins } => {
             text("spectralLayoutVersion", "1.0");
@@ -156,11 +186,35 @@ fn header(planes: &Planes<'_>, compression: OutputCompression, layout: FileLayou
         }
         FileLayout::Xyz(chromaticities) => shared.chromaticities = Some(chromaticities),
     }
-    let header = Header::new(Text::from(""), planes.size, channels)
+    let header = Header::new(Text::from(""), size, channels)
         .with_encoding(compression.to_exr(), BlockDescription::ScanLines, LineOrder::Increasing)
         .with_attributes(attributes)
         .with_shared_attributes(shared);
     (header, order)
+}
+
+/// Appends the bytes of `lines` (of `width` pixels) as OpenEXR lays them out in a scanline
+/// block: for each line, its samples of each channel in name order (`order`, from [`header`]).
+fn block_bytes(line: LineBytes<'_>, width: usize, order: &[usize], lines: Range<usize>, bytes: &mut Vec<u8>) {
+    for y in lines {
+        for &plane in order {
+            line(plane, y * width..(y + 1) * width, bytes);
+        }
+    }
+}
+
+/// Writes the one-part file of `header` atomically (see [`write_atomically`]), its chunks
+/// handed to the file by `chunks`.
+pub(super) fn write_exr_file(
+    path: &Path,
+    force: bool,
+    header: Header,
+    chunks: impl FnOnce(MetaData, &mut ChunkWriter<&mut BufWriter<File>>) -> UnitResult,
+) -> Result<u64, ExportError> {
+    write_atomically(path, force, |writer| {
+        exr::block::write(writer, std::iter::once(header).collect(), true, chunks)
+            .map_err(|e| EncodeError::Io(std::io::Error::other(e.to_string())))
+    })
 }
 
 fn write_float_exr(
@@ -169,37 +223,24 @@ fn write_float_exr(
     planes: Planes<'_>,
     layout: FileLayout<'_>,
 ) -> Result<u64, ExportError> {
-    let (header, order) = header(&planes, options.compression, layout);
+    let (header, order) = header(planes.size, &planes.names, options.compression, layout);
     let width = planes.size.0;
-    write_atomically(path, options.force, |writer| {
-        exr::block::write(writer, std::iter::once(header).collect(), true, |meta, chunks| {
-            if encodes(options.compression) {
-                let fill = |lines: Range<usize>, bytes: &mut Vec<u8>| {
-                    for y in lines {
-                        for &plane in &order {
-                            (planes.line)(plane, y * width..(y + 1) * width, bytes);
-                        }
-                    }
-                };
-                return write_scanline_blocks(chunks, planes.size.1, options.compression, &fill);
-            }
-            let channels = &meta.headers[0].channels;
-            let mut line_bytes = Vec::new();
-            let blocks = meta.collect_ordered_block_data(|index| {
-                UncompressedBlock::collect_block_data_from_lines(channels, index, |line| {
-                    let (x, y) = (line.location.position.x(), line.location.position.y());
-                    let start = y * width + x;
-                    line_bytes.clear();
-                    (planes.line)(
-                        order[line.location.channel],
-                        start..start + line.location.sample_count,
-                        &mut line_bytes,
-                    );
-                    line.value.copy_from_slice(&line_bytes);
-                })
-            });
-            chunks.on_progress(|_| ()).compress_all_blocks_parallel(&meta, blocks)
-        })
-        .map_err(|e| EncodeError::Io(std::io::Error::other(e.to_string())))
+    write_exr_file(path, options.force, header, |meta, chunks| {
+        if encodes(options.compression) {
+            let fill = |lines: Range<usize>, bytes: &mut Vec<u8>| block_bytes(planes.line, width, &order, lines, bytes);
+            return write_scanline_blocks(chunks, planes.size.1, options.compression, &fill);
+        }
+        let channels = &meta.headers[0].channels;
+        let mut line_bytes = Vec::new();
+        let blocks = meta.collect_ordered_block_data(|index| {
+            UncompressedBlock::collect_block_data_from_lines(channels, index, |line| {
+                let (x, y) = (line.location.position.x(), line.location.position.y());
+                let start = y * width + x;
+                line_bytes.clear();
+                (planes.line)(order[line.location.channel], start..start + line.location.sample_count, &mut line_bytes);
+                line.value.copy_from_slice(&line_bytes);
+            })
+        });
+        chunks.on_progress(|_| ()).compress_all_blocks_parallel(&meta, blocks)
     })
 }
