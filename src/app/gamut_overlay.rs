@@ -34,7 +34,7 @@ pub fn zebra(xyz: &XyzImage, settings: &DisplaySettings) -> ColorImage {
         .enumerate()
         .map(|(i, p)| {
             let (col, row) = (i % width, i / width);
-            let stripe = (col + row) / STRIPE % 2 == 0;
+            let stripe = ((col + row) / STRIPE).is_multiple_of(2);
             if stripe && changed_by_gamut(*p, settings) {
                 ZEBRA
             } else {

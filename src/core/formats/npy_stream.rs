@@ -204,7 +204,7 @@ mod tests {
     /// padded with spaces to a multiple of 64 bytes and ended by a newline, then `samples`.
     fn write_npy_header(path: &Path, dict: &str, samples: &[u8]) {
         let mut header = dict.to_string();
-        while (10 + header.len() + 1) % 64 != 0 {
+        while !(10 + header.len() + 1).is_multiple_of(64) {
             header.push(' ');
         }
         header.push('\n');

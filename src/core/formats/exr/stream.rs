@@ -223,7 +223,7 @@ impl ExrStream {
     ) -> (usize, K::Totals) {
         let mut landed = (0, K::Totals::default());
         let mut buffer = Vec::new();
-        while let Some(k) = turns.take() {
+        while let Some(k) = turns.take().filter(|_| !sink.stopped()) {
             let integrated = table
                 .read_chunk(file, k, buffer)
                 .and_then(|c| self.integrate_chunk(kernel, planes, c, (sink, &mut worker)));
@@ -463,6 +463,11 @@ pub(super) trait RowSink: Sync {
 
     /// Runs `integrate`, which writes the XYZ of display row `y`'s columns `cols`, into the
     /// place those pixels have here.
+    /// Whether the workers are to stop taking chunks (the sink failed and keeps its error).
+    fn stopped(&self) -> bool {
+        false
+    }
+
     fn row<T>(
         &self,
         worker: &mut Self::Worker,
@@ -524,12 +529,7 @@ impl Turns {
     /// Counts a finished chunk; whether progress is to be reported now.
     fn finish_one(&self) -> bool {
         let count = self.finished.fetch_add(1, Ordering::Relaxed) + 1;
-        count % self.stride == 0 || count == self.total
-    }
-
-    /// Stops the workers without an error of theirs (the caller has its own).
-    pub(super) fn halt(&self) {
-        self.stop.store(true, Ordering::Relaxed);
+        count.is_multiple_of(self.stride) || count == self.total
     }
 
     fn fraction_finished(&self) -> f64 {

@@ -209,7 +209,7 @@ impl Chunk {
         if layout.compression == Compression::PIZ && piz_bytes(&layout.channels, w as usize, lines as usize) != bytes {
             return Err(unsupported(Unsupported::SubsampledPizBlock { width: w, lines }));
         }
-        if area == 0 || bytes % area != 0 {
+        if area == 0 || !bytes.is_multiple_of(area) {
             return Err(unsupported(Unsupported::SubsampledBlockBytes { width: w, lines, bytes }));
         }
         // The codec sizes its output by bytes per pixel × area: tell it the chunk's true size.

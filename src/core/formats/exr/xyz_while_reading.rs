@@ -69,13 +69,8 @@ impl ExrStream {
         let written = write_exr_file(path, options.force, header, |_, chunks| {
             let blocks = OutputBlocks::new(self, &table.1, kernel, (lines_per_block, order), chunks);
             let workers = (0..worker_count()).map(|_| Encoder::new(options.compression)).collect();
-            let run = self.run_workers(kernel, &blocks, workers, &table, |turns, finished| {
-                for () in finished {
-                    if blocks.write_failed() {
-                        turns.halt();
-                    }
-                }
-            });
+            // Nothing to report: this thread waits for the workers, who write as they go.
+            let run = self.run_workers(kernel, &blocks, workers, &table, |_, _| ());
             match run {
                 Ok((read_totals, _, ())) => {
                     totals = Some(read_totals);
@@ -229,10 +224,6 @@ impl<'w, W: ChunksWriter + Send> OutputBlocks<'w, W> {
         file.next += 1;
     }
 
-    fn write_failed(&self) -> bool {
-        lock(&self.write_failure).is_some()
-    }
-
     /// Once the workers are done: writes the blocks not written yet (those whose count never
     /// reached zero are written as they are), or returns the first failed write.
     fn finish(&self, encoder: &mut Encoder) -> UnitResult {
@@ -256,6 +247,11 @@ fn lock<T>(mutex: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 
 impl<W: ChunksWriter + Send> RowSink for OutputBlocks<'_, W> {
     type Worker = Encoder;
+
+    /// After a failed write: the rest is not worth reading.
+    fn stopped(&self) -> bool {
+        lock(&self.write_failure).is_some()
+    }
 
     /// Integrates into the row's line of its block; the worker that integrates a block's last
     /// pixels encodes it and hands it over to the file.
