@@ -20,7 +20,7 @@
 use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use exr::block::writer::ChunksWriter;
@@ -28,6 +28,7 @@ use exr::error::UnitResult;
 use thiserror::Error;
 
 use super::chunk_table::ChunkTable;
+use super::compression::OutputCompression;
 use super::error::ExrError;
 use super::scanline_blocks::{encodes, lines_per_block, write_block, Encoder};
 use super::stream::{worker_count, ExrStream, RowSink};
@@ -68,13 +69,13 @@ impl ExrStream {
         let mut totals = None;
         let written = write_exr_file(path, options.force, header, |_, chunks| {
             let blocks = OutputBlocks::new(self, &table.1, kernel, (lines_per_block, order), chunks);
-            let workers = (0..worker_count()).map(|_| Encoder::new(options.compression)).collect();
+            let workers = (0..worker_count()).map(|_| BlockWorker::new(options.compression)).collect();
             // Nothing to report: this thread waits for the workers, who write as they go.
             let run = self.run_workers(kernel, &blocks, workers, &table, |_, _| ());
             match run {
                 Ok((read_totals, _, ())) => {
                     totals = Some(read_totals);
-                    blocks.finish(&mut Encoder::new(options.compression))
+                    blocks.finish(&mut BlockWorker::new(options.compression))
                 }
                 Err(e) => {
                     failed_read = Some(e);
@@ -110,14 +111,10 @@ struct OutputBlocks<'w, W> {
     file: Mutex<InOrder<'w, W>>,
     /// Encoded blocks that came before their turn.
     early: Mutex<BTreeMap<usize, Vec<u8>>>,
-    /// The first write that failed; nothing is written after it.
+    /// Whether a write failed: nothing is written after it, and the workers stop.
+    failed: AtomicBool,
+    /// The first write that failed.
     write_failure: Mutex<Option<exr::error::Error>>,
-    /// Lines of blocks already encoded, for the next blocks to reuse (memory already touched).
-    spare_lines: Mutex<Vec<Vec<[f32; 3]>>>,
-    /// Buffers for blocks to be encoded into, one made after each block written: the `exr`
-    /// crate frees a block's bytes once it is written, and the allocator hands that memory
-    /// to the next buffer, where a buffer grown anew for every block would fault in fresh pages.
-    block_buffers: Mutex<Vec<Vec<u8>>>,
 }
 
 /// The file's chunk writer and the index of the next block it takes.
@@ -125,6 +122,27 @@ struct InOrder<'w, W> {
     chunks: &'w mut W,
     next: usize,
 }
+
+/// What one worker keeps from block to block, so that the workers share no more than the
+/// blocks themselves: its encoder, and memory already touched for the next blocks to reuse.
+pub(super) struct BlockWorker {
+    encoder: Encoder,
+    /// Lines of blocks this worker encoded.
+    spare_lines: Vec<Vec<[f32; 3]>>,
+    /// Buffers to encode blocks into, one made after each block this worker writes: the `exr`
+    /// crate frees a block's bytes once written, and the allocator hands that memory to the
+    /// next buffer, where a buffer grown anew for every block would fault in fresh pages.
+    block_buffers: Vec<Vec<u8>>,
+}
+
+impl BlockWorker {
+    fn new(compression: OutputCompression) -> Self {
+        Self { encoder: Encoder::new(compression), spare_lines: Vec::new(), block_buffers: Vec::new() }
+    }
+}
+
+/// Block buffers a worker keeps at most: enough for the blocks it encodes while another writes.
+const BLOCK_BUFFERS: usize = 8;
 
 impl<'w, W: ChunksWriter + Send> OutputBlocks<'w, W> {
     /// The blocks of `stream`'s XYZ image in blocks of `lines_per_block` lines with the
@@ -146,7 +164,6 @@ impl<'w, W: ChunksWriter + Send> OutputBlocks<'w, W> {
                 }
             }
         }
-        let raw_block_bytes = width * lines_per_block * 12;
         Self {
             width,
             height,
@@ -158,9 +175,8 @@ impl<'w, W: ChunksWriter + Send> OutputBlocks<'w, W> {
             remaining: counts.into_iter().map(AtomicUsize::new).collect(),
             file: Mutex::new(InOrder { chunks, next: 0 }),
             early: Mutex::new(BTreeMap::new()),
+            failed: AtomicBool::new(false),
             write_failure: Mutex::new(None),
-            spare_lines: Mutex::new(Vec::new()),
-            block_buffers: Mutex::new((0..BLOCK_BUFFERS).map(|_| Vec::with_capacity(raw_block_bytes)).collect()),
         }
     }
 
@@ -169,30 +185,44 @@ impl<'w, W: ChunksWriter + Send> OutputBlocks<'w, W> {
         index * self.lines_per_block..((index + 1) * self.lines_per_block).min(self.height)
     }
 
-    /// Block `index`'s stored bytes, its lines handed back to the spare ones (a line never
+    /// Block `index`'s stored bytes, its lines handed to `worker`'s spare ones (a line never
     /// integrated into is blank).
-    fn encode(&self, index: usize, encoder: &mut Encoder) -> Vec<u8> {
-        let lines: Vec<Vec<[f32; 3]>> =
-            self.rows_of(index).map(|y| std::mem::take(&mut *lock(&self.lines[y]))).collect();
-        let buffer = lock(&self.block_buffers).pop().unwrap_or_default();
-        let bytes = encoder.block_into(buffer, |bytes| {
-            for line in &lines {
-                let line = if line.is_empty() { &self.blank } else { line };
-                append_xyz_block(line, self.width, &self.order, bytes);
+    fn encode(&self, index: usize, worker: &mut BlockWorker) -> Vec<u8> {
+        let BlockWorker { encoder, spare_lines, block_buffers } = worker;
+        let buffer = block_buffers.pop().unwrap_or_default();
+        encoder.block_into(buffer, |bytes| {
+            for y in self.rows_of(index) {
+                let line = std::mem::take(&mut *lock(&self.lines[y]));
+                append_xyz_block(if line.is_empty() { &self.blank } else { &line }, self.width, &self.order, bytes);
+                if !line.is_empty() {
+                    spare_lines.push(line);
+                }
             }
-        });
-        lock(&self.spare_lines).extend(lines.into_iter().filter(|line| !line.is_empty()));
-        bytes
+        })
     }
 
     /// Block `index`, complete, goes to the file: written now with the blocks after it that
     /// came early if it is the next and no other worker is writing, else left for that worker.
-    fn hand_over(&self, index: usize, bytes: Vec<u8>, encoder: &mut Encoder) {
-        lock(&self.early).insert(index, bytes);
+    fn hand_over(&self, index: usize, bytes: Vec<u8>, worker: &mut BlockWorker) {
+        let mut bytes = Some(bytes);
         loop {
-            // A worker writing takes this block too, or hands the file back before it looks.
-            let Ok(mut file) = self.file.try_lock() else { return };
-            self.write_ready(&mut file, encoder);
+            let Ok(mut file) = self.file.try_lock() else {
+                // Left for the worker writing, which looks again once it hands the file back:
+                // so try again after leaving it, in case it already had.
+                match bytes.take() {
+                    Some(bytes) => lock(&self.early).insert(index, bytes),
+                    None => return,
+                };
+                continue;
+            };
+            if let Some(ours) = bytes.take() {
+                if file.next == index {
+                    self.write(&mut file, ours, worker);
+                } else {
+                    lock(&self.early).insert(index, ours);
+                }
+            }
+            self.write_ready(&mut file, worker);
             let next = file.next;
             drop(file);
             // A block left early while the file was held, after the holder last looked.
@@ -203,42 +233,42 @@ impl<'w, W: ChunksWriter + Send> OutputBlocks<'w, W> {
     }
 
     /// Writes blocks from the next on while they are ready: complete, or covered by no chunk.
-    fn write_ready(&self, file: &mut InOrder<'w, W>, encoder: &mut Encoder) {
+    fn write_ready(&self, file: &mut InOrder<'w, W>, worker: &mut BlockWorker) {
         while file.next < self.covered.len() {
             let bytes = match lock(&self.early).remove(&file.next) {
                 Some(bytes) => bytes,
-                None if !self.covered[file.next] => self.encode(file.next, encoder),
+                None if !self.covered[file.next] => self.encode(file.next, worker),
                 None => return,
             };
-            self.write(file, bytes);
+            self.write(file, bytes, worker);
         }
     }
 
     /// Writes the next block's bytes, unless a write failed before (this one's failure is kept).
-    fn write(&self, file: &mut InOrder<'w, W>, bytes: Vec<u8>) {
-        let mut failure = lock(&self.write_failure);
-        if failure.is_none() {
-            *failure = write_block(file.chunks, self.lines_per_block, file.next, bytes).err();
-            lock(&self.block_buffers).push(Vec::with_capacity(self.width * self.lines_per_block * 12));
+    fn write(&self, file: &mut InOrder<'w, W>, bytes: Vec<u8>, worker: &mut BlockWorker) {
+        if !self.failed.load(Ordering::Relaxed) {
+            if let Err(e) = write_block(file.chunks, self.lines_per_block, file.next, bytes) {
+                *lock(&self.write_failure) = Some(e);
+                self.failed.store(true, Ordering::Relaxed);
+            }
+            if worker.block_buffers.len() < BLOCK_BUFFERS {
+                worker.block_buffers.push(Vec::with_capacity(self.width * self.lines_per_block * 12));
+            }
         }
         file.next += 1;
     }
 
     /// Once the workers are done: writes the blocks not written yet (those whose count never
     /// reached zero are written as they are), or returns the first failed write.
-    fn finish(&self, encoder: &mut Encoder) -> UnitResult {
+    fn finish(&self, worker: &mut BlockWorker) -> UnitResult {
         let mut file = lock(&self.file);
         while file.next < self.covered.len() {
-            let bytes = lock(&self.early).remove(&file.next).unwrap_or_else(|| self.encode(file.next, encoder));
-            self.write(&mut file, bytes);
+            let bytes = lock(&self.early).remove(&file.next).unwrap_or_else(|| self.encode(file.next, worker));
+            self.write(&mut file, bytes, worker);
         }
         lock(&self.write_failure).take().map_or(Ok(()), Err)
     }
 }
-
-/// Encoded-block buffers made before the first block is written: enough that no worker waits
-/// for one while another writes.
-const BLOCK_BUFFERS: usize = 8;
 
 /// Locks `mutex`; no thread panics while holding one of these locks.
 fn lock<T>(mutex: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
@@ -246,18 +276,18 @@ fn lock<T>(mutex: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 }
 
 impl<W: ChunksWriter + Send> RowSink for OutputBlocks<'_, W> {
-    type Worker = Encoder;
+    type Worker = BlockWorker;
 
     /// After a failed write: the rest is not worth reading.
     fn stopped(&self) -> bool {
-        lock(&self.write_failure).is_some()
+        self.failed.load(Ordering::Relaxed)
     }
 
     /// Integrates into the row's line of its block; the worker that integrates a block's last
     /// pixels encodes it and hands it over to the file.
     fn row<T>(
         &self,
-        encoder: &mut Encoder,
+        worker: &mut BlockWorker,
         y: usize,
         cols: Range<usize>,
         integrate: impl FnOnce(&mut [[f32; 3]]) -> T,
@@ -266,7 +296,7 @@ impl<W: ChunksWriter + Send> RowSink for OutputBlocks<'_, W> {
         let made = {
             let mut line = lock(&self.lines[y]);
             if line.is_empty() {
-                *line = lock(&self.spare_lines).pop().unwrap_or_default();
+                *line = worker.spare_lines.pop().unwrap_or_default();
                 line.clear();
                 line.extend_from_slice(&self.blank);
             }
@@ -276,8 +306,8 @@ impl<W: ChunksWriter + Send> RowSink for OutputBlocks<'_, W> {
         // The pixels are counted from the chunk table, so the count never goes below zero; the
         // one whose pixels bring it to zero sees the block complete, every line's lock released.
         if self.remaining[index].fetch_sub(n, Ordering::AcqRel) == n {
-            let bytes = self.encode(index, encoder);
-            self.hand_over(index, bytes, encoder);
+            let bytes = self.encode(index, worker);
+            self.hand_over(index, bytes, worker);
         }
         made
     }
