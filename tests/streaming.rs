@@ -472,3 +472,36 @@ fn a_damaged_offset_table_or_chunk_prefix_names_the_block_and_never_panics() {
         }
     }
 }
+
+#[test]
+fn chunks_with_gaps_between_them_and_out_of_order_read_as_the_same_image() {
+    let dir = tempfile::tempdir().unwrap();
+    // Three ZIP chunks, rewritten as chunk 0, 13 stray bytes, chunk 2, 7 stray bytes, chunk 1:
+    // no chunk ends where the next begins, so the reader's one-call read of a chunk with its
+    // prefix (which assumes it does) must see the prefix's byte count and read again.
+    let size = (32, 40);
+    let l = layer(size, plain_bands(7, size.0 * size.1, 70), Encoding::SMALL_LOSSLESS);
+    let good_path = write_layer(&dir.path().join("good.exr"), l);
+    let good = std::fs::read(&good_path).unwrap();
+    let table = offset_table_start(&good, 3);
+    let entry = |k: usize| u64::from_le_bytes(good[table + 8 * k..table + 8 * k + 8].try_into().unwrap()) as usize;
+    let chunk = |k: usize| &good[entry(k)..if k == 2 { good.len() } else { entry(k + 1) }];
+    let mut gapped = good[..entry(0)].to_vec();
+    let mut place = |bytes: &mut Vec<u8>, k: usize, stray: usize| {
+        let at = bytes.len() as u64;
+        bytes[table + 8 * k..table + 8 * k + 8].copy_from_slice(&at.to_le_bytes());
+        bytes.extend_from_slice(chunk(k));
+        bytes.extend(std::iter::repeat_n(0xa5, stray));
+    };
+    place(&mut gapped, 0, 13);
+    place(&mut gapped, 2, 7);
+    place(&mut gapped, 1, 0);
+    let gapped_path = dir.path().join("gapped.exr");
+    std::fs::write(&gapped_path, &gapped).unwrap();
+    let xyz = |path: &Path| {
+        let source = Source::open_with(path, &options(CubeHolding::Streamed)).unwrap();
+        let stage = compute_xyz(&source, &XyzOptions::default()).unwrap();
+        stage.xyz.data().iter().map(|p| p.map(f32::to_bits)).collect::<Vec<_>>()
+    };
+    assert!(xyz(&gapped_path) == xyz(&good_path), "the gapped file's XYZ differs");
+}

@@ -37,9 +37,11 @@ pub(super) struct ChunkTable {
     file_len: u64,
 }
 
-/// One chunk: where it starts and which block its table entry says it holds.
+/// One chunk: where it starts (and where the part's next chunk, or the file, does) and which
+/// block its table entry says it holds.
 struct TableChunk {
     offset: u64,
+    next_offset: u64,
     location: TileCoordinates,
     block: BlockIndex,
 }
@@ -77,12 +79,15 @@ impl ChunkTable {
                         "the offset table places a chunk at byte {offset}, before the chunks start at {tables_end}"
                     )));
                 }
-                chunks.push(TableChunk { offset, location: tile.location, block });
+                chunks.push(TableChunk { offset, next_offset: file_len, location: tile.location, block });
             }
         }
         chunks.sort_unstable_by_key(|c| c.offset);
         if let Some(pair) = chunks.windows(2).find(|p| p[0].offset == p[1].offset) {
             return Err(invalid(format!("the offset table places two chunks at byte {}", pair[0].offset)));
+        }
+        for k in 1..chunks.len() {
+            chunks[k - 1].next_offset = chunks[k].offset;
         }
         Ok(Self {
             chunks,
@@ -117,12 +122,23 @@ impl ChunkTable {
 
     /// Reads chunk `k` into `buffer` (its old contents are overwritten), checking that it is
     /// the chunk its table entry stands for and that it lies in the file.
+    ///
+    /// A file written without gaps between its chunks (as OpenEXR and the `exr` crate write
+    /// them) holds each chunk's bytes up to the next chunk: those are read with the prefix in
+    /// one call, and kept only when the prefix's byte count says they are the chunk's.
     pub(super) fn read_chunk(&self, file: &File, k: usize, mut buffer: Vec<u8>) -> Result<Chunk, Error> {
         let chunk = &self.chunks[k];
         let mut prefix = [0u8; 4 * 6];
         let words = usize::from(self.multipart) + if self.tiled { 4 } else { 1 } + 1;
         let prefix = &mut prefix[..4 * words];
-        read_at(file, prefix, chunk.offset)?;
+        let start = chunk.offset + prefix.len() as u64;
+        let guess =
+            usize::try_from(chunk.next_offset.saturating_sub(start)).unwrap_or(usize::MAX).min(self.max_block_bytes);
+        buffer.resize(guess, 0);
+        let read_together = read_two_at(file, prefix, &mut buffer, chunk.offset)?;
+        if read_together < prefix.len() {
+            read_at(file, prefix, chunk.offset)?;
+        }
         let mut word = prefix.chunks_exact(4).map(|b| i32::from_le_bytes(b.try_into().expect("4 bytes")));
         let mut next = || word.next().expect("the prefix holds `words` words");
         if self.multipart && next() as i64 != self.part as i64 {
@@ -144,12 +160,13 @@ impl ChunkTable {
                 self.max_block_bytes
             )));
         }
-        let start = chunk.offset + prefix.len() as u64;
         if start + count as u64 > self.file_len {
             return Err(Error::Io(ErrorKind::UnexpectedEof.into()));
         }
-        buffer.resize(count, 0);
-        read_at(file, &mut buffer, start)?;
+        if count != guess || read_together != prefix.len() + guess {
+            buffer.resize(count, 0);
+            read_at(file, &mut buffer, start)?;
+        }
         let compressed_block = if self.tiled {
             CompressedBlock::Tile(CompressedTileBlock { coordinates: chunk.location, compressed_pixels_le: buffer })
         } else {
@@ -206,6 +223,35 @@ fn invalid(message: String) -> Error {
 #[cfg(unix)]
 fn read_at(file: &File, buffer: &mut [u8], offset: u64) -> std::io::Result<()> {
     std::os::unix::fs::FileExt::read_exact_at(file, buffer, offset)
+}
+
+/// Reads from byte `offset` of `file` into `first`, then `second`, in one call; how many bytes
+/// it read (short at the end of the file).
+#[cfg(unix)]
+fn read_two_at(file: &File, first: &mut [u8], second: &mut [u8], offset: u64) -> std::io::Result<usize> {
+    use std::os::fd::AsRawFd;
+    let offset = libc::off_t::try_from(offset).map_err(|_| std::io::Error::from(ErrorKind::InvalidInput))?;
+    let parts = [
+        libc::iovec { iov_base: first.as_mut_ptr().cast(), iov_len: first.len() },
+        libc::iovec { iov_base: second.as_mut_ptr().cast(), iov_len: second.len() },
+    ];
+    loop {
+        // SAFETY: both parts point at writable slices that outlive the call, at their lengths.
+        let read = unsafe { libc::preadv(file.as_raw_fd(), parts.as_ptr(), 2, offset) };
+        match usize::try_from(read) {
+            Ok(read) => return Ok(read),
+            Err(_) => match std::io::Error::last_os_error() {
+                e if e.kind() == ErrorKind::Interrupted => continue,
+                e => return Err(e),
+            },
+        }
+    }
+}
+
+/// [`read_two_at`] where no vectored positioned read is at hand: `first` alone.
+#[cfg(windows)]
+fn read_two_at(file: &File, first: &mut [u8], _second: &mut [u8], offset: u64) -> std::io::Result<usize> {
+    read_at(file, first, offset).map(|()| first.len())
 }
 
 /// Fills `buffer` from byte `offset` of `file`, from any thread (no shared cursor).
