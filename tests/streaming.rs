@@ -487,7 +487,7 @@ fn chunks_with_gaps_between_them_and_out_of_order_read_as_the_same_image() {
     let entry = |k: usize| u64::from_le_bytes(good[table + 8 * k..table + 8 * k + 8].try_into().unwrap()) as usize;
     let chunk = |k: usize| &good[entry(k)..if k == 2 { good.len() } else { entry(k + 1) }];
     let mut gapped = good[..entry(0)].to_vec();
-    let mut place = |bytes: &mut Vec<u8>, k: usize, stray: usize| {
+    let place = |bytes: &mut Vec<u8>, k: usize, stray: usize| {
         let at = bytes.len() as u64;
         bytes[table + 8 * k..table + 8 * k + 8].copy_from_slice(&at.to_le_bytes());
         bytes.extend_from_slice(chunk(k));
