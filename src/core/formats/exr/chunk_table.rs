@@ -10,8 +10,9 @@
 //! and so does this reader: a table that points at the wrong bytes is damage, not a reordering.
 //!
 //! The `exr` crate's sequential reader zero-fills a new vector for every chunk it reads on one
-//! thread; here every worker reads (`pread`) into its buffer, and the buffer an uncompressed
-//! block hands back is the next chunk's, so a chunk's bytes are neither zeroed nor faulted in.
+//! thread; here every worker reads by position (`preadv`, a chunk's prefix and bytes in one
+//! call) into its buffer, and the buffer an uncompressed block hands back is the next chunk's,
+//! so a chunk's bytes are neither zeroed nor faulted in.
 
 use std::fs::File;
 use std::io::{ErrorKind, Read, Seek, SeekFrom};
