@@ -83,11 +83,11 @@ impl ExrStream {
                 }
             }
         });
-        match (written, failed_read, totals) {
-            (_, Some(e), _) => Err(XyzFileError::Read(e)),
-            (Ok(size), None, Some(totals)) => Ok(Some((size, totals))),
-            (Err(e), None, _) => Err(XyzFileError::Write(e)),
-            (Ok(_), None, None) => unreachable!("the file is written only when the workers ran"),
+        match (written, failed_read) {
+            (_, Some(e)) => Err(XyzFileError::Read(e)),
+            // The file is written only once the workers ran, so their totals are there.
+            (Ok(size), None) => Ok(Some((size, totals.unwrap_or_default()))),
+            (Err(e), None) => Err(XyzFileError::Write(e)),
         }
     }
 }

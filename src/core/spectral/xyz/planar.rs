@@ -19,6 +19,8 @@ use crate::core::spectral::method::Accumulation;
 mod avx2;
 #[cfg(target_arch = "x86_64")]
 mod avx512;
+#[cfg(target_arch = "x86_64")]
+mod registers;
 
 /// Pixels per tile: a tile's samples (`TILE` f32 per band, 16 KiB at 31 bands) stay in cache.
 const TILE: usize = 128;
