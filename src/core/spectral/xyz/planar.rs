@@ -293,9 +293,32 @@ fn add_products<A: Accumulator>(acc: &mut [[A; GROUP]; 3], w: [A; 3], s: &[f32; 
     }
 }
 
-/// Samples below zero (−∞ included, NaN not), as the interleaved kernel counts them.
+/// Samples below zero (−∞ included, NaN not), as the interleaved kernel counts them: in AVX2
+/// registers where the CPU has them (eight lanes where the baseline's SSE2 has four: this pass
+/// over every sample cost a fifth of what the sums do).
 fn count_negative(samples: &[f32]) -> usize {
-    // u32 lanes: four to a register where usize gives two; a tile has at most TILE samples.
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked on the line above.
+        return unsafe { count_negative_avx2(samples) };
+    }
+    count_negative_portable(samples)
+}
+
+/// [`count_negative_portable`] compiled for AVX2: the same loop, vectorised twice as wide.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn count_negative_avx2(samples: &[f32]) -> usize {
+    count_negative_portable(samples)
+}
+
+/// [`count_negative`] for any CPU.
+#[inline(always)]
+fn count_negative_portable(samples: &[f32]) -> usize {
+    // u32 lanes: four to a register where usize gives two; a row has far fewer than 2³² samples.
     samples.iter().map(|&s| u32::from(s < 0.0)).sum::<u32>() as usize
 }
 
