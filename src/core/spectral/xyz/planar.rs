@@ -385,8 +385,22 @@ mod tests {
         }
     }
 
+    /// Says which register kernels this CPU cannot run, so that a machine without them does not
+    /// pass the tests of the kernels silently.
+    #[cfg(target_arch = "x86_64")]
+    fn say_which_kernels_run() {
+        for (name, has) in [
+            ("AVX2", std::arch::is_x86_feature_detected!("avx2")),
+            ("AVX-512F", std::arch::is_x86_feature_detected!("avx512f")),
+        ] {
+            if !has {
+                eprintln!("the {name} kernel is not tested here: this CPU has no {name}");
+            }
+        }
+    }
+
     /// Runs each x86-64 kernel this CPU has on `rows` and hands `check` its name, XYZ and
-    /// report; says which it could not run (the dispatched route above runs the widest).
+    /// report (the dispatched route runs the widest; [`say_which_kernels_run`] names the others).
     #[cfg(target_arch = "x86_64")]
     fn each_simd_kernel(
         w: &[Vec<f64>; 3],
@@ -400,21 +414,19 @@ mod tests {
             let each = |r: &Rows, w: &[Vec<f64>; 3], n, s: &mut Store<f64>| unsafe { avx2::each_group(r, w, n, s) };
             let report = integrate_rows_with(w, rows, &mut got, each);
             check("AVX2", got.clone(), report);
-        } else {
-            eprintln!("the AVX2 kernel not run: this CPU has no AVX2");
         }
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU has AVX-512F, checked on the line above.
             let each = |r: &Rows, w: &[Vec<f64>; 3], n, s: &mut Store<f64>| unsafe { avx512::each_group(r, w, n, s) };
             let report = integrate_rows_with(w, rows, &mut got, each);
             check("AVX-512F", got, report);
-        } else {
-            eprintln!("the AVX-512F kernel not run: this CPU has no AVX-512F");
         }
     }
 
     #[test]
     fn planes_give_the_interleaved_kernels_bits() {
+        #[cfg(target_arch = "x86_64")]
+        say_which_kernels_run();
         let cmf = Observer::Cie1931.cmf();
         for bands in [1, 7, 8, 17, 31, 81] {
             let edges: Vec<f64> = (0..=bands).map(|i| 380.0 + 5.0 * i as f64).collect();
