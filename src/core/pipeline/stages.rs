@@ -139,9 +139,7 @@ pub fn write_streamed_xyz(
     if options.vision.is_some() || cube.entries().is_some() {
         return Ok(None);
     }
-    let mut stage = XyzStage::before_integration();
-    let weights = spectral_weights(cube.bins(), cube.quantity(), options.observer.cmf(), options, &mut stage)?;
-    let kernel = PixelIntegrator::new(&weights, options.method.accumulation());
+    let kernel = band_kernel(cube, options.observer.cmf(), options, &mut XyzStage::before_integration())?;
     let written = cube.write_xyz(&kernel, path, write).map_err(|e| match e {
         XyzFileError::Read(e) => PipelineError::Xyz(XyzError::Stream(e.into())),
         XyzFileError::Write(e) => PipelineError::Write(e),
@@ -305,9 +303,8 @@ fn streamed_xyz(
     let streamed = " while reading the file";
     match cube.entries() {
         None => {
-            let weights = spectral_weights(cube.bins(), cube.quantity(), cmf, options, stage)?;
+            let kernel = band_kernel(cube, cmf, options, stage)?;
             let t = Instant::now();
-            let kernel = PixelIntegrator::new(&weights, options.method.accumulation());
             (stage.xyz, stage.report) = cube.integrate(&kernel, on_progress).map_err(XyzError::Stream)?;
             stage.stages.push(integrate_stage(bands, options, streamed, t));
         }
@@ -323,6 +320,18 @@ fn streamed_xyz(
         }
     }
     Ok(())
+}
+
+/// The kernel of a streamed emissive or reflective cube: its bin weights ([`spectral_weights`],
+/// which adds their stage to `stage`) in the options' accumulation.
+fn band_kernel(
+    cube: &StreamedCube,
+    cmf: &Cmf,
+    options: &XyzOptions,
+    stage: &mut XyzStage,
+) -> Result<PixelIntegrator, XyzError> {
+    let weights = spectral_weights(cube.bins(), cube.quantity(), cmf, options, stage)?;
+    Ok(PixelIntegrator::new(&weights, options.method.accumulation()))
 }
 
 /// The bin weights of a spectral cube (emissive: as is; reflective: under the illuminant), with

@@ -461,13 +461,13 @@ pub(super) trait RowSink: Sync {
     /// What one worker keeps from row to row (an encoder, its way to the writer).
     type Worker: Send;
 
-    /// Runs `integrate`, which writes the XYZ of display row `y`'s columns `cols`, into the
-    /// place those pixels have here.
     /// Whether the workers are to stop taking chunks (the sink failed and keeps its error).
     fn stopped(&self) -> bool {
         false
     }
 
+    /// Runs `integrate`, which writes the XYZ of display row `y`'s columns `cols`, into the
+    /// place those pixels have here.
     fn row<T>(
         &self,
         worker: &mut Self::Worker,

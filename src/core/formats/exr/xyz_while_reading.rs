@@ -252,7 +252,9 @@ impl<'w, W: ChunksWriter + Send> OutputBlocks<'w, W> {
                 self.failed.store(true, Ordering::Relaxed);
             }
             if worker.block_buffers.len() < BLOCK_BUFFERS {
-                worker.block_buffers.push(Vec::with_capacity(self.width * self.lines_per_block * 12));
+                worker
+                    .block_buffers
+                    .push(Vec::with_capacity(self.width * self.lines_per_block * std::mem::size_of::<[f32; 3]>()));
             }
         }
         file.next += 1;

@@ -295,7 +295,8 @@ fn add_products<A: Accumulator>(acc: &mut [[A; GROUP]; 3], w: [A; 3], s: &[f32; 
 
 /// Samples below zero (−∞ included, NaN not), as the interleaved kernel counts them: in AVX2
 /// registers where the CPU has them (eight lanes where the baseline's SSE2 has four: this pass
-/// over every sample cost a fifth of what the sums do).
+/// over every sample, with the rest of `integrate_rows`, showed a third of the sums' share in
+/// the job's profile).
 fn count_negative(samples: &[f32]) -> usize {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
